@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.25)
+project(autowpt VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(AUTOWPT_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(AUTOWPT_WITH_TORCH "Build the LibTorch part (neural planners)" ON)
+option(AUTOWPT_BUILD_TESTS "Build the test suite" ON)
+option(AUTOWPT_BUILD_BENCH "Build the benchmarks" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+# Warnings are errors for our own code (STYLE.md: warnings as errors).
+add_library(autowpt_warnings INTERFACE)
+target_compile_options(autowpt_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror)
+
+if(AUTOWPT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(Boost 1.74 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+
+add_subdirectory(src/core)
+add_subdirectory(src/cli)
+
+if(AUTOWPT_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(AUTOWPT_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

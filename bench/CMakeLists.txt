@@ -1,0 +1,1 @@
+# benchmarks are added with their issues

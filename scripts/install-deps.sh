@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Installs every Debian package autowpt builds, tests and benchmarks with (SPEC §9).
+# Idempotent: when everything is present it only runs dpkg-query and exits.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake pkg-config ccache
+  libtorch-dev libopenblas0-pthread
+  nlohmann-json3-dev libcli11-dev libfmt-dev libspdlog-dev libboost-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libcairo2-dev fonts-dejavu-core
+)
+
+missing=()
+for pkg in "${PACKAGES[@]}"; do
+  status=$(dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null || true)
+  [[ "$status" == "install ok installed" ]] || missing+=("$pkg")
+done
+
+if [[ ${#missing[@]} -eq 0 ]]; then
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}"
+SUDO=""
+if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -q
+$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"

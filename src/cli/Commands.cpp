@@ -1,0 +1,104 @@
+#include "cli/Commands.h"
+
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <iostream>
+#include <stdexcept>
+
+#include "generate/Generator.h"
+#include "heuristics/SolverRegistry.h"
+#include "io/FileText.h"
+#include "io/GeoJson.h"
+#include "io/PlanJson.h"
+#include "io/ScenarioJson.h"
+#include "io/ScenarioLoader.h"
+#include "render/MapRenderer.h"
+#include "system/InputError.h"
+#include "system/Verifier.h"
+
+namespace autowpt::cli {
+
+namespace {
+
+void writeOutput(const std::string& path, const std::string& text) {
+  if (path.empty() || path == "-") {
+    std::cout << text << std::flush;
+  } else {
+    io::writeTextFile(path, text);
+  }
+}
+
+}  // namespace
+
+int runGenerate(const GenerateArgs& args) {
+  generate::GeneratorSettings settings = generate::presetByName(args.preset);
+  if (args.n) settings.n = *args.n;
+  for (const std::string& assignment : args.overrides) generate::applyOverride(settings, assignment);
+  const Scenario scenario = generate::generateScenario(settings, args.seed);
+  writeOutput(args.output, io::writeScenarioJson(scenario));
+  return 0;
+}
+
+int runEnergy(const EnergyArgs& args) {
+  const Scenario scenario = io::loadScenario(args.scenario);
+  const EnergyModel energy(scenario.uav, scenario.radio);
+  std::string out = "id,data_mb,t_wpt_s,t_collect_s,energy_j\n";
+  for (const Iotd& iotd : scenario.iotds) {
+    const ServiceTimes s = energy.service(iotd.dataBits());
+    // Ids are quoted CSV fields when they hold a comma, quote or line break.
+    std::string id = iotd.id;
+    if (id.find_first_of(",\"\n\r") != std::string::npos) {
+      std::string quoted = "\"";
+      for (char c : id) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+      id = quoted + "\"";
+    }
+    out += fmt::format("{},{},{:.9g},{:.9g},{:.9g}\n", id, iotd.dataMb, s.wptSeconds, s.collectSeconds, s.energyJ);
+  }
+  std::cout << out << std::flush;
+  return 0;
+}
+
+int runPlan(const PlanArgs& args) {
+  const Scenario scenario = io::loadScenario(args.scenario);
+  if (!args.geojson.empty() && !scenario.isGeodetic())
+    throw InputError("--geojson", "", args.geojson, "needs a scenario with lat/lon positions");
+  const ProblemData problem(scenario);
+  heuristics::SolveOptions options;
+  options.seed = args.seed;
+  const Plan plan = heuristics::solveClassical(args.solver, problem, options);
+
+  // Nothing leaves autowpt without passing the independent verifier.
+  const Verification verification = verifyPlan(scenario, plan);
+  if (!verification.ok())
+    throw std::logic_error(fmt::format("solver {} produced a plan the verifier rejects: {}", args.solver,
+                                       verification.violations.front()));
+  const PlanReport report = evaluatePlan(problem, plan);
+
+  writeOutput(args.output, io::writePlanJson(scenario, report));
+  if (!args.map.empty()) render::renderMap(scenario, report, args.map);
+  if (!args.geojson.empty()) io::writeTextFile(args.geojson, io::writePlanGeoJson(scenario, report));
+  const bool toStdout = args.output.empty() || args.output == "-";
+  (toStdout ? std::cerr : std::cout)
+      << fmt::format("{}: {} UAV{}, total energy {:.3f} J (flight {:.3f} J + hover {:.3f} J), {:.1f} m, {:.1f} ms\n",
+                     args.solver, report.uavCount, report.uavCount == 1 ? "" : "s", report.totalEnergyJ,
+                     report.flightEnergyJ, report.hoverEnergyJ, report.totalDistanceM, report.computeMs);
+  return 0;
+}
+
+int runVerify(const VerifyArgs& args) {
+  const Scenario scenario = io::loadScenario(args.scenario);
+  const PlanReport claimed = io::readPlanJson(io::readTextFile(args.plan), args.plan, scenario);
+  const Verification verification = verifyPlan(scenario, claimed);
+  if (verification.ok()) {
+    std::cout << fmt::format("{}: feasible, {} UAV{}, total energy {:.3f} J; every figure checks\n", args.plan,
+                             claimed.uavCount, claimed.uavCount == 1 ? "" : "s", claimed.totalEnergyJ);
+    return 0;
+  }
+  std::cerr << fmt::format("{}: rejected: {}\n", args.plan, verification.violations.front());
+  for (std::size_t k = 1; k < verification.violations.size() && k < 20; ++k)
+    std::cerr << "  also: " << verification.violations[k] << "\n";
+  return 1;
+}
+
+}  // namespace autowpt::cli

@@ -1,0 +1,42 @@
+#pragma once
+// The subcommands of the `autowpt` executable. Each returns the process exit code: 0 success,
+// 1 infeasible plan (verify), 2 bad input (thrown as InputError and mapped in main).
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace autowpt::cli {
+
+struct GenerateArgs {
+  std::string preset = "paper";
+  std::optional<std::size_t> n;
+  std::uint64_t seed = 1;
+  std::vector<std::string> overrides;
+  std::string output;  ///< empty: stdout
+};
+int runGenerate(const GenerateArgs& args);
+
+struct EnergyArgs {
+  std::string scenario;
+};
+int runEnergy(const EnergyArgs& args);
+
+struct PlanArgs {
+  std::string scenario;
+  std::string solver = "nearest";
+  std::uint64_t seed = 1;
+  std::string output;   ///< plan JSON; empty: stdout
+  std::string map;      ///< .svg or .png, optional
+  std::string geojson;  ///< GeoJSON routes, optional (geodetic scenarios)
+};
+int runPlan(const PlanArgs& args);
+
+struct VerifyArgs {
+  std::string scenario;
+  std::string plan;
+};
+int runVerify(const VerifyArgs& args);
+
+}  // namespace autowpt::cli

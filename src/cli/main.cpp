@@ -1,0 +1,80 @@
+// autowpt: plans UAV missions for WPT-assisted IoT fields. A thin layer over the libraries:
+// argument parsing here, the work in cli/Commands.cpp.
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <iostream>
+
+#include "cli/Commands.h"
+#include "system/InputError.h"
+
+namespace {
+
+std::string oneLine(std::string text) {
+  for (char& c : text)
+    if (c == '\n' || c == '\r') c = ' ';
+  while (!text.empty() && text.back() == ' ') text.pop_back();
+  return text;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace autowpt::cli;
+  CLI::App app{"autowpt — UAV mission planning for wireless-power-transfer IoT fields"};
+  app.require_subcommand(1);
+
+  GenerateArgs generate;
+  auto* gen = app.add_subcommand("generate", "Generate a random scenario from a preset");
+  gen->add_option("--preset", generate.preset, "paper or field")->capture_default_str();
+  gen->add_option("--n", generate.n, "Number of IoTDs")->check(CLI::Range(0, 10'000'000));
+  gen->add_option("--seed", generate.seed, "Random seed")->capture_default_str();
+  gen->add_option("--set", generate.overrides, "Override a parameter: key=value (e.g. uav.battery_mah=1800)");
+  gen->add_option("-o,--output", generate.output, "Scenario file to write (default: stdout)");
+
+  EnergyArgs energy;
+  auto* en = app.add_subcommand("energy", "Per-IoTD hover times and energy (CSV)");
+  en->add_option("scenario", energy.scenario, "Scenario file")->required();
+
+  PlanArgs plan;
+  auto* pl = app.add_subcommand("plan", "Plan the UAV missions of a scenario");
+  pl->add_option("scenario", plan.scenario, "Scenario file (.json, .geojson or .vrp)")->required();
+  pl->add_option("--solver", plan.solver, "Planner")->capture_default_str();
+  pl->add_option("--seed", plan.seed, "Random seed")->capture_default_str();
+  pl->add_option("-o,--output", plan.output, "Plan file to write (default: stdout)");
+  pl->add_option("--map", plan.map, "Draw the plan to FILE.svg or FILE.png");
+  pl->add_option("--geojson", plan.geojson, "Also write the routes as GeoJSON (geodetic scenarios)");
+
+  VerifyArgs verify;
+  auto* ve = app.add_subcommand("verify", "Check a plan: exit 0 iff feasible and all figures right");
+  ve->add_option("scenario", verify.scenario, "Scenario file")->required();
+  ve->add_option("plan", verify.plan, "Plan file")->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    std::cout << app.help();
+    return 0;
+  } catch (const CLI::CallForAllHelp&) {
+    std::cout << app.help("", CLI::AppFormatMode::All);
+    return 0;
+  } catch (const CLI::ParseError& error) {
+    std::cerr << "autowpt: " << oneLine(error.what()) << " (see autowpt --help)\n";
+    return 2;
+  }
+
+  try {
+    if (gen->parsed()) return runGenerate(generate);
+    if (en->parsed()) return runEnergy(energy);
+    if (pl->parsed()) return runPlan(plan);
+    if (ve->parsed()) return runVerify(verify);
+  } catch (const autowpt::InputError& error) {
+    std::cerr << oneLine(error.what()) << "\n";
+    return 2;
+  } catch (const std::exception& error) {
+    std::cerr << "autowpt: internal error: " << oneLine(error.what()) << "\n";
+    return 3;
+  }
+  return 2;
+}

@@ -1,0 +1,27 @@
+# autowpt_core: the torch-free core (system model, scenario and plan types, verifier, file
+# formats, generator, classical planners, maps). It builds and tests in seconds.
+add_library(autowpt_core
+  system/EnergyModel.cpp
+  system/Geodesy.cpp
+  system/InputError.cpp
+  system/Scenario.cpp
+  system/ProblemData.cpp
+  system/Plan.cpp
+  system/Verifier.cpp
+  io/JsonFields.cpp
+  io/FileText.cpp
+  io/ScenarioJson.cpp
+  io/GeoJson.cpp
+  io/Cvrplib.cpp
+  io/ScenarioLoader.cpp
+  io/PlanJson.cpp
+  generate/Presets.cpp
+  generate/Generator.cpp
+  heuristics/NearestNeighbour.cpp
+  heuristics/SolverRegistry.cpp
+  render/MapRenderer.cpp
+)
+target_include_directories(autowpt_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(autowpt_core
+  PUBLIC nlohmann_json::nlohmann_json fmt::fmt Boost::headers
+  PRIVATE PkgConfig::CAIRO autowpt_warnings)

@@ -1,0 +1,118 @@
+#include "generate/Presets.h"
+
+#include <fmt/format.h>
+
+#include <charconv>
+#include <functional>
+#include <map>
+
+#include "system/InputError.h"
+
+namespace autowpt::generate {
+
+GeneratorSettings paperPreset() {
+  GeneratorSettings s;
+  s.preset = "paper";
+  s.n = 500;
+  s.regionMin = {0.0, 0.0};
+  s.region = {1000.0, 1000.0};
+  s.depot = {0.0, 0.0};
+  s.uav = UavSpec{};     // Table II values are the UavSpec defaults
+  s.radio = RadioSpec{};
+  s.dataMbMin = 0.2;
+  s.dataMbMax = 1.5;
+  return s;
+}
+
+GeneratorSettings fieldPreset() {
+  GeneratorSettings s;
+  s.preset = "field";
+  s.n = 125;
+  // The paper gives no coordinates. The data center sits near the radio tower on Yuelu
+  // Mountain, Changsha; IoTDs spread over about 3 km (east) × 4 km (north) around it.
+  s.depotGeo = GeoPoint{28.1850, 112.9360};
+  s.depot = {0.0, 0.0};
+  s.regionMin = {-1500.0, -2600.0};
+  s.region = {3000.0, 4000.0};
+  // DJI Matrice 100 with a TB48D battery (Table V): 5700 mAh at 22.8 V.
+  s.uav.speedMps = 10.0;
+  s.uav.altitudeM = 20.0;
+  s.uav.batteryMah = 5700.0;
+  s.uav.batteryVoltageV = 22.8;
+  s.uav.flightPowerW = 250.0;
+  // Hover power = battery energy / 40 minutes of hover time.
+  s.uav.hoverPowerW = units::batteryJoules(5700.0, 22.8) / (40.0 * 60.0);
+  s.uav.wptPowerW = 0.5;
+  s.uav.collectPowerW = 0.5;
+  s.uav.storageMb = 500.0;
+  s.dataMbMin = 10.0;
+  s.dataMbMax = 40.0;
+  s.nameSuffix = "-synthetic";
+  return s;
+}
+
+std::vector<std::string> presetNames() { return {"paper", "field"}; }
+
+GeneratorSettings presetByName(const std::string& name) {
+  if (name == "paper") return paperPreset();
+  if (name == "field") return fieldPreset();
+  throw InputError("--preset", "", name, "is not a known preset (known: paper, field)");
+}
+
+namespace {
+
+using Setter = std::function<void(GeneratorSettings&, double)>;
+
+const std::map<std::string, Setter>& setters() {
+  static const std::map<std::string, Setter> table = {
+      {"n", [](GeneratorSettings& s, double v) { s.n = static_cast<std::size_t>(v); }},
+      {"data_mb_min", [](GeneratorSettings& s, double v) { s.dataMbMin = v; }},
+      {"data_mb_max", [](GeneratorSettings& s, double v) { s.dataMbMax = v; }},
+      {"area.width_m", [](GeneratorSettings& s, double v) { s.region.widthM = v; }},
+      {"area.height_m", [](GeneratorSettings& s, double v) { s.region.heightM = v; }},
+      {"depot.x_m", [](GeneratorSettings& s, double v) { s.depot.x = v; }},
+      {"depot.y_m", [](GeneratorSettings& s, double v) { s.depot.y = v; }},
+      {"uav.speed_mps", [](GeneratorSettings& s, double v) { s.uav.speedMps = v; }},
+      {"uav.altitude_m", [](GeneratorSettings& s, double v) { s.uav.altitudeM = v; }},
+      {"uav.flight_power_w", [](GeneratorSettings& s, double v) { s.uav.flightPowerW = v; }},
+      {"uav.hover_power_w", [](GeneratorSettings& s, double v) { s.uav.hoverPowerW = v; }},
+      {"uav.wpt_power_w", [](GeneratorSettings& s, double v) { s.uav.wptPowerW = v; }},
+      {"uav.collect_power_w", [](GeneratorSettings& s, double v) { s.uav.collectPowerW = v; }},
+      {"uav.battery_mah", [](GeneratorSettings& s, double v) { s.uav.batteryMah = v; }},
+      {"uav.battery_voltage_v", [](GeneratorSettings& s, double v) { s.uav.batteryVoltageV = v; }},
+      {"uav.storage_mb", [](GeneratorSettings& s, double v) { s.uav.storageMb = v; }},
+      {"radio.bandwidth_hz", [](GeneratorSettings& s, double v) { s.radio.bandwidthHz = v; }},
+      {"radio.noise_dbm", [](GeneratorSettings& s, double v) { s.radio.noiseDbm = v; }},
+      {"radio.ref_gain_db", [](GeneratorSettings& s, double v) { s.radio.refGainDb = v; }},
+      {"radio.eh_efficiency", [](GeneratorSettings& s, double v) { s.radio.ehEfficiency = v; }},
+  };
+  return table;
+}
+
+}  // namespace
+
+std::vector<std::string> overrideKeys() {
+  std::vector<std::string> keys;
+  for (const auto& [key, setter] : setters()) keys.push_back(key);
+  return keys;
+}
+
+void applyOverride(GeneratorSettings& settings, const std::string& assignment) {
+  const auto equals = assignment.find('=');
+  if (equals == std::string::npos)
+    throw InputError("--set", "", assignment, "must have the form key=value");
+  const std::string key = assignment.substr(0, equals);
+  const std::string text = assignment.substr(equals + 1);
+  auto it = setters().find(key);
+  if (it == setters().end())
+    throw InputError("--set", key, "", "is not a known key (known: " + fmt::format("{}", fmt::join(overrideKeys(), ", ")) + ")");
+  double value = 0.0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc() || end != text.data() + text.size() || !std::isfinite(value))
+    throw InputError("--set", key, text, "must be a finite number");
+  if (key == "n" && (value < 0.0 || value > 1e7 || value != std::floor(value)))
+    throw InputError("--set", key, text, "must be a whole number from 0 to 10000000");
+  it->second(settings, value);
+}
+
+}  // namespace autowpt::generate

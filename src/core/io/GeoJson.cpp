@@ -1,0 +1,133 @@
+#include "io/GeoJson.h"
+
+#include <fmt/format.h>
+
+#include "generate/Presets.h"
+#include "io/JsonFields.h"
+#include "io/ScenarioJson.h"
+#include "system/Geodesy.h"
+#include "system/InputError.h"
+
+namespace autowpt::io {
+
+bool looksLikeGeoJson(const std::string& text) {
+  // Cheap sniff; the real check is the parser's.
+  const auto limit = std::min<std::size_t>(text.size(), 4096);
+  return text.substr(0, limit).find("\"FeatureCollection\"") != std::string::npos;
+}
+
+namespace {
+
+struct PointFeature {
+  std::string path;
+  GeoPoint position;
+  const Json* properties;
+  std::string featureId;
+};
+
+PointFeature readPointFeature(const Json& feature, const std::string& source, const std::string& path) {
+  const ObjectReader f(feature, source, path);
+  if (f.string("type") != "Feature") f.fail("type", f.string("type"), "must be \"Feature\"");
+  const ObjectReader geometry = f.object("geometry");
+  if (geometry.string("type") != "Point")
+    geometry.fail("type", geometry.string("type"), "must be \"Point\" (autowpt reads IoTDs and the depot as points)");
+  const Json& coordinates = geometry.array("coordinates");
+  if (coordinates.size() < 2 || !coordinates[0].is_number() || !coordinates[1].is_number())
+    geometry.fail("coordinates", coordinates.dump().substr(0, 60), "must be [longitude, latitude]");
+  const Json pair = {{"lat", coordinates[1]}, {"lon", coordinates[0]}};
+  const ObjectReader latLon(pair, source, geometry.fieldPath("coordinates"));
+  PointFeature out{path, readGeoPoint(latLon, "lat", "lon"), nullptr, ""};
+  if (f.has("properties") && !f.required("properties").is_null()) {
+    f.object("properties");  // type check
+    out.properties = &f.required("properties");
+  }
+  if (f.has("id")) {
+    const Json& id = f.required("id");
+    if (id.is_string()) out.featureId = id.get<std::string>();
+    else if (id.is_number_integer()) out.featureId = id.dump();
+  }
+  return out;
+}
+
+}  // namespace
+
+Scenario readScenarioGeoJson(const std::string& text, const std::string& source) {
+  const Json document = parseJson(text, source);
+  const ObjectReader top(document, source, "");
+  if (top.string("type") != "FeatureCollection")
+    top.fail("type", top.string("type"), "must be \"FeatureCollection\"");
+
+  const generate::GeneratorSettings field = generate::fieldPreset();
+  Scenario s;
+  s.name = top.optionalString("name").value_or(nameFromPath(source));
+  s.uav = top.has("uav") ? readUavSpec(top.object("uav")) : field.uav;
+  s.radio = top.has("radio") ? readRadioSpec(top.object("radio")) : field.radio;
+
+  const Json& features = top.array("features");
+  std::vector<PointFeature> points;
+  std::optional<std::size_t> depotIndex;
+  for (std::size_t k = 0; k < features.size(); ++k) {
+    PointFeature point = readPointFeature(features[k], source, fmt::format("features[{}]", k));
+    const ObjectReader props(point.properties ? *point.properties : Json::object(), source, point.path + ".properties");
+    if (props.boolean("depot", false)) {
+      if (depotIndex) props.fail("depot", "true", fmt::format("a second depot (the first is features[{}])", *depotIndex));
+      depotIndex = k;
+    }
+    points.push_back(std::move(point));
+  }
+  if (!depotIndex) top.fail("features", "", "has no feature with \"depot\": true");
+  s.depotGeo = points[*depotIndex].position;
+
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    if (k == *depotIndex) continue;
+    const PointFeature& point = points[k];
+    const ObjectReader props(point.properties ? *point.properties : Json::object(), source, point.path + ".properties");
+    Iotd iotd;
+    if (props.has("id")) {
+      const Json& id = props.required("id");
+      if (id.is_string()) iotd.id = id.get<std::string>();
+      else if (id.is_number_integer()) iotd.id = id.dump();
+      else props.fail("id", id.dump().substr(0, 60), "must be a string or an integer");
+    } else if (!point.featureId.empty()) {
+      iotd.id = point.featureId;
+    } else {
+      props.fail("id", "", "is missing (give each IoTD an id property or a feature id)");
+    }
+    iotd.geo = point.position;
+    iotd.position = geodesy::toLocal(point.position, *s.depotGeo);
+    iotd.dataMb = props.number("data_mb");
+    s.iotds.push_back(std::move(iotd));
+  }
+  validateScenario(s, source);
+  return s;
+}
+
+std::string writePlanGeoJson(const Scenario& scenario, const PlanReport& report) {
+  if (!scenario.isGeodetic()) throw std::invalid_argument("GeoJSON plans need a geodetic scenario");
+  OrderedJson collection;
+  collection["type"] = "FeatureCollection";
+  collection["name"] = report.scenarioName;
+  collection["features"] = OrderedJson::array();
+  auto lonLat = [](GeoPoint p) { return OrderedJson::array({p.lonDeg, p.latDeg}); };
+  for (const RouteReport& route : report.routes) {
+    OrderedJson line = OrderedJson::array();
+    line.push_back(lonLat(*scenario.depotGeo));
+    OrderedJson ids = OrderedJson::array();
+    for (const StopReport& stop : route.stops) {
+      const Iotd& iotd = scenario.iotds[stop.iotd];
+      line.push_back(lonLat(iotd.geo ? *iotd.geo : geodesy::fromLocal(iotd.position, *scenario.depotGeo)));
+      ids.push_back(iotd.id);
+    }
+    line.push_back(lonLat(*scenario.depotGeo));
+    OrderedJson feature;
+    feature["type"] = "Feature";
+    feature["properties"] = {{"uav", route.uav}, {"distance_m", route.distanceM},
+                             {"energy_j", route.energyJ}, {"data_mb", route.dataMb},
+                             {"iotds", ids}};
+    feature["geometry"] = {{"type", "LineString"}, {"coordinates", line}};
+    collection["features"].push_back(std::move(feature));
+  }
+  return collection.dump(1) + "\n";
+}
+
+}  // namespace autowpt::io

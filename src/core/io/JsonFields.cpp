@@ -1,0 +1,133 @@
+#include "io/JsonFields.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "system/InputError.h"
+
+namespace autowpt::io {
+
+Json parseJson(const std::string& text, const std::string& source) {
+  try {
+    return Json::parse(text);
+  } catch (const Json::exception& error) {
+    // nlohmann prefixes "[json.exception.parse_error.101] "; the rest is the useful part.
+    std::string what = error.what();
+    if (auto close = what.find("] "); what.rfind("[json.exception", 0) == 0 && close != std::string::npos)
+      what = what.substr(close + 2);
+    throw InputError(source, "", "", "is not valid JSON: " + what);
+  }
+}
+
+std::string jsonTypeName(const Json& value) {
+  if (value.is_number()) return "number";
+  return value.type_name();
+}
+
+namespace {
+std::string shortDump(const Json& value) {
+  if (value.is_string()) return "\"" + value.get_ref<const std::string&>() + "\"";
+  if (value.is_object()) return "{...}";
+  if (value.is_array()) return "[...]";
+  return value.dump();
+}
+}  // namespace
+
+ObjectReader::ObjectReader(const Json& value, const std::string& source, std::string path)
+    : object_(value), source_(source), path_(std::move(path)) {
+  if (!value.is_object())
+    throw InputError(source_, path_.empty() ? "(top level)" : path_, shortDump(value),
+                     fmt::format("must be an object, not a {}", jsonTypeName(value)));
+}
+
+std::string ObjectReader::fieldPath(std::string_view key) const {
+  return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
+}
+
+void ObjectReader::fail(std::string_view key, const std::string& value, const std::string& why) const {
+  throw InputError(source_, fieldPath(key), value, why);
+}
+
+bool ObjectReader::has(std::string_view key) const { return object_.contains(key); }
+
+const Json& ObjectReader::required(std::string_view key) const {
+  auto it = object_.find(key);
+  if (it == object_.end()) fail(key, "", "is missing");
+  return *it;
+}
+
+double ObjectReader::asNumber(std::string_view key, const Json& value) const {
+  if (!value.is_number())
+    fail(key, shortDump(value), fmt::format("must be a number, not a {}", jsonTypeName(value)));
+  const double number = value.get<double>();
+  if (!std::isfinite(number)) fail(key, value.dump(), "must be a finite number");
+  return number;
+}
+
+double ObjectReader::number(std::string_view key) const { return asNumber(key, required(key)); }
+
+std::optional<double> ObjectReader::optionalNumber(std::string_view key) const {
+  if (!has(key)) return std::nullopt;
+  return asNumber(key, object_.at(key));
+}
+
+double ObjectReader::numberOrUnlimited(std::string_view key) const {
+  const Json& value = required(key);
+  if (value.is_null()) return std::numeric_limits<double>::infinity();
+  return asNumber(key, value);
+}
+
+std::string ObjectReader::string(std::string_view key) const {
+  const Json& value = required(key);
+  if (!value.is_string())
+    fail(key, shortDump(value), fmt::format("must be a string, not a {}", jsonTypeName(value)));
+  return value.get<std::string>();
+}
+
+std::optional<std::string> ObjectReader::optionalString(std::string_view key) const {
+  if (!has(key)) return std::nullopt;
+  return string(key);
+}
+
+bool ObjectReader::boolean(std::string_view key, bool fallback) const {
+  if (!has(key)) return fallback;
+  const Json& value = object_.at(key);
+  if (!value.is_boolean())
+    fail(key, shortDump(value), fmt::format("must be true or false, not a {}", jsonTypeName(value)));
+  return value.get<bool>();
+}
+
+std::int64_t ObjectReader::integer(std::string_view key) const {
+  const Json& value = required(key);
+  if (!value.is_number_integer())
+    fail(key, shortDump(value), "must be an integer");
+  if (value.is_number_unsigned() && value.get<std::uint64_t>() > static_cast<std::uint64_t>(INT64_MAX))
+    fail(key, value.dump(), "is too large");
+  return value.get<std::int64_t>();
+}
+
+ObjectReader ObjectReader::object(std::string_view key) const {
+  return ObjectReader(required(key), source_, fieldPath(key));
+}
+
+const Json& ObjectReader::array(std::string_view key) const {
+  const Json& value = required(key);
+  if (!value.is_array())
+    fail(key, shortDump(value), fmt::format("must be an array, not a {}", jsonTypeName(value)));
+  return value;
+}
+
+void ObjectReader::allowOnly(std::initializer_list<std::string_view> known) const {
+  for (const auto& [key, value] : object_.items()) {
+    bool isKnown = false;
+    for (std::string_view k : known) isKnown = isKnown || k == key;
+    if (!isKnown) {
+      std::string list;
+      for (std::string_view k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+      fail(key, "", "is not a known field (known: " + list + ")");
+    }
+  }
+}
+
+}  // namespace autowpt::io

@@ -1,0 +1,116 @@
+#include "io/PlanJson.h"
+
+#include <fmt/format.h>
+
+#include <unordered_map>
+
+#include "io/JsonFields.h"
+#include "system/InputError.h"
+
+namespace autowpt::io {
+
+namespace {
+constexpr std::string_view kFormat = "autowpt-plan";
+}
+
+std::string writePlanJson(const Scenario& scenario, const PlanReport& report) {
+  OrderedJson j;
+  j["format"] = kFormat;
+  j["version"] = 1;
+  j["scenario"] = report.scenarioName;
+  j["solver"] = report.solver;
+  j["model"] = report.model;
+  j["uav_count"] = report.uavCount;
+  j["total_energy_j"] = report.totalEnergyJ;
+  j["flight_energy_j"] = report.flightEnergyJ;
+  j["hover_energy_j"] = report.hoverEnergyJ;
+  j["total_distance_m"] = report.totalDistanceM;
+  j["compute_ms"] = report.computeMs;
+  j["routes"] = OrderedJson::array();
+  for (const RouteReport& route : report.routes) {
+    OrderedJson r;
+    r["uav"] = route.uav;
+    r["iotds"] = OrderedJson::array();
+    for (const StopReport& stop : route.stops) r["iotds"].push_back(scenario.iotds[stop.iotd].id);
+    r["distance_m"] = route.distanceM;
+    r["energy_j"] = route.energyJ;
+    r["data_mb"] = route.dataMb;
+    r["duration_s"] = route.durationS;
+    r["stops"] = OrderedJson::array();
+    for (const StopReport& stop : route.stops) {
+      OrderedJson s;
+      s["id"] = scenario.iotds[stop.iotd].id;
+      s["t_wpt_s"] = stop.wptSeconds;
+      s["t_collect_s"] = stop.collectSeconds;
+      s["energy_j"] = stop.energyJ;
+      r["stops"].push_back(std::move(s));
+    }
+    j["routes"].push_back(std::move(r));
+  }
+  return j.dump(1) + "\n";
+}
+
+PlanReport readPlanJson(const std::string& text, const std::string& source, const Scenario& scenario) {
+  const Json document = parseJson(text, source);
+  const ObjectReader top(document, source, "");
+  top.allowOnly({"format", "version", "scenario", "solver", "model", "uav_count", "total_energy_j",
+                 "flight_energy_j", "hover_energy_j", "total_distance_m", "compute_ms", "routes"});
+  if (const std::string format = top.string("format"); format != kFormat)
+    top.fail("format", "\"" + format + "\"", fmt::format("must be \"{}\"", kFormat));
+  if (const auto version = top.integer("version"); version != 1)
+    top.fail("version", std::to_string(version), "is not supported (this autowpt reads version 1)");
+
+  PlanReport report;
+  report.scenarioName = top.string("scenario");
+  if (report.scenarioName != scenario.name)
+    top.fail("scenario", report.scenarioName, fmt::format("names another scenario than \"{}\"", printableValue(scenario.name)));
+  report.solver = top.optionalString("solver").value_or("");
+  report.model = top.optionalString("model").value_or("");
+  const std::int64_t uavCount = top.integer("uav_count");
+  if (uavCount < 0 || uavCount > 100'000'000) top.fail("uav_count", std::to_string(uavCount), "is out of range");
+  report.uavCount = static_cast<int>(uavCount);
+  report.totalEnergyJ = top.number("total_energy_j");
+  report.flightEnergyJ = top.number("flight_energy_j");
+  report.hoverEnergyJ = top.number("hover_energy_j");
+  report.totalDistanceM = top.number("total_distance_m");
+  report.computeMs = top.optionalNumber("compute_ms").value_or(0.0);
+
+  std::unordered_map<std::string, std::size_t> indexOf;
+  indexOf.reserve(scenario.iotds.size());
+  for (std::size_t i = 0; i < scenario.iotds.size(); ++i) indexOf.emplace(scenario.iotds[i].id, i);
+
+  const Json& routes = top.array("routes");
+  for (std::size_t r = 0; r < routes.size(); ++r) {
+    const ObjectReader route(routes[r], source, fmt::format("routes[{}]", r));
+    route.allowOnly({"uav", "iotds", "distance_m", "energy_j", "data_mb", "duration_s", "stops"});
+    RouteReport out;
+    const std::int64_t uav = route.integer("uav");
+    if (uav < 0 || uav > 100'000'000) route.fail("uav", std::to_string(uav), "is out of range");
+    out.uav = static_cast<int>(uav);
+    out.distanceM = route.number("distance_m");
+    out.energyJ = route.number("energy_j");
+    out.dataMb = route.number("data_mb");
+    out.durationS = route.number("duration_s");
+    const Json& ids = route.array("iotds");
+    const Json& stops = route.array("stops");
+    if (stops.size() != ids.size())
+      route.fail("stops", std::to_string(stops.size()), fmt::format("must have one entry per IoTD ({})", ids.size()));
+    for (std::size_t k = 0; k < ids.size(); ++k) {
+      const std::string field = route.fieldPath(fmt::format("iotds[{}]", k));
+      if (!ids[k].is_string())
+        throw InputError(source, field, ids[k].dump().substr(0, 60), fmt::format("must be a string, not a {}", jsonTypeName(ids[k])));
+      const std::string& id = ids[k].get_ref<const std::string&>();
+      auto it = indexOf.find(id);
+      if (it == indexOf.end()) throw InputError(source, field, id, "names an IoTD the scenario does not have");
+      const ObjectReader stop(stops[k], source, route.fieldPath(fmt::format("stops[{}]", k)));
+      stop.allowOnly({"id", "t_wpt_s", "t_collect_s", "energy_j"});
+      if (auto stopId = stop.optionalString("id"); stopId && *stopId != id)
+        stop.fail("id", *stopId, fmt::format("does not match iotds[{}] (\"{}\")", k, printableValue(id)));
+      out.stops.push_back({it->second, stop.number("t_wpt_s"), stop.number("t_collect_s"), stop.number("energy_j")});
+    }
+    report.routes.push_back(std::move(out));
+  }
+  return report;
+}
+
+}  // namespace autowpt::io

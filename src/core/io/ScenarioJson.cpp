@@ -1,0 +1,197 @@
+#include "io/ScenarioJson.h"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+
+#include "system/Geodesy.h"
+#include "system/InputError.h"
+
+namespace autowpt::io {
+
+std::string nameFromPath(const std::string& path) {
+  return std::filesystem::path(path).stem().string();
+}
+
+UavSpec readUavSpec(const ObjectReader& r) {
+  r.allowOnly({"speed_mps", "altitude_m", "flight_power_w", "hover_power_w", "wpt_power_w",
+               "collect_power_w", "battery_mah", "battery_voltage_v", "storage_mb"});
+  UavSpec uav;
+  uav.speedMps = r.number("speed_mps");
+  uav.altitudeM = r.number("altitude_m");
+  uav.flightPowerW = r.number("flight_power_w");
+  uav.hoverPowerW = r.number("hover_power_w");
+  uav.wptPowerW = r.number("wpt_power_w");
+  uav.collectPowerW = r.number("collect_power_w");
+  uav.batteryMah = r.numberOrUnlimited("battery_mah");
+  uav.batteryVoltageV = r.number("battery_voltage_v");
+  uav.storageMb = r.number("storage_mb");
+  return uav;
+}
+
+RadioSpec readRadioSpec(const ObjectReader& r) {
+  r.allowOnly({"bandwidth_hz", "noise_dbm", "ref_gain_db", "eh_efficiency"});
+  RadioSpec radio;
+  radio.bandwidthHz = r.number("bandwidth_hz");
+  radio.noiseDbm = r.number("noise_dbm");
+  radio.refGainDb = r.number("ref_gain_db");
+  radio.ehEfficiency = r.number("eh_efficiency");
+  return radio;
+}
+
+GeoPoint readGeoPoint(const ObjectReader& r, std::string_view latKey, std::string_view lonKey) {
+  GeoPoint p{r.number(latKey), r.number(lonKey)};
+  if (p.latDeg < -90.0 || p.latDeg > 90.0)
+    r.fail(latKey, fmt::format("{}", p.latDeg), "must be a latitude between -90 and 90 degrees");
+  if (p.lonDeg < -180.0 || p.lonDeg > 180.0)
+    r.fail(lonKey, fmt::format("{}", p.lonDeg), "must be a longitude between -180 and 180 degrees");
+  return p;
+}
+
+namespace {
+
+constexpr std::string_view kFormat = "autowpt-scenario";
+constexpr std::string_view kEuclideanRule = "euclidean";
+constexpr std::string_view kRoundedRule = "cvrplib-rounded";
+
+void readHeader(const ObjectReader& top, std::string_view format) {
+  const std::string found = top.string("format");
+  if (found != format) top.fail("format", "\"" + found + "\"", fmt::format("must be \"{}\"", format));
+  const std::int64_t version = top.integer("version");
+  if (version != 1) top.fail("version", std::to_string(version), "is not supported (this autowpt reads version 1)");
+}
+
+}  // namespace
+
+Scenario readScenarioJson(const std::string& text, const std::string& source) {
+  const Json document = parseJson(text, source);
+  const ObjectReader top(document, source, "");
+  top.allowOnly({"format", "version", "name", "area", "depot", "uav", "radio", "iotds", "distance_rule"});
+  readHeader(top, kFormat);
+
+  Scenario s;
+  if (auto rule = top.optionalString("distance_rule")) {
+    if (*rule == kRoundedRule) s.distanceRule = DistanceRule::RoundedEuclidean;
+    else if (*rule != kEuclideanRule)
+      top.fail("distance_rule", "\"" + *rule + "\"",
+               fmt::format("must be \"{}\" or \"{}\"", kEuclideanRule, kRoundedRule));
+  }
+  s.name = top.optionalString("name").value_or(nameFromPath(source));
+  if (top.has("area")) {
+    const ObjectReader area = top.object("area");
+    area.allowOnly({"width_m", "height_m"});
+    s.area = Area{area.number("width_m"), area.number("height_m")};
+  }
+  const ObjectReader depot = top.object("depot");
+  const bool geodetic = depot.has("lat") || depot.has("lon");
+  if (geodetic) {
+    depot.allowOnly({"lat", "lon"});
+    s.depotGeo = readGeoPoint(depot, "lat", "lon");
+    if (s.area) top.fail("area", "{...}", "cannot be combined with a geodetic (lat/lon) depot");
+  } else {
+    depot.allowOnly({"x_m", "y_m"});
+    s.depot = {depot.number("x_m"), depot.number("y_m")};
+  }
+  s.uav = readUavSpec(top.object("uav"));
+  s.radio = readRadioSpec(top.object("radio"));
+
+  const Json& iotds = top.array("iotds");
+  s.iotds.reserve(iotds.size());
+  for (std::size_t i = 0; i < iotds.size(); ++i) {
+    const ObjectReader r(iotds[i], source, fmt::format("iotds[{}]", i));
+    Iotd iotd;
+    iotd.id = r.string("id");
+    if (geodetic) {
+      r.allowOnly({"id", "lat", "lon", "data_mb"});
+      iotd.geo = readGeoPoint(r, "lat", "lon");
+      iotd.position = geodesy::toLocal(*iotd.geo, *s.depotGeo);
+    } else {
+      r.allowOnly({"id", "x_m", "y_m", "data_mb"});
+      iotd.position = {r.number("x_m"), r.number("y_m")};
+    }
+    iotd.dataMb = r.number("data_mb");
+    s.iotds.push_back(std::move(iotd));
+  }
+  validateScenario(s, source);
+  return s;
+}
+
+OrderedJson uavSpecJson(const UavSpec& u) {
+  OrderedJson j;
+  j["speed_mps"] = u.speedMps;
+  j["altitude_m"] = u.altitudeM;
+  j["flight_power_w"] = u.flightPowerW;
+  j["hover_power_w"] = u.hoverPowerW;
+  j["wpt_power_w"] = u.wptPowerW;
+  j["collect_power_w"] = u.collectPowerW;
+  j["battery_mah"] = u.hasBatteryLimit() ? OrderedJson(u.batteryMah) : OrderedJson(nullptr);
+  j["battery_voltage_v"] = u.batteryVoltageV;
+  j["storage_mb"] = u.storageMb;
+  return j;
+}
+
+OrderedJson radioSpecJson(const RadioSpec& r) {
+  OrderedJson j;
+  j["bandwidth_hz"] = r.bandwidthHz;
+  j["noise_dbm"] = r.noiseDbm;
+  j["ref_gain_db"] = r.refGainDb;
+  j["eh_efficiency"] = r.ehEfficiency;
+  return j;
+}
+
+namespace {
+/// `{"a": 1, "b": 2}` on one line, readable in diffs.
+std::string inlineObject(const OrderedJson& object) {
+  std::string out = "{";
+  bool first = true;
+  for (const auto& [key, value] : object.items()) {
+    out += (first ? "" : ", ") + OrderedJson(key).dump() + ": " + value.dump();
+    first = false;
+  }
+  return out + "}";
+}
+}  // namespace
+
+std::string writeScenarioJson(const Scenario& s) {
+  OrderedJson depot;
+  if (s.depotGeo) {
+    depot["lat"] = s.depotGeo->latDeg;
+    depot["lon"] = s.depotGeo->lonDeg;
+  } else {
+    depot["x_m"] = s.depot.x;
+    depot["y_m"] = s.depot.y;
+  }
+  std::string out = "{\n";
+  out += fmt::format(" \"format\": \"{}\",\n \"version\": 1,\n", kFormat);
+  out += " \"name\": " + OrderedJson(s.name).dump() + ",\n";
+  if (s.distanceRule == DistanceRule::RoundedEuclidean)
+    out += fmt::format(" \"distance_rule\": \"{}\",\n", kRoundedRule);
+  if (s.area) {
+    OrderedJson area;
+    area["width_m"] = s.area->widthM;
+    area["height_m"] = s.area->heightM;
+    out += " \"area\": " + inlineObject(area) + ",\n";
+  }
+  out += " \"depot\": " + inlineObject(depot) + ",\n";
+  out += " \"uav\": " + inlineObject(uavSpecJson(s.uav)) + ",\n";
+  out += " \"radio\": " + inlineObject(radioSpecJson(s.radio)) + ",\n";
+  out += " \"iotds\": [";
+  for (std::size_t i = 0; i < s.iotds.size(); ++i) {
+    const Iotd& iotd = s.iotds[i];
+    OrderedJson j;
+    j["id"] = iotd.id;
+    if (iotd.geo) {
+      j["lat"] = iotd.geo->latDeg;
+      j["lon"] = iotd.geo->lonDeg;
+    } else {
+      j["x_m"] = iotd.position.x;
+      j["y_m"] = iotd.position.y;
+    }
+    j["data_mb"] = iotd.dataMb;
+    out += (i == 0 ? "\n  " : ",\n  ") + inlineObject(j);
+  }
+  out += s.iotds.empty() ? "]\n}\n" : "\n ]\n}\n";
+  return out;
+}
+
+}  // namespace autowpt::io

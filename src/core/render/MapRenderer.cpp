@@ -1,0 +1,272 @@
+#include "render/MapRenderer.h"
+
+#include <cairo-svg.h>
+#include <cairo.h>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+
+#include "system/InputError.h"
+
+namespace autowpt::render {
+
+namespace {
+
+struct Rgb {
+  double r, g, b;
+};
+
+// Tableau 10: distinct, print-safe colours; repeated with dashes beyond ten UAVs.
+constexpr std::array<Rgb, 10> kPalette = {{{0.122, 0.467, 0.706}, {1.000, 0.498, 0.055},
+                                           {0.173, 0.627, 0.173}, {0.839, 0.153, 0.157},
+                                           {0.580, 0.404, 0.741}, {0.549, 0.337, 0.294},
+                                           {0.890, 0.467, 0.761}, {0.498, 0.498, 0.498},
+                                           {0.737, 0.741, 0.133}, {0.090, 0.745, 0.812}}};
+
+constexpr double kWidthPx = 1280, kHeightPx = 900;
+constexpr double kPlotLeft = 80, kPlotTop = 70, kPlotSize = 780;  // square plot box
+constexpr double kLegendLeft = kPlotLeft + kPlotSize + 40;
+constexpr std::size_t kMaxLegendRows = 24;
+
+/// Maps scenario metres into the plot box, equal scale on both axes.
+class Frame {
+ public:
+  Frame(const Scenario& s) {
+    if (s.area) {
+      lo_ = {0.0, 0.0};
+      hi_ = {s.area->widthM, s.area->heightM};
+    } else {
+      lo_ = hi_ = s.depot;
+      for (const Iotd& i : s.iotds) {
+        lo_ = {std::min(lo_.x, i.position.x), std::min(lo_.y, i.position.y)};
+        hi_ = {std::max(hi_.x, i.position.x), std::max(hi_.y, i.position.y)};
+      }
+      const double pad = 0.04 * std::max({hi_.x - lo_.x, hi_.y - lo_.y, 1.0});
+      lo_ = {lo_.x - pad, lo_.y - pad};
+      hi_ = {hi_.x + pad, hi_.y + pad};
+    }
+    const double span = std::max({hi_.x - lo_.x, hi_.y - lo_.y, 1e-9});
+    scale_ = kPlotSize / span;
+    // Centre the smaller side inside the square box.
+    offsetX_ = kPlotLeft + (kPlotSize - (hi_.x - lo_.x) * scale_) / 2;
+    offsetY_ = kPlotTop + (kPlotSize - (hi_.y - lo_.y) * scale_) / 2;
+  }
+  double x(double metres) const { return offsetX_ + (metres - lo_.x) * scale_; }
+  double y(double metres) const { return offsetY_ + (hi_.y - metres) * scale_; }  // north up
+  Point lo() const { return lo_; }
+  Point hi() const { return hi_; }
+  double scale() const { return scale_; }
+
+ private:
+  Point lo_, hi_;
+  double scale_, offsetX_, offsetY_;
+};
+
+/// A tick spacing of 1, 2 or 5 × 10^k giving about `count` ticks over `span`.
+double niceStep(double span, int count) {
+  const double raw = span / count;
+  const double magnitude = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 5.0})
+    if (raw <= m * magnitude) return m * magnitude;
+  return 10.0 * magnitude;
+}
+
+std::string kilojoules(double joules) { return fmt::format("{:.1f} kJ", joules / 1000.0); }
+std::string metres(double m) { return m >= 10000.0 ? fmt::format("{:.1f} km", m / 1000.0) : fmt::format("{:.0f} m", m); }
+
+class Painter {
+ public:
+  explicit Painter(cairo_t* cr) : cr_(cr) {
+    cairo_select_font_face(cr_, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  }
+  void colour(Rgb c, double alpha = 1.0) { cairo_set_source_rgba(cr_, c.r, c.g, c.b, alpha); }
+  void text(double x, double y, const std::string& s, double size, bool bold = false, double alignRight = 0.0) {
+    cairo_select_font_face(cr_, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL,
+                           bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
+    cairo_set_font_size(cr_, size);
+    cairo_text_extents_t ext;
+    cairo_text_extents(cr_, s.c_str(), &ext);
+    cairo_move_to(cr_, x - alignRight * ext.x_advance, y);
+    cairo_show_text(cr_, s.c_str());
+  }
+  cairo_t* cr() const { return cr_; }
+
+ private:
+  cairo_t* cr_;
+};
+
+void drawAxes(Painter& p, const Frame& f, const Scenario& s) {
+  cairo_t* cr = p.cr();
+  const Point lo = f.lo(), hi = f.hi();
+  // Area (or bounding box) background.
+  p.colour({0.975, 0.98, 0.99});
+  cairo_rectangle(cr, f.x(lo.x), f.y(hi.y), (hi.x - lo.x) * f.scale(), (hi.y - lo.y) * f.scale());
+  cairo_fill(cr);
+  const double step = niceStep(std::max(hi.x - lo.x, hi.y - lo.y), 8);
+  cairo_set_line_width(cr, 0.6);
+  for (double gx = std::ceil(lo.x / step) * step; gx <= hi.x + 1e-9; gx += step) {
+    p.colour({0.85, 0.87, 0.9});
+    cairo_move_to(cr, f.x(gx), f.y(lo.y));
+    cairo_line_to(cr, f.x(gx), f.y(hi.y));
+    cairo_stroke(cr);
+    p.colour({0.3, 0.3, 0.3});
+    p.text(f.x(gx), f.y(lo.y) + 18, fmt::format("{:g}", gx), 11, false, 0.5);
+  }
+  for (double gy = std::ceil(lo.y / step) * step; gy <= hi.y + 1e-9; gy += step) {
+    p.colour({0.85, 0.87, 0.9});
+    cairo_move_to(cr, f.x(lo.x), f.y(gy));
+    cairo_line_to(cr, f.x(hi.x), f.y(gy));
+    cairo_stroke(cr);
+    p.colour({0.3, 0.3, 0.3});
+    p.text(f.x(lo.x) - 6, f.y(gy) + 4, fmt::format("{:g}", gy), 11, false, 1.0);
+  }
+  p.colour({0.25, 0.25, 0.3});
+  cairo_set_line_width(cr, 1.2);
+  cairo_rectangle(cr, f.x(lo.x), f.y(hi.y), (hi.x - lo.x) * f.scale(), (hi.y - lo.y) * f.scale());
+  cairo_stroke(cr);
+  const bool geodetic = s.isGeodetic();
+  p.text(f.x((lo.x + hi.x) / 2), f.y(lo.y) + 40, geodetic ? "east of the data center (m)" : "x (m)", 13, false, 0.5);
+  cairo_save(cr);
+  cairo_translate(cr, f.x(lo.x) - 58, f.y((lo.y + hi.y) / 2));
+  cairo_rotate(cr, -M_PI / 2);
+  p.text(0, 0, geodetic ? "north of the data center (m)" : "y (m)", 13, false, 0.5);
+  cairo_restore(cr);
+}
+
+void renderTo(cairo_t* cr, const Scenario& s, const PlanReport& report) {
+  Painter p(cr);
+  p.colour({1, 1, 1});
+  cairo_paint(cr);
+  const Frame f(s);
+  drawAxes(p, f, s);
+
+  std::vector<int> routeOf(s.iotds.size(), -1);
+  for (std::size_t r = 0; r < report.routes.size(); ++r)
+    for (const StopReport& stop : report.routes[r].stops)
+      if (stop.iotd < routeOf.size()) routeOf[stop.iotd] = static_cast<int>(r);
+
+  // Routes first, markers on top.
+  cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+  for (std::size_t r = 0; r < report.routes.size(); ++r) {
+    const RouteReport& route = report.routes[r];
+    p.colour(kPalette[r % kPalette.size()], 0.9);
+    cairo_set_line_width(cr, 1.6);
+    const double dash[] = {6.0, 3.0};
+    cairo_set_dash(cr, dash, (r / kPalette.size()) % 2 == 1 ? 2 : 0, 0);
+    cairo_move_to(cr, f.x(s.depot.x), f.y(s.depot.y));
+    for (const StopReport& stop : route.stops) {
+      const Point q = s.iotds[stop.iotd].position;
+      cairo_line_to(cr, f.x(q.x), f.y(q.y));
+    }
+    cairo_line_to(cr, f.x(s.depot.x), f.y(s.depot.y));
+    cairo_stroke(cr);
+  }
+  cairo_set_dash(cr, nullptr, 0, 0);
+
+  double maxData = 0.0;
+  for (const Iotd& i : s.iotds) maxData = std::max(maxData, i.dataMb);
+  auto radius = [&](double dataMb) { return 2.0 + 4.0 * std::sqrt(maxData > 0 ? dataMb / maxData : 0.0); };
+  for (std::size_t i = 0; i < s.iotds.size(); ++i) {
+    const Point q = s.iotds[i].position;
+    const Rgb c = routeOf[i] >= 0 ? kPalette[static_cast<std::size_t>(routeOf[i]) % kPalette.size()] : Rgb{0.6, 0.6, 0.6};
+    cairo_arc(cr, f.x(q.x), f.y(q.y), radius(s.iotds[i].dataMb), 0, 2 * M_PI);
+    p.colour(c, 0.85);
+    cairo_fill_preserve(cr);
+    p.colour({0.15, 0.15, 0.15}, 0.8);
+    cairo_set_line_width(cr, 0.6);
+    cairo_stroke(cr);
+  }
+  // Data center.
+  const double dx = f.x(s.depot.x), dy = f.y(s.depot.y);
+  p.colour({0.05, 0.05, 0.1});
+  cairo_rectangle(cr, dx - 7, dy - 7, 14, 14);
+  cairo_fill(cr);
+  p.colour({1, 1, 1});
+  cairo_rectangle(cr, dx - 3, dy - 3, 6, 6);
+  cairo_fill(cr);
+
+  // Title.
+  p.colour({0.1, 0.1, 0.12});
+  p.text(kPlotLeft, 32, fmt::format("{} — {}", s.name, report.solver.empty() ? "plan" : report.solver), 20, true);
+  p.text(kPlotLeft, 55,
+         fmt::format("{} IoTDs · {} UAV{} · total energy {} (flight {} + hover {}) · flight {}",
+                     s.iotds.size(), report.uavCount, report.uavCount == 1 ? "" : "s",
+                     kilojoules(report.totalEnergyJ), kilojoules(report.flightEnergyJ),
+                     kilojoules(report.hoverEnergyJ), metres(report.totalDistanceM)),
+         13);
+
+  // Legend: one row per UAV.
+  double y = kPlotTop + 10;
+  p.text(kLegendLeft, y, fmt::format("{} UAV{}", report.uavCount, report.uavCount == 1 ? "" : "s"), 16, true);
+  y += 22;
+  p.text(kLegendLeft, y, fmt::format("total {}", kilojoules(report.totalEnergyJ)), 13, true);
+  y += 26;
+  const double batteryJ = s.uav.batteryJoules();
+  for (std::size_t r = 0; r < report.routes.size() && r < kMaxLegendRows; ++r) {
+    const RouteReport& route = report.routes[r];
+    p.colour(kPalette[r % kPalette.size()]);
+    cairo_rectangle(cr, kLegendLeft, y - 10, 22, 10);
+    cairo_fill(cr);
+    p.colour({0.1, 0.1, 0.12});
+    p.text(kLegendLeft + 30, y, fmt::format("UAV {}: {} IoTDs, {}", route.uav, route.stops.size(), metres(route.distanceM)), 12);
+    const std::string battery = std::isfinite(batteryJ) ? fmt::format(" ({:.0f}% battery)", 100.0 * route.energyJ / batteryJ) : "";
+    p.text(kLegendLeft + 30, y + 15, kilojoules(route.energyJ) + battery + fmt::format(", {:.1f} MB", route.dataMb), 11);
+    y += 34;
+  }
+  if (report.routes.size() > kMaxLegendRows) {
+    p.text(kLegendLeft, y, fmt::format("… and {} more UAVs", report.routes.size() - kMaxLegendRows), 12);
+    y += 24;
+  }
+  // Marker key.
+  y += 10;
+  p.colour({0.1, 0.1, 0.12});
+  p.text(kLegendLeft, y, "IoTD data", 12, true);
+  y += 18;
+  for (double fraction : {0.15, 0.5, 1.0}) {
+    cairo_arc(cr, kLegendLeft + 8, y - 4, radius(fraction * maxData), 0, 2 * M_PI);
+    p.colour({0.6, 0.6, 0.6}, 0.85);
+    cairo_fill(cr);
+    p.colour({0.1, 0.1, 0.12});
+    p.text(kLegendLeft + 24, y, fmt::format("{:.2f} MB", fraction * maxData), 11);
+    y += 18;
+  }
+  p.colour({0.05, 0.05, 0.1});
+  cairo_rectangle(cr, kLegendLeft + 2, y - 10, 12, 12);
+  cairo_fill(cr);
+  p.text(kLegendLeft + 24, y, "data center", 11);
+}
+
+bool endsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+}  // namespace
+
+void renderMap(const Scenario& scenario, const PlanReport& report, const std::string& path) {
+  const bool svg = endsWith(path, ".svg");
+  if (!svg && !endsWith(path, ".png"))
+    throw InputError("--map", "", path, "must end in .svg or .png");
+  using SurfacePtr = std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)>;
+  SurfacePtr surface(svg ? cairo_svg_surface_create(path.c_str(), kWidthPx, kHeightPx)
+                         : cairo_image_surface_create(CAIRO_FORMAT_ARGB32, static_cast<int>(kWidthPx), static_cast<int>(kHeightPx)),
+                     &cairo_surface_destroy);
+  if (cairo_surface_status(surface.get()) != CAIRO_STATUS_SUCCESS)
+    throw std::runtime_error(fmt::format("{}: cannot create the map: {}", path,
+                                         cairo_status_to_string(cairo_surface_status(surface.get()))));
+  {
+    std::unique_ptr<cairo_t, decltype(&cairo_destroy)> cr(cairo_create(surface.get()), &cairo_destroy);
+    renderTo(cr.get(), scenario, report);
+  }
+  cairo_status_t status = CAIRO_STATUS_SUCCESS;
+  if (!svg) status = cairo_surface_write_to_png(surface.get(), path.c_str());
+  cairo_surface_finish(surface.get());
+  if (status == CAIRO_STATUS_SUCCESS) status = cairo_surface_status(surface.get());
+  if (status != CAIRO_STATUS_SUCCESS)
+    throw std::runtime_error(fmt::format("{}: cannot write the map: {}", path, cairo_status_to_string(status)));
+}
+
+}  // namespace autowpt::render

@@ -1,0 +1,65 @@
+#pragma once
+// Plans (SPEC §1, §7): which IoTDs each UAV serves and in what order, and the full report of
+// what such a plan costs, as written to and read from plan files.
+
+#include <string>
+#include <vector>
+
+#include "system/ProblemData.h"
+
+namespace autowpt {
+
+/// One UAV's route: IoTD indices (into Scenario::iotds) in visiting order, depot → … → depot.
+struct Route {
+  std::vector<std::size_t> iotds;
+  bool operator==(const Route&) const = default;
+};
+
+/// What a solver produces.
+struct Plan {
+  std::vector<Route> routes;
+  std::string solver;
+  std::string model;        ///< model file for neural solvers, empty otherwise
+  double computeMs = 0.0;   ///< wall time the solver took
+};
+
+struct StopReport {
+  std::size_t iotd = 0;
+  double wptSeconds = 0.0;
+  double collectSeconds = 0.0;
+  double energyJ = 0.0;
+};
+
+struct RouteReport {
+  int uav = 0;               ///< 1-based UAV number
+  std::vector<StopReport> stops;
+  double distanceM = 0.0;
+  double energyJ = 0.0;      ///< P^F·L/v + Σ e_i
+  double dataMb = 0.0;
+  double durationS = 0.0;    ///< L/v + Σ (T^E + T^C)
+};
+
+/// Every figure of a plan file; what evaluatePlan computes and what a plan file claims.
+struct PlanReport {
+  std::string scenarioName;
+  std::string solver;
+  std::string model;
+  int uavCount = 0;
+  double totalEnergyJ = 0.0;
+  double flightEnergyJ = 0.0;
+  double hoverEnergyJ = 0.0;
+  double totalDistanceM = 0.0;
+  double computeMs = 0.0;
+  std::vector<RouteReport> routes;
+
+  /// The plan itself (routes as IoTD index sequences), without the figures.
+  Plan plan() const;
+};
+
+/// Length of depot → route → depot under the scenario's distance rule, metres.
+double routeDistance(const ProblemData& problem, const std::vector<std::size_t>& iotds);
+
+/// Computes every figure of `plan` from the scenario alone. Indices must be valid.
+PlanReport evaluatePlan(const ProblemData& problem, const Plan& plan);
+
+}  // namespace autowpt

@@ -1,0 +1,159 @@
+#include "system/Scenario.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <unordered_map>
+
+#include "system/EnergyModel.h"
+#include "system/InputError.h"
+
+namespace autowpt {
+
+double Scenario::distance(Point a, Point b) const {
+  const double d = std::hypot(a.x - b.x, a.y - b.y);
+  return distanceRule == DistanceRule::RoundedEuclidean ? std::floor(d + 0.5) : d;
+}
+
+Point Scenario::frameOrigin() const {
+  if (area) return {0.0, 0.0};
+  Point lo = depot;
+  for (const Iotd& iotd : iotds) {
+    lo.x = std::min(lo.x, iotd.position.x);
+    lo.y = std::min(lo.y, iotd.position.y);
+  }
+  return lo;
+}
+
+double Scenario::scaleM() const {
+  if (area) return std::max(area->widthM, area->heightM);
+  const Point lo = frameOrigin();
+  Point hi = depot;
+  for (const Iotd& iotd : iotds) {
+    hi.x = std::max(hi.x, iotd.position.x);
+    hi.y = std::max(hi.y, iotd.position.y);
+  }
+  const double side = std::max(hi.x - lo.x, hi.y - lo.y);
+  return side > 0.0 ? side : 1.0;  // a lone depot still needs a unit to normalise by
+}
+
+namespace {
+
+std::string number(double value) { return fmt::format("{}", value); }
+
+class FieldChecker {
+ public:
+  explicit FieldChecker(const std::string& source) : source_(source) {}
+
+  void finite(const std::string& field, double value) const {
+    if (!std::isfinite(value)) fail(field, value, "must be a finite number");
+  }
+  void positive(const std::string& field, double value) const {
+    finite(field, value);
+    if (!(value > 0.0)) fail(field, value, "must be greater than 0");
+  }
+  void nonNegative(const std::string& field, double value) const {
+    finite(field, value);
+    if (value < 0.0) fail(field, value, "must not be negative");
+  }
+  void coordinate(const std::string& field, double value) const {
+    finite(field, value);
+    if (std::abs(value) > kMaxCoordinateM)
+      fail(field, value, fmt::format("must lie within ±{} m of the origin", kMaxCoordinateM));
+  }
+  [[noreturn]] void fail(const std::string& field, double value, const std::string& why) const {
+    throw InputError(source_, field, number(value), why);
+  }
+  [[noreturn]] void fail(const std::string& field, const std::string& value,
+                         const std::string& why) const {
+    throw InputError(source_, field, value, why);
+  }
+
+ private:
+  const std::string& source_;
+};
+
+void checkInsideArea(const FieldChecker& check, const std::string& field, Point p,
+                     const std::optional<Area>& area) {
+  if (!area) return;
+  const double slack = 1e-9 * std::max(area->widthM, area->heightM);
+  if (p.x < -slack || p.x > area->widthM + slack)
+    check.fail(field + ".x_m", p.x, fmt::format("lies outside the area (0 … {} m)", area->widthM));
+  if (p.y < -slack || p.y > area->heightM + slack)
+    check.fail(field + ".y_m", p.y, fmt::format("lies outside the area (0 … {} m)", area->heightM));
+}
+
+}  // namespace
+
+void validateScenario(const Scenario& s, const std::string& source) {
+  const FieldChecker check(source);
+  if (s.name.size() > kMaxNameLength)
+    check.fail("name", s.name, fmt::format("is longer than {} bytes", kMaxNameLength));
+  if (s.area) {
+    check.positive("area.width_m", s.area->widthM);
+    check.positive("area.height_m", s.area->heightM);
+    check.coordinate("area.width_m", s.area->widthM);
+    check.coordinate("area.height_m", s.area->heightM);
+  }
+  check.coordinate("depot.x_m", s.depot.x);
+  check.coordinate("depot.y_m", s.depot.y);
+  checkInsideArea(check, "depot", s.depot, s.area);
+
+  const UavSpec& u = s.uav;
+  check.positive("uav.speed_mps", u.speedMps);
+  check.positive("uav.altitude_m", u.altitudeM);
+  check.positive("uav.flight_power_w", u.flightPowerW);
+  check.positive("uav.hover_power_w", u.hoverPowerW);
+  check.positive("uav.wpt_power_w", u.wptPowerW);
+  check.nonNegative("uav.collect_power_w", u.collectPowerW);
+  if (!(u.batteryMah > 0.0)) check.fail("uav.battery_mah", u.batteryMah, "must be greater than 0");
+  check.positive("uav.battery_voltage_v", u.batteryVoltageV);
+  check.positive("uav.storage_mb", u.storageMb);
+
+  const RadioSpec& r = s.radio;
+  check.positive("radio.bandwidth_hz", r.bandwidthHz);
+  check.finite("radio.noise_dbm", r.noiseDbm);
+  check.finite("radio.ref_gain_db", r.refGainDb);
+  check.positive("radio.eh_efficiency", r.ehEfficiency);
+  if (r.ehEfficiency > 1.0) check.fail("radio.eh_efficiency", r.ehEfficiency, "must be at most 1");
+
+  const EnergyModel energy(u, r);
+  const double perBit = energy.hoverEnergy(1.0);
+  if (!(energy.snrFactor() > 0.0) || !std::isfinite(energy.snrFactor()) || !std::isfinite(perBit) ||
+      !(energy.spectralEfficiency() > 0.0))
+    check.fail("radio", fmt::format("SNR factor {}", energy.snrFactor()),
+               "the uplink cannot carry data with these radio and UAV parameters");
+
+  std::unordered_map<std::string, std::size_t> seen;
+  seen.reserve(s.iotds.size());
+  const double batteryJ = u.batteryJoules();
+  const double storageBits = u.storageBits();
+  for (std::size_t i = 0; i < s.iotds.size(); ++i) {
+    const Iotd& iotd = s.iotds[i];
+    const std::string field = fmt::format("iotds[{}]", i);
+    if (iotd.id.empty()) check.fail(field + ".id", "\"\"", "must not be empty");
+    if (iotd.id.size() > kMaxIdLength)
+      check.fail(field + ".id", iotd.id, fmt::format("is longer than {} bytes", kMaxIdLength));
+    if (auto [it, inserted] = seen.emplace(iotd.id, i); !inserted)
+      check.fail(field + ".id", iotd.id, fmt::format("duplicates the id of iotds[{}]", it->second));
+    check.coordinate(field + ".x_m", iotd.position.x);
+    check.coordinate(field + ".y_m", iotd.position.y);
+    checkInsideArea(check, field, iotd.position, s.area);
+    check.nonNegative(field + ".data_mb", iotd.dataMb);
+
+    // Servable at all: alone on a UAV of its own (SPEC §1, "Infeasible input").
+    if (iotd.dataBits() > storageBits)
+      check.fail(field + ".data_mb", iotd.dataMb,
+                 fmt::format("IoTD \"{}\" holds more data than a UAV can store ({} MB)",
+                             printableValue(iotd.id), u.storageMb));
+    const double flightJ = energy.flightEnergy(2.0 * s.distance(s.depot, iotd.position));
+    const double hoverJ = energy.hoverEnergy(iotd.dataBits());
+    if (!(flightJ + hoverJ <= batteryJ))
+      check.fail(field, iotd.id,
+                 fmt::format("IoTD cannot be served even by a UAV of its own: it needs {:.1f} J "
+                             "(flight {:.1f} J + hover {:.1f} J), the battery holds {:.1f} J",
+                             flightJ + hoverJ, flightJ, hoverJ, batteryJ));
+  }
+}
+
+}  // namespace autowpt
