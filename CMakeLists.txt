@@ -20,10 +20,11 @@ endif()
 
 # Warnings are errors for our own code (STYLE.md: warnings as errors).
 add_library(autowpt_warnings INTERFACE)
-target_compile_options(autowpt_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror)
+# -Wno-restrict: GCC 12 false positive on std::string concatenation (GCC PR 105651).
+target_compile_options(autowpt_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror -Wno-restrict)
 
 if(AUTOWPT_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -O1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

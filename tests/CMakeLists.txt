@@ -1,1 +1,35 @@
 include(GoogleTest)
+
+# Torch-free tests: the core library and the CLI. They also run under AddressSanitizer and
+# UBSan in the build-asan tree (make test).
+add_executable(autowpt_core_tests
+  core/EnergyModelTest.cpp
+  core/ScenarioValidationTest.cpp
+  core/VerifierTest.cpp
+  core/GeodesyTest.cpp
+  io/ScenarioJsonTest.cpp
+  io/GeoJsonTest.cpp
+  io/CvrplibTest.cpp
+  io/PlanJsonTest.cpp
+  generate/GeneratorTest.cpp
+  heuristics/NearestNeighbourTest.cpp
+  render/MapRendererTest.cpp
+)
+target_include_directories(autowpt_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(autowpt_core_tests PRIVATE autowpt_core GTest::gtest_main autowpt_warnings)
+target_compile_definitions(autowpt_core_tests PRIVATE AUTOWPT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+gtest_discover_tests(autowpt_core_tests PROPERTIES LABELS "core" DISCOVERY_TIMEOUT 60)
+
+# Tests that run the autowpt executable as a user would.
+add_executable(autowpt_cli_tests
+  cli/BadInputTest.cpp
+  cli/EndToEndTest.cpp
+)
+target_include_directories(autowpt_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(autowpt_cli_tests PRIVATE autowpt_core GTest::gtest_main autowpt_warnings)
+target_compile_definitions(autowpt_cli_tests PRIVATE
+  AUTOWPT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  AUTOWPT_BINARY="$<TARGET_FILE:autowpt>"
+  AUTOWPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(autowpt_cli_tests autowpt)
+gtest_discover_tests(autowpt_cli_tests PROPERTIES LABELS "cli;badinput" DISCOVERY_TIMEOUT 60)

@@ -18,6 +18,11 @@ bool looksLikeGeoJson(const std::string& text) {
 
 namespace {
 
+const Json& emptyObject() {
+  static const Json empty = Json::object();
+  return empty;
+}
+
 struct PointFeature {
   std::string path;
   GeoPoint position;
@@ -68,7 +73,7 @@ Scenario readScenarioGeoJson(const std::string& text, const std::string& source)
   std::optional<std::size_t> depotIndex;
   for (std::size_t k = 0; k < features.size(); ++k) {
     PointFeature point = readPointFeature(features[k], source, fmt::format("features[{}]", k));
-    const ObjectReader props(point.properties ? *point.properties : Json::object(), source, point.path + ".properties");
+    const ObjectReader props(point.properties ? *point.properties : emptyObject(), source, point.path + ".properties");
     if (props.boolean("depot", false)) {
       if (depotIndex) props.fail("depot", "true", fmt::format("a second depot (the first is features[{}])", *depotIndex));
       depotIndex = k;
@@ -81,7 +86,7 @@ Scenario readScenarioGeoJson(const std::string& text, const std::string& source)
   for (std::size_t k = 0; k < points.size(); ++k) {
     if (k == *depotIndex) continue;
     const PointFeature& point = points[k];
-    const ObjectReader props(point.properties ? *point.properties : Json::object(), source, point.path + ".properties");
+    const ObjectReader props(point.properties ? *point.properties : emptyObject(), source, point.path + ".properties");
     Iotd iotd;
     if (props.has("id")) {
       const Json& id = props.required("id");
@@ -127,7 +132,7 @@ std::string writePlanGeoJson(const Scenario& scenario, const PlanReport& report)
     feature["geometry"] = {{"type", "LineString"}, {"coordinates", line}};
     collection["features"].push_back(std::move(feature));
   }
-  return collection.dump(1) + "\n";
+  return dumpReadable(collection) + "\n";
 }
 
 }  // namespace autowpt::io

@@ -20,9 +20,33 @@ Json parseJson(const std::string& text, const std::string& source) {
   }
 }
 
+std::string dumpReadable(const OrderedJson& value, int indent) {
+  if (!value.is_structured()) return value.dump();
+  const bool isObject = value.is_object();
+  const char* open = isObject ? "{" : "[";
+  const char* close = isObject ? "}" : "]";
+  std::string out = open;
+  if (value.empty()) return out.append(close);
+  bool flat = true;
+  for (const auto& member : value) flat = flat && !member.is_structured();
+  bool first = true;
+  for (const auto& [key, member] : value.items()) {
+    if (!first) out.append(flat ? ", " : ",");
+    if (!flat) out.append("\n").append(static_cast<std::size_t>(indent) + 1, ' ');
+    if (isObject) out += OrderedJson(key).dump() + ": ";
+    out += dumpReadable(member, indent + 1);
+    first = false;
+  }
+  if (!flat) out.append("\n").append(static_cast<std::size_t>(indent), ' ');
+  return out.append(close);
+}
+
 std::string jsonTypeName(const Json& value) {
-  if (value.is_number()) return "number";
-  return value.type_name();
+  if (value.is_number()) return "a number";
+  if (value.is_object()) return "an object";
+  if (value.is_array()) return "an array";
+  if (value.is_boolean()) return "a boolean";
+  return value.is_null() ? "null" : "a string";
 }
 
 namespace {
@@ -38,7 +62,7 @@ ObjectReader::ObjectReader(const Json& value, const std::string& source, std::st
     : object_(value), source_(source), path_(std::move(path)) {
   if (!value.is_object())
     throw InputError(source_, path_.empty() ? "(top level)" : path_, shortDump(value),
-                     fmt::format("must be an object, not a {}", jsonTypeName(value)));
+                     fmt::format("must be an object, not {}", jsonTypeName(value)));
 }
 
 std::string ObjectReader::fieldPath(std::string_view key) const {
@@ -59,7 +83,7 @@ const Json& ObjectReader::required(std::string_view key) const {
 
 double ObjectReader::asNumber(std::string_view key, const Json& value) const {
   if (!value.is_number())
-    fail(key, shortDump(value), fmt::format("must be a number, not a {}", jsonTypeName(value)));
+    fail(key, shortDump(value), fmt::format("must be a number, not {}", jsonTypeName(value)));
   const double number = value.get<double>();
   if (!std::isfinite(number)) fail(key, value.dump(), "must be a finite number");
   return number;
@@ -81,7 +105,7 @@ double ObjectReader::numberOrUnlimited(std::string_view key) const {
 std::string ObjectReader::string(std::string_view key) const {
   const Json& value = required(key);
   if (!value.is_string())
-    fail(key, shortDump(value), fmt::format("must be a string, not a {}", jsonTypeName(value)));
+    fail(key, shortDump(value), fmt::format("must be a string, not {}", jsonTypeName(value)));
   return value.get<std::string>();
 }
 
@@ -94,7 +118,7 @@ bool ObjectReader::boolean(std::string_view key, bool fallback) const {
   if (!has(key)) return fallback;
   const Json& value = object_.at(key);
   if (!value.is_boolean())
-    fail(key, shortDump(value), fmt::format("must be true or false, not a {}", jsonTypeName(value)));
+    fail(key, shortDump(value), fmt::format("must be true or false, not {}", jsonTypeName(value)));
   return value.get<bool>();
 }
 
@@ -114,7 +138,7 @@ ObjectReader ObjectReader::object(std::string_view key) const {
 const Json& ObjectReader::array(std::string_view key) const {
   const Json& value = required(key);
   if (!value.is_array())
-    fail(key, shortDump(value), fmt::format("must be an array, not a {}", jsonTypeName(value)));
+    fail(key, shortDump(value), fmt::format("must be an array, not {}", jsonTypeName(value)));
   return value;
 }
 

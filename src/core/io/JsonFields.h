@@ -16,6 +16,10 @@ using OrderedJson = nlohmann::ordered_json;
 /// Parses `text`; a syntax error becomes an InputError with line and column.
 Json parseJson(const std::string& text, const std::string& source);
 
+/// Dumps `value` for people and diffs: an object or array whose members are all scalars goes on
+/// one line, anything else one member per line (one space of indent per level).
+std::string dumpReadable(const OrderedJson& value, int indent = 0);
+
 /// Name of a JSON value's type for messages ("string", "number", ...).
 std::string jsonTypeName(const Json& value);
 

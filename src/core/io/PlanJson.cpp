@@ -47,7 +47,7 @@ std::string writePlanJson(const Scenario& scenario, const PlanReport& report) {
     }
     j["routes"].push_back(std::move(r));
   }
-  return j.dump(1) + "\n";
+  return dumpReadable(j) + "\n";
 }
 
 PlanReport readPlanJson(const std::string& text, const std::string& source, const Scenario& scenario) {
@@ -98,7 +98,7 @@ PlanReport readPlanJson(const std::string& text, const std::string& source, cons
     for (std::size_t k = 0; k < ids.size(); ++k) {
       const std::string field = route.fieldPath(fmt::format("iotds[{}]", k));
       if (!ids[k].is_string())
-        throw InputError(source, field, ids[k].dump().substr(0, 60), fmt::format("must be a string, not a {}", jsonTypeName(ids[k])));
+        throw InputError(source, field, ids[k].dump().substr(0, 60), fmt::format("must be a string, not {}", jsonTypeName(ids[k])));
       const std::string& id = ids[k].get_ref<const std::string&>();
       auto it = indexOf.find(id);
       if (it == indexOf.end()) throw InputError(source, field, id, "names an IoTD the scenario does not have");

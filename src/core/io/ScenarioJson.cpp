@@ -139,59 +139,32 @@ OrderedJson radioSpecJson(const RadioSpec& r) {
   return j;
 }
 
-namespace {
-/// `{"a": 1, "b": 2}` on one line, readable in diffs.
-std::string inlineObject(const OrderedJson& object) {
-  std::string out = "{";
-  bool first = true;
-  for (const auto& [key, value] : object.items()) {
-    out += (first ? "" : ", ") + OrderedJson(key).dump() + ": " + value.dump();
-    first = false;
-  }
-  return out + "}";
-}
-}  // namespace
-
 std::string writeScenarioJson(const Scenario& s) {
-  OrderedJson depot;
-  if (s.depotGeo) {
-    depot["lat"] = s.depotGeo->latDeg;
-    depot["lon"] = s.depotGeo->lonDeg;
-  } else {
-    depot["x_m"] = s.depot.x;
-    depot["y_m"] = s.depot.y;
-  }
-  std::string out = "{\n";
-  out += fmt::format(" \"format\": \"{}\",\n \"version\": 1,\n", kFormat);
-  out += " \"name\": " + OrderedJson(s.name).dump() + ",\n";
-  if (s.distanceRule == DistanceRule::RoundedEuclidean)
-    out += fmt::format(" \"distance_rule\": \"{}\",\n", kRoundedRule);
-  if (s.area) {
-    OrderedJson area;
-    area["width_m"] = s.area->widthM;
-    area["height_m"] = s.area->heightM;
-    out += " \"area\": " + inlineObject(area) + ",\n";
-  }
-  out += " \"depot\": " + inlineObject(depot) + ",\n";
-  out += " \"uav\": " + inlineObject(uavSpecJson(s.uav)) + ",\n";
-  out += " \"radio\": " + inlineObject(radioSpecJson(s.radio)) + ",\n";
-  out += " \"iotds\": [";
-  for (std::size_t i = 0; i < s.iotds.size(); ++i) {
-    const Iotd& iotd = s.iotds[i];
-    OrderedJson j;
-    j["id"] = iotd.id;
+  OrderedJson j;
+  j["format"] = kFormat;
+  j["version"] = 1;
+  j["name"] = s.name;
+  if (s.distanceRule == DistanceRule::RoundedEuclidean) j["distance_rule"] = kRoundedRule;
+  if (s.area) j["area"] = {{"width_m", s.area->widthM}, {"height_m", s.area->heightM}};
+  if (s.depotGeo) j["depot"] = {{"lat", s.depotGeo->latDeg}, {"lon", s.depotGeo->lonDeg}};
+  else j["depot"] = {{"x_m", s.depot.x}, {"y_m", s.depot.y}};
+  j["uav"] = uavSpecJson(s.uav);
+  j["radio"] = radioSpecJson(s.radio);
+  j["iotds"] = OrderedJson::array();
+  for (const Iotd& iotd : s.iotds) {
+    OrderedJson i;
+    i["id"] = iotd.id;
     if (iotd.geo) {
-      j["lat"] = iotd.geo->latDeg;
-      j["lon"] = iotd.geo->lonDeg;
+      i["lat"] = iotd.geo->latDeg;
+      i["lon"] = iotd.geo->lonDeg;
     } else {
-      j["x_m"] = iotd.position.x;
-      j["y_m"] = iotd.position.y;
+      i["x_m"] = iotd.position.x;
+      i["y_m"] = iotd.position.y;
     }
-    j["data_mb"] = iotd.dataMb;
-    out += (i == 0 ? "\n  " : ",\n  ") + inlineObject(j);
+    i["data_mb"] = iotd.dataMb;
+    j["iotds"].push_back(std::move(i));
   }
-  out += s.iotds.empty() ? "]\n}\n" : "\n ]\n}\n";
-  return out;
+  return dumpReadable(j) + "\n";
 }
 
 }  // namespace autowpt::io

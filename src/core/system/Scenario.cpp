@@ -41,6 +41,17 @@ namespace {
 
 std::string number(double value) { return fmt::format("{}", value); }
 
+/// Joules for messages: fixed point where readable, scientific beyond.
+std::string joules(double value) {
+  return std::abs(value) < 1e9 ? fmt::format("{:.1f} J", value) : fmt::format("{:.4g} J", value);
+}
+
+bool hasControlCharacter(const std::string& text) {
+  for (unsigned char c : text)
+    if (c < 0x20 || c == 0x7f) return true;
+  return false;
+}
+
 class FieldChecker {
  public:
   explicit FieldChecker(const std::string& source) : source_(source) {}
@@ -134,6 +145,8 @@ void validateScenario(const Scenario& s, const std::string& source) {
     if (iotd.id.empty()) check.fail(field + ".id", "\"\"", "must not be empty");
     if (iotd.id.size() > kMaxIdLength)
       check.fail(field + ".id", iotd.id, fmt::format("is longer than {} bytes", kMaxIdLength));
+    if (hasControlCharacter(iotd.id))
+      check.fail(field + ".id", iotd.id, "must not contain control characters (tabs, line breaks, ...)");
     if (auto [it, inserted] = seen.emplace(iotd.id, i); !inserted)
       check.fail(field + ".id", iotd.id, fmt::format("duplicates the id of iotds[{}]", it->second));
     check.coordinate(field + ".x_m", iotd.position.x);
@@ -150,9 +163,9 @@ void validateScenario(const Scenario& s, const std::string& source) {
     const double hoverJ = energy.hoverEnergy(iotd.dataBits());
     if (!(flightJ + hoverJ <= batteryJ))
       check.fail(field, iotd.id,
-                 fmt::format("IoTD cannot be served even by a UAV of its own: it needs {:.1f} J "
-                             "(flight {:.1f} J + hover {:.1f} J), the battery holds {:.1f} J",
-                             flightJ + hoverJ, flightJ, hoverJ, batteryJ));
+                 fmt::format("IoTD \"{}\" cannot be served even by a UAV of its own: it needs {} "
+                             "(flight {} + hover {}), the battery holds {}",
+                             printableValue(iotd.id), joules(flightJ + hoverJ), joules(flightJ), joules(hoverJ), joules(batteryJ)));
   }
 }
 

@@ -1,0 +1,43 @@
+# autowpt — the two commands of the README, and a few more for developers.
+#   make demo   install dependencies if missing, build, plan examples/paper-500.json
+#   make test   install dependencies if missing, build, run the whole suite through ctest
+#               (release build, then the torch-free tests again under ASan + UBSan)
+
+BUILD      ?= build
+ASAN_BUILD ?= build-asan
+JOBS       ?= $(shell nproc)
+AUTOWPT    := $(BUILD)/src/cli/autowpt
+
+.PHONY: all deps build build-asan test demo bench clean
+
+all: build
+
+deps:
+	@scripts/install-deps.sh
+
+build: deps
+	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release > /dev/null
+	@cmake --build $(BUILD) -j$(JOBS)
+
+# The torch-free core, CLI and tests with AddressSanitizer and UBSan.
+build-asan: deps
+	@cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=Debug -DAUTOWPT_SANITIZE=ON \
+	  -DAUTOWPT_WITH_TORCH=OFF -DAUTOWPT_BUILD_BENCH=OFF > /dev/null
+	@cmake --build $(ASAN_BUILD) -j$(JOBS)
+
+test: build build-asan
+	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
+	ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp \
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  ctest --test-dir $(ASAN_BUILD) --output-on-failure -j$(JOBS) -L "core|cli"
+
+demo: build
+	$(AUTOWPT) plan examples/paper-500.json -o plan.json --map map.svg
+	$(AUTOWPT) verify examples/paper-500.json plan.json
+	@echo "wrote plan.json and map.svg"
+
+bench: build
+	$(BUILD)/bench/bench_quality
+
+clean:
+	rm -rf $(BUILD) $(ASAN_BUILD)

@@ -1,0 +1,148 @@
+// generate → plan → verify through the executable, with the figures recomputed here from the
+// files alone (coordinates, the SPEC's flight power and the SPEC's hover energy per MB).
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <map>
+
+#include "cli/RunCli.h"
+
+namespace autowpt::testing {
+namespace {
+
+using nlohmann::json;
+
+// Paper preset: flight 75 W at 10 m/s; hover energy is linear in data, and SPEC §1 gives
+// 39.951433 J for 0.85 MB, i.e. 47.0016859 J per MB.
+constexpr double kFlightJPerM = 7.5;
+constexpr double kHoverJPerMb = 39.951433 / 0.85;
+
+/// Total energy of a plan file, recomputed from the scenario file's coordinates and data.
+double recomputeTotalEnergy(const json& scenario, const json& plan) {
+  std::map<std::string, std::pair<double, double>> xy;
+  std::map<std::string, double> data;
+  for (const auto& d : scenario["iotds"]) {
+    xy[d["id"]] = {d["x_m"], d["y_m"]};
+    data[d["id"]] = d["data_mb"];
+  }
+  const std::pair<double, double> depot{scenario["depot"]["x_m"], scenario["depot"]["y_m"]};
+  double total = 0.0;
+  for (const auto& route : plan["routes"]) {
+    auto at = depot;
+    for (const auto& id : route["iotds"]) {
+      const auto next = xy.at(id);
+      total += kFlightJPerM * std::hypot(next.first - at.first, next.second - at.second);
+      total += kHoverJPerMb * data.at(id);
+      at = next;
+    }
+    total += kFlightJPerM * std::hypot(depot.first - at.first, depot.second - at.second);
+  }
+  return total;
+}
+
+TEST(EndToEnd, GeneratePlanVerifyAgreesWithAnIndependentRecomputation) {
+  const ScratchDir dir;
+  const std::string scenarioFile = dir.file("s.json"), planFile = dir.file("p.json"), mapFile = dir.file("m.svg");
+  ASSERT_EQ(runCli({"generate", "--preset", "paper", "--n", "200", "--seed", "17", "-o", scenarioFile}).exitCode, 0);
+  const CliResult plan = runCli({"plan", scenarioFile, "--solver", "nearest", "-o", planFile, "--map", mapFile});
+  ASSERT_EQ(plan.exitCode, 0) << plan.err;
+  EXPECT_NE(plan.out.find("nearest: "), std::string::npos);
+  const CliResult verify = runCli({"verify", scenarioFile, planFile});
+  EXPECT_EQ(verify.exitCode, 0) << verify.err;
+
+  const json scenario = json::parse(slurp(scenarioFile));
+  const json planJson = json::parse(slurp(planFile));
+  EXPECT_EQ(planJson["scenario"], "paper-200-s17");
+  const double recomputed = recomputeTotalEnergy(scenario, planJson);
+  EXPECT_NEAR(planJson["total_energy_j"].get<double>(), recomputed, 0.01);
+  EXPECT_EQ(planJson["uav_count"].get<int>(), static_cast<int>(planJson["routes"].size()));
+  EXPECT_GT(slurp(mapFile).size(), 1000u);
+}
+
+TEST(EndToEnd, VerifyRejectsATamperedPlanWithExitCodeOne) {
+  const ScratchDir dir;
+  const std::string scenarioFile = dir.file("s.json"), planFile = dir.file("p.json");
+  ASSERT_EQ(runCli({"generate", "--n", "50", "--seed", "3", "-o", scenarioFile}).exitCode, 0);
+  ASSERT_EQ(runCli({"plan", scenarioFile, "-o", planFile}).exitCode, 0);
+  json plan = json::parse(slurp(planFile));
+  plan["total_energy_j"] = plan["total_energy_j"].get<double>() - 100.0;
+  std::ofstream(planFile) << plan.dump();
+  CliResult r = runCli({"verify", scenarioFile, planFile});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("total_energy_j is stated as"), std::string::npos) << r.err;
+
+  // Drop one IoTD from the plan: infeasible (not served), also exit 1.
+  plan = json::parse(slurp(planFile));
+  auto& route = plan["routes"][0];
+  route["iotds"].erase(route["iotds"].size() - 1);
+  route["stops"].erase(route["stops"].size() - 1);
+  std::ofstream(planFile) << plan.dump();
+  r = runCli({"verify", scenarioFile, planFile});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("is not served by any UAV"), std::string::npos) << r.err;
+}
+
+TEST(EndToEnd, PlansAreDeterministic) {
+  const ScratchDir dir;
+  const std::string scenarioFile = dir.file("s.json");
+  ASSERT_EQ(runCli({"generate", "--n", "120", "--seed", "8", "-o", scenarioFile}).exitCode, 0);
+  const json a = json::parse(runCli({"plan", scenarioFile}).out);
+  const json b = json::parse(runCli({"plan", scenarioFile}).out);
+  EXPECT_EQ(a["routes"], b["routes"]);
+}
+
+TEST(EndToEnd, AScenarioWithoutIotdsGivesAValidEmptyPlan) {
+  const ScratchDir dir;
+  const std::string scenarioFile = dir.file("s.json"), planFile = dir.file("p.json");
+  ASSERT_EQ(runCli({"generate", "--n", "0", "-o", scenarioFile}).exitCode, 0);
+  ASSERT_EQ(runCli({"plan", scenarioFile, "-o", planFile, "--map", dir.file("m.png")}).exitCode, 0);
+  const json plan = json::parse(slurp(planFile));
+  EXPECT_EQ(plan["uav_count"], 0);
+  EXPECT_EQ(plan["total_energy_j"], 0.0);
+  EXPECT_EQ(runCli({"verify", scenarioFile, planFile}).exitCode, 0);
+}
+
+TEST(EndToEnd, EnergyPrintsOneCsvRowPerIotd) {
+  const CliResult r = runCli({"energy", AUTOWPT_TEST_DATA "/good/small.json"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  std::istringstream lines(r.out);
+  std::string header, row;
+  std::getline(lines, header);
+  EXPECT_EQ(header, "id,data_mb,t_wpt_s,t_collect_s,energy_j");
+  int rows = 0;
+  while (std::getline(lines, row)) {
+    ++rows;
+    // Last column: e_i = 47.0016859 J/MB · data_mb.
+    const auto first = row.find(','), last = row.rfind(',');
+    const double dataMb = std::stod(row.substr(first + 1, row.find(',', first + 1) - first - 1));
+    EXPECT_NEAR(std::stod(row.substr(last + 1)), kHoverJPerMb * dataMb, 1e-5) << row;
+  }
+  EXPECT_EQ(rows, 4);
+}
+
+TEST(EndToEnd, PlansGeodeticScenariosAndWritesGeoJson) {
+  const ScratchDir dir;
+  const std::string scenarioFile = dir.file("f.json"), planFile = dir.file("p.json"), geo = dir.file("p.geojson");
+  ASSERT_EQ(runCli({"generate", "--preset", "field", "--n", "40", "-o", scenarioFile}).exitCode, 0);
+  const CliResult r = runCli({"plan", scenarioFile, "-o", planFile, "--geojson", geo, "--map", dir.file("m.png")});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(runCli({"verify", scenarioFile, planFile}).exitCode, 0);
+  const json routes = json::parse(slurp(geo));
+  EXPECT_EQ(routes["features"].size(), json::parse(slurp(planFile))["routes"].size());
+}
+
+TEST(EndToEnd, PlansCvrplibFiles) {
+  const ScratchDir dir;
+  const std::string vrp = dir.file("t.vrp"), planFile = dir.file("p.json");
+  std::ofstream(vrp) << "NAME : t\nTYPE : CVRP\nDIMENSION : 4\nEDGE_WEIGHT_TYPE : EUC_2D\nCAPACITY : 10\n"
+                        "NODE_COORD_SECTION\n1 0 0\n2 3 4\n3 1 1\n4 10 0\nDEMAND_SECTION\n1 0\n2 4\n3 5\n4 6\n"
+                        "DEPOT_SECTION\n1\n-1\nEOF\n";
+  ASSERT_EQ(runCli({"plan", vrp, "-o", planFile}).exitCode, 0);
+  EXPECT_EQ(runCli({"verify", vrp, planFile}).exitCode, 0);
+  EXPECT_EQ(json::parse(slurp(planFile))["uav_count"], 2);  // 15 units of demand, capacity 10
+}
+
+}  // namespace
+}  // namespace autowpt::testing

@@ -1,0 +1,96 @@
+#include <gtest/gtest.h>
+
+#include <limits>
+
+#include "TestScenarios.h"
+#include "system/InputError.h"
+
+namespace autowpt {
+namespace {
+
+using testing::iotd;
+using testing::paperScenario;
+
+/// The message of the InputError that validation throws, or "" if it passes.
+std::string validationError(const Scenario& s) {
+  try {
+    validateScenario(s, "s.json");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ScenarioValidation, AcceptsThePaperPreset) {
+  EXPECT_EQ(validationError(paperScenario({iotd("a", 10, 10, 1.0)})), "");
+  EXPECT_EQ(validationError(paperScenario({})), "");
+}
+
+TEST(ScenarioValidation, NamesTheFieldOfEachBadValue) {
+  struct Case {
+    const char* field;
+    void (*spoil)(Scenario&);
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  (void)nan;
+  const Case cases[] = {
+      {"uav.speed_mps", [](Scenario& s) { s.uav.speedMps = 0.0; }},
+      {"uav.storage_mb", [](Scenario& s) { s.uav.storageMb = 0.0; }},
+      {"uav.altitude_m", [](Scenario& s) { s.uav.altitudeM = -20.0; }},
+      {"uav.hover_power_w", [](Scenario& s) { s.uav.hoverPowerW = std::numeric_limits<double>::quiet_NaN(); }},
+      {"uav.battery_mah", [](Scenario& s) { s.uav.batteryMah = -1.0; }},
+      {"uav.battery_voltage_v", [](Scenario& s) { s.uav.batteryVoltageV = std::numeric_limits<double>::infinity(); }},
+      {"radio.bandwidth_hz", [](Scenario& s) { s.radio.bandwidthHz = 0.0; }},
+      {"radio.eh_efficiency", [](Scenario& s) { s.radio.ehEfficiency = 1.5; }},
+      {"radio.noise_dbm", [](Scenario& s) { s.radio.noiseDbm = std::numeric_limits<double>::infinity(); }},
+      {"area.width_m", [](Scenario& s) { s.area->widthM = 0.0; }},
+      {"iotds[0].data_mb", [](Scenario& s) { s.iotds[0].dataMb = -0.5; }},
+      {"iotds[0].x_m", [](Scenario& s) { s.iotds[0].position.x = 1200.0; }},
+      {"iotds[0].y_m", [](Scenario& s) { s.iotds[0].position.y = 1e300; }},
+      {"iotds[1].id", [](Scenario& s) { s.iotds[1].id = s.iotds[0].id; }},
+      {"iotds[0].id", [](Scenario& s) { s.iotds[0].id = ""; }},
+      {"iotds[0].id", [](Scenario& s) { s.iotds[0].id = std::string(1'000'000, 'x'); }},
+      {"depot.x_m", [](Scenario& s) { s.depot.x = -5.0; }},
+  };
+  for (const Case& c : cases) {
+    Scenario s = paperScenario({iotd("a", 10, 10, 1.0), iotd("b", 20, 20, 1.0)});
+    c.spoil(s);
+    const std::string message = validationError(s);
+    EXPECT_NE(message.find(std::string("s.json: ") + c.field), std::string::npos) << c.field << " → " << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos);
+    EXPECT_LT(message.size(), 400u);
+  }
+}
+
+TEST(ScenarioValidation, RejectsAnIotdBeyondTheBatteryAndSaysWhatItNeeds) {
+  Scenario s = paperScenario({iotd("near", 10, 10, 1.0), iotd("far", 1000, 1000, 1.0)});
+  // Far needs 2·1414.2 m · 7.5 J/m + e_i ≈ 21213 + 47 J; give the battery 20 000 J.
+  s.uav.batteryMah = 20000.0 / (3.6 * 7.4);
+  const std::string message = validationError(s);
+  EXPECT_NE(message.find("iotds[1]"), std::string::npos) << message;
+  EXPECT_NE(message.find("\"far\""), std::string::npos) << message;
+  EXPECT_NE(message.find("needs 21260"), std::string::npos) << message;
+  EXPECT_NE(message.find("battery holds 20000.0 J"), std::string::npos) << message;
+}
+
+TEST(ScenarioValidation, RejectsAnIotdBeyondTheStorage) {
+  Scenario s = paperScenario({iotd("big", 10, 10, 200.0)});
+  const std::string message = validationError(s);
+  EXPECT_NE(message.find("iotds[0].data_mb"), std::string::npos) << message;
+  EXPECT_NE(message.find("150 MB"), std::string::npos) << message;
+}
+
+TEST(ScenarioValidation, AcceptsAnUnlimitedBattery) {
+  Scenario s = paperScenario({iotd("far", 1000, 1000, 1.0)});
+  s.uav.batteryMah = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(validationError(s), "");
+}
+
+TEST(ScenarioValidation, RejectsARadioThatCannotCarryData) {
+  Scenario s = paperScenario({iotd("a", 10, 10, 1.0)});
+  s.radio.refGainDb = -400.0;  // γ underflows to 0
+  EXPECT_NE(validationError(s).find("s.json: radio"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace autowpt
