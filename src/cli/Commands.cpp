@@ -14,6 +14,7 @@
 #include "io/ScenarioJson.h"
 #include "io/ScenarioLoader.h"
 #include "render/MapRenderer.h"
+#include "search/Improver.h"
 #include "system/InputError.h"
 #include "system/Verifier.h"
 
@@ -66,7 +67,20 @@ int runPlan(const PlanArgs& args) {
   const ProblemData problem(scenario);
   heuristics::SolveOptions options;
   options.seed = args.seed;
-  const Plan plan = heuristics::solveClassical(args.solver, problem, options);
+  Plan plan = heuristics::solveClassical(args.solver, problem, options);
+  if (args.improveSeconds || args.improveIterations) {
+    search::ImproveOptions improve;
+    improve.timeLimitSeconds = args.improveSeconds.value_or(0.0);
+    if (args.improveIterations) improve.maxIterations = *args.improveIterations;
+    improve.seed = args.seed;
+    const double solverMs = plan.computeMs;
+    search::ImproveStats stats;
+    Plan improved = search::improvePlan(problem, plan, improve, &stats);
+    improved.solver = plan.solver + "+improve";
+    improved.model = plan.model;
+    improved.computeMs = solverMs + stats.seconds * 1000.0;
+    plan = std::move(improved);
+  }
 
   // Nothing leaves autowpt without passing the independent verifier.
   const Verification verification = verifyPlan(scenario, plan);

@@ -30,6 +30,10 @@ struct PlanArgs {
   std::string output;   ///< plan JSON; empty: stdout
   std::string map;      ///< .svg or .png, optional
   std::string geojson;  ///< GeoJSON routes, optional (geodetic scenarios)
+  /// --improve: local search after the solver; seconds of further perturbation (0: stop at
+  /// the first local optimum). Absent: no improvement.
+  std::optional<double> improveSeconds;
+  std::optional<std::size_t> improveIterations;  ///< deterministic perturbation budget
 };
 int runPlan(const PlanArgs& args);
 

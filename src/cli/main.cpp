@@ -45,6 +45,14 @@ int main(int argc, char** argv) {
   pl->add_option("-o,--output", plan.output, "Plan file to write (default: stdout)");
   pl->add_option("--map", plan.map, "Draw the plan to FILE.svg or FILE.png");
   pl->add_option("--geojson", plan.geojson, "Also write the routes as GeoJSON (geodetic scenarios)");
+  double improveSeconds = 0.0;
+  auto* improve = pl->add_option("--improve", improveSeconds,
+                                 "Improve the plan by local search; with SECONDS, keep perturbing and "
+                                 "searching for that long")
+                      ->expected(0, 1)
+                      ->check(CLI::Range(0.0, 86400.0));
+  pl->add_option("--improve-iterations", plan.improveIterations,
+                 "Perturbation iterations after the local optimum (reproducible on any machine)");
 
   VerifyArgs verify;
   auto* ve = app.add_subcommand("verify", "Check a plan: exit 0 iff feasible and all figures right");
@@ -67,7 +75,10 @@ int main(int argc, char** argv) {
   try {
     if (gen->parsed()) return runGenerate(generate);
     if (en->parsed()) return runEnergy(energy);
-    if (pl->parsed()) return runPlan(plan);
+    if (pl->parsed()) {
+      if (improve->count() > 0) plan.improveSeconds = improveSeconds;
+      return runPlan(plan);
+    }
     if (ve->parsed()) return runVerify(verify);
   } catch (const autowpt::InputError& error) {
     std::cerr << oneLine(error.what()) << "\n";

@@ -18,6 +18,11 @@ add_library(autowpt_core
   generate/Presets.cpp
   generate/Generator.cpp
   heuristics/NearestNeighbour.cpp
+  heuristics/Savings.cpp
+  search/SearchData.cpp
+  search/SearchSolution.cpp
+  search/LocalSearch.cpp
+  search/Improver.cpp
   heuristics/SolverRegistry.cpp
   render/MapRenderer.cpp
 )

@@ -6,6 +6,7 @@
 #include <map>
 
 #include "heuristics/NearestNeighbour.h"
+#include "heuristics/Savings.h"
 #include "system/InputError.h"
 
 namespace autowpt::heuristics {
@@ -14,6 +15,7 @@ namespace {
 const std::map<std::string, ClassicalSolver>& registry() {
   static const std::map<std::string, ClassicalSolver> solvers = {
       {"nearest", [](const ProblemData& p, const SolveOptions&) { return solveNearestNeighbour(p); }},
+      {"savings", [](const ProblemData& p, const SolveOptions&) { return solveSavings(p); }},
   };
   return solvers;
 }

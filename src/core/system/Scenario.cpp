@@ -11,7 +11,10 @@
 namespace autowpt {
 
 double Scenario::distance(Point a, Point b) const {
-  const double d = std::hypot(a.x - b.x, a.y - b.y);
+  // sqrt of the sum of squares (not hypot): coordinates are bounded, and the planners' inner
+  // loops compute the same expression, so every part of autowpt gets the same bits.
+  const double dx = a.x - b.x, dy = a.y - b.y;
+  const double d = std::sqrt(dx * dx + dy * dy);
   return distanceRule == DistanceRule::RoundedEuclidean ? std::floor(d + 0.5) : d;
 }
 

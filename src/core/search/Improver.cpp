@@ -1,0 +1,127 @@
+#include "search/Improver.h"
+
+#include <algorithm>
+#include <chrono>
+#include <limits>
+
+namespace autowpt::search {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+/// Removes a client and the routed clients nearest to it.
+std::vector<int> ruin(SearchSolution& s, const std::vector<std::vector<int>>& neighbours, int count, Rng& rng) {
+  const int n = s.data().numClients();
+  const int seed = 1 + static_cast<int>(rng.below(static_cast<std::uint64_t>(n)));
+  std::vector<int> removed{seed};
+  for (int v : neighbours[static_cast<std::size_t>(seed)]) {
+    if (static_cast<int>(removed.size()) >= count) break;
+    removed.push_back(v);
+  }
+  s.removeClients(removed);
+  return removed;
+}
+
+/// Inserts each client at its cheapest feasible position next to one of its neighbours or at
+/// either end of any route; a new route where nothing fits.
+void recreate(SearchSolution& s, std::vector<int> clients, const std::vector<std::vector<int>>& neighbours, Rng& rng) {
+  const SearchData& data = s.data();
+  for (std::size_t i = clients.size(); i > 1; --i) std::swap(clients[i - 1], clients[rng.below(i)]);
+  for (int u : clients) {
+    double bestDelta = std::numeric_limits<double>::infinity();
+    int bestRoute = -1, bestAfter = -1;
+    auto consider = [&](int r, int after) {
+      const SearchRoute& route = s.route(r);
+      if (after < 0 || after >= route.endPosition()) return;
+      const int a = route.at(after), b = route.at(after + 1);
+      const double delta = data.distance(a, u) + data.distance(u, b) - data.distance(a, b);
+      if (delta >= bestDelta) return;
+      const Segment whole = route.whole();
+      if (whole.dataBits + data.dataBits(u) > data.storageBits()) return;
+      if (data.flightJoulesPerMetre() * (whole.distanceM + delta) + whole.hoverJ + data.hoverJ(u) > data.batteryJ()) return;
+      bestDelta = delta;
+      bestRoute = r;
+      bestAfter = after;
+    };
+    for (int v : neighbours[static_cast<std::size_t>(u)]) {
+      if (!s.isRouted(v)) continue;
+      consider(s.routeOf(v), s.positionOf(v));
+      consider(s.routeOf(v), s.positionOf(v) - 1);
+    }
+    for (int r = 0; r < s.numRoutes(); ++r) {
+      if (s.route(r).numClients() == 0) continue;
+      consider(r, 0);
+      consider(r, s.route(r).endPosition() - 1);
+    }
+    if (bestRoute < 0) {
+      s.addRoute({u});
+    } else {
+      s.setRoute(bestRoute, spliceVisits(s.route(bestRoute), bestAfter + 1, bestAfter, {u}));
+    }
+  }
+}
+
+}  // namespace
+
+Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOptions& options, ImproveStats* stats) {
+  const auto begin = Clock::now();
+  const SearchData data(problem);
+  ImproveStats local;
+  ImproveStats& st = stats ? *stats : local;
+  st = ImproveStats{};
+
+  SearchSolution current(data, start);
+  st.initialEnergyJ = current.energyJ();
+  if (data.numClients() < 2) {
+    Plan plan = current.toPlan();
+    st.localOptimumEnergyJ = st.finalEnergyJ = st.initialEnergyJ;
+    return plan;
+  }
+  Rng rng(options.seed);
+  LocalSearch search(data, nearestNeighbours(data, options.neighbours), options.moves);
+  st.movesToLocalOptimum = search.run(current, rng);
+  st.localOptimumEnergyJ = current.energyJ();
+  st.secondsToLocalOptimum = secondsSince(begin);
+
+  double currentEnergy = st.localOptimumEnergyJ;
+  SearchSolution best = current;
+  double bestEnergy = currentEnergy;
+  SearchSolution candidate = current;
+  const int n = data.numClients();
+  const int maxRemoved = std::max(1, std::min(options.maxRemoved, n / 2));
+  const int minRemoved = std::max(1, std::min(options.minRemoved, maxRemoved));
+  const bool timed = options.timeLimitSeconds > 0.0;
+  const bool counted = options.maxIterations != std::numeric_limits<std::size_t>::max();
+  while ((timed || counted) && st.iterations < options.maxIterations) {
+    const double elapsed = secondsSince(begin);
+    if (timed && elapsed >= options.timeLimitSeconds) break;
+    const double progress = timed ? elapsed / options.timeLimitSeconds
+                                  : static_cast<double>(st.iterations) / static_cast<double>(options.maxIterations);
+    ++st.iterations;
+
+    candidate.restore(current);
+    const int count = minRemoved + static_cast<int>(rng.below(static_cast<std::uint64_t>(maxRemoved - minRemoved + 1)));
+    recreate(candidate, ruin(candidate, search.neighbours(), count, rng), search.neighbours(), rng);
+    search.run(candidate, rng);
+    const double energy = candidate.energyJ();
+    // Threshold accepting: a slightly worse plan may be taken early on, never late.
+    if (energy < currentEnergy + options.initialThreshold * (1.0 - progress) * currentEnergy) {
+      current.restore(candidate);
+      currentEnergy = energy;
+      if (energy < bestEnergy - 1e-9) {
+        best.restore(candidate);
+        bestEnergy = energy;
+      }
+    }
+  }
+  st.finalEnergyJ = bestEnergy;
+  st.seconds = secondsSince(begin);
+  return best.toPlan();
+}
+
+}  // namespace autowpt::search

@@ -1,0 +1,43 @@
+#pragma once
+// `--improve`: local search to a local optimum, then — while time (or an iteration budget)
+// remains — ruin and recreate: remove a few related IoTDs, reinsert each greedily at its
+// cheapest feasible place, search locally again, and accept by a decaying threshold.
+
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+
+#include "search/LocalSearch.h"
+#include "system/Plan.h"
+
+namespace autowpt::search {
+
+struct ImproveOptions {
+  /// Wall-clock budget for the whole improvement; 0 stops at the first local optimum.
+  double timeLimitSeconds = 0.0;
+  /// Perturbation iterations at most; with no time limit this makes the result independent of
+  /// the machine's speed (same seed, same plan).
+  std::size_t maxIterations = std::numeric_limits<std::size_t>::max();
+  std::uint64_t seed = 1;
+  int neighbours = 40;            ///< granular neighbourhood size k
+  int minRemoved = 5;             ///< IoTDs removed per perturbation, drawn from …
+  int maxRemoved = 25;            ///< … this range
+  double initialThreshold = 0.002;  ///< acceptance threshold, fraction of the energy, decays to 0
+  LocalSearchOptions moves;
+};
+
+struct ImproveStats {
+  double initialEnergyJ = 0.0;
+  double localOptimumEnergyJ = 0.0;
+  double finalEnergyJ = 0.0;
+  double secondsToLocalOptimum = 0.0;
+  double seconds = 0.0;
+  std::size_t iterations = 0;
+  std::size_t movesToLocalOptimum = 0;
+};
+
+/// Improves a feasible plan; the result is feasible and never worse. Empty routes disappear.
+Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOptions& options,
+                 ImproveStats* stats = nullptr);
+
+}  // namespace autowpt::search

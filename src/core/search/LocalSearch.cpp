@@ -1,0 +1,210 @@
+#include "search/LocalSearch.h"
+
+#include <algorithm>
+#include <numeric>
+
+namespace autowpt::search {
+
+const char* moveName(MoveKind kind) {
+  switch (kind) {
+    case MoveKind::Relocate: return "relocate";
+    case MoveKind::Swap: return "swap";
+    case MoveKind::TwoOpt: return "2-opt";
+    case MoveKind::TwoOptStar: return "2-opt*";
+  }
+  return "?";
+}
+
+LocalSearch::LocalSearch(const SearchData& data, std::vector<std::vector<int>> neighbours, LocalSearchOptions options)
+    : data_(data),
+      neighbours_(std::move(neighbours)),
+      options_(options),
+      lastTested_(static_cast<std::size_t>(data.numClients()) + 1, -1) {}
+
+void LocalSearch::report(MoveKind kind, double before, const SearchSolution& s) {
+  ++applied_;
+  if (observer_) observer_(kind, before, s.energyJ(), s);
+}
+
+std::size_t LocalSearch::run(SearchSolution& s, Rng& rng) {
+  applied_ = 0;
+  std::vector<int> order(static_cast<std::size_t>(data_.numClients()));
+  std::iota(order.begin(), order.end(), 1);
+  for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
+
+  for (bool improved = true; improved;) {
+    improved = false;
+    for (int u : order) {
+      if (!s.isRouted(u)) continue;
+      const long tested = lastTested_[static_cast<std::size_t>(u)];
+      lastTested_[static_cast<std::size_t>(u)] = s.clock();
+      for (int v : neighbours_[static_cast<std::size_t>(u)]) {
+        if (!s.isRouted(v)) continue;
+        if (s.route(s.routeOf(u)).modifiedAt() <= tested && s.route(s.routeOf(v)).modifiedAt() <= tested) continue;
+        const bool moved = (options_.relocate && tryRelocate(s, u, v)) || (options_.swap && trySwap(s, u, v)) ||
+                           (options_.twoOpt && tryTwoOpt(s, u, v)) || (options_.twoOptStar && tryTwoOptStar(s, u, v));
+        improved = improved || moved;
+      }
+    }
+  }
+  return applied_;
+}
+
+bool LocalSearch::tryRelocate(SearchSolution& s, int u, int v) {
+  const int ru = s.routeOf(u), pu = s.positionOf(u), rv = s.routeOf(v), pv = s.positionOf(v);
+  if (ru != rv && !options_.betweenRoutes) return false;
+  const int clientsAfterU = s.route(ru).endPosition() - pu;
+  for (int length = 1; length <= options_.maxSegment && length <= clientsAfterU; ++length) {
+    // Insert the segment that starts at u right after v, or right before v.
+    if (relocateSegment(s, ru, pu, length, rv, pv) || relocateSegment(s, ru, pu, length, rv, pv - 1)) return true;
+  }
+  return false;
+}
+
+bool LocalSearch::relocateSegment(SearchSolution& s, int ru, int pu, int length, int rv, int after) {
+  const SearchRoute& a = s.route(ru);
+  const SearchRoute& b = s.route(rv);
+  const int last = pu + length - 1;  // last position of the moved segment
+  if (ru == rv && after >= pu - 1 && after <= last) return false;  // no change
+  const double f = data_.flightJoulesPerMetre();
+  const Segment moved = a.segment(pu, last);
+  double bestDelta = 0.0;
+  int bestOrientation = -1;
+  for (int reversed = 0; reversed < 2; ++reversed) {
+    const Segment seg = reversed ? moved.reversed() : moved;
+    double delta;
+    bool feasible;
+    if (ru != rv) {
+      const Segment newA = data_.merge(a.segment(0, pu - 1), a.segment(last + 1, a.endPosition()));
+      const Segment newB = data_.merge(b.segment(0, after), seg, b.segment(after + 1, b.endPosition()));
+      delta = f * (newA.distanceM + newB.distanceM - a.distanceM() - b.distanceM());
+      feasible = data_.fits(newA) && data_.fits(newB);
+    } else {
+      const Segment route = after < pu ? data_.merge(a.segment(0, after), seg, a.segment(after + 1, pu - 1),
+                                                     a.segment(last + 1, a.endPosition()))
+                                       : data_.merge(a.segment(0, pu - 1), a.segment(last + 1, after), seg,
+                                                     a.segment(after + 1, a.endPosition()));
+      delta = f * (route.distanceM - a.distanceM());
+      feasible = data_.fits(route);
+    }
+    if (feasible && improves(delta) && delta < bestDelta) {
+      bestDelta = delta;
+      bestOrientation = reversed;
+    }
+  }
+  if (bestOrientation < 0) return false;
+
+  const double before = s.energyJ();
+  std::vector<int> segment(a.visits().begin() + pu, a.visits().begin() + last + 1);
+  if (bestOrientation == 1) std::reverse(segment.begin(), segment.end());
+  if (ru != rv) {
+    std::vector<int> newB = spliceVisits(b, after + 1, after, segment);  // insert after `after`
+    std::vector<int> newA = spliceVisits(a, pu, last, {});
+    s.setRoute(ru, std::move(newA));
+    s.setRoute(rv, std::move(newB));
+  } else {
+    const auto& visits = a.visits();
+    std::vector<int> route;
+    route.reserve(visits.size());
+    for (int p = 0; p < static_cast<int>(visits.size()); ++p) {
+      if (p >= pu && p <= last) continue;
+      route.push_back(visits[static_cast<std::size_t>(p)]);
+      if (p == after) route.insert(route.end(), segment.begin(), segment.end());
+    }
+    s.setRoute(ru, std::move(route));
+  }
+  report(MoveKind::Relocate, before, s);
+  return true;
+}
+
+bool LocalSearch::trySwap(SearchSolution& s, int u, int v) {
+  const int ru = s.routeOf(u), rv = s.routeOf(v);
+  if (ru == rv || !options_.betweenRoutes) return false;
+  const int pu = s.positionOf(u), pv = s.positionOf(v);
+  const SearchRoute& a = s.route(ru);
+  const SearchRoute& b = s.route(rv);
+  const Segment newA = data_.merge(a.segment(0, pu - 1), data_.single(v), a.segment(pu + 1, a.endPosition()));
+  const Segment newB = data_.merge(b.segment(0, pv - 1), data_.single(u), b.segment(pv + 1, b.endPosition()));
+  const double delta = data_.flightJoulesPerMetre() * (newA.distanceM + newB.distanceM - a.distanceM() - b.distanceM());
+  if (!improves(delta) || !data_.fits(newA) || !data_.fits(newB)) return false;
+  const double before = s.energyJ();
+  std::vector<int> visitsA = a.visits(), visitsB = b.visits();
+  visitsA[static_cast<std::size_t>(pu)] = v;
+  visitsB[static_cast<std::size_t>(pv)] = u;
+  s.setRoute(ru, std::move(visitsA));
+  s.setRoute(rv, std::move(visitsB));
+  report(MoveKind::Swap, before, s);
+  return true;
+}
+
+bool LocalSearch::tryTwoOpt(SearchSolution& s, int u, int v) {
+  const int r = s.routeOf(u);
+  if (r != s.routeOf(v)) return false;
+  const SearchRoute& route = s.route(r);
+  const int lo = std::min(s.positionOf(u), s.positionOf(v)), hi = std::max(s.positionOf(u), s.positionOf(v));
+  const double f = data_.flightJoulesPerMetre();
+  // Reverse lo+1 … hi (joins lo–hi and lo+1–hi+1), or lo … hi−1 (joins lo−1–hi−1 and lo–hi).
+  const int from[2] = {lo + 1, lo}, to[2] = {hi, hi - 1};
+  for (int variant = 0; variant < 2; ++variant) {
+    if (to[variant] - from[variant] < 1) continue;
+    const Segment candidate = data_.merge(route.segment(0, from[variant] - 1),
+                                          route.segment(from[variant], to[variant]).reversed(),
+                                          route.segment(to[variant] + 1, route.endPosition()));
+    const double delta = f * (candidate.distanceM - route.distanceM());
+    if (!improves(delta) || !data_.fits(candidate)) continue;
+    const double before = s.energyJ();
+    std::vector<int> visits = route.visits();
+    std::reverse(visits.begin() + from[variant], visits.begin() + to[variant] + 1);
+    s.setRoute(r, std::move(visits));
+    report(MoveKind::TwoOpt, before, s);
+    return true;
+  }
+  return false;
+}
+
+bool LocalSearch::tryTwoOptStar(SearchSolution& s, int u, int v) {
+  const int ru = s.routeOf(u), rv = s.routeOf(v);
+  if (ru == rv || !options_.betweenRoutes) return false;
+  const int pu = s.positionOf(u), pv = s.positionOf(v);
+  const SearchRoute& a = s.route(ru);
+  const SearchRoute& b = s.route(rv);
+  const double f = data_.flightJoulesPerMetre();
+  const double old = a.distanceM() + b.distanceM();
+  // Tails exchanged: u → next(v) …, v → next(u) ….
+  {
+    const Segment newA = data_.merge(a.segment(0, pu), b.segment(pv + 1, b.endPosition()));
+    const Segment newB = data_.merge(b.segment(0, pv), a.segment(pu + 1, a.endPosition()));
+    const double delta = f * (newA.distanceM + newB.distanceM - old);
+    if (improves(delta) && data_.fits(newA) && data_.fits(newB)) {
+      const double before = s.energyJ();
+      std::vector<int> visitsA(a.visits().begin(), a.visits().begin() + pu + 1);
+      visitsA.insert(visitsA.end(), b.visits().begin() + pv + 1, b.visits().end());
+      std::vector<int> visitsB(b.visits().begin(), b.visits().begin() + pv + 1);
+      visitsB.insert(visitsB.end(), a.visits().begin() + pu + 1, a.visits().end());
+      s.setRoute(ru, std::move(visitsA));
+      s.setRoute(rv, std::move(visitsB));
+      report(MoveKind::TwoOptStar, before, s);
+      return true;
+    }
+  }
+  // Heads joined: … u → v … back to the depot reversed; the two remainders form the other route.
+  {
+    const Segment newA = data_.merge(a.segment(0, pu), b.segment(0, pv).reversed());
+    const Segment newB = data_.merge(a.segment(pu + 1, a.endPosition()).reversed(), b.segment(pv + 1, b.endPosition()));
+    const double delta = f * (newA.distanceM + newB.distanceM - old);
+    if (improves(delta) && data_.fits(newA) && data_.fits(newB)) {
+      const double before = s.energyJ();
+      std::vector<int> visitsA(a.visits().begin(), a.visits().begin() + pu + 1);
+      visitsA.insert(visitsA.end(), b.visits().rend() - pv - 1, b.visits().rend());
+      std::vector<int> visitsB(a.visits().rbegin(), a.visits().rend() - pu - 1);
+      visitsB.insert(visitsB.end(), b.visits().begin() + pv + 1, b.visits().end());
+      s.setRoute(ru, std::move(visitsA));
+      s.setRoute(rv, std::move(visitsB));
+      report(MoveKind::TwoOptStar, before, s);
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace autowpt::search

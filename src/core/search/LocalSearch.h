@@ -1,0 +1,65 @@
+#pragma once
+// Local search over granular neighbourhoods (SPEC §6): relocate of segments of 1–3 IoTDs
+// (or-opt inside a route, relocate between routes, both orientations), swap between routes,
+// 2-opt inside a route and 2-opt* between routes. Every move is priced and checked against
+// storage and battery in O(1) from the routes' prefix sums; only improving feasible moves are
+// applied (first improvement).
+
+#include <cstddef>
+#include <functional>
+#include <vector>
+
+#include "search/SearchSolution.h"
+#include "system/Random.h"
+
+namespace autowpt::search {
+
+enum class MoveKind { Relocate, Swap, TwoOpt, TwoOptStar };
+const char* moveName(MoveKind kind);
+
+struct LocalSearchOptions {
+  bool relocate = true;    ///< includes or-opt inside a route
+  bool swap = true;
+  bool twoOpt = true;
+  bool twoOptStar = true;
+  int maxSegment = 3;      ///< relocate / or-opt segment lengths 1 … maxSegment
+  bool betweenRoutes = true;  ///< false: only moves inside a route (a route-by-route polish)
+  bool operator==(const LocalSearchOptions&) const = default;
+};
+
+/// Called after every applied move (tests use it to check each step).
+using MoveObserver = std::function<void(MoveKind, double energyBeforeJ, double energyAfterJ, const SearchSolution&)>;
+
+class LocalSearch {
+ public:
+  /// `neighbours[c]`: the clients whose proximity to c is worth testing, nearest first.
+  LocalSearch(const SearchData& data, std::vector<std::vector<int>> neighbours, LocalSearchOptions options = {});
+
+  void setObserver(MoveObserver observer) { observer_ = std::move(observer); }
+  /// Applies improving moves until none is left (a local optimum); returns how many it applied.
+  /// Pairs whose routes are unchanged since they were last tested are skipped, so a run after a
+  /// small change (a perturbation) only searches around it.
+  std::size_t run(SearchSolution& solution, Rng& rng);
+  const std::vector<std::vector<int>>& neighbours() const { return neighbours_; }
+
+ private:
+  bool tryRelocate(SearchSolution& s, int u, int v);
+  bool relocateSegment(SearchSolution& s, int ru, int pu, int length, int rv, int after);
+  bool trySwap(SearchSolution& s, int u, int v);
+  bool tryTwoOpt(SearchSolution& s, int u, int v);
+  bool tryTwoOptStar(SearchSolution& s, int u, int v);
+  bool improves(double deltaJ) const { return deltaJ < -kMinGainJ; }
+  void report(MoveKind kind, double before, const SearchSolution& s);
+
+  /// Gains below this are round-off, not improvement (they could cycle).
+  static constexpr double kMinGainJ = 1e-7;
+
+  const SearchData& data_;
+  std::vector<std::vector<int>> neighbours_;
+  LocalSearchOptions options_;
+  MoveObserver observer_;
+  std::vector<long> lastTested_;
+  std::size_t applied_ = 0;
+};
+
+}  // namespace autowpt::search

@@ -1,0 +1,66 @@
+#pragma once
+// The flat arrays the local search works on. Node 0 is the depot and node i + 1 is IoTD i of
+// the scenario (PyVRP's convention), so a route is a visit sequence 0, c1, …, ck, 0.
+
+#include <cmath>
+#include <vector>
+
+#include "system/ProblemData.h"
+
+namespace autowpt::search {
+
+/// A run of consecutive visits, summarised for O(1) concatenation (STYLE.md: segments that
+/// merge). Reversing a segment keeps its length because distances are symmetric.
+struct Segment {
+  int first = 0;
+  int last = 0;
+  double distanceM = 0.0;  ///< along the segment, from first to last
+  double dataBits = 0.0;
+  double hoverJ = 0.0;
+  Segment reversed() const { return {last, first, distanceM, dataBits, hoverJ}; }
+};
+
+class SearchData {
+ public:
+  explicit SearchData(const ProblemData& problem);
+
+  int numClients() const { return static_cast<int>(x_.size()) - 1; }
+  double distance(int a, int b) const {
+    const double dx = x_[a] - x_[b], dy = y_[a] - y_[b];
+    const double d = std::sqrt(dx * dx + dy * dy);
+    return rounded_ ? std::floor(d + 0.5) : d;
+  }
+  double dataBits(int node) const { return data_[node]; }
+  double hoverJ(int node) const { return hover_[node]; }
+  double flightJoulesPerMetre() const { return flightJPerM_; }
+  double batteryJ() const { return batteryJ_; }
+  double storageBits() const { return storageBits_; }
+
+  Segment single(int node) const { return {node, node, 0.0, data_[node], hover_[node]}; }
+  Segment merge(const Segment& a, const Segment& b) const {
+    return {a.first, b.last, a.distanceM + distance(a.last, b.first) + b.distanceM, a.dataBits + b.dataBits,
+            a.hoverJ + b.hoverJ};
+  }
+  template <typename... Rest>
+  Segment merge(const Segment& a, const Segment& b, const Rest&... rest) const {
+    return merge(merge(a, b), rest...);
+  }
+  /// Energy of a complete route (a segment from depot to depot): P^F·L/v + Σ e_i.
+  double energyJ(const Segment& route) const { return flightJPerM_ * route.distanceM + route.hoverJ; }
+  /// Both constraints of SPEC §1.
+  bool fits(const Segment& route) const {
+    return route.dataBits <= storageBits_ && energyJ(route) <= batteryJ_;
+  }
+
+ private:
+  std::vector<double> x_, y_, data_, hover_;
+  double flightJPerM_;
+  double batteryJ_;
+  double storageBits_;
+  bool rounded_;
+};
+
+/// Each client's k nearest other clients, nearest first (the granular neighbourhood).
+std::vector<std::vector<int>> nearestNeighbours(const SearchData& data, int k);
+
+}  // namespace autowpt::search
