@@ -1,1 +1,10 @@
-# benchmarks are added with their issues
+# Benchmarks: programs that print tables (quality against ../shared/bench, speed medians).
+# They are built with the project and run by hand or `make bench`; tests never time anything.
+set(AUTOWPT_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "The shared/ folder with bench scenarios")
+
+add_executable(bench_quality QualityBenchmark.cpp)
+target_link_libraries(bench_quality PRIVATE autowpt_core autowpt_warnings)
+target_compile_definitions(bench_quality PRIVATE AUTOWPT_SHARED_DIR="${AUTOWPT_SHARED_DIR}")
+
+add_executable(bench_search_speed SearchSpeedBenchmark.cpp)
+target_link_libraries(bench_search_speed PRIVATE autowpt_core autowpt_warnings)

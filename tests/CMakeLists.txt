@@ -13,6 +13,8 @@ add_executable(autowpt_core_tests
   io/PlanJsonTest.cpp
   generate/GeneratorTest.cpp
   heuristics/NearestNeighbourTest.cpp
+  heuristics/SavingsTest.cpp
+  search/LocalSearchTest.cpp
   render/MapRendererTest.cpp
 )
 target_include_directories(autowpt_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,8 +1,11 @@
 #include "heuristics/Savings.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 
+#include "search/LocalSearch.h"
 #include "search/SearchData.h"
 
 namespace autowpt::heuristics {
@@ -10,11 +13,12 @@ namespace autowpt::heuristics {
 namespace {
 
 struct Saving {
-  double value;
+  double ranked;  // shaped saving, decides the order
+  double metres;  // true saving d(0,i) + d(0,j) − d(i,j)
   std::int32_t i, j;  // IoTD indices, i < j
 };
 
-constexpr std::size_t kAllPairsUpTo = 3000;
+constexpr std::size_t kAllPairsUpTo = 200;
 constexpr int kNeighbourPairs = 100;
 
 /// Routes as doubly linked chains with their summaries; merging relabels the smaller chain.
@@ -105,49 +109,78 @@ class Chains {
   std::vector<Chain> chains_;
 };
 
-}  // namespace
 
-Plan solveSavings(const ProblemData& problem, double lambda, double mu, double nu) {
+/// The IoTD pairs whose savings are ranked: all pairs up to kAllPairsUpTo IoTDs, pairs of
+/// neighbours beyond (the far pairs are never the ones worth merging).
+std::vector<std::pair<std::int32_t, std::int32_t>> candidatePairs(const ProblemData& problem) {
   const std::size_t n = problem.size();
-  std::vector<Saving> savings;
-  double meanData = 0.0, meanDepot = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    meanData += problem.dataBits(i) / static_cast<double>(n);
-    meanDepot += problem.distanceToDepot(i) / static_cast<double>(n);
-  }
-  auto add = [&](std::size_t i, std::size_t j) {
-    const double di = problem.distanceToDepot(i), dj = problem.distanceToDepot(j), dij = problem.distance(i, j);
-    const double s = di + dj - lambda * dij + mu * std::abs(di - dj) +
-                     nu * meanDepot * (problem.dataBits(i) + problem.dataBits(j)) / (meanData > 0 ? meanData : 1.0);
-    if (s > 0.0) savings.push_back({s, static_cast<std::int32_t>(i), static_cast<std::int32_t>(j)});
-  };
+  std::vector<std::pair<std::int32_t, std::int32_t>> pairs;
   if (n <= kAllPairsUpTo) {
-    savings.reserve(n * (n - (n > 0 ? 1 : 0)) / 2);
+    pairs.reserve(n * (n - (n > 0 ? 1 : 0)) / 2);
     for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t j = i + 1; j < n; ++j) add(i, j);
-  } else {
-    const search::SearchData data(problem);
-    std::vector<std::pair<std::int32_t, std::int32_t>> pairs;
-    const auto neighbours = search::nearestNeighbours(data, kNeighbourPairs);
-    for (std::size_t u = 1; u <= n; ++u)
-      for (int v : neighbours[u]) {
-        const auto i = static_cast<std::int32_t>(u - 1), j = static_cast<std::int32_t>(v - 1);
-        pairs.emplace_back(std::min(i, j), std::max(i, j));
-      }
-    std::sort(pairs.begin(), pairs.end());
-    pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
-    for (const auto& [i, j] : pairs) add(static_cast<std::size_t>(i), static_cast<std::size_t>(j));
+      for (std::size_t j = i + 1; j < n; ++j) pairs.emplace_back(static_cast<std::int32_t>(i), static_cast<std::int32_t>(j));
+    return pairs;
+  }
+  const search::SearchData data(problem);
+  const auto neighbours = search::nearestNeighbours(data, kNeighbourPairs);
+  for (std::size_t u = 1; u <= n; ++u)
+    for (int v : neighbours[u]) {
+      const auto i = static_cast<std::int32_t>(u - 1), j = static_cast<std::int32_t>(v - 1);
+      pairs.emplace_back(std::min(i, j), std::max(i, j));
+    }
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  return pairs;
+}
+
+Plan mergeBySavings(const ProblemData& problem, const std::vector<std::pair<std::int32_t, std::int32_t>>& pairs,
+                    SavingsShape shape) {
+  std::vector<Saving> savings;
+  savings.reserve(pairs.size());
+  for (const auto& [i, j] : pairs) {
+    const double di = problem.distanceToDepot(static_cast<std::size_t>(i));
+    const double dj = problem.distanceToDepot(static_cast<std::size_t>(j));
+    const double dij = problem.distance(static_cast<std::size_t>(i), static_cast<std::size_t>(j));
+    const double ranked = di + dj - shape.lambda * dij + shape.mu * std::abs(di - dj);
+    if (ranked > 0.0 && di + dj - dij > 0.0) savings.push_back({ranked, di + dj - dij, i, j});
   }
   std::sort(savings.begin(), savings.end(), [](const Saving& a, const Saving& b) {
-    if (a.value != b.value) return a.value > b.value;
+    if (a.ranked != b.ranked) return a.ranked > b.ranked;
     return a.i != b.i ? a.i < b.i : a.j < b.j;
   });
+  // Merges are ranked by the shaped saving but priced by the true one.
   Chains chains(problem);
-  for (const Saving& s : savings)
-    chains.tryMerge(s.i, s.j, problem.distanceToDepot(static_cast<std::size_t>(s.i)) +
-                                  problem.distanceToDepot(static_cast<std::size_t>(s.j)) -
-                                  problem.distance(static_cast<std::size_t>(s.i), static_cast<std::size_t>(s.j)));
+  for (const Saving& s : savings) chains.tryMerge(s.i, s.j, s.metres);
   return chains.plan();
+}
+
+}  // namespace
+
+Plan clarkeWright(const ProblemData& problem, SavingsShape shape) {
+  return mergeBySavings(problem, candidatePairs(problem), shape);
+}
+
+Plan solveSavings(const ProblemData& problem) {
+  const auto pairs = candidatePairs(problem);
+  const search::SearchData data(problem);
+  const auto neighbours = search::nearestNeighbours(data, 40);
+  // Route-by-route polish: 2-opt and or-opt inside each route, no IoTD changes its UAV.
+  search::LocalSearchOptions polish;
+  polish.betweenRoutes = false;
+  Plan best;
+  double bestEnergy = std::numeric_limits<double>::infinity();
+  for (double lambda : {1.0, 0.8, 1.2, 1.4, 1.6, 1.8, 2.0})
+    for (double mu : {0.0, 0.3, 0.6, 0.9}) {
+      search::SearchSolution solution(data, mergeBySavings(problem, pairs, {lambda, mu}));
+      Rng rng(1);
+      search::LocalSearch(data, neighbours, polish).run(solution, rng);
+      const double energy = solution.energyJ();
+      if (energy < bestEnergy - 1e-9) {
+        bestEnergy = energy;
+        best = solution.toPlan();
+      }
+    }
+  return best;
 }
 
 }  // namespace autowpt::heuristics

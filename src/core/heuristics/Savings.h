@@ -3,11 +3,23 @@
 
 namespace autowpt::heuristics {
 
-/// Clarke–Wright parallel savings (SPEC §6). Start with one UAV per IoTD; merge the two routes
-/// whose ends i, j have the largest saving s_ij = d(0,i) + d(0,j) − d(i,j), as long as the
-/// merged route fits both the storage and the battery (flight energy plus every hover energy
-/// e_i). Deterministic: ties go to the lower pair of indices. Above 3000 IoTDs only pairs among
-/// each IoTD's 100 nearest are considered, to keep memory linear.
-Plan solveSavings(const ProblemData& problem, double lambda = 1.0, double mu = 0.0, double nu = 0.0);
+/// Shape of the savings s_ij = d(0,i) + d(0,j) − λ·d(i,j) + μ·|d(0,i) − d(0,j)| (Yellow 1970,
+/// Paessens 1988); λ = 1, μ = 0 is the classical Clarke–Wright saving.
+struct SavingsShape {
+  double lambda = 1.0;
+  double mu = 0.0;
+};
+
+/// One pass of Clarke–Wright parallel savings (SPEC §6). Start with one UAV per IoTD; merge
+/// the two routes whose ends i, j have the largest shaped saving, as long as the merged route
+/// fits both the storage and the battery (flight energy plus every hover energy e_i).
+/// Deterministic: ties go to the lower pair of indices. Above 200 IoTDs only pairs among each
+/// IoTD's 100 nearest are considered, to keep memory and time near linear.
+Plan clarkeWright(const ProblemData& problem, SavingsShape shape = {});
+
+/// The `savings` planner: Clarke–Wright over a grid of 28 shapes (λ 0.8 … 2.0, μ 0 … 0.9),
+/// each result's routes polished by 2-opt and or-opt inside the route; the plan of least total
+/// energy wins.
+Plan solveSavings(const ProblemData& problem);
 
 }  // namespace autowpt::heuristics

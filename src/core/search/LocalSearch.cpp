@@ -1,6 +1,7 @@
 #include "search/LocalSearch.h"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 
 namespace autowpt::search {
@@ -11,6 +12,7 @@ const char* moveName(MoveKind kind) {
     case MoveKind::Swap: return "swap";
     case MoveKind::TwoOpt: return "2-opt";
     case MoveKind::TwoOptStar: return "2-opt*";
+    case MoveKind::SwapStar: return "swap*";
   }
   return "?";
 }
@@ -46,8 +48,137 @@ std::size_t LocalSearch::run(SearchSolution& s, Rng& rng) {
         improved = improved || moved;
       }
     }
+    if (!improved && options_.swapStar && options_.betweenRoutes) improved = swapStarPass(s);
   }
   return applied_;
+}
+
+bool LocalSearch::swapStarPass(SearchSolution& s) {
+  const int routes = s.numRoutes();
+  if (static_cast<int>(pairTested_.size()) < routes) pairTested_.resize(static_cast<std::size_t>(routes));
+  for (auto& row : pairTested_) row.resize(static_cast<std::size_t>(routes), -1);
+  // Route pairs worth trying: some IoTD of one has a neighbour in the other.
+  std::vector<std::vector<bool>> adjacent(static_cast<std::size_t>(routes), std::vector<bool>(static_cast<std::size_t>(routes), false));
+  for (int u = 1; u <= data_.numClients(); ++u) {
+    if (!s.isRouted(u)) continue;
+    for (int v : neighbours_[static_cast<std::size_t>(u)])
+      if (s.isRouted(v) && s.routeOf(v) != s.routeOf(u))
+        adjacent[static_cast<std::size_t>(std::min(s.routeOf(u), s.routeOf(v)))][static_cast<std::size_t>(std::max(s.routeOf(u), s.routeOf(v)))] = true;
+  }
+  bool improved = false;
+  for (int a = 0; a < routes; ++a)
+    for (int b = a + 1; b < routes; ++b) {
+      if (!adjacent[static_cast<std::size_t>(a)][static_cast<std::size_t>(b)]) continue;
+      long& tested = pairTested_[static_cast<std::size_t>(a)][static_cast<std::size_t>(b)];
+      if (s.route(a).modifiedAt() <= tested && s.route(b).modifiedAt() <= tested) continue;
+      tested = s.clock();
+      improved = trySwapStar(s, a, b) || improved;
+    }
+  return improved;
+}
+
+namespace {
+
+/// The three cheapest places to insert one client into a route: (extra metres, insert after).
+struct TopInsertions {
+  double cost[3] = {INFINITY, INFINITY, INFINITY};
+  int after[3] = {-1, -1, -1};
+  void add(double c, int position) {
+    for (int k = 0; k < 3; ++k)
+      if (c < cost[k]) {
+        for (int m = 2; m > k; --m) {
+          cost[m] = cost[m - 1];
+          after[m] = after[m - 1];
+        }
+        cost[k] = c;
+        after[k] = position;
+        return;
+      }
+  }
+};
+
+TopInsertions cheapestInsertions(const SearchData& data, const SearchRoute& route, int client) {
+  TopInsertions top;
+  for (int p = 0; p < route.endPosition(); ++p) {
+    const int a = route.at(p), b = route.at(p + 1);
+    top.add(data.distance(a, client) + data.distance(client, b) - data.distance(a, b), p);
+  }
+  return top;
+}
+
+/// Extra metres and place for inserting `client` into `route` once the visit at position
+/// `removed` is gone: the best precomputed place not next to it, or the removed visit's own place.
+std::pair<double, int> bestInsertionWithout(const SearchData& data, const SearchRoute& route, const TopInsertions& top,
+                                            int client, int removed) {
+  const int before = route.at(removed - 1), after = route.at(removed + 1);
+  double best = data.distance(before, client) + data.distance(client, after) - data.distance(before, after);
+  int place = removed - 1;  // in the removed visit's place (after its predecessor)
+  for (int k = 0; k < 3; ++k)
+    if (top.after[k] >= 0 && top.after[k] != removed - 1 && top.after[k] != removed && top.cost[k] < best) {
+      best = top.cost[k];
+      place = top.after[k];
+    }
+  return {best, place};
+}
+
+}  // namespace
+
+bool LocalSearch::trySwapStar(SearchSolution& s, int ra, int rb) {
+  const SearchRoute& a = s.route(ra);
+  const SearchRoute& b = s.route(rb);
+  if (a.numClients() == 0 || b.numClients() == 0) return false;
+  std::vector<TopInsertions> intoB(static_cast<std::size_t>(a.endPosition())), intoA(static_cast<std::size_t>(b.endPosition()));
+  for (int p = 1; p < a.endPosition(); ++p) intoB[static_cast<std::size_t>(p)] = cheapestInsertions(data_, b, a.at(p));
+  for (int q = 1; q < b.endPosition(); ++q) intoA[static_cast<std::size_t>(q)] = cheapestInsertions(data_, a, b.at(q));
+  const Segment wholeA = a.whole(), wholeB = b.whole();
+  const double f = data_.flightJoulesPerMetre();
+
+  double bestDelta = -kMinGainJ;
+  int bestP = -1, bestQ = -1, placeU = -1, placeV = -1;
+  for (int p = 1; p < a.endPosition(); ++p) {
+    const int u = a.at(p);
+    const double removeU = data_.distance(a.at(p - 1), a.at(p + 1)) - data_.distance(a.at(p - 1), u) - data_.distance(u, a.at(p + 1));
+    for (int q = 1; q < b.endPosition(); ++q) {
+      const int v = b.at(q);
+      const double dataA = wholeA.dataBits - data_.dataBits(u) + data_.dataBits(v);
+      const double dataB = wholeB.dataBits - data_.dataBits(v) + data_.dataBits(u);
+      if (dataA > data_.storageBits() || dataB > data_.storageBits()) continue;
+      const double removeV = data_.distance(b.at(q - 1), b.at(q + 1)) - data_.distance(b.at(q - 1), v) - data_.distance(v, b.at(q + 1));
+      const auto [insertV, afterV] = bestInsertionWithout(data_, a, intoA[static_cast<std::size_t>(q)], v, p);
+      const auto [insertU, afterU] = bestInsertionWithout(data_, b, intoB[static_cast<std::size_t>(p)], u, q);
+      const double deltaA = removeU + insertV, deltaB = removeV + insertU;
+      const double delta = f * (deltaA + deltaB);
+      if (delta >= bestDelta) continue;
+      if (f * (wholeA.distanceM + deltaA) + wholeA.hoverJ - data_.hoverJ(u) + data_.hoverJ(v) > data_.batteryJ()) continue;
+      if (f * (wholeB.distanceM + deltaB) + wholeB.hoverJ - data_.hoverJ(v) + data_.hoverJ(u) > data_.batteryJ()) continue;
+      bestDelta = delta;
+      bestP = p;
+      bestQ = q;
+      placeV = afterV;
+      placeU = afterU;
+    }
+  }
+  if (bestP < 0) return false;
+
+  // Rebuild both routes: drop the swapped visit, insert the incoming one after `place`
+  // (positions refer to the route before the removal).
+  auto rebuild = [](const SearchRoute& route, int removed, int place, int incoming) {
+    std::vector<int> out;
+    out.reserve(route.visits().size());
+    for (int p = 0; p <= route.endPosition(); ++p) {
+      if (p != removed) out.push_back(route.at(p));
+      if (p == place) out.push_back(incoming);
+    }
+    return out;
+  };
+  const double before = s.energyJ();
+  const int u = a.at(bestP), v = b.at(bestQ);
+  std::vector<int> newA = rebuild(a, bestP, placeV, v);
+  std::vector<int> newB = rebuild(b, bestQ, placeU, u);
+  s.setRoute(ra, std::move(newA));
+  s.setRoute(rb, std::move(newB));
+  report(MoveKind::SwapStar, before, s);
+  return true;
 }
 
 bool LocalSearch::tryRelocate(SearchSolution& s, int u, int v) {

@@ -3,7 +3,10 @@
 // (or-opt inside a route, relocate between routes, both orientations), swap between routes,
 // 2-opt inside a route and 2-opt* between routes. Every move is priced and checked against
 // storage and battery in O(1) from the routes' prefix sums; only improving feasible moves are
-// applied (first improvement).
+// applied (first improvement). When no node move is left, SWAP* looks at pairs of routes that
+// hold neighbouring IoTDs and exchanges one IoTD of each, each reinserted at its cheapest place
+// in the other route (not necessarily where the other one was); this is what moves IoTDs
+// between routes whose storage is full.
 
 #include <cstddef>
 #include <functional>
@@ -14,7 +17,7 @@
 
 namespace autowpt::search {
 
-enum class MoveKind { Relocate, Swap, TwoOpt, TwoOptStar };
+enum class MoveKind { Relocate, Swap, TwoOpt, TwoOptStar, SwapStar };
 const char* moveName(MoveKind kind);
 
 struct LocalSearchOptions {
@@ -22,7 +25,9 @@ struct LocalSearchOptions {
   bool swap = true;
   bool twoOpt = true;
   bool twoOptStar = true;
+  bool swapStar = true;    ///< exchange two IoTDs of two routes, each to its best place (HGS's SWAP*)
   int maxSegment = 3;      ///< relocate / or-opt segment lengths 1 … maxSegment
+  bool betweenRoutes = true;  ///< false: only moves inside a route (a route-by-route polish)
   bool betweenRoutes = true;  ///< false: only moves inside a route (a route-by-route polish)
   bool operator==(const LocalSearchOptions&) const = default;
 };
@@ -48,6 +53,9 @@ class LocalSearch {
   bool trySwap(SearchSolution& s, int u, int v);
   bool tryTwoOpt(SearchSolution& s, int u, int v);
   bool tryTwoOptStar(SearchSolution& s, int u, int v);
+  /// Best SWAP* between routes ra and rb; applies it if it improves.
+  bool trySwapStar(SearchSolution& s, int ra, int rb);
+  bool swapStarPass(SearchSolution& s);
   bool improves(double deltaJ) const { return deltaJ < -kMinGainJ; }
   void report(MoveKind kind, double before, const SearchSolution& s);
 
@@ -59,6 +67,7 @@ class LocalSearch {
   LocalSearchOptions options_;
   MoveObserver observer_;
   std::vector<long> lastTested_;
+  std::vector<std::vector<long>> pairTested_;  ///< SWAP*: clock when a route pair was last tried
   std::size_t applied_ = 0;
 };
 

@@ -1,0 +1,58 @@
+// Time for the local search to reach its first local optimum from a savings plan.
+//
+//   bench_search_speed [--runs R] [--n N]...
+//
+// For each N (default 500 and 2000) and seeds 1 … R: generate a paper-preset scenario, build
+// the savings plan, then time improvePlan to the first local optimum. Prints medians.
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <vector>
+
+#include "generate/Generator.h"
+#include "heuristics/Savings.h"
+#include "search/Improver.h"
+#include "system/Verifier.h"
+
+using namespace autowpt;
+
+namespace {
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  int runs = 5;
+  std::vector<std::size_t> sizes;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--runs")) runs = std::stoi(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--n")) sizes.push_back(std::stoul(argv[i + 1]));
+  }
+  if (sizes.empty()) sizes = {500, 2000};
+  fmt::print("{:>6} {:>5} {:>16} {:>16} {:>12}\n", "N", "runs", "savings (s)", "to LO (s)", "LO gain");
+  for (std::size_t n : sizes) {
+    std::vector<double> savingsSeconds, searchSeconds, gains;
+    for (int seed = 1; seed <= runs; ++seed) {
+      auto settings = generate::paperPreset();
+      settings.n = n;
+      const Scenario scenario = generate::generateScenario(settings, static_cast<std::uint64_t>(seed));
+      const ProblemData problem(scenario);
+      auto start = std::chrono::steady_clock::now();
+      const Plan savings = heuristics::solveSavings(problem);
+      savingsSeconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+      search::ImproveStats stats;
+      const Plan improved = search::improvePlan(problem, savings, search::ImproveOptions{}, &stats);
+      searchSeconds.push_back(stats.secondsToLocalOptimum);
+      gains.push_back(1.0 - stats.localOptimumEnergyJ / stats.initialEnergyJ);
+      if (!verifyPlan(scenario, improved).ok()) return 1;
+    }
+    fmt::print("{:>6} {:>5} {:>16.3f} {:>16.3f} {:>11.2f}%\n", n, runs, median(savingsSeconds), median(searchSeconds),
+               100.0 * median(gains));
+  }
+  return 0;
+}

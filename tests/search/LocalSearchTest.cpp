@@ -1,0 +1,190 @@
+#include "search/LocalSearch.h"
+
+#include <gtest/gtest.h>
+
+#include "TestScenarios.h"
+#include "generate/Generator.h"
+#include "search/Improver.h"
+#include "system/Random.h"
+#include "system/Verifier.h"
+
+namespace autowpt {
+namespace {
+
+using testing::iotd;
+using testing::paperScenario;
+
+/// A poor but feasible start: IoTDs in random order, each appended to the current route while
+/// it fits, else a new route.
+Plan randomFeasiblePlan(const ProblemData& problem, Rng& rng) {
+  std::vector<std::size_t> order(problem.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
+  Plan plan;
+  for (std::size_t i : order) {
+    if (!plan.routes.empty()) {
+      Route extended = plan.routes.back();
+      extended.iotds.push_back(i);
+      Plan trial;
+      trial.routes = {extended};
+      const PlanReport r = evaluatePlan(problem, trial);
+      if (r.routes[0].energyJ <= problem.batteryJ() && units::mbToBits(r.routes[0].dataMb) <= problem.storageBits()) {
+        plan.routes.back() = extended;
+        continue;
+      }
+    }
+    plan.routes.push_back(Route{{i}});
+  }
+  return plan;
+}
+
+Scenario randomSmallScenario(Rng& rng, int trial) {
+  auto settings = generate::paperPreset();
+  settings.n = 1 + rng.below(30);
+  settings.uav.storageMb = rng.uniform() < 0.5 ? 2.0 + rng.uniform(0.0, 3.0) : 150.0;   // tight or loose
+  settings.uav.batteryMah = rng.uniform() < 0.5 ? 820.0 + rng.uniform(0.0, 300.0) : 2200.0;
+  return generate::generateScenario(settings, static_cast<std::uint64_t>(trial));
+}
+
+double energyOf(const ProblemData& problem, const Plan& plan) { return evaluatePlan(problem, plan).totalEnergyJ; }
+
+struct OperatorCase {
+  const char* name;
+  search::LocalSearchOptions options;
+};
+
+search::LocalSearchOptions only(bool relocate, bool swap, bool twoOpt, bool twoOptStar, bool swapStar) {
+  search::LocalSearchOptions o;
+  o.relocate = relocate;
+  o.swap = swap;
+  o.twoOpt = twoOpt;
+  o.twoOptStar = twoOptStar;
+  o.swapStar = swapStar;
+  return o;
+}
+
+TEST(LocalSearchProperty, EveryOperatorKeepsPlansFeasibleAndNeverWorsensAStep) {
+  const OperatorCase cases[] = {
+      {"relocate", only(true, false, false, false, false)}, {"swap", only(false, true, false, false, false)},
+      {"2-opt", only(false, false, true, false, false)},    {"2-opt*", only(false, false, false, true, false)},
+      {"swap*", only(false, false, false, false, true)},    {"all", search::LocalSearchOptions{}},
+  };
+  Rng rng(99);
+  std::size_t movesSeen = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const Scenario scenario = randomSmallScenario(rng, trial);
+    const ProblemData problem(scenario);
+    const search::SearchData data(problem);
+    Rng startRng(static_cast<std::uint64_t>(trial));
+    const Plan start = randomFeasiblePlan(problem, startRng);
+    ASSERT_TRUE(verifyPlan(scenario, start).ok());
+    for (const OperatorCase& c : cases) {
+      auto runOnce = [&](bool check) {
+        search::SearchSolution solution(data, start);
+        search::LocalSearch ls(data, search::nearestNeighbours(data, 10), c.options);
+        if (check)
+          ls.setObserver([&](search::MoveKind kind, double before, double after, const search::SearchSolution& s) {
+            ++movesSeen;
+            EXPECT_LT(after, before) << c.name << " / " << search::moveName(kind) << " trial " << trial;
+            const Verification v = verifyPlan(scenario, s.toPlan());
+            ASSERT_TRUE(v.ok()) << c.name << " / " << search::moveName(kind) << " trial " << trial << ": "
+                                << v.violations.front();
+          });
+        Rng searchRng(7);
+        ls.run(solution, searchRng);
+        return solution.toPlan();
+      };
+      const Plan result = runOnce(true);
+      EXPECT_LE(energyOf(problem, result), energyOf(problem, start) + 1e-9) << c.name;
+      EXPECT_EQ(runOnce(false).routes, result.routes) << c.name << ": not deterministic, trial " << trial;
+    }
+  }
+  EXPECT_GT(movesSeen, 2000u);  // the operators really fired
+}
+
+TEST(LocalSearchProperty, ImprovementWithPerturbationIsFeasibleNeverWorseAndDeterministic) {
+  Rng rng(5);
+  for (int trial = 0; trial < 120; ++trial) {
+    const Scenario scenario = randomSmallScenario(rng, 1000 + trial);
+    const ProblemData problem(scenario);
+    Rng startRng(static_cast<std::uint64_t>(trial));
+    const Plan start = randomFeasiblePlan(problem, startRng);
+    search::ImproveOptions options;
+    options.maxIterations = 40;
+    options.seed = static_cast<std::uint64_t>(trial);
+    const Plan a = search::improvePlan(problem, start, options);
+    const Plan b = search::improvePlan(problem, start, options);
+    const Verification v = verifyPlan(scenario, a);
+    ASSERT_TRUE(v.ok()) << v.violations.front();
+    EXPECT_LE(energyOf(problem, a), energyOf(problem, start) + 1e-9);
+    EXPECT_EQ(a.routes, b.routes);
+    for (const Route& r : a.routes) EXPECT_FALSE(r.iotds.empty());
+  }
+}
+
+TEST(LocalSearch, TwoOptUncrossesTwoCrossingEdges) {
+  // depot (0,0) → A (100,0) → C (0,100) → B (100,100) → depot: A–C and B–depot cross.
+  const Scenario s = paperScenario({iotd("A", 100, 0, 0.2), iotd("B", 100, 100, 0.2), iotd("C", 0, 100, 0.2)});
+  const ProblemData problem(s);
+  const search::SearchData data(problem);
+  Plan crossing;
+  crossing.routes = {Route{{0, 2, 1}}};
+  search::SearchSolution solution(data, crossing);
+  search::LocalSearch ls(data, search::nearestNeighbours(data, 2), only(false, false, true, false, false));
+  std::vector<search::MoveKind> moves;
+  ls.setObserver([&](search::MoveKind kind, double, double, const search::SearchSolution&) { moves.push_back(kind); });
+  Rng rng(1);
+  ls.run(solution, rng);
+  const auto route = solution.toPlan().routes.at(0).iotds;
+  EXPECT_TRUE(route == (std::vector<std::size_t>{0, 1, 2}) || route == (std::vector<std::size_t>{2, 1, 0}));
+  ASSERT_FALSE(moves.empty());
+  EXPECT_EQ(moves.front(), search::MoveKind::TwoOpt);
+  EXPECT_NEAR(solution.route(0).distanceM(), 400.0, 1e-9);  // the square's perimeter
+}
+
+TEST(LocalSearch, RelocateMovesAnIotdToTheRouteItIsNextTo) {
+  // Route 1 serves a cluster near (900, 100) and a stray X at (110, 900); route 2 serves a
+  // cluster around (100, 900). X belongs in route 2.
+  const Scenario s = paperScenario({iotd("e1", 900, 100, 0.5), iotd("e2", 920, 120, 0.5), iotd("X", 110, 900, 0.5),
+                                    iotd("n1", 100, 880, 0.5), iotd("n2", 120, 910, 0.5)});
+  const ProblemData problem(s);
+  const search::SearchData data(problem);
+  Plan start;
+  start.routes = {Route{{0, 1, 2}}, Route{{3, 4}}};
+  search::SearchSolution solution(data, start);
+  search::LocalSearch ls(data, search::nearestNeighbours(data, 4), only(true, false, false, false, false));
+  Rng rng(1);
+  ls.run(solution, rng);
+  const int x = 3;  // node id of IoTD 2
+  EXPECT_EQ(solution.routeOf(x), solution.routeOf(4));
+  EXPECT_NE(solution.routeOf(x), solution.routeOf(1));
+}
+
+TEST(LocalSearch, EmptiedRoutesDisappear) {
+  // Three IoTDs close together, one UAV each: relocation empties two of the routes.
+  const Scenario s = paperScenario({iotd("a", 500, 500, 0.3), iotd("b", 510, 500, 0.3), iotd("c", 500, 510, 0.3)});
+  const ProblemData problem(s);
+  Plan start;
+  start.routes = {Route{{0}}, Route{{1}}, Route{{2}}};
+  const Plan improved = search::improvePlan(problem, start, search::ImproveOptions{});
+  EXPECT_EQ(improved.routes.size(), 1u);
+  EXPECT_TRUE(verifyPlan(s, improved).ok());
+}
+
+TEST(LocalSearch, RespectsTheBatteryWhenMergingWouldBeShorter) {
+  // Two far IoTDs: one route would be shorter than two, but the battery only allows one each.
+  Scenario s = paperScenario({iotd("a", 700, 700, 0.3), iotd("b", 720, 700, 0.3)});
+  // Alone: 2·990 m · 7.5 = 14849 J + 14 J; together ≈ 1000 m + 20 + 1012 → 15200 J.
+  s.uav.batteryMah = 15000.0 / (3.6 * 7.4);
+  validateScenario(s, "t");
+  const ProblemData problem(s);
+  Plan start;
+  start.routes = {Route{{0}}, Route{{1}}};
+  search::ImproveOptions options;
+  options.maxIterations = 20;
+  const Plan improved = search::improvePlan(problem, start, options);
+  EXPECT_EQ(improved.routes.size(), 2u);
+}
+
+}  // namespace
+}  // namespace autowpt
