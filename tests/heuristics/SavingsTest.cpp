@@ -31,11 +31,11 @@ TEST(Savings, DoesNotMergeBeyondStorage) {
 }
 
 TEST(Savings, DoesNotMergeBeyondTheBatteryIncludingHoverEnergy) {
-  // Each alone: 2·1000 m · 7.5 J/m = 15000 J + e_i; together 2010 m → 15075 J + hover.
-  // With 0.85 MB each (e_i = 39.95 J) a 15100 J battery holds one route of both only without
-  // the hover energy: savings must keep them apart.
+  // a is 1000 m from the depot, b 1006.03 m. Alone b needs 15090.5 J + e_b (39.95 J at
+  // 0.85 MB) = 15130.4 J; together 2016.03 m = 15120.2 J of flight, 15200.1 J with both hover
+  // energies. A 15150 J battery would take the merged route only if hover were forgotten.
   Scenario s = paperScenario({iotd("a", 600, 800, 0.85), iotd("b", 610, 800, 0.85)});
-  s.uav.batteryMah = 15100.0 / (3.6 * 7.4);
+  s.uav.batteryMah = 15150.0 / (3.6 * 7.4);
   validateScenario(s, "t");
   const Plan plan = heuristics::solveSavings(ProblemData(s));
   EXPECT_EQ(plan.routes.size(), 2u);

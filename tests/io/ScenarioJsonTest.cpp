@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "generate/Generator.h"
 #include "io/ScenarioLoader.h"
 #include "system/InputError.h"
@@ -62,7 +64,9 @@ TEST(ScenarioJson, ConvertsGeodeticPositionsToTheDepotFrame) {
 }
 
 TEST(ScenarioJson, ReadsTheSharedBenchFiles) {
-  const Scenario s = io::loadScenario(AUTOWPT_TEST_DATA "/../../../shared/bench/paper-n100-s1.json");
+  const std::string file = AUTOWPT_SHARED_DIR "/bench/paper-n100-s1.json";
+  if (!std::filesystem::exists(file)) GTEST_SKIP() << "no shared/ folder beside this checkout";
+  const Scenario s = io::loadScenario(file);
   EXPECT_EQ(s.name, "paper-100-s1");
   EXPECT_EQ(s.iotds.size(), 100u);
 }

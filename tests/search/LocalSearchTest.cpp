@@ -144,9 +144,11 @@ TEST(LocalSearch, TwoOptUncrossesTwoCrossingEdges) {
 
 TEST(LocalSearch, RelocateMovesAnIotdToTheRouteItIsNextTo) {
   // Route 1 serves a cluster near (900, 100) and a stray X at (110, 900); route 2 serves a
-  // cluster around (100, 900). X belongs in route 2.
-  const Scenario s = paperScenario({iotd("e1", 900, 100, 0.5), iotd("e2", 920, 120, 0.5), iotd("X", 110, 900, 0.5),
-                                    iotd("n1", 100, 880, 0.5), iotd("n2", 120, 910, 0.5)});
+  // cluster around (100, 900). X belongs in route 2. Storage (1.6 MB, three IoTDs) keeps the
+  // two clusters from merging into one route.
+  Scenario s = paperScenario({iotd("e1", 900, 100, 0.5), iotd("e2", 920, 120, 0.5), iotd("X", 110, 900, 0.5),
+                              iotd("n1", 100, 880, 0.5), iotd("n2", 120, 910, 0.5)});
+  s.uav.storageMb = 1.6;
   const ProblemData problem(s);
   const search::SearchData data(problem);
   Plan start;
@@ -156,8 +158,9 @@ TEST(LocalSearch, RelocateMovesAnIotdToTheRouteItIsNextTo) {
   Rng rng(1);
   ls.run(solution, rng);
   const int x = 3;  // node id of IoTD 2
-  EXPECT_EQ(solution.routeOf(x), solution.routeOf(4));
-  EXPECT_NE(solution.routeOf(x), solution.routeOf(1));
+  EXPECT_EQ(solution.routeOf(x), solution.routeOf(4));  // with n1
+  EXPECT_NE(solution.routeOf(x), solution.routeOf(1));  // away from e1
+  EXPECT_EQ(solution.routeOf(1), solution.routeOf(2));
 }
 
 TEST(LocalSearch, EmptiedRoutesDisappear) {
@@ -174,8 +177,8 @@ TEST(LocalSearch, EmptiedRoutesDisappear) {
 TEST(LocalSearch, RespectsTheBatteryWhenMergingWouldBeShorter) {
   // Two far IoTDs: one route would be shorter than two, but the battery only allows one each.
   Scenario s = paperScenario({iotd("a", 700, 700, 0.3), iotd("b", 720, 700, 0.3)});
-  // Alone: 2·990 m · 7.5 = 14849 J + 14 J; together ≈ 1000 m + 20 + 1012 → 15200 J.
-  s.uav.batteryMah = 15000.0 / (3.6 * 7.4);
+  // Alone b needs 2·1004.0 m · 7.5 J/m + 14.1 J = 15077 J; together 2013.95 m → 15132.8 J.
+  s.uav.batteryMah = 15100.0 / (3.6 * 7.4);
   validateScenario(s, "t");
   const ProblemData problem(s);
   Plan start;

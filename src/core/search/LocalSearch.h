@@ -28,7 +28,6 @@ struct LocalSearchOptions {
   bool swapStar = true;    ///< exchange two IoTDs of two routes, each to its best place (HGS's SWAP*)
   int maxSegment = 3;      ///< relocate / or-opt segment lengths 1 … maxSegment
   bool betweenRoutes = true;  ///< false: only moves inside a route (a route-by-route polish)
-  bool betweenRoutes = true;  ///< false: only moves inside a route (a route-by-route polish)
   bool operator==(const LocalSearchOptions&) const = default;
 };
 
