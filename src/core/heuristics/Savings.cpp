@@ -20,6 +20,7 @@ struct Saving {
 
 constexpr std::size_t kAllPairsUpTo = 200;
 constexpr int kNeighbourPairs = 100;
+constexpr std::size_t kPolished = 8;
 
 /// Routes as doubly linked chains with their summaries; merging relabels the smaller chain.
 class Chains {
@@ -162,24 +163,38 @@ Plan clarkeWright(const ProblemData& problem, SavingsShape shape) {
 
 Plan solveSavings(const ProblemData& problem) {
   const auto pairs = candidatePairs(problem);
+  // The shape grid: λ 0.5 … 2.0 and μ 0 … 1.4 in steps of 0.1 (240 shapes). Savings plans
+  // react to the shape erratically, so many cheap passes beat a few careful ones. Above 1000
+  // IoTDs every k-th shape is kept, so the work stays about that of 1000 IoTDs.
+  std::vector<SavingsShape> shapes;
+  for (int l = 5; l <= 20; ++l)
+    for (int m = 0; m <= 14; ++m) shapes.push_back({l / 10.0, m / 10.0});
+  const std::size_t stride = std::max<std::size_t>(1, problem.size() / 1000);
+  std::vector<std::pair<double, Plan>> ranked;
+  for (std::size_t k = 0; k < shapes.size(); k += stride) {
+    Plan plan = mergeBySavings(problem, pairs, shapes[k]);
+    ranked.emplace_back(evaluatePlan(problem, plan).totalEnergyJ, std::move(plan));
+  }
+  std::stable_sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+
+  // The best few get a route-by-route polish (2-opt and or-opt inside each route; no IoTD
+  // changes its UAV); the least total energy wins.
   const search::SearchData data(problem);
   const auto neighbours = search::nearestNeighbours(data, 40);
-  // Route-by-route polish: 2-opt and or-opt inside each route, no IoTD changes its UAV.
   search::LocalSearchOptions polish;
   polish.betweenRoutes = false;
   Plan best;
   double bestEnergy = std::numeric_limits<double>::infinity();
-  for (double lambda : {1.0, 0.8, 1.2, 1.4, 1.6, 1.8, 2.0})
-    for (double mu : {0.0, 0.3, 0.6, 0.9}) {
-      search::SearchSolution solution(data, mergeBySavings(problem, pairs, {lambda, mu}));
-      Rng rng(1);
-      search::LocalSearch(data, neighbours, polish).run(solution, rng);
-      const double energy = solution.energyJ();
-      if (energy < bestEnergy - 1e-9) {
-        bestEnergy = energy;
-        best = solution.toPlan();
-      }
+  for (std::size_t k = 0; k < ranked.size() && k < kPolished; ++k) {
+    search::SearchSolution solution(data, ranked[k].second);
+    Rng rng(1);
+    search::LocalSearch(data, neighbours, polish).run(solution, rng);
+    const double energy = solution.energyJ();
+    if (energy < bestEnergy - 1e-9) {
+      bestEnergy = energy;
+      best = solution.toPlan();
     }
+  }
   return best;
 }
 

@@ -254,18 +254,26 @@ bool LocalSearch::trySwap(SearchSolution& s, int u, int v) {
   const int pu = s.positionOf(u), pv = s.positionOf(v);
   const SearchRoute& a = s.route(ru);
   const SearchRoute& b = s.route(rv);
-  const Segment newA = data_.merge(a.segment(0, pu - 1), data_.single(v), a.segment(pu + 1, a.endPosition()));
-  const Segment newB = data_.merge(b.segment(0, pv - 1), data_.single(u), b.segment(pv + 1, b.endPosition()));
-  const double delta = data_.flightJoulesPerMetre() * (newA.distanceM + newB.distanceM - a.distanceM() - b.distanceM());
-  if (!improves(delta) || !data_.fits(newA) || !data_.fits(newB)) return false;
-  const double before = s.energyJ();
-  std::vector<int> visitsA = a.visits(), visitsB = b.visits();
-  visitsA[static_cast<std::size_t>(pu)] = v;
-  visitsB[static_cast<std::size_t>(pv)] = u;
-  s.setRoute(ru, std::move(visitsA));
-  s.setRoute(rv, std::move(visitsB));
-  report(MoveKind::Swap, before, s);
-  return true;
+  const double f = data_.flightJoulesPerMetre();
+  // Exchange the segment of 1 … maxSwapSegment IoTDs that starts at u with the one at v.
+  for (int la = 1; la <= options_.maxSwapSegment && pu + la <= a.endPosition(); ++la)
+    for (int lb = 1; lb <= options_.maxSwapSegment && pv + lb <= b.endPosition(); ++lb) {
+      const int endA = pu + la - 1, endB = pv + lb - 1;
+      const Segment newA = data_.merge(a.segment(0, pu - 1), b.segment(pv, endB), a.segment(endA + 1, a.endPosition()));
+      const Segment newB = data_.merge(b.segment(0, pv - 1), a.segment(pu, endA), b.segment(endB + 1, b.endPosition()));
+      const double delta = f * (newA.distanceM + newB.distanceM - a.distanceM() - b.distanceM());
+      if (!improves(delta) || !data_.fits(newA) || !data_.fits(newB)) continue;
+      const double before = s.energyJ();
+      const std::vector<int> fromA(a.visits().begin() + pu, a.visits().begin() + endA + 1);
+      const std::vector<int> fromB(b.visits().begin() + pv, b.visits().begin() + endB + 1);
+      std::vector<int> visitsA = spliceVisits(a, pu, endA, fromB);
+      std::vector<int> visitsB = spliceVisits(b, pv, endB, fromA);
+      s.setRoute(ru, std::move(visitsA));
+      s.setRoute(rv, std::move(visitsB));
+      report(MoveKind::Swap, before, s);
+      return true;
+    }
+  return false;
 }
 
 bool LocalSearch::tryTwoOpt(SearchSolution& s, int u, int v) {

@@ -1,7 +1,7 @@
 #pragma once
 // Local search over granular neighbourhoods (SPEC §6): relocate of segments of 1–3 IoTDs
-// (or-opt inside a route, relocate between routes, both orientations), swap between routes,
-// 2-opt inside a route and 2-opt* between routes. Every move is priced and checked against
+// (or-opt inside a route, relocate between routes, both orientations), swap of segments of 1–2
+// IoTDs between routes, 2-opt inside a route and 2-opt* between routes. Every move is priced and checked against
 // storage and battery in O(1) from the routes' prefix sums; only improving feasible moves are
 // applied (first improvement). When no node move is left, SWAP* looks at pairs of routes that
 // hold neighbouring IoTDs and exchanges one IoTD of each, each reinserted at its cheapest place
@@ -27,6 +27,7 @@ struct LocalSearchOptions {
   bool twoOptStar = true;
   bool swapStar = true;    ///< exchange two IoTDs of two routes, each to its best place (HGS's SWAP*)
   int maxSegment = 3;      ///< relocate / or-opt segment lengths 1 … maxSegment
+  int maxSwapSegment = 2;  ///< swap exchanges segments of 1 … maxSwapSegment IoTDs (1-1, 2-1, 2-2)
   bool betweenRoutes = true;  ///< false: only moves inside a route (a route-by-route polish)
   bool operator==(const LocalSearchOptions&) const = default;
 };
