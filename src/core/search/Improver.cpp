@@ -66,6 +66,31 @@ void recreate(SearchSolution& s, std::vector<int> clients, const std::vector<std
   }
 }
 
+bool isFeasible(const SearchSolution& s) {
+  for (int r = 0; r < s.numRoutes(); ++r)
+    if (!s.data().fits(s.route(r).whole())) return false;
+  return true;
+}
+
+/// Twice the mean distance from an IoTD to its nearest neighbour, as energy: what moving one
+/// IoTD to another route typically costs. Scales the storage penalty.
+double typicalDetourJ(const SearchData& data, const std::vector<std::vector<int>>& neighbours) {
+  double sum = 0.0;
+  int count = 0;
+  for (int u = 1; u <= data.numClients(); ++u)
+    if (!neighbours[static_cast<std::size_t>(u)].empty()) {
+      sum += data.distance(u, neighbours[static_cast<std::size_t>(u)].front());
+      ++count;
+    }
+  return count ? 2.0 * data.flightJoulesPerMetre() * sum / count : 1.0;
+}
+
+double meanDataBits(const SearchData& data) {
+  double sum = 0.0;
+  for (int u = 1; u <= data.numClients(); ++u) sum += data.dataBits(u);
+  return data.numClients() ? sum / data.numClients() : 0.0;
+}
+
 }  // namespace
 
 Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOptions& options, ImproveStats* stats) {
@@ -83,8 +108,26 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
     return plan;
   }
   Rng rng(options.seed);
-  LocalSearch search(data, nearestNeighbours(data, options.neighbours), options.moves);
+  const auto neighbours = nearestNeighbours(data, options.neighbours);
+  LocalSearch search(data, neighbours, options.moves);
   st.movesToLocalOptimum = search.run(current, rng);
+  if (options.penalisedDescent) {
+    // A second descent that may cross infeasible plans: penalised search, then rising
+    // penalties until feasible, then strict search. The better feasible optimum is kept.
+    SearchSolution crossing(data, start);
+    const double perBit = typicalDetourJ(data, neighbours) / std::max(1.0, meanDataBits(data));
+    for (double factor : {0.2, 1.0, 10.0, 100.0, 1000.0}) {
+      LocalSearchOptions penalised = options.moves;
+      penalised.storagePenaltyJPerBit = factor * perBit;
+      penalised.batteryPenalty = factor;
+      LocalSearch(data, neighbours, penalised).run(crossing, rng);
+    }
+    if (isFeasible(crossing)) {
+      LocalSearch polish(data, neighbours, options.moves);
+      st.movesToLocalOptimum += polish.run(crossing, rng);
+      if (crossing.energyJ() < current.energyJ() - 1e-9) current.restore(crossing);
+    }
+  }
   st.localOptimumEnergyJ = current.energyJ();
   st.secondsToLocalOptimum = secondsSince(begin);
 

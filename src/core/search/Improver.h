@@ -24,6 +24,9 @@ struct ImproveOptions {
   int maxRemoved = 25;            ///< … this range
   double initialThreshold = 0.002;  ///< acceptance threshold, fraction of the energy, decays to 0
   LocalSearchOptions moves;
+  /// Also descend once through penalised (possibly infeasible) plans and keep the better of
+  /// the two local optima.
+  bool penalisedDescent = true;
 };
 
 struct ImproveStats {

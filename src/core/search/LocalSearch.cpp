@@ -23,6 +23,16 @@ LocalSearch::LocalSearch(const SearchData& data, std::vector<std::vector<int>> n
       options_(options),
       lastTested_(static_cast<std::size_t>(data.numClients()) + 1, -1) {}
 
+double LocalSearch::routeCost(double distanceM, double dataBits, double hoverJ) const {
+  const double energy = data_.flightJoulesPerMetre() * distanceM + hoverJ;
+  double cost = energy;
+  const double excessData = dataBits - data_.storageBits();
+  const double excessEnergy = energy - data_.batteryJ();
+  if (excessData > 0.0) cost += strict() ? INFINITY : options_.storagePenaltyJPerBit * excessData;
+  if (excessEnergy > 0.0) cost += strict() ? INFINITY : options_.batteryPenalty * excessEnergy;
+  return cost;
+}
+
 void LocalSearch::report(MoveKind kind, double before, const SearchSolution& s) {
   ++applied_;
   if (observer_) observer_(kind, before, s.energyJ(), s);
@@ -132,6 +142,7 @@ bool LocalSearch::trySwapStar(SearchSolution& s, int ra, int rb) {
   for (int q = 1; q < b.endPosition(); ++q) intoA[static_cast<std::size_t>(q)] = cheapestInsertions(data_, a, b.at(q));
   const Segment wholeA = a.whole(), wholeB = b.whole();
   const double f = data_.flightJoulesPerMetre();
+  const double costBefore = routeCost(wholeA) + routeCost(wholeB);
 
   double bestDelta = -kMinGainJ;
   int bestP = -1, bestQ = -1, placeU = -1, placeV = -1;
@@ -142,15 +153,16 @@ bool LocalSearch::trySwapStar(SearchSolution& s, int ra, int rb) {
       const int v = b.at(q);
       const double dataA = wholeA.dataBits - data_.dataBits(u) + data_.dataBits(v);
       const double dataB = wholeB.dataBits - data_.dataBits(v) + data_.dataBits(u);
-      if (dataA > data_.storageBits() || dataB > data_.storageBits()) continue;
+      if (strict() && (dataA > data_.storageBits() || dataB > data_.storageBits())) continue;
       const double removeV = data_.distance(b.at(q - 1), b.at(q + 1)) - data_.distance(b.at(q - 1), v) - data_.distance(v, b.at(q + 1));
       const auto [insertV, afterV] = bestInsertionWithout(data_, a, intoA[static_cast<std::size_t>(q)], v, p);
       const auto [insertU, afterU] = bestInsertionWithout(data_, b, intoB[static_cast<std::size_t>(p)], u, q);
       const double deltaA = removeU + insertV, deltaB = removeV + insertU;
-      const double delta = f * (deltaA + deltaB);
+      if (f * (deltaA + deltaB) >= bestDelta && strict()) continue;  // cheap bound: penalties only add
+      const double delta =
+          routeCost(wholeA.distanceM + deltaA, dataA, wholeA.hoverJ - data_.hoverJ(u) + data_.hoverJ(v)) +
+          routeCost(wholeB.distanceM + deltaB, dataB, wholeB.hoverJ - data_.hoverJ(v) + data_.hoverJ(u)) - costBefore;
       if (delta >= bestDelta) continue;
-      if (f * (wholeA.distanceM + deltaA) + wholeA.hoverJ - data_.hoverJ(u) + data_.hoverJ(v) > data_.batteryJ()) continue;
-      if (f * (wholeB.distanceM + deltaB) + wholeB.hoverJ - data_.hoverJ(v) + data_.hoverJ(u) > data_.batteryJ()) continue;
       bestDelta = delta;
       bestP = p;
       bestQ = q;
@@ -197,28 +209,24 @@ bool LocalSearch::relocateSegment(SearchSolution& s, int ru, int pu, int length,
   const SearchRoute& b = s.route(rv);
   const int last = pu + length - 1;  // last position of the moved segment
   if (ru == rv && after >= pu - 1 && after <= last) return false;  // no change
-  const double f = data_.flightJoulesPerMetre();
   const Segment moved = a.segment(pu, last);
   double bestDelta = 0.0;
   int bestOrientation = -1;
   for (int reversed = 0; reversed < 2; ++reversed) {
     const Segment seg = reversed ? moved.reversed() : moved;
     double delta;
-    bool feasible;
     if (ru != rv) {
       const Segment newA = data_.merge(a.segment(0, pu - 1), a.segment(last + 1, a.endPosition()));
       const Segment newB = data_.merge(b.segment(0, after), seg, b.segment(after + 1, b.endPosition()));
-      delta = f * (newA.distanceM + newB.distanceM - a.distanceM() - b.distanceM());
-      feasible = data_.fits(newA) && data_.fits(newB);
+      delta = routeCost(newA) + routeCost(newB) - routeCost(a.whole()) - routeCost(b.whole());
     } else {
       const Segment route = after < pu ? data_.merge(a.segment(0, after), seg, a.segment(after + 1, pu - 1),
                                                      a.segment(last + 1, a.endPosition()))
                                        : data_.merge(a.segment(0, pu - 1), a.segment(last + 1, after), seg,
                                                      a.segment(after + 1, a.endPosition()));
-      delta = f * (route.distanceM - a.distanceM());
-      feasible = data_.fits(route);
+      delta = routeCost(route) - routeCost(a.whole());
     }
-    if (feasible && improves(delta) && delta < bestDelta) {
+    if (improves(delta) && delta < bestDelta) {
       bestDelta = delta;
       bestOrientation = reversed;
     }
@@ -254,15 +262,14 @@ bool LocalSearch::trySwap(SearchSolution& s, int u, int v) {
   const int pu = s.positionOf(u), pv = s.positionOf(v);
   const SearchRoute& a = s.route(ru);
   const SearchRoute& b = s.route(rv);
-  const double f = data_.flightJoulesPerMetre();
   // Exchange the segment of 1 … maxSwapSegment IoTDs that starts at u with the one at v.
   for (int la = 1; la <= options_.maxSwapSegment && pu + la <= a.endPosition(); ++la)
     for (int lb = 1; lb <= options_.maxSwapSegment && pv + lb <= b.endPosition(); ++lb) {
       const int endA = pu + la - 1, endB = pv + lb - 1;
       const Segment newA = data_.merge(a.segment(0, pu - 1), b.segment(pv, endB), a.segment(endA + 1, a.endPosition()));
       const Segment newB = data_.merge(b.segment(0, pv - 1), a.segment(pu, endA), b.segment(endB + 1, b.endPosition()));
-      const double delta = f * (newA.distanceM + newB.distanceM - a.distanceM() - b.distanceM());
-      if (!improves(delta) || !data_.fits(newA) || !data_.fits(newB)) continue;
+      const double delta = routeCost(newA) + routeCost(newB) - routeCost(a.whole()) - routeCost(b.whole());
+      if (!improves(delta)) continue;
       const double before = s.energyJ();
       const std::vector<int> fromA(a.visits().begin() + pu, a.visits().begin() + endA + 1);
       const std::vector<int> fromB(b.visits().begin() + pv, b.visits().begin() + endB + 1);
@@ -281,7 +288,6 @@ bool LocalSearch::tryTwoOpt(SearchSolution& s, int u, int v) {
   if (r != s.routeOf(v)) return false;
   const SearchRoute& route = s.route(r);
   const int lo = std::min(s.positionOf(u), s.positionOf(v)), hi = std::max(s.positionOf(u), s.positionOf(v));
-  const double f = data_.flightJoulesPerMetre();
   // Reverse lo+1 … hi (joins lo–hi and lo+1–hi+1), or lo … hi−1 (joins lo−1–hi−1 and lo–hi).
   const int from[2] = {lo + 1, lo}, to[2] = {hi, hi - 1};
   for (int variant = 0; variant < 2; ++variant) {
@@ -289,8 +295,7 @@ bool LocalSearch::tryTwoOpt(SearchSolution& s, int u, int v) {
     const Segment candidate = data_.merge(route.segment(0, from[variant] - 1),
                                           route.segment(from[variant], to[variant]).reversed(),
                                           route.segment(to[variant] + 1, route.endPosition()));
-    const double delta = f * (candidate.distanceM - route.distanceM());
-    if (!improves(delta) || !data_.fits(candidate)) continue;
+    if (!improves(routeCost(candidate) - routeCost(route.whole()))) continue;
     const double before = s.energyJ();
     std::vector<int> visits = route.visits();
     std::reverse(visits.begin() + from[variant], visits.begin() + to[variant] + 1);
@@ -307,14 +312,12 @@ bool LocalSearch::tryTwoOptStar(SearchSolution& s, int u, int v) {
   const int pu = s.positionOf(u), pv = s.positionOf(v);
   const SearchRoute& a = s.route(ru);
   const SearchRoute& b = s.route(rv);
-  const double f = data_.flightJoulesPerMetre();
-  const double old = a.distanceM() + b.distanceM();
+  const double old = routeCost(a.whole()) + routeCost(b.whole());
   // Tails exchanged: u → next(v) …, v → next(u) ….
   {
     const Segment newA = data_.merge(a.segment(0, pu), b.segment(pv + 1, b.endPosition()));
     const Segment newB = data_.merge(b.segment(0, pv), a.segment(pu + 1, a.endPosition()));
-    const double delta = f * (newA.distanceM + newB.distanceM - old);
-    if (improves(delta) && data_.fits(newA) && data_.fits(newB)) {
+    if (improves(routeCost(newA) + routeCost(newB) - old)) {
       const double before = s.energyJ();
       std::vector<int> visitsA(a.visits().begin(), a.visits().begin() + pu + 1);
       visitsA.insert(visitsA.end(), b.visits().begin() + pv + 1, b.visits().end());
@@ -330,8 +333,7 @@ bool LocalSearch::tryTwoOptStar(SearchSolution& s, int u, int v) {
   {
     const Segment newA = data_.merge(a.segment(0, pu), b.segment(0, pv).reversed());
     const Segment newB = data_.merge(a.segment(pu + 1, a.endPosition()).reversed(), b.segment(pv + 1, b.endPosition()));
-    const double delta = f * (newA.distanceM + newB.distanceM - old);
-    if (improves(delta) && data_.fits(newA) && data_.fits(newB)) {
+    if (improves(routeCost(newA) + routeCost(newB) - old)) {
       const double before = s.energyJ();
       std::vector<int> visitsA(a.visits().begin(), a.visits().begin() + pu + 1);
       visitsA.insert(visitsA.end(), b.visits().rend() - pv - 1, b.visits().rend());

@@ -29,6 +29,11 @@ struct LocalSearchOptions {
   int maxSegment = 3;      ///< relocate / or-opt segment lengths 1 … maxSegment
   int maxSwapSegment = 2;  ///< swap exchanges segments of 1 … maxSwapSegment IoTDs (1-1, 2-1, 2-2)
   bool betweenRoutes = true;  ///< false: only moves inside a route (a route-by-route polish)
+  /// Penalised search (0 = strict, the default): routes may exceed storage or battery at a cost
+  /// of this many J per excess bit and per excess J. Used to cross infeasible ground on the
+  /// way to a better local optimum; the improver always ends strictly feasible.
+  double storagePenaltyJPerBit = 0.0;
+  double batteryPenalty = 0.0;
   bool operator==(const LocalSearchOptions&) const = default;
 };
 
@@ -57,6 +62,11 @@ class LocalSearch {
   bool trySwapStar(SearchSolution& s, int ra, int rb);
   bool swapStarPass(SearchSolution& s);
   bool improves(double deltaJ) const { return deltaJ < -kMinGainJ; }
+  bool strict() const { return options_.storagePenaltyJPerBit <= 0.0 && options_.batteryPenalty <= 0.0; }
+  /// What the search minimises for one complete route: its energy, plus weighted excess in
+  /// penalised mode; +infinity for an infeasible route in strict mode.
+  double routeCost(double distanceM, double dataBits, double hoverJ) const;
+  double routeCost(const Segment& route) const { return routeCost(route.distanceM, route.dataBits, route.hoverJ); }
   void report(MoveKind kind, double before, const SearchSolution& s);
 
   /// Gains below this are round-off, not improvement (they could cycle).
