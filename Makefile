@@ -32,7 +32,7 @@ test: build build-asan
 	  ctest --test-dir $(ASAN_BUILD) --output-on-failure -j$(JOBS) -L "core|cli"
 
 demo: build
-	$(AUTOWPT) plan examples/paper-500.json -o plan.json --map map.svg
+	$(AUTOWPT) plan examples/paper-500.json --solver savings --improve 5 -o plan.json --map map.svg
 	$(AUTOWPT) verify examples/paper-500.json plan.json
 	@echo "wrote plan.json and map.svg"
 

@@ -25,7 +25,7 @@ int runEnergy(const EnergyArgs& args);
 
 struct PlanArgs {
   std::string scenario;
-  std::string solver = "nearest";
+  std::string solver = "savings";
   std::uint64_t seed = 1;
   std::string output;   ///< plan JSON; empty: stdout
   std::string map;      ///< .svg or .png, optional

@@ -31,8 +31,6 @@ TEST(ScenarioValidation, NamesTheFieldOfEachBadValue) {
     const char* field;
     void (*spoil)(Scenario&);
   };
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  (void)nan;
   const Case cases[] = {
       {"uav.speed_mps", [](Scenario& s) { s.uav.speedMps = 0.0; }},
       {"uav.storage_mb", [](Scenario& s) { s.uav.storageMb = 0.0; }},

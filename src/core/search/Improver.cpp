@@ -112,9 +112,9 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
   LocalSearch search(data, neighbours, options.moves);
   st.movesToLocalOptimum = search.run(current, rng);
   if (options.penalisedDescent) {
-    // A second descent that may cross infeasible plans: penalised search, then rising
-    // penalties until feasible, then strict search. The better feasible optimum is kept.
-    SearchSolution crossing(data, start);
+    // From that optimum, a second descent that may cross infeasible plans: penalised search
+    // with rising penalties until feasible, then strict search again. The better is kept.
+    SearchSolution crossing = current;
     const double perBit = typicalDetourJ(data, neighbours) / std::max(1.0, meanDataBits(data));
     for (double factor : {0.2, 1.0, 10.0, 100.0, 1000.0}) {
       LocalSearchOptions penalised = options.moves;

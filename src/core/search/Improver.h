@@ -1,7 +1,8 @@
 #pragma once
-// `--improve`: local search to a local optimum, then — while time (or an iteration budget)
-// remains — ruin and recreate: remove a few related IoTDs, reinsert each greedily at its
-// cheapest feasible place, search locally again, and accept by a decaying threshold.
+// `--improve`: local search to a local optimum (strict, then once through penalised infeasible
+// plans and back), then — while time (or an iteration budget) remains — ruin and recreate:
+// remove a few related IoTDs, reinsert each greedily at its cheapest feasible place, search
+// locally again, and accept by a decaying threshold.
 
 #include <cstddef>
 #include <cstdint>
@@ -24,8 +25,8 @@ struct ImproveOptions {
   int maxRemoved = 25;            ///< … this range
   double initialThreshold = 0.002;  ///< acceptance threshold, fraction of the energy, decays to 0
   LocalSearchOptions moves;
-  /// Also descend once through penalised (possibly infeasible) plans and keep the better of
-  /// the two local optima.
+  /// After the first strict local optimum, descend once more through penalised (possibly
+  /// infeasible) plans, repair with rising penalties, descend strictly again; keep the better.
   bool penalisedDescent = true;
 };
 
