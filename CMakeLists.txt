@@ -36,6 +36,10 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 
 add_subdirectory(src/core)
+if(AUTOWPT_WITH_TORCH)
+  find_package(Torch REQUIRED)
+  add_subdirectory(src/neural)
+endif()
 add_subdirectory(src/cli)
 
 if(AUTOWPT_BUILD_TESTS)

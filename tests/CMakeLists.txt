@@ -35,4 +35,14 @@ target_compile_definitions(autowpt_cli_tests PRIVATE
   AUTOWPT_BINARY="$<TARGET_FILE:autowpt>"
   AUTOWPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(autowpt_cli_tests autowpt)
+if(AUTOWPT_WITH_TORCH)
+  target_compile_definitions(autowpt_cli_tests PRIVATE AUTOWPT_HAVE_TORCH=1)
+endif()
 gtest_discover_tests(autowpt_cli_tests PROPERTIES LABELS "cli;badinput" DISCOVERY_TIMEOUT 60)
+
+if(AUTOWPT_WITH_TORCH)
+  add_executable(autowpt_neural_tests neural/AtomTest.cpp)
+  target_link_libraries(autowpt_neural_tests PRIVATE autowpt_neural GTest::gtest_main autowpt_warnings)
+  target_precompile_headers(autowpt_neural_tests REUSE_FROM autowpt_neural)
+  gtest_discover_tests(autowpt_neural_tests PROPERTIES LABELS "neural" DISCOVERY_TIMEOUT 120)
+endif()

@@ -18,6 +18,10 @@
 #include "system/InputError.h"
 #include "system/Verifier.h"
 
+#ifdef AUTOWPT_HAVE_TORCH
+#include "neural/NeuralPlanner.h"
+#endif
+
 namespace autowpt::cli {
 
 namespace {
@@ -30,7 +34,33 @@ void writeOutput(const std::string& path, const std::string& text) {
   }
 }
 
+Plan planNeural(const ProblemData& problem, const PlanArgs& args) {
+#ifdef AUTOWPT_HAVE_TORCH
+  if (args.model.empty()) throw InputError("--model", "", "", "is required with --solver atom (a model file; `autowpt model init` makes an untrained one)");
+  neural::AtomPlanOptions options;
+  options.modelPath = args.model;
+  options.decode = args.decode;
+  options.device = args.device;
+  options.threads = args.threads;
+  options.seed = args.seed;
+  return neural::planWithAtom(problem, options);
+#else
+  (void)problem;
+  throw InputError("--solver", "", args.solver, "needs the neural part, which this build of autowpt leaves out");
+#endif
+}
+
 }  // namespace
+
+int runModelInit(const ModelInitArgs& args) {
+#ifdef AUTOWPT_HAVE_TORCH
+  neural::writeInitialModel(args.config, args.seed, args.output);
+  std::cout << fmt::format("{}: untrained ATOM model written\n", args.output);
+  return 0;
+#else
+  throw InputError("model init", "", args.output, "needs the neural part, which this build of autowpt leaves out");
+#endif
+}
 
 int runGenerate(const GenerateArgs& args) {
   generate::GeneratorSettings settings = generate::presetByName(args.preset);
@@ -61,13 +91,20 @@ int runEnergy(const EnergyArgs& args) {
 }
 
 int runPlan(const PlanArgs& args) {
+  if (args.solver != "atom" && !heuristics::isClassicalSolver(args.solver)) {
+    std::vector<std::string> known = heuristics::classicalSolverNames();
+#ifdef AUTOWPT_HAVE_TORCH
+    known.insert(known.begin(), "atom");
+#endif
+    throw InputError("--solver", "", args.solver, fmt::format("is not a known solver (known: {})", fmt::join(known, ", ")));
+  }
   const Scenario scenario = io::loadScenario(args.scenario);
   if (!args.geojson.empty() && !scenario.isGeodetic())
     throw InputError("--geojson", "", args.geojson, "needs a scenario with lat/lon positions");
   const ProblemData problem(scenario);
   heuristics::SolveOptions options;
   options.seed = args.seed;
-  Plan plan = heuristics::solveClassical(args.solver, problem, options);
+  Plan plan = args.solver == "atom" ? planNeural(problem, args) : heuristics::solveClassical(args.solver, problem, options);
   if (args.improveSeconds || args.improveIterations) {
     search::ImproveOptions improve;
     improve.timeLimitSeconds = args.improveSeconds.value_or(0.0);

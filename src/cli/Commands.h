@@ -34,6 +34,11 @@ struct PlanArgs {
   /// the first local optimum). Absent: no improvement.
   std::optional<double> improveSeconds;
   std::optional<std::size_t> improveIterations;  ///< deterministic perturbation budget
+  // Neural solvers (--solver atom).
+  std::string model;
+  std::string decode = "greedy";
+  std::string device = "cpu";
+  int threads = 0;
 };
 int runPlan(const PlanArgs& args);
 
@@ -42,5 +47,12 @@ struct VerifyArgs {
   std::string plan;
 };
 int runVerify(const VerifyArgs& args);
+
+struct ModelInitArgs {
+  std::string config;  ///< model config JSON; empty: SPEC §3 defaults
+  std::uint64_t seed = 1;
+  std::string output;
+};
+int runModelInit(const ModelInitArgs& args);
 
 }  // namespace autowpt::cli

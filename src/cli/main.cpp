@@ -51,6 +51,10 @@ int main(int argc, char** argv) {
                                  "searching for that long")
                       ->expected(0, 1)
                       ->check(CLI::Range(0.0, 86400.0));
+  pl->add_option("--model", plan.model, "ATOM model file (--solver atom)");
+  pl->add_option("--decode", plan.decode, "greedy, sample:K, aug or aug:K (--solver atom)")->capture_default_str();
+  pl->add_option("--device", plan.device, "cpu or cuda (--solver atom)")->capture_default_str();
+  pl->add_option("--threads", plan.threads, "Compute threads for LibTorch (0: its default)")->check(CLI::Range(0, 256));
   pl->add_option("--improve-iterations", plan.improveIterations,
                  "Perturbation iterations after the local optimum (reproducible on any machine)");
 
@@ -58,6 +62,14 @@ int main(int argc, char** argv) {
   auto* ve = app.add_subcommand("verify", "Check a plan: exit 0 iff feasible and all figures right");
   ve->add_option("scenario", verify.scenario, "Scenario file")->required();
   ve->add_option("plan", verify.plan, "Plan file")->required();
+
+  ModelInitArgs modelInit;
+  auto* model = app.add_subcommand("model", "Model files");
+  model->require_subcommand(1);
+  auto* init = model->add_subcommand("init", "Write a randomly initialised ATOM model");
+  init->add_option("--config", modelInit.config, "Model config JSON (default: SPEC §3)");
+  init->add_option("--seed", modelInit.seed, "Random seed")->capture_default_str();
+  init->add_option("-o,--output", modelInit.output, "Model file to write")->required();
 
   try {
     app.parse(argc, argv);
@@ -80,6 +92,7 @@ int main(int argc, char** argv) {
       return runPlan(plan);
     }
     if (ve->parsed()) return runVerify(verify);
+    if (init->parsed()) return runModelInit(modelInit);
   } catch (const autowpt::InputError& error) {
     std::cerr << oneLine(error.what()) << "\n";
     return 2;

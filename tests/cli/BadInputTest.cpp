@@ -134,7 +134,8 @@ TEST(BadInput, ADirectoryIsReported) {
 TEST(BadUsage, UnknownSolverListsTheKnownOnes) {
   const CliResult r = runCli({"plan", kGoodScenario, "--solver", "magic"});
   EXPECT_EQ(r.exitCode, 2);
-  EXPECT_NE(r.err.find("--solver: is not a known solver (known: nearest"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--solver: is not a known solver (known: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("nearest, savings)"), std::string::npos) << r.err;
 }
 
 TEST(BadUsage, EachMistakeGivesExitCodeTwoAndOneLine) {

@@ -146,3 +146,50 @@ TEST(EndToEnd, PlansCvrplibFiles) {
 
 }  // namespace
 }  // namespace autowpt::testing
+
+#ifdef AUTOWPT_HAVE_TORCH
+namespace autowpt::testing {
+namespace {
+
+TEST(EndToEndAtom, InitialisedModelPlansVerifiedPlans) {
+  const ScratchDir dir;
+  const std::string scenarioFile = dir.file("s.json"), model = dir.file("m.pt"), planFile = dir.file("p.json");
+  ASSERT_EQ(runCli({"generate", "--n", "60", "--seed", "4", "-o", scenarioFile}).exitCode, 0);
+  const CliResult init = runCli({"model", "init", "--seed", "3", "-o", model});
+  ASSERT_EQ(init.exitCode, 0) << init.err;
+  for (const char* decode : {"greedy", "sample:8", "aug", "aug:2"}) {
+    const CliResult r = runCli({"plan", scenarioFile, "--solver", "atom", "--model", model, "--decode", decode,
+                                "--threads", "1", "-o", planFile});
+    ASSERT_EQ(r.exitCode, 0) << decode << ": " << r.err;
+    EXPECT_EQ(runCli({"verify", scenarioFile, planFile}).exitCode, 0) << decode;
+    const json plan = json::parse(slurp(planFile));
+    EXPECT_EQ(plan["solver"], "atom");
+    EXPECT_GT(plan["compute_ms"].get<double>(), 0.0);
+  }
+}
+
+TEST(EndToEndAtom, BadModelFilesAndOptionsGiveExitCodeTwo) {
+  const ScratchDir dir;
+  const std::string scenarioFile = dir.file("s.json"), model = dir.file("m.pt");
+  ASSERT_EQ(runCli({"generate", "--n", "10", "-o", scenarioFile}).exitCode, 0);
+  ASSERT_EQ(runCli({"model", "init", "-o", model}).exitCode, 0);
+  std::ofstream(dir.file("fake.pt")) << "not a model";
+  std::ofstream(dir.file("config.json")) << R"({"embedding_dim": 64, "heads": 5})";
+  const std::vector<std::vector<std::string>> mistakes = {
+      {"plan", scenarioFile, "--solver", "atom"},
+      {"plan", scenarioFile, "--solver", "atom", "--model", dir.file("fake.pt")},
+      {"plan", scenarioFile, "--solver", "atom", "--model", dir.file("none.pt")},
+      {"plan", scenarioFile, "--solver", "atom", "--model", model, "--decode", "beam:3"},
+      {"plan", scenarioFile, "--solver", "atom", "--model", model, "--device", "tpu"},
+      {"model", "init", "--config", dir.file("config.json"), "-o", dir.file("x.pt")},
+  };
+  for (const auto& args : mistakes) {
+    const CliResult r = runCli(args);
+    EXPECT_EQ(r.exitCode, 2) << args.back() << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+}
+
+}  // namespace
+}  // namespace autowpt::testing
+#endif

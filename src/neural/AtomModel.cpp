@@ -1,0 +1,123 @@
+#include "neural/AtomModel.h"
+
+#include <cmath>
+
+namespace autowpt::neural {
+
+namespace nn = torch::nn;
+
+AttentionLayerImpl::AttentionLayerImpl(int dim, int heads, int feedForward) : heads_(heads) {
+  attentionNorm_ = register_module("attention_norm", nn::LayerNorm(nn::LayerNormOptions({dim})));
+  qkv_ = register_module("qkv", nn::Linear(dim, 3 * dim));
+  out_ = register_module("out", nn::Linear(dim, dim));
+  feedForwardNorm_ = register_module("feed_forward_norm", nn::LayerNorm(nn::LayerNormOptions({dim})));
+  hidden_ = register_module("hidden", nn::Linear(dim, feedForward));
+  back_ = register_module("back", nn::Linear(feedForward, dim));
+}
+
+torch::Tensor AttentionLayerImpl::forward(const torch::Tensor& h, const torch::Tensor& padding) {
+  const auto B = h.size(0), n = h.size(1), d = h.size(2), dh = d / heads_;
+  // (B, n, 3, H, dh) → three (B, H, n, dh)
+  const torch::Tensor qkv = qkv_(attentionNorm_(h)).view({B, n, 3, heads_, dh}).permute({2, 0, 3, 1, 4});
+  const torch::Tensor q = qkv[0], k = qkv[1], v = qkv[2];
+  torch::Tensor scores = torch::matmul(q, k.transpose(-2, -1)) / std::sqrt(static_cast<double>(dh));  // (B, H, n, n)
+  scores = scores.masked_fill(padding.view({B, 1, 1, n}), -INFINITY);
+  const torch::Tensor attended = torch::matmul(torch::softmax(scores, -1), v);                     // (B, H, n, dh)
+  torch::Tensor x = h + out_(attended.transpose(1, 2).reshape({B, n, d}));
+  return x + back_(torch::relu(hidden_(feedForwardNorm_(x))));
+}
+
+GraphEncoderImpl::GraphEncoderImpl(const ModelConfig& config) : config_(config) {
+  const int d = config.embeddingDim, f = config.featureCount();
+  own_ = register_module("own", nn::Linear(f, d));
+  neighbours_ = register_module("neighbours", nn::Linear(nn::LinearOptions(f, d).bias(false)));
+  depot_ = register_module("depot", nn::Linear(2, d));
+  layers_ = register_module("layers", nn::ModuleList());
+  for (int l = 0; l < config.layers; ++l) layers_->push_back(AttentionLayer(d, config.heads, config.feedForwardDim));
+  pool_ = register_module("pool", nn::Linear(2 * d, d));
+}
+
+Encoding GraphEncoderImpl::forward(const InstanceBatch& batch) {
+  const auto B = batch.batchSize, n = batch.nodes, d = static_cast<std::int64_t>(config_.embeddingDim);
+  const torch::Tensor x = batch.iotdFeatures.reshape({B * n, -1});  // (B·n, F)
+  // Graph embedding layer: h0_i = W1 X_i + W2 mean_{j ∈ N(i)} X_j (self loop included).
+  const auto options = x.options();
+  torch::Tensor sum = torch::zeros_like(x).index_add_(0, batch.edgeTarget, x.index_select(0, batch.edgeSource));
+  torch::Tensor degree = torch::zeros({B * n}, options).index_add_(0, batch.edgeTarget, torch::ones({batch.edgeTarget.size(0)}, options));
+  const torch::Tensor mean = sum / degree.clamp_min(1.0).unsqueeze(1);
+  torch::Tensor h = (own_(x) + neighbours_(mean)).view({B, n, d});
+  // The depot has its own embedding of its position.
+  h = torch::cat({depot_(batch.depotFeatures).unsqueeze(1), h.narrow(1, 1, n - 1)}, 1);
+  h = h.masked_fill(batch.padding.unsqueeze(2), 0.0);
+  for (const auto& layer : *layers_) h = layer->as<AttentionLayer>()->forward(h, batch.padding);
+  h = h.masked_fill(batch.padding.unsqueeze(2), 0.0);
+
+  // Graph pooling over edges (i, j) of W_G [h_i ; h_j].
+  torch::Tensor graph;
+  const torch::Tensor flat = h.reshape({B * n, d});
+  const torch::Tensor edges = batch.edgeCount.clamp_min(1.0).unsqueeze(1);  // (B, 1)
+  const bool anyEdges = batch.edgeSource.size(0) > 0;
+  if (config_.pooling == Pooling::Max) {
+    graph = torch::zeros({B, d}, h.options());
+    if (anyEdges) {
+      const torch::Tensor perEdge = pool_(torch::cat({flat.index_select(0, batch.edgeSource), flat.index_select(0, batch.edgeTarget)}, 1));
+      graph = graph.scatter_reduce(0, batch.edgeInstance.unsqueeze(1).expand({-1, d}), perEdge, "amax", /*include_self=*/false);
+    }
+  } else {
+    // By linearity: Σ_edges W_G [h_i; h_j] = W_G [Σ deg_i h_i ; Σ deg_j h_j] (edges are symmetric).
+    const torch::Tensor weighted = (degree.view({B, n, 1}) * h).sum(1);  // (B, d)
+    const torch::Tensor stacked = torch::cat({weighted, weighted}, 1);
+    const torch::Tensor bias = pool_->bias.unsqueeze(0);
+    const torch::Tensor linear = torch::matmul(stacked, pool_->weight.t());  // without bias
+    graph = config_.pooling == Pooling::Mean ? linear / edges + bias : linear + bias * batch.edgeCount.unsqueeze(1);
+    graph = graph * (batch.edgeCount > 0).unsqueeze(1).to(graph.dtype());
+  }
+  return {h, graph};
+}
+
+TrajectoryDecoderImpl::TrajectoryDecoderImpl(const ModelConfig& config) : config_(config) {
+  const int d = config.embeddingDim, state = 2 * d + 2;
+  glimpseQuery_ = register_module("glimpse_query", nn::Linear(nn::LinearOptions(state, d).bias(false)));
+  glimpseKey_ = register_module("glimpse_key", nn::Linear(nn::LinearOptions(d, d).bias(false)));
+  glimpseValue_ = register_module("glimpse_value", nn::Linear(nn::LinearOptions(d, d).bias(false)));
+  // Multi-head glimpses mix their heads; a single head (the paper's) needs no output projection.
+  if (config.glimpseHeads > 1) glimpseOut_ = register_module("glimpse_out", nn::Linear(nn::LinearOptions(d, d).bias(false)));
+  pointerQuery_ = register_module("pointer_query", nn::Linear(nn::LinearOptions(d + state, d).bias(false)));
+  pointerKey_ = register_module("pointer_key", nn::Linear(nn::LinearOptions(d, d).bias(false)));
+}
+
+DecoderCache TrajectoryDecoderImpl::precompute(const torch::Tensor& nodes) {
+  return {glimpseKey_(nodes), glimpseValue_(nodes), pointerKey_(nodes)};
+}
+
+torch::Tensor TrajectoryDecoderImpl::logProbabilities(const DecoderCache& cache, const torch::Tensor& graph,
+                                                      const torch::Tensor& last, const torch::Tensor& storage,
+                                                      const torch::Tensor& battery, const torch::Tensor& mask) {
+  const auto B = graph.size(0), d = graph.size(1), n = cache.pointerKeys.size(1);
+  const int heads = config_.glimpseHeads;
+  const auto dh = d / heads;
+  // h_s(t) = [h_sa ; h_last ; C_t/C_max ; E_t/E_max]   (B, 2d + 2)
+  const torch::Tensor state = torch::cat({graph, last, storage.unsqueeze(1).to(graph.dtype()), battery.unsqueeze(1).to(graph.dtype())}, 1);
+  // Glimpse: a_i = softmax over allowed nodes of q·k_i/√d; context c = Σ a_i v_i.
+  const torch::Tensor q = glimpseQuery_(state).view({B, heads, 1, dh});
+  const torch::Tensor k = cache.glimpseKeys.view({B, n, heads, dh}).transpose(1, 2);   // (B, H, n, dh)
+  const torch::Tensor v = cache.glimpseValues.view({B, n, heads, dh}).transpose(1, 2);
+  torch::Tensor scores = torch::matmul(q, k.transpose(-2, -1)) / std::sqrt(static_cast<double>(dh));  // (B, H, 1, n)
+  const torch::Tensor blocked = mask.logical_not().view({B, 1, 1, n});
+  scores = scores.masked_fill(blocked, -INFINITY);
+  torch::Tensor context = torch::matmul(torch::softmax(scores, -1), v).view({B, d});            // (B, d)
+  if (heads > 1) context = glimpseOut_(context);
+  // Pointer: u_i = C·tanh((W_c [c ; h_s])·(W_p h_i)/√d), masked −inf.
+  const torch::Tensor query = pointerQuery_(torch::cat({context, state}, 1)).unsqueeze(1);      // (B, 1, d)
+  torch::Tensor logits = torch::matmul(query, cache.pointerKeys.transpose(1, 2)).squeeze(1) / std::sqrt(static_cast<double>(d));
+  logits = config_.tanhClip * torch::tanh(logits);
+  logits = logits.masked_fill(mask.logical_not(), -INFINITY);
+  return torch::log_softmax(logits, -1);
+}
+
+AtomModelImpl::AtomModelImpl(const ModelConfig& config) : config_(config) {
+  encoder = register_module("encoder", GraphEncoder(config));
+  decoder = register_module("decoder", TrajectoryDecoder(config));
+}
+
+}  // namespace autowpt::neural

@@ -1,0 +1,78 @@
+#pragma once
+// ATOM (SPEC §3): graph-transformer encoder + trajectory decoder, LibTorch modules.
+
+#include <torch/torch.h>
+
+#include "neural/Environment.h"
+#include "neural/ModelConfig.h"
+
+namespace autowpt::neural {
+
+/// Pre-norm multi-head self-attention layer with a ReLU feed-forward sublayer.
+class AttentionLayerImpl : public torch::nn::Module {
+ public:
+  AttentionLayerImpl(int dim, int heads, int feedForward);
+  /// h: (B, n, d); padding: (B, n) bool → (B, n, d)
+  torch::Tensor forward(const torch::Tensor& h, const torch::Tensor& padding);
+
+ private:
+  int heads_;
+  torch::nn::LayerNorm attentionNorm_{nullptr}, feedForwardNorm_{nullptr};
+  torch::nn::Linear qkv_{nullptr}, out_{nullptr}, hidden_{nullptr}, back_{nullptr};
+};
+TORCH_MODULE(AttentionLayer);
+
+struct Encoding {
+  torch::Tensor nodes;  ///< (B, n, d) node embeddings h^L (row 0: depot)
+  torch::Tensor graph;  ///< (B, d) pooled graph embedding h_sa
+};
+
+class GraphEncoderImpl : public torch::nn::Module {
+ public:
+  explicit GraphEncoderImpl(const ModelConfig& config);
+  Encoding forward(const InstanceBatch& batch);
+
+ private:
+  ModelConfig config_;
+  torch::nn::Linear own_{nullptr}, neighbours_{nullptr}, depot_{nullptr}, pool_{nullptr};
+  torch::nn::ModuleList layers_;
+};
+TORCH_MODULE(GraphEncoder);
+
+/// Per-instance projections of the node embeddings, computed once before decoding.
+struct DecoderCache {
+  torch::Tensor glimpseKeys;    ///< (B, n, d)
+  torch::Tensor glimpseValues;  ///< (B, n, d)
+  torch::Tensor pointerKeys;    ///< (B, n, d)
+};
+
+class TrajectoryDecoderImpl : public torch::nn::Module {
+ public:
+  explicit TrajectoryDecoderImpl(const ModelConfig& config);
+  DecoderCache precompute(const torch::Tensor& nodes);
+  /// Log-probabilities over the nodes, (B, n); masked nodes −inf.
+  /// graph: (B, d); last: (B, d) embedding of the current node; storage, battery: (B,) shares;
+  /// mask: (B, n) bool.
+  torch::Tensor logProbabilities(const DecoderCache& cache, const torch::Tensor& graph, const torch::Tensor& last,
+                                 const torch::Tensor& storage, const torch::Tensor& battery, const torch::Tensor& mask);
+
+ private:
+  ModelConfig config_;
+  torch::nn::Linear glimpseQuery_{nullptr}, glimpseKey_{nullptr}, glimpseValue_{nullptr}, glimpseOut_{nullptr};
+  torch::nn::Linear pointerQuery_{nullptr}, pointerKey_{nullptr};
+};
+TORCH_MODULE(TrajectoryDecoder);
+
+class AtomModelImpl : public torch::nn::Module {
+ public:
+  explicit AtomModelImpl(const ModelConfig& config);
+  const ModelConfig& config() const { return config_; }
+  GraphEncoder encoder{nullptr};
+  TrajectoryDecoder decoder{nullptr};
+
+ private:
+  ModelConfig config_;
+};
+TORCH_MODULE(AtomModel);
+
+}  // namespace autowpt::neural

@@ -1,0 +1,221 @@
+#include "neural/Environment.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace autowpt::neural {
+
+namespace {
+
+/// Graph edges of one instance (IoTD node numbers 1 … N): pairs within range, or k nearest
+/// made symmetric, plus self loops.
+std::vector<std::pair<std::int64_t, std::int64_t>> graphEdges(const ProblemData& p, const ModelConfig& config) {
+  const std::size_t n = p.size();
+  std::vector<std::pair<std::int64_t, std::int64_t>> edges;
+  for (std::size_t i = 0; i < n; ++i) edges.emplace_back(i + 1, i + 1);
+  if (config.nearestK > 0) {
+    std::vector<std::pair<double, std::size_t>> order;
+    std::vector<std::pair<std::int64_t, std::int64_t>> directed;
+    for (std::size_t i = 0; i < n; ++i) {
+      order.clear();
+      for (std::size_t j = 0; j < n; ++j)
+        if (j != i) order.emplace_back(p.distance(i, j), j);
+      const std::size_t k = std::min<std::size_t>(static_cast<std::size_t>(config.nearestK), order.size());
+      std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(k), order.end());
+      for (std::size_t m = 0; m < k; ++m) {
+        const auto a = static_cast<std::int64_t>(i + 1), b = static_cast<std::int64_t>(order[m].second + 1);
+        directed.emplace_back(std::min(a, b), std::max(a, b));
+      }
+    }
+    std::sort(directed.begin(), directed.end());
+    directed.erase(std::unique(directed.begin(), directed.end()), directed.end());
+    for (auto [a, b] : directed) {
+      edges.emplace_back(a, b);
+      edges.emplace_back(b, a);
+    }
+  } else {
+    // A grid of range-sized cells keeps this near linear in N.
+    const double r = config.commRangeM;
+    std::vector<std::tuple<std::int64_t, std::int64_t, std::size_t>> cells;
+    cells.reserve(n);
+    for (std::size_t i = 0; i < n; ++i)
+      cells.emplace_back(static_cast<std::int64_t>(std::floor(p.position(i).x / r)),
+                         static_cast<std::int64_t>(std::floor(p.position(i).y / r)), i);
+    std::sort(cells.begin(), cells.end());
+    auto cellRange = [&](std::int64_t cx, std::int64_t cy) {
+      auto lo = std::lower_bound(cells.begin(), cells.end(), std::make_tuple(cx, cy, std::size_t{0}));
+      auto hi = std::lower_bound(cells.begin(), cells.end(), std::make_tuple(cx, cy + 1, std::size_t{0}));
+      return std::make_pair(lo, hi);
+    };
+    for (const auto& [cx, cy, i] : cells)
+      for (std::int64_t dx = -1; dx <= 1; ++dx)
+        for (std::int64_t dy = -1; dy <= 1; ++dy) {
+          auto [lo, hi] = cellRange(cx + dx, cy + dy);
+          for (auto it = lo; it != hi; ++it) {
+            const std::size_t j = std::get<2>(*it);
+            if (j != i && p.distance(i, j) <= r) edges.emplace_back(i + 1, j + 1);
+          }
+        }
+  }
+  return edges;
+}
+
+}  // namespace
+
+InstanceBatch makeBatch(const std::vector<const ProblemData*>& problems, const ModelConfig& config,
+                        torch::Device device, const std::vector<SquareTransform>& transforms) {
+  InstanceBatch batch;
+  batch.batchSize = static_cast<std::int64_t>(problems.size());
+  std::int64_t maxN = 0;
+  for (const ProblemData* p : problems) {
+    batch.sizes.push_back(static_cast<std::int64_t>(p->size()));
+    maxN = std::max(maxN, batch.sizes.back());
+  }
+  const std::int64_t nodes = maxN + 1, B = batch.batchSize, F = config.featureCount();
+  batch.nodes = nodes;
+  auto f64 = torch::TensorOptions().dtype(torch::kFloat64);
+  torch::Tensor features = torch::zeros({B, nodes, F});
+  torch::Tensor depot = torch::zeros({B, 2});
+  torch::Tensor padding = torch::ones({B, nodes}, torch::kBool);
+  torch::Tensor x = torch::zeros({B, nodes}, f64), y = torch::zeros({B, nodes}, f64);
+  torch::Tensor dataShare = torch::zeros({B, nodes}, f64), hoverShare = torch::zeros({B, nodes}, f64);
+  torch::Tensor flight = torch::zeros({B, 1}, f64);
+  std::vector<std::int64_t> source, target, instance;
+  std::vector<float> edgeCount(static_cast<std::size_t>(B), 0.0f);
+
+  auto fa = features.accessor<float, 3>();
+  auto da = depot.accessor<float, 2>();
+  auto pa = padding.accessor<bool, 2>();
+  auto xa = x.accessor<double, 2>(), ya = y.accessor<double, 2>();
+  auto dsa = dataShare.accessor<double, 2>(), hsa = hoverShare.accessor<double, 2>();
+  for (std::int64_t b = 0; b < B; ++b) {
+    const ProblemData& p = *problems[static_cast<std::size_t>(b)];
+    const Scenario& s = p.scenario();
+    batch.roundedDistances = batch.roundedDistances || s.distanceRule == DistanceRule::RoundedEuclidean;
+    const Point origin = s.frameOrigin();
+    const double scale = s.scaleM();
+    const SquareTransform t = transforms.empty() ? SquareTransform{} : transforms[static_cast<std::size_t>(b)];
+    auto normalised = [&](Point q) {
+      double u = (q.x - origin.x) / scale, v = (q.y - origin.y) / scale;
+      if (t.swapXY) std::swap(u, v);
+      if (t.flipX) u = 1.0 - u;
+      if (t.flipY) v = 1.0 - v;
+      return std::make_pair(u, v);
+    };
+    const double batteryJ = p.batteryJ(), storageBits = p.storageBits();
+    pa[b][0] = false;
+    const auto [du, dv] = normalised(s.depot);
+    da[b][0] = static_cast<float>(du);
+    da[b][1] = static_cast<float>(dv);
+    xa[b][0] = s.depot.x;
+    ya[b][0] = s.depot.y;
+    flight[b][0] = p.flightJoulesPerMetre() / batteryJ;  // 0 with an unlimited battery
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const auto node = static_cast<std::int64_t>(i + 1);
+      pa[b][node] = false;
+      const auto [u, v] = normalised(p.position(i));
+      fa[b][node][0] = static_cast<float>(u);
+      fa[b][node][1] = static_cast<float>(v);
+      fa[b][node][2] = static_cast<float>(p.dataBits(i) / storageBits);
+      if (F == 4) fa[b][node][3] = static_cast<float>(p.hoverEnergy(i) / batteryJ);
+      xa[b][node] = p.position(i).x;
+      ya[b][node] = p.position(i).y;
+      dsa[b][node] = p.dataBits(i) / storageBits;
+      hsa[b][node] = p.hoverEnergy(i) / batteryJ;
+    }
+    const std::size_t before = instance.size();
+    for (auto [i, j] : graphEdges(p, config)) {
+      source.push_back(b * nodes + i);
+      target.push_back(b * nodes + j);
+      instance.push_back(b);
+    }
+    edgeCount[static_cast<std::size_t>(b)] = static_cast<float>(instance.size() - before);
+  }
+  auto longTensor = [](const std::vector<std::int64_t>& v) {
+    return torch::from_blob(const_cast<std::int64_t*>(v.data()), {static_cast<std::int64_t>(v.size())}, torch::kInt64).clone();
+  };
+  batch.iotdFeatures = features.to(device);
+  batch.depotFeatures = depot.to(device);
+  batch.padding = padding.to(device);
+  batch.edgeSource = longTensor(source).to(device);
+  batch.edgeTarget = longTensor(target).to(device);
+  batch.edgeInstance = longTensor(instance).to(device);
+  batch.edgeCount = torch::from_blob(edgeCount.data(), {B}, torch::kFloat32).clone().to(device);
+  batch.x = x.to(device);
+  batch.y = y.to(device);
+  batch.dataShare = dataShare.to(device);
+  batch.hoverShare = hoverShare.to(device);
+  batch.flightSharePerMetre = flight.to(device);
+  return batch;
+}
+
+DecodeState::DecodeState(const InstanceBatch& batch) : batch_(batch) {
+  const auto device = batch.x.device();
+  const std::int64_t B = batch.batchSize;
+  current_ = torch::zeros({B}, torch::TensorOptions().dtype(torch::kInt64).device(device));
+  battery_ = torch::ones({B}, torch::TensorOptions().dtype(torch::kFloat64).device(device));
+  storage_ = torch::ones({B}, torch::TensorOptions().dtype(torch::kFloat64).device(device));
+  real_ = batch.padding.logical_not();
+  real_.select(1, 0).fill_(false);  // the depot is not an IoTD
+  served_ = torch::zeros_like(batch.padding);
+  done_ = real_.any(1).logical_not();  // nothing to serve: done from the start
+  depotDistance_ = distanceFrom(current_);
+  const std::int64_t maxN = *std::max_element(batch.sizes.begin(), batch.sizes.end());
+  maxSteps_ = 2 * maxN + 2;
+}
+
+torch::Tensor DecodeState::distanceFrom(const torch::Tensor& node) const {
+  const auto cx = batch_.x.gather(1, node.unsqueeze(1)), cy = batch_.y.gather(1, node.unsqueeze(1));
+  torch::Tensor d = ((batch_.x - cx).square() + (batch_.y - cy).square()).sqrt();
+  return batch_.roundedDistances ? (d + 0.5).floor() : d;
+}
+
+torch::Tensor DecodeState::mask() const {
+  const torch::Tensor here = distanceFrom(current_);
+  const torch::Tensor needed = batch_.flightSharePerMetre * (here + depotDistance_) + batch_.hoverShare;
+  torch::Tensor allowed = real_ & served_.logical_not() & (batch_.dataShare <= storage_.unsqueeze(1)) &
+                          ((battery_.unsqueeze(1) - needed) >= 0);
+  const torch::Tensor atDepot = current_.eq(0);
+  const torch::Tensor nothing = allowed.any(1).logical_not();
+  // The depot: whenever away from it, and always (as a no-op) once done or stuck.
+  allowed.select(1, 0).copy_(atDepot.logical_not() | nothing);
+  allowed.masked_fill_(done_.unsqueeze(1), false);
+  allowed.select(1, 0).masked_fill_(done_, true);
+  return allowed;
+}
+
+void DecodeState::step(const torch::Tensor& action) {
+  const torch::Tensor act = action.to(torch::kInt64).masked_fill(done_, 0);
+  const torch::Tensor hop = distanceFrom(current_).gather(1, act.unsqueeze(1)).squeeze(1);
+  const torch::Tensor toDepot = act.eq(0);
+  const torch::Tensor spend = batch_.flightSharePerMetre.squeeze(1) * hop + batch_.hoverShare.gather(1, act.unsqueeze(1)).squeeze(1);
+  battery_ = torch::where(toDepot, torch::ones_like(battery_), battery_ - spend);
+  storage_ = torch::where(toDepot, torch::ones_like(storage_),
+                          storage_ - batch_.dataShare.gather(1, act.unsqueeze(1)).squeeze(1));
+  served_.scatter_(1, act.unsqueeze(1), (act > 0).unsqueeze(1) | served_.gather(1, act.unsqueeze(1)));
+  current_ = act;
+  const torch::Tensor allServed = (served_ | real_.logical_not()).all(1);
+  done_ = done_ | (allServed & toDepot);
+  actions_.push_back(act);
+  if (static_cast<std::int64_t>(actions_.size()) > maxSteps_ && !allDone())
+    throw std::runtime_error("decoding did not finish within its step limit");
+}
+
+Plan sequenceToPlan(const std::vector<torch::Tensor>& actions, std::int64_t b) {
+  Plan plan;
+  Route route;
+  for (const torch::Tensor& step : actions) {
+    const std::int64_t node = step[b].item<std::int64_t>();
+    if (node == 0) {
+      if (!route.iotds.empty()) plan.routes.push_back(std::move(route));
+      route = Route{};
+    } else {
+      route.iotds.push_back(static_cast<std::size_t>(node - 1));
+    }
+  }
+  if (!route.iotds.empty()) plan.routes.push_back(std::move(route));
+  return plan;
+}
+
+}  // namespace autowpt::neural

@@ -1,0 +1,82 @@
+#pragma once
+// The one translator between scenarios and tensors (SPEC §3, STYLE.md): a batch of scenarios
+// (different N padded, with a padding mask) becomes node features, the communication graph
+// and the per-instance constants; DecodeState steps UAVs through it under the action mask of
+// SPEC §1; decoded sequences become Plans. Node 0 of every instance is the depot, node i is
+// IoTD i − 1. Environment tensors are float64 so that the mask decides exactly as the verifier.
+
+#include <torch/torch.h>
+
+#include <vector>
+
+#include "neural/ModelConfig.h"
+#include "system/Plan.h"
+
+namespace autowpt::neural {
+
+/// One of the 8 symmetries of the unit square, applied to normalised coordinates.
+struct SquareTransform {
+  bool swapXY = false;
+  bool flipX = false;
+  bool flipY = false;
+  static SquareTransform fromIndex(int k) { return {(k & 4) != 0, (k & 1) != 0, (k & 2) != 0}; }
+};
+
+struct InstanceBatch {
+  std::int64_t batchSize = 0;
+  std::int64_t nodes = 0;              ///< max N + 1 over the batch
+  std::vector<std::int64_t> sizes;     ///< N of each instance
+  // Model inputs (float32 on the model's device).
+  torch::Tensor iotdFeatures;          ///< (B, nodes, F); row 0 (depot) and padding are zero
+  torch::Tensor depotFeatures;         ///< (B, 2)
+  torch::Tensor padding;               ///< (B, nodes) bool, true where no node exists
+  torch::Tensor edgeSource, edgeTarget;///< (E,) flat node indices b·nodes + i, IoTDs only, both directions and self loops
+  torch::Tensor edgeInstance;          ///< (E,) instance of each edge
+  torch::Tensor edgeCount;             ///< (B,) float, edges per instance
+  // Environment constants (float64).
+  torch::Tensor x, y;                  ///< (B, nodes) metres in the scenario frame
+  torch::Tensor dataShare;             ///< (B, nodes) D_i / C_max (0 for depot and padding)
+  torch::Tensor hoverShare;            ///< (B, nodes) e_i / E_max
+  torch::Tensor flightSharePerMetre;   ///< (B, 1) P^F / (v · E_max)
+  bool roundedDistances = false;
+};
+
+/// Builds the batch. `transforms[b]` (optional) applies a square symmetry to instance b's
+/// normalised coordinates (decoding augmentation); the environment keeps true positions.
+InstanceBatch makeBatch(const std::vector<const ProblemData*>& problems, const ModelConfig& config,
+                        torch::Device device, const std::vector<SquareTransform>& transforms = {});
+
+class DecodeState {
+ public:
+  explicit DecodeState(const InstanceBatch& batch);
+
+  /// (B, nodes) bool: what may be chosen now (SPEC §1). IoTD i iff unserved, D_i ≤ C_t and
+  /// E_t − P^F(|c − p_i| + |p_i − p_0|)/v − e_i ≥ 0; the depot iff not at the depot; the depot
+  /// alone when nothing else is allowed or the instance is done.
+  torch::Tensor mask() const;
+  /// Applies one action per instance (ignored for finished instances).
+  void step(const torch::Tensor& action);
+  bool allDone() const { return done_.all().item<bool>(); }
+
+  const torch::Tensor& current() const { return current_; }       ///< (B,) long
+  const torch::Tensor& batteryShare() const { return battery_; }   ///< (B,) E_t / E_max
+  const torch::Tensor& storageShare() const { return storage_; }   ///< (B,) C_t / C_max
+  const torch::Tensor& done() const { return done_; }
+  /// Actions taken so far, one (B,) tensor per step.
+  const std::vector<torch::Tensor>& actions() const { return actions_; }
+  /// Upper bound on steps for a complete decode: a guard against a stuck decoder.
+  std::int64_t maxSteps() const { return maxSteps_; }
+
+ private:
+  torch::Tensor distanceFrom(const torch::Tensor& node) const;  ///< (B, nodes) metres
+
+  const InstanceBatch& batch_;
+  torch::Tensor current_, battery_, storage_, served_, done_, real_, depotDistance_;
+  std::vector<torch::Tensor> actions_;
+  std::int64_t maxSteps_;
+};
+
+/// Splits instance b's action sequence at the depot into routes (IoTD indices).
+Plan sequenceToPlan(const std::vector<torch::Tensor>& actions, std::int64_t b);
+
+}  // namespace autowpt::neural

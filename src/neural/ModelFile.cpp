@@ -1,0 +1,78 @@
+#include "neural/ModelFile.h"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+
+#include "system/InputError.h"
+
+namespace autowpt::neural {
+
+namespace {
+constexpr const char* kVersionKey = "autowpt.format_version";
+constexpr const char* kConfigKey = "autowpt.config";
+
+std::string firstLine(const std::string& text) {
+  const auto end = text.find('\n');
+  return text.substr(0, std::min<std::size_t>(end, 160));
+}
+}  // namespace
+
+void saveModel(AtomModel& model, const std::string& path) {
+  torch::serialize::OutputArchive archive;
+  archive.write(kVersionKey, torch::tensor({kModelFormatVersion}, torch::kInt64));
+  archive.write(kConfigKey, c10::IValue(writeModelConfig(model->config())));
+  model->save(archive);
+  const std::string temporary = path + ".tmp";
+  try {
+    archive.save_to(temporary);
+  } catch (const c10::Error& error) {
+    throw InputError(path, "", "", "cannot be written: " + firstLine(error.what_without_backtrace()));
+  }
+  std::error_code ec;
+  std::filesystem::rename(temporary, path, ec);
+  if (ec) throw InputError(path, "", "", "cannot be written: " + ec.message());
+}
+
+AtomModel loadModel(const std::string& path, torch::Device device) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "", "", "is not a model file (not found)");
+  torch::serialize::InputArchive archive;
+  try {
+    archive.load_from(path, torch::kCPU);
+  } catch (const c10::Error& error) {
+    throw InputError(path, "", "", "is not a readable model file (" + firstLine(error.what_without_backtrace()) + ")");
+  }
+  torch::Tensor version;
+  if (!archive.try_read(kVersionKey, version) || version.numel() != 1)
+    throw InputError(path, kVersionKey, "", "is missing: not an autowpt model file");
+  if (version.item<std::int64_t>() != kModelFormatVersion)
+    throw InputError(path, kVersionKey, std::to_string(version.item<std::int64_t>()),
+                     fmt::format("is not supported (this autowpt reads version {})", kModelFormatVersion));
+  c10::IValue configValue;
+  if (!archive.try_read(kConfigKey, configValue) || !configValue.isString())
+    throw InputError(path, kConfigKey, "", "is missing");
+  const ModelConfig config = readModelConfig(configValue.toStringRef(), path + " (config)");
+  AtomModel model(config);
+  // Module::load replaces tensors whatever their shape, so the shapes are checked here.
+  std::vector<std::pair<std::string, std::vector<std::int64_t>>> expected;
+  for (const auto& named : model->named_parameters()) expected.emplace_back(named.key(), named.value().sizes().vec());
+  try {
+    model->load(archive);
+  } catch (const c10::Error& error) {
+    throw InputError(path, "weights", "", "do not fit the model config: " + firstLine(error.what_without_backtrace()));
+  }
+  const auto loaded = model->named_parameters();
+  for (const auto& [name, sizes] : expected) {
+    const torch::Tensor* tensor = loaded.find(name);
+    if (!tensor || tensor->sizes().vec() != sizes)
+      throw InputError(path, "weights", name,
+                       fmt::format("do not fit the model config: {} has shape {}, the config needs {}", name,
+                                   tensor ? fmt::format("{}", fmt::join(tensor->sizes().vec(), "×")) : "none",
+                                   fmt::format("{}", fmt::join(sizes, "×"))));
+  }
+  model->to(device);
+  return model;
+}
+
+}  // namespace autowpt::neural

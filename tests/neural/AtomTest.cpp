@@ -1,0 +1,294 @@
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "generate/Generator.h"
+#include "neural/Decoding.h"
+#include "neural/ModelFile.h"
+#include "system/InputError.h"
+#include "system/Random.h"
+#include "system/Verifier.h"
+
+namespace autowpt::neural {
+namespace {
+
+ModelConfig smallConfig() {
+  ModelConfig c;
+  c.embeddingDim = 32;
+  c.layers = 2;
+  c.heads = 4;
+  c.feedForwardDim = 64;
+  return c;
+}
+
+Scenario scenario(std::size_t n, std::uint64_t seed, bool tight = false) {
+  auto settings = generate::paperPreset();
+  settings.n = n;
+  if (tight) {
+    settings.uav.storageMb = 4.0;
+    settings.uav.batteryMah = 900.0;
+  }
+  return generate::generateScenario(settings, seed);
+}
+
+TEST(AtomEncoder, IsPermutationEquivariant) {
+  torch::manual_seed(3);
+  AtomModel model(smallConfig());
+  model->eval();
+  torch::NoGradGuard noGrad;
+  const Scenario a = scenario(30, 5);
+  Scenario b = a;
+  std::vector<std::size_t> perm(a.iotds.size());
+  for (std::size_t i = 0; i < perm.size(); ++i) perm[i] = (i * 7 + 3) % perm.size();  // 7 is coprime to 30
+  for (std::size_t i = 0; i < perm.size(); ++i) b.iotds[i] = a.iotds[perm[i]];
+  const ProblemData pa(a), pb(b);
+  const Encoding ea = model->encoder->forward(makeBatch({&pa}, model->config(), torch::kCPU));
+  const Encoding eb = model->encoder->forward(makeBatch({&pb}, model->config(), torch::kCPU));
+  EXPECT_TRUE(torch::allclose(ea.graph, eb.graph, 1e-4, 1e-5));
+  EXPECT_TRUE(torch::allclose(ea.nodes[0][0], eb.nodes[0][0], 1e-4, 1e-5));  // the depot
+  for (std::size_t i = 0; i < perm.size(); ++i)
+    EXPECT_TRUE(torch::allclose(eb.nodes[0][static_cast<std::int64_t>(i + 1)], ea.nodes[0][static_cast<std::int64_t>(perm[i] + 1)], 1e-4, 1e-5));
+}
+
+TEST(AtomEncoder, PoolsWithEveryPoolingKind) {
+  for (Pooling pooling : {Pooling::Mean, Pooling::Sum, Pooling::Max}) {
+    ModelConfig c = smallConfig();
+    c.pooling = pooling;
+    torch::manual_seed(1);
+    AtomModel model(c);
+    const Scenario s = scenario(40, 2);
+    const ProblemData p(s);
+    const Encoding e = model->encoder->forward(makeBatch({&p}, c, torch::kCPU));
+    EXPECT_EQ(e.graph.sizes(), (std::vector<std::int64_t>{1, 32}));
+    EXPECT_TRUE(torch::isfinite(e.graph).all().item<bool>());
+    EXPECT_GT(e.graph.abs().sum().item<float>(), 0.0f);
+  }
+}
+
+/// The mask of SPEC §1 computed the plain way, for one instance.
+std::vector<bool> scalarMask(const ProblemData& p, int current, double batteryJ, double storageBits,
+                             const std::vector<bool>& served, bool done) {
+  const std::size_t n = p.size();
+  std::vector<bool> mask(n + 1, false);
+  if (done) {
+    mask[0] = true;
+    return mask;
+  }
+  const Point here = current == 0 ? p.depot() : p.position(static_cast<std::size_t>(current - 1));
+  bool any = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (served[i] || p.dataBits(i) > storageBits) continue;
+    const double need = p.flightJoulesPerMetre() * (p.scenario().distance(here, p.position(i)) + p.distanceToDepot(i)) + p.hoverEnergy(i);
+    if (batteryJ - need >= -1e-9 * p.batteryJ()) mask[i + 1] = any = true;
+  }
+  mask[0] = current != 0 || !any;
+  return mask;
+}
+
+TEST(Environment, BatchedMaskEqualsAPlainReimplementationOnRandomStates) {
+  std::vector<Scenario> scenarios;
+  for (std::uint64_t k = 0; k < 6; ++k) scenarios.push_back(scenario(5 + 7 * k, 10 + k, k % 2 == 0));
+  std::vector<ProblemData> problems(scenarios.begin(), scenarios.end());
+  std::vector<const ProblemData*> pointers;
+  for (const auto& p : problems) pointers.push_back(&p);
+  const InstanceBatch batch = makeBatch(pointers, smallConfig(), torch::kCPU);
+  DecodeState state(batch);
+  Rng rng(4);
+  struct Tracked {
+    int current = 0;
+    double batteryJ;
+    double storageBits;
+    std::vector<bool> served;
+    bool done = false;
+  };
+  std::vector<Tracked> tracked;
+  for (const auto& p : problems) tracked.push_back({0, p.batteryJ(), p.storageBits(), std::vector<bool>(p.size(), false), false});
+  int steps = 0;
+  while (!state.allDone()) {
+    ASSERT_LT(++steps, 1000);
+    const torch::Tensor mask = state.mask();
+    torch::Tensor action = torch::zeros({batch.batchSize}, torch::kInt64);
+    for (std::int64_t b = 0; b < batch.batchSize; ++b) {
+      const ProblemData& p = problems[static_cast<std::size_t>(b)];
+      Tracked& t = tracked[static_cast<std::size_t>(b)];
+      const std::vector<bool> expected = scalarMask(p, t.current, t.batteryJ, t.storageBits, t.served, t.done);
+      std::vector<std::int64_t> allowed;
+      for (std::size_t i = 0; i < expected.size(); ++i) {
+        ASSERT_EQ(mask[b][static_cast<std::int64_t>(i)].item<bool>(), expected[i]) << "instance " << b << " node " << i << " step " << steps;
+        if (expected[i]) allowed.push_back(static_cast<std::int64_t>(i));
+      }
+      const std::int64_t a = allowed[rng.below(allowed.size())];
+      action[b] = a;
+      if (t.done) continue;
+      const Point here = t.current == 0 ? p.depot() : p.position(static_cast<std::size_t>(t.current - 1));
+      if (a == 0) {
+        t = {0, p.batteryJ(), p.storageBits(), t.served, false};
+      } else {
+        const auto i = static_cast<std::size_t>(a - 1);
+        t.batteryJ -= p.flightJoulesPerMetre() * p.scenario().distance(here, p.position(i)) + p.hoverEnergy(i);
+        t.storageBits -= p.dataBits(i);
+        t.served[i] = true;
+        t.current = static_cast<int>(a);
+      }
+      t.done = t.current == 0 && std::all_of(t.served.begin(), t.served.end(), [](bool s) { return s; });
+    }
+    state.step(action);
+  }
+  for (std::int64_t b = 0; b < batch.batchSize; ++b) {
+    const Verification v = verifyPlan(scenarios[static_cast<std::size_t>(b)], sequenceToPlan(state.actions(), b));
+    EXPECT_TRUE(v.ok()) << v.violations.front();
+  }
+}
+
+TEST(AtomDecoding, EveryPlanPassesTheVerifierWithRandomWeights) {
+  torch::manual_seed(7);
+  AtomModel model(smallConfig());
+  for (std::size_t n : {0u, 1u, 2u, 10u, 100u})
+    for (bool tight : {false, true})
+      for (const char* decode : {"greedy", "sample:4", "aug"}) {
+        const Scenario s = scenario(n, 20 + n, tight);
+        const ProblemData p(s);
+        const Plan plan = decodeBest(model, p, parseDecode(decode), torch::kCPU);
+        const Verification v = verifyPlan(s, plan);
+        EXPECT_TRUE(v.ok()) << "N=" << n << " " << decode << ": " << (v.ok() ? "" : v.violations.front());
+      }
+}
+
+TEST(AtomDecoding, AMixedBatchDecodesLikeOneInstanceAtATime) {
+  torch::manual_seed(11);
+  AtomModel model(smallConfig());
+  model->eval();
+  torch::NoGradGuard noGrad;
+  std::vector<Scenario> scenarios{scenario(8, 1), scenario(25, 2, true), scenario(3, 3), scenario(40, 4)};
+  std::vector<ProblemData> problems(scenarios.begin(), scenarios.end());
+  std::vector<const ProblemData*> pointers;
+  for (const auto& p : problems) pointers.push_back(&p);
+  const InstanceBatch batch = makeBatch(pointers, model->config(), torch::kCPU);
+  const Rollout together = rollout(model, batch, model->encoder->forward(batch), nullptr);
+  for (std::size_t b = 0; b < problems.size(); ++b) {
+    const InstanceBatch one = makeBatch({&problems[b]}, model->config(), torch::kCPU);
+    const Rollout alone = rollout(model, one, model->encoder->forward(one), nullptr);
+    EXPECT_EQ(together.plans[b].routes, alone.plans[0].routes) << "instance " << b;
+    EXPECT_NEAR(together.logProbability[static_cast<std::int64_t>(b)].item<float>(), alone.logProbability[0].item<float>(), 1e-3);
+  }
+}
+
+TEST(AtomDecoding, GreedyIsDeterministicAndSamplingFollowsTheSeed) {
+  torch::manual_seed(5);
+  AtomModel model(smallConfig());
+  const Scenario s = scenario(60, 9);
+  const ProblemData p(s);
+  EXPECT_EQ(decodeBest(model, p, parseDecode("greedy"), torch::kCPU).routes,
+            decodeBest(model, p, parseDecode("greedy"), torch::kCPU).routes);
+  DecodeOptions sampled = parseDecode("sample:8");
+  sampled.seed = 3;
+  EXPECT_EQ(decodeBest(model, p, sampled, torch::kCPU).routes, decodeBest(model, p, sampled, torch::kCPU).routes);
+}
+
+TEST(AtomDecoding, ParsesDecodeOptions) {
+  EXPECT_EQ(parseDecode("sample:128").samples, 128);
+  EXPECT_TRUE(parseDecode("aug").augment);
+  EXPECT_EQ(parseDecode("aug:16").samples, 16);
+  EXPECT_THROW(parseDecode("beam"), InputError);
+  EXPECT_THROW(parseDecode("sample"), InputError);
+  EXPECT_THROW(parseDecode("sample:0"), InputError);
+  EXPECT_THROW(parseDecode("greedy:2"), InputError);
+}
+
+TEST(AtomTraining, ASampledLossReachesEveryParameter) {
+  for (int glimpseHeads : {1, 4}) {
+    ModelConfig c = smallConfig();
+    c.glimpseHeads = glimpseHeads;
+    torch::manual_seed(2);
+    AtomModel model(c);
+    model->train();
+    // A depot away from the corner: at (0, 0) its features are zero and so its weight's gradient.
+    std::vector<Scenario> scenarios{scenario(12, 1), scenario(20, 2, true)};
+    for (Scenario& s : scenarios) s.depot = {400.0, 300.0};
+    std::vector<ProblemData> problems(scenarios.begin(), scenarios.end());
+    const InstanceBatch batch = makeBatch({&problems[0], &problems[1]}, c, torch::kCPU);
+    Rng rng(1);
+    const Rollout r = rollout(model, batch, model->encoder->forward(batch), &rng);
+    const torch::Tensor advantage = torch::tensor({1.0f, -0.5f});
+    (advantage * r.logProbability).sum().backward();
+    for (const auto& named : model->named_parameters()) {
+      ASSERT_TRUE(named.value().grad().defined()) << named.key();
+      EXPECT_GT(named.value().grad().abs().sum().item<float>(), 0.0f) << named.key();
+    }
+  }
+}
+
+class ModelFileTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() / ("autowpt-model-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string file(const char* name) const { return (dir_ / name).string(); }
+  std::filesystem::path dir_;
+};
+
+TEST_F(ModelFileTest, SaveThenLoadGivesBitIdenticalOutputs) {
+  torch::manual_seed(8);
+  ModelConfig c = smallConfig();
+  c.pooling = Pooling::Max;
+  c.glimpseHeads = 2;
+  AtomModel model(c);
+  saveModel(model, file("m.pt"));
+  AtomModel loaded = loadModel(file("m.pt"), torch::kCPU);
+  EXPECT_EQ(loaded->config(), c);
+  const Scenario s = scenario(50, 3);
+  const ProblemData p(s);
+  torch::NoGradGuard noGrad;
+  model->eval();
+  loaded->eval();
+  const InstanceBatch batch = makeBatch({&p}, c, torch::kCPU);
+  const Encoding a = model->encoder->forward(batch), b = loaded->encoder->forward(batch);
+  EXPECT_TRUE(torch::equal(a.nodes, b.nodes));
+  EXPECT_TRUE(torch::equal(a.graph, b.graph));
+  EXPECT_TRUE(torch::equal(rollout(model, batch, a, nullptr).logProbability, rollout(loaded, batch, b, nullptr).logProbability));
+}
+
+TEST_F(ModelFileTest, RefusesTruncatedForeignAndMismatchedFiles) {
+  torch::manual_seed(8);
+  AtomModel model(smallConfig());
+  saveModel(model, file("m.pt"));
+  const auto size = std::filesystem::file_size(file("m.pt"));
+  std::filesystem::copy_file(file("m.pt"), file("cut.pt"));
+  std::filesystem::resize_file(file("cut.pt"), size / 2);
+  EXPECT_THROW(loadModel(file("cut.pt"), torch::kCPU), InputError);
+  std::ofstream(file("text.pt")) << "not a model";
+  EXPECT_THROW(loadModel(file("text.pt"), torch::kCPU), InputError);
+  EXPECT_THROW(loadModel(file("missing.pt"), torch::kCPU), InputError);
+
+  // Weights of one config under the config of another.
+  torch::serialize::OutputArchive archive;
+  archive.write("autowpt.format_version", torch::tensor({kModelFormatVersion}, torch::kInt64));
+  ModelConfig bigger = smallConfig();
+  bigger.embeddingDim = 64;
+  archive.write("autowpt.config", c10::IValue(writeModelConfig(bigger)));
+  model->save(archive);
+  archive.save_to(file("mismatch.pt"));
+  try {
+    loadModel(file("mismatch.pt"), torch::kCPU);
+    ADD_FAILURE() << "loaded weights that do not fit";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("do not fit the model config"), std::string::npos) << e.what();
+  }
+
+  torch::serialize::OutputArchive future;
+  future.write("autowpt.format_version", torch::tensor({kModelFormatVersion + 1}, torch::kInt64));
+  future.save_to(file("future.pt"));
+  try {
+    loadModel(file("future.pt"), torch::kCPU);
+    ADD_FAILURE() << "loaded a file of another version";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("is not supported"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace autowpt::neural
