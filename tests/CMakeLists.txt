@@ -43,6 +43,5 @@ gtest_discover_tests(autowpt_cli_tests PROPERTIES LABELS "cli;badinput" DISCOVER
 if(AUTOWPT_WITH_TORCH)
   add_executable(autowpt_neural_tests neural/AtomTest.cpp)
   target_link_libraries(autowpt_neural_tests PRIVATE autowpt_neural GTest::gtest_main autowpt_warnings)
-  target_precompile_headers(autowpt_neural_tests REUSE_FROM autowpt_neural)
   gtest_discover_tests(autowpt_neural_tests PROPERTIES LABELS "neural" DISCOVERY_TIMEOUT 120)
 endif()

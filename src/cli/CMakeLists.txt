@@ -1,10 +1,14 @@
 add_executable(autowpt
   main.cpp
   Commands.cpp
+  NeuralLoader.cpp
 )
 target_link_libraries(autowpt PRIVATE autowpt_core CLI11::CLI11 autowpt_warnings)
 target_include_directories(autowpt PRIVATE ${PROJECT_SOURCE_DIR}/src)
 if(AUTOWPT_WITH_TORCH)
-  target_link_libraries(autowpt PRIVATE autowpt_neural)
+  # The neural part is a plugin loaded on demand (see NeuralLoader.cpp); the CLI itself
+  # does not link LibTorch.
+  add_dependencies(autowpt autowpt_neural_plugin)
   target_compile_definitions(autowpt PRIVATE AUTOWPT_HAVE_TORCH=1)
+  target_link_libraries(autowpt PRIVATE ${CMAKE_DL_LIBS})
 endif()

@@ -18,9 +18,7 @@
 #include "system/InputError.h"
 #include "system/Verifier.h"
 
-#ifdef AUTOWPT_HAVE_TORCH
-#include "neural/NeuralPlanner.h"
-#endif
+#include "cli/NeuralLoader.h"
 
 namespace autowpt::cli {
 
@@ -35,7 +33,6 @@ void writeOutput(const std::string& path, const std::string& text) {
 }
 
 Plan planNeural(const ProblemData& problem, const PlanArgs& args) {
-#ifdef AUTOWPT_HAVE_TORCH
   if (args.model.empty()) throw InputError("--model", "", "", "is required with --solver atom (a model file; `autowpt model init` makes an untrained one)");
   neural::AtomPlanOptions options;
   options.modelPath = args.model;
@@ -43,23 +40,15 @@ Plan planNeural(const ProblemData& problem, const PlanArgs& args) {
   options.device = args.device;
   options.threads = args.threads;
   options.seed = args.seed;
-  return neural::planWithAtom(problem, options);
-#else
-  (void)problem;
-  throw InputError("--solver", "", args.solver, "needs the neural part, which this build of autowpt leaves out");
-#endif
+  return neuralApi().planWithAtom(problem, options);
 }
 
 }  // namespace
 
 int runModelInit(const ModelInitArgs& args) {
-#ifdef AUTOWPT_HAVE_TORCH
-  neural::writeInitialModel(args.config, args.seed, args.output);
+  neuralApi().writeInitialModel(args.config, args.seed, args.output);
   std::cout << fmt::format("{}: untrained ATOM model written\n", args.output);
   return 0;
-#else
-  throw InputError("model init", "", args.output, "needs the neural part, which this build of autowpt leaves out");
-#endif
 }
 
 int runGenerate(const GenerateArgs& args) {

@@ -12,3 +12,9 @@ add_library(autowpt_neural
 target_include_directories(autowpt_neural PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(autowpt_neural PUBLIC autowpt_core ${TORCH_LIBRARIES} PRIVATE autowpt_warnings)
 target_precompile_headers(autowpt_neural PRIVATE <torch/torch.h>)
+set_target_properties(autowpt_neural PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# The CLI loads this at run time, only for commands that need the neural part.
+add_library(autowpt_neural_plugin MODULE NeuralPlugin.cpp)
+target_link_libraries(autowpt_neural_plugin PRIVATE autowpt_neural autowpt_warnings)
+set_target_properties(autowpt_neural_plugin PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/src/cli)

@@ -1,0 +1,34 @@
+#include "cli/NeuralLoader.h"
+
+#include <dlfcn.h>
+
+#include <filesystem>
+#include <string>
+
+#include "system/InputError.h"
+
+namespace autowpt::cli {
+
+const neural::NeuralApi& neuralApi() {
+#ifdef AUTOWPT_HAVE_TORCH
+  static const neural::NeuralApi* api = [] {
+    std::error_code ec;
+    const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+    const std::string path = (exe.parent_path() / "libautowpt_neural_plugin.so").string();
+    void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+    if (!handle) {
+      const char* why = dlerror();
+      throw InputError(path, "", "", std::string("cannot be loaded: ") + (why ? why : "unknown error"));
+    }
+    using Entry = const neural::NeuralApi* (*)();
+    auto entry = reinterpret_cast<Entry>(dlsym(handle, "autowpt_neural_api"));
+    if (!entry) throw InputError(path, "", "", "is not the autowpt neural plugin");
+    return entry();
+  }();
+  return *api;
+#else
+  throw InputError("autowpt", "", "", "this build of autowpt has no neural part (configure with AUTOWPT_WITH_TORCH=ON)");
+#endif
+}
+
+}  // namespace autowpt::cli

@@ -1,0 +1,12 @@
+#pragma once
+// Finds and loads the neural plugin next to the executable, once, on first use.
+
+#include "neural/NeuralPlanner.h"
+
+namespace autowpt::cli {
+
+/// The plugin's functions; throws InputError if this build has no neural part or the plugin
+/// cannot be loaded.
+const neural::NeuralApi& neuralApi();
+
+}  // namespace autowpt::cli
