@@ -21,7 +21,7 @@ torch::Tensor AttentionLayerImpl::forward(const torch::Tensor& h, const torch::T
   const torch::Tensor qkv = qkv_(attentionNorm_(h)).view({B, n, 3, heads_, dh}).permute({2, 0, 3, 1, 4});
   const torch::Tensor q = qkv[0], k = qkv[1], v = qkv[2];
   torch::Tensor scores = torch::matmul(q, k.transpose(-2, -1)) / std::sqrt(static_cast<double>(dh));  // (B, H, n, n)
-  scores = scores.masked_fill(padding.view({B, 1, 1, n}), -INFINITY);
+  scores.masked_fill_(padding.view({B, 1, 1, n}), -INFINITY);
   const torch::Tensor attended = torch::matmul(torch::softmax(scores, -1), v);                     // (B, H, n, dh)
   torch::Tensor x = h + out_(attended.transpose(1, 2).reshape({B, n, d}));
   return x + back_(torch::relu(hidden_(feedForwardNorm_(x))));

@@ -6,6 +6,8 @@ add_library(autowpt_neural
   Environment.cpp
   AtomModel.cpp
   Decoding.cpp
+  FastDecoder.cpp
+  Memory.cpp
   ModelFile.cpp
   NeuralPlanner.cpp
 )

@@ -3,6 +3,7 @@
 #include <charconv>
 #include <limits>
 
+#include "neural/FastDecoder.h"
 #include "system/InputError.h"
 
 namespace autowpt::neural {
@@ -98,10 +99,18 @@ Plan decodeBest(AtomModel& model, const ProblemData& problem, const DecodeOption
     encoding.graph = encoding.graph.repeat_interleave(perTransform, 0);
   }
   Rng rng(options.seed);
-  const Rollout result = rollout(model, batch, encoding, options.samples > 0 ? &rng : nullptr);
+  Rng* sampler = options.samples > 0 ? &rng : nullptr;
+  std::vector<Plan> plans;
+  if (device.is_cpu()) {
+    // One row at a time through the allocation-free decoder.
+    const DecoderCache cache = model->decoder->precompute(encoding.nodes);
+    for (std::int64_t b = 0; b < batch.batchSize; ++b) plans.push_back(decodeRowFast(model, batch, encoding, cache, b, sampler));
+  } else {
+    plans = rollout(model, batch, encoding, sampler).plans;
+  }
   Plan best;
   double bestEnergy = std::numeric_limits<double>::infinity();
-  for (const Plan& plan : result.plans) {
+  for (const Plan& plan : plans) {
     const double energy = evaluatePlan(problem, plan).totalEnergyJ;
     if (energy < bestEnergy) {
       bestEnergy = energy;

@@ -6,6 +6,7 @@
 
 #include "io/FileText.h"
 #include "neural/Decoding.h"
+#include "neural/Memory.h"
 #include "neural/ModelFile.h"
 #include "system/InputError.h"
 
@@ -23,6 +24,7 @@ torch::Device deviceFor(const std::string& name) {
 }  // namespace
 
 Plan planWithAtom(const ProblemData& problem, const AtomPlanOptions& options) {
+  keepFreedMemoryWarm();
   const DecodeOptions decode = parseDecode(options.decode);
   const torch::Device device = deviceFor(options.device);
   if (options.threads > 0) torch::set_num_threads(options.threads);

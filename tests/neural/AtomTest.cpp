@@ -6,6 +6,7 @@
 
 #include "generate/Generator.h"
 #include "neural/Decoding.h"
+#include "neural/FastDecoder.h"
 #include "neural/ModelFile.h"
 #include "system/InputError.h"
 #include "system/Random.h"
@@ -172,6 +173,26 @@ TEST(AtomDecoding, AMixedBatchDecodesLikeOneInstanceAtATime) {
     const Rollout alone = rollout(model, one, model->encoder->forward(one), nullptr);
     EXPECT_EQ(together.plans[b].routes, alone.plans[0].routes) << "instance " << b;
     EXPECT_NEAR(together.logProbability[static_cast<std::int64_t>(b)].item<float>(), alone.logProbability[0].item<float>(), 1e-3);
+  }
+}
+
+TEST(AtomDecoding, TheFastCpuDecoderDecodesLikeTheBatchedPath) {
+  for (int glimpseHeads : {1, 4}) {
+    ModelConfig c = smallConfig();
+    c.glimpseHeads = glimpseHeads;
+    torch::manual_seed(21);
+    AtomModel model(c);
+    model->eval();
+    torch::NoGradGuard noGrad;
+    for (std::uint64_t k = 0; k < 6; ++k) {
+      const Scenario s = scenario(10 + 15 * k, 40 + k, k % 2 == 1);
+      const ProblemData p(s);
+      const InstanceBatch batch = makeBatch({&p}, c, torch::kCPU);
+      const Encoding e = model->encoder->forward(batch);
+      const Plan batched = rollout(model, batch, e, nullptr).plans[0];
+      const Plan fast = decodeRowFast(model, batch, e, model->decoder->precompute(e.nodes), 0, nullptr);
+      EXPECT_EQ(fast.routes, batched.routes) << "heads " << glimpseHeads << " instance " << k;
+    }
   }
 }
 

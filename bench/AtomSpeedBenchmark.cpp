@@ -1,0 +1,108 @@
+// ATOM planning speed and memory (issue: ATOM, item 8).
+//
+//   bench_atom_speed [--runs R] [--threads T]
+//
+// Random weights, d = 128, L = 3, 8 heads, FF 512. Greedy batch 1 for N = 100, 500, 1000, 2000;
+// sampling 128 for N = 500; batched greedy throughput for N = 100 at batch 64; peak memory.
+// Medians of R runs after one warm-up.
+
+#include <sys/resource.h>
+#include <fmt/format.h>
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+
+#include "generate/Generator.h"
+#include "neural/Decoding.h"
+#include "neural/Memory.h"
+
+using namespace autowpt;
+using namespace autowpt::neural;
+
+namespace {
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+template <typename F>
+double timeMs(F&& f) {
+  const auto start = std::chrono::steady_clock::now();
+  f();
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+double peakRssMb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;
+}
+
+Scenario paper(std::size_t n, std::uint64_t seed) {
+  auto settings = generate::paperPreset();
+  settings.n = n;
+  return generate::generateScenario(settings, seed);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int runs = 5, threads = 1;
+  std::vector<std::size_t> sizes = {100, 500, 1000, 2000};
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--runs")) runs = std::stoi(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--threads")) threads = std::stoi(argv[i + 1]);
+  }
+  torch::set_num_threads(threads);
+  keepFreedMemoryWarm();
+  torch::manual_seed(1);
+  AtomModel model(ModelConfig{});
+  model->eval();
+  torch::NoGradGuard noGrad;
+
+  fmt::print("{:<34} {:>12} {:>10}\n", "case", "median (ms)", "steps");
+  for (std::size_t n : sizes) {
+    const Scenario s = paper(n, 1);
+    const ProblemData p(s);
+    std::vector<double> ms;
+    std::size_t steps = 0;
+    for (int r = 0; r <= runs; ++r) {
+      Plan plan;
+      const double t = timeMs([&] { plan = decodeBest(model, p, parseDecode("greedy"), torch::kCPU); });
+      if (r > 0) ms.push_back(t);
+      steps = n + plan.routes.size();
+    }
+    fmt::print("{:<34} {:>12.1f} {:>10}\n", fmt::format("greedy N={} batch 1", n), median(ms), steps);
+  }
+  {
+    const Scenario s = paper(500, 1);
+    const ProblemData p(s);
+    std::vector<double> ms;
+    for (int r = 0; r <= std::max(1, runs / 2); ++r) {
+      const double t = timeMs([&] { decodeBest(model, p, parseDecode("sample:128"), torch::kCPU); });
+      if (r > 0) ms.push_back(t);
+    }
+    fmt::print("{:<34} {:>12.1f}\n", "sample:128 N=500", median(ms));
+  }
+  {
+    std::vector<Scenario> scenarios;
+    for (std::uint64_t k = 0; k < 64; ++k) scenarios.push_back(paper(100, 100 + k));
+    std::vector<ProblemData> problems(scenarios.begin(), scenarios.end());
+    std::vector<const ProblemData*> pointers;
+    for (const auto& q : problems) pointers.push_back(&q);
+    std::vector<double> ms;
+    for (int r = 0; r <= runs; ++r) {
+      const double t = timeMs([&] {
+        const InstanceBatch batch = makeBatch(pointers, model->config(), torch::kCPU);
+        rollout(model, batch, model->encoder->forward(batch), nullptr);
+      });
+      if (r > 0) ms.push_back(t);
+    }
+    fmt::print("{:<34} {:>12.1f}   ({:.0f} instances/s)\n", "greedy N=100 batch 64", median(ms), 64000.0 / median(ms));
+  }
+  fmt::print("peak resident memory: {:.0f} MB\n", peakRssMb());
+  return 0;
+}
