@@ -6,6 +6,10 @@ namespace autowpt::neural {
 
 namespace nn = torch::nn;
 
+namespace {
+constexpr std::int64_t kQueryBlock = 2048;
+}
+
 AttentionLayerImpl::AttentionLayerImpl(int dim, int heads, int feedForward) : heads_(heads) {
   attentionNorm_ = register_module("attention_norm", nn::LayerNorm(nn::LayerNormOptions({dim})));
   qkv_ = register_module("qkv", nn::Linear(dim, 3 * dim));
@@ -19,12 +23,21 @@ torch::Tensor AttentionLayerImpl::forward(const torch::Tensor& h, const torch::T
   const auto B = h.size(0), n = h.size(1), d = h.size(2), dh = d / heads_;
   // (B, n, 3, H, dh) → three (B, H, n, dh)
   const torch::Tensor qkv = qkv_(attentionNorm_(h)).view({B, n, 3, heads_, dh}).permute({2, 0, 3, 1, 4});
-  const torch::Tensor q = qkv[0], k = qkv[1], v = qkv[2];
-  torch::Tensor scores = torch::matmul(q, k.transpose(-2, -1)) / std::sqrt(static_cast<double>(dh));  // (B, H, n, n)
-  scores.masked_fill_(padding.view({B, 1, 1, n}), -INFINITY);
-  const torch::Tensor attended = torch::matmul(torch::softmax(scores, -1), v);                     // (B, H, n, dh)
+  // 1/√dh applied to the queries (n·d values) rather than to the scores (n² values).
+  const torch::Tensor q = qkv[0] * (1.0 / std::sqrt(static_cast<double>(dh))), k = qkv[1], v = qkv[2];
+  const torch::Tensor keysT = k.transpose(-2, -1), blocked = padding.view({B, 1, 1, n});
+  // Queries in blocks, so the score matrix never holds more than kQueryBlock rows: memory
+  // stays O(N·block) for very large fields (N = 10 000 is 3 GB per head set otherwise).
+  std::vector<torch::Tensor> parts;
+  for (std::int64_t start = 0; start < n; start += kQueryBlock) {
+    const std::int64_t rows = std::min(kQueryBlock, n - start);
+    torch::Tensor scores = torch::matmul(q.narrow(2, start, rows), keysT);  // (B, H, rows, n)
+    scores.masked_fill_(blocked, -INFINITY);
+    parts.push_back(torch::matmul(torch::softmax(scores, -1), v));                 // (B, H, rows, dh)
+  }
+  const torch::Tensor attended = parts.size() == 1 ? parts.front() : torch::cat(parts, 2);  // (B, H, n, dh)
   torch::Tensor x = h + out_(attended.transpose(1, 2).reshape({B, n, d}));
-  return x + back_(torch::relu(hidden_(feedForwardNorm_(x))));
+  return x + back_(hidden_(feedForwardNorm_(x)).relu_());
 }
 
 GraphEncoderImpl::GraphEncoderImpl(const ModelConfig& config) : config_(config) {

@@ -156,6 +156,7 @@ DecodeState::DecodeState(const InstanceBatch& batch) : batch_(batch) {
   current_ = torch::zeros({B}, torch::TensorOptions().dtype(torch::kInt64).device(device));
   battery_ = torch::ones({B}, torch::TensorOptions().dtype(torch::kFloat64).device(device));
   storage_ = torch::ones({B}, torch::TensorOptions().dtype(torch::kFloat64).device(device));
+  flown_ = torch::zeros({B}, torch::TensorOptions().dtype(torch::kFloat64).device(device));
   real_ = batch.padding.logical_not();
   real_.select(1, 0).fill_(false);  // the depot is not an IoTD
   served_ = torch::zeros_like(batch.padding);
@@ -188,6 +189,7 @@ torch::Tensor DecodeState::mask() const {
 void DecodeState::step(const torch::Tensor& action) {
   const torch::Tensor act = action.to(torch::kInt64).masked_fill(done_, 0);
   const torch::Tensor hop = distanceFrom(current_).gather(1, act.unsqueeze(1)).squeeze(1);
+  flown_ = flown_ + hop;
   const torch::Tensor toDepot = act.eq(0);
   const torch::Tensor spend = batch_.flightSharePerMetre.squeeze(1) * hop + batch_.hoverShare.gather(1, act.unsqueeze(1)).squeeze(1);
   battery_ = torch::where(toDepot, torch::ones_like(battery_), battery_ - spend);

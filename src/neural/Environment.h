@@ -62,6 +62,7 @@ class DecodeState {
   const torch::Tensor& batteryShare() const { return battery_; }   ///< (B,) E_t / E_max
   const torch::Tensor& storageShare() const { return storage_; }   ///< (B,) C_t / C_max
   const torch::Tensor& done() const { return done_; }
+  const torch::Tensor& flownMetres() const { return flown_; }     ///< (B,) flight distance so far
   /// Actions taken so far, one (B,) tensor per step.
   const std::vector<torch::Tensor>& actions() const { return actions_; }
   /// Upper bound on steps for a complete decode: a guard against a stuck decoder.
@@ -71,7 +72,7 @@ class DecodeState {
   torch::Tensor distanceFrom(const torch::Tensor& node) const;  ///< (B, nodes) metres
 
   const InstanceBatch& batch_;
-  torch::Tensor current_, battery_, storage_, served_, done_, real_, depotDistance_;
+  torch::Tensor current_, battery_, storage_, served_, done_, real_, depotDistance_, flown_;
   std::vector<torch::Tensor> actions_;
   std::int64_t maxSteps_;
 };

@@ -138,8 +138,10 @@ TEST(Environment, BatchedMaskEqualsAPlainReimplementationOnRandomStates) {
     state.step(action);
   }
   for (std::int64_t b = 0; b < batch.batchSize; ++b) {
-    const Verification v = verifyPlan(scenarios[static_cast<std::size_t>(b)], sequenceToPlan(state.actions(), b));
+    const Plan plan = sequenceToPlan(state.actions(), b);
+    const Verification v = verifyPlan(scenarios[static_cast<std::size_t>(b)], plan);
     EXPECT_TRUE(v.ok()) << v.violations.front();
+    EXPECT_NEAR(state.flownMetres()[b].item<double>(), evaluatePlan(problems[static_cast<std::size_t>(b)], plan).totalDistanceM, 1e-6);
   }
 }
 
