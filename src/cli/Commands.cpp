@@ -2,10 +2,10 @@
 
 #include <fmt/format.h>
 
-#include <cstdio>
 #include <iostream>
 #include <stdexcept>
 
+#include "cli/NeuralLoader.h"
 #include "generate/Generator.h"
 #include "heuristics/SolverRegistry.h"
 #include "io/FileText.h"
@@ -17,8 +17,6 @@
 #include "search/Improver.h"
 #include "system/InputError.h"
 #include "system/Verifier.h"
-
-#include "cli/NeuralLoader.h"
 
 namespace autowpt::cli {
 

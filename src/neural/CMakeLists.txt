@@ -12,7 +12,9 @@ add_library(autowpt_neural
   NeuralPlanner.cpp
 )
 target_include_directories(autowpt_neural PUBLIC ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(autowpt_neural PUBLIC autowpt_core ${TORCH_LIBRARIES} PRIVATE autowpt_warnings)
+# The system BLAS (OpenBLAS via Debian's alternatives) for the CPU decoder's matrix–vector products.
+find_library(AUTOWPT_BLAS_LIBRARY NAMES blas REQUIRED)
+target_link_libraries(autowpt_neural PUBLIC autowpt_core ${TORCH_LIBRARIES} ${AUTOWPT_BLAS_LIBRARY} PRIVATE autowpt_warnings)
 target_precompile_headers(autowpt_neural PRIVATE <torch/torch.h>)
 set_target_properties(autowpt_neural PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

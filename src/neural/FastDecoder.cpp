@@ -6,10 +6,24 @@
 
 namespace autowpt::neural {
 
+// CBLAS from the system BLAS (OpenBLAS through Debian's alternatives), called directly: a
+// decoding step is a handful of small products, and LibTorch's per-call dispatch would cost
+// more than the arithmetic. Declared here because Debian ships no cblas.h with libblas-dev.
+extern "C" void cblas_sgemv(int order, int trans, int m, int n, float alpha, const float* a, int lda, const float* x,
+                            int incX, float beta, float* y, int incY);
+
 namespace {
 
-/// y = A·x into preallocated y (A: rows × cols, contiguous or a strided view).
-void matVec(const torch::Tensor& a, const torch::Tensor& x, torch::Tensor& y) { torch::mv_out(y, a, x); }
+constexpr int kRowMajor = 101, kNoTrans = 111, kTrans = 112;
+
+/// y = A·x for a row-major A (rows × cols, rows lda apart).
+void matVec(const float* a, int rows, int cols, int lda, const float* x, float* y) {
+  cblas_sgemv(kRowMajor, kNoTrans, rows, cols, 1.0f, a, lda, x, 1, 0.0f, y, 1);
+}
+/// y = Aᵀ·x.
+void matTVec(const float* a, int rows, int cols, int lda, const float* x, float* y) {
+  cblas_sgemv(kRowMajor, kTrans, rows, cols, 1.0f, a, lda, x, 1, 0.0f, y, 1);
+}
 
 }  // namespace
 
@@ -25,17 +39,22 @@ Plan decodeRowFast(AtomModel& model, const InstanceBatch& batch, const Encoding&
                       pointerKeys = rows(cache.pointerKeys);
   const torch::Tensor graph = encoding.graph[b].contiguous();
   const auto parameters = model->decoder->named_parameters();
-  const torch::Tensor wq = parameters["glimpse_query.weight"];
-  const torch::Tensor wc = parameters["pointer_query.weight"];
+  const torch::Tensor wq = parameters["glimpse_query.weight"].contiguous();   // (d, 2d + 2)
+  const torch::Tensor wc = parameters["pointer_query.weight"].contiguous();   // (d, 3d + 2)
   const torch::Tensor* woPtr = parameters.find("glimpse_out.weight");
+  const torch::Tensor wo = woPtr ? woPtr->contiguous() : torch::Tensor();    // (d, d), multi-head only
 
   // Buffers, allocated once.
-  torch::Tensor state = torch::empty({stateDim}), query = torch::empty({d}), context = torch::empty({d}),
-                mixed = torch::empty({d}), pointerIn = torch::empty({d + stateDim}), pointerQuery = torch::empty({d}),
-                scores = torch::empty({n}), weights = torch::empty({n}), logits = torch::empty({n});
-  float* s = state.data_ptr<float>();
+  const auto D = static_cast<int>(d), S = static_cast<int>(stateDim), N = static_cast<int>(n), Dh = static_cast<int>(dh);
+  std::vector<float> state(static_cast<std::size_t>(S)), query(static_cast<std::size_t>(D)), context(static_cast<std::size_t>(D)),
+      pointerIn(static_cast<std::size_t>(D + S)), pointerQuery(static_cast<std::size_t>(D)), scores(static_cast<std::size_t>(N)),
+      weights(static_cast<std::size_t>(N)), logits(static_cast<std::size_t>(N));
+  float* s = state.data();
   std::copy(graph.data_ptr<float>(), graph.data_ptr<float>() + d, s);
   const float* nodeRows = nodes.data_ptr<float>();
+  const float* keyRows = keys.data_ptr<float>();
+  const float* valueRows = values.data_ptr<float>();
+  const float* pointerRows = pointerKeys.data_ptr<float>();
 
   // Environment (float64, as DecodeState).
   const auto x = batch.x[b].contiguous(), y = batch.y[b].contiguous(), dataShare = batch.dataShare[b].contiguous(),
@@ -79,14 +98,12 @@ Plan decodeRowFast(AtomModel& model, const InstanceBatch& batch, const Encoding&
     s[2 * d] = static_cast<float>(storage);
     s[2 * d + 1] = static_cast<float>(battery);
 
-    // Glimpse over allowed nodes.
-    matVec(wq, state, query);
+    // Glimpse over allowed nodes, head by head (columns h·dh … of the keys and values).
+    matVec(wq.data_ptr<float>(), D, S, S, s, query.data());
     for (int h = 0; h < heads; ++h) {
-      const torch::Tensor keyHead = keys.narrow(1, h * dh, dh), valueHead = values.narrow(1, h * dh, dh);
-      torch::Tensor queryHead = query.narrow(0, h * dh, dh), contextHead = context.narrow(0, h * dh, dh);
-      matVec(keyHead, queryHead, scores);
-      const float* sc = scores.data_ptr<float>();
-      float* w = weights.data_ptr<float>();
+      matVec(keyRows + h * Dh, N, Dh, D, query.data() + h * Dh, scores.data());
+      const float* sc = scores.data();
+      float* w = weights.data();
       float best = -std::numeric_limits<float>::infinity();
       for (std::int64_t i = 0; i < n; ++i)
         if (allowed[static_cast<std::size_t>(i)]) best = std::max(best, sc[i] * headScale);
@@ -96,17 +113,16 @@ Plan decodeRowFast(AtomModel& model, const InstanceBatch& batch, const Encoding&
         total += w[i];
       }
       for (std::int64_t i = 0; i < n; ++i) w[i] /= total;
-      torch::mv_out(contextHead, valueHead.t(), weights);
+      matTVec(valueRows + h * Dh, N, Dh, D, w, context.data() + h * Dh);
     }
-    const torch::Tensor& glimpse = woPtr ? (matVec(*woPtr, context, mixed), mixed) : context;
-
-    // Pointer.
-    float* pin = pointerIn.data_ptr<float>();
-    std::copy(glimpse.data_ptr<float>(), glimpse.data_ptr<float>() + d, pin);
+    // Pointer query W_c [c ; h_s] (multi-head glimpses first mix their heads).
+    float* pin = pointerIn.data();
+    if (wo.defined()) matVec(wo.data_ptr<float>(), D, D, D, context.data(), pin);
+    else std::copy(context.begin(), context.end(), pin);
     std::copy(s, s + stateDim, pin + d);
-    matVec(wc, pointerIn, pointerQuery);
-    matVec(pointerKeys, pointerQuery, logits);
-    float* lg = logits.data_ptr<float>();
+    matVec(wc.data_ptr<float>(), D, D + S, D + S, pin, pointerQuery.data());
+    matVec(pointerRows, N, D, D, pointerQuery.data(), logits.data());
+    float* lg = logits.data();
     std::int64_t choice = -1;
     if (!rng) {
       float best = -std::numeric_limits<float>::infinity();
