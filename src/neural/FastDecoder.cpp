@@ -52,9 +52,23 @@ Plan decodeRowFast(AtomModel& model, const InstanceBatch& batch, const Encoding&
   float* s = state.data();
   std::copy(graph.data_ptr<float>(), graph.data_ptr<float>() + d, s);
   const float* nodeRows = nodes.data_ptr<float>();
-  const float* keyRows = keys.data_ptr<float>();
-  const float* valueRows = values.data_ptr<float>();
-  const float* pointerRows = pointerKeys.data_ptr<float>();
+  // Unserved nodes only (the depot stays first): served rows are swapped out, so every step
+  // multiplies only the rows that can still be chosen, about half of N on average.
+  std::vector<float> keyRows(keys.data_ptr<float>(), keys.data_ptr<float>() + n * d),
+      valueRows(values.data_ptr<float>(), values.data_ptr<float>() + n * d),
+      pointerRows(pointerKeys.data_ptr<float>(), pointerKeys.data_ptr<float>() + n * d);
+  std::vector<std::int64_t> nodeAt(static_cast<std::size_t>(n)), rowOf(static_cast<std::size_t>(n));
+  for (std::int64_t i = 0; i < n; ++i) nodeAt[static_cast<std::size_t>(i)] = rowOf[static_cast<std::size_t>(i)] = i;
+  std::int64_t active = n;
+  auto retire = [&](std::int64_t node) {
+    const std::int64_t row = rowOf[static_cast<std::size_t>(node)], last = active - 1;
+    const std::int64_t moved = nodeAt[static_cast<std::size_t>(last)];
+    for (std::vector<float>* m : {&keyRows, &valueRows, &pointerRows})
+      std::copy(m->begin() + last * d, m->begin() + (last + 1) * d, m->begin() + row * d);
+    nodeAt[static_cast<std::size_t>(row)] = moved;
+    rowOf[static_cast<std::size_t>(moved)] = row;
+    --active;
+  };
 
   // Environment (float64, as DecodeState).
   const auto x = batch.x[b].contiguous(), y = batch.y[b].contiguous(), dataShare = batch.dataShare[b].contiguous(),
@@ -72,7 +86,7 @@ Plan decodeRowFast(AtomModel& model, const InstanceBatch& batch, const Encoding&
   };
   std::vector<double> depotDistance(static_cast<std::size_t>(n));
   for (std::int64_t i = 0; i < n; ++i) depotDistance[static_cast<std::size_t>(i)] = distance(0, i);
-  std::vector<char> served(static_cast<std::size_t>(n), 0), allowed(static_cast<std::size_t>(n), 0);
+  std::vector<char> allowed(static_cast<std::size_t>(n), 0);  // per active row
   std::int64_t current = 0, left = n - 1, steps = 0;
   double battery = 1.0, storage = 1.0;
   const float scale = 1.0f / std::sqrt(static_cast<float>(d)), headScale = 1.0f / std::sqrt(static_cast<float>(dh));
@@ -82,16 +96,18 @@ Plan decodeRowFast(AtomModel& model, const InstanceBatch& batch, const Encoding&
   Route route;
   while (left > 0 || current != 0) {
     if (++steps > 2 * n + 2) throw std::runtime_error("decoding did not finish within its step limit");
-    // Mask (SPEC §1).
+    // Mask (SPEC §1) over the active rows; row 0 is the depot.
     bool anyIotd = false;
-    for (std::int64_t i = 1; i < n; ++i) {
-      const bool ok = !served[static_cast<std::size_t>(i)] && data[i] <= storage &&
+    for (std::int64_t r = 1; r < active; ++r) {
+      const std::int64_t i = nodeAt[static_cast<std::size_t>(r)];
+      const bool ok = data[i] <= storage &&
                       battery - (flight * (distance(current, i) + depotDistance[static_cast<std::size_t>(i)]) + hover[i]) >= 0;
-      allowed[static_cast<std::size_t>(i)] = ok;
+      allowed[static_cast<std::size_t>(r)] = ok;
       anyIotd = anyIotd || ok;
     }
     allowed[0] = current != 0 || !anyIotd;
     if (current == 0 && !anyIotd) throw std::runtime_error("decoding is stuck at the depot");
+    const int M = static_cast<int>(active);
 
     // h_s = [h_sa ; h_last ; C_t/C_max ; E_t/E_max]
     std::copy(nodeRows + current * d, nodeRows + (current + 1) * d, s + d);
@@ -101,19 +117,19 @@ Plan decodeRowFast(AtomModel& model, const InstanceBatch& batch, const Encoding&
     // Glimpse over allowed nodes, head by head (columns h·dh … of the keys and values).
     matVec(wq.data_ptr<float>(), D, S, S, s, query.data());
     for (int h = 0; h < heads; ++h) {
-      matVec(keyRows + h * Dh, N, Dh, D, query.data() + h * Dh, scores.data());
+      matVec(keyRows.data() + h * Dh, M, Dh, D, query.data() + h * Dh, scores.data());
       const float* sc = scores.data();
       float* w = weights.data();
       float best = -std::numeric_limits<float>::infinity();
-      for (std::int64_t i = 0; i < n; ++i)
+      for (int i = 0; i < M; ++i)
         if (allowed[static_cast<std::size_t>(i)]) best = std::max(best, sc[i] * headScale);
       float total = 0.0f;
-      for (std::int64_t i = 0; i < n; ++i) {
+      for (int i = 0; i < M; ++i) {
         w[i] = allowed[static_cast<std::size_t>(i)] ? std::exp(sc[i] * headScale - best) : 0.0f;
         total += w[i];
       }
-      for (std::int64_t i = 0; i < n; ++i) w[i] /= total;
-      matTVec(valueRows + h * Dh, N, Dh, D, w, context.data() + h * Dh);
+      for (int i = 0; i < M; ++i) w[i] /= total;
+      matTVec(valueRows.data() + h * Dh, M, Dh, D, w, context.data() + h * Dh);
     }
     // Pointer query W_c [c ; h_s] (multi-head glimpses first mix their heads).
     float* pin = pointerIn.data();
@@ -121,30 +137,32 @@ Plan decodeRowFast(AtomModel& model, const InstanceBatch& batch, const Encoding&
     else std::copy(context.begin(), context.end(), pin);
     std::copy(s, s + stateDim, pin + d);
     matVec(wc.data_ptr<float>(), D, D + S, D + S, pin, pointerQuery.data());
-    matVec(pointerRows, N, D, D, pointerQuery.data(), logits.data());
+    matVec(pointerRows.data(), M, D, D, pointerQuery.data(), logits.data());
     float* lg = logits.data();
     std::int64_t choice = -1;
     if (!rng) {
+      // Ties go to the lower node number, as argmax over the full row does.
       float best = -std::numeric_limits<float>::infinity();
-      for (std::int64_t i = 0; i < n; ++i) {
-        if (!allowed[static_cast<std::size_t>(i)]) continue;
-        const float u = clip * std::tanh(lg[i] * scale);
-        if (u > best) {
+      for (int r = 0; r < M; ++r) {
+        if (!allowed[static_cast<std::size_t>(r)]) continue;
+        const float u = clip * std::tanh(lg[r] * scale);
+        const std::int64_t node = nodeAt[static_cast<std::size_t>(r)];
+        if (u > best || (u == best && node < choice)) {
           best = u;
-          choice = i;
+          choice = node;
         }
       }
     } else {
       float best = -std::numeric_limits<float>::infinity();
-      for (std::int64_t i = 0; i < n; ++i)
-        if (allowed[static_cast<std::size_t>(i)]) best = std::max(best, lg[i] = clip * std::tanh(lg[i] * scale));
+      for (int r = 0; r < M; ++r)
+        if (allowed[static_cast<std::size_t>(r)]) best = std::max(best, lg[r] = clip * std::tanh(lg[r] * scale));
       double total = 0.0;
-      for (std::int64_t i = 0; i < n; ++i) total += allowed[static_cast<std::size_t>(i)] ? std::exp(static_cast<double>(lg[i] - best)) : 0.0;
+      for (int r = 0; r < M; ++r) total += allowed[static_cast<std::size_t>(r)] ? std::exp(static_cast<double>(lg[r] - best)) : 0.0;
       double u = rng->uniform() * total;
-      for (std::int64_t i = 0; i < n; ++i) {
-        if (!allowed[static_cast<std::size_t>(i)]) continue;
-        choice = i;
-        if ((u -= std::exp(static_cast<double>(lg[i] - best))) < 0.0) break;
+      for (int r = 0; r < M; ++r) {
+        if (!allowed[static_cast<std::size_t>(r)]) continue;
+        choice = nodeAt[static_cast<std::size_t>(r)];
+        if ((u -= std::exp(static_cast<double>(lg[r] - best))) < 0.0) break;
       }
     }
 
@@ -156,7 +174,7 @@ Plan decodeRowFast(AtomModel& model, const InstanceBatch& batch, const Encoding&
     } else {
       battery -= flight * distance(current, choice) + hover[choice];
       storage -= data[choice];
-      served[static_cast<std::size_t>(choice)] = 1;
+      retire(choice);
       --left;
       route.iotds.push_back(static_cast<std::size_t>(choice - 1));
     }
