@@ -119,7 +119,7 @@ int runPlan(const PlanArgs& args) {
   const bool toStdout = args.output.empty() || args.output == "-";
   (toStdout ? std::cerr : std::cout)
       << fmt::format("{}: {} UAV{}, total energy {:.3f} J (flight {:.3f} J + hover {:.3f} J), {:.1f} m, {:.1f} ms\n",
-                     args.solver, report.uavCount, report.uavCount == 1 ? "" : "s", report.totalEnergyJ,
+                     plan.solver, report.uavCount, report.uavCount == 1 ? "" : "s", report.totalEnergyJ,
                      report.flightEnergyJ, report.hoverEnergyJ, report.totalDistanceM, report.computeMs);
   return 0;
 }

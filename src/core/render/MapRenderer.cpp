@@ -167,8 +167,11 @@ void renderTo(cairo_t* cr, const Scenario& s, const PlanReport& report) {
   }
   cairo_set_dash(cr, nullptr, 0, 0);
 
-  double maxData = 0.0;
-  for (const Iotd& i : s.iotds) maxData = std::max(maxData, i.dataMb);
+  double maxData = 0.0, minData = s.iotds.empty() ? 0.0 : s.iotds.front().dataMb;
+  for (const Iotd& i : s.iotds) {
+    maxData = std::max(maxData, i.dataMb);
+    minData = std::min(minData, i.dataMb);
+  }
   auto radius = [&](double dataMb) { return 2.0 + 4.0 * std::sqrt(maxData > 0 ? dataMb / maxData : 0.0); };
   for (std::size_t i = 0; i < s.iotds.size(); ++i) {
     const Point q = s.iotds[i].position;
@@ -226,12 +229,12 @@ void renderTo(cairo_t* cr, const Scenario& s, const PlanReport& report) {
   p.colour({0.1, 0.1, 0.12});
   p.text(kLegendLeft, y, "IoTD data", 12, true);
   y += 18;
-  for (double fraction : {0.15, 0.5, 1.0}) {
-    cairo_arc(cr, kLegendLeft + 8, y - 4, radius(fraction * maxData), 0, 2 * M_PI);
+  for (double dataMb : {minData, 0.5 * (minData + maxData), maxData}) {  // the smallest, middle and largest
+    cairo_arc(cr, kLegendLeft + 8, y - 4, radius(dataMb), 0, 2 * M_PI);
     p.colour({0.6, 0.6, 0.6}, 0.85);
     cairo_fill(cr);
     p.colour({0.1, 0.1, 0.12});
-    p.text(kLegendLeft + 24, y, fmt::format("{:.2f} MB", fraction * maxData), 11);
+    p.text(kLegendLeft + 24, y, fmt::format("{:.2f} MB", dataMb), 11);
     y += 18;
   }
   p.colour({0.05, 0.05, 0.1});
