@@ -145,6 +145,18 @@ TEST(Environment, BatchedMaskEqualsAPlainReimplementationOnRandomStates) {
   }
 }
 
+TEST(Environment, AStuckDecodeIsAnErrorNotAHang) {
+  const Scenario s = scenario(5, 1);
+  const ProblemData p(s);
+  const InstanceBatch batch = makeBatch({&p}, smallConfig(), torch::kCPU);
+  DecodeState state(batch);
+  // A decoder that keeps choosing the depot never finishes; the step limit must stop it.
+  auto spin = [&] {
+    for (std::int64_t k = 0; k < 10 * state.maxSteps(); ++k) state.step(torch::zeros({1}, torch::kInt64));
+  };
+  EXPECT_THROW(spin(), std::runtime_error);
+}
+
 TEST(AtomDecoding, EveryPlanPassesTheVerifierWithRandomWeights) {
   torch::manual_seed(7);
   AtomModel model(smallConfig());
