@@ -49,6 +49,19 @@ int runModelInit(const ModelInitArgs& args) {
   return 0;
 }
 
+int runTrain(const TrainArgs& args) {
+  if (!args.resume && args.config.empty()) throw InputError("--config", "", "", "is required (unless --resume)");
+  neural::TrainOptions options{args.config, args.out, args.resume, args.device, args.threads};
+  neuralApi().trainModel(options);
+  return 0;
+}
+
+int runEval(const EvalArgs& args) {
+  neural::EvalOptions options{args.model, args.preset, args.n, args.instances, args.seed, args.decode, args.device, args.threads};
+  neuralApi().evaluateModelFile(options);
+  return 0;
+}
+
 int runGenerate(const GenerateArgs& args) {
   generate::GeneratorSettings settings = generate::presetByName(args.preset);
   if (args.n) settings.n = *args.n;

@@ -103,14 +103,16 @@ DecoderCache TrajectoryDecoderImpl::precompute(const torch::Tensor& nodes) {
   return {glimpseKey_(nodes), glimpseValue_(nodes), pointerKey_(nodes)};
 }
 
-torch::Tensor TrajectoryDecoderImpl::logProbabilities(const DecoderCache& cache, const torch::Tensor& graph,
-                                                      const torch::Tensor& last, const torch::Tensor& storage,
-                                                      const torch::Tensor& battery, const torch::Tensor& mask) {
-  const auto B = graph.size(0), d = graph.size(1), n = cache.pointerKeys.size(1);
+torch::Tensor TrajectoryDecoderImpl::decoderState(const torch::Tensor& graph, const torch::Tensor& last,
+                                                  const torch::Tensor& storage, const torch::Tensor& battery) {
+  return torch::cat({graph, last, storage.unsqueeze(1).to(graph.dtype()), battery.unsqueeze(1).to(graph.dtype())}, 1);
+}
+
+torch::Tensor TrajectoryDecoderImpl::logProbabilities(const DecoderCache& cache, const torch::Tensor& state,
+                                                      const torch::Tensor& mask) {
+  const auto B = state.size(0), d = cache.pointerKeys.size(2), n = cache.pointerKeys.size(1);
   const int heads = config_.glimpseHeads;
   const auto dh = d / heads;
-  // h_s(t) = [h_sa ; h_last ; C_t/C_max ; E_t/E_max]   (B, 2d + 2)
-  const torch::Tensor state = torch::cat({graph, last, storage.unsqueeze(1).to(graph.dtype()), battery.unsqueeze(1).to(graph.dtype())}, 1);
   // Glimpse: a_i = softmax over allowed nodes of q·k_i/√d; context c = Σ a_i v_i.
   const torch::Tensor q = glimpseQuery_(state).view({B, heads, 1, dh});
   const torch::Tensor k = cache.glimpseKeys.view({B, n, heads, dh}).transpose(1, 2);   // (B, H, n, dh)

@@ -50,11 +50,12 @@ class TrajectoryDecoderImpl : public torch::nn::Module {
  public:
   explicit TrajectoryDecoderImpl(const ModelConfig& config);
   DecoderCache precompute(const torch::Tensor& nodes);
-  /// Log-probabilities over the nodes, (B, n); masked nodes −inf.
-  /// graph: (B, d); last: (B, d) embedding of the current node; storage, battery: (B,) shares;
-  /// mask: (B, n) bool.
-  torch::Tensor logProbabilities(const DecoderCache& cache, const torch::Tensor& graph, const torch::Tensor& last,
-                                 const torch::Tensor& storage, const torch::Tensor& battery, const torch::Tensor& mask);
+  /// h_s(t) = [h_sa ; h_last ; C_t/C_max ; E_t/E_max], (B, 2d + 2).
+  /// graph: (B, d); last: (B, d) embedding of the current node; storage, battery: (B,) shares.
+  torch::Tensor decoderState(const torch::Tensor& graph, const torch::Tensor& last, const torch::Tensor& storage,
+                             const torch::Tensor& battery);
+  /// Log-probabilities over the nodes, (B, n); masked nodes −inf. state: (B, 2d + 2); mask: (B, n).
+  torch::Tensor logProbabilities(const DecoderCache& cache, const torch::Tensor& state, const torch::Tensor& mask);
 
  private:
   ModelConfig config_;

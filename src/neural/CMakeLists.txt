@@ -10,6 +10,9 @@ add_library(autowpt_neural
   Memory.cpp
   ModelFile.cpp
   NeuralPlanner.cpp
+  training/TrainingConfig.cpp
+  training/Baselines.cpp
+  training/Trainer.cpp
 )
 target_include_directories(autowpt_neural PUBLIC ${PROJECT_SOURCE_DIR}/src)
 # The system BLAS (OpenBLAS via Debian's alternatives) for the CPU decoder's matrix–vector products.

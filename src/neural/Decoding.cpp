@@ -56,23 +56,29 @@ torch::Tensor sample(const torch::Tensor& logp, Rng& rng) {
 
 }  // namespace
 
-Rollout rollout(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, Rng* rng) {
+Rollout rollout(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool trace) {
   const DecoderCache cache = model->decoder->precompute(encoding.nodes);
   DecodeState state(batch);
   const auto B = batch.batchSize, d = encoding.nodes.size(2);
   torch::Tensor total = torch::zeros({B}, encoding.nodes.options());
+  Rollout result;
   while (!state.allDone()) {
     const torch::Tensor mask = state.mask();
     const torch::Tensor last = encoding.nodes.gather(1, state.current().view({B, 1, 1}).expand({B, 1, d})).squeeze(1);
-    const torch::Tensor logp = model->decoder->logProbabilities(cache, encoding.graph, last, state.storageShare(),
-                                                               state.batteryShare(), mask);
+    const torch::Tensor decoderState = model->decoder->decoderState(encoding.graph, last, state.storageShare(), state.batteryShare());
+    const torch::Tensor logp = model->decoder->logProbabilities(cache, decoderState, mask);
     const torch::Tensor action = rng ? sample(logp.detach(), *rng) : logp.argmax(1);
     // Finished rows have only the depot left (log 1 = 0), so they add nothing.
-    total = total + logp.gather(1, action.unsqueeze(1)).squeeze(1).masked_fill(state.done(), 0.0);
+    const torch::Tensor active = state.done().logical_not();
+    const torch::Tensor chosen = logp.gather(1, action.unsqueeze(1)).squeeze(1).masked_fill(state.done(), 0.0);
+    total = total + chosen;
+    if (trace) {
+      result.steps.push_back({decoderState, chosen, -(logp.exp() * logp.masked_fill(mask.logical_not(), 0.0)).sum(1), active});
+    }
     state.step(action);
   }
-  Rollout result;
   result.logProbability = total;
+  result.flightMetres = state.flownMetres();
   for (std::int64_t b = 0; b < B; ++b) result.plans.push_back(sequenceToPlan(state.actions(), b));
   return result;
 }

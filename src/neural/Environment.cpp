@@ -81,6 +81,7 @@ InstanceBatch makeBatch(const std::vector<const ProblemData*>& problems, const M
   torch::Tensor x = torch::zeros({B, nodes}, f64), y = torch::zeros({B, nodes}, f64);
   torch::Tensor dataShare = torch::zeros({B, nodes}, f64), hoverShare = torch::zeros({B, nodes}, f64);
   torch::Tensor flight = torch::zeros({B, 1}, f64);
+  torch::Tensor scales = torch::ones({B}, f64);
   std::vector<std::int64_t> source, target, instance;
   std::vector<float> edgeCount(static_cast<std::size_t>(B), 0.0f);
 
@@ -95,6 +96,7 @@ InstanceBatch makeBatch(const std::vector<const ProblemData*>& problems, const M
     batch.roundedDistances = batch.roundedDistances || s.distanceRule == DistanceRule::RoundedEuclidean;
     const Point origin = s.frameOrigin();
     const double scale = s.scaleM();
+    scales[b] = scale;
     const SquareTransform t = transforms.empty() ? SquareTransform{} : transforms[static_cast<std::size_t>(b)];
     auto normalised = [&](Point q) {
       double u = (q.x - origin.x) / scale, v = (q.y - origin.y) / scale;
@@ -147,6 +149,7 @@ InstanceBatch makeBatch(const std::vector<const ProblemData*>& problems, const M
   batch.dataShare = dataShare.to(device);
   batch.hoverShare = hoverShare.to(device);
   batch.flightSharePerMetre = flight.to(device);
+  batch.scale = scales.to(device);
   return batch;
 }
 

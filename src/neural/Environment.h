@@ -38,6 +38,7 @@ struct InstanceBatch {
   torch::Tensor dataShare;             ///< (B, nodes) D_i / C_max (0 for depot and padding)
   torch::Tensor hoverShare;            ///< (B, nodes) e_i / E_max
   torch::Tensor flightSharePerMetre;   ///< (B, 1) P^F / (v · E_max)
+  torch::Tensor scale;                 ///< (B,) float64, S of each instance (reward = −flight/S)
   bool roundedDistances = false;
 };
 

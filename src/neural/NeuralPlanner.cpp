@@ -8,6 +8,10 @@
 #include "neural/Decoding.h"
 #include "neural/Memory.h"
 #include "neural/ModelFile.h"
+#include "neural/training/Trainer.h"
+
+#include <fmt/format.h>
+#include <iostream>
 #include "system/InputError.h"
 
 namespace autowpt::neural {
@@ -44,6 +48,32 @@ void writeInitialModel(const std::string& configPath, std::uint64_t seed, const 
   torch::manual_seed(seed);
   AtomModel model(config);
   saveModel(model, output);
+}
+
+void trainModel(const TrainOptions& options) {
+  const torch::Device device = deviceFor(options.device);
+  if (options.threads > 0) torch::set_num_threads(options.threads);
+  TrainingConfig config;
+  if (!options.resume || !options.configPath.empty())
+    config = readTrainingConfig(io::readTextFile(options.configPath), options.configPath);
+  Trainer trainer(config, options.outDir, device, options.resume);
+  if (options.resume) std::cout << fmt::format("resuming after epoch {} of {}\n", trainer.epochsDone(), trainer.config().epochs);
+  trainer.run(std::cout);
+  std::cout << fmt::format("done: {}/best.pt (best validation), {}/model.pt (last), {}/log.csv\n", options.outDir,
+                           options.outDir, options.outDir);
+}
+
+void evaluateModelFile(const EvalOptions& options) {
+  keepFreedMemoryWarm();
+  const torch::Device device = deviceFor(options.device);
+  if (options.threads > 0) torch::set_num_threads(options.threads);
+  if (options.n < 0 || options.instances < 1) throw InputError("--instances", "", std::to_string(options.instances), "must be at least 1");
+  AtomModel model = loadModel(options.modelPath, device);
+  const EvaluationSummary s = evaluateModel(model, options.preset, options.n, options.instances, options.seed,
+                                            parseDecode(options.decode), device);
+  std::cout << fmt::format("{} instances of {} N={} ({}): min {:.1f} J, mean {:.1f} J, std {:.1f} J, {:.2f} UAVs, {:.1f} ms per instance\n",
+                           s.instances, options.preset, options.n, options.decode, s.minEnergyJ, s.meanEnergyJ, s.stdEnergyJ,
+                           s.meanUavs, s.meanMs);
 }
 
 }  // namespace autowpt::neural

@@ -23,12 +23,37 @@ Plan planWithAtom(const ProblemData& problem, const AtomPlanOptions& options);
 /// Writes a randomly initialised model (config from `configPath`, or the SPEC §3 defaults).
 void writeInitialModel(const std::string& configPath, std::uint64_t seed, const std::string& output);
 
+struct TrainOptions {
+  std::string configPath;
+  std::string outDir;
+  bool resume = false;
+  std::string device = "cpu";
+  int threads = 0;
+};
+/// `autowpt train`: trains, printing progress to stdout. Throws InputError for bad input.
+void trainModel(const TrainOptions& options);
+
+struct EvalOptions {
+  std::string modelPath;
+  std::string preset = "paper";
+  int n = 500;
+  int instances = 100;
+  std::uint64_t seed = 1;
+  std::string decode = "greedy";
+  std::string device = "cpu";
+  int threads = 0;
+};
+/// `autowpt eval`: prints Min./Ave./Std. of total energy, mean UAVs and time per instance.
+void evaluateModelFile(const EvalOptions& options);
+
 /// What the neural plugin (libautowpt_neural_plugin.so) offers the CLI. The CLI loads it only
 /// when a command needs it, so that the torch-free commands start in milliseconds instead of
 /// waiting for LibTorch to load.
 struct NeuralApi {
   Plan (*planWithAtom)(const ProblemData&, const AtomPlanOptions&);
   void (*writeInitialModel)(const std::string&, std::uint64_t, const std::string&);
+  void (*trainModel)(const TrainOptions&);
+  void (*evaluateModelFile)(const EvalOptions&);
 };
 
 }  // namespace autowpt::neural

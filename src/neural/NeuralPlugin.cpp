@@ -3,6 +3,7 @@
 #include "neural/NeuralPlanner.h"
 
 extern "C" const autowpt::neural::NeuralApi* autowpt_neural_api() {
-  static const autowpt::neural::NeuralApi api{&autowpt::neural::planWithAtom, &autowpt::neural::writeInitialModel};
+  static const autowpt::neural::NeuralApi api{&autowpt::neural::planWithAtom, &autowpt::neural::writeInitialModel,
+                                              &autowpt::neural::trainModel, &autowpt::neural::evaluateModelFile};
   return &api;
 }

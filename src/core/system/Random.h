@@ -4,6 +4,8 @@
 
 #include <cstdint>
 #include <random>
+#include <sstream>
+#include <string>
 
 namespace autowpt {
 
@@ -20,6 +22,17 @@ class Rng {
     std::uint64_t x;
     do x = engine_(); while (x >= limit);
     return x % n;
+  }
+
+  /// The full generator state as text, and back (checkpoints resume bit for bit).
+  std::string state() const {
+    std::ostringstream out;
+    out << engine_;
+    return out.str();
+  }
+  void setState(const std::string& text) {
+    std::istringstream in(text);
+    in >> engine_;
   }
 
  private:

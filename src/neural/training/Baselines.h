@@ -1,0 +1,46 @@
+#pragma once
+// The trainers of SPEC §4 differ only in their baseline: one interface, chosen by name
+// (rl4co's shape). Each turns a sampled rollout and its reward into the actor's loss and, where
+// it has a critic, the critic's loss.
+
+#include <torch/torch.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "neural/Decoding.h"
+#include "neural/training/TrainingConfig.h"
+
+namespace autowpt::neural {
+
+struct BaselineInput {
+  AtomModel& actor;
+  const InstanceBatch& batch;
+  const Rollout& sampled;     ///< traced when the baseline asks for it
+  const torch::Tensor& reward;  ///< (B,) R = −flight length / S
+};
+
+struct BaselineOutput {
+  torch::Tensor actorLoss;     ///< scalar
+  torch::Tensor criticLoss;    ///< scalar, undefined without a critic
+  double baselineMean = 0.0;   ///< mean baseline value b (for the log)
+};
+
+class Baseline {
+ public:
+  virtual ~Baseline() = default;
+  virtual BaselineOutput evaluate(const BaselineInput& input) = 0;
+  /// The critic's parameters (empty: no critic, no critic optimizer).
+  virtual std::vector<torch::Tensor> parameters() { return {}; }
+  /// Whether the rollout must keep every step (per-step values).
+  virtual bool needsTrace() const { return false; }
+  virtual void save(torch::serialize::OutputArchive& archive) const = 0;
+  virtual void load(torch::serialize::InputArchive& archive) = 0;
+};
+
+/// reinforce | ac | a2c | tenma; anything else throws InputError listing the known names.
+std::unique_ptr<Baseline> makeBaseline(const TrainingConfig& config, torch::Device device);
+std::vector<std::string> trainerNames();
+
+}  // namespace autowpt::neural

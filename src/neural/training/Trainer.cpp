@@ -1,0 +1,285 @@
+#include "neural/training/Trainer.h"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "generate/Generator.h"
+#include "io/FileText.h"
+#include "neural/Memory.h"
+#include "neural/ModelFile.h"
+#include "system/InputError.h"
+#include "system/Verifier.h"
+
+namespace autowpt::neural {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+generate::GeneratorSettings presetWith(const std::string& preset, const std::vector<std::string>& overrides, int n) {
+  generate::GeneratorSettings settings = generate::presetByName(preset);
+  for (const std::string& o : overrides) generate::applyOverride(settings, o);
+  settings.n = static_cast<std::size_t>(n);
+  return settings;
+}
+
+/// Validation instances: fixed by the config, independent of training.
+std::vector<Scenario> validationSet(const TrainingConfig& c) {
+  std::vector<Scenario> set;
+  const auto settings = presetWith(c.preset, c.overrides, c.validationN);
+  for (int k = 0; k < c.validationSize; ++k) set.push_back(generate::generateScenario(settings, c.validationSeed + static_cast<std::uint64_t>(k)));
+  return set;
+}
+
+void setLearningRate(torch::optim::Adam& optimizer, double lr) {
+  for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+}
+
+const char* kLogHeader = "epoch,seconds,actor_lr,mean_reward,baseline,actor_loss,critic_loss,grad_norm,skipped_steps,validation_energy_j,validation_uavs\n";
+
+}  // namespace
+
+Trainer::Trainer(TrainingConfig config, std::string outDir, torch::Device device, bool resume)
+    : config_(std::move(config)), outDir_(std::move(outDir)), device_(device), rng_(config_.seed) {
+  keepFreedMemoryWarm();
+  std::error_code ec;
+  std::filesystem::create_directories(outDir_, ec);
+  if (ec) throw InputError(outDir_, "", "", "cannot be created: " + ec.message());
+  const std::string checkpoint = outDir_ + "/checkpoint.pt";
+  if (resume) {
+    if (!std::filesystem::exists(checkpoint)) throw InputError(checkpoint, "", "", "does not exist: nothing to resume");
+    torch::serialize::InputArchive archive;
+    try {
+      archive.load_from(checkpoint, torch::kCPU);
+    } catch (const c10::Error& e) {
+      throw InputError(checkpoint, "", "", std::string("is not a readable checkpoint (") + e.what_without_backtrace() + ")");
+    }
+    c10::IValue stored;
+    if (!archive.try_read("training.config", stored) || !stored.isString())
+      throw InputError(checkpoint, "training.config", "", "is missing");
+    config_ = readTrainingConfig(stored.toStringRef(), checkpoint + " (config)");
+  }
+  torch::manual_seed(config_.seed);
+  actor_ = AtomModel(config_.model);
+  actor_->to(device_);
+  actorOptimizer_ = std::make_unique<torch::optim::Adam>(actor_->parameters(), torch::optim::AdamOptions(config_.actorLr));
+  baseline_ = makeBaseline(config_, device_);
+  if (!baseline_->parameters().empty())
+    criticOptimizer_ = std::make_unique<torch::optim::Adam>(baseline_->parameters(), torch::optim::AdamOptions(config_.criticLr));
+  if (resume) {
+    loadCheckpoint();
+  } else {
+    io::writeTextFile(outDir_ + "/config.json", writeTrainingConfig(config_));
+    io::writeTextFile(outDir_ + "/log.csv", kLogHeader);
+  }
+}
+
+void Trainer::run(std::ostream& progress, int maxEpochs) {
+  for (int done = 0; epoch_ < config_.epochs && (maxEpochs < 0 || done < maxEpochs); ++done) {
+    EpochSummary summary = trainEpoch(progress);
+    validate(summary);
+    ++epoch_;
+    if (summary.validationEnergyJ < bestValidation_) {
+      bestValidation_ = summary.validationEnergyJ;
+      saveModel(actor_, outDir_ + "/best.pt");
+    }
+    saveModel(actor_, outDir_ + "/model.pt");
+    saveCheckpoint();
+    appendLog(summary);
+    progress << fmt::format("epoch {}/{}: reward {:.4f}, baseline {:.4f}, actor loss {:.4g}, critic loss {:.4g}, "
+                            "validation {:.1f} J with {:.2f} UAVs, {:.1f} s{}\n",
+                            summary.epoch, config_.epochs, summary.meanReward, summary.meanBaseline, summary.actorLoss,
+                            summary.criticLoss, summary.validationEnergyJ, summary.validationUavs, summary.seconds,
+                            summary.skippedSteps ? fmt::format(", {} non-finite steps skipped", summary.skippedSteps) : "");
+  }
+}
+
+EpochSummary Trainer::trainEpoch(std::ostream& progress) {
+  const auto start = Clock::now();
+  EpochSummary s;
+  s.epoch = epoch_ + 1;
+  const double decay = std::pow(config_.lrDecay, epoch_);
+  s.actorLr = config_.actorLr * decay;
+  setLearningRate(*actorOptimizer_, s.actorLr);
+  if (criticOptimizer_) setLearningRate(*criticOptimizer_, config_.criticLr * decay);
+  actor_->train();
+
+  const int batches = (config_.poolSize + config_.batchSize - 1) / config_.batchSize;
+  const bool terminal = ::isatty(STDOUT_FILENO) && &progress == &std::cout;
+  int steps = 0;
+  for (int k = 0; k < batches; ++k) {
+    const int size = std::min(config_.batchSize, config_.poolSize - k * config_.batchSize);
+    const int n = config_.minN + static_cast<int>(rng_.below(static_cast<std::uint64_t>(config_.maxN - config_.minN + 1)));
+    const auto settings = presetWith(config_.preset, config_.overrides, n);
+    std::vector<Scenario> scenarios;
+    for (int b = 0; b < size; ++b) scenarios.push_back(generate::generateScenario(settings, rng_.next()));
+    std::vector<ProblemData> problems(scenarios.begin(), scenarios.end());
+    std::vector<const ProblemData*> pointers;
+    for (const auto& p : problems) pointers.push_back(&p);
+    const InstanceBatch batch = makeBatch(pointers, config_.model, device_);
+
+    const Rollout sampled = rollout(actor_, batch, actor_->encoder->forward(batch), &rng_, baseline_->needsTrace());
+    const torch::Tensor reward = (-sampled.flightMetres / batch.scale).to(torch::kFloat32);
+    const BaselineOutput out = baseline_->evaluate({actor_, batch, sampled, reward});
+
+    const bool finite = std::isfinite(out.actorLoss.item<double>()) &&
+                        (!out.criticLoss.defined() || std::isfinite(out.criticLoss.item<double>()));
+    double norm = 0.0;
+    if (finite) {
+      if (criticOptimizer_ && out.criticLoss.defined()) {
+        criticOptimizer_->zero_grad();
+        out.criticLoss.backward();
+        torch::nn::utils::clip_grad_norm_(baseline_->parameters(), config_.gradClip);
+        criticOptimizer_->step();
+      }
+      actorOptimizer_->zero_grad();
+      out.actorLoss.backward();
+      norm = torch::nn::utils::clip_grad_norm_(actor_->parameters(), config_.gradClip);
+      if (std::isfinite(norm)) actorOptimizer_->step();
+    }
+    if (!finite || !std::isfinite(norm)) {
+      ++s.skippedSteps;
+      actorOptimizer_->zero_grad();
+    } else {
+      ++steps;
+      s.actorLoss += out.actorLoss.item<double>();
+      s.criticLoss += out.criticLoss.defined() ? out.criticLoss.item<double>() : 0.0;
+      s.gradNorm += norm;
+    }
+    s.meanReward += reward.mean().item<double>() / batches;
+    s.meanBaseline += out.baselineMean / batches;
+    if (terminal) {
+      const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+      const int width = 30, filled = width * (k + 1) / batches;
+      progress << fmt::format("\repoch {} [{}{}] {}/{} reward {:.4f} loss {:.4g} ETA {:.0f} s   ", s.epoch,
+                              std::string(static_cast<std::size_t>(filled), '#'), std::string(static_cast<std::size_t>(width - filled), '.'),
+                              k + 1, batches, reward.mean().item<double>(), out.actorLoss.item<double>(),
+                              elapsed / (k + 1) * (batches - k - 1))
+               << std::flush;
+    }
+  }
+  if (terminal) progress << "\n";
+  if (steps > 0) {
+    s.actorLoss /= steps;
+    s.criticLoss /= steps;
+    s.gradNorm /= steps;
+  }
+  s.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return s;
+}
+
+void Trainer::validate(EpochSummary& s) {
+  const std::vector<Scenario> set = validationSet(config_);
+  double energy = 0.0, uavs = 0.0;
+  for (const Scenario& scenario : set) {
+    const ProblemData problem(scenario);
+    const Plan plan = decodeBest(actor_, problem, DecodeOptions{}, device_);
+    const PlanReport report = evaluatePlan(problem, plan);
+    energy += report.totalEnergyJ;
+    uavs += report.uavCount;
+  }
+  s.validationEnergyJ = energy / static_cast<double>(set.size());
+  s.validationUavs = uavs / static_cast<double>(set.size());
+}
+
+void Trainer::saveCheckpoint() const {
+  torch::serialize::OutputArchive archive, model, actorOptimizer;
+  actor_->save(model);
+  archive.write("model", model);
+  actorOptimizer_->save(actorOptimizer);
+  archive.write("actor_optimizer", actorOptimizer);
+  if (criticOptimizer_) {
+    torch::serialize::OutputArchive criticOptimizer;
+    criticOptimizer_->save(criticOptimizer);
+    archive.write("critic_optimizer", criticOptimizer);
+  }
+  baseline_->save(archive);
+  archive.write("training.config", c10::IValue(writeTrainingConfig(config_)));
+  archive.write("training.epoch", torch::tensor({static_cast<std::int64_t>(epoch_)}, torch::kInt64));
+  archive.write("training.rng", c10::IValue(rng_.state()));
+  archive.write("training.best", torch::tensor({bestValidation_}, torch::kFloat64));
+  const std::string path = outDir_ + "/checkpoint.pt";
+  archive.save_to(path + ".tmp");
+  std::filesystem::rename(path + ".tmp", path);  // atomic: a crash leaves the previous checkpoint
+}
+
+void Trainer::loadCheckpoint() {
+  const std::string path = outDir_ + "/checkpoint.pt";
+  torch::serialize::InputArchive archive, model, actorOptimizer;
+  try {
+    archive.load_from(path, device_);
+    archive.read("model", model);
+    actor_->load(model);
+    archive.read("actor_optimizer", actorOptimizer);
+    actorOptimizer_->load(actorOptimizer);
+    if (criticOptimizer_) {
+      torch::serialize::InputArchive criticOptimizer;
+      archive.read("critic_optimizer", criticOptimizer);
+      criticOptimizer_->load(criticOptimizer);
+    }
+    baseline_->load(archive);
+    torch::Tensor epoch, best;
+    c10::IValue rng;
+    archive.read("training.epoch", epoch);
+    archive.read("training.best", best);
+    archive.read("training.rng", rng);
+    epoch_ = static_cast<int>(epoch.item<std::int64_t>());
+    bestValidation_ = best.item<double>();
+    rng_.setState(rng.toStringRef());
+  } catch (const c10::Error& e) {
+    throw InputError(path, "", "", std::string("is not a usable checkpoint (") + e.what_without_backtrace() + ")");
+  }
+  // Log rows of epochs after the checkpoint (written before a crash) are dropped.
+  std::istringstream rows(io::readTextFile(outDir_ + "/log.csv"));
+  std::string kept, line;
+  for (int row = -1; std::getline(rows, line) && row < epoch_; ++row) kept += line + "\n";
+  io::writeTextFile(outDir_ + "/log.csv", kept);
+}
+
+void Trainer::appendLog(const EpochSummary& s) const {
+  std::ofstream log(outDir_ + "/log.csv", std::ios::app);
+  log << fmt::format("{},{:.3f},{:.6g},{:.6f},{:.6f},{:.6g},{:.6g},{:.6g},{},{:.3f},{:.3f}\n", s.epoch, s.seconds, s.actorLr,
+                     s.meanReward, s.meanBaseline, s.actorLoss, s.criticLoss, s.gradNorm, s.skippedSteps,
+                     s.validationEnergyJ, s.validationUavs);
+}
+
+EvaluationSummary evaluateModel(AtomModel& model, const std::string& preset, int n, int instances, std::uint64_t seed,
+                                const DecodeOptions& decode, torch::Device device) {
+  const auto settings = presetWith(preset, {}, n);
+  EvaluationSummary s;
+  s.instances = instances;
+  std::vector<double> energies;
+  double uavs = 0.0, ms = 0.0;
+  for (int k = 0; k < instances; ++k) {
+    const Scenario scenario = generate::generateScenario(settings, seed + static_cast<std::uint64_t>(k));
+    const ProblemData problem(scenario);
+    const auto start = Clock::now();
+    DecodeOptions options = decode;
+    options.seed = seed + static_cast<std::uint64_t>(k);
+    const Plan plan = decodeBest(model, problem, options, device);
+    ms += std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+    const Verification v = verifyPlan(scenario, plan);
+    if (!v.ok()) throw std::logic_error("atom produced a plan the verifier rejects: " + v.violations.front());
+    const PlanReport report = evaluatePlan(problem, plan);
+    energies.push_back(report.totalEnergyJ);
+    uavs += report.uavCount;
+  }
+  double sum = 0.0, squares = 0.0;
+  for (double e : energies) sum += e;
+  s.meanEnergyJ = sum / instances;
+  for (double e : energies) squares += (e - s.meanEnergyJ) * (e - s.meanEnergyJ);
+  s.stdEnergyJ = std::sqrt(squares / instances);
+  s.minEnergyJ = *std::min_element(energies.begin(), energies.end());
+  s.meanUavs = uavs / instances;
+  s.meanMs = ms / instances;
+  return s;
+}
+
+}  // namespace autowpt::neural

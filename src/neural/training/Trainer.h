@@ -1,0 +1,71 @@
+#pragma once
+// One training loop for every trainer (SPEC §4): per epoch a fresh experience pool from the
+// generator, the trainer's updates (Adam, learning rates decayed per epoch, gradient norm
+// clipped, non-finite losses skipped and counted), greedy validation on a fixed set, a log row
+// and an atomic checkpoint (model, optimizers, baseline, config, epoch, RNG state), plus
+// best.pt by validation energy. --resume continues bit for bit.
+
+#include <torch/torch.h>
+
+#include <iosfwd>
+#include <memory>
+#include <string>
+
+#include "neural/training/Baselines.h"
+
+namespace autowpt::neural {
+
+struct EpochSummary {
+  int epoch = 0;
+  double seconds = 0.0;
+  double actorLr = 0.0;
+  double meanReward = 0.0;
+  double meanBaseline = 0.0;
+  double actorLoss = 0.0;
+  double criticLoss = 0.0;
+  double gradNorm = 0.0;
+  int skippedSteps = 0;
+  double validationEnergyJ = 0.0;
+  double validationUavs = 0.0;
+};
+
+class Trainer {
+ public:
+  /// Starts fresh in `outDir` (created), or with `resume` continues from outDir/checkpoint.pt
+  /// (its stored config wins over `config`).
+  Trainer(TrainingConfig config, std::string outDir, torch::Device device, bool resume);
+  /// Trains the remaining epochs, at most `maxEpochs` of them this call (−1: all).
+  void run(std::ostream& progress, int maxEpochs = -1);
+
+  AtomModel& model() { return actor_; }
+  int epochsDone() const { return epoch_; }
+  const TrainingConfig& config() const { return config_; }
+
+ private:
+  EpochSummary trainEpoch(std::ostream& progress);
+  void validate(EpochSummary& summary);
+  void saveCheckpoint() const;
+  void loadCheckpoint();
+  void appendLog(const EpochSummary& summary) const;
+
+  TrainingConfig config_;
+  std::string outDir_;
+  torch::Device device_;
+  AtomModel actor_{nullptr};
+  std::unique_ptr<torch::optim::Adam> actorOptimizer_;
+  std::unique_ptr<Baseline> baseline_;
+  std::unique_ptr<torch::optim::Adam> criticOptimizer_;
+  Rng rng_;
+  int epoch_ = 0;
+  double bestValidation_ = INFINITY;
+};
+
+/// The paper's Min./Ave./Std. of total energy, mean UAV count and mean time per instance.
+struct EvaluationSummary {
+  double minEnergyJ = 0.0, meanEnergyJ = 0.0, stdEnergyJ = 0.0, meanUavs = 0.0, meanMs = 0.0;
+  int instances = 0;
+};
+EvaluationSummary evaluateModel(AtomModel& model, const std::string& preset, int n, int instances, std::uint64_t seed,
+                                const DecodeOptions& decode, torch::Device device);
+
+}  // namespace autowpt::neural

@@ -1,0 +1,100 @@
+#include "neural/training/TrainingConfig.h"
+
+#include <fmt/format.h>
+
+#include "io/JsonFields.h"
+#include "system/InputError.h"
+
+namespace autowpt::neural {
+
+namespace {
+
+int boundedInt(const io::ObjectReader& r, std::string_view key, int fallback, int lo, int hi) {
+  if (!r.has(key)) return fallback;
+  const std::int64_t v = r.integer(key);
+  if (v < lo || v > hi) r.fail(key, std::to_string(v), fmt::format("must be between {} and {}", lo, hi));
+  return static_cast<int>(v);
+}
+
+double positive(const io::ObjectReader& r, std::string_view key, double fallback, double most) {
+  const auto v = r.optionalNumber(key);
+  if (!v) return fallback;
+  if (!(*v > 0.0) || *v > most) r.fail(key, fmt::format("{}", *v), fmt::format("must be greater than 0 and at most {}", most));
+  return *v;
+}
+
+}  // namespace
+
+TrainingConfig readTrainingConfig(const std::string& json, const std::string& source) {
+  const io::Json document = io::parseJson(json, source);
+  const io::ObjectReader r(document, source, "");
+  r.allowOnly({"model", "trainer", "preset", "overrides", "n_min", "n_max", "pool_size", "batch_size", "epochs", "actor_lr",
+               "critic_lr", "lr_decay", "grad_clip", "ema_beta", "entropy_bonus", "critic_layers", "seed",
+               "validation_size", "validation_n", "validation_seed"});
+  TrainingConfig c;
+  if (r.has("model")) c.model = readModelConfig(r.required("model").dump(), source + " (model)");
+  if (auto trainer = r.optionalString("trainer")) {
+    if (*trainer != "reinforce" && *trainer != "ac" && *trainer != "a2c" && *trainer != "tenma")
+      r.fail("trainer", *trainer, "is not a known trainer (known: reinforce, ac, a2c, tenma)");
+    c.trainer = *trainer;
+  }
+  if (auto preset = r.optionalString("preset")) {
+    if (*preset != "paper" && *preset != "field") r.fail("preset", *preset, "is not a known preset (known: paper, field)");
+    c.preset = *preset;
+  }
+  if (r.has("overrides")) {
+    const io::Json& list = r.array("overrides");
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      if (!list[i].is_string()) r.fail(fmt::format("overrides[{}]", i), list[i].dump(), "must be a string key=value");
+      c.overrides.push_back(list[i].get<std::string>());
+    }
+  }
+  c.minN = boundedInt(r, "n_min", c.minN, 1, 100000);
+  c.maxN = r.has("n_max") ? boundedInt(r, "n_max", c.maxN, 1, 100000) : (r.has("n_min") ? c.minN : c.maxN);
+  if (c.maxN < c.minN) r.fail("n_max", std::to_string(c.maxN), fmt::format("must be at least n_min ({})", c.minN));
+  c.poolSize = boundedInt(r, "pool_size", c.poolSize, 1, 100'000'000);
+  c.batchSize = boundedInt(r, "batch_size", c.batchSize, 1, 1'000'000);
+  c.epochs = boundedInt(r, "epochs", c.epochs, 1, 1'000'000);
+  c.actorLr = positive(r, "actor_lr", c.actorLr, 1.0);
+  c.criticLr = positive(r, "critic_lr", c.criticLr, 1.0);
+  c.lrDecay = positive(r, "lr_decay", c.lrDecay, 1.0);
+  c.gradClip = positive(r, "grad_clip", c.gradClip, 1e6);
+  c.emaBeta = positive(r, "ema_beta", c.emaBeta, 1.0);
+  if (auto e = r.optionalNumber("entropy_bonus")) {
+    if (*e < 0.0 || *e > 10.0) r.fail("entropy_bonus", fmt::format("{}", *e), "must be between 0 and 10");
+    c.entropyBonus = *e;
+  }
+  c.criticLayers = boundedInt(r, "critic_layers", c.criticLayers, 1, 64);
+  if (r.has("seed")) c.seed = static_cast<std::uint64_t>(boundedInt(r, "seed", 1, 0, 2'000'000'000));
+  c.validationSize = boundedInt(r, "validation_size", c.validationSize, 1, 1'000'000);
+  c.validationN = boundedInt(r, "validation_n", c.validationN, 1, 100000);
+  if (r.has("validation_seed")) c.validationSeed = static_cast<std::uint64_t>(boundedInt(r, "validation_seed", 1, 0, 2'000'000'000));
+  return c;
+}
+
+std::string writeTrainingConfig(const TrainingConfig& c) {
+  io::OrderedJson j;
+  j["model"] = io::OrderedJson::parse(writeModelConfig(c.model));
+  j["trainer"] = c.trainer;
+  j["preset"] = c.preset;
+  j["overrides"] = c.overrides;
+  j["n_min"] = c.minN;
+  j["n_max"] = c.maxN;
+  j["pool_size"] = c.poolSize;
+  j["batch_size"] = c.batchSize;
+  j["epochs"] = c.epochs;
+  j["actor_lr"] = c.actorLr;
+  j["critic_lr"] = c.criticLr;
+  j["lr_decay"] = c.lrDecay;
+  j["grad_clip"] = c.gradClip;
+  j["ema_beta"] = c.emaBeta;
+  j["entropy_bonus"] = c.entropyBonus;
+  j["critic_layers"] = c.criticLayers;
+  j["seed"] = c.seed;
+  j["validation_size"] = c.validationSize;
+  j["validation_n"] = c.validationN;
+  j["validation_seed"] = c.validationSeed;
+  return io::dumpReadable(j) + "\n";
+}
+
+}  // namespace autowpt::neural

@@ -1,0 +1,38 @@
+#pragma once
+// Everything a training run needs, in one JSON file (SPEC §4). Torch-free.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "neural/ModelConfig.h"
+
+namespace autowpt::neural {
+
+struct TrainingConfig {
+  ModelConfig model;
+  std::string trainer = "tenma";         ///< reinforce | ac | a2c | tenma
+  std::string preset = "paper";          ///< generator preset of the experience pool
+  std::vector<std::string> overrides;    ///< generator --set assignments
+  int minN = 500, maxN = 500;            ///< N drawn per batch from [minN, maxN]
+  int poolSize = 10000;                  ///< instances per epoch
+  int batchSize = 100;
+  int epochs = 500;
+  double actorLr = 1e-5;
+  double criticLr = 1e-3;
+  double lrDecay = 0.98;                 ///< per epoch, both learning rates
+  double gradClip = 1.0;                 ///< gradient norm clip
+  double emaBeta = 0.8;                  ///< reinforce baseline smoothing
+  double entropyBonus = 0.01;            ///< a2c
+  int criticLayers = 3;                  ///< ac / tenma critic encoder depth
+  std::uint64_t seed = 1;
+  int validationSize = 100;
+  int validationN = 500;
+  std::uint64_t validationSeed = 1000;
+};
+
+/// Parses a training config; unknown keys, wrong types, bad values → InputError naming the file.
+TrainingConfig readTrainingConfig(const std::string& json, const std::string& source);
+std::string writeTrainingConfig(const TrainingConfig& config);
+
+}  // namespace autowpt::neural

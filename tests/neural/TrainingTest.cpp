@@ -1,0 +1,114 @@
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <filesystem>
+#include <sstream>
+
+#include "io/FileText.h"
+#include "neural/ModelFile.h"
+#include "neural/training/Trainer.h"
+#include "system/InputError.h"
+
+namespace autowpt::neural {
+namespace {
+
+class TrainingTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() / ("autowpt-train-" + std::to_string(::getpid()) + "-" +
+                                                     ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string out(const std::string& name) const { return (dir_ / name).string(); }
+  static TrainingConfig smoke() {
+    return readTrainingConfig(io::readTextFile(AUTOWPT_SOURCE_DIR "/configs/smoke.json"), "smoke.json");
+  }
+  std::filesystem::path dir_;
+};
+
+TEST_F(TrainingTest, EveryTrainerRunsTwoSmokeEpochsWithFiniteLossesAndLoadableFiles) {
+  for (const std::string& trainer : trainerNames()) {
+    TrainingConfig config = smoke();
+    config.trainer = trainer;
+    std::ostringstream progress;
+    Trainer run(config, out(trainer), torch::kCPU, false);
+    run.run(progress);
+    EXPECT_EQ(run.epochsDone(), 2) << trainer;
+    const std::string log = io::readTextFile(out(trainer) + "/log.csv");
+    std::istringstream rows(log);
+    std::string header, row;
+    std::getline(rows, header);
+    int count = 0;
+    while (std::getline(rows, row)) {
+      ++count;
+      EXPECT_EQ(row.find("nan"), std::string::npos) << trainer << ": " << row;
+      EXPECT_EQ(row.find("inf"), std::string::npos) << trainer << ": " << row;
+    }
+    EXPECT_EQ(count, 2) << trainer;
+    EXPECT_NO_THROW(loadModel(out(trainer) + "/best.pt", torch::kCPU)) << trainer;
+    Trainer resumed(config, out(trainer), torch::kCPU, true);  // the checkpoint loads
+    EXPECT_EQ(resumed.epochsDone(), 2) << trainer;
+  }
+}
+
+TEST_F(TrainingTest, OneEpochResumeOneEpochEqualsTwoEpochsStraight) {
+  for (const std::string& trainer : {std::string("tenma"), std::string("a2c")}) {
+    TrainingConfig config = smoke();
+    config.trainer = trainer;
+    std::ostringstream progress;
+    Trainer straight(config, out(trainer + "-straight"), torch::kCPU, false);
+    straight.run(progress);
+    {
+      Trainer first(config, out(trainer + "-resumed"), torch::kCPU, false);
+      first.run(progress, 1);  // as if killed after the first epoch's checkpoint
+    }
+    Trainer second(config, out(trainer + "-resumed"), torch::kCPU, true);
+    EXPECT_EQ(second.epochsDone(), 1);
+    second.run(progress);
+    const auto a = straight.model()->named_parameters(), b = second.model()->named_parameters();
+    ASSERT_EQ(a.size(), b.size());
+    for (const auto& p : a) EXPECT_TRUE(torch::equal(p.value(), *b.find(p.key()))) << trainer << " " << p.key();
+    EXPECT_EQ(io::readTextFile(out(trainer + "-resumed") + "/log.csv").size() > 0, true);
+  }
+}
+
+TEST_F(TrainingTest, TenmaLowersTheGreedyValidationEnergyByTenPercent) {
+  TrainingConfig config;
+  config.model.embeddingDim = 32;
+  config.model.layers = 2;
+  config.model.heads = 4;
+  config.model.feedForwardDim = 64;
+  config.trainer = "tenma";
+  config.minN = config.maxN = 20;
+  config.poolSize = 512;
+  config.batchSize = 64;
+  config.epochs = 8;
+  config.actorLr = config.criticLr = 1e-3;
+  config.criticLayers = 1;
+  config.seed = 3;
+  config.validationSize = 32;
+  config.validationN = 20;
+  config.validationSeed = 5000;
+  std::ostringstream progress;
+  Trainer trainer(config, out("learn"), torch::kCPU, false);
+  const EvaluationSummary before = evaluateModel(trainer.model(), "paper", 20, 32, 5000, DecodeOptions{}, torch::kCPU);
+  trainer.run(progress);
+  const EvaluationSummary after = evaluateModel(trainer.model(), "paper", 20, 32, 5000, DecodeOptions{}, torch::kCPU);
+  EXPECT_LT(after.meanEnergyJ, 0.9 * before.meanEnergyJ) << progress.str();
+}
+
+TEST(TrainingConfig, RefusesUnknownKeysAndBadValues) {
+  EXPECT_THROW(readTrainingConfig(R"({"epochs": 2, "colour": 1})", "c.json"), InputError);
+  EXPECT_THROW(readTrainingConfig(R"({"trainer": "ppo"})", "c.json"), InputError);
+  EXPECT_THROW(readTrainingConfig(R"({"n_min": 10, "n_max": 5})", "c.json"), InputError);
+  EXPECT_THROW(readTrainingConfig(R"({"actor_lr": -1})", "c.json"), InputError);
+  EXPECT_THROW(readTrainingConfig(R"({"model": {"heads": 3}})", "c.json"), InputError);
+  const TrainingConfig c = readTrainingConfig(R"({"n_min": 50})", "c.json");
+  EXPECT_EQ(c.maxN, 50);
+  EXPECT_EQ(readTrainingConfig(writeTrainingConfig(c), "again.json").minN, 50);
+  EXPECT_EQ(readTrainingConfig("{}", "c.json").actorLr, 1e-5);  // the paper's defaults
+}
+
+}  // namespace
+}  // namespace autowpt::neural
