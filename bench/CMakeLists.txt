@@ -13,3 +13,8 @@ if(AUTOWPT_WITH_TORCH)
   add_executable(bench_atom_speed AtomSpeedBenchmark.cpp)
   target_link_libraries(bench_atom_speed PRIVATE autowpt_neural autowpt_warnings)
 endif()
+
+if(AUTOWPT_WITH_TORCH)
+  add_executable(bench_training_speed TrainingSpeedBenchmark.cpp)
+  target_link_libraries(bench_training_speed PRIVATE autowpt_neural autowpt_warnings)
+endif()
