@@ -25,6 +25,7 @@ add_library(autowpt_core
   search/Improver.cpp
   heuristics/SolverRegistry.cpp
   render/MapRenderer.cpp
+  render/LineChart.cpp
 )
 target_include_directories(autowpt_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(autowpt_core

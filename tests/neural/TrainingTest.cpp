@@ -47,6 +47,7 @@ TEST_F(TrainingTest, EveryTrainerRunsTwoSmokeEpochsWithFiniteLossesAndLoadableFi
     }
     EXPECT_EQ(count, 2) << trainer;
     EXPECT_NO_THROW(loadModel(out(trainer) + "/best.pt", torch::kCPU)) << trainer;
+    EXPECT_EQ(io::readTextFile(out(trainer) + "/validation.png").substr(1, 3), "PNG") << trainer;
     Trainer resumed(config, out(trainer), torch::kCPU, true);  // the checkpoint loads
     EXPECT_EQ(resumed.epochsDone(), 2) << trainer;
   }

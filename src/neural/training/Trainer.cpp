@@ -14,6 +14,7 @@
 #include "io/FileText.h"
 #include "neural/Memory.h"
 #include "neural/ModelFile.h"
+#include "render/LineChart.h"
 #include "system/InputError.h"
 #include "system/Verifier.h"
 
@@ -244,10 +245,24 @@ void Trainer::loadCheckpoint() {
 }
 
 void Trainer::appendLog(const EpochSummary& s) const {
-  std::ofstream log(outDir_ + "/log.csv", std::ios::app);
-  log << fmt::format("{},{:.3f},{:.6g},{:.6f},{:.6f},{:.6g},{:.6g},{:.6g},{},{:.3f},{:.3f}\n", s.epoch, s.seconds, s.actorLr,
+  {
+    std::ofstream log(outDir_ + "/log.csv", std::ios::app);
+    log << fmt::format("{},{:.3f},{:.6g},{:.6f},{:.6f},{:.6g},{:.6g},{:.6g},{},{:.3f},{:.3f}\n", s.epoch, s.seconds, s.actorLr,
                      s.meanReward, s.meanBaseline, s.actorLoss, s.criticLoss, s.gradNorm, s.skippedSteps,
                      s.validationEnergyJ, s.validationUavs);
+  }
+  // The validation curve so far, from the log itself (so a resumed run draws every epoch).
+  render::LineChart chart{fmt::format("validation energy per epoch ({}, {})", config_.trainer, config_.preset), "epoch",
+                          "mean total energy, greedy (J)", {}, {}};
+  std::istringstream rows(io::readTextFile(outDir_ + "/log.csv"));
+  std::string line;
+  std::getline(rows, line);  // header
+  while (std::getline(rows, line)) {
+    const auto first = line.find(','), penultimate = line.rfind(',', line.rfind(',') - 1);
+    chart.x.push_back(std::stod(line.substr(0, first)));
+    chart.y.push_back(std::stod(line.substr(penultimate + 1, line.rfind(',') - penultimate - 1)));
+  }
+  render::renderLineChart(chart, outDir_ + "/validation.png");
 }
 
 EvaluationSummary evaluateModel(AtomModel& model, const std::string& preset, int n, int instances, std::uint64_t seed,
