@@ -38,11 +38,15 @@ add_dependencies(autowpt_cli_tests autowpt)
 if(AUTOWPT_WITH_TORCH)
   target_compile_definitions(autowpt_cli_tests PRIVATE AUTOWPT_HAVE_TORCH=1)
 endif()
-gtest_discover_tests(autowpt_cli_tests PROPERTIES LABELS "cli;badinput" DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(autowpt_cli_tests PROPERTIES LABELS "cli;badinput" DISCOVERY_TIMEOUT 60
+                     ENVIRONMENT "OPENBLAS_NUM_THREADS=1;OMP_NUM_THREADS=1")
 
 if(AUTOWPT_WITH_TORCH)
   add_executable(autowpt_neural_tests neural/AtomTest.cpp neural/TrainingTest.cpp)
   target_link_libraries(autowpt_neural_tests PRIVATE autowpt_neural GTest::gtest_main autowpt_warnings)
   target_compile_definitions(autowpt_neural_tests PRIVATE AUTOWPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(autowpt_neural_tests PROPERTIES LABELS "neural" DISCOVERY_TIMEOUT 120)
+  # One compute thread each: ctest runs tests side by side on two cores, and two OpenBLAS
+  # pools on two cores thrash (../shared/bench/README.md).
+  gtest_discover_tests(autowpt_neural_tests PROPERTIES LABELS "neural" DISCOVERY_TIMEOUT 120
+                       ENVIRONMENT "OPENBLAS_NUM_THREADS=1;OMP_NUM_THREADS=1")
 endif()
