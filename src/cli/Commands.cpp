@@ -49,16 +49,14 @@ int runModelInit(const ModelInitArgs& args) {
   return 0;
 }
 
-int runTrain(const TrainArgs& args) {
-  if (!args.resume && args.config.empty()) throw InputError("--config", "", "", "is required (unless --resume)");
-  neural::TrainOptions options{args.config, args.out, args.resume, args.device, args.threads};
-  neuralApi().trainModel(options);
+int runTrain(const neural::TrainOptions& args) {
+  if (!args.resume && args.configPath.empty()) throw InputError("--config", "", "", "is required (unless --resume)");
+  neuralApi().trainModel(args);
   return 0;
 }
 
-int runEval(const EvalArgs& args) {
-  neural::EvalOptions options{args.model, args.preset, args.n, args.instances, args.seed, args.decode, args.device, args.threads};
-  neuralApi().evaluateModelFile(options);
+int runEval(const neural::EvalOptions& args) {
+  neuralApi().evaluateModelFile(args);
   return 0;
 }
 

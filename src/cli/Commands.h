@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "neural/NeuralPlanner.h"
+
 namespace autowpt::cli {
 
 struct GenerateArgs {
@@ -55,25 +57,8 @@ struct ModelInitArgs {
 };
 int runModelInit(const ModelInitArgs& args);
 
-struct TrainArgs {
-  std::string config;
-  std::string out;
-  bool resume = false;
-  std::string device = "cpu";
-  int threads = 0;
-};
-int runTrain(const TrainArgs& args);
-
-struct EvalArgs {
-  std::string model;
-  std::string preset = "paper";
-  int n = 500;
-  int instances = 100;
-  std::uint64_t seed = 1;
-  std::string decode = "greedy";
-  std::string device = "cpu";
-  int threads = 0;
-};
-int runEval(const EvalArgs& args);
+/// Training and evaluation take the neural part's own option structs (its header is torch-free).
+int runTrain(const neural::TrainOptions& args);
+int runEval(const neural::EvalOptions& args);
 
 }  // namespace autowpt::cli

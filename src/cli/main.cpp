@@ -71,17 +71,17 @@ int main(int argc, char** argv) {
   init->add_option("--seed", modelInit.seed, "Random seed")->capture_default_str();
   init->add_option("-o,--output", modelInit.output, "Model file to write")->required();
 
-  TrainArgs train;
+  autowpt::neural::TrainOptions train;
   auto* tr = app.add_subcommand("train", "Train an ATOM model (SPEC §4)");
-  tr->add_option("--config", train.config, "Training config JSON (configs/)");
-  tr->add_option("--out", train.out, "Output folder: checkpoint.pt, best.pt, model.pt, log.csv")->required();
+  tr->add_option("--config", train.configPath, "Training config JSON (configs/)");
+  tr->add_option("--out", train.outDir, "Output folder: checkpoint.pt, best.pt, model.pt, log.csv")->required();
   tr->add_flag("--resume", train.resume, "Continue from OUT/checkpoint.pt");
   tr->add_option("--device", train.device, "cpu or cuda")->capture_default_str();
   tr->add_option("--threads", train.threads, "Compute threads (0: LibTorch's default)")->check(CLI::Range(0, 256));
 
-  EvalArgs eval;
+  autowpt::neural::EvalOptions eval;
   auto* ev = app.add_subcommand("eval", "Evaluate a model on generated instances (Min./Ave./Std.)");
-  ev->add_option("--model", eval.model, "Model file")->required();
+  ev->add_option("--model", eval.modelPath, "Model file")->required();
   ev->add_option("--preset", eval.preset, "paper or field")->capture_default_str();
   ev->add_option("--n", eval.n, "IoTDs per instance")->check(CLI::Range(0, 100000))->capture_default_str();
   ev->add_option("--instances", eval.instances, "How many instances")->check(CLI::Range(1, 1000000))->capture_default_str();

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <memory>
 
+#include "render/Ticks.h"
 #include "system/InputError.h"
 
 namespace autowpt::render {
@@ -15,13 +16,6 @@ namespace {
 constexpr int kWidth = 900, kHeight = 560;
 constexpr double kLeft = 100, kRight = 40, kTop = 60, kBottom = 70;
 
-double niceStep(double span, int count) {
-  const double raw = span / count;
-  const double magnitude = std::pow(10.0, std::floor(std::log10(raw)));
-  for (double m : {1.0, 2.0, 5.0})
-    if (raw <= m * magnitude) return m * magnitude;
-  return 10.0 * magnitude;
-}
 }  // namespace
 
 void renderLineChart(const LineChart& chart, const std::string& path) {
@@ -61,7 +55,7 @@ void renderLineChart(const LineChart& chart, const std::string& path) {
 
   // Grid and tick labels.
   cairo_set_line_width(cr, 0.7);
-  const double ys = niceStep(y1 - y0, 6), xs = niceStep(x1 - x0, 8);
+  const double ys = niceTickStep(y1 - y0, 6), xs = niceTickStep(x1 - x0, 8);
   for (double v = std::ceil(y0 / ys) * ys; v <= y1; v += ys) {
     cairo_set_source_rgb(cr, 0.88, 0.89, 0.92);
     cairo_move_to(cr, kLeft, py(v));

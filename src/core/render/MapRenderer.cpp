@@ -10,6 +10,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "render/Ticks.h"
 #include "system/InputError.h"
 
 namespace autowpt::render {
@@ -66,14 +67,6 @@ class Frame {
   double scale_, offsetX_, offsetY_;
 };
 
-/// A tick spacing of 1, 2 or 5 × 10^k giving about `count` ticks over `span`.
-double niceStep(double span, int count) {
-  const double raw = span / count;
-  const double magnitude = std::pow(10.0, std::floor(std::log10(raw)));
-  for (double m : {1.0, 2.0, 5.0})
-    if (raw <= m * magnitude) return m * magnitude;
-  return 10.0 * magnitude;
-}
 
 std::string kilojoules(double joules) { return fmt::format("{:.1f} kJ", joules / 1000.0); }
 std::string metres(double m) { return m >= 10000.0 ? fmt::format("{:.1f} km", m / 1000.0) : fmt::format("{:.0f} m", m); }
@@ -106,7 +99,7 @@ void drawAxes(Painter& p, const Frame& f, const Scenario& s) {
   p.colour({0.975, 0.98, 0.99});
   cairo_rectangle(cr, f.x(lo.x), f.y(hi.y), (hi.x - lo.x) * f.scale(), (hi.y - lo.y) * f.scale());
   cairo_fill(cr);
-  const double step = niceStep(std::max(hi.x - lo.x, hi.y - lo.y), 8);
+  const double step = niceTickStep(std::max(hi.x - lo.x, hi.y - lo.y), 8);
   cairo_set_line_width(cr, 0.6);
   for (double gx = std::ceil(lo.x / step) * step; gx <= hi.x + 1e-9; gx += step) {
     p.colour({0.85, 0.87, 0.9});

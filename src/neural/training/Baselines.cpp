@@ -46,6 +46,18 @@ class StateCriticImpl : public nn::Module {
 };
 TORCH_MODULE(StateCritic);
 
+void saveCritic(const nn::Module& critic, torch::serialize::OutputArchive& archive) {
+  torch::serialize::OutputArchive sub;
+  critic.save(sub);
+  archive.write("critic", sub);
+}
+
+void loadCritic(nn::Module& critic, torch::serialize::InputArchive& archive) {
+  torch::serialize::InputArchive sub;
+  archive.read("critic", sub);
+  critic.load(sub);
+}
+
 torch::Tensor policyGradientLoss(const torch::Tensor& advantage, const torch::Tensor& logProbability) {
   return -(advantage.detach() * logProbability).mean();
 }
@@ -109,16 +121,8 @@ class CriticBaseline : public Baseline {
     return out;
   }
   std::vector<torch::Tensor> parameters() override { return critic_->parameters(); }
-  void save(torch::serialize::OutputArchive& a) const override {
-    torch::serialize::OutputArchive sub;
-    critic_->save(sub);
-    a.write("critic", sub);
-  }
-  void load(torch::serialize::InputArchive& a) override {
-    torch::serialize::InputArchive sub;
-    a.read("critic", sub);
-    critic_->load(sub);
-  }
+  void save(torch::serialize::OutputArchive& a) const override { saveCritic(*critic_, a); }
+  void load(torch::serialize::InputArchive& a) override { loadCritic(*critic_, a); }
 
  private:
   InstanceCritic critic_;
@@ -154,16 +158,8 @@ class StepCriticBaseline : public Baseline {
     return out;
   }
   std::vector<torch::Tensor> parameters() override { return critic_->parameters(); }
-  void save(torch::serialize::OutputArchive& a) const override {
-    torch::serialize::OutputArchive sub;
-    critic_->save(sub);
-    a.write("critic", sub);
-  }
-  void load(torch::serialize::InputArchive& a) override {
-    torch::serialize::InputArchive sub;
-    a.read("critic", sub);
-    critic_->load(sub);
-  }
+  void save(torch::serialize::OutputArchive& a) const override { saveCritic(*critic_, a); }
+  void load(torch::serialize::InputArchive& a) override { loadCritic(*critic_, a); }
 
  private:
   StateCritic critic_;
