@@ -90,28 +90,31 @@ Plan decodeBest(AtomModel& model, const ProblemData& problem, const DecodeOption
   const int perTransform = std::max(1, options.samples);
   std::vector<SquareTransform> views;
   for (int t = 0; t < transforms; ++t) views.push_back(SquareTransform::fromIndex(t));
-  // Encode each view once; decode it perTransform times.
+  // Encode each view once.
   const InstanceBatch viewBatch = makeBatch(std::vector<const ProblemData*>(static_cast<std::size_t>(transforms), &problem),
                                             model->config(), device, views);
   Encoding encoding = model->encoder->forward(viewBatch);
-  std::vector<SquareTransform> rows;
-  for (int t = 0; t < transforms; ++t)
-    for (int k = 0; k < perTransform; ++k) rows.push_back(views[static_cast<std::size_t>(t)]);
-  const InstanceBatch batch = perTransform == 1 ? viewBatch
-                                                : makeBatch(std::vector<const ProblemData*>(rows.size(), &problem),
-                                                            model->config(), device, rows);
-  if (perTransform > 1) {
-    encoding.nodes = encoding.nodes.repeat_interleave(perTransform, 0);
-    encoding.graph = encoding.graph.repeat_interleave(perTransform, 0);
-  }
   Rng rng(options.seed);
   Rng* sampler = options.samples > 0 ? &rng : nullptr;
   std::vector<Plan> plans;
   if (device.is_cpu()) {
-    // One row at a time through the allocation-free decoder.
+    // One row at a time through the allocation-free decoder, each view perTransform times
+    // from the same keys: nothing is copied per sample.
     const DecoderCache cache = model->decoder->precompute(encoding.nodes);
-    for (std::int64_t b = 0; b < batch.batchSize; ++b) plans.push_back(decodeRowFast(model, batch, encoding, cache, b, sampler));
+    for (std::int64_t t = 0; t < transforms; ++t)
+      for (int k = 0; k < perTransform; ++k) plans.push_back(decodeRowFast(model, viewBatch, encoding, cache, t, sampler));
   } else {
+    // The batched path needs one row per decode.
+    std::vector<SquareTransform> rows;
+    for (int t = 0; t < transforms; ++t)
+      for (int k = 0; k < perTransform; ++k) rows.push_back(views[static_cast<std::size_t>(t)]);
+    const InstanceBatch batch = perTransform == 1 ? viewBatch
+                                                  : makeBatch(std::vector<const ProblemData*>(rows.size(), &problem),
+                                                              model->config(), device, rows);
+    if (perTransform > 1) {
+      encoding.nodes = encoding.nodes.repeat_interleave(perTransform, 0);
+      encoding.graph = encoding.graph.repeat_interleave(perTransform, 0);
+    }
     plans = rollout(model, batch, encoding, sampler).plans;
   }
   Plan best;

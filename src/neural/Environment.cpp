@@ -165,6 +165,7 @@ DecodeState::DecodeState(const InstanceBatch& batch) : batch_(batch) {
   served_ = torch::zeros_like(batch.padding);
   done_ = real_.any(1).logical_not();  // nothing to serve: done from the start
   depotDistance_ = distanceFrom(current_);
+  hereDistance_ = depotDistance_;
   const std::int64_t maxN = *std::max_element(batch.sizes.begin(), batch.sizes.end());
   maxSteps_ = 2 * maxN + 2;
 }
@@ -176,8 +177,7 @@ torch::Tensor DecodeState::distanceFrom(const torch::Tensor& node) const {
 }
 
 torch::Tensor DecodeState::mask() const {
-  const torch::Tensor here = distanceFrom(current_);
-  const torch::Tensor needed = batch_.flightSharePerMetre * (here + depotDistance_) + batch_.hoverShare;
+  const torch::Tensor needed = batch_.flightSharePerMetre * (hereDistance_ + depotDistance_) + batch_.hoverShare;
   torch::Tensor allowed = real_ & served_.logical_not() & (batch_.dataShare <= storage_.unsqueeze(1)) &
                           ((battery_.unsqueeze(1) - needed) >= 0);
   const torch::Tensor atDepot = current_.eq(0);
@@ -191,7 +191,7 @@ torch::Tensor DecodeState::mask() const {
 
 void DecodeState::step(const torch::Tensor& action) {
   const torch::Tensor act = action.to(torch::kInt64).masked_fill(done_, 0);
-  const torch::Tensor hop = distanceFrom(current_).gather(1, act.unsqueeze(1)).squeeze(1);
+  const torch::Tensor hop = hereDistance_.gather(1, act.unsqueeze(1)).squeeze(1);
   flown_ = flown_ + hop;
   const torch::Tensor toDepot = act.eq(0);
   const torch::Tensor spend = batch_.flightSharePerMetre.squeeze(1) * hop + batch_.hoverShare.gather(1, act.unsqueeze(1)).squeeze(1);
@@ -200,6 +200,7 @@ void DecodeState::step(const torch::Tensor& action) {
                           storage_ - batch_.dataShare.gather(1, act.unsqueeze(1)).squeeze(1));
   served_.scatter_(1, act.unsqueeze(1), (act > 0).unsqueeze(1) | served_.gather(1, act.unsqueeze(1)));
   current_ = act;
+  hereDistance_ = distanceFrom(current_);
   const torch::Tensor allServed = (served_ | real_.logical_not()).all(1);
   done_ = done_ | (allServed & toDepot);
   actions_.push_back(act);

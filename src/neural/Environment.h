@@ -74,6 +74,7 @@ class DecodeState {
 
   const InstanceBatch& batch_;
   torch::Tensor current_, battery_, storage_, served_, done_, real_, depotDistance_, flown_;
+  torch::Tensor hereDistance_;  ///< (B, nodes) from the current node, computed once per step
   std::vector<torch::Tensor> actions_;
   std::int64_t maxSteps_;
 };

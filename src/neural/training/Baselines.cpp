@@ -109,7 +109,8 @@ class CriticBaseline : public Baseline {
     if (greedyReference_) {
       // The real reward of the system: the current actor's greedy plan, no gradient.
       torch::NoGradGuard noGrad;
-      const Rollout greedy = rollout(in.actor, in.batch, in.actor->encoder->forward(in.batch), nullptr);
+      // The same encoding as the sampled rollout, detached: the instance is not encoded twice.
+      const Rollout greedy = rollout(in.actor, in.batch, {in.encoding.nodes.detach(), in.encoding.graph.detach()}, nullptr);
       reference = (-greedy.flightMetres / in.batch.scale).to(in.reward.dtype());
     }
     const torch::Tensor value = critic_->forward(in.batch);  // V (ac) or Q (tenma)
@@ -140,7 +141,7 @@ class StepCriticBaseline : public Baseline {
   bool needsTrace() const override { return true; }
   BaselineOutput evaluate(const BaselineInput& in) override {
     torch::Tensor actor = torch::zeros({}, in.reward.options()), critic = torch::zeros({}, in.reward.options());
-    double valueSum = 0.0, count = 0.0;
+    torch::Tensor valueSum = torch::zeros({}, in.reward.options()), count = torch::zeros({}, in.reward.options());
     const double rows = static_cast<double>(in.reward.size(0));
     for (const RolloutStep& step : in.sampled.steps) {
       const torch::Tensor active = step.active.to(in.reward.dtype());
@@ -148,13 +149,13 @@ class StepCriticBaseline : public Baseline {
       actor = actor - ((in.reward - value.detach()) * step.logProbability * active).sum() / rows -
               entropyBonus_ * (step.entropy * active).sum() / rows;
       critic = critic + ((value - in.reward).square() * active).sum();
-      valueSum += (value.detach() * active).sum().item<double>();
-      count += active.sum().item<double>();
+      valueSum = valueSum + (value.detach() * active).sum();
+      count = count + active.sum();
     }
     BaselineOutput out;
     out.actorLoss = actor;
-    out.criticLoss = critic / std::max(1.0, count);
-    out.baselineMean = valueSum / std::max(1.0, count);
+    out.criticLoss = critic / count.clamp_min(1.0);
+    out.baselineMean = (valueSum / count.clamp_min(1.0)).item<double>();
     return out;
   }
   std::vector<torch::Tensor> parameters() override { return critic_->parameters(); }

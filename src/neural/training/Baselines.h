@@ -17,6 +17,7 @@ namespace autowpt::neural {
 struct BaselineInput {
   AtomModel& actor;
   const InstanceBatch& batch;
+  const Encoding& encoding;   ///< the actor's encoding of the batch (from the sampled rollout)
   const Rollout& sampled;     ///< traced when the baseline asks for it
   const torch::Tensor& reward;  ///< (B,) R = −flight length / S
 };

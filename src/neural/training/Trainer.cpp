@@ -67,6 +67,7 @@ Trainer::Trainer(TrainingConfig config, std::string outDir, torch::Device device
       throw InputError(checkpoint, "training.config", "", "is missing");
     config_ = readTrainingConfig(stored.toStringRef(), checkpoint + " (config)");
   }
+  validation_ = validationSet(config_);  // fixed for the whole run
   torch::manual_seed(config_.seed);
   actor_ = AtomModel(config_.model);
   actor_->to(device_);
@@ -126,9 +127,10 @@ EpochSummary Trainer::trainEpoch(std::ostream& progress) {
     for (const auto& p : problems) pointers.push_back(&p);
     const InstanceBatch batch = makeBatch(pointers, config_.model, device_);
 
-    const Rollout sampled = rollout(actor_, batch, actor_->encoder->forward(batch), &rng_, baseline_->needsTrace());
+    const Encoding encoding = actor_->encoder->forward(batch);
+    const Rollout sampled = rollout(actor_, batch, encoding, &rng_, baseline_->needsTrace());
     const torch::Tensor reward = (-sampled.flightMetres / batch.scale).to(torch::kFloat32);
-    const BaselineOutput out = baseline_->evaluate({actor_, batch, sampled, reward});
+    const BaselineOutput out = baseline_->evaluate({actor_, batch, encoding, sampled, reward});
 
     const bool finite = std::isfinite(out.actorLoss.item<double>()) &&
                         (!out.criticLoss.defined() || std::isfinite(out.criticLoss.item<double>()));
@@ -177,17 +179,9 @@ EpochSummary Trainer::trainEpoch(std::ostream& progress) {
 }
 
 void Trainer::validate(EpochSummary& s) {
-  const std::vector<Scenario> set = validationSet(config_);
-  double energy = 0.0, uavs = 0.0;
-  for (const Scenario& scenario : set) {
-    const ProblemData problem(scenario);
-    const Plan plan = decodeBest(actor_, problem, DecodeOptions{}, device_);
-    const PlanReport report = evaluatePlan(problem, plan);
-    energy += report.totalEnergyJ;
-    uavs += report.uavCount;
-  }
-  s.validationEnergyJ = energy / static_cast<double>(set.size());
-  s.validationUavs = uavs / static_cast<double>(set.size());
+  const EvaluationSummary v = evaluateModel(actor_, validation_, DecodeOptions{}, device_);
+  s.validationEnergyJ = v.meanEnergyJ;
+  s.validationUavs = v.meanUavs;
 }
 
 void Trainer::saveCheckpoint() const {
@@ -265,22 +259,21 @@ void Trainer::appendLog(const EpochSummary& s) const {
   render::renderLineChart(chart, outDir_ + "/validation.png");
 }
 
-EvaluationSummary evaluateModel(AtomModel& model, const std::string& preset, int n, int instances, std::uint64_t seed,
-                                const DecodeOptions& decode, torch::Device device) {
-  const auto settings = presetWith(preset, {}, n);
+EvaluationSummary evaluateModel(AtomModel& model, const std::vector<Scenario>& scenarios, const DecodeOptions& decode,
+                                torch::Device device) {
   EvaluationSummary s;
-  s.instances = instances;
+  s.instances = static_cast<int>(scenarios.size());
+  if (scenarios.empty()) return s;
   std::vector<double> energies;
   double uavs = 0.0, ms = 0.0;
-  for (int k = 0; k < instances; ++k) {
-    const Scenario scenario = generate::generateScenario(settings, seed + static_cast<std::uint64_t>(k));
-    const ProblemData problem(scenario);
+  for (std::size_t k = 0; k < scenarios.size(); ++k) {
+    const ProblemData problem(scenarios[k]);
     const auto start = Clock::now();
     DecodeOptions options = decode;
-    options.seed = seed + static_cast<std::uint64_t>(k);
+    options.seed = decode.seed + k;
     const Plan plan = decodeBest(model, problem, options, device);
     ms += std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-    const Verification v = verifyPlan(scenario, plan);
+    const Verification v = verifyPlan(scenarios[k], plan);
     if (!v.ok()) throw std::logic_error("atom produced a plan the verifier rejects: " + v.violations.front());
     const PlanReport report = evaluatePlan(problem, plan);
     energies.push_back(report.totalEnergyJ);
@@ -288,13 +281,23 @@ EvaluationSummary evaluateModel(AtomModel& model, const std::string& preset, int
   }
   double sum = 0.0, squares = 0.0;
   for (double e : energies) sum += e;
-  s.meanEnergyJ = sum / instances;
+  s.meanEnergyJ = sum / s.instances;
   for (double e : energies) squares += (e - s.meanEnergyJ) * (e - s.meanEnergyJ);
-  s.stdEnergyJ = std::sqrt(squares / instances);
+  s.stdEnergyJ = std::sqrt(squares / s.instances);
   s.minEnergyJ = *std::min_element(energies.begin(), energies.end());
-  s.meanUavs = uavs / instances;
-  s.meanMs = ms / instances;
+  s.meanUavs = uavs / s.instances;
+  s.meanMs = ms / s.instances;
   return s;
+}
+
+EvaluationSummary evaluateModel(AtomModel& model, const std::string& preset, int n, int instances, std::uint64_t seed,
+                                const DecodeOptions& decode, torch::Device device) {
+  const auto settings = presetWith(preset, {}, n);
+  std::vector<Scenario> scenarios;
+  for (int k = 0; k < instances; ++k) scenarios.push_back(generate::generateScenario(settings, seed + static_cast<std::uint64_t>(k)));
+  DecodeOptions seeded = decode;
+  seeded.seed = seed;
+  return evaluateModel(model, scenarios, seeded, device);
 }
 
 }  // namespace autowpt::neural

@@ -56,6 +56,7 @@ class Trainer {
   std::unique_ptr<Baseline> baseline_;
   std::unique_ptr<torch::optim::Adam> criticOptimizer_;
   Rng rng_;
+  std::vector<Scenario> validation_;
   int epoch_ = 0;
   double bestValidation_ = INFINITY;
 };
@@ -65,6 +66,9 @@ struct EvaluationSummary {
   double minEnergyJ = 0.0, meanEnergyJ = 0.0, stdEnergyJ = 0.0, meanUavs = 0.0, meanMs = 0.0;
   int instances = 0;
 };
+EvaluationSummary evaluateModel(AtomModel& model, const std::vector<Scenario>& scenarios, const DecodeOptions& decode,
+                                torch::Device device);
+/// The same over `instances` generated instances of `preset` with seeds seed, seed + 1, ….
 EvaluationSummary evaluateModel(AtomModel& model, const std::string& preset, int n, int instances, std::uint64_t seed,
                                 const DecodeOptions& decode, torch::Device device);
 
