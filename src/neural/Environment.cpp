@@ -1,5 +1,7 @@
 #include "neural/Environment.h"
 
+#include "search/SearchData.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -15,22 +17,15 @@ std::vector<std::pair<std::int64_t, std::int64_t>> graphEdges(const ProblemData&
   std::vector<std::pair<std::int64_t, std::int64_t>> edges;
   for (std::size_t i = 0; i < n; ++i) edges.emplace_back(i + 1, i + 1);
   if (config.nearestK > 0) {
-    std::vector<std::pair<double, std::size_t>> order;
-    std::vector<std::pair<std::int64_t, std::int64_t>> directed;
-    for (std::size_t i = 0; i < n; ++i) {
-      order.clear();
-      for (std::size_t j = 0; j < n; ++j)
-        if (j != i) order.emplace_back(p.distance(i, j), j);
-      const std::size_t k = std::min<std::size_t>(static_cast<std::size_t>(config.nearestK), order.size());
-      std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(k), order.end());
-      for (std::size_t m = 0; m < k; ++m) {
-        const auto a = static_cast<std::int64_t>(i + 1), b = static_cast<std::int64_t>(order[m].second + 1);
-        directed.emplace_back(std::min(a, b), std::max(a, b));
-      }
-    }
-    std::sort(directed.begin(), directed.end());
-    directed.erase(std::unique(directed.begin(), directed.end()), directed.end());
-    for (auto [a, b] : directed) {
+    // The local search's neighbour lists use the same node numbers (0 depot, i + 1 IoTD i).
+    const auto lists = search::nearestNeighbours(search::SearchData(p), config.nearestK);
+    std::vector<std::pair<std::int64_t, std::int64_t>> undirected;
+    for (std::size_t u = 1; u < lists.size(); ++u)
+      for (int v : lists[u])
+        undirected.emplace_back(std::min<std::int64_t>(static_cast<std::int64_t>(u), v), std::max<std::int64_t>(static_cast<std::int64_t>(u), v));
+    std::sort(undirected.begin(), undirected.end());
+    undirected.erase(std::unique(undirected.begin(), undirected.end()), undirected.end());
+    for (auto [a, b] : undirected) {
       edges.emplace_back(a, b);
       edges.emplace_back(b, a);
     }

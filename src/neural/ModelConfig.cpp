@@ -18,13 +18,6 @@ const char* poolingName(Pooling p) {
   return "mean";
 }
 
-int positiveInt(const io::ObjectReader& r, std::string_view key, int fallback, int most) {
-  if (!r.has(key)) return fallback;
-  const std::int64_t v = r.integer(key);
-  if (v < 1 || v > most) r.fail(key, std::to_string(v), fmt::format("must be between 1 and {}", most));
-  return static_cast<int>(v);
-}
-
 }  // namespace
 
 ModelConfig readModelConfig(const std::string& json, const std::string& source) {
@@ -33,16 +26,12 @@ ModelConfig readModelConfig(const std::string& json, const std::string& source) 
   r.allowOnly({"embedding_dim", "layers", "heads", "ff_dim", "comm_range_m", "nearest_k", "pooling", "features",
                "glimpse_heads", "tanh_clip"});
   ModelConfig c;
-  c.embeddingDim = positiveInt(r, "embedding_dim", c.embeddingDim, 4096);
-  c.layers = positiveInt(r, "layers", c.layers, 64);
-  c.heads = positiveInt(r, "heads", c.heads, 64);
-  c.feedForwardDim = positiveInt(r, "ff_dim", c.feedForwardDim, 65536);
-  c.glimpseHeads = positiveInt(r, "glimpse_heads", c.glimpseHeads, 64);
-  if (r.has("nearest_k")) {
-    const auto k = r.integer("nearest_k");
-    if (k < 0 || k > 1000) r.fail("nearest_k", std::to_string(k), "must be between 0 and 1000");
-    c.nearestK = static_cast<int>(k);
-  }
+  c.embeddingDim = r.integerIn("embedding_dim", c.embeddingDim, 1, 4096);
+  c.layers = r.integerIn("layers", c.layers, 1, 64);
+  c.heads = r.integerIn("heads", c.heads, 1, 64);
+  c.feedForwardDim = r.integerIn("ff_dim", c.feedForwardDim, 1, 65536);
+  c.glimpseHeads = r.integerIn("glimpse_heads", c.glimpseHeads, 1, 64);
+  c.nearestK = r.integerIn("nearest_k", c.nearestK, 0, 1000);
   if (auto range = r.optionalNumber("comm_range_m")) {
     if (!(*range > 0.0)) r.fail("comm_range_m", fmt::format("{}", *range), "must be greater than 0");
     c.commRangeM = *range;

@@ -68,6 +68,26 @@ TEST(AtomEncoder, PoolsWithEveryPoolingKind) {
   }
 }
 
+TEST(Environment, BuildsTheNearestNeighbourGraphWhenAsked) {
+  ModelConfig c = smallConfig();
+  c.nearestK = 2;
+  const Scenario s = scenario(10, 4);
+  const ProblemData p(s);
+  const InstanceBatch batch = makeBatch({&p}, c, torch::kCPU);
+  // 10 self loops plus both directions of at least 10 undirected pairs (each IoTD's 2 nearest).
+  const auto edges = batch.edgeSource.size(0);
+  EXPECT_GE(edges, 10 + 2 * 10);
+  EXPECT_LE(edges, 10 + 2 * 20);
+  EXPECT_EQ(batch.edgeCount[0].item<float>(), static_cast<float>(edges));
+  // Symmetric: every edge appears in both directions.
+  const auto src = batch.edgeSource.accessor<std::int64_t, 1>(), dst = batch.edgeTarget.accessor<std::int64_t, 1>();
+  for (std::int64_t e = 0; e < edges; ++e) {
+    bool reverse = false;
+    for (std::int64_t f = 0; f < edges && !reverse; ++f) reverse = src[f] == dst[e] && dst[f] == src[e];
+    EXPECT_TRUE(reverse);
+  }
+}
+
 /// The mask of SPEC §1 computed the plain way, for one instance.
 std::vector<bool> scalarMask(const ProblemData& p, int current, double batteryJ, double storageBits,
                              const std::vector<bool>& served, bool done) {

@@ -131,6 +131,13 @@ std::int64_t ObjectReader::integer(std::string_view key) const {
   return value.get<std::int64_t>();
 }
 
+int ObjectReader::integerIn(std::string_view key, int fallback, int lo, int hi) const {
+  if (!has(key)) return fallback;
+  const std::int64_t v = integer(key);
+  if (v < lo || v > hi) fail(key, std::to_string(v), fmt::format("must be between {} and {}", lo, hi));
+  return static_cast<int>(v);
+}
+
 ObjectReader ObjectReader::object(std::string_view key) const {
   return ObjectReader(required(key), source_, fieldPath(key));
 }

@@ -38,6 +38,8 @@ class ObjectReader {
   std::optional<std::string> optionalString(std::string_view key) const;
   bool boolean(std::string_view key, bool fallback) const;
   std::int64_t integer(std::string_view key) const;
+  /// An integer in [lo, hi], or `fallback` where the key is absent.
+  int integerIn(std::string_view key, int fallback, int lo, int hi) const;
   ObjectReader object(std::string_view key) const;
   const Json& array(std::string_view key) const;
   /// Refuses any key not in `known`.

@@ -42,8 +42,7 @@ void recreate(SearchSolution& s, std::vector<int> clients, const std::vector<std
       const double delta = data.distance(a, u) + data.distance(u, b) - data.distance(a, b);
       if (delta >= bestDelta) return;
       const Segment whole = route.whole();
-      if (whole.dataBits + data.dataBits(u) > data.storageBits()) return;
-      if (data.flightJoulesPerMetre() * (whole.distanceM + delta) + whole.hoverJ + data.hoverJ(u) > data.batteryJ()) return;
+      if (!data.fits({0, 0, whole.distanceM + delta, whole.dataBits + data.dataBits(u), whole.hoverJ + data.hoverJ(u)})) return;
       bestDelta = delta;
       bestRoute = r;
       bestAfter = after;

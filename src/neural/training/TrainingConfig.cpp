@@ -9,12 +9,6 @@ namespace autowpt::neural {
 
 namespace {
 
-int boundedInt(const io::ObjectReader& r, std::string_view key, int fallback, int lo, int hi) {
-  if (!r.has(key)) return fallback;
-  const std::int64_t v = r.integer(key);
-  if (v < lo || v > hi) r.fail(key, std::to_string(v), fmt::format("must be between {} and {}", lo, hi));
-  return static_cast<int>(v);
-}
 
 double positive(const io::ObjectReader& r, std::string_view key, double fallback, double most) {
   const auto v = r.optionalNumber(key);
@@ -49,12 +43,12 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
       c.overrides.push_back(list[i].get<std::string>());
     }
   }
-  c.minN = boundedInt(r, "n_min", c.minN, 1, 100000);
-  c.maxN = r.has("n_max") ? boundedInt(r, "n_max", c.maxN, 1, 100000) : (r.has("n_min") ? c.minN : c.maxN);
+  c.minN = r.integerIn("n_min", c.minN, 1, 100000);
+  c.maxN = r.has("n_max") ? r.integerIn("n_max", c.maxN, 1, 100000) : (r.has("n_min") ? c.minN : c.maxN);
   if (c.maxN < c.minN) r.fail("n_max", std::to_string(c.maxN), fmt::format("must be at least n_min ({})", c.minN));
-  c.poolSize = boundedInt(r, "pool_size", c.poolSize, 1, 100'000'000);
-  c.batchSize = boundedInt(r, "batch_size", c.batchSize, 1, 1'000'000);
-  c.epochs = boundedInt(r, "epochs", c.epochs, 1, 1'000'000);
+  c.poolSize = r.integerIn("pool_size", c.poolSize, 1, 100'000'000);
+  c.batchSize = r.integerIn("batch_size", c.batchSize, 1, 1'000'000);
+  c.epochs = r.integerIn("epochs", c.epochs, 1, 1'000'000);
   c.actorLr = positive(r, "actor_lr", c.actorLr, 1.0);
   c.criticLr = positive(r, "critic_lr", c.criticLr, 1.0);
   c.lrDecay = positive(r, "lr_decay", c.lrDecay, 1.0);
@@ -64,11 +58,11 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
     if (*e < 0.0 || *e > 10.0) r.fail("entropy_bonus", fmt::format("{}", *e), "must be between 0 and 10");
     c.entropyBonus = *e;
   }
-  c.criticLayers = boundedInt(r, "critic_layers", c.criticLayers, 1, 64);
-  if (r.has("seed")) c.seed = static_cast<std::uint64_t>(boundedInt(r, "seed", 1, 0, 2'000'000'000));
-  c.validationSize = boundedInt(r, "validation_size", c.validationSize, 1, 1'000'000);
-  c.validationN = boundedInt(r, "validation_n", c.validationN, 1, 100000);
-  if (r.has("validation_seed")) c.validationSeed = static_cast<std::uint64_t>(boundedInt(r, "validation_seed", 1, 0, 2'000'000'000));
+  c.criticLayers = r.integerIn("critic_layers", c.criticLayers, 1, 64);
+  if (r.has("seed")) c.seed = static_cast<std::uint64_t>(r.integerIn("seed", 1, 0, 2'000'000'000));
+  c.validationSize = r.integerIn("validation_size", c.validationSize, 1, 1'000'000);
+  c.validationN = r.integerIn("validation_n", c.validationN, 1, 100000);
+  if (r.has("validation_seed")) c.validationSeed = static_cast<std::uint64_t>(r.integerIn("validation_seed", 1, 0, 2'000'000'000));
   return c;
 }
 
