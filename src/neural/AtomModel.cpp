@@ -105,29 +105,34 @@ DecoderCache TrajectoryDecoderImpl::precompute(const torch::Tensor& nodes) {
 
 torch::Tensor TrajectoryDecoderImpl::decoderState(const torch::Tensor& graph, const torch::Tensor& last,
                                                   const torch::Tensor& storage, const torch::Tensor& battery) {
-  return torch::cat({graph, last, storage.unsqueeze(1).to(graph.dtype()), battery.unsqueeze(1).to(graph.dtype())}, 1);
+  return torch::cat({graph, last, storage.unsqueeze(-1).to(graph.dtype()), battery.unsqueeze(-1).to(graph.dtype())}, -1);
 }
 
 torch::Tensor TrajectoryDecoderImpl::logProbabilities(const DecoderCache& cache, const torch::Tensor& state,
                                                       const torch::Tensor& mask) {
-  const auto B = state.size(0), d = cache.pointerKeys.size(2), n = cache.pointerKeys.size(1);
+  // One step is T = 1 of the general case: T decoder states queried in parallel.
+  const bool oneStep = state.dim() == 2;
+  const torch::Tensor states = oneStep ? state.unsqueeze(1) : state;  // (B, T, 2d + 2)
+  const torch::Tensor allowed = oneStep ? mask.unsqueeze(1) : mask;   // (B, T, n)
+  const auto B = states.size(0), T = states.size(1), d = cache.pointerKeys.size(2), n = cache.pointerKeys.size(1);
   const int heads = config_.glimpseHeads;
   const auto dh = d / heads;
+  const torch::Tensor blocked = allowed.logical_not();
   // Glimpse: a_i = softmax over allowed nodes of q·k_i/√d; context c = Σ a_i v_i.
-  const torch::Tensor q = glimpseQuery_(state).view({B, heads, 1, dh});
-  const torch::Tensor k = cache.glimpseKeys.view({B, n, heads, dh}).transpose(1, 2);   // (B, H, n, dh)
+  const torch::Tensor q = glimpseQuery_(states).view({B, T, heads, dh}).transpose(1, 2);  // (B, H, T, dh)
+  const torch::Tensor k = cache.glimpseKeys.view({B, n, heads, dh}).transpose(1, 2);     // (B, H, n, dh)
   const torch::Tensor v = cache.glimpseValues.view({B, n, heads, dh}).transpose(1, 2);
-  torch::Tensor scores = torch::matmul(q, k.transpose(-2, -1)) / std::sqrt(static_cast<double>(dh));  // (B, H, 1, n)
-  const torch::Tensor blocked = mask.logical_not().view({B, 1, 1, n});
-  scores = scores.masked_fill(blocked, -INFINITY);
-  torch::Tensor context = torch::matmul(torch::softmax(scores, -1), v).view({B, d});            // (B, d)
+  torch::Tensor scores = torch::matmul(q, k.transpose(-2, -1)) / std::sqrt(static_cast<double>(dh));  // (B, H, T, n)
+  scores = scores.masked_fill(blocked.unsqueeze(1), -INFINITY);
+  torch::Tensor context = torch::matmul(torch::softmax(scores, -1), v).transpose(1, 2).reshape({B, T, d});  // (B, T, d)
   if (heads > 1) context = glimpseOut_(context);
   // Pointer: u_i = C·tanh((W_c [c ; h_s])·(W_p h_i)/√d), masked −inf.
-  const torch::Tensor query = pointerQuery_(torch::cat({context, state}, 1)).unsqueeze(1);      // (B, 1, d)
-  torch::Tensor logits = torch::matmul(query, cache.pointerKeys.transpose(1, 2)).squeeze(1) / std::sqrt(static_cast<double>(d));
+  const torch::Tensor query = pointerQuery_(torch::cat({context, states}, 2));                   // (B, T, d)
+  torch::Tensor logits = torch::matmul(query, cache.pointerKeys.transpose(1, 2)) / std::sqrt(static_cast<double>(d));  // (B, T, n)
   logits = config_.tanhClip * torch::tanh(logits);
-  logits = logits.masked_fill(mask.logical_not(), -INFINITY);
-  return torch::log_softmax(logits, -1);
+  logits = logits.masked_fill(blocked, -INFINITY);
+  const torch::Tensor logp = torch::log_softmax(logits, -1);
+  return oneStep ? logp.squeeze(1) : logp;
 }
 
 AtomModelImpl::AtomModelImpl(const ModelConfig& config) : config_(config) {

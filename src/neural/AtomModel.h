@@ -50,11 +50,13 @@ class TrajectoryDecoderImpl : public torch::nn::Module {
  public:
   explicit TrajectoryDecoderImpl(const ModelConfig& config);
   DecoderCache precompute(const torch::Tensor& nodes);
-  /// h_s(t) = [h_sa ; h_last ; C_t/C_max ; E_t/E_max], (B, 2d + 2).
-  /// graph: (B, d); last: (B, d) embedding of the current node; storage, battery: (B,) shares.
+  /// h_s(t) = [h_sa ; h_last ; C_t/C_max ; E_t/E_max], (B, 2d + 2), or (B, T, 2d + 2) for T steps.
+  /// graph: (B, d); last: (B, d) embedding of the current node; storage, battery: (B,) shares
+  /// (each with a T dimension after B for T steps).
   torch::Tensor decoderState(const torch::Tensor& graph, const torch::Tensor& last, const torch::Tensor& storage,
                              const torch::Tensor& battery);
   /// Log-probabilities over the nodes, (B, n); masked nodes −inf. state: (B, 2d + 2); mask: (B, n).
+  /// With state (B, T, 2d + 2) and mask (B, T, n): all T steps at once, (B, T, n).
   torch::Tensor logProbabilities(const DecoderCache& cache, const torch::Tensor& state, const torch::Tensor& mask);
 
  private:

@@ -56,12 +56,12 @@ torch::Tensor sample(const torch::Tensor& logp, Rng& rng) {
 
 }  // namespace
 
-Rollout rollout(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool trace) {
+Rollout rollout(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record) {
   const DecoderCache cache = model->decoder->precompute(encoding.nodes);
   DecodeState state(batch);
   const auto B = batch.batchSize, d = encoding.nodes.size(2);
   torch::Tensor total = torch::zeros({B}, encoding.nodes.options());
-  Rollout result;
+  std::vector<torch::Tensor> currents, storages, batteries, masks, actions, actives;
   while (!state.allDone()) {
     const torch::Tensor mask = state.mask();
     const torch::Tensor last = encoding.nodes.gather(1, state.current().view({B, 1, 1}).expand({B, 1, d})).squeeze(1);
@@ -69,18 +69,100 @@ Rollout rollout(AtomModel& model, const InstanceBatch& batch, const Encoding& en
     const torch::Tensor logp = model->decoder->logProbabilities(cache, decoderState, mask);
     const torch::Tensor action = rng ? sample(logp.detach(), *rng) : logp.argmax(1);
     // Finished rows have only the depot left (log 1 = 0), so they add nothing.
-    const torch::Tensor active = state.done().logical_not();
     const torch::Tensor chosen = logp.gather(1, action.unsqueeze(1)).squeeze(1).masked_fill(state.done(), 0.0);
     total = total + chosen;
-    if (trace) {
-      result.steps.push_back({decoderState, chosen, -(logp.exp() * logp.masked_fill(mask.logical_not(), 0.0)).sum(1), active});
+    if (record) {
+      currents.push_back(state.current());
+      storages.push_back(state.storageShare());
+      batteries.push_back(state.batteryShare());
+      masks.push_back(mask);
+      actions.push_back(action.masked_fill(state.done(), 0));
+      actives.push_back(state.done().logical_not());
     }
     state.step(action);
   }
+  Rollout result;
   result.logProbability = total;
   result.flightMetres = state.flownMetres();
   for (std::int64_t b = 0; b < B; ++b) result.plans.push_back(sequenceToPlan(state.actions(), b));
+  if (record && !actions.empty()) {
+    result.record = {torch::stack(currents, 1), torch::stack(storages, 1), torch::stack(batteries, 1),
+                     torch::stack(masks, 1),    torch::stack(actions, 1),  torch::stack(actives, 1)};
+  }
   return result;
+}
+
+Rollout rolloutFast(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record) {
+  torch::NoGradGuard noGrad;
+  const DecoderCache cache = model->decoder->precompute(encoding.nodes);
+  const auto B = batch.batchSize, n = batch.nodes;
+  Rollout result;
+  result.flightMetres = torch::zeros({B}, torch::kFloat64);
+  std::vector<RowTrace> traces(static_cast<std::size_t>(record ? B : 0));
+  for (std::int64_t b = 0; b < B; ++b) {
+    double flown = 0.0;
+    result.plans.push_back(batch.sizes[static_cast<std::size_t>(b)] == 0
+                               ? Plan{}
+                               : decodeRowFast(model, batch, encoding, cache, b, rng, &flown,
+                                               record ? &traces[static_cast<std::size_t>(b)] : nullptr));
+    result.flightMetres[b] = flown;
+  }
+  const auto device = encoding.nodes.device();
+  result.flightMetres = result.flightMetres.to(device);
+  std::int64_t T = 0;
+  for (const RowTrace& t : traces) T = std::max<std::int64_t>(T, static_cast<std::int64_t>(t.action.size()));
+  if (record && T > 0) {
+    // Rows that finished early wait at the depot with full shares and only the depot allowed,
+    // exactly as DecodeState keeps them.
+    DecodeRecord& r = result.record;
+    r.current = torch::zeros({B, T}, torch::kInt64);
+    r.action = torch::zeros({B, T}, torch::kInt64);
+    r.storage = torch::ones({B, T}, torch::kFloat64);
+    r.battery = torch::ones({B, T}, torch::kFloat64);
+    r.mask = torch::zeros({B, T, n}, torch::kBool);
+    r.mask.select(2, 0).fill_(true);
+    r.active = torch::zeros({B, T}, torch::kBool);
+    auto current = r.current.accessor<std::int64_t, 2>(), action = r.action.accessor<std::int64_t, 2>();
+    auto storage = r.storage.accessor<double, 2>(), battery = r.battery.accessor<double, 2>();
+    auto mask = r.mask.accessor<bool, 3>();
+    auto active = r.active.accessor<bool, 2>();
+    for (std::int64_t b = 0; b < B; ++b) {
+      const RowTrace& t = traces[static_cast<std::size_t>(b)];
+      const std::int64_t rowNodes = batch.sizes[static_cast<std::size_t>(b)] + 1;
+      for (std::size_t k = 0; k < t.action.size(); ++k) {
+        const auto step = static_cast<std::int64_t>(k);
+        current[b][step] = t.current[k];
+        action[b][step] = t.action[k];
+        storage[b][step] = t.storage[k];
+        battery[b][step] = t.battery[k];
+        active[b][step] = true;
+        for (std::int64_t i = 0; i < rowNodes; ++i) mask[b][step][i] = t.mask[k * static_cast<std::size_t>(rowNodes) + static_cast<std::size_t>(i)] != 0;
+      }
+    }
+    r = {r.current.to(device), r.storage.to(device), r.battery.to(device), r.mask.to(device), r.action.to(device), r.active.to(device)};
+  }
+  return result;
+}
+
+Replay replay(AtomModel& model, const Encoding& encoding, const DecodeRecord& record) {
+  const auto B = encoding.nodes.size(0), d = encoding.nodes.size(2);
+  Replay out;
+  if (!record.action.defined()) {  // nothing was decoded (every instance empty)
+    const auto zeros = torch::zeros({B, 0}, encoding.nodes.options());
+    return {torch::zeros({B, 0, 2 * d + 2}, encoding.nodes.options()), zeros, zeros, zeros};
+  }
+  const auto T = record.action.size(1);
+  const DecoderCache cache = model->decoder->precompute(encoding.nodes);
+  // h_last for every step: (B, T, d) gathered from the node embeddings.
+  const torch::Tensor last = encoding.nodes.gather(1, record.current.unsqueeze(2).expand({B, T, d}));
+  const torch::Tensor graph = encoding.graph.unsqueeze(1).expand({B, T, d});
+  out.state = model->decoder->decoderState(graph, last, record.storage, record.battery);   // (B, T, 2d + 2)
+  const torch::Tensor logp = model->decoder->logProbabilities(cache, out.state, record.mask);  // (B, T, n)
+  out.active = record.active.to(logp.dtype());
+  out.logProbability = logp.gather(2, record.action.unsqueeze(2)).squeeze(2) * out.active;
+  // Masked entries are −inf: 0 · −inf must count as 0.
+  out.entropy = -(logp.exp() * logp.masked_fill(record.mask.logical_not(), 0.0)).sum(2) * out.active;
+  return out;
 }
 
 Plan decodeBest(AtomModel& model, const ProblemData& problem, const DecodeOptions& options, torch::Device device) {

@@ -21,24 +21,45 @@ struct DecodeOptions {
 /// "greedy", "sample:K", "aug" or "aug:K"; throws InputError naming --decode otherwise.
 DecodeOptions parseDecode(const std::string& text);
 
-/// One decoding step, kept for per-step trainers (A2C).
-struct RolloutStep {
-  torch::Tensor state;           ///< (B, 2d + 2) decoder state h_s(t)
-  torch::Tensor logProbability;  ///< (B,) log p(π_t), 0 for finished rows
-  torch::Tensor entropy;         ///< (B,) entropy of the step's distribution
-  torch::Tensor active;          ///< (B,) bool, rows not yet finished
+/// What a decode saw before each of its T steps, so that its log-probabilities can be
+/// recomputed later in one batched pass with gradients (`replay`) instead of step by step.
+struct DecodeRecord {
+  torch::Tensor current;  ///< (B, T) long, the node before step t (0 at t = 0)
+  torch::Tensor storage;  ///< (B, T) float64, C_t / C_max before step t
+  torch::Tensor battery;  ///< (B, T) float64, E_t / E_max before step t
+  torch::Tensor mask;     ///< (B, T, n) bool, the action mask at step t
+  torch::Tensor action;   ///< (B, T) long, the node chosen at step t (0 once finished)
+  torch::Tensor active;   ///< (B, T) bool, rows not finished before step t
 };
 
 struct Rollout {
   std::vector<Plan> plans;      ///< one per batch row
   torch::Tensor logProbability; ///< (B,) Σ_t log p(π_t), differentiable unless under NoGradGuard
   torch::Tensor flightMetres;   ///< (B,) float64, total flight length of each plan
-  std::vector<RolloutStep> steps;  ///< filled when traced
+  DecodeRecord record;          ///< filled when asked for
 };
 
 /// Decodes every row of `batch` with node embeddings `encoding` (rows aligned with the batch).
-/// Greedy when `rng` is null, else samples with it; `trace` keeps every step.
-Rollout rollout(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool trace = false);
+/// Greedy when `rng` is null, else samples with it; `record` keeps what `replay` needs.
+Rollout rollout(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record = false);
+
+/// The same as `rollout` without gradients on the CPU, one row at a time through the
+/// allocation-free decoder (FastDecoder.h); logProbability is left undefined (use `replay`).
+/// Sampling draws differently from `rollout`'s sampler, so the same seed gives other samples.
+Rollout rolloutFast(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record = false);
+
+/// Per-step figures of a recorded decode, all T steps at once (teacher forcing).
+struct Replay {
+  torch::Tensor state;           ///< (B, T, 2d + 2) decoder states h_s(t)
+  torch::Tensor logProbability;  ///< (B, T) log p(π_t), 0 where the row had finished
+  torch::Tensor entropy;         ///< (B, T) entropy of each step's distribution, 0 where finished
+  torch::Tensor active;          ///< (B, T) float, 1 for rows not yet finished
+};
+
+/// Recomputes the log-probabilities of a recorded decode under the model's current weights,
+/// differentiably, as T parallel queries rather than T sequential steps: the same values the
+/// step-by-step rollout gives (a test), at a fraction of the autograd work.
+Replay replay(AtomModel& model, const Encoding& encoding, const DecodeRecord& record);
 
 /// Plans one instance with the chosen strategy, without gradients.
 Plan decodeBest(AtomModel& model, const ProblemData& problem, const DecodeOptions& options, torch::Device device);

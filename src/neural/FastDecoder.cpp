@@ -28,7 +28,7 @@ void matTVec(const float* a, int rows, int cols, int lda, const float* x, float*
 }  // namespace
 
 Plan decodeRowFast(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, const DecoderCache& cache,
-                   std::int64_t b, Rng* rng) {
+                   std::int64_t b, Rng* rng, double* flightMetres, RowTrace* trace) {
   const ModelConfig& config = model->config();
   const std::int64_t n = batch.sizes[static_cast<std::size_t>(b)] + 1;  // nodes of this row, depot first
   const std::int64_t d = config.embeddingDim, stateDim = 2 * d + 2;
@@ -88,7 +88,7 @@ Plan decodeRowFast(AtomModel& model, const InstanceBatch& batch, const Encoding&
   for (std::int64_t i = 0; i < n; ++i) depotDistance[static_cast<std::size_t>(i)] = distance(0, i);
   std::vector<char> allowed(static_cast<std::size_t>(n), 0);  // per active row
   std::int64_t current = 0, left = n - 1, steps = 0;
-  double battery = 1.0, storage = 1.0;
+  double battery = 1.0, storage = 1.0, flown = 0.0;
   const float scale = 1.0f / std::sqrt(static_cast<float>(d)), headScale = 1.0f / std::sqrt(static_cast<float>(dh));
   const float clip = static_cast<float>(config.tanhClip);
 
@@ -108,6 +108,15 @@ Plan decodeRowFast(AtomModel& model, const InstanceBatch& batch, const Encoding&
     allowed[0] = current != 0 || !anyIotd;
     if (current == 0 && !anyIotd) throw std::runtime_error("decoding is stuck at the depot");
     const int M = static_cast<int>(active);
+    if (trace) {
+      trace->current.push_back(current);
+      trace->storage.push_back(storage);
+      trace->battery.push_back(battery);
+      const std::size_t offset = trace->mask.size();
+      trace->mask.resize(offset + static_cast<std::size_t>(n), 0);
+      for (std::int64_t r = 0; r < active; ++r)
+        trace->mask[offset + static_cast<std::size_t>(nodeAt[static_cast<std::size_t>(r)])] = allowed[static_cast<std::size_t>(r)];
+    }
 
     // h_s = [h_sa ; h_last ; C_t/C_max ; E_t/E_max]
     std::copy(nodeRows + current * d, nodeRows + (current + 1) * d, s + d);
@@ -167,6 +176,8 @@ Plan decodeRowFast(AtomModel& model, const InstanceBatch& batch, const Encoding&
     }
 
     // Step.
+    if (trace) trace->action.push_back(choice);
+    flown += distance(current, choice);
     if (choice == 0) {
       plan.routes.push_back(std::move(route));
       route = Route{};
@@ -180,6 +191,7 @@ Plan decodeRowFast(AtomModel& model, const InstanceBatch& batch, const Encoding&
     }
     current = choice;
   }
+  if (flightMetres) *flightMetres = flown;
   return plan;
 }
 

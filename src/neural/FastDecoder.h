@@ -2,7 +2,8 @@
 // The inference decoder for the CPU: the same computation as TrajectoryDecoder + DecodeState,
 // one instance at a time, with every buffer allocated once and every step a handful of BLAS
 // matrix–vector products over the precomputed keys (O(N·d) per step, no per-step tensors).
-// Training and GPU decoding use the differentiable batched path (rollout).
+// GPU decoding and the reference path use the batched rollout; CPU training decodes here
+// without gradients and replays the recorded steps batched (Decoding.h).
 
 #include <vector>
 
@@ -11,9 +12,17 @@
 
 namespace autowpt::neural {
 
+/// What one row's decode saw before each step (for DecodeRecord), node-indexed.
+struct RowTrace {
+  std::vector<std::int64_t> current, action;  ///< per step
+  std::vector<double> storage, battery;       ///< per step, shares before the step
+  std::vector<char> mask;                     ///< steps × n (this row's nodes, depot first)
+};
+
 /// Decodes row `b` of `batch` (embeddings from `encoding`, decoder keys from `cache`); greedy
-/// when `rng` is null, else sampling. Returns the plan. Throws if decoding gets stuck.
+/// when `rng` is null, else sampling. Returns the plan; `flightMetres` (optional) gets its flight
+/// length and `trace` (optional) every step. Throws if decoding gets stuck.
 Plan decodeRowFast(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, const DecoderCache& cache,
-                   std::int64_t b, Rng* rng);
+                   std::int64_t b, Rng* rng, double* flightMetres = nullptr, RowTrace* trace = nullptr);
 
 }  // namespace autowpt::neural

@@ -275,6 +275,81 @@ TEST(AtomTraining, ASampledLossReachesEveryParameter) {
   }
 }
 
+TEST(AtomTraining, ReplayGivesTheStepByStepLogProbabilitiesAndGradients) {
+  // Training samples without gradients and replays the recorded decode in one batched pass;
+  // that must be the same function of the weights as back-propagating through the step loop.
+  for (int glimpseHeads : {1, 4}) {
+    ModelConfig c = smallConfig();
+    c.glimpseHeads = glimpseHeads;
+    torch::manual_seed(5);
+    AtomModel model(c);
+    model->train();
+    std::vector<Scenario> scenarios{scenario(15, 1), scenario(30, 2, true), scenario(0, 3), scenario(7, 4)};
+    for (Scenario& s : scenarios) s.depot = {400.0, 300.0};
+    std::vector<ProblemData> problems(scenarios.begin(), scenarios.end());
+    const InstanceBatch batch = makeBatch({&problems[0], &problems[1], &problems[2], &problems[3]}, c, torch::kCPU);
+    const torch::Tensor advantage = torch::tensor({1.0f, -0.5f, 2.0f, 0.25f});
+    for (bool sampled : {false, true}) {
+      Rng first(11), second(11);
+      const Rollout stepwise = rollout(model, batch, model->encoder->forward(batch), sampled ? &first : nullptr);
+      model->zero_grad();
+      (advantage * stepwise.logProbability).sum().backward();
+      std::vector<torch::Tensor> expected;
+      for (const auto& p : model->parameters()) expected.push_back(p.grad().clone());
+
+      const Encoding encoding = model->encoder->forward(batch);
+      Rollout recorded;
+      {
+        torch::NoGradGuard noGrad;
+        recorded = rollout(model, batch, {encoding.nodes.detach(), encoding.graph.detach()}, sampled ? &second : nullptr, true);
+      }
+      ASSERT_EQ(recorded.plans.size(), stepwise.plans.size());
+      for (std::size_t b = 0; b < recorded.plans.size(); ++b) EXPECT_EQ(recorded.plans[b].routes, stepwise.plans[b].routes);
+      const Replay steps = replay(model, encoding, recorded.record);
+      EXPECT_EQ(steps.logProbability.size(1), recorded.record.action.size(1));
+      EXPECT_TRUE(torch::allclose(steps.logProbability.sum(1), stepwise.logProbability.detach(), 1e-4, 1e-4))
+          << steps.logProbability.sum(1) << stepwise.logProbability;
+      EXPECT_EQ(steps.logProbability[2].abs().sum().item<float>(), 0.0f);  // the empty instance
+      model->zero_grad();
+      (advantage * steps.logProbability.sum(1)).sum().backward();
+      const auto params = model->parameters();
+      for (std::size_t i = 0; i < params.size(); ++i)
+        EXPECT_TRUE(torch::allclose(params[i].grad(), expected[i], 1e-3, 1e-5)) << "parameter " << i << " sampled " << sampled;
+      // Every row's entropy is positive on its real steps and 0 once finished.
+      EXPECT_TRUE((steps.entropy >= -1e-6).all().item<bool>());
+      EXPECT_EQ((steps.entropy * (1.0 - steps.active)).abs().sum().item<float>(), 0.0f);
+    }
+  }
+}
+
+TEST(AtomTraining, FastRolloutRecordsWhatTheBatchedRolloutRecords) {
+  torch::manual_seed(6);
+  AtomModel model(smallConfig());
+  model->eval();
+  std::vector<Scenario> scenarios{scenario(25, 1), scenario(40, 2, true), scenario(0, 3), scenario(9, 4, true)};
+  std::vector<ProblemData> problems(scenarios.begin(), scenarios.end());
+  const InstanceBatch batch = makeBatch({&problems[0], &problems[1], &problems[2], &problems[3]}, model->config(), torch::kCPU);
+  torch::NoGradGuard noGrad;
+  const Encoding encoding = model->encoder->forward(batch);
+  const Rollout batched = rollout(model, batch, encoding, nullptr, true), fast = rolloutFast(model, batch, encoding, nullptr, true);
+  for (std::size_t b = 0; b < batched.plans.size(); ++b) EXPECT_EQ(fast.plans[b].routes, batched.plans[b].routes) << b;
+  EXPECT_TRUE(torch::allclose(fast.flightMetres, batched.flightMetres, 1e-12, 1e-9));
+  const DecodeRecord &a = fast.record, &e = batched.record;
+  EXPECT_TRUE(torch::equal(a.current, e.current));
+  EXPECT_TRUE(torch::equal(a.action, e.action));
+  EXPECT_TRUE(torch::equal(a.active, e.active));
+  EXPECT_TRUE(torch::equal(a.mask, e.mask));
+  EXPECT_TRUE(torch::allclose(a.storage, e.storage, 0.0, 1e-12));
+  EXPECT_TRUE(torch::allclose(a.battery, e.battery, 0.0, 1e-12));
+  // A sampled fast decode replays to finite log-probabilities of plans the verifier accepts.
+  Rng rng(4);
+  const Rollout sampled = rolloutFast(model, batch, encoding, &rng, true);
+  const Replay steps = replay(model, encoding, sampled.record);
+  EXPECT_TRUE(torch::isfinite(steps.logProbability).all().item<bool>());
+  EXPECT_LT(steps.logProbability.sum().item<float>(), 0.0f);
+  for (std::size_t b = 0; b < sampled.plans.size(); ++b) EXPECT_TRUE(verifyPlan(scenarios[b], sampled.plans[b]).ok()) << b;
+}
+
 class ModelFileTest : public ::testing::Test {
  protected:
   void SetUp() override {

@@ -46,6 +46,29 @@ class StateCriticImpl : public nn::Module {
 };
 TORCH_MODULE(StateCritic);
 
+/// Q_φ(instance) of tenma: a two-layer MLP on the actor's own encoding, detached — the graph
+/// embedding and the mean embedding of the real nodes, (B, 2d). It only has to learn the small
+/// residual R − R_greedy, so it needs no encoder of its own (which would double the encoder
+/// work of every training step).
+class ResidualCriticImpl : public nn::Module {
+ public:
+  explicit ResidualCriticImpl(const ModelConfig& model) {
+    const int d = model.embeddingDim;
+    hidden_ = register_module("hidden", nn::Linear(2 * d, d));
+    out_ = register_module("out", nn::Linear(d, 1));
+  }
+  /// (B,) residual value; nodes (B, n, d), graph (B, d), padding (B, n) true where no node.
+  torch::Tensor forward(const torch::Tensor& nodes, const torch::Tensor& graph, const torch::Tensor& padding) {
+    const torch::Tensor real = padding.logical_not().unsqueeze(2).to(nodes.dtype());  // (B, n, 1)
+    const torch::Tensor mean = (nodes * real).sum(1) / real.sum(1).clamp_min(1.0);      // (B, d)
+    return out_(torch::relu(hidden_(torch::cat({graph, mean}, 1)))).squeeze(1);
+  }
+
+ private:
+  nn::Linear hidden_{nullptr}, out_{nullptr};
+};
+TORCH_MODULE(ResidualCritic);
+
 void saveCritic(const nn::Module& critic, torch::serialize::OutputArchive& archive) {
   torch::serialize::OutputArchive sub;
   critic.save(sub);
@@ -74,7 +97,7 @@ class ReinforceBaseline : public Baseline {
     }
     BaselineOutput out;
     out.baselineMean = average_;
-    out.actorLoss = policyGradientLoss(in.reward - average_, in.sampled.logProbability);
+    out.actorLoss = policyGradientLoss(in.reward - average_, in.logProbability);
     average_ = beta_ * average_ + (1.0 - beta_) * mean;
     return out;
   }
@@ -97,28 +120,15 @@ class ReinforceBaseline : public Baseline {
 };
 
 /// ac: advantage R − V_φ(instance), critic by MSE to R (Bello et al.).
-/// tenma: b = R_greedy + Q_φ(instance), Q_φ learns the residual R − R_greedy by MSE.
 class CriticBaseline : public Baseline {
  public:
-  CriticBaseline(const TrainingConfig& config, torch::Device device, bool greedyReference)
-      : critic_(config), greedyReference_(greedyReference) {
-    critic_->to(device);
-  }
+  CriticBaseline(const TrainingConfig& config, torch::Device device) : critic_(config) { critic_->to(device); }
   BaselineOutput evaluate(const BaselineInput& in) override {
-    torch::Tensor reference = torch::zeros_like(in.reward);
-    if (greedyReference_) {
-      // The real reward of the system: the current actor's greedy plan, no gradient.
-      torch::NoGradGuard noGrad;
-      // The same encoding as the sampled rollout, detached: the instance is not encoded twice.
-      const Rollout greedy = rollout(in.actor, in.batch, {in.encoding.nodes.detach(), in.encoding.graph.detach()}, nullptr);
-      reference = (-greedy.flightMetres / in.batch.scale).to(in.reward.dtype());
-    }
-    const torch::Tensor value = critic_->forward(in.batch);  // V (ac) or Q (tenma)
-    const torch::Tensor baseline = reference + value.detach();
+    const torch::Tensor value = critic_->forward(in.batch);
     BaselineOutput out;
-    out.baselineMean = baseline.mean().item<double>();
-    out.actorLoss = policyGradientLoss(in.reward - baseline, in.sampled.logProbability);
-    out.criticLoss = torch::mse_loss(value, in.reward - reference);
+    out.baselineMean = value.mean().item<double>();
+    out.actorLoss = policyGradientLoss(in.reward - value, in.logProbability);
+    out.criticLoss = torch::mse_loss(value, in.reward);
     return out;
   }
   std::vector<torch::Tensor> parameters() override { return critic_->parameters(); }
@@ -127,7 +137,37 @@ class CriticBaseline : public Baseline {
 
  private:
   InstanceCritic critic_;
-  bool greedyReference_;
+};
+
+/// tenma: b = R_greedy + Q_φ(instance), Q_φ learns the residual R − R_greedy by MSE.
+class RealRewardBaseline : public Baseline {
+ public:
+  RealRewardBaseline(const TrainingConfig& config, torch::Device device) : critic_(config.model) { critic_->to(device); }
+  BaselineOutput evaluate(const BaselineInput& in) override {
+    // The real reward of the system: the current actor's greedy plan, no gradient, decoded
+    // from the same encoding as the sampled plan (the instance is not encoded twice).
+    const Encoding fixed{in.encoding.nodes.detach(), in.encoding.graph.detach()};
+    torch::Tensor reference;
+    {
+      torch::NoGradGuard noGrad;
+      const Rollout greedy = fixed.nodes.is_cpu() ? rolloutFast(in.actor, in.batch, fixed, nullptr)
+                                                  : rollout(in.actor, in.batch, fixed, nullptr);
+      reference = (-greedy.flightMetres / in.batch.scale).to(in.reward.dtype());
+    }
+    const torch::Tensor residual = critic_->forward(fixed.nodes, fixed.graph, in.batch.padding);
+    const torch::Tensor baseline = reference + residual.detach();
+    BaselineOutput out;
+    out.baselineMean = baseline.mean().item<double>();
+    out.actorLoss = policyGradientLoss(in.reward - baseline, in.logProbability);
+    out.criticLoss = torch::mse_loss(residual, in.reward - reference);
+    return out;
+  }
+  std::vector<torch::Tensor> parameters() override { return critic_->parameters(); }
+  void save(torch::serialize::OutputArchive& a) const override { saveCritic(*critic_, a); }
+  void load(torch::serialize::InputArchive& a) override { loadCritic(*critic_, a); }
+
+ private:
+  ResidualCritic critic_;
 };
 
 /// a2c: a value per step V(h_s(t)) trained by MSE to the final R; advantage_t = R − V(s_t)
@@ -138,24 +178,17 @@ class StepCriticBaseline : public Baseline {
       : critic_(config.model), entropyBonus_(config.entropyBonus) {
     critic_->to(device);
   }
-  bool needsTrace() const override { return true; }
   BaselineOutput evaluate(const BaselineInput& in) override {
-    torch::Tensor actor = torch::zeros({}, in.reward.options()), critic = torch::zeros({}, in.reward.options());
-    torch::Tensor valueSum = torch::zeros({}, in.reward.options()), count = torch::zeros({}, in.reward.options());
+    const Replay& steps = in.steps;  // (B, T) each
+    const torch::Tensor value = critic_->forward(steps.state.detach());  // (B, T); the critic does not train the actor
+    const torch::Tensor reward = in.reward.unsqueeze(1);                  // (B, 1)
     const double rows = static_cast<double>(in.reward.size(0));
-    for (const RolloutStep& step : in.sampled.steps) {
-      const torch::Tensor active = step.active.to(in.reward.dtype());
-      const torch::Tensor value = critic_->forward(step.state.detach());  // the critic does not train the actor
-      actor = actor - ((in.reward - value.detach()) * step.logProbability * active).sum() / rows -
-              entropyBonus_ * (step.entropy * active).sum() / rows;
-      critic = critic + ((value - in.reward).square() * active).sum();
-      valueSum = valueSum + (value.detach() * active).sum();
-      count = count + active.sum();
-    }
+    const torch::Tensor count = steps.active.sum().clamp_min(1.0);
     BaselineOutput out;
-    out.actorLoss = actor;
-    out.criticLoss = critic / count.clamp_min(1.0);
-    out.baselineMean = (valueSum / count.clamp_min(1.0)).item<double>();
+    out.actorLoss = -((reward - value.detach()) * steps.logProbability * steps.active).sum() / rows -
+                    entropyBonus_ * (steps.entropy * steps.active).sum() / rows;
+    out.criticLoss = ((value - reward).square() * steps.active).sum() / count;
+    out.baselineMean = ((value.detach() * steps.active).sum() / count).item<double>();
     return out;
   }
   std::vector<torch::Tensor> parameters() override { return critic_->parameters(); }
@@ -173,8 +206,8 @@ std::vector<std::string> trainerNames() { return {"reinforce", "ac", "a2c", "ten
 
 std::unique_ptr<Baseline> makeBaseline(const TrainingConfig& config, torch::Device device) {
   if (config.trainer == "reinforce") return std::make_unique<ReinforceBaseline>(config.emaBeta);
-  if (config.trainer == "ac") return std::make_unique<CriticBaseline>(config, device, false);
-  if (config.trainer == "tenma") return std::make_unique<CriticBaseline>(config, device, true);
+  if (config.trainer == "ac") return std::make_unique<CriticBaseline>(config, device);
+  if (config.trainer == "tenma") return std::make_unique<RealRewardBaseline>(config, device);
   if (config.trainer == "a2c") return std::make_unique<StepCriticBaseline>(config, device);
   throw InputError("trainer", "", config.trainer,
                    fmt::format("is not a known trainer (known: {})", fmt::join(trainerNames(), ", ")));

@@ -18,7 +18,9 @@ struct BaselineInput {
   AtomModel& actor;
   const InstanceBatch& batch;
   const Encoding& encoding;   ///< the actor's encoding of the batch (from the sampled rollout)
-  const Rollout& sampled;     ///< traced when the baseline asks for it
+  const Rollout& sampled;     ///< the sampled plans (decoded without gradients)
+  const Replay& steps;        ///< the sampled decode's per-step figures, differentiable
+  const torch::Tensor& logProbability;  ///< (B,) Σ_t log p(π_t) of the sampled plans, differentiable
   const torch::Tensor& reward;  ///< (B,) R = −flight length / S
 };
 
@@ -34,8 +36,6 @@ class Baseline {
   virtual BaselineOutput evaluate(const BaselineInput& input) = 0;
   /// The critic's parameters (empty: no critic, no critic optimizer).
   virtual std::vector<torch::Tensor> parameters() { return {}; }
-  /// Whether the rollout must keep every step (per-step values).
-  virtual bool needsTrace() const { return false; }
   virtual void save(torch::serialize::OutputArchive& archive) const = 0;
   virtual void load(torch::serialize::InputArchive& archive) = 0;
 };

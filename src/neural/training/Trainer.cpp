@@ -128,9 +128,19 @@ EpochSummary Trainer::trainEpoch(std::ostream& progress) {
     const InstanceBatch batch = makeBatch(pointers, config_.model, device_);
 
     const Encoding encoding = actor_->encoder->forward(batch);
-    const Rollout sampled = rollout(actor_, batch, encoding, &rng_, baseline_->needsTrace());
+    // Sample without gradients, then recompute every step's log-probability in one batched
+    // pass: the same gradient as back-propagating through the step loop, far less autograd work.
+    Rollout sampled;
+    {
+      torch::NoGradGuard noGrad;
+      const Encoding fixed{encoding.nodes.detach(), encoding.graph.detach()};
+      sampled = device_.is_cpu() ? rolloutFast(actor_, batch, fixed, &rng_, /*record=*/true)
+                                 : rollout(actor_, batch, fixed, &rng_, /*record=*/true);
+    }
+    const Replay perStep = replay(actor_, encoding, sampled.record);
+    const torch::Tensor logProbability = perStep.logProbability.sum(1);
     const torch::Tensor reward = (-sampled.flightMetres / batch.scale).to(torch::kFloat32);
-    const BaselineOutput out = baseline_->evaluate({actor_, batch, encoding, sampled, reward});
+    const BaselineOutput out = baseline_->evaluate({actor_, batch, encoding, sampled, perStep, logProbability, reward});
 
     const bool finite = std::isfinite(out.actorLoss.item<double>()) &&
                         (!out.criticLoss.defined() || std::isfinite(out.criticLoss.item<double>()));
