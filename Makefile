@@ -1,5 +1,6 @@
 # autowpt — the two commands of the README, and a few more for developers.
-#   make demo   install dependencies if missing, build, plan examples/paper-500.json
+#   make demo   install dependencies if missing, build, plan examples/paper-500.json with
+#               ATOM and the shipped model (models/atom-paper.pt)
 #   make test   install dependencies if missing, build, run the whole suite through ctest
 #               (release build, then the torch-free tests again under ASan + UBSan)
 
@@ -32,7 +33,7 @@ test: build build-asan
 	  ctest --test-dir $(ASAN_BUILD) --output-on-failure -j$(JOBS) -L "core|cli"
 
 demo: build
-	$(AUTOWPT) plan examples/paper-500.json --solver savings --improve 5 -o plan.json --map map.svg
+	$(AUTOWPT) plan examples/paper-500.json --solver atom --model models/atom-paper.pt -o plan.json --map map.svg
 	$(AUTOWPT) verify examples/paper-500.json plan.json
 	@echo "wrote plan.json and map.svg"
 

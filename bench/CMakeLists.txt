@@ -15,6 +15,13 @@ if(AUTOWPT_WITH_TORCH)
 endif()
 
 if(AUTOWPT_WITH_TORCH)
+  add_executable(bench_atom_quality AtomQualityBenchmark.cpp)
+  target_link_libraries(bench_atom_quality PRIVATE autowpt_neural autowpt_warnings)
+  target_compile_definitions(bench_atom_quality PRIVATE AUTOWPT_SHARED_DIR="${AUTOWPT_SHARED_DIR}"
+                             AUTOWPT_SHIPPED_MODEL="${PROJECT_SOURCE_DIR}/models/atom-paper.pt")
+endif()
+
+if(AUTOWPT_WITH_TORCH)
   add_executable(bench_training_speed TrainingSpeedBenchmark.cpp)
   target_link_libraries(bench_training_speed PRIVATE autowpt_neural autowpt_warnings)
 endif()

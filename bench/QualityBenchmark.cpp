@@ -9,14 +9,12 @@
 
 #include <chrono>
 #include <cstring>
-#include <filesystem>
 #include <iostream>
 #include <map>
-#include <nlohmann/json.hpp>
 
+#include "BenchScenarios.h"
 #include "heuristics/NearestNeighbour.h"
 #include "heuristics/Savings.h"
-#include "io/FileText.h"
 #include "io/ScenarioLoader.h"
 #include "search/Improver.h"
 #include "system/Verifier.h"
@@ -47,23 +45,13 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--shared")) shared = argv[i + 1];
     if (!std::strcmp(argv[i], "--seconds")) seconds = std::stod(argv[i + 1]);
   }
-  const std::string benchDir = shared + "/bench";
-  const auto reference = nlohmann::json::parse(io::readTextFile(benchDir + "/reference.json"));
-  std::vector<std::string> files;
-  for (const auto& entry : std::filesystem::directory_iterator(benchDir))
-    if (entry.path().extension() == ".json" && entry.path().filename() != "reference.json") files.push_back(entry.path().string());
-  std::sort(files.begin(), files.end(), [](const std::string& a, const std::string& b) {
-    const auto n = [](const std::string& f) { return std::stoi(f.substr(f.find("-n") + 2)); };
-    return n(a) != n(b) ? n(a) < n(b) : a < b;
-  });
-
   fmt::print("{:<16} {:>5}  {:<26} {:>13} {:>5} {:>8} {:>8}\n", "file", "N", "solver", "energy (J)", "UAVs", "gap", "seconds");
   std::map<std::string, std::vector<double>> gaps;
-  for (const std::string& file : files) {
-    const Scenario scenario = io::loadScenario(file);
+  for (const bench::BenchScenario& entry : bench::benchScenarios(shared)) {
+    const Scenario scenario = io::loadScenario(entry.file);
     const ProblemData problem(scenario);
-    const std::string key = std::filesystem::path(file).stem().string();
-    const double hgs = reference.at(key).at("hgs_total_energy_j").get<double>();
+    const std::string& key = entry.key;
+    const double hgs = entry.hgsEnergyJ;
 
     std::vector<Row> rows;
     rows.push_back(timed("nearest", [&] { return heuristics::solveNearestNeighbour(problem); }));

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <stdexcept>
 
@@ -30,10 +32,22 @@ void writeOutput(const std::string& path, const std::string& text) {
   }
 }
 
+/// The model `--solver atom` uses without --model: $AUTOWPT_MODEL if set, else the trained
+/// model that ships in the source tree (models/atom-paper.pt).
+std::string defaultModelPath() {
+  const char* fromEnvironment = std::getenv("AUTOWPT_MODEL");
+  const std::string path = fromEnvironment && *fromEnvironment ? fromEnvironment : AUTOWPT_SHIPPED_MODEL;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError("--model", "", path,
+                     "was not given and the default model does not exist (pass --model FILE, set AUTOWPT_MODEL, "
+                     "or use --solver savings)");
+  return path;
+}
+
 Plan planNeural(const ProblemData& problem, const PlanArgs& args) {
-  if (args.model.empty()) throw InputError("--model", "", "", "is required with --solver atom (a model file; `autowpt model init` makes an untrained one)");
   neural::AtomPlanOptions options;
-  options.modelPath = args.model;
+  options.modelPath = args.model.empty() ? defaultModelPath() : args.model;
   options.decode = args.decode;
   options.device = args.device;
   options.threads = args.threads;

@@ -27,7 +27,11 @@ int runEnergy(const EnergyArgs& args);
 
 struct PlanArgs {
   std::string scenario;
-  std::string solver = "savings";
+#ifdef AUTOWPT_HAVE_TORCH
+  std::string solver = "atom";  ///< with the shipped model unless --model says otherwise
+#else
+  std::string solver = "savings";  ///< a build without the neural part
+#endif
   std::uint64_t seed = 1;
   std::string output;   ///< plan JSON; empty: stdout
   std::string map;      ///< .svg or .png, optional
@@ -37,7 +41,7 @@ struct PlanArgs {
   std::optional<double> improveSeconds;
   std::optional<std::size_t> improveIterations;  ///< deterministic perturbation budget
   // Neural solvers (--solver atom).
-  std::string model;
+  std::string model;  ///< empty: $AUTOWPT_MODEL, else the shipped models/atom-paper.pt
   std::string decode = "greedy";
   std::string device = "cpu";
   int threads = 0;

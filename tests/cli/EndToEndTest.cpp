@@ -65,7 +65,7 @@ TEST(EndToEnd, VerifyRejectsATamperedPlanWithExitCodeOne) {
   const ScratchDir dir;
   const std::string scenarioFile = dir.file("s.json"), planFile = dir.file("p.json");
   ASSERT_EQ(runCli({"generate", "--n", "50", "--seed", "3", "-o", scenarioFile}).exitCode, 0);
-  ASSERT_EQ(runCli({"plan", scenarioFile, "-o", planFile}).exitCode, 0);
+  ASSERT_EQ(runCli({"plan", scenarioFile, "--solver", "savings", "-o", planFile}).exitCode, 0);
   json plan = json::parse(slurp(planFile));
   plan["total_energy_j"] = plan["total_energy_j"].get<double>() - 100.0;
   std::ofstream(planFile) << plan.dump();
@@ -88,8 +88,8 @@ TEST(EndToEnd, PlansAreDeterministic) {
   const ScratchDir dir;
   const std::string scenarioFile = dir.file("s.json");
   ASSERT_EQ(runCli({"generate", "--n", "120", "--seed", "8", "-o", scenarioFile}).exitCode, 0);
-  const json a = json::parse(runCli({"plan", scenarioFile}).out);
-  const json b = json::parse(runCli({"plan", scenarioFile}).out);
+  const json a = json::parse(runCli({"plan", scenarioFile, "--solver", "savings"}).out);
+  const json b = json::parse(runCli({"plan", scenarioFile, "--solver", "savings"}).out);
   EXPECT_EQ(a["routes"], b["routes"]);
 }
 
@@ -97,7 +97,7 @@ TEST(EndToEnd, AScenarioWithoutIotdsGivesAValidEmptyPlan) {
   const ScratchDir dir;
   const std::string scenarioFile = dir.file("s.json"), planFile = dir.file("p.json");
   ASSERT_EQ(runCli({"generate", "--n", "0", "-o", scenarioFile}).exitCode, 0);
-  ASSERT_EQ(runCli({"plan", scenarioFile, "-o", planFile, "--map", dir.file("m.png")}).exitCode, 0);
+  ASSERT_EQ(runCli({"plan", scenarioFile, "--solver", "savings", "-o", planFile, "--map", dir.file("m.png")}).exitCode, 0);
   const json plan = json::parse(slurp(planFile));
   EXPECT_EQ(plan["uav_count"], 0);
   EXPECT_EQ(plan["total_energy_j"], 0.0);
@@ -126,7 +126,7 @@ TEST(EndToEnd, PlansGeodeticScenariosAndWritesGeoJson) {
   const ScratchDir dir;
   const std::string scenarioFile = dir.file("f.json"), planFile = dir.file("p.json"), geo = dir.file("p.geojson");
   ASSERT_EQ(runCli({"generate", "--preset", "field", "--n", "40", "-o", scenarioFile}).exitCode, 0);
-  const CliResult r = runCli({"plan", scenarioFile, "-o", planFile, "--geojson", geo, "--map", dir.file("m.png")});
+  const CliResult r = runCli({"plan", scenarioFile, "--solver", "savings", "-o", planFile, "--geojson", geo, "--map", dir.file("m.png")});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_EQ(runCli({"verify", scenarioFile, planFile}).exitCode, 0);
   const json routes = json::parse(slurp(geo));
@@ -139,7 +139,7 @@ TEST(EndToEnd, PlansCvrplibFiles) {
   std::ofstream(vrp) << "NAME : t\nTYPE : CVRP\nDIMENSION : 4\nEDGE_WEIGHT_TYPE : EUC_2D\nCAPACITY : 10\n"
                         "NODE_COORD_SECTION\n1 0 0\n2 3 4\n3 1 1\n4 10 0\nDEMAND_SECTION\n1 0\n2 4\n3 5\n4 6\n"
                         "DEPOT_SECTION\n1\n-1\nEOF\n";
-  ASSERT_EQ(runCli({"plan", vrp, "-o", planFile}).exitCode, 0);
+  ASSERT_EQ(runCli({"plan", vrp, "--solver", "savings", "-o", planFile}).exitCode, 0);
   EXPECT_EQ(runCli({"verify", vrp, planFile}).exitCode, 0);
   EXPECT_EQ(json::parse(slurp(planFile))["uav_count"], 2);  // 15 units of demand, capacity 10
 }
@@ -176,7 +176,6 @@ TEST(EndToEndAtom, BadModelFilesAndOptionsGiveExitCodeTwo) {
   std::ofstream(dir.file("fake.pt")) << "not a model";
   std::ofstream(dir.file("config.json")) << R"({"embedding_dim": 64, "heads": 5})";
   const std::vector<std::vector<std::string>> mistakes = {
-      {"plan", scenarioFile, "--solver", "atom"},
       {"plan", scenarioFile, "--solver", "atom", "--model", dir.file("fake.pt")},
       {"plan", scenarioFile, "--solver", "atom", "--model", dir.file("none.pt")},
       {"plan", scenarioFile, "--solver", "atom", "--model", model, "--decode", "beam:3"},
@@ -188,6 +187,28 @@ TEST(EndToEndAtom, BadModelFilesAndOptionsGiveExitCodeTwo) {
     EXPECT_EQ(r.exitCode, 2) << args.back() << ": " << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   }
+  // No --model and no default model where AUTOWPT_MODEL points.
+  ::setenv("AUTOWPT_MODEL", dir.file("gone.pt").c_str(), 1);
+  const CliResult r = runCli({"plan", scenarioFile});
+  ::unsetenv("AUTOWPT_MODEL");
+  EXPECT_EQ(r.exitCode, 2) << r.err;
+  EXPECT_NE(r.err.find("--model: was not given and the default model does not exist"), std::string::npos) << r.err;
+}
+
+TEST(EndToEndAtom, PlanUsesTheShippedModelByDefault) {
+  // models/atom-paper.pt ships with the source tree; `plan` without options plans with it.
+  const ScratchDir dir;
+  const std::string scenarioFile = dir.file("s.json"), planFile = dir.file("p.json");
+  ASSERT_EQ(runCli({"generate", "--n", "100", "--seed", "12", "-o", scenarioFile}).exitCode, 0);
+  const CliResult r = runCli({"plan", scenarioFile, "--threads", "1", "-o", planFile});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(runCli({"verify", scenarioFile, planFile}).exitCode, 0);
+  const json plan = json::parse(slurp(planFile));
+  EXPECT_EQ(plan["solver"], "atom");
+  // Trained, it plans far better than the nearest feasible neighbour.
+  const CliResult nearest = runCli({"plan", scenarioFile, "--solver", "nearest"});
+  ASSERT_EQ(nearest.exitCode, 0) << nearest.err;
+  EXPECT_LT(plan["total_energy_j"].get<double>(), 0.9 * json::parse(nearest.out)["total_energy_j"].get<double>());
 }
 
 }  // namespace
