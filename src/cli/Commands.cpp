@@ -70,7 +70,9 @@ int runTrain(const neural::TrainOptions& args) {
 }
 
 int runEval(const neural::EvalOptions& args) {
-  neuralApi().evaluateModelFile(args);
+  neural::EvalOptions options = args;
+  if (options.modelPath.empty()) options.modelPath = defaultModelPath();
+  neuralApi().evaluateModelFile(options);
   return 0;
 }
 

@@ -51,7 +51,7 @@ int main(int argc, char** argv) {
                                  "searching for that long")
                       ->expected(0, 1)
                       ->check(CLI::Range(0.0, 86400.0));
-  pl->add_option("--model", plan.model, "ATOM model file (--solver atom)");
+  pl->add_option("--model", plan.model, "ATOM model file (--solver atom; default: $AUTOWPT_MODEL, else the shipped models/atom-paper.pt)");
   pl->add_option("--decode", plan.decode, "greedy, sample:K, aug or aug:K (--solver atom)")->capture_default_str();
   pl->add_option("--device", plan.device, "cpu or cuda (--solver atom)")->capture_default_str();
   pl->add_option("--threads", plan.threads, "Compute threads for LibTorch (0: its default)")->check(CLI::Range(0, 256));
@@ -81,7 +81,7 @@ int main(int argc, char** argv) {
 
   autowpt::neural::EvalOptions eval;
   auto* ev = app.add_subcommand("eval", "Evaluate a model on generated instances (Min./Ave./Std.)");
-  ev->add_option("--model", eval.modelPath, "Model file")->required();
+  ev->add_option("--model", eval.modelPath, "Model file (default: $AUTOWPT_MODEL, else the shipped models/atom-paper.pt)");
   ev->add_option("--preset", eval.preset, "paper or field")->capture_default_str();
   ev->add_option("--n", eval.n, "IoTDs per instance")->check(CLI::Range(0, 100000))->capture_default_str();
   ev->add_option("--instances", eval.instances, "How many instances")->check(CLI::Range(1, 1000000))->capture_default_str();

@@ -5,7 +5,9 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <fstream>
 #include <map>
+#include <numeric>
 
 #include "cli/RunCli.h"
 
@@ -193,6 +195,45 @@ TEST(EndToEndAtom, BadModelFilesAndOptionsGiveExitCodeTwo) {
   ::unsetenv("AUTOWPT_MODEL");
   EXPECT_EQ(r.exitCode, 2) << r.err;
   EXPECT_NE(r.err.find("--model: was not given and the default model does not exist"), std::string::npos) << r.err;
+}
+
+TEST(EndToEndAtom, TrainSurvivesKillNineAndResumesToTheSameModel) {
+  const ScratchDir dir;
+  // configs/smoke.json, run for 30 epochs (a few seconds) so that it can be killed mid-run.
+  std::string config = slurp(AUTOWPT_SOURCE_DIR "/configs/smoke.json");
+  config.replace(config.find("\"epochs\": 2"), std::string("\"epochs\": 2").size(), "\"epochs\": 30");
+  std::ofstream(dir.file("config.json")) << config;
+  const std::string killed = dir.file("killed"), straight = dir.file("straight");
+  const std::string train = shellQuote(AUTOWPT_BINARY) + " train --config " + shellQuote(dir.file("config.json")) + " --threads 1 --out ";
+  // Start, wait for the first checkpoint, kill -9.
+  const std::string script = train + shellQuote(killed) + " > /dev/null 2>&1 & pid=$!; while [ ! -s " +
+                             shellQuote(killed + "/checkpoint.pt") + " ]; do sleep 0.01; done; kill -9 $pid; wait $pid";
+  ASSERT_NE(std::system(script.c_str()), -1);
+  auto rows = [](const std::string& log) {
+    std::vector<int> epochs;
+    std::istringstream lines(slurp(log));
+    std::string line;
+    std::getline(lines, line);
+    while (std::getline(lines, line)) epochs.push_back(std::stoi(line.substr(0, line.find(','))));
+    return epochs;
+  };
+  ASSERT_LT(rows(killed + "/log.csv").size(), 30u) << "the run finished before it was killed";
+  const CliResult resumed = runCli({"train", "--out", killed, "--resume", "--threads", "1"});
+  ASSERT_EQ(resumed.exitCode, 0) << resumed.err;
+  std::vector<int> expected(30);
+  std::iota(expected.begin(), expected.end(), 1);
+  EXPECT_EQ(rows(killed + "/log.csv"), expected);  // every epoch once, in order
+  ASSERT_EQ(runCli({"train", "--config", dir.file("config.json"), "--threads", "1", "--out", straight}).exitCode, 0);
+  // The resumed run's model plans exactly as the uninterrupted run's.
+  auto evaluate = [](const std::string& model) {
+    const CliResult r = runCli({"eval", "--model", model, "--n", "15", "--instances", "4", "--seed", "2", "--threads", "1"});
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    return r.out.substr(0, r.out.find(" UAVs"));  // without the timing
+  };
+  const std::string a = evaluate(killed + "/model.pt"), b = evaluate(straight + "/model.pt");
+  EXPECT_NE(a.find("4 instances of paper N=15"), std::string::npos) << a;
+  EXPECT_NE(a.find("min "), std::string::npos) << a;
+  EXPECT_EQ(a, b);
 }
 
 TEST(EndToEndAtom, PlanUsesTheShippedModelByDefault) {

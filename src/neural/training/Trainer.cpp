@@ -93,8 +93,10 @@ void Trainer::run(std::ostream& progress, int maxEpochs) {
       saveModel(actor_, outDir_ + "/best.pt");
     }
     saveModel(actor_, outDir_ + "/model.pt");
-    saveCheckpoint();
+    // The log row first: a crash between the two leaves a row ahead of the checkpoint, which
+    // --resume drops, rather than a checkpoint ahead of the log, whose row would be lost.
     appendLog(summary);
+    saveCheckpoint();
     progress << fmt::format("epoch {}/{}: reward {:.4f}, baseline {:.4f}, actor loss {:.4g}, critic loss {:.4g}, "
                             "validation {:.1f} J with {:.2f} UAVs, {:.1f} s{}\n",
                             summary.epoch, config_.epochs, summary.meanReward, summary.meanBaseline, summary.actorLoss,
