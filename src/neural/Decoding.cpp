@@ -144,18 +144,22 @@ Rollout rolloutFast(AtomModel& model, const InstanceBatch& batch, const Encoding
   return result;
 }
 
-Replay replay(AtomModel& model, const Encoding& encoding, const DecodeRecord& record) {
-  const auto B = encoding.nodes.size(0), d = encoding.nodes.size(2);
+Replay replay(AtomModel& model, const Encoding& encoding, const DecodeRecord& record, std::int64_t rowsPerInstance) {
+  const auto B = encoding.nodes.size(0) * rowsPerInstance, d = encoding.nodes.size(2);
   Replay out;
   if (!record.action.defined()) {  // nothing was decoded (every instance empty)
     const auto zeros = torch::zeros({B, 0}, encoding.nodes.options());
     return {torch::zeros({B, 0, 2 * d + 2}, encoding.nodes.options()), zeros, zeros, zeros};
   }
   const auto T = record.action.size(1);
-  const DecoderCache cache = model->decoder->precompute(encoding.nodes);
+  // Keys projected once per instance, then shared by its rows.
+  auto perRow = [&](const torch::Tensor& t) { return rowsPerInstance == 1 ? t : t.repeat_interleave(rowsPerInstance, 0); };
+  DecoderCache cache = model->decoder->precompute(encoding.nodes);
+  cache = {perRow(cache.glimpseKeys), perRow(cache.glimpseValues), perRow(cache.pointerKeys)};
+  const torch::Tensor nodes = perRow(encoding.nodes);
   // h_last for every step: (B, T, d) gathered from the node embeddings.
-  const torch::Tensor last = encoding.nodes.gather(1, record.current.unsqueeze(2).expand({B, T, d}));
-  const torch::Tensor graph = encoding.graph.unsqueeze(1).expand({B, T, d});
+  const torch::Tensor last = nodes.gather(1, record.current.unsqueeze(2).expand({B, T, d}));
+  const torch::Tensor graph = perRow(encoding.graph).unsqueeze(1).expand({B, T, d});
   out.state = model->decoder->decoderState(graph, last, record.storage, record.battery);   // (B, T, 2d + 2)
   const torch::Tensor logp = model->decoder->logProbabilities(cache, out.state, record.mask);  // (B, T, n)
   out.active = record.active.to(logp.dtype());

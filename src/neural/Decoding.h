@@ -59,7 +59,9 @@ struct Replay {
 /// Recomputes the log-probabilities of a recorded decode under the model's current weights,
 /// differentiably, as T parallel queries rather than T sequential steps: the same values the
 /// step-by-step rollout gives (a test), at a fraction of the autograd work.
-Replay replay(AtomModel& model, const Encoding& encoding, const DecodeRecord& record);
+/// With `rowsPerInstance` = K, the record's rows are K decodes of each instance of `encoding`
+/// (row b·K + k), and the keys are projected once per instance.
+Replay replay(AtomModel& model, const Encoding& encoding, const DecodeRecord& record, std::int64_t rowsPerInstance = 1);
 
 /// Plans one instance with the chosen strategy, without gradients.
 Plan decodeBest(AtomModel& model, const ProblemData& problem, const DecodeOptions& options, torch::Device device);

@@ -348,6 +348,20 @@ TEST(AtomTraining, FastRolloutRecordsWhatTheBatchedRolloutRecords) {
   EXPECT_TRUE(torch::isfinite(steps.logProbability).all().item<bool>());
   EXPECT_LT(steps.logProbability.sum().item<float>(), 0.0f);
   for (std::size_t b = 0; b < sampled.plans.size(); ++b) EXPECT_TRUE(verifyPlan(scenarios[b], sampled.plans[b]).ok()) << b;
+
+  // K samples per instance: replaying with keys shared per instance equals replaying the
+  // K-fold repeated encoding.
+  const std::int64_t K = 3;
+  std::vector<const ProblemData*> repeated;
+  for (const ProblemData& p : problems) repeated.insert(repeated.end(), K, &p);
+  const InstanceBatch rows = makeBatch(repeated, model->config(), torch::kCPU);
+  const Encoding expanded{encoding.nodes.repeat_interleave(K, 0), encoding.graph.repeat_interleave(K, 0)};
+  Rng many(9);
+  const Rollout k = rolloutFast(model, rows, expanded, &many, true);
+  ASSERT_EQ(k.plans.size(), problems.size() * K);
+  const Replay shared = replay(model, encoding, k.record, K), full = replay(model, expanded, k.record);
+  EXPECT_TRUE(torch::allclose(shared.logProbability, full.logProbability, 1e-5, 1e-6));
+  EXPECT_TRUE(torch::allclose(shared.entropy, full.entropy, 1e-5, 1e-6));
 }
 
 class ModelFileTest : public ::testing::Test {

@@ -74,6 +74,23 @@ TEST_F(TrainingTest, OneEpochResumeOneEpochEqualsTwoEpochsStraight) {
   }
 }
 
+TEST_F(TrainingTest, EveryTrainerTakesSeveralSamplesPerInstance) {
+  for (const std::string& trainer : trainerNames()) {
+    TrainingConfig config = smoke();
+    config.trainer = trainer;
+    config.samplesPerInstance = 3;
+    config.epochs = 1;
+    std::ostringstream progress;
+    Trainer run(config, out(trainer), torch::kCPU, false);
+    const auto before = run.model()->parameters()[0].clone();
+    run.run(progress);
+    EXPECT_FALSE(torch::equal(before, run.model()->parameters()[0])) << trainer << ": no update";
+    const std::string log = io::readTextFile(out(trainer) + "/log.csv");
+    EXPECT_EQ(log.find("nan"), std::string::npos) << trainer << ": " << log;
+    EXPECT_EQ(readTrainingConfig(io::readTextFile(out(trainer) + "/config.json"), "config.json").samplesPerInstance, 3);
+  }
+}
+
 TEST_F(TrainingTest, TenmaLowersTheGreedyValidationEnergyByTenPercent) {
   TrainingConfig config;
   config.model.embeddingDim = 32;
@@ -105,6 +122,7 @@ TEST(TrainingConfig, RefusesUnknownKeysAndBadValues) {
   EXPECT_THROW(readTrainingConfig(R"({"n_min": 10, "n_max": 5})", "c.json"), InputError);
   EXPECT_THROW(readTrainingConfig(R"({"actor_lr": -1})", "c.json"), InputError);
   EXPECT_THROW(readTrainingConfig(R"({"model": {"heads": 3}})", "c.json"), InputError);
+  EXPECT_THROW(readTrainingConfig(R"({"samples_per_instance": 0})", "c.json"), InputError);
   const TrainingConfig c = readTrainingConfig(R"({"n_min": 50})", "c.json");
   EXPECT_EQ(c.maxN, 50);
   EXPECT_EQ(readTrainingConfig(writeTrainingConfig(c), "again.json").minN, 50);

@@ -124,7 +124,7 @@ class CriticBaseline : public Baseline {
  public:
   CriticBaseline(const TrainingConfig& config, torch::Device device) : critic_(config) { critic_->to(device); }
   BaselineOutput evaluate(const BaselineInput& in) override {
-    const torch::Tensor value = critic_->forward(in.batch);
+    const torch::Tensor value = critic_->forward(in.batch).repeat_interleave(in.samples);  // (B·K,)
     BaselineOutput out;
     out.baselineMean = value.mean().item<double>();
     out.actorLoss = policyGradientLoss(in.reward - value, in.logProbability);
@@ -152,9 +152,9 @@ class RealRewardBaseline : public Baseline {
       torch::NoGradGuard noGrad;
       const Rollout greedy = fixed.nodes.is_cpu() ? rolloutFast(in.actor, in.batch, fixed, nullptr)
                                                   : rollout(in.actor, in.batch, fixed, nullptr);
-      reference = (-greedy.flightMetres / in.batch.scale).to(in.reward.dtype());
+      reference = (-greedy.flightMetres / in.batch.scale).to(in.reward.dtype()).repeat_interleave(in.samples);  // (B·K,)
     }
-    const torch::Tensor residual = critic_->forward(fixed.nodes, fixed.graph, in.batch.padding);
+    const torch::Tensor residual = critic_->forward(fixed.nodes, fixed.graph, in.batch.padding).repeat_interleave(in.samples);
     const torch::Tensor baseline = reference + residual.detach();
     BaselineOutput out;
     out.baselineMean = baseline.mean().item<double>();

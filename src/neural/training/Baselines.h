@@ -14,14 +14,16 @@
 
 namespace autowpt::neural {
 
+/// B instances, each sampled K times: sample rows are instance-major (row b·K + k).
 struct BaselineInput {
   AtomModel& actor;
-  const InstanceBatch& batch;
-  const Encoding& encoding;   ///< the actor's encoding of the batch (from the sampled rollout)
-  const Rollout& sampled;     ///< the sampled plans (decoded without gradients)
-  const Replay& steps;        ///< the sampled decode's per-step figures, differentiable
-  const torch::Tensor& logProbability;  ///< (B,) Σ_t log p(π_t) of the sampled plans, differentiable
-  const torch::Tensor& reward;  ///< (B,) R = −flight length / S
+  const InstanceBatch& batch;   ///< the B instances
+  const Encoding& encoding;     ///< the actor's encoding of the B instances (with gradients)
+  std::int64_t samples;         ///< K, plans sampled per instance
+  const Rollout& sampled;       ///< the B·K sampled plans (decoded without gradients)
+  const Replay& steps;          ///< their per-step figures, (B·K, T), differentiable
+  const torch::Tensor& logProbability;  ///< (B·K,) Σ_t log p(π_t) of the sampled plans, differentiable
+  const torch::Tensor& reward;  ///< (B·K,) R = −flight length / S
 };
 
 struct BaselineOutput {

@@ -129,20 +129,27 @@ EpochSummary Trainer::trainEpoch(std::ostream& progress) {
     for (const auto& p : problems) pointers.push_back(&p);
     const InstanceBatch batch = makeBatch(pointers, config_.model, device_);
 
+    // Each instance is encoded once and sampled K times (rows b·K + k): the encoder, most of a
+    // step's work, is shared by the K plans.
+    const std::int64_t K = config_.samplesPerInstance;
     const Encoding encoding = actor_->encoder->forward(batch);
+    std::vector<const ProblemData*> samplePointers;
+    for (const ProblemData* p : pointers) samplePointers.insert(samplePointers.end(), static_cast<std::size_t>(K), p);
+    const InstanceBatch sampleBatch = K == 1 ? InstanceBatch{} : makeBatch(samplePointers, config_.model, device_);
+    const InstanceBatch& rows = K == 1 ? batch : sampleBatch;
     // Sample without gradients, then recompute every step's log-probability in one batched
     // pass: the same gradient as back-propagating through the step loop, far less autograd work.
     Rollout sampled;
     {
       torch::NoGradGuard noGrad;
-      const Encoding fixed{encoding.nodes.detach(), encoding.graph.detach()};
-      sampled = device_.is_cpu() ? rolloutFast(actor_, batch, fixed, &rng_, /*record=*/true)
-                                 : rollout(actor_, batch, fixed, &rng_, /*record=*/true);
+      const Encoding fixed{encoding.nodes.detach().repeat_interleave(K, 0), encoding.graph.detach().repeat_interleave(K, 0)};
+      sampled = device_.is_cpu() ? rolloutFast(actor_, rows, fixed, &rng_, /*record=*/true)
+                                 : rollout(actor_, rows, fixed, &rng_, /*record=*/true);
     }
-    const Replay perStep = replay(actor_, encoding, sampled.record);
+    const Replay perStep = replay(actor_, encoding, sampled.record, K);
     const torch::Tensor logProbability = perStep.logProbability.sum(1);
-    const torch::Tensor reward = (-sampled.flightMetres / batch.scale).to(torch::kFloat32);
-    const BaselineOutput out = baseline_->evaluate({actor_, batch, encoding, sampled, perStep, logProbability, reward});
+    const torch::Tensor reward = (-sampled.flightMetres / rows.scale).to(torch::kFloat32);
+    const BaselineOutput out = baseline_->evaluate({actor_, batch, encoding, K, sampled, perStep, logProbability, reward});
 
     const bool finite = std::isfinite(out.actorLoss.item<double>()) &&
                         (!out.criticLoss.defined() || std::isfinite(out.criticLoss.item<double>()));

@@ -22,7 +22,7 @@ double positive(const io::ObjectReader& r, std::string_view key, double fallback
 TrainingConfig readTrainingConfig(const std::string& json, const std::string& source) {
   const io::Json document = io::parseJson(json, source);
   const io::ObjectReader r(document, source, "");
-  r.allowOnly({"model", "trainer", "preset", "overrides", "n_min", "n_max", "pool_size", "batch_size", "epochs", "actor_lr",
+  r.allowOnly({"model", "trainer", "preset", "overrides", "n_min", "n_max", "pool_size", "batch_size", "samples_per_instance", "epochs", "actor_lr",
                "critic_lr", "lr_decay", "grad_clip", "ema_beta", "entropy_bonus", "critic_layers", "seed",
                "validation_size", "validation_n", "validation_seed"});
   TrainingConfig c;
@@ -48,6 +48,7 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
   if (c.maxN < c.minN) r.fail("n_max", std::to_string(c.maxN), fmt::format("must be at least n_min ({})", c.minN));
   c.poolSize = r.integerIn("pool_size", c.poolSize, 1, 100'000'000);
   c.batchSize = r.integerIn("batch_size", c.batchSize, 1, 1'000'000);
+  c.samplesPerInstance = r.integerIn("samples_per_instance", c.samplesPerInstance, 1, 1024);
   c.epochs = r.integerIn("epochs", c.epochs, 1, 1'000'000);
   c.actorLr = positive(r, "actor_lr", c.actorLr, 1.0);
   c.criticLr = positive(r, "critic_lr", c.criticLr, 1.0);
@@ -76,6 +77,7 @@ std::string writeTrainingConfig(const TrainingConfig& c) {
   j["n_max"] = c.maxN;
   j["pool_size"] = c.poolSize;
   j["batch_size"] = c.batchSize;
+  j["samples_per_instance"] = c.samplesPerInstance;
   j["epochs"] = c.epochs;
   j["actor_lr"] = c.actorLr;
   j["critic_lr"] = c.criticLr;

@@ -17,6 +17,7 @@ struct TrainingConfig {
   int minN = 500, maxN = 500;            ///< N drawn per batch from [minN, maxN]
   int poolSize = 10000;                  ///< instances per epoch
   int batchSize = 100;
+  int samplesPerInstance = 1;            ///< plans sampled per instance (1: the paper's)
   int epochs = 500;
   double actorLr = 1e-5;
   double criticLr = 1e-3;
