@@ -91,6 +91,24 @@ TEST_F(TrainingTest, EveryTrainerTakesSeveralSamplesPerInstance) {
   }
 }
 
+TEST_F(TrainingTest, InitModelStartsFromATrainedModelsWeights) {
+  TrainingConfig config = smoke();
+  config.epochs = 1;
+  std::ostringstream progress;
+  Trainer first(config, out("first"), torch::kCPU, false);
+  first.run(progress);
+  config.initModel = out("first") + "/model.pt";
+  Trainer second(config, out("second"), torch::kCPU, false);
+  const auto a = first.model()->named_parameters(), b = second.model()->named_parameters();
+  for (const auto& p : a) EXPECT_TRUE(torch::equal(p.value(), *b.find(p.key()))) << p.key();
+  // A model of another shape, or no model at all, is refused with the file named.
+  config.model.embeddingDim = 8;
+  EXPECT_THROW(Trainer(config, out("third"), torch::kCPU, false), InputError);
+  config = smoke();
+  config.initModel = out("none.pt");
+  EXPECT_THROW(Trainer(config, out("fourth"), torch::kCPU, false), InputError);
+}
+
 TEST_F(TrainingTest, TenmaLowersTheGreedyValidationEnergyByTenPercent) {
   TrainingConfig config;
   config.model.embeddingDim = 32;

@@ -78,6 +78,7 @@ Trainer::Trainer(TrainingConfig config, std::string outDir, torch::Device device
   if (resume) {
     loadCheckpoint();
   } else {
+    if (!config_.initModel.empty()) startFrom(config_.initModel);
     io::writeTextFile(outDir_ + "/config.json", writeTrainingConfig(config_));
     io::writeTextFile(outDir_ + "/log.csv", kLogHeader);
   }
@@ -201,6 +202,16 @@ void Trainer::validate(EpochSummary& s) {
   const EvaluationSummary v = evaluateModel(actor_, validation_, DecodeOptions{}, device_);
   s.validationEnergyJ = v.meanEnergyJ;
   s.validationUavs = v.meanUavs;
+}
+
+void Trainer::startFrom(const std::string& path) {
+  // Fine-tuning: the weights of a trained model (same model config), fresh optimizer state.
+  const AtomModel init = loadModel(path, device_);
+  if (!(init->config() == config_.model))
+    throw InputError(path, "autowpt.config", "", "differs from the training config's model (init_model needs the same model)");
+  torch::NoGradGuard noGrad;
+  const auto source = init->named_parameters();
+  for (auto& p : actor_->named_parameters()) p.value().copy_(*source.find(p.key()));
 }
 
 void Trainer::saveCheckpoint() const {

@@ -46,6 +46,7 @@ class Trainer {
   void validate(EpochSummary& summary);
   void saveCheckpoint() const;
   void loadCheckpoint();
+  void startFrom(const std::string& modelPath);  ///< init_model: copy a trained model's weights
   void appendLog(const EpochSummary& summary) const;
 
   TrainingConfig config_;

@@ -23,7 +23,7 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
   const io::Json document = io::parseJson(json, source);
   const io::ObjectReader r(document, source, "");
   r.allowOnly({"model", "trainer", "preset", "overrides", "n_min", "n_max", "pool_size", "batch_size", "samples_per_instance", "epochs", "actor_lr",
-               "critic_lr", "lr_decay", "grad_clip", "ema_beta", "entropy_bonus", "critic_layers", "seed",
+               "critic_lr", "lr_decay", "grad_clip", "ema_beta", "entropy_bonus", "critic_layers", "seed", "init_model",
                "validation_size", "validation_n", "validation_seed"});
   TrainingConfig c;
   if (r.has("model")) c.model = readModelConfig(r.required("model").dump(), source + " (model)");
@@ -61,6 +61,7 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
   }
   c.criticLayers = r.integerIn("critic_layers", c.criticLayers, 1, 64);
   if (r.has("seed")) c.seed = static_cast<std::uint64_t>(r.integerIn("seed", 1, 0, 2'000'000'000));
+  if (auto init = r.optionalString("init_model")) c.initModel = *init;
   c.validationSize = r.integerIn("validation_size", c.validationSize, 1, 1'000'000);
   c.validationN = r.integerIn("validation_n", c.validationN, 1, 100000);
   if (r.has("validation_seed")) c.validationSeed = static_cast<std::uint64_t>(r.integerIn("validation_seed", 1, 0, 2'000'000'000));
@@ -87,6 +88,7 @@ std::string writeTrainingConfig(const TrainingConfig& c) {
   j["entropy_bonus"] = c.entropyBonus;
   j["critic_layers"] = c.criticLayers;
   j["seed"] = c.seed;
+  if (!c.initModel.empty()) j["init_model"] = c.initModel;
   j["validation_size"] = c.validationSize;
   j["validation_n"] = c.validationN;
   j["validation_seed"] = c.validationSeed;

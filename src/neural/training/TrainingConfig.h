@@ -27,6 +27,7 @@ struct TrainingConfig {
   double entropyBonus = 0.01;            ///< a2c
   int criticLayers = 3;                  ///< ac / tenma critic encoder depth
   std::uint64_t seed = 1;
+  std::string initModel;                 ///< start from this model file's weights (empty: random)
   int validationSize = 100;
   int validationN = 500;
   std::uint64_t validationSeed = 1000;
