@@ -187,8 +187,11 @@ Plan decodeBest(AtomModel& model, const ProblemData& problem, const DecodeOption
     // One row at a time through the allocation-free decoder, each view perTransform times
     // from the same keys: nothing is copied per sample.
     const DecoderCache cache = model->decoder->precompute(encoding.nodes);
-    for (std::int64_t t = 0; t < transforms; ++t)
+    for (std::int64_t t = 0; t < transforms; ++t) {
       for (int k = 0; k < perTransform; ++k) plans.push_back(decodeRowFast(model, viewBatch, encoding, cache, t, sampler));
+      // The view's greedy plan is a candidate too, so sampling is never worse than greedy.
+      if (sampler) plans.push_back(decodeRowFast(model, viewBatch, encoding, cache, t, nullptr));
+    }
   } else {
     // The batched path needs one row per decode.
     std::vector<SquareTransform> rows;
@@ -202,6 +205,10 @@ Plan decodeBest(AtomModel& model, const ProblemData& problem, const DecodeOption
       encoding.graph = encoding.graph.repeat_interleave(perTransform, 0);
     }
     plans = rollout(model, batch, encoding, sampler).plans;
+    if (sampler) {  // each view's greedy plan is a candidate too
+      const Rollout greedy = rollout(model, viewBatch, model->encoder->forward(viewBatch), nullptr);
+      plans.insert(plans.end(), greedy.plans.begin(), greedy.plans.end());
+    }
   }
   Plan best;
   double bestEnergy = std::numeric_limits<double>::infinity();

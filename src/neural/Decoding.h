@@ -63,7 +63,8 @@ struct Replay {
 /// (row b·K + k), and the keys are projected once per instance.
 Replay replay(AtomModel& model, const Encoding& encoding, const DecodeRecord& record, std::int64_t rowsPerInstance = 1);
 
-/// Plans one instance with the chosen strategy, without gradients.
+/// Plans one instance with the chosen strategy, without gradients. With sampling, each view's
+/// greedy plan joins the candidates, so `sample:K` and `aug:K` are never worse than greedy and aug.
 Plan decodeBest(AtomModel& model, const ProblemData& problem, const DecodeOptions& options, torch::Device device);
 
 }  // namespace autowpt::neural

@@ -242,6 +242,21 @@ TEST(AtomDecoding, GreedyIsDeterministicAndSamplingFollowsTheSeed) {
   EXPECT_EQ(decodeBest(model, p, sampled, torch::kCPU).routes, decodeBest(model, p, sampled, torch::kCPU).routes);
 }
 
+TEST(AtomDecoding, SamplingIsNeverWorseThanGreedy) {
+  // Best-of-K keeps each view's greedy plan among its candidates: sample:K ≤ greedy and
+  // aug:K ≤ aug, even for a model whose samples are poor (random weights here).
+  torch::manual_seed(7);
+  AtomModel model(smallConfig());
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    const Scenario s = scenario(40 + 10 * seed, seed, seed % 2 == 0);
+    const ProblemData p(s);
+    auto energy = [&](const char* decode) { return evaluatePlan(p, decodeBest(model, p, parseDecode(decode), torch::kCPU)).totalEnergyJ; };
+    EXPECT_LE(energy("sample:2"), energy("greedy")) << seed;
+    EXPECT_LE(energy("aug:2"), energy("aug")) << seed;
+    EXPECT_LE(energy("aug"), energy("greedy")) << seed;
+  }
+}
+
 TEST(AtomDecoding, ParsesDecodeOptions) {
   EXPECT_EQ(parseDecode("sample:128").samples, 128);
   EXPECT_TRUE(parseDecode("aug").augment);
