@@ -92,20 +92,23 @@ Rollout rollout(AtomModel& model, const InstanceBatch& batch, const Encoding& en
   return result;
 }
 
-Rollout rolloutFast(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record) {
+Rollout rolloutFast(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record,
+                    std::int64_t samplesPerInstance) {
   torch::NoGradGuard noGrad;
   const DecoderCache cache = model->decoder->precompute(encoding.nodes);
-  const auto B = batch.batchSize, n = batch.nodes;
+  const std::int64_t K = samplesPerInstance, rows = batch.batchSize * K, n = batch.nodes;
+  auto instanceOf = [&](std::int64_t row) { return static_cast<std::size_t>(row / K); };
   Rollout result;
-  result.flightMetres = torch::zeros({B}, torch::kFloat64);
-  std::vector<RowTrace> traces(static_cast<std::size_t>(record ? B : 0));
-  for (std::int64_t b = 0; b < B; ++b) {
+  result.flightMetres = torch::zeros({rows}, torch::kFloat64);
+  std::vector<RowTrace> traces(static_cast<std::size_t>(record ? rows : 0));
+  for (std::int64_t row = 0; row < rows; ++row) {
+    const auto b = static_cast<std::int64_t>(instanceOf(row));
     double flown = 0.0;
-    result.plans.push_back(batch.sizes[static_cast<std::size_t>(b)] == 0
+    result.plans.push_back(batch.sizes[instanceOf(row)] == 0
                                ? Plan{}
                                : decodeRowFast(model, batch, encoding, cache, b, rng, &flown,
-                                               record ? &traces[static_cast<std::size_t>(b)] : nullptr));
-    result.flightMetres[b] = flown;
+                                               record ? &traces[static_cast<std::size_t>(row)] : nullptr));
+    result.flightMetres[row] = flown;
   }
   const auto device = encoding.nodes.device();
   result.flightMetres = result.flightMetres.to(device);
@@ -115,28 +118,28 @@ Rollout rolloutFast(AtomModel& model, const InstanceBatch& batch, const Encoding
     // Rows that finished early wait at the depot with full shares and only the depot allowed,
     // exactly as DecodeState keeps them.
     DecodeRecord& r = result.record;
-    r.current = torch::zeros({B, T}, torch::kInt64);
-    r.action = torch::zeros({B, T}, torch::kInt64);
-    r.storage = torch::ones({B, T}, torch::kFloat64);
-    r.battery = torch::ones({B, T}, torch::kFloat64);
-    r.mask = torch::zeros({B, T, n}, torch::kBool);
+    r.current = torch::zeros({rows, T}, torch::kInt64);
+    r.action = torch::zeros({rows, T}, torch::kInt64);
+    r.storage = torch::ones({rows, T}, torch::kFloat64);
+    r.battery = torch::ones({rows, T}, torch::kFloat64);
+    r.mask = torch::zeros({rows, T, n}, torch::kBool);
     r.mask.select(2, 0).fill_(true);
-    r.active = torch::zeros({B, T}, torch::kBool);
+    r.active = torch::zeros({rows, T}, torch::kBool);
     auto current = r.current.accessor<std::int64_t, 2>(), action = r.action.accessor<std::int64_t, 2>();
     auto storage = r.storage.accessor<double, 2>(), battery = r.battery.accessor<double, 2>();
     auto mask = r.mask.accessor<bool, 3>();
     auto active = r.active.accessor<bool, 2>();
-    for (std::int64_t b = 0; b < B; ++b) {
-      const RowTrace& t = traces[static_cast<std::size_t>(b)];
-      const std::int64_t rowNodes = batch.sizes[static_cast<std::size_t>(b)] + 1;
+    for (std::int64_t row = 0; row < rows; ++row) {
+      const RowTrace& t = traces[static_cast<std::size_t>(row)];
+      const auto rowNodes = static_cast<std::size_t>(batch.sizes[instanceOf(row)] + 1);
       for (std::size_t k = 0; k < t.action.size(); ++k) {
         const auto step = static_cast<std::int64_t>(k);
-        current[b][step] = t.current[k];
-        action[b][step] = t.action[k];
-        storage[b][step] = t.storage[k];
-        battery[b][step] = t.battery[k];
-        active[b][step] = true;
-        for (std::int64_t i = 0; i < rowNodes; ++i) mask[b][step][i] = t.mask[k * static_cast<std::size_t>(rowNodes) + static_cast<std::size_t>(i)] != 0;
+        current[row][step] = t.current[k];
+        action[row][step] = t.action[k];
+        storage[row][step] = t.storage[k];
+        battery[row][step] = t.battery[k];
+        active[row][step] = true;
+        for (std::size_t i = 0; i < rowNodes; ++i) mask[row][step][static_cast<std::int64_t>(i)] = t.mask[k * rowNodes + i] != 0;
       }
     }
     r = {r.current.to(device), r.storage.to(device), r.battery.to(device), r.mask.to(device), r.action.to(device), r.active.to(device)};
@@ -179,7 +182,7 @@ Plan decodeBest(AtomModel& model, const ProblemData& problem, const DecodeOption
   // Encode each view once.
   const InstanceBatch viewBatch = makeBatch(std::vector<const ProblemData*>(static_cast<std::size_t>(transforms), &problem),
                                             model->config(), device, views);
-  Encoding encoding = model->encoder->forward(viewBatch);
+  const Encoding encoding = model->encoder->forward(viewBatch);
   Rng rng(options.seed);
   Rng* sampler = options.samples > 0 ? &rng : nullptr;
   std::vector<Plan> plans;
@@ -200,13 +203,12 @@ Plan decodeBest(AtomModel& model, const ProblemData& problem, const DecodeOption
     const InstanceBatch batch = perTransform == 1 ? viewBatch
                                                   : makeBatch(std::vector<const ProblemData*>(rows.size(), &problem),
                                                               model->config(), device, rows);
-    if (perTransform > 1) {
-      encoding.nodes = encoding.nodes.repeat_interleave(perTransform, 0);
-      encoding.graph = encoding.graph.repeat_interleave(perTransform, 0);
-    }
-    plans = rollout(model, batch, encoding, sampler).plans;
+    const Encoding rowEncoding = perTransform == 1 ? encoding
+                                                   : Encoding{encoding.nodes.repeat_interleave(perTransform, 0),
+                                                              encoding.graph.repeat_interleave(perTransform, 0)};
+    plans = rollout(model, batch, rowEncoding, sampler).plans;
     if (sampler) {  // each view's greedy plan is a candidate too
-      const Rollout greedy = rollout(model, viewBatch, model->encoder->forward(viewBatch), nullptr);
+      const Rollout greedy = rollout(model, viewBatch, encoding, nullptr);
       plans.insert(plans.end(), greedy.plans.begin(), greedy.plans.end());
     }
   }

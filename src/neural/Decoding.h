@@ -46,7 +46,10 @@ Rollout rollout(AtomModel& model, const InstanceBatch& batch, const Encoding& en
 /// The same as `rollout` without gradients on the CPU, one row at a time through the
 /// allocation-free decoder (FastDecoder.h); logProbability is left undefined (use `replay`).
 /// Sampling draws differently from `rollout`'s sampler, so the same seed gives other samples.
-Rollout rolloutFast(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record = false);
+/// With `samplesPerInstance` = K each instance is decoded K times from its one set of keys;
+/// the result has B·K rows, row b·K + k (as `replay` with rowsPerInstance = K expects).
+Rollout rolloutFast(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record = false,
+                    std::int64_t samplesPerInstance = 1);
 
 /// Per-step figures of a recorded decode, all T steps at once (teacher forcing).
 struct Replay {

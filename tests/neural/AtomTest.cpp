@@ -374,6 +374,13 @@ TEST(AtomTraining, FastRolloutRecordsWhatTheBatchedRolloutRecords) {
   Rng many(9);
   const Rollout k = rolloutFast(model, rows, expanded, &many, true);
   ASSERT_EQ(k.plans.size(), problems.size() * K);
+  // Decoding each instance K times from its own keys gives exactly the repeated batch's rows.
+  Rng again(9);
+  const Rollout perInstance = rolloutFast(model, batch, encoding, &again, true, K);
+  for (std::size_t r = 0; r < k.plans.size(); ++r) EXPECT_EQ(perInstance.plans[r].routes, k.plans[r].routes) << r;
+  EXPECT_TRUE(torch::equal(perInstance.record.mask, k.record.mask));
+  EXPECT_TRUE(torch::equal(perInstance.record.action, k.record.action));
+  EXPECT_TRUE(torch::equal(perInstance.flightMetres, k.flightMetres));
   const Replay shared = replay(model, encoding, k.record, K), full = replay(model, expanded, k.record);
   EXPECT_TRUE(torch::allclose(shared.logProbability, full.logProbability, 1e-5, 1e-6));
   EXPECT_TRUE(torch::allclose(shared.entropy, full.entropy, 1e-5, 1e-6));

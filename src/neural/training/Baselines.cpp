@@ -69,17 +69,27 @@ class ResidualCriticImpl : public nn::Module {
 };
 TORCH_MODULE(ResidualCritic);
 
-void saveCritic(const nn::Module& critic, torch::serialize::OutputArchive& archive) {
-  torch::serialize::OutputArchive sub;
-  critic.save(sub);
-  archive.write("critic", sub);
-}
+/// A baseline with a learned critic: its parameters get their own optimizer, and it is saved
+/// in the checkpoint under "critic".
+template <typename Critic>
+class WithCritic : public Baseline {
+ public:
+  std::vector<torch::Tensor> parameters() override { return critic_->parameters(); }
+  void save(torch::serialize::OutputArchive& archive) const override {
+    torch::serialize::OutputArchive sub;
+    critic_->save(sub);
+    archive.write("critic", sub);
+  }
+  void load(torch::serialize::InputArchive& archive) override {
+    torch::serialize::InputArchive sub;
+    archive.read("critic", sub);
+    critic_->load(sub);
+  }
 
-void loadCritic(nn::Module& critic, torch::serialize::InputArchive& archive) {
-  torch::serialize::InputArchive sub;
-  archive.read("critic", sub);
-  critic.load(sub);
-}
+ protected:
+  WithCritic(Critic critic, torch::Device device) : critic_(std::move(critic)) { critic_->to(device); }
+  Critic critic_;
+};
 
 torch::Tensor policyGradientLoss(const torch::Tensor& advantage, const torch::Tensor& logProbability) {
   return -(advantage.detach() * logProbability).mean();
@@ -120,9 +130,9 @@ class ReinforceBaseline : public Baseline {
 };
 
 /// ac: advantage R − V_φ(instance), critic by MSE to R (Bello et al.).
-class CriticBaseline : public Baseline {
+class CriticBaseline : public WithCritic<InstanceCritic> {
  public:
-  CriticBaseline(const TrainingConfig& config, torch::Device device) : critic_(config) { critic_->to(device); }
+  CriticBaseline(const TrainingConfig& config, torch::Device device) : WithCritic(InstanceCritic(config), device) {}
   BaselineOutput evaluate(const BaselineInput& in) override {
     const torch::Tensor value = critic_->forward(in.batch).repeat_interleave(in.samples);  // (B·K,)
     BaselineOutput out;
@@ -131,18 +141,12 @@ class CriticBaseline : public Baseline {
     out.criticLoss = torch::mse_loss(value, in.reward);
     return out;
   }
-  std::vector<torch::Tensor> parameters() override { return critic_->parameters(); }
-  void save(torch::serialize::OutputArchive& a) const override { saveCritic(*critic_, a); }
-  void load(torch::serialize::InputArchive& a) override { loadCritic(*critic_, a); }
-
- private:
-  InstanceCritic critic_;
 };
 
 /// tenma: b = R_greedy + Q_φ(instance), Q_φ learns the residual R − R_greedy by MSE.
-class RealRewardBaseline : public Baseline {
+class RealRewardBaseline : public WithCritic<ResidualCritic> {
  public:
-  RealRewardBaseline(const TrainingConfig& config, torch::Device device) : critic_(config.model) { critic_->to(device); }
+  RealRewardBaseline(const TrainingConfig& config, torch::Device device) : WithCritic(ResidualCritic(config.model), device) {}
   BaselineOutput evaluate(const BaselineInput& in) override {
     // The real reward of the system: the current actor's greedy plan, no gradient, decoded
     // from the same encoding as the sampled plan (the instance is not encoded twice).
@@ -162,41 +166,28 @@ class RealRewardBaseline : public Baseline {
     out.criticLoss = torch::mse_loss(residual, in.reward - reference);
     return out;
   }
-  std::vector<torch::Tensor> parameters() override { return critic_->parameters(); }
-  void save(torch::serialize::OutputArchive& a) const override { saveCritic(*critic_, a); }
-  void load(torch::serialize::InputArchive& a) override { loadCritic(*critic_, a); }
-
- private:
-  ResidualCritic critic_;
 };
 
 /// a2c: a value per step V(h_s(t)) trained by MSE to the final R; advantage_t = R − V(s_t)
 /// weights log p(π_t); entropy bonus.
-class StepCriticBaseline : public Baseline {
+class StepCriticBaseline : public WithCritic<StateCritic> {
  public:
   StepCriticBaseline(const TrainingConfig& config, torch::Device device)
-      : critic_(config.model), entropyBonus_(config.entropyBonus) {
-    critic_->to(device);
-  }
+      : WithCritic(StateCritic(config.model), device), entropyBonus_(config.entropyBonus) {}
   BaselineOutput evaluate(const BaselineInput& in) override {
-    const Replay& steps = in.steps;  // (B, T) each
+    const Replay& steps = in.steps;  // (B, T) each; log-probabilities and entropies are 0 once finished
     const torch::Tensor value = critic_->forward(steps.state.detach());  // (B, T); the critic does not train the actor
     const torch::Tensor reward = in.reward.unsqueeze(1);                  // (B, 1)
     const double rows = static_cast<double>(in.reward.size(0));
     const torch::Tensor count = steps.active.sum().clamp_min(1.0);
     BaselineOutput out;
-    out.actorLoss = -((reward - value.detach()) * steps.logProbability * steps.active).sum() / rows -
-                    entropyBonus_ * (steps.entropy * steps.active).sum() / rows;
+    out.actorLoss = -((reward - value.detach()) * steps.logProbability).sum() / rows - entropyBonus_ * steps.entropy.sum() / rows;
     out.criticLoss = ((value - reward).square() * steps.active).sum() / count;
     out.baselineMean = ((value.detach() * steps.active).sum() / count).item<double>();
     return out;
   }
-  std::vector<torch::Tensor> parameters() override { return critic_->parameters(); }
-  void save(torch::serialize::OutputArchive& a) const override { saveCritic(*critic_, a); }
-  void load(torch::serialize::InputArchive& a) override { loadCritic(*critic_, a); }
 
  private:
-  StateCritic critic_;
   double entropyBonus_;
 };
 

@@ -134,22 +134,26 @@ EpochSummary Trainer::trainEpoch(std::ostream& progress) {
     // step's work, is shared by the K plans.
     const std::int64_t K = config_.samplesPerInstance;
     const Encoding encoding = actor_->encoder->forward(batch);
-    std::vector<const ProblemData*> samplePointers;
-    for (const ProblemData* p : pointers) samplePointers.insert(samplePointers.end(), static_cast<std::size_t>(K), p);
-    const InstanceBatch sampleBatch = K == 1 ? InstanceBatch{} : makeBatch(samplePointers, config_.model, device_);
-    const InstanceBatch& rows = K == 1 ? batch : sampleBatch;
     // Sample without gradients, then recompute every step's log-probability in one batched
     // pass: the same gradient as back-propagating through the step loop, far less autograd work.
     Rollout sampled;
     {
       torch::NoGradGuard noGrad;
-      const Encoding fixed{encoding.nodes.detach().repeat_interleave(K, 0), encoding.graph.detach().repeat_interleave(K, 0)};
-      sampled = device_.is_cpu() ? rolloutFast(actor_, rows, fixed, &rng_, /*record=*/true)
-                                 : rollout(actor_, rows, fixed, &rng_, /*record=*/true);
+      const Encoding fixed{encoding.nodes.detach(), encoding.graph.detach()};
+      if (device_.is_cpu()) {
+        sampled = rolloutFast(actor_, batch, fixed, &rng_, /*record=*/true, K);
+      } else {
+        // The batched path decodes one row per sample: the instances repeated K times.
+        std::vector<const ProblemData*> rows;
+        for (const ProblemData* p : pointers) rows.insert(rows.end(), static_cast<std::size_t>(K), p);
+        const InstanceBatch sampleBatch = K == 1 ? InstanceBatch{} : makeBatch(rows, config_.model, device_);
+        sampled = rollout(actor_, K == 1 ? batch : sampleBatch, {fixed.nodes.repeat_interleave(K, 0), fixed.graph.repeat_interleave(K, 0)},
+                          &rng_, /*record=*/true);
+      }
     }
     const Replay perStep = replay(actor_, encoding, sampled.record, K);
     const torch::Tensor logProbability = perStep.logProbability.sum(1);
-    const torch::Tensor reward = (-sampled.flightMetres / rows.scale).to(torch::kFloat32);
+    const torch::Tensor reward = (-sampled.flightMetres / batch.scale.repeat_interleave(K)).to(torch::kFloat32);
     const BaselineOutput out = baseline_->evaluate({actor_, batch, encoding, K, sampled, perStep, logProbability, reward});
 
     const bool finite = std::isfinite(out.actorLoss.item<double>()) &&
