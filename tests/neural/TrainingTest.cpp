@@ -4,10 +4,13 @@
 #include <filesystem>
 #include <sstream>
 
+#include "generate/Generator.h"
 #include "io/FileText.h"
 #include "neural/ModelFile.h"
+#include "neural/training/Baselines.h"
 #include "neural/training/Trainer.h"
 #include "system/InputError.h"
+#include "system/Random.h"
 
 namespace autowpt::neural {
 namespace {
@@ -57,6 +60,7 @@ TEST_F(TrainingTest, OneEpochResumeOneEpochEqualsTwoEpochsStraight) {
   for (const std::string& trainer : {std::string("tenma"), std::string("a2c")}) {
     TrainingConfig config = smoke();
     config.trainer = trainer;
+    config.lrWarmupSteps = 3;  // the warm-up runs on past the first epoch (2 steps)
     std::ostringstream progress;
     Trainer straight(config, out(trainer + "-straight"), torch::kCPU, false);
     straight.run(progress);
@@ -109,6 +113,64 @@ TEST_F(TrainingTest, InitModelStartsFromATrainedModelsWeights) {
   EXPECT_THROW(Trainer(config, out("fourth"), torch::kCPU, false), InputError);
 }
 
+TEST_F(TrainingTest, WarmUpRampsTheActorsFirstSteps) {
+  TrainingConfig config = smoke();
+  config.epochs = 1;
+  config.poolSize = config.batchSize;  // one step
+  auto largestMove = [&](int warmup, const std::string& name) {
+    config.lrWarmupSteps = warmup;
+    std::ostringstream progress;
+    Trainer run(config, out(name), torch::kCPU, false);
+    std::vector<torch::Tensor> before;
+    for (const auto& p : run.model()->parameters()) before.push_back(p.detach().clone());
+    run.run(progress);
+    double most = 0.0;
+    const auto after = run.model()->parameters();
+    for (std::size_t i = 0; i < before.size(); ++i) most = std::max(most, (after[i] - before[i]).abs().max().item<double>());
+    return most;
+  };
+  const double full = largestMove(0, "none");
+  const double ramped = largestMove(1000, "ramped");
+  EXPECT_GT(full, 0.5 * config.actorLr);  // Adam's first step moves weights by about lr
+  EXPECT_LT(ramped, 0.01 * full);         // lr / 1000 on the first of 1000 warm-up steps
+  EXPECT_GT(ramped, 0.0);
+}
+
+TEST(TenmaBaseline, StartsAtTheRealRewardOfTheGreedyPlan) {
+  // Q_φ starts at 0: before any critic step the baseline is R_greedy itself (the paper's), so a
+  // fresh critic cannot bias the first advantages of a trained actor.
+  TrainingConfig config = readTrainingConfig(io::readTextFile(AUTOWPT_SOURCE_DIR "/configs/smoke.json"), "smoke.json");
+  torch::manual_seed(7);
+  AtomModel actor(config.model);
+  std::vector<Scenario> scenarios;
+  for (std::uint64_t k = 0; k < 3; ++k) {
+    auto settings = generate::paperPreset();
+    settings.n = 6 + 3 * k;
+    scenarios.push_back(generate::generateScenario(settings, 40 + k));
+  }
+  std::vector<ProblemData> problems(scenarios.begin(), scenarios.end());
+  std::vector<const ProblemData*> pointers;
+  for (const auto& p : problems) pointers.push_back(&p);
+  const InstanceBatch batch = makeBatch(pointers, config.model, torch::kCPU);
+  const Encoding encoding = actor->encoder->forward(batch);
+  const std::int64_t K = 2;
+  Rng rng(3);
+  Rollout sampled, greedy;
+  {
+    torch::NoGradGuard noGrad;
+    sampled = rolloutFast(actor, batch, encoding, &rng, true, K);
+    greedy = rolloutFast(actor, batch, encoding, nullptr);
+  }
+  const Replay steps = replay(actor, encoding, sampled.record, K);
+  const torch::Tensor logProbability = steps.logProbability.sum(1);
+  const torch::Tensor reward = (-sampled.flightMetres / batch.scale.repeat_interleave(K)).to(torch::kFloat32);
+  const auto baseline = makeBaseline(config, torch::kCPU);
+  const BaselineOutput result = baseline->evaluate({actor, batch, encoding, K, sampled, steps, logProbability, reward});
+  const double greedyReward = (-greedy.flightMetres / batch.scale).mean().item<double>();
+  EXPECT_NEAR(result.baselineMean, greedyReward, 1e-5 * std::abs(greedyReward));
+  EXPECT_GT(result.criticLoss.item<double>(), 0.0);  // it does have a residual to learn
+}
+
 TEST_F(TrainingTest, TenmaLowersTheGreedyValidationEnergyByTenPercent) {
   TrainingConfig config;
   config.model.embeddingDim = 32;
@@ -141,6 +203,8 @@ TEST(TrainingConfig, RefusesUnknownKeysAndBadValues) {
   EXPECT_THROW(readTrainingConfig(R"({"actor_lr": -1})", "c.json"), InputError);
   EXPECT_THROW(readTrainingConfig(R"({"model": {"heads": 3}})", "c.json"), InputError);
   EXPECT_THROW(readTrainingConfig(R"({"samples_per_instance": 0})", "c.json"), InputError);
+  EXPECT_THROW(readTrainingConfig(R"({"lr_warmup_steps": -1})", "c.json"), InputError);
+  EXPECT_EQ(readTrainingConfig(writeTrainingConfig(readTrainingConfig(R"({"lr_warmup_steps": 40})", "c.json")), "again.json").lrWarmupSteps, 40);
   const TrainingConfig c = readTrainingConfig(R"({"n_min": 50})", "c.json");
   EXPECT_EQ(c.maxN, 50);
   EXPECT_EQ(readTrainingConfig(writeTrainingConfig(c), "again.json").minN, 50);

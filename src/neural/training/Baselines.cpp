@@ -56,6 +56,12 @@ class ResidualCriticImpl : public nn::Module {
     const int d = model.embeddingDim;
     hidden_ = register_module("hidden", nn::Linear(2 * d, d));
     out_ = register_module("out", nn::Linear(d, 1));
+    // Start at Q = 0, i.e. at the paper's baseline b = R_greedy. A random first guess biases
+    // every advantage alike until the critic has caught up, and when training continues from a
+    // trained actor (init_model) that bias pushed the whole policy towards randomness.
+    torch::NoGradGuard noGrad;
+    out_->weight.zero_();
+    out_->bias.zero_();
   }
   /// (B,) residual value; nodes (B, n, d), graph (B, d), padding (B, n) true where no node.
   torch::Tensor forward(const torch::Tensor& nodes, const torch::Tensor& graph, const torch::Tensor& padding) {

@@ -166,6 +166,11 @@ EpochSummary Trainer::trainEpoch(std::ostream& progress) {
         torch::nn::utils::clip_grad_norm_(baseline_->parameters(), config_.gradClip);
         criticOptimizer_->step();
       }
+      // Warm-up: a fresh Adam's first steps are full-size whatever the gradient's noise, which
+      // knocks a trained actor (init_model) off its optimum; ramping the rate avoids that.
+      const long step = static_cast<long>(epoch_) * batches + k;  // this run's step, also after --resume
+      if (step <= config_.lrWarmupSteps && config_.lrWarmupSteps > 0)
+        setLearningRate(*actorOptimizer_, s.actorLr * std::min(1.0, static_cast<double>(step + 1) / config_.lrWarmupSteps));
       actorOptimizer_->zero_grad();
       out.actorLoss.backward();
       norm = torch::nn::utils::clip_grad_norm_(actor_->parameters(), config_.gradClip);

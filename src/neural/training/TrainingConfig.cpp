@@ -23,7 +23,7 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
   const io::Json document = io::parseJson(json, source);
   const io::ObjectReader r(document, source, "");
   r.allowOnly({"model", "trainer", "preset", "overrides", "n_min", "n_max", "pool_size", "batch_size", "samples_per_instance", "epochs", "actor_lr",
-               "critic_lr", "lr_decay", "grad_clip", "ema_beta", "entropy_bonus", "critic_layers", "seed", "init_model",
+               "critic_lr", "lr_decay", "lr_warmup_steps", "grad_clip", "ema_beta", "entropy_bonus", "critic_layers", "seed", "init_model",
                "validation_size", "validation_n", "validation_seed"});
   TrainingConfig c;
   if (r.has("model")) c.model = readModelConfig(r.required("model").dump(), source + " (model)");
@@ -53,6 +53,7 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
   c.actorLr = positive(r, "actor_lr", c.actorLr, 1.0);
   c.criticLr = positive(r, "critic_lr", c.criticLr, 1.0);
   c.lrDecay = positive(r, "lr_decay", c.lrDecay, 1.0);
+  c.lrWarmupSteps = r.integerIn("lr_warmup_steps", c.lrWarmupSteps, 0, 100'000'000);
   c.gradClip = positive(r, "grad_clip", c.gradClip, 1e6);
   c.emaBeta = positive(r, "ema_beta", c.emaBeta, 1.0);
   if (auto e = r.optionalNumber("entropy_bonus")) {
@@ -83,6 +84,7 @@ std::string writeTrainingConfig(const TrainingConfig& c) {
   j["actor_lr"] = c.actorLr;
   j["critic_lr"] = c.criticLr;
   j["lr_decay"] = c.lrDecay;
+  j["lr_warmup_steps"] = c.lrWarmupSteps;
   j["grad_clip"] = c.gradClip;
   j["ema_beta"] = c.emaBeta;
   j["entropy_bonus"] = c.entropyBonus;

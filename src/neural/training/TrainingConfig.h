@@ -22,6 +22,7 @@ struct TrainingConfig {
   double actorLr = 1e-5;
   double criticLr = 1e-3;
   double lrDecay = 0.98;                 ///< per epoch, both learning rates
+  int lrWarmupSteps = 0;                 ///< actor lr ramps up linearly over the run's first steps (0: none)
   double gradClip = 1.0;                 ///< gradient norm clip
   double emaBeta = 0.8;                  ///< reinforce baseline smoothing
   double entropyBonus = 0.01;            ///< a2c
