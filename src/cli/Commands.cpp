@@ -63,6 +63,12 @@ int runModelInit(const ModelInitArgs& args) {
   return 0;
 }
 
+int runModelAverage(const ModelAverageArgs& args) {
+  neuralApi().averageModelFiles(args.inputs, args.output);
+  std::cout << fmt::format("{}: mean of the weights of {} models written\n", args.output, args.inputs.size());
+  return 0;
+}
+
 int runTrain(const neural::TrainOptions& args) {
   if (!args.resume && args.configPath.empty()) throw InputError("--config", "", "", "is required (unless --resume)");
   neuralApi().trainModel(args);

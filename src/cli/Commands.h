@@ -61,6 +61,12 @@ struct ModelInitArgs {
 };
 int runModelInit(const ModelInitArgs& args);
 
+struct ModelAverageArgs {
+  std::vector<std::string> inputs;
+  std::string output;
+};
+int runModelAverage(const ModelAverageArgs& args);
+
 /// Training and evaluation take the neural part's own option structs (its header is torch-free).
 int runTrain(const neural::TrainOptions& args);
 int runEval(const neural::EvalOptions& args);

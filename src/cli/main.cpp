@@ -70,6 +70,10 @@ int main(int argc, char** argv) {
   init->add_option("--config", modelInit.config, "Model config JSON (default: SPEC §3)");
   init->add_option("--seed", modelInit.seed, "Random seed")->capture_default_str();
   init->add_option("-o,--output", modelInit.output, "Model file to write")->required();
+  ModelAverageArgs modelAverage;
+  auto* average = model->add_subcommand("average", "Write the mean of the weights of models with one config (a model soup)");
+  average->add_option("models", modelAverage.inputs, "Two or more model files")->required()->expected(2, -1);
+  average->add_option("-o,--output", modelAverage.output, "Model file to write")->required();
 
   autowpt::neural::TrainOptions train;
   auto* tr = app.add_subcommand("train", "Train an ATOM model (SPEC §4)");
@@ -112,6 +116,7 @@ int main(int argc, char** argv) {
     }
     if (ve->parsed()) return runVerify(verify);
     if (init->parsed()) return runModelInit(modelInit);
+    if (average->parsed()) return runModelAverage(modelAverage);
     if (tr->parsed()) return runTrain(train);
     if (ev->parsed()) return runEval(eval);
   } catch (const autowpt::InputError& error) {

@@ -50,6 +50,23 @@ void writeInitialModel(const std::string& configPath, std::uint64_t seed, const 
   saveModel(model, output);
 }
 
+void averageModelFiles(const std::vector<std::string>& inputs, const std::string& output) {
+  if (inputs.size() < 2) throw InputError("model average", "", std::to_string(inputs.size()), "needs at least two model files");
+  torch::NoGradGuard noGrad;
+  AtomModel mean = loadModel(inputs.front(), torch::kCPU);
+  const std::string config = writeModelConfig(mean->config());
+  auto sum = mean->named_parameters();
+  for (std::size_t k = 1; k < inputs.size(); ++k) {
+    AtomModel model = loadModel(inputs[k], torch::kCPU);
+    if (writeModelConfig(model->config()) != config)
+      throw InputError(inputs[k], "autowpt.config", "", fmt::format("differs from the model config of {}", inputs.front()));
+    const auto weights = model->named_parameters();
+    for (auto& p : sum) p.value().add_(*weights.find(p.key()));
+  }
+  for (auto& p : sum) p.value().div_(static_cast<double>(inputs.size()));
+  saveModel(mean, output);
+}
+
 void trainModel(const TrainOptions& options) {
   const torch::Device device = deviceFor(options.device);
   if (options.threads > 0) torch::set_num_threads(options.threads);

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "system/Plan.h"
 
@@ -22,6 +23,11 @@ Plan planWithAtom(const ProblemData& problem, const AtomPlanOptions& options);
 
 /// Writes a randomly initialised model (config from `configPath`, or the SPEC §3 defaults).
 void writeInitialModel(const std::string& configPath, std::uint64_t seed, const std::string& output);
+
+/// `autowpt model average`: the element-wise mean of the weights of models with one config (a
+/// "model soup": runs fine-tuned from one ancestor usually average to a model better than each).
+/// Throws InputError naming a file that does not load or whose config differs from the first's.
+void averageModelFiles(const std::vector<std::string>& inputs, const std::string& output);
 
 struct TrainOptions {
   std::string configPath;
@@ -54,6 +60,7 @@ struct NeuralApi {
   void (*writeInitialModel)(const std::string&, std::uint64_t, const std::string&);
   void (*trainModel)(const TrainOptions&);
   void (*evaluateModelFile)(const EvalOptions&);
+  void (*averageModelFiles)(const std::vector<std::string>&, const std::string&);
 };
 
 }  // namespace autowpt::neural

@@ -4,6 +4,7 @@
 
 extern "C" const autowpt::neural::NeuralApi* autowpt_neural_api() {
   static const autowpt::neural::NeuralApi api{&autowpt::neural::planWithAtom, &autowpt::neural::writeInitialModel,
-                                              &autowpt::neural::trainModel, &autowpt::neural::evaluateModelFile};
+                                              &autowpt::neural::trainModel, &autowpt::neural::evaluateModelFile,
+                                              &autowpt::neural::averageModelFiles};
   return &api;
 }

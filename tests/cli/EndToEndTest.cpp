@@ -159,6 +159,17 @@ TEST(EndToEndAtom, InitialisedModelPlansVerifiedPlans) {
   ASSERT_EQ(runCli({"generate", "--n", "60", "--seed", "4", "-o", scenarioFile}).exitCode, 0);
   const CliResult init = runCli({"model", "init", "--seed", "3", "-o", model});
   ASSERT_EQ(init.exitCode, 0) << init.err;
+  // The mean of a model and itself is that model: it plans the same.
+  const std::string soup = dir.file("soup.pt");
+  const CliResult average = runCli({"model", "average", model, model, "-o", soup});
+  ASSERT_EQ(average.exitCode, 0) << average.err;
+  auto plannedWith = [&](const std::string& file) {
+    const CliResult r = runCli({"plan", scenarioFile, "--solver", "atom", "--model", file, "--threads", "1", "-o", planFile});
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    json plan = json::parse(slurp(planFile));
+    return plan["routes"].dump();
+  };
+  EXPECT_EQ(plannedWith(soup), plannedWith(model));
   for (const char* decode : {"greedy", "sample:8", "aug", "aug:2"}) {
     const CliResult r = runCli({"plan", scenarioFile, "--solver", "atom", "--model", model, "--decode", decode,
                                 "--threads", "1", "-o", planFile});
@@ -183,6 +194,8 @@ TEST(EndToEndAtom, BadModelFilesAndOptionsGiveExitCodeTwo) {
       {"plan", scenarioFile, "--solver", "atom", "--model", model, "--decode", "beam:3"},
       {"plan", scenarioFile, "--solver", "atom", "--model", model, "--device", "tpu"},
       {"model", "init", "--config", dir.file("config.json"), "-o", dir.file("x.pt")},
+      {"model", "average", model, dir.file("none.pt"), "-o", dir.file("y.pt")},
+      {"model", "average", model, "-o", dir.file("y.pt")},
   };
   for (const auto& args : mistakes) {
     const CliResult r = runCli(args);

@@ -8,6 +8,7 @@
 #include "neural/Decoding.h"
 #include "neural/FastDecoder.h"
 #include "neural/ModelFile.h"
+#include "neural/NeuralPlanner.h"
 #include "system/InputError.h"
 #include "system/Random.h"
 #include "system/Verifier.h"
@@ -454,6 +455,30 @@ TEST_F(ModelFileTest, RefusesTruncatedForeignAndMismatchedFiles) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("is not supported"), std::string::npos) << e.what();
   }
+}
+
+TEST_F(ModelFileTest, AveragingWeightsGivesTheirMeanAndRefusesOtherConfigs) {
+  torch::manual_seed(5);
+  AtomModel a(smallConfig()), b(smallConfig()), c(smallConfig());
+  saveModel(a, file("a.pt"));
+  saveModel(b, file("b.pt"));
+  saveModel(c, file("c.pt"));
+  averageModelFiles({file("a.pt"), file("b.pt"), file("c.pt")}, file("mean.pt"));
+  const AtomModel mean = loadModel(file("mean.pt"), torch::kCPU);
+  EXPECT_EQ(mean->config(), smallConfig());
+  const auto pa = a->named_parameters(), pb = b->named_parameters(), pc = c->named_parameters();
+  for (const auto& p : mean->named_parameters()) {
+    const torch::Tensor expected = (*pa.find(p.key()) + *pb.find(p.key()) + *pc.find(p.key())) / 3.0;
+    EXPECT_TRUE(torch::allclose(p.value(), expected, 1e-6, 1e-7)) << p.key();
+  }
+  ModelConfig other = smallConfig();
+  other.embeddingDim = 16;
+  AtomModel d(other);
+  saveModel(d, file("d.pt"));
+  EXPECT_THROW(averageModelFiles({file("a.pt"), file("d.pt")}, file("bad.pt")), InputError);
+  EXPECT_THROW(averageModelFiles({file("a.pt"), file("missing.pt")}, file("bad.pt")), InputError);
+  EXPECT_THROW(averageModelFiles({file("a.pt")}, file("bad.pt")), InputError);
+  EXPECT_FALSE(std::filesystem::exists(file("bad.pt")));
 }
 
 }  // namespace
