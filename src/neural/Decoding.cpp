@@ -97,16 +97,16 @@ Rollout rolloutFast(AtomModel& model, const InstanceBatch& batch, const Encoding
   torch::NoGradGuard noGrad;
   const DecoderCache cache = model->decoder->precompute(encoding.nodes);
   const std::int64_t K = samplesPerInstance, rows = batch.batchSize * K, n = batch.nodes;
-  auto instanceOf = [&](std::int64_t row) { return static_cast<std::size_t>(row / K); };
+  auto instanceOf = [&](std::int64_t row) { return row / K; };
+  auto sizeOf = [&](std::int64_t row) { return batch.sizes[static_cast<std::size_t>(instanceOf(row))]; };
   Rollout result;
   result.flightMetres = torch::zeros({rows}, torch::kFloat64);
   std::vector<RowTrace> traces(static_cast<std::size_t>(record ? rows : 0));
   for (std::int64_t row = 0; row < rows; ++row) {
-    const auto b = static_cast<std::int64_t>(instanceOf(row));
     double flown = 0.0;
-    result.plans.push_back(batch.sizes[instanceOf(row)] == 0
+    result.plans.push_back(sizeOf(row) == 0
                                ? Plan{}
-                               : decodeRowFast(model, batch, encoding, cache, b, rng, &flown,
+                               : decodeRowFast(model, batch, encoding, cache, instanceOf(row), rng, &flown,
                                                record ? &traces[static_cast<std::size_t>(row)] : nullptr));
     result.flightMetres[row] = flown;
   }
@@ -131,7 +131,7 @@ Rollout rolloutFast(AtomModel& model, const InstanceBatch& batch, const Encoding
     auto active = r.active.accessor<bool, 2>();
     for (std::int64_t row = 0; row < rows; ++row) {
       const RowTrace& t = traces[static_cast<std::size_t>(row)];
-      const auto rowNodes = static_cast<std::size_t>(batch.sizes[instanceOf(row)] + 1);
+      const auto rowNodes = static_cast<std::size_t>(sizeOf(row) + 1);
       for (std::size_t k = 0; k < t.action.size(); ++k) {
         const auto step = static_cast<std::int64_t>(k);
         current[row][step] = t.current[k];

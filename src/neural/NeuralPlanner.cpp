@@ -54,11 +54,10 @@ void averageModelFiles(const std::vector<std::string>& inputs, const std::string
   if (inputs.size() < 2) throw InputError("model average", "", std::to_string(inputs.size()), "needs at least two model files");
   torch::NoGradGuard noGrad;
   AtomModel mean = loadModel(inputs.front(), torch::kCPU);
-  const std::string config = writeModelConfig(mean->config());
   auto sum = mean->named_parameters();
   for (std::size_t k = 1; k < inputs.size(); ++k) {
     AtomModel model = loadModel(inputs[k], torch::kCPU);
-    if (writeModelConfig(model->config()) != config)
+    if (!(model->config() == mean->config()))
       throw InputError(inputs[k], "autowpt.config", "", fmt::format("differs from the model config of {}", inputs.front()));
     const auto weights = model->named_parameters();
     for (auto& p : sum) p.value().add_(*weights.find(p.key()));

@@ -136,10 +136,10 @@ TEST_F(TrainingTest, WarmUpRampsTheActorsFirstSteps) {
   EXPECT_GT(ramped, 0.0);
 }
 
-TEST(TenmaBaseline, StartsAtTheRealRewardOfTheGreedyPlan) {
+TEST_F(TrainingTest, TenmasBaselineStartsAtTheRealRewardOfTheGreedyPlan) {
   // Q_φ starts at 0: before any critic step the baseline is R_greedy itself (the paper's), so a
   // fresh critic cannot bias the first advantages of a trained actor.
-  TrainingConfig config = readTrainingConfig(io::readTextFile(AUTOWPT_SOURCE_DIR "/configs/smoke.json"), "smoke.json");
+  const TrainingConfig config = smoke();
   torch::manual_seed(7);
   AtomModel actor(config.model);
   std::vector<Scenario> scenarios;

@@ -112,7 +112,6 @@ EpochSummary Trainer::trainEpoch(std::ostream& progress) {
   s.epoch = epoch_ + 1;
   const double decay = std::pow(config_.lrDecay, epoch_);
   s.actorLr = config_.actorLr * decay;
-  setLearningRate(*actorOptimizer_, s.actorLr);
   if (criticOptimizer_) setLearningRate(*criticOptimizer_, config_.criticLr * decay);
   actor_->train();
 
@@ -120,6 +119,12 @@ EpochSummary Trainer::trainEpoch(std::ostream& progress) {
   const bool terminal = ::isatty(STDOUT_FILENO) && &progress == &std::cout;
   int steps = 0;
   for (int k = 0; k < batches; ++k) {
+    // The actor's rate: the epoch's decayed rate, ramped up over the run's first steps. A fresh
+    // Adam's first steps are full-size whatever the gradient's noise, which knocks a trained
+    // actor (init_model) off its optimum. The step index is this run's, also after --resume.
+    const long step = static_cast<long>(epoch_) * batches + k;
+    const double warmUp = step < config_.lrWarmupSteps ? static_cast<double>(step + 1) / config_.lrWarmupSteps : 1.0;
+    setLearningRate(*actorOptimizer_, s.actorLr * warmUp);
     const int size = std::min(config_.batchSize, config_.poolSize - k * config_.batchSize);
     const int n = config_.minN + static_cast<int>(rng_.below(static_cast<std::uint64_t>(config_.maxN - config_.minN + 1)));
     const auto settings = presetWith(config_.preset, config_.overrides, n);
@@ -166,11 +171,6 @@ EpochSummary Trainer::trainEpoch(std::ostream& progress) {
         torch::nn::utils::clip_grad_norm_(baseline_->parameters(), config_.gradClip);
         criticOptimizer_->step();
       }
-      // Warm-up: a fresh Adam's first steps are full-size whatever the gradient's noise, which
-      // knocks a trained actor (init_model) off its optimum; ramping the rate avoids that.
-      const long step = static_cast<long>(epoch_) * batches + k;  // this run's step, also after --resume
-      if (step <= config_.lrWarmupSteps && config_.lrWarmupSteps > 0)
-        setLearningRate(*actorOptimizer_, s.actorLr * std::min(1.0, static_cast<double>(step + 1) / config_.lrWarmupSteps));
       actorOptimizer_->zero_grad();
       out.actorLoss.backward();
       norm = torch::nn::utils::clip_grad_norm_(actor_->parameters(), config_.gradClip);
