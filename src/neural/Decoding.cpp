@@ -1,6 +1,7 @@
 #include "neural/Decoding.h"
 
 #include <charconv>
+#include <string_view>
 #include <limits>
 
 #include "neural/FastDecoder.h"
@@ -10,13 +11,19 @@ namespace autowpt::neural {
 
 DecodeOptions parseDecode(const std::string& text) {
   DecodeOptions options;
-  std::string kind = text, count;
-  if (auto colon = text.find(':'); colon != std::string::npos) {
-    kind = text.substr(0, colon);
-    count = text.substr(colon + 1);
+  std::string mode = text;
+  constexpr std::string_view suffix = "+reencode";
+  if (mode.size() > suffix.size() && mode.ends_with(suffix)) {
+    options.reencode = true;
+    mode.resize(mode.size() - suffix.size());
+  }
+  std::string kind = mode, count;
+  if (auto colon = mode.find(':'); colon != std::string::npos) {
+    kind = mode.substr(0, colon);
+    count = mode.substr(colon + 1);
   }
   if (kind != "greedy" && kind != "sample" && kind != "aug")
-    throw InputError("--decode", "", text, "must be greedy, sample:K, aug or aug:K");
+    throw InputError("--decode", "", text, "must be greedy, sample:K, aug or aug:K, optionally followed by +reencode");
   options.augment = kind == "aug";
   if (kind == "sample" && count.empty()) throw InputError("--decode", "", text, "sample needs a count (sample:K)");
   if (kind == "greedy" && !count.empty()) throw InputError("--decode", "", text, "greedy takes no count");
@@ -172,25 +179,67 @@ Replay replay(AtomModel& model, const Encoding& encoding, const DecodeRecord& re
   return out;
 }
 
-Plan decodeBest(AtomModel& model, const ProblemData& problem, const DecodeOptions& options, torch::Device device) {
-  torch::NoGradGuard noGrad;
-  model->eval();
-  const int transforms = options.augment ? 8 : 1;
-  const int perTransform = std::max(1, options.samples);
-  std::vector<SquareTransform> views;
-  for (int t = 0; t < transforms; ++t) views.push_back(SquareTransform::fromIndex(t));
+namespace {
+
+/// Route by route (DecodeOptions::reencode): each UAV's route is the first route of a decode of
+/// the IoTDs still unserved, encoded as an instance of their own. Greedy when `rng` is null.
+Plan decodeRouteByRoute(AtomModel& model, const ProblemData& problem, SquareTransform view, Rng* rng, torch::Device device) {
+  // The IoTDs left keep the whole instance's frame, so their features do not change when the
+  // frame is their bounding box (SPEC §3): shifted to the frame's corner, in an S × S area.
+  const Scenario& whole = problem.scenario();
+  const Point origin = whole.frameOrigin();
+  const double side = whole.scaleM();
+  auto shifted = [&](Point q) { return Point{q.x - origin.x, q.y - origin.y}; };
+  Scenario rest = whole;
+  rest.area = Area{side, side};
+  rest.depot = shifted(whole.depot);
+
+  std::vector<std::size_t> left(problem.size());  // IoTDs of `problem` not served yet
+  for (std::size_t i = 0; i < left.size(); ++i) left[i] = i;
+  Plan plan;
+  while (!left.empty()) {
+    rest.iotds.clear();
+    for (std::size_t i : left) {
+      rest.iotds.push_back(whole.iotds[i]);
+      rest.iotds.back().position = shifted(whole.iotds[i].position);
+    }
+    const ProblemData restProblem(rest);
+    const InstanceBatch batch = makeBatch({&restProblem}, model->config(), device, {view});
+    const Encoding encoding = model->encoder->forward(batch);
+    const Route first = device.is_cpu()
+                            ? decodeRowFast(model, batch, encoding, model->decoder->precompute(encoding.nodes), 0, rng,
+                                            nullptr, nullptr, /*firstRouteOnly=*/true)
+                                  .routes.front()
+                            : rollout(model, batch, encoding, rng).plans.front().routes.front();
+    Route route;
+    std::vector<char> served(left.size(), 0);
+    for (std::size_t k : first.iotds) {
+      route.iotds.push_back(left[k]);
+      served[k] = 1;
+    }
+    plan.routes.push_back(std::move(route));
+    std::vector<std::size_t> next;
+    for (std::size_t k = 0; k < left.size(); ++k)
+      if (!served[k]) next.push_back(left[k]);
+    left = std::move(next);
+  }
+  return plan;
+}
+
+/// The whole instance encoded once per view; `perTransform` decodes of each view (sampled with
+/// `sampler`, else greedy), plus each view's greedy plan when sampling.
+std::vector<Plan> decodeWhole(AtomModel& model, const ProblemData& problem, const std::vector<SquareTransform>& views,
+                              int perTransform, Rng* sampler, torch::Device device) {
   // Encode each view once.
-  const InstanceBatch viewBatch = makeBatch(std::vector<const ProblemData*>(static_cast<std::size_t>(transforms), &problem),
+  const InstanceBatch viewBatch = makeBatch(std::vector<const ProblemData*>(views.size(), &problem),
                                             model->config(), device, views);
   const Encoding encoding = model->encoder->forward(viewBatch);
-  Rng rng(options.seed);
-  Rng* sampler = options.samples > 0 ? &rng : nullptr;
   std::vector<Plan> plans;
   if (device.is_cpu()) {
     // One row at a time through the allocation-free decoder, each view perTransform times
     // from the same keys: nothing is copied per sample.
     const DecoderCache cache = model->decoder->precompute(encoding.nodes);
-    for (std::int64_t t = 0; t < transforms; ++t) {
+    for (std::int64_t t = 0; t < static_cast<std::int64_t>(views.size()); ++t) {
       for (int k = 0; k < perTransform; ++k) plans.push_back(decodeRowFast(model, viewBatch, encoding, cache, t, sampler));
       // The view's greedy plan is a candidate too, so sampling is never worse than greedy.
       if (sampler) plans.push_back(decodeRowFast(model, viewBatch, encoding, cache, t, nullptr));
@@ -198,8 +247,8 @@ Plan decodeBest(AtomModel& model, const ProblemData& problem, const DecodeOption
   } else {
     // The batched path needs one row per decode.
     std::vector<SquareTransform> rows;
-    for (int t = 0; t < transforms; ++t)
-      for (int k = 0; k < perTransform; ++k) rows.push_back(views[static_cast<std::size_t>(t)]);
+    for (std::size_t t = 0; t < views.size(); ++t)
+      for (int k = 0; k < perTransform; ++k) rows.push_back(views[t]);
     const InstanceBatch batch = perTransform == 1 ? viewBatch
                                                   : makeBatch(std::vector<const ProblemData*>(rows.size(), &problem),
                                                               model->config(), device, rows);
@@ -211,6 +260,29 @@ Plan decodeBest(AtomModel& model, const ProblemData& problem, const DecodeOption
       const Rollout greedy = rollout(model, viewBatch, encoding, nullptr);
       plans.insert(plans.end(), greedy.plans.begin(), greedy.plans.end());
     }
+  }
+  return plans;
+}
+
+}  // namespace
+
+Plan decodeBest(AtomModel& model, const ProblemData& problem, const DecodeOptions& options, torch::Device device) {
+  torch::NoGradGuard noGrad;
+  model->eval();
+  const int transforms = options.augment ? 8 : 1;
+  const int perTransform = std::max(1, options.samples);
+  std::vector<SquareTransform> views;
+  for (int t = 0; t < transforms; ++t) views.push_back(SquareTransform::fromIndex(t));
+  Rng rng(options.seed);
+  Rng* sampler = options.samples > 0 ? &rng : nullptr;
+  std::vector<Plan> plans;
+  if (options.reencode) {
+    for (const SquareTransform& view : views) {
+      for (int k = 0; k < options.samples; ++k) plans.push_back(decodeRouteByRoute(model, problem, view, sampler, device));
+      plans.push_back(decodeRouteByRoute(model, problem, view, nullptr, device));
+    }
+  } else {
+    plans = decodeWhole(model, problem, views, perTransform, sampler, device);
   }
   Plan best;
   double bestEnergy = std::numeric_limits<double>::infinity();

@@ -15,10 +15,14 @@ namespace autowpt::neural {
 struct DecodeOptions {
   bool augment = false;  ///< decode all 8 symmetric transforms of the instance
   int samples = 0;       ///< 0: greedy; K: sample K plans (per transform)
+  /// Encode the IoTDs left afresh whenever a UAV is back at the depot (what is left is then a
+  /// new instance: the next UAV starts full), instead of encoding the whole instance once.
+  bool reencode = false;
   std::uint64_t seed = 1;
 };
 
-/// "greedy", "sample:K", "aug" or "aug:K"; throws InputError naming --decode otherwise.
+/// "greedy", "sample:K", "aug" or "aug:K", each optionally followed by "+reencode"; throws
+/// InputError naming --decode otherwise.
 DecodeOptions parseDecode(const std::string& text);
 
 /// What a decode saw before each of its T steps, so that its log-probabilities can be

@@ -28,7 +28,7 @@ void matTVec(const float* a, int rows, int cols, int lda, const float* x, float*
 }  // namespace
 
 Plan decodeRowFast(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, const DecoderCache& cache,
-                   std::int64_t b, Rng* rng, double* flightMetres, RowTrace* trace) {
+                   std::int64_t b, Rng* rng, double* flightMetres, RowTrace* trace, bool firstRouteOnly) {
   const ModelConfig& config = model->config();
   const std::int64_t n = batch.sizes[static_cast<std::size_t>(b)] + 1;  // nodes of this row, depot first
   const std::int64_t d = config.embeddingDim, stateDim = 2 * d + 2;
@@ -182,6 +182,10 @@ Plan decodeRowFast(AtomModel& model, const InstanceBatch& batch, const Encoding&
       plan.routes.push_back(std::move(route));
       route = Route{};
       battery = storage = 1.0;
+      if (firstRouteOnly) {
+        current = 0;
+        break;
+      }
     } else {
       battery -= flight * distance(current, choice) + hover[choice];
       storage -= data[choice];

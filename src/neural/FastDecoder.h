@@ -21,8 +21,10 @@ struct RowTrace {
 
 /// Decodes row `b` of `batch` (embeddings from `encoding`, decoder keys from `cache`); greedy
 /// when `rng` is null, else sampling. Returns the plan; `flightMetres` (optional) gets its flight
-/// length and `trace` (optional) every step. Throws if decoding gets stuck.
+/// length and `trace` (optional) every step. With `firstRouteOnly` it stops when the first UAV is
+/// back at the depot. Throws if decoding gets stuck.
 Plan decodeRowFast(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, const DecoderCache& cache,
-                   std::int64_t b, Rng* rng, double* flightMetres = nullptr, RowTrace* trace = nullptr);
+                   std::int64_t b, Rng* rng, double* flightMetres = nullptr, RowTrace* trace = nullptr,
+                   bool firstRouteOnly = false);
 
 }  // namespace autowpt::neural

@@ -183,7 +183,7 @@ TEST(AtomDecoding, EveryPlanPassesTheVerifierWithRandomWeights) {
   AtomModel model(smallConfig());
   for (std::size_t n : {0u, 1u, 2u, 10u, 100u})
     for (bool tight : {false, true})
-      for (const char* decode : {"greedy", "sample:4", "aug"}) {
+      for (const char* decode : {"greedy", "sample:4", "aug", "greedy+reencode", "sample:2+reencode"}) {
         const Scenario s = scenario(n, 20 + n, tight);
         const ProblemData p(s);
         const Plan plan = decodeBest(model, p, parseDecode(decode), torch::kCPU);
@@ -258,10 +258,70 @@ TEST(AtomDecoding, SamplingIsNeverWorseThanGreedy) {
   }
 }
 
+TEST(AtomDecoding, ReencodingDecodesEachRouteAsAFreshInstanceOfTheIotdsLeft) {
+  torch::manual_seed(13);
+  AtomModel model(smallConfig());
+  model->eval();
+  torch::NoGradGuard noGrad;
+  const Scenario s = scenario(60, 4, /*tight=*/true);
+  const ProblemData p(s);
+  const Plan whole = decodeBest(model, p, parseDecode("greedy"), torch::kCPU);
+  const Plan byRoute = decodeBest(model, p, parseDecode("greedy+reencode"), torch::kCPU);
+  ASSERT_GE(byRoute.routes.size(), 3u);
+  EXPECT_TRUE(verifyPlan(s, byRoute).ok());
+  // The first UAV sees the whole instance either way.
+  EXPECT_EQ(byRoute.routes.front(), whole.routes.front());
+  // Every later route is the first route of a greedy decode of the IoTDs still unserved.
+  std::vector<char> served(s.iotds.size(), 0);
+  for (std::size_t r = 0; r + 1 < byRoute.routes.size(); ++r) {
+    for (std::size_t i : byRoute.routes[r].iotds) served[i] = 1;
+    Scenario rest = s;
+    rest.iotds.clear();
+    std::vector<std::size_t> index;
+    for (std::size_t i = 0; i < s.iotds.size(); ++i)
+      if (!served[i]) {
+        rest.iotds.push_back(s.iotds[i]);
+        index.push_back(i);
+      }
+    const ProblemData restProblem(rest);
+    const Plan restPlan = decodeBest(model, restProblem, parseDecode("greedy"), torch::kCPU);
+    Route expected;
+    for (std::size_t k : restPlan.routes.front().iotds) expected.iotds.push_back(index[k]);
+    EXPECT_EQ(byRoute.routes[r + 1], expected) << "route " << r + 1;
+  }
+}
+
+TEST(AtomDecoding, ReencodingKeepsTheWholeInstancesFrameWithoutAnArea) {
+  // Without an area the frame is the bounding box (SPEC §3); the IoTDs left must keep the
+  // whole instance's frame, or the first UAV would see other features than plain greedy.
+  torch::manual_seed(17);
+  AtomModel model(smallConfig());
+  Scenario s = scenario(50, 8, /*tight=*/true);
+  s.area.reset();
+  s.depot = {3000.0, -2000.0};  // was (0, 0): everything moves with it, in no area
+  for (Iotd& iotd : s.iotds) iotd.position = {iotd.position.x + 3000.0, iotd.position.y - 2000.0};
+  const ProblemData p(s);
+  const Plan whole = decodeBest(model, p, parseDecode("greedy"), torch::kCPU);
+  const Plan byRoute = decodeBest(model, p, parseDecode("greedy+reencode"), torch::kCPU);
+  EXPECT_TRUE(verifyPlan(s, byRoute).ok());
+  EXPECT_EQ(byRoute.routes.front(), whole.routes.front());
+  DecodeOptions sampled = parseDecode("aug:3+reencode");
+  sampled.seed = 4;
+  EXPECT_EQ(decodeBest(model, p, sampled, torch::kCPU).routes, decodeBest(model, p, sampled, torch::kCPU).routes);
+}
+
 TEST(AtomDecoding, ParsesDecodeOptions) {
   EXPECT_EQ(parseDecode("sample:128").samples, 128);
   EXPECT_TRUE(parseDecode("aug").augment);
   EXPECT_EQ(parseDecode("aug:16").samples, 16);
+  EXPECT_FALSE(parseDecode("aug:16").reencode);
+  const DecodeOptions reencoded = parseDecode("aug:16+reencode");
+  EXPECT_TRUE(reencoded.reencode && reencoded.augment);
+  EXPECT_EQ(reencoded.samples, 16);
+  EXPECT_TRUE(parseDecode("greedy+reencode").reencode);
+  EXPECT_THROW(parseDecode("+reencode"), InputError);
+  EXPECT_THROW(parseDecode("greedy+"), InputError);
+  EXPECT_THROW(parseDecode("greedy+reencode+reencode"), InputError);
   EXPECT_THROW(parseDecode("beam"), InputError);
   EXPECT_THROW(parseDecode("sample"), InputError);
   EXPECT_THROW(parseDecode("sample:0"), InputError);
