@@ -181,51 +181,6 @@ Replay replay(AtomModel& model, const Encoding& encoding, const DecodeRecord& re
 
 namespace {
 
-/// Route by route (DecodeOptions::reencode): each UAV's route is the first route of a decode of
-/// the IoTDs still unserved, encoded as an instance of their own. Greedy when `rng` is null.
-Plan decodeRouteByRoute(AtomModel& model, const ProblemData& problem, SquareTransform view, Rng* rng, torch::Device device) {
-  // The IoTDs left keep the whole instance's frame, so their features do not change when the
-  // frame is their bounding box (SPEC §3): shifted to the frame's corner, in an S × S area.
-  const Scenario& whole = problem.scenario();
-  const Point origin = whole.frameOrigin();
-  const double side = whole.scaleM();
-  auto shifted = [&](Point q) { return Point{q.x - origin.x, q.y - origin.y}; };
-  Scenario rest = whole;
-  rest.area = Area{side, side};
-  rest.depot = shifted(whole.depot);
-
-  std::vector<std::size_t> left(problem.size());  // IoTDs of `problem` not served yet
-  for (std::size_t i = 0; i < left.size(); ++i) left[i] = i;
-  Plan plan;
-  while (!left.empty()) {
-    rest.iotds.clear();
-    for (std::size_t i : left) {
-      rest.iotds.push_back(whole.iotds[i]);
-      rest.iotds.back().position = shifted(whole.iotds[i].position);
-    }
-    const ProblemData restProblem(rest);
-    const InstanceBatch batch = makeBatch({&restProblem}, model->config(), device, {view});
-    const Encoding encoding = model->encoder->forward(batch);
-    const Route first = device.is_cpu()
-                            ? decodeRowFast(model, batch, encoding, model->decoder->precompute(encoding.nodes), 0, rng,
-                                            nullptr, nullptr, /*firstRouteOnly=*/true)
-                                  .routes.front()
-                            : rollout(model, batch, encoding, rng).plans.front().routes.front();
-    Route route;
-    std::vector<char> served(left.size(), 0);
-    for (std::size_t k : first.iotds) {
-      route.iotds.push_back(left[k]);
-      served[k] = 1;
-    }
-    plan.routes.push_back(std::move(route));
-    std::vector<std::size_t> next;
-    for (std::size_t k = 0; k < left.size(); ++k)
-      if (!served[k]) next.push_back(left[k]);
-    left = std::move(next);
-  }
-  return plan;
-}
-
 /// The whole instance encoded once per view; `perTransform` decodes of each view (sampled with
 /// `sampler`, else greedy), plus each view's greedy plan when sampling.
 std::vector<Plan> decodeWhole(AtomModel& model, const ProblemData& problem, const std::vector<SquareTransform>& views,
@@ -266,6 +221,52 @@ std::vector<Plan> decodeWhole(AtomModel& model, const ProblemData& problem, cons
 
 }  // namespace
 
+Plan decodeRouteByRoute(AtomModel& model, const ProblemData& problem, SquareTransform view, torch::Device device) {
+  torch::NoGradGuard noGrad;
+  model->eval();
+  // The IoTDs left keep the whole instance's frame, so their features do not change when the
+  // frame is their bounding box (SPEC §3): shifted to the frame's corner, in an S × S area.
+  const Scenario& whole = problem.scenario();
+  const Point origin = whole.frameOrigin();
+  const double side = whole.scaleM();
+  auto shifted = [&](Point q) { return Point{q.x - origin.x, q.y - origin.y}; };
+  Scenario rest = whole;
+  rest.area = Area{side, side};
+  rest.depot = shifted(whole.depot);
+
+  std::vector<std::size_t> left(problem.size());  // IoTDs of `problem` not served yet
+  for (std::size_t i = 0; i < left.size(); ++i) left[i] = i;
+  Plan plan;
+  while (!left.empty()) {
+    rest.iotds.clear();
+    for (std::size_t i : left) {
+      rest.iotds.push_back(whole.iotds[i]);
+      rest.iotds.back().position = shifted(whole.iotds[i].position);
+    }
+    const ProblemData restProblem(rest);
+    const InstanceBatch batch = makeBatch({&restProblem}, model->config(), device, {view});
+    const Encoding encoding = model->encoder->forward(batch);
+    const Route first = device.is_cpu()
+                            ? decodeRowFast(model, batch, encoding, model->decoder->precompute(encoding.nodes), 0, nullptr,
+                                            nullptr, nullptr, /*firstRouteOnly=*/true)
+                                  .routes.front()
+                            
+                            : rollout(model, batch, encoding, nullptr).plans.front().routes.front();
+    Route route;
+    std::vector<char> served(left.size(), 0);
+    for (std::size_t k : first.iotds) {
+      route.iotds.push_back(left[k]);
+      served[k] = 1;
+    }
+    plan.routes.push_back(std::move(route));
+    std::vector<std::size_t> next;
+    for (std::size_t k = 0; k < left.size(); ++k)
+      if (!served[k]) next.push_back(left[k]);
+    left = std::move(next);
+  }
+  return plan;
+}
+
 Plan decodeBest(AtomModel& model, const ProblemData& problem, const DecodeOptions& options, torch::Device device) {
   torch::NoGradGuard noGrad;
   model->eval();
@@ -275,15 +276,9 @@ Plan decodeBest(AtomModel& model, const ProblemData& problem, const DecodeOption
   for (int t = 0; t < transforms; ++t) views.push_back(SquareTransform::fromIndex(t));
   Rng rng(options.seed);
   Rng* sampler = options.samples > 0 ? &rng : nullptr;
-  std::vector<Plan> plans;
-  if (options.reencode) {
-    for (const SquareTransform& view : views) {
-      for (int k = 0; k < options.samples; ++k) plans.push_back(decodeRouteByRoute(model, problem, view, sampler, device));
-      plans.push_back(decodeRouteByRoute(model, problem, view, nullptr, device));
-    }
-  } else {
-    plans = decodeWhole(model, problem, views, perTransform, sampler, device);
-  }
+  std::vector<Plan> plans = decodeWhole(model, problem, views, perTransform, sampler, device);
+  if (options.reencode)  // candidates too, so +reencode is never worse
+    for (const SquareTransform& view : views) plans.push_back(decodeRouteByRoute(model, problem, view, device));
   Plan best;
   double bestEnergy = std::numeric_limits<double>::infinity();
   for (const Plan& plan : plans) {

@@ -15,8 +15,8 @@ namespace autowpt::neural {
 struct DecodeOptions {
   bool augment = false;  ///< decode all 8 symmetric transforms of the instance
   int samples = 0;       ///< 0: greedy; K: sample K plans (per transform)
-  /// Encode the IoTDs left afresh whenever a UAV is back at the depot (what is left is then a
-  /// new instance: the next UAV starts full), instead of encoding the whole instance once.
+  /// Each view's greedy plan is also decoded route by route (decodeRouteByRoute) and joins the
+  /// candidates.
   bool reencode = false;
   std::uint64_t seed = 1;
 };
@@ -69,6 +69,12 @@ struct Replay {
 /// With `rowsPerInstance` = K, the record's rows are K decodes of each instance of `encoding`
 /// (row b·K + k), and the keys are projected once per instance.
 Replay replay(AtomModel& model, const Encoding& encoding, const DecodeRecord& record, std::int64_t rowsPerInstance = 1);
+
+/// Greedy, route by route: after each return to the depot the IoTDs left are a new instance (the
+/// next UAV starts full), so each UAV's route is the first route of a greedy decode of the IoTDs
+/// still unserved, encoded afresh in the whole instance's frame (the first route is plain
+/// greedy's). One encoding per UAV.
+Plan decodeRouteByRoute(AtomModel& model, const ProblemData& problem, SquareTransform view, torch::Device device);
 
 /// Plans one instance with the chosen strategy, without gradients. With sampling, each view's
 /// greedy plan joins the candidates, so `sample:K` and `aug:K` are never worse than greedy and aug.

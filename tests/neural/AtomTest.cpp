@@ -266,7 +266,7 @@ TEST(AtomDecoding, ReencodingDecodesEachRouteAsAFreshInstanceOfTheIotdsLeft) {
   const Scenario s = scenario(60, 4, /*tight=*/true);
   const ProblemData p(s);
   const Plan whole = decodeBest(model, p, parseDecode("greedy"), torch::kCPU);
-  const Plan byRoute = decodeBest(model, p, parseDecode("greedy+reencode"), torch::kCPU);
+  const Plan byRoute = decodeRouteByRoute(model, p, SquareTransform{}, torch::kCPU);
   ASSERT_GE(byRoute.routes.size(), 3u);
   EXPECT_TRUE(verifyPlan(s, byRoute).ok());
   // The first UAV sees the whole instance either way.
@@ -302,9 +302,25 @@ TEST(AtomDecoding, ReencodingKeepsTheWholeInstancesFrameWithoutAnArea) {
   for (Iotd& iotd : s.iotds) iotd.position = {iotd.position.x + 3000.0, iotd.position.y - 2000.0};
   const ProblemData p(s);
   const Plan whole = decodeBest(model, p, parseDecode("greedy"), torch::kCPU);
-  const Plan byRoute = decodeBest(model, p, parseDecode("greedy+reencode"), torch::kCPU);
+  const Plan byRoute = decodeRouteByRoute(model, p, SquareTransform{}, torch::kCPU);
   EXPECT_TRUE(verifyPlan(s, byRoute).ok());
   EXPECT_EQ(byRoute.routes.front(), whole.routes.front());
+}
+
+TEST(AtomDecoding, ReencodingIsNeverWorseAndFollowsTheSeed) {
+  // +reencode adds each view's route-by-route plan to the candidates.
+  torch::manual_seed(19);
+  AtomModel model(smallConfig());
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    const Scenario s = scenario(30 + 10 * seed, seed, /*tight=*/true);
+    const ProblemData p(s);
+    auto energy = [&](const char* decode) { return evaluatePlan(p, decodeBest(model, p, parseDecode(decode), torch::kCPU)).totalEnergyJ; };
+    EXPECT_LE(energy("greedy+reencode"), energy("greedy")) << seed;
+    EXPECT_LE(energy("greedy+reencode"), evaluatePlan(p, decodeRouteByRoute(model, p, SquareTransform{}, torch::kCPU)).totalEnergyJ) << seed;
+    EXPECT_LE(energy("aug:2+reencode"), energy("aug:2")) << seed;
+  }
+  const Scenario s = scenario(40, 9, /*tight=*/true);
+  const ProblemData p(s);
   DecodeOptions sampled = parseDecode("aug:3+reencode");
   sampled.seed = 4;
   EXPECT_EQ(decodeBest(model, p, sampled, torch::kCPU).routes, decodeBest(model, p, sampled, torch::kCPU).routes);
