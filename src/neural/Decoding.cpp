@@ -1,8 +1,8 @@
 #include "neural/Decoding.h"
 
 #include <charconv>
-#include <string_view>
 #include <limits>
+#include <string_view>
 
 #include "neural/FastDecoder.h"
 #include "system/InputError.h"
@@ -250,7 +250,6 @@ Plan decodeRouteByRoute(AtomModel& model, const ProblemData& problem, SquareTran
                             ? decodeRowFast(model, batch, encoding, model->decoder->precompute(encoding.nodes), 0, nullptr,
                                             nullptr, nullptr, /*firstRouteOnly=*/true)
                                   .routes.front()
-                            
                             : rollout(model, batch, encoding, nullptr).plans.front().routes.front();
     Route route;
     std::vector<char> served(left.size(), 0);

@@ -77,7 +77,8 @@ Replay replay(AtomModel& model, const Encoding& encoding, const DecodeRecord& re
 Plan decodeRouteByRoute(AtomModel& model, const ProblemData& problem, SquareTransform view, torch::Device device);
 
 /// Plans one instance with the chosen strategy, without gradients. With sampling, each view's
-/// greedy plan joins the candidates, so `sample:K` and `aug:K` are never worse than greedy and aug.
+/// greedy plan joins the candidates, so `sample:K` and `aug:K` are never worse than greedy and aug;
+/// with `reencode` each view's decodeRouteByRoute plan joins them too.
 Plan decodeBest(AtomModel& model, const ProblemData& problem, const DecodeOptions& options, torch::Device device);
 
 }  // namespace autowpt::neural
