@@ -181,15 +181,21 @@ Replay replay(AtomModel& model, const Encoding& encoding, const DecodeRecord& re
 
 namespace {
 
+struct Candidates {
+  std::vector<Plan> plans;
+  std::vector<std::size_t> greedyOfView;  ///< index in `plans` of each view's greedy plan
+};
+
 /// The whole instance encoded once per view; `perTransform` decodes of each view (sampled with
 /// `sampler`, else greedy), plus each view's greedy plan when sampling.
-std::vector<Plan> decodeWhole(AtomModel& model, const ProblemData& problem, const std::vector<SquareTransform>& views,
-                              int perTransform, Rng* sampler, torch::Device device) {
+Candidates decodeWhole(AtomModel& model, const ProblemData& problem, const std::vector<SquareTransform>& views,
+                       int perTransform, Rng* sampler, torch::Device device) {
   // Encode each view once.
   const InstanceBatch viewBatch = makeBatch(std::vector<const ProblemData*>(views.size(), &problem),
                                             model->config(), device, views);
   const Encoding encoding = model->encoder->forward(viewBatch);
-  std::vector<Plan> plans;
+  Candidates out;
+  std::vector<Plan>& plans = out.plans;
   if (device.is_cpu()) {
     // One row at a time through the allocation-free decoder, each view perTransform times
     // from the same keys: nothing is copied per sample.
@@ -198,6 +204,7 @@ std::vector<Plan> decodeWhole(AtomModel& model, const ProblemData& problem, cons
       for (int k = 0; k < perTransform; ++k) plans.push_back(decodeRowFast(model, viewBatch, encoding, cache, t, sampler));
       // The view's greedy plan is a candidate too, so sampling is never worse than greedy.
       if (sampler) plans.push_back(decodeRowFast(model, viewBatch, encoding, cache, t, nullptr));
+      out.greedyOfView.push_back(plans.size() - 1);
     }
   } else {
     // The batched path needs one row per decode.
@@ -215,13 +222,15 @@ std::vector<Plan> decodeWhole(AtomModel& model, const ProblemData& problem, cons
       const Rollout greedy = rollout(model, viewBatch, encoding, nullptr);
       plans.insert(plans.end(), greedy.plans.begin(), greedy.plans.end());
     }
+    for (std::size_t t = 0; t < views.size(); ++t) out.greedyOfView.push_back(plans.size() - views.size() + t);
   }
-  return plans;
+  return out;
 }
 
 }  // namespace
 
-Plan decodeRouteByRoute(AtomModel& model, const ProblemData& problem, SquareTransform view, torch::Device device) {
+Plan decodeRouteByRoute(AtomModel& model, const ProblemData& problem, SquareTransform view, torch::Device device,
+                        const Route* firstRoute) {
   torch::NoGradGuard noGrad;
   model->eval();
   // The IoTDs left keep the whole instance's frame, so their features do not change when the
@@ -237,6 +246,19 @@ Plan decodeRouteByRoute(AtomModel& model, const ProblemData& problem, SquareTran
   std::vector<std::size_t> left(problem.size());  // IoTDs of `problem` not served yet
   for (std::size_t i = 0; i < left.size(); ++i) left[i] = i;
   Plan plan;
+  auto serve = [&](const Route& route) {  // route: indices into `left`
+    plan.routes.emplace_back();
+    std::vector<char> served(left.size(), 0);
+    for (std::size_t k : route.iotds) {
+      plan.routes.back().iotds.push_back(left[k]);
+      served[k] = 1;
+    }
+    std::vector<std::size_t> next;
+    for (std::size_t k = 0; k < left.size(); ++k)
+      if (!served[k]) next.push_back(left[k]);
+    left = std::move(next);
+  };
+  if (firstRoute && !left.empty()) serve(*firstRoute);  // `left` is still every IoTD
   while (!left.empty()) {
     rest.iotds.clear();
     for (std::size_t i : left) {
@@ -246,22 +268,11 @@ Plan decodeRouteByRoute(AtomModel& model, const ProblemData& problem, SquareTran
     const ProblemData restProblem(rest);
     const InstanceBatch batch = makeBatch({&restProblem}, model->config(), device, {view});
     const Encoding encoding = model->encoder->forward(batch);
-    const Route first = device.is_cpu()
-                            ? decodeRowFast(model, batch, encoding, model->decoder->precompute(encoding.nodes), 0, nullptr,
-                                            nullptr, nullptr, /*firstRouteOnly=*/true)
-                                  .routes.front()
-                            : rollout(model, batch, encoding, nullptr).plans.front().routes.front();
-    Route route;
-    std::vector<char> served(left.size(), 0);
-    for (std::size_t k : first.iotds) {
-      route.iotds.push_back(left[k]);
-      served[k] = 1;
-    }
-    plan.routes.push_back(std::move(route));
-    std::vector<std::size_t> next;
-    for (std::size_t k = 0; k < left.size(); ++k)
-      if (!served[k]) next.push_back(left[k]);
-    left = std::move(next);
+    // The batched path has no early stop: it decodes the rest whole and keeps the first route.
+    serve(device.is_cpu() ? decodeRowFast(model, batch, encoding, model->decoder->precompute(encoding.nodes), 0, nullptr,
+                                          nullptr, nullptr, /*firstRouteOnly=*/true)
+                                .routes.front()
+                          : rollout(model, batch, encoding, nullptr).plans.front().routes.front());
   }
   return plan;
 }
@@ -275,9 +286,16 @@ Plan decodeBest(AtomModel& model, const ProblemData& problem, const DecodeOption
   for (int t = 0; t < transforms; ++t) views.push_back(SquareTransform::fromIndex(t));
   Rng rng(options.seed);
   Rng* sampler = options.samples > 0 ? &rng : nullptr;
-  std::vector<Plan> plans = decodeWhole(model, problem, views, perTransform, sampler, device);
+  Candidates candidates = decodeWhole(model, problem, views, perTransform, sampler, device);
+  std::vector<Plan>& plans = candidates.plans;
   if (options.reencode)  // candidates too, so +reencode is never worse
-    for (const SquareTransform& view : views) plans.push_back(decodeRouteByRoute(model, problem, view, device));
+    for (std::size_t t = 0; t < views.size(); ++t) {
+      // Its first route is the view's greedy one (the first UAV sees the whole instance).
+      const Plan& greedy = plans[candidates.greedyOfView[t]];
+      const Route* first = greedy.routes.empty() ? nullptr : &greedy.routes.front();
+      Plan byRoute = decodeRouteByRoute(model, problem, views[t], device, first);
+      plans.push_back(std::move(byRoute));
+    }
   Plan best;
   double bestEnergy = std::numeric_limits<double>::infinity();
   for (const Plan& plan : plans) {

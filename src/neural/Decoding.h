@@ -73,8 +73,10 @@ Replay replay(AtomModel& model, const Encoding& encoding, const DecodeRecord& re
 /// Greedy, route by route: after each return to the depot the IoTDs left are a new instance (the
 /// next UAV starts full), so each UAV's route is the first route of a greedy decode of the IoTDs
 /// still unserved, encoded afresh in the whole instance's frame (the first route is plain
-/// greedy's). One encoding per UAV.
-Plan decodeRouteByRoute(AtomModel& model, const ProblemData& problem, SquareTransform view, torch::Device device);
+/// greedy's). One encoding per UAV; `firstRoute`, the first route of the view's greedy plan when
+/// the caller has it, saves the first.
+Plan decodeRouteByRoute(AtomModel& model, const ProblemData& problem, SquareTransform view, torch::Device device,
+                        const Route* firstRoute = nullptr);
 
 /// Plans one instance with the chosen strategy, without gradients. With sampling, each view's
 /// greedy plan joins the candidates, so `sample:K` and `aug:K` are never worse than greedy and aug;

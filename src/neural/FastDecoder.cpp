@@ -182,10 +182,7 @@ Plan decodeRowFast(AtomModel& model, const InstanceBatch& batch, const Encoding&
       plan.routes.push_back(std::move(route));
       route = Route{};
       battery = storage = 1.0;
-      if (firstRouteOnly) {
-        current = 0;
-        break;
-      }
+      if (firstRouteOnly) break;
     } else {
       battery -= flight * distance(current, choice) + hover[choice];
       storage -= data[choice];

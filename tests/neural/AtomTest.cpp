@@ -271,6 +271,8 @@ TEST(AtomDecoding, ReencodingDecodesEachRouteAsAFreshInstanceOfTheIotdsLeft) {
   EXPECT_TRUE(verifyPlan(s, byRoute).ok());
   // The first UAV sees the whole instance either way.
   EXPECT_EQ(byRoute.routes.front(), whole.routes.front());
+  // So the greedy plan's first route may be handed over instead of decoded again.
+  EXPECT_EQ(decodeRouteByRoute(model, p, SquareTransform{}, torch::kCPU, &whole.routes.front()).routes, byRoute.routes);
   // Every later route is the first route of a greedy decode of the IoTDs still unserved.
   std::vector<char> served(s.iotds.size(), 0);
   for (std::size_t r = 0; r + 1 < byRoute.routes.size(); ++r) {
