@@ -27,6 +27,7 @@ gtest_discover_tests(autowpt_core_tests PROPERTIES LABELS "core" DISCOVERY_TIMEO
 add_executable(autowpt_cli_tests
   cli/BadInputTest.cpp
   cli/EndToEndTest.cpp
+  cli/OutputSafetyTest.cpp
 )
 target_include_directories(autowpt_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(autowpt_cli_tests PRIVATE autowpt_core GTest::gtest_main autowpt_warnings)

@@ -24,13 +24,8 @@ namespace autowpt::cli {
 
 namespace {
 
-void writeOutput(const std::string& path, const std::string& text) {
-  if (path.empty() || path == "-") {
-    std::cout << text << std::flush;
-  } else {
-    io::writeTextFile(path, text);
-  }
-}
+/// -o PATH, with no -o meaning stdout.
+std::string outputOrStdout(const std::string& path) { return path.empty() ? "-" : path; }
 
 /// The model `--solver atom` uses without --model: $AUTOWPT_MODEL if set, else the trained
 /// model that ships in the source tree (models/atom-paper.pt).
@@ -58,12 +53,14 @@ Plan planNeural(const ProblemData& problem, const PlanArgs& args) {
 }  // namespace
 
 int runModelInit(const ModelInitArgs& args) {
+  io::checkOutputPath(args.output, "-o");
   neuralApi().writeInitialModel(args.config, args.seed, args.output);
   std::cout << fmt::format("{}: untrained ATOM model written\n", args.output);
   return 0;
 }
 
 int runModelAverage(const ModelAverageArgs& args) {
+  io::checkOutputPath(args.output, "-o");
   neuralApi().averageModelFiles(args.inputs, args.output);
   std::cout << fmt::format("{}: mean of the weights of {} models written\n", args.output, args.inputs.size());
   return 0;
@@ -86,8 +83,9 @@ int runGenerate(const GenerateArgs& args) {
   generate::GeneratorSettings settings = generate::presetByName(args.preset);
   if (args.n) settings.n = *args.n;
   for (const std::string& assignment : args.overrides) generate::applyOverride(settings, assignment);
+  io::checkOutputPath(outputOrStdout(args.output), "-o");
   const Scenario scenario = generate::generateScenario(settings, args.seed);
-  writeOutput(args.output, io::writeScenarioJson(scenario));
+  io::writeTextFile(outputOrStdout(args.output), io::writeScenarioJson(scenario));
   return 0;
 }
 
@@ -118,6 +116,14 @@ int runPlan(const PlanArgs& args) {
 #endif
     throw InputError("--solver", "", args.solver, fmt::format("is not a known solver (known: {})", fmt::join(known, ", ")));
   }
+  // Every output is checked before any planning, so a bad path costs nothing.
+  const std::string output = outputOrStdout(args.output);
+  io::checkOutputPath(output, "-o");
+  if (!args.map.empty()) {
+    render::checkMapPath(args.map);
+    io::checkOutputPath(args.map, "--map");
+  }
+  if (!args.geojson.empty()) io::checkOutputPath(args.geojson, "--geojson");
   const Scenario scenario = io::loadScenario(args.scenario);
   if (!args.geojson.empty() && !scenario.isGeodetic())
     throw InputError("--geojson", "", args.geojson, "needs a scenario with lat/lon positions");
@@ -146,10 +152,13 @@ int runPlan(const PlanArgs& args) {
                                        verification.violations.front()));
   const PlanReport report = evaluatePlan(problem, plan);
 
-  writeOutput(args.output, io::writePlanJson(scenario, report));
-  if (!args.map.empty()) render::renderMap(scenario, report, args.map);
-  if (!args.geojson.empty()) io::writeTextFile(args.geojson, io::writePlanGeoJson(scenario, report));
-  const bool toStdout = args.output.empty() || args.output == "-";
+  // All outputs are made in memory first and then written together: all or nothing.
+  io::OutputSet outputs;
+  outputs.add(output, io::writePlanJson(scenario, report));
+  if (!args.map.empty()) outputs.add(args.map, render::renderMapBytes(scenario, report, args.map));
+  if (!args.geojson.empty()) outputs.add(args.geojson, io::writePlanGeoJson(scenario, report));
+  outputs.commit();
+  const bool toStdout = output == "-";
   (toStdout ? std::cerr : std::cout)
       << fmt::format("{}: {} UAV{}, total energy {:.3f} J (flight {:.3f} J + hover {:.3f} J), {:.1f} m, {:.1f} ms\n",
                      plan.solver, report.uavCount, report.uavCount == 1 ? "" : "s", report.totalEnergyJ,

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <cmath>
 #include <iostream>
 
 #include "cli/Commands.h"
@@ -55,8 +56,11 @@ int main(int argc, char** argv) {
   pl->add_option("--decode", plan.decode, "greedy, sample:K, aug or aug:K, each optionally +reencode (--solver atom)")->capture_default_str();
   pl->add_option("--device", plan.device, "cpu or cuda (--solver atom)")->capture_default_str();
   pl->add_option("--threads", plan.threads, "Compute threads for LibTorch (0: its default)")->check(CLI::Range(0, 256));
-  pl->add_option("--improve-iterations", plan.improveIterations,
-                 "Perturbation iterations after the local optimum (reproducible on any machine)");
+  // Read signed and range-checked: a size_t option would take -1 as 2^64 − 1.
+  long long improveIterations = 0;
+  auto* iterations = pl->add_option("--improve-iterations", improveIterations,
+                                    "Perturbation iterations after the local optimum (reproducible on any machine)")
+                         ->check(CLI::Range(0LL, 1'000'000'000LL));
 
   VerifyArgs verify;
   auto* ve = app.add_subcommand("verify", "Check a plan: exit 0 iff feasible and all figures right");
@@ -80,6 +84,9 @@ int main(int argc, char** argv) {
   tr->add_option("--config", train.configPath, "Training config JSON (configs/)");
   tr->add_option("--out", train.outDir, "Output folder: checkpoint.pt, best.pt, model.pt, log.csv")->required();
   tr->add_flag("--resume", train.resume, "Continue from OUT/checkpoint.pt");
+  tr->add_flag("--force", train.force, "Start a new run in an OUT that holds one (its run files are removed)");
+  tr->add_option("--epochs", train.epochs, "Train to this many epochs (overrides the config; with --resume, extends the run)")
+      ->check(CLI::Range(1, 10'000'000));
   tr->add_option("--device", train.device, "cpu or cuda")->capture_default_str();
   tr->add_option("--threads", train.threads, "Compute threads (0: LibTorch's default)")->check(CLI::Range(0, 256));
 
@@ -111,7 +118,17 @@ int main(int argc, char** argv) {
     if (gen->parsed()) return runGenerate(generate);
     if (en->parsed()) return runEnergy(energy);
     if (pl->parsed()) {
-      if (improve->count() > 0) plan.improveSeconds = improveSeconds;
+      if (improve->count() > 0) {
+        if (!std::isfinite(improveSeconds))  // CLI::Range lets NaN through
+          throw autowpt::InputError("--improve", "", fmt::format("{}", improveSeconds), "must be a number of seconds from 0 to 86400");
+        plan.improveSeconds = improveSeconds;
+      }
+      if (iterations->count() > 0) plan.improveIterations = static_cast<std::size_t>(improveIterations);
+      // Options of the neural planner mean nothing to a classical one: say so rather than ignore them.
+      if (plan.solver != "atom")
+        for (const char* option : {"--decode", "--model", "--device"})
+          if (pl->get_option(option)->count() > 0)
+            throw autowpt::InputError(option, "", "", fmt::format("applies to --solver atom only, not to --solver {}", plan.solver));
       return runPlan(plan);
     }
     if (ve->parsed()) return runVerify(verify);

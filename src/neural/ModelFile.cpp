@@ -3,6 +3,9 @@
 #include <fmt/format.h>
 
 #include <filesystem>
+#include <sstream>
+
+#include "io/FileText.h"
 
 #include "system/InputError.h"
 
@@ -23,15 +26,15 @@ void saveModel(AtomModel& model, const std::string& path) {
   archive.write(kVersionKey, torch::tensor({kModelFormatVersion}, torch::kInt64));
   archive.write(kConfigKey, c10::IValue(writeModelConfig(model->config())));
   model->save(archive);
-  const std::string temporary = path + ".tmp";
+  // Serialised in memory, then written by the one safe writer (atomic for regular files,
+  // through symlinks, never replacing a device or FIFO).
+  std::ostringstream bytes;
   try {
-    archive.save_to(temporary);
+    archive.save_to(bytes);
   } catch (const c10::Error& error) {
     throw InputError(path, "", "", "cannot be written: " + firstLine(error.what_without_backtrace()));
   }
-  std::error_code ec;
-  std::filesystem::rename(temporary, path, ec);
-  if (ec) throw InputError(path, "", "", "cannot be written: " + ec.message());
+  io::writeTextFile(path, bytes.str());
 }
 
 AtomModel loadModel(const std::string& path, torch::Device device) {

@@ -3,6 +3,8 @@
 #include <torch/torch.h>
 
 #include <chrono>
+#include <filesystem>
+#include <sstream>
 
 #include "io/FileText.h"
 #include "neural/Decoding.h"
@@ -66,17 +68,75 @@ void averageModelFiles(const std::vector<std::string>& inputs, const std::string
   saveModel(mean, output);
 }
 
+namespace {
+
+/// The files a training run leaves in its folder (SPEC §4); any of them means "a run is here".
+const std::vector<std::string> kRunFiles = {"checkpoint.pt", "log.csv", "model.pt", "best.pt", "config.json",
+                                            "validation.png"};
+
+bool holdsRun(const std::string& outDir) {
+  for (const std::string& name : kRunFiles) {
+    std::error_code ec;
+    if (std::filesystem::exists(outDir + "/" + name, ec)) return true;
+  }
+  return false;
+}
+
+/// The first line in which two configs' JSON differ, for the error message.
+std::string firstDifference(const TrainingConfig& a, const TrainingConfig& b) {
+  std::istringstream left(writeTrainingConfig(a)), right(writeTrainingConfig(b));
+  std::string l, r;
+  while (std::getline(left, l)) {
+    if (!std::getline(right, r)) return l;
+    if (l != r) {
+      auto trim = [](std::string s) { return s.erase(0, s.find_first_not_of(' ')); };
+      return fmt::format("{} (the run has {})", trim(l), trim(r));
+    }
+  }
+  return "";
+}
+
+}  // namespace
+
 void trainModel(const TrainOptions& options) {
   const torch::Device device = deviceFor(options.device);
   if (options.threads > 0) torch::set_num_threads(options.threads);
+  if (options.resume && options.force) throw InputError("--force", "", "", "cannot be combined with --resume");
   TrainingConfig config;
   if (!options.resume || !options.configPath.empty())
     config = readTrainingConfig(io::readTextFile(options.configPath), options.configPath);
+  if (options.epochs > 0) config.epochs = options.epochs;
+  if (!options.resume && holdsRun(options.outDir)) {
+    if (!options.force)
+      throw InputError(options.outDir, "", "",
+                       "holds a training run: pass --resume to continue it, or --force to start a new one there");
+    for (const std::string& name : kRunFiles) std::filesystem::remove(options.outDir + "/" + name);
+  }
+  if (options.resume && !options.configPath.empty()) {
+    // A resumed run keeps its own config; a different one given now is a mistake, not a wish.
+    TrainingConfig stored = storedTrainingConfig(options.outDir);
+    stored.epochs = config.epochs;
+    if (writeTrainingConfig(stored) != writeTrainingConfig(config))
+      throw InputError(options.configPath, "", "",
+                       fmt::format("differs from the config of the run in {}: {}; --resume continues that run as it "
+                                   "was configured (only --epochs N may extend it)",
+                                   options.outDir, firstDifference(config, stored)));
+  }
   Trainer trainer(config, options.outDir, device, options.resume);
+  if (options.resume && options.epochs > 0) trainer.extendTo(options.epochs);
   if (options.resume) std::cout << fmt::format("resuming after epoch {} of {}\n", trainer.epochsDone(), trainer.config().epochs);
+  // The effective config, defaults filled in, so a partial config file says what it meant.
+  std::string effective;
+  for (const char c : writeTrainingConfig(trainer.config()))
+    if (c == '\n')
+      effective += ' ';
+    else if (c != ' ' || (!effective.empty() && effective.back() != ' '))
+      effective += c;
+  std::cout << "config: " << effective << std::endl;
   trainer.run(std::cout);
-  std::cout << fmt::format("done: {}/best.pt (best validation), {}/model.pt (last), {}/log.csv\n", options.outDir,
-                           options.outDir, options.outDir);
+  std::cout << fmt::format("done: {}/best.pt (best validation), {}/model.pt (last), {}/log.csv", options.outDir,
+                           options.outDir, options.outDir)
+            << std::endl;
 }
 
 void evaluateModelFile(const EvalOptions& options) {

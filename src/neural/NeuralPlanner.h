@@ -33,10 +33,14 @@ struct TrainOptions {
   std::string configPath;
   std::string outDir;
   bool resume = false;
+  bool force = false;  ///< start afresh in a folder that holds a run (its run files are removed)
+  int epochs = 0;      ///< > 0: train to this many epochs (overrides the config; extends a resumed run)
   std::string device = "cpu";
   int threads = 0;
 };
-/// `autowpt train`: trains, printing progress to stdout. Throws InputError for bad input.
+/// `autowpt train`: trains, printing progress to stdout. Throws InputError for bad input: a
+/// fresh run into a folder that holds one (without `force`), a resume whose --config differs
+/// from the run's stored config (other than in `epochs`), or `epochs` below those done.
 void trainModel(const TrainOptions& options);
 
 struct EvalOptions {

@@ -54,12 +54,18 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"speed-as-string.json", "uav.speed_mps: must be a number"},
         BadInput{"nan-as-string.json", "iotds[1].data_mb: must be a number"},
         BadInput{"nan-literal.json", "line 11, column 57"},
-        BadInput{"zero-speed.json", "uav.speed_mps: must be greater than 0"},
-        BadInput{"zero-storage.json", "uav.storage_mb: must be greater than 0"},
+        BadInput{"zero-speed.json", "uav.speed_mps: must be at least 0.1"},
+        BadInput{"zero-storage.json", "uav.storage_mb: must be at least 1e-06"},
         BadInput{"negative-data.json", "iotds[0].data_mb: must not be negative"},
         BadInput{"huge-coordinate.json", "iotds[0].x_m"},
         BadInput{"overflowing-number.json", "1e400"},
-        BadInput{"tiny-speed.json", "iotds[0]: IoTD \"d1\" cannot be served"},
+        BadInput{"tiny-speed.json", "uav.speed_mps: must be at least 0.1 and at most 200 m/s"},
+        BadInput{"extreme-altitude.json", "uav.altitude_m: must be at least 0.1 and at most 10000 m"},
+        BadInput{"extreme-ref-gain.json", "radio.ref_gain_db: must be at least -200 and at most 30 dB"},
+        BadInput{"extreme-wpt-power.json", "uav.wpt_power_w: must be at least 1e-06 and at most 1000000 W"},
+        BadInput{"extreme-noise.json", "radio.noise_dbm: must be at least -250 and at most 50 dBm"},
+        BadInput{"huge-data.json", "iotds[0].data_mb: must be at most 1000000 MB"},
+        BadInput{"duplicate-key.json", "uav.speed_mps: appears twice"},
         BadInput{"unknown-field.json", "uav.colour: is not a known field"},
         BadInput{"duplicate-id.json", "iotds[1].id: duplicates"},
         BadInput{"id-as-number.json", "iotds[0].id: must be a string"},
@@ -83,7 +89,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"cvrp-demand-over-capacity.vrp", "iotds[2].data_mb"},
         BadInput{"geojson-no-depot.geojson", "features"},
         BadInput{"geojson-bad-coordinates.geojson", "features[1].geometry.coordinates"},
-        BadInput{"geojson-line-feature.geojson", "features[1].geometry.type"}));
+        BadInput{"geojson-line-feature.geojson", "features[1].geometry.type"},
+        BadInput{"geojson-depot-with-data.geojson", "features[0].properties.data_mb: is given on the depot"}));
 
 class BadPlan : public ::testing::TestWithParam<BadInput> {};
 
@@ -138,6 +145,12 @@ TEST(BadUsage, UnknownSolverListsTheKnownOnes) {
   EXPECT_NE(r.err.find("nearest, savings)"), std::string::npos) << r.err;
 }
 
+TEST(BadUsage, NoBatteryLimitCanBeSetAsInTheFileFormat) {
+  const CliResult r = runCli({"generate", "--n", "5", "--set", "uav.battery_mah=null"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("\"battery_mah\": null"), std::string::npos) << r.out.substr(0, 400);
+}
+
 TEST(BadUsage, EachMistakeGivesExitCodeTwoAndOneLine) {
   const ScratchDir dir;
   const std::vector<std::vector<std::string>> mistakes = {
@@ -154,6 +167,11 @@ TEST(BadUsage, EachMistakeGivesExitCodeTwoAndOneLine) {
       {"generate", "--set", "uav.speed_mps=fast"},
       {"generate", "--set", "uav.storage_mb=0"},
       {"verify", kGoodScenario},
+      {"plan", kGoodScenario, "--improve", "nan"},
+      {"plan", kGoodScenario, "--improve-iterations", "-1"},
+      {"plan", kGoodScenario, "--solver", "savings", "--decode", "aug"},
+      {"plan", kGoodScenario, "--solver", "nearest", "--model", "m.pt"},
+      {"generate", "--set", "uav.speed_mps=null"},
   };
   for (const auto& args : mistakes) {
     const CliResult r = runCli(args);

@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
 
 #include "TestScenarios.h"
+#include "system/EnergyModel.h"
 #include "system/InputError.h"
 
 namespace autowpt {
@@ -24,6 +26,34 @@ std::string validationError(const Scenario& s) {
 TEST(ScenarioValidation, AcceptsThePaperPreset) {
   EXPECT_EQ(validationError(paperScenario({iotd("a", 10, 10, 1.0)})), "");
   EXPECT_EQ(validationError(paperScenario({})), "");
+}
+
+TEST(ScenarioValidation, EveryCornerOfThePhysicalRangesGivesFiniteFiguresOrAnInputError) {
+  // 2^13 scenarios, each parameter at its least or greatest documented value: validation either
+  // passes with finite γ, x* and e_i, or refuses with an InputError; never another exception.
+  const auto& ranges = physicalRanges();
+  ASSERT_EQ(ranges.size(), 13u);
+  int accepted = 0;
+  for (unsigned corner = 0; corner < (1u << ranges.size()); ++corner) {
+    Scenario s = paperScenario({iotd("a", 10, 10, 1.0)});
+    for (std::size_t k = 0; k < ranges.size(); ++k) {
+      const PhysicalRange& r = ranges[k];
+      const double low = r.openMin ? std::nextafter(r.min, r.max) : r.min;
+      r.set(s, (corner >> k) & 1u ? r.max : low);
+    }
+    try {
+      validateScenario(s, "s.json");
+    } catch (const InputError&) {
+      continue;
+    }
+    ++accepted;
+    const EnergyModel energy(s.uav, s.radio);
+    const ServiceTimes t = energy.service(8e6);
+    EXPECT_TRUE(std::isfinite(energy.snrFactor()) && energy.snrFactor() > 0.0) << corner;
+    EXPECT_TRUE(std::isfinite(energy.spectralEfficiency()) && energy.spectralEfficiency() > 0.0) << corner;
+    EXPECT_TRUE(std::isfinite(t.wptSeconds) && std::isfinite(t.collectSeconds) && std::isfinite(t.energyJ)) << corner;
+  }
+  EXPECT_GT(accepted, 100);  // the ranges are not so tight that corners are all refused
 }
 
 TEST(ScenarioValidation, NamesTheFieldOfEachBadValue) {

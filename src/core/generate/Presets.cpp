@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include <charconv>
+#include <cmath>
+#include <limits>
 #include <functional>
 #include <map>
 
@@ -107,6 +109,10 @@ void applyOverride(GeneratorSettings& settings, const std::string& assignment) {
   if (it == setters().end())
     throw InputError("--set", key, "", "is not a known key (known: " + fmt::format("{}", fmt::join(overrideKeys(), ", ")) + ")");
   double value = 0.0;
+  if (key == "uav.battery_mah" && text == "null") {  // as in the scenario file: no battery limit
+    it->second(settings, std::numeric_limits<double>::infinity());
+    return;
+  }
   const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
   if (error != std::errc() || end != text.data() + text.size() || !std::isfinite(value))
     throw InputError("--set", key, text, "must be a finite number");

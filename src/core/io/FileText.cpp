@@ -1,46 +1,208 @@
 #include "io/FileText.h"
 
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
+#include <iostream>
 
 #include "system/InputError.h"
 
 namespace autowpt::io {
 
-std::string readTextFile(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw InputError(path, "", "", "is a directory, not a file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", "", fmt::format("cannot be opened: {}", std::strerror(errno)));
-  in.seekg(0, std::ios::end);
-  const auto size = in.tellg();
-  if (size > 0 && static_cast<std::size_t>(size) > kMaxInputBytes)
-    throw InputError(path, "", "", fmt::format("is larger than {} bytes", kMaxInputBytes));
-  in.seekg(0, std::ios::beg);
-  std::ostringstream content;
-  content << in.rdbuf();
-  if (in.bad()) throw InputError(path, "", "", "could not be read");
-  return std::move(content).str();
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string errnoText() { return std::strerror(errno); }
+
+/// Closes a descriptor when it goes out of scope.
+struct Descriptor {
+  int fd = -1;
+  ~Descriptor() {
+    if (fd >= 0) ::close(fd);
+  }
+};
+
+/// The path a write to `path` really reaches: symlinks followed (relative links against the
+/// link's own directory), a dangling link's target included, so the target gets created.
+fs::path resolveTarget(const std::string& path) {
+  fs::path target = path;
+  for (int hop = 0; hop < 40; ++hop) {
+    std::error_code ec;
+    if (!fs::is_symlink(fs::symlink_status(target, ec))) return target;
+    const fs::path link = fs::read_symlink(target, ec);
+    if (ec) throw InputError(path, "", "", "is a symlink that cannot be read: " + ec.message());
+    target = link.is_absolute() ? link : target.parent_path() / link;
+  }
+  throw InputError(path, "", "", "cannot be written: too many levels of symbolic links");
 }
 
-void writeTextFile(const std::string& path, const std::string& text) {
-  const std::string temporary = path + ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path, "", "", fmt::format("cannot be written: {}", std::strerror(errno)));
-    out << text;
-    out.flush();
-    if (!out) throw InputError(path, "", "", "writing failed");
+fs::path directoryOf(const fs::path& target) {
+  return target.has_parent_path() ? target.parent_path() : fs::path(".");
+}
+
+void writeAll(int fd, std::string_view bytes, const std::string& path) {
+  while (!bytes.empty()) {
+    const ssize_t written = ::write(fd, bytes.data(), bytes.size());
+    if (written < 0 && errno == EINTR) continue;
+    if (written <= 0) throw InputError(path, "", "", "writing failed: " + errnoText());
+    bytes.remove_prefix(static_cast<std::size_t>(written));
   }
+}
+
+/// Writes straight into an existing device or FIFO (never replaces it).
+void writeSpecial(const fs::path& target, std::string_view bytes, const std::string& path) {
+  Descriptor out{::open(target.c_str(), O_WRONLY | O_NOCTTY | O_CLOEXEC)};
+  if (out.fd < 0) throw InputError(path, "", "", "cannot be written: " + errnoText());
+  writeAll(out.fd, bytes, path);
+}
+
+/// A regular file's replacement, written beside it and renamed over it by commit().
+struct Staged {
+  fs::path temporary;
+  fs::path target;
+};
+
+Staged stageRegular(const fs::path& target, std::string_view bytes, const std::string& path) {
+  const fs::path directory = directoryOf(target);
+  std::string pattern = (directory / ("." + target.filename().string() + ".tmp-XXXXXX")).string();
+  Descriptor out{::mkstemp(pattern.data())};
+  if (out.fd < 0) throw InputError(path, "", "", "cannot be written: " + errnoText());
+  Staged staged{pattern, target};
+  try {
+    // An existing file keeps its mode; a new one gets what open(2) would give it (0666 − umask).
+    struct stat existing {};
+    mode_t mode;
+    if (::stat(target.c_str(), &existing) == 0) {
+      mode = existing.st_mode & 07777;
+    } else {
+      const mode_t mask = ::umask(0);
+      ::umask(mask);
+      mode = 0666 & ~mask;
+    }
+    if (::fchmod(out.fd, mode) != 0) throw InputError(path, "", "", "cannot be written: " + errnoText());
+    writeAll(out.fd, bytes, path);
+    if (::fsync(out.fd) != 0) throw InputError(path, "", "", "writing failed: " + errnoText());
+  } catch (...) {
+    ::unlink(staged.temporary.c_str());
+    throw;
+  }
+  return staged;
+}
+
+void renameStaged(const Staged& staged, const std::string& path) {
+  if (::rename(staged.temporary.c_str(), staged.target.c_str()) != 0) {
+    const std::string why = errnoText();
+    ::unlink(staged.temporary.c_str());
+    throw InputError(path, "", "", "cannot be written: " + why);
+  }
+}
+
+enum class TargetKind { Stdout, Regular, Special };
+
+TargetKind kindOf(const std::string& path, const fs::path& target) {
+  if (path == "-") return TargetKind::Stdout;
+  struct stat info {};
+  if (::stat(target.c_str(), &info) != 0) return TargetKind::Regular;  // a new file
+  if (S_ISDIR(info.st_mode)) throw InputError(path, "", "", "is a directory, not a file");
+  return S_ISREG(info.st_mode) ? TargetKind::Regular : TargetKind::Special;
+}
+
+}  // namespace
+
+std::string readTextFile(const std::string& path, std::size_t maxBytes) {
   std::error_code ec;
-  std::filesystem::rename(temporary, path, ec);
-  if (ec) throw InputError(path, "", "", fmt::format("cannot be written: {}", ec.message()));
+  if (fs::is_directory(path, ec)) throw InputError(path, "", "", "is a directory, not a file");
+  Descriptor in{::open(path.c_str(), O_RDONLY | O_CLOEXEC)};
+  if (in.fd < 0) throw InputError(path, "", "", fmt::format("cannot be opened: {}", errnoText()));
+  std::string content;
+  char buffer[1 << 16];
+  for (;;) {
+    const ssize_t got = ::read(in.fd, buffer, sizeof buffer);
+    if (got < 0 && errno == EINTR) continue;
+    if (got < 0) throw InputError(path, "", "", "could not be read: " + errnoText());
+    if (got == 0) break;
+    // Counted as read: /dev/zero or an endless pipe stops here instead of filling memory.
+    if (content.size() + static_cast<std::size_t>(got) > maxBytes)
+      throw InputError(path, "", "", fmt::format("is larger than {} bytes", maxBytes));
+    content.append(buffer, static_cast<std::size_t>(got));
+  }
+  return content;
+}
+
+void checkOutputPath(const std::string& path, const std::string& option) {
+  if (path.empty()) throw InputError(option, "", path, "is empty: name a file, or - for stdout");
+  if (path == "-") return;
+  fs::path target;
+  TargetKind kind;
+  try {
+    target = resolveTarget(path);
+    kind = kindOf(path, target);
+  } catch (const InputError& error) {
+    throw InputError(option, "", path, error.what());
+  }
+  if (kind == TargetKind::Special) {
+    if (::access(target.c_str(), W_OK) != 0) throw InputError(option, "", path, "cannot be written: " + errnoText());
+    return;
+  }
+  const fs::path directory = directoryOf(target);
+  struct stat info {};
+  if (::stat(directory.c_str(), &info) != 0)
+    throw InputError(option, "", path, fmt::format("cannot be written: directory {} does not exist", directory.string()));
+  if (!S_ISDIR(info.st_mode))
+    throw InputError(option, "", path, fmt::format("cannot be written: {} is not a directory", directory.string()));
+  if (::access(directory.c_str(), W_OK) != 0)
+    throw InputError(option, "", path, fmt::format("cannot be written: directory {}: {}", directory.string(), errnoText()));
+}
+
+void writeTextFile(const std::string& path, std::string_view bytes) {
+  OutputSet one;
+  one.add(path, std::string(bytes));
+  one.commit();
+}
+
+void OutputSet::add(std::string path, std::string bytes) { outputs_.emplace_back(std::move(path), std::move(bytes)); }
+
+void OutputSet::commit() {
+  struct Resolved {
+    const std::string* path;
+    const std::string* bytes;
+    fs::path target;
+    TargetKind kind;
+  };
+  std::vector<Resolved> resolved;
+  for (const auto& [path, bytes] : outputs_) {
+    const fs::path target = path == "-" ? fs::path() : resolveTarget(path);
+    resolved.push_back({&path, &bytes, target, kindOf(path, target)});
+  }
+  std::vector<Staged> staged;
+  try {
+    for (const Resolved& r : resolved)
+      if (r.kind == TargetKind::Regular) staged.push_back(stageRegular(r.target, *r.bytes, *r.path));
+  } catch (...) {
+    for (const Staged& s : staged) ::unlink(s.temporary.c_str());
+    throw;
+  }
+  // Every regular file is on disk beside its target: now the outputs themselves.
+  std::size_t next = 0;
+  for (const Resolved& r : resolved) {
+    if (r.kind == TargetKind::Stdout) {
+      std::cout << *r.bytes << std::flush;
+      if (!std::cout) throw InputError("-", "", "", "writing to stdout failed");
+    } else if (r.kind == TargetKind::Special) {
+      writeSpecial(r.target, *r.bytes, *r.path);
+    }
+  }
+  for (const Resolved& r : resolved)
+    if (r.kind == TargetKind::Regular) renameStaged(staged[next++], *r.path);
+  outputs_.clear();
 }
 
 }  // namespace autowpt::io

@@ -77,6 +77,10 @@ Scenario readScenarioGeoJson(const std::string& text, const std::string& source)
     if (props.boolean("depot", false)) {
       if (depotIndex) props.fail("depot", "true", fmt::format("a second depot (the first is features[{}])", *depotIndex));
       depotIndex = k;
+      // The data center holds no data: a data_mb there is a mistake (an IoTD marked as depot?).
+      if (props.has("data_mb"))
+        props.fail("data_mb", props.required("data_mb").dump().substr(0, 60),
+                   "is given on the depot feature; only IoTDs hold data");
     }
     points.push_back(std::move(point));
   }

@@ -3,14 +3,54 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <unordered_set>
+#include <vector>
 
 #include "system/InputError.h"
 
 namespace autowpt::io {
 
 Json parseJson(const std::string& text, const std::string& source) {
+  // nlohmann keeps the last of two equal keys without a word; a file that says a thing twice
+  // is ambiguous, so it is refused, naming the key's path ("uav.speed_mps", "iotds[2].id").
+  struct Frame {
+    bool object;
+    std::unordered_set<std::string> keys;
+    std::string key;
+    std::size_t index = 0;
+  };
+  std::vector<Frame> frames;
+  auto path = [&] {
+    std::string out;
+    for (const Frame& f : frames)
+      out += f.object ? (out.empty() ? "" : ".") + f.key : fmt::format("[{}]", f.index);
+    return out;
+  };
+  auto childDone = [&] {
+    if (!frames.empty() && !frames.back().object) ++frames.back().index;
+  };
+  const Json::parser_callback_t refuseDuplicateKeys = [&](int, Json::parse_event_t event, Json& parsed) {
+    switch (event) {
+      case Json::parse_event_t::object_start: frames.push_back({true, {}, {}}); break;
+      case Json::parse_event_t::array_start: frames.push_back({false, {}, {}}); break;
+      case Json::parse_event_t::object_end:
+      case Json::parse_event_t::array_end:
+        frames.pop_back();
+        childDone();
+        break;
+      case Json::parse_event_t::value: childDone(); break;
+      case Json::parse_event_t::key: {
+        Frame& top = frames.back();
+        top.key = parsed.get_ref<const std::string&>();
+        if (!top.keys.insert(top.key).second)
+          throw InputError(source, path(), "", "appears twice in one object (each key must be given once)");
+        break;
+      }
+    }
+    return true;
+  };
   try {
-    return Json::parse(text);
+    return Json::parse(text, refuseDuplicateKeys);
   } catch (const Json::exception& error) {
     // nlohmann prefixes "[json.exception.parse_error.101] "; the rest is the useful part.
     std::string what = error.what();

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <memory>
 
+#include "io/FileText.h"
+#include "render/CairoBytes.h"
 #include "render/Ticks.h"
 #include "system/InputError.h"
 
@@ -93,9 +95,11 @@ void renderLineChart(const LineChart& chart, const std::string& path) {
   text(0, 0, chart.yLabel, 13, 0.5);
   cairo_restore(cr);
 
-  const cairo_status_t status = cairo_surface_write_to_png(surface.get(), path.c_str());
+  std::string bytes;
+  const cairo_status_t status = pngBytes(surface.get(), bytes);
   if (status != CAIRO_STATUS_SUCCESS)
-    throw InputError(path, "", "", std::string("cannot be written: ") + cairo_status_to_string(status));
+    throw InputError(path, "", "", std::string("cannot be drawn: ") + cairo_status_to_string(status));
+  io::writeTextFile(path, bytes);
 }
 
 }  // namespace autowpt::render

@@ -10,6 +10,8 @@
 #include <memory>
 #include <stdexcept>
 
+#include "io/FileText.h"
+#include "render/CairoBytes.h"
 #include "render/Ticks.h"
 #include "system/InputError.h"
 
@@ -242,12 +244,17 @@ bool endsWith(const std::string& s, const std::string& suffix) {
 
 }  // namespace
 
-void renderMap(const Scenario& scenario, const PlanReport& report, const std::string& path) {
-  const bool svg = endsWith(path, ".svg");
-  if (!svg && !endsWith(path, ".png"))
+void checkMapPath(const std::string& path) {
+  if (!endsWith(path, ".svg") && !endsWith(path, ".png"))
     throw InputError("--map", "", path, "must end in .svg or .png");
+}
+
+std::string renderMapBytes(const Scenario& scenario, const PlanReport& report, const std::string& path) {
+  checkMapPath(path);
+  const bool svg = endsWith(path, ".svg");
+  std::string bytes;
   using SurfacePtr = std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)>;
-  SurfacePtr surface(svg ? cairo_svg_surface_create(path.c_str(), kWidthPx, kHeightPx)
+  SurfacePtr surface(svg ? cairo_svg_surface_create_for_stream(&appendToString, &bytes, kWidthPx, kHeightPx)
                          : cairo_image_surface_create(CAIRO_FORMAT_ARGB32, static_cast<int>(kWidthPx), static_cast<int>(kHeightPx)),
                      &cairo_surface_destroy);
   if (cairo_surface_status(surface.get()) != CAIRO_STATUS_SUCCESS)
@@ -258,11 +265,16 @@ void renderMap(const Scenario& scenario, const PlanReport& report, const std::st
     renderTo(cr.get(), scenario, report);
   }
   cairo_status_t status = CAIRO_STATUS_SUCCESS;
-  if (!svg) status = cairo_surface_write_to_png(surface.get(), path.c_str());
-  cairo_surface_finish(surface.get());
+  if (!svg) status = pngBytes(surface.get(), bytes);
+  cairo_surface_finish(surface.get());  // an SVG surface writes its last bytes here
   if (status == CAIRO_STATUS_SUCCESS) status = cairo_surface_status(surface.get());
   if (status != CAIRO_STATUS_SUCCESS)
-    throw std::runtime_error(fmt::format("{}: cannot write the map: {}", path, cairo_status_to_string(status)));
+    throw std::runtime_error(fmt::format("{}: cannot draw the map: {}", path, cairo_status_to_string(status)));
+  return bytes;
+}
+
+void renderMap(const Scenario& scenario, const PlanReport& report, const std::string& path) {
+  io::writeTextFile(path, renderMapBytes(scenario, report, path));
 }
 
 }  // namespace autowpt::render

@@ -9,8 +9,14 @@
 
 namespace autowpt::render {
 
-/// Writes the map to `path`; the format follows the extension, `.svg` or `.png`.
-/// Throws InputError for any other extension, std::runtime_error if Cairo fails.
+/// Throws InputError (option --map) unless `path` ends in `.svg` or `.png`.
+void checkMapPath(const std::string& path);
+
+/// The map's bytes in the format `path`'s extension names, `.svg` or `.png` (nothing is
+/// written). Throws InputError for any other extension, std::runtime_error if Cairo fails.
+std::string renderMapBytes(const Scenario& scenario, const PlanReport& report, const std::string& path);
+
+/// renderMapBytes written to `path` (io::writeTextFile).
 void renderMap(const Scenario& scenario, const PlanReport& report, const std::string& path);
 
 }  // namespace autowpt::render

@@ -99,6 +99,25 @@ void checkInsideArea(const FieldChecker& check, const std::string& field, Point 
 
 }  // namespace
 
+const std::vector<PhysicalRange>& physicalRanges() {
+  static const std::vector<PhysicalRange> ranges = {
+      {"uav.speed_mps", 0.1, 200.0, "m/s", false, [](const Scenario& s) { return s.uav.speedMps; }, [](Scenario& s, double v) { s.uav.speedMps = v; }},
+      {"uav.altitude_m", 0.1, 10000.0, "m", false, [](const Scenario& s) { return s.uav.altitudeM; }, [](Scenario& s, double v) { s.uav.altitudeM = v; }},
+      {"uav.flight_power_w", 0.0, 1e6, "W", true, [](const Scenario& s) { return s.uav.flightPowerW; }, [](Scenario& s, double v) { s.uav.flightPowerW = v; }},
+      {"uav.hover_power_w", 0.0, 1e6, "W", true, [](const Scenario& s) { return s.uav.hoverPowerW; }, [](Scenario& s, double v) { s.uav.hoverPowerW = v; }},
+      {"uav.wpt_power_w", 1e-6, 1e6, "W", false, [](const Scenario& s) { return s.uav.wptPowerW; }, [](Scenario& s, double v) { s.uav.wptPowerW = v; }},
+      {"uav.collect_power_w", 0.0, 1e6, "W", false, [](const Scenario& s) { return s.uav.collectPowerW; }, [](Scenario& s, double v) { s.uav.collectPowerW = v; }},
+      {"uav.battery_mah", 1.0, 1e9, "mAh", false, [](const Scenario& s) { return s.uav.batteryMah; }, [](Scenario& s, double v) { s.uav.batteryMah = v; }},
+      {"uav.battery_voltage_v", 0.1, 10000.0, "V", false, [](const Scenario& s) { return s.uav.batteryVoltageV; }, [](Scenario& s, double v) { s.uav.batteryVoltageV = v; }},
+      {"uav.storage_mb", 1e-6, 1e9, "MB", false, [](const Scenario& s) { return s.uav.storageMb; }, [](Scenario& s, double v) { s.uav.storageMb = v; }},
+      {"radio.bandwidth_hz", 1.0, 1e12, "Hz", false, [](const Scenario& s) { return s.radio.bandwidthHz; }, [](Scenario& s, double v) { s.radio.bandwidthHz = v; }},
+      {"radio.noise_dbm", -250.0, 50.0, "dBm", false, [](const Scenario& s) { return s.radio.noiseDbm; }, [](Scenario& s, double v) { s.radio.noiseDbm = v; }},
+      {"radio.ref_gain_db", -200.0, 30.0, "dB", false, [](const Scenario& s) { return s.radio.refGainDb; }, [](Scenario& s, double v) { s.radio.refGainDb = v; }},
+      {"radio.eh_efficiency", 0.0, 1.0, "", true, [](const Scenario& s) { return s.radio.ehEfficiency; }, [](Scenario& s, double v) { s.radio.ehEfficiency = v; }},
+  };
+  return ranges;
+}
+
 void validateScenario(const Scenario& s, const std::string& source) {
   const FieldChecker check(source);
   if (s.name.size() > kMaxNameLength)
@@ -113,25 +132,28 @@ void validateScenario(const Scenario& s, const std::string& source) {
   check.coordinate("depot.y_m", s.depot.y);
   checkInsideArea(check, "depot", s.depot, s.area);
 
+  // Every physical parameter within a documented range (README, "Physical ranges"), wide
+  // enough for any real UAV and radio, narrow enough that γ, x* and e_i are finite numbers.
   const UavSpec& u = s.uav;
-  check.positive("uav.speed_mps", u.speedMps);
-  check.positive("uav.altitude_m", u.altitudeM);
-  check.positive("uav.flight_power_w", u.flightPowerW);
-  check.positive("uav.hover_power_w", u.hoverPowerW);
-  check.positive("uav.wpt_power_w", u.wptPowerW);
-  check.nonNegative("uav.collect_power_w", u.collectPowerW);
-  if (!(u.batteryMah > 0.0)) check.fail("uav.battery_mah", u.batteryMah, "must be greater than 0");
-  check.positive("uav.battery_voltage_v", u.batteryVoltageV);
-  check.positive("uav.storage_mb", u.storageMb);
-
   const RadioSpec& r = s.radio;
-  check.positive("radio.bandwidth_hz", r.bandwidthHz);
-  check.finite("radio.noise_dbm", r.noiseDbm);
-  check.finite("radio.ref_gain_db", r.refGainDb);
-  check.positive("radio.eh_efficiency", r.ehEfficiency);
-  if (r.ehEfficiency > 1.0) check.fail("radio.eh_efficiency", r.ehEfficiency, "must be at most 1");
+  for (const PhysicalRange& range : physicalRanges()) {
+    const double value = range.value(s);
+    if (range.field == std::string("uav.battery_mah") && !u.hasBatteryLimit() && !std::isnan(value)) continue;  // null: no limit
+    check.finite(range.field, value);
+    if (!(value >= range.min && value <= range.max) || (range.openMin && value == range.min))
+      check.fail(range.field, value,
+                 fmt::format("must be {} {} and at most {}{}{}", range.openMin ? "above" : "at least", number(range.min),
+                             number(range.max), *range.unit ? " " : "", range.unit));
+  }
 
-  const EnergyModel energy(u, r);
+  std::optional<EnergyModel> model;
+  try {
+    model.emplace(u, r);
+  } catch (const std::exception&) {  // Boost's Lambert W outside its domain: no usable channel
+    check.fail("radio", fmt::format("noise {} dBm, gain {} dB", r.noiseDbm, r.refGainDb),
+               "the time allocation has no solution with these radio and UAV parameters");
+  }
+  const EnergyModel& energy = *model;
   const double perBit = energy.hoverEnergy(1.0);
   if (!(energy.snrFactor() > 0.0) || !std::isfinite(energy.snrFactor()) || !std::isfinite(perBit) ||
       !(energy.spectralEfficiency() > 0.0))
@@ -156,6 +178,7 @@ void validateScenario(const Scenario& s, const std::string& source) {
     check.coordinate(field + ".y_m", iotd.position.y);
     checkInsideArea(check, field, iotd.position, s.area);
     check.nonNegative(field + ".data_mb", iotd.dataMb);
+    if (iotd.dataMb > kMaxDataMb) check.fail(field + ".data_mb", iotd.dataMb, fmt::format("must be at most {} MB", kMaxDataMb));
 
     // Servable at all: alone on a UAV of its own (SPEC §1, "Infeasible input").
     if (iotd.dataBits() > storageBits)

@@ -103,6 +103,21 @@ struct Scenario {
 /// offending field. A scenario that passes has a plan (one UAV per IoTD, SPEC §1).
 void validateScenario(const Scenario& scenario, const std::string& source);
 
+/// The documented range of one physical parameter (README, "Physical ranges"): min … max, or
+/// (min … max] where openMin. validateScenario refuses anything outside.
+struct PhysicalRange {
+  const char* field;
+  double min, max;
+  const char* unit;
+  bool openMin;
+  double (*value)(const Scenario&);
+  void (*set)(Scenario&, double);
+};
+const std::vector<PhysicalRange>& physicalRanges();
+
+/// Largest datum one IoTD may hold (MB).
+inline constexpr double kMaxDataMb = 1e6;
+
 /// Most bytes an IoTD id or a scenario name may hold.
 inline constexpr std::size_t kMaxIdLength = 256;
 inline constexpr std::size_t kMaxNameLength = 1024;

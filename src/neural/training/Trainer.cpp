@@ -53,20 +53,7 @@ Trainer::Trainer(TrainingConfig config, std::string outDir, torch::Device device
   std::error_code ec;
   std::filesystem::create_directories(outDir_, ec);
   if (ec) throw InputError(outDir_, "", "", "cannot be created: " + ec.message());
-  const std::string checkpoint = outDir_ + "/checkpoint.pt";
-  if (resume) {
-    if (!std::filesystem::exists(checkpoint)) throw InputError(checkpoint, "", "", "does not exist: nothing to resume");
-    torch::serialize::InputArchive archive;
-    try {
-      archive.load_from(checkpoint, torch::kCPU);
-    } catch (const c10::Error& e) {
-      throw InputError(checkpoint, "", "", std::string("is not a readable checkpoint (") + e.what_without_backtrace() + ")");
-    }
-    c10::IValue stored;
-    if (!archive.try_read("training.config", stored) || !stored.isString())
-      throw InputError(checkpoint, "training.config", "", "is missing");
-    config_ = readTrainingConfig(stored.toStringRef(), checkpoint + " (config)");
-  }
+  if (resume) config_ = storedTrainingConfig(outDir_);
   validation_ = validationSet(config_);  // fixed for the whole run
   torch::manual_seed(config_.seed);
   actor_ = AtomModel(config_.model);
@@ -82,6 +69,28 @@ Trainer::Trainer(TrainingConfig config, std::string outDir, torch::Device device
     io::writeTextFile(outDir_ + "/config.json", writeTrainingConfig(config_));
     io::writeTextFile(outDir_ + "/log.csv", kLogHeader);
   }
+}
+
+TrainingConfig storedTrainingConfig(const std::string& outDir) {
+  const std::string checkpoint = outDir + "/checkpoint.pt";
+  if (!std::filesystem::exists(checkpoint)) throw InputError(checkpoint, "", "", "does not exist: nothing to resume");
+  torch::serialize::InputArchive archive;
+  try {
+    archive.load_from(checkpoint, torch::kCPU);
+  } catch (const c10::Error& e) {
+    throw InputError(checkpoint, "", "", std::string("is not a readable checkpoint (") + e.what_without_backtrace() + ")");
+  }
+  c10::IValue stored;
+  if (!archive.try_read("training.config", stored) || !stored.isString())
+    throw InputError(checkpoint, "training.config", "", "is missing");
+  return readTrainingConfig(stored.toStringRef(), checkpoint + " (config)");
+}
+
+void Trainer::extendTo(int epochs) {
+  if (epochs < epoch_)
+    throw InputError("--epochs", "", std::to_string(epochs), fmt::format("is below the {} epochs this run has done", epoch_));
+  config_.epochs = epochs;
+  io::writeTextFile(outDir_ + "/config.json", writeTrainingConfig(config_));
 }
 
 void Trainer::run(std::ostream& progress, int maxEpochs) {
@@ -102,7 +111,8 @@ void Trainer::run(std::ostream& progress, int maxEpochs) {
                             "validation {:.1f} J with {:.2f} UAVs, {:.1f} s{}\n",
                             summary.epoch, config_.epochs, summary.meanReward, summary.meanBaseline, summary.actorLoss,
                             summary.criticLoss, summary.validationEnergyJ, summary.validationUavs, summary.seconds,
-                            summary.skippedSteps ? fmt::format(", {} non-finite steps skipped", summary.skippedSteps) : "");
+                            summary.skippedSteps ? fmt::format(", {} non-finite steps skipped", summary.skippedSteps) : "")
+             << std::flush;  // every line out at once, even into a pipe or a file
   }
 }
 
@@ -117,6 +127,7 @@ EpochSummary Trainer::trainEpoch(std::ostream& progress) {
 
   const int batches = (config_.poolSize + config_.batchSize - 1) / config_.batchSize;
   const bool terminal = ::isatty(STDOUT_FILENO) && &progress == &std::cout;
+  auto lastLine = start;
   int steps = 0;
   for (int k = 0; k < batches; ++k) {
     // The actor's rate: the epoch's decayed rate, ramped up over the run's first steps. A fresh
@@ -195,6 +206,13 @@ EpochSummary Trainer::trainEpoch(std::ostream& progress) {
                               k + 1, batches, reward.mean().item<double>(), out.actorLoss.item<double>(),
                               elapsed / (k + 1) * (batches - k - 1))
                << std::flush;
+    } else if (std::chrono::duration<double>(Clock::now() - lastLine).count() >= 30.0 && k + 1 < batches) {
+      // Redirected output gets a plain line now and then, so a long epoch is never silent.
+      lastLine = Clock::now();
+      const double elapsed = std::chrono::duration<double>(lastLine - start).count();
+      progress << fmt::format("epoch {}: batch {}/{}, ETA {:.0f} s\n", s.epoch, k + 1, batches,
+                              elapsed / (k + 1) * (batches - k - 1))
+               << std::flush;
     }
   }
   if (terminal) progress << "\n";
@@ -239,9 +257,9 @@ void Trainer::saveCheckpoint() const {
   archive.write("training.epoch", torch::tensor({static_cast<std::int64_t>(epoch_)}, torch::kInt64));
   archive.write("training.rng", c10::IValue(rng_.state()));
   archive.write("training.best", torch::tensor({bestValidation_}, torch::kFloat64));
-  const std::string path = outDir_ + "/checkpoint.pt";
-  archive.save_to(path + ".tmp");
-  std::filesystem::rename(path + ".tmp", path);  // atomic: a crash leaves the previous checkpoint
+  std::ostringstream bytes;
+  archive.save_to(bytes);
+  io::writeTextFile(outDir_ + "/checkpoint.pt", bytes.str());  // atomic: a crash leaves the previous checkpoint
 }
 
 void Trainer::loadCheckpoint() {

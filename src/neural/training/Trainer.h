@@ -37,6 +37,10 @@ class Trainer {
   /// Trains the remaining epochs, at most `maxEpochs` of them this call (−1: all).
   void run(std::ostream& progress, int maxEpochs = -1);
 
+  /// Trains to `epochs` in all (a resumed run extended, or cut short); InputError if fewer
+  /// than the epochs already done. The run's config.json and next checkpoint record it.
+  void extendTo(int epochs);
+
   AtomModel& model() { return actor_; }
   int epochsDone() const { return epoch_; }
   const TrainingConfig& config() const { return config_; }
@@ -61,6 +65,9 @@ class Trainer {
   int epoch_ = 0;
   double bestValidation_ = INFINITY;
 };
+
+/// The config stored in outDir/checkpoint.pt; InputError if there is none or it is unreadable.
+TrainingConfig storedTrainingConfig(const std::string& outDir);
 
 /// The paper's Min./Ave./Std. of total energy, mean UAV count and mean time per instance.
 struct EvaluationSummary {
