@@ -1,70 +1,125 @@
-// Quality of a trained ATOM model on ../shared/bench against the reference figures there.
+// Quality of an ATOM model on the evaluation set (bench/eval-set, issue 13), beside the
+// classical planners, against the set's reference plans.
 //
-//   bench_atom_quality [--model FILE] [--decodes greedy,aug,aug:16] [--shared DIR] [--threads T]
+//   bench_atom_quality [--model FILE] [--decodes greedy,aug:16] [--solvers nearest,savings]
+//                      [--sizes 100,500,1000] [--limit K] [--set DIR] [--csv FILE] [--threads T]
 //
-// Default model: the shipped models/atom-paper.pt. One row per file and decoding: total energy,
-// UAV count, gap to the reference (our energy / hgs_total_energy_j − 1), the reference nearest
-// neighbour's gap beside it, and seconds. Every plan passes the verifier first.
+// Default model: the shipped models/atom-paper.pt. One row per N and planner: mean gap to the
+// references ± its standard deviation over the instances (gap = energy / reference − 1), the
+// mean UAV count against the references', and the mean seconds per instance (the model loaded
+// once; the decode itself). --limit K takes the first K instances of each size; --csv writes
+// one row per instance and planner, for paired comparisons. Every plan passes the verifier.
 
 #include <fmt/format.h>
 #include <torch/torch.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <iostream>
 #include <map>
 #include <sstream>
 
-#include "BenchScenarios.h"
-#include "io/ScenarioLoader.h"
-#include "neural/NeuralPlanner.h"
-#include "system/Verifier.h"
+#include "EvalSet.h"
+#include "heuristics/SolverRegistry.h"
+#include "neural/Decoding.h"
+#include "neural/Memory.h"
+#include "neural/ModelFile.h"
 
 using namespace autowpt;
 
-int main(int argc, char** argv) {
-  std::string shared = AUTOWPT_SHARED_DIR, model = AUTOWPT_SHIPPED_MODEL, decodes = "greedy,aug,aug:16";
-  int threads = 1;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--shared")) shared = argv[i + 1];
-    if (!std::strcmp(argv[i], "--model")) model = argv[i + 1];
-    if (!std::strcmp(argv[i], "--decodes")) decodes = argv[i + 1];
-    if (!std::strcmp(argv[i], "--threads")) threads = std::stoi(argv[i + 1]);
-  }
-  std::vector<std::string> decodeList;
-  std::stringstream list(decodes);
-  for (std::string d; std::getline(list, d, ',');) decodeList.push_back(d);
+namespace {
 
-  fmt::print("model {}\n", model);
-  fmt::print("{:<16} {:>5}  {:<10} {:>13} {:>5} {:>8} {:>12} {:>8}\n", "file", "N", "decode", "energy (J)", "UAVs", "gap",
-             "nearest gap", "seconds");
-  std::map<std::string, double> worst;  // "decode N=…" → worst gap
-  for (const bench::BenchScenario& entry : bench::benchScenarios(shared)) {
-    const Scenario scenario = io::loadScenario(entry.file);
-    const ProblemData problem(scenario);
-    for (const std::string& decode : decodeList) {
-      neural::AtomPlanOptions options;
-      options.modelPath = model;
-      options.decode = decode;
-      options.threads = threads;
+std::vector<std::string> splitList(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream list(text);
+  for (std::string item; std::getline(list, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+struct Row {
+  std::vector<double> gaps;
+  double uavs = 0.0, referenceUavs = 0.0, seconds = 0.0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string set = AUTOWPT_EVAL_SET, model = AUTOWPT_SHIPPED_MODEL, decodes = "greedy,aug:16", solvers = "nearest,savings";
+  std::string sizes, csv;
+  int threads = 1, limit = 0;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--set")) set = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--model")) model = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--decodes")) decodes = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--solvers")) solvers = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--sizes")) sizes = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--limit")) limit = std::stoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--csv")) csv = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--threads")) threads = std::stoi(argv[i + 1]);
+    else {
+      std::cerr << "unknown option " << argv[i] << "\n";
+      return 2;
+    }
+  }
+  torch::set_num_threads(threads);
+  neural::keepFreedMemoryWarm();
+  std::set<int> sizeSet;
+  for (const std::string& s : splitList(sizes)) sizeSet.insert(std::stoi(s));
+  const std::vector<bench::EvalInstance> instances = bench::loadEvalSet(set, sizeSet, limit);
+  neural::AtomModel atom = neural::loadModel(model, torch::kCPU);
+  atom->eval();
+
+  // Planner names: "atom:<decode>" or a classical solver's name.
+  std::vector<std::string> planners;
+  for (const std::string& d : splitList(decodes)) planners.push_back("atom:" + d);
+  for (const std::string& s : splitList(solvers)) planners.push_back(s);
+
+  std::map<std::pair<int, std::string>, Row> rows;
+  std::string perInstance = "instance,n,planner,energy_j,uavs,reference_energy_j,reference_uavs,gap,seconds\n";
+  for (const bench::EvalInstance& instance : instances) {
+    const ProblemData problem(instance.scenario);
+    for (const std::string& planner : planners) {
       const auto start = std::chrono::steady_clock::now();
-      const Plan plan = neural::planWithAtom(problem, options);
+      Plan plan;
+      if (planner.rfind("atom:", 0) == 0) {
+        torch::NoGradGuard noGrad;
+        plan = neural::decodeBest(atom, problem, neural::parseDecode(planner.substr(5)), torch::kCPU);
+      } else {
+        plan = heuristics::solveClassical(planner, problem, {});
+      }
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      const Verification verification = verifyPlan(scenario, plan);
+      const Verification verification = verifyPlan(instance.scenario, plan);
       if (!verification.ok()) {
-        std::cerr << decode << " on " << entry.key << ": " << verification.violations.front() << "\n";
+        std::cerr << planner << " on " << instance.key << ": " << verification.violations.front() << "\n";
         return 1;
       }
       const PlanReport report = evaluatePlan(problem, plan);
-      const double gap = report.totalEnergyJ / entry.hgsEnergyJ - 1.0;
-      const std::string group = fmt::format("{} N={}", decode, scenario.iotds.size());
-      worst[group] = worst.count(group) ? std::max(worst[group], gap) : gap;
-      fmt::print("{:<16} {:>5}  {:<10} {:>13.1f} {:>5} {:>+7.2f}% {:>+11.2f}% {:>8.3f}\n", entry.key, scenario.iotds.size(),
-                 decode, report.totalEnergyJ, report.uavCount, 100.0 * gap, 100.0 * (entry.nearestEnergyJ / entry.hgsEnergyJ - 1.0),
-                 seconds);
+      const double gap = report.totalEnergyJ / instance.referenceEnergyJ - 1.0;
+      Row& row = rows[{instance.n, planner}];
+      row.gaps.push_back(gap);
+      row.uavs += report.uavCount;
+      row.referenceUavs += instance.referenceUavs;
+      row.seconds += seconds;
+      perInstance += fmt::format("{},{},{},{:.3f},{},{:.3f},{},{:.6f},{:.4f}\n", instance.key, instance.n, planner,
+                                 report.totalEnergyJ, report.uavCount, instance.referenceEnergyJ, instance.referenceUavs,
+                                 gap, seconds);
     }
   }
-  fmt::print("\nworst gap per decoding and N:\n");
-  for (const auto& [group, gap] : worst) fmt::print("  {:<16} {:+.2f}%\n", group, 100.0 * gap);
+
+  fmt::print("model {}\neval set {} ({} instances)\n\n", model, set, instances.size());
+  fmt::print("| N | planner | instances | gap mean ± std | UAVs (reference) | s per instance |\n");
+  fmt::print("|---|---|---|---|---|---|\n");
+  for (const auto& [key, row] : rows) {
+    const double count = static_cast<double>(row.gaps.size());
+    double mean = 0.0, squares = 0.0;
+    for (double g : row.gaps) mean += g / count;
+    for (double g : row.gaps) squares += (g - mean) * (g - mean);
+    const double std = row.gaps.size() > 1 ? std::sqrt(squares / (count - 1.0)) : 0.0;
+    fmt::print("| {} | {} | {} | {:+.2f} ± {:.2f} % | {:.2f} ({:.2f}) | {:.3f} |\n", key.first, key.second, row.gaps.size(),
+               100.0 * mean, 100.0 * std, row.uavs / count, row.referenceUavs / count, row.seconds / count);
+  }
+  if (!csv.empty()) io::writeTextFile(csv, perInstance);
   return 0;
 }

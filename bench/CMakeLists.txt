@@ -17,7 +17,7 @@ endif()
 if(AUTOWPT_WITH_TORCH)
   add_executable(bench_atom_quality AtomQualityBenchmark.cpp)
   target_link_libraries(bench_atom_quality PRIVATE autowpt_neural autowpt_warnings)
-  target_compile_definitions(bench_atom_quality PRIVATE AUTOWPT_SHARED_DIR="${AUTOWPT_SHARED_DIR}"
+  target_compile_definitions(bench_atom_quality PRIVATE AUTOWPT_EVAL_SET="${CMAKE_CURRENT_SOURCE_DIR}/eval-set"
                              AUTOWPT_SHIPPED_MODEL="${PROJECT_SOURCE_DIR}/models/atom-paper.pt")
 endif()
 

@@ -66,6 +66,13 @@ int runModelAverage(const ModelAverageArgs& args) {
   return 0;
 }
 
+int runModelSet(const ModelSetArgs& args) {
+  io::checkOutputPath(args.output, "-o");
+  neuralApi().reconfigureModelFile(args.input, args.assignments, args.output);
+  std::cout << fmt::format("{}: {} with {} written\n", args.output, args.input, fmt::join(args.assignments, ", "));
+  return 0;
+}
+
 int runTrain(const neural::TrainOptions& args) {
   if (!args.resume && args.configPath.empty()) throw InputError("--config", "", "", "is required (unless --resume)");
   neuralApi().trainModel(args);

@@ -67,6 +67,13 @@ struct ModelAverageArgs {
 };
 int runModelAverage(const ModelAverageArgs& args);
 
+struct ModelSetArgs {
+  std::string input;
+  std::vector<std::string> assignments;
+  std::string output;
+};
+int runModelSet(const ModelSetArgs& args);
+
 /// Training and evaluation take the neural part's own option structs (its header is torch-free).
 int runTrain(const neural::TrainOptions& args);
 int runEval(const neural::EvalOptions& args);

@@ -79,6 +79,15 @@ int main(int argc, char** argv) {
   average->add_option("models", modelAverage.inputs, "Two or more model files")->required()->expected(2, -1);
   average->add_option("-o,--output", modelAverage.output, "Model file to write")->required();
 
+  ModelSetArgs modelSet;
+  auto* set = model->add_subcommand("set", "Write a model with its decode-time options changed (local term, ESF), weights kept");
+  set->add_option("model", modelSet.input, "Model file")->required();
+  set->add_option("assignments", modelSet.assignments, "key=value: local_term=none|lin|log, local_k=K, local_weight=W, "
+                                                       "esf_n_train=N, esf_decoder=true|false")
+      ->required()
+      ->expected(1, -1);
+  set->add_option("-o,--output", modelSet.output, "Model file to write")->required();
+
   autowpt::neural::TrainOptions train;
   auto* tr = app.add_subcommand("train", "Train an ATOM model (SPEC §4)");
   tr->add_option("--config", train.configPath, "Training config JSON (configs/)");
@@ -134,6 +143,7 @@ int main(int argc, char** argv) {
     if (ve->parsed()) return runVerify(verify);
     if (init->parsed()) return runModelInit(modelInit);
     if (average->parsed()) return runModelAverage(modelAverage);
+    if (set->parsed()) return runModelSet(modelSet);
     if (tr->parsed()) return runTrain(train);
     if (ev->parsed()) return runEval(eval);
   } catch (const autowpt::InputError& error) {

@@ -19,12 +19,15 @@ AttentionLayerImpl::AttentionLayerImpl(int dim, int heads, int feedForward) : he
   back_ = register_module("back", nn::Linear(feedForward, dim));
 }
 
-torch::Tensor AttentionLayerImpl::forward(const torch::Tensor& h, const torch::Tensor& padding) {
+torch::Tensor AttentionLayerImpl::forward(const torch::Tensor& h, const torch::Tensor& padding, const torch::Tensor& logitScale) {
   const auto B = h.size(0), n = h.size(1), d = h.size(2), dh = d / heads_;
   // (B, n, 3, H, dh) → three (B, H, n, dh)
   const torch::Tensor qkv = qkv_(attentionNorm_(h)).view({B, n, 3, heads_, dh}).permute({2, 0, 3, 1, 4});
   // 1/√dh applied to the queries (n·d values) rather than to the scores (n² values).
-  const torch::Tensor q = qkv[0] * (1.0 / std::sqrt(static_cast<double>(dh))), k = qkv[1], v = qkv[2];
+  // ESF multiplies the logits per instance; on the queries too.
+  torch::Tensor q = qkv[0] * (1.0 / std::sqrt(static_cast<double>(dh)));
+  if (logitScale.defined()) q = q * logitScale.view({B, 1, 1, 1});
+  const torch::Tensor k = qkv[1], v = qkv[2];
   const torch::Tensor keysT = k.transpose(-2, -1), blocked = padding.view({B, 1, 1, n});
   // Queries in blocks, so the score matrix never holds more than kQueryBlock rows: memory
   // stays O(N·block) for very large fields (N = 10 000 is 3 GB per head set otherwise).
@@ -62,7 +65,7 @@ Encoding GraphEncoderImpl::forward(const InstanceBatch& batch) {
   // The depot has its own embedding of its position.
   h = torch::cat({depot_(batch.depotFeatures).unsqueeze(1), h.narrow(1, 1, n - 1)}, 1);
   h = h.masked_fill(batch.padding.unsqueeze(2), 0.0);
-  for (const auto& layer : *layers_) h = layer->as<AttentionLayer>()->forward(h, batch.padding);
+  for (const auto& layer : *layers_) h = layer->as<AttentionLayer>()->forward(h, batch.padding, batch.logitScale);
   h = h.masked_fill(batch.padding.unsqueeze(2), 0.0);
 
   // Graph pooling over edges (i, j) of W_G [h_i ; h_j].
@@ -97,10 +100,13 @@ TrajectoryDecoderImpl::TrajectoryDecoderImpl(const ModelConfig& config) : config
   if (config.glimpseHeads > 1) glimpseOut_ = register_module("glimpse_out", nn::Linear(nn::LinearOptions(d, d).bias(false)));
   pointerQuery_ = register_module("pointer_query", nn::Linear(nn::LinearOptions(d + state, d).bias(false)));
   pointerKey_ = register_module("pointer_key", nn::Linear(nn::LinearOptions(d, d).bias(false)));
+  if (config.localTerm != LocalTerm::None)
+    localWeight_ = register_parameter("local_weight", torch::full({1}, config.localWeight));
 }
 
-DecoderCache TrajectoryDecoderImpl::precompute(const torch::Tensor& nodes) {
-  return {glimpseKey_(nodes), glimpseValue_(nodes), pointerKey_(nodes)};
+DecoderCache TrajectoryDecoderImpl::precompute(const torch::Tensor& nodes, const torch::Tensor& glimpseScale) {
+  return {glimpseKey_(nodes), glimpseValue_(nodes), pointerKey_(nodes),
+          config_.esfDecoder ? glimpseScale : torch::Tensor()};
 }
 
 torch::Tensor TrajectoryDecoderImpl::decoderState(const torch::Tensor& graph, const torch::Tensor& last,
@@ -109,7 +115,7 @@ torch::Tensor TrajectoryDecoderImpl::decoderState(const torch::Tensor& graph, co
 }
 
 torch::Tensor TrajectoryDecoderImpl::logProbabilities(const DecoderCache& cache, const torch::Tensor& state,
-                                                      const torch::Tensor& mask) {
+                                                      const torch::Tensor& mask, const torch::Tensor& localBias) {
   // One step is T = 1 of the general case: T decoder states queried in parallel.
   const bool oneStep = state.dim() == 2;
   const torch::Tensor states = oneStep ? state.unsqueeze(1) : state;  // (B, T, 2d + 2)
@@ -123,6 +129,7 @@ torch::Tensor TrajectoryDecoderImpl::logProbabilities(const DecoderCache& cache,
   const torch::Tensor k = cache.glimpseKeys.view({B, n, heads, dh}).transpose(1, 2);     // (B, H, n, dh)
   const torch::Tensor v = cache.glimpseValues.view({B, n, heads, dh}).transpose(1, 2);
   torch::Tensor scores = torch::matmul(q, k.transpose(-2, -1)) / std::sqrt(static_cast<double>(dh));  // (B, H, T, n)
+  if (cache.glimpseScale.defined()) scores = scores * cache.glimpseScale.view({B, 1, 1, 1});
   scores = scores.masked_fill(blocked.unsqueeze(1), -INFINITY);
   torch::Tensor context = torch::matmul(torch::softmax(scores, -1), v).transpose(1, 2).reshape({B, T, d});  // (B, T, d)
   if (heads > 1) context = glimpseOut_(context);
@@ -130,6 +137,10 @@ torch::Tensor TrajectoryDecoderImpl::logProbabilities(const DecoderCache& cache,
   const torch::Tensor query = pointerQuery_(torch::cat({context, states}, 2));                   // (B, T, d)
   torch::Tensor logits = torch::matmul(query, cache.pointerKeys.transpose(1, 2)) / std::sqrt(static_cast<double>(d));  // (B, T, n)
   logits = config_.tanhClip * torch::tanh(logits);
+  if (localWeight_.defined()) {
+    TORCH_CHECK(localBias.defined(), "the model has a local term: logProbabilities needs its bias");
+    logits = logits + localWeight_ * (oneStep ? localBias.unsqueeze(1) : localBias);
+  }
   logits = logits.masked_fill(blocked, -INFINITY);
   const torch::Tensor logp = torch::log_softmax(logits, -1);
   return oneStep ? logp.squeeze(1) : logp;

@@ -12,8 +12,8 @@ namespace autowpt::neural {
 class AttentionLayerImpl : public torch::nn::Module {
  public:
   AttentionLayerImpl(int dim, int heads, int feedForward);
-  /// h: (B, n, d); padding: (B, n) bool → (B, n, d)
-  torch::Tensor forward(const torch::Tensor& h, const torch::Tensor& padding);
+  /// h: (B, n, d); padding: (B, n) bool; logitScale: (B,) ESF factors or undefined → (B, n, d)
+  torch::Tensor forward(const torch::Tensor& h, const torch::Tensor& padding, const torch::Tensor& logitScale = {});
 
  private:
   int heads_;
@@ -44,12 +44,15 @@ struct DecoderCache {
   torch::Tensor glimpseKeys;    ///< (B, n, d)
   torch::Tensor glimpseValues;  ///< (B, n, d)
   torch::Tensor pointerKeys;    ///< (B, n, d)
+  torch::Tensor glimpseScale;   ///< (B,) ESF factors of the glimpse logits, or undefined (1)
 };
 
 class TrajectoryDecoderImpl : public torch::nn::Module {
  public:
   explicit TrajectoryDecoderImpl(const ModelConfig& config);
-  DecoderCache precompute(const torch::Tensor& nodes);
+  /// glimpseScale: the batch's ESF factors (InstanceBatch::logitScale), used when the config
+  /// applies ESF to the decoder.
+  DecoderCache precompute(const torch::Tensor& nodes, const torch::Tensor& glimpseScale = {});
   /// h_s(t) = [h_sa ; h_last ; C_t/C_max ; E_t/E_max], (B, 2d + 2), or (B, T, 2d + 2) for T steps.
   /// graph: (B, d); last: (B, d) embedding of the current node; storage, battery: (B,) shares
   /// (each with a T dimension after B for T steps).
@@ -57,12 +60,18 @@ class TrajectoryDecoderImpl : public torch::nn::Module {
                              const torch::Tensor& battery);
   /// Log-probabilities over the nodes, (B, n); masked nodes −inf. state: (B, 2d + 2); mask: (B, n).
   /// With state (B, T, 2d + 2) and mask (B, T, n): all T steps at once, (B, T, n).
-  torch::Tensor logProbabilities(const DecoderCache& cache, const torch::Tensor& state, const torch::Tensor& mask);
+  /// localBias: b_j of the local term (localTermBias, shaped as mask); required when the config
+  /// has one.
+  torch::Tensor logProbabilities(const DecoderCache& cache, const torch::Tensor& state, const torch::Tensor& mask,
+                                 const torch::Tensor& localBias = {});
+  /// The learned weight w of the local term (1,), undefined without one.
+  const torch::Tensor& localWeight() const { return localWeight_; }
 
  private:
   ModelConfig config_;
   torch::nn::Linear glimpseQuery_{nullptr}, glimpseKey_{nullptr}, glimpseValue_{nullptr}, glimpseOut_{nullptr};
   torch::nn::Linear pointerQuery_{nullptr}, pointerKey_{nullptr};
+  torch::Tensor localWeight_;
 };
 TORCH_MODULE(TrajectoryDecoder);
 

@@ -64,7 +64,7 @@ torch::Tensor sample(const torch::Tensor& logp, Rng& rng) {
 }  // namespace
 
 Rollout rollout(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record) {
-  const DecoderCache cache = model->decoder->precompute(encoding.nodes);
+  const DecoderCache cache = model->decoder->precompute(encoding.nodes, batch.logitScale);
   DecodeState state(batch);
   const auto B = batch.batchSize, d = encoding.nodes.size(2);
   torch::Tensor total = torch::zeros({B}, encoding.nodes.options());
@@ -73,7 +73,8 @@ Rollout rollout(AtomModel& model, const InstanceBatch& batch, const Encoding& en
     const torch::Tensor mask = state.mask();
     const torch::Tensor last = encoding.nodes.gather(1, state.current().view({B, 1, 1}).expand({B, 1, d})).squeeze(1);
     const torch::Tensor decoderState = model->decoder->decoderState(encoding.graph, last, state.storageShare(), state.batteryShare());
-    const torch::Tensor logp = model->decoder->logProbabilities(cache, decoderState, mask);
+    const torch::Tensor bias = localTermBias(batch, model->config(), state.current(), mask);
+    const torch::Tensor logp = model->decoder->logProbabilities(cache, decoderState, mask, bias);
     const torch::Tensor action = rng ? sample(logp.detach(), *rng) : logp.argmax(1);
     // Finished rows have only the depot left (log 1 = 0), so they add nothing.
     const torch::Tensor chosen = logp.gather(1, action.unsqueeze(1)).squeeze(1).masked_fill(state.done(), 0.0);
@@ -102,7 +103,7 @@ Rollout rollout(AtomModel& model, const InstanceBatch& batch, const Encoding& en
 Rollout rolloutFast(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record,
                     std::int64_t samplesPerInstance) {
   torch::NoGradGuard noGrad;
-  const DecoderCache cache = model->decoder->precompute(encoding.nodes);
+  const DecoderCache cache = model->decoder->precompute(encoding.nodes, batch.logitScale);
   const std::int64_t K = samplesPerInstance, rows = batch.batchSize * K, n = batch.nodes;
   auto instanceOf = [&](std::int64_t row) { return row / K; };
   auto sizeOf = [&](std::int64_t row) { return batch.sizes[static_cast<std::size_t>(instanceOf(row))]; };
@@ -154,7 +155,8 @@ Rollout rolloutFast(AtomModel& model, const InstanceBatch& batch, const Encoding
   return result;
 }
 
-Replay replay(AtomModel& model, const Encoding& encoding, const DecodeRecord& record, std::int64_t rowsPerInstance) {
+Replay replay(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, const DecodeRecord& record,
+              std::int64_t rowsPerInstance) {
   const auto B = encoding.nodes.size(0) * rowsPerInstance, d = encoding.nodes.size(2);
   Replay out;
   if (!record.action.defined()) {  // nothing was decoded (every instance empty)
@@ -164,14 +166,16 @@ Replay replay(AtomModel& model, const Encoding& encoding, const DecodeRecord& re
   const auto T = record.action.size(1);
   // Keys projected once per instance, then shared by its rows.
   auto perRow = [&](const torch::Tensor& t) { return rowsPerInstance == 1 ? t : t.repeat_interleave(rowsPerInstance, 0); };
-  DecoderCache cache = model->decoder->precompute(encoding.nodes);
-  cache = {perRow(cache.glimpseKeys), perRow(cache.glimpseValues), perRow(cache.pointerKeys)};
+  DecoderCache cache = model->decoder->precompute(encoding.nodes, batch.logitScale);
+  cache = {perRow(cache.glimpseKeys), perRow(cache.glimpseValues), perRow(cache.pointerKeys),
+           cache.glimpseScale.defined() ? perRow(cache.glimpseScale) : torch::Tensor()};
   const torch::Tensor nodes = perRow(encoding.nodes);
   // h_last for every step: (B, T, d) gathered from the node embeddings.
   const torch::Tensor last = nodes.gather(1, record.current.unsqueeze(2).expand({B, T, d}));
   const torch::Tensor graph = perRow(encoding.graph).unsqueeze(1).expand({B, T, d});
   out.state = model->decoder->decoderState(graph, last, record.storage, record.battery);   // (B, T, 2d + 2)
-  const torch::Tensor logp = model->decoder->logProbabilities(cache, out.state, record.mask);  // (B, T, n)
+  const torch::Tensor bias = localTermBias(batch, model->config(), record.current, record.mask, rowsPerInstance);
+  const torch::Tensor logp = model->decoder->logProbabilities(cache, out.state, record.mask, bias);  // (B, T, n)
   out.active = record.active.to(logp.dtype());
   out.logProbability = logp.gather(2, record.action.unsqueeze(2)).squeeze(2) * out.active;
   // Masked entries are −inf: 0 · −inf must count as 0.
@@ -199,7 +203,7 @@ Candidates decodeWhole(AtomModel& model, const ProblemData& problem, const std::
   if (device.is_cpu()) {
     // One row at a time through the allocation-free decoder, each view perTransform times
     // from the same keys: nothing is copied per sample.
-    const DecoderCache cache = model->decoder->precompute(encoding.nodes);
+    const DecoderCache cache = model->decoder->precompute(encoding.nodes, viewBatch.logitScale);
     for (std::int64_t t = 0; t < static_cast<std::int64_t>(views.size()); ++t) {
       for (int k = 0; k < perTransform; ++k) plans.push_back(decodeRowFast(model, viewBatch, encoding, cache, t, sampler));
       // The view's greedy plan is a candidate too, so sampling is never worse than greedy.
@@ -269,7 +273,7 @@ Plan decodeRouteByRoute(AtomModel& model, const ProblemData& problem, SquareTran
     const InstanceBatch batch = makeBatch({&restProblem}, model->config(), device, {view});
     const Encoding encoding = model->encoder->forward(batch);
     // The batched path has no early stop: it decodes the rest whole and keeps the first route.
-    serve(device.is_cpu() ? decodeRowFast(model, batch, encoding, model->decoder->precompute(encoding.nodes), 0, nullptr,
+    serve(device.is_cpu() ? decodeRowFast(model, batch, encoding, model->decoder->precompute(encoding.nodes, batch.logitScale), 0, nullptr,
                                           nullptr, nullptr, /*firstRouteOnly=*/true)
                                 .routes.front()
                           : rollout(model, batch, encoding, nullptr).plans.front().routes.front());

@@ -68,7 +68,9 @@ struct Replay {
 /// step-by-step rollout gives (a test), at a fraction of the autograd work.
 /// With `rowsPerInstance` = K, the record's rows are K decodes of each instance of `encoding`
 /// (row b·K + k), and the keys are projected once per instance.
-Replay replay(AtomModel& model, const Encoding& encoding, const DecodeRecord& record, std::int64_t rowsPerInstance = 1);
+/// `batch` is the encoded batch (its coordinates give the local term, its sizes ESF).
+Replay replay(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, const DecodeRecord& record,
+              std::int64_t rowsPerInstance = 1);
 
 /// Greedy, route by route: after each return to the depot the IoTDs left are a new instance (the
 /// next UAV starts full), so each UAV's route is the first route of a greedy decode of the IoTDs

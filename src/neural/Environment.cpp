@@ -145,7 +145,36 @@ InstanceBatch makeBatch(const std::vector<const ProblemData*>& problems, const M
   batch.hoverShare = hoverShare.to(device);
   batch.flightSharePerMetre = flight.to(device);
   batch.scale = scales.to(device);
+  if (config.esfTrainN > 0) {
+    torch::Tensor factors = torch::empty({B}, torch::kFloat32);
+    for (std::int64_t b = 0; b < B; ++b) factors[b] = static_cast<float>(config.esfFactor(batch.sizes[static_cast<std::size_t>(b)]));
+    batch.logitScale = factors.to(device);
+  }
   return batch;
+}
+
+torch::Tensor localTermBias(const InstanceBatch& batch, const ModelConfig& config, const torch::Tensor& current,
+                            const torch::Tensor& mask, std::int64_t rowsPerInstance) {
+  if (config.localTerm == LocalTerm::None) return {};
+  const bool oneStep = current.dim() == 1;
+  const torch::Tensor here = oneStep ? current.unsqueeze(1) : current;           // (B, T)
+  const torch::Tensor allowed = oneStep ? mask.unsqueeze(1) : mask;              // (B, T, n)
+  auto perRow = [&](const torch::Tensor& t) { return rowsPerInstance == 1 ? t : t.repeat_interleave(rowsPerInstance, 0); };
+  const torch::Tensor x = perRow(batch.x), y = perRow(batch.y);                  // (B, n)
+  const torch::Tensor cx = x.gather(1, here), cy = y.gather(1, here);            // (B, T)
+  const torch::Tensor d = ((x.unsqueeze(1) - cx.unsqueeze(2)).square() + (y.unsqueeze(1) - cy.unsqueeze(2)).square()).sqrt();
+  // d_(k): the k-th smallest allowed distance, or the largest allowed one when fewer are allowed.
+  const std::int64_t k = std::min<std::int64_t>(config.localK, d.size(2));
+  const torch::Tensor kth = std::get<0>(d.masked_fill(allowed.logical_not(), INFINITY).topk(k, -1, /*largest=*/false))
+                                .select(-1, k - 1);
+  const torch::Tensor farthest = d.masked_fill(allowed.logical_not(), -INFINITY).amax(-1);
+  const torch::Tensor dk = torch::where(kth.isinf(), farthest, kth).clamp_min(1e-9).unsqueeze(2);  // (B, T, 1)
+  const torch::Tensor ratio = d / dk, near = allowed.logical_and(d <= dk);
+  const torch::Tensor bias = config.localTerm == LocalTerm::Log
+                                 ? torch::where(near, -ratio.clamp_min(1e-3).log(), torch::zeros_like(ratio))
+                                 : torch::where(near, -ratio, -torch::ones_like(ratio));
+  const torch::Tensor out = bias.to(torch::kFloat32);
+  return oneStep ? out.squeeze(1) : out;
 }
 
 DecodeState::DecodeState(const InstanceBatch& batch) : batch_(batch) {

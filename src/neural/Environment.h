@@ -39,6 +39,7 @@ struct InstanceBatch {
   torch::Tensor hoverShare;            ///< (B, nodes) e_i / E_max
   torch::Tensor flightSharePerMetre;   ///< (B, 1) P^F / (v · E_max)
   torch::Tensor scale;                 ///< (B,) float64, S of each instance (reward = −flight/S)
+  torch::Tensor logitScale;            ///< (B,) float32 ESF factor of each instance; undefined when ESF is off
   bool roundedDistances = false;
 };
 
@@ -46,6 +47,14 @@ struct InstanceBatch {
 /// normalised coordinates (decoding augmentation); the environment keeps true positions.
 InstanceBatch makeBatch(const std::vector<const ProblemData*>& problems, const ModelConfig& config,
                         torch::Device device, const std::vector<SquareTransform>& transforms = {});
+
+/// b_j of the pointer's local term (ModelConfig::localTerm) for every candidate j: from the
+/// node `current` (B,) or (B, T) among the allowed nodes `mask` (B, n) or (B, T, n); rows of
+/// `batch` repeated `rowsPerInstance` times (row b·K + k is instance b). Returns float32 shaped
+/// as `mask` (values at masked entries are irrelevant: they become −inf). Undefined when the
+/// config has no local term. Plain Euclidean distances, whatever the distance rule.
+torch::Tensor localTermBias(const InstanceBatch& batch, const ModelConfig& config, const torch::Tensor& current,
+                            const torch::Tensor& mask, std::int64_t rowsPerInstance = 1);
 
 class DecodeState {
  public:

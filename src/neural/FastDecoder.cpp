@@ -1,5 +1,6 @@
 #include "neural/FastDecoder.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -89,8 +90,17 @@ Plan decodeRowFast(AtomModel& model, const InstanceBatch& batch, const Encoding&
   std::vector<char> allowed(static_cast<std::size_t>(n), 0);  // per active row
   std::int64_t current = 0, left = n - 1, steps = 0;
   double battery = 1.0, storage = 1.0, flown = 0.0;
-  const float scale = 1.0f / std::sqrt(static_cast<float>(d)), headScale = 1.0f / std::sqrt(static_cast<float>(dh));
+  const float scale = 1.0f / std::sqrt(static_cast<float>(d));
+  float headScale = 1.0f / std::sqrt(static_cast<float>(dh));
+  if (cache.glimpseScale.defined()) headScale *= cache.glimpseScale[b].item<float>();  // ESF
   const float clip = static_cast<float>(config.tanhClip);
+  // The local term (ModelConfig::localTerm): w and, per step, b_j over the active rows from the
+  // distances the mask computes anyway (the k-th nearest allowed found by nth_element).
+  const LocalTerm localTerm = config.localTerm;
+  const float localWeight = localTerm == LocalTerm::None ? 0.0f : model->decoder->localWeight().item<float>();
+  std::vector<double> hereDistance(static_cast<std::size_t>(n)), allowedDistances;
+  std::vector<float> bias(static_cast<std::size_t>(n), 0.0f);
+  allowedDistances.reserve(static_cast<std::size_t>(n));
 
   Plan plan;
   Route route;
@@ -108,6 +118,32 @@ Plan decodeRowFast(AtomModel& model, const InstanceBatch& batch, const Encoding&
     allowed[0] = current != 0 || !anyIotd;
     if (current == 0 && !anyIotd) throw std::runtime_error("decoding is stuck at the depot");
     const int M = static_cast<int>(active);
+    if (localTerm != LocalTerm::None) {
+      // As localTermBias: plain Euclidean d_j, d_(k) the k-th smallest allowed one (or the
+      // largest when fewer are allowed), then b_j.
+      allowedDistances.clear();
+      for (int r = 0; r < M; ++r) {
+        const std::int64_t i = nodeAt[static_cast<std::size_t>(r)];
+        const double dx = px[i] - px[current], dy = py[i] - py[current];
+        hereDistance[static_cast<std::size_t>(r)] = std::sqrt(dx * dx + dy * dy);
+        if (allowed[static_cast<std::size_t>(r)]) allowedDistances.push_back(hereDistance[static_cast<std::size_t>(r)]);
+      }
+      const std::size_t k = std::min<std::size_t>(static_cast<std::size_t>(config.localK), static_cast<std::size_t>(n));
+      double dk;
+      if (allowedDistances.size() >= k) {
+        std::nth_element(allowedDistances.begin(), allowedDistances.begin() + static_cast<std::ptrdiff_t>(k - 1), allowedDistances.end());
+        dk = allowedDistances[k - 1];
+      } else {
+        dk = *std::max_element(allowedDistances.begin(), allowedDistances.end());
+      }
+      dk = std::max(dk, 1e-9);
+      for (int r = 0; r < M; ++r) {
+        const double dj = hereDistance[static_cast<std::size_t>(r)], ratio = dj / dk;
+        const bool near = allowed[static_cast<std::size_t>(r)] && dj <= dk;
+        bias[static_cast<std::size_t>(r)] = static_cast<float>(
+            localTerm == LocalTerm::Log ? (near ? -std::log(std::max(ratio, 1e-3)) : 0.0) : (near ? -ratio : -1.0));
+      }
+    }
     if (trace) {
       trace->current.push_back(current);
       trace->storage.push_back(storage);
@@ -154,7 +190,7 @@ Plan decodeRowFast(AtomModel& model, const InstanceBatch& batch, const Encoding&
       float best = -std::numeric_limits<float>::infinity();
       for (int r = 0; r < M; ++r) {
         if (!allowed[static_cast<std::size_t>(r)]) continue;
-        const float u = clip * std::tanh(lg[r] * scale);
+        const float u = clip * std::tanh(lg[r] * scale) + localWeight * bias[static_cast<std::size_t>(r)];
         const std::int64_t node = nodeAt[static_cast<std::size_t>(r)];
         if (u > best || (u == best && node < choice)) {
           best = u;
@@ -164,7 +200,8 @@ Plan decodeRowFast(AtomModel& model, const InstanceBatch& batch, const Encoding&
     } else {
       float best = -std::numeric_limits<float>::infinity();
       for (int r = 0; r < M; ++r)
-        if (allowed[static_cast<std::size_t>(r)]) best = std::max(best, lg[r] = clip * std::tanh(lg[r] * scale));
+        if (allowed[static_cast<std::size_t>(r)])
+          best = std::max(best, lg[r] = clip * std::tanh(lg[r] * scale) + localWeight * bias[static_cast<std::size_t>(r)]);
       double total = 0.0;
       for (int r = 0; r < M; ++r) total += allowed[static_cast<std::size_t>(r)] ? std::exp(static_cast<double>(lg[r] - best)) : 0.0;
       double u = rng->uniform() * total;

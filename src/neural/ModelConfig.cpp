@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "io/JsonFields.h"
 #include "system/InputError.h"
 
@@ -24,7 +27,7 @@ ModelConfig readModelConfig(const std::string& json, const std::string& source) 
   const io::Json document = io::parseJson(json, source);
   const io::ObjectReader r(document, source, "");
   r.allowOnly({"embedding_dim", "layers", "heads", "ff_dim", "comm_range_m", "nearest_k", "pooling", "features",
-               "glimpse_heads", "tanh_clip"});
+               "glimpse_heads", "tanh_clip", "local_term", "local_k", "local_weight", "esf_n_train", "esf_decoder"});
   ModelConfig c;
   c.embeddingDim = r.integerIn("embedding_dim", c.embeddingDim, 1, 4096);
   c.layers = r.integerIn("layers", c.layers, 1, 64);
@@ -51,6 +54,19 @@ ModelConfig readModelConfig(const std::string& json, const std::string& source) 
     else if (*features == "paper") c.features = FeatureSet::Paper;
     else r.fail("features", *features, "must be full (x, y, data, hover energy) or paper (x, y, data)");
   }
+  if (auto term = r.optionalString("local_term")) {
+    if (*term == "none") c.localTerm = LocalTerm::None;
+    else if (*term == "lin") c.localTerm = LocalTerm::Linear;
+    else if (*term == "log") c.localTerm = LocalTerm::Log;
+    else r.fail("local_term", *term, "must be none, lin or log");
+  }
+  c.localK = r.integerIn("local_k", c.localK, 1, 100000);
+  if (auto w = r.optionalNumber("local_weight")) {
+    if (!std::isfinite(*w) || std::abs(*w) > 1000.0) r.fail("local_weight", fmt::format("{}", *w), "must be between -1000 and 1000");
+    c.localWeight = *w;
+  }
+  c.esfTrainN = r.integerIn("esf_n_train", c.esfTrainN, 0, 10'000'000);
+  c.esfDecoder = r.boolean("esf_decoder", c.esfDecoder);
   if (c.embeddingDim % c.heads != 0)
     r.fail("heads", std::to_string(c.heads), fmt::format("must divide embedding_dim ({})", c.embeddingDim));
   if (c.embeddingDim % c.glimpseHeads != 0)
@@ -70,7 +86,37 @@ std::string writeModelConfig(const ModelConfig& c) {
   j["features"] = c.features == FeatureSet::Full ? "full" : "paper";
   j["glimpse_heads"] = c.glimpseHeads;
   j["tanh_clip"] = c.tanhClip;
+  // Written only when used, so a model without them has the config (and file) it always had.
+  if (c.localTerm != LocalTerm::None) {
+    j["local_term"] = c.localTerm == LocalTerm::Log ? "log" : "lin";
+    j["local_k"] = c.localK;
+    j["local_weight"] = c.localWeight;
+  }
+  if (c.esfTrainN > 0) {
+    j["esf_n_train"] = c.esfTrainN;
+    j["esf_decoder"] = c.esfDecoder;
+  }
   return io::dumpReadable(j) + "\n";
+}
+
+double ModelConfig::esfFactor(std::int64_t iotds) const {
+  if (esfTrainN <= 0) return 1.0;
+  return std::max(1.0, std::log(static_cast<double>(iotds) + 1.0) / std::log(static_cast<double>(esfTrainN) + 1.0));
+}
+
+ModelConfig withAssignments(const ModelConfig& config, const std::vector<std::string>& assignments,
+                            const std::string& source) {
+  io::OrderedJson j = io::OrderedJson::parse(writeModelConfig(config));
+  for (const std::string& assignment : assignments) {
+    const auto equals = assignment.find('=');
+    if (equals == std::string::npos || equals == 0)
+      throw InputError(source, "", assignment, "must have the form key=value");
+    const std::string key = assignment.substr(0, equals), text = assignment.substr(equals + 1);
+    // A value that parses as JSON (a number, true, false) is taken as such, anything else as a string.
+    io::OrderedJson value = io::OrderedJson::parse(text, nullptr, /*allow_exceptions=*/false);
+    j[key] = value.is_discarded() || value.is_structured() || value.is_null() ? io::OrderedJson(text) : value;
+  }
+  return readModelConfig(j.dump(), source);
 }
 
 }  // namespace autowpt::neural

@@ -2,6 +2,7 @@
 
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <sstream>
@@ -50,6 +51,28 @@ void writeInitialModel(const std::string& configPath, std::uint64_t seed, const 
   torch::manual_seed(seed);
   AtomModel model(config);
   saveModel(model, output);
+}
+
+void reconfigureModelFile(const std::string& input, const std::vector<std::string>& assignments, const std::string& output) {
+  static const std::vector<std::string> kDecodeTimeKeys = {"local_term", "local_k", "local_weight", "esf_n_train", "esf_decoder"};
+  for (const std::string& a : assignments) {
+    const std::string key = a.substr(0, a.find('='));
+    if (std::find(kDecodeTimeKeys.begin(), kDecodeTimeKeys.end(), key) == kDecodeTimeKeys.end())
+      throw InputError("model set", key, a,
+                       fmt::format("cannot be changed in a trained model (changeable: {})", fmt::join(kDecodeTimeKeys, ", ")));
+  }
+  torch::NoGradGuard noGrad;
+  AtomModel source = loadModel(input, torch::kCPU);
+  const ModelConfig config = withAssignments(source->config(), assignments, "model set");
+  AtomModel target(config);
+  const auto from = source->named_parameters();
+  const bool weightGiven = std::any_of(assignments.begin(), assignments.end(),
+                                       [](const std::string& a) { return a.rfind("local_weight=", 0) == 0; });
+  for (auto& p : target->named_parameters()) {
+    const torch::Tensor* old = from.find(p.key());
+    if (old && !(p.key() == "decoder.local_weight" && weightGiven)) p.value().copy_(*old);
+  }
+  saveModel(target, output);
 }
 
 void averageModelFiles(const std::vector<std::string>& inputs, const std::string& output) {

@@ -59,12 +59,18 @@ void evaluateModelFile(const EvalOptions& options);
 /// What the neural plugin (libautowpt_neural_plugin.so) offers the CLI. The CLI loads it only
 /// when a command needs it, so that the torch-free commands start in milliseconds instead of
 /// waiting for LibTorch to load.
+/// `autowpt model set`: the model of `input` with its decode-time options changed (`local_term`,
+/// `local_k`, `local_weight`, `esf_n_train`, `esf_decoder`: key=value), every weight kept; a
+/// local term new to the model starts with w = local_weight. Throws InputError for other keys.
+void reconfigureModelFile(const std::string& input, const std::vector<std::string>& assignments, const std::string& output);
+
 struct NeuralApi {
   Plan (*planWithAtom)(const ProblemData&, const AtomPlanOptions&);
   void (*writeInitialModel)(const std::string&, std::uint64_t, const std::string&);
   void (*trainModel)(const TrainOptions&);
   void (*evaluateModelFile)(const EvalOptions&);
   void (*averageModelFiles)(const std::vector<std::string>&, const std::string&);
+  void (*reconfigureModelFile)(const std::string&, const std::vector<std::string>&, const std::string&);
 };
 
 }  // namespace autowpt::neural

@@ -5,6 +5,6 @@
 extern "C" const autowpt::neural::NeuralApi* autowpt_neural_api() {
   static const autowpt::neural::NeuralApi api{&autowpt::neural::planWithAtom, &autowpt::neural::writeInitialModel,
                                               &autowpt::neural::trainModel, &autowpt::neural::evaluateModelFile,
-                                              &autowpt::neural::averageModelFiles};
+                                              &autowpt::neural::averageModelFiles, &autowpt::neural::reconfigureModelFile};
   return &api;
 }

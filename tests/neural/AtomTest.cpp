@@ -25,6 +25,24 @@ ModelConfig smallConfig() {
   return c;
 }
 
+/// The decoder's variants every decoding and training test runs on: the paper's single-head
+/// glimpse, a multi-head one, and the size-invariance options (the local term in both forms,
+/// ESF in the encoder and the glimpse) with a non-zero w, so that they change the decisions.
+std::vector<ModelConfig> decoderVariants() {
+  std::vector<ModelConfig> variants(4, smallConfig());
+  variants[1].glimpseHeads = 4;
+  variants[2].localTerm = LocalTerm::Log;
+  variants[2].localK = 6;
+  variants[2].localWeight = 1.5;
+  variants[2].esfTrainN = 8;
+  variants[3].localTerm = LocalTerm::Linear;
+  variants[3].localK = 4;
+  variants[3].localWeight = 2.0;
+  variants[3].esfTrainN = 5;
+  variants[3].esfDecoder = false;
+  return variants;
+}
+
 Scenario scenario(std::size_t n, std::uint64_t seed, bool tight = false) {
   auto settings = generate::paperPreset();
   settings.n = n;
@@ -212,9 +230,9 @@ TEST(AtomDecoding, AMixedBatchDecodesLikeOneInstanceAtATime) {
 }
 
 TEST(AtomDecoding, TheFastCpuDecoderDecodesLikeTheBatchedPath) {
-  for (int glimpseHeads : {1, 4}) {
-    ModelConfig c = smallConfig();
-    c.glimpseHeads = glimpseHeads;
+  int variant = 0;
+  for (const ModelConfig& c : decoderVariants()) {
+    ++variant;
     torch::manual_seed(21);
     AtomModel model(c);
     model->eval();
@@ -225,10 +243,42 @@ TEST(AtomDecoding, TheFastCpuDecoderDecodesLikeTheBatchedPath) {
       const InstanceBatch batch = makeBatch({&p}, c, torch::kCPU);
       const Encoding e = model->encoder->forward(batch);
       const Plan batched = rollout(model, batch, e, nullptr).plans[0];
-      const Plan fast = decodeRowFast(model, batch, e, model->decoder->precompute(e.nodes), 0, nullptr);
-      EXPECT_EQ(fast.routes, batched.routes) << "heads " << glimpseHeads << " instance " << k;
+      const Plan fast = decodeRowFast(model, batch, e, model->decoder->precompute(e.nodes, batch.logitScale), 0, nullptr);
+      EXPECT_EQ(fast.routes, batched.routes) << "variant " << variant << " instance " << k;
     }
   }
+}
+
+TEST(AtomDecoding, TheLocalTermChangesPlansOnlyThroughItsWeight) {
+  // w = 0 (an untrained term, or an old model reconfigured) plans exactly as without the term;
+  // ESF is 1 at and below its trained size.
+  torch::manual_seed(31);
+  AtomModel plain(smallConfig());
+  ModelConfig withTerm = smallConfig();
+  withTerm.localTerm = LocalTerm::Log;
+  withTerm.esfTrainN = 500;
+  AtomModel termed(withTerm);
+  torch::NoGradGuard noGrad;
+  const auto from = plain->named_parameters();
+  for (auto& p : termed->named_parameters())
+    if (const torch::Tensor* t = from.find(p.key())) p.value().copy_(*t);
+  EXPECT_EQ(termed->decoder->localWeight().item<float>(), 0.0f);
+  DecodeOptions aug;
+  aug.augment = true;
+  aug.samples = 2;
+  bool changed = false;
+  for (std::uint64_t k = 0; k < 4; ++k) {
+    const Scenario s = scenario(40 + 30 * k, 70 + k, k % 2 == 1);
+    const ProblemData p(s);
+    EXPECT_EQ(decodeBest(termed, p, {}, torch::kCPU).routes, decodeBest(plain, p, {}, torch::kCPU).routes) << k;
+    EXPECT_EQ(decodeBest(termed, p, aug, torch::kCPU).routes, decodeBest(plain, p, aug, torch::kCPU).routes) << k;
+    termed->decoder->localWeight().fill_(3.0);
+    const Plan local = decodeBest(termed, p, {}, torch::kCPU);
+    EXPECT_TRUE(verifyPlan(s, local).ok());
+    changed = changed || local.routes != decodeBest(plain, p, {}, torch::kCPU).routes;
+    termed->decoder->localWeight().fill_(0.0);
+  }
+  EXPECT_TRUE(changed) << "w = 3 never changed a plan";
 }
 
 TEST(AtomDecoding, GreedyIsDeterministicAndSamplingFollowsTheSeed) {
@@ -347,9 +397,7 @@ TEST(AtomDecoding, ParsesDecodeOptions) {
 }
 
 TEST(AtomTraining, ASampledLossReachesEveryParameter) {
-  for (int glimpseHeads : {1, 4}) {
-    ModelConfig c = smallConfig();
-    c.glimpseHeads = glimpseHeads;
+  for (const ModelConfig& c : decoderVariants()) {
     torch::manual_seed(2);
     AtomModel model(c);
     model->train();
@@ -372,9 +420,7 @@ TEST(AtomTraining, ASampledLossReachesEveryParameter) {
 TEST(AtomTraining, ReplayGivesTheStepByStepLogProbabilitiesAndGradients) {
   // Training samples without gradients and replays the recorded decode in one batched pass;
   // that must be the same function of the weights as back-propagating through the step loop.
-  for (int glimpseHeads : {1, 4}) {
-    ModelConfig c = smallConfig();
-    c.glimpseHeads = glimpseHeads;
+  for (const ModelConfig& c : decoderVariants()) {
     torch::manual_seed(5);
     AtomModel model(c);
     model->train();
@@ -399,7 +445,7 @@ TEST(AtomTraining, ReplayGivesTheStepByStepLogProbabilitiesAndGradients) {
       }
       ASSERT_EQ(recorded.plans.size(), stepwise.plans.size());
       for (std::size_t b = 0; b < recorded.plans.size(); ++b) EXPECT_EQ(recorded.plans[b].routes, stepwise.plans[b].routes);
-      const Replay steps = replay(model, encoding, recorded.record);
+      const Replay steps = replay(model, batch, encoding, recorded.record);
       EXPECT_EQ(steps.logProbability.size(1), recorded.record.action.size(1));
       EXPECT_TRUE(torch::allclose(steps.logProbability.sum(1), stepwise.logProbability.detach(), 1e-4, 1e-4))
           << steps.logProbability.sum(1) << stepwise.logProbability;
@@ -408,7 +454,7 @@ TEST(AtomTraining, ReplayGivesTheStepByStepLogProbabilitiesAndGradients) {
       (advantage * steps.logProbability.sum(1)).sum().backward();
       const auto params = model->parameters();
       for (std::size_t i = 0; i < params.size(); ++i)
-        EXPECT_TRUE(torch::allclose(params[i].grad(), expected[i], 1e-3, 1e-5)) << "parameter " << i << " sampled " << sampled;
+        EXPECT_TRUE(torch::allclose(params[i].grad(), expected[i], 1e-3, 1e-5)) << "parameter " << i << " sampled " << sampled << " local term " << static_cast<int>(c.localTerm);
       // Every row's entropy is positive on its real steps and 0 once finished.
       EXPECT_TRUE((steps.entropy >= -1e-6).all().item<bool>());
       EXPECT_EQ((steps.entropy * (1.0 - steps.active)).abs().sum().item<float>(), 0.0f);
@@ -438,7 +484,7 @@ TEST(AtomTraining, FastRolloutRecordsWhatTheBatchedRolloutRecords) {
   // A sampled fast decode replays to finite log-probabilities of plans the verifier accepts.
   Rng rng(4);
   const Rollout sampled = rolloutFast(model, batch, encoding, &rng, true);
-  const Replay steps = replay(model, encoding, sampled.record);
+  const Replay steps = replay(model, batch, encoding, sampled.record);
   EXPECT_TRUE(torch::isfinite(steps.logProbability).all().item<bool>());
   EXPECT_LT(steps.logProbability.sum().item<float>(), 0.0f);
   for (std::size_t b = 0; b < sampled.plans.size(); ++b) EXPECT_TRUE(verifyPlan(scenarios[b], sampled.plans[b]).ok()) << b;
@@ -460,7 +506,7 @@ TEST(AtomTraining, FastRolloutRecordsWhatTheBatchedRolloutRecords) {
   EXPECT_TRUE(torch::equal(perInstance.record.mask, k.record.mask));
   EXPECT_TRUE(torch::equal(perInstance.record.action, k.record.action));
   EXPECT_TRUE(torch::equal(perInstance.flightMetres, k.flightMetres));
-  const Replay shared = replay(model, encoding, k.record, K), full = replay(model, expanded, k.record);
+  const Replay shared = replay(model, batch, encoding, k.record, K), full = replay(model, rows, expanded, k.record);
   EXPECT_TRUE(torch::allclose(shared.logProbability, full.logProbability, 1e-5, 1e-6));
   EXPECT_TRUE(torch::allclose(shared.entropy, full.entropy, 1e-5, 1e-6));
 }
@@ -495,6 +541,29 @@ TEST_F(ModelFileTest, SaveThenLoadGivesBitIdenticalOutputs) {
   EXPECT_TRUE(torch::equal(a.nodes, b.nodes));
   EXPECT_TRUE(torch::equal(a.graph, b.graph));
   EXPECT_TRUE(torch::equal(rollout(model, batch, a, nullptr).logProbability, rollout(loaded, batch, b, nullptr).logProbability));
+}
+
+TEST_F(ModelFileTest, ModelSetKeepsEveryWeightAndAddsTheDecodeTimeOptions) {
+  torch::manual_seed(9);
+  AtomModel model(smallConfig());
+  saveModel(model, file("old.pt"));
+  reconfigureModelFile(file("old.pt"), {"local_term=log", "local_k=7", "local_weight=2.5", "esf_n_train=250"}, file("new.pt"));
+  AtomModel changed = loadModel(file("new.pt"), torch::kCPU);
+  EXPECT_EQ(changed->config().localTerm, LocalTerm::Log);
+  EXPECT_EQ(changed->config().localK, 7);
+  EXPECT_EQ(changed->config().esfTrainN, 250);
+  EXPECT_FLOAT_EQ(changed->decoder->localWeight().item<float>(), 2.5f);
+  const auto before = model->named_parameters();
+  for (const auto& p : changed->named_parameters())
+    if (p.key() != "decoder.local_weight") {
+      EXPECT_TRUE(torch::equal(p.value(), *before.find(p.key()))) << p.key();
+    }
+  // Switched off again: the original config and weights, and old-style files stay as they were.
+  reconfigureModelFile(file("new.pt"), {"local_term=none", "esf_n_train=0"}, file("back.pt"));
+  EXPECT_EQ(loadModel(file("back.pt"), torch::kCPU)->config(), smallConfig());
+  EXPECT_EQ(writeModelConfig(smallConfig()).find("local"), std::string::npos);
+  EXPECT_THROW(reconfigureModelFile(file("old.pt"), {"embedding_dim=64"}, file("x.pt")), InputError);
+  EXPECT_THROW(reconfigureModelFile(file("old.pt"), {"local_term=cubic"}, file("x.pt")), InputError);
 }
 
 TEST_F(ModelFileTest, RefusesTruncatedForeignAndMismatchedFiles) {

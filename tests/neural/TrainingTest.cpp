@@ -161,7 +161,7 @@ TEST_F(TrainingTest, TenmasBaselineStartsAtTheRealRewardOfTheGreedyPlan) {
     sampled = rolloutFast(actor, batch, encoding, &rng, true, K);
     greedy = rolloutFast(actor, batch, encoding, nullptr);
   }
-  const Replay steps = replay(actor, encoding, sampled.record, K);
+  const Replay steps = replay(actor, batch, encoding, sampled.record, K);
   const torch::Tensor logProbability = steps.logProbability.sum(1);
   const torch::Tensor reward = (-sampled.flightMetres / batch.scale.repeat_interleave(K)).to(torch::kFloat32);
   const auto baseline = makeBaseline(config, torch::kCPU);

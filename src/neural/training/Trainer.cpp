@@ -167,7 +167,7 @@ EpochSummary Trainer::trainEpoch(std::ostream& progress) {
                           &rng_, /*record=*/true);
       }
     }
-    const Replay perStep = replay(actor_, encoding, sampled.record, K);
+    const Replay perStep = replay(actor_, batch, encoding, sampled.record, K);
     const torch::Tensor logProbability = perStep.logProbability.sum(1);
     const torch::Tensor reward = (-sampled.flightMetres / batch.scale.repeat_interleave(K)).to(torch::kFloat32);
     const BaselineOutput out = baseline_->evaluate({actor_, batch, encoding, K, sampled, perStep, logProbability, reward});
