@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
                       ->expected(0, 1)
                       ->check(CLI::Range(0.0, 86400.0));
   pl->add_option("--model", plan.model, "ATOM model file (--solver atom; default: $AUTOWPT_MODEL, else the shipped models/atom-paper.pt)");
-  pl->add_option("--decode", plan.decode, "greedy, sample:K, aug or aug:K, each optionally +reencode (--solver atom)")->capture_default_str();
+  pl->add_option("--decode", plan.decode, "greedy, sample:K, aug, aug:K or multistart:K, then optionally +multistart:K and +reencode (--solver atom)")->capture_default_str();
   pl->add_option("--device", plan.device, "cpu or cuda (--solver atom)")->capture_default_str();
   pl->add_option("--threads", plan.threads, "Compute threads for LibTorch (0: its default)")->check(CLI::Range(0, 256));
   // Read signed and range-checked: a size_t option would take -1 as 2^64 − 1.
@@ -106,7 +106,7 @@ int main(int argc, char** argv) {
   ev->add_option("--n", eval.n, "IoTDs per instance")->check(CLI::Range(0, 100000))->capture_default_str();
   ev->add_option("--instances", eval.instances, "How many instances")->check(CLI::Range(1, 1000000))->capture_default_str();
   ev->add_option("--seed", eval.seed, "Seed of the first instance")->capture_default_str();
-  ev->add_option("--decode", eval.decode, "greedy, sample:K, aug or aug:K, each optionally +reencode")->capture_default_str();
+  ev->add_option("--decode", eval.decode, "greedy, sample:K, aug, aug:K or multistart:K, then optionally +multistart:K and +reencode")->capture_default_str();
   ev->add_option("--device", eval.device, "cpu or cuda")->capture_default_str();
   ev->add_option("--threads", eval.threads, "Compute threads")->check(CLI::Range(0, 256));
 

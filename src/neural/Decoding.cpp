@@ -1,6 +1,8 @@
 #include "neural/Decoding.h"
 
+#include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <limits>
 #include <string_view>
 
@@ -9,30 +11,48 @@
 
 namespace autowpt::neural {
 
+namespace {
+
+/// The count of "kind:K"; InputError naming the whole --decode text otherwise.
+int countOf(const std::string& count, const std::string& text) {
+  int k = 0;
+  const auto [end, error] = std::from_chars(count.data(), count.data() + count.size(), k);
+  if (error != std::errc() || end != count.data() + count.size() || k < 1 || k > 100000)
+    throw InputError("--decode", "", text, "the count must be a whole number from 1 to 100000");
+  return k;
+}
+
+}  // namespace
+
 DecodeOptions parseDecode(const std::string& text) {
+  constexpr const char* kForms =
+      "must be greedy, sample:K, aug, aug:K or multistart:K, optionally followed by +multistart:K and +reencode";
   DecodeOptions options;
-  std::string mode = text;
-  constexpr std::string_view suffix = "+reencode";
-  if (mode.size() > suffix.size() && mode.ends_with(suffix)) {
-    options.reencode = true;
-    mode.resize(mode.size() - suffix.size());
+  std::vector<std::string> parts;
+  for (std::size_t start = 0;;) {
+    const std::size_t plus = text.find('+', start);
+    parts.push_back(text.substr(start, plus == std::string::npos ? std::string::npos : plus - start));
+    if (plus == std::string::npos) break;
+    start = plus + 1;
   }
-  std::string kind = mode, count;
-  if (auto colon = mode.find(':'); colon != std::string::npos) {
-    kind = mode.substr(0, colon);
-    count = mode.substr(colon + 1);
-  }
-  if (kind != "greedy" && kind != "sample" && kind != "aug")
-    throw InputError("--decode", "", text, "must be greedy, sample:K, aug or aug:K, optionally followed by +reencode");
-  options.augment = kind == "aug";
-  if (kind == "sample" && count.empty()) throw InputError("--decode", "", text, "sample needs a count (sample:K)");
-  if (kind == "greedy" && !count.empty()) throw InputError("--decode", "", text, "greedy takes no count");
-  if (!count.empty()) {
-    int k = 0;
-    const auto [end, error] = std::from_chars(count.data(), count.data() + count.size(), k);
-    if (error != std::errc() || end != count.data() + count.size() || k < 1 || k > 100000)
-      throw InputError("--decode", "", text, "the count must be a whole number from 1 to 100000");
-    options.samples = k;
+  for (std::size_t p = 0; p < parts.size(); ++p) {
+    const std::string& part = parts[p];
+    const auto colon = part.find(':');
+    const std::string kind = part.substr(0, colon), count = colon == std::string::npos ? "" : part.substr(colon + 1);
+    if (colon != std::string::npos && count.empty()) throw InputError("--decode", "", text, kForms);
+    if (kind == "reencode" && p > 0 && count.empty() && !options.reencode && p + 1 == parts.size()) {
+      options.reencode = true;
+    } else if (kind == "multistart" && options.multistart == 0 && !options.reencode) {
+      if (count.empty()) throw InputError("--decode", "", text, "multistart needs a count (multistart:K)");
+      options.multistart = countOf(count, text);
+    } else if (p == 0 && (kind == "greedy" || kind == "sample" || kind == "aug")) {
+      options.augment = kind == "aug";
+      if (kind == "sample" && count.empty()) throw InputError("--decode", "", text, "sample needs a count (sample:K)");
+      if (kind == "greedy" && !count.empty()) throw InputError("--decode", "", text, "greedy takes no count");
+      if (!count.empty()) options.samples = countOf(count, text);
+    } else {
+      throw InputError("--decode", "", text, kForms);
+    }
   }
   return options;
 }
@@ -63,7 +83,8 @@ torch::Tensor sample(const torch::Tensor& logp, Rng& rng) {
 
 }  // namespace
 
-Rollout rollout(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record) {
+Rollout rollout(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record,
+                const torch::Tensor& forcedFirst) {
   const DecoderCache cache = model->decoder->precompute(encoding.nodes, batch.logitScale);
   DecodeState state(batch);
   const auto B = batch.batchSize, d = encoding.nodes.size(2);
@@ -75,7 +96,9 @@ Rollout rollout(AtomModel& model, const InstanceBatch& batch, const Encoding& en
     const torch::Tensor decoderState = model->decoder->decoderState(encoding.graph, last, state.storageShare(), state.batteryShare());
     const torch::Tensor bias = localTermBias(batch, model->config(), state.current(), mask);
     const torch::Tensor logp = model->decoder->logProbabilities(cache, decoderState, mask, bias);
-    const torch::Tensor action = rng ? sample(logp.detach(), *rng) : logp.argmax(1);
+    torch::Tensor action = rng ? sample(logp.detach(), *rng) : logp.argmax(1);
+    if (forcedFirst.defined() && state.actions().empty())
+      action = torch::where(forcedFirst >= 1, forcedFirst.to(action.device()), action);
     // Finished rows have only the depot left (log 1 = 0), so they add nothing.
     const torch::Tensor chosen = logp.gather(1, action.unsqueeze(1)).squeeze(1).masked_fill(state.done(), 0.0);
     total = total + chosen;
@@ -101,7 +124,7 @@ Rollout rollout(AtomModel& model, const InstanceBatch& batch, const Encoding& en
 }
 
 Rollout rolloutFast(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record,
-                    std::int64_t samplesPerInstance) {
+                    std::int64_t samplesPerInstance, const std::vector<std::int64_t>* forcedFirst) {
   torch::NoGradGuard noGrad;
   const DecoderCache cache = model->decoder->precompute(encoding.nodes, batch.logitScale);
   const std::int64_t K = samplesPerInstance, rows = batch.batchSize * K, n = batch.nodes;
@@ -115,7 +138,8 @@ Rollout rolloutFast(AtomModel& model, const InstanceBatch& batch, const Encoding
     result.plans.push_back(sizeOf(row) == 0
                                ? Plan{}
                                : decodeRowFast(model, batch, encoding, cache, instanceOf(row), rng, &flown,
-                                               record ? &traces[static_cast<std::size_t>(row)] : nullptr));
+                                               record ? &traces[static_cast<std::size_t>(row)] : nullptr, false,
+                                               forcedFirst ? (*forcedFirst)[static_cast<std::size_t>(row)] : -1));
     result.flightMetres[row] = flown;
   }
   const auto device = encoding.nodes.device();
@@ -183,6 +207,36 @@ Replay replay(AtomModel& model, const InstanceBatch& batch, const Encoding& enco
   return out;
 }
 
+std::vector<std::int64_t> firstStepRanking(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding,
+                                           const DecoderCache& cache, std::int64_t b, int K) {
+  std::vector<float> scores;
+  if (encoding.nodes.is_cpu()) {
+    decodeRowFast(model, batch, encoding, cache, b, nullptr, nullptr, nullptr, false, -1, &scores);
+  } else {
+    // One step of the batched decoder for row b (the others ride along).
+    DecodeState state(batch);
+    const auto B = batch.batchSize, d = encoding.nodes.size(2);
+    const torch::Tensor mask = state.mask();
+    const torch::Tensor last = encoding.nodes.gather(1, state.current().view({B, 1, 1}).expand({B, 1, d})).squeeze(1);
+    const torch::Tensor h = model->decoder->decoderState(encoding.graph, last, state.storageShare(), state.batteryShare());
+    const torch::Tensor logp = model->decoder->logProbabilities(cache, h, mask, localTermBias(batch, model->config(), state.current(), mask));
+    const torch::Tensor row = logp[b].to(torch::kCPU, torch::kFloat32).contiguous();
+    scores.assign(row.data_ptr<float>(), row.data_ptr<float>() + row.numel());
+  }
+  std::vector<std::int64_t> nodes;
+  const auto n = static_cast<std::int64_t>(batch.sizes[static_cast<std::size_t>(b)]) + 1;
+  for (std::int64_t i = 1; i < n; ++i)
+    if (std::isfinite(scores[static_cast<std::size_t>(i)])) nodes.push_back(i);
+  // Best first; ties to the lower node, as greedy's argmax.
+  const auto k = std::min<std::size_t>(static_cast<std::size_t>(K), nodes.size());
+  std::partial_sort(nodes.begin(), nodes.begin() + static_cast<std::ptrdiff_t>(k), nodes.end(), [&](std::int64_t a, std::int64_t c) {
+    const float sa = scores[static_cast<std::size_t>(a)], sc = scores[static_cast<std::size_t>(c)];
+    return sa != sc ? sa > sc : a < c;
+  });
+  nodes.resize(k);
+  return nodes;
+}
+
 namespace {
 
 struct Candidates {
@@ -191,9 +245,10 @@ struct Candidates {
 };
 
 /// The whole instance encoded once per view; `perTransform` decodes of each view (sampled with
-/// `sampler`, else greedy), plus each view's greedy plan when sampling.
+/// `sampler`, else greedy), plus each view's greedy plan when sampling, plus `multistart`
+/// greedy plans per view forced to start at the IoTDs the view's policy rates highest.
 Candidates decodeWhole(AtomModel& model, const ProblemData& problem, const std::vector<SquareTransform>& views,
-                       int perTransform, Rng* sampler, torch::Device device) {
+                       int perTransform, Rng* sampler, int multistart, torch::Device device) {
   // Encode each view once.
   const InstanceBatch viewBatch = makeBatch(std::vector<const ProblemData*>(views.size(), &problem),
                                             model->config(), device, views);
@@ -227,6 +282,27 @@ Candidates decodeWhole(AtomModel& model, const ProblemData& problem, const std::
       plans.insert(plans.end(), greedy.plans.begin(), greedy.plans.end());
     }
     for (std::size_t t = 0; t < views.size(); ++t) out.greedyOfView.push_back(plans.size() - views.size() + t);
+  }
+  if (multistart > 0 && problem.size() > 0) {
+    const DecoderCache cache = model->decoder->precompute(encoding.nodes, viewBatch.logitScale);
+    std::vector<std::int64_t> starts, rows;  // per forced decode: its first IoTD and its view
+    for (std::int64_t t = 0; t < static_cast<std::int64_t>(views.size()); ++t)
+      for (std::int64_t first : firstStepRanking(model, viewBatch, encoding, cache, t, multistart)) {
+        starts.push_back(first);
+        rows.push_back(t);
+      }
+    if (device.is_cpu()) {
+      for (std::size_t k = 0; k < starts.size(); ++k)
+        plans.push_back(decodeRowFast(model, viewBatch, encoding, cache, rows[k], nullptr, nullptr, nullptr, false, starts[k]));
+    } else {
+      std::vector<SquareTransform> rowViews;
+      for (std::int64_t t : rows) rowViews.push_back(views[static_cast<std::size_t>(t)]);
+      const InstanceBatch batch = makeBatch(std::vector<const ProblemData*>(rows.size(), &problem), model->config(), device, rowViews);
+      const torch::Tensor index = torch::tensor(rows, torch::kInt64).to(device);
+      const Encoding rowEncoding{encoding.nodes.index_select(0, index), encoding.graph.index_select(0, index)};
+      const Rollout forced = rollout(model, batch, rowEncoding, nullptr, false, torch::tensor(starts, torch::kInt64).to(device));
+      plans.insert(plans.end(), forced.plans.begin(), forced.plans.end());
+    }
   }
   return out;
 }
@@ -290,7 +366,7 @@ Plan decodeBest(AtomModel& model, const ProblemData& problem, const DecodeOption
   for (int t = 0; t < transforms; ++t) views.push_back(SquareTransform::fromIndex(t));
   Rng rng(options.seed);
   Rng* sampler = options.samples > 0 ? &rng : nullptr;
-  Candidates candidates = decodeWhole(model, problem, views, perTransform, sampler, device);
+  Candidates candidates = decodeWhole(model, problem, views, perTransform, sampler, options.multistart, device);
   std::vector<Plan>& plans = candidates.plans;
   if (options.reencode)  // candidates too, so +reencode is never worse
     for (std::size_t t = 0; t < views.size(); ++t) {

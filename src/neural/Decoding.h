@@ -18,11 +18,15 @@ struct DecodeOptions {
   /// Each view's greedy plan is also decoded route by route (decodeRouteByRoute) and joins the
   /// candidates.
   bool reencode = false;
+  /// K > 0: per view, K greedy plans each forced to start at another IoTD (the K the policy
+  /// rates highest at the first step, so its own greedy plan is one of them).
+  int multistart = 0;
   std::uint64_t seed = 1;
 };
 
-/// "greedy", "sample:K", "aug" or "aug:K", each optionally followed by "+reencode"; throws
-/// InputError naming --decode otherwise.
+/// "greedy", "sample:K", "aug", "aug:K" or "multistart:K", then optionally "+multistart:K"
+/// (after sample/aug) and "+reencode" (e.g. "aug+multistart:16+reencode"); throws InputError
+/// naming --decode otherwise.
 DecodeOptions parseDecode(const std::string& text);
 
 /// What a decode saw before each of its T steps, so that its log-probabilities can be
@@ -45,15 +49,23 @@ struct Rollout {
 
 /// Decodes every row of `batch` with node embeddings `encoding` (rows aligned with the batch).
 /// Greedy when `rng` is null, else samples with it; `record` keeps what `replay` needs.
-Rollout rollout(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record = false);
+/// `forcedFirst` (B,) long, optional: row b's first action is that node when ≥ 1 (multi-start).
+Rollout rollout(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record = false,
+                const torch::Tensor& forcedFirst = {});
 
 /// The same as `rollout` without gradients on the CPU, one row at a time through the
 /// allocation-free decoder (FastDecoder.h); logProbability is left undefined (use `replay`).
 /// Sampling draws differently from `rollout`'s sampler, so the same seed gives other samples.
 /// With `samplesPerInstance` = K each instance is decoded K times from its one set of keys;
 /// the result has B·K rows, row b·K + k (as `replay` with rowsPerInstance = K expects).
+/// `forcedFirst` (B·K entries, optional): each row's first action when ≥ 1 (multi-start).
 Rollout rolloutFast(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record = false,
-                    std::int64_t samplesPerInstance = 1);
+                    std::int64_t samplesPerInstance = 1, const std::vector<std::int64_t>* forcedFirst = nullptr);
+
+/// The K IoTDs (node numbers ≥ 1) the policy rates highest at the first step of row b, best
+/// first (fewer when the instance has fewer). `cache` from model->decoder->precompute.
+std::vector<std::int64_t> firstStepRanking(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding,
+                                           const DecoderCache& cache, std::int64_t b, int K);
 
 /// Per-step figures of a recorded decode, all T steps at once (teacher forcing).
 struct Replay {

@@ -29,7 +29,8 @@ void matTVec(const float* a, int rows, int cols, int lda, const float* x, float*
 }  // namespace
 
 Plan decodeRowFast(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, const DecoderCache& cache,
-                   std::int64_t b, Rng* rng, double* flightMetres, RowTrace* trace, bool firstRouteOnly) {
+                   std::int64_t b, Rng* rng, double* flightMetres, RowTrace* trace, bool firstRouteOnly,
+                   std::int64_t forcedFirst, std::vector<float>* firstStepScores) {
   const ModelConfig& config = model->config();
   const std::int64_t n = batch.sizes[static_cast<std::size_t>(b)] + 1;  // nodes of this row, depot first
   const std::int64_t d = config.embeddingDim, stateDim = 2 * d + 2;
@@ -185,7 +186,19 @@ Plan decodeRowFast(AtomModel& model, const InstanceBatch& batch, const Encoding&
     matVec(pointerRows.data(), M, D, D, pointerQuery.data(), logits.data());
     float* lg = logits.data();
     std::int64_t choice = -1;
-    if (!rng) {
+    if (firstStepScores) {
+      firstStepScores->assign(static_cast<std::size_t>(n), -std::numeric_limits<float>::infinity());
+      for (int r = 0; r < M; ++r)
+        if (allowed[static_cast<std::size_t>(r)])
+          (*firstStepScores)[static_cast<std::size_t>(nodeAt[static_cast<std::size_t>(r)])] =
+              clip * std::tanh(lg[r] * scale) + localWeight * bias[static_cast<std::size_t>(r)];
+      return Plan{};
+    }
+    if (steps == 1 && forcedFirst >= 1) {
+      if (forcedFirst >= n || !allowed[static_cast<std::size_t>(rowOf[static_cast<std::size_t>(forcedFirst)])])
+        throw std::logic_error("a forced first IoTD that is not allowed");
+      choice = forcedFirst;
+    } else if (!rng) {
       // Ties go to the lower node number, as argmax over the full row does.
       float best = -std::numeric_limits<float>::infinity();
       for (int r = 0; r < M; ++r) {

@@ -22,9 +22,12 @@ struct RowTrace {
 /// Decodes row `b` of `batch` (embeddings from `encoding`, decoder keys from `cache`); greedy
 /// when `rng` is null, else sampling. Returns the plan; `flightMetres` (optional) gets its flight
 /// length and `trace` (optional) every step. With `firstRouteOnly` it stops when the first UAV is
-/// back at the depot. Throws if decoding gets stuck.
+/// back at the depot. `forcedFirst` ≥ 1 makes that IoTD the first action (multi-start; it must be
+/// allowed, as every IoTD is from the depot). With `firstStepScores` nothing is decoded: it gets
+/// the first step's pointer logits u_j per node (−inf where not allowed) and the plan is empty.
+/// Throws if decoding gets stuck.
 Plan decodeRowFast(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, const DecoderCache& cache,
                    std::int64_t b, Rng* rng, double* flightMetres = nullptr, RowTrace* trace = nullptr,
-                   bool firstRouteOnly = false);
+                   bool firstRouteOnly = false, std::int64_t forcedFirst = -1, std::vector<float>* firstStepScores = nullptr);
 
 }  // namespace autowpt::neural

@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 #include "generate/Generator.h"
 #include "neural/Decoding.h"
@@ -394,6 +395,51 @@ TEST(AtomDecoding, ParsesDecodeOptions) {
   EXPECT_THROW(parseDecode("sample"), InputError);
   EXPECT_THROW(parseDecode("sample:0"), InputError);
   EXPECT_THROW(parseDecode("greedy:2"), InputError);
+  EXPECT_EQ(parseDecode("multistart:12").multistart, 12);
+  const DecodeOptions all = parseDecode("aug:4+multistart:8+reencode");
+  EXPECT_TRUE(all.augment && all.reencode);
+  EXPECT_EQ(all.samples, 4);
+  EXPECT_EQ(all.multistart, 8);
+  EXPECT_THROW(parseDecode("multistart"), InputError);
+  EXPECT_THROW(parseDecode("multistart:4+multistart:4"), InputError);
+  EXPECT_THROW(parseDecode("greedy+reencode+multistart:4"), InputError);
+}
+
+TEST(AtomDecoding, MultiStartPlansStartAtDistinctIotdsAndTheBestIsNeverWorseThanGreedy) {
+  for (const ModelConfig& c : decoderVariants()) {
+    torch::manual_seed(41);
+    AtomModel model(c);
+    model->eval();
+    torch::NoGradGuard noGrad;
+    for (std::uint64_t k = 0; k < 4; ++k) {
+      const Scenario s = scenario(12 + 20 * k, 80 + k, k % 2 == 1);
+      const ProblemData p(s);
+      const InstanceBatch batch = makeBatch({&p}, c, torch::kCPU);
+      const Encoding e = model->encoder->forward(batch);
+      const DecoderCache cache = model->decoder->precompute(e.nodes, batch.logitScale);
+      const std::vector<std::int64_t> starts = firstStepRanking(model, batch, e, cache, 0, 6);
+      ASSERT_EQ(starts.size(), 6u);
+      EXPECT_EQ(std::set<std::int64_t>(starts.begin(), starts.end()).size(), 6u);
+      // The best-rated start is greedy's own first step.
+      const Plan greedy = decodeRowFast(model, batch, e, cache, 0, nullptr);
+      EXPECT_EQ(static_cast<std::int64_t>(greedy.routes.front().iotds.front()) + 1, starts.front());
+      // Forced starts decode alike on the fast and the batched path, and start where forced.
+      const std::vector<const ProblemData*> rows(starts.size(), &p);
+      const InstanceBatch rowBatch = makeBatch(rows, c, torch::kCPU);
+      const Encoding rowEncoding{e.nodes.repeat_interleave(6, 0), e.graph.repeat_interleave(6, 0)};
+      const Rollout batched = rollout(model, rowBatch, rowEncoding, nullptr, false, torch::tensor(starts, torch::kInt64));
+      for (std::size_t r = 0; r < starts.size(); ++r) {
+        const Plan fast = decodeRowFast(model, batch, e, cache, 0, nullptr, nullptr, nullptr, false, starts[r]);
+        EXPECT_EQ(static_cast<std::int64_t>(fast.routes.front().iotds.front()) + 1, starts[r]);
+        EXPECT_EQ(fast.routes, batched.plans[r].routes) << r;
+        EXPECT_TRUE(verifyPlan(s, fast).ok());
+      }
+      DecodeOptions multistart;
+      multistart.multistart = 6;
+      const double best = evaluatePlan(p, decodeBest(model, p, multistart, torch::kCPU)).totalEnergyJ;
+      EXPECT_LE(best, evaluatePlan(p, greedy).totalEnergyJ + 1e-9);
+    }
+  }
 }
 
 TEST(AtomTraining, ASampledLossReachesEveryParameter) {

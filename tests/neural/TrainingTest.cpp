@@ -34,6 +34,7 @@ TEST_F(TrainingTest, EveryTrainerRunsTwoSmokeEpochsWithFiniteLossesAndLoadableFi
   for (const std::string& trainer : trainerNames()) {
     TrainingConfig config = smoke();
     config.trainer = trainer;
+    if (trainer == "pomo") config.starts = 4;
     std::ostringstream progress;
     Trainer run(config, out(trainer), torch::kCPU, false);
     run.run(progress);
@@ -80,6 +81,7 @@ TEST_F(TrainingTest, OneEpochResumeOneEpochEqualsTwoEpochsStraight) {
 
 TEST_F(TrainingTest, EveryTrainerTakesSeveralSamplesPerInstance) {
   for (const std::string& trainer : trainerNames()) {
+    if (trainer == "pomo") continue;  // its samples are its starts (MultiStartTraining)
     TrainingConfig config = smoke();
     config.trainer = trainer;
     config.samplesPerInstance = 3;
@@ -93,6 +95,37 @@ TEST_F(TrainingTest, EveryTrainerTakesSeveralSamplesPerInstance) {
     EXPECT_EQ(log.find("nan"), std::string::npos) << trainer << ": " << log;
     EXPECT_EQ(readTrainingConfig(io::readTextFile(out(trainer) + "/config.json"), "config.json").samplesPerInstance, 3);
   }
+}
+
+TEST_F(TrainingTest, MultiStartTrainingRunsForPomoAndTenmaAndResumesBitForBit) {
+  for (const std::string& trainer : {std::string("pomo"), std::string("tenma")}) {
+    TrainingConfig config = smoke();
+    config.trainer = trainer;
+    config.starts = 6;  // above some of smoke's N (5–12): K = min(N, starts)
+    config.model.localTerm = LocalTerm::Log;  // and the local term learns its weight
+    config.model.localWeight = 1.0;
+    std::ostringstream progress;
+    Trainer straight(config, out(trainer + "-straight"), torch::kCPU, false);
+    const float w0 = straight.model()->decoder->localWeight().item<float>();
+    straight.run(progress);
+    EXPECT_NE(straight.model()->decoder->localWeight().item<float>(), w0) << trainer << ": w did not learn";
+    const std::string log = io::readTextFile(out(trainer + "-straight") + "/log.csv");
+    EXPECT_EQ(log.find("nan"), std::string::npos) << log;
+    EXPECT_EQ(log.find("inf"), std::string::npos) << log;
+    EXPECT_EQ(readTrainingConfig(io::readTextFile(out(trainer + "-straight") + "/config.json"), "config.json").starts, 6);
+    {
+      Trainer first(config, out(trainer + "-resumed"), torch::kCPU, false);
+      first.run(progress, 1);
+    }
+    Trainer second(config, out(trainer + "-resumed"), torch::kCPU, true);
+    second.run(progress);
+    const auto a = straight.model()->named_parameters(), b = second.model()->named_parameters();
+    for (const auto& p : a) EXPECT_TRUE(torch::equal(p.value(), *b.find(p.key()))) << trainer << " " << p.key();
+  }
+  // pomo needs starts, and starts exclude several samples per instance.
+  EXPECT_THROW(readTrainingConfig(R"({"trainer": "pomo"})", "c.json"), InputError);
+  EXPECT_THROW(readTrainingConfig(R"({"trainer": "tenma", "starts": 4, "samples_per_instance": 2})", "c.json"), InputError);
+  EXPECT_THROW(readTrainingConfig(R"({"trainer": "a2c", "starts": 4})", "c.json"), InputError);
 }
 
 TEST_F(TrainingTest, InitModelStartsFromATrainedModelsWeights) {

@@ -160,9 +160,20 @@ class RealRewardBaseline : public WithCritic<ResidualCritic> {
     torch::Tensor reference;
     {
       torch::NoGradGuard noGrad;
-      const Rollout greedy = fixed.nodes.is_cpu() ? rolloutFast(in.actor, in.batch, fixed, nullptr)
-                                                  : rollout(in.actor, in.batch, fixed, nullptr);
-      reference = (-greedy.flightMetres / in.batch.scale).to(in.reward.dtype()).repeat_interleave(in.samples);  // (B·K,)
+      const torch::Tensor scale = in.batch.scale.repeat_interleave(in.samples);
+      if (in.starts) {
+        // Multi-start: each sample's greedy reference starts where the sample was forced to.
+        const Rollout greedy =
+            fixed.nodes.is_cpu()
+                ? rolloutFast(in.actor, in.batch, fixed, nullptr, false, in.samples, in.starts)
+                : rollout(in.actor, *in.rowBatch, {fixed.nodes.repeat_interleave(in.samples, 0), fixed.graph.repeat_interleave(in.samples, 0)},
+                          nullptr, false, torch::tensor(*in.starts, torch::kInt64).to(fixed.nodes.device()));
+        reference = (-greedy.flightMetres / scale).to(in.reward.dtype());  // (B·K,)
+      } else {
+        const Rollout greedy = fixed.nodes.is_cpu() ? rolloutFast(in.actor, in.batch, fixed, nullptr)
+                                                    : rollout(in.actor, in.batch, fixed, nullptr);
+        reference = (-greedy.flightMetres / in.batch.scale).to(in.reward.dtype()).repeat_interleave(in.samples);  // (B·K,)
+      }
     }
     const torch::Tensor residual = critic_->forward(fixed.nodes, fixed.graph, in.batch.padding).repeat_interleave(in.samples);
     const torch::Tensor baseline = reference + residual.detach();
@@ -172,6 +183,22 @@ class RealRewardBaseline : public WithCritic<ResidualCritic> {
     out.criticLoss = torch::mse_loss(residual, in.reward - reference);
     return out;
   }
+};
+
+/// pomo (Kwon et al. 2020): the K rollouts of an instance start at K different IoTDs, and its
+/// baseline is their mean reward, shared by the K — no critic, no extra decode.
+class SharedBaseline : public Baseline {
+ public:
+  BaselineOutput evaluate(const BaselineInput& in) override {
+    const torch::Tensor perInstance = in.reward.view({-1, in.samples}).mean(1, /*keepdim=*/true);  // (B, 1)
+    const torch::Tensor baseline = perInstance.expand({-1, in.samples}).reshape({-1});               // (B·K,)
+    BaselineOutput out;
+    out.baselineMean = baseline.mean().item<double>();
+    out.actorLoss = policyGradientLoss(in.reward - baseline, in.logProbability);
+    return out;
+  }
+  void save(torch::serialize::OutputArchive&) const override {}
+  void load(torch::serialize::InputArchive&) override {}
 };
 
 /// a2c: a value per step V(h_s(t)) trained by MSE to the final R; advantage_t = R − V(s_t)
@@ -199,13 +226,14 @@ class StepCriticBaseline : public WithCritic<StateCritic> {
 
 }  // namespace
 
-std::vector<std::string> trainerNames() { return {"reinforce", "ac", "a2c", "tenma"}; }
+std::vector<std::string> trainerNames() { return {"reinforce", "ac", "a2c", "tenma", "pomo"}; }
 
 std::unique_ptr<Baseline> makeBaseline(const TrainingConfig& config, torch::Device device) {
   if (config.trainer == "reinforce") return std::make_unique<ReinforceBaseline>(config.emaBeta);
   if (config.trainer == "ac") return std::make_unique<CriticBaseline>(config, device);
   if (config.trainer == "tenma") return std::make_unique<RealRewardBaseline>(config, device);
   if (config.trainer == "a2c") return std::make_unique<StepCriticBaseline>(config, device);
+  if (config.trainer == "pomo") return std::make_unique<SharedBaseline>();
   throw InputError("trainer", "", config.trainer,
                    fmt::format("is not a known trainer (known: {})", fmt::join(trainerNames(), ", ")));
 }

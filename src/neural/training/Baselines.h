@@ -24,6 +24,10 @@ struct BaselineInput {
   const Replay& steps;          ///< their per-step figures, (B·K, T), differentiable
   const torch::Tensor& logProbability;  ///< (B·K,) Σ_t log p(π_t) of the sampled plans, differentiable
   const torch::Tensor& reward;  ///< (B·K,) R = −flight length / S
+  /// Multi-start: each row's forced first IoTD (B·K entries), else null.
+  const std::vector<std::int64_t>* starts = nullptr;
+  /// The B·K rows as their own batch (the batched path needs one row per decode), else null.
+  const InstanceBatch* rowBatch = nullptr;
 };
 
 struct BaselineOutput {
@@ -42,7 +46,7 @@ class Baseline {
   virtual void load(torch::serialize::InputArchive& archive) = 0;
 };
 
-/// reinforce | ac | a2c | tenma; anything else throws InputError listing the known names.
+/// reinforce | ac | a2c | tenma | pomo; anything else throws InputError listing the known names.
 std::unique_ptr<Baseline> makeBaseline(const TrainingConfig& config, torch::Device device);
 std::vector<std::string> trainerNames();
 

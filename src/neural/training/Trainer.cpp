@@ -148,29 +148,50 @@ EpochSummary Trainer::trainEpoch(std::ostream& progress) {
 
     // Each instance is encoded once and sampled K times (rows b·K + k): the encoder, most of a
     // step's work, is shared by the K plans.
-    const std::int64_t K = config_.samplesPerInstance;
+    // With multi-start, the K rows of an instance start at K distinct random IoTDs (rows b·K + k).
+    const std::int64_t K = config_.starts > 0 ? std::max<std::int64_t>(1, std::min<std::int64_t>(n, config_.starts))
+                                              : config_.samplesPerInstance;
+    std::vector<std::int64_t> starts;
+    if (config_.starts > 0) {
+      std::vector<std::int64_t> nodes(static_cast<std::size_t>(n));
+      for (int b = 0; b < size && n > 0; ++b) {
+        for (std::int64_t i = 0; i < n; ++i) nodes[static_cast<std::size_t>(i)] = i + 1;
+        for (std::int64_t k = 0; k < K; ++k) {  // a partial Fisher–Yates shuffle
+          const auto pick = k + static_cast<std::int64_t>(rng_.below(static_cast<std::uint64_t>(n - k)));
+          std::swap(nodes[static_cast<std::size_t>(k)], nodes[static_cast<std::size_t>(pick)]);
+          starts.push_back(nodes[static_cast<std::size_t>(k)]);
+        }
+      }
+    }
+    if (config_.starts > 0 && n == 0) starts.assign(static_cast<std::size_t>(size * K), -1);  // nothing to start at
+    const std::vector<std::int64_t>* forced = starts.empty() ? nullptr : &starts;
     const Encoding encoding = actor_->encoder->forward(batch);
     // Sample without gradients, then recompute every step's log-probability in one batched
     // pass: the same gradient as back-propagating through the step loop, far less autograd work.
     Rollout sampled;
+    InstanceBatch sampleBatch;  // the batched path's B·K rows
     {
       torch::NoGradGuard noGrad;
       const Encoding fixed{encoding.nodes.detach(), encoding.graph.detach()};
       if (device_.is_cpu()) {
-        sampled = rolloutFast(actor_, batch, fixed, &rng_, /*record=*/true, K);
+        sampled = rolloutFast(actor_, batch, fixed, &rng_, /*record=*/true, K, forced);
       } else {
         // The batched path decodes one row per sample: the instances repeated K times.
         std::vector<const ProblemData*> rows;
         for (const ProblemData* p : pointers) rows.insert(rows.end(), static_cast<std::size_t>(K), p);
-        const InstanceBatch sampleBatch = K == 1 ? InstanceBatch{} : makeBatch(rows, config_.model, device_);
+        if (K > 1) sampleBatch = makeBatch(rows, config_.model, device_);
         sampled = rollout(actor_, K == 1 ? batch : sampleBatch, {fixed.nodes.repeat_interleave(K, 0), fixed.graph.repeat_interleave(K, 0)},
-                          &rng_, /*record=*/true);
+                          &rng_, /*record=*/true, forced ? torch::tensor(starts, torch::kInt64).to(device_) : torch::Tensor());
       }
     }
     const Replay perStep = replay(actor_, batch, encoding, sampled.record, K);
-    const torch::Tensor logProbability = perStep.logProbability.sum(1);
+    // A forced first step was not the policy's choice: it takes no part in the gradient.
+    const torch::Tensor logProbability =
+        forced ? perStep.logProbability.narrow(1, 1, std::max<std::int64_t>(0, perStep.logProbability.size(1) - 1)).sum(1)
+               : perStep.logProbability.sum(1);
     const torch::Tensor reward = (-sampled.flightMetres / batch.scale.repeat_interleave(K)).to(torch::kFloat32);
-    const BaselineOutput out = baseline_->evaluate({actor_, batch, encoding, K, sampled, perStep, logProbability, reward});
+    const BaselineOutput out = baseline_->evaluate({actor_, batch, encoding, K, sampled, perStep, logProbability, reward, forced,
+                                                    K == 1 ? &batch : &sampleBatch});
 
     const bool finite = std::isfinite(out.actorLoss.item<double>()) &&
                         (!out.criticLoss.defined() || std::isfinite(out.criticLoss.item<double>()));

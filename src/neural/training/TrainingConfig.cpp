@@ -22,14 +22,14 @@ double positive(const io::ObjectReader& r, std::string_view key, double fallback
 TrainingConfig readTrainingConfig(const std::string& json, const std::string& source) {
   const io::Json document = io::parseJson(json, source);
   const io::ObjectReader r(document, source, "");
-  r.allowOnly({"model", "trainer", "preset", "overrides", "n_min", "n_max", "pool_size", "batch_size", "samples_per_instance", "epochs", "actor_lr",
+  r.allowOnly({"model", "trainer", "preset", "overrides", "n_min", "n_max", "pool_size", "batch_size", "samples_per_instance", "starts", "epochs", "actor_lr",
                "critic_lr", "lr_decay", "lr_warmup_steps", "grad_clip", "ema_beta", "entropy_bonus", "critic_layers", "seed", "init_model",
                "validation_size", "validation_n", "validation_seed"});
   TrainingConfig c;
   if (r.has("model")) c.model = readModelConfig(r.required("model").dump(), source + " (model)");
   if (auto trainer = r.optionalString("trainer")) {
-    if (*trainer != "reinforce" && *trainer != "ac" && *trainer != "a2c" && *trainer != "tenma")
-      r.fail("trainer", *trainer, "is not a known trainer (known: reinforce, ac, a2c, tenma)");
+    if (*trainer != "reinforce" && *trainer != "ac" && *trainer != "a2c" && *trainer != "tenma" && *trainer != "pomo")
+      r.fail("trainer", *trainer, "is not a known trainer (known: reinforce, ac, a2c, tenma, pomo)");
     c.trainer = *trainer;
   }
   if (auto preset = r.optionalString("preset")) {
@@ -49,6 +49,9 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
   c.poolSize = r.integerIn("pool_size", c.poolSize, 1, 100'000'000);
   c.batchSize = r.integerIn("batch_size", c.batchSize, 1, 1'000'000);
   c.samplesPerInstance = r.integerIn("samples_per_instance", c.samplesPerInstance, 1, 1024);
+  c.starts = r.integerIn("starts", c.starts, 0, 1024);
+  if (c.starts > 0 && c.samplesPerInstance > 1)
+    r.fail("starts", std::to_string(c.starts), "cannot be combined with samples_per_instance > 1 (the starts are the samples)");
   c.epochs = r.integerIn("epochs", c.epochs, 1, 1'000'000);
   c.actorLr = positive(r, "actor_lr", c.actorLr, 1.0);
   c.criticLr = positive(r, "critic_lr", c.criticLr, 1.0);
@@ -66,6 +69,10 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
   c.validationSize = r.integerIn("validation_size", c.validationSize, 1, 1'000'000);
   c.validationN = r.integerIn("validation_n", c.validationN, 1, 100000);
   if (r.has("validation_seed")) c.validationSeed = static_cast<std::uint64_t>(r.integerIn("validation_seed", 1, 0, 2'000'000'000));
+  if (c.trainer == "pomo" && c.starts < 2)
+    r.fail("starts", std::to_string(c.starts), "must be at least 2 for pomo (its baseline is the mean over the starts)");
+  if (c.starts > 0 && c.trainer != "pomo" && c.trainer != "tenma")
+    r.fail("starts", std::to_string(c.starts), "applies to pomo and tenma only");
   return c;
 }
 
@@ -80,6 +87,7 @@ std::string writeTrainingConfig(const TrainingConfig& c) {
   j["pool_size"] = c.poolSize;
   j["batch_size"] = c.batchSize;
   j["samples_per_instance"] = c.samplesPerInstance;
+  if (c.starts > 0) j["starts"] = c.starts;
   j["epochs"] = c.epochs;
   j["actor_lr"] = c.actorLr;
   j["critic_lr"] = c.criticLr;

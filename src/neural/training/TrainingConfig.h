@@ -11,13 +11,18 @@ namespace autowpt::neural {
 
 struct TrainingConfig {
   ModelConfig model;
-  std::string trainer = "tenma";         ///< reinforce | ac | a2c | tenma
+  std::string trainer = "tenma";         ///< reinforce | ac | a2c | tenma | pomo
   std::string preset = "paper";          ///< generator preset of the experience pool
   std::vector<std::string> overrides;    ///< generator --set assignments
   int minN = 500, maxN = 500;            ///< N drawn per batch from [minN, maxN]
   int poolSize = 10000;                  ///< instances per epoch
   int batchSize = 100;
   int samplesPerInstance = 1;            ///< plans sampled per instance (1: the paper's)
+  /// Multi-start (POMO): > 0 decodes each instance K = min(N, starts) times, each forced to
+  /// start at another IoTD (distinct, drawn at random) and sampled after; the forced first step
+  /// is not trained. Needed by pomo (its baseline is the mean of the K), optional for tenma
+  /// (whose greedy baseline then starts where each sample starts). Excludes samples_per_instance.
+  int starts = 0;
   int epochs = 500;
   double actorLr = 1e-5;
   double criticLr = 1e-3;
