@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <string_view>
@@ -26,7 +27,8 @@ int countOf(const std::string& count, const std::string& text) {
 
 DecodeOptions parseDecode(const std::string& text) {
   constexpr const char* kForms =
-      "must be greedy, sample:K, aug, aug:K or multistart:K, optionally followed by +multistart:K and +reencode";
+      "must be greedy, sample:K, aug, aug:K or multistart:K, optionally followed by +multistart:K, +reencode and "
+      "+resolve:T (or +resolve:Xs)";
   DecodeOptions options;
   std::vector<std::string> parts;
   for (std::size_t start = 0;;) {
@@ -40,9 +42,21 @@ DecodeOptions parseDecode(const std::string& text) {
     const auto colon = part.find(':');
     const std::string kind = part.substr(0, colon), count = colon == std::string::npos ? "" : part.substr(colon + 1);
     if (colon != std::string::npos && count.empty()) throw InputError("--decode", "", text, kForms);
-    if (kind == "reencode" && p > 0 && count.empty() && !options.reencode && p + 1 == parts.size()) {
+    const bool resolving = options.resolveIterations > 0 || options.resolveSeconds > 0.0;
+    if (kind == "resolve" && p > 0 && !resolving && p + 1 == parts.size()) {
+      if (count.empty()) throw InputError("--decode", "", text, "resolve needs a budget (resolve:T or resolve:Xs)");
+      if (count.back() == 's') {
+        double seconds = 0.0;
+        const auto [end, error] = std::from_chars(count.data(), count.data() + count.size() - 1, seconds);
+        if (error != std::errc() || end != count.data() + count.size() - 1 || !(seconds > 0.0) || seconds > 86400.0)
+          throw InputError("--decode", "", text, "resolve:Xs needs seconds between 0 and 86400");
+        options.resolveSeconds = seconds;
+      } else {
+        options.resolveIterations = countOf(count, text);
+      }
+    } else if (kind == "reencode" && p > 0 && count.empty() && !options.reencode && !resolving) {
       options.reencode = true;
-    } else if (kind == "multistart" && options.multistart == 0 && !options.reencode) {
+    } else if (kind == "multistart" && options.multistart == 0 && !options.reencode && !resolving) {
       if (count.empty()) throw InputError("--decode", "", text, "multistart needs a count (multistart:K)");
       options.multistart = countOf(count, text);
     } else if (p == 0 && (kind == "greedy" || kind == "sample" || kind == "aug")) {
@@ -239,6 +253,24 @@ std::vector<std::int64_t> firstStepRanking(AtomModel& model, const InstanceBatch
 
 namespace {
 
+/// The IoTDs `iotds` of `whole` as an instance of their own that keeps the whole instance's
+/// frame, so their features do not change when the frame is their bounding box (SPEC §3):
+/// shifted to the frame's corner, in an S × S area. Distances, and so energies, are unchanged.
+Scenario subsetInWholeFrame(const Scenario& whole, const std::vector<std::size_t>& iotds) {
+  const Point origin = whole.frameOrigin();
+  const double side = whole.scaleM();
+  auto shifted = [&](Point q) { return Point{q.x - origin.x, q.y - origin.y}; };
+  Scenario part = whole;
+  part.area = Area{side, side};
+  part.depot = shifted(whole.depot);
+  part.iotds.clear();
+  for (std::size_t i : iotds) {
+    part.iotds.push_back(whole.iotds[i]);
+    part.iotds.back().position = shifted(whole.iotds[i].position);
+  }
+  return part;
+}
+
 struct Candidates {
   std::vector<Plan> plans;
   std::vector<std::size_t> greedyOfView;  ///< index in `plans` of each view's greedy plan
@@ -313,15 +345,7 @@ Plan decodeRouteByRoute(AtomModel& model, const ProblemData& problem, SquareTran
                         const Route* firstRoute) {
   torch::NoGradGuard noGrad;
   model->eval();
-  // The IoTDs left keep the whole instance's frame, so their features do not change when the
-  // frame is their bounding box (SPEC §3): shifted to the frame's corner, in an S × S area.
   const Scenario& whole = problem.scenario();
-  const Point origin = whole.frameOrigin();
-  const double side = whole.scaleM();
-  auto shifted = [&](Point q) { return Point{q.x - origin.x, q.y - origin.y}; };
-  Scenario rest = whole;
-  rest.area = Area{side, side};
-  rest.depot = shifted(whole.depot);
 
   std::vector<std::size_t> left(problem.size());  // IoTDs of `problem` not served yet
   for (std::size_t i = 0; i < left.size(); ++i) left[i] = i;
@@ -340,11 +364,7 @@ Plan decodeRouteByRoute(AtomModel& model, const ProblemData& problem, SquareTran
   };
   if (firstRoute && !left.empty()) serve(*firstRoute);  // `left` is still every IoTD
   while (!left.empty()) {
-    rest.iotds.clear();
-    for (std::size_t i : left) {
-      rest.iotds.push_back(whole.iotds[i]);
-      rest.iotds.back().position = shifted(whole.iotds[i].position);
-    }
+    const Scenario rest = subsetInWholeFrame(whole, left);
     const ProblemData restProblem(rest);
     const InstanceBatch batch = makeBatch({&restProblem}, model->config(), device, {view});
     const Encoding encoding = model->encoder->forward(batch);
@@ -385,7 +405,68 @@ Plan decodeBest(AtomModel& model, const ProblemData& problem, const DecodeOption
       best = plan;
     }
   }
+  if (options.resolveIterations > 0 || options.resolveSeconds > 0.0) best = resolveRoutes(model, problem, std::move(best), options, device);
   return best;
+}
+
+Plan resolveRoutes(AtomModel& model, const ProblemData& problem, Plan plan, const DecodeOptions& options, torch::Device device) {
+  constexpr std::size_t kGroupIotds = 100;  // where the model plans best (trained at N 80–250)
+  const auto start = std::chrono::steady_clock::now();
+  auto outOfTime = [&](int done) {
+    if (options.resolveIterations > 0) return done >= options.resolveIterations;
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >= options.resolveSeconds;
+  };
+  DecodeOptions inner = options;  // the same decode for each group, without resolving again
+  inner.resolveIterations = 0;
+  inner.resolveSeconds = 0.0;
+  Rng rng(options.seed ^ 0x5e501feULL);
+  const Scenario& whole = problem.scenario();
+  for (int done = 0; !outOfTime(done) && plan.routes.size() > 0; ++done) {
+    // A random route and the routes whose centroids are nearest to its centroid.
+    std::vector<Point> centroids;
+    for (const Route& r : plan.routes) {
+      Point c{0.0, 0.0};
+      for (std::size_t i : r.iotds) c = {c.x + problem.position(i).x / r.iotds.size(), c.y + problem.position(i).y / r.iotds.size()};
+      centroids.push_back(c);
+    }
+    const std::size_t seed = static_cast<std::size_t>(rng.below(plan.routes.size()));
+    std::vector<std::size_t> order(plan.routes.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    auto gap = [&](std::size_t k) { return std::hypot(centroids[k].x - centroids[seed].x, centroids[k].y - centroids[seed].y); };
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return gap(a) != gap(b) ? gap(a) < gap(b) : a < b; });
+    std::vector<std::size_t> group, members;  // route numbers; their IoTDs
+    for (std::size_t k : order) {
+      if (members.size() >= kGroupIotds) break;
+      group.push_back(k);
+      members.insert(members.end(), plan.routes[k].iotds.begin(), plan.routes[k].iotds.end());
+    }
+    // The group as an instance of its own in the whole instance's frame: same depot, UAV, radio.
+    const Scenario part = subsetInWholeFrame(whole, members);
+    const ProblemData partProblem(part);
+    Plan before;
+    std::size_t next = 0;
+    for (std::size_t k : group) {
+      before.routes.emplace_back();
+      for (std::size_t m = 0; m < plan.routes[k].iotds.size(); ++m) before.routes.back().iotds.push_back(next++);
+    }
+    inner.seed = rng.next();
+    const Plan after = decodeBest(model, partProblem, inner, device);
+    if (!(evaluatePlan(partProblem, after).totalEnergyJ < evaluatePlan(partProblem, before).totalEnergyJ - 1e-9)) continue;
+    // Accepted: the group's routes replaced by the new ones, in the whole instance's numbering.
+    std::vector<char> inGroup(plan.routes.size(), 0);
+    for (std::size_t k : group) inGroup[k] = 1;
+    Plan improved;
+    improved.solver = plan.solver;
+    improved.model = plan.model;
+    for (std::size_t k = 0; k < plan.routes.size(); ++k)
+      if (!inGroup[k]) improved.routes.push_back(plan.routes[k]);
+    for (const Route& r : after.routes) {
+      improved.routes.emplace_back();
+      for (std::size_t i : r.iotds) improved.routes.back().iotds.push_back(members[i]);
+    }
+    plan = std::move(improved);
+  }
+  return plan;
 }
 
 }  // namespace autowpt::neural

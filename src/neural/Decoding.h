@@ -21,12 +21,18 @@ struct DecodeOptions {
   /// K > 0: per view, K greedy plans each forced to start at another IoTD (the K the policy
   /// rates highest at the first step, so its own greedy plan is one of them).
   int multistart = 0;
+  /// Neural improvement after the plan is built (+resolve:T or +resolve:Xs): T times (or for X
+  /// seconds) a random route and the routes whose centroids lie nearest it (about 100 IoTDs
+  /// together) are planned again as an instance of their own with the same decode, kept only
+  /// when their energy drops.
+  int resolveIterations = 0;
+  double resolveSeconds = 0.0;
   std::uint64_t seed = 1;
 };
 
 /// "greedy", "sample:K", "aug", "aug:K" or "multistart:K", then optionally "+multistart:K"
-/// (after sample/aug) and "+reencode" (e.g. "aug+multistart:16+reencode"); throws InputError
-/// naming --decode otherwise.
+/// (after sample/aug), "+reencode" and "+resolve:T" or "+resolve:Xs", in this order (e.g.
+/// "aug+multistart:16+reencode", "aug+resolve:30"); throws InputError naming --decode otherwise.
 DecodeOptions parseDecode(const std::string& text);
 
 /// What a decode saw before each of its T steps, so that its log-probabilities can be
@@ -96,5 +102,9 @@ Plan decodeRouteByRoute(AtomModel& model, const ProblemData& problem, SquareTran
 /// greedy plan joins the candidates, so `sample:K` and `aug:K` are never worse than greedy and aug;
 /// with `reencode` each view's decodeRouteByRoute plan joins them too.
 Plan decodeBest(AtomModel& model, const ProblemData& problem, const DecodeOptions& options, torch::Device device);
+
+/// +resolve on its own: improves `plan` by re-planning groups of neighbouring routes with the
+/// model (decoded with `options`, its resolve fields giving the budget); never worse.
+Plan resolveRoutes(AtomModel& model, const ProblemData& problem, Plan plan, const DecodeOptions& options, torch::Device device);
 
 }  // namespace autowpt::neural

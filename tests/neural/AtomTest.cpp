@@ -282,6 +282,37 @@ TEST(AtomDecoding, TheLocalTermChangesPlansOnlyThroughItsWeight) {
   EXPECT_TRUE(changed) << "w = 3 never changed a plan";
 }
 
+TEST(AtomDecoding, ResolvingNeverRaisesTheEnergyAndFollowsTheSeed) {
+  torch::manual_seed(51);
+  AtomModel model(decoderVariants()[2]);
+  model->eval();
+  bool improved = false;
+  for (std::uint64_t k = 0; k < 3; ++k) {
+    const Scenario s = scenario(150 + 60 * k, 90 + k, /*tight=*/true);  // many short routes
+    const ProblemData p(s);
+    const Plan greedy = decodeBest(model, p, {}, torch::kCPU);
+    DecodeOptions options = parseDecode("greedy+resolve:6");
+    options.seed = 3;
+    const Plan resolved = decodeBest(model, p, options, torch::kCPU);
+    const Verification v = verifyPlan(s, resolved);
+    EXPECT_TRUE(v.ok()) << (v.ok() ? "" : v.violations.front());
+    const double before = evaluatePlan(p, greedy).totalEnergyJ, after = evaluatePlan(p, resolved).totalEnergyJ;
+    EXPECT_LE(after, before + 1e-9) << k;
+    improved = improved || after < before;
+    EXPECT_EQ(decodeBest(model, p, options, torch::kCPU).routes, resolved.routes) << "same seed, same plan";
+    // resolveRoutes on its own from any feasible plan, here one UAV per IoTD: never worse, verified.
+    Plan singles;
+    for (std::size_t i = 0; i < p.size(); ++i) singles.routes.push_back(Route{{i}});
+    const Plan fromSingles = resolveRoutes(model, p, singles, options, torch::kCPU);
+    EXPECT_TRUE(verifyPlan(s, fromSingles).ok());
+    EXPECT_LT(evaluatePlan(p, fromSingles).totalEnergyJ, evaluatePlan(p, singles).totalEnergyJ);
+  }
+  EXPECT_TRUE(improved) << "resolving never improved an untrained model's greedy plan";
+  EXPECT_EQ(parseDecode("aug+resolve:2.5s").resolveSeconds, 2.5);
+  EXPECT_THROW(parseDecode("greedy+resolve"), InputError);
+  EXPECT_THROW(parseDecode("greedy+resolve:4+reencode"), InputError);
+}
+
 TEST(AtomDecoding, GreedyIsDeterministicAndSamplingFollowsTheSeed) {
   torch::manual_seed(5);
   AtomModel model(smallConfig());
