@@ -128,6 +128,25 @@ TEST_F(TrainingTest, MultiStartTrainingRunsForPomoAndTenmaAndResumesBitForBit) {
   EXPECT_THROW(readTrainingConfig(R"({"trainer": "a2c", "starts": 4})", "c.json"), InputError);
 }
 
+TEST_F(TrainingTest, VariedUavsTrainAndRoundTripThroughTheConfig) {
+  TrainingConfig config = readTrainingConfig(
+      R"({"model": {"embedding_dim": 16, "layers": 1, "heads": 2, "ff_dim": 32}, "n_min": 5, "n_max": 12, "pool_size": 16,
+          "batch_size": 8, "epochs": 1, "critic_layers": 1, "validation_size": 4, "validation_n": 10,
+          "battery_mah_range": [1700, 2550], "storage_spread": 0.3})",
+      "varied.json");
+  EXPECT_EQ(config.batteryMinMah, 1700.0);
+  EXPECT_EQ(config.batteryMaxMah, 2550.0);
+  EXPECT_EQ(config.storageSpread, 0.3);
+  std::ostringstream progress;
+  Trainer run(config, out("varied"), torch::kCPU, false);
+  run.run(progress);
+  const TrainingConfig stored = readTrainingConfig(io::readTextFile(out("varied") + "/config.json"), "config.json");
+  EXPECT_EQ(writeTrainingConfig(stored), writeTrainingConfig(config));
+  EXPECT_EQ(io::readTextFile(out("varied") + "/log.csv").find("nan"), std::string::npos);
+  EXPECT_THROW(readTrainingConfig(R"({"battery_mah_range": [2550, 1700]})", "c.json"), InputError);
+  EXPECT_THROW(readTrainingConfig(R"({"storage_spread": 1.5})", "c.json"), InputError);
+}
+
 TEST_F(TrainingTest, InitModelStartsFromATrainedModelsWeights) {
   TrainingConfig config = smoke();
   config.epochs = 1;

@@ -138,7 +138,11 @@ EpochSummary Trainer::trainEpoch(std::ostream& progress) {
     setLearningRate(*actorOptimizer_, s.actorLr * warmUp);
     const int size = std::min(config_.batchSize, config_.poolSize - k * config_.batchSize);
     const int n = config_.minN + static_cast<int>(rng_.below(static_cast<std::uint64_t>(config_.maxN - config_.minN + 1)));
-    const auto settings = presetWith(config_.preset, config_.overrides, n);
+    auto settings = presetWith(config_.preset, config_.overrides, n);
+    // Varied UAVs, one draw per batch (drawn only when asked, so other runs keep their streams).
+    if (config_.batteryMaxMah > 0.0)
+      settings.uav.batteryMah = config_.batteryMinMah + (config_.batteryMaxMah - config_.batteryMinMah) * rng_.uniform();
+    if (config_.storageSpread > 0.0) settings.uav.storageMb *= 1.0 + config_.storageSpread * (2.0 * rng_.uniform() - 1.0);
     std::vector<Scenario> scenarios;
     for (int b = 0; b < size; ++b) scenarios.push_back(generate::generateScenario(settings, rng_.next()));
     std::vector<ProblemData> problems(scenarios.begin(), scenarios.end());

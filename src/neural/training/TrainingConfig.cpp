@@ -22,7 +22,7 @@ double positive(const io::ObjectReader& r, std::string_view key, double fallback
 TrainingConfig readTrainingConfig(const std::string& json, const std::string& source) {
   const io::Json document = io::parseJson(json, source);
   const io::ObjectReader r(document, source, "");
-  r.allowOnly({"model", "trainer", "preset", "overrides", "n_min", "n_max", "pool_size", "batch_size", "samples_per_instance", "starts", "epochs", "actor_lr",
+  r.allowOnly({"model", "trainer", "preset", "overrides", "n_min", "n_max", "pool_size", "batch_size", "samples_per_instance", "starts", "battery_mah_range", "storage_spread", "epochs", "actor_lr",
                "critic_lr", "lr_decay", "lr_warmup_steps", "grad_clip", "ema_beta", "entropy_bonus", "critic_layers", "seed", "init_model",
                "validation_size", "validation_n", "validation_seed"});
   TrainingConfig c;
@@ -69,6 +69,19 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
   c.validationSize = r.integerIn("validation_size", c.validationSize, 1, 1'000'000);
   c.validationN = r.integerIn("validation_n", c.validationN, 1, 100000);
   if (r.has("validation_seed")) c.validationSeed = static_cast<std::uint64_t>(r.integerIn("validation_seed", 1, 0, 2'000'000'000));
+  if (r.has("battery_mah_range")) {
+    const io::Json& range = r.required("battery_mah_range");
+    if (!range.is_array() || range.size() != 2 || !range[0].is_number() || !range[1].is_number())
+      r.fail("battery_mah_range", range.dump().substr(0, 60), "must be [min, max] in mAh");
+    c.batteryMinMah = range[0].get<double>();
+    c.batteryMaxMah = range[1].get<double>();
+    if (!(c.batteryMinMah >= 1.0 && c.batteryMinMah <= c.batteryMaxMah && c.batteryMaxMah <= 1e9))
+      r.fail("battery_mah_range", range.dump().substr(0, 60), "must be [min, max] with 1 ≤ min ≤ max ≤ 1e9 mAh");
+  }
+  if (auto spread = r.optionalNumber("storage_spread")) {
+    if (!(*spread >= 0.0 && *spread < 1.0)) r.fail("storage_spread", fmt::format("{}", *spread), "must be at least 0 and below 1");
+    c.storageSpread = *spread;
+  }
   if (c.trainer == "pomo" && c.starts < 2)
     r.fail("starts", std::to_string(c.starts), "must be at least 2 for pomo (its baseline is the mean over the starts)");
   if (c.starts > 0 && c.trainer != "pomo" && c.trainer != "tenma")
@@ -88,6 +101,8 @@ std::string writeTrainingConfig(const TrainingConfig& c) {
   j["batch_size"] = c.batchSize;
   j["samples_per_instance"] = c.samplesPerInstance;
   if (c.starts > 0) j["starts"] = c.starts;
+  if (c.batteryMaxMah > 0.0) j["battery_mah_range"] = {c.batteryMinMah, c.batteryMaxMah};
+  if (c.storageSpread > 0.0) j["storage_spread"] = c.storageSpread;
   j["epochs"] = c.epochs;
   j["actor_lr"] = c.actorLr;
   j["critic_lr"] = c.criticLr;

@@ -32,6 +32,11 @@ struct TrainingConfig {
   double emaBeta = 0.8;                  ///< reinforce baseline smoothing
   double entropyBonus = 0.01;            ///< a2c
   int criticLayers = 3;                  ///< ac / tenma critic encoder depth
+  /// Varied UAVs (issue 13): > 0 draws each batch's battery uniformly from [min, max] mAh,
+  /// so one model serves the paper's battery sweep; 0 keeps the preset's.
+  double batteryMinMah = 0.0, batteryMaxMah = 0.0;
+  /// Each batch's storage is the preset's × U(1 − spread, 1 + spread); 0 keeps it.
+  double storageSpread = 0.0;
   std::uint64_t seed = 1;
   std::string initModel;                 ///< start from this model file's weights (empty: random)
   int validationSize = 100;
