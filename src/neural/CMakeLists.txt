@@ -13,6 +13,7 @@ add_library(autowpt_neural
   training/TrainingConfig.cpp
   training/Baselines.cpp
   training/Trainer.cpp
+  training/Imitation.cpp
 )
 target_include_directories(autowpt_neural PUBLIC ${PROJECT_SOURCE_DIR}/src)
 # The system BLAS (OpenBLAS via Debian's alternatives) for the CPU decoder's matrix–vector products.

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <sstream>
 
@@ -8,6 +9,7 @@
 #include "io/FileText.h"
 #include "neural/ModelFile.h"
 #include "neural/training/Baselines.h"
+#include "neural/training/Imitation.h"
 #include "neural/training/Trainer.h"
 #include "system/InputError.h"
 #include "system/Random.h"
@@ -35,6 +37,10 @@ TEST_F(TrainingTest, EveryTrainerRunsTwoSmokeEpochsWithFiniteLossesAndLoadableFi
     TrainingConfig config = smoke();
     config.trainer = trainer;
     if (trainer == "pomo") config.starts = 4;
+    if (trainer == "imitation") {
+      config.labelPool = 16;
+      config.teacherIterations = 5;
+    }
     std::ostringstream progress;
     Trainer run(config, out(trainer), torch::kCPU, false);
     run.run(progress);
@@ -81,7 +87,7 @@ TEST_F(TrainingTest, OneEpochResumeOneEpochEqualsTwoEpochsStraight) {
 
 TEST_F(TrainingTest, EveryTrainerTakesSeveralSamplesPerInstance) {
   for (const std::string& trainer : trainerNames()) {
-    if (trainer == "pomo") continue;  // its samples are its starts (MultiStartTraining)
+    if (trainer == "pomo" || trainer == "imitation") continue;  // pomo's samples are its starts; imitation samples nothing
     TrainingConfig config = smoke();
     config.trainer = trainer;
     config.samplesPerInstance = 3;
@@ -145,6 +151,55 @@ TEST_F(TrainingTest, VariedUavsTrainAndRoundTripThroughTheConfig) {
   EXPECT_EQ(io::readTextFile(out("varied") + "/log.csv").find("nan"), std::string::npos);
   EXPECT_THROW(readTrainingConfig(R"({"battery_mah_range": [2550, 1700]})", "c.json"), InputError);
   EXPECT_THROW(readTrainingConfig(R"({"storage_spread": 1.5})", "c.json"), InputError);
+}
+
+TEST_F(TrainingTest, ImitationLearnsTheTeachersToursOnATinyFixedSet) {
+  TrainingConfig config = readTrainingConfig(
+      R"({"model": {"embedding_dim": 32, "layers": 2, "heads": 4, "ff_dim": 64}, "trainer": "imitation",
+          "n_min": 10, "n_max": 10, "label_pool": 8, "teacher_iterations": 20, "pool_size": 8, "batch_size": 8,
+          "epochs": 80, "actor_lr": 3e-3, "lr_decay": 1.0, "seed": 3, "validation_size": 2, "validation_n": 10})",
+      "imitation.json");
+  std::ostringstream progress;
+  Trainer run(config, out("imitation"), torch::kCPU, false);
+  run.run(progress);
+  std::istringstream log(io::readTextFile(out("imitation") + "/log.csv"));
+  std::string line;
+  std::vector<double> likelihood;  // mean_reward: the tours' mean log-likelihood per IoTD step
+  std::getline(log, line);
+  while (std::getline(log, line)) {
+    std::istringstream fields(line);
+    std::string field;
+    for (int k = 0; k < 4; ++k) std::getline(fields, field, ',');
+    likelihood.push_back(std::stod(field));
+  }
+  ASSERT_EQ(likelihood.size(), 80u);
+  EXPECT_GT(likelihood.back(), likelihood.front() + 0.5) << likelihood.front() << " → " << likelihood.back();
+
+  // The trained model nearly reproduces the teacher: greedy, its plans are within a few per cent
+  // of the teacher's on the labelled instances.
+  const std::vector<Label> labels = loadOrBuildLabels(config, out("imitation"), progress);
+  ASSERT_EQ(labels.size(), 8u);
+  double model = 0.0, teacher = 0.0;
+  for (const Label& label : labels) {
+    auto settings = generate::paperPreset();
+    settings.n = 10;
+    const Scenario s = generate::generateScenario(settings, label.seed);
+    const ProblemData p(s);
+    std::vector<std::size_t> sorted = label.tour;
+    std::sort(sorted.begin(), sorted.end());
+    for (std::size_t i = 0; i < sorted.size(); ++i) EXPECT_EQ(sorted[i], i);  // every IoTD once
+    model += evaluatePlan(p, decodeBest(run.model(), p, {}, torch::kCPU)).totalEnergyJ;
+    teacher += label.teacherEnergyJ;
+  }
+  EXPECT_LT(model, 1.03 * teacher) << "model " << model << ", teacher " << teacher;
+
+  // The label cache resumes after a torn line: the same labels again.
+  const std::string cache = io::readTextFile(out("imitation") + "/labels.csv");
+  io::writeTextFile(out("imitation") + "/labels.csv", cache.substr(0, cache.size() - 7));
+  const std::vector<Label> again = loadOrBuildLabels(config, out("imitation"), progress);
+  ASSERT_EQ(again.size(), labels.size());
+  for (std::size_t k = 0; k < labels.size(); ++k) EXPECT_EQ(again[k].tour, labels[k].tour);
+  EXPECT_EQ(io::readTextFile(out("imitation") + "/labels.csv"), cache);
 }
 
 TEST_F(TrainingTest, InitModelStartsFromATrainedModelsWeights) {

@@ -201,6 +201,14 @@ class SharedBaseline : public Baseline {
   void load(torch::serialize::InputArchive&) override {}
 };
 
+/// imitation has no baseline: its loss is the teacher's cross-entropy (Imitation.h).
+class NoBaseline : public Baseline {
+ public:
+  BaselineOutput evaluate(const BaselineInput&) override { throw std::logic_error("imitation has no baseline"); }
+  void save(torch::serialize::OutputArchive&) const override {}
+  void load(torch::serialize::InputArchive&) override {}
+};
+
 /// a2c: a value per step V(h_s(t)) trained by MSE to the final R; advantage_t = R − V(s_t)
 /// weights log p(π_t); entropy bonus.
 class StepCriticBaseline : public WithCritic<StateCritic> {
@@ -226,7 +234,7 @@ class StepCriticBaseline : public WithCritic<StateCritic> {
 
 }  // namespace
 
-std::vector<std::string> trainerNames() { return {"reinforce", "ac", "a2c", "tenma", "pomo"}; }
+std::vector<std::string> trainerNames() { return {"reinforce", "ac", "a2c", "tenma", "pomo", "imitation"}; }
 
 std::unique_ptr<Baseline> makeBaseline(const TrainingConfig& config, torch::Device device) {
   if (config.trainer == "reinforce") return std::make_unique<ReinforceBaseline>(config.emaBeta);
@@ -234,6 +242,7 @@ std::unique_ptr<Baseline> makeBaseline(const TrainingConfig& config, torch::Devi
   if (config.trainer == "tenma") return std::make_unique<RealRewardBaseline>(config, device);
   if (config.trainer == "a2c") return std::make_unique<StepCriticBaseline>(config, device);
   if (config.trainer == "pomo") return std::make_unique<SharedBaseline>();
+  if (config.trainer == "imitation") return std::make_unique<NoBaseline>();
   throw InputError("trainer", "", config.trainer,
                    fmt::format("is not a known trainer (known: {})", fmt::join(trainerNames(), ", ")));
 }

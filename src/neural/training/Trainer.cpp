@@ -12,6 +12,7 @@
 
 #include "generate/Generator.h"
 #include "io/FileText.h"
+#include "neural/training/Imitation.h"
 #include "neural/Memory.h"
 #include "neural/ModelFile.h"
 #include "render/LineChart.h"
@@ -116,6 +117,93 @@ void Trainer::run(std::ostream& progress, int maxEpochs) {
   }
 }
 
+BaselineOutput Trainer::policyLoss(int size, torch::Tensor& reward) {
+  const int n = config_.minN + static_cast<int>(rng_.below(static_cast<std::uint64_t>(config_.maxN - config_.minN + 1)));
+  auto settings = presetWith(config_.preset, config_.overrides, n);
+  // Varied UAVs, one draw per batch (drawn only when asked, so other runs keep their streams).
+  if (config_.batteryMaxMah > 0.0)
+    settings.uav.batteryMah = config_.batteryMinMah + (config_.batteryMaxMah - config_.batteryMinMah) * rng_.uniform();
+  if (config_.storageSpread > 0.0) settings.uav.storageMb *= 1.0 + config_.storageSpread * (2.0 * rng_.uniform() - 1.0);
+  std::vector<Scenario> scenarios;
+  for (int b = 0; b < size; ++b) scenarios.push_back(generate::generateScenario(settings, rng_.next()));
+  std::vector<ProblemData> problems(scenarios.begin(), scenarios.end());
+  std::vector<const ProblemData*> pointers;
+  for (const auto& p : problems) pointers.push_back(&p);
+  const InstanceBatch batch = makeBatch(pointers, config_.model, device_);
+
+  // Each instance is encoded once and sampled K times (rows b·K + k): the encoder, most of a
+  // step's work, is shared by the K plans.
+  // With multi-start, the K rows of an instance start at K distinct random IoTDs (rows b·K + k).
+  const std::int64_t K = config_.starts > 0 ? std::max<std::int64_t>(1, std::min<std::int64_t>(n, config_.starts))
+                                            : config_.samplesPerInstance;
+  std::vector<std::int64_t> starts;
+  if (config_.starts > 0) {
+    std::vector<std::int64_t> nodes(static_cast<std::size_t>(n));
+    for (int b = 0; b < size && n > 0; ++b) {
+      for (std::int64_t i = 0; i < n; ++i) nodes[static_cast<std::size_t>(i)] = i + 1;
+      for (std::int64_t k = 0; k < K; ++k) {  // a partial Fisher–Yates shuffle
+        const auto pick = k + static_cast<std::int64_t>(rng_.below(static_cast<std::uint64_t>(n - k)));
+        std::swap(nodes[static_cast<std::size_t>(k)], nodes[static_cast<std::size_t>(pick)]);
+        starts.push_back(nodes[static_cast<std::size_t>(k)]);
+      }
+    }
+  }
+  if (config_.starts > 0 && n == 0) starts.assign(static_cast<std::size_t>(size * K), -1);  // nothing to start at
+  const std::vector<std::int64_t>* forced = starts.empty() ? nullptr : &starts;
+  const Encoding encoding = actor_->encoder->forward(batch);
+  // Sample without gradients, then recompute every step's log-probability in one batched
+  // pass: the same gradient as back-propagating through the step loop, far less autograd work.
+  Rollout sampled;
+  InstanceBatch sampleBatch;  // the batched path's B·K rows
+  {
+    torch::NoGradGuard noGrad;
+    const Encoding fixed{encoding.nodes.detach(), encoding.graph.detach()};
+    if (device_.is_cpu()) {
+      sampled = rolloutFast(actor_, batch, fixed, &rng_, /*record=*/true, K, forced);
+    } else {
+      // The batched path decodes one row per sample: the instances repeated K times.
+      std::vector<const ProblemData*> rows;
+      for (const ProblemData* p : pointers) rows.insert(rows.end(), static_cast<std::size_t>(K), p);
+      if (K > 1) sampleBatch = makeBatch(rows, config_.model, device_);
+      sampled = rollout(actor_, K == 1 ? batch : sampleBatch, {fixed.nodes.repeat_interleave(K, 0), fixed.graph.repeat_interleave(K, 0)},
+                        &rng_, /*record=*/true, forced ? torch::tensor(starts, torch::kInt64).to(device_) : torch::Tensor());
+    }
+  }
+  const Replay perStep = replay(actor_, batch, encoding, sampled.record, K);
+  // A forced first step was not the policy's choice: it takes no part in the gradient.
+  const torch::Tensor logProbability =
+      forced ? perStep.logProbability.narrow(1, 1, std::max<std::int64_t>(0, perStep.logProbability.size(1) - 1)).sum(1)
+             : perStep.logProbability.sum(1);
+  reward = (-sampled.flightMetres / batch.scale.repeat_interleave(K)).to(torch::kFloat32);
+  return baseline_->evaluate({actor_, batch, encoding, K, sampled, perStep, logProbability, reward, forced,
+                              K == 1 ? &batch : &sampleBatch});
+}
+
+BaselineOutput Trainer::imitationLoss(int batchIndex, int size, torch::Tensor& reward) {
+  // The labelled instances of this batch, in the epoch's shuffled order.
+  std::vector<Scenario> scenarios;
+  std::vector<const std::vector<std::size_t>*> tours;
+  for (int b = 0; b < size; ++b) {
+    const Label& label = labels_[labelOrder_[static_cast<std::size_t>(batchIndex * config_.batchSize + b)]];
+    scenarios.push_back(generate::generateScenario(presetWith(config_.preset, config_.overrides, label.n), label.seed));
+    tours.push_back(&label.tour);
+  }
+  std::vector<ProblemData> problems(scenarios.begin(), scenarios.end());
+  std::vector<const ProblemData*> pointers;
+  for (const auto& p : problems) pointers.push_back(&p);
+  const InstanceBatch batch = makeBatch(pointers, config_.model, device_);
+  torch::Tensor iotdStep;  // (B, T) 1 where the tour chose an IoTD
+  const DecodeRecord record = tourRecord(batch, tours, &iotdStep);
+  const Encoding encoding = actor_->encoder->forward(batch);
+  const Replay perStep = replay(actor_, batch, encoding, record);
+  // Cross-entropy of the tour's IoTD choices; the returns are the state's, not learned.
+  const torch::Tensor likelihood = (perStep.logProbability * iotdStep).sum() / iotdStep.sum().clamp_min(1.0);
+  reward = likelihood.detach().reshape({1});
+  BaselineOutput out;
+  out.actorLoss = -likelihood;
+  return out;
+}
+
 EpochSummary Trainer::trainEpoch(std::ostream& progress) {
   const auto start = Clock::now();
   EpochSummary s;
@@ -126,6 +214,17 @@ EpochSummary Trainer::trainEpoch(std::ostream& progress) {
   actor_->train();
 
   const int batches = (config_.poolSize + config_.batchSize - 1) / config_.batchSize;
+  if (config_.trainer == "imitation") {
+    if (labels_.empty()) labels_ = loadOrBuildLabels(config_, outDir_, progress);
+    // This epoch's pool: pool_size labels in an order drawn from the run's generator.
+    labelOrder_.resize(labels_.size());
+    for (std::size_t i = 0; i < labelOrder_.size(); ++i) labelOrder_[i] = i;
+    for (std::size_t i = 0; i + 1 < labelOrder_.size(); ++i)
+      std::swap(labelOrder_[i], labelOrder_[i + static_cast<std::size_t>(rng_.below(labelOrder_.size() - i))]);
+    if (static_cast<int>(labelOrder_.size()) < config_.poolSize)
+      throw InputError("pool_size", "", std::to_string(config_.poolSize),
+                       fmt::format("is larger than label_pool ({}): imitation draws each epoch from the labels", labels_.size()));
+  }
   const bool terminal = ::isatty(STDOUT_FILENO) && &progress == &std::cout;
   auto lastLine = start;
   int steps = 0;
@@ -137,65 +236,8 @@ EpochSummary Trainer::trainEpoch(std::ostream& progress) {
     const double warmUp = step < config_.lrWarmupSteps ? static_cast<double>(step + 1) / config_.lrWarmupSteps : 1.0;
     setLearningRate(*actorOptimizer_, s.actorLr * warmUp);
     const int size = std::min(config_.batchSize, config_.poolSize - k * config_.batchSize);
-    const int n = config_.minN + static_cast<int>(rng_.below(static_cast<std::uint64_t>(config_.maxN - config_.minN + 1)));
-    auto settings = presetWith(config_.preset, config_.overrides, n);
-    // Varied UAVs, one draw per batch (drawn only when asked, so other runs keep their streams).
-    if (config_.batteryMaxMah > 0.0)
-      settings.uav.batteryMah = config_.batteryMinMah + (config_.batteryMaxMah - config_.batteryMinMah) * rng_.uniform();
-    if (config_.storageSpread > 0.0) settings.uav.storageMb *= 1.0 + config_.storageSpread * (2.0 * rng_.uniform() - 1.0);
-    std::vector<Scenario> scenarios;
-    for (int b = 0; b < size; ++b) scenarios.push_back(generate::generateScenario(settings, rng_.next()));
-    std::vector<ProblemData> problems(scenarios.begin(), scenarios.end());
-    std::vector<const ProblemData*> pointers;
-    for (const auto& p : problems) pointers.push_back(&p);
-    const InstanceBatch batch = makeBatch(pointers, config_.model, device_);
-
-    // Each instance is encoded once and sampled K times (rows b·K + k): the encoder, most of a
-    // step's work, is shared by the K plans.
-    // With multi-start, the K rows of an instance start at K distinct random IoTDs (rows b·K + k).
-    const std::int64_t K = config_.starts > 0 ? std::max<std::int64_t>(1, std::min<std::int64_t>(n, config_.starts))
-                                              : config_.samplesPerInstance;
-    std::vector<std::int64_t> starts;
-    if (config_.starts > 0) {
-      std::vector<std::int64_t> nodes(static_cast<std::size_t>(n));
-      for (int b = 0; b < size && n > 0; ++b) {
-        for (std::int64_t i = 0; i < n; ++i) nodes[static_cast<std::size_t>(i)] = i + 1;
-        for (std::int64_t k = 0; k < K; ++k) {  // a partial Fisher–Yates shuffle
-          const auto pick = k + static_cast<std::int64_t>(rng_.below(static_cast<std::uint64_t>(n - k)));
-          std::swap(nodes[static_cast<std::size_t>(k)], nodes[static_cast<std::size_t>(pick)]);
-          starts.push_back(nodes[static_cast<std::size_t>(k)]);
-        }
-      }
-    }
-    if (config_.starts > 0 && n == 0) starts.assign(static_cast<std::size_t>(size * K), -1);  // nothing to start at
-    const std::vector<std::int64_t>* forced = starts.empty() ? nullptr : &starts;
-    const Encoding encoding = actor_->encoder->forward(batch);
-    // Sample without gradients, then recompute every step's log-probability in one batched
-    // pass: the same gradient as back-propagating through the step loop, far less autograd work.
-    Rollout sampled;
-    InstanceBatch sampleBatch;  // the batched path's B·K rows
-    {
-      torch::NoGradGuard noGrad;
-      const Encoding fixed{encoding.nodes.detach(), encoding.graph.detach()};
-      if (device_.is_cpu()) {
-        sampled = rolloutFast(actor_, batch, fixed, &rng_, /*record=*/true, K, forced);
-      } else {
-        // The batched path decodes one row per sample: the instances repeated K times.
-        std::vector<const ProblemData*> rows;
-        for (const ProblemData* p : pointers) rows.insert(rows.end(), static_cast<std::size_t>(K), p);
-        if (K > 1) sampleBatch = makeBatch(rows, config_.model, device_);
-        sampled = rollout(actor_, K == 1 ? batch : sampleBatch, {fixed.nodes.repeat_interleave(K, 0), fixed.graph.repeat_interleave(K, 0)},
-                          &rng_, /*record=*/true, forced ? torch::tensor(starts, torch::kInt64).to(device_) : torch::Tensor());
-      }
-    }
-    const Replay perStep = replay(actor_, batch, encoding, sampled.record, K);
-    // A forced first step was not the policy's choice: it takes no part in the gradient.
-    const torch::Tensor logProbability =
-        forced ? perStep.logProbability.narrow(1, 1, std::max<std::int64_t>(0, perStep.logProbability.size(1) - 1)).sum(1)
-               : perStep.logProbability.sum(1);
-    const torch::Tensor reward = (-sampled.flightMetres / batch.scale.repeat_interleave(K)).to(torch::kFloat32);
-    const BaselineOutput out = baseline_->evaluate({actor_, batch, encoding, K, sampled, perStep, logProbability, reward, forced,
-                                                    K == 1 ? &batch : &sampleBatch});
+    torch::Tensor reward;  // (rows,) what the log reports as the reward
+    const BaselineOutput out = config_.trainer == "imitation" ? imitationLoss(k, size, reward) : policyLoss(size, reward);
 
     const bool finite = std::isfinite(out.actorLoss.item<double>()) &&
                         (!out.criticLoss.defined() || std::isfinite(out.criticLoss.item<double>()));

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "neural/training/Baselines.h"
+#include "neural/training/Imitation.h"
 
 namespace autowpt::neural {
 
@@ -47,6 +48,10 @@ class Trainer {
 
  private:
   EpochSummary trainEpoch(std::ostream& progress);
+  /// One batch of `size` instances: the RL trainers' sampled plans and baseline loss, or
+  /// imitation's cross-entropy of the teacher's tours; `reward` gets what the log reports.
+  BaselineOutput policyLoss(int size, torch::Tensor& reward);
+  BaselineOutput imitationLoss(int batchIndex, int size, torch::Tensor& reward);
   void validate(EpochSummary& summary);
   void saveCheckpoint() const;
   void loadCheckpoint();
@@ -62,6 +67,8 @@ class Trainer {
   std::unique_ptr<torch::optim::Adam> criticOptimizer_;
   Rng rng_;
   std::vector<Scenario> validation_;
+  std::vector<Label> labels_;             ///< imitation: the labelled pool
+  std::vector<std::size_t> labelOrder_;   ///< imitation: this epoch's order of labels_
   int epoch_ = 0;
   double bestValidation_ = INFINITY;
 };

@@ -22,14 +22,15 @@ double positive(const io::ObjectReader& r, std::string_view key, double fallback
 TrainingConfig readTrainingConfig(const std::string& json, const std::string& source) {
   const io::Json document = io::parseJson(json, source);
   const io::ObjectReader r(document, source, "");
-  r.allowOnly({"model", "trainer", "preset", "overrides", "n_min", "n_max", "pool_size", "batch_size", "samples_per_instance", "starts", "battery_mah_range", "storage_spread", "epochs", "actor_lr",
+  r.allowOnly({"model", "trainer", "preset", "overrides", "n_min", "n_max", "pool_size", "batch_size", "samples_per_instance", "starts", "battery_mah_range", "storage_spread", "label_pool", "teacher_iterations", "epochs", "actor_lr",
                "critic_lr", "lr_decay", "lr_warmup_steps", "grad_clip", "ema_beta", "entropy_bonus", "critic_layers", "seed", "init_model",
                "validation_size", "validation_n", "validation_seed"});
   TrainingConfig c;
   if (r.has("model")) c.model = readModelConfig(r.required("model").dump(), source + " (model)");
   if (auto trainer = r.optionalString("trainer")) {
-    if (*trainer != "reinforce" && *trainer != "ac" && *trainer != "a2c" && *trainer != "tenma" && *trainer != "pomo")
-      r.fail("trainer", *trainer, "is not a known trainer (known: reinforce, ac, a2c, tenma, pomo)");
+    if (*trainer != "reinforce" && *trainer != "ac" && *trainer != "a2c" && *trainer != "tenma" && *trainer != "pomo" &&
+        *trainer != "imitation")
+      r.fail("trainer", *trainer, "is not a known trainer (known: reinforce, ac, a2c, tenma, pomo, imitation)");
     c.trainer = *trainer;
   }
   if (auto preset = r.optionalString("preset")) {
@@ -82,6 +83,10 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
     if (!(*spread >= 0.0 && *spread < 1.0)) r.fail("storage_spread", fmt::format("{}", *spread), "must be at least 0 and below 1");
     c.storageSpread = *spread;
   }
+  c.labelPool = r.integerIn("label_pool", c.labelPool, 1, 10'000'000);
+  c.teacherIterations = r.integerIn("teacher_iterations", c.teacherIterations, 0, 1'000'000);
+  if (c.trainer == "imitation" && (c.batteryMaxMah > 0.0 || c.storageSpread > 0.0))
+    r.fail("trainer", c.trainer, "labels the preset's UAV: it cannot be combined with battery_mah_range or storage_spread");
   if (c.trainer == "pomo" && c.starts < 2)
     r.fail("starts", std::to_string(c.starts), "must be at least 2 for pomo (its baseline is the mean over the starts)");
   if (c.starts > 0 && c.trainer != "pomo" && c.trainer != "tenma")
@@ -103,6 +108,10 @@ std::string writeTrainingConfig(const TrainingConfig& c) {
   if (c.starts > 0) j["starts"] = c.starts;
   if (c.batteryMaxMah > 0.0) j["battery_mah_range"] = {c.batteryMinMah, c.batteryMaxMah};
   if (c.storageSpread > 0.0) j["storage_spread"] = c.storageSpread;
+  if (c.trainer == "imitation") {
+    j["label_pool"] = c.labelPool;
+    j["teacher_iterations"] = c.teacherIterations;
+  }
   j["epochs"] = c.epochs;
   j["actor_lr"] = c.actorLr;
   j["critic_lr"] = c.criticLr;

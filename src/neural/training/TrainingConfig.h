@@ -11,7 +11,7 @@ namespace autowpt::neural {
 
 struct TrainingConfig {
   ModelConfig model;
-  std::string trainer = "tenma";         ///< reinforce | ac | a2c | tenma | pomo
+  std::string trainer = "tenma";         ///< reinforce | ac | a2c | tenma | pomo | imitation
   std::string preset = "paper";          ///< generator preset of the experience pool
   std::vector<std::string> overrides;    ///< generator --set assignments
   int minN = 500, maxN = 500;            ///< N drawn per batch from [minN, maxN]
@@ -23,6 +23,10 @@ struct TrainingConfig {
   /// is not trained. Needed by pomo (its baseline is the mean of the K), optional for tenma
   /// (whose greedy baseline then starts where each sample starts). Excludes samples_per_instance.
   int starts = 0;
+  /// imitation: instances labelled by the teacher once (DIR/labels.csv), each epoch draws
+  /// pool_size of them; the teacher is savings + local search with this many perturbations.
+  int labelPool = 2000;
+  int teacherIterations = 100;
   int epochs = 500;
   double actorLr = 1e-5;
   double criticLr = 1e-3;

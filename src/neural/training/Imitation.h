@@ -1,0 +1,44 @@
+#pragma once
+// Imitation (issue 13, item 3): learn from the project's own classical plans first, then go on
+// with pomo or tenma via init_model. A teacher plan (savings + local search, a fixed number of
+// ruin-and-recreate iterations, so the same seed gives the same labels on any machine) becomes
+// one "giant tour": its routes in the order of their centroids' polar angle about the depot,
+// each route starting at its end nearer the depot (where the decoder, at the depot, looks
+// first). The tour is replayed through the decoding mask: each next IoTD in tour order if it
+// fits, else a return to the depot, so the route boundaries follow from the state the model
+// sees. The loss is the cross-entropy of the tour's IoTD choices only: the teacher's returns
+// are not a function of that state (../shared/notes/size-generalisation.md), and imitating
+// them taught a model to return everywhere.
+
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "neural/Decoding.h"
+#include "neural/training/TrainingConfig.h"
+
+namespace autowpt::neural {
+
+/// One labelled instance: the generator seed and size it comes from, and its teacher tour.
+struct Label {
+  std::uint64_t seed = 0;
+  int n = 0;
+  double teacherEnergyJ = 0.0;
+  std::vector<std::size_t> tour;  ///< IoTD indices, every IoTD once
+};
+
+/// The teacher's plan of `problem` and its canonical tour (see the header comment).
+Plan teacherPlan(const ProblemData& problem, int iterations, std::uint64_t seed);
+std::vector<std::size_t> canonicalTour(const ProblemData& problem, const Plan& plan);
+
+/// The label pool of a run: config.labelPool instances (seeds and sizes drawn from the run's
+/// seed), labelled by the teacher once and kept in DIR/labels.csv, one line per instance as it
+/// is built, so an interrupted build continues where it stopped. Progress on `progress`.
+std::vector<Label> loadOrBuildLabels(const TrainingConfig& config, const std::string& outDir, std::ostream& progress);
+
+/// The record a decode following each row's tour would leave (for `replay`); rows of `batch`
+/// are the instances of `tours`. `iotdStep` (B, T) float: 1 where the step chose an IoTD.
+DecodeRecord tourRecord(const InstanceBatch& batch, const std::vector<const std::vector<std::size_t>*>& tours,
+                        torch::Tensor* iotdStep);
+
+}  // namespace autowpt::neural
