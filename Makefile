@@ -9,7 +9,9 @@ ASAN_BUILD ?= build-asan
 JOBS       ?= $(shell nproc)
 AUTOWPT    := $(BUILD)/src/cli/autowpt
 
-.PHONY: all deps build build-asan test demo bench clean
+PREFIX     ?= /usr/local
+
+.PHONY: all deps build build-asan test demo bench install clean
 
 all: build
 
@@ -36,6 +38,10 @@ demo: build
 	$(AUTOWPT) plan examples/paper-500.json --solver atom --model models/atom-paper.pt -o plan.json --map map.svg
 	$(AUTOWPT) verify examples/paper-500.json plan.json
 	@echo "wrote plan.json and map.svg"
+
+# PREFIX/bin/autowpt, PREFIX/lib/autowpt/libautowpt_neural_plugin.so, PREFIX/share/autowpt/models/.
+install: build
+	cmake --install $(BUILD) --prefix $(PREFIX)
 
 bench: build
 	$(BUILD)/bench/bench_quality

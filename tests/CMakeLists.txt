@@ -34,6 +34,7 @@ target_link_libraries(autowpt_cli_tests PRIVATE autowpt_core GTest::gtest_main a
 target_compile_definitions(autowpt_cli_tests PRIVATE
   AUTOWPT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
   AUTOWPT_BINARY="$<TARGET_FILE:autowpt>"
+  AUTOWPT_BUILD_DIR="${CMAKE_BINARY_DIR}"
   AUTOWPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(autowpt_cli_tests autowpt)
 if(AUTOWPT_WITH_TORCH)

@@ -5,12 +5,22 @@ add_executable(autowpt
 )
 target_link_libraries(autowpt PRIVATE autowpt_core CLI11::CLI11 autowpt_warnings)
 target_include_directories(autowpt PRIVATE ${PROJECT_SOURCE_DIR}/src)
-# `plan --solver atom` without --model uses the trained model of the source tree.
-target_compile_definitions(autowpt PRIVATE AUTOWPT_SHIPPED_MODEL="${PROJECT_SOURCE_DIR}/models/atom-paper.pt")
+# `plan --solver atom` without --model uses the trained model found relative to the executable,
+# in ../share/autowpt/models/ — installed (PREFIX/bin → PREFIX/share) and in the build tree alike,
+# where it is copied at build time (so no build-tree path is baked into the binary).
+set(AUTOWPT_BUILD_MODELS "${CMAKE_CURRENT_BINARY_DIR}/../share/autowpt/models")
+add_custom_command(OUTPUT "${AUTOWPT_BUILD_MODELS}/atom-paper.pt"
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different "${PROJECT_SOURCE_DIR}/models/atom-paper.pt" "${AUTOWPT_BUILD_MODELS}/atom-paper.pt"
+  DEPENDS "${PROJECT_SOURCE_DIR}/models/atom-paper.pt")
+add_custom_target(autowpt_shipped_model ALL DEPENDS "${AUTOWPT_BUILD_MODELS}/atom-paper.pt")
+add_dependencies(autowpt autowpt_shipped_model)
+install(TARGETS autowpt RUNTIME DESTINATION bin)
+install(FILES "${PROJECT_SOURCE_DIR}/models/atom-paper.pt" DESTINATION share/autowpt/models)
 if(AUTOWPT_WITH_TORCH)
   # The neural part is a plugin loaded on demand (see NeuralLoader.cpp); the CLI itself
   # does not link LibTorch.
   add_dependencies(autowpt autowpt_neural_plugin)
+  install(TARGETS autowpt_neural_plugin LIBRARY DESTINATION lib/autowpt)
   target_compile_definitions(autowpt PRIVATE AUTOWPT_HAVE_TORCH=1)
   target_link_libraries(autowpt PRIVATE ${CMAKE_DL_LIBS})
 endif()

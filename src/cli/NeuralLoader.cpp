@@ -9,12 +9,19 @@
 
 namespace autowpt::cli {
 
+std::filesystem::path executableDirectory() {
+  std::error_code ec;
+  return std::filesystem::read_symlink("/proc/self/exe", ec).parent_path();
+}
+
 const neural::NeuralApi& neuralApi() {
 #ifdef AUTOWPT_HAVE_TORCH
   static const neural::NeuralApi* api = [] {
+    // Beside the executable (the build tree), else in ../lib/autowpt (an installed tree).
+    const std::filesystem::path dir = executableDirectory();
+    std::string path = (dir / "libautowpt_neural_plugin.so").string();
     std::error_code ec;
-    const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-    const std::string path = (exe.parent_path() / "libautowpt_neural_plugin.so").string();
+    if (!std::filesystem::exists(path, ec)) path = (dir / ".." / "lib" / "autowpt" / "libautowpt_neural_plugin.so").lexically_normal().string();
     void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (!handle) {
       const char* why = dlerror();

@@ -1,6 +1,8 @@
 #pragma once
 // Finds and loads the neural plugin next to the executable, once, on first use.
 
+#include <filesystem>
+
 #include "neural/NeuralPlanner.h"
 
 namespace autowpt::cli {
@@ -8,5 +10,8 @@ namespace autowpt::cli {
 /// The plugin's functions; throws InputError if this build has no neural part or the plugin
 /// cannot be loaded.
 const neural::NeuralApi& neuralApi();
+
+/// The folder of the running executable (symlinks resolved).
+std::filesystem::path executableDirectory();
 
 }  // namespace autowpt::cli

@@ -109,6 +109,7 @@ int main(int argc, char** argv) {
   ev->add_option("--decode", eval.decode, "greedy, sample:K, aug, aug:K or multistart:K, then optionally +multistart:K and +reencode")->capture_default_str();
   ev->add_option("--device", eval.device, "cpu or cuda")->capture_default_str();
   ev->add_option("--threads", eval.threads, "Compute threads")->check(CLI::Range(0, 256));
+  ev->add_flag("--compare", eval.compare, "Also plan the same instances with nearest and savings, and give ATOM's gap to each");
 
   try {
     app.parse(argc, argv);

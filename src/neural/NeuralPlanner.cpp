@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <sstream>
 
+#include "generate/Generator.h"
+#include "heuristics/SolverRegistry.h"
 #include "io/FileText.h"
 #include "neural/Decoding.h"
 #include "neural/Memory.h"
@@ -170,9 +172,29 @@ void evaluateModelFile(const EvalOptions& options) {
   AtomModel model = loadModel(options.modelPath, device);
   const EvaluationSummary s = evaluateModel(model, options.preset, options.n, options.instances, options.seed,
                                             parseDecode(options.decode), device);
-  std::cout << fmt::format("{} instances of {} N={} ({}): min {:.1f} J, mean {:.1f} J, std {:.1f} J, {:.2f} UAVs, {:.1f} ms per instance\n",
-                           s.instances, options.preset, options.n, options.decode, s.minEnergyJ, s.meanEnergyJ, s.stdEnergyJ,
-                           s.meanUavs, s.meanMs);
+  std::cout << fmt::format("{} instance{} of {} N={} ({}): min {:.1f} J, mean {:.1f} J, std {:.1f} J, {:.2f} UAVs, {:.1f} ms per instance\n",
+                           s.instances, s.instances == 1 ? "" : "s", options.preset, options.n, options.decode, s.minEnergyJ,
+                           s.meanEnergyJ, s.stdEnergyJ, s.meanUavs, s.meanMs);
+  if (!options.compare) return;
+  // The same instances (seed, seed + 1, …) through the classical planners, for a yardstick.
+  generate::GeneratorSettings settings = generate::presetByName(options.preset);
+  settings.n = static_cast<std::size_t>(options.n);
+  for (const std::string solver : {"nearest", "savings"}) {
+    double energy = 0.0, uavs = 0.0, ms = 0.0;
+    for (int k = 0; k < options.instances; ++k) {
+      const Scenario scenario = generate::generateScenario(settings, options.seed + static_cast<std::uint64_t>(k));
+      const ProblemData problem(scenario);
+      const auto start = std::chrono::steady_clock::now();
+      const Plan plan = heuristics::solveClassical(solver, problem, {});
+      ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+      const PlanReport report = evaluatePlan(problem, plan);
+      energy += report.totalEnergyJ;
+      uavs += report.uavCount;
+    }
+    const double count = options.instances, mean = energy / count;
+    std::cout << fmt::format("  {} on the same instances: mean {:.1f} J, {:.2f} UAVs, {:.1f} ms per instance; ATOM is {:+.2f} % against it\n",
+                             solver, mean, uavs / count, ms / count, 100.0 * (s.meanEnergyJ / mean - 1.0));
+  }
 }
 
 }  // namespace autowpt::neural

@@ -52,6 +52,7 @@ struct EvalOptions {
   std::string decode = "greedy";
   std::string device = "cpu";
   int threads = 0;
+  bool compare = false;  ///< also plan the same instances with nearest and savings, with ATOM's gap to each
 };
 /// `autowpt eval`: prints Min./Ave./Std. of total energy, mean UAVs and time per instance.
 void evaluateModelFile(const EvalOptions& options);

@@ -249,6 +249,30 @@ TEST(EndToEndAtom, TrainSurvivesKillNineAndResumesToTheSameModel) {
   EXPECT_EQ(a, b);
 }
 
+TEST(EndToEndAtom, AnInstalledBinaryFindsItsModelAndACopiedOneDoesNotLoadAnotherTreesFile) {
+  const ScratchDir dir;
+  const std::string prefix = dir.file("prefix");
+  const std::string install = "cmake --install " + shellQuote(AUTOWPT_BUILD_DIR) + " --prefix " + shellQuote(prefix) + " > /dev/null";
+  ASSERT_EQ(std::system(install.c_str()), 0);
+  const std::string scenarioFile = dir.file("s.json");
+  ASSERT_EQ(runCli({"generate", "--n", "30", "--seed", "4", "-o", scenarioFile}).exitCode, 0);
+  ::unsetenv("AUTOWPT_MODEL");
+  const std::string installed = shellQuote(prefix + "/bin/autowpt") + " plan " + shellQuote(scenarioFile) + " --threads 1 -o " +
+                                shellQuote(dir.file("p.json")) + " > /dev/null 2>&1";
+  EXPECT_EQ(std::system(installed.c_str()), 0);
+  const json plan = json::parse(slurp(dir.file("p.json")));
+  EXPECT_EQ(plan["solver"], "atom");
+  EXPECT_EQ(plan["model"], prefix + "/share/autowpt/models/atom-paper.pt");
+  // The binary alone, copied elsewhere: no model beside it, one clear line, exit 2.
+  std::filesystem::create_directories(dir.file("alone"));
+  std::filesystem::copy_file(prefix + "/bin/autowpt", dir.file("alone/autowpt"));
+  const std::string alone = shellQuote(dir.file("alone/autowpt")) + " plan " + shellQuote(scenarioFile) + " 2> " + shellQuote(dir.file("err"));
+  const int status = std::system(alone.c_str());
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  EXPECT_NE(slurp(dir.file("err")).find("--model: was not given and the default model does not exist"), std::string::npos)
+      << slurp(dir.file("err"));
+}
+
 TEST(EndToEndAtom, PlanUsesTheShippedModelByDefault) {
   // models/atom-paper.pt ships with the source tree; `plan` without options plans with it.
   const ScratchDir dir;
@@ -274,6 +298,16 @@ TEST(EndToEndAtom, PlanUsesTheShippedModelByDefault) {
     nearestSum += json::parse(nearest.out)["total_energy_j"].get<double>();
   }
   EXPECT_LT(atomMean, nearestSum / 20.0) << eval.out;
+  // eval --compare plans the same instances with nearest: the same mean as computed here.
+  const CliResult compared = runCli({"eval", "--n", "100", "--instances", "20", "--seed", "1", "--threads", "1", "--compare"});
+  ASSERT_EQ(compared.exitCode, 0) << compared.err;
+  const std::string prefix = "nearest on the same instances: mean ";
+  const auto nearestLine = compared.out.find(prefix);
+  ASSERT_NE(nearestLine, std::string::npos) << compared.out;
+  EXPECT_NEAR(std::stod(compared.out.substr(nearestLine + prefix.size())), nearestSum / 20.0, 0.1) << compared.out;
+  EXPECT_NE(compared.out.find("savings on the same instances"), std::string::npos) << compared.out;
+  const CliResult one = runCli({"eval", "--n", "10", "--instances", "1", "--threads", "1"});
+  EXPECT_NE(one.out.find("1 instance of paper"), std::string::npos) << one.out;
 }
 
 }  // namespace
