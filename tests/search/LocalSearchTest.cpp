@@ -4,6 +4,8 @@
 
 #include "TestScenarios.h"
 #include "generate/Generator.h"
+#include "heuristics/SolverRegistry.h"
+#include "io/ScenarioLoader.h"
 #include "search/Improver.h"
 #include "system/Random.h"
 #include "system/Verifier.h"
@@ -172,6 +174,22 @@ TEST(LocalSearch, EmptiedRoutesDisappear) {
   const Plan improved = search::improvePlan(problem, start, search::ImproveOptions{});
   EXPECT_EQ(improved.routes.size(), 1u);
   EXPECT_TRUE(verifyPlan(s, improved).ok());
+}
+
+TEST(LocalSearch, RoutesDoNotPileUpOverManyPerturbations) {
+  // X-n101-k25 (tight capacities: recreate often finds no room and opens a route). Before
+  // emptied routes were dropped, 1 000 iterations held far more routes than the plan and grew in time
+  // and memory; now the working plan stays near the plan's own route count.
+  const Scenario s = io::loadScenario(AUTOWPT_SHARED_DIR "/bench/cvrplib/X-n101-k25.vrp");
+  const ProblemData problem(s);
+  const Plan start = heuristics::solveClassical("savings", problem, {});
+  search::ImproveOptions options;
+  options.maxIterations = 1000;
+  search::ImproveStats stats;
+  const Plan improved = search::improvePlan(problem, start, options, &stats);
+  EXPECT_TRUE(verifyPlan(s, improved).ok());
+  EXPECT_EQ(stats.iterations, 1000u);
+  EXPECT_LE(stats.peakRoutes, improved.routes.size() + 10) << "routes piled up: " << stats.peakRoutes;
 }
 
 TEST(LocalSearch, RespectsTheBatteryWhenMergingWouldBeShorter) {

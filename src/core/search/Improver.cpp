@@ -127,6 +127,8 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
       if (crossing.energyJ() < current.energyJ() - 1e-9) current.restore(crossing);
     }
   }
+  current.dropEmptyRoutes();
+  st.peakRoutes = static_cast<std::size_t>(current.numRoutes());
   st.localOptimumEnergyJ = current.energyJ();
   st.secondsToLocalOptimum = secondsSince(begin);
 
@@ -150,6 +152,10 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
     const int count = minRemoved + static_cast<int>(rng.below(static_cast<std::uint64_t>(maxRemoved - minRemoved + 1)));
     recreate(candidate, ruin(candidate, search.neighbours(), count, rng), search.neighbours(), rng);
     search.run(candidate, rng);
+    // Routes the search emptied go: kept, they pile up over iterations and every later pass
+    // (and SWAP*'s route-pair memory) grows with them.
+    st.peakRoutes = std::max(st.peakRoutes, static_cast<std::size_t>(candidate.numRoutes()));
+    candidate.dropEmptyRoutes();
     const double energy = candidate.energyJ();
     // Threshold accepting: a slightly worse plan may be taken early on, never late.
     if (energy < currentEnergy + options.initialThreshold * (1.0 - progress) * currentEnergy) {

@@ -38,6 +38,7 @@ struct ImproveStats {
   double seconds = 0.0;
   std::size_t iterations = 0;
   std::size_t movesToLocalOptimum = 0;
+  std::size_t peakRoutes = 0;  ///< the most routes (empty ones included) a working plan held
 };
 
 /// Improves a feasible plan; the result is feasible and never worse. Empty routes disappear.

@@ -98,6 +98,20 @@ void SearchSolution::removeClients(const std::vector<int>& clients) {
   }
 }
 
+void SearchSolution::dropEmptyRoutes() {
+  std::size_t kept = 0;
+  for (std::size_t r = 0; r < routes_.size(); ++r) {
+    if (routes_[r].numClients() == 0) continue;
+    if (kept != r) {
+      std::vector<int> visits = routes_[r].visits();
+      routes_[kept] = std::move(routes_[r]);
+      setRoute(static_cast<int>(kept), std::move(visits));  // new index, new stamp
+    }
+    ++kept;
+  }
+  routes_.resize(kept);
+}
+
 void SearchSolution::restore(const SearchSolution& other) {
   const long clock = std::max(clock_, other.clock_);
   *this = other;

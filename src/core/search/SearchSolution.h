@@ -69,6 +69,9 @@ class SearchSolution {
   /// keep their old stamps, which is right when `other` is a local optimum (the search may
   /// skip pairs between them).
   void restore(const SearchSolution& other);
+  /// Removes routes without clients. Routes that move to another index are stamped anew, so a
+  /// local search's per-route-pair memory never mistakes one for the route that was there.
+  void dropEmptyRoutes();
   /// Marks a client as unrouted (after removeClients) — routeOf is −1.
   bool isRouted(int client) const { return routeOf(client) >= 0; }
 
