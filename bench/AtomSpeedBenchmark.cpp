@@ -1,6 +1,6 @@
 // ATOM planning speed and memory (issue: ATOM, item 8).
 //
-//   bench_atom_speed [--runs R] [--threads T]
+//   bench_atom_speed [--runs R] [--threads T] [--model FILE]
 //
 // Random weights, d = 128, L = 3, 8 heads, FF 512. Greedy batch 1 for N = 100, 500, 1000, 2000;
 // sampling 128 for N = 500; batched greedy throughput for N = 100 at batch 64; peak memory.
@@ -16,6 +16,7 @@
 
 #include "generate/Generator.h"
 #include "neural/Decoding.h"
+#include "neural/ModelFile.h"
 #include "neural/Memory.h"
 
 using namespace autowpt;
@@ -50,16 +51,19 @@ Scenario paper(std::size_t n, std::uint64_t seed) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  std::string modelPath;
   int runs = 5, threads = 1;
   std::vector<std::size_t> sizes = {100, 500, 1000, 2000};
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--runs")) runs = std::stoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--threads")) threads = std::stoi(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--model")) modelPath = argv[i + 1];
   }
   torch::set_num_threads(threads);
   keepFreedMemoryWarm();
   torch::manual_seed(1);
-  AtomModel model(ModelConfig{});
+  // Random weights of the default config, or a model file (its config: e.g. the local term).
+  AtomModel model = modelPath.empty() ? AtomModel(ModelConfig{}) : loadModel(modelPath, torch::kCPU);
   model->eval();
   torch::NoGradGuard noGrad;
 

@@ -107,10 +107,15 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
     return plan;
   }
   Rng rng(options.seed);
+  const bool timed = options.timeLimitSeconds > 0.0;
+  // Every descent, the first included, stops at the deadline: the budget holds at any N.
+  const auto deadline = timed ? begin + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.timeLimitSeconds))
+                              : Clock::time_point::max();
   const auto neighbours = nearestNeighbours(data, options.neighbours);
   LocalSearch search(data, neighbours, options.moves);
+  search.setDeadline(deadline);
   st.movesToLocalOptimum = search.run(current, rng);
-  if (options.penalisedDescent) {
+  if (options.penalisedDescent && !search.stoppedAtDeadline()) {
     // From that optimum, a second descent that may cross infeasible plans: penalised search
     // with rising penalties until feasible, then strict search again. The better is kept.
     SearchSolution crossing = current;
@@ -119,10 +124,13 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
       LocalSearchOptions penalised = options.moves;
       penalised.storagePenaltyJPerBit = factor * perBit;
       penalised.batteryPenalty = factor;
-      LocalSearch(data, neighbours, penalised).run(crossing, rng);
+      LocalSearch penalisedSearch(data, neighbours, penalised);
+      penalisedSearch.setDeadline(deadline);
+      penalisedSearch.run(crossing, rng);
     }
     if (isFeasible(crossing)) {
       LocalSearch polish(data, neighbours, options.moves);
+      polish.setDeadline(deadline);
       st.movesToLocalOptimum += polish.run(crossing, rng);
       if (crossing.energyJ() < current.energyJ() - 1e-9) current.restore(crossing);
     }
@@ -139,7 +147,6 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
   const int n = data.numClients();
   const int maxRemoved = std::max(1, std::min(options.maxRemoved, n / 2));
   const int minRemoved = std::max(1, std::min(options.minRemoved, maxRemoved));
-  const bool timed = options.timeLimitSeconds > 0.0;
   const bool counted = options.maxIterations != std::numeric_limits<std::size_t>::max();
   while ((timed || counted) && st.iterations < options.maxIterations) {
     const double elapsed = secondsSince(begin);

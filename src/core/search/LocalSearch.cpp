@@ -44,10 +44,18 @@ std::size_t LocalSearch::run(SearchSolution& s, Rng& rng) {
   std::iota(order.begin(), order.end(), 1);
   for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
 
+  stoppedAtDeadline_ = false;
+  const bool bounded = deadline_ != std::chrono::steady_clock::time_point::max();
   for (bool improved = true; improved;) {
     improved = false;
     for (int u : order) {
       if (!s.isRouted(u)) continue;
+      // The clock once per client (a few hundred moves tried): cheap, and at N = 10 000 the
+      // first descent alone would otherwise overrun any budget.
+      if (bounded && std::chrono::steady_clock::now() >= deadline_) {
+        stoppedAtDeadline_ = true;
+        return applied_;
+      }
       const long tested = lastTested_[static_cast<std::size_t>(u)];
       lastTested_[static_cast<std::size_t>(u)] = s.clock();
       for (int v : neighbours_[static_cast<std::size_t>(u)]) {

@@ -8,6 +8,7 @@
 // in the other route (not necessarily where the other one was); this is what moves IoTDs
 // between routes whose storage is full.
 
+#include <chrono>
 #include <cstddef>
 #include <functional>
 #include <vector>
@@ -46,6 +47,11 @@ class LocalSearch {
   LocalSearch(const SearchData& data, std::vector<std::vector<int>> neighbours, LocalSearchOptions options = {});
 
   void setObserver(MoveObserver observer) { observer_ = std::move(observer); }
+  /// A time budget: run() stops at this point even before a local optimum (the plan stays
+  /// feasible: every applied move was). Without one, run() always descends to the optimum.
+  void setDeadline(std::chrono::steady_clock::time_point deadline) { deadline_ = deadline; }
+  /// Whether the last run() stopped at the deadline.
+  bool stoppedAtDeadline() const { return stoppedAtDeadline_; }
   /// Applies improving moves until none is left (a local optimum); returns how many it applied.
   /// Pairs whose routes are unchanged since they were last tested are skipped, so a run after a
   /// small change (a perturbation) only searches around it.
@@ -75,6 +81,8 @@ class LocalSearch {
   const SearchData& data_;
   std::vector<std::vector<int>> neighbours_;
   LocalSearchOptions options_;
+  std::chrono::steady_clock::time_point deadline_ = std::chrono::steady_clock::time_point::max();
+  bool stoppedAtDeadline_ = false;
   MoveObserver observer_;
   std::vector<long> lastTested_;
   std::vector<std::vector<long>> pairTested_;  ///< SWAP*: clock when a route pair was last tried
