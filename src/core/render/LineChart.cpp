@@ -40,7 +40,11 @@ void renderLineChart(const LineChart& chart, const std::string& path) {
     y1 = *std::max_element(chart.y.begin(), chart.y.begin() + static_cast<std::ptrdiff_t>(n));
   }
   if (x1 <= x0) x1 = x0 + 1;
-  if (y1 <= y0) y1 = y0 + std::max(1.0, std::abs(y0) * 0.01);
+  if (y1 <= y0) {  // a constant series sits in the middle, not on the bottom edge
+    const double half = std::max(1.0, std::abs(y0) * 0.01);
+    y0 -= half;
+    y1 += half;
+  }
   const double pad = 0.05 * (y1 - y0);
   y0 -= pad;
   y1 += pad;
@@ -57,7 +61,10 @@ void renderLineChart(const LineChart& chart, const std::string& path) {
 
   // Grid and tick labels.
   cairo_set_line_width(cr, 0.7);
-  const double ys = niceTickStep(y1 - y0, 6), xs = niceTickStep(x1 - x0, 8);
+  // x is an epoch (a whole number) whenever every x is: then no tick falls between two.
+  const bool wholeX = std::all_of(chart.x.begin(), chart.x.begin() + static_cast<std::ptrdiff_t>(n),
+                                  [](double v) { return v == std::floor(v); });
+  const double ys = niceTickStep(y1 - y0, 6), xs = wholeX ? std::max(1.0, niceTickStep(x1 - x0, 8)) : niceTickStep(x1 - x0, 8);
   for (double v = std::ceil(y0 / ys) * ys; v <= y1; v += ys) {
     cairo_set_source_rgb(cr, 0.88, 0.89, 0.92);
     cairo_move_to(cr, kLeft, py(v));

@@ -9,6 +9,8 @@
 #include <cmath>
 #include <memory>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "io/FileText.h"
 #include "render/CairoBytes.h"
@@ -23,17 +25,37 @@ struct Rgb {
   double r, g, b;
 };
 
-// Tableau 10: distinct, print-safe colours; repeated with dashes beyond ten UAVs.
-constexpr std::array<Rgb, 10> kPalette = {{{0.122, 0.467, 0.706}, {1.000, 0.498, 0.055},
-                                           {0.173, 0.627, 0.173}, {0.839, 0.153, 0.157},
-                                           {0.580, 0.404, 0.741}, {0.549, 0.337, 0.294},
-                                           {0.890, 0.467, 0.761}, {0.498, 0.498, 0.498},
-                                           {0.737, 0.741, 0.133}, {0.090, 0.745, 0.812}}};
+// Tableau 20: ten strong colours and their light partners, distinct and print-safe. Beyond 20
+// UAVs the colours repeat with another dash pattern, and the legend draws each UAV's line as it
+// is drawn on the map, so every route can be told from the others by colour and pattern.
+constexpr std::array<Rgb, 20> kPalette = {{{0.122, 0.467, 0.706}, {1.000, 0.498, 0.055}, {0.173, 0.627, 0.173},
+                                           {0.839, 0.153, 0.157}, {0.580, 0.404, 0.741}, {0.549, 0.337, 0.294},
+                                           {0.890, 0.467, 0.761}, {0.498, 0.498, 0.498}, {0.737, 0.741, 0.133},
+                                           {0.090, 0.745, 0.812}, {0.682, 0.780, 0.910}, {1.000, 0.733, 0.471},
+                                           {0.596, 0.875, 0.541}, {1.000, 0.596, 0.588}, {0.773, 0.690, 0.835},
+                                           {0.769, 0.612, 0.580}, {0.969, 0.714, 0.824}, {0.780, 0.780, 0.780},
+                                           {0.859, 0.859, 0.553}, {0.620, 0.855, 0.898}}};
+
+/// How route r is drawn: its colour and its dash pattern (solid for the first 20).
+struct RouteStyle {
+  Rgb colour;
+  std::vector<double> dash;  ///< empty: solid
+};
+RouteStyle routeStyle(std::size_t r) {
+  static const std::vector<std::vector<double>> kDashes = {{}, {7.0, 3.0}, {2.0, 2.5}, {8.0, 3.0, 2.0, 3.0}};
+  return {kPalette[r % kPalette.size()], kDashes[(r / kPalette.size()) % kDashes.size()]};
+}
+void applyDash(cairo_t* cr, const RouteStyle& style) {
+  cairo_set_dash(cr, style.dash.empty() ? nullptr : style.dash.data(), static_cast<int>(style.dash.size()), 0);
+}
+
+/// A tick value as text; −0 (round-off of a tick at the origin) prints as 0.
+std::string tickLabel(double value, double step) { return fmt::format("{:g}", std::abs(value) < 1e-9 * step ? 0.0 : value); }
 
 constexpr double kWidthPx = 1280, kHeightPx = 900;
 constexpr double kPlotLeft = 80, kPlotTop = 70, kPlotSize = 780;  // square plot box
 constexpr double kLegendLeft = kPlotLeft + kPlotSize + 40;
-constexpr std::size_t kMaxLegendRows = 24;
+constexpr double kLegendRowPx = 34;
 
 /// Maps scenario metres into the plot box, equal scale on both axes.
 class Frame {
@@ -109,7 +131,8 @@ void drawAxes(Painter& p, const Frame& f, const Scenario& s) {
     cairo_line_to(cr, f.x(gx), f.y(hi.y));
     cairo_stroke(cr);
     p.colour({0.3, 0.3, 0.3});
-    p.text(f.x(gx), f.y(lo.y) + 18, fmt::format("{:g}", gx), 11, false, 0.5);
+    // Labels clear of the depot's marker (7 px around its position) when it sits on the axis.
+    p.text(f.x(gx), f.y(lo.y) + 22, tickLabel(gx, step), 11, false, 0.5);
   }
   for (double gy = std::ceil(lo.y / step) * step; gy <= hi.y + 1e-9; gy += step) {
     p.colour({0.85, 0.87, 0.9});
@@ -117,7 +140,7 @@ void drawAxes(Painter& p, const Frame& f, const Scenario& s) {
     cairo_line_to(cr, f.x(hi.x), f.y(gy));
     cairo_stroke(cr);
     p.colour({0.3, 0.3, 0.3});
-    p.text(f.x(lo.x) - 6, f.y(gy) + 4, fmt::format("{:g}", gy), 11, false, 1.0);
+    p.text(f.x(lo.x) - 11, f.y(gy) + 4, tickLabel(gy, step), 11, false, 1.0);
   }
   p.colour({0.25, 0.25, 0.3});
   cairo_set_line_width(cr, 1.2);
@@ -148,10 +171,10 @@ void renderTo(cairo_t* cr, const Scenario& s, const PlanReport& report) {
   cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
   for (std::size_t r = 0; r < report.routes.size(); ++r) {
     const RouteReport& route = report.routes[r];
-    p.colour(kPalette[r % kPalette.size()], 0.9);
+    const RouteStyle style = routeStyle(r);
+    p.colour(style.colour, 0.9);
     cairo_set_line_width(cr, 1.6);
-    const double dash[] = {6.0, 3.0};
-    cairo_set_dash(cr, dash, (r / kPalette.size()) % 2 == 1 ? 2 : 0, 0);
+    applyDash(cr, style);
     cairo_move_to(cr, f.x(s.depot.x), f.y(s.depot.y));
     for (const StopReport& stop : route.stops) {
       const Point q = s.iotds[stop.iotd].position;
@@ -170,7 +193,7 @@ void renderTo(cairo_t* cr, const Scenario& s, const PlanReport& report) {
   auto radius = [&](double dataMb) { return 2.0 + 4.0 * std::sqrt(maxData > 0 ? dataMb / maxData : 0.0); };
   for (std::size_t i = 0; i < s.iotds.size(); ++i) {
     const Point q = s.iotds[i].position;
-    const Rgb c = routeOf[i] >= 0 ? kPalette[static_cast<std::size_t>(routeOf[i]) % kPalette.size()] : Rgb{0.6, 0.6, 0.6};
+    const Rgb c = routeOf[i] >= 0 ? routeStyle(static_cast<std::size_t>(routeOf[i])).colour : Rgb{0.6, 0.6, 0.6};
     cairo_arc(cr, f.x(q.x), f.y(q.y), radius(s.iotds[i].dataMb), 0, 2 * M_PI);
     p.colour(c, 0.85);
     cairo_fill_preserve(cr);
@@ -204,19 +227,29 @@ void renderTo(cairo_t* cr, const Scenario& s, const PlanReport& report) {
   p.text(kLegendLeft, y, fmt::format("total {}", kilojoules(report.totalEnergyJ)), 13, true);
   y += 26;
   const double batteryJ = s.uav.batteryJoules();
-  for (std::size_t r = 0; r < report.routes.size() && r < kMaxLegendRows; ++r) {
+  // As many UAV rows as fit above the marker key (about 120 px); the rest are counted.
+  const double keyPx = 130.0;
+  const auto fit = static_cast<std::size_t>(std::max(0.0, (kHeightPx - keyPx - y) / kLegendRowPx));
+  const std::size_t rows = report.routes.size() <= fit ? report.routes.size() : (fit > 0 ? fit - 1 : 0);
+  for (std::size_t r = 0; r < rows; ++r) {
     const RouteReport& route = report.routes[r];
-    p.colour(kPalette[r % kPalette.size()]);
-    cairo_rectangle(cr, kLegendLeft, y - 10, 22, 10);
-    cairo_fill(cr);
+    const RouteStyle style = routeStyle(r);
+    p.colour(style.colour);
+    cairo_set_line_width(cr, 3.0);
+    applyDash(cr, style);
+    cairo_move_to(cr, kLegendLeft, y - 5);
+    cairo_line_to(cr, kLegendLeft + 24, y - 5);
+    cairo_stroke(cr);
+    cairo_set_dash(cr, nullptr, 0, 0);
     p.colour({0.1, 0.1, 0.12});
     p.text(kLegendLeft + 30, y, fmt::format("UAV {}: {} IoTDs, {}", route.uav, route.stops.size(), metres(route.distanceM)), 12);
     const std::string battery = std::isfinite(batteryJ) ? fmt::format(" ({:.0f}% battery)", 100.0 * route.energyJ / batteryJ) : "";
     p.text(kLegendLeft + 30, y + 15, kilojoules(route.energyJ) + battery + fmt::format(", {:.1f} MB", route.dataMb), 11);
-    y += 34;
+    y += kLegendRowPx;
   }
-  if (report.routes.size() > kMaxLegendRows) {
-    p.text(kLegendLeft, y, fmt::format("… and {} more UAVs", report.routes.size() - kMaxLegendRows), 12);
+  if (rows < report.routes.size()) {
+    p.colour({0.1, 0.1, 0.12});
+    p.text(kLegendLeft, y, fmt::format("… and {} more UAV{}", report.routes.size() - rows, report.routes.size() - rows == 1 ? "" : "s"), 12, true);
     y += 24;
   }
   // Marker key.
