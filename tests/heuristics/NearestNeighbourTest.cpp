@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 #include "TestScenarios.h"
 #include "generate/Generator.h"
 #include "system/Random.h"
@@ -61,6 +64,67 @@ TEST(NearestNeighbour, IsDeterministic) {
   const Scenario s = generate::generateScenario(generate::paperPreset(), 3);
   const ProblemData problem(s);
   EXPECT_EQ(heuristics::solveNearestNeighbour(problem).routes, heuristics::solveNearestNeighbour(problem).routes);
+}
+
+}  // namespace
+}  // namespace autowpt
+
+namespace autowpt {
+namespace {
+
+/// The nearest-neighbour rule written plainly: a scan over every IoTD per step.
+Plan nearestByScan(const ProblemData& problem) {
+  const std::size_t n = problem.size();
+  std::vector<bool> served(n, false);
+  std::size_t count = 0;
+  Plan plan;
+  while (count < n) {
+    Route route;
+    double battery = problem.batteryJ(), storage = problem.storageBits();
+    Point at = problem.depot();
+    for (;;) {
+      std::size_t best = n;
+      double bestDistance = std::numeric_limits<double>::infinity();
+      for (std::size_t i = 0; i < n; ++i) {
+        if (served[i] || problem.dataBits(i) > storage) continue;
+        const double d = problem.scenario().distance(at, problem.position(i));
+        if (d >= bestDistance) continue;
+        if (battery - (problem.flightJoulesPerMetre() * (d + problem.distanceToDepot(i)) + problem.hoverEnergy(i)) < 0.0) continue;
+        best = i;
+        bestDistance = d;
+      }
+      if (best == n) break;
+      served[best] = true;
+      ++count;
+      route.iotds.push_back(best);
+      battery -= problem.flightJoulesPerMetre() * bestDistance + problem.hoverEnergy(best);
+      storage -= problem.dataBits(best);
+      at = problem.position(best);
+    }
+    plan.routes.push_back(std::move(route));
+  }
+  return plan;
+}
+
+TEST(NearestNeighbour, TheGridIndexChoosesExactlyAsAScanOverEveryIotd) {
+  // Random fields, loose and tight UAVs, points on a lattice (many equal distances: ties go to
+  // the lower index either way) and CVRPLIB-style rounded distances.
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    auto settings = generate::paperPreset();
+    settings.n = 50 + 40 * seed;
+    if (seed % 3 == 1) {
+      settings.uav.storageMb = 6.0;
+      settings.uav.batteryMah = 1100.0;
+    }
+    Scenario s = generate::generateScenario(settings, seed);
+    if (seed % 4 == 0)
+      for (Iotd& d : s.iotds) d.position = {std::round(d.position.x / 100.0) * 100.0, std::round(d.position.y / 100.0) * 100.0};
+    if (seed % 4 == 2) s.distanceRule = DistanceRule::RoundedEuclidean;
+    const ProblemData p(s);
+    const Plan grid = heuristics::solveNearestNeighbour(p);
+    EXPECT_EQ(grid.routes, nearestByScan(p).routes) << "seed " << seed;
+    EXPECT_TRUE(verifyPlan(s, grid).ok()) << seed;
+  }
 }
 
 }  // namespace
