@@ -287,10 +287,12 @@ Candidates decodeWhole(AtomModel& model, const ProblemData& problem, const std::
   const Encoding encoding = model->encoder->forward(viewBatch);
   Candidates out;
   std::vector<Plan>& plans = out.plans;
+  // The decoder's keys, projected once for every decode below that needs them.
+  const bool needCache = device.is_cpu() || (multistart > 0 && problem.size() > 0);
+  const DecoderCache cache = needCache ? model->decoder->precompute(encoding.nodes, viewBatch.logitScale) : DecoderCache{};
   if (device.is_cpu()) {
     // One row at a time through the allocation-free decoder, each view perTransform times
     // from the same keys: nothing is copied per sample.
-    const DecoderCache cache = model->decoder->precompute(encoding.nodes, viewBatch.logitScale);
     for (std::int64_t t = 0; t < static_cast<std::int64_t>(views.size()); ++t) {
       for (int k = 0; k < perTransform; ++k) plans.push_back(decodeRowFast(model, viewBatch, encoding, cache, t, sampler));
       // The view's greedy plan is a candidate too, so sampling is never worse than greedy.
@@ -316,14 +318,20 @@ Candidates decodeWhole(AtomModel& model, const ProblemData& problem, const std::
     for (std::size_t t = 0; t < views.size(); ++t) out.greedyOfView.push_back(plans.size() - views.size() + t);
   }
   if (multistart > 0 && problem.size() > 0) {
-    const DecoderCache cache = model->decoder->precompute(encoding.nodes, viewBatch.logitScale);
     std::vector<std::int64_t> starts, rows;  // per forced decode: its first IoTD and its view
-    for (std::int64_t t = 0; t < static_cast<std::int64_t>(views.size()); ++t)
-      for (std::int64_t first : firstStepRanking(model, viewBatch, encoding, cache, t, multistart)) {
-        starts.push_back(first);
-        rows.push_back(t);
-      }
-    if (device.is_cpu()) {
+    for (std::int64_t t = 0; t < static_cast<std::int64_t>(views.size()); ++t) {
+      // The view's greedy plan already is the decode forced to start where greedy starts.
+      const Plan& greedy = plans[out.greedyOfView[static_cast<std::size_t>(t)]];
+      const std::int64_t greedyFirst = greedy.routes.empty() ? -1 : static_cast<std::int64_t>(greedy.routes.front().iotds.front()) + 1;
+      for (std::int64_t first : firstStepRanking(model, viewBatch, encoding, cache, t, multistart))
+        if (first != greedyFirst) {
+          starts.push_back(first);
+          rows.push_back(t);
+        }
+    }
+    if (starts.empty()) {
+      // multistart:1, or fewer IoTDs than starts: greedy's plan is all there is.
+    } else if (device.is_cpu()) {
       for (std::size_t k = 0; k < starts.size(); ++k)
         plans.push_back(decodeRowFast(model, viewBatch, encoding, cache, rows[k], nullptr, nullptr, nullptr, false, starts[k]));
     } else {

@@ -111,8 +111,13 @@ Plan decodeRowFast(AtomModel& model, const InstanceBatch& batch, const Encoding&
     bool anyIotd = false;
     for (std::int64_t r = 1; r < active; ++r) {
       const std::int64_t i = nodeAt[static_cast<std::size_t>(r)];
+      // One square root per row: the plain distance is kept for the local term, the mask uses
+      // it under the scenario's distance rule (as distance() does).
+      const double dx = px[current] - px[i], dy = py[current] - py[i], plain = std::sqrt(dx * dx + dy * dy);
+      hereDistance[static_cast<std::size_t>(r)] = plain;
+      const double here = rounded ? std::floor(plain + 0.5) : plain;
       const bool ok = data[i] <= storage &&
-                      battery - (flight * (distance(current, i) + depotDistance[static_cast<std::size_t>(i)]) + hover[i]) >= 0;
+                      battery - (flight * (here + depotDistance[static_cast<std::size_t>(i)]) + hover[i]) >= 0;
       allowed[static_cast<std::size_t>(r)] = ok;
       anyIotd = anyIotd || ok;
     }
@@ -123,12 +128,10 @@ Plan decodeRowFast(AtomModel& model, const InstanceBatch& batch, const Encoding&
       // As localTermBias: plain Euclidean d_j, d_(k) the k-th smallest allowed one (or the
       // largest when fewer are allowed), then b_j.
       allowedDistances.clear();
-      for (int r = 0; r < M; ++r) {
-        const std::int64_t i = nodeAt[static_cast<std::size_t>(r)];
-        const double dx = px[i] - px[current], dy = py[i] - py[current];
-        hereDistance[static_cast<std::size_t>(r)] = std::sqrt(dx * dx + dy * dy);
+      const double dx = px[0] - px[current], dy = py[0] - py[current];
+      hereDistance[0] = std::sqrt(dx * dx + dy * dy);  // the depot's row; the IoTDs' came with the mask
+      for (int r = 0; r < M; ++r)
         if (allowed[static_cast<std::size_t>(r)]) allowedDistances.push_back(hereDistance[static_cast<std::size_t>(r)]);
-      }
       const std::size_t k = std::min<std::size_t>(static_cast<std::size_t>(config.localK), static_cast<std::size_t>(n));
       double dk;
       if (allowedDistances.size() >= k) {

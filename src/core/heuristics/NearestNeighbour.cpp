@@ -15,11 +15,10 @@ namespace {
 /// became about O(1) for the nearby case, which is what lets a million IoTDs finish.
 class UnservedGrid {
  public:
-  /// The grid of `members` (IoTD indices) of `problem`.
-  UnservedGrid(const ProblemData& problem, const std::vector<std::size_t>& members) : problem_(problem) {
-    const std::size_t n = members.size();
+  explicit UnservedGrid(const ProblemData& problem) : problem_(problem) {
+    const std::size_t n = problem.size();
     Point lo = problem.depot(), hi = problem.depot();
-    for (std::size_t i : members) {
+    for (std::size_t i = 0; i < n; ++i) {
       const Point p = problem.position(i);
       lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)};
       hi = {std::max(hi.x, p.x), std::max(hi.y, p.y)};
@@ -33,8 +32,8 @@ class UnservedGrid {
     columns_ = std::max<long>(1, static_cast<long>(std::ceil(width / cell_)) + 1);
     rows_ = std::max<long>(1, static_cast<long>(std::ceil(height / cell_)) + 1);
     cells_.resize(static_cast<std::size_t>(columns_ * rows_));
-    slot_.resize(problem.size());
-    for (std::size_t i : members) {
+    slot_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
       auto& c = cells_[static_cast<std::size_t>(cellOf(problem.position(i)))];
       slot_[i] = c.size();
       c.push_back(i);
@@ -98,9 +97,7 @@ class UnservedGrid {
 Plan solveNearestNeighbour(const ProblemData& problem) {
   const std::size_t n = problem.size();
   const double flightJPerM = problem.flightJoulesPerMetre();
-  std::vector<std::size_t> everyIotd(n);
-  for (std::size_t i = 0; i < n; ++i) everyIotd[i] = i;
-  UnservedGrid unserved(problem, everyIotd);
+  UnservedGrid unserved(problem);
   double minHoverJ = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < n; ++i) minHoverJ = std::min(minHoverJ, problem.hoverEnergy(i));
   // The least datum still unserved (a min-heap, served entries dropped when they surface): a

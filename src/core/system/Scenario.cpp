@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <limits>
 #include <unordered_map>
 
 #include "system/EnergyModel.h"
@@ -107,7 +108,7 @@ const std::vector<PhysicalRange>& physicalRanges() {
       {"uav.hover_power_w", 0.0, 1e6, "W", true, [](const Scenario& s) { return s.uav.hoverPowerW; }, [](Scenario& s, double v) { s.uav.hoverPowerW = v; }},
       {"uav.wpt_power_w", 1e-6, 1e6, "W", false, [](const Scenario& s) { return s.uav.wptPowerW; }, [](Scenario& s, double v) { s.uav.wptPowerW = v; }},
       {"uav.collect_power_w", 0.0, 1e6, "W", false, [](const Scenario& s) { return s.uav.collectPowerW; }, [](Scenario& s, double v) { s.uav.collectPowerW = v; }},
-      {"uav.battery_mah", 1.0, 1e9, "mAh", false, [](const Scenario& s) { return s.uav.batteryMah; }, [](Scenario& s, double v) { s.uav.batteryMah = v; }},
+      {"uav.battery_mah", 1.0, 1e9, "mAh", false, [](const Scenario& s) { return s.uav.batteryMah; }, [](Scenario& s, double v) { s.uav.batteryMah = v; }, true},
       {"uav.battery_voltage_v", 0.1, 10000.0, "V", false, [](const Scenario& s) { return s.uav.batteryVoltageV; }, [](Scenario& s, double v) { s.uav.batteryVoltageV = v; }},
       {"uav.storage_mb", 1e-6, 1e9, "MB", false, [](const Scenario& s) { return s.uav.storageMb; }, [](Scenario& s, double v) { s.uav.storageMb = v; }},
       {"radio.bandwidth_hz", 1.0, 1e12, "Hz", false, [](const Scenario& s) { return s.radio.bandwidthHz; }, [](Scenario& s, double v) { s.radio.bandwidthHz = v; }},
@@ -138,7 +139,7 @@ void validateScenario(const Scenario& s, const std::string& source) {
   const RadioSpec& r = s.radio;
   for (const PhysicalRange& range : physicalRanges()) {
     const double value = range.value(s);
-    if (range.field == std::string("uav.battery_mah") && !u.hasBatteryLimit() && !std::isnan(value)) continue;  // null: no limit
+    if (range.allowsUnlimited && value == std::numeric_limits<double>::infinity()) continue;
     check.finite(range.field, value);
     if (!(value >= range.min && value <= range.max) || (range.openMin && value == range.min))
       check.fail(range.field, value,

@@ -112,6 +112,7 @@ struct PhysicalRange {
   bool openMin;
   double (*value)(const Scenario&);
   void (*set)(Scenario&, double);
+  bool allowsUnlimited = false;  ///< +∞ (null in the file) means "no limit" and is accepted
 };
 const std::vector<PhysicalRange>& physicalRanges();
 
