@@ -22,7 +22,7 @@
 
 #include "EvalSet.h"
 #include "heuristics/SolverRegistry.h"
-#include "neural/Decoding.h"
+#include "neural/decoding/Decoding.h"
 #include "neural/Memory.h"
 #include "neural/ModelFile.h"
 
@@ -68,7 +68,7 @@ int main(int argc, char** argv) {
   std::set<int> sizeSet;
   for (const std::string& s : splitList(sizes)) sizeSet.insert(std::stoi(s));
   const std::vector<bench::EvalInstance> instances = bench::loadEvalSet(set, sizeSet, limit);
-  neural::AtomModel atom = neural::loadModel(model, torch::kCPU);
+  neural::Policy atom = neural::loadModel(model, torch::kCPU);
   atom->eval();
 
   // Planner names: "atom:<decode>" or a classical solver's name.

@@ -15,7 +15,7 @@
 #include <cstring>
 
 #include "generate/Generator.h"
-#include "neural/Decoding.h"
+#include "neural/decoding/Decoding.h"
 #include "neural/ModelFile.h"
 #include "neural/Memory.h"
 
@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
   keepFreedMemoryWarm();
   torch::manual_seed(1);
   // Random weights of the default config, or a model file (its config: e.g. the local term).
-  AtomModel model = modelPath.empty() ? AtomModel(ModelConfig{}) : loadModel(modelPath, torch::kCPU);
+  Policy model = modelPath.empty() ? makePolicy(ModelConfig{}) : loadModel(modelPath, torch::kCPU);
   model->eval();
   torch::NoGradGuard noGrad;
 
@@ -101,7 +101,7 @@ int main(int argc, char** argv) {
     for (int r = 0; r <= runs; ++r) {
       const double t = timeMs([&] {
         const InstanceBatch batch = makeBatch(pointers, model->config(), torch::kCPU);
-        rollout(model, batch, model->encoder->forward(batch), nullptr);
+        rollout(model, batch, model->encode(batch), nullptr);
       });
       if (r > 0) ms.push_back(t);
     }

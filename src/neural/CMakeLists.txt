@@ -1,12 +1,24 @@
-# autowpt_neural: ATOM in LibTorch (environment, encoder, decoder, decoding, model files).
+# autowpt_neural: the neural designers in LibTorch: the environment, the policies (encoders,
+# decoders, attention kinds), decoding strategies, training, model files.
 # Only this library and its tests include torch headers; a precompiled header keeps the
 # translation units quick.
 add_library(autowpt_neural
   ModelConfig.cpp
-  Environment.cpp
-  AtomModel.cpp
-  Decoding.cpp
-  FastDecoder.cpp
+  environment/Environment.cpp
+  policies/Policy.cpp
+  policies/attention/Attention.cpp
+  policies/attention/Msa.cpp
+  policies/attention/Luong.cpp
+  policies/attention/Area.cpp
+  policies/attention/Additive.cpp
+  policies/encoders/Pooling.cpp
+  policies/encoders/GraphTransformer.cpp
+  policies/encoders/MessagePassing.cpp
+  policies/encoders/LinearEmbedding.cpp
+  policies/decoders/Trajectory.cpp
+  policies/decoders/Pointer.cpp
+  decoding/Decoding.cpp
+  decoding/FastDecoder.cpp
   Memory.cpp
   ModelFile.cpp
   NeuralPlanner.cpp

@@ -21,14 +21,57 @@ const char* poolingName(Pooling p) {
   return "mean";
 }
 
+const std::vector<std::pair<Designer, std::string>> kDesigners = {
+    {Designer::Atom, "atom"}, {Designer::PointerNetwork, "pn"}, {Designer::Gnn, "gnn"}, {Designer::GraphPointerNetwork, "gpn"}};
+const std::vector<std::pair<Attention, std::string>> kAttentions = {
+    {Attention::Msa, "msa"}, {Attention::Luong, "luong"}, {Attention::Area, "area"}, {Attention::Additive, "additive"}};
+
 }  // namespace
+
+std::vector<std::string> designerNames() {
+  std::vector<std::string> names;
+  for (const auto& [d, name] : kDesigners) names.push_back(name);
+  return names;
+}
+std::vector<std::string> attentionNames() {
+  std::vector<std::string> names;
+  for (const auto& [a, name] : kAttentions) names.push_back(name);
+  return names;
+}
+std::string designerName(Designer designer) {
+  for (const auto& [d, name] : kDesigners)
+    if (d == designer) return name;
+  return "atom";
+}
+std::string attentionName(Attention attention) {
+  for (const auto& [a, name] : kAttentions)
+    if (a == attention) return name;
+  return "msa";
+}
+Designer designerByName(const std::string& name, const std::string& source, const std::string& field) {
+  for (const auto& [d, known] : kDesigners)
+    if (known == name) return d;
+  throw InputError(source, field, name, fmt::format("is not a known designer (known: {})", fmt::join(designerNames(), ", ")));
+}
 
 ModelConfig readModelConfig(const std::string& json, const std::string& source) {
   const io::Json document = io::parseJson(json, source);
   const io::ObjectReader r(document, source, "");
-  r.allowOnly({"embedding_dim", "layers", "heads", "ff_dim", "comm_range_m", "nearest_k", "pooling", "features",
+  r.allowOnly({"designer", "attention", "lstm_hidden", "embedding_dim", "layers", "heads", "ff_dim", "comm_range_m", "nearest_k", "pooling", "features",
                "glimpse_heads", "tanh_clip", "local_term", "local_k", "local_weight", "esf_n_train", "esf_decoder"});
   ModelConfig c;
+  if (auto designer = r.optionalString("designer")) c.designer = designerByName(*designer, source, "designer");
+  // The pointer networks' own glimpse is additive (SPEC §5); everyone else's default is msa.
+  if (c.pointerDecoder()) c.attention = Attention::Additive;
+  if (auto attention = r.optionalString("attention")) {
+    const auto known = std::find_if(kAttentions.begin(), kAttentions.end(), [&](const auto& a) { return a.second == *attention; });
+    if (known == kAttentions.end())
+      r.fail("attention", *attention, fmt::format("is not a known attention kind (known: {})", fmt::join(attentionNames(), ", ")));
+    c.attention = known->first;
+  }
+  if (c.designer == Designer::Atom && c.attention == Attention::Additive)
+    r.fail("attention", "additive", "is a decoder glimpse: ATOM's attention kind is its encoder's (msa, luong or area)");
+  c.lstmHidden = r.integerIn("lstm_hidden", c.lstmHidden, 1, 4096);
   c.embeddingDim = r.integerIn("embedding_dim", c.embeddingDim, 1, 4096);
   c.layers = r.integerIn("layers", c.layers, 1, 64);
   c.heads = r.integerIn("heads", c.heads, 1, 64);
@@ -76,7 +119,10 @@ ModelConfig readModelConfig(const std::string& json, const std::string& source) 
 
 std::string writeModelConfig(const ModelConfig& c) {
   io::OrderedJson j;
+  j["designer"] = designerName(c.designer);
+  j["attention"] = attentionName(c.attention);
   j["embedding_dim"] = c.embeddingDim;
+  if (c.pointerDecoder()) j["lstm_hidden"] = c.lstmHidden;
   j["layers"] = c.layers;
   j["heads"] = c.heads;
   j["ff_dim"] = c.feedForwardDim;

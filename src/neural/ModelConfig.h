@@ -1,12 +1,34 @@
 #pragma once
-// The ATOM model configuration (SPEC §3), read from and written to JSON. Torch-free, so the CLI
-// and the model file share it without LibTorch in their headers.
+// The model configuration (SPEC §3, §5): which designer and attention kind, and their sizes, read
+// from and written to JSON. Torch-free, so the CLI and the model file share it without LibTorch
+// in their headers.
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
 namespace autowpt::neural {
+
+/// The trajectory designers (SPEC §5), policy = encoder + decoder:
+enum class Designer {
+  Atom,                ///< graph-transformer encoder + trajectory decoder (the paper's)
+  PointerNetwork,      ///< pn: linear node embedding + LSTM pointer decoder
+  Gnn,                 ///< gnn: message-passing encoder + the trajectory decoder
+  GraphPointerNetwork  ///< gpn: message-passing encoder + LSTM pointer decoder
+};
+
+/// The attention kind of a designer's attention. ATOM's is its encoder's self-attention; the
+/// others' encoders have none, so theirs is the decoder's glimpse (SPEC §5, Policy.h):
+///   atom × msa   : the paper's ATOM (multi-head scaled dot product, `heads` heads)
+///   atom × luong : every encoder layer single-head multiplicative, score h_iᵀ W h_j
+///   atom × area  : every encoder layer attends over nodes and grid areas (Li et al. 2019)
+///   gnn  × msa   : ATOM's decoder as it is (scaled dot-product glimpse, `glimpse_heads` heads)
+///   pn, gpn × additive : the pointer network's own glimpse v·tanh(W1 e_j + W2 q) (their default)
+///   pn, gpn, gnn × msa | luong | area : that glimpse replaced by the kind named, over the
+///                  allowed nodes (area: and over the grid areas with an allowed member)
+///   gnn × additive : ATOM's decoder with the additive glimpse
+/// The pointer itself is the designer's own (ATOM: C·tanh(q·k/√d); pn, gpn: C·tanh(v·tanh(…))).
+enum class Attention { Msa, Luong, Area, Additive };
 
 enum class Pooling { Mean, Sum, Max };
 enum class FeatureSet {
@@ -25,8 +47,11 @@ enum class LocalTerm {
 };
 
 struct ModelConfig {
+  Designer designer = Designer::Atom;
+  Attention attention = Attention::Msa;
   int embeddingDim = 128;      ///< d
-  int layers = 3;              ///< L self-attention layers
+  int lstmHidden = 128;        ///< pn, gpn: the LSTM decoder's hidden size
+  int layers = 3;              ///< L encoder layers (self-attention; gnn, gpn: message passing)
   int heads = 8;               ///< encoder attention heads
   int feedForwardDim = 512;    ///< FF width (ReLU)
   double commRangeM = 100.0;   ///< graph edges join IoTDs within this range …
@@ -45,10 +70,20 @@ struct ModelConfig {
   bool esfDecoder = true;
 
   int featureCount() const { return features == FeatureSet::Full ? 4 : 3; }
+  /// Whether the decoder is the LSTM pointer decoder (pn, gpn) rather than ATOM's.
+  bool pointerDecoder() const { return designer == Designer::PointerNetwork || designer == Designer::GraphPointerNetwork; }
   /// The ESF factor for an instance of `iotds` IoTDs (1 when ESF is off).
   double esfFactor(std::int64_t iotds) const;
   bool operator==(const ModelConfig&) const = default;
 };
+
+/// The registry's names, in the order the paper lists them.
+std::vector<std::string> designerNames();   ///< atom, pn, gnn, gpn
+std::vector<std::string> attentionNames();  ///< msa, luong, area, additive
+std::string designerName(Designer designer);
+std::string attentionName(Attention attention);
+/// The designer of a name; InputError naming `field` and listing the known names otherwise.
+Designer designerByName(const std::string& name, const std::string& source, const std::string& field);
 
 /// Parses a config document; unknown keys, wrong types and invalid values throw InputError
 /// naming `source` and the field. Missing keys keep their defaults.

@@ -21,7 +21,7 @@ std::string firstLine(const std::string& text) {
 }
 }  // namespace
 
-void saveModel(AtomModel& model, const std::string& path) {
+void saveModel(Policy& model, const std::string& path) {
   torch::serialize::OutputArchive archive;
   archive.write(kVersionKey, torch::tensor({kModelFormatVersion}, torch::kInt64));
   archive.write(kConfigKey, c10::IValue(writeModelConfig(model->config())));
@@ -37,7 +37,7 @@ void saveModel(AtomModel& model, const std::string& path) {
   io::writeTextFile(path, bytes.str());
 }
 
-AtomModel loadModel(const std::string& path, torch::Device device) {
+Policy loadModel(const std::string& path, torch::Device device) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "", "", "is not a model file (not found)");
   torch::serialize::InputArchive archive;
@@ -49,14 +49,18 @@ AtomModel loadModel(const std::string& path, torch::Device device) {
   torch::Tensor version;
   if (!archive.try_read(kVersionKey, version) || version.numel() != 1)
     throw InputError(path, kVersionKey, "", "is missing: not an autowpt model file");
-  if (version.item<std::int64_t>() != kModelFormatVersion)
-    throw InputError(path, kVersionKey, std::to_string(version.item<std::int64_t>()),
-                     fmt::format("is not supported (this autowpt reads version {})", kModelFormatVersion));
+  const std::int64_t fileVersion = version.item<std::int64_t>();
+  if (fileVersion < 1 || fileVersion > kModelFormatVersion)
+    throw InputError(path, kVersionKey, std::to_string(fileVersion),
+                     fmt::format("is not supported (this autowpt reads versions 1 to {})", kModelFormatVersion));
   c10::IValue configValue;
   if (!archive.try_read(kConfigKey, configValue) || !configValue.isString())
     throw InputError(path, kConfigKey, "", "is missing");
+  // A version-1 config has no designer or attention: it reads as atom/msa.
   const ModelConfig config = readModelConfig(configValue.toStringRef(), path + " (config)");
-  AtomModel model(config);
+  if (fileVersion == 1 && !(config.designer == Designer::Atom && config.attention == Attention::Msa))
+    throw InputError(path, kConfigKey, "", "names a designer, which version-1 files cannot have");
+  Policy model = makePolicy(config);
   // Module::load replaces tensors whatever their shape, so the shapes are checked here.
   std::vector<std::pair<std::string, std::vector<std::int64_t>>> expected;
   for (const auto& named : model->named_parameters()) expected.emplace_back(named.key(), named.value().sizes().vec());

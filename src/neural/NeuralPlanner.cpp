@@ -10,7 +10,7 @@
 #include "generate/Generator.h"
 #include "heuristics/SolverRegistry.h"
 #include "io/FileText.h"
-#include "neural/Decoding.h"
+#include "neural/decoding/Decoding.h"
 #include "neural/Memory.h"
 #include "neural/ModelFile.h"
 #include "neural/training/Trainer.h"
@@ -37,7 +37,7 @@ Plan planWithAtom(const ProblemData& problem, const AtomPlanOptions& options) {
   const DecodeOptions decode = parseDecode(options.decode);
   const torch::Device device = deviceFor(options.device);
   if (options.threads > 0) torch::set_num_threads(options.threads);
-  AtomModel model = loadModel(options.modelPath, device);
+  Policy model = loadModel(options.modelPath, device);
   DecodeOptions seeded = decode;
   seeded.seed = options.seed;
   const auto start = std::chrono::steady_clock::now();
@@ -51,7 +51,7 @@ Plan planWithAtom(const ProblemData& problem, const AtomPlanOptions& options) {
 void writeInitialModel(const std::string& configPath, std::uint64_t seed, const std::string& output) {
   const ModelConfig config = configPath.empty() ? ModelConfig{} : readModelConfig(io::readTextFile(configPath), configPath);
   torch::manual_seed(seed);
-  AtomModel model(config);
+  Policy model = makePolicy(config);
   saveModel(model, output);
 }
 
@@ -64,9 +64,9 @@ void reconfigureModelFile(const std::string& input, const std::vector<std::strin
                        fmt::format("cannot be changed in a trained model (changeable: {})", fmt::join(kDecodeTimeKeys, ", ")));
   }
   torch::NoGradGuard noGrad;
-  AtomModel source = loadModel(input, torch::kCPU);
+  Policy source = loadModel(input, torch::kCPU);
   const ModelConfig config = withAssignments(source->config(), assignments, "model set");
-  AtomModel target(config);
+  Policy target = makePolicy(config);
   const auto from = source->named_parameters();
   const bool weightGiven = std::any_of(assignments.begin(), assignments.end(),
                                        [](const std::string& a) { return a.rfind("local_weight=", 0) == 0; });
@@ -80,10 +80,10 @@ void reconfigureModelFile(const std::string& input, const std::vector<std::strin
 void averageModelFiles(const std::vector<std::string>& inputs, const std::string& output) {
   if (inputs.size() < 2) throw InputError("model average", "", std::to_string(inputs.size()), "needs at least two model files");
   torch::NoGradGuard noGrad;
-  AtomModel mean = loadModel(inputs.front(), torch::kCPU);
+  Policy mean = loadModel(inputs.front(), torch::kCPU);
   auto sum = mean->named_parameters();
   for (std::size_t k = 1; k < inputs.size(); ++k) {
-    AtomModel model = loadModel(inputs[k], torch::kCPU);
+    Policy model = loadModel(inputs[k], torch::kCPU);
     if (!(model->config() == mean->config()))
       throw InputError(inputs[k], "autowpt.config", "", fmt::format("differs from the model config of {}", inputs.front()));
     const auto weights = model->named_parameters();
@@ -169,7 +169,7 @@ void evaluateModelFile(const EvalOptions& options) {
   const torch::Device device = deviceFor(options.device);
   if (options.threads > 0) torch::set_num_threads(options.threads);
   if (options.n < 0 || options.instances < 1) throw InputError("--instances", "", std::to_string(options.instances), "must be at least 1");
-  AtomModel model = loadModel(options.modelPath, device);
+  Policy model = loadModel(options.modelPath, device);
   const EvaluationSummary s = evaluateModel(model, options.preset, options.n, options.instances, options.seed,
                                             parseDecode(options.decode), device);
   std::cout << fmt::format("{} instance{} of {} N={} ({}): min {:.1f} J, mean {:.1f} J, std {:.1f} J, {:.2f} UAVs, {:.1f} ms per instance\n",

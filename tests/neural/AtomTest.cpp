@@ -6,8 +6,8 @@
 #include <set>
 
 #include "generate/Generator.h"
-#include "neural/Decoding.h"
-#include "neural/FastDecoder.h"
+#include "neural/decoding/Decoding.h"
+#include "neural/decoding/FastDecoder.h"
 #include "neural/ModelFile.h"
 #include "neural/NeuralPlanner.h"
 #include "system/InputError.h"
@@ -56,7 +56,7 @@ Scenario scenario(std::size_t n, std::uint64_t seed, bool tight = false) {
 
 TEST(AtomEncoder, IsPermutationEquivariant) {
   torch::manual_seed(3);
-  AtomModel model(smallConfig());
+  Policy model = makePolicy(smallConfig());
   model->eval();
   torch::NoGradGuard noGrad;
   const Scenario a = scenario(30, 5);
@@ -65,8 +65,8 @@ TEST(AtomEncoder, IsPermutationEquivariant) {
   for (std::size_t i = 0; i < perm.size(); ++i) perm[i] = (i * 7 + 3) % perm.size();  // 7 is coprime to 30
   for (std::size_t i = 0; i < perm.size(); ++i) b.iotds[i] = a.iotds[perm[i]];
   const ProblemData pa(a), pb(b);
-  const Encoding ea = model->encoder->forward(makeBatch({&pa}, model->config(), torch::kCPU));
-  const Encoding eb = model->encoder->forward(makeBatch({&pb}, model->config(), torch::kCPU));
+  const Encoding ea = model->encode(makeBatch({&pa}, model->config(), torch::kCPU));
+  const Encoding eb = model->encode(makeBatch({&pb}, model->config(), torch::kCPU));
   EXPECT_TRUE(torch::allclose(ea.graph, eb.graph, 1e-4, 1e-5));
   EXPECT_TRUE(torch::allclose(ea.nodes[0][0], eb.nodes[0][0], 1e-4, 1e-5));  // the depot
   for (std::size_t i = 0; i < perm.size(); ++i)
@@ -78,10 +78,10 @@ TEST(AtomEncoder, PoolsWithEveryPoolingKind) {
     ModelConfig c = smallConfig();
     c.pooling = pooling;
     torch::manual_seed(1);
-    AtomModel model(c);
+    Policy model = makePolicy(c);
     const Scenario s = scenario(40, 2);
     const ProblemData p(s);
-    const Encoding e = model->encoder->forward(makeBatch({&p}, c, torch::kCPU));
+    const Encoding e = model->encode(makeBatch({&p}, c, torch::kCPU));
     EXPECT_EQ(e.graph.sizes(), (std::vector<std::int64_t>{1, 32}));
     EXPECT_TRUE(torch::isfinite(e.graph).all().item<bool>());
     EXPECT_GT(e.graph.abs().sum().item<float>(), 0.0f);
@@ -199,7 +199,7 @@ TEST(Environment, AStuckDecodeIsAnErrorNotAHang) {
 
 TEST(AtomDecoding, EveryPlanPassesTheVerifierWithRandomWeights) {
   torch::manual_seed(7);
-  AtomModel model(smallConfig());
+  Policy model = makePolicy(smallConfig());
   for (std::size_t n : {0u, 1u, 2u, 10u, 100u})
     for (bool tight : {false, true})
       for (const char* decode : {"greedy", "sample:4", "aug", "greedy+reencode", "sample:2+reencode"}) {
@@ -213,7 +213,7 @@ TEST(AtomDecoding, EveryPlanPassesTheVerifierWithRandomWeights) {
 
 TEST(AtomDecoding, AMixedBatchDecodesLikeOneInstanceAtATime) {
   torch::manual_seed(11);
-  AtomModel model(smallConfig());
+  Policy model = makePolicy(smallConfig());
   model->eval();
   torch::NoGradGuard noGrad;
   std::vector<Scenario> scenarios{scenario(8, 1), scenario(25, 2, true), scenario(3, 3), scenario(40, 4)};
@@ -221,10 +221,10 @@ TEST(AtomDecoding, AMixedBatchDecodesLikeOneInstanceAtATime) {
   std::vector<const ProblemData*> pointers;
   for (const auto& p : problems) pointers.push_back(&p);
   const InstanceBatch batch = makeBatch(pointers, model->config(), torch::kCPU);
-  const Rollout together = rollout(model, batch, model->encoder->forward(batch), nullptr);
+  const Rollout together = rollout(model, batch, model->encode(batch), nullptr);
   for (std::size_t b = 0; b < problems.size(); ++b) {
     const InstanceBatch one = makeBatch({&problems[b]}, model->config(), torch::kCPU);
-    const Rollout alone = rollout(model, one, model->encoder->forward(one), nullptr);
+    const Rollout alone = rollout(model, one, model->encode(one), nullptr);
     EXPECT_EQ(together.plans[b].routes, alone.plans[0].routes) << "instance " << b;
     EXPECT_NEAR(together.logProbability[static_cast<std::int64_t>(b)].item<float>(), alone.logProbability[0].item<float>(), 1e-3);
   }
@@ -235,16 +235,16 @@ TEST(AtomDecoding, TheFastCpuDecoderDecodesLikeTheBatchedPath) {
   for (const ModelConfig& c : decoderVariants()) {
     ++variant;
     torch::manual_seed(21);
-    AtomModel model(c);
+    Policy model = makePolicy(c);
     model->eval();
     torch::NoGradGuard noGrad;
     for (std::uint64_t k = 0; k < 6; ++k) {
       const Scenario s = scenario(10 + 15 * k, 40 + k, k % 2 == 1);
       const ProblemData p(s);
       const InstanceBatch batch = makeBatch({&p}, c, torch::kCPU);
-      const Encoding e = model->encoder->forward(batch);
+      const Encoding e = model->encode(batch);
       const Plan batched = rollout(model, batch, e, nullptr).plans[0];
-      const Plan fast = decodeRowFast(model, batch, e, model->decoder->precompute(e.nodes, batch.logitScale), 0, nullptr);
+      const Plan fast = decodeRowFast(model, batch, *model->decoder->start(batch, e, 1), 0);
       EXPECT_EQ(fast.routes, batched.routes) << "variant " << variant << " instance " << k;
     }
   }
@@ -254,11 +254,11 @@ TEST(AtomDecoding, TheLocalTermChangesPlansOnlyThroughItsWeight) {
   // w = 0 (an untrained term, or an old model reconfigured) plans exactly as without the term;
   // ESF is 1 at and below its trained size.
   torch::manual_seed(31);
-  AtomModel plain(smallConfig());
+  Policy plain = makePolicy(smallConfig());
   ModelConfig withTerm = smallConfig();
   withTerm.localTerm = LocalTerm::Log;
   withTerm.esfTrainN = 500;
-  AtomModel termed(withTerm);
+  Policy termed = makePolicy(withTerm);
   torch::NoGradGuard noGrad;
   const auto from = plain->named_parameters();
   for (auto& p : termed->named_parameters())
@@ -284,7 +284,7 @@ TEST(AtomDecoding, TheLocalTermChangesPlansOnlyThroughItsWeight) {
 
 TEST(AtomDecoding, ResolvingNeverRaisesTheEnergyAndFollowsTheSeed) {
   torch::manual_seed(51);
-  AtomModel model(decoderVariants()[2]);
+  Policy model = makePolicy(decoderVariants()[2]);
   model->eval();
   bool improved = false;
   for (std::uint64_t k = 0; k < 3; ++k) {
@@ -315,7 +315,7 @@ TEST(AtomDecoding, ResolvingNeverRaisesTheEnergyAndFollowsTheSeed) {
 
 TEST(AtomDecoding, GreedyIsDeterministicAndSamplingFollowsTheSeed) {
   torch::manual_seed(5);
-  AtomModel model(smallConfig());
+  Policy model = makePolicy(smallConfig());
   const Scenario s = scenario(60, 9);
   const ProblemData p(s);
   EXPECT_EQ(decodeBest(model, p, parseDecode("greedy"), torch::kCPU).routes,
@@ -329,7 +329,7 @@ TEST(AtomDecoding, SamplingIsNeverWorseThanGreedy) {
   // Best-of-K keeps each view's greedy plan among its candidates: sample:K ≤ greedy and
   // aug:K ≤ aug, even for a model whose samples are poor (random weights here).
   torch::manual_seed(7);
-  AtomModel model(smallConfig());
+  Policy model = makePolicy(smallConfig());
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     const Scenario s = scenario(40 + 10 * seed, seed, seed % 2 == 0);
     const ProblemData p(s);
@@ -342,7 +342,7 @@ TEST(AtomDecoding, SamplingIsNeverWorseThanGreedy) {
 
 TEST(AtomDecoding, ReencodingDecodesEachRouteAsAFreshInstanceOfTheIotdsLeft) {
   torch::manual_seed(13);
-  AtomModel model(smallConfig());
+  Policy model = makePolicy(smallConfig());
   model->eval();
   torch::NoGradGuard noGrad;
   const Scenario s = scenario(60, 4, /*tight=*/true);
@@ -379,7 +379,7 @@ TEST(AtomDecoding, ReencodingKeepsTheWholeInstancesFrameWithoutAnArea) {
   // Without an area the frame is the bounding box (SPEC §3); the IoTDs left must keep the
   // whole instance's frame, or the first UAV would see other features than plain greedy.
   torch::manual_seed(17);
-  AtomModel model(smallConfig());
+  Policy model = makePolicy(smallConfig());
   Scenario s = scenario(50, 8, /*tight=*/true);
   s.area.reset();
   s.depot = {3000.0, -2000.0};  // was (0, 0): everything moves with it, in no area
@@ -394,7 +394,7 @@ TEST(AtomDecoding, ReencodingKeepsTheWholeInstancesFrameWithoutAnArea) {
 TEST(AtomDecoding, ReencodingIsNeverWorseAndFollowsTheSeed) {
   // +reencode adds each view's route-by-route plan to the candidates.
   torch::manual_seed(19);
-  AtomModel model(smallConfig());
+  Policy model = makePolicy(smallConfig());
   for (std::uint64_t seed = 1; seed <= 4; ++seed) {
     const Scenario s = scenario(30 + 10 * seed, seed, /*tight=*/true);
     const ProblemData p(s);
@@ -439,20 +439,20 @@ TEST(AtomDecoding, ParsesDecodeOptions) {
 TEST(AtomDecoding, MultiStartPlansStartAtDistinctIotdsAndTheBestIsNeverWorseThanGreedy) {
   for (const ModelConfig& c : decoderVariants()) {
     torch::manual_seed(41);
-    AtomModel model(c);
+    Policy model = makePolicy(c);
     model->eval();
     torch::NoGradGuard noGrad;
     for (std::uint64_t k = 0; k < 4; ++k) {
       const Scenario s = scenario(12 + 20 * k, 80 + k, k % 2 == 1);
       const ProblemData p(s);
       const InstanceBatch batch = makeBatch({&p}, c, torch::kCPU);
-      const Encoding e = model->encoder->forward(batch);
-      const DecoderCache cache = model->decoder->precompute(e.nodes, batch.logitScale);
-      const std::vector<std::int64_t> starts = firstStepRanking(model, batch, e, cache, 0, 6);
+      const Encoding e = model->encode(batch);
+      const auto context = model->decoder->start(batch, e, 1);
+      const std::vector<std::int64_t> starts = firstStepRanking(model, batch, e, *context, 0, 6);
       ASSERT_EQ(starts.size(), 6u);
       EXPECT_EQ(std::set<std::int64_t>(starts.begin(), starts.end()).size(), 6u);
       // The best-rated start is greedy's own first step.
-      const Plan greedy = decodeRowFast(model, batch, e, cache, 0, nullptr);
+      const Plan greedy = decodeRowFast(model, batch, *context, 0);
       EXPECT_EQ(static_cast<std::int64_t>(greedy.routes.front().iotds.front()) + 1, starts.front());
       // Forced starts decode alike on the fast and the batched path, and start where forced.
       const std::vector<const ProblemData*> rows(starts.size(), &p);
@@ -460,7 +460,7 @@ TEST(AtomDecoding, MultiStartPlansStartAtDistinctIotdsAndTheBestIsNeverWorseThan
       const Encoding rowEncoding{e.nodes.repeat_interleave(6, 0), e.graph.repeat_interleave(6, 0)};
       const Rollout batched = rollout(model, rowBatch, rowEncoding, nullptr, false, torch::tensor(starts, torch::kInt64));
       for (std::size_t r = 0; r < starts.size(); ++r) {
-        const Plan fast = decodeRowFast(model, batch, e, cache, 0, nullptr, nullptr, nullptr, false, starts[r]);
+        const Plan fast = decodeRowFast(model, batch, *context, 0, RowDecode{.forcedFirst = starts[r]});
         EXPECT_EQ(static_cast<std::int64_t>(fast.routes.front().iotds.front()) + 1, starts[r]);
         EXPECT_EQ(fast.routes, batched.plans[r].routes) << r;
         EXPECT_TRUE(verifyPlan(s, fast).ok());
@@ -476,7 +476,7 @@ TEST(AtomDecoding, MultiStartPlansStartAtDistinctIotdsAndTheBestIsNeverWorseThan
 TEST(AtomTraining, ASampledLossReachesEveryParameter) {
   for (const ModelConfig& c : decoderVariants()) {
     torch::manual_seed(2);
-    AtomModel model(c);
+    Policy model = makePolicy(c);
     model->train();
     // A depot away from the corner: at (0, 0) its features are zero and so its weight's gradient.
     std::vector<Scenario> scenarios{scenario(12, 1), scenario(20, 2, true)};
@@ -484,7 +484,7 @@ TEST(AtomTraining, ASampledLossReachesEveryParameter) {
     std::vector<ProblemData> problems(scenarios.begin(), scenarios.end());
     const InstanceBatch batch = makeBatch({&problems[0], &problems[1]}, c, torch::kCPU);
     Rng rng(1);
-    const Rollout r = rollout(model, batch, model->encoder->forward(batch), &rng);
+    const Rollout r = rollout(model, batch, model->encode(batch), &rng);
     const torch::Tensor advantage = torch::tensor({1.0f, -0.5f});
     (advantage * r.logProbability).sum().backward();
     for (const auto& named : model->named_parameters()) {
@@ -499,7 +499,7 @@ TEST(AtomTraining, ReplayGivesTheStepByStepLogProbabilitiesAndGradients) {
   // that must be the same function of the weights as back-propagating through the step loop.
   for (const ModelConfig& c : decoderVariants()) {
     torch::manual_seed(5);
-    AtomModel model(c);
+    Policy model = makePolicy(c);
     model->train();
     std::vector<Scenario> scenarios{scenario(15, 1), scenario(30, 2, true), scenario(0, 3), scenario(7, 4)};
     for (Scenario& s : scenarios) s.depot = {400.0, 300.0};
@@ -508,13 +508,13 @@ TEST(AtomTraining, ReplayGivesTheStepByStepLogProbabilitiesAndGradients) {
     const torch::Tensor advantage = torch::tensor({1.0f, -0.5f, 2.0f, 0.25f});
     for (bool sampled : {false, true}) {
       Rng first(11), second(11);
-      const Rollout stepwise = rollout(model, batch, model->encoder->forward(batch), sampled ? &first : nullptr);
+      const Rollout stepwise = rollout(model, batch, model->encode(batch), sampled ? &first : nullptr);
       model->zero_grad();
       (advantage * stepwise.logProbability).sum().backward();
       std::vector<torch::Tensor> expected;
       for (const auto& p : model->parameters()) expected.push_back(p.grad().clone());
 
-      const Encoding encoding = model->encoder->forward(batch);
+      const Encoding encoding = model->encode(batch);
       Rollout recorded;
       {
         torch::NoGradGuard noGrad;
@@ -541,14 +541,14 @@ TEST(AtomTraining, ReplayGivesTheStepByStepLogProbabilitiesAndGradients) {
 
 TEST(AtomTraining, FastRolloutRecordsWhatTheBatchedRolloutRecords) {
   torch::manual_seed(6);
-  AtomModel model(smallConfig());
+  Policy model = makePolicy(smallConfig());
   model->eval();
   std::vector<Scenario> scenarios{scenario(25, 1), scenario(40, 2, true), scenario(0, 3), scenario(9, 4, true)};
   std::vector<ProblemData> problems(scenarios.begin(), scenarios.end());
   const InstanceBatch batch = makeBatch({&problems[0], &problems[1], &problems[2], &problems[3]}, model->config(), torch::kCPU);
   torch::NoGradGuard noGrad;
-  const Encoding encoding = model->encoder->forward(batch);
-  const Rollout batched = rollout(model, batch, encoding, nullptr, true), fast = rolloutFast(model, batch, encoding, nullptr, true);
+  const Encoding encoding = model->encode(batch);
+  const Rollout batched = rollout(model, batch, encoding, nullptr, true), fast = decodeRows(model, batch, encoding, nullptr, true);
   for (std::size_t b = 0; b < batched.plans.size(); ++b) EXPECT_EQ(fast.plans[b].routes, batched.plans[b].routes) << b;
   EXPECT_TRUE(torch::allclose(fast.flightMetres, batched.flightMetres, 1e-12, 1e-9));
   const DecodeRecord &a = fast.record, &e = batched.record;
@@ -560,7 +560,7 @@ TEST(AtomTraining, FastRolloutRecordsWhatTheBatchedRolloutRecords) {
   EXPECT_TRUE(torch::allclose(a.battery, e.battery, 0.0, 1e-12));
   // A sampled fast decode replays to finite log-probabilities of plans the verifier accepts.
   Rng rng(4);
-  const Rollout sampled = rolloutFast(model, batch, encoding, &rng, true);
+  const Rollout sampled = decodeRows(model, batch, encoding, &rng, true);
   const Replay steps = replay(model, batch, encoding, sampled.record);
   EXPECT_TRUE(torch::isfinite(steps.logProbability).all().item<bool>());
   EXPECT_LT(steps.logProbability.sum().item<float>(), 0.0f);
@@ -574,11 +574,11 @@ TEST(AtomTraining, FastRolloutRecordsWhatTheBatchedRolloutRecords) {
   const InstanceBatch rows = makeBatch(repeated, model->config(), torch::kCPU);
   const Encoding expanded{encoding.nodes.repeat_interleave(K, 0), encoding.graph.repeat_interleave(K, 0)};
   Rng many(9);
-  const Rollout k = rolloutFast(model, rows, expanded, &many, true);
+  const Rollout k = decodeRows(model, rows, expanded, &many, true);
   ASSERT_EQ(k.plans.size(), problems.size() * K);
   // Decoding each instance K times from its own keys gives exactly the repeated batch's rows.
   Rng again(9);
-  const Rollout perInstance = rolloutFast(model, batch, encoding, &again, true, K);
+  const Rollout perInstance = decodeRows(model, batch, encoding, &again, true, K);
   for (std::size_t r = 0; r < k.plans.size(); ++r) EXPECT_EQ(perInstance.plans[r].routes, k.plans[r].routes) << r;
   EXPECT_TRUE(torch::equal(perInstance.record.mask, k.record.mask));
   EXPECT_TRUE(torch::equal(perInstance.record.action, k.record.action));
@@ -604,9 +604,9 @@ TEST_F(ModelFileTest, SaveThenLoadGivesBitIdenticalOutputs) {
   ModelConfig c = smallConfig();
   c.pooling = Pooling::Max;
   c.glimpseHeads = 2;
-  AtomModel model(c);
+  Policy model = makePolicy(c);
   saveModel(model, file("m.pt"));
-  AtomModel loaded = loadModel(file("m.pt"), torch::kCPU);
+  Policy loaded = loadModel(file("m.pt"), torch::kCPU);
   EXPECT_EQ(loaded->config(), c);
   const Scenario s = scenario(50, 3);
   const ProblemData p(s);
@@ -614,7 +614,7 @@ TEST_F(ModelFileTest, SaveThenLoadGivesBitIdenticalOutputs) {
   model->eval();
   loaded->eval();
   const InstanceBatch batch = makeBatch({&p}, c, torch::kCPU);
-  const Encoding a = model->encoder->forward(batch), b = loaded->encoder->forward(batch);
+  const Encoding a = model->encode(batch), b = loaded->encode(batch);
   EXPECT_TRUE(torch::equal(a.nodes, b.nodes));
   EXPECT_TRUE(torch::equal(a.graph, b.graph));
   EXPECT_TRUE(torch::equal(rollout(model, batch, a, nullptr).logProbability, rollout(loaded, batch, b, nullptr).logProbability));
@@ -622,10 +622,10 @@ TEST_F(ModelFileTest, SaveThenLoadGivesBitIdenticalOutputs) {
 
 TEST_F(ModelFileTest, ModelSetKeepsEveryWeightAndAddsTheDecodeTimeOptions) {
   torch::manual_seed(9);
-  AtomModel model(smallConfig());
+  Policy model = makePolicy(smallConfig());
   saveModel(model, file("old.pt"));
   reconfigureModelFile(file("old.pt"), {"local_term=log", "local_k=7", "local_weight=2.5", "esf_n_train=250"}, file("new.pt"));
-  AtomModel changed = loadModel(file("new.pt"), torch::kCPU);
+  Policy changed = loadModel(file("new.pt"), torch::kCPU);
   EXPECT_EQ(changed->config().localTerm, LocalTerm::Log);
   EXPECT_EQ(changed->config().localK, 7);
   EXPECT_EQ(changed->config().esfTrainN, 250);
@@ -645,7 +645,7 @@ TEST_F(ModelFileTest, ModelSetKeepsEveryWeightAndAddsTheDecodeTimeOptions) {
 
 TEST_F(ModelFileTest, RefusesTruncatedForeignAndMismatchedFiles) {
   torch::manual_seed(8);
-  AtomModel model(smallConfig());
+  Policy model = makePolicy(smallConfig());
   saveModel(model, file("m.pt"));
   const auto size = std::filesystem::file_size(file("m.pt"));
   std::filesystem::copy_file(file("m.pt"), file("cut.pt"));
@@ -683,12 +683,12 @@ TEST_F(ModelFileTest, RefusesTruncatedForeignAndMismatchedFiles) {
 
 TEST_F(ModelFileTest, AveragingWeightsGivesTheirMeanAndRefusesOtherConfigs) {
   torch::manual_seed(5);
-  AtomModel a(smallConfig()), b(smallConfig()), c(smallConfig());
+  Policy a = makePolicy(smallConfig()), b = makePolicy(smallConfig()), c = makePolicy(smallConfig());
   saveModel(a, file("a.pt"));
   saveModel(b, file("b.pt"));
   saveModel(c, file("c.pt"));
   averageModelFiles({file("a.pt"), file("b.pt"), file("c.pt")}, file("mean.pt"));
-  const AtomModel mean = loadModel(file("mean.pt"), torch::kCPU);
+  const Policy mean = loadModel(file("mean.pt"), torch::kCPU);
   EXPECT_EQ(mean->config(), smallConfig());
   const auto pa = a->named_parameters(), pb = b->named_parameters(), pc = c->named_parameters();
   for (const auto& p : mean->named_parameters()) {
@@ -697,7 +697,7 @@ TEST_F(ModelFileTest, AveragingWeightsGivesTheirMeanAndRefusesOtherConfigs) {
   }
   ModelConfig other = smallConfig();
   other.embeddingDim = 16;
-  AtomModel d(other);
+  Policy d = makePolicy(other);
   saveModel(d, file("d.pt"));
   EXPECT_THROW(averageModelFiles({file("a.pt"), file("d.pt")}, file("bad.pt")), InputError);
   EXPECT_THROW(averageModelFiles({file("a.pt"), file("missing.pt")}, file("bad.pt")), InputError);

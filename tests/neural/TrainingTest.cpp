@@ -248,7 +248,7 @@ TEST_F(TrainingTest, TenmasBaselineStartsAtTheRealRewardOfTheGreedyPlan) {
   // fresh critic cannot bias the first advantages of a trained actor.
   const TrainingConfig config = smoke();
   torch::manual_seed(7);
-  AtomModel actor(config.model);
+  Policy actor = makePolicy(config.model);
   std::vector<Scenario> scenarios;
   for (std::uint64_t k = 0; k < 3; ++k) {
     auto settings = generate::paperPreset();
@@ -259,19 +259,19 @@ TEST_F(TrainingTest, TenmasBaselineStartsAtTheRealRewardOfTheGreedyPlan) {
   std::vector<const ProblemData*> pointers;
   for (const auto& p : problems) pointers.push_back(&p);
   const InstanceBatch batch = makeBatch(pointers, config.model, torch::kCPU);
-  const Encoding encoding = actor->encoder->forward(batch);
+  const Encoding encoding = actor->encode(batch);
   const std::int64_t K = 2;
   Rng rng(3);
   Rollout sampled, greedy;
   {
     torch::NoGradGuard noGrad;
-    sampled = rolloutFast(actor, batch, encoding, &rng, true, K);
-    greedy = rolloutFast(actor, batch, encoding, nullptr);
+    sampled = decodeRows(actor, batch, encoding, &rng, true, K);
+    greedy = decodeRows(actor, batch, encoding, nullptr);
   }
   const Replay steps = replay(actor, batch, encoding, sampled.record, K);
   const torch::Tensor logProbability = steps.logProbability.sum(1);
   const torch::Tensor reward = (-sampled.flightMetres / batch.scale.repeat_interleave(K)).to(torch::kFloat32);
-  const auto baseline = makeBaseline(config, torch::kCPU);
+  const auto baseline = makeBaseline(config, actor->decoder->stateDim(), torch::kCPU);
   const BaselineOutput result = baseline->evaluate({actor, batch, encoding, K, sampled, steps, logProbability, reward});
   const double greedyReward = (-greedy.flightMetres / batch.scale).mean().item<double>();
   EXPECT_NEAR(result.baselineMean, greedyReward, 1e-5 * std::abs(greedyReward));

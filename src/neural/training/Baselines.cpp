@@ -10,13 +10,14 @@ namespace nn = torch::nn;
 
 namespace {
 
-/// V_φ(instance): its own graph encoder, the pooled embedding, a two-layer MLP.
+/// V_φ(instance): its own encoder (the actor's designer's kind, critic_layers deep), the pooled
+/// embedding, a two-layer MLP.
 class InstanceCriticImpl : public nn::Module {
  public:
   explicit InstanceCriticImpl(const TrainingConfig& config) {
     ModelConfig encoderConfig = config.model;
     encoderConfig.layers = config.criticLayers;
-    encoder_ = register_module("encoder", GraphEncoder(encoderConfig));
+    encoder_ = register_module("encoder", makeEncoder(encoderConfig));
     hidden_ = register_module("hidden", nn::Linear(config.model.embeddingDim, config.model.embeddingDim));
     out_ = register_module("out", nn::Linear(config.model.embeddingDim, 1));
   }
@@ -26,17 +27,17 @@ class InstanceCriticImpl : public nn::Module {
   }
 
  private:
-  GraphEncoder encoder_{nullptr};
+  Encoder encoder_{nullptr};
   nn::Linear hidden_{nullptr}, out_{nullptr};
 };
 TORCH_MODULE(InstanceCritic);
 
-/// V(h_s(t)): a two-layer MLP on the decoder state.
+/// V(s_t): a two-layer MLP on the decoder state (width stateDim, the designer's).
 class StateCriticImpl : public nn::Module {
  public:
-  explicit StateCriticImpl(const ModelConfig& model) {
+  StateCriticImpl(const ModelConfig& model, std::int64_t stateDim) {
     const int d = model.embeddingDim;
-    hidden_ = register_module("hidden", nn::Linear(2 * d + 2, d));
+    hidden_ = register_module("hidden", nn::Linear(stateDim, d));
     out_ = register_module("out", nn::Linear(d, 1));
   }
   torch::Tensor forward(const torch::Tensor& state) { return out_(torch::relu(hidden_(state))).squeeze(-1); }
@@ -160,20 +161,11 @@ class RealRewardBaseline : public WithCritic<ResidualCritic> {
     torch::Tensor reference;
     {
       torch::NoGradGuard noGrad;
-      const torch::Tensor scale = in.batch.scale.repeat_interleave(in.samples);
-      if (in.starts) {
-        // Multi-start: each sample's greedy reference starts where the sample was forced to.
-        const Rollout greedy =
-            fixed.nodes.is_cpu()
-                ? rolloutFast(in.actor, in.batch, fixed, nullptr, false, in.samples, in.starts)
-                : rollout(in.actor, *in.rowBatch, {fixed.nodes.repeat_interleave(in.samples, 0), fixed.graph.repeat_interleave(in.samples, 0)},
-                          nullptr, false, torch::tensor(*in.starts, torch::kInt64).to(fixed.nodes.device()));
-        reference = (-greedy.flightMetres / scale).to(in.reward.dtype());  // (B·K,)
-      } else {
-        const Rollout greedy = fixed.nodes.is_cpu() ? rolloutFast(in.actor, in.batch, fixed, nullptr)
-                                                    : rollout(in.actor, in.batch, fixed, nullptr);
-        reference = (-greedy.flightMetres / in.batch.scale).to(in.reward.dtype()).repeat_interleave(in.samples);  // (B·K,)
-      }
+      // Multi-start: each sample's greedy reference starts where the sample was forced to.
+      const std::int64_t K = in.starts ? in.samples : 1;
+      const Rollout greedy = decodeRows(in.actor, in.batch, fixed, nullptr, false, K, in.starts);
+      reference = planReward(in.batch, greedy.flightMetres, K).to(in.reward.dtype());  // (B·K,) or (B,)
+      if (!in.starts) reference = reference.repeat_interleave(in.samples);
     }
     const torch::Tensor residual = critic_->forward(fixed.nodes, fixed.graph, in.batch.padding).repeat_interleave(in.samples);
     const torch::Tensor baseline = reference + residual.detach();
@@ -213,8 +205,8 @@ class NoBaseline : public Baseline {
 /// weights log p(π_t); entropy bonus.
 class StepCriticBaseline : public WithCritic<StateCritic> {
  public:
-  StepCriticBaseline(const TrainingConfig& config, torch::Device device)
-      : WithCritic(StateCritic(config.model), device), entropyBonus_(config.entropyBonus) {}
+  StepCriticBaseline(const TrainingConfig& config, std::int64_t stateDim, torch::Device device)
+      : WithCritic(StateCritic(config.model, stateDim), device), entropyBonus_(config.entropyBonus) {}
   BaselineOutput evaluate(const BaselineInput& in) override {
     const Replay& steps = in.steps;  // (B, T) each; log-probabilities and entropies are 0 once finished
     const torch::Tensor value = critic_->forward(steps.state.detach());  // (B, T); the critic does not train the actor
@@ -236,11 +228,11 @@ class StepCriticBaseline : public WithCritic<StateCritic> {
 
 std::vector<std::string> trainerNames() { return {"reinforce", "ac", "a2c", "tenma", "pomo", "imitation"}; }
 
-std::unique_ptr<Baseline> makeBaseline(const TrainingConfig& config, torch::Device device) {
+std::unique_ptr<Baseline> makeBaseline(const TrainingConfig& config, std::int64_t stateDim, torch::Device device) {
   if (config.trainer == "reinforce") return std::make_unique<ReinforceBaseline>(config.emaBeta);
   if (config.trainer == "ac") return std::make_unique<CriticBaseline>(config, device);
   if (config.trainer == "tenma") return std::make_unique<RealRewardBaseline>(config, device);
-  if (config.trainer == "a2c") return std::make_unique<StepCriticBaseline>(config, device);
+  if (config.trainer == "a2c") return std::make_unique<StepCriticBaseline>(config, stateDim, device);
   if (config.trainer == "pomo") return std::make_unique<SharedBaseline>();
   if (config.trainer == "imitation") return std::make_unique<NoBaseline>();
   throw InputError("trainer", "", config.trainer,

@@ -9,14 +9,14 @@
 #include <string>
 #include <vector>
 
-#include "neural/Decoding.h"
+#include "neural/decoding/Decoding.h"
 #include "neural/training/TrainingConfig.h"
 
 namespace autowpt::neural {
 
 /// B instances, each sampled K times: sample rows are instance-major (row b·K + k).
 struct BaselineInput {
-  AtomModel& actor;
+  Policy& actor;
   const InstanceBatch& batch;   ///< the B instances
   const Encoding& encoding;     ///< the actor's encoding of the B instances (with gradients)
   std::int64_t samples;         ///< K, plans sampled per instance
@@ -26,8 +26,6 @@ struct BaselineInput {
   const torch::Tensor& reward;  ///< (B·K,) R = −flight length / S
   /// Multi-start: each row's forced first IoTD (B·K entries), else null.
   const std::vector<std::int64_t>* starts = nullptr;
-  /// The B·K rows as their own batch (the batched path needs one row per decode), else null.
-  const InstanceBatch* rowBatch = nullptr;
 };
 
 struct BaselineOutput {
@@ -46,8 +44,11 @@ class Baseline {
   virtual void load(torch::serialize::InputArchive& archive) = 0;
 };
 
-/// reinforce | ac | a2c | tenma | pomo; anything else throws InputError listing the known names.
-std::unique_ptr<Baseline> makeBaseline(const TrainingConfig& config, torch::Device device);
+/// reinforce | ac | a2c | tenma | pomo | imitation; anything else throws InputError listing the
+/// known names. `stateDim`: the width of the actor's decoder state (a2c's critic input). The
+/// critics see only what every policy gives (Encoding, the decoder state), never a designer's
+/// internals.
+std::unique_ptr<Baseline> makeBaseline(const TrainingConfig& config, std::int64_t stateDim, torch::Device device);
 std::vector<std::string> trainerNames();
 
 }  // namespace autowpt::neural

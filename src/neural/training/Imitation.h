@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "neural/Decoding.h"
+#include "neural/decoding/Decoding.h"
 #include "neural/training/TrainingConfig.h"
 
 namespace autowpt::neural {

@@ -57,10 +57,10 @@ Trainer::Trainer(TrainingConfig config, std::string outDir, torch::Device device
   if (resume) config_ = storedTrainingConfig(outDir_);
   validation_ = validationSet(config_);  // fixed for the whole run
   torch::manual_seed(config_.seed);
-  actor_ = AtomModel(config_.model);
+  actor_ = makePolicy(config_.model);
   actor_->to(device_);
   actorOptimizer_ = std::make_unique<torch::optim::Adam>(actor_->parameters(), torch::optim::AdamOptions(config_.actorLr));
-  baseline_ = makeBaseline(config_, device_);
+  baseline_ = makeBaseline(config_, actor_->decoder->stateDim(), device_);
   if (!baseline_->parameters().empty())
     criticOptimizer_ = std::make_unique<torch::optim::Adam>(baseline_->parameters(), torch::optim::AdamOptions(config_.criticLr));
   if (resume) {
@@ -150,33 +150,18 @@ BaselineOutput Trainer::policyLoss(int size, torch::Tensor& reward) {
   }
   if (config_.starts > 0 && n == 0) starts.assign(static_cast<std::size_t>(size * K), -1);  // nothing to start at
   const std::vector<std::int64_t>* forced = starts.empty() ? nullptr : &starts;
-  const Encoding encoding = actor_->encoder->forward(batch);
-  // Sample without gradients, then recompute every step's log-probability in one batched
-  // pass: the same gradient as back-propagating through the step loop, far less autograd work.
-  Rollout sampled;
-  InstanceBatch sampleBatch;  // the batched path's B·K rows
-  {
-    torch::NoGradGuard noGrad;
-    const Encoding fixed{encoding.nodes.detach(), encoding.graph.detach()};
-    if (device_.is_cpu()) {
-      sampled = rolloutFast(actor_, batch, fixed, &rng_, /*record=*/true, K, forced);
-    } else {
-      // The batched path decodes one row per sample: the instances repeated K times.
-      std::vector<const ProblemData*> rows;
-      for (const ProblemData* p : pointers) rows.insert(rows.end(), static_cast<std::size_t>(K), p);
-      if (K > 1) sampleBatch = makeBatch(rows, config_.model, device_);
-      sampled = rollout(actor_, K == 1 ? batch : sampleBatch, {fixed.nodes.repeat_interleave(K, 0), fixed.graph.repeat_interleave(K, 0)},
-                        &rng_, /*record=*/true, forced ? torch::tensor(starts, torch::kInt64).to(device_) : torch::Tensor());
-    }
-  }
+  const Encoding encoding = actor_->encode(batch);
+  // Sample without gradients (the fast path where it can), then recompute every step's
+  // log-probability in one batched pass: the same gradient as back-propagating through the
+  // step loop, far less autograd work.
+  const Rollout sampled = decodeRows(actor_, batch, {encoding.nodes.detach(), encoding.graph.detach()}, &rng_, /*record=*/true, K, forced);
   const Replay perStep = replay(actor_, batch, encoding, sampled.record, K);
   // A forced first step was not the policy's choice: it takes no part in the gradient.
   const torch::Tensor logProbability =
       forced ? perStep.logProbability.narrow(1, 1, std::max<std::int64_t>(0, perStep.logProbability.size(1) - 1)).sum(1)
              : perStep.logProbability.sum(1);
-  reward = (-sampled.flightMetres / batch.scale.repeat_interleave(K)).to(torch::kFloat32);
-  return baseline_->evaluate({actor_, batch, encoding, K, sampled, perStep, logProbability, reward, forced,
-                              K == 1 ? &batch : &sampleBatch});
+  reward = planReward(batch, sampled.flightMetres, K);
+  return baseline_->evaluate({actor_, batch, encoding, K, sampled, perStep, logProbability, reward, forced});
 }
 
 BaselineOutput Trainer::imitationLoss(int batchIndex, int size, torch::Tensor& reward) {
@@ -194,7 +179,7 @@ BaselineOutput Trainer::imitationLoss(int batchIndex, int size, torch::Tensor& r
   const InstanceBatch batch = makeBatch(pointers, config_.model, device_);
   torch::Tensor iotdStep;  // (B, T) 1 where the tour chose an IoTD
   const DecodeRecord record = tourRecord(batch, tours, &iotdStep);
-  const Encoding encoding = actor_->encoder->forward(batch);
+  const Encoding encoding = actor_->encode(batch);
   const Replay perStep = replay(actor_, batch, encoding, record);
   // Cross-entropy of the tour's IoTD choices; the returns are the state's, not learned.
   const torch::Tensor likelihood = (perStep.logProbability * iotdStep).sum() / iotdStep.sum().clamp_min(1.0);
@@ -300,7 +285,7 @@ void Trainer::validate(EpochSummary& s) {
 
 void Trainer::startFrom(const std::string& path) {
   // Fine-tuning: the weights of a trained model (same model config), fresh optimizer state.
-  const AtomModel init = loadModel(path, device_);
+  const Policy init = loadModel(path, device_);
   if (!(init->config() == config_.model))
     throw InputError(path, "autowpt.config", "", "differs from the training config's model (init_model needs the same model)");
   torch::NoGradGuard noGrad;
@@ -383,7 +368,7 @@ void Trainer::appendLog(const EpochSummary& s) const {
   render::renderLineChart(chart, outDir_ + "/validation.png");
 }
 
-EvaluationSummary evaluateModel(AtomModel& model, const std::vector<Scenario>& scenarios, const DecodeOptions& decode,
+EvaluationSummary evaluateModel(Policy& model, const std::vector<Scenario>& scenarios, const DecodeOptions& decode,
                                 torch::Device device) {
   EvaluationSummary s;
   s.instances = static_cast<int>(scenarios.size());
@@ -414,7 +399,7 @@ EvaluationSummary evaluateModel(AtomModel& model, const std::vector<Scenario>& s
   return s;
 }
 
-EvaluationSummary evaluateModel(AtomModel& model, const std::string& preset, int n, int instances, std::uint64_t seed,
+EvaluationSummary evaluateModel(Policy& model, const std::string& preset, int n, int instances, std::uint64_t seed,
                                 const DecodeOptions& decode, torch::Device device) {
   const auto settings = presetWith(preset, {}, n);
   std::vector<Scenario> scenarios;

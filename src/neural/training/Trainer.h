@@ -42,7 +42,7 @@ class Trainer {
   /// than the epochs already done. The run's config.json and next checkpoint record it.
   void extendTo(int epochs);
 
-  AtomModel& model() { return actor_; }
+  Policy& model() { return actor_; }
   int epochsDone() const { return epoch_; }
   const TrainingConfig& config() const { return config_; }
 
@@ -61,7 +61,7 @@ class Trainer {
   TrainingConfig config_;
   std::string outDir_;
   torch::Device device_;
-  AtomModel actor_{nullptr};
+  Policy actor_{nullptr};
   std::unique_ptr<torch::optim::Adam> actorOptimizer_;
   std::unique_ptr<Baseline> baseline_;
   std::unique_ptr<torch::optim::Adam> criticOptimizer_;
@@ -81,10 +81,10 @@ struct EvaluationSummary {
   double minEnergyJ = 0.0, meanEnergyJ = 0.0, stdEnergyJ = 0.0, meanUavs = 0.0, meanMs = 0.0;
   int instances = 0;
 };
-EvaluationSummary evaluateModel(AtomModel& model, const std::vector<Scenario>& scenarios, const DecodeOptions& decode,
+EvaluationSummary evaluateModel(Policy& model, const std::vector<Scenario>& scenarios, const DecodeOptions& decode,
                                 torch::Device device);
 /// The same over `instances` generated instances of `preset` with seeds seed, seed + 1, ….
-EvaluationSummary evaluateModel(AtomModel& model, const std::string& preset, int n, int instances, std::uint64_t seed,
+EvaluationSummary evaluateModel(Policy& model, const std::string& preset, int n, int instances, std::uint64_t seed,
                                 const DecodeOptions& decode, torch::Device device);
 
 }  // namespace autowpt::neural

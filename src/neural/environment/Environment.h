@@ -40,8 +40,19 @@ struct InstanceBatch {
   torch::Tensor flightSharePerMetre;   ///< (B, 1) P^F / (v · E_max)
   torch::Tensor scale;                 ///< (B,) float64, S of each instance (reward = −flight/S)
   torch::Tensor logitScale;            ///< (B,) float32 ESF factor of each instance; undefined when ESF is off
+  /// Area attention (ModelConfig::attention = area): the cells of 2×2, 4×4 and 8×8 grids over
+  /// the instance's normalised square (as the model sees it, after any transform), A = 84.
+  torch::Tensor areaMembers;           ///< (B, A, nodes) float32, 1 where the node lies in the cell; undefined otherwise
   bool roundedDistances = false;
 };
+
+/// The grid sizes of area attention, and their cell count A.
+inline constexpr int kAreaGrids[] = {2, 4, 8};
+inline constexpr std::int64_t kAreaCells = 2 * 2 + 4 * 4 + 8 * 8;
+
+/// The reward of each row's plan (SPEC §3): R = −flight length / S, float32; rows b·K + k
+/// are instance b's (`rowsPerInstance` = K).
+torch::Tensor planReward(const InstanceBatch& batch, const torch::Tensor& flightMetres, std::int64_t rowsPerInstance = 1);
 
 /// Builds the batch. `transforms[b]` (optional) applies a square symmetry to instance b's
 /// normalised coordinates (decoding augmentation); the environment keeps true positions.

@@ -1,4 +1,4 @@
-#include "neural/Environment.h"
+#include "neural/environment/Environment.h"
 
 #include "search/SearchData.h"
 
@@ -145,6 +145,23 @@ InstanceBatch makeBatch(const std::vector<const ProblemData*>& problems, const M
   batch.hoverShare = hoverShare.to(device);
   batch.flightSharePerMetre = flight.to(device);
   batch.scale = scales.to(device);
+  if (config.attention == Attention::Area) {
+    // Each real node joins one cell per grid; the cell of coordinate u ∈ [0, 1] is ⌊u·g⌋
+    // (u = 1 in the last cell).
+    torch::Tensor members = torch::zeros({B, kAreaCells, nodes});
+    auto ma = members.accessor<float, 3>();
+    for (std::int64_t b = 0; b < B; ++b)
+      for (std::int64_t i = 0; i <= batch.sizes[static_cast<std::size_t>(b)]; ++i) {
+        const float u = i == 0 ? da[b][0] : fa[b][i][0], v = i == 0 ? da[b][1] : fa[b][i][1];
+        std::int64_t offset = 0;
+        for (const int g : kAreaGrids) {
+          auto cell = [g](float w) { return std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor(w * g)), 0, g - 1); };
+          ma[b][offset + cell(u) * g + cell(v)][i] = 1.0f;
+          offset += g * g;
+        }
+      }
+    batch.areaMembers = members.to(device);
+  }
   if (config.esfTrainN > 0) {
     torch::Tensor factors = torch::empty({B}, torch::kFloat32);
     for (std::int64_t b = 0; b < B; ++b) factors[b] = static_cast<float>(config.esfFactor(batch.sizes[static_cast<std::size_t>(b)]));
@@ -175,6 +192,11 @@ torch::Tensor localTermBias(const InstanceBatch& batch, const ModelConfig& confi
                                  : torch::where(near, -ratio, -torch::ones_like(ratio));
   const torch::Tensor out = bias.to(torch::kFloat32);
   return oneStep ? out.squeeze(1) : out;
+}
+
+torch::Tensor planReward(const InstanceBatch& batch, const torch::Tensor& flightMetres, std::int64_t rowsPerInstance) {
+  const torch::Tensor scale = rowsPerInstance == 1 ? batch.scale : batch.scale.repeat_interleave(rowsPerInstance);
+  return (-flightMetres.to(scale.device()) / scale).to(torch::kFloat32);
 }
 
 DecodeState::DecodeState(const InstanceBatch& batch) : batch_(batch) {

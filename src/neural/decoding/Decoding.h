@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "neural/AtomModel.h"
+#include "neural/policies/Policy.h"
 #include "system/Random.h"
 
 namespace autowpt::neural {
@@ -35,47 +35,46 @@ struct DecodeOptions {
 /// "aug+multistart:16+reencode", "aug+resolve:30"); throws InputError naming --decode otherwise.
 DecodeOptions parseDecode(const std::string& text);
 
-/// What a decode saw before each of its T steps, so that its log-probabilities can be
-/// recomputed later in one batched pass with gradients (`replay`) instead of step by step.
-struct DecodeRecord {
-  torch::Tensor current;  ///< (B, T) long, the node before step t (0 at t = 0)
-  torch::Tensor storage;  ///< (B, T) float64, C_t / C_max before step t
-  torch::Tensor battery;  ///< (B, T) float64, E_t / E_max before step t
-  torch::Tensor mask;     ///< (B, T, n) bool, the action mask at step t
-  torch::Tensor action;   ///< (B, T) long, the node chosen at step t (0 once finished)
-  torch::Tensor active;   ///< (B, T) bool, rows not finished before step t
-};
-
 struct Rollout {
-  std::vector<Plan> plans;      ///< one per batch row
-  torch::Tensor logProbability; ///< (B,) Σ_t log p(π_t), differentiable unless under NoGradGuard
-  torch::Tensor flightMetres;   ///< (B,) float64, total flight length of each plan
+  std::vector<Plan> plans;      ///< one per row
+  torch::Tensor logProbability; ///< (R,) Σ_t log p(π_t), differentiable unless under NoGradGuard; undefined on the fast path
+  torch::Tensor flightMetres;   ///< (R,) float64, total flight length of each plan
   DecodeRecord record;          ///< filled when asked for
 };
 
-/// Decodes every row of `batch` with node embeddings `encoding` (rows aligned with the batch).
-/// Greedy when `rng` is null, else samples with it; `record` keeps what `replay` needs.
-/// `forcedFirst` (B,) long, optional: row b's first action is that node when ≥ 1 (multi-start).
-Rollout rollout(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record = false,
-                const torch::Tensor& forcedFirst = {});
+/// Where decoding runs: the allocation-free CPU path (FastDecoder.h) when the device is the CPU
+/// and the policy's decoder has a row path, else the batched step loop. The one place that
+/// chooses.
+bool useFastPath(Policy& policy, torch::Device device);
 
-/// The same as `rollout` without gradients on the CPU, one row at a time through the
-/// allocation-free decoder (FastDecoder.h); logProbability is left undefined (use `replay`).
-/// Sampling draws differently from `rollout`'s sampler, so the same seed gives other samples.
-/// With `samplesPerInstance` = K each instance is decoded K times from its one set of keys;
-/// the result has B·K rows, row b·K + k (as `replay` with rowsPerInstance = K expects).
-/// `forcedFirst` (B·K entries, optional): each row's first action when ≥ 1 (multi-start).
-Rollout rolloutFast(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record = false,
-                    std::int64_t samplesPerInstance = 1, const std::vector<std::int64_t>* forcedFirst = nullptr);
+/// The instances `index` of `batch` (repeats allowed) as a batch for decoding: every
+/// environment tensor is picked; the graph's edges are not (such a batch is not encoded).
+InstanceBatch selectRows(const InstanceBatch& batch, const std::vector<std::int64_t>& index);
+/// The rows of `batch` each repeated K times (row b·K + k is instance b), for decoding: every
+/// environment tensor is repeated; the graph's edges are not (a repeated batch is not encoded).
+InstanceBatch repeatForDecoding(const InstanceBatch& batch, std::int64_t K);
 
-/// The K IoTDs (node numbers ≥ 1) the policy rates highest at the first step of row b, best
-/// first (fewer when the instance has fewer). `cache` from model->decoder->precompute.
-std::vector<std::int64_t> firstStepRanking(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding,
-                                           const DecoderCache& cache, std::int64_t b, int K);
+/// The batched step loop: decodes each instance of `batch` K times (rows b·K + k) from its one
+/// `encoding`. Greedy when `rng` is null, else samples with it; `record` keeps what `replay`
+/// needs; `forcedFirst` (B·K,) long, optional: row r's first action is that node when ≥ 1.
+Rollout rollout(Policy& policy, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record = false,
+                const torch::Tensor& forcedFirst = {}, std::int64_t K = 1);
+
+/// The same without gradients, on the fast path when useFastPath allows (else the batched
+/// loop): logProbability is left undefined (use `replay`). Sampling draws differently on the
+/// two paths, so the same seed gives other samples. `forcedFirst` (B·K entries, optional).
+Rollout decodeRows(Policy& policy, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record = false,
+                   std::int64_t K = 1, const std::vector<std::int64_t>* forcedFirst = nullptr);
+
+/// The K IoTDs (node numbers ≥ 1) the policy rates highest at the first step of instance b,
+/// best first (fewer when the instance has fewer). `context`: started on `batch` with one row
+/// per instance (used on the fast path).
+std::vector<std::int64_t> firstStepRanking(Policy& policy, const InstanceBatch& batch, const Encoding& encoding,
+                                           const DecodeContext& context, std::int64_t b, int K);
 
 /// Per-step figures of a recorded decode, all T steps at once (teacher forcing).
 struct Replay {
-  torch::Tensor state;           ///< (B, T, 2d + 2) decoder states h_s(t)
+  torch::Tensor state;           ///< (B, T, S) the decoder's state features (DecoderImpl::stateDim)
   torch::Tensor logProbability;  ///< (B, T) log p(π_t), 0 where the row had finished
   torch::Tensor entropy;         ///< (B, T) entropy of each step's distribution, 0 where finished
   torch::Tensor active;          ///< (B, T) float, 1 for rows not yet finished
@@ -87,7 +86,7 @@ struct Replay {
 /// With `rowsPerInstance` = K, the record's rows are K decodes of each instance of `encoding`
 /// (row b·K + k), and the keys are projected once per instance.
 /// `batch` is the encoded batch (its coordinates give the local term, its sizes ESF).
-Replay replay(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, const DecodeRecord& record,
+Replay replay(Policy& policy, const InstanceBatch& batch, const Encoding& encoding, const DecodeRecord& record,
               std::int64_t rowsPerInstance = 1);
 
 /// Greedy, route by route: after each return to the depot the IoTDs left are a new instance (the
@@ -95,16 +94,16 @@ Replay replay(AtomModel& model, const InstanceBatch& batch, const Encoding& enco
 /// still unserved, encoded afresh in the whole instance's frame (the first route is plain
 /// greedy's). One encoding per UAV; `firstRoute`, the first route of the view's greedy plan when
 /// the caller has it, saves the first.
-Plan decodeRouteByRoute(AtomModel& model, const ProblemData& problem, SquareTransform view, torch::Device device,
+Plan decodeRouteByRoute(Policy& policy, const ProblemData& problem, SquareTransform view, torch::Device device,
                         const Route* firstRoute = nullptr);
 
 /// Plans one instance with the chosen strategy, without gradients. With sampling, each view's
 /// greedy plan joins the candidates, so `sample:K` and `aug:K` are never worse than greedy and aug;
 /// with `reencode` each view's decodeRouteByRoute plan joins them too.
-Plan decodeBest(AtomModel& model, const ProblemData& problem, const DecodeOptions& options, torch::Device device);
+Plan decodeBest(Policy& policy, const ProblemData& problem, const DecodeOptions& options, torch::Device device);
 
 /// +resolve on its own: improves `plan` by re-planning groups of neighbouring routes with the
 /// model (decoded with `options`, its resolve fields giving the budget); never worse.
-Plan resolveRoutes(AtomModel& model, const ProblemData& problem, Plan plan, const DecodeOptions& options, torch::Device device);
+Plan resolveRoutes(Policy& policy, const ProblemData& problem, Plan plan, const DecodeOptions& options, torch::Device device);
 
 }  // namespace autowpt::neural

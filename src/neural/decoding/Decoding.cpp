@@ -1,4 +1,4 @@
-#include "neural/Decoding.h"
+#include "neural/decoding/Decoding.h"
 
 #include <algorithm>
 #include <charconv>
@@ -7,7 +7,7 @@
 #include <limits>
 #include <string_view>
 
-#include "neural/FastDecoder.h"
+#include "neural/decoding/FastDecoder.h"
 #include "system/InputError.h"
 
 namespace autowpt::neural {
@@ -97,19 +97,49 @@ torch::Tensor sample(const torch::Tensor& logp, Rng& rng) {
 
 }  // namespace
 
-Rollout rollout(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record,
-                const torch::Tensor& forcedFirst) {
-  const DecoderCache cache = model->decoder->precompute(encoding.nodes, batch.logitScale);
-  DecodeState state(batch);
-  const auto B = batch.batchSize, d = encoding.nodes.size(2);
-  torch::Tensor total = torch::zeros({B}, encoding.nodes.options());
+bool useFastPath(Policy& policy, torch::Device device) { return device.is_cpu() && policy->decoder->hasRowPath(); }
+
+InstanceBatch selectRows(const InstanceBatch& batch, const std::vector<std::int64_t>& index) {
+  const torch::Tensor at = torch::tensor(index, torch::kInt64).to(batch.x.device());
+  auto pick = [&](const torch::Tensor& t) { return t.defined() ? t.index_select(0, at) : t; };
+  InstanceBatch rows;
+  rows.batchSize = static_cast<std::int64_t>(index.size());
+  rows.nodes = batch.nodes;
+  for (std::int64_t b : index) rows.sizes.push_back(batch.sizes[static_cast<std::size_t>(b)]);
+  rows.iotdFeatures = pick(batch.iotdFeatures);
+  rows.depotFeatures = pick(batch.depotFeatures);
+  rows.padding = pick(batch.padding);
+  rows.x = pick(batch.x);
+  rows.y = pick(batch.y);
+  rows.dataShare = pick(batch.dataShare);
+  rows.hoverShare = pick(batch.hoverShare);
+  rows.flightSharePerMetre = pick(batch.flightSharePerMetre);
+  rows.scale = pick(batch.scale);
+  rows.logitScale = pick(batch.logitScale);
+  rows.areaMembers = pick(batch.areaMembers);
+  rows.roundedDistances = batch.roundedDistances;
+  return rows;
+}
+
+InstanceBatch repeatForDecoding(const InstanceBatch& batch, std::int64_t K) {
+  if (K == 1) return batch;
+  std::vector<std::int64_t> index;
+  for (std::int64_t b = 0; b < batch.batchSize; ++b) index.insert(index.end(), static_cast<std::size_t>(K), b);
+  return selectRows(batch, index);
+}
+
+Rollout rollout(Policy& policy, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record,
+                const torch::Tensor& forcedFirst, std::int64_t K) {
+  const std::unique_ptr<DecodeContext> context = policy->decoder->start(batch, encoding, K);
+  const InstanceBatch rows = repeatForDecoding(batch, K);
+  DecodeState state(rows);
+  torch::Tensor total = torch::zeros({rows.batchSize}, encoding.nodes.options());
   std::vector<torch::Tensor> currents, storages, batteries, masks, actions, actives;
   while (!state.allDone()) {
     const torch::Tensor mask = state.mask();
-    const torch::Tensor last = encoding.nodes.gather(1, state.current().view({B, 1, 1}).expand({B, 1, d})).squeeze(1);
-    const torch::Tensor decoderState = model->decoder->decoderState(encoding.graph, last, state.storageShare(), state.batteryShare());
-    const torch::Tensor bias = localTermBias(batch, model->config(), state.current(), mask);
-    const torch::Tensor logp = model->decoder->logProbabilities(cache, decoderState, mask, bias);
+    const StepInput input{state.current(), state.storageShare(), state.batteryShare(), mask,
+                          localTermBias(rows, policy->config(), state.current(), mask)};
+    const torch::Tensor logp = policy->decoder->step(*context, input);
     torch::Tensor action = rng ? sample(logp.detach(), *rng) : logp.argmax(1);
     if (forcedFirst.defined() && state.actions().empty())
       action = torch::where(forcedFirst >= 1, forcedFirst.to(action.device()), action);
@@ -129,7 +159,7 @@ Rollout rollout(AtomModel& model, const InstanceBatch& batch, const Encoding& en
   Rollout result;
   result.logProbability = total;
   result.flightMetres = state.flownMetres();
-  for (std::int64_t b = 0; b < B; ++b) result.plans.push_back(sequenceToPlan(state.actions(), b));
+  for (std::int64_t b = 0; b < rows.batchSize; ++b) result.plans.push_back(sequenceToPlan(state.actions(), b));
   if (record && !actions.empty()) {
     result.record = {torch::stack(currents, 1), torch::stack(storages, 1), torch::stack(batteries, 1),
                      torch::stack(masks, 1),    torch::stack(actions, 1),  torch::stack(actives, 1)};
@@ -137,83 +167,92 @@ Rollout rollout(AtomModel& model, const InstanceBatch& batch, const Encoding& en
   return result;
 }
 
-Rollout rolloutFast(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record,
-                    std::int64_t samplesPerInstance, const std::vector<std::int64_t>* forcedFirst) {
+namespace {
+
+/// The traces of the fast path as the batched path's record: rows that finished early wait at
+/// the depot with full shares and only the depot allowed, exactly as DecodeState keeps them.
+DecodeRecord recordOfTraces(const std::vector<RowTrace>& traces, const std::vector<std::int64_t>& rowSizes, std::int64_t n,
+                            torch::Device device) {
+  const auto rows = static_cast<std::int64_t>(traces.size());
+  std::int64_t T = 0;
+  for (const RowTrace& t : traces) T = std::max<std::int64_t>(T, static_cast<std::int64_t>(t.action.size()));
+  DecodeRecord r;
+  if (T == 0) return r;
+  r.current = torch::zeros({rows, T}, torch::kInt64);
+  r.action = torch::zeros({rows, T}, torch::kInt64);
+  r.storage = torch::ones({rows, T}, torch::kFloat64);
+  r.battery = torch::ones({rows, T}, torch::kFloat64);
+  r.mask = torch::zeros({rows, T, n}, torch::kBool);
+  r.mask.select(2, 0).fill_(true);
+  r.active = torch::zeros({rows, T}, torch::kBool);
+  auto current = r.current.accessor<std::int64_t, 2>(), action = r.action.accessor<std::int64_t, 2>();
+  auto storage = r.storage.accessor<double, 2>(), battery = r.battery.accessor<double, 2>();
+  auto mask = r.mask.accessor<bool, 3>();
+  auto active = r.active.accessor<bool, 2>();
+  for (std::int64_t row = 0; row < rows; ++row) {
+    const RowTrace& t = traces[static_cast<std::size_t>(row)];
+    const auto rowNodes = static_cast<std::size_t>(rowSizes[static_cast<std::size_t>(row)] + 1);
+    for (std::size_t k = 0; k < t.action.size(); ++k) {
+      const auto step = static_cast<std::int64_t>(k);
+      current[row][step] = t.current[k];
+      action[row][step] = t.action[k];
+      storage[row][step] = t.storage[k];
+      battery[row][step] = t.battery[k];
+      active[row][step] = true;
+      for (std::size_t i = 0; i < rowNodes; ++i) mask[row][step][static_cast<std::int64_t>(i)] = t.mask[k * rowNodes + i] != 0;
+    }
+  }
+  return {r.current.to(device), r.storage.to(device), r.battery.to(device), r.mask.to(device), r.action.to(device), r.active.to(device)};
+}
+
+}  // namespace
+
+Rollout decodeRows(Policy& policy, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record, std::int64_t K,
+                   const std::vector<std::int64_t>* forcedFirst) {
   torch::NoGradGuard noGrad;
-  const DecoderCache cache = model->decoder->precompute(encoding.nodes, batch.logitScale);
-  const std::int64_t K = samplesPerInstance, rows = batch.batchSize * K, n = batch.nodes;
-  auto instanceOf = [&](std::int64_t row) { return row / K; };
-  auto sizeOf = [&](std::int64_t row) { return batch.sizes[static_cast<std::size_t>(instanceOf(row))]; };
+  const auto device = encoding.nodes.device();
+  if (!useFastPath(policy, device)) {
+    const torch::Tensor forced = forcedFirst ? torch::tensor(*forcedFirst, torch::kInt64).to(device) : torch::Tensor();
+    Rollout result = rollout(policy, batch, encoding, rng, record, forced, K);
+    result.logProbability = torch::Tensor();  // as the fast path: use replay
+    return result;
+  }
+  // One row at a time from the instance's one context (its keys), so nothing is copied per sample.
+  const std::unique_ptr<DecodeContext> context = policy->decoder->start(batch, encoding, 1);
+  const std::int64_t rows = batch.batchSize * K;
   Rollout result;
   result.flightMetres = torch::zeros({rows}, torch::kFloat64);
   std::vector<RowTrace> traces(static_cast<std::size_t>(record ? rows : 0));
+  std::vector<std::int64_t> rowSizes;
   for (std::int64_t row = 0; row < rows; ++row) {
+    const std::int64_t b = row / K;
+    rowSizes.push_back(batch.sizes[static_cast<std::size_t>(b)]);
     double flown = 0.0;
-    result.plans.push_back(sizeOf(row) == 0
-                               ? Plan{}
-                               : decodeRowFast(model, batch, encoding, cache, instanceOf(row), rng, &flown,
-                                               record ? &traces[static_cast<std::size_t>(row)] : nullptr, false,
-                                               forcedFirst ? (*forcedFirst)[static_cast<std::size_t>(row)] : -1));
+    RowDecode how;
+    how.rng = rng;
+    how.flightMetres = &flown;
+    how.trace = record ? &traces[static_cast<std::size_t>(row)] : nullptr;
+    how.forcedFirst = forcedFirst ? (*forcedFirst)[static_cast<std::size_t>(row)] : -1;
+    result.plans.push_back(rowSizes.back() == 0 ? Plan{} : decodeRowFast(policy, batch, *context, b, how));
     result.flightMetres[row] = flown;
   }
-  const auto device = encoding.nodes.device();
   result.flightMetres = result.flightMetres.to(device);
-  std::int64_t T = 0;
-  for (const RowTrace& t : traces) T = std::max<std::int64_t>(T, static_cast<std::int64_t>(t.action.size()));
-  if (record && T > 0) {
-    // Rows that finished early wait at the depot with full shares and only the depot allowed,
-    // exactly as DecodeState keeps them.
-    DecodeRecord& r = result.record;
-    r.current = torch::zeros({rows, T}, torch::kInt64);
-    r.action = torch::zeros({rows, T}, torch::kInt64);
-    r.storage = torch::ones({rows, T}, torch::kFloat64);
-    r.battery = torch::ones({rows, T}, torch::kFloat64);
-    r.mask = torch::zeros({rows, T, n}, torch::kBool);
-    r.mask.select(2, 0).fill_(true);
-    r.active = torch::zeros({rows, T}, torch::kBool);
-    auto current = r.current.accessor<std::int64_t, 2>(), action = r.action.accessor<std::int64_t, 2>();
-    auto storage = r.storage.accessor<double, 2>(), battery = r.battery.accessor<double, 2>();
-    auto mask = r.mask.accessor<bool, 3>();
-    auto active = r.active.accessor<bool, 2>();
-    for (std::int64_t row = 0; row < rows; ++row) {
-      const RowTrace& t = traces[static_cast<std::size_t>(row)];
-      const auto rowNodes = static_cast<std::size_t>(sizeOf(row) + 1);
-      for (std::size_t k = 0; k < t.action.size(); ++k) {
-        const auto step = static_cast<std::int64_t>(k);
-        current[row][step] = t.current[k];
-        action[row][step] = t.action[k];
-        storage[row][step] = t.storage[k];
-        battery[row][step] = t.battery[k];
-        active[row][step] = true;
-        for (std::size_t i = 0; i < rowNodes; ++i) mask[row][step][static_cast<std::int64_t>(i)] = t.mask[k * rowNodes + i] != 0;
-      }
-    }
-    r = {r.current.to(device), r.storage.to(device), r.battery.to(device), r.mask.to(device), r.action.to(device), r.active.to(device)};
-  }
+  if (record) result.record = recordOfTraces(traces, rowSizes, batch.nodes, device);
   return result;
 }
 
-Replay replay(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding, const DecodeRecord& record,
+Replay replay(Policy& policy, const InstanceBatch& batch, const Encoding& encoding, const DecodeRecord& record,
               std::int64_t rowsPerInstance) {
-  const auto B = encoding.nodes.size(0) * rowsPerInstance, d = encoding.nodes.size(2);
-  Replay out;
+  const auto B = encoding.nodes.size(0) * rowsPerInstance, S = policy->decoder->stateDim();
   if (!record.action.defined()) {  // nothing was decoded (every instance empty)
     const auto zeros = torch::zeros({B, 0}, encoding.nodes.options());
-    return {torch::zeros({B, 0, 2 * d + 2}, encoding.nodes.options()), zeros, zeros, zeros};
+    return {torch::zeros({B, 0, S}, encoding.nodes.options()), zeros, zeros, zeros};
   }
-  const auto T = record.action.size(1);
-  // Keys projected once per instance, then shared by its rows.
-  auto perRow = [&](const torch::Tensor& t) { return rowsPerInstance == 1 ? t : t.repeat_interleave(rowsPerInstance, 0); };
-  DecoderCache cache = model->decoder->precompute(encoding.nodes, batch.logitScale);
-  cache = {perRow(cache.glimpseKeys), perRow(cache.glimpseValues), perRow(cache.pointerKeys),
-           cache.glimpseScale.defined() ? perRow(cache.glimpseScale) : torch::Tensor()};
-  const torch::Tensor nodes = perRow(encoding.nodes);
-  // h_last for every step: (B, T, d) gathered from the node embeddings.
-  const torch::Tensor last = nodes.gather(1, record.current.unsqueeze(2).expand({B, T, d}));
-  const torch::Tensor graph = perRow(encoding.graph).unsqueeze(1).expand({B, T, d});
-  out.state = model->decoder->decoderState(graph, last, record.storage, record.battery);   // (B, T, 2d + 2)
-  const torch::Tensor bias = localTermBias(batch, model->config(), record.current, record.mask, rowsPerInstance);
-  const torch::Tensor logp = model->decoder->logProbabilities(cache, out.state, record.mask, bias);  // (B, T, n)
+  const torch::Tensor bias = localTermBias(batch, policy->config(), record.current, record.mask, rowsPerInstance);
+  const StepScores scores = policy->decoder->replay(batch, encoding, record, rowsPerInstance, bias);
+  const torch::Tensor& logp = scores.logProbability;  // (B, T, n)
+  Replay out;
+  out.state = scores.state;
   out.active = record.active.to(logp.dtype());
   out.logProbability = logp.gather(2, record.action.unsqueeze(2)).squeeze(2) * out.active;
   // Masked entries are −inf: 0 · −inf must count as 0.
@@ -221,19 +260,21 @@ Replay replay(AtomModel& model, const InstanceBatch& batch, const Encoding& enco
   return out;
 }
 
-std::vector<std::int64_t> firstStepRanking(AtomModel& model, const InstanceBatch& batch, const Encoding& encoding,
-                                           const DecoderCache& cache, std::int64_t b, int K) {
+std::vector<std::int64_t> firstStepRanking(Policy& policy, const InstanceBatch& batch, const Encoding& encoding,
+                                           const DecodeContext& context, std::int64_t b, int K) {
   std::vector<float> scores;
-  if (encoding.nodes.is_cpu()) {
-    decodeRowFast(model, batch, encoding, cache, b, nullptr, nullptr, nullptr, false, -1, &scores);
+  if (useFastPath(policy, encoding.nodes.device())) {
+    RowDecode how;
+    how.firstStepScores = &scores;
+    decodeRowFast(policy, batch, context, b, how);
   } else {
-    // One step of the batched decoder for row b (the others ride along).
+    // One step of the batched decoder for row b (the others ride along), from a fresh context:
+    // a step advances a recurrent decoder's state.
+    const std::unique_ptr<DecodeContext> fresh = policy->decoder->start(batch, encoding, 1);
     DecodeState state(batch);
-    const auto B = batch.batchSize, d = encoding.nodes.size(2);
     const torch::Tensor mask = state.mask();
-    const torch::Tensor last = encoding.nodes.gather(1, state.current().view({B, 1, 1}).expand({B, 1, d})).squeeze(1);
-    const torch::Tensor h = model->decoder->decoderState(encoding.graph, last, state.storageShare(), state.batteryShare());
-    const torch::Tensor logp = model->decoder->logProbabilities(cache, h, mask, localTermBias(batch, model->config(), state.current(), mask));
+    const torch::Tensor logp = policy->decoder->step(
+        *fresh, {state.current(), state.storageShare(), state.batteryShare(), mask, localTermBias(batch, policy->config(), state.current(), mask)});
     const torch::Tensor row = logp[b].to(torch::kCPU, torch::kFloat32).contiguous();
     scores.assign(row.data_ptr<float>(), row.data_ptr<float>() + row.numel());
   }
@@ -279,80 +320,58 @@ struct Candidates {
 /// The whole instance encoded once per view; `perTransform` decodes of each view (sampled with
 /// `sampler`, else greedy), plus each view's greedy plan when sampling, plus `multistart`
 /// greedy plans per view forced to start at the IoTDs the view's policy rates highest.
-Candidates decodeWhole(AtomModel& model, const ProblemData& problem, const std::vector<SquareTransform>& views,
+Candidates decodeWhole(Policy& policy, const ProblemData& problem, const std::vector<SquareTransform>& views,
                        int perTransform, Rng* sampler, int multistart, torch::Device device) {
-  // Encode each view once.
-  const InstanceBatch viewBatch = makeBatch(std::vector<const ProblemData*>(views.size(), &problem),
-                                            model->config(), device, views);
-  const Encoding encoding = model->encoder->forward(viewBatch);
+  const InstanceBatch viewBatch = makeBatch(std::vector<const ProblemData*>(views.size(), &problem), policy->config(), device, views);
+  const Encoding encoding = policy->encode(viewBatch);
   Candidates out;
   std::vector<Plan>& plans = out.plans;
-  // The decoder's keys, projected once for every decode below that needs them.
-  const bool needCache = device.is_cpu() || (multistart > 0 && problem.size() > 0);
-  const DecoderCache cache = needCache ? model->decoder->precompute(encoding.nodes, viewBatch.logitScale) : DecoderCache{};
-  if (device.is_cpu()) {
-    // One row at a time through the allocation-free decoder, each view perTransform times
-    // from the same keys: nothing is copied per sample.
-    for (std::int64_t t = 0; t < static_cast<std::int64_t>(views.size()); ++t) {
-      for (int k = 0; k < perTransform; ++k) plans.push_back(decodeRowFast(model, viewBatch, encoding, cache, t, sampler));
-      // The view's greedy plan is a candidate too, so sampling is never worse than greedy.
-      if (sampler) plans.push_back(decodeRowFast(model, viewBatch, encoding, cache, t, nullptr));
-      out.greedyOfView.push_back(plans.size() - 1);
+  // Each view perTransform times (rows t·K + k), from the view's one encoding.
+  plans = decodeRows(policy, viewBatch, encoding, sampler, false, perTransform).plans;
+  if (sampler) {  // each view's greedy plan is a candidate too, so sampling is never worse than greedy
+    const Rollout greedy = decodeRows(policy, viewBatch, encoding, nullptr);
+    plans.insert(plans.end(), greedy.plans.begin(), greedy.plans.end());
+  }
+  for (std::size_t t = 0; t < views.size(); ++t) out.greedyOfView.push_back(sampler ? plans.size() - views.size() + t : t);
+  if (multistart == 0 || problem.size() == 0) return out;
+
+  const bool fast = useFastPath(policy, device);
+  const std::unique_ptr<DecodeContext> context = policy->decoder->start(viewBatch, encoding, 1);
+  std::vector<std::int64_t> starts, rows;  // per forced decode: its first IoTD and its view
+  for (std::int64_t t = 0; t < static_cast<std::int64_t>(views.size()); ++t) {
+    // The view's greedy plan already is the decode forced to start where greedy starts.
+    const Plan& greedy = plans[out.greedyOfView[static_cast<std::size_t>(t)]];
+    const std::int64_t greedyFirst = greedy.routes.empty() ? -1 : static_cast<std::int64_t>(greedy.routes.front().iotds.front()) + 1;
+    for (std::int64_t first : firstStepRanking(policy, viewBatch, encoding, *context, t, multistart))
+      if (first != greedyFirst) {
+        starts.push_back(first);
+        rows.push_back(t);
+      }
+  }
+  if (starts.empty()) return out;  // multistart:1, or fewer IoTDs than starts: greedy's plan is all there is
+  if (fast) {
+    // From the views' one context: the keys are not projected again per start.
+    for (std::size_t k = 0; k < starts.size(); ++k) {
+      RowDecode how;
+      how.forcedFirst = starts[k];
+      plans.push_back(decodeRowFast(policy, viewBatch, *context, rows[k], how));
     }
   } else {
-    // The batched path needs one row per decode.
-    std::vector<SquareTransform> rows;
-    for (std::size_t t = 0; t < views.size(); ++t)
-      for (int k = 0; k < perTransform; ++k) rows.push_back(views[t]);
-    const InstanceBatch batch = perTransform == 1 ? viewBatch
-                                                  : makeBatch(std::vector<const ProblemData*>(rows.size(), &problem),
-                                                              model->config(), device, rows);
-    const Encoding rowEncoding = perTransform == 1 ? encoding
-                                                   : Encoding{encoding.nodes.repeat_interleave(perTransform, 0),
-                                                              encoding.graph.repeat_interleave(perTransform, 0)};
-    plans = rollout(model, batch, rowEncoding, sampler).plans;
-    if (sampler) {  // each view's greedy plan is a candidate too
-      const Rollout greedy = rollout(model, viewBatch, encoding, nullptr);
-      plans.insert(plans.end(), greedy.plans.begin(), greedy.plans.end());
-    }
-    for (std::size_t t = 0; t < views.size(); ++t) out.greedyOfView.push_back(plans.size() - views.size() + t);
-  }
-  if (multistart > 0 && problem.size() > 0) {
-    std::vector<std::int64_t> starts, rows;  // per forced decode: its first IoTD and its view
-    for (std::int64_t t = 0; t < static_cast<std::int64_t>(views.size()); ++t) {
-      // The view's greedy plan already is the decode forced to start where greedy starts.
-      const Plan& greedy = plans[out.greedyOfView[static_cast<std::size_t>(t)]];
-      const std::int64_t greedyFirst = greedy.routes.empty() ? -1 : static_cast<std::int64_t>(greedy.routes.front().iotds.front()) + 1;
-      for (std::int64_t first : firstStepRanking(model, viewBatch, encoding, cache, t, multistart))
-        if (first != greedyFirst) {
-          starts.push_back(first);
-          rows.push_back(t);
-        }
-    }
-    if (starts.empty()) {
-      // multistart:1, or fewer IoTDs than starts: greedy's plan is all there is.
-    } else if (device.is_cpu()) {
-      for (std::size_t k = 0; k < starts.size(); ++k)
-        plans.push_back(decodeRowFast(model, viewBatch, encoding, cache, rows[k], nullptr, nullptr, nullptr, false, starts[k]));
-    } else {
-      std::vector<SquareTransform> rowViews;
-      for (std::int64_t t : rows) rowViews.push_back(views[static_cast<std::size_t>(t)]);
-      const InstanceBatch batch = makeBatch(std::vector<const ProblemData*>(rows.size(), &problem), model->config(), device, rowViews);
-      const torch::Tensor index = torch::tensor(rows, torch::kInt64).to(device);
-      const Encoding rowEncoding{encoding.nodes.index_select(0, index), encoding.graph.index_select(0, index)};
-      const Rollout forced = rollout(model, batch, rowEncoding, nullptr, false, torch::tensor(starts, torch::kInt64).to(device));
-      plans.insert(plans.end(), forced.plans.begin(), forced.plans.end());
-    }
+    const torch::Tensor index = torch::tensor(rows, torch::kInt64).to(device);
+    const InstanceBatch batch = selectRows(viewBatch, rows);
+    const Encoding rowEncoding{encoding.nodes.index_select(0, index), encoding.graph.index_select(0, index)};
+    const Rollout forced = rollout(policy, batch, rowEncoding, nullptr, false, torch::tensor(starts, torch::kInt64).to(device));
+    plans.insert(plans.end(), forced.plans.begin(), forced.plans.end());
   }
   return out;
 }
 
 }  // namespace
 
-Plan decodeRouteByRoute(AtomModel& model, const ProblemData& problem, SquareTransform view, torch::Device device,
+Plan decodeRouteByRoute(Policy& policy, const ProblemData& problem, SquareTransform view, torch::Device device,
                         const Route* firstRoute) {
   torch::NoGradGuard noGrad;
-  model->eval();
+  policy->eval();
   const Scenario& whole = problem.scenario();
 
   std::vector<std::size_t> left(problem.size());  // IoTDs of `problem` not served yet
@@ -374,34 +393,37 @@ Plan decodeRouteByRoute(AtomModel& model, const ProblemData& problem, SquareTran
   while (!left.empty()) {
     const Scenario rest = subsetInWholeFrame(whole, left);
     const ProblemData restProblem(rest);
-    const InstanceBatch batch = makeBatch({&restProblem}, model->config(), device, {view});
-    const Encoding encoding = model->encoder->forward(batch);
-    // The batched path has no early stop: it decodes the rest whole and keeps the first route.
-    serve(device.is_cpu() ? decodeRowFast(model, batch, encoding, model->decoder->precompute(encoding.nodes, batch.logitScale), 0, nullptr,
-                                          nullptr, nullptr, /*firstRouteOnly=*/true)
-                                .routes.front()
-                          : rollout(model, batch, encoding, nullptr).plans.front().routes.front());
+    const InstanceBatch batch = makeBatch({&restProblem}, policy->config(), device, {view});
+    const Encoding encoding = policy->encode(batch);
+    if (useFastPath(policy, device)) {
+      RowDecode how;
+      how.firstRouteOnly = true;
+      serve(decodeRowFast(policy, batch, *policy->decoder->start(batch, encoding, 1), 0, how).routes.front());
+    } else {
+      // The batched path has no early stop: it decodes the rest whole and keeps the first route.
+      serve(rollout(policy, batch, encoding, nullptr).plans.front().routes.front());
+    }
   }
   return plan;
 }
 
-Plan decodeBest(AtomModel& model, const ProblemData& problem, const DecodeOptions& options, torch::Device device) {
+Plan decodeBest(Policy& policy, const ProblemData& problem, const DecodeOptions& options, torch::Device device) {
   torch::NoGradGuard noGrad;
-  model->eval();
+  policy->eval();
   const int transforms = options.augment ? 8 : 1;
   const int perTransform = std::max(1, options.samples);
   std::vector<SquareTransform> views;
   for (int t = 0; t < transforms; ++t) views.push_back(SquareTransform::fromIndex(t));
   Rng rng(options.seed);
   Rng* sampler = options.samples > 0 ? &rng : nullptr;
-  Candidates candidates = decodeWhole(model, problem, views, perTransform, sampler, options.multistart, device);
+  Candidates candidates = decodeWhole(policy, problem, views, perTransform, sampler, options.multistart, device);
   std::vector<Plan>& plans = candidates.plans;
   if (options.reencode)  // candidates too, so +reencode is never worse
     for (std::size_t t = 0; t < views.size(); ++t) {
       // Its first route is the view's greedy one (the first UAV sees the whole instance).
       const Plan& greedy = plans[candidates.greedyOfView[t]];
       const Route* first = greedy.routes.empty() ? nullptr : &greedy.routes.front();
-      Plan byRoute = decodeRouteByRoute(model, problem, views[t], device, first);
+      Plan byRoute = decodeRouteByRoute(policy, problem, views[t], device, first);
       plans.push_back(std::move(byRoute));
     }
   Plan best;
@@ -413,11 +435,11 @@ Plan decodeBest(AtomModel& model, const ProblemData& problem, const DecodeOption
       best = plan;
     }
   }
-  if (options.resolveIterations > 0 || options.resolveSeconds > 0.0) best = resolveRoutes(model, problem, std::move(best), options, device);
+  if (options.resolveIterations > 0 || options.resolveSeconds > 0.0) best = resolveRoutes(policy, problem, std::move(best), options, device);
   return best;
 }
 
-Plan resolveRoutes(AtomModel& model, const ProblemData& problem, Plan plan, const DecodeOptions& options, torch::Device device) {
+Plan resolveRoutes(Policy& policy, const ProblemData& problem, Plan plan, const DecodeOptions& options, torch::Device device) {
   constexpr std::size_t kGroupIotds = 100;  // where the model plans best (trained at N 80–250)
   const auto start = std::chrono::steady_clock::now();
   auto outOfTime = [&](int done) {
@@ -458,7 +480,7 @@ Plan resolveRoutes(AtomModel& model, const ProblemData& problem, Plan plan, cons
       for (std::size_t m = 0; m < plan.routes[k].iotds.size(); ++m) before.routes.back().iotds.push_back(next++);
     }
     inner.seed = rng.next();
-    const Plan after = decodeBest(model, partProblem, inner, device);
+    const Plan after = decodeBest(policy, partProblem, inner, device);
     if (!(evaluatePlan(partProblem, after).totalEnergyJ < evaluatePlan(partProblem, before).totalEnergyJ - 1e-9)) continue;
     // Accepted: the group's routes replaced by the new ones, in the whole instance's numbering.
     std::vector<char> inGroup(plan.routes.size(), 0);

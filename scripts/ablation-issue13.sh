@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Issue 13's ablation at equal budget: every arm continues the shipped model (or, for
+# imitation-then-tenma, the imitation run's model) for 60 epochs × 256 instances, one thread.
+# Resumable: rerun the script and each unfinished arm continues from its checkpoint.
+# Usage: scripts/ablation-issue13.sh [ARM…]   (default: every config in configs/ablation/)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+export OPENBLAS_NUM_THREADS=1
+bin=build/src/cli/autowpt
+arms=("$@")
+if [ ${#arms[@]} -eq 0 ]; then
+  for f in configs/ablation/*.json; do arms+=("$(basename "$f" .json)"); done
+fi
+for arm in "${arms[@]}"; do
+  out=runs/ablation/$arm
+  if [ -f "$out/checkpoint.pt" ]; then
+    "$bin" train --config "configs/ablation/$arm.json" --out "$out" --threads 1 --resume
+  else
+    mkdir -p runs/ablation
+    "$bin" train --config "configs/ablation/$arm.json" --out "$out" --threads 1
+  fi
+done

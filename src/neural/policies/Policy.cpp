@@ -1,0 +1,39 @@
+#include "neural/policies/Policy.h"
+
+#include "neural/policies/decoders/Decoders.h"
+#include "neural/policies/encoders/Encoders.h"
+
+namespace autowpt::neural {
+
+void DecoderImpl::registerLocalWeight(const ModelConfig& config) {
+  if (config.localTerm != LocalTerm::None) localWeight_ = register_parameter("local_weight", torch::full({1}, config.localWeight));
+}
+
+torch::Tensor DecoderImpl::finish(torch::Tensor logits, const torch::Tensor& mask, const torch::Tensor& localBias) const {
+  if (localWeight_.defined()) {
+    TORCH_CHECK(localBias.defined(), "the model has a local term: its decoder needs the bias b_j");
+    logits = logits + localWeight_ * localBias;
+  }
+  return torch::log_softmax(logits.masked_fill(mask.logical_not(), -INFINITY), -1);
+}
+
+PolicyImpl::PolicyImpl(const ModelConfig& config, Encoder encoderModule, Decoder decoderModule) : config_(config) {
+  encoder = register_module("encoder", std::move(encoderModule));
+  decoder = register_module("decoder", std::move(decoderModule));
+}
+
+Encoder makeEncoder(const ModelConfig& config) {
+  switch (config.designer) {
+    case Designer::PointerNetwork: return makeLinearEmbeddingEncoder(config);
+    case Designer::Gnn:
+    case Designer::GraphPointerNetwork: return makeMessagePassingEncoder(config);
+    case Designer::Atom: break;
+  }
+  return makeGraphTransformerEncoder(config);
+}
+
+Policy makePolicy(const ModelConfig& config) {
+  return Policy(config, makeEncoder(config), config.pointerDecoder() ? makePointerDecoder(config) : makeTrajectoryDecoder(config));
+}
+
+}  // namespace autowpt::neural

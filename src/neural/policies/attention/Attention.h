@@ -1,0 +1,114 @@
+#pragma once
+// The attention kinds of SPEC §5 (ModelConfig::attention), in two roles:
+//  - an encoder layer's token mixing (ATOM's encoder): msa, luong, area;
+//  - a decoder's glimpse, context c = Σ_j a_j v_j over the allowed nodes (pn, gpn, and gnn when
+//    its attention is not msa): msa, luong, area, additive.
+// One file per kind (Msa.cpp, Luong.cpp, Area.cpp, Additive.cpp); this header has the two
+// interfaces and the factories.
+
+#include <torch/torch.h>
+
+#include <memory>
+
+#include "neural/policies/Holder.h"
+#include "neural/ModelConfig.h"
+#include "neural/environment/Environment.h"
+
+namespace autowpt::neural {
+
+/// Pre-norm encoder layer: x = h + mix(LN(h)); out = x + FF(LN(x)) with a ReLU feed-forward.
+/// The kinds differ only in `mix`; the norms and the feed-forward have the parameter names
+/// ATOM's model files have always used.
+class EncoderLayerImpl : public torch::nn::Module {
+ public:
+  EncoderLayerImpl(int dim, int feedForward);
+  /// h: (B, n, d); padding: (B, n) bool; logitScale: (B,) ESF factors or undefined → (B, n, d)
+  torch::Tensor forward(const torch::Tensor& h, const torch::Tensor& padding, const torch::Tensor& logitScale,
+                        const InstanceBatch& batch);
+
+ protected:
+  /// The attended values, output projection included: (B, n, d).
+  virtual torch::Tensor mix(const torch::Tensor& normed, const torch::Tensor& padding, const torch::Tensor& logitScale,
+                            const InstanceBatch& batch) = 0;
+
+ private:
+  torch::nn::LayerNorm attentionNorm_{nullptr}, feedForwardNorm_{nullptr};
+  torch::nn::Linear hidden_{nullptr}, back_{nullptr};
+};
+TORCH_MODULE(EncoderLayer);
+
+/// The encoder layer of `config.attention` (msa, luong or area).
+EncoderLayer makeEncoderLayer(const ModelConfig& config);
+
+/// A glimpse's projections of the node embeddings, computed once per decode; rows of a
+/// context decoding K times per instance are repeated by perRow.
+struct GlimpseKeys {
+  torch::Tensor keys;         ///< (R, n, k) what the scores compare the query with
+  torch::Tensor values;       ///< (R, n, d) what the context sums
+  torch::Tensor areaKeys;     ///< area only: (R, A, k) mean of the members' keys
+  torch::Tensor areaValues;   ///< area only: (R, A, d) sum of the members' values
+  torch::Tensor areaMembers;  ///< area only: (R, A, n) membership
+  torch::Tensor scale;        ///< (R,) ESF factors of the scores, or undefined (1)
+  GlimpseKeys perRow(std::int64_t rowsPerInstance) const;
+};
+
+/// The fast CPU path of a glimpse for one row (its buffers compact over the active rows, as
+/// decoding/FastDecoder.cpp keeps them).
+class RowGlimpse {
+ public:
+  virtual ~RowGlimpse() = default;
+  /// out (d) = the context of `query` over the first `active` rows, `allowed` per row.
+  virtual void context(const float* query, const char* allowed, int active, float* out) = 0;
+  virtual void moveRow(int from, int to) = 0;
+};
+
+class GlimpseImpl : public torch::nn::Module {
+ public:
+  /// nodes: (B, n, d). The batch gives ESF factors (applied when config.esfDecoder) and areas.
+  virtual GlimpseKeys precompute(const torch::Tensor& nodes, const InstanceBatch& batch) = 0;
+  /// query: (R, T, q), mask: (R, T, n) bool → context (R, T, d).
+  virtual torch::Tensor forward(const GlimpseKeys& keys, const torch::Tensor& query, const torch::Tensor& mask) = 0;
+  /// Row b of `keys` (computed for one row per instance) with its first `nodes` nodes; null
+  /// when the kind has no fast path (area: an area's mask is a reduction over its members at
+  /// every step, which the batched path does in one product).
+  virtual std::unique_ptr<RowGlimpse> row(const GlimpseKeys&, std::int64_t /*b*/, std::int64_t /*nodes*/) { return nullptr; }
+};
+TORCH_MODULE(Glimpse);
+
+/// The glimpse of `kind` for queries of width `queryDim` over node embeddings of width
+/// config.embeddingDim (msa: config.glimpseHeads heads).
+Glimpse makeGlimpse(Attention kind, int queryDim, const ModelConfig& config);
+
+// The kinds' own factories (one per file), used by the two above.
+EncoderLayer makeMsaLayer(const ModelConfig& config);
+EncoderLayer makeLuongLayer(const ModelConfig& config);
+EncoderLayer makeAreaLayer(const ModelConfig& config);
+Glimpse makeMsaGlimpse(int queryDim, const ModelConfig& config);
+Glimpse makeLuongGlimpse(int queryDim, const ModelConfig& config);
+Glimpse makeAreaGlimpse(int queryDim, const ModelConfig& config);
+Glimpse makeAdditiveGlimpse(int queryDim, const ModelConfig& config);
+
+/// The context of a dot-product glimpse (msa): per head softmax of q·k_j/√dh (× the ESF scale)
+/// over the allowed nodes, Σ a_j v_j; q (R, T, d) already projected, mask (R, T, n) → (R, T, d),
+/// heads not yet mixed.
+torch::Tensor dotProductContext(const torch::Tensor& q, const GlimpseKeys& keys, const torch::Tensor& mask, int heads);
+
+/// The row path of a dot-product glimpse (msa, luong): q = W_q·query, per head softmax of
+/// scale·q·k_j over the allowed rows, context Σ w_j v_j, then W_o when defined. keys, values:
+/// (nodes, d) of the row; queryWeight (d, q); outWeight (d, d) or undefined.
+std::unique_ptr<RowGlimpse> dotProductRowGlimpse(const torch::Tensor& keys, const torch::Tensor& values,
+                                                 const torch::Tensor& queryWeight, const torch::Tensor& outWeight,
+                                                 int heads, float scale);
+
+/// Additive (Bahdanau) scores s_tj = v · tanh(ref_j + q_t): ref (R, n, d), query (R, T, d),
+/// v (d) → (R, T, n). Holds an (R, T, n, d) intermediate: replaying long decodes of large
+/// instances with it needs memory in proportion.
+torch::Tensor additiveScores(const torch::Tensor& ref, const torch::Tensor& query, const torch::Tensor& v);
+/// The same for one query over `rows` rows of ref (rows × d, row-major): out[r] = v·tanh(ref_r + q).
+void additiveRowScores(const float* ref, int rows, int d, const float* q, const float* v, float* out);
+
+/// Softmax over the last dimension where `allowed`, for a row path: w_i = exp(s_i − max)/Σ,
+/// 0 where not allowed. Returns nothing; writes w.
+void maskedSoftmax(const float* scores, const char* allowed, int count, float scale, float* w);
+
+}  // namespace autowpt::neural

@@ -1,0 +1,88 @@
+// luong: single-head multiplicative attention (Luong et al. 2015, "general" score), score
+// s_ij = h_iᵀ W h_j, values the embeddings themselves. Scaled by 1/√d as msa is, so that its
+// softmax starts as soft as msa's at d = 128 (W is learned, so the scale only sets the start).
+
+#include <cmath>
+#include <vector>
+
+#include "neural/policies/attention/Attention.h"
+
+namespace autowpt::neural {
+
+namespace nn = torch::nn;
+
+namespace {
+
+constexpr std::int64_t kQueryBlock = 2048;
+
+class LuongLayerImpl : public EncoderLayerImpl {
+ public:
+  explicit LuongLayerImpl(const ModelConfig& config) : EncoderLayerImpl(config.embeddingDim, config.feedForwardDim) {
+    const int d = config.embeddingDim;
+    score_ = register_module("score", nn::Linear(nn::LinearOptions(d, d).bias(false)));
+    out_ = register_module("out", nn::Linear(d, d));
+  }
+
+ protected:
+  torch::Tensor mix(const torch::Tensor& h, const torch::Tensor& padding, const torch::Tensor& logitScale,
+                    const InstanceBatch&) override {
+    const auto B = h.size(0), n = h.size(1), d = h.size(2);
+    torch::Tensor q = score_(h) * (1.0 / std::sqrt(static_cast<double>(d)));  // (B, n, d): W h_i
+    if (logitScale.defined()) q = q * logitScale.view({B, 1, 1});
+    const torch::Tensor keysT = h.transpose(1, 2), blocked = padding.view({B, 1, n});
+    std::vector<torch::Tensor> parts;  // queries in blocks, as msa
+    for (std::int64_t start = 0; start < n; start += kQueryBlock) {
+      const std::int64_t rows = std::min(kQueryBlock, n - start);
+      torch::Tensor scores = torch::matmul(q.narrow(1, start, rows), keysT);  // (B, rows, n)
+      scores.masked_fill_(blocked, -INFINITY);
+      parts.push_back(torch::matmul(torch::softmax(scores, -1), h));  // (B, rows, d)
+    }
+    return out_(parts.size() == 1 ? parts.front() : torch::cat(parts, 1));
+  }
+
+ private:
+  nn::Linear score_{nullptr}, out_{nullptr};
+};
+
+/// The glimpse: s_j = qᵀ W e_j with q = W_q·query; context Σ a_j e_j.
+class LuongGlimpseImpl : public GlimpseImpl {
+ public:
+  LuongGlimpseImpl(int queryDim, const ModelConfig& config) : esf_(config.esfDecoder) {
+    const int d = config.embeddingDim;
+    query_ = register_module("query", nn::Linear(nn::LinearOptions(queryDim, d).bias(false)));
+    score_ = register_module("score", nn::Linear(nn::LinearOptions(d, d).bias(false)));
+  }
+  GlimpseKeys precompute(const torch::Tensor& nodes, const InstanceBatch& batch) override {
+    GlimpseKeys keys;
+    keys.keys = score_(nodes);  // W e_j, so that qᵀ W e_j = q · keys_j
+    keys.values = nodes;
+    if (esf_) keys.scale = batch.logitScale;
+    return keys;
+  }
+  torch::Tensor forward(const GlimpseKeys& keys, const torch::Tensor& query, const torch::Tensor& mask) override {
+    const auto R = query.size(0), d = keys.values.size(2);
+    torch::Tensor scores = torch::matmul(query_(query), keys.keys.transpose(1, 2)) / std::sqrt(static_cast<double>(d));  // (R, T, n)
+    if (keys.scale.defined()) scores = scores * keys.scale.view({R, 1, 1});
+    scores = scores.masked_fill(mask.logical_not(), -INFINITY);
+    return torch::matmul(torch::softmax(scores, -1), keys.values);  // (R, T, d)
+  }
+  std::unique_ptr<RowGlimpse> row(const GlimpseKeys& keys, std::int64_t b, std::int64_t nodes) override {
+    float scale = 1.0f / std::sqrt(static_cast<float>(keys.values.size(2)));
+    if (keys.scale.defined()) scale *= keys.scale[b].item<float>();
+    return dotProductRowGlimpse(keys.keys[b].narrow(0, 0, nodes).contiguous(), keys.values[b].narrow(0, 0, nodes).contiguous(),
+                                query_->weight.contiguous(), torch::Tensor(), 1, scale);
+  }
+
+ private:
+  bool esf_;
+  nn::Linear query_{nullptr}, score_{nullptr};
+};
+
+}  // namespace
+
+EncoderLayer makeLuongLayer(const ModelConfig& config) { return holderOf<EncoderLayer, LuongLayerImpl>(config); }
+Glimpse makeLuongGlimpse(int queryDim, const ModelConfig& config) {
+  return holderOf<Glimpse, LuongGlimpseImpl>(queryDim, config);
+}
+
+}  // namespace autowpt::neural

@@ -1,0 +1,148 @@
+// msa: multi-head scaled dot-product attention (Vaswani et al. 2017), ATOM's own.
+
+#include <cmath>
+#include <vector>
+
+#include "neural/Blas.h"
+#include "neural/policies/attention/Attention.h"
+
+namespace autowpt::neural {
+
+namespace nn = torch::nn;
+
+namespace {
+
+constexpr std::int64_t kQueryBlock = 2048;
+
+class MsaLayerImpl : public EncoderLayerImpl {
+ public:
+  explicit MsaLayerImpl(const ModelConfig& config)
+      : EncoderLayerImpl(config.embeddingDim, config.feedForwardDim), heads_(config.heads) {
+    const int d = config.embeddingDim;
+    qkv_ = register_module("qkv", nn::Linear(d, 3 * d));
+    out_ = register_module("out", nn::Linear(d, d));
+  }
+
+ protected:
+  torch::Tensor mix(const torch::Tensor& h, const torch::Tensor& padding, const torch::Tensor& logitScale,
+                    const InstanceBatch&) override {
+    const auto B = h.size(0), n = h.size(1), d = h.size(2), dh = d / heads_;
+    // (B, n, 3, H, dh) → three (B, H, n, dh)
+    const torch::Tensor qkv = qkv_(h).view({B, n, 3, heads_, dh}).permute({2, 0, 3, 1, 4});
+    // 1/√dh applied to the queries (n·d values) rather than to the scores (n² values).
+    // ESF multiplies the logits per instance; on the queries too.
+    torch::Tensor q = qkv[0] * (1.0 / std::sqrt(static_cast<double>(dh)));
+    if (logitScale.defined()) q = q * logitScale.view({B, 1, 1, 1});
+    const torch::Tensor k = qkv[1], v = qkv[2];
+    const torch::Tensor keysT = k.transpose(-2, -1), blocked = padding.view({B, 1, 1, n});
+    // Queries in blocks, so the score matrix never holds more than kQueryBlock rows: memory
+    // stays O(N·block) for very large fields (N = 10 000 is 3 GB per head set otherwise).
+    std::vector<torch::Tensor> parts;
+    for (std::int64_t start = 0; start < n; start += kQueryBlock) {
+      const std::int64_t rows = std::min(kQueryBlock, n - start);
+      torch::Tensor scores = torch::matmul(q.narrow(2, start, rows), keysT);  // (B, H, rows, n)
+      scores.masked_fill_(blocked, -INFINITY);
+      parts.push_back(torch::matmul(torch::softmax(scores, -1), v));  // (B, H, rows, dh)
+    }
+    const torch::Tensor attended = parts.size() == 1 ? parts.front() : torch::cat(parts, 2);  // (B, H, n, dh)
+    return out_(attended.transpose(1, 2).reshape({B, n, d}));
+  }
+
+ private:
+  int heads_;
+  nn::Linear qkv_{nullptr}, out_{nullptr};
+};
+
+/// The fast path: per head, scores over the active key rows, softmax, values summed.
+class MsaRowGlimpse : public RowGlimpse {
+ public:
+  MsaRowGlimpse(const torch::Tensor& keys, const torch::Tensor& values, const torch::Tensor& query,
+                const torch::Tensor& out, int heads, float scale)
+      : d_(static_cast<int>(keys.size(1))), heads_(heads), scale_(scale),
+        keys_(keys.data_ptr<float>(), keys.data_ptr<float>() + keys.numel()),
+        values_(values.data_ptr<float>(), values.data_ptr<float>() + values.numel()), query_(query), out_(out),
+        q_(static_cast<std::size_t>(d_)), mixed_(static_cast<std::size_t>(d_)), scores_(keys_.size() / static_cast<std::size_t>(d_)),
+        weights_(scores_.size()) {}
+  void context(const float* input, const char* allowed, int active, float* out) override {
+    blas::matVec(query_.data_ptr<float>(), d_, static_cast<int>(query_.size(1)), static_cast<int>(query_.size(1)), input, q_.data());
+    const int dh = d_ / heads_;
+    float* target = out_.defined() ? mixed_.data() : out;
+    for (int h = 0; h < heads_; ++h) {
+      blas::matVec(keys_.data() + h * dh, active, dh, d_, q_.data() + h * dh, scores_.data());
+      maskedSoftmax(scores_.data(), allowed, active, scale_, weights_.data());
+      blas::matTVec(values_.data() + h * dh, active, dh, d_, weights_.data(), target + h * dh);
+    }
+    if (out_.defined()) blas::matVec(out_.data_ptr<float>(), d_, d_, d_, mixed_.data(), out);
+  }
+  void moveRow(int from, int to) override {
+    for (std::vector<float>* m : {&keys_, &values_})
+      std::copy(m->begin() + from * d_, m->begin() + (from + 1) * d_, m->begin() + to * d_);
+  }
+
+ private:
+  int d_, heads_;
+  float scale_;
+  std::vector<float> keys_, values_;
+  torch::Tensor query_, out_;
+  std::vector<float> q_, mixed_, scores_, weights_;
+};
+
+class MsaGlimpseImpl : public GlimpseImpl {
+ public:
+  MsaGlimpseImpl(int queryDim, const ModelConfig& config) : heads_(config.glimpseHeads), esf_(config.esfDecoder) {
+    const int d = config.embeddingDim;
+    query_ = register_module("query", nn::Linear(nn::LinearOptions(queryDim, d).bias(false)));
+    key_ = register_module("key", nn::Linear(nn::LinearOptions(d, d).bias(false)));
+    value_ = register_module("value", nn::Linear(nn::LinearOptions(d, d).bias(false)));
+    if (heads_ > 1) out_ = register_module("out", nn::Linear(nn::LinearOptions(d, d).bias(false)));
+  }
+  GlimpseKeys precompute(const torch::Tensor& nodes, const InstanceBatch& batch) override {
+    GlimpseKeys keys;
+    keys.keys = key_(nodes);
+    keys.values = value_(nodes);
+    if (esf_) keys.scale = batch.logitScale;
+    return keys;
+  }
+  torch::Tensor forward(const GlimpseKeys& keys, const torch::Tensor& query, const torch::Tensor& mask) override {
+    const torch::Tensor context = dotProductContext(query_(query), keys, mask, heads_);
+    return heads_ > 1 ? out_(context) : context;
+  }
+  std::unique_ptr<RowGlimpse> row(const GlimpseKeys& keys, std::int64_t b, std::int64_t nodes) override {
+    const auto dh = keys.values.size(2) / heads_;
+    float scale = 1.0f / std::sqrt(static_cast<float>(dh));
+    if (keys.scale.defined()) scale *= keys.scale[b].item<float>();
+    return dotProductRowGlimpse(keys.keys[b].narrow(0, 0, nodes).contiguous(), keys.values[b].narrow(0, 0, nodes).contiguous(),
+                                query_->weight.contiguous(), out_ ? out_->weight.contiguous() : torch::Tensor(), heads_, scale);
+  }
+
+ private:
+  int heads_;
+  bool esf_;
+  nn::Linear query_{nullptr}, key_{nullptr}, value_{nullptr}, out_{nullptr};
+};
+
+}  // namespace
+
+torch::Tensor dotProductContext(const torch::Tensor& query, const GlimpseKeys& keys, const torch::Tensor& mask, int heads) {
+  const auto R = query.size(0), T = query.size(1), n = keys.keys.size(1), d = keys.values.size(2), dh = d / heads;
+  const torch::Tensor q = query.view({R, T, heads, dh}).transpose(1, 2);       // (R, H, T, dh)
+  const torch::Tensor k = keys.keys.view({R, n, heads, dh}).transpose(1, 2);   // (R, H, n, dh)
+  const torch::Tensor v = keys.values.view({R, n, heads, dh}).transpose(1, 2);
+  torch::Tensor scores = torch::matmul(q, k.transpose(-2, -1)) / std::sqrt(static_cast<double>(dh));  // (R, H, T, n)
+  if (keys.scale.defined()) scores = scores * keys.scale.view({R, 1, 1, 1});
+  scores = scores.masked_fill(mask.logical_not().unsqueeze(1), -INFINITY);
+  return torch::matmul(torch::softmax(scores, -1), v).transpose(1, 2).reshape({R, T, d});  // (R, T, d)
+}
+
+std::unique_ptr<RowGlimpse> dotProductRowGlimpse(const torch::Tensor& keys, const torch::Tensor& values,
+                                                 const torch::Tensor& queryWeight, const torch::Tensor& outWeight,
+                                                 int heads, float scale) {
+  return std::make_unique<MsaRowGlimpse>(keys, values, queryWeight, outWeight, heads, scale);
+}
+
+EncoderLayer makeMsaLayer(const ModelConfig& config) { return holderOf<EncoderLayer, MsaLayerImpl>(config); }
+Glimpse makeMsaGlimpse(int queryDim, const ModelConfig& config) {
+  return holderOf<Glimpse, MsaGlimpseImpl>(queryDim, config);
+}
+
+}  // namespace autowpt::neural

@@ -1,0 +1,25 @@
+#pragma once
+// The designers' encoders (SPEC §3, §5), one file each: ATOM's graph transformer
+// (GraphTransformer.cpp), the message-passing GNN of gnn and gpn (MessagePassing.cpp) and the
+// pointer network's linear embedding (LinearEmbedding.cpp). All pool the graph embedding the same
+// way (Pooling.cpp), so `pooling` means one thing for every designer.
+
+#include "neural/policies/Holder.h"
+#include "neural/policies/Policy.h"
+
+namespace autowpt::neural {
+
+Encoder makeGraphTransformerEncoder(const ModelConfig& config);
+Encoder makeMessagePassingEncoder(const ModelConfig& config);
+Encoder makeLinearEmbeddingEncoder(const ModelConfig& config);
+
+/// Each node's degree in the communication graph (self loop included), (B·n,) float.
+torch::Tensor nodeDegrees(const InstanceBatch& batch, const torch::TensorOptions& options);
+/// The graph embedding pooled over edges (i, j) of W_G [h_i ; h_j] (mean, sum or max; SPEC §3):
+/// h (B, n, d), degree from nodeDegrees, pool the Linear(2d, d) W_G → (B, d).
+torch::Tensor poolGraph(const torch::Tensor& h, const torch::Tensor& degree, const InstanceBatch& batch, Pooling pooling,
+                        torch::nn::Linear& pool);
+/// Row 0 (the depot) from its own embedding of its position, padding rows zero: h (B, n, d).
+torch::Tensor withDepotRow(const torch::Tensor& h, const torch::Tensor& depotEmbedding, const torch::Tensor& padding);
+
+}  // namespace autowpt::neural

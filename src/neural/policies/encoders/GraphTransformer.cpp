@@ -1,0 +1,48 @@
+// ATOM's encoder (SPEC §3): the graph embedding layer h0_i = W1 X_i + W2 mean_{j ∈ N(i)} X_j
+// (self loop included; the depot its own embedding of its position), L pre-norm attention
+// layers of the model's attention kind, and the graph pooling.
+
+#include "neural/policies/attention/Attention.h"
+#include "neural/policies/encoders/Encoders.h"
+
+namespace autowpt::neural {
+
+namespace nn = torch::nn;
+
+namespace {
+
+class GraphTransformerImpl : public EncoderImpl {
+ public:
+  explicit GraphTransformerImpl(const ModelConfig& config) : config_(config) {
+    const int d = config.embeddingDim, f = config.featureCount();
+    own_ = register_module("own", nn::Linear(f, d));
+    neighbours_ = register_module("neighbours", nn::Linear(nn::LinearOptions(f, d).bias(false)));
+    depot_ = register_module("depot", nn::Linear(2, d));
+    layers_ = register_module("layers", nn::ModuleList());
+    for (int l = 0; l < config.layers; ++l) layers_->push_back(makeEncoderLayer(config).ptr());
+    pool_ = register_module("pool", nn::Linear(2 * d, d));
+  }
+
+  Encoding forward(const InstanceBatch& batch) override {
+    const auto B = batch.batchSize, n = batch.nodes, d = static_cast<std::int64_t>(config_.embeddingDim);
+    const torch::Tensor x = batch.iotdFeatures.reshape({B * n, -1});  // (B·n, F)
+    const torch::Tensor degree = nodeDegrees(batch, x.options());
+    const torch::Tensor sum = torch::zeros_like(x).index_add_(0, batch.edgeTarget, x.index_select(0, batch.edgeSource));
+    const torch::Tensor mean = sum / degree.clamp_min(1.0).unsqueeze(1);
+    torch::Tensor h = withDepotRow((own_(x) + neighbours_(mean)).view({B, n, d}), depot_(batch.depotFeatures), batch.padding);
+    for (const auto& layer : *layers_) h = layer->as<EncoderLayerImpl>()->forward(h, batch.padding, batch.logitScale, batch);
+    h = h.masked_fill(batch.padding.unsqueeze(2), 0.0);
+    return {h, poolGraph(h, degree, batch, config_.pooling, pool_)};
+  }
+
+ private:
+  ModelConfig config_;
+  nn::Linear own_{nullptr}, neighbours_{nullptr}, depot_{nullptr}, pool_{nullptr};
+  nn::ModuleList layers_;
+};
+
+}  // namespace
+
+Encoder makeGraphTransformerEncoder(const ModelConfig& config) { return holderOf<Encoder, GraphTransformerImpl>(config); }
+
+}  // namespace autowpt::neural

@@ -1,0 +1,35 @@
+// The pointer network's encoder (SPEC §5, Nazari et al. 2018): each node embedded on its own,
+// e_i = W X_i (the depot its own embedding of its position), no attention, no graph; the graph
+// embedding is pooled as every designer's is (the critics use it).
+
+#include "neural/policies/encoders/Encoders.h"
+
+namespace autowpt::neural {
+
+namespace nn = torch::nn;
+
+namespace {
+
+class LinearEmbeddingImpl : public EncoderImpl {
+ public:
+  explicit LinearEmbeddingImpl(const ModelConfig& config) : config_(config) {
+    const int d = config.embeddingDim;
+    input_ = register_module("input", nn::Linear(config.featureCount(), d));
+    depot_ = register_module("depot", nn::Linear(2, d));
+    pool_ = register_module("pool", nn::Linear(2 * d, d));
+  }
+  Encoding forward(const InstanceBatch& batch) override {
+    const torch::Tensor h = withDepotRow(input_(batch.iotdFeatures), depot_(batch.depotFeatures), batch.padding);
+    return {h, poolGraph(h, nodeDegrees(batch, h.options()), batch, config_.pooling, pool_)};
+  }
+
+ private:
+  ModelConfig config_;
+  nn::Linear input_{nullptr}, depot_{nullptr}, pool_{nullptr};
+};
+
+}  // namespace
+
+Encoder makeLinearEmbeddingEncoder(const ModelConfig& config) { return holderOf<Encoder, LinearEmbeddingImpl>(config); }
+
+}  // namespace autowpt::neural
