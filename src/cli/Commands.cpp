@@ -9,14 +9,13 @@
 
 #include "cli/NeuralLoader.h"
 #include "generate/Generator.h"
-#include "heuristics/SolverRegistry.h"
+#include "planning/Pipeline.h"
 #include "io/FileText.h"
 #include "io/GeoJson.h"
 #include "io/PlanJson.h"
 #include "io/ScenarioJson.h"
 #include "io/ScenarioLoader.h"
 #include "render/MapRenderer.h"
-#include "search/Improver.h"
 #include "system/InputError.h"
 #include "system/Verifier.h"
 
@@ -44,22 +43,12 @@ std::string defaultModelPath() {
   return path;
 }
 
-Plan planNeural(const ProblemData& problem, const PlanArgs& args) {
-  neural::AtomPlanOptions options;
-  options.modelPath = args.model.empty() ? defaultModelPath() : args.model;
-  options.decode = args.decode;
-  options.device = args.device;
-  options.threads = args.threads;
-  options.seed = args.seed;
-  return neuralApi().planWithAtom(problem, options);
-}
-
 }  // namespace
 
 int runModelInit(const ModelInitArgs& args) {
   io::checkOutputPath(args.output, "-o");
-  neuralApi().writeInitialModel(args.config, args.seed, args.output);
-  std::cout << fmt::format("{}: untrained ATOM model written\n", args.output);
+  const std::string designer = neuralApi().writeInitialModel(args.config, args.seed, args.output);
+  std::cout << fmt::format("{}: untrained {} model written\n", args.output, designer);
   return 0;
 }
 
@@ -120,12 +109,23 @@ int runEnergy(const EnergyArgs& args) {
 }
 
 int runPlan(const PlanArgs& args) {
-  if (args.solver != "atom" && !heuristics::isClassicalSolver(args.solver)) {
-    std::vector<std::string> known = heuristics::classicalSolverNames();
-#ifdef AUTOWPT_HAVE_TORCH
-    known.insert(known.begin(), "atom");
-#endif
-    throw InputError("--solver", "", args.solver, fmt::format("is not a known solver (known: {})", fmt::join(known, ", ")));
+  installNeuralBackend();
+  planning::PlanRequest request;
+  request.solver = args.solver;
+  request.options.seed = args.seed;
+  request.options.model = args.model;
+  request.options.decode = args.decode;
+  request.options.device = args.device;
+  request.options.threads = args.threads;
+  request.improveSeconds = args.improveSeconds;
+  request.improveIterations = args.improveIterations;
+  // The solver and its options are checked before anything loads or plans.
+  planning::checkSolveOptions(args.solver, request.options, args.neuralOptionsGiven);
+  if (planning::isNeuralSolver(args.solver) && request.options.model.empty()) {
+    if (args.solver != "atom")
+      throw InputError("--model", "", "", fmt::format("is required with --solver {}: autowpt ships a trained atom model only "
+                                                      "(train one with `autowpt train`)", args.solver));
+    request.options.model = defaultModelPath();
   }
   // Every output is checked before any planning, so a bad path costs nothing.
   const std::string output = outputOrStdout(args.output);
@@ -139,28 +139,8 @@ int runPlan(const PlanArgs& args) {
   if (!args.geojson.empty() && !scenario.isGeodetic())
     throw InputError("--geojson", "", args.geojson, "needs a scenario with lat/lon positions");
   const ProblemData problem(scenario);
-  heuristics::SolveOptions options;
-  options.seed = args.seed;
-  Plan plan = args.solver == "atom" ? planNeural(problem, args) : heuristics::solveClassical(args.solver, problem, options);
-  if (args.improveSeconds || args.improveIterations) {
-    search::ImproveOptions improve;
-    improve.timeLimitSeconds = args.improveSeconds.value_or(0.0);
-    if (args.improveIterations) improve.maxIterations = *args.improveIterations;
-    improve.seed = args.seed;
-    const double solverMs = plan.computeMs;
-    search::ImproveStats stats;
-    Plan improved = search::improvePlan(problem, plan, improve, &stats);
-    improved.solver = plan.solver + "+improve";
-    improved.model = plan.model;
-    improved.computeMs = solverMs + stats.seconds * 1000.0;
-    plan = std::move(improved);
-  }
-
-  // Nothing leaves autowpt without passing the independent verifier.
-  const Verification verification = verifyPlan(scenario, plan);
-  if (!verification.ok())
-    throw std::logic_error(fmt::format("solver {} produced a plan the verifier rejects: {}", args.solver,
-                                       verification.violations.front()));
+  // solve → improve → verify, in the library.
+  const Plan plan = planning::planProblem(problem, request);
   const PlanReport report = evaluatePlan(problem, plan);
 
   // All outputs are made in memory first and then written together: all or nothing.

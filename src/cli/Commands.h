@@ -40,8 +40,9 @@ struct PlanArgs {
   /// the first local optimum). Absent: no improvement.
   std::optional<double> improveSeconds;
   std::optional<std::size_t> improveIterations;  ///< deterministic perturbation budget
-  // Neural solvers (--solver atom).
-  std::string model;  ///< empty: $AUTOWPT_MODEL, else the shipped models/atom-paper.pt
+  // Neural solvers (--solver atom, pn, gnn, gpn).
+  std::string model;  ///< empty: for atom $AUTOWPT_MODEL, else the shipped models/atom-paper.pt
+  bool neuralOptionsGiven = false;  ///< --model, --decode or --device on the command line
   std::string decode = "greedy";
   std::string device = "cpu";
   int threads = 0;

@@ -38,4 +38,12 @@ const neural::NeuralApi& neuralApi() {
 #endif
 }
 
+void installNeuralBackend() {
+#ifdef AUTOWPT_HAVE_TORCH
+  planning::setNeuralBackend([](const std::string& solver, const ProblemData& problem, const planning::SolveOptions& options) {
+    return neuralApi().planWithModel(solver, problem, options);
+  });
+#endif
+}
+
 }  // namespace autowpt::cli

@@ -11,6 +11,10 @@ namespace autowpt::cli {
 /// cannot be loaded.
 const neural::NeuralApi& neuralApi();
 
+/// Makes the neural solvers (atom, pn, gnn, gpn) known to planning::solve, backed by the
+/// plugin, which loads only when one of them plans. Does nothing in a build without them.
+void installNeuralBackend();
+
 /// The folder of the running executable (symlinks resolved).
 std::filesystem::path executableDirectory();
 

@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
   PlanArgs plan;
   auto* pl = app.add_subcommand("plan", "Plan the UAV missions of a scenario");
   pl->add_option("scenario", plan.scenario, "Scenario file (.json, .geojson or .vrp)")->required();
-  pl->add_option("--solver", plan.solver, "Planner")->capture_default_str();
+  pl->add_option("--solver", plan.solver, "Planner: atom, pn, gnn, gpn (neural, with --model), nearest or savings")->capture_default_str();
   pl->add_option("--seed", plan.seed, "Random seed")->capture_default_str();
   pl->add_option("-o,--output", plan.output, "Plan file to write (default: stdout)");
   pl->add_option("--map", plan.map, "Draw the plan to FILE.svg or FILE.png");
@@ -52,9 +52,9 @@ int main(int argc, char** argv) {
                                  "searching for that long")
                       ->expected(0, 1)
                       ->check(CLI::Range(0.0, 86400.0));
-  pl->add_option("--model", plan.model, "ATOM model file (--solver atom; default: $AUTOWPT_MODEL, else the shipped models/atom-paper.pt)");
-  pl->add_option("--decode", plan.decode, "greedy, sample:K, aug, aug:K or multistart:K, then optionally +multistart:K and +reencode (--solver atom)")->capture_default_str();
-  pl->add_option("--device", plan.device, "cpu or cuda (--solver atom)")->capture_default_str();
+  pl->add_option("--model", plan.model, "Model file of the neural solver (its designer must match --solver; atom's default: $AUTOWPT_MODEL, else the shipped models/atom-paper.pt)");
+  pl->add_option("--decode", plan.decode, "greedy, sample:K, aug, aug:K or multistart:K, then optionally +multistart:K, +reencode and +resolve:T (neural solvers)")->capture_default_str();
+  pl->add_option("--device", plan.device, "cpu or cuda (neural solvers)")->capture_default_str();
   pl->add_option("--threads", plan.threads, "Compute threads for LibTorch (0: its default)")->check(CLI::Range(0, 256));
   // Read signed and range-checked: a size_t option would take -1 as 2^64 − 1.
   long long improveIterations = 0;
@@ -134,11 +134,8 @@ int main(int argc, char** argv) {
         plan.improveSeconds = improveSeconds;
       }
       if (iterations->count() > 0) plan.improveIterations = static_cast<std::size_t>(improveIterations);
-      // Options of the neural planner mean nothing to a classical one: say so rather than ignore them.
-      if (plan.solver != "atom")
-        for (const char* option : {"--decode", "--model", "--device"})
-          if (pl->get_option(option)->count() > 0)
-            throw autowpt::InputError(option, "", "", fmt::format("applies to --solver atom only, not to --solver {}", plan.solver));
+      // Options of the neural planners mean nothing to a classical one: runPlan says so rather than ignore them.
+      for (const char* option : {"--decode", "--model", "--device"}) plan.neuralOptionsGiven = plan.neuralOptionsGiven || pl->get_option(option)->count() > 0;
       return runPlan(plan);
     }
     if (ve->parsed()) return runVerify(verify);

@@ -24,6 +24,9 @@ add_library(autowpt_core
   search/LocalSearch.cpp
   search/Improver.cpp
   heuristics/SolverRegistry.cpp
+  planning/DecodeOptions.cpp
+  planning/Solvers.cpp
+  planning/Pipeline.cpp
   render/MapRenderer.cpp
   render/LineChart.cpp
 )

@@ -32,27 +32,31 @@ torch::Device deviceFor(const std::string& name) {
 }
 }  // namespace
 
-Plan planWithAtom(const ProblemData& problem, const AtomPlanOptions& options) {
+Plan planWithModel(const std::string& solver, const ProblemData& problem, const planning::SolveOptions& options) {
   keepFreedMemoryWarm();
-  const DecodeOptions decode = parseDecode(options.decode);
+  DecodeOptions decode = parseDecode(options.decode);
   const torch::Device device = deviceFor(options.device);
   if (options.threads > 0) torch::set_num_threads(options.threads);
-  Policy model = loadModel(options.modelPath, device);
-  DecodeOptions seeded = decode;
-  seeded.seed = options.seed;
+  Policy model = loadModel(options.model, device);
+  const std::string designer = designerName(model->config().designer);
+  if (designer != solver)
+    throw InputError("--model", "", options.model,
+                     fmt::format("is a {} model: --solver {} needs a {} model (or pass --solver {})", designer, solver, solver, designer));
+  decode.seed = options.seed;
   const auto start = std::chrono::steady_clock::now();
-  Plan plan = decodeBest(model, problem, seeded, device);
+  Plan plan = decodeBest(model, problem, decode, device);
   plan.computeMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  plan.solver = "atom";
-  plan.model = options.modelPath;
+  plan.solver = solver;
+  plan.model = options.model;
   return plan;
 }
 
-void writeInitialModel(const std::string& configPath, std::uint64_t seed, const std::string& output) {
+std::string writeInitialModel(const std::string& configPath, std::uint64_t seed, const std::string& output) {
   const ModelConfig config = configPath.empty() ? ModelConfig{} : readModelConfig(io::readTextFile(configPath), configPath);
   torch::manual_seed(seed);
   Policy model = makePolicy(config);
   saveModel(model, output);
+  return designerName(config.designer);
 }
 
 void reconfigureModelFile(const std::string& input, const std::vector<std::string>& assignments, const std::string& output) {

@@ -6,23 +6,20 @@
 #include <string>
 #include <vector>
 
+#include "planning/Solvers.h"
 #include "system/Plan.h"
 
 namespace autowpt::neural {
 
-struct AtomPlanOptions {
-  std::string modelPath;
-  std::string decode = "greedy";  ///< greedy | sample:K | aug | aug:K
-  std::string device = "cpu";     ///< cpu | cuda
-  int threads = 0;                ///< 0: LibTorch's default
-  std::uint64_t seed = 1;
-};
+/// Plans with the model file options.model, whose designer must be `solver` (atom, pn, gnn or
+/// gpn; a one-line InputError naming both otherwise). Throws InputError for a bad model file or
+/// option. The neural backend of planning::solve.
+Plan planWithModel(const std::string& solver, const ProblemData& problem, const planning::SolveOptions& options);
 
-/// Plans with an ATOM model file. Throws InputError for a bad model file or option.
-Plan planWithAtom(const ProblemData& problem, const AtomPlanOptions& options);
-
-/// Writes a randomly initialised model (config from `configPath`, or the SPEC §3 defaults).
-void writeInitialModel(const std::string& configPath, std::uint64_t seed, const std::string& output);
+/// Writes a randomly initialised model (config from `configPath`, or the SPEC §3 defaults: ATOM;
+/// the config's `designer` and `attention` pick any other).
+/// Returns the designer's name.
+std::string writeInitialModel(const std::string& configPath, std::uint64_t seed, const std::string& output);
 
 /// `autowpt model average`: the element-wise mean of the weights of models with one config (a
 /// "model soup": runs fine-tuned from one ancestor usually average to a model better than each).
@@ -66,8 +63,8 @@ void evaluateModelFile(const EvalOptions& options);
 void reconfigureModelFile(const std::string& input, const std::vector<std::string>& assignments, const std::string& output);
 
 struct NeuralApi {
-  Plan (*planWithAtom)(const ProblemData&, const AtomPlanOptions&);
-  void (*writeInitialModel)(const std::string&, std::uint64_t, const std::string&);
+  Plan (*planWithModel)(const std::string&, const ProblemData&, const planning::SolveOptions&);
+  std::string (*writeInitialModel)(const std::string&, std::uint64_t, const std::string&);
   void (*trainModel)(const TrainOptions&);
   void (*evaluateModelFile)(const EvalOptions&);
   void (*averageModelFiles)(const std::vector<std::string>&, const std::string&);
@@ -78,7 +75,3 @@ struct NeuralApi {
 
 /// The plugin's one entry point.
 extern "C" const autowpt::neural::NeuralApi* autowpt_neural_api();
-
-namespace autowpt::neural {
-
-}  // namespace autowpt::neural

@@ -1,5 +1,6 @@
 // The LSTM pointer decoder of pn and gpn (SPEC §5; Bello et al. 2016, Nazari et al. 2018): at
-// each step an LSTM (hidden `lstm_hidden`, zero initial state) is fed the embedding of the node
+// each step an LSTM (hidden `lstm_hidden`; initial state h_0 = tanh(W_0 h_G) from the pooled
+// graph embedding, c_0 = 0, so the decoder starts knowing the instance) is fed the embedding of the node
 // the UAV is at and [C_t/C_max ; E_t/E_max]; its output h_t queries the glimpse (additive by
 // default, or the attention kind named), and the glimpse's context g_t the additive pointer
 // u_j = C·tanh(v·tanh(W_ref e_j + W_q g_t)) (+ w·b_j with a local term), masked −inf.
@@ -30,11 +31,11 @@ class PointerRowScorer : public RowScorer {
  public:
   PointerRowScorer(std::unique_ptr<RowGlimpse> glimpse, const torch::Tensor& nodes, const torch::Tensor& pointerRef,
                    const torch::Tensor& wih, const torch::Tensor& whh, const torch::Tensor& bias, const torch::Tensor& wq,
-                   const torch::Tensor& v, double clip)
+                   const torch::Tensor& v, const torch::Tensor& hidden, double clip)
       : glimpse_(std::move(glimpse)), d_(static_cast<int>(nodes.size(1))), hiddenSize_(static_cast<int>(whh.size(1))), nodes_(nodes),
         ref_(pointerRef.data_ptr<float>(), pointerRef.data_ptr<float>() + pointerRef.numel()), wih_(wih), whh_(whh), bias_(bias), wq_(wq),
         v_(v), clip_(static_cast<float>(clip)), input_(static_cast<std::size_t>(d_ + 2)), gates_(static_cast<std::size_t>(4 * hiddenSize_)),
-        hidden_(static_cast<std::size_t>(hiddenSize_), 0.0f), cell_(static_cast<std::size_t>(hiddenSize_), 0.0f),
+        hidden_(hidden.data_ptr<float>(), hidden.data_ptr<float>() + hiddenSize_), cell_(static_cast<std::size_t>(hiddenSize_), 0.0f),
         context_(static_cast<std::size_t>(d_)), query_(static_cast<std::size_t>(d_)) {}
 
   void score(std::int64_t current, double storage, double battery, const char* allowed, int active, float* logits) override {
@@ -83,6 +84,7 @@ class PointerDecoderImpl : public DecoderImpl {
     lstmHidden_ = register_parameter("lstm_weight_hh", uniform({4 * H, H}));
     lstmBiasInput_ = register_parameter("lstm_bias_ih", uniform({4 * H}));
     lstmBiasHidden_ = register_parameter("lstm_bias_hh", uniform({4 * H}));
+    lstmStart_ = register_module("lstm_start", nn::Linear(d, H));
     glimpse_ = register_module("glimpse", makeGlimpse(config.attention, H, config));
     pointerRef_ = register_module("pointer_ref", nn::Linear(d, d));
     pointerQuery_ = register_module("pointer_query", nn::Linear(nn::LinearOptions(d, d).bias(false)));
@@ -97,8 +99,7 @@ class PointerDecoderImpl : public DecoderImpl {
     context->glimpse = glimpse_->precompute(encoding.nodes, batch).perRow(K);
     context->pointerRef = perRow(pointerRef_(encoding.nodes));
     context->nodes = perRow(encoding.nodes);
-    const auto R = context->nodes.size(0);
-    context->hidden = torch::zeros({R, config_.lstmHidden}, encoding.nodes.options());
+    context->hidden = torch::tanh(lstmStart_(perRow(encoding.graph)));  // (R, H)
     context->cell = torch::zeros_like(context->hidden);
     return context;
   }
@@ -142,7 +143,8 @@ class PointerDecoderImpl : public DecoderImpl {
     auto rows = [&](const torch::Tensor& t) { return t[b].narrow(0, 0, n).contiguous(); };
     return std::make_unique<PointerRowScorer>(std::move(glimpse), rows(c.nodes), rows(c.pointerRef), lstmInput_.contiguous(),
                                               lstmHidden_.contiguous(), (lstmBiasInput_ + lstmBiasHidden_).contiguous(),
-                                              pointerQuery_->weight.contiguous(), pointerV_.contiguous(), config_.tanhClip);
+                                              pointerQuery_->weight.contiguous(), pointerV_.contiguous(),
+                                              c.hidden[b].contiguous(), config_.tanhClip);
   }
 
  private:
@@ -159,6 +161,7 @@ class PointerDecoderImpl : public DecoderImpl {
 
   ModelConfig config_;
   torch::Tensor lstmInput_, lstmHidden_, lstmBiasInput_, lstmBiasHidden_;
+  nn::Linear lstmStart_{nullptr};
   Glimpse glimpse_{nullptr};
   nn::Linear pointerRef_{nullptr}, pointerQuery_{nullptr};
   torch::Tensor pointerV_;

@@ -1,0 +1,33 @@
+#pragma once
+// How a neural planner decodes (SPEC §3, `--decode`): torch-free, so the command line checks a
+// --decode before it loads the neural part.
+
+#include <cstdint>
+#include <string>
+
+namespace autowpt::planning {
+
+struct DecodeOptions {
+  bool augment = false;  ///< decode all 8 symmetric transforms of the instance
+  int samples = 0;       ///< 0: greedy; K: sample K plans (per transform)
+  /// Each view's greedy plan is also decoded route by route (decodeRouteByRoute) and joins the
+  /// candidates.
+  bool reencode = false;
+  /// K > 0: per view, K greedy plans each forced to start at another IoTD (the K the policy
+  /// rates highest at the first step, so its own greedy plan is one of them).
+  int multistart = 0;
+  /// Neural improvement after the plan is built (+resolve:T or +resolve:Xs): T times (or for X
+  /// seconds) a random route and the routes whose centroids lie nearest it (about 100 IoTDs
+  /// together) are planned again as an instance of their own with the same decode, kept only
+  /// when their energy drops.
+  int resolveIterations = 0;
+  double resolveSeconds = 0.0;
+  std::uint64_t seed = 1;
+};
+
+/// "greedy", "sample:K", "aug", "aug:K" or "multistart:K", then optionally "+multistart:K"
+/// (after sample/aug), "+reencode" and "+resolve:T" or "+resolve:Xs", in this order (e.g.
+/// "aug+multistart:16+reencode", "aug+resolve:30"); throws InputError naming --decode otherwise.
+DecodeOptions parseDecode(const std::string& text);
+
+}  // namespace autowpt::planning

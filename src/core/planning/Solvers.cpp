@@ -1,0 +1,58 @@
+#include "planning/Solvers.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+
+#include "heuristics/SolverRegistry.h"
+#include "system/InputError.h"
+
+namespace autowpt::planning {
+
+namespace {
+NeuralBackend& backend() {
+  static NeuralBackend instance;
+  return instance;
+}
+}  // namespace
+
+std::vector<std::string> neuralSolverNames() { return {"atom", "pn", "gnn", "gpn"}; }
+
+std::vector<std::string> solverNames() {
+  std::vector<std::string> names = hasNeuralBackend() ? neuralSolverNames() : std::vector<std::string>{};
+  for (const std::string& name : heuristics::classicalSolverNames()) names.push_back(name);
+  return names;
+}
+
+bool isNeuralSolver(const std::string& name) {
+  const auto names = neuralSolverNames();
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+bool isKnownSolver(const std::string& name) { return heuristics::isClassicalSolver(name) || (hasNeuralBackend() && isNeuralSolver(name)); }
+
+void setNeuralBackend(NeuralBackend b) { backend() = std::move(b); }
+bool hasNeuralBackend() { return static_cast<bool>(backend()); }
+
+void checkSolveOptions(const std::string& solver, const SolveOptions& options, bool neuralOptionsGiven) {
+  if (!isKnownSolver(solver))
+    throw InputError("--solver", "", solver, fmt::format("is not a known solver (known: {})", fmt::join(solverNames(), ", ")));
+  if (isNeuralSolver(solver)) {
+    parseDecode(options.decode);  // throws naming --decode
+    if (options.device != "cpu" && options.device != "cuda") throw InputError("--device", "", options.device, "must be cpu or cuda");
+  } else if (neuralOptionsGiven) {
+    throw InputError("--solver", "", solver, "is classical: --decode, --model and --device apply to the neural solvers only");
+  }
+}
+
+Plan solve(const std::string& solver, const ProblemData& problem, const SolveOptions& options) {
+  if (isNeuralSolver(solver)) {
+    if (!hasNeuralBackend()) throw InputError("--solver", "", solver, "needs the neural part, which this build does not have");
+    return backend()(solver, problem, options);
+  }
+  heuristics::SolveOptions classical;
+  classical.seed = options.seed;
+  return heuristics::solveClassical(solver, problem, classical);
+}
+
+}  // namespace autowpt::planning

@@ -1,0 +1,45 @@
+#pragma once
+// One solver registry for classical and neural planners (`plan --solver NAME`): nearest and
+// savings are built in; atom, pn, gnn and gpn (the neural designers, SPEC §5) run through a
+// neural backend that whoever can load the neural part installs (the CLI's plugin loader), so
+// this library stays torch-free.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "planning/DecodeOptions.h"
+#include "system/Plan.h"
+
+namespace autowpt::planning {
+
+struct SolveOptions {
+  std::uint64_t seed = 1;
+  // Neural solvers only.
+  std::string model;              ///< model file; its designer must be the solver's name
+  std::string decode = "greedy";  ///< the --decode text (parseDecode)
+  std::string device = "cpu";
+  int threads = 0;                ///< 0: LibTorch's default
+};
+
+/// A neural backend: plans with `solver` (a neural designer's name) and options.model.
+using NeuralBackend = std::function<Plan(const std::string& solver, const ProblemData&, const SolveOptions&)>;
+
+std::vector<std::string> neuralSolverNames();  ///< atom, pn, gnn, gpn
+std::vector<std::string> solverNames();        ///< the neural ones (when a backend is installed), then the classical ones
+bool isNeuralSolver(const std::string& name);
+bool isKnownSolver(const std::string& name);
+
+void setNeuralBackend(NeuralBackend backend);
+bool hasNeuralBackend();
+
+/// Checks a solver name and its options before any planning (and before the neural part
+/// loads): InputError for an unknown solver (listing the known ones), a bad --decode, or
+/// neural-only options given to a classical solver.
+void checkSolveOptions(const std::string& solver, const SolveOptions& options, bool neuralOptionsGiven);
+
+/// Runs the named solver; Plan::computeMs is its wall time.
+Plan solve(const std::string& solver, const ProblemData& problem, const SolveOptions& options);
+
+}  // namespace autowpt::planning
