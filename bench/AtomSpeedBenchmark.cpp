@@ -1,9 +1,10 @@
 // ATOM planning speed and memory (issue: ATOM, item 8).
 //
-//   bench_atom_speed [--runs R] [--threads T] [--model FILE]
+//   bench_atom_speed [--runs R] [--threads T] [--model FILE] [--designers atom,pn,gnn,gpn]
 //
 // Random weights, d = 128, L = 3, 8 heads, FF 512. Greedy batch 1 for N = 100, 500, 1000, 2000;
-// sampling 128 for N = 500; batched greedy throughput for N = 100 at batch 64; peak memory.
+// sampling 128 for N = 500; batched greedy throughput for N = 100 at batch 64; then greedy
+// N = 100 and 500 for each designer (its default attention, random weights); peak memory.
 // Medians of R runs after one warm-up.
 
 #include <sys/resource.h>
@@ -54,10 +55,12 @@ int main(int argc, char** argv) {
   std::string modelPath;
   int runs = 5, threads = 1;
   std::vector<std::size_t> sizes = {100, 500, 1000, 2000};
+  std::string designers = "atom,pn,gnn,gpn";
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--runs")) runs = std::stoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--threads")) threads = std::stoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--model")) modelPath = argv[i + 1];
+    if (!std::strcmp(argv[i], "--designers")) designers = argv[i + 1];
   }
   torch::set_num_threads(threads);
   keepFreedMemoryWarm();
@@ -106,6 +109,28 @@ int main(int argc, char** argv) {
       if (r > 0) ms.push_back(t);
     }
     fmt::print("{:<34} {:>12.1f}   ({:.0f} instances/s)\n", "greedy N=100 batch 64", median(ms), 64000.0 / median(ms));
+  }
+  // One row per designer and size: the same decode through the one policy interface.
+  for (std::size_t start = 0; start < designers.size();) {
+    const std::size_t comma = std::min(designers.find(',', start), designers.size());
+    ModelConfig config;
+    config.designer = designerByName(designers.substr(start, comma - start), "--designers", "");
+    if (config.pointerDecoder()) config.attention = Attention::Additive;
+    start = comma + 1;
+    torch::manual_seed(1);
+    Policy policy = makePolicy(config);
+    policy->eval();
+    for (std::size_t n : {std::size_t{100}, std::size_t{500}}) {
+      const Scenario s = paper(n, 1);
+      const ProblemData p(s);
+      std::vector<double> ms;
+      for (int r = 0; r <= runs; ++r) {
+        const double t = timeMs([&] { decodeBest(policy, p, parseDecode("greedy"), torch::kCPU); });
+        if (r > 0) ms.push_back(t);
+      }
+      fmt::print("{:<34} {:>12.1f}\n", fmt::format("greedy N={} {} ({})", n, designerName(config.designer), attentionName(config.attention)),
+                 median(ms));
+    }
   }
   fmt::print("peak resident memory: {:.0f} MB\n", peakRssMb());
   return 0;

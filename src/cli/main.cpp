@@ -70,7 +70,7 @@ int main(int argc, char** argv) {
   ModelInitArgs modelInit;
   auto* model = app.add_subcommand("model", "Model files");
   model->require_subcommand(1);
-  auto* init = model->add_subcommand("init", "Write a randomly initialised ATOM model");
+  auto* init = model->add_subcommand("init", "Write a randomly initialised model (atom, or the designer of --config)");
   init->add_option("--config", modelInit.config, "Model config JSON (default: SPEC §3)");
   init->add_option("--seed", modelInit.seed, "Random seed")->capture_default_str();
   init->add_option("-o,--output", modelInit.output, "Model file to write")->required();
@@ -89,7 +89,7 @@ int main(int argc, char** argv) {
   set->add_option("-o,--output", modelSet.output, "Model file to write")->required();
 
   autowpt::neural::TrainOptions train;
-  auto* tr = app.add_subcommand("train", "Train an ATOM model (SPEC §4)");
+  auto* tr = app.add_subcommand("train", "Train a model of any designer (SPEC §4)");
   tr->add_option("--config", train.configPath, "Training config JSON (configs/)");
   tr->add_option("--out", train.outDir, "Output folder: checkpoint.pt, best.pt, model.pt, log.csv")->required();
   tr->add_flag("--resume", train.resume, "Continue from OUT/checkpoint.pt");
@@ -109,7 +109,7 @@ int main(int argc, char** argv) {
   ev->add_option("--decode", eval.decode, "greedy, sample:K, aug, aug:K or multistart:K, then optionally +multistart:K and +reencode")->capture_default_str();
   ev->add_option("--device", eval.device, "cpu or cuda")->capture_default_str();
   ev->add_option("--threads", eval.threads, "Compute threads")->check(CLI::Range(0, 256));
-  ev->add_flag("--compare", eval.compare, "Also plan the same instances with nearest and savings, and give ATOM's gap to each");
+  ev->add_flag("--compare", eval.compare, "Also plan the same instances with nearest and savings, and give the model's gap to each");
 
   try {
     app.parse(argc, argv);

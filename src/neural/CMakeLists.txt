@@ -11,6 +11,7 @@ add_library(autowpt_neural
   policies/attention/Luong.cpp
   policies/attention/Area.cpp
   policies/attention/Additive.cpp
+  policies/attention/AdditiveRow.cpp
   policies/encoders/Pooling.cpp
   policies/encoders/GraphTransformer.cpp
   policies/encoders/MessagePassing.cpp
@@ -32,6 +33,10 @@ target_include_directories(autowpt_neural PUBLIC ${PROJECT_SOURCE_DIR}/src)
 find_library(AUTOWPT_BLAS_LIBRARY NAMES blas REQUIRED)
 target_link_libraries(autowpt_neural PUBLIC autowpt_core ${TORCH_LIBRARIES} ${AUTOWPT_BLAS_LIBRARY} PRIVATE autowpt_warnings)
 target_precompile_headers(autowpt_neural PRIVATE <torch/torch.h>)
+# The additive kernel's vectorised tanhf (AdditiveRow.cpp): fast-math for that file alone, which
+# includes no LibTorch header and so skips the precompiled one.
+set_source_files_properties(policies/attention/AdditiveRow.cpp PROPERTIES
+  SKIP_PRECOMPILE_HEADERS ON COMPILE_OPTIONS "-ffast-math;-fopenmp-simd")
 set_target_properties(autowpt_neural PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # The CLI loads this at run time, only for commands that need the neural part.

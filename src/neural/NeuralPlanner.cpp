@@ -176,6 +176,7 @@ void evaluateModelFile(const EvalOptions& options) {
   Policy model = loadModel(options.modelPath, device);
   const EvaluationSummary s = evaluateModel(model, options.preset, options.n, options.instances, options.seed,
                                             parseDecode(options.decode), device);
+  const std::string designer = designerName(model->config().designer);
   std::cout << fmt::format("{} instance{} of {} N={} ({}): min {:.1f} J, mean {:.1f} J, std {:.1f} J, {:.2f} UAVs, {:.1f} ms per instance\n",
                            s.instances, s.instances == 1 ? "" : "s", options.preset, options.n, options.decode, s.minEnergyJ,
                            s.meanEnergyJ, s.stdEnergyJ, s.meanUavs, s.meanMs);
@@ -196,8 +197,8 @@ void evaluateModelFile(const EvalOptions& options) {
       uavs += report.uavCount;
     }
     const double count = options.instances, mean = energy / count;
-    std::cout << fmt::format("  {} on the same instances: mean {:.1f} J, {:.2f} UAVs, {:.1f} ms per instance; ATOM is {:+.2f} % against it\n",
-                             solver, mean, uavs / count, ms / count, 100.0 * (s.meanEnergyJ / mean - 1.0));
+    std::cout << fmt::format("  {} on the same instances: mean {:.1f} J, {:.2f} UAVs, {:.1f} ms per instance; {} is {:+.2f} % against it\n",
+                             solver, mean, uavs / count, ms / count, designer, 100.0 * (s.meanEnergyJ / mean - 1.0));
   }
 }
 

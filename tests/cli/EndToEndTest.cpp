@@ -181,6 +181,35 @@ TEST(EndToEndAtom, InitialisedModelPlansVerifiedPlans) {
   }
 }
 
+TEST(EndToEndDesigners, EveryDesignerInitsPlansAndVerifiesFromTheCommandLine) {
+  const ScratchDir dir;
+  const std::string scenarioFile = dir.file("s.json");
+  ASSERT_EQ(runCli({"generate", "--n", "25", "--seed", "4", "-o", scenarioFile}).exitCode, 0);
+  for (const std::string designer : {"atom", "pn", "gnn", "gpn"}) {
+    std::ofstream(dir.file(designer + ".json")) << R"({"designer": ")" << designer << R"(", "embedding_dim": 16, "heads": 2, "ff_dim": 32, "lstm_hidden": 16})";
+    const std::string model = dir.file(designer + ".pt"), planFile = dir.file(designer + "-plan.json");
+    const CliResult init = runCli({"model", "init", "--config", dir.file(designer + ".json"), "-o", model});
+    ASSERT_EQ(init.exitCode, 0) << init.err;
+    EXPECT_NE(init.out.find("untrained " + designer + " model"), std::string::npos) << init.out;
+    const CliResult plan = runCli({"plan", scenarioFile, "--solver", designer, "--model", model, "--decode", "aug:2", "-o", planFile});
+    ASSERT_EQ(plan.exitCode, 0) << designer << ": " << plan.err;
+    EXPECT_EQ(json::parse(slurp(planFile))["solver"], designer);
+    EXPECT_EQ(runCli({"verify", scenarioFile, planFile}).exitCode, 0) << designer;
+  }
+  // A model of another designer, a neural solver without a model, a classical one with neural options.
+  CliResult r = runCli({"plan", scenarioFile, "--solver", "pn", "--model", dir.file("gpn.pt")});
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_NE(r.err.find("is a gpn model: --solver pn needs a pn model"), std::string::npos) << r.err;
+  r = runCli({"plan", scenarioFile, "--solver", "gnn"});
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_NE(r.err.find("--model: is required with --solver gnn"), std::string::npos) << r.err;
+  r = runCli({"plan", scenarioFile, "--solver", "transformer"});
+  EXPECT_NE(r.err.find("known: atom, pn, gnn, gpn, nearest, savings"), std::string::npos) << r.err;
+  r = runCli({"plan", scenarioFile, "--solver", "gpn", "--model", dir.file("gpn.pt"), "--decode", "beam:3"});
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_NE(r.err.find("--decode"), std::string::npos) << r.err;
+}
+
 TEST(EndToEndAtom, BadModelFilesAndOptionsGiveExitCodeTwo) {
   const ScratchDir dir;
   const std::string scenarioFile = dir.file("s.json"), model = dir.file("m.pt");

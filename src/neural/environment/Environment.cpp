@@ -56,6 +56,28 @@ std::vector<std::pair<std::int64_t, std::int64_t>> graphEdges(const ProblemData&
   return edges;
 }
 
+/// (B, A, nodes) membership of every real node in the cells of the area grids (kAreaGrids) over
+/// the normalised square: the cell of coordinate u ∈ [0, 1] is ⌊u·g⌋ (u = 1 in the last cell).
+/// features (B, nodes, F) and depot (B, 2) hold the normalised coordinates (CPU).
+torch::Tensor areaMembership(const torch::Tensor& features, const torch::Tensor& depot, const std::vector<std::int64_t>& sizes) {
+  const std::int64_t B = features.size(0);
+  torch::Tensor members = torch::zeros({B, kAreaCells, features.size(1)});
+  auto ma = members.accessor<float, 3>();
+  auto fa = features.accessor<float, 3>();
+  auto da = depot.accessor<float, 2>();
+  for (std::int64_t b = 0; b < B; ++b)
+    for (std::int64_t i = 0; i <= sizes[static_cast<std::size_t>(b)]; ++i) {
+      const float u = i == 0 ? da[b][0] : fa[b][i][0], v = i == 0 ? da[b][1] : fa[b][i][1];
+      std::int64_t offset = 0;
+      for (const int g : kAreaGrids) {
+        auto cell = [g](float w) { return std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor(w * g)), 0, g - 1); };
+        ma[b][offset + cell(u) * g + cell(v)][i] = 1.0f;
+        offset += g * g;
+      }
+    }
+  return members;
+}
+
 }  // namespace
 
 InstanceBatch makeBatch(const std::vector<const ProblemData*>& problems, const ModelConfig& config,
@@ -145,23 +167,7 @@ InstanceBatch makeBatch(const std::vector<const ProblemData*>& problems, const M
   batch.hoverShare = hoverShare.to(device);
   batch.flightSharePerMetre = flight.to(device);
   batch.scale = scales.to(device);
-  if (config.attention == Attention::Area) {
-    // Each real node joins one cell per grid; the cell of coordinate u ∈ [0, 1] is ⌊u·g⌋
-    // (u = 1 in the last cell).
-    torch::Tensor members = torch::zeros({B, kAreaCells, nodes});
-    auto ma = members.accessor<float, 3>();
-    for (std::int64_t b = 0; b < B; ++b)
-      for (std::int64_t i = 0; i <= batch.sizes[static_cast<std::size_t>(b)]; ++i) {
-        const float u = i == 0 ? da[b][0] : fa[b][i][0], v = i == 0 ? da[b][1] : fa[b][i][1];
-        std::int64_t offset = 0;
-        for (const int g : kAreaGrids) {
-          auto cell = [g](float w) { return std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor(w * g)), 0, g - 1); };
-          ma[b][offset + cell(u) * g + cell(v)][i] = 1.0f;
-          offset += g * g;
-        }
-      }
-    batch.areaMembers = members.to(device);
-  }
+  if (config.attention == Attention::Area) batch.areaMembers = areaMembership(features, depot, batch.sizes).to(device);
   if (config.esfTrainN > 0) {
     torch::Tensor factors = torch::empty({B}, torch::kFloat32);
     for (std::int64_t b = 0; b < B; ++b) factors[b] = static_cast<float>(config.esfFactor(batch.sizes[static_cast<std::size_t>(b)]));

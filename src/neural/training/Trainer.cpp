@@ -164,6 +164,18 @@ BaselineOutput Trainer::policyLoss(int size, torch::Tensor& reward) {
   return baseline_->evaluate({actor_, batch, encoding, K, sampled, perStep, logProbability, reward, forced});
 }
 
+void Trainer::drawLabelOrder(std::ostream& progress) {
+  if (labels_.empty()) labels_ = loadOrBuildLabels(config_, outDir_, progress);
+  // This epoch's pool: pool_size labels in an order drawn from the run's generator.
+  labelOrder_.resize(labels_.size());
+  for (std::size_t i = 0; i < labelOrder_.size(); ++i) labelOrder_[i] = i;
+  for (std::size_t i = 0; i + 1 < labelOrder_.size(); ++i)
+    std::swap(labelOrder_[i], labelOrder_[i + static_cast<std::size_t>(rng_.below(labelOrder_.size() - i))]);
+  if (static_cast<int>(labelOrder_.size()) < config_.poolSize)
+    throw InputError("pool_size", "", std::to_string(config_.poolSize),
+                     fmt::format("is larger than label_pool ({}): imitation draws each epoch from the labels", labels_.size()));
+}
+
 BaselineOutput Trainer::imitationLoss(int batchIndex, int size, torch::Tensor& reward) {
   // The labelled instances of this batch, in the epoch's shuffled order.
   std::vector<Scenario> scenarios;
@@ -199,17 +211,7 @@ EpochSummary Trainer::trainEpoch(std::ostream& progress) {
   actor_->train();
 
   const int batches = (config_.poolSize + config_.batchSize - 1) / config_.batchSize;
-  if (config_.trainer == "imitation") {
-    if (labels_.empty()) labels_ = loadOrBuildLabels(config_, outDir_, progress);
-    // This epoch's pool: pool_size labels in an order drawn from the run's generator.
-    labelOrder_.resize(labels_.size());
-    for (std::size_t i = 0; i < labelOrder_.size(); ++i) labelOrder_[i] = i;
-    for (std::size_t i = 0; i + 1 < labelOrder_.size(); ++i)
-      std::swap(labelOrder_[i], labelOrder_[i + static_cast<std::size_t>(rng_.below(labelOrder_.size() - i))]);
-    if (static_cast<int>(labelOrder_.size()) < config_.poolSize)
-      throw InputError("pool_size", "", std::to_string(config_.poolSize),
-                       fmt::format("is larger than label_pool ({}): imitation draws each epoch from the labels", labels_.size()));
-  }
+  if (config_.trainer == "imitation") drawLabelOrder(progress);
   const bool terminal = ::isatty(STDOUT_FILENO) && &progress == &std::cout;
   auto lastLine = start;
   int steps = 0;
@@ -250,22 +252,7 @@ EpochSummary Trainer::trainEpoch(std::ostream& progress) {
     }
     s.meanReward += reward.mean().item<double>() / batches;
     s.meanBaseline += out.baselineMean / batches;
-    if (terminal) {
-      const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-      const int width = 30, filled = width * (k + 1) / batches;
-      progress << fmt::format("\repoch {} [{}{}] {}/{} reward {:.4f} loss {:.4g} ETA {:.0f} s   ", s.epoch,
-                              std::string(static_cast<std::size_t>(filled), '#'), std::string(static_cast<std::size_t>(width - filled), '.'),
-                              k + 1, batches, reward.mean().item<double>(), out.actorLoss.item<double>(),
-                              elapsed / (k + 1) * (batches - k - 1))
-               << std::flush;
-    } else if (std::chrono::duration<double>(Clock::now() - lastLine).count() >= 30.0 && k + 1 < batches) {
-      // Redirected output gets a plain line now and then, so a long epoch is never silent.
-      lastLine = Clock::now();
-      const double elapsed = std::chrono::duration<double>(lastLine - start).count();
-      progress << fmt::format("epoch {}: batch {}/{}, ETA {:.0f} s\n", s.epoch, k + 1, batches,
-                              elapsed / (k + 1) * (batches - k - 1))
-               << std::flush;
-    }
+    showProgress(progress, terminal, s.epoch, k, batches, start, lastLine, reward.mean().item<double>(), out.actorLoss.item<double>());
   }
   if (terminal) progress << "\n";
   if (steps > 0) {
@@ -275,6 +262,23 @@ EpochSummary Trainer::trainEpoch(std::ostream& progress) {
   }
   s.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return s;
+}
+
+void Trainer::showProgress(std::ostream& progress, bool terminal, int epoch, int batch, int batches, Clock::time_point start,
+                           Clock::time_point& lastLine, double reward, double loss) const {
+  const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+  const double eta = elapsed / (batch + 1) * (batches - batch - 1);
+  if (terminal) {
+    const int width = 30, filled = width * (batch + 1) / batches;
+    progress << fmt::format("\repoch {} [{}{}] {}/{} reward {:.4f} loss {:.4g} ETA {:.0f} s   ", epoch,
+                            std::string(static_cast<std::size_t>(filled), '#'), std::string(static_cast<std::size_t>(width - filled), '.'),
+                            batch + 1, batches, reward, loss, eta)
+             << std::flush;
+  } else if (std::chrono::duration<double>(Clock::now() - lastLine).count() >= 30.0 && batch + 1 < batches) {
+    // Redirected output gets a plain line now and then, so a long epoch is never silent.
+    lastLine = Clock::now();
+    progress << fmt::format("epoch {}: batch {}/{}, ETA {:.0f} s\n", epoch, batch + 1, batches, eta) << std::flush;
+  }
 }
 
 void Trainer::validate(EpochSummary& s) {
@@ -383,7 +387,7 @@ EvaluationSummary evaluateModel(Policy& model, const std::vector<Scenario>& scen
     const Plan plan = decodeBest(model, problem, options, device);
     ms += std::chrono::duration<double, std::milli>(Clock::now() - start).count();
     const Verification v = verifyPlan(scenarios[k], plan);
-    if (!v.ok()) throw std::logic_error("atom produced a plan the verifier rejects: " + v.violations.front());
+    if (!v.ok()) throw std::logic_error("the model produced a plan the verifier rejects: " + v.violations.front());
     const PlanReport report = evaluatePlan(problem, plan);
     energies.push_back(report.totalEnergyJ);
     uavs += report.uavCount;

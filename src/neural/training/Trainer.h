@@ -7,6 +7,7 @@
 
 #include <torch/torch.h>
 
+#include <chrono>
 #include <iosfwd>
 #include <memory>
 #include <string>
@@ -52,6 +53,12 @@ class Trainer {
   /// imitation's cross-entropy of the teacher's tours; `reward` gets what the log reports.
   BaselineOutput policyLoss(int size, torch::Tensor& reward);
   BaselineOutput imitationLoss(int batchIndex, int size, torch::Tensor& reward);
+  /// imitation: the labels (built once), and this epoch's order of them.
+  void drawLabelOrder(std::ostream& progress);
+  using Clock = std::chrono::steady_clock;
+  /// The progress bar on a terminal, else a plain line every 30 s.
+  void showProgress(std::ostream& progress, bool terminal, int epoch, int batch, int batches, Clock::time_point start,
+                    Clock::time_point& lastLine, double reward, double loss) const;
   void validate(EpochSummary& summary);
   void saveCheckpoint() const;
   void loadCheckpoint();

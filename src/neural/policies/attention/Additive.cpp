@@ -15,15 +15,6 @@ torch::Tensor additiveScores(const torch::Tensor& ref, const torch::Tensor& quer
   return torch::matmul(torch::tanh(ref.unsqueeze(1) + query.unsqueeze(2)), v);  // (R, T, n, d) · (d) → (R, T, n)
 }
 
-void additiveRowScores(const float* ref, int rows, int d, const float* q, const float* v, float* out) {
-  for (int r = 0; r < rows; ++r) {
-    const float* e = ref + static_cast<std::ptrdiff_t>(r) * d;
-    float total = 0.0f;
-    for (int k = 0; k < d; ++k) total += v[k] * std::tanh(e[k] + q[k]);
-    out[r] = total;
-  }
-}
-
 namespace {
 
 class AdditiveRowGlimpse : public RowGlimpse {

@@ -13,6 +13,7 @@
 #include "neural/policies/Holder.h"
 #include "neural/ModelConfig.h"
 #include "neural/environment/Environment.h"
+#include "neural/policies/attention/AdditiveRow.h"
 
 namespace autowpt::neural {
 
@@ -104,8 +105,6 @@ std::unique_ptr<RowGlimpse> dotProductRowGlimpse(const torch::Tensor& keys, cons
 /// v (d) → (R, T, n). Holds an (R, T, n, d) intermediate: replaying long decodes of large
 /// instances with it needs memory in proportion.
 torch::Tensor additiveScores(const torch::Tensor& ref, const torch::Tensor& query, const torch::Tensor& v);
-/// The same for one query over `rows` rows of ref (rows × d, row-major): out[r] = v·tanh(ref_r + q).
-void additiveRowScores(const float* ref, int rows, int d, const float* q, const float* v, float* out);
 
 /// Softmax over the last dimension where `allowed`, for a row path: w_i = exp(s_i − max)/Σ,
 /// 0 where not allowed. Returns nothing; writes w.
