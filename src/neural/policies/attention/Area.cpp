@@ -15,8 +15,6 @@ namespace nn = torch::nn;
 
 namespace {
 
-constexpr std::int64_t kQueryBlock = 2048;
-
 /// (B, H, A, dh) area keys (member mean) and values (member sum) of per-head keys and values
 /// (B, H, n, dh), with members (B, A, n).
 std::pair<torch::Tensor, torch::Tensor> areaKeysValues(const torch::Tensor& k, const torch::Tensor& v, const torch::Tensor& members) {
@@ -38,23 +36,13 @@ class AreaLayerImpl : public EncoderLayerImpl {
   torch::Tensor mix(const torch::Tensor& h, const torch::Tensor& padding, const torch::Tensor& logitScale,
                     const InstanceBatch& batch) override {
     TORCH_CHECK(batch.areaMembers.defined(), "area attention needs the batch's areas (makeBatch with attention area)");
-    const auto B = h.size(0), n = h.size(1), d = h.size(2), dh = d / heads_;
-    const torch::Tensor qkv = qkv_(h).view({B, n, 3, heads_, dh}).permute({2, 0, 3, 1, 4});
-    torch::Tensor q = qkv[0] * (1.0 / std::sqrt(static_cast<double>(dh)));
-    if (logitScale.defined()) q = q * logitScale.view({B, 1, 1, 1});
-    const auto [areaK, areaV] = areaKeysValues(qkv[1], qkv[2], batch.areaMembers);
-    const torch::Tensor k = torch::cat({qkv[1], areaK}, 2), v = torch::cat({qkv[2], areaV}, 2);  // (B, H, n + A, dh)
-    const torch::Tensor emptyArea = batch.areaMembers.sum(-1).eq(0);                               // (B, A)
+    const auto B = h.size(0), n = h.size(1), d = h.size(2);
+    const auto [q, nodeK, nodeV] = multiHeadProjections(qkv_, h, heads_, logitScale);
+    const auto [areaK, areaV] = areaKeysValues(nodeK, nodeV, batch.areaMembers);
+    const torch::Tensor k = torch::cat({nodeK, areaK}, 2), v = torch::cat({nodeV, areaV}, 2);  // (B, H, n + A, dh)
+    const torch::Tensor emptyArea = batch.areaMembers.sum(-1).eq(0);                            // (B, A)
     const torch::Tensor blocked = torch::cat({padding, emptyArea}, 1).view({B, 1, 1, -1});
-    const torch::Tensor keysT = k.transpose(-2, -1);
-    std::vector<torch::Tensor> parts;
-    for (std::int64_t start = 0; start < n; start += kQueryBlock) {
-      const std::int64_t rows = std::min(kQueryBlock, n - start);
-      torch::Tensor scores = torch::matmul(q.narrow(2, start, rows), keysT);  // (B, H, rows, n + A)
-      scores.masked_fill_(blocked, -INFINITY);
-      parts.push_back(torch::matmul(torch::softmax(scores, -1), v));
-    }
-    const torch::Tensor attended = parts.size() == 1 ? parts.front() : torch::cat(parts, 2);  // (B, H, n, dh)
+    const torch::Tensor attended = attendInBlocks(q, k, v, blocked);  // (B, H, n, dh)
     return out_(attended.transpose(1, 2).reshape({B, n, d}));
   }
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace autowpt::neural {
 
@@ -18,6 +19,30 @@ torch::Tensor EncoderLayerImpl::forward(const torch::Tensor& h, const torch::Ten
                                         const InstanceBatch& batch) {
   torch::Tensor x = h + mix(attentionNorm_(h), padding, logitScale, batch);
   return x + back_(hidden_(feedForwardNorm_(x)).relu_());
+}
+
+torch::Tensor attendInBlocks(const torch::Tensor& q, const torch::Tensor& keys, const torch::Tensor& values,
+                             const torch::Tensor& blocked) {
+  constexpr std::int64_t kQueryBlock = 2048;
+  const std::int64_t rowsDim = q.dim() - 2, n = q.size(rowsDim);
+  const torch::Tensor keysT = keys.transpose(-2, -1);
+  std::vector<torch::Tensor> parts;
+  for (std::int64_t start = 0; start < n; start += kQueryBlock) {
+    torch::Tensor scores = torch::matmul(q.narrow(rowsDim, start, std::min(kQueryBlock, n - start)), keysT);
+    scores.masked_fill_(blocked, -INFINITY);
+    parts.push_back(torch::matmul(torch::softmax(scores, -1), values));
+  }
+  return parts.size() == 1 ? parts.front() : torch::cat(parts, rowsDim);
+}
+
+std::array<torch::Tensor, 3> multiHeadProjections(torch::nn::Linear& qkv, const torch::Tensor& h, int heads,
+                                                  const torch::Tensor& logitScale) {
+  const auto B = h.size(0), n = h.size(1), dh = h.size(2) / heads;
+  // (B, n, 3, H, dh) → three (B, H, n, dh)
+  const torch::Tensor split = qkv(h).view({B, n, 3, heads, dh}).permute({2, 0, 3, 1, 4});
+  torch::Tensor q = split[0] * (1.0 / std::sqrt(static_cast<double>(dh)));
+  if (logitScale.defined()) q = q * logitScale.view({B, 1, 1, 1});
+  return {q, split[1], split[2]};
 }
 
 EncoderLayer makeEncoderLayer(const ModelConfig& config) {

@@ -8,6 +8,7 @@
 
 #include <torch/torch.h>
 
+#include <array>
 #include <memory>
 
 #include "neural/policies/Holder.h"
@@ -37,6 +38,18 @@ class EncoderLayerImpl : public torch::nn::Module {
   torch::nn::Linear hidden_{nullptr}, back_{nullptr};
 };
 TORCH_MODULE(EncoderLayer);
+
+/// softmax(q·kᵀ masked by `blocked`)·v with the queries in blocks, so the score matrix never
+/// holds more than 2048 query rows: memory O(N·block) for very large fields (N = 10 000 would be
+/// 3 GB per head set at once). q (…, n, k), keys (…, m, k), values (…, m, v), blocked
+/// broadcastable to (…, n, m) → (…, n, v).
+torch::Tensor attendInBlocks(const torch::Tensor& q, const torch::Tensor& keys, const torch::Tensor& values,
+                             const torch::Tensor& blocked);
+/// The multi-head projections of an msa-style layer: qkv(h) split into q, k, v (B, H, n, dh),
+/// q scaled by 1/√dh and, with ESF, by each instance's factor (on the queries: n·d values
+/// rather than n² scores).
+std::array<torch::Tensor, 3> multiHeadProjections(torch::nn::Linear& qkv, const torch::Tensor& h, int heads,
+                                                  const torch::Tensor& logitScale);
 
 /// The encoder layer of `config.attention` (msa, luong or area).
 EncoderLayer makeEncoderLayer(const ModelConfig& config);

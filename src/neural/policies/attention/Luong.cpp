@@ -13,8 +13,6 @@ namespace nn = torch::nn;
 
 namespace {
 
-constexpr std::int64_t kQueryBlock = 2048;
-
 class LuongLayerImpl : public EncoderLayerImpl {
  public:
   explicit LuongLayerImpl(const ModelConfig& config) : EncoderLayerImpl(config.embeddingDim, config.feedForwardDim) {
@@ -29,15 +27,7 @@ class LuongLayerImpl : public EncoderLayerImpl {
     const auto B = h.size(0), n = h.size(1), d = h.size(2);
     torch::Tensor q = score_(h) * (1.0 / std::sqrt(static_cast<double>(d)));  // (B, n, d): W h_i
     if (logitScale.defined()) q = q * logitScale.view({B, 1, 1});
-    const torch::Tensor keysT = h.transpose(1, 2), blocked = padding.view({B, 1, n});
-    std::vector<torch::Tensor> parts;  // queries in blocks, as msa
-    for (std::int64_t start = 0; start < n; start += kQueryBlock) {
-      const std::int64_t rows = std::min(kQueryBlock, n - start);
-      torch::Tensor scores = torch::matmul(q.narrow(1, start, rows), keysT);  // (B, rows, n)
-      scores.masked_fill_(blocked, -INFINITY);
-      parts.push_back(torch::matmul(torch::softmax(scores, -1), h));  // (B, rows, d)
-    }
-    return out_(parts.size() == 1 ? parts.front() : torch::cat(parts, 1));
+    return out_(attendInBlocks(q, h, h, padding.view({B, 1, n})));  // (B, n, d)
   }
 
  private:

@@ -12,8 +12,6 @@ namespace nn = torch::nn;
 
 namespace {
 
-constexpr std::int64_t kQueryBlock = 2048;
-
 class MsaLayerImpl : public EncoderLayerImpl {
  public:
   explicit MsaLayerImpl(const ModelConfig& config)
@@ -26,25 +24,9 @@ class MsaLayerImpl : public EncoderLayerImpl {
  protected:
   torch::Tensor mix(const torch::Tensor& h, const torch::Tensor& padding, const torch::Tensor& logitScale,
                     const InstanceBatch&) override {
-    const auto B = h.size(0), n = h.size(1), d = h.size(2), dh = d / heads_;
-    // (B, n, 3, H, dh) → three (B, H, n, dh)
-    const torch::Tensor qkv = qkv_(h).view({B, n, 3, heads_, dh}).permute({2, 0, 3, 1, 4});
-    // 1/√dh applied to the queries (n·d values) rather than to the scores (n² values).
-    // ESF multiplies the logits per instance; on the queries too.
-    torch::Tensor q = qkv[0] * (1.0 / std::sqrt(static_cast<double>(dh)));
-    if (logitScale.defined()) q = q * logitScale.view({B, 1, 1, 1});
-    const torch::Tensor k = qkv[1], v = qkv[2];
-    const torch::Tensor keysT = k.transpose(-2, -1), blocked = padding.view({B, 1, 1, n});
-    // Queries in blocks, so the score matrix never holds more than kQueryBlock rows: memory
-    // stays O(N·block) for very large fields (N = 10 000 is 3 GB per head set otherwise).
-    std::vector<torch::Tensor> parts;
-    for (std::int64_t start = 0; start < n; start += kQueryBlock) {
-      const std::int64_t rows = std::min(kQueryBlock, n - start);
-      torch::Tensor scores = torch::matmul(q.narrow(2, start, rows), keysT);  // (B, H, rows, n)
-      scores.masked_fill_(blocked, -INFINITY);
-      parts.push_back(torch::matmul(torch::softmax(scores, -1), v));  // (B, H, rows, dh)
-    }
-    const torch::Tensor attended = parts.size() == 1 ? parts.front() : torch::cat(parts, 2);  // (B, H, n, dh)
+    const auto B = h.size(0), n = h.size(1), d = h.size(2);
+    const auto [q, k, v] = multiHeadProjections(qkv_, h, heads_, logitScale);
+    const torch::Tensor attended = attendInBlocks(q, k, v, padding.view({B, 1, 1, n}));  // (B, H, n, dh)
     return out_(attended.transpose(1, 2).reshape({B, n, d}));
   }
 
