@@ -79,6 +79,11 @@ int runEval(const neural::EvalOptions& args) {
   return 0;
 }
 
+int runExperiment(const neural::ExperimentOptions& args) {
+  neuralApi().runExperiment(args);
+  return 0;
+}
+
 int runGenerate(const GenerateArgs& args) {
   generate::GeneratorSettings settings = generate::presetByName(args.preset);
   if (args.n) settings.n = *args.n;

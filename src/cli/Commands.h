@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "neural/NeuralPlanner.h"
+#include "neural/experiments/Experiment.h"
 
 namespace autowpt::cli {
 
@@ -78,5 +79,6 @@ int runModelSet(const ModelSetArgs& args);
 /// Training and evaluation take the neural part's own option structs (its header is torch-free).
 int runTrain(const neural::TrainOptions& args);
 int runEval(const neural::EvalOptions& args);
+int runExperiment(const neural::ExperimentOptions& args);
 
 }  // namespace autowpt::cli

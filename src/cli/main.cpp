@@ -111,6 +111,20 @@ int main(int argc, char** argv) {
   ev->add_option("--threads", eval.threads, "Compute threads")->check(CLI::Range(0, 256));
   ev->add_flag("--compare", eval.compare, "Also plan the same instances with nearest and savings, and give the model's gap to each");
 
+  autowpt::neural::ExperimentOptions experiment;
+  auto* ex = app.add_subcommand("experiment", "Run one of the paper's experiments: train every cell, evaluate, write tables and plots");
+  ex->add_option("experiment", experiment.experiment, "attention, trainers, battery or field")
+      ->required()
+      ->check(CLI::IsMember({"attention", "trainers", "battery", "field"}));
+  ex->add_option("--out", experiment.outDir, "Folder of the experiment")->required();
+  ex->add_option("--budget", experiment.budget, "smoke (seconds), cpu (this machine, ≤ ~10 h) or paper (GPU)")
+      ->check(CLI::IsMember({"smoke", "cpu", "paper"}))
+      ->capture_default_str();
+  ex->add_option("--config", experiment.configPath, "JSON: {\"models\": {\"CELL\": \"model.pt\"}, \"test_instances\": K, \"improve_seconds\": S}");
+  ex->add_flag("--resume", experiment.resume, "Continue: finished cells are kept, a cell's training continues from its checkpoint");
+  ex->add_option("--device", experiment.device, "cpu or cuda")->check(CLI::IsMember({"cpu", "cuda"}))->capture_default_str();
+  ex->add_option("--threads", experiment.threads, "Compute threads (0: LibTorch's default)")->check(CLI::Range(0, 256));
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {
@@ -144,6 +158,7 @@ int main(int argc, char** argv) {
     if (set->parsed()) return runModelSet(modelSet);
     if (tr->parsed()) return runTrain(train);
     if (ev->parsed()) return runEval(eval);
+    if (ex->parsed()) return runExperiment(experiment);
   } catch (const autowpt::InputError& error) {
     std::cerr << oneLine(error.what()) << "\n";
     return 2;

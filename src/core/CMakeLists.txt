@@ -27,6 +27,7 @@ add_library(autowpt_core
   planning/DecodeOptions.cpp
   planning/Solvers.cpp
   planning/Pipeline.cpp
+  stats/Statistics.cpp
   render/MapRenderer.cpp
   render/LineChart.cpp
 )

@@ -27,6 +27,8 @@ add_library(autowpt_neural
   training/Baselines.cpp
   training/Trainer.cpp
   training/Imitation.cpp
+  experiments/Experiment.cpp
+  experiments/ExperimentReport.cpp
 )
 target_include_directories(autowpt_neural PUBLIC ${PROJECT_SOURCE_DIR}/src)
 # The system BLAS (OpenBLAS via Debian's alternatives) for the CPU decoder's matrix–vector products.

@@ -62,6 +62,8 @@ void evaluateModelFile(const EvalOptions& options);
 /// local term new to the model starts with w = local_weight. Throws InputError for other keys.
 void reconfigureModelFile(const std::string& input, const std::vector<std::string>& assignments, const std::string& output);
 
+struct ExperimentOptions;
+
 struct NeuralApi {
   Plan (*planWithModel)(const std::string&, const ProblemData&, const planning::SolveOptions&);
   std::string (*writeInitialModel)(const std::string&, std::uint64_t, const std::string&);
@@ -69,6 +71,8 @@ struct NeuralApi {
   void (*evaluateModelFile)(const EvalOptions&);
   void (*averageModelFiles)(const std::vector<std::string>&, const std::string&);
   void (*reconfigureModelFile)(const std::string&, const std::vector<std::string>&, const std::string&);
+  /// `autowpt experiment` (experiments/Experiment.h), progress on stdout.
+  void (*runExperiment)(const ExperimentOptions&);
 };
 
 }  // namespace autowpt::neural

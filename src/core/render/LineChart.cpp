@@ -20,7 +20,10 @@ constexpr double kLeft = 100, kRight = 40, kTop = 60, kBottom = 70;
 
 }  // namespace
 
-void renderLineChart(const LineChart& chart, const std::string& path) {
+void renderLineChart(const LineChart& given, const std::string& path) {
+  // One drawing path: a single series is a series without a name.
+  LineChart chart = given;
+  if (chart.series.empty()) chart.series.push_back({"", chart.x, chart.y, {}});
   if (path.size() < 4 || path.compare(path.size() - 4, 4, ".png") != 0)
     throw InputError(path, "", "", "a chart is written as .png");
   std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> surface(
@@ -31,14 +34,18 @@ void renderLineChart(const LineChart& chart, const std::string& path) {
   cairo_paint(cr);
   cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
 
-  const std::size_t n = std::min(chart.x.size(), chart.y.size());
-  double x0 = 0, x1 = 1, y0 = 0, y1 = 1;
-  if (n > 0) {
-    x0 = *std::min_element(chart.x.begin(), chart.x.begin() + static_cast<std::ptrdiff_t>(n));
-    x1 = *std::max_element(chart.x.begin(), chart.x.begin() + static_cast<std::ptrdiff_t>(n));
-    y0 = *std::min_element(chart.y.begin(), chart.y.begin() + static_cast<std::ptrdiff_t>(n));
-    y1 = *std::max_element(chart.y.begin(), chart.y.begin() + static_cast<std::ptrdiff_t>(n));
-  }
+  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+  bool wholeX = true;  // x is an epoch (a whole number) whenever every x is: then no tick falls between two
+  for (const Series& line : chart.series)
+    for (std::size_t i = 0; i < std::min(line.x.size(), line.y.size()); ++i) {
+      const double e = i < line.error.size() ? line.error[i] : 0.0;
+      x0 = std::min(x0, line.x[i]);
+      x1 = std::max(x1, line.x[i]);
+      y0 = std::min(y0, line.y[i] - e);
+      y1 = std::max(y1, line.y[i] + e);
+      wholeX = wholeX && line.x[i] == std::floor(line.x[i]);
+    }
+  if (!(x0 <= x1)) x0 = 0, x1 = 1, y0 = 0, y1 = 1;  // nothing to draw
   if (x1 <= x0) x1 = x0 + 1;
   if (y1 <= y0) {  // a constant series sits in the middle, not on the bottom edge
     const double half = std::max(1.0, std::abs(y0) * 0.01);
@@ -61,9 +68,6 @@ void renderLineChart(const LineChart& chart, const std::string& path) {
 
   // Grid and tick labels.
   cairo_set_line_width(cr, 0.7);
-  // x is an epoch (a whole number) whenever every x is: then no tick falls between two.
-  const bool wholeX = std::all_of(chart.x.begin(), chart.x.begin() + static_cast<std::ptrdiff_t>(n),
-                                  [](double v) { return v == std::floor(v); });
   const double ys = niceTickStep(y1 - y0, 6), xs = wholeX ? std::max(1.0, niceTickStep(x1 - x0, 8)) : niceTickStep(x1 - x0, 8);
   for (double v = std::ceil(y0 / ys) * ys; v <= y1; v += ys) {
     cairo_set_source_rgb(cr, 0.88, 0.89, 0.92);
@@ -81,14 +85,39 @@ void renderLineChart(const LineChart& chart, const std::string& path) {
   cairo_rectangle(cr, kLeft, kTop, w, h);
   cairo_stroke(cr);
 
-  // The series.
-  cairo_set_source_rgb(cr, 0.122, 0.467, 0.706);
-  cairo_set_line_width(cr, 2.0);
-  for (std::size_t i = 0; i < n; ++i) (i == 0 ? cairo_move_to : cairo_line_to)(cr, px(chart.x[i]), py(chart.y[i]));
-  cairo_stroke(cr);
-  for (std::size_t i = 0; i < n && n <= 60; ++i) {
-    cairo_arc(cr, px(chart.x[i]), py(chart.y[i]), 3.0, 0, 2 * M_PI);
-    cairo_fill(cr);
+  // The series, each in its colour, error bars under the points, a legend for named ones.
+  static constexpr double kColours[][3] = {{0.122, 0.467, 0.706}, {1.0, 0.498, 0.055}, {0.173, 0.627, 0.173}, {0.839, 0.153, 0.157},
+                                           {0.580, 0.404, 0.741}, {0.549, 0.337, 0.294}, {0.890, 0.467, 0.761}, {0.498, 0.498, 0.498}};
+  for (std::size_t k = 0; k < chart.series.size(); ++k) {
+    const Series& line = chart.series[k];
+    const double* c = kColours[k % 8];
+    const std::size_t n = std::min(line.x.size(), line.y.size());
+    cairo_set_source_rgb(cr, c[0], c[1], c[2]);
+    cairo_set_line_width(cr, 2.0);
+    for (std::size_t i = 0; i < n; ++i) (i == 0 ? cairo_move_to : cairo_line_to)(cr, px(line.x[i]), py(line.y[i]));
+    cairo_stroke(cr);
+    cairo_set_line_width(cr, 1.2);
+    for (std::size_t i = 0; i < n && i < line.error.size(); ++i) {
+      const double top = py(line.y[i] + line.error[i]), bottom = py(line.y[i] - line.error[i]), x = px(line.x[i]);
+      cairo_move_to(cr, x, top);
+      cairo_line_to(cr, x, bottom);
+      cairo_move_to(cr, x - 4, top);
+      cairo_line_to(cr, x + 4, top);
+      cairo_move_to(cr, x - 4, bottom);
+      cairo_line_to(cr, x + 4, bottom);
+      cairo_stroke(cr);
+    }
+    for (std::size_t i = 0; i < n && n <= 60; ++i) {
+      cairo_arc(cr, px(line.x[i]), py(line.y[i]), 3.0, 0, 2 * M_PI);
+      cairo_fill(cr);
+    }
+    if (!line.name.empty()) {
+      const double ly = kTop + 16 + 18 * static_cast<double>(k);
+      cairo_rectangle(cr, kLeft + w - 150, ly - 9, 18, 4);
+      cairo_fill(cr);
+      cairo_set_source_rgb(cr, 0.15, 0.15, 0.15);
+      text(kLeft + w - 126, ly - 3, line.name, 12, 0.0);
+    }
   }
 
   cairo_set_source_rgb(cr, 0.1, 0.1, 0.12);

@@ -1,17 +1,25 @@
 #pragma once
-// A plain line chart with Cairo (PNG), e.g. validation energy per training epoch.
+// Line charts with Cairo (PNG): one series (validation energy per training epoch), or several
+// with a legend and error bars (an experiment's energy against the battery, per designer).
 
 #include <string>
 #include <vector>
 
 namespace autowpt::render {
 
+struct Series {
+  std::string name;
+  std::vector<double> x, y;
+  std::vector<double> error;  ///< optional: ± this at each point, drawn as an error bar
+};
+
 struct LineChart {
   std::string title;
   std::string xLabel;
   std::string yLabel;
-  std::vector<double> x;
+  std::vector<double> x;  ///< the single series (when `series` is empty)
   std::vector<double> y;
+  std::vector<Series> series;  ///< several named series, in the map's colours, with a legend
 };
 
 /// Writes `chart` to a PNG file; throws InputError for another extension or an unwritable path.

@@ -360,7 +360,7 @@ void Trainer::appendLog(const EpochSummary& s) const {
   }
   // The validation curve so far, from the log itself (so a resumed run draws every epoch).
   render::LineChart chart{fmt::format("validation energy per epoch ({}, {})", config_.trainer, config_.preset), "epoch",
-                          "mean total energy, greedy (J)", {}, {}};
+                          "mean total energy, greedy (J)", {}, {}, {}};
   std::istringstream rows(io::readTextFile(outDir_ + "/log.csv"));
   std::string line;
   std::getline(rows, line);  // header

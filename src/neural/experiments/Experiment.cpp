@@ -1,0 +1,300 @@
+#include "neural/experiments/Experiment.h"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "generate/Generator.h"
+#include "io/FileText.h"
+#include "io/JsonFields.h"
+#include "neural/ModelFile.h"
+#include "neural/decoding/Decoding.h"
+#include "neural/experiments/ExperimentReport.h"
+#include "neural/training/Trainer.h"
+#include "planning/Pipeline.h"
+#include "render/MapRenderer.h"
+#include "system/InputError.h"
+#include "system/Verifier.h"
+
+namespace autowpt::neural {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+namespace fs = std::filesystem;
+
+/// What one budget gives every cell: the model's sizes, the training run, the test set.
+struct Budget {
+  ModelConfig model;
+  TrainingConfig training;
+  int testN = 100;
+  int testInstances = 50;
+  std::uint64_t testSeed = 800000;
+  double improveSeconds = 10.0;  ///< the yardstick savings --improve SECONDS …
+  int improveIterations = 0;     ///< … or, when > 0, this many iterations (deterministic: smoke)
+};
+
+const std::vector<double> kBatteryLevels = {1700, 1870, 2040, 2210, 2380, 2550};
+
+Budget budgetFor(const std::string& name, const std::string& experiment) {
+  Budget b;
+  TrainingConfig& t = b.training;
+  t.preset = experiment == "field" ? "field" : "paper";
+  t.lrWarmupSteps = 0;
+  if (name == "smoke") {
+    b.model.embeddingDim = 16;
+    b.model.layers = 1;
+    b.model.heads = 2;
+    b.model.feedForwardDim = 32;
+    b.model.lstmHidden = 16;
+    t.minN = 5, t.maxN = 12, t.poolSize = 16, t.batchSize = 8, t.epochs = 2;
+    t.actorLr = 1e-3, t.criticLr = 1e-3, t.criticLayers = 1;
+    t.validationSize = 4, t.validationN = 10;
+    b.testN = 12, b.testInstances = 4, b.improveSeconds = 0.0, b.improveIterations = 20;
+  } else if (name == "cpu") {
+    // Every cell sees 20 × 512 = 10 240 training instances at N 50–100 (the paper's 5 × 10⁶ at
+    // N = 500 is a GPU's work); the model is the paper's size.
+    t.minN = 50, t.maxN = 100, t.poolSize = 512, t.batchSize = 32, t.epochs = 20;
+    t.actorLr = 1e-4, t.criticLr = 1e-3, t.lrDecay = 0.98, t.lrWarmupSteps = 16;
+    t.validationSize = 20, t.validationN = 100;
+    b.testN = 100, b.testInstances = 50;
+  } else if (name == "paper") {
+    t.minN = 500, t.maxN = 500, t.poolSize = 10000, t.batchSize = 100, t.epochs = 500;
+    t.actorLr = 1e-4, t.criticLr = 1e-3, t.lrDecay = 0.98;
+    t.validationSize = 100, t.validationN = 500;
+    b.testN = 500, b.testInstances = 100;
+  } else {
+    throw InputError("--budget", "", name, "must be smoke, cpu or paper");
+  }
+  if (experiment == "field") {  // the field case is 125 IoTDs (SPEC §2)
+    b.testN = 125;
+    if (name != "smoke") t.minN = std::min(t.minN, 60), t.maxN = 125, t.validationN = 125;
+  }
+  t.seed = 15;
+  t.validationSeed = 5000;  // validation, training and test seeds never meet
+  if (experiment == "battery") t.batteryMinMah = kBatteryLevels.front(), t.batteryMaxMah = kBatteryLevels.back();
+  return b;
+}
+
+ExperimentCell cell(const std::string& label, Designer designer, Attention attention, Pooling pooling, const std::string& trainer) {
+  return {label, designer, attention, pooling, trainer};
+}
+
+std::vector<ExperimentCell> cellsOf(const std::string& experiment) {
+  const std::vector<std::pair<Designer, std::string>> designers = {
+      {Designer::PointerNetwork, "pn"}, {Designer::Gnn, "gnn"}, {Designer::GraphPointerNetwork, "gpn"}, {Designer::Atom, "atom"}};
+  auto ownAttention = [](Designer d) { return d == Designer::PointerNetwork || d == Designer::GraphPointerNetwork ? Attention::Additive : Attention::Msa; };
+  const std::vector<std::pair<Attention, std::string>> kinds = {{Attention::Msa, "msa"}, {Attention::Luong, "luong"}, {Attention::Area, "area"}};
+  std::vector<ExperimentCell> cells;
+  if (experiment == "attention") {
+    for (const auto& [a, an] : kinds)
+      for (const auto& [p, pn] : std::vector<std::pair<Pooling, std::string>>{{Pooling::Mean, "mean"}, {Pooling::Sum, "sum"}, {Pooling::Max, "max"}})
+        cells.push_back(cell("atom-" + an + "-" + pn, Designer::Atom, a, p, "tenma"));
+  } else if (experiment == "trainers") {
+    for (const auto& [d, dn] : designers)
+      for (const std::string trainer : {"reinforce", "ac", "a2c", "tenma"})
+        cells.push_back(cell(dn + "-" + trainer, d, ownAttention(d), Pooling::Mean, trainer));
+  } else if (experiment == "battery") {
+    for (const auto& [d, dn] : designers) cells.push_back(cell(dn, d, ownAttention(d), Pooling::Mean, "tenma"));
+  } else if (experiment == "field") {
+    for (const auto& [d, dn] : designers)
+      for (const auto& [a, an] : kinds) cells.push_back(cell(dn + "-" + an, d, a, Pooling::Mean, "tenma"));
+  } else {
+    throw InputError("experiment", "", experiment, fmt::format("is not a known experiment (known: {})", fmt::join(experimentNames(), ", ")));
+  }
+  return cells;
+}
+
+/// The test instances of one condition (a battery level, or the preset's own UAV).
+std::vector<Scenario> testSet(const std::string& experiment, const Budget& budget, double batteryMah) {
+  generate::GeneratorSettings settings = generate::presetByName(budget.training.preset);
+  settings.n = static_cast<std::size_t>(budget.testN);
+  if (batteryMah > 0) settings.uav.batteryMah = batteryMah;
+  std::vector<Scenario> set;
+  for (int k = 0; k < budget.testInstances; ++k) {
+    set.push_back(generate::generateScenario(settings, budget.testSeed + static_cast<std::uint64_t>(k)));
+    set.back().name = fmt::format("{}-{}", experiment, budget.testSeed + static_cast<std::uint64_t>(k));
+  }
+  return set;
+}
+
+std::vector<double> conditionsOf(const std::string& experiment) { return experiment == "battery" ? kBatteryLevels : std::vector<double>{0.0}; }
+
+/// Plans every instance of every condition with `plan` and returns the cell's rows.
+template <typename PlanFn>
+std::vector<ResultRow> evaluateCell(const ExperimentCell& c, const std::string& experiment, const Budget& budget, PlanFn&& plan) {
+  std::vector<ResultRow> rows;
+  for (double battery : conditionsOf(experiment)) {
+    const std::vector<Scenario> scenarios = testSet(experiment, budget, battery);
+    for (std::size_t k = 0; k < scenarios.size(); ++k) {
+      const ProblemData problem(scenarios[k]);
+      const auto start = Clock::now();
+      const Plan p = plan(problem);
+      const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+      const Verification v = verifyPlan(scenarios[k], p);
+      if (!v.ok()) throw std::logic_error(fmt::format("cell {} produced a plan the verifier rejects: {}", c.label, v.violations.front()));
+      const PlanReport report = evaluatePlan(problem, p);
+      rows.push_back({c, battery, static_cast<int>(k), budget.testSeed + k, budget.testN, report.totalEnergyJ, report.uavCount,
+                      report.totalDistanceM, seconds});
+    }
+  }
+  return rows;
+}
+
+std::string describe(const ExperimentOptions& o, const Budget& b, const std::vector<ExperimentCell>& cells) {
+  io::OrderedJson j;
+  j["experiment"] = o.experiment;
+  j["budget"] = o.budget;
+  j["test"] = {{"preset", b.training.preset}, {"n", b.testN}, {"instances", b.testInstances}, {"first_seed", b.testSeed},
+               {"batteries_mah", conditionsOf(o.experiment)}, {"classical_improve_seconds", b.improveSeconds},
+               {"classical_improve_iterations", b.improveIterations}};
+  j["training"] = io::OrderedJson::parse(writeTrainingConfig(b.training));
+  std::vector<std::string> labels;
+  for (const auto& c : cells) labels.push_back(c.label);
+  j["cells"] = labels;
+  return io::dumpReadable(j) + "\n";
+}
+
+}  // namespace
+
+std::vector<std::string> experimentNames() { return {"attention", "trainers", "battery", "field"}; }
+
+void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
+  const std::vector<ExperimentCell> cells = cellsOf(options.experiment);
+  Budget budget = budgetFor(options.budget, options.experiment);
+  std::map<std::string, std::string> givenModels;
+  if (!options.configPath.empty()) {
+    const io::Json document = io::parseJson(io::readTextFile(options.configPath), options.configPath);
+    const io::ObjectReader r(document, options.configPath, "");
+    r.allowOnly({"models", "test_instances", "improve_seconds", "improve_iterations"});
+    budget.testInstances = r.integerIn("test_instances", budget.testInstances, 1, 100000);
+    if (auto s = r.optionalNumber("improve_seconds")) {
+      if (!(*s >= 0.0 && *s <= 86400.0)) r.fail("improve_seconds", fmt::format("{}", *s), "must be from 0 to 86400");
+      budget.improveSeconds = *s;
+    }
+    budget.improveIterations = r.integerIn("improve_iterations", budget.improveIterations, 0, 1000000);
+    if (r.has("models"))
+      for (const auto& [label, path] : r.required("models").items()) {
+        if (std::none_of(cells.begin(), cells.end(), [&](const ExperimentCell& c) { return c.label == label; }))
+          throw InputError(options.configPath, "models." + label, "", "is not a cell of this experiment");
+        if (!path.is_string()) throw InputError(options.configPath, "models." + label, path.dump(), "must be a model file name");
+        givenModels[label] = path.get<std::string>();
+      }
+  }
+  const torch::Device device = options.device == "cuda" ? torch::Device(torch::kCUDA) : torch::Device(torch::kCPU);
+  if (options.threads > 0) torch::set_num_threads(options.threads);
+
+  // The folder: a new experiment, or (with --resume) the same one continued.
+  const std::string definition = describe(options, budget, cells), definitionFile = options.outDir + "/experiment.json";
+  std::error_code ec;
+  const bool exists = fs::exists(definitionFile, ec);
+  if (options.resume) {
+    if (!exists) throw InputError(definitionFile, "", "", "does not exist: nothing to resume");
+    if (io::readTextFile(definitionFile) != definition)
+      throw InputError(definitionFile, "", "", "describes another experiment or budget: --resume continues it only with the same options");
+  } else {
+    if (exists) throw InputError(options.outDir, "", "", "holds an experiment: pass --resume to continue it, or choose another --out");
+    fs::create_directories(options.outDir + "/cells", ec);
+    if (ec) throw InputError(options.outDir, "", "", "cannot be created: " + ec.message());
+    io::writeTextFile(definitionFile, definition);
+  }
+  const auto cellDir = [&](const std::string& label) { return options.outDir + "/cells/" + label; };
+  const auto finished = [&](const std::string& label) { return fs::exists(cellDir(label) + "/results.csv", ec); };
+
+  // The yardsticks on the same instances.
+  std::vector<ExperimentCell> classical = {cell("nearest", Designer::Atom, Attention::Msa, Pooling::Mean, ""),
+                                           cell("savings", Designer::Atom, Attention::Msa, Pooling::Mean, ""),
+                                           cell("savings+improve", Designer::Atom, Attention::Msa, Pooling::Mean, "")};
+  for (ExperimentCell& c : classical) {
+    c.classical = true;
+    if (finished(c.label)) continue;
+    progress << fmt::format("[{}] planning the test set\n", c.label) << std::flush;
+    planning::PlanRequest request;
+    request.solver = c.label == "nearest" ? "nearest" : "savings";
+    if (c.label == "savings+improve") {
+      request.improveSeconds = budget.improveSeconds;
+      if (budget.improveIterations > 0) request.improveIterations = static_cast<std::size_t>(budget.improveIterations);
+    }
+    const auto rows = evaluateCell(c, options.experiment, budget, [&](const ProblemData& p) { return planning::planProblem(p, request); });
+    fs::create_directories(cellDir(c.label), ec);
+    io::writeTextFile(cellDir(c.label) + "/results.csv", writeResultRows(rows, options.experiment));
+  }
+
+  // The cells: train (or resume training), then evaluate best.pt.
+  const auto started = Clock::now();
+  int epochsThisRun = 0, epochsLeft = 0;
+  for (const ExperimentCell& c : cells)
+    if (!finished(c.label) && !givenModels.count(c.label)) epochsLeft += budget.training.epochs;
+  for (std::size_t index = 0; index < cells.size(); ++index) {
+    const ExperimentCell& c = cells[index];
+    const std::string dir = cellDir(c.label);
+    if (finished(c.label)) continue;
+    std::string modelPath;
+    if (givenModels.count(c.label)) {
+      modelPath = givenModels[c.label];
+    } else {
+      TrainingConfig config = budget.training;
+      config.model = budget.model;
+      config.model.designer = c.designer;
+      config.model.attention = c.attention;
+      config.model.pooling = c.pooling;
+      config.trainer = c.trainer;
+      const bool resumeCell = fs::exists(dir + "/checkpoint.pt", ec);
+      Trainer trainer(config, dir, device, resumeCell);
+      std::ostringstream trainerLog;
+      while (trainer.epochsDone() < trainer.config().epochs) {
+        trainer.run(trainerLog, 1);
+        ++epochsThisRun;
+        --epochsLeft;
+        const double elapsed = std::chrono::duration<double>(Clock::now() - started).count();
+        const double eta = elapsed / epochsThisRun * epochsLeft;
+        progress << fmt::format("[cell {}/{} {}] epoch {}/{}, experiment ETA {:.0f} min\n", index + 1, cells.size(), c.label,
+                                trainer.epochsDone(), trainer.config().epochs, eta / 60.0)
+                 << std::flush;
+      }
+      fs::copy_file(dir + "/validation.png", dir + "/training.png", fs::copy_options::overwrite_existing, ec);
+      modelPath = dir + "/best.pt";
+    }
+    Policy policy = loadModel(modelPath, device);
+    progress << fmt::format("[cell {}/{} {}] evaluating {}\n", index + 1, cells.size(), c.label, modelPath) << std::flush;
+    const auto rows = evaluateCell(c, options.experiment, budget,
+                                   [&](const ProblemData& p) { return decodeBest(policy, p, DecodeOptions{}, device); });
+    fs::create_directories(dir, ec);
+    io::writeTextFile(dir + "/results.csv", writeResultRows(rows, options.experiment));  // last: it marks the cell done
+  }
+
+  // Everything together, then the tables, the summary and the plots.
+  std::vector<ResultRow> all;
+  for (const ExperimentCell& c : classical) {
+    auto rows = readResultRows(io::readTextFile(cellDir(c.label) + "/results.csv"), cellDir(c.label) + "/results.csv");
+    all.insert(all.end(), rows.begin(), rows.end());
+  }
+  for (const ExperimentCell& c : cells) {
+    auto rows = readResultRows(io::readTextFile(cellDir(c.label) + "/results.csv"), cellDir(c.label) + "/results.csv");
+    all.insert(all.end(), rows.begin(), rows.end());
+  }
+  io::writeTextFile(options.outDir + "/results.csv", writeResultRows(all, options.experiment));
+  const std::string yardstick = budget.improveIterations > 0 ? fmt::format("savings --improve-iterations {}", budget.improveIterations)
+                                                             : fmt::format("savings --improve {:g}", budget.improveSeconds);
+  const ExperimentReport report = buildReport(options.experiment, options.budget, all, "savings+improve", yardstick);
+  io::writeTextFile(options.outDir + "/table.md", report.table);
+  io::writeTextFile(options.outDir + "/summary.json", report.summary);
+  if (options.experiment == "battery") renderBatteryChart(all, options.outDir + "/battery.png");
+  if (options.experiment == "field" && !report.bestCell.empty()) {
+    // The best cell's plan of the first field instance.
+    const ExperimentCell& best = *std::find_if(cells.begin(), cells.end(), [&](const ExperimentCell& c) { return c.label == report.bestCell; });
+    Policy policy = loadModel(givenModels.count(best.label) ? givenModels[best.label] : cellDir(best.label) + "/best.pt", device);
+    const Scenario scenario = testSet(options.experiment, budget, 0.0).front();
+    const ProblemData problem(scenario);
+    PlanReport planned = evaluatePlan(problem, decodeBest(policy, problem, DecodeOptions{}, device));
+    planned.solver = best.label;
+    render::renderMap(scenario, planned, options.outDir + "/field-map.png");
+  }
+  progress << fmt::format("done: {}/table.md, results.csv, summary.json\n", options.outDir) << std::flush;
+}
+
+}  // namespace autowpt::neural

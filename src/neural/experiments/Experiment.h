@@ -1,0 +1,39 @@
+#pragma once
+// The paper's experiments (§V, issue 15), one command each: a grid of cells, each cell a model
+// trained under one budget (or reused from --config) and evaluated on a fixed test set, beside
+// the classical planners on the same instances. Outputs in DIR: results.csv, table.md,
+// summary.json and the plots (battery.png, field-map.png; per cell training.png).
+//
+//   attention  ATOM × attention (msa, luong, area) × pooling (mean, sum, max), tenma   Table III
+//   trainers   designer (pn, gnn, gpn, atom) × trainer (reinforce, ac, a2c, tenma)      Table IV
+//   battery    every designer (tenma, trained on batteries 1700–2550 mAh) tested at six
+//              batteries from 1700 to 2550 mAh                                        Fig. battery
+//   field      every designer × attention kind on the 125-IoTD field preset         Table VI
+//
+// Budgets: smoke (seconds, for tests), cpu (every cell the same number of training instances;
+// the whole experiment within about 10 hours of this 2-core machine), paper (the paper's N = 500,
+// 500 epochs × 10 000 instances, batch 100: for a GPU).
+
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+namespace autowpt::neural {
+
+struct ExperimentOptions {
+  std::string experiment;   ///< attention | trainers | battery | field
+  std::string outDir;
+  std::string budget = "cpu";
+  std::string configPath;   ///< optional: {"models": {"CELL": "model.pt"}, "test_instances": K, "improve_seconds": S}
+  bool resume = false;
+  std::string device = "cpu";
+  int threads = 0;
+};
+
+std::vector<std::string> experimentNames();
+
+/// Runs (or with `resume` continues) the experiment, printing progress. Throws InputError for
+/// bad options, a folder that holds another experiment, or a resume whose options differ.
+void runExperiment(const ExperimentOptions& options, std::ostream& progress);
+
+}  // namespace autowpt::neural

@@ -1,0 +1,270 @@
+#include "neural/experiments/ExperimentReport.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <sstream>
+
+#include "io/JsonFields.h"
+#include "render/LineChart.h"
+#include "stats/Statistics.h"
+#include "system/InputError.h"
+
+namespace autowpt::neural {
+
+namespace {
+
+constexpr const char* kHeader = "experiment,cell,designer,attention,pooling,trainer,battery_mah,instance,seed,n,energy_j,uavs,distance_m,seconds";
+
+const char* poolingName(Pooling p) { return p == Pooling::Mean ? "mean" : p == Pooling::Sum ? "sum" : "max"; }
+
+std::vector<std::string> splitCsv(const std::string& line) {
+  std::vector<std::string> fields;
+  std::size_t start = 0;
+  for (std::size_t comma; (comma = line.find(',', start)) != std::string::npos; start = comma + 1) fields.push_back(line.substr(start, comma - start));
+  fields.push_back(line.substr(start));
+  return fields;
+}
+
+/// One cell's rows of one condition, in instance order.
+struct Group {
+  ExperimentCell cell;
+  double battery = 0.0;
+  std::vector<double> energies, uavs, seconds;
+};
+
+std::string conditionName(double battery) { return battery > 0 ? fmt::format("{:g} mAh", battery) : std::string("test set"); }
+
+/// Whether a cell is the paper's method, ATOM + TENMA with msa and mean pooling (the reference of
+/// every paired comparison).
+bool isReference(const ExperimentCell& c) {
+  return !c.classical && c.designer == Designer::Atom && c.attention == Attention::Msa && c.pooling == Pooling::Mean && c.trainer == "tenma";
+}
+
+}  // namespace
+
+std::string writeResultRows(const std::vector<ResultRow>& rows, const std::string& experiment) {
+  std::string out = std::string(kHeader) + "\n";
+  for (const ResultRow& r : rows) {
+    const ExperimentCell& c = r.cell;
+    out += fmt::format("{},{},{},{},{},{},{:g},{},{},{},{:.3f},{},{:.3f},{:.4f}\n", experiment, c.label,
+                       c.classical ? "" : designerName(c.designer), c.classical ? "" : attentionName(c.attention),
+                       c.classical ? "" : poolingName(c.pooling), c.trainer, r.batteryMah, r.instance, r.seed, r.n, r.energyJ,
+                       r.uavs, r.distanceM, r.seconds);
+  }
+  return out;
+}
+
+std::vector<ResultRow> readResultRows(const std::string& csv, const std::string& source) {
+  std::istringstream lines(csv);
+  std::string line;
+  if (!std::getline(lines, line) || line != kHeader) throw InputError(source, "", "", "is not an experiment results file");
+  std::vector<ResultRow> rows;
+  for (int number = 2; std::getline(lines, line); ++number) {
+    const auto f = splitCsv(line);
+    if (f.size() != 14) throw InputError(source, fmt::format("line {}", number), "", "does not have 14 fields");
+    try {
+      ResultRow r;
+      r.cell.label = f[1];
+      r.cell.classical = f[2].empty();
+      if (!r.cell.classical) {
+        const ModelConfig config = readModelConfig(fmt::format(R"({{"designer": "{}", "attention": "{}", "pooling": "{}"}})", f[2], f[3], f[4]), source);
+        r.cell.designer = config.designer;
+        r.cell.attention = config.attention;
+        r.cell.pooling = config.pooling;
+      }
+      r.cell.trainer = f[5];
+      r.batteryMah = std::stod(f[6]);
+      r.instance = std::stoi(f[7]);
+      r.seed = std::stoull(f[8]);
+      r.n = std::stoi(f[9]);
+      r.energyJ = std::stod(f[10]);
+      r.uavs = std::stoi(f[11]);
+      r.distanceM = std::stod(f[12]);
+      r.seconds = std::stod(f[13]);
+      rows.push_back(r);
+    } catch (const std::logic_error&) {  // std::stod and friends
+      throw InputError(source, fmt::format("line {}", number), line.substr(0, 80), "has a field that is not a number");
+    }
+  }
+  return rows;
+}
+
+ExperimentReport buildReport(const std::string& experiment, const std::string& budget, const std::vector<ResultRow>& rows,
+                             const std::string& yardstick, const std::string& described) {
+  // Groups in the order the rows name them: conditions, then cells.
+  std::vector<double> conditions;
+  std::vector<std::string> labels;
+  std::map<std::pair<double, std::string>, Group> groups;
+  for (const ResultRow& r : rows) {
+    if (std::find(conditions.begin(), conditions.end(), r.batteryMah) == conditions.end()) conditions.push_back(r.batteryMah);
+    if (std::find(labels.begin(), labels.end(), r.cell.label) == labels.end()) labels.push_back(r.cell.label);
+    Group& g = groups[{r.batteryMah, r.cell.label}];
+    g.cell = r.cell;
+    g.battery = r.batteryMah;
+    g.energies.push_back(r.energyJ);
+    g.uavs.push_back(r.uavs);
+    g.seconds.push_back(r.seconds);
+  }
+  const auto reference = std::find_if(labels.begin(), labels.end(), [&](const std::string& l) { return isReference(groups[{conditions.front(), l}].cell); });
+  const std::string referenceLabel = reference == labels.end() ? "" : *reference;
+
+  // The best neural cell: least mean energy averaged over the conditions.
+  ExperimentReport out;
+  double bestMean = INFINITY;
+  for (const std::string& l : labels) {
+    double sum = 0.0;
+    bool neural = true;
+    for (double c : conditions) {
+      const Group& g = groups[{c, l}];
+      neural = neural && !g.cell.classical;
+      sum += stats::summarize(g.energies).mean;
+    }
+    if (neural && sum / conditions.size() < bestMean) bestMean = sum / conditions.size(), out.bestCell = l;
+  }
+
+  std::ostringstream md;
+  io::OrderedJson summary;
+  summary["experiment"] = experiment;
+  summary["budget"] = budget;
+  summary["reference"] = referenceLabel;
+  summary["yardstick"] = yardstick;
+  summary["yardstick_command"] = described;
+  summary["best_cell"] = out.bestCell;
+  md << fmt::format("# Experiment `{}` ({} budget)\n\n", experiment, budget);
+  md << fmt::format("Total energy per plan (J) on the test set; every plan passed the verifier. Bold: the best neural cell ({}). "
+                    "Gap: the mean per-instance gap to `{}` (`{}`). Δ: the paired difference to `{}` (ATOM + TENMA) on the same "
+                    "instances, with its 95 % interval (* where the interval excludes 0), and the share of instances on which the "
+                    "cell is better.\n\n",
+                    out.bestCell, yardstick, described, referenceLabel.empty() ? "none" : referenceLabel);
+
+  // The paper's table shape.
+  auto mean = [&](double c, const std::string& l) { return stats::summarize(groups[{c, l}].energies).mean; };
+  auto bold = [&](const std::string& l, const std::string& text) { return l == out.bestCell ? "**" + text + "**" : text; };
+  if (experiment == "attention") {
+    md << "| attention | mean | sum | max |\n|---|---|---|---|\n";
+    for (const std::string a : {"msa", "luong", "area"}) {
+      md << "| " << a;
+      for (const std::string p : {"mean", "sum", "max"}) {
+        const std::string l = "atom-" + a + "-" + p;
+        if (!groups.count({conditions.front(), l})) { md << " | –"; continue; }
+        const auto s = stats::summarize(groups[{conditions.front(), l}].energies);
+        md << " | " << bold(l, fmt::format("{:.0f} / {:.0f} / {:.0f}", s.min, s.mean, s.std));
+      }
+      md << " |\n";
+    }
+    md << "\n(Min. / Ave. / Std., as the paper's Table III.)\n\n";
+  } else if (experiment == "trainers") {
+    md << "| designer | reinforce | ac | a2c | tenma |\n|---|---|---|---|---|\n";
+    for (const std::string d : {"pn", "gnn", "gpn", "atom"}) {
+      md << "| " << d;
+      for (const std::string t : {"reinforce", "ac", "a2c", "tenma"}) {
+        const std::string l = d + "-" + t;
+        md << " | " << (groups.count({conditions.front(), l}) ? bold(l, fmt::format("{:.0f}", mean(conditions.front(), l))) : "–");
+      }
+      md << " |\n";
+    }
+    md << "\n(Ave., as the paper's Table IV.)\n\n";
+  } else if (experiment == "battery" || experiment == "field") {
+    const bool battery = experiment == "battery";
+    md << "| cell |";
+    for (double c : conditions) md << " " << (battery ? conditionName(c) : "Ave. (J)") << " |";
+    md << (battery ? "" : " s per plan |") << "\n|---|";
+    for (std::size_t k = 0; k < conditions.size() + (battery ? 0 : 1); ++k) md << "---|";
+    md << "\n";
+    for (const std::string& l : labels) {
+      md << "| " << l;
+      for (double c : conditions) md << " | " << bold(l, fmt::format("{:.0f}", mean(c, l)));
+      if (!battery) md << fmt::format(" | {:.3f}", stats::summarize(groups[{conditions.front(), l}].seconds).mean);
+      md << " |\n";
+    }
+    md << "\n";
+  }
+
+  // Every cell in full, per condition.
+  for (double c : conditions) {
+    if (conditions.size() > 1) md << "### " << conditionName(c) << "\n\n";
+    md << "| cell | instances | Min. | Ave. | Std. | 95 % CI of Ave. | UAVs | s per plan | gap to yardstick | Δ vs reference (95 % CI) | better than reference |\n";
+    md << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+    const Group& yard = groups[{c, yardstick}];
+    for (const std::string& l : labels) {
+      const Group& g = groups[{c, l}];
+      const auto s = stats::summarize(g.energies);
+      double gap = 0.0;
+      if (yard.energies.size() == g.energies.size())
+        for (std::size_t i = 0; i < g.energies.size(); ++i) gap += (g.energies[i] / yard.energies[i] - 1.0) / g.energies.size();
+      io::OrderedJson cellJson = {{"instances", s.count}, {"min_j", s.min}, {"mean_j", s.mean}, {"std_j", s.std}, {"ci95_j", s.ci95},
+                                  {"mean_uavs", stats::summarize(g.uavs).mean}, {"mean_seconds", stats::summarize(g.seconds).mean},
+                                  {"gap_to_yardstick", gap}};
+      std::string versus = "–", wins = "–";
+      if (!referenceLabel.empty() && l != referenceLabel && groups[{c, referenceLabel}].energies.size() == g.energies.size()) {
+        const auto p = stats::pairedComparison(g.energies, groups[{c, referenceLabel}].energies);
+        versus = fmt::format("{:+.0f} ± {:.0f}{}", p.meanDifference, p.ci95, p.significant() ? " *" : "");
+        wins = fmt::format("{:.0f} %", 100.0 * p.winRate);
+        cellJson["vs_reference"] = {{"mean_difference_j", p.meanDifference}, {"ci95_j", p.ci95}, {"win_rate", p.winRate},
+                                    {"significant", p.significant()}};
+      }
+      md << fmt::format("| {} | {} | {:.0f} | {} | {:.0f} | ± {:.0f} | {:.2f} | {:.3f} | {:+.2f} % | {} | {} |\n", l, s.count, s.min,
+                        bold(l, fmt::format("{:.0f}", s.mean)), s.std, s.ci95, stats::summarize(g.uavs).mean,
+                        stats::summarize(g.seconds).mean, 100.0 * gap, versus, wins);
+      summary["cells"][l][conditionName(c)] = cellJson;
+    }
+    md << "\n";
+  }
+
+  // The paper's claims, where this experiment can test them.
+  if (experiment == "trainers") {
+    std::vector<std::pair<double, std::string>> byDesigner;
+    for (const std::string d : {"atom", "gpn", "pn", "gnn"})
+      if (groups.count({conditions.front(), d + "-tenma"})) byDesigner.emplace_back(mean(conditions.front(), d + "-tenma"), d);
+    std::stable_sort(byDesigner.begin(), byDesigner.end());
+    std::string order;
+    for (const auto& [m, d] : byDesigner) order += (order.empty() ? "" : " < ") + d;
+    const bool ordering = order == "atom < gpn < pn < gnn";
+    std::vector<std::string> tenmaBest;
+    bool allBest = true;
+    for (const std::string d : {"pn", "gnn", "gpn", "atom"}) {
+      bool best = groups.count({conditions.front(), d + "-tenma"}) > 0;
+      for (const std::string t : {"reinforce", "ac", "a2c"})
+        if (best && groups.count({conditions.front(), d + "-" + t}) && mean(conditions.front(), d + "-" + t) < mean(conditions.front(), d + "-tenma"))
+          best = false;
+      allBest = allBest && best;
+      if (best) tenmaBest.push_back(d);
+    }
+    md << fmt::format("The paper's ordering ATOM < GPN < PN < GNN (with TENMA): ours is {} — {}.\n", order,
+                      ordering ? "reproduced" : "not reproduced");
+    md << fmt::format("TENMA best among the trainers: for {} of 4 designers ({}) — {}.\n", tenmaBest.size(), fmt::join(tenmaBest, ", "),
+                      allBest ? "reproduced" : "not reproduced");
+    summary["claims"] = {{"designer_order", order}, {"designer_order_reproduced", ordering}, {"tenma_best_for", tenmaBest},
+                         {"tenma_best_reproduced", allBest}};
+  }
+  out.table = md.str();
+  out.summary = io::dumpReadable(summary) + "\n";
+  return out;
+}
+
+void renderBatteryChart(const std::vector<ResultRow>& rows, const std::string& path) {
+  render::LineChart chart{"total energy against the UAV battery", "battery (mAh)", "mean total energy (J), 95 % interval", {}, {}, {}};
+  std::map<std::string, std::map<double, std::vector<double>>> byCell;
+  std::vector<std::string> order;
+  for (const ResultRow& r : rows) {
+    if (r.cell.label == "nearest") continue;  // far above the others; it would flatten the plot
+    if (!byCell.count(r.cell.label)) order.push_back(r.cell.label);
+    byCell[r.cell.label][r.batteryMah].push_back(r.energyJ);
+  }
+  for (const std::string& label : order) {
+    render::Series series{label, {}, {}, {}};
+    for (const auto& [battery, energies] : byCell[label]) {
+      const auto s = stats::summarize(energies);
+      series.x.push_back(battery);
+      series.y.push_back(s.mean);
+      series.error.push_back(s.ci95);
+    }
+    chart.series.push_back(series);
+  }
+  render::renderLineChart(chart, path);
+}
+
+}  // namespace autowpt::neural

@@ -1,0 +1,55 @@
+#pragma once
+// An experiment's results (one row per cell, condition and test instance), read and written as
+// CSV, and what is made of them: table.md (the paper's table shape, then every cell with its
+// 95 % interval, its gap to the classical yardstick and a paired comparison with ATOM+TENMA),
+// summary.json and the battery plot. Torch-free.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "neural/ModelConfig.h"
+
+namespace autowpt::neural {
+
+struct ExperimentCell {
+  std::string label;
+  Designer designer = Designer::Atom;
+  Attention attention = Attention::Msa;
+  Pooling pooling = Pooling::Mean;
+  std::string trainer;     ///< empty for a classical planner
+  bool classical = false;  ///< nearest, savings, savings+improve
+};
+
+struct ResultRow {
+  ExperimentCell cell;
+  double batteryMah = 0.0;  ///< the condition: the test set's battery (0: the preset's)
+  int instance = 0;
+  std::uint64_t seed = 0;
+  int n = 0;
+  double energyJ = 0.0;
+  int uavs = 0;
+  double distanceM = 0.0;
+  double seconds = 0.0;
+};
+
+/// The CSV (header experiment,cell,designer,attention,pooling,trainer,battery_mah,instance,
+/// seed,n,energy_j,uavs,distance_m,seconds; a classical row leaves designer to trainer empty).
+std::string writeResultRows(const std::vector<ResultRow>& rows, const std::string& experiment = "");
+/// Reads what writeResultRows wrote; InputError for anything else.
+std::vector<ResultRow> readResultRows(const std::string& csv, const std::string& source);
+
+struct ExperimentReport {
+  std::string table;     ///< table.md
+  std::string summary;   ///< summary.json
+  std::string bestCell;  ///< the neural cell of least mean energy (over every condition)
+};
+/// `yardstick`: the classical cell the gaps are measured to (savings+improve), `described` as
+/// the command it stands for.
+ExperimentReport buildReport(const std::string& experiment, const std::string& budget, const std::vector<ResultRow>& rows,
+                             const std::string& yardstick, const std::string& described);
+
+/// Mean energy against the battery, one series per cell with 95 % error bars (PNG).
+void renderBatteryChart(const std::vector<ResultRow>& rows, const std::string& path);
+
+}  // namespace autowpt::neural
