@@ -210,6 +210,33 @@ TEST(EndToEndDesigners, EveryDesignerInitsPlansAndVerifiesFromTheCommandLine) {
   EXPECT_NE(r.err.find("--decode"), std::string::npos) << r.err;
 }
 
+TEST(EndToEndExperiment, AnExperimentKilledMidCellResumesToTheSameResults) {
+  const ScratchDir dir;
+  const std::string killed = dir.file("killed"), straight = dir.file("straight");
+  const std::string run = shellQuote(AUTOWPT_BINARY) + " experiment attention --budget smoke --threads 1 --out ";
+  // Start, wait until the fourth cell has a checkpoint (bounded: 30 s), kill -9.
+  const std::string script = run + shellQuote(killed) + " > /dev/null 2>&1 & pid=$!; for i in $(seq 1 3000); do [ -s " +
+                             shellQuote(killed + "/cells/atom-luong-mean/checkpoint.pt") +
+                             " ] && break; sleep 0.01; done; kill -9 $pid 2> /dev/null; wait $pid";
+  ASSERT_NE(std::system(script.c_str()), -1);
+  ASSERT_FALSE(std::filesystem::exists(killed + "/results.csv")) << "the experiment finished before it was killed";
+  const CliResult resumed = runCli({"experiment", "attention", "--budget", "smoke", "--threads", "1", "--out", killed, "--resume"});
+  ASSERT_EQ(resumed.exitCode, 0) << resumed.err;
+  ASSERT_EQ(runCli({"experiment", "attention", "--budget", "smoke", "--threads", "1", "--out", straight}).exitCode, 0);
+  // Every column but the planning time (a clock reading) is the same.
+  auto withoutSeconds = [](const std::string& csv) {
+    std::istringstream lines(csv);
+    std::string line, out;
+    while (std::getline(lines, line)) out += line.substr(0, line.rfind(',')) + "\n";
+    return out;
+  };
+  const std::string a = withoutSeconds(slurp(killed + "/results.csv")), b = withoutSeconds(slurp(straight + "/results.csv"));
+  EXPECT_GT(std::count(a.begin(), a.end(), '\n'), 40);
+  EXPECT_EQ(a, b);
+  // Resuming with another budget is refused.
+  EXPECT_EQ(runCli({"experiment", "attention", "--budget", "cpu", "--out", killed, "--resume"}).exitCode, 2);
+}
+
 TEST(EndToEndAtom, BadModelFilesAndOptionsGiveExitCodeTwo) {
   const ScratchDir dir;
   const std::string scenarioFile = dir.file("s.json"), model = dir.file("m.pt");

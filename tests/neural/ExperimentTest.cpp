@@ -1,0 +1,102 @@
+// The experiments (issue 15) at smoke budget, and their statistics against a hand computation.
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#include <filesystem>
+#include <sstream>
+
+#include "io/FileText.h"
+#include "neural/experiments/Experiment.h"
+#include "neural/experiments/ExperimentReport.h"
+#include "system/InputError.h"
+
+namespace autowpt::neural {
+namespace {
+
+namespace fs = std::filesystem;
+
+int lineCount(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
+
+TEST(Experiment, EveryExperimentRunsEndToEndAtSmokeBudgetAndWritesEveryOutput) {
+  const fs::path root = fs::temp_directory_path() / ("autowpt-experiment-" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  // cells per experiment × conditions; 3 classical rows; 4 test instances each.
+  const std::vector<std::tuple<std::string, int, int>> experiments = {{"attention", 9, 1}, {"trainers", 16, 1}, {"battery", 4, 6}, {"field", 12, 1}};
+  for (const auto& [name, cells, conditions] : experiments) {
+    ExperimentOptions options;
+    options.experiment = name;
+    options.outDir = (root / name).string();
+    options.budget = "smoke";
+    options.threads = 1;
+    std::ostringstream progress;
+    runExperiment(options, progress);
+    const std::string results = io::readTextFile(options.outDir + "/results.csv");
+    EXPECT_EQ(lineCount(results), 1 + (cells + 3) * conditions * 4) << name;
+    EXPECT_EQ(results.substr(0, results.find('\n')),
+              "experiment,cell,designer,attention,pooling,trainer,battery_mah,instance,seed,n,energy_j,uavs,distance_m,seconds");
+    const auto rows = readResultRows(results, "results.csv");
+    for (const ResultRow& r : rows) EXPECT_GT(r.energyJ, 0.0) << name << " " << r.cell.label;
+    const std::string table = io::readTextFile(options.outDir + "/table.md");
+    EXPECT_NE(table.find("| cell | instances | Min. | Ave. | Std. | 95 % CI of Ave."), std::string::npos) << name;
+    const nlohmann::json summary = nlohmann::json::parse(io::readTextFile(options.outDir + "/summary.json"));
+    EXPECT_EQ(summary["experiment"], name);
+    EXPECT_EQ(summary["cells"].size(), static_cast<std::size_t>(cells + 3)) << name;
+    EXPECT_FALSE(summary["best_cell"].get<std::string>().empty());
+    for (const auto& [label, cell] : summary["cells"].items()) {
+      if (label != "nearest" && label != "savings" && label != "savings+improve") {
+        EXPECT_TRUE(fs::exists(options.outDir + "/cells/" + label + "/training.png")) << name << " " << label;
+      }
+    }
+    EXPECT_EQ(fs::exists(options.outDir + "/battery.png"), name == "battery");
+    EXPECT_EQ(fs::exists(options.outDir + "/field-map.png"), name == "field");
+    if (name == "trainers") {
+      EXPECT_NE(table.find("The paper's ordering ATOM < GPN < PN < GNN"), std::string::npos);
+    }
+    if (name == "attention") {
+      // A finished experiment is not started over, and --resume with another budget is refused.
+      EXPECT_THROW(runExperiment(options, progress), InputError);
+      ExperimentOptions other = options;
+      other.resume = true;
+      other.budget = "cpu";
+      EXPECT_THROW(runExperiment(other, progress), InputError);
+    }
+  }
+  fs::remove_all(root);
+}
+
+TEST(Experiment, TheTablesStatisticsMatchAHandComputation) {
+  // Two cells, three instances: atom (the reference) 100, 110, 120 J; pn 90, 115, 125 J; the
+  // yardstick 80, 100, 100 J.
+  const std::string csv =
+      "experiment,cell,designer,attention,pooling,trainer,battery_mah,instance,seed,n,energy_j,uavs,distance_m,seconds\n"
+      "t,savings+improve,,,,,0,0,1,10,80,1,1,0.1\nt,savings+improve,,,,,0,1,2,10,100,1,1,0.1\nt,savings+improve,,,,,0,2,3,10,100,1,1,0.1\n"
+      "t,atom-tenma,atom,msa,mean,tenma,0,0,1,10,100,1,1,0.2\nt,atom-tenma,atom,msa,mean,tenma,0,1,2,10,110,2,1,0.2\n"
+      "t,atom-tenma,atom,msa,mean,tenma,0,2,3,10,120,1,1,0.2\n"
+      "t,pn-tenma,pn,additive,mean,tenma,0,0,1,10,90,1,1,0.3\nt,pn-tenma,pn,additive,mean,tenma,0,1,2,10,115,1,1,0.3\n"
+      "t,pn-tenma,pn,additive,mean,tenma,0,2,3,10,125,1,1,0.3\n";
+  const auto rows = readResultRows(csv, "tiny.csv");
+  ASSERT_EQ(rows.size(), 9u);
+  const ExperimentReport report = buildReport("trainers", "smoke", rows, "savings+improve", "savings --improve 10");
+  const nlohmann::json s = nlohmann::json::parse(report.summary);
+  const auto& atom = s["cells"]["atom-tenma"]["test set"];
+  EXPECT_DOUBLE_EQ(atom["mean_j"].get<double>(), 110.0);
+  EXPECT_DOUBLE_EQ(atom["std_j"].get<double>(), 10.0);  // sample std of 100, 110, 120
+  EXPECT_NEAR(atom["ci95_j"].get<double>(), 4.302652729911275 * 10.0 / std::sqrt(3.0), 1e-9);
+  EXPECT_NEAR(atom["gap_to_yardstick"].get<double>(), (100.0 / 80 + 110.0 / 100 + 120.0 / 100) / 3 - 1.0, 1e-12);
+  EXPECT_NEAR(atom["mean_uavs"].get<double>(), 4.0 / 3.0, 1e-12);
+  // pn − atom: −10, +5, +5 → mean 0, sample std √75, better on one instance of three.
+  const auto& versus = s["cells"]["pn-tenma"]["test set"]["vs_reference"];
+  EXPECT_NEAR(versus["mean_difference_j"].get<double>(), 0.0, 1e-12);
+  EXPECT_NEAR(versus["ci95_j"].get<double>(), 4.302652729911275 * std::sqrt(75.0) / std::sqrt(3.0), 1e-9);
+  EXPECT_NEAR(versus["win_rate"].get<double>(), 1.0 / 3.0, 1e-12);
+  EXPECT_FALSE(versus["significant"].get<bool>());
+  EXPECT_EQ(s["reference"], "atom-tenma");
+  EXPECT_EQ(s["best_cell"], "atom-tenma");  // 110 < 110 is false: the first of equal means wins
+  EXPECT_NE(report.table.find("| **110** |"), std::string::npos) << report.table;
+  EXPECT_THROW(readResultRows("cell,energy\n", "bad.csv"), InputError);
+}
+
+}  // namespace
+}  // namespace autowpt::neural
