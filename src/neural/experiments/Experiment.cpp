@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
@@ -185,6 +186,8 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
         givenModels[label] = path.get<std::string>();
       }
   }
+  if (options.device == "cuda" && !torch::cuda::is_available())
+    throw InputError("--device", "", options.device, "is not available (no CUDA device or a CPU-only LibTorch)");
   const torch::Device device = options.device == "cuda" ? torch::Device(torch::kCUDA) : torch::Device(torch::kCPU);
   if (options.threads > 0) torch::set_num_threads(options.threads);
 
