@@ -139,12 +139,13 @@ INSTANTIATE_TEST_SUITE_P(EveryDesignerAttentionAndPooling, DesignerTest, ::testi
 TEST(DesignerTraining, EveryTrainerTrainsEveryDesignerForTwoSmokeEpochs) {
   const auto dir = std::filesystem::temp_directory_path() / ("autowpt-designer-train-" + std::to_string(::getpid()));
   for (Designer designer : {Designer::PointerNetwork, Designer::Gnn, Designer::GraphPointerNetwork, Designer::Atom})
-    for (const std::string trainer : {"reinforce", "ac", "a2c", "tenma", "pomo"}) {
+    for (const std::string trainer : {"reinforce", "ac", "a2c", "tenma", "pomo", "imitation"}) {
       std::filesystem::remove_all(dir);
       TrainingConfig config = readTrainingConfig(io::readTextFile(AUTOWPT_SOURCE_DIR "/configs/smoke.json"), "smoke.json");
       config.model = configOf({designer, designer == Designer::Atom ? Attention::Luong : Attention::Msa, Pooling::Mean});
       config.trainer = trainer;
       if (trainer == "pomo") config.starts = 3;
+      if (trainer == "imitation") config.labelPool = config.poolSize, config.teacherIterations = 5;
       const std::string label = designerName(designer) + " × " + trainer;
       Trainer t(config, dir.string(), torch::kCPU, false);
       std::ostringstream progress;
