@@ -20,6 +20,7 @@ add_library(autowpt_neural
   policies/decoders/Pointer.cpp
   decoding/Decoding.cpp
   decoding/FastDecoder.cpp
+  Device.cpp
   Memory.cpp
   ModelFile.cpp
   NeuralPlanner.cpp

@@ -11,6 +11,7 @@
 #include "heuristics/SolverRegistry.h"
 #include "io/FileText.h"
 #include "neural/decoding/Decoding.h"
+#include "neural/Device.h"
 #include "neural/Memory.h"
 #include "neural/ModelFile.h"
 #include "neural/training/Trainer.h"
@@ -21,21 +22,11 @@
 
 namespace autowpt::neural {
 
-namespace {
-torch::Device deviceFor(const std::string& name) {
-  if (name == "cpu") return torch::kCPU;
-  if (name == "cuda") {
-    if (!torch::cuda::is_available()) throw InputError("--device", "", name, "is not available (no CUDA device or a CPU-only LibTorch)");
-    return torch::kCUDA;
-  }
-  throw InputError("--device", "", name, "must be cpu or cuda");
-}
-}  // namespace
 
 Plan planWithModel(const std::string& solver, const ProblemData& problem, const planning::SolveOptions& options) {
   keepFreedMemoryWarm();
   DecodeOptions decode = parseDecode(options.decode);
-  const torch::Device device = deviceFor(options.device);
+  const torch::Device device = deviceByName(options.device);
   if (options.threads > 0) torch::set_num_threads(options.threads);
   Policy model = loadModel(options.model, device);
   const std::string designer = designerName(model->config().designer);
@@ -128,7 +119,7 @@ std::string firstDifference(const TrainingConfig& a, const TrainingConfig& b) {
 }  // namespace
 
 void trainModel(const TrainOptions& options) {
-  const torch::Device device = deviceFor(options.device);
+  const torch::Device device = deviceByName(options.device);
   if (options.threads > 0) torch::set_num_threads(options.threads);
   if (options.resume && options.force) throw InputError("--force", "", "", "cannot be combined with --resume");
   TrainingConfig config;
@@ -170,7 +161,7 @@ void trainModel(const TrainOptions& options) {
 
 void evaluateModelFile(const EvalOptions& options) {
   keepFreedMemoryWarm();
-  const torch::Device device = deviceFor(options.device);
+  const torch::Device device = deviceByName(options.device);
   if (options.threads > 0) torch::set_num_threads(options.threads);
   if (options.n < 0 || options.instances < 1) throw InputError("--instances", "", std::to_string(options.instances), "must be at least 1");
   Policy model = loadModel(options.modelPath, device);

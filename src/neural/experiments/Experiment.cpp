@@ -12,6 +12,7 @@
 #include "generate/Generator.h"
 #include "io/FileText.h"
 #include "io/JsonFields.h"
+#include "neural/Device.h"
 #include "neural/ModelFile.h"
 #include "neural/decoding/Decoding.h"
 #include "neural/experiments/ExperimentReport.h"
@@ -186,9 +187,7 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
         givenModels[label] = path.get<std::string>();
       }
   }
-  if (options.device == "cuda" && !torch::cuda::is_available())
-    throw InputError("--device", "", options.device, "is not available (no CUDA device or a CPU-only LibTorch)");
-  const torch::Device device = options.device == "cuda" ? torch::Device(torch::kCUDA) : torch::Device(torch::kCPU);
+  const torch::Device device = deviceByName(options.device);
   if (options.threads > 0) torch::set_num_threads(options.threads);
 
   // The folder: a new experiment, or (with --resume) the same one continued.
