@@ -58,9 +58,9 @@ Budget budgetFor(const std::string& name, const std::string& experiment) {
     t.validationSize = 4, t.validationN = 10;
     b.testN = 12, b.testInstances = 4, b.improveSeconds = 0.0, b.improveIterations = 20;
   } else if (name == "cpu") {
-    // Every cell sees 20 × 512 = 10 240 training instances at N 50–100 (the paper's 5 × 10⁶ at
-    // N = 500 is a GPU's work); the model is the paper's size.
-    t.minN = 50, t.maxN = 100, t.poolSize = 512, t.batchSize = 32, t.epochs = 20;
+    // Every cell sees 60 × 512 = 30 720 training instances at N 50–100 (the paper's 5 × 10⁶ at
+    // N = 500 is a GPU's work), about 15 s an epoch here; the model is the paper's size.
+    t.minN = 50, t.maxN = 100, t.poolSize = 512, t.batchSize = 32, t.epochs = 60;
     t.actorLr = 1e-4, t.criticLr = 1e-3, t.lrDecay = 0.98, t.lrWarmupSteps = 16;
     t.validationSize = 20, t.validationN = 100;
     b.testN = 100, b.testInstances = 50;
