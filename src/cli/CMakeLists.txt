@@ -2,8 +2,10 @@ add_executable(autowpt
   main.cpp
   Commands.cpp
   NeuralLoader.cpp
+  ProgressLine.cpp
 )
-target_link_libraries(autowpt PRIVATE autowpt_core CLI11::CLI11 autowpt_warnings)
+find_package(Threads REQUIRED)
+target_link_libraries(autowpt PRIVATE autowpt_core CLI11::CLI11 Threads::Threads autowpt_warnings)
 target_include_directories(autowpt PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # `plan --solver atom` without --model uses the trained model found relative to the executable,
 # in ../share/autowpt/models/ — installed (PREFIX/bin → PREFIX/share) and in the build tree alike,

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "cli/NeuralLoader.h"
+#include "cli/ProgressLine.h"
 #include "generate/Generator.h"
 #include "planning/Pipeline.h"
 #include "io/FileText.h"
@@ -145,7 +146,12 @@ int runPlan(const PlanArgs& args) {
     throw InputError("--geojson", "", args.geojson, "needs a scenario with lat/lon positions");
   const ProblemData problem(scenario);
   // solve → improve → verify, in the library.
-  const Plan plan = planning::planProblem(problem, request);
+  Plan plan;
+  {
+    const ProgressLine progress(fmt::format("autowpt: {}{} planning {} IoTDs", args.solver,
+                                            request.improveSeconds || request.improveIterations ? " + improve" : "", problem.size()));
+    plan = planning::planProblem(problem, request);
+  }
   const PlanReport report = evaluatePlan(problem, plan);
 
   // All outputs are made in memory first and then written together: all or nothing.

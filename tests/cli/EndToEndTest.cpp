@@ -86,6 +86,25 @@ TEST(EndToEnd, VerifyRejectsATamperedPlanWithExitCodeOne) {
   EXPECT_NE(r.err.find("is not served by any UAV"), std::string::npos) << r.err;
 }
 
+TEST(EndToEnd, APlanLongerThanTwoSecondsShowsAProgressLineThatIsErasedAfter) {
+  const ScratchDir dir;
+  const std::string scenarioFile = dir.file("s.json");
+  ASSERT_EQ(runCli({"generate", "--n", "200", "--seed", "2", "-o", scenarioFile}).exitCode, 0);
+  // stderr is a pipe here: AUTOWPT_PROGRESS=always stands in for a terminal.
+  ::setenv("AUTOWPT_PROGRESS", "always", 1);
+  const CliResult slow = runCli({"plan", scenarioFile, "--solver", "savings", "--improve", "3", "-o", dir.file("p.json")});
+  const CliResult quick = runCli({"plan", scenarioFile, "--solver", "nearest", "-o", dir.file("q.json")});
+  ::unsetenv("AUTOWPT_PROGRESS");
+  const CliResult piped = runCli({"plan", scenarioFile, "--solver", "savings", "--improve", "3", "-o", dir.file("r.json")});
+  ASSERT_EQ(slow.exitCode, 0) << slow.err;
+  EXPECT_NE(slow.err.find("\r\033[Kautowpt: savings + improve planning 200 IoTDs … 2."), std::string::npos) << slow.err;
+  // Erased at the end, so the result line (here on stdout) stands alone.
+  EXPECT_EQ(slow.err.substr(slow.err.size() - 4), "\r\033[K") << slow.err;
+  EXPECT_NE(slow.out.find("savings+improve: "), std::string::npos) << slow.out;
+  EXPECT_EQ(quick.err.find("planning"), std::string::npos) << quick.err;   // under 2 s: no line
+  EXPECT_EQ(piped.err.find("planning"), std::string::npos) << piped.err;   // not a terminal: no line
+}
+
 TEST(EndToEnd, PlansAreDeterministic) {
   const ScratchDir dir;
   const std::string scenarioFile = dir.file("s.json");
