@@ -182,15 +182,16 @@ TEST(DesignerRegistry, NamesEveryKnownDesignerAndAttentionAndRefusesTheRest) {
 }
 
 TEST(DesignerRegistry, TheShippedVersionOneModelPlansExactlyAsBeforeTheInterface) {
-  // models/atom-paper.pt was written before the designers existed (format version 1). These
+  // The stage-6 model (shipped as models/atom-paper.pt until stage 7; tests/data keeps it) was
+  // written before the designers existed (format version 1). These
   // energies are the eval set's first instance as bench_atom_quality measured it with the code
   // before the policy interface (runs/evalS6.csv of that session).
   torch::serialize::InputArchive archive;
-  archive.load_from(AUTOWPT_SOURCE_DIR "/models/atom-paper.pt");
+  archive.load_from(AUTOWPT_SOURCE_DIR "/tests/data/atom-paper-stage6-v1.pt");
   torch::Tensor version;
   archive.read("autowpt.format_version", version);
   ASSERT_EQ(version.item<std::int64_t>(), 1);
-  Policy policy = loadModel(AUTOWPT_SOURCE_DIR "/models/atom-paper.pt", torch::kCPU);
+  Policy policy = loadModel(AUTOWPT_SOURCE_DIR "/tests/data/atom-paper-stage6-v1.pt", torch::kCPU);
   EXPECT_EQ(policy->config().designer, Designer::Atom);
   EXPECT_EQ(policy->config().attention, Attention::Msa);
   const Scenario s = io::loadScenario(AUTOWPT_SOURCE_DIR "/bench/eval-set/scenarios/paper-n100-s900001.json");
