@@ -209,3 +209,29 @@ TEST(LocalSearch, RespectsTheBatteryWhenMergingWouldBeShorter) {
 
 }  // namespace
 }  // namespace autowpt
+
+namespace autowpt {
+namespace {
+
+TEST(NeighbourLists, TheGridGivesTheListsOfTheFullScanOnEveryKindOfField) {
+  // Loose and clustered fields, CVRPLIB-style rounded distances (ties), a lattice (many equal
+  // distances), duplicated positions and a collinear field: the grid search must equal the scan.
+  for (int kind = 0; kind < 5; ++kind) {
+    auto settings = generate::paperPreset();
+    settings.n = 1200;
+    Scenario s = generate::generateScenario(settings, 50 + static_cast<std::uint64_t>(kind));
+    for (std::size_t i = 0; i < s.iotds.size(); ++i) {
+      Point& q = s.iotds[i].position;
+      if (kind == 1) q = {std::floor(q.x / 10.0) * 10.0, std::floor(q.y / 10.0) * 10.0};      // a lattice
+      if (kind == 2) s.distanceRule = DistanceRule::RoundedEuclidean;                       // ties by rounding
+      if (kind == 3 && i % 3 == 0) q = s.iotds[i / 2].position;                            // duplicates
+      if (kind == 4) q = {q.x, 500.0};                                                      // collinear
+    }
+    const ProblemData problem(s);
+    const search::SearchData data(problem);
+    for (int k : {1, 40, 100}) EXPECT_EQ(search::nearestNeighbours(data, k), search::nearestNeighboursByScan(data, k)) << "kind " << kind << " k " << k;
+  }
+}
+
+}  // namespace
+}  // namespace autowpt

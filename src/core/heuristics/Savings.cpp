@@ -178,14 +178,16 @@ Plan solveSavings(const ProblemData& problem) {
   std::stable_sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
 
   // The best few get a route-by-route polish (2-opt and or-opt inside each route; no IoTD
-  // changes its UAV); the least total energy wins.
+  // changes its UAV); the least total energy wins. Above 1000 IoTDs fewer (as fewer shapes
+  // run): the polish is most of the time there.
+  const std::size_t polished = std::max<std::size_t>(2, kPolished / stride);
   const search::SearchData data(problem);
   const auto neighbours = search::nearestNeighbours(data, 40);
   search::LocalSearchOptions polish;
   polish.betweenRoutes = false;
   Plan best;
   double bestEnergy = std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; k < ranked.size() && k < kPolished; ++k) {
+  for (std::size_t k = 0; k < ranked.size() && k < polished; ++k) {
     search::SearchSolution solution(data, ranked[k].second);
     Rng rng(1);
     search::LocalSearch(data, neighbours, polish).run(solution, rng);

@@ -1,6 +1,7 @@
 #include "search/SearchData.h"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 
 namespace autowpt::search {
@@ -27,7 +28,7 @@ SearchData::SearchData(const ProblemData& problem)
   }
 }
 
-std::vector<std::vector<int>> nearestNeighbours(const SearchData& data, int k) {
+std::vector<std::vector<int>> nearestNeighboursByScan(const SearchData& data, int k) {
   const int n = data.numClients();
   k = std::max(0, std::min(k, n - 1));
   std::vector<std::vector<int>> lists(static_cast<std::size_t>(n) + 1);
@@ -38,6 +39,75 @@ std::vector<std::vector<int>> nearestNeighbours(const SearchData& data, int k) {
     for (int v = 1; v <= n; ++v)
       if (v != u) candidates.emplace_back(data.distance(u, v), v);
     // Ties by node number keep the lists, and so the search, deterministic.
+    std::partial_sort(candidates.begin(), candidates.begin() + k, candidates.end());
+    auto& list = lists[static_cast<std::size_t>(u)];
+    list.reserve(static_cast<std::size_t>(k));
+    for (int i = 0; i < k; ++i) list.push_back(candidates[static_cast<std::size_t>(i)].second);
+  }
+  return lists;
+}
+
+}  // namespace autowpt::search
+
+namespace autowpt::search {
+
+std::vector<std::vector<int>> nearestNeighbours(const SearchData& data, int k) {
+  constexpr int kScanUpTo = 500;
+  const int n = data.numClients();
+  k = std::max(0, std::min(k, n - 1));
+  if (n <= kScanUpTo || k == 0) return nearestNeighboursByScan(data, k);
+  double minX = INFINITY, maxX = -INFINITY, minY = INFINITY, maxY = -INFINITY;
+  for (int u = 1; u <= n; ++u) {
+    minX = std::min(minX, data.x(u)), maxX = std::max(maxX, data.x(u));
+    minY = std::min(minY, data.y(u)), maxY = std::max(maxY, data.y(u));
+  }
+  const double width = maxX - minX, height = maxY - minY;
+  // About two clients per cell; a degenerate (collinear) field gets cells along its long side.
+  double cell = std::sqrt(std::max(width * height, 1e-12) * 2.0 / n);
+  cell = std::max(cell, std::max(width, height) * 2.0 / n);
+  if (!(cell > 0.0) || !std::isfinite(cell)) return nearestNeighboursByScan(data, k);  // every client on one spot
+  const int gx = static_cast<int>(width / cell) + 1, gy = static_cast<int>(height / cell) + 1;
+  auto cellX = [&](int u) { return std::min(gx - 1, static_cast<int>((data.x(u) - minX) / cell)); };
+  auto cellY = [&](int u) { return std::min(gy - 1, static_cast<int>((data.y(u) - minY) / cell)); };
+  // Clients sorted by cell (a counting sort): cell c holds members[start[c] … start[c + 1]).
+  std::vector<int> start(static_cast<std::size_t>(gx) * gy + 1, 0), members(static_cast<std::size_t>(n));
+  for (int u = 1; u <= n; ++u) ++start[static_cast<std::size_t>(cellY(u)) * gx + cellX(u) + 1];
+  for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
+  std::vector<int> fill(start.begin(), start.end() - 1);
+  for (int u = 1; u <= n; ++u) members[static_cast<std::size_t>(fill[static_cast<std::size_t>(cellY(u)) * gx + cellX(u)]++)] = u;
+
+  // A point outside ring r lies farther than r·cell from u; under rounding, a distance D is
+  // below every such point's once D + 0.5 < r·cell.
+  const double slack = data.roundedDistances() ? 0.5 : 0.0;
+  std::vector<std::vector<int>> lists(static_cast<std::size_t>(n) + 1);
+  std::vector<std::pair<double, int>> candidates, kth;
+  for (int u = 1; u <= n; ++u) {
+    candidates.clear();
+    const int cx = cellX(u), cy = cellY(u);
+    for (int r = 0;; ++r) {
+      for (int y = cy - r; y <= cy + r; ++y) {
+        if (y < 0 || y >= gy) continue;
+        const bool edge = y == cy - r || y == cy + r;
+        for (int x = cx - r; x <= cx + r; x += edge ? 1 : 2 * r) {
+          if (x >= 0 && x < gx) {
+            const std::size_t c = static_cast<std::size_t>(y) * gx + x;
+            for (int m = start[c]; m < start[c + 1]; ++m) {
+              const int v = members[static_cast<std::size_t>(m)];
+              if (v != u) candidates.emplace_back(data.distance(u, v), v);
+            }
+          }
+          if (!edge && r == 0) break;
+        }
+      }
+      const bool everything = cx - r <= 0 && cy - r <= 0 && cx + r >= gx - 1 && cy + r >= gy - 1;
+      if (static_cast<int>(candidates.size()) >= k) {
+        kth.assign(candidates.begin(), candidates.end());
+        std::nth_element(kth.begin(), kth.begin() + (k - 1), kth.end());
+        if (kth[static_cast<std::size_t>(k - 1)].first + slack < r * cell || everything) break;
+      } else if (everything) {
+        break;
+      }
+    }
     std::partial_sort(candidates.begin(), candidates.begin() + k, candidates.end());
     auto& list = lists[static_cast<std::size_t>(u)];
     list.reserve(static_cast<std::size_t>(k));

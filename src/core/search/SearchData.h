@@ -25,6 +25,9 @@ class SearchData {
   explicit SearchData(const ProblemData& problem);
 
   int numClients() const { return static_cast<int>(x_.size()) - 1; }
+  double x(int node) const { return x_[node]; }
+  double y(int node) const { return y_[node]; }
+  bool roundedDistances() const { return rounded_; }
   double distance(int a, int b) const {
     const double dx = x_[a] - x_[b], dy = y_[a] - y_[b];
     const double d = std::sqrt(dx * dx + dy * dy);
@@ -60,7 +63,12 @@ class SearchData {
   bool rounded_;
 };
 
-/// Each client's k nearest other clients, nearest first (the granular neighbourhood).
+/// Each client's k nearest other clients, nearest first, ties to the lower node (the granular
+/// neighbourhood). Above a few hundred clients a grid of about two clients per cell is searched
+/// ring by ring, so the lists cost about O(N·k log k) instead of O(N²); the same lists as
+/// nearestNeighboursByScan (a test).
 std::vector<std::vector<int>> nearestNeighbours(const SearchData& data, int k);
+/// The same by scanning every pair.
+std::vector<std::vector<int>> nearestNeighboursByScan(const SearchData& data, int k);
 
 }  // namespace autowpt::search
