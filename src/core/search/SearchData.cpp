@@ -6,6 +6,17 @@
 
 namespace autowpt::search {
 
+namespace {
+/// The nodes of the k least (distance, node) pairs, nearest first (ties to the lower node).
+std::vector<int> nearestOf(std::vector<std::pair<double, int>>& candidates, int k) {
+  std::partial_sort(candidates.begin(), candidates.begin() + k, candidates.end());
+  std::vector<int> list;
+  list.reserve(static_cast<std::size_t>(k));
+  for (int i = 0; i < k; ++i) list.push_back(candidates[static_cast<std::size_t>(i)].second);
+  return list;
+}
+}  // namespace
+
 SearchData::SearchData(const ProblemData& problem)
     : flightJPerM_(problem.flightJoulesPerMetre()),
       batteryJ_(problem.batteryJ()),
@@ -39,17 +50,11 @@ std::vector<std::vector<int>> nearestNeighboursByScan(const SearchData& data, in
     for (int v = 1; v <= n; ++v)
       if (v != u) candidates.emplace_back(data.distance(u, v), v);
     // Ties by node number keep the lists, and so the search, deterministic.
-    std::partial_sort(candidates.begin(), candidates.begin() + k, candidates.end());
-    auto& list = lists[static_cast<std::size_t>(u)];
-    list.reserve(static_cast<std::size_t>(k));
-    for (int i = 0; i < k; ++i) list.push_back(candidates[static_cast<std::size_t>(i)].second);
+    lists[static_cast<std::size_t>(u)] = nearestOf(candidates, k);
   }
   return lists;
 }
 
-}  // namespace autowpt::search
-
-namespace autowpt::search {
 
 std::vector<std::vector<int>> nearestNeighbours(const SearchData& data, int k) {
   constexpr int kScanUpTo = 500;
@@ -108,10 +113,7 @@ std::vector<std::vector<int>> nearestNeighbours(const SearchData& data, int k) {
         break;
       }
     }
-    std::partial_sort(candidates.begin(), candidates.begin() + k, candidates.end());
-    auto& list = lists[static_cast<std::size_t>(u)];
-    list.reserve(static_cast<std::size_t>(k));
-    for (int i = 0; i < k; ++i) list.push_back(candidates[static_cast<std::size_t>(i)].second);
+    lists[static_cast<std::size_t>(u)] = nearestOf(candidates, k);
   }
   return lists;
 }

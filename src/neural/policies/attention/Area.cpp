@@ -23,32 +23,19 @@ std::pair<torch::Tensor, torch::Tensor> areaKeysValues(const torch::Tensor& k, c
   return {torch::matmul(m, k) / count, torch::matmul(m, v)};
 }
 
-class AreaLayerImpl : public EncoderLayerImpl {
+/// msa over the nodes and the areas.
+class AreaLayerImpl : public MultiHeadLayerImpl {
  public:
-  explicit AreaLayerImpl(const ModelConfig& config)
-      : EncoderLayerImpl(config.embeddingDim, config.feedForwardDim), heads_(config.heads) {
-    const int d = config.embeddingDim;
-    qkv_ = register_module("qkv", nn::Linear(d, 3 * d));
-    out_ = register_module("out", nn::Linear(d, d));
-  }
+  using MultiHeadLayerImpl::MultiHeadLayerImpl;
 
  protected:
-  torch::Tensor mix(const torch::Tensor& h, const torch::Tensor& padding, const torch::Tensor& logitScale,
-                    const InstanceBatch& batch) override {
+  void extraKeys(torch::Tensor& k, torch::Tensor& v, torch::Tensor& blocked, const InstanceBatch& batch) override {
     TORCH_CHECK(batch.areaMembers.defined(), "area attention needs the batch's areas (makeBatch with attention area)");
-    const auto B = h.size(0), n = h.size(1), d = h.size(2);
-    const auto [q, nodeK, nodeV] = multiHeadProjections(qkv_, h, heads_, logitScale);
-    const auto [areaK, areaV] = areaKeysValues(nodeK, nodeV, batch.areaMembers);
-    const torch::Tensor k = torch::cat({nodeK, areaK}, 2), v = torch::cat({nodeV, areaV}, 2);  // (B, H, n + A, dh)
-    const torch::Tensor emptyArea = batch.areaMembers.sum(-1).eq(0);                            // (B, A)
-    const torch::Tensor blocked = torch::cat({padding, emptyArea}, 1).view({B, 1, 1, -1});
-    const torch::Tensor attended = attendInBlocks(q, k, v, blocked);  // (B, H, n, dh)
-    return out_(attended.transpose(1, 2).reshape({B, n, d}));
+    const auto [areaK, areaV] = areaKeysValues(k, v, batch.areaMembers);
+    k = torch::cat({k, areaK}, 2);  // (B, H, n + A, dh)
+    v = torch::cat({v, areaV}, 2);
+    blocked = torch::cat({blocked, batch.areaMembers.sum(-1).eq(0)}, 1);  // an empty area is masked
   }
-
- private:
-  int heads_;
-  nn::Linear qkv_{nullptr}, out_{nullptr};
 };
 
 class AreaGlimpseImpl : public GlimpseImpl {

@@ -51,6 +51,24 @@ torch::Tensor attendInBlocks(const torch::Tensor& q, const torch::Tensor& keys, 
 std::array<torch::Tensor, 3> multiHeadProjections(torch::nn::Linear& qkv, const torch::Tensor& h, int heads,
                                                   const torch::Tensor& logitScale);
 
+/// A multi-head layer (msa, and area on top of it): q, k, v from one projection (`heads` heads),
+/// attention over the nodes and whatever extraKeys adds, then the output projection.
+class MultiHeadLayerImpl : public EncoderLayerImpl {
+ public:
+  explicit MultiHeadLayerImpl(const ModelConfig& config);
+
+ protected:
+  torch::Tensor mix(const torch::Tensor& h, const torch::Tensor& padding, const torch::Tensor& logitScale,
+                    const InstanceBatch& batch) override;
+  /// More keys and values beside the nodes' (area: the areas'): k, v (B, H, n, dh) and the
+  /// keys' mask `blocked` (B, n) are extended in place. Nothing by default.
+  virtual void extraKeys(torch::Tensor& /*k*/, torch::Tensor& /*v*/, torch::Tensor& /*blocked*/, const InstanceBatch&) {}
+
+ private:
+  int heads_;
+  torch::nn::Linear qkv_{nullptr}, out_{nullptr};
+};
+
 /// The encoder layer of `config.attention` (msa, luong or area).
 EncoderLayer makeEncoderLayer(const ModelConfig& config);
 

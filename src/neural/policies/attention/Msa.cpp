@@ -12,29 +12,6 @@ namespace nn = torch::nn;
 
 namespace {
 
-class MsaLayerImpl : public EncoderLayerImpl {
- public:
-  explicit MsaLayerImpl(const ModelConfig& config)
-      : EncoderLayerImpl(config.embeddingDim, config.feedForwardDim), heads_(config.heads) {
-    const int d = config.embeddingDim;
-    qkv_ = register_module("qkv", nn::Linear(d, 3 * d));
-    out_ = register_module("out", nn::Linear(d, d));
-  }
-
- protected:
-  torch::Tensor mix(const torch::Tensor& h, const torch::Tensor& padding, const torch::Tensor& logitScale,
-                    const InstanceBatch&) override {
-    const auto B = h.size(0), n = h.size(1), d = h.size(2);
-    const auto [q, k, v] = multiHeadProjections(qkv_, h, heads_, logitScale);
-    const torch::Tensor attended = attendInBlocks(q, k, v, padding.view({B, 1, 1, n}));  // (B, H, n, dh)
-    return out_(attended.transpose(1, 2).reshape({B, n, d}));
-  }
-
- private:
-  int heads_;
-  nn::Linear qkv_{nullptr}, out_{nullptr};
-};
-
 /// The fast path: per head, scores over the active key rows, softmax, values summed.
 class MsaRowGlimpse : public RowGlimpse {
  public:
@@ -105,6 +82,23 @@ class MsaGlimpseImpl : public GlimpseImpl {
 
 }  // namespace
 
+MultiHeadLayerImpl::MultiHeadLayerImpl(const ModelConfig& config)
+    : EncoderLayerImpl(config.embeddingDim, config.feedForwardDim), heads_(config.heads) {
+  const int d = config.embeddingDim;
+  qkv_ = register_module("qkv", nn::Linear(d, 3 * d));
+  out_ = register_module("out", nn::Linear(d, d));
+}
+
+torch::Tensor MultiHeadLayerImpl::mix(const torch::Tensor& h, const torch::Tensor& padding, const torch::Tensor& logitScale,
+                                      const InstanceBatch& batch) {
+  const auto B = h.size(0), n = h.size(1), d = h.size(2);
+  auto [q, k, v] = multiHeadProjections(qkv_, h, heads_, logitScale);
+  torch::Tensor blocked = padding;
+  extraKeys(k, v, blocked, batch);
+  const torch::Tensor attended = attendInBlocks(q, k, v, blocked.view({B, 1, 1, -1}));  // (B, H, n, dh)
+  return out_(attended.transpose(1, 2).reshape({B, n, d}));
+}
+
 torch::Tensor dotProductContext(const torch::Tensor& query, const GlimpseKeys& keys, const torch::Tensor& mask, int heads) {
   const auto R = query.size(0), T = query.size(1), n = keys.keys.size(1), d = keys.values.size(2), dh = d / heads;
   const torch::Tensor q = query.view({R, T, heads, dh}).transpose(1, 2);       // (R, H, T, dh)
@@ -122,7 +116,7 @@ std::unique_ptr<RowGlimpse> dotProductRowGlimpse(const torch::Tensor& keys, cons
   return std::make_unique<MsaRowGlimpse>(keys, values, queryWeight, outWeight, heads, scale);
 }
 
-EncoderLayer makeMsaLayer(const ModelConfig& config) { return holderOf<EncoderLayer, MsaLayerImpl>(config); }
+EncoderLayer makeMsaLayer(const ModelConfig& config) { return holderOf<EncoderLayer, MultiHeadLayerImpl>(config); }
 Glimpse makeMsaGlimpse(int queryDim, const ModelConfig& config) {
   return holderOf<Glimpse, MsaGlimpseImpl>(queryDim, config);
 }
