@@ -14,6 +14,7 @@
 #include "io/FileText.h"
 #include "io/GeoJson.h"
 #include "io/PlanJson.h"
+#include "io/Timeline.h"
 #include "io/ScenarioJson.h"
 #include "io/ScenarioLoader.h"
 #include "render/MapRenderer.h"
@@ -141,6 +142,7 @@ int runPlan(const PlanArgs& args) {
     io::checkOutputPath(args.map, "--map");
   }
   if (!args.geojson.empty()) io::checkOutputPath(args.geojson, "--geojson");
+  if (!args.timeline.empty()) io::checkOutputPath(args.timeline, "--timeline");
   const Scenario scenario = io::loadScenario(args.scenario);
   if (!args.geojson.empty() && !scenario.isGeodetic())
     throw InputError("--geojson", "", args.geojson, "needs a scenario with lat/lon positions");
@@ -159,6 +161,7 @@ int runPlan(const PlanArgs& args) {
   outputs.add(output, io::writePlanJson(scenario, report));
   if (!args.map.empty()) outputs.add(args.map, render::renderMapBytes(scenario, report, args.map));
   if (!args.geojson.empty()) outputs.add(args.geojson, io::writePlanGeoJson(scenario, report));
+  if (!args.timeline.empty()) outputs.add(args.timeline, io::writeTimelineCsv(problem, report));
   outputs.commit();
   const bool toStdout = output == "-";
   (toStdout ? std::cerr : std::cout)

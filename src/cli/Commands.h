@@ -37,6 +37,7 @@ struct PlanArgs {
   std::string output;   ///< plan JSON; empty: stdout
   std::string map;      ///< .svg or .png, optional
   std::string geojson;  ///< GeoJSON routes, optional (geodetic scenarios)
+  std::string timeline; ///< per-stop timeline CSV, optional
   /// --improve: local search after the solver; seconds of further perturbation (0: stop at
   /// the first local optimum). Absent: no improvement.
   std::optional<double> improveSeconds;

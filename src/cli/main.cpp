@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
   pl->add_option("-o,--output", plan.output, "Plan file to write (default: stdout)");
   pl->add_option("--map", plan.map, "Draw the plan to FILE.svg or FILE.png");
   pl->add_option("--geojson", plan.geojson, "Also write the routes as GeoJSON (geodetic scenarios)");
+  pl->add_option("--timeline", plan.timeline, "Also write each UAV's timeline as CSV: arrival, WPT, collection, departure, battery and storage left per stop");
   double improveSeconds = 0.0;
   auto* improve = pl->add_option("--improve", improveSeconds,
                                  "Improve the plan by local search; with SECONDS, keep perturbing and "

@@ -15,6 +15,7 @@ add_library(autowpt_core
   io/Cvrplib.cpp
   io/ScenarioLoader.cpp
   io/PlanJson.cpp
+  io/Timeline.cpp
   generate/Presets.cpp
   generate/Generator.cpp
   heuristics/NearestNeighbour.cpp

@@ -105,6 +105,55 @@ TEST(EndToEnd, APlanLongerThanTwoSecondsShowsAProgressLineThatIsErasedAfter) {
   EXPECT_EQ(piped.err.find("planning"), std::string::npos) << piped.err;   // not a terminal: no line
 }
 
+TEST(EndToEnd, TheTimelineAddsUpToEachRoutesFiguresAndTheMakespanIsVerified) {
+  const ScratchDir dir;
+  const std::string scenarioFile = dir.file("s.json"), planFile = dir.file("p.json"), timeline = dir.file("t.csv");
+  ASSERT_EQ(runCli({"generate", "--n", "40", "--seed", "2", "--set", "uav.battery_mah=1200", "-o", scenarioFile}).exitCode, 0);
+  ASSERT_EQ(runCli({"plan", scenarioFile, "--solver", "savings", "-o", planFile, "--timeline", timeline}).exitCode, 0);
+  json plan = json::parse(slurp(planFile));
+  const json scenario = json::parse(slurp(scenarioFile));
+  const double batteryJ = scenario["uav"]["battery_mah"].get<double>() * 3.6 * scenario["uav"]["battery_voltage_v"].get<double>();
+  std::istringstream rows(slurp(timeline));
+  std::string line;
+  std::getline(rows, line);
+  EXPECT_EQ(line, "uav,stop,iotd,arrival_s,wpt_s,collect_s,departure_s,battery_left_j,battery_left_pct,storage_left_mb");
+  double makespan = 0.0, lastDeparture = 0.0;
+  std::size_t returns = 0, stops = 0;
+  while (std::getline(rows, line)) {
+    std::vector<std::string> f;
+    for (std::size_t at = 0, comma; ; at = comma + 1) {
+      comma = line.find(',', at);
+      f.push_back(line.substr(at, comma == std::string::npos ? std::string::npos : comma - at));
+      if (comma == std::string::npos) break;
+    }
+    ASSERT_EQ(f.size(), 10u) << line;
+    const json& route = plan["routes"][std::stoi(f[0]) - 1];
+    const double arrival = std::stod(f[3]), departure = std::stod(f[6]);
+    EXPECT_GE(arrival + 1e-9, f[1] == "1" ? 0.0 : lastDeparture) << line;  // time only moves on
+    EXPECT_NEAR(departure - arrival, std::stod(f[4]) + std::stod(f[5]), 2e-3) << line;
+    lastDeparture = departure;
+    if (f[1] == "return") {
+      ++returns;
+      EXPECT_NEAR(arrival, route["makespan_s"].get<double>(), 2e-3) << line;
+      EXPECT_NEAR(arrival, route["duration_s"].get<double>(), 2e-3) << line;
+      EXPECT_NEAR(std::stod(f[7]), batteryJ - route["energy_j"].get<double>(), 2e-3) << line;
+      EXPECT_NEAR(std::stod(f[9]), scenario["uav"]["storage_mb"].get<double>() - route["data_mb"].get<double>(), 1e-5) << line;
+      makespan = std::max(makespan, arrival);
+    } else {
+      ++stops;
+    }
+  }
+  EXPECT_EQ(returns, plan["routes"].size());
+  EXPECT_EQ(stops, 40u);
+  EXPECT_NEAR(plan["makespan_s"].get<double>(), makespan, 2e-3);
+  // The verifier checks the stated makespan.
+  plan["makespan_s"] = plan["makespan_s"].get<double>() + 5.0;
+  std::ofstream(planFile) << plan.dump();
+  const CliResult tampered = runCli({"verify", scenarioFile, planFile});
+  EXPECT_EQ(tampered.exitCode, 1);
+  EXPECT_NE(tampered.err.find("makespan_s"), std::string::npos) << tampered.err;
+}
+
 TEST(EndToEnd, PlansAreDeterministic) {
   const ScratchDir dir;
   const std::string scenarioFile = dir.file("s.json");

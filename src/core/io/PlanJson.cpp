@@ -26,6 +26,7 @@ std::string writePlanJson(const Scenario& scenario, const PlanReport& report) {
   j["hover_energy_j"] = report.hoverEnergyJ;
   j["total_distance_m"] = report.totalDistanceM;
   j["compute_ms"] = report.computeMs;
+  j["makespan_s"] = report.makespanS.value_or(0.0);
   j["routes"] = OrderedJson::array();
   for (const RouteReport& route : report.routes) {
     OrderedJson r;
@@ -36,6 +37,7 @@ std::string writePlanJson(const Scenario& scenario, const PlanReport& report) {
     r["energy_j"] = route.energyJ;
     r["data_mb"] = route.dataMb;
     r["duration_s"] = route.durationS;
+    r["makespan_s"] = route.makespanS.value_or(route.durationS);
     r["stops"] = OrderedJson::array();
     for (const StopReport& stop : route.stops) {
       OrderedJson s;
@@ -54,7 +56,7 @@ PlanReport readPlanJson(const std::string& text, const std::string& source, cons
   const Json document = parseJson(text, source);
   const ObjectReader top(document, source, "");
   top.allowOnly({"format", "version", "scenario", "solver", "model", "uav_count", "total_energy_j",
-                 "flight_energy_j", "hover_energy_j", "total_distance_m", "compute_ms", "routes"});
+                 "flight_energy_j", "hover_energy_j", "total_distance_m", "compute_ms", "makespan_s", "routes"});
   if (const std::string format = top.string("format"); format != kFormat)
     top.fail("format", "\"" + format + "\"", fmt::format("must be \"{}\"", kFormat));
   if (const auto version = top.integer("version"); version != 1)
@@ -74,6 +76,7 @@ PlanReport readPlanJson(const std::string& text, const std::string& source, cons
   report.hoverEnergyJ = top.number("hover_energy_j");
   report.totalDistanceM = top.number("total_distance_m");
   report.computeMs = top.optionalNumber("compute_ms").value_or(0.0);
+  report.makespanS = top.optionalNumber("makespan_s");
 
   std::unordered_map<std::string, std::size_t> indexOf;
   indexOf.reserve(scenario.iotds.size());
@@ -82,7 +85,7 @@ PlanReport readPlanJson(const std::string& text, const std::string& source, cons
   const Json& routes = top.array("routes");
   for (std::size_t r = 0; r < routes.size(); ++r) {
     const ObjectReader route(routes[r], source, fmt::format("routes[{}]", r));
-    route.allowOnly({"uav", "iotds", "distance_m", "energy_j", "data_mb", "duration_s", "stops"});
+    route.allowOnly({"uav", "iotds", "distance_m", "energy_j", "data_mb", "duration_s", "makespan_s", "stops"});
     RouteReport out;
     const std::int64_t uav = route.integer("uav");
     if (uav < 0 || uav > 100'000'000) route.fail("uav", std::to_string(uav), "is out of range");
@@ -91,6 +94,7 @@ PlanReport readPlanJson(const std::string& text, const std::string& source, cons
     out.energyJ = route.number("energy_j");
     out.dataMb = route.number("data_mb");
     out.durationS = route.number("duration_s");
+    out.makespanS = route.optionalNumber("makespan_s");
     const Json& ids = route.array("iotds");
     const Json& stops = route.array("stops");
     if (stops.size() != ids.size())

@@ -30,6 +30,7 @@ PlanReport evaluatePlan(const ProblemData& problem, const Plan& plan) {
   report.model = plan.model;
   report.computeMs = plan.computeMs;
   report.uavCount = static_cast<int>(plan.routes.size());
+  report.makespanS = 0.0;
   for (std::size_t r = 0; r < plan.routes.size(); ++r) {
     const Route& route = plan.routes[r];
     RouteReport out;
@@ -47,6 +48,8 @@ PlanReport evaluatePlan(const ProblemData& problem, const Plan& plan) {
     out.energyJ = flightJ + hoverJ;
     out.dataMb = units::bitsToMb(dataBits);
     out.durationS = energy.flightSeconds(out.distanceM) + hoverS;
+    out.makespanS = out.durationS;
+    report.makespanS = std::max(report.makespanS.value_or(0.0), out.durationS);
     report.flightEnergyJ += flightJ;
     report.hoverEnergyJ += hoverJ;
     report.totalDistanceM += out.distanceM;

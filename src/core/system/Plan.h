@@ -2,6 +2,7 @@
 // Plans (SPEC §1, §7): which IoTDs each UAV serves and in what order, and the full report of
 // what such a plan costs, as written to and read from plan files.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,8 @@ struct RouteReport {
   double energyJ = 0.0;      ///< P^F·L/v + Σ e_i
   double dataMb = 0.0;
   double durationS = 0.0;    ///< L/v + Σ (T^E + T^C)
+  /// The return time, the UAV leaving at t = 0 (= durationS); a plan file may leave it out.
+  std::optional<double> makespanS;
 };
 
 /// Every figure of a plan file; what evaluatePlan computes and what a plan file claims.
@@ -50,6 +53,9 @@ struct PlanReport {
   double hoverEnergyJ = 0.0;
   double totalDistanceM = 0.0;
   double computeMs = 0.0;
+  /// The longest route's return time: when the last UAV is back (all leave at t = 0); a plan
+  /// file may leave it out.
+  std::optional<double> makespanS;
   std::vector<RouteReport> routes;
 
   /// The plan itself (routes as IoTD index sequences), without the figures.

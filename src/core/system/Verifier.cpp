@@ -62,7 +62,7 @@ Verification verifyPlan(const Scenario& scenario, const PlanReport& claimed, boo
   if (missing > 10) check.add(fmt::format("{} IoTDs in all are not served", missing));
   if (!result.ok()) return result;
 
-  double totalDistance = 0.0, flightJ = 0.0, hoverJ = 0.0;
+  double totalDistance = 0.0, flightJ = 0.0, hoverJ = 0.0, makespan = 0.0;
   for (std::size_t r = 0; r < claimed.routes.size(); ++r) {
     const RouteReport& route = claimed.routes[r];
     const std::string uav = fmt::format("UAV {}", route.uav);
@@ -107,6 +107,8 @@ Verification verifyPlan(const Scenario& scenario, const PlanReport& claimed, boo
       check.figure(uav + " energy_j", route.energyJ, routeEnergyJ);
       check.figure(uav + " data_mb", route.dataMb, units::bitsToMb(dataBits));
       check.figure(uav + " duration_s", route.durationS, distance / scenario.uav.speedMps + hoverS);
+      if (route.makespanS) check.figure(uav + " makespan_s", *route.makespanS, distance / scenario.uav.speedMps + hoverS);
+      makespan = std::max(makespan, distance / scenario.uav.speedMps + hoverS);
     }
     totalDistance += distance;
     flightJ += routeFlightJ;
@@ -121,6 +123,7 @@ Verification verifyPlan(const Scenario& scenario, const PlanReport& claimed, boo
     check.figure("flight_energy_j", claimed.flightEnergyJ, flightJ);
     check.figure("hover_energy_j", claimed.hoverEnergyJ, hoverJ);
     check.figure("total_energy_j", claimed.totalEnergyJ, flightJ + hoverJ);
+    if (claimed.makespanS) check.figure("makespan_s", *claimed.makespanS, makespan);
   }
   return result;
 }
