@@ -448,7 +448,7 @@ TEST(AtomDecoding, MultiStartPlansStartAtDistinctIotdsAndTheBestIsNeverWorseThan
       const InstanceBatch batch = makeBatch({&p}, c, torch::kCPU);
       const Encoding e = model->encode(batch);
       const auto context = model->decoder->start(batch, e, 1);
-      const std::vector<std::int64_t> starts = firstStepRanking(model, batch, e, *context, 0, 6);
+      const std::vector<std::int64_t> starts = firstStepRanking(model, batch, e, context.get(), 0, 6);
       ASSERT_EQ(starts.size(), 6u);
       EXPECT_EQ(std::set<std::int64_t>(starts.begin(), starts.end()).size(), 6u);
       // The best-rated start is greedy's own first step.

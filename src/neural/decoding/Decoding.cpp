@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <string_view>
 
 #include "neural/decoding/FastDecoder.h"
@@ -149,7 +150,7 @@ DecodeRecord recordOfTraces(const std::vector<RowTrace>& traces, const std::vect
 }  // namespace
 
 Rollout decodeRows(Policy& policy, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record, std::int64_t K,
-                   const std::vector<std::int64_t>* forcedFirst) {
+                   const std::vector<std::int64_t>* forcedFirst, const DecodeContext* given) {
   torch::NoGradGuard noGrad;
   const auto device = encoding.nodes.device();
   if (!useFastPath(policy, device)) {
@@ -159,7 +160,9 @@ Rollout decodeRows(Policy& policy, const InstanceBatch& batch, const Encoding& e
     return result;
   }
   // One row at a time from the instance's one context (its keys), so nothing is copied per sample.
-  const std::unique_ptr<DecodeContext> context = policy->decoder->start(batch, encoding, 1);
+  std::unique_ptr<DecodeContext> started;
+  if (!given) started = policy->decoder->start(batch, encoding, 1);
+  const DecodeContext& context = given ? *given : *started;
   const std::int64_t rows = batch.batchSize * K;
   Rollout result;
   result.flightMetres = torch::zeros({rows}, torch::kFloat64);
@@ -174,7 +177,7 @@ Rollout decodeRows(Policy& policy, const InstanceBatch& batch, const Encoding& e
     how.flightMetres = &flown;
     how.trace = record ? &traces[static_cast<std::size_t>(row)] : nullptr;
     how.forcedFirst = forcedFirst ? (*forcedFirst)[static_cast<std::size_t>(row)] : -1;
-    result.plans.push_back(rowSizes.back() == 0 ? Plan{} : decodeRowFast(policy, batch, *context, b, how));
+    result.plans.push_back(rowSizes.back() == 0 ? Plan{} : decodeRowFast(policy, batch, context, b, how));
     result.flightMetres[row] = flown;
   }
   result.flightMetres = result.flightMetres.to(device);
@@ -202,12 +205,13 @@ Replay replay(Policy& policy, const InstanceBatch& batch, const Encoding& encodi
 }
 
 std::vector<std::int64_t> firstStepRanking(Policy& policy, const InstanceBatch& batch, const Encoding& encoding,
-                                           const DecodeContext& context, std::int64_t b, int K) {
+                                           const DecodeContext* context, std::int64_t b, int K) {
   std::vector<float> scores;
   if (useFastPath(policy, encoding.nodes.device())) {
+    if (!context) throw std::logic_error("firstStepRanking: the fast path needs a started context");
     RowDecode how;
     how.firstStepScores = &scores;
-    decodeRowFast(policy, batch, context, b, how);
+    decodeRowFast(policy, batch, *context, b, how);
   } else {
     // One step of the batched decoder for row b (the others ride along), from a fresh context:
     // a step advances a recurrent decoder's state.
@@ -267,23 +271,24 @@ Candidates decodeWhole(Policy& policy, const ProblemData& problem, const std::ve
   const Encoding encoding = policy->encode(viewBatch);
   Candidates out;
   std::vector<Plan>& plans = out.plans;
+  // On the fast path every decode below shares one context: the keys are projected once.
+  const bool fast = useFastPath(policy, device);
+  const std::unique_ptr<DecodeContext> context = fast ? policy->decoder->start(viewBatch, encoding, 1) : nullptr;
   // Each view perTransform times (rows t·K + k), from the view's one encoding.
-  plans = decodeRows(policy, viewBatch, encoding, sampler, false, perTransform).plans;
+  plans = decodeRows(policy, viewBatch, encoding, sampler, false, perTransform, nullptr, context.get()).plans;
   if (sampler) {  // each view's greedy plan is a candidate too, so sampling is never worse than greedy
-    const Rollout greedy = decodeRows(policy, viewBatch, encoding, nullptr);
+    const Rollout greedy = decodeRows(policy, viewBatch, encoding, nullptr, false, 1, nullptr, context.get());
     plans.insert(plans.end(), greedy.plans.begin(), greedy.plans.end());
   }
   for (std::size_t t = 0; t < views.size(); ++t) out.greedyOfView.push_back(sampler ? plans.size() - views.size() + t : t);
   if (multistart == 0 || problem.size() == 0) return out;
 
-  const bool fast = useFastPath(policy, device);
-  const std::unique_ptr<DecodeContext> context = policy->decoder->start(viewBatch, encoding, 1);
   std::vector<std::int64_t> starts, rows;  // per forced decode: its first IoTD and its view
   for (std::int64_t t = 0; t < static_cast<std::int64_t>(views.size()); ++t) {
     // The view's greedy plan already is the decode forced to start where greedy starts.
     const Plan& greedy = plans[out.greedyOfView[static_cast<std::size_t>(t)]];
     const std::int64_t greedyFirst = greedy.routes.empty() ? -1 : static_cast<std::int64_t>(greedy.routes.front().iotds.front()) + 1;
-    for (std::int64_t first : firstStepRanking(policy, viewBatch, encoding, *context, t, multistart))
+    for (std::int64_t first : firstStepRanking(policy, viewBatch, encoding, context.get(), t, multistart))
       if (first != greedyFirst) {
         starts.push_back(first);
         rows.push_back(t);

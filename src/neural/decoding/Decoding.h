@@ -44,14 +44,17 @@ Rollout rollout(Policy& policy, const InstanceBatch& batch, const Encoding& enco
 /// The same without gradients, on the fast path when useFastPath allows (else the batched
 /// loop): logProbability is left undefined (use `replay`). Sampling draws differently on the
 /// two paths, so the same seed gives other samples. `forcedFirst` (B·K entries, optional).
+/// `context` (optional): the decoder already started on `batch` and `encoding` with one row per
+/// instance, so that several decodes of one encoding project its keys once (fast path only).
 Rollout decodeRows(Policy& policy, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record = false,
-                   std::int64_t K = 1, const std::vector<std::int64_t>* forcedFirst = nullptr);
+                   std::int64_t K = 1, const std::vector<std::int64_t>* forcedFirst = nullptr,
+                   const DecodeContext* context = nullptr);
 
 /// The K IoTDs (node numbers ≥ 1) the policy rates highest at the first step of instance b,
 /// best first (fewer when the instance has fewer). `context`: started on `batch` with one row
-/// per instance (used on the fast path).
+/// per instance; the fast path needs it, the batched one starts its own (a step advances it).
 std::vector<std::int64_t> firstStepRanking(Policy& policy, const InstanceBatch& batch, const Encoding& encoding,
-                                           const DecodeContext& context, std::int64_t b, int K);
+                                           const DecodeContext* context, std::int64_t b, int K);
 
 /// Per-step figures of a recorded decode, all T steps at once (teacher forcing).
 struct Replay {

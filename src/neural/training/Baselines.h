@@ -26,6 +26,8 @@ struct BaselineInput {
   const torch::Tensor& reward;  ///< (B·K,) R = −flight length / S
   /// Multi-start: each row's forced first IoTD (B·K entries), else null.
   const std::vector<std::int64_t>* starts = nullptr;
+  /// The fast path's decoder context of the (detached) encoding, one row per instance, or null.
+  const DecodeContext* context = nullptr;
 };
 
 struct BaselineOutput {

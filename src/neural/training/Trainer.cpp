@@ -154,14 +154,22 @@ BaselineOutput Trainer::policyLoss(int size, torch::Tensor& reward) {
   // Sample without gradients (the fast path where it can), then recompute every step's
   // log-probability in one batched pass: the same gradient as back-propagating through the
   // step loop, far less autograd work.
-  const Rollout sampled = decodeRows(actor_, batch, {encoding.nodes.detach(), encoding.graph.detach()}, &rng_, /*record=*/true, K, forced);
+  const Encoding fixed{encoding.nodes.detach(), encoding.graph.detach()};
+  // The fast path's decoder context, started once: the samples and tenma's greedy references
+  // decode from the same projected keys.
+  std::unique_ptr<DecodeContext> context;
+  if (useFastPath(actor_, device_)) {
+    torch::NoGradGuard noGrad;
+    context = actor_->decoder->start(batch, fixed, 1);
+  }
+  const Rollout sampled = decodeRows(actor_, batch, fixed, &rng_, /*record=*/true, K, forced, context.get());
   const Replay perStep = replay(actor_, batch, encoding, sampled.record, K);
   // A forced first step was not the policy's choice: it takes no part in the gradient.
   const torch::Tensor logProbability =
       forced ? perStep.logProbability.narrow(1, 1, std::max<std::int64_t>(0, perStep.logProbability.size(1) - 1)).sum(1)
              : perStep.logProbability.sum(1);
   reward = planReward(batch, sampled.flightMetres, K);
-  return baseline_->evaluate({actor_, batch, encoding, K, sampled, perStep, logProbability, reward, forced});
+  return baseline_->evaluate({actor_, batch, encoding, K, sampled, perStep, logProbability, reward, forced, context.get()});
 }
 
 void Trainer::drawLabelOrder(std::ostream& progress) {
