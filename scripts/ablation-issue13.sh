@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# Issue 13's ablation at equal budget: every arm continues the shipped model (or, for
-# imitation-then-tenma, the imitation run's model) for 60 epochs × 256 instances, one thread.
-# Resumable: rerun the script and each unfinished arm continues from its checkpoint.
+# Issue 13's ablation at equal budget: every arm continues the stage-6 model
+# (tests/data/atom-paper-stage6-v1.pt; for imitation-then-tenma, the imitation run's model,
+# runs/cpu-local-imitation/model.pt from configs/cpu-local-imitation.json) for 60 epochs × 256
+# instances, one thread. Resumable: rerun the script and each arm continues from its checkpoint
+# under the config stored in it (a finished arm just says so).
 # Usage: scripts/ablation-issue13.sh [ARM…]   (default: every config in configs/ablation/)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -14,7 +16,7 @@ fi
 for arm in "${arms[@]}"; do
   out=runs/ablation/$arm
   if [ -f "$out/checkpoint.pt" ]; then
-    "$bin" train --config "configs/ablation/$arm.json" --out "$out" --threads 1 --resume
+    "$bin" train --out "$out" --threads 1 --resume
   else
     mkdir -p runs/ablation
     "$bin" train --config "configs/ablation/$arm.json" --out "$out" --threads 1
