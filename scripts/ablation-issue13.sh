@@ -8,7 +8,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export OPENBLAS_NUM_THREADS=1
-bin=build/src/cli/autowpt
+# AUTOWPT_BIN: a copy of the binary (and its plugin beside it), so a rebuild cannot change a long run midway.
+bin=${AUTOWPT_BIN:-build/src/cli/autowpt}
 arms=("$@")
 if [ ${#arms[@]} -eq 0 ]; then
   for f in configs/ablation/*.json; do arms+=("$(basename "$f" .json)"); done

@@ -5,7 +5,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export OPENBLAS_NUM_THREADS=1
-bin=build/src/cli/autowpt
+# AUTOWPT_BIN: a copy of the binary (and its plugin beside it), so a rebuild cannot change a long run midway.
+bin=${AUTOWPT_BIN:-build/src/cli/autowpt}
 names=("$@")
 [ ${#names[@]} -eq 0 ] && names=(trainers attention battery field)
 mkdir -p runs/experiments

@@ -11,6 +11,7 @@ add_executable(autowpt_core_tests
   io/GeoJsonTest.cpp
   io/CvrplibTest.cpp
   io/PlanJsonTest.cpp
+  io/QgcPlanTest.cpp
   generate/GeneratorTest.cpp
   heuristics/NearestNeighbourTest.cpp
   heuristics/SavingsTest.cpp
@@ -28,6 +29,7 @@ add_executable(autowpt_cli_tests
   cli/BadInputTest.cpp
   cli/EndToEndTest.cpp
   cli/OutputSafetyTest.cpp
+  cli/MissionExportTest.cpp
 )
 target_include_directories(autowpt_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(autowpt_cli_tests PRIVATE autowpt_core GTest::gtest_main autowpt_warnings)

@@ -14,6 +14,7 @@
 #include "io/FileText.h"
 #include "io/GeoJson.h"
 #include "io/PlanJson.h"
+#include "io/QgcPlan.h"
 #include "io/Timeline.h"
 #include "io/ScenarioJson.h"
 #include "io/ScenarioLoader.h"
@@ -43,6 +44,24 @@ std::string defaultModelPath() {
                      "was not given and the default model does not exist (pass --model FILE, set AUTOWPT_MODEL, "
                      "or use --solver savings)");
   return path;
+}
+
+/// A folder of missions describes one plan: uav-K.plan files of an earlier plan with more UAVs
+/// than this one (K > count, regular files only) are removed, and each removal is said.
+void removeStaleMissions(const std::string& folder, std::size_t count) {
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(folder, ec)) {
+    const std::string name = entry.path().filename().string();
+    // Exactly the names this export writes: uav-K.plan, K a number without leading zeros.
+    if (name.size() < 10 || name.size() > 20 || name.rfind("uav-", 0) != 0 || !name.ends_with(".plan")) continue;
+    const std::string digits = name.substr(4, name.size() - 9);
+    if (digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const std::size_t number = std::stoull(digits);
+    if (name != fmt::format("uav-{}.plan", number) || number <= count) continue;
+    if (entry.is_symlink(ec) || !entry.is_regular_file(ec)) continue;
+    if (std::filesystem::remove(entry.path(), ec))
+      std::cerr << fmt::format("{}: removed (left from an earlier plan with more UAVs)\n", entry.path().string());
+  }
 }
 
 }  // namespace
@@ -143,9 +162,14 @@ int runPlan(const PlanArgs& args) {
   }
   if (!args.geojson.empty()) io::checkOutputPath(args.geojson, "--geojson");
   if (!args.timeline.empty()) io::checkOutputPath(args.timeline, "--timeline");
+  if (!args.qgcFolder.empty()) io::checkOutputFolder(args.qgcFolder, "--qgc");
+  const std::optional<GeoPoint> origin = args.origin.empty() ? std::nullopt : std::optional(io::parseLatLon(args.origin, "--origin"));
   const Scenario scenario = io::loadScenario(args.scenario);
   if (!args.geojson.empty() && !scenario.isGeodetic())
     throw InputError("--geojson", "", args.geojson, "needs a scenario with lat/lon positions");
+  // Where the missions fly is settled before planning, so a missing --origin costs nothing.
+  std::optional<io::MissionGeometry> missionGeometry;
+  if (!args.qgcFolder.empty()) missionGeometry = io::missionGeometry(scenario, origin);
   const ProblemData problem(scenario);
   // solve → improve → verify, in the library.
   Plan plan;
@@ -162,7 +186,18 @@ int runPlan(const PlanArgs& args) {
   if (!args.map.empty()) outputs.add(args.map, render::renderMapBytes(scenario, report, args.map));
   if (!args.geojson.empty()) outputs.add(args.geojson, io::writePlanGeoJson(scenario, report));
   if (!args.timeline.empty()) outputs.add(args.timeline, io::writeTimelineCsv(problem, report));
+  std::vector<io::QgcPlanFile> missions;
+  if (missionGeometry) {
+    missions = io::writeQgcPlans(scenario, report, *missionGeometry);
+    io::makeOutputFolder(args.qgcFolder, "--qgc");
+    for (const io::QgcPlanFile& mission : missions) {
+      const std::string path = (std::filesystem::path(args.qgcFolder) / mission.name).string();
+      io::checkOutputPath(path, "--qgc");
+      outputs.add(path, mission.content);
+    }
+  }
   outputs.commit();
+  if (missionGeometry) removeStaleMissions(args.qgcFolder, missions.size());
   const bool toStdout = output == "-";
   (toStdout ? std::cerr : std::cout)
       << fmt::format("{}: {} UAV{}, total energy {:.3f} J (flight {:.3f} J + hover {:.3f} J), {:.1f} m, {:.1f} ms\n",

@@ -38,6 +38,8 @@ struct PlanArgs {
   std::string map;      ///< .svg or .png, optional
   std::string geojson;  ///< GeoJSON routes, optional (geodetic scenarios)
   std::string timeline; ///< per-stop timeline CSV, optional
+  std::string qgcFolder; ///< QGroundControl missions, one uav-K.plan per UAV, optional
+  std::string origin;    ///< "LAT,LON" of the depot for --qgc with a planar scenario
   /// --improve: local search after the solver; seconds of further perturbation (0: stop at
   /// the first local optimum). Absent: no improvement.
   std::optional<double> improveSeconds;

@@ -47,6 +47,8 @@ int main(int argc, char** argv) {
   pl->add_option("--map", plan.map, "Draw the plan to FILE.svg or FILE.png");
   pl->add_option("--geojson", plan.geojson, "Also write the routes as GeoJSON (geodetic scenarios)");
   pl->add_option("--timeline", plan.timeline, "Also write each UAV's timeline as CSV: arrival, WPT, collection, departure, battery and storage left per stop");
+  auto* qgc = pl->add_option("--qgc", plan.qgcFolder, "Also write one QGroundControl mission per UAV, DIR/uav-K.plan (takeoff, a waypoint per IoTD holding T^E + T^C, return to launch)");
+  pl->add_option("--origin", plan.origin, "LAT,LON of the depot, to place a planar scenario's missions for --qgc")->needs(qgc);
   double improveSeconds = 0.0;
   auto* improve = pl->add_option("--improve", improveSeconds,
                                  "Improve the plan by local search; with SECONDS, keep perturbing and "

@@ -16,6 +16,7 @@ add_library(autowpt_core
   io/ScenarioLoader.cpp
   io/PlanJson.cpp
   io/Timeline.cpp
+  io/QgcPlan.cpp
   generate/Presets.cpp
   generate/Generator.cpp
   heuristics/NearestNeighbour.cpp

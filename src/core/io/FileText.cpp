@@ -162,6 +162,29 @@ void checkOutputPath(const std::string& path, const std::string& option) {
     throw InputError(option, "", path, fmt::format("cannot be written: directory {}: {}", directory.string(), errnoText()));
 }
 
+void checkOutputFolder(const std::string& path, const std::string& option) {
+  if (path.empty()) throw InputError(option, "", path, "is empty: name a folder");
+  std::error_code ec;
+  const fs::path folder(path);
+  if (fs::exists(folder, ec)) {
+    if (!fs::is_directory(folder, ec)) throw InputError(option, "", path, "is not a folder");
+    if (::access(folder.c_str(), W_OK) != 0) throw InputError(option, "", path, "cannot be written: " + errnoText());
+    return;
+  }
+  const fs::path parent = folder.has_parent_path() ? folder.parent_path() : fs::path(".");
+  if (!fs::is_directory(parent, ec))
+    throw InputError(option, "", path, fmt::format("cannot be made: folder {} does not exist", parent.string()));
+  if (::access(parent.c_str(), W_OK) != 0)
+    throw InputError(option, "", path, fmt::format("cannot be made: folder {}: {}", parent.string(), errnoText()));
+}
+
+void makeOutputFolder(const std::string& path, const std::string& option) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) return;
+  if (!fs::create_directory(path, ec) && !fs::is_directory(path))
+    throw InputError(option, "", path, "cannot be made: " + ec.message());
+}
+
 void writeTextFile(const std::string& path, std::string_view bytes) {
   OutputSet one;
   one.add(path, std::string(bytes));

@@ -22,6 +22,13 @@ std::string readTextFile(const std::string& path, std::size_t maxBytes = kMaxInp
 /// long work, so a bad output path costs nothing.
 void checkOutputPath(const std::string& path, const std::string& option);
 
+/// Throws InputError unless `path` is a writable directory or can be made one (it does not
+/// exist and its parent is a writable directory). Call it before any long work.
+void checkOutputFolder(const std::string& path, const std::string& option);
+
+/// Makes the folder checkOutputFolder accepted (nothing if it exists); throws InputError.
+void makeOutputFolder(const std::string& path, const std::string& option);
+
 /// Writes `bytes` to `path` (see the header comment for what each kind of path gets); throws
 /// InputError naming the path when it cannot be written. An existing regular file keeps its
 /// permissions; a crash mid-write leaves the old content, never a truncated file.

@@ -1,0 +1,144 @@
+#include "io/QgcPlan.h"
+
+#include <fmt/format.h>
+
+#include <array>
+#include <cmath>
+#include <cstdlib>
+
+#include "io/JsonFields.h"
+#include "system/Geodesy.h"
+#include "system/InputError.h"
+
+namespace autowpt::io {
+
+namespace {
+
+// QGC's numbers for the fields it writes (QGC 4.x, MAVLink common).
+constexpr int kFirmwarePx4 = 12;             // MAV_AUTOPILOT_PX4
+constexpr int kVehicleMultirotor = 2;        // MAV_TYPE_QUADROTOR
+constexpr int kFrameMission = 2;             // MAV_FRAME_MISSION (no position)
+constexpr int kFrameRelativeAltitude = 3;    // MAV_FRAME_GLOBAL_RELATIVE_ALT
+constexpr int kAltitudeModeRelative = 1;     // QGC: altitude above home
+constexpr double kPositionToleranceM = 0.01; // how exactly a WGS84 waypoint must map back
+
+double normalisedLongitude(double lon) {
+  while (lon > 180.0) lon -= 360.0;
+  while (lon <= -180.0) lon += 360.0;
+  return lon;
+}
+
+/// A WGS84 position of a local point, checked by mapping it back: a point too far from the
+/// origin for the local frame (or an origin at a pole) is refused rather than misplaced.
+GeoPoint placed(Point local, GeoPoint origin, const std::string& what) {
+  GeoPoint p = geodesy::fromLocal(local, origin);
+  const Point back = geodesy::toLocal(p, origin);
+  if (!std::isfinite(p.latDeg) || !std::isfinite(p.lonDeg) || std::abs(p.latDeg) > 90.0 ||
+      std::hypot(back.x - local.x, back.y - local.y) > kPositionToleranceM)
+    throw InputError("--origin", "", fmt::format("{},{}", origin.latDeg, origin.lonDeg),
+                     fmt::format("cannot place {} ({:.1f} m east, {:.1f} m north of the depot) in WGS84: too far from the "
+                                 "origin for a local east-north frame, or the origin is at a pole", what, local.x, local.y));
+  p.lonDeg = normalisedLongitude(p.lonDeg);
+  return p;
+}
+
+OrderedJson simpleItem(int jumpId, int command, int frame, std::array<OrderedJson, 7> params, double altitude, bool positioned) {
+  OrderedJson item;
+  if (positioned) {
+    item["AMSLAltAboveTerrain"] = nullptr;
+    item["Altitude"] = altitude;
+    item["AltitudeMode"] = kAltitudeModeRelative;
+  }
+  item["autoContinue"] = true;
+  item["command"] = command;
+  item["doJumpId"] = jumpId;
+  item["frame"] = frame;
+  item["params"] = OrderedJson::array();
+  for (OrderedJson& p : params) item["params"].push_back(std::move(p));
+  item["type"] = "SimpleItem";
+  return item;
+}
+
+}  // namespace
+
+GeoPoint parseLatLon(const std::string& text, const std::string& option) {
+  const std::size_t comma = text.find(',');
+  auto bad = [&](const std::string& why) { return InputError(option, "", printableValue(text), why); };
+  if (comma == std::string::npos || text.find(',', comma + 1) != std::string::npos)
+    throw bad("must be LAT,LON in degrees (e.g. 28.18,112.94)");
+  auto number = [&](const std::string& part, double limit, const char* name) {
+    char* end = nullptr;
+    const double value = std::strtod(part.c_str(), &end);
+    if (part.empty() || end != part.c_str() + part.size() || !std::isfinite(value))
+      throw bad(fmt::format("its {} is not a number", name));
+    if (std::abs(value) > limit) throw bad(fmt::format("its {} must lie within ±{} degrees", name, limit));
+    return value;
+  };
+  return {number(text.substr(0, comma), 90.0, "latitude"), number(text.substr(comma + 1), 180.0, "longitude")};
+}
+
+MissionGeometry missionGeometry(const Scenario& scenario, const std::optional<GeoPoint>& origin) {
+  if (scenario.isGeodetic() && origin)
+    throw InputError("--origin", "", fmt::format("{},{}", origin->latDeg, origin->lonDeg),
+                     "is only for planar scenarios: this one has lat/lon positions, which the missions use");
+  if (!scenario.isGeodetic() && !origin)
+    throw InputError("--origin", "", "", "is required with --qgc for a planar scenario: give the depot's position as LAT,LON");
+  MissionGeometry geometry;
+  geometry.depot = scenario.isGeodetic() ? *scenario.depotGeo : *origin;
+  geometry.iotds.reserve(scenario.iotds.size());
+  for (const Iotd& iotd : scenario.iotds) {
+    if (iotd.geo) {
+      geometry.iotds.push_back(*iotd.geo);
+      continue;
+    }
+    const Point local{iotd.position.x - scenario.depot.x, iotd.position.y - scenario.depot.y};
+    geometry.iotds.push_back(placed(local, geometry.depot, "IoTD " + printableValue(iotd.id)));
+  }
+  return geometry;
+}
+
+std::vector<QgcPlanFile> writeQgcPlans(const Scenario& scenario, const PlanReport& report, const MissionGeometry& geometry) {
+  const double altitude = scenario.uav.altitudeM, speed = scenario.uav.speedMps;
+  std::vector<QgcPlanFile> files;
+  for (const RouteReport& route : report.routes) {
+    OrderedJson items = OrderedJson::array();
+    int jumpId = 1;
+    const GeoPoint home = geometry.depot;
+    // Take off straight up over the depot; QGC writes NaN (null) for "keep the current yaw".
+    items.push_back(simpleItem(jumpId++, kMavCmdNavTakeoff, kFrameRelativeAltitude,
+                               {0, 0, 0, nullptr, home.latDeg, home.lonDeg, altitude}, altitude, true));
+    // The energy model assumes the plan's flight speed v: ground speed (type 1), throttle unchanged.
+    items.push_back(simpleItem(jumpId++, kMavCmdDoChangeSpeed, kFrameMission, {1, speed, -1, 0, 0, 0, 0}, 0.0, false));
+    for (const StopReport& stop : route.stops) {
+      const GeoPoint at = geometry.iotds[stop.iotd];
+      // param1: hold (hover) time, s; acceptance and pass radius 0 (firmware default); yaw unchanged.
+      items.push_back(simpleItem(jumpId++, kMavCmdNavWaypoint, kFrameRelativeAltitude,
+                                 {stop.wptSeconds + stop.collectSeconds, 0, 0, nullptr, at.latDeg, at.lonDeg, altitude},
+                                 altitude, true));
+    }
+    items.push_back(simpleItem(jumpId++, kMavCmdNavReturnToLaunch, kFrameMission, {0, 0, 0, 0, 0, 0, 0}, 0.0, false));
+
+    OrderedJson mission;
+    mission["cruiseSpeed"] = speed;
+    mission["firmwareType"] = kFirmwarePx4;
+    mission["globalPlanAltitudeMode"] = kAltitudeModeRelative;
+    mission["hoverSpeed"] = speed;
+    mission["items"] = std::move(items);
+    // Home altitude is AMSL in QGC; the scenario has no terrain, so the depot is at 0 m.
+    mission["plannedHomePosition"] = OrderedJson::array({home.latDeg, home.lonDeg, 0});
+    mission["vehicleType"] = kVehicleMultirotor;
+    mission["version"] = 2;
+
+    OrderedJson plan;
+    plan["fileType"] = "Plan";
+    plan["geoFence"] = {{"circles", OrderedJson::array()}, {"polygons", OrderedJson::array()}, {"version", 2}};
+    plan["groundStation"] = "QGroundControl";
+    plan["mission"] = std::move(mission);
+    plan["rallyPoints"] = {{"points", OrderedJson::array()}, {"version", 2}};
+    plan["version"] = 1;
+    files.push_back({fmt::format("uav-{}.plan", route.uav), dumpReadable(plan) + "\n"});
+  }
+  return files;
+}
+
+}  // namespace autowpt::io

@@ -1,0 +1,133 @@
+// plan --qgc: the QGroundControl missions read back and checked waypoint by waypoint against
+// the plan file and the scenario (positions mapped back to the scenario frame, hold times,
+// altitude, speed), for a planar scenario placed with --origin and a geodetic one.
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "cli/RunCli.h"
+#include "system/Geodesy.h"
+
+namespace autowpt::testing {
+namespace {
+
+using nlohmann::json;
+
+/// Every mission file of `folder` against the plan and the scenario's IoTD positions (east,
+/// north of the depot, metres), with `origin` the depot's WGS84 position.
+void expectMissionsFlyThePlan(const std::string& folder, const json& scenario, const json& plan,
+                              const std::map<std::string, Point>& fromDepot, GeoPoint origin) {
+  const double altitude = scenario["uav"]["altitude_m"], speed = scenario["uav"]["speed_mps"];
+  for (const json& route : plan["routes"]) {
+    const std::string file = folder + "/uav-" + std::to_string(route["uav"].get<int>()) + ".plan";
+    ASSERT_TRUE(std::filesystem::is_regular_file(file)) << file;
+    const json mission = json::parse(slurp(file));
+    EXPECT_EQ(mission["fileType"], "Plan");
+    EXPECT_EQ(mission["version"], 1);
+    EXPECT_EQ(mission["mission"]["version"], 2);
+    EXPECT_EQ(mission["mission"]["firmwareType"], 12);
+    EXPECT_EQ(mission["mission"]["vehicleType"], 2);
+    EXPECT_DOUBLE_EQ(mission["mission"]["cruiseSpeed"].get<double>(), speed);
+    const json& home = mission["mission"]["plannedHomePosition"];
+    EXPECT_NEAR(home[0].get<double>(), origin.latDeg, 1e-12);
+    EXPECT_NEAR(home[1].get<double>(), origin.lonDeg, 1e-12);
+    const json& items = mission["mission"]["items"];
+    const json& stops = route["stops"];
+    // takeoff, speed, one waypoint per stop, return to launch
+    ASSERT_EQ(items.size(), stops.size() + 3) << file;
+    for (std::size_t k = 0; k < items.size(); ++k) {
+      EXPECT_EQ(items[k]["type"], "SimpleItem");
+      EXPECT_EQ(items[k]["doJumpId"], k + 1);
+      EXPECT_EQ(items[k]["params"].size(), 7u);
+    }
+    EXPECT_EQ(items[0]["command"], 22);
+    EXPECT_DOUBLE_EQ(items[0]["params"][6].get<double>(), altitude);
+    EXPECT_EQ(items[1]["command"], 178);
+    EXPECT_DOUBLE_EQ(items[1]["params"][1].get<double>(), speed);
+    EXPECT_EQ(items.back()["command"], 20);
+    for (std::size_t s = 0; s < stops.size(); ++s) {
+      const json& waypoint = items[s + 2];
+      const json& stop = stops[s];
+      EXPECT_EQ(waypoint["command"], 16);
+      EXPECT_EQ(waypoint["frame"], 3);  // altitude relative to home
+      EXPECT_DOUBLE_EQ(waypoint["params"][6].get<double>(), altitude);
+      EXPECT_DOUBLE_EQ(waypoint["Altitude"].get<double>(), altitude);
+      EXPECT_NEAR(waypoint["params"][0].get<double>(), stop["t_wpt_s"].get<double>() + stop["t_collect_s"].get<double>(), 1e-9);
+      const Point at = geodesy::toLocal({waypoint["params"][4].get<double>(), waypoint["params"][5].get<double>()}, origin);
+      const Point want = fromDepot.at(stop["id"].get<std::string>());
+      EXPECT_NEAR(at.x, want.x, 0.01) << stop["id"];
+      EXPECT_NEAR(at.y, want.y, 0.01) << stop["id"];
+    }
+  }
+}
+
+TEST(MissionExport, PlanarScenarioPlacedAtTheOriginFliesEveryStopOfThePlan) {
+  const ScratchDir dir;
+  const std::string scenarioFile = dir.file("s.json"), planFile = dir.file("p.json"), folder = dir.file("missions");
+  ASSERT_EQ(runCli({"generate", "--n", "60", "--seed", "5", "--set", "uav.battery_mah=1500", "-o", scenarioFile}).exitCode, 0);
+  const CliResult r = runCli({"plan", scenarioFile, "--solver", "savings", "-o", planFile, "--qgc", folder, "--origin", "28.18,112.94"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const json scenario = json::parse(slurp(scenarioFile)), plan = json::parse(slurp(planFile));
+  ASSERT_GE(plan["routes"].size(), 2u);
+  std::map<std::string, Point> fromDepot;
+  const double depotX = scenario["depot"]["x_m"], depotY = scenario["depot"]["y_m"];
+  for (const json& d : scenario["iotds"]) fromDepot[d["id"]] = {d["x_m"].get<double>() - depotX, d["y_m"].get<double>() - depotY};
+  expectMissionsFlyThePlan(folder, scenario, plan, fromDepot, {28.18, 112.94});
+  std::size_t files = 0;
+  for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(folder)) ++files;
+  EXPECT_EQ(files, plan["routes"].size());
+}
+
+TEST(MissionExport, GeodeticScenarioUsesItsOwnCoordinates) {
+  const ScratchDir dir;
+  const std::string scenarioFile = dir.file("f.json"), planFile = dir.file("p.json"), folder = dir.file("q");
+  ASSERT_EQ(runCli({"generate", "--preset", "field", "--n", "30", "-o", scenarioFile}).exitCode, 0);
+  ASSERT_EQ(runCli({"plan", scenarioFile, "--solver", "savings", "-o", planFile, "--qgc", folder}).exitCode, 0);
+  const json scenario = json::parse(slurp(scenarioFile)), plan = json::parse(slurp(planFile));
+  const GeoPoint depot{scenario["depot"]["lat"], scenario["depot"]["lon"]};
+  std::map<std::string, Point> fromDepot;
+  for (const json& d : scenario["iotds"]) fromDepot[d["id"]] = geodesy::toLocal({d["lat"], d["lon"]}, depot);
+  expectMissionsFlyThePlan(folder, scenario, plan, fromDepot, depot);
+  // A geodetic scenario places itself: --origin would contradict it.
+  const CliResult both = runCli({"plan", scenarioFile, "--solver", "savings", "-o", planFile, "--qgc", folder, "--origin", "1,2"});
+  EXPECT_EQ(both.exitCode, 2);
+  EXPECT_NE(both.err.find("--origin"), std::string::npos) << both.err;
+}
+
+TEST(MissionExport, RefusesBeforePlanningWithoutAPlaceAndRemovesOnlyStaleMissions) {
+  const ScratchDir dir;
+  const std::string scenarioFile = dir.file("s.json"), planFile = dir.file("p.json"), folder = dir.file("q");
+  ASSERT_EQ(runCli({"generate", "--n", "30", "--seed", "8", "-o", scenarioFile}).exitCode, 0);
+  for (const std::vector<std::string>& bad : std::vector<std::vector<std::string>>{
+           {"--qgc", folder},                                 // planar: where is the depot?
+           {"--qgc", folder, "--origin", "91,10"},            // no such latitude
+           {"--qgc", folder, "--origin", "10"},               // not LAT,LON
+           {"--qgc", dir.file("no/such/folder"), "--origin", "10,10"},
+           {"--origin", "10,10"}}) {                          // --origin alone means nothing
+    std::vector<std::string> args{"plan", scenarioFile, "--solver", "savings", "-o", planFile};
+    args.insert(args.end(), bad.begin(), bad.end());
+    const CliResult r = runCli(args);
+    EXPECT_EQ(r.exitCode, 2) << bad[1];
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(planFile)) << "an output was written before the refusal: " << bad[1];
+  }
+  // Missions left from an earlier, bigger plan go; other files in the folder stay.
+  std::filesystem::create_directory(folder);
+  for (const char* name : {"uav-1.plan", "uav-7.plan", "uav-8.plan", "notes.txt"}) std::ofstream(folder + "/" + name) << "old";
+  const CliResult r = runCli({"plan", scenarioFile, "--solver", "savings", "-o", planFile, "--qgc", folder, "--origin", "10,10"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const std::size_t uavs = json::parse(slurp(planFile))["routes"].size();
+  ASSERT_LT(uavs, 7u);
+  EXPECT_NE(slurp(folder + "/uav-1.plan"), "old");
+  EXPECT_FALSE(std::filesystem::exists(folder + "/uav-7.plan"));
+  EXPECT_FALSE(std::filesystem::exists(folder + "/uav-8.plan"));
+  EXPECT_EQ(slurp(folder + "/notes.txt"), "old");
+}
+
+}  // namespace
+}  // namespace autowpt::testing
