@@ -12,6 +12,7 @@ add_executable(autowpt_core_tests
   io/CvrplibTest.cpp
   io/PlanJsonTest.cpp
   io/QgcPlanTest.cpp
+  io/TimelineTest.cpp
   generate/GeneratorTest.cpp
   heuristics/NearestNeighbourTest.cpp
   heuristics/SavingsTest.cpp
@@ -19,7 +20,7 @@ add_executable(autowpt_core_tests
   render/MapRendererTest.cpp
 )
 target_include_directories(autowpt_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(autowpt_core_tests PRIVATE autowpt_core GTest::gtest_main autowpt_warnings)
+target_link_libraries(autowpt_core_tests PRIVATE autowpt_core GTest::gtest_main PkgConfig::CAIRO autowpt_warnings)
 target_compile_definitions(autowpt_core_tests PRIVATE AUTOWPT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
   AUTOWPT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 gtest_discover_tests(autowpt_core_tests PROPERTIES LABELS "core" DISCOVERY_TIMEOUT 60)

@@ -11,6 +11,7 @@
 #include "cli/ProgressLine.h"
 #include "generate/Generator.h"
 #include "planning/Pipeline.h"
+#include "io/Csv.h"
 #include "io/FileText.h"
 #include "io/GeoJson.h"
 #include "io/PlanJson.h"
@@ -121,14 +122,7 @@ int runEnergy(const EnergyArgs& args) {
   std::string out = "id,data_mb,t_wpt_s,t_collect_s,energy_j\n";
   for (const Iotd& iotd : scenario.iotds) {
     const ServiceTimes s = energy.service(iotd.dataBits());
-    // Ids are quoted CSV fields when they hold a comma, quote or line break.
-    std::string id = iotd.id;
-    if (id.find_first_of(",\"\n\r") != std::string::npos) {
-      std::string quoted = "\"";
-      for (char c : id) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
-      id = quoted + "\"";
-    }
-    out += fmt::format("{},{},{:.9g},{:.9g},{:.9g}\n", id, iotd.dataMb, s.wptSeconds, s.collectSeconds, s.energyJ);
+    out += fmt::format("{},{},{:.9g},{:.9g},{:.9g}\n", io::csvField(iotd.id), iotd.dataMb, s.wptSeconds, s.collectSeconds, s.energyJ);
   }
   std::cout << out << std::flush;
   return 0;

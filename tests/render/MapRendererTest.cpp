@@ -2,7 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cairo.h>
+
+#include <cmath>
+#include <cstdint>
 #include <filesystem>
+#include <memory>
 
 #include "generate/Generator.h"
 #include "heuristics/NearestNeighbour.h"
@@ -35,13 +40,49 @@ TEST_F(MapRenderer, WritesAPngImage) {
   const std::string bytes = io::readTextFile(path);
   ASSERT_GT(bytes.size(), 10000u);
   EXPECT_EQ(bytes.substr(1, 3), "PNG");
-  // IHDR width and height, big-endian at bytes 16..23: 1280 × 900.
+  // IHDR width and height, big-endian at bytes 16..23: 1710 × 900 (map, legend, battery chart).
   auto be32 = [&](std::size_t at) {
     return (static_cast<unsigned char>(bytes[at]) << 24) | (static_cast<unsigned char>(bytes[at + 1]) << 16) |
            (static_cast<unsigned char>(bytes[at + 2]) << 8) | static_cast<unsigned char>(bytes[at + 3]);
   };
-  EXPECT_EQ(be32(16), 1280);
+  EXPECT_EQ(be32(16), 1710);
   EXPECT_EQ(be32(20), 900);
+}
+
+/// Pixels of a PNG (ARGB32) and whether one is close to a colour drawn at 90 % over white.
+struct Pixels {
+  std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> surface{nullptr, &cairo_surface_destroy};
+  bool near(int x, int y, double r, double g, double b) const {
+    const unsigned char* row = cairo_image_surface_get_data(surface.get()) + y * cairo_image_surface_get_stride(surface.get());
+    const std::uint32_t argb = reinterpret_cast<const std::uint32_t*>(row)[x];
+    auto channel = [](std::uint32_t v, int shift) { return ((v >> shift) & 0xff) / 255.0; };
+    auto over = [](double c) { return 0.9 * c + 0.1; };
+    return std::abs(channel(argb, 16) - over(r)) < 0.06 && std::abs(channel(argb, 8) - over(g)) < 0.06 &&
+           std::abs(channel(argb, 0) - over(b)) < 0.06;
+  }
+};
+
+TEST_F(MapRenderer, DrawsEachRoutesBatteryBesideTheMap) {
+  auto settings = generate::paperPreset();
+  settings.n = 200;
+  const Scenario s = generate::generateScenario(settings, 3);
+  const ProblemData problem(s);
+  const PlanReport report = evaluatePlan(problem, heuristics::solveNearestNeighbour(problem));
+  ASSERT_GE(report.routes.size(), 2u);
+  const std::string path = (dir_ / "b.png").string();
+  render::renderMap(s, report, path);
+  Pixels png;
+  png.surface.reset(cairo_image_surface_create_from_png(path.c_str()));
+  ASSERT_EQ(cairo_surface_status(png.surface.get()), CAIRO_STATUS_SUCCESS);
+  // Right of the legend (x ≥ 1230) only the chart draws; it holds the first two routes' colours.
+  bool first = false, second = false;
+  for (int y = 60; y < 560; ++y)
+    for (int x = 1230; x < cairo_image_surface_get_width(png.surface.get()); ++x) {
+      first = first || png.near(x, y, 0.122, 0.467, 0.706);
+      second = second || png.near(x, y, 1.000, 0.498, 0.055);
+    }
+  EXPECT_TRUE(first);
+  EXPECT_TRUE(second);
 }
 
 TEST_F(MapRenderer, WritesAnSvgDocument) {

@@ -4,40 +4,61 @@
 
 #include <cmath>
 
+#include "io/Csv.h"
 #include "system/Units.h"
 
 namespace autowpt::io {
 
-std::string writeTimelineCsv(const ProblemData& problem, const PlanReport& report) {
+std::vector<RouteTimeline> routeTimelines(const ProblemData& problem, const PlanReport& report) {
   const Scenario& scenario = problem.scenario();
-  const double speed = scenario.uav.speedMps, battery = problem.batteryJ(), storage = problem.storageBits();
-  const bool limited = std::isfinite(battery);
-  auto batteryColumns = [&](double left) {
-    return limited ? fmt::format("{:.3f},{:.3f}", left, 100.0 * left / battery) : std::string(",");
-  };
-  std::string out = "uav,stop,iotd,arrival_s,wpt_s,collect_s,departure_s,battery_left_j,battery_left_pct,storage_left_mb\n";
+  std::vector<RouteTimeline> timelines;
+  timelines.reserve(report.routes.size());
   for (const RouteReport& route : report.routes) {
-    double t = 0.0, batteryLeft = battery, storageLeft = storage;
+    RouteTimeline timeline{route.uav, {}, 0.0, 0.0, problem.batteryJ(), problem.storageBits()};
+    double t = 0.0;
     Point here = problem.depot();
     auto fly = [&](Point to) {
       const double metres = scenario.distance(here, to);
-      t += metres / speed;
-      batteryLeft -= problem.flightJoulesPerMetre() * metres;
+      t += metres / scenario.uav.speedMps;
+      timeline.energyUsedJ += problem.flightJoulesPerMetre() * metres;
+      timeline.batteryLeftJ = problem.batteryJ() - timeline.energyUsedJ;
       here = to;
     };
-    for (std::size_t k = 0; k < route.stops.size(); ++k) {
-      const StopReport& stop = route.stops[k];
+    for (const StopReport& stop : route.stops) {
       fly(problem.position(stop.iotd));
       const double arrival = t;
       t += stop.wptSeconds + stop.collectSeconds;
-      batteryLeft -= stop.energyJ;
-      storageLeft -= problem.dataBits(stop.iotd);
-      out += fmt::format("{},{},{},{:.3f},{:.3f},{:.3f},{:.3f},{},{:.6f}\n", route.uav, k + 1, scenario.iotds[stop.iotd].id, arrival,
-                         stop.wptSeconds, stop.collectSeconds, t, batteryColumns(batteryLeft), units::bitsToMb(storageLeft));
+      timeline.energyUsedJ += stop.energyJ;
+      timeline.batteryLeftJ = problem.batteryJ() - timeline.energyUsedJ;
+      timeline.storageLeftBits -= problem.dataBits(stop.iotd);
+      timeline.stops.push_back({stop.iotd, arrival, t, timeline.energyUsedJ, timeline.batteryLeftJ, timeline.storageLeftBits});
     }
     fly(problem.depot());
-    out += fmt::format("{},return,depot,{:.3f},0,0,{:.3f},{},{:.6f}\n", route.uav, t, t, batteryColumns(batteryLeft),
-                       units::bitsToMb(storageLeft));
+    timeline.returnS = t;
+    timelines.push_back(std::move(timeline));
+  }
+  return timelines;
+}
+
+std::string writeTimelineCsv(const ProblemData& problem, const PlanReport& report) {
+  const Scenario& scenario = problem.scenario();
+  const double battery = problem.batteryJ();
+  auto batteryColumns = [&](double left) {
+    return std::isfinite(battery) ? fmt::format("{:.3f},{:.3f}", left, 100.0 * left / battery) : std::string(",");
+  };
+  std::string out = "uav,stop,iotd,arrival_s,wpt_s,collect_s,departure_s,battery_left_j,battery_left_pct,storage_left_mb\n";
+  const std::vector<RouteTimeline> timelines = routeTimelines(problem, report);
+  for (std::size_t r = 0; r < timelines.size(); ++r) {
+    const RouteTimeline& timeline = timelines[r];
+    for (std::size_t k = 0; k < timeline.stops.size(); ++k) {
+      const TimelineStop& stop = timeline.stops[k];
+      const StopReport& times = report.routes[r].stops[k];
+      out += fmt::format("{},{},{},{:.3f},{:.3f},{:.3f},{:.3f},{},{:.6f}\n", timeline.uav, k + 1, csvField(scenario.iotds[stop.iotd].id),
+                         stop.arrivalS, times.wptSeconds, times.collectSeconds, stop.departureS, batteryColumns(stop.batteryLeftJ),
+                         units::bitsToMb(stop.storageLeftBits));
+    }
+    out += fmt::format("{},return,depot,{:.3f},0,0,{:.3f},{},{:.6f}\n", timeline.uav, timeline.returnS, timeline.returnS,
+                       batteryColumns(timeline.batteryLeftJ), units::bitsToMb(timeline.storageLeftBits));
   }
   return out;
 }

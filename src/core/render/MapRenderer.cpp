@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "io/FileText.h"
+#include "io/Timeline.h"
 #include "render/CairoBytes.h"
 #include "render/Ticks.h"
 #include "system/InputError.h"
@@ -52,10 +53,13 @@ void applyDash(cairo_t* cr, const RouteStyle& style) {
 /// A tick value as text; −0 (round-off of a tick at the origin) prints as 0.
 std::string tickLabel(double value, double step) { return fmt::format("{:g}", std::abs(value) < 1e-9 * step ? 0.0 : value); }
 
-constexpr double kWidthPx = 1280, kHeightPx = 900;
+constexpr double kHeightPx = 900;
 constexpr double kPlotLeft = 80, kPlotTop = 70, kPlotSize = 780;  // square plot box
 constexpr double kLegendLeft = kPlotLeft + kPlotSize + 40;
 constexpr double kLegendRowPx = 34;
+// The battery chart beside the legend: each UAV's battery left over its mission time.
+constexpr double kChartLeft = kLegendLeft + 330, kChartWidth = 440, kChartTop = kPlotTop + 20, kChartHeight = 440;
+constexpr double kWidthPx = kChartLeft + kChartWidth + 40;
 
 /// Maps scenario metres into the plot box, equal scale on both axes.
 class Frame {
@@ -153,6 +157,91 @@ void drawAxes(Painter& p, const Frame& f, const Scenario& s) {
   cairo_rotate(cr, -M_PI / 2);
   p.text(0, 0, geodetic ? "north of the data center (m)" : "y (m)", 13, false, 0.5);
   cairo_restore(cr);
+}
+
+/// Battery left (%, or energy used in kJ with an unlimited battery) against the time since
+/// takeoff, one line per UAV in its map style: flights and hovers are straight segments from
+/// each arrival to each departure (exact at every arrival, departure and the return).
+void drawBatteryChart(Painter& p, const Scenario& s, const PlanReport& report) {
+  cairo_t* cr = p.cr();
+  const ProblemData problem(s);
+  const std::vector<io::RouteTimeline> timelines = io::routeTimelines(problem, report);
+  const double battery = problem.batteryJ();
+  const bool limited = std::isfinite(battery);
+  // y after `usedJ` since takeoff: % of the battery left, or kJ used.
+  auto value = [&](double usedJ) { return limited ? 100.0 * (battery - usedJ) / battery : usedJ / 1000.0; };
+  double tMax = 1.0, yMax = limited ? 100.0 : 1e-3, yMin = 0.0;
+  for (const io::RouteTimeline& t : timelines) {
+    tMax = std::max(tMax, t.returnS);
+    const double end = value(t.energyUsedJ);
+    yMax = std::max(yMax, end);
+    yMin = std::min(yMin, end);
+  }
+  const double yStep = niceTickStep(yMax - yMin, 5), tStep = niceTickStep(tMax, 5);
+  yMax = std::ceil(yMax / yStep - 1e-9) * yStep;
+  auto px = [&](double t) { return kChartLeft + t / tMax * kChartWidth; };
+  auto py = [&](double v) { return kChartTop + (yMax - v) / (yMax - yMin) * kChartHeight; };
+
+  p.colour({0.1, 0.1, 0.12});
+  p.text(kChartLeft, kChartTop - 24, limited ? "battery left along each route" : "energy used along each route", 14, true);
+  cairo_set_line_width(cr, 0.6);
+  for (double v = std::ceil(yMin / yStep) * yStep; v <= yMax + 1e-9; v += yStep) {
+    p.colour({0.85, 0.87, 0.9});
+    cairo_move_to(cr, kChartLeft, py(v));
+    cairo_line_to(cr, kChartLeft + kChartWidth, py(v));
+    cairo_stroke(cr);
+    p.colour({0.3, 0.3, 0.3});
+    p.text(kChartLeft - 8, py(v) + 4, tickLabel(v, yStep), 11, false, 1.0);
+  }
+  for (double t = 0.0; t <= tMax + 1e-9; t += tStep) {
+    p.colour({0.3, 0.3, 0.3});
+    p.text(px(t), kChartTop + kChartHeight + 18, tickLabel(t, tStep), 11, false, 0.5);
+  }
+  p.colour({0.25, 0.25, 0.3});
+  cairo_set_line_width(cr, 1.2);
+  cairo_rectangle(cr, kChartLeft, kChartTop, kChartWidth, kChartHeight);
+  cairo_stroke(cr);
+  p.text(kChartLeft + kChartWidth / 2, kChartTop + kChartHeight + 40, "time since takeoff (s)", 13, false, 0.5);
+  cairo_save(cr);
+  cairo_translate(cr, kChartLeft - 50, kChartTop + kChartHeight / 2);
+  cairo_rotate(cr, -M_PI / 2);
+  p.text(0, 0, limited ? "battery left (%)" : "energy used (kJ)", 13, false, 0.5);
+  cairo_restore(cr);
+
+  cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+  for (std::size_t r = 0; r < timelines.size(); ++r) {
+    const io::RouteTimeline& t = timelines[r];
+    const RouteStyle style = routeStyle(r);
+    p.colour(style.colour, 0.9);
+    cairo_set_line_width(cr, 1.8);
+    applyDash(cr, style);
+    cairo_move_to(cr, px(0.0), py(value(0.0)));
+    for (std::size_t k = 0; k < t.stops.size(); ++k) {
+      const io::TimelineStop& stop = t.stops[k];
+      // At the arrival the flight's energy is spent, at the departure the stop's too.
+      cairo_line_to(cr, px(stop.arrivalS), py(value(stop.energyUsedJ - report.routes[r].stops[k].energyJ)));
+      cairo_line_to(cr, px(stop.departureS), py(value(stop.energyUsedJ)));
+    }
+    cairo_line_to(cr, px(t.returnS), py(value(t.energyUsedJ)));
+    cairo_stroke(cr);
+  }
+  cairo_set_dash(cr, nullptr, 0, 0);
+
+  // The tightest route: the least battery at a return, or the most energy used.
+  if (!timelines.empty()) {
+    std::size_t tightest = 0;
+    for (std::size_t r = 1; r < timelines.size(); ++r)
+      if (timelines[r].energyUsedJ > timelines[tightest].energyUsedJ) tightest = r;
+    const io::RouteTimeline& t = timelines[tightest];
+    p.colour({0.1, 0.1, 0.12});
+    const std::string note =
+        limited ? fmt::format("least at a return: UAV {}, {:.1f} % ({})", t.uav, 100.0 * t.batteryLeftJ / battery, kilojoules(t.batteryLeftJ))
+                : fmt::format("most used: UAV {}, {} (no battery limit)", t.uav, kilojoules(t.energyUsedJ));
+    p.text(kChartLeft, kChartTop + kChartHeight + 70, note, 12);
+    const auto last = std::max_element(timelines.begin(), timelines.end(),
+                                       [](const io::RouteTimeline& a, const io::RouteTimeline& b) { return a.returnS < b.returnS; });
+    p.text(kChartLeft, kChartTop + kChartHeight + 90, fmt::format("last back: UAV {} after {:.0f} s", last->uav, last->returnS), 12);
+  }
 }
 
 void renderTo(cairo_t* cr, const Scenario& s, const PlanReport& report) {
@@ -269,6 +358,8 @@ void renderTo(cairo_t* cr, const Scenario& s, const PlanReport& report) {
   cairo_rectangle(cr, kLegendLeft + 2, y - 10, 12, 12);
   cairo_fill(cr);
   p.text(kLegendLeft + 24, y, "data center", 11);
+
+  drawBatteryChart(p, s, report);
 }
 
 bool endsWith(const std::string& s, const std::string& suffix) {
