@@ -7,6 +7,7 @@ add_executable(autowpt_core_tests
   core/ScenarioValidationTest.cpp
   core/VerifierTest.cpp
   core/GeodesyTest.cpp
+  core/PropertyTest.cpp
   io/ScenarioJsonTest.cpp
   io/GeoJsonTest.cpp
   io/CvrplibTest.cpp
@@ -47,7 +48,9 @@ gtest_discover_tests(autowpt_cli_tests PROPERTIES LABELS "cli;badinput" DISCOVER
                      ENVIRONMENT "OPENBLAS_NUM_THREADS=1;OMP_NUM_THREADS=1")
 
 if(AUTOWPT_WITH_TORCH)
-  add_executable(autowpt_neural_tests neural/AtomTest.cpp neural/TrainingTest.cpp neural/DesignerTest.cpp neural/ExperimentTest.cpp)
+  add_executable(autowpt_neural_tests neural/AtomTest.cpp neural/TrainingTest.cpp neural/DesignerTest.cpp neural/ExperimentTest.cpp
+                 neural/PropertyTest.cpp)
+  target_include_directories(autowpt_neural_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(autowpt_neural_tests PRIVATE autowpt_neural GTest::gtest_main autowpt_warnings)
   target_compile_definitions(autowpt_neural_tests PRIVATE AUTOWPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   # One compute thread each: ctest runs tests side by side on two cores, and two OpenBLAS

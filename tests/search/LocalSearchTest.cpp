@@ -192,6 +192,22 @@ TEST(LocalSearch, RoutesDoNotPileUpOverManyPerturbations) {
   EXPECT_LE(stats.peakRoutes, improved.routes.size() + 10) << "routes piled up: " << stats.peakRoutes;
 }
 
+TEST(LocalSearch, RoundOffOfHugeEnergiesIsNoImprovement) {
+  // Found by the property test: a noisy uplink (8 dBm) makes each hover cost ~1e10 J, so a
+  // move's computed gain carries round-off of ~1e-6 J; with a fixed 1e-7 J floor two moves
+  // undid each other for ever. The floor is now relative to the plan's energy.
+  const Scenario s = io::loadScenario(AUTOWPT_TEST_DATA "/good/huge-hover-energy.json");
+  const ProblemData problem(s);
+  search::ImproveOptions options;
+  options.timeLimitSeconds = 20.0;  // before the fix: the first descent never ended, it would run out this clock
+  options.maxIterations = 30;
+  search::ImproveStats stats;
+  const Plan improved = search::improvePlan(problem, heuristics::solveClassical("nearest", problem, {}), options, &stats);
+  EXPECT_TRUE(verifyPlan(s, improved).ok());
+  EXPECT_EQ(stats.iterations, 30u);
+  EXPECT_LT(stats.movesToLocalOptimum, 1000u);
+}
+
 TEST(LocalSearch, RespectsTheBatteryWhenMergingWouldBeShorter) {
   // Two far IoTDs: one route would be shorter than two, but the battery only allows one each.
   Scenario s = paperScenario({iotd("a", 700, 700, 0.3), iotd("b", 720, 700, 0.3)});

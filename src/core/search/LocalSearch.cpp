@@ -21,7 +21,11 @@ LocalSearch::LocalSearch(const SearchData& data, std::vector<std::vector<int>> n
     : data_(data),
       neighbours_(std::move(neighbours)),
       options_(options),
-      lastTested_(static_cast<std::size_t>(data.numClients()) + 1, -1) {}
+      lastTested_(static_cast<std::size_t>(data.numClients()) + 1, -1) {
+  double starJ = 0.0;
+  for (int u = 1; u <= data.numClients(); ++u) starJ += data.hoverJ(u) + 2.0 * data.flightJoulesPerMetre() * data.distance(0, u);
+  minGainJ_ = std::max(kMinGainJ, kRelativeMinGain * starJ);
+}
 
 double LocalSearch::routeCost(double distanceM, double dataBits, double hoverJ) const {
   const double energy = data_.flightJoulesPerMetre() * distanceM + hoverJ;
@@ -152,7 +156,7 @@ bool LocalSearch::trySwapStar(SearchSolution& s, int ra, int rb) {
   const double f = data_.flightJoulesPerMetre();
   const double costBefore = routeCost(wholeA) + routeCost(wholeB);
 
-  double bestDelta = -kMinGainJ;
+  double bestDelta = -minGainJ_;
   int bestP = -1, bestQ = -1, placeU = -1, placeV = -1;
   for (int p = 1; p < a.endPosition(); ++p) {
     const int u = a.at(p);

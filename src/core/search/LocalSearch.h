@@ -67,7 +67,7 @@ class LocalSearch {
   /// Best SWAP* between routes ra and rb; applies it if it improves.
   bool trySwapStar(SearchSolution& s, int ra, int rb);
   bool swapStarPass(SearchSolution& s);
-  bool improves(double deltaJ) const { return deltaJ < -kMinGainJ; }
+  bool improves(double deltaJ) const { return deltaJ < -minGainJ_; }
   bool strict() const { return options_.storagePenaltyJPerBit <= 0.0 && options_.batteryPenalty <= 0.0; }
   /// What the search minimises for one complete route: its energy, plus weighted excess in
   /// penalised mode; +infinity for an infeasible route in strict mode.
@@ -75,8 +75,13 @@ class LocalSearch {
   double routeCost(const Segment& route) const { return routeCost(route.distanceM, route.dataBits, route.hoverJ); }
   void report(MoveKind kind, double before, const SearchSolution& s);
 
-  /// Gains below this are round-off, not improvement (they could cycle).
+  /// Gains below minGainJ_ are round-off, not improvement: accepting them lets a pair of
+  /// moves undo each other for ever. Round-off grows with the energies summed, so the floor is
+  /// relative: kRelativeMinGain of the one-UAV-per-IoTD plan's energy (an upper bound of any
+  /// plan's), and never under kMinGainJ.
   static constexpr double kMinGainJ = 1e-7;
+  static constexpr double kRelativeMinGain = 1e-12;
+  double minGainJ_ = kMinGainJ;
 
   const SearchData& data_;
   std::vector<std::vector<int>> neighbours_;
