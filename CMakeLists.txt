@@ -12,6 +12,7 @@ option(AUTOWPT_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(AUTOWPT_WITH_TORCH "Build the LibTorch part (neural planners)" ON)
 option(AUTOWPT_BUILD_TESTS "Build the test suite" ON)
 option(AUTOWPT_BUILD_BENCH "Build the benchmarks" ON)
+option(AUTOWPT_FUZZ "Build the libFuzzer harnesses (clang; scripts/fuzz.sh)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -21,10 +22,16 @@ endif()
 # Warnings are errors for our own code (STYLE.md: warnings as errors).
 add_library(autowpt_warnings INTERFACE)
 # -Wno-restrict: GCC 12 false positive on std::string concatenation (GCC PR 105651).
-target_compile_options(autowpt_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror -Wno-restrict)
+target_compile_options(autowpt_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 
 if(AUTOWPT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -O1)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(AUTOWPT_FUZZ)
+  # Coverage for libFuzzer everywhere; the harnesses add libFuzzer's main (fuzz/).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -O1 -g)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -49,4 +56,7 @@ if(AUTOWPT_BUILD_TESTS)
 endif()
 if(AUTOWPT_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(AUTOWPT_FUZZ)
+  add_subdirectory(fuzz)
 endif()

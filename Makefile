@@ -3,6 +3,7 @@
 #               ATOM and the shipped model (models/atom-paper.pt)
 #   make test   install dependencies if missing, build, run the whole suite through ctest
 #               (release build, then the torch-free tests again under ASan + UBSan)
+#   make fuzz SECONDS=N   build the libFuzzer harnesses with clang and run each for N seconds
 
 BUILD      ?= build
 ASAN_BUILD ?= build-asan
@@ -11,7 +12,7 @@ AUTOWPT    := $(BUILD)/src/cli/autowpt
 
 PREFIX     ?= /usr/local
 
-.PHONY: all deps build build-asan test demo bench install clean
+.PHONY: all deps build build-asan test demo bench fuzz install clean
 
 all: build
 
@@ -42,6 +43,10 @@ demo: build
 # PREFIX/bin/autowpt, PREFIX/lib/autowpt/libautowpt_neural_plugin.so, PREFIX/share/autowpt/models/.
 install: build
 	cmake --install $(BUILD) --prefix $(PREFIX)
+
+SECONDS ?= 60
+fuzz:
+	scripts/fuzz.sh $(SECONDS)
 
 bench: build
 	$(BUILD)/bench/bench_quality

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs every Debian package autowpt builds, tests and benchmarks with (SPEC §9).
 # Idempotent: when everything is present it only runs dpkg-query and exits.
+# --fuzz: also clang and its libFuzzer runtime (scripts/fuzz.sh, `make fuzz`).
 set -euo pipefail
 
 PACKAGES=(
@@ -9,6 +10,7 @@ PACKAGES=(
   nlohmann-json3-dev libcli11-dev libfmt-dev libspdlog-dev libboost-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcairo2-dev fonts-dejavu-core
 )
+if [[ "${1:-}" == "--fuzz" ]]; then PACKAGES+=(clang libclang-rt-14-dev); fi
 
 missing=()
 for pkg in "${PACKAGES[@]}"; do
