@@ -9,6 +9,9 @@ target_compile_definitions(bench_quality PRIVATE AUTOWPT_SHARED_DIR="${AUTOWPT_S
 add_executable(bench_search_speed SearchSpeedBenchmark.cpp)
 target_link_libraries(bench_search_speed PRIVATE autowpt_core autowpt_warnings)
 
+add_executable(bench_scale ScaleBenchmark.cpp)
+target_link_libraries(bench_scale PRIVATE autowpt_core autowpt_warnings)
+
 if(AUTOWPT_WITH_TORCH)
   add_executable(bench_atom_speed AtomSpeedBenchmark.cpp)
   target_link_libraries(bench_atom_speed PRIVATE autowpt_neural autowpt_warnings)

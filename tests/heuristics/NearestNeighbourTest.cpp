@@ -127,5 +127,20 @@ TEST(NearestNeighbour, TheGridIndexChoosesExactlyAsAScanOverEveryIotd) {
   }
 }
 
+TEST(NearestNeighbour, TheBlocksSkipOnlyWhatCannotBeChosenOnLargeFields) {
+  // Fields of thousands of IoTDs, so the grid has many 8 × 8 blocks: empty ones, ones whose
+  // least datum does not fit (a small store), and ones wholly beyond the best distance, with
+  // the depot in a corner and in the middle.
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    auto settings = generate::paperPreset();
+    settings.n = 2500 * seed;
+    if (seed == 2) settings.uav.storageMb = 4.0;
+    Scenario s = generate::generateScenario(settings, 100 + seed);
+    if (seed == 3) s.depot = {500.0, 500.0};
+    const ProblemData p(s);
+    EXPECT_EQ(heuristics::solveNearestNeighbour(p).routes, nearestByScan(p).routes) << "seed " << seed;
+  }
+}
+
 }  // namespace
 }  // namespace autowpt

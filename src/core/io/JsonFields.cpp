@@ -10,47 +10,73 @@
 
 namespace autowpt::io {
 
-Json parseJson(const std::string& text, const std::string& source) {
-  // nlohmann keeps the last of two equal keys without a word; a file that says a thing twice
-  // is ambiguous, so it is refused, naming the key's path ("uav.speed_mps", "iotds[2].id").
+namespace {
+
+/// A SAX pass that only watches keys: nlohmann keeps the last of two equal keys without a
+/// word, and a file that says a thing twice is ambiguous, so it is refused, naming the key's
+/// path ("uav.speed_mps", "iotds[2].id"). (The DOM parser's callback form would do the same in
+/// one pass, but its end_object scans the parent for discarded values: quadratic in the IoTDs,
+/// 270 s for a million.)
+class DuplicateKeyCheck : public nlohmann::json_sax<Json> {
+ public:
+  explicit DuplicateKeyCheck(const std::string& source) : source_(source) {}
+  bool null() override { return value(); }
+  bool boolean(bool) override { return value(); }
+  bool number_integer(number_integer_t) override { return value(); }
+  bool number_unsigned(number_unsigned_t) override { return value(); }
+  bool number_float(number_float_t, const string_t&) override { return value(); }
+  bool string(string_t&) override { return value(); }
+  bool binary(binary_t&) override { return value(); }
+  bool start_object(std::size_t) override {
+    frames_.push_back({true, {}, {}, 0});
+    return true;
+  }
+  bool key(string_t& key) override {
+    Frame& top = frames_.back();
+    top.key = key;
+    if (!top.keys.insert(key).second) throw InputError(source_, path(), "", "appears twice in one object (each key must be given once)");
+    return true;
+  }
+  bool end_object() override { return end(); }
+  bool start_array(std::size_t) override {
+    frames_.push_back({false, {}, {}, 0});
+    return true;
+  }
+  bool end_array() override { return end(); }
+  // Syntax errors are the DOM parser's to report (its messages say where).
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override { return false; }
+
+ private:
   struct Frame {
     bool object;
     std::unordered_set<std::string> keys;
     std::string key;
-    std::size_t index = 0;
+    std::size_t index;
   };
-  std::vector<Frame> frames;
-  auto path = [&] {
-    std::string out;
-    for (const Frame& f : frames)
-      out += f.object ? (out.empty() ? "" : ".") + f.key : fmt::format("[{}]", f.index);
-    return out;
-  };
-  auto childDone = [&] {
-    if (!frames.empty() && !frames.back().object) ++frames.back().index;
-  };
-  const Json::parser_callback_t refuseDuplicateKeys = [&](int, Json::parse_event_t event, Json& parsed) {
-    switch (event) {
-      case Json::parse_event_t::object_start: frames.push_back({true, {}, {}}); break;
-      case Json::parse_event_t::array_start: frames.push_back({false, {}, {}}); break;
-      case Json::parse_event_t::object_end:
-      case Json::parse_event_t::array_end:
-        frames.pop_back();
-        childDone();
-        break;
-      case Json::parse_event_t::value: childDone(); break;
-      case Json::parse_event_t::key: {
-        Frame& top = frames.back();
-        top.key = parsed.get_ref<const std::string&>();
-        if (!top.keys.insert(top.key).second)
-          throw InputError(source, path(), "", "appears twice in one object (each key must be given once)");
-        break;
-      }
-    }
+  bool value() {
+    if (!frames_.empty() && !frames_.back().object) ++frames_.back().index;
     return true;
-  };
+  }
+  bool end() {
+    frames_.pop_back();
+    return value();
+  }
+  std::string path() const {
+    std::string out;
+    for (const Frame& f : frames_) out += f.object ? (out.empty() ? "" : ".") + f.key : fmt::format("[{}]", f.index);
+    return out;
+  }
+  const std::string& source_;
+  std::vector<Frame> frames_;
+};
+
+}  // namespace
+
+Json parseJson(const std::string& text, const std::string& source) {
+  DuplicateKeyCheck duplicates(source);
+  Json::sax_parse(text, &duplicates);
   try {
-    return Json::parse(text, refuseDuplicateKeys);
+    return Json::parse(text);
   } catch (const Json::exception& error) {
     // nlohmann prefixes "[json.exception.parse_error.101] "; the rest is the useful part.
     std::string what = error.what();
