@@ -1,7 +1,10 @@
 // ATOM planning speed and memory (issue: ATOM, item 8).
 //
 //   bench_atom_speed [--runs R] [--threads T] [--model FILE] [--designers atom,pn,gnn,gpn]
+//   bench_atom_speed --scale N [--runs R] [--threads T] [--model FILE]
 //
+// --scale N: only greedy at N IoTDs (issue 16: N = 10 000 within 10 s and 1 GB), the encoding
+// and the whole decode timed apart, and the peak memory of this process.
 // Random weights, d = 128, L = 3, 8 heads, FF 512. Greedy batch 1 for N = 100, 500, 1000, 2000;
 // sampling 128 for N = 500; batched greedy throughput for N = 100 at batch 64; then greedy
 // N = 100 and 500 for each designer (its default attention, random weights); peak memory.
@@ -56,11 +59,13 @@ int main(int argc, char** argv) {
   int runs = 5, threads = 1;
   std::vector<std::size_t> sizes = {100, 500, 1000, 2000};
   std::string designers = "atom,pn,gnn,gpn";
+  std::size_t scale = 0;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--runs")) runs = std::stoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--threads")) threads = std::stoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--model")) modelPath = argv[i + 1];
     if (!std::strcmp(argv[i], "--designers")) designers = argv[i + 1];
+    if (!std::strcmp(argv[i], "--scale")) scale = std::stoul(argv[i + 1]);
   }
   torch::set_num_threads(threads);
   keepFreedMemoryWarm();
@@ -70,6 +75,22 @@ int main(int argc, char** argv) {
   model->eval();
   torch::NoGradGuard noGrad;
 
+  if (scale > 0) {
+    const Scenario s = paper(scale, 1);
+    const ProblemData p(s);
+    std::vector<const ProblemData*> one{&p};
+    std::vector<double> encodeMs, planMs;
+    std::size_t uavs = 0;
+    for (int r = 0; r < std::max(1, runs); ++r) {
+      encodeMs.push_back(timeMs([&] { model->encode(makeBatch(one, model->config(), torch::kCPU)); }));
+      Plan plan;
+      planMs.push_back(timeMs([&] { plan = decodeBest(model, p, parseDecode("greedy"), torch::kCPU); }));
+      uavs = plan.routes.size();
+    }
+    fmt::print("greedy N={}: encode {:.0f} ms, whole plan {:.0f} ms (medians of {}), {} UAVs, peak resident memory {:.0f} MB\n",
+               scale, median(encodeMs), median(planMs), encodeMs.size(), uavs, peakRssMb());
+    return 0;
+  }
   fmt::print("{:<34} {:>12} {:>10}\n", "case", "median (ms)", "steps");
   for (std::size_t n : sizes) {
     const Scenario s = paper(n, 1);

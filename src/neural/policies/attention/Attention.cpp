@@ -23,12 +23,16 @@ torch::Tensor EncoderLayerImpl::forward(const torch::Tensor& h, const torch::Ten
 
 torch::Tensor attendInBlocks(const torch::Tensor& q, const torch::Tensor& keys, const torch::Tensor& values,
                              const torch::Tensor& blocked) {
-  constexpr std::int64_t kQueryBlock = 2048;
-  const std::int64_t rowsDim = q.dim() - 2, n = q.size(rowsDim);
+  // At most kScoreFloats scores at once (128 MB): a training batch is one block, N = 10 000
+  // takes 400 query rows at a time (8 heads), where all rows at once would be 3.2 GB.
+  constexpr std::int64_t kScoreFloats = std::int64_t{32} << 20;
+  const std::int64_t rowsDim = q.dim() - 2, n = q.size(rowsDim), m = keys.size(-2);
+  const std::int64_t perRow = std::max<std::int64_t>(1, q.numel() / std::max<std::int64_t>(1, q.size(-1) * n) * m);
+  const std::int64_t block = std::max<std::int64_t>(64, kScoreFloats / perRow);
   const torch::Tensor keysT = keys.transpose(-2, -1);
   std::vector<torch::Tensor> parts;
-  for (std::int64_t start = 0; start < n; start += kQueryBlock) {
-    torch::Tensor scores = torch::matmul(q.narrow(rowsDim, start, std::min(kQueryBlock, n - start)), keysT);
+  for (std::int64_t start = 0; start < n; start += block) {
+    torch::Tensor scores = torch::matmul(q.narrow(rowsDim, start, std::min(block, n - start)), keysT);
     scores.masked_fill_(blocked, -INFINITY);
     parts.push_back(torch::matmul(torch::softmax(scores, -1), values));
   }

@@ -40,8 +40,8 @@ class EncoderLayerImpl : public torch::nn::Module {
 TORCH_MODULE(EncoderLayer);
 
 /// softmax(q·kᵀ masked by `blocked`)·v with the queries in blocks, so the score matrix never
-/// holds more than 2048 query rows: memory O(N·block) for very large fields (N = 10 000 would be
-/// 3 GB per head set at once). q (…, n, k), keys (…, m, k), values (…, m, v), blocked
+/// holds more than 32 Mi scores (128 MB): memory O(N·block) for very large fields (N = 10 000
+/// would be 3.2 GB for 8 heads at once). q (…, n, k), keys (…, m, k), values (…, m, v), blocked
 /// broadcastable to (…, n, m) → (…, n, v).
 torch::Tensor attendInBlocks(const torch::Tensor& q, const torch::Tensor& keys, const torch::Tensor& values,
                              const torch::Tensor& blocked);
