@@ -58,7 +58,8 @@ ModelConfig readModelConfig(const std::string& json, const std::string& source) 
   const io::Json document = io::parseJson(json, source);
   const io::ObjectReader r(document, source, "");
   r.allowOnly({"designer", "attention", "lstm_hidden", "embedding_dim", "layers", "heads", "ff_dim", "comm_range_m", "nearest_k", "pooling", "features",
-               "glimpse_heads", "tanh_clip", "local_term", "local_k", "local_weight", "esf_n_train", "esf_decoder"});
+               "glimpse_heads", "tanh_clip", "local_term", "local_k", "local_weight", "esf_n_train", "esf_decoder",
+               "sparse_k", "sparse_from_n"});
   ModelConfig c;
   if (auto designer = r.optionalString("designer")) c.designer = designerByName(*designer, source, "designer");
   // The pointer networks' own glimpse is additive (SPEC §5); everyone else's default is msa.
@@ -110,6 +111,10 @@ ModelConfig readModelConfig(const std::string& json, const std::string& source) 
   }
   c.esfTrainN = r.integerIn("esf_n_train", c.esfTrainN, 0, 10'000'000);
   c.esfDecoder = r.boolean("esf_decoder", c.esfDecoder);
+  c.sparseK = r.integerIn("sparse_k", c.sparseK, 0, 4096);
+  c.sparseFromN = r.integerIn("sparse_from_n", c.sparseFromN, 1, 100'000'000);
+  if (c.sparseK > 0 && c.sparseFromN < c.sparseK)
+    r.fail("sparse_from_n", std::to_string(c.sparseFromN), fmt::format("must be at least sparse_k ({})", c.sparseK));
   if (c.embeddingDim % c.heads != 0)
     r.fail("heads", std::to_string(c.heads), fmt::format("must divide embedding_dim ({})", c.embeddingDim));
   if (c.embeddingDim % c.glimpseHeads != 0)
@@ -137,6 +142,10 @@ std::string writeModelConfig(const ModelConfig& c) {
     j["local_term"] = c.localTerm == LocalTerm::Log ? "log" : "lin";
     j["local_k"] = c.localK;
     j["local_weight"] = c.localWeight;
+  }
+  if (c.sparseK > 0) {
+    j["sparse_k"] = c.sparseK;
+    j["sparse_from_n"] = c.sparseFromN;
   }
   if (c.esfTrainN > 0) {
     j["esf_n_train"] = c.esfTrainN;

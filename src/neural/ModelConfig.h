@@ -68,12 +68,21 @@ struct ModelConfig {
   /// of N IoTDs; 1 at and below the trained size, so nothing changes there.
   int esfTrainN = 0;
   bool esfDecoder = true;
+  /// Neighbour attention for large fields (a decode-time option, `model set`): for an instance
+  /// of more than sparseFromN IoTDs, each node of an msa encoder attends to the depot, itself and
+  /// its sparseK nearest nodes instead of all N + 1 (0: always all). Full attention costs N²
+  /// (N = 10 000: 10 s of a 14 s plan); near a node the field looks as at the trained sizes.
+  /// With sparseK = N − 1 it is full attention, computed another way (a test).
+  int sparseK = 0;
+  int sparseFromN = 5000;
 
   int featureCount() const { return features == FeatureSet::Full ? 4 : 3; }
   /// Whether the decoder is the LSTM pointer decoder (pn, gpn) rather than ATOM's.
   bool pointerDecoder() const { return designer == Designer::PointerNetwork || designer == Designer::GraphPointerNetwork; }
   /// The ESF factor for an instance of `iotds` IoTDs (1 when ESF is off).
   double esfFactor(std::int64_t iotds) const;
+  /// Whether an instance of `iotds` IoTDs gets neighbour attention in the encoder.
+  bool sparseEncoder(std::int64_t iotds) const { return sparseK > 0 && attention == Attention::Msa && designer == Designer::Atom && iotds > sparseFromN; }
   bool operator==(const ModelConfig&) const = default;
 };
 

@@ -73,6 +73,45 @@ TEST(AtomEncoder, IsPermutationEquivariant) {
     EXPECT_TRUE(torch::allclose(eb.nodes[0][static_cast<std::int64_t>(i + 1)], ea.nodes[0][static_cast<std::int64_t>(perm[i] + 1)], 1e-4, 1e-5));
 }
 
+TEST(AtomEncoder, NeighbourAttentionOverEveryNodeIsFullAttention) {
+  // With sparse_k = N − 1 each node's neighbours are all N + 1 nodes once: the same encoding
+  // as full attention, by another computation (gathered keys, per-row softmax). With fewer
+  // neighbours it differs, and every plan it leads to still verifies.
+  torch::manual_seed(4);
+  ModelConfig full = smallConfig();
+  full.esfTrainN = 10;  // ESF: the neighbour path scales by M keys, which is N + 1 here
+  Policy model = makePolicy(full);
+  model->eval();
+  torch::NoGradGuard noGrad;
+  const Scenario s = scenario(60, 6);
+  const ProblemData p(s);
+  ModelConfig sparse = full;
+  sparse.sparseK = 59;
+  sparse.sparseFromN = 59;
+  ASSERT_TRUE(sparse.sparseEncoder(60));
+  const InstanceBatch sparseBatch = makeBatch({&p}, sparse, torch::kCPU);
+  ASSERT_TRUE(sparseBatch.attentionNeighbours.defined());
+  EXPECT_EQ(sparseBatch.attentionNeighbours.sizes(), (std::vector<std::int64_t>{1, 61, 61}));
+  for (std::int64_t node = 0; node <= 60; ++node)  // every node exactly once
+    EXPECT_EQ(std::get<0>(torch::_unique(sparseBatch.attentionNeighbours[0][node])).numel(), 61) << node;
+  const Encoding a = model->encode(makeBatch({&p}, full, torch::kCPU));
+  const Encoding b = model->encode(sparseBatch);
+  EXPECT_TRUE(torch::allclose(a.nodes, b.nodes, 1e-4, 1e-5));
+  EXPECT_TRUE(torch::allclose(a.graph, b.graph, 1e-4, 1e-5));
+
+  sparse.sparseK = 8;
+  sparse.sparseFromN = 20;
+  const Encoding c = model->encode(makeBatch({&p}, sparse, torch::kCPU));
+  EXPECT_FALSE(torch::allclose(a.nodes, c.nodes, 1e-3, 1e-4));
+  torch::manual_seed(4);
+  Policy local = makePolicy(sparse);  // the same weights, the config decides the attention
+  local->eval();
+  const Scenario big = scenario(300, 7);
+  const ProblemData q(big);
+  EXPECT_TRUE(verifyPlan(big, decodeBest(local, q, parseDecode("greedy"), torch::kCPU)).ok());
+  EXPECT_TRUE(verifyPlan(big, decodeBest(local, q, parseDecode("aug:4"), torch::kCPU)).ok());
+}
+
 TEST(AtomEncoder, PoolsWithEveryPoolingKind) {
   for (Pooling pooling : {Pooling::Mean, Pooling::Sum, Pooling::Max}) {
     ModelConfig c = smallConfig();

@@ -78,6 +78,37 @@ torch::Tensor areaMembership(const torch::Tensor& features, const torch::Tensor&
   return members;
 }
 
+/// (B, nodes, k + 2) int64: each node's depot, itself and k nearest nodes (an IoTD's from the
+/// local search's grid lists, the depot's by a partial sort); rows of padding point at 0.
+torch::Tensor attentionNeighbours(const std::vector<const ProblemData*>& problems, int k, std::int64_t nodes) {
+  const auto B = static_cast<std::int64_t>(problems.size()), M = static_cast<std::int64_t>(k) + 2;
+  torch::Tensor out = torch::zeros({B, nodes, M}, torch::kInt64);
+  auto all = out.accessor<std::int64_t, 3>();
+  for (std::int64_t b = 0; b < B; ++b) {
+    const ProblemData& p = *problems[static_cast<std::size_t>(b)];
+    const auto n = static_cast<std::int64_t>(p.size());
+    auto rows = all[b];
+    const search::SearchData data(p);
+    const auto lists = search::nearestNeighbours(data, k);
+    for (std::int64_t u = 1; u <= n; ++u) {
+      rows[u][0] = 0;
+      rows[u][1] = u;
+      const auto& list = lists[static_cast<std::size_t>(u)];
+      // Fewer than k others (a tiny instance): the rest repeat the node itself.
+      for (std::int64_t j = 0; j < k; ++j) rows[u][2 + j] = j < static_cast<std::int64_t>(list.size()) ? list[static_cast<std::size_t>(j)] : u;
+    }
+    std::vector<std::int64_t> byDistance(static_cast<std::size_t>(n));
+    for (std::int64_t i = 0; i < n; ++i) byDistance[static_cast<std::size_t>(i)] = i + 1;
+    const std::int64_t depotK = std::min<std::int64_t>(k + 1, n);
+    std::partial_sort(byDistance.begin(), byDistance.begin() + depotK, byDistance.end(), [&](std::int64_t a, std::int64_t c) {
+      const double da = p.distanceToDepot(static_cast<std::size_t>(a - 1)), dc = p.distanceToDepot(static_cast<std::size_t>(c - 1));
+      return da < dc || (da == dc && a < c);
+    });
+    for (std::int64_t j = 0; j + 1 < M; ++j) rows[0][1 + j] = j < depotK ? byDistance[static_cast<std::size_t>(j)] : 0;
+  }
+  return out;
+}
+
 }  // namespace
 
 InstanceBatch makeBatch(const std::vector<const ProblemData*>& problems, const ModelConfig& config,
@@ -168,6 +199,11 @@ InstanceBatch makeBatch(const std::vector<const ProblemData*>& problems, const M
   batch.flightSharePerMetre = flight.to(device);
   batch.scale = scales.to(device);
   if (config.attention == Attention::Area) batch.areaMembers = areaMembership(features, depot, batch.sizes).to(device);
+  if (config.sparseEncoder(batch.nodes - 1)) {
+    batch.attentionNeighbours = attentionNeighbours(problems, config.sparseK, batch.nodes).to(device);
+    if (config.esfTrainN > 0)
+      batch.neighbourLogitScale = torch::full({B}, static_cast<float>(config.esfFactor(config.sparseK + 1)), torch::kFloat32).to(device);
+  }
   if (config.esfTrainN > 0) {
     torch::Tensor factors = torch::empty({B}, torch::kFloat32);
     for (std::int64_t b = 0; b < B; ++b) factors[b] = static_cast<float>(config.esfFactor(batch.sizes[static_cast<std::size_t>(b)]));

@@ -43,6 +43,11 @@ struct InstanceBatch {
   /// Area attention (ModelConfig::attention = area): the cells of 2×2, 4×4 and 8×8 grids over
   /// the instance's normalised square (as the model sees it, after any transform), A = 84.
   torch::Tensor areaMembers;           ///< (B, A, nodes) float32, 1 where the node lies in the cell; undefined otherwise
+  /// Neighbour attention (ModelConfig::sparseEncoder of the largest instance): for every node
+  /// the M = sparseK + 2 nodes it attends to (depot, itself, its sparseK nearest; padding rows
+  /// point at the depot), and the encoder's ESF factor for M keys. Undefined otherwise.
+  torch::Tensor attentionNeighbours;   ///< (B, nodes, M) int64
+  torch::Tensor neighbourLogitScale;   ///< (B,) float32, or undefined when ESF is off
   bool roundedDistances = false;
 };
 

@@ -39,6 +39,25 @@ torch::Tensor attendInBlocks(const torch::Tensor& q, const torch::Tensor& keys, 
   return parts.size() == 1 ? parts.front() : torch::cat(parts, rowsDim);
 }
 
+torch::Tensor attendNeighbours(const torch::Tensor& q, const torch::Tensor& keys, const torch::Tensor& values,
+                               const torch::Tensor& neighbours) {
+  const auto B = q.size(0), H = q.size(1), n = q.size(2), dh = q.size(3), M = neighbours.size(2);
+  // Gathered keys and values of 1 024 query rows hold H · 1 024 · M · dh floats each (8 heads,
+  // M = 66: 35 MB).
+  constexpr std::int64_t kRows = 1024;
+  torch::Tensor out = torch::empty_like(q);
+  for (std::int64_t b = 0; b < B; ++b)
+    for (std::int64_t start = 0; start < n; start += kRows) {
+      const std::int64_t rows = std::min(kRows, n - start);
+      const torch::Tensor index = neighbours[b].narrow(0, start, rows).reshape({-1});
+      const torch::Tensor k = keys[b].index_select(1, index).view({H, rows, M, dh});
+      const torch::Tensor v = values[b].index_select(1, index).view({H, rows, M, dh});
+      const torch::Tensor scores = torch::matmul(q[b].narrow(1, start, rows).unsqueeze(2), k.transpose(-2, -1));  // (H, rows, 1, M)
+      out[b].narrow(1, start, rows).copy_(torch::matmul(torch::softmax(scores, -1), v).squeeze(2));
+    }
+  return out;
+}
+
 std::array<torch::Tensor, 3> multiHeadProjections(torch::nn::Linear& qkv, const torch::Tensor& h, int heads,
                                                   const torch::Tensor& logitScale) {
   const auto B = h.size(0), n = h.size(1), dh = h.size(2) / heads;

@@ -45,6 +45,11 @@ TORCH_MODULE(EncoderLayer);
 /// broadcastable to (…, n, m) → (…, n, v).
 torch::Tensor attendInBlocks(const torch::Tensor& q, const torch::Tensor& keys, const torch::Tensor& values,
                              const torch::Tensor& blocked);
+/// Neighbour attention: each query row i attends only to keys neighbours[b, i, :] (B, n, M)
+/// int64, in blocks of query rows; q (B, H, n, dh), keys and values (B, H, m, dh) → (B, H, n, dh).
+/// O(n·M) instead of O(n·m): the encoder's attention on fields far larger than it was trained on.
+torch::Tensor attendNeighbours(const torch::Tensor& q, const torch::Tensor& keys, const torch::Tensor& values,
+                               const torch::Tensor& neighbours);
 /// The multi-head projections of an msa-style layer: qkv(h) split into q, k, v (B, H, n, dh),
 /// q scaled by 1/√dh and, with ESF, by each instance's factor (on the queries: n·d values
 /// rather than n² scores).

@@ -93,9 +93,14 @@ torch::Tensor MultiHeadLayerImpl::mix(const torch::Tensor& h, const torch::Tenso
                                       const InstanceBatch& batch) {
   const auto B = h.size(0), n = h.size(1), d = h.size(2);
   auto [q, k, v] = multiHeadProjections(qkv_, h, heads_, logitScale);
-  torch::Tensor blocked = padding;
-  extraKeys(k, v, blocked, batch);
-  const torch::Tensor attended = attendInBlocks(q, k, v, blocked.view({B, 1, 1, -1}));  // (B, H, n, dh)
+  torch::Tensor attended;  // (B, H, n, dh)
+  if (batch.attentionNeighbours.defined()) {
+    attended = attendNeighbours(q, k, v, batch.attentionNeighbours);  // msa only (ModelConfig::sparseEncoder)
+  } else {
+    torch::Tensor blocked = padding;
+    extraKeys(k, v, blocked, batch);
+    attended = attendInBlocks(q, k, v, blocked.view({B, 1, 1, -1}));
+  }
   return out_(attended.transpose(1, 2).reshape({B, n, d}));
 }
 

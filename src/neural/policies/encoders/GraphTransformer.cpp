@@ -30,7 +30,9 @@ class GraphTransformerImpl : public EncoderImpl {
     const torch::Tensor sum = torch::zeros_like(x).index_add_(0, batch.edgeTarget, x.index_select(0, batch.edgeSource));
     const torch::Tensor mean = sum / degree.clamp_min(1.0).unsqueeze(1);
     torch::Tensor h = withDepotRow((own_(x) + neighbours_(mean)).view({B, n, d}), depot_(batch.depotFeatures), batch.padding);
-    for (const auto& layer : *layers_) h = layer->as<EncoderLayerImpl>()->forward(h, batch.padding, batch.logitScale, batch);
+    // Neighbour attention sees M keys per node, not N + 1: its ESF factor is M's.
+    const torch::Tensor& logitScale = batch.attentionNeighbours.defined() ? batch.neighbourLogitScale : batch.logitScale;
+    for (const auto& layer : *layers_) h = layer->as<EncoderLayerImpl>()->forward(h, batch.padding, logitScale, batch);
     h = h.masked_fill(batch.padding.unsqueeze(2), 0.0);
     return {h, poolGraph(h, degree, batch, config_.pooling, pool_)};
   }
