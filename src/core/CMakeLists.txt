@@ -34,8 +34,9 @@ add_library(autowpt_core
   render/LineChart.cpp
 )
 target_include_directories(autowpt_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+find_package(Threads REQUIRED)
 target_link_libraries(autowpt_core
-  PUBLIC nlohmann_json::nlohmann_json fmt::fmt Boost::headers
+  PUBLIC nlohmann_json::nlohmann_json fmt::fmt Boost::headers Threads::Threads
   PRIVATE PkgConfig::CAIRO autowpt_warnings)
 # Linked into the neural plugin (a shared module) as well as the executable.
 set_target_properties(autowpt_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

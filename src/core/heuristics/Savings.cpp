@@ -1,9 +1,11 @@
 #include "heuristics/Savings.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <thread>
 
 #include "search/LocalSearch.h"
 #include "search/SearchData.h"
@@ -155,6 +157,21 @@ Plan mergeBySavings(const ProblemData& problem, const std::vector<std::pair<std:
   return chains.plan();
 }
 
+/// Runs job(0) … job(count − 1) on up to hardware_concurrency threads (one for small work);
+/// each job writes only its own slot, so the result is the same on any number of threads.
+template <typename Job>
+void forEachInParallel(std::size_t count, bool worthThreads, const Job& job) {
+  const std::size_t threads = worthThreads ? std::min<std::size_t>({count, 8, std::max(1u, std::thread::hardware_concurrency())}) : 1;
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    for (std::size_t k = next++; k < count; k = next++) job(k);
+  };
+  std::vector<std::thread> pool;
+  for (std::size_t t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+}
+
 }  // namespace
 
 Plan clarkeWright(const ProblemData& problem, SavingsShape shape) {
@@ -170,11 +187,14 @@ Plan solveSavings(const ProblemData& problem) {
   for (int l = 5; l <= 20; ++l)
     for (int m = 0; m <= 14; ++m) shapes.push_back({l / 10.0, m / 10.0});
   const std::size_t stride = std::max<std::size_t>(1, problem.size() / 1000);
-  std::vector<std::pair<double, Plan>> ranked;
-  for (std::size_t k = 0; k < shapes.size(); k += stride) {
-    Plan plan = mergeBySavings(problem, pairs, shapes[k]);
-    ranked.emplace_back(evaluatePlan(problem, plan).totalEnergyJ, std::move(plan));
-  }
+  // The shapes are independent: they run side by side on the cores there are (N = 10 000:
+  // 2.3 s on one core of the 2-core machine).
+  const bool worthThreads = problem.size() >= 200;
+  std::vector<std::pair<double, Plan>> ranked((shapes.size() + stride - 1) / stride);
+  forEachInParallel(ranked.size(), worthThreads, [&](std::size_t k) {
+    Plan plan = mergeBySavings(problem, pairs, shapes[k * stride]);
+    ranked[k] = {evaluatePlan(problem, plan).totalEnergyJ, std::move(plan)};
+  });
   std::stable_sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
 
   // The best few get a route-by-route polish (2-opt and or-opt inside each route; no IoTD
@@ -185,18 +205,20 @@ Plan solveSavings(const ProblemData& problem) {
   const auto neighbours = search::nearestNeighbours(data, 40);
   search::LocalSearchOptions polish;
   polish.betweenRoutes = false;
-  Plan best;
-  double bestEnergy = std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; k < ranked.size() && k < polished; ++k) {
+  std::vector<std::pair<double, Plan>> polishedPlans(std::min(polished, ranked.size()));
+  forEachInParallel(polishedPlans.size(), worthThreads, [&](std::size_t k) {
     search::SearchSolution solution(data, ranked[k].second);
     Rng rng(1);
     search::LocalSearch(data, neighbours, polish).run(solution, rng);
-    const double energy = solution.energyJ();
+    polishedPlans[k] = {solution.energyJ(), solution.toPlan()};
+  });
+  Plan best;
+  double bestEnergy = std::numeric_limits<double>::infinity();
+  for (auto& [energy, plan] : polishedPlans)  // in rank order: ties go to the better-ranked shape, as before
     if (energy < bestEnergy - 1e-9) {
       bestEnergy = energy;
-      best = solution.toPlan();
+      best = std::move(plan);
     }
-  }
   return best;
 }
 
