@@ -54,6 +54,30 @@ Designer designerByName(const std::string& name, const std::string& source, cons
   throw InputError(source, field, name, fmt::format("is not a known designer (known: {})", fmt::join(designerNames(), ", ")));
 }
 
+namespace {
+
+/// Options that only mean something while a feature is on, and the feature's "off" value (its
+/// default when absent): a file that sets them with the feature off meant something else, and
+/// they would not survive being written back (writeModelConfig leaves them out).
+struct DependentOptions {
+  const char* feature;
+  const char* offText;  ///< how the off value reads in an error message
+  io::Json offValue;
+  std::vector<const char*> options;
+};
+const std::vector<DependentOptions>& dependentOptions() {
+  static const std::vector<DependentOptions> table = {{"local_term", "none", "none", {"local_k", "local_weight"}},
+                                                      {"esf_n_train", "0", 0, {"esf_decoder"}},
+                                                      {"sparse_k", "0", 0, {"sparse_from_n"}}};
+  return table;
+}
+template <typename JsonObject>
+bool featureOff(const JsonObject& document, const DependentOptions& d) {
+  return !document.contains(d.feature) || document[d.feature] == JsonObject(d.offValue);
+}
+
+}  // namespace
+
 ModelConfig readModelConfig(const std::string& json, const std::string& source) {
   const io::Json document = io::parseJson(json, source);
   const io::ObjectReader r(document, source, "");
@@ -115,6 +139,10 @@ ModelConfig readModelConfig(const std::string& json, const std::string& source) 
   c.sparseFromN = r.integerIn("sparse_from_n", c.sparseFromN, 1, 100'000'000);
   if (c.sparseK > 0 && c.sparseFromN < c.sparseK)
     r.fail("sparse_from_n", std::to_string(c.sparseFromN), fmt::format("must be at least sparse_k ({})", c.sparseK));
+  for (const DependentOptions& d : dependentOptions())
+    if (featureOff(document, d))
+      for (const char* key : d.options)
+        if (r.has(key)) r.fail(key, "", fmt::format("has no effect while {} is {}", d.feature, d.offText));
   if (c.embeddingDim % c.heads != 0)
     r.fail("heads", std::to_string(c.heads), fmt::format("must divide embedding_dim ({})", c.embeddingDim));
   if (c.embeddingDim % c.glimpseHeads != 0)
@@ -171,6 +199,15 @@ ModelConfig withAssignments(const ModelConfig& config, const std::vector<std::st
     io::OrderedJson value = io::OrderedJson::parse(text, nullptr, /*allow_exceptions=*/false);
     j[key] = value.is_discarded() || value.is_structured() || value.is_null() ? io::OrderedJson(text) : value;
   }
+  // Switching a feature off (local_term=none, esf_n_train=0, sparse_k=0) drops the options it
+  // had, unless this same call sets them (then readModelConfig's refusal is the right answer).
+  auto assigned = [&](const char* key) {
+    return std::any_of(assignments.begin(), assignments.end(), [&](const std::string& a) { return a.rfind(std::string(key) + "=", 0) == 0; });
+  };
+  for (const DependentOptions& d : dependentOptions())
+    if (featureOff(j, d))
+      for (const char* key : d.options)
+        if (!assigned(key)) j.erase(key);
   return readModelConfig(j.dump(), source);
 }
 

@@ -318,6 +318,8 @@ TEST(EndToEndAtom, BadModelFilesAndOptionsGiveExitCodeTwo) {
       {"plan", scenarioFile, "--solver", "atom", "--model", model, "--decode", "beam:3"},
       {"plan", scenarioFile, "--solver", "atom", "--model", model, "--device", "tpu"},
       {"model", "init", "--config", dir.file("config.json"), "-o", dir.file("x.pt")},
+      // Found by fuzzing: an option of a feature that is off (esf_decoder without esf_n_train).
+      {"model", "init", "--config", AUTOWPT_TEST_DATA "/bad/model-config-dead-option.json", "-o", dir.file("x.pt")},
       {"model", "average", model, dir.file("none.pt"), "-o", dir.file("y.pt")},
       {"model", "average", model, "-o", dir.file("y.pt")},
   };

@@ -659,6 +659,24 @@ TEST_F(ModelFileTest, SaveThenLoadGivesBitIdenticalOutputs) {
   EXPECT_TRUE(torch::equal(rollout(model, batch, a, nullptr).logProbability, rollout(loaded, batch, b, nullptr).logProbability));
 }
 
+TEST(ModelConfigFile, RefusesOptionsOfAFeatureThatIsOffAndModelSetDropsThem) {
+  // Found by fuzzing the config reader: {"esf_decoder": false} without esf_n_train read, but
+  // writing it back lost the option. Such options are refused; switching a feature off with
+  // `model set` drops its options.
+  for (const char* json : {R"({"esf_decoder": false})", R"({"local_k": 20})", R"({"local_term": "none", "local_weight": 2})",
+                           R"({"sparse_from_n": 3000})", R"({"sparse_k": 0, "sparse_from_n": 3000})"})
+    EXPECT_THROW(readModelConfig(json, "c.json"), InputError) << json;
+  const ModelConfig on = readModelConfig(R"({"local_term": "log", "local_k": 20, "esf_n_train": 250, "esf_decoder": false,
+                                             "sparse_k": 64, "sparse_from_n": 5000})", "c.json");
+  EXPECT_EQ(readModelConfig(writeModelConfig(on), "again"), on);
+  const ModelConfig off = withAssignments(on, {"local_term=none", "esf_n_train=0", "sparse_k=0"}, "model set");
+  EXPECT_EQ(off.localTerm, LocalTerm::None);
+  EXPECT_EQ(off.esfTrainN, 0);
+  EXPECT_EQ(off.sparseK, 0);
+  EXPECT_EQ(readModelConfig(writeModelConfig(off), "again"), off);
+  EXPECT_THROW(withAssignments(on, {"sparse_k=0", "sparse_from_n=100"}, "model set"), InputError);
+}
+
 TEST_F(ModelFileTest, ModelSetKeepsEveryWeightAndAddsTheDecodeTimeOptions) {
   torch::manual_seed(9);
   Policy model = makePolicy(smallConfig());

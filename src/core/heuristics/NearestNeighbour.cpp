@@ -106,27 +106,18 @@ class UnservedGrid {
         bestDistance = d;
       }
     };
-    // A line of cells, x0 … x1 of row y (or y0 … y1 of column x), stepping over empty blocks.
-    auto scanRow = [&](long y, long x0, long x1) {
-      for (long x = x0; x <= x1;) {
+    // A line of cells from `first` to `last` along x at row `fixed` (or along y at column
+    // `fixed`), stepping over blocks that are empty, hold nothing that fits or lie beyond.
+    auto scanLine = [&](bool alongX, long fixed, long first, long last) {
+      for (long t = first; t <= last;) {
+        const long x = alongX ? t : fixed, y = alongX ? fixed : t;
         const long bx = x / kBlock * kBlock, by = y / kBlock * kBlock;
         if (blockLeast_[blockOf(x, y)] > storageBits || beyond(bx, by, bx + kBlock - 1, by + kBlock - 1)) {
-          x = (x / kBlock + 1) * kBlock;
+          t = (t / kBlock + 1) * kBlock;
           continue;
         }
         scanCell(x, y);
-        ++x;
-      }
-    };
-    auto scanColumn = [&](long x, long y0, long y1) {
-      for (long y = y0; y <= y1;) {
-        const long bx = x / kBlock * kBlock, by = y / kBlock * kBlock;
-        if (blockLeast_[blockOf(x, y)] > storageBits || beyond(bx, by, bx + kBlock - 1, by + kBlock - 1)) {
-          y = (y / kBlock + 1) * kBlock;
-          continue;
-        }
-        scanCell(x, y);
-        ++y;
+        ++t;
       }
     };
     const long maxRing = std::max(columns_, rows_) + 1;
@@ -140,10 +131,10 @@ class UnservedGrid {
       }
       const long x0 = std::max(0L, cx - ring), x1 = std::min(columns_ - 1, cx + ring);
       const long y0 = std::max(0L, cy - ring + 1), y1 = std::min(rows_ - 1, cy + ring - 1);
-      if (cy - ring >= 0) scanRow(cy - ring, x0, x1);
-      if (cy + ring < rows_) scanRow(cy + ring, x0, x1);
-      if (cx - ring >= 0) scanColumn(cx - ring, y0, y1);
-      if (cx + ring < columns_) scanColumn(cx + ring, y0, y1);
+      if (cy - ring >= 0) scanLine(true, cy - ring, x0, x1);
+      if (cy + ring < rows_) scanLine(true, cy + ring, x0, x1);
+      if (cx - ring >= 0) scanLine(false, cx - ring, y0, y1);
+      if (cx + ring < columns_) scanLine(false, cx + ring, y0, y1);
     }
   }
 
