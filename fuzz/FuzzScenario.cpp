@@ -28,8 +28,7 @@ autowpt::Scenario readScenario(const std::string& text) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   return autowpt::fuzz::refuseOnlyWithInputError(data, size, [](const std::string& text) {
-    const autowpt::Scenario scenario = readScenario(text);
-    autowpt::validateScenario(scenario, "fuzz");  // the readers validate; again is harmless
+    const autowpt::Scenario scenario = readScenario(text);  // validated by the reader
     const autowpt::ProblemData problem(scenario);
     for (std::size_t i = 0; i < problem.size(); ++i)
       if (!(problem.hoverEnergy(i) >= 0.0) || !std::isfinite(problem.hoverEnergy(i))) std::abort();

@@ -12,12 +12,12 @@ namespace {
 
 /// The unserved IoTDs in a uniform grid of about two per cell, so "the nearest that fits" looks
 /// at the cells around the UAV ring by ring instead of at every IoTD: O(N) work per step
-/// became about O(1) for the nearby case. Cells are grouped in blocks of kBlock × kBlock with a
-/// count of unserved members: as the served region around the depot grows, each route's first
-/// search would otherwise walk every empty cell out to the frontier (a million IoTDs: 38 s),
-/// so the search starts at the first block ring holding anything and steps over empty blocks.
-/// Cells and blocks also keep their least unserved datum: near a route's end only small data
-/// fit, and a scan for them would otherwise read every IoTD of the field once per route.
+/// became about O(1) for the nearby case. Cells and blocks of kBlock × kBlock cells keep their
+/// least unserved datum (+inf when empty). As the served region around the depot grows, each
+/// route's first search would otherwise walk every empty cell out to the frontier (a million
+/// IoTDs: 38 s), and near a route's end, when only small data fit, a scan for them would read
+/// every IoTD of the field: so the search starts at the first block ring holding anything that
+/// fits and steps over blocks and cells that hold nothing that does.
 class UnservedGrid {
  public:
   explicit UnservedGrid(const ProblemData& problem) : problem_(problem) {
@@ -39,16 +39,14 @@ class UnservedGrid {
     blockColumns_ = (columns_ + kBlock - 1) / kBlock;
     blockRows_ = (rows_ + kBlock - 1) / kBlock;
     cells_.resize(static_cast<std::size_t>(columns_ * rows_));
-    blockCount_.assign(static_cast<std::size_t>(blockColumns_ * blockRows_), 0);
     cellLeast_.assign(cells_.size(), kNothing);
-    blockLeast_.assign(blockCount_.size(), kNothing);
+    blockLeast_.assign(static_cast<std::size_t>(blockColumns_ * blockRows_), kNothing);
     slot_.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
       const Point p = problem.position(i);
       auto& c = cells_[static_cast<std::size_t>(row(p.y) * columns_ + column(p.x))];
       slot_[i] = c.size();
       c.push_back(i);
-      ++blockCount_[blockOf(column(p.x), row(p.y))];
       const double data = problem.dataBits(i);
       double& cellLeast = cellLeast_[static_cast<std::size_t>(row(p.y) * columns_ + column(p.x))];
       cellLeast = std::min(cellLeast, data);
@@ -65,7 +63,6 @@ class UnservedGrid {
     slot_[c[at]] = at;
     c.pop_back();
     const long x = column(p.x), y = row(p.y);
-    --blockCount_[blockOf(x, y)];
     double least = kNothing;
     for (std::size_t member : c) least = std::min(least, problem_.dataBits(member));
     cellLeast_[static_cast<std::size_t>(y * columns_ + x)] = least;
@@ -97,7 +94,7 @@ class UnservedGrid {
     };
     auto scanCell = [&](long x, long y) {
       const auto at_ = static_cast<std::size_t>(y * columns_ + x);
-      if (cellLeast_[at_] > storageBits || cells_[at_].empty() || beyond(x, y, x, y)) return;
+      if (cellLeast_[at_] > storageBits || beyond(x, y, x, y)) return;
       for (std::size_t i : cells_[at_]) {
         const double d = problem_.scenario().distance(at, problem_.position(i));
         if (d > bestDistance || (d == bestDistance && i > best)) continue;
@@ -169,7 +166,6 @@ class UnservedGrid {
   long columns_ = 1, rows_ = 1;
   long blockColumns_ = 1, blockRows_ = 1;
   std::vector<std::vector<std::size_t>> cells_;
-  std::vector<int> blockCount_;    ///< unserved IoTDs per block of kBlock × kBlock cells
   std::vector<double> cellLeast_;  ///< least datum (bits) unserved in each cell; +inf if none
   std::vector<double> blockLeast_; ///< the same per block
   std::vector<std::size_t> slot_;  ///< each IoTD's place in its cell

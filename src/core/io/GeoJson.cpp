@@ -5,6 +5,7 @@
 #include "generate/Presets.h"
 #include "io/JsonFields.h"
 #include "io/ScenarioJson.h"
+#include "io/QgcPlan.h"
 #include "system/Geodesy.h"
 #include "system/InputError.h"
 
@@ -118,16 +119,16 @@ std::string writePlanGeoJson(const Scenario& scenario, const PlanReport& report)
   collection["name"] = report.scenarioName;
   collection["features"] = OrderedJson::array();
   auto lonLat = [](GeoPoint p) { return OrderedJson::array({p.lonDeg, p.latDeg}); };
+  const MissionGeometry where = missionGeometry(scenario, std::nullopt);
   for (const RouteReport& route : report.routes) {
     OrderedJson line = OrderedJson::array();
-    line.push_back(lonLat(*scenario.depotGeo));
+    line.push_back(lonLat(where.depot));
     OrderedJson ids = OrderedJson::array();
     for (const StopReport& stop : route.stops) {
-      const Iotd& iotd = scenario.iotds[stop.iotd];
-      line.push_back(lonLat(iotd.geo ? *iotd.geo : geodesy::fromLocal(iotd.position, *scenario.depotGeo)));
-      ids.push_back(iotd.id);
+      line.push_back(lonLat(where.iotds[stop.iotd]));
+      ids.push_back(scenario.iotds[stop.iotd].id);
     }
-    line.push_back(lonLat(*scenario.depotGeo));
+    line.push_back(lonLat(where.depot));
     OrderedJson feature;
     feature["type"] = "Feature";
     feature["properties"] = {{"uav", route.uav}, {"distance_m", route.distanceM},

@@ -18,8 +18,9 @@ struct QgcPlanFile {
   std::string content;
 };
 
-/// The position of every IoTD and of the depot in WGS84, for the mission files: a geodetic
-/// scenario's own coordinates, or a planar scenario placed with its depot at `origin`. Throws
+/// The position of every IoTD and of the depot in WGS84, for the mission files and GeoJSON
+/// routes: a geodetic scenario's own coordinates, or a planar scenario placed with its depot at
+/// `origin`. Throws
 /// InputError (source "--origin") when a planar scenario has no origin, a geodetic one is
 /// given one, or a position lies too far from the depot for a local east-north frame.
 struct MissionGeometry {
