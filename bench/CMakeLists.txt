@@ -9,6 +9,10 @@ target_compile_definitions(bench_quality PRIVATE AUTOWPT_SHARED_DIR="${AUTOWPT_S
 add_executable(bench_search_speed SearchSpeedBenchmark.cpp)
 target_link_libraries(bench_search_speed PRIVATE autowpt_core autowpt_warnings)
 
+add_executable(bench_cvrplib CvrplibBenchmark.cpp)
+target_link_libraries(bench_cvrplib PRIVATE autowpt_core autowpt_warnings)
+target_compile_definitions(bench_cvrplib PRIVATE AUTOWPT_SHARED_DIR="${AUTOWPT_SHARED_DIR}")
+
 add_executable(bench_scale ScaleBenchmark.cpp)
 target_link_libraries(bench_scale PRIVATE autowpt_core autowpt_warnings)
 

@@ -158,7 +158,7 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
     candidate.restore(current);
     const int count = minRemoved + static_cast<int>(rng.below(static_cast<std::uint64_t>(maxRemoved - minRemoved + 1)));
     recreate(candidate, ruin(candidate, search.neighbours(), count, rng), search.neighbours(), rng);
-    search.run(candidate, rng);
+    search.runAroundChanges(candidate, rng);
     // Routes the search emptied go: kept, they pile up over iterations and every later pass
     // (and SWAP*'s route-pair memory) grows with them.
     st.peakRoutes = std::max(st.peakRoutes, static_cast<std::size_t>(candidate.numRoutes()));

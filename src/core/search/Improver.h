@@ -20,10 +20,12 @@ struct ImproveOptions {
   /// the machine's speed (same seed, same plan).
   std::size_t maxIterations = std::numeric_limits<std::size_t>::max();
   std::uint64_t seed = 1;
-  int neighbours = 40;            ///< granular neighbourhood size k
-  int minRemoved = 5;             ///< IoTDs removed per perturbation, drawn from …
-  int maxRemoved = 25;            ///< … this range
-  double initialThreshold = 0.002;  ///< acceptance threshold, fraction of the energy, decays to 0
+  // Defaults chosen on bench_cvrplib --tuning 1000 (generated scenarios), not on the X instances
+  // it reports: small ruins and a low threshold win when 10 s gives a few thousand iterations.
+  int neighbours = 20;            ///< granular neighbourhood size k
+  int minRemoved = 3;             ///< IoTDs removed per perturbation, drawn from …
+  int maxRemoved = 12;            ///< … this range
+  double initialThreshold = 0.001;  ///< acceptance threshold, fraction of the energy, decays to 0
   LocalSearchOptions moves;
   /// After the first strict local optimum, descend once more through penalised (possibly
   /// infeasible) plans, repair with rising penalties, descend strictly again; keep the better.

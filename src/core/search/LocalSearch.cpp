@@ -49,42 +49,86 @@ std::size_t LocalSearch::run(SearchSolution& s, Rng& rng) {
   for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
 
   stoppedAtDeadline_ = false;
-  const bool bounded = deadline_ != std::chrono::steady_clock::time_point::max();
   for (bool improved = true; improved;) {
     improved = false;
     for (int u : order) {
       if (!s.isRouted(u)) continue;
-      // The clock once per client (a few hundred moves tried): cheap, and at N = 10 000 the
-      // first descent alone would otherwise overrun any budget.
-      if (bounded && std::chrono::steady_clock::now() >= deadline_) {
-        stoppedAtDeadline_ = true;
-        return applied_;
-      }
-      const long tested = lastTested_[static_cast<std::size_t>(u)];
-      lastTested_[static_cast<std::size_t>(u)] = s.clock();
-      for (int v : neighbours_[static_cast<std::size_t>(u)]) {
-        if (!s.isRouted(v)) continue;
-        if (s.route(s.routeOf(u)).modifiedAt() <= tested && s.route(s.routeOf(v)).modifiedAt() <= tested) continue;
-        const bool moved = (options_.relocate && tryRelocate(s, u, v)) || (options_.swap && trySwap(s, u, v)) ||
-                           (options_.twoOpt && tryTwoOpt(s, u, v)) || (options_.twoOptStar && tryTwoOptStar(s, u, v));
-        improved = improved || moved;
-      }
+      if (deadlinePassed()) return applied_;
+      improved = tryMovesOf(s, u, true) || improved;
     }
     if (!improved && options_.swapStar && options_.betweenRoutes) improved = swapStarPass(s);
   }
+  s.takeTouched();  // every client was searched: nothing is pending
   return applied_;
+}
+
+std::size_t LocalSearch::runAroundChanges(SearchSolution& s, Rng& rng) {
+  applied_ = 0;
+  stoppedAtDeadline_ = false;
+  std::vector<char> queued(static_cast<std::size_t>(data_.numClients()) + 1, 0);
+  std::vector<int> queue;
+  auto enqueueTouched = [&] {
+    std::vector<int> touched = s.takeTouched();
+    for (std::size_t i = touched.size(); i > 1; --i) std::swap(touched[i - 1], touched[rng.below(i)]);
+    for (int c : touched)
+      if (!queued[static_cast<std::size_t>(c)]) {
+        queued[static_cast<std::size_t>(c)] = 1;
+        queue.push_back(c);
+      }
+  };
+  enqueueTouched();
+  while (true) {
+    // Taken from the back: a client a move just touched is searched next, while its
+    // neighbourhood is still the one that changed.
+    while (!queue.empty()) {
+      const int u = queue.back();
+      queue.pop_back();
+      queued[static_cast<std::size_t>(u)] = 0;
+      if (!s.isRouted(u)) continue;
+      if (deadlinePassed()) return applied_;
+      if (tryMovesOf(s, u, false)) enqueueTouched();
+    }
+    if (!(options_.swapStar && options_.betweenRoutes) || !swapStarPass(s)) break;
+    enqueueTouched();
+  }
+  return applied_;
+}
+
+bool LocalSearch::deadlinePassed() {
+  // Read once per client (a few hundred moves tried): cheap, and at N = 10 000 the first
+  // descent alone would otherwise overrun any budget.
+  if (deadline_ == std::chrono::steady_clock::time_point::max() || std::chrono::steady_clock::now() < deadline_) return false;
+  stoppedAtDeadline_ = true;
+  return true;
+}
+
+bool LocalSearch::tryMovesOf(SearchSolution& s, int u, bool skipUnchanged) {
+  const long tested = lastTested_[static_cast<std::size_t>(u)];
+  lastTested_[static_cast<std::size_t>(u)] = s.clock();
+  bool improved = false;
+  for (int v : neighbours_[static_cast<std::size_t>(u)]) {
+    if (!s.isRouted(v) || !s.isRouted(u)) continue;
+    if (skipUnchanged && s.route(s.routeOf(u)).modifiedAt() <= tested && s.route(s.routeOf(v)).modifiedAt() <= tested) continue;
+    const bool moved = (options_.relocate && tryRelocate(s, u, v)) || (options_.swap && trySwap(s, u, v)) ||
+                       (options_.twoOpt && tryTwoOpt(s, u, v)) || (options_.twoOptStar && tryTwoOptStar(s, u, v));
+    improved = improved || moved;
+  }
+  return improved;
 }
 
 bool LocalSearch::swapStarPass(SearchSolution& s) {
   const int routes = s.numRoutes();
   if (static_cast<int>(pairTested_.size()) < routes) pairTested_.resize(static_cast<std::size_t>(routes));
   for (auto& row : pairTested_) row.resize(static_cast<std::size_t>(routes), -1);
-  // Route pairs worth trying: some IoTD of one has a neighbour in the other.
+  // Route pairs worth trying: some IoTD of one has one of its nearest few in the other (all k
+  // neighbours would pair nearly every route with every other at N = 1000).
   std::vector<std::vector<bool>> adjacent(static_cast<std::size_t>(routes), std::vector<bool>(static_cast<std::size_t>(routes), false));
   for (int u = 1; u <= data_.numClients(); ++u) {
     if (!s.isRouted(u)) continue;
-    for (int v : neighbours_[static_cast<std::size_t>(u)])
-      if (s.isRouted(v) && s.routeOf(v) != s.routeOf(u))
+    const auto& near = neighbours_[static_cast<std::size_t>(u)];
+    const int limit = std::min(static_cast<int>(near.size()), options_.swapStarNeighbours);
+    for (int i = 0; i < limit; ++i)
+      if (const int v = near[static_cast<std::size_t>(i)]; s.isRouted(v) && s.routeOf(v) != s.routeOf(u))
         adjacent[static_cast<std::size_t>(std::min(s.routeOf(u), s.routeOf(v)))][static_cast<std::size_t>(std::max(s.routeOf(u), s.routeOf(v)))] = true;
   }
   bool improved = false;
@@ -101,23 +145,7 @@ bool LocalSearch::swapStarPass(SearchSolution& s) {
 
 namespace {
 
-/// The three cheapest places to insert one client into a route: (extra metres, insert after).
-struct TopInsertions {
-  double cost[3] = {INFINITY, INFINITY, INFINITY};
-  int after[3] = {-1, -1, -1};
-  void add(double c, int position) {
-    for (int k = 0; k < 3; ++k)
-      if (c < cost[k]) {
-        for (int m = 2; m > k; --m) {
-          cost[m] = cost[m - 1];
-          after[m] = after[m - 1];
-        }
-        cost[k] = c;
-        after[k] = position;
-        return;
-      }
-  }
-};
+using TopInsertions = LocalSearch::TopInsertions;
 
 TopInsertions cheapestInsertions(const SearchData& data, const SearchRoute& route, int client) {
   TopInsertions top;
@@ -145,13 +173,25 @@ std::pair<double, int> bestInsertionWithout(const SearchData& data, const Search
 
 }  // namespace
 
+const LocalSearch::TopInsertions& LocalSearch::insertionsInto(const SearchSolution& s, int r, int client) {
+  const SearchRoute& route = s.route(r);
+  const std::size_t clients = static_cast<std::size_t>(data_.numClients()) + 1;
+  if (static_cast<std::size_t>(s.numRoutes()) * clients > kMaxCachedInsertions) return scratch_ = cheapestInsertions(data_, route, client);
+  if (insertionCache_.size() < static_cast<std::size_t>(s.numRoutes())) insertionCache_.resize(static_cast<std::size_t>(s.numRoutes()));
+  auto& row = insertionCache_[static_cast<std::size_t>(r)];
+  if (row.empty()) row.resize(clients);
+  CachedInsertions& entry = row[static_cast<std::size_t>(client)];
+  if (entry.version != route.version()) entry = {route.version(), cheapestInsertions(data_, route, client)};
+  return entry.top;
+}
+
 bool LocalSearch::trySwapStar(SearchSolution& s, int ra, int rb) {
   const SearchRoute& a = s.route(ra);
   const SearchRoute& b = s.route(rb);
   if (a.numClients() == 0 || b.numClients() == 0) return false;
   std::vector<TopInsertions> intoB(static_cast<std::size_t>(a.endPosition())), intoA(static_cast<std::size_t>(b.endPosition()));
-  for (int p = 1; p < a.endPosition(); ++p) intoB[static_cast<std::size_t>(p)] = cheapestInsertions(data_, b, a.at(p));
-  for (int q = 1; q < b.endPosition(); ++q) intoA[static_cast<std::size_t>(q)] = cheapestInsertions(data_, a, b.at(q));
+  for (int p = 1; p < a.endPosition(); ++p) intoB[static_cast<std::size_t>(p)] = insertionsInto(s, rb, a.at(p));
+  for (int q = 1; q < b.endPosition(); ++q) intoA[static_cast<std::size_t>(q)] = insertionsInto(s, ra, b.at(q));
   const Segment wholeA = a.whole(), wholeB = b.whole();
   const double f = data_.flightJoulesPerMetre();
   const double costBefore = routeCost(wholeA) + routeCost(wholeB);

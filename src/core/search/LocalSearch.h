@@ -9,6 +9,8 @@
 // between routes whose storage is full.
 
 #include <chrono>
+#include <cmath>
+#include <cstdint>
 #include <cstddef>
 #include <functional>
 #include <vector>
@@ -27,6 +29,7 @@ struct LocalSearchOptions {
   bool twoOpt = true;
   bool twoOptStar = true;
   bool swapStar = true;    ///< exchange two IoTDs of two routes, each to its best place (HGS's SWAP*)
+  int swapStarNeighbours = 10;  ///< SWAP* tries routes that hold one of an IoTD's this many nearest
   int maxSegment = 3;      ///< relocate / or-opt segment lengths 1 … maxSegment
   int maxSwapSegment = 2;  ///< swap exchanges segments of 1 … maxSwapSegment IoTDs (1-1, 2-1, 2-2)
   bool betweenRoutes = true;  ///< false: only moves inside a route (a route-by-route polish)
@@ -56,14 +59,40 @@ class LocalSearch {
   /// Pairs whose routes are unchanged since they were last tested are skipped, so a run after a
   /// small change (a perturbation) only searches around it.
   std::size_t run(SearchSolution& solution, Rng& rng);
+  /// The same descent from a local optimum that was changed a little (a ruin and recreate):
+  /// only clients whose arcs changed (solution.takeTouched()) are searched, and each applied
+  /// move adds the clients it touches. At N = 1000 this tests a few dozen clients where run()
+  /// would test every client near a changed route. Ends at a local optimum of those moves.
+  std::size_t runAroundChanges(SearchSolution& solution, Rng& rng);
   const std::vector<std::vector<int>>& neighbours() const { return neighbours_; }
 
+  /// The three cheapest places to insert one client into a route: extra metres, insert after.
+  struct TopInsertions {
+    double cost[3] = {INFINITY, INFINITY, INFINITY};
+    int after[3] = {-1, -1, -1};
+    void add(double c, int position) {
+      for (int k = 0; k < 3; ++k)
+        if (c < cost[k]) {
+          for (int m = 2; m > k; --m) cost[m] = cost[m - 1], after[m] = after[m - 1];
+          cost[k] = c;
+          after[k] = position;
+          return;
+        }
+    }
+  };
+
  private:
+  /// Every node move between u and its neighbours (or, with `skipUnchanged`, those whose
+  /// routes changed since u was last tested); whether any was applied.
+  bool tryMovesOf(SearchSolution& s, int u, bool skipUnchanged);
+  bool deadlinePassed();
   bool tryRelocate(SearchSolution& s, int u, int v);
   bool relocateSegment(SearchSolution& s, int ru, int pu, int length, int rv, int after);
   bool trySwap(SearchSolution& s, int u, int v);
   bool tryTwoOpt(SearchSolution& s, int u, int v);
   bool tryTwoOptStar(SearchSolution& s, int u, int v);
+  /// TopInsertions of `client` into route r, from the cache while r's visits are unchanged.
+  const TopInsertions& insertionsInto(const SearchSolution& s, int r, int client);
   /// Best SWAP* between routes ra and rb; applies it if it improves.
   bool trySwapStar(SearchSolution& s, int ra, int rb);
   bool swapStarPass(SearchSolution& s);
@@ -92,6 +121,15 @@ class LocalSearch {
   std::vector<long> lastTested_;
   std::vector<std::vector<long>> pairTested_;  ///< SWAP*: clock when a route pair was last tried
   std::size_t applied_ = 0;
+  /// SWAP*'s insertion places, [route][client], valid while the route's version matches. Kept
+  /// only while routes × clients stays under kMaxCachedInsertions (memory, at large N).
+  struct CachedInsertions {
+    std::uint64_t version = 0;
+    TopInsertions top;
+  };
+  static constexpr std::size_t kMaxCachedInsertions = std::size_t{1} << 19;
+  std::vector<std::vector<CachedInsertions>> insertionCache_;
+  TopInsertions scratch_;
 };
 
 }  // namespace autowpt::search

@@ -1,9 +1,15 @@
 #include "search/SearchSolution.h"
 
 #include <algorithm>
+#include <atomic>
 #include <stdexcept>
+#include <utility>
 
 namespace autowpt::search {
+
+namespace {
+std::atomic<std::uint64_t> nextRouteVersion{1};
+}  // namespace
 
 void SearchRoute::assign(const SearchData& data, std::vector<int> visits, long clock) {
   visits_ = std::move(visits);
@@ -27,12 +33,16 @@ void SearchRoute::assign(const SearchData& data, std::vector<int> visits, long c
     }
   }
   modifiedAt_ = clock;
+  version_ = nextRouteVersion.fetch_add(1, std::memory_order_relaxed);
 }
 
 SearchSolution::SearchSolution(const SearchData& data, const Plan& plan)
     : data_(&data),
       routeOf_(static_cast<std::size_t>(data.numClients()) + 1, -1),
-      positionOf_(static_cast<std::size_t>(data.numClients()) + 1, -1) {
+      positionOf_(static_cast<std::size_t>(data.numClients()) + 1, -1),
+      predecessor_(static_cast<std::size_t>(data.numClients()) + 1, -1),
+      successor_(static_cast<std::size_t>(data.numClients()) + 1, -1),
+      isTouched_(static_cast<std::size_t>(data.numClients()) + 1, 0) {
   for (const Route& route : plan.routes) {
     std::vector<int> clients;
     for (std::size_t iotd : route.iotds) clients.push_back(static_cast<int>(iotd) + 1);
@@ -63,9 +73,23 @@ void SearchSolution::setRoute(int r, std::vector<int> visits) {
   SearchRoute& route = routes_[static_cast<std::size_t>(r)];
   route.assign(*data_, std::move(visits), ++clock_);
   for (int p = 1; p < route.endPosition(); ++p) {
-    routeOf_[static_cast<std::size_t>(route.at(p))] = r;
-    positionOf_[static_cast<std::size_t>(route.at(p))] = p;
+    const auto c = static_cast<std::size_t>(route.at(p));
+    routeOf_[c] = r;
+    positionOf_[c] = p;
+    const int before = route.at(p - 1), after = route.at(p + 1);
+    const bool sameArcs = (predecessor_[c] == before && successor_[c] == after) || (predecessor_[c] == after && successor_[c] == before);
+    if (!sameArcs && !isTouched_[c]) {
+      isTouched_[c] = 1;
+      touched_.push_back(route.at(p));
+    }
+    predecessor_[c] = before;
+    successor_[c] = after;
   }
+}
+
+std::vector<int> SearchSolution::takeTouched() {
+  for (int c : touched_) isTouched_[static_cast<std::size_t>(c)] = 0;
+  return std::exchange(touched_, {});
 }
 
 int SearchSolution::addRoute(const std::vector<int>& clients) {
@@ -95,6 +119,7 @@ void SearchSolution::removeClients(const std::vector<int>& clients) {
   for (int c : clients) {
     routeOf_[static_cast<std::size_t>(c)] = -1;
     positionOf_[static_cast<std::size_t>(c)] = -1;
+    predecessor_[static_cast<std::size_t>(c)] = successor_[static_cast<std::size_t>(c)] = -1;
   }
 }
 
@@ -116,6 +141,7 @@ void SearchSolution::restore(const SearchSolution& other) {
   const long clock = std::max(clock_, other.clock_);
   *this = other;
   clock_ = clock;
+  takeTouched();  // what changed since `other` is undone by the copy
 }
 
 std::vector<int> spliceVisits(const SearchRoute& route, int from, int to, const std::vector<int>& insert) {

@@ -3,6 +3,7 @@
 // distance, data and hover energy, so that any segment is summarised in O(1). Converted from
 // and to the immutable Plan with the constructor and toPlan() (PyVRP's load/unload).
 
+#include <cstdint>
 #include <vector>
 
 #include "search/SearchData.h"
@@ -28,6 +29,9 @@ class SearchRoute {
   double distanceM() const { return cumDistance_.back(); }
   /// Clock value of the last change (for skipping unchanged neighbourhoods).
   long modifiedAt() const { return modifiedAt_; }
+  /// Identifies these visits process-wide: every assignment gets a new number, copies keep it.
+  /// (modifiedAt is per solution and restored copies keep old stamps, so it cannot key caches.)
+  std::uint64_t version() const { return version_; }
 
  private:
   friend class SearchSolution;
@@ -40,6 +44,7 @@ class SearchRoute {
   std::vector<double> data_{0.0, 0.0};         ///< data of position p alone
   std::vector<double> hover_{0.0, 0.0};
   long modifiedAt_ = 0;
+  std::uint64_t version_ = 0;
 };
 
 class SearchSolution {
@@ -75,11 +80,18 @@ class SearchSolution {
   /// Marks a client as unrouted (after removeClients) — routeOf is −1.
   bool isRouted(int client) const { return routeOf(client) >= 0; }
 
+  /// Clients whose arcs (the pair of visits beside them, either way round) changed since the
+  /// last takeTouched(), each once: where a local search after a small change needs to look.
+  std::vector<int> takeTouched();
+
  private:
   const SearchData* data_;
   std::vector<SearchRoute> routes_;
   std::vector<int> routeOf_;
   std::vector<int> positionOf_;
+  std::vector<int> predecessor_, successor_;  ///< per client; 0 is the depot, −1 unrouted
+  std::vector<int> touched_;
+  std::vector<char> isTouched_;
   long clock_ = 0;
 };
 

@@ -1,0 +1,116 @@
+// Classical quality on CVRPLIB X instances against their best known solutions (BKS).
+//
+//   bench_cvrplib [--budget SECONDS] [--seeds S] [--tuning N] [--neighbours K]
+//                 [--removed MIN,MAX] [--threshold T] [FILE.vrp]...
+//
+// --tuning N instead plans CVRP-like scenarios of N IoTDs (the paper preset's field, no battery
+// limit, storage for about 20 IoTDs' data, as X-n1001 has 23 customers a route; scenario seeds
+// 101…103), which have no BKS: the set on which the improver's settings are chosen, so that the
+// X instances stay a report. Prints their distances.
+//
+// For each file (default: ../shared/bench/cvrplib/X-n{101,502,1001}-*.vrp) and improver seeds
+// 1 … S: `savings --improve SECONDS` (the CLI's pipeline: savings, then improvePlan with that
+// seed), verified, and its distance — CVRPLIB rounds each edge to an integer, so the total
+// distance is the CVRP objective — compared with the instance's BKS. Prints the mean and the
+// best gap, the iterations and the seconds the improver used.
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "generate/Generator.h"
+#include "heuristics/Savings.h"
+#include "io/Cvrplib.h"
+#include "io/FileText.h"
+#include "search/Improver.h"
+#include "system/Verifier.h"
+
+using namespace autowpt;
+
+namespace {
+
+/// Best known solutions from CVRPLIB (http://vrp.galgos.inf.puc-rio.br), proven optimal for all three.
+const std::map<std::string, double> kBestKnown = {{"X-n101-k25", 27591}, {"X-n502-k39", 69226}, {"X-n1001-k43", 72355}};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  double budget = 10.0;
+  int seeds = 3;
+  std::vector<std::string> files;
+  std::size_t tuningN = 0;
+  search::ImproveOptions improver;  // the improver's defaults unless a flag changes them
+  improver.timeLimitSeconds = budget;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--budget") && i + 1 < argc) budget = std::stod(argv[++i]);
+    else if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) seeds = std::stoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--tuning") && i + 1 < argc) tuningN = std::stoul(argv[++i]);
+    else if (!std::strcmp(argv[i], "--neighbours") && i + 1 < argc) improver.neighbours = std::stoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--threshold") && i + 1 < argc) improver.initialThreshold = std::stod(argv[++i]);
+    else if (!std::strcmp(argv[i], "--removed") && i + 1 < argc && std::sscanf(argv[i + 1], "%d,%d", &improver.minRemoved, &improver.maxRemoved) == 2) ++i;
+    else files.emplace_back(argv[i]);
+  }
+  if (tuningN > 0) {
+    fmt::print("savings --improve {} s on CVRP-like N = {}, improver seed 1\n{:<10} {:>14} {:>11}\n", budget, tuningN, "seed",
+               "distance (m)", "iterations");
+    for (std::uint64_t scenarioSeed : {101, 102, 103}) {
+      auto settings = generate::paperPreset();
+      settings.n = tuningN;
+      settings.uav.batteryMah = INFINITY;
+      settings.uav.storageMb = 20.0 * 0.5 * (settings.dataMbMin + settings.dataMbMax);
+      const Scenario scenario = generate::generateScenario(settings, scenarioSeed);
+      const ProblemData problem(scenario);
+      search::ImproveOptions options = improver;
+      options.timeLimitSeconds = budget;
+      search::ImproveStats stats;
+      const Plan plan = search::improvePlan(problem, heuristics::solveSavings(problem), options, &stats);
+      if (!verifyPlan(scenario, plan).ok()) return 1;
+      fmt::print("{:<10} {:>14.1f} {:>11}\n", scenarioSeed, evaluatePlan(problem, plan).totalDistanceM, stats.iterations);
+    }
+    return 0;
+  }
+  if (files.empty())
+    for (const char* name : {"X-n101-k25", "X-n502-k39", "X-n1001-k43"})
+      files.push_back(fmt::format("{}/bench/cvrplib/{}.vrp", AUTOWPT_SHARED_DIR, name));
+
+  fmt::print("savings --improve {} s, improver seeds 1…{}\n", budget, seeds);
+  fmt::print("{:<14} {:>8} {:>10} {:>10} {:>10} {:>10} {:>11} {:>9}\n", "instance", "BKS", "mean", "mean gap", "best gap",
+             "worst gap", "iterations", "seconds");
+  for (const std::string& file : files) {
+    const Scenario scenario = io::readScenarioCvrplib(io::readTextFile(file), file);
+    const ProblemData problem(scenario);
+    const Plan start = heuristics::solveSavings(problem);
+    const std::string name = std::filesystem::path(file).stem().string();
+    const auto bks = kBestKnown.find(name);
+    std::vector<double> distances, iterations, seconds;
+    for (int seed = 1; seed <= seeds; ++seed) {
+      search::ImproveOptions options = improver;
+      options.timeLimitSeconds = budget;
+      options.seed = static_cast<std::uint64_t>(seed);
+      search::ImproveStats stats;
+      const Plan plan = search::improvePlan(problem, start, options, &stats);
+      if (!verifyPlan(scenario, plan).ok()) {
+        fmt::print(stderr, "{}: seed {} gave a plan the verifier rejects\n", name, seed);
+        return 1;
+      }
+      distances.push_back(evaluatePlan(problem, plan).totalDistanceM);
+      iterations.push_back(static_cast<double>(stats.iterations));
+      seconds.push_back(stats.seconds);
+    }
+    const double mean = std::accumulate(distances.begin(), distances.end(), 0.0) / distances.size();
+    const double reference = bks == kBestKnown.end() ? NAN : bks->second;
+    auto gap = [&](double d) { return 100.0 * (d / reference - 1.0); };
+    fmt::print("{:<14} {:>8.0f} {:>10.1f} {:>9.2f}% {:>9.2f}% {:>9.2f}% {:>11.0f} {:>9.2f}\n", name, reference, mean, gap(mean),
+               gap(*std::min_element(distances.begin(), distances.end())), gap(*std::max_element(distances.begin(), distances.end())),
+               std::accumulate(iterations.begin(), iterations.end(), 0.0) / iterations.size(),
+               std::accumulate(seconds.begin(), seconds.end(), 0.0) / seconds.size());
+  }
+  return 0;
+}
