@@ -1,13 +1,21 @@
 // Training throughput: instances per second of the TENMA training loop (sampling rollout,
 // greedy baseline rollout, critic, Adam) for N = 50 at batch 128 and N = 100 at batch 64.
 //
-//   bench_training_speed [--threads T] [--batches K]
+//   bench_training_speed [--threads T] [--batches K] [--world-size W]
 //
 // SPEC §3 model (d = 128, L = 3, 8 heads, FF 512). Prints the median over K batches after one
 // warm-up batch. Compare with the PyTorch Attention Model figures in ../shared/bench/README.md.
+// --world-size W: W processes (this one forks the others) train data-parallel over Gloo on the
+// loopback, each on its shard of the same global batch; the figure is the global batch's
+// instances per second, with the all-reduce's share of a step (rank 0's time in the gradient
+// and figure all-reduces, waiting for the slower rank included).
 
 #include <fmt/format.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
 #include <torch/torch.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -15,18 +23,77 @@
 #include <filesystem>
 #include <sstream>
 
+#include "neural/training/Distributed.h"
 #include "neural/training/Trainer.h"
 
 using namespace autowpt::neural;
 
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// Forwards to the group and adds up the time spent in all-reduces.
+class TimedCommunicator : public Communicator {
+ public:
+  explicit TimedCommunicator(Communicator& inner) : inner_(inner) {}
+  int rank() const override { return inner_.rank(); }
+  int worldSize() const override { return inner_.worldSize(); }
+  void allReduceSum(std::vector<torch::Tensor>& tensors) override {
+    const auto start = Clock::now();
+    inner_.allReduceSum(tensors);
+    seconds += std::chrono::duration<double>(Clock::now() - start).count();
+  }
+  std::string shareFromRankZero(const std::string& bytes, const std::string& key) override { return inner_.shareFromRankZero(bytes, key); }
+  void barrier() override { inner_.barrier(); }
+  double seconds = 0.0;
+
+ private:
+  Communicator& inner_;
+};
+
+int freePort() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t length = sizeof address;
+  ::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof address);
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length);
+  ::close(fd);
+  return ntohs(address.sin_port);
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
-  int threads = 1, batches = 5;
+  int threads = 1, batches = 5, world = 1;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--threads")) threads = std::stoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--batches")) batches = std::stoi(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--world-size")) world = std::stoi(argv[i + 1]);
   }
+  // The other ranks are forks of this process, made before LibTorch starts any thread.
+  DistributedOptions group;
+  group.worldSize = world;
+  group.masterAddress = "127.0.0.1";
+  group.masterPort = freePort();
+  std::vector<pid_t> children;
+  for (int r = 1; r < world; ++r) {
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      group.rank = r;
+      children.clear();
+      break;
+    }
+    children.push_back(pid);
+  }
+  const bool leader = group.rank == 0;
   torch::set_num_threads(threads);
-  fmt::print("{:>5} {:>6} {:>8} {:>14} {:>16}\n", "N", "batch", "threads", "s per batch", "instances/s");
+  const std::unique_ptr<Communicator> ranks = connectRanks(group, torch::kCPU);
+  TimedCommunicator timed(*ranks);
+  if (leader)
+    fmt::print("{:>5} {:>6} {:>6} {:>8} {:>14} {:>16} {:>16}\n", "N", "batch", "ranks", "threads", "s per batch", "instances/s",
+               "all-reduce share");
   for (auto [n, batch] : {std::pair{50, 128}, std::pair{100, 64}}) {
     TrainingConfig config;
     config.trainer = "tenma";
@@ -36,20 +103,32 @@ int main(int argc, char** argv) {
     config.epochs = batches + 1;
     config.validationSize = 1;
     config.validationN = 5;  // keeps validation out of the timing
-    const auto dir = std::filesystem::temp_directory_path() / fmt::format("autowpt-bench-train-{}", n);
-    std::filesystem::remove_all(dir);
-    Trainer trainer(config, dir.string(), torch::kCPU, false);
+    const auto dir = std::filesystem::temp_directory_path() / fmt::format("autowpt-bench-train-{}-{}", n, ::getpid());
+    if (leader) std::filesystem::remove_all(dir);
+    Trainer trainer(config, dir.string(), torch::kCPU, false, &timed);
     std::ostringstream quiet;
-    std::vector<double> seconds;
+    std::vector<double> seconds, shares;
     for (int k = 0; k <= batches; ++k) {
-      const auto start = std::chrono::steady_clock::now();
+      timed.seconds = 0.0;
+      const auto start = Clock::now();
       trainer.run(quiet, 1);
-      if (k > 0) seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+      const double took = std::chrono::duration<double>(Clock::now() - start).count();
+      if (k > 0) seconds.push_back(took), shares.push_back(timed.seconds / took);
     }
     std::sort(seconds.begin(), seconds.end());
+    std::sort(shares.begin(), shares.end());
     const double median = seconds[seconds.size() / 2];
-    fmt::print("{:>5} {:>6} {:>8} {:>14.3f} {:>16.1f}\n", n, batch, threads, median, batch / median);
-    std::filesystem::remove_all(dir);
+    if (leader)
+      fmt::print("{:>5} {:>6} {:>6} {:>8} {:>14.3f} {:>16.1f} {:>15.1f}%\n", n, batch, world, threads, median, batch / median,
+                 100.0 * shares[shares.size() / 2]);
+    ranks->barrier();
+    if (leader) std::filesystem::remove_all(dir);
   }
-  return 0;
+  int status = 0;
+  for (pid_t pid : children) {
+    int s = 0;
+    ::waitpid(pid, &s, 0);
+    if (!WIFEXITED(s) || WEXITSTATUS(s) != 0) status = 1;
+  }
+  return status;
 }

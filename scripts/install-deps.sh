@@ -6,7 +6,7 @@ set -euo pipefail
 
 PACKAGES=(
   build-essential cmake pkg-config ccache
-  libtorch-dev libopenblas0-pthread libblas-dev
+  libtorch-dev libopenblas0-pthread libblas-dev libgloo-dev
   nlohmann-json3-dev libcli11-dev libfmt-dev libspdlog-dev libboost-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcairo2-dev fonts-dejavu-core
 )

@@ -49,10 +49,12 @@ gtest_discover_tests(autowpt_cli_tests PROPERTIES LABELS "cli;badinput" DISCOVER
 
 if(AUTOWPT_WITH_TORCH)
   add_executable(autowpt_neural_tests neural/AtomTest.cpp neural/TrainingTest.cpp neural/DesignerTest.cpp neural/ExperimentTest.cpp
-                 neural/PropertyTest.cpp)
+                 neural/PropertyTest.cpp neural/DistributedTrainingTest.cpp)
   target_include_directories(autowpt_neural_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(autowpt_neural_tests PRIVATE autowpt_neural GTest::gtest_main autowpt_warnings)
-  target_compile_definitions(autowpt_neural_tests PRIVATE AUTOWPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_compile_definitions(autowpt_neural_tests PRIVATE AUTOWPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                             AUTOWPT_BINARY="$<TARGET_FILE:autowpt>")
+  add_dependencies(autowpt_neural_tests autowpt autowpt_neural_plugin)
   # One compute thread each: ctest runs tests side by side on two cores, and two OpenBLAS
   # pools on two cores thrash (../shared/bench/README.md).
   gtest_discover_tests(autowpt_neural_tests PROPERTIES LABELS "neural" DISCOVERY_TIMEOUT 120

@@ -101,6 +101,13 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 10'000'000));
   tr->add_option("--device", train.device, "cpu or cuda")->capture_default_str();
   tr->add_option("--threads", train.threads, "Compute threads (0: LibTorch's default)")->check(CLI::Range(0, 256));
+  tr->add_option("--world-size", train.worldSize, "Data-parallel: how many processes train together (default $WORLD_SIZE, else 1)")
+      ->check(CLI::Range(1, 65536));
+  tr->add_option("--rank", train.rank, "Data-parallel: this process's rank, 0 … W-1 (default $RANK)")->check(CLI::Range(0, 65535));
+  tr->add_option("--master", train.master, "Data-parallel: ADDR:PORT where rank 0 serves the rendezvous (default $MASTER_ADDR:$MASTER_PORT)");
+  tr->add_option("--backend", train.backend, "Data-parallel collectives: auto, gloo or nccl")->capture_default_str();
+  tr->add_option("--dist-timeout", train.distTimeoutSeconds, "Data-parallel: seconds a rank waits for the others before it stops")
+      ->capture_default_str();
 
   autowpt::neural::EvalOptions eval;
   auto* ev = app.add_subcommand("eval", "Evaluate a model on generated instances (Min./Ave./Std.)");

@@ -27,6 +27,7 @@ add_library(autowpt_neural
   training/TrainingConfig.cpp
   training/Baselines.cpp
   training/Trainer.cpp
+  training/Distributed.cpp
   training/Imitation.cpp
   experiments/Experiment.cpp
   experiments/ExperimentReport.cpp
@@ -41,6 +42,18 @@ target_precompile_headers(autowpt_neural PRIVATE <torch/torch.h>)
 set_source_files_properties(policies/attention/AdditiveRow.cpp PROPERTIES
   SKIP_PRECOMPILE_HEADERS ON COMPILE_OPTIONS "-ffast-math;-fopenmp-simd")
 set_target_properties(autowpt_neural PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# Data-parallel training (issue 18): LibTorch's c10d with Gloo. Its header needs gloo's headers
+# (Debian: libgloo-dev) and USE_C10D_GLOO, which Debian's LibTorch was built with.
+find_path(AUTOWPT_GLOO_INCLUDE gloo/algorithm.h REQUIRED)
+find_library(AUTOWPT_GLOO_LIBRARY NAMES gloo REQUIRED)
+set_source_files_properties(training/Distributed.cpp PROPERTIES COMPILE_DEFINITIONS USE_C10D_GLOO SKIP_PRECOMPILE_HEADERS ON)
+target_include_directories(autowpt_neural PRIVATE ${AUTOWPT_GLOO_INCLUDE})
+target_link_libraries(autowpt_neural PRIVATE ${AUTOWPT_GLOO_LIBRARY})
+# NCCL for CUDA ranks: only with a CUDA LibTorch built with it (not Debian's); untested here.
+option(AUTOWPT_WITH_NCCL "Data-parallel training over NCCL (needs a CUDA LibTorch with NCCL)" OFF)
+if(AUTOWPT_WITH_NCCL)
+  set_property(SOURCE training/Distributed.cpp APPEND PROPERTY COMPILE_DEFINITIONS AUTOWPT_WITH_NCCL USE_C10D_NCCL)
+endif()
 
 # The CLI loads this at run time, only for commands that need the neural part.
 add_library(autowpt_neural_plugin MODULE NeuralPlugin.cpp)

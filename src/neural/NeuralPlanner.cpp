@@ -14,6 +14,7 @@
 #include "neural/Device.h"
 #include "neural/Memory.h"
 #include "neural/ModelFile.h"
+#include "neural/training/Distributed.h"
 #include "neural/training/Trainer.h"
 
 #include <fmt/format.h>
@@ -123,17 +124,38 @@ void trainModel(const TrainOptions& options) {
   const torch::Device device = deviceByName(options.device);
   if (options.threads > 0) torch::set_num_threads(options.threads);
   if (options.resume && options.force) throw InputError("--force", "", "", "cannot be combined with --resume");
+  DistributedOptions group;
+  if (options.worldSize > 0) group.worldSize = options.worldSize;
+  if (options.rank >= 0) group.rank = options.rank;
+  if (!options.master.empty()) {
+    const auto colon = options.master.rfind(':');
+    if (colon == std::string::npos || colon == 0) throw InputError("--master", "", options.master, "must be ADDR:PORT");
+    group.masterAddress = options.master.substr(0, colon);
+    try {
+      std::size_t used = 0;
+      group.masterPort = std::stoi(options.master.substr(colon + 1), &used);
+      if (used != options.master.size() - colon - 1) group.masterPort = 0;
+    } catch (const std::exception&) {
+      group.masterPort = 0;
+    }
+    if (group.masterPort < 1 || group.masterPort > 65535) throw InputError("--master", "", options.master, "must be ADDR:PORT with a port from 1 to 65535");
+  }
+  group.backend = options.backend;
+  group.timeoutSeconds = options.distTimeoutSeconds;
+  group = resolveDistributed(group, options.worldSize > 0, options.rank >= 0, !options.master.empty());
+  const bool leader = group.rank == 0;
   TrainingConfig config;
   if (!options.resume || !options.configPath.empty())
     config = readTrainingConfig(io::readTextFile(options.configPath), options.configPath);
   if (options.epochs > 0) config.epochs = options.epochs;
-  if (!options.resume && holdsRun(options.outDir)) {
+  // The run folder is rank 0's: only it checks and clears it.
+  if (leader && !options.resume && holdsRun(options.outDir)) {
     if (!options.force)
       throw InputError(options.outDir, "", "",
                        "holds a training run: pass --resume to continue it, or --force to start a new one there");
     for (const std::string& name : kRunFiles) std::filesystem::remove(options.outDir + "/" + name);
   }
-  if (options.resume && !options.configPath.empty()) {
+  if (leader && options.resume && !options.configPath.empty()) {
     // A resumed run keeps its own config; a different one given now is a mistake, not a wish.
     TrainingConfig stored = storedTrainingConfig(options.outDir);
     stored.epochs = config.epochs;
@@ -143,9 +165,14 @@ void trainModel(const TrainOptions& options) {
                                    "was configured (only --epochs N may extend it)",
                                    options.outDir, firstDifference(config, stored)));
   }
-  Trainer trainer(config, options.outDir, device, options.resume);
+  const std::unique_ptr<Communicator> ranks = connectRanks(group, device);
+  // Rank 0 speaks for the run; the others are silent unless they fail.
+  std::ostream silent(nullptr);
+  std::ostream& out = leader ? std::cout : silent;
+  if (group.worldSize > 1) out << fmt::format("{} ranks met at {}:{}\n", group.worldSize, group.masterAddress, group.masterPort) << std::flush;
+  Trainer trainer(config, options.outDir, device, options.resume, ranks.get());
   if (options.resume && options.epochs > 0) trainer.extendTo(options.epochs);
-  if (options.resume) std::cout << fmt::format("resuming after epoch {} of {}\n", trainer.epochsDone(), trainer.config().epochs);
+  if (options.resume) out << fmt::format("resuming after epoch {} of {}\n", trainer.epochsDone(), trainer.config().epochs);
   // The effective config, defaults filled in, so a partial config file says what it meant.
   std::string effective;
   for (const char c : writeTrainingConfig(trainer.config()))
@@ -153,11 +180,12 @@ void trainModel(const TrainOptions& options) {
       effective += ' ';
     else if (c != ' ' || (!effective.empty() && effective.back() != ' '))
       effective += c;
-  std::cout << "config: " << effective << std::endl;
-  trainer.run(std::cout);
-  std::cout << fmt::format("done: {}/best.pt (best validation), {}/model.pt (last), {}/log.csv", options.outDir,
-                           options.outDir, options.outDir)
-            << std::endl;
+  out << "config: " << effective << std::endl;
+  trainer.run(out);
+  ranks->barrier();  // no rank leaves before rank 0 has written the last checkpoint
+  out << fmt::format("done: {}/best.pt (best validation), {}/model.pt (last), {}/log.csv", options.outDir, options.outDir,
+                     options.outDir)
+      << std::endl;
 }
 
 void evaluateModelFile(const EvalOptions& options) {

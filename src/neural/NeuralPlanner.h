@@ -34,6 +34,12 @@ struct TrainOptions {
   int epochs = 0;      ///< > 0: train to this many epochs (overrides the config; extends a resumed run)
   std::string device = "cpu";
   int threads = 0;
+  // Data-parallel training (issue 18); unset values come from torchrun's environment variables.
+  int worldSize = 0;            ///< 0: not given (WORLD_SIZE, else 1)
+  int rank = -1;                ///< −1: not given (RANK, else 0)
+  std::string master;           ///< "ADDR:PORT" of rank 0; empty: MASTER_ADDR and MASTER_PORT
+  std::string backend = "auto";
+  double distTimeoutSeconds = 600.0;
 };
 /// `autowpt train`: trains, printing progress to stdout. Throws InputError for bad input: a
 /// fresh run into a folder that holds one (without `force`), a resume whose --config differs

@@ -15,8 +15,9 @@ namespace autowpt::neural {
 
 namespace {
 
-/// Draws one node per row from exp(logp) with our own generator (portable, seeded).
-torch::Tensor sample(const torch::Tensor& logp, Rng& rng) {
+/// Draws one node per row from exp(logp) with our own generator (portable, seeded): `shared`,
+/// or row r's instance's own, (*perInstance)[r / K].
+torch::Tensor sample(const torch::Tensor& logp, Rng* shared, std::vector<Rng>* perInstance, std::int64_t K) {
   const torch::Tensor probs = logp.exp().to(torch::kCPU, torch::kFloat64).contiguous();
   const auto B = probs.size(0), n = probs.size(1);
   torch::Tensor out = torch::zeros({B}, torch::kInt64);
@@ -25,6 +26,7 @@ torch::Tensor sample(const torch::Tensor& logp, Rng& rng) {
   for (std::int64_t b = 0; b < B; ++b) {
     double total = 0.0;
     for (std::int64_t i = 0; i < n; ++i) total += p[b][i];
+    Rng& rng = perInstance ? (*perInstance)[static_cast<std::size_t>(b / K)] : *shared;
     double u = rng.uniform() * total;
     std::int64_t choice = -1;
     for (std::int64_t i = 0; i < n; ++i) {
@@ -71,7 +73,7 @@ InstanceBatch repeatForDecoding(const InstanceBatch& batch, std::int64_t K) {
 }
 
 Rollout rollout(Policy& policy, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record,
-                const torch::Tensor& forcedFirst, std::int64_t K) {
+                const torch::Tensor& forcedFirst, std::int64_t K, std::vector<Rng>* instanceRngs) {
   const std::unique_ptr<DecodeContext> context = policy->decoder->start(batch, encoding, K);
   const InstanceBatch rows = repeatForDecoding(batch, K);
   DecodeState state(rows);
@@ -82,7 +84,7 @@ Rollout rollout(Policy& policy, const InstanceBatch& batch, const Encoding& enco
     const StepInput input{state.current(), state.storageShare(), state.batteryShare(), mask,
                           localTermBias(rows, policy->config(), state.current(), mask)};
     const torch::Tensor logp = policy->decoder->step(*context, input);
-    torch::Tensor action = rng ? sample(logp.detach(), *rng) : logp.argmax(1);
+    torch::Tensor action = rng || instanceRngs ? sample(logp.detach(), rng, instanceRngs, K) : logp.argmax(1);
     if (forcedFirst.defined() && state.actions().empty())
       action = torch::where(forcedFirst >= 1, forcedFirst.to(action.device()), action);
     // Finished rows have only the depot left (log 1 = 0), so they add nothing.
@@ -150,12 +152,12 @@ DecodeRecord recordOfTraces(const std::vector<RowTrace>& traces, const std::vect
 }  // namespace
 
 Rollout decodeRows(Policy& policy, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record, std::int64_t K,
-                   const std::vector<std::int64_t>* forcedFirst, const DecodeContext* given) {
+                   const std::vector<std::int64_t>* forcedFirst, const DecodeContext* given, std::vector<Rng>* instanceRngs) {
   torch::NoGradGuard noGrad;
   const auto device = encoding.nodes.device();
   if (!useFastPath(policy, device)) {
     const torch::Tensor forced = forcedFirst ? torch::tensor(*forcedFirst, torch::kInt64).to(device) : torch::Tensor();
-    Rollout result = rollout(policy, batch, encoding, rng, record, forced, K);
+    Rollout result = rollout(policy, batch, encoding, rng, record, forced, K, instanceRngs);
     result.logProbability = torch::Tensor();  // as the fast path: use replay
     return result;
   }
@@ -173,7 +175,7 @@ Rollout decodeRows(Policy& policy, const InstanceBatch& batch, const Encoding& e
     rowSizes.push_back(batch.sizes[static_cast<std::size_t>(b)]);
     double flown = 0.0;
     RowDecode how;
-    how.rng = rng;
+    how.rng = instanceRngs ? &(*instanceRngs)[static_cast<std::size_t>(b)] : rng;
     how.flightMetres = &flown;
     how.trace = record ? &traces[static_cast<std::size_t>(row)] : nullptr;
     how.forcedFirst = forcedFirst ? (*forcedFirst)[static_cast<std::size_t>(row)] : -1;

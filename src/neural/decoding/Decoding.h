@@ -38,8 +38,11 @@ InstanceBatch repeatForDecoding(const InstanceBatch& batch, std::int64_t K);
 /// The batched step loop: decodes each instance of `batch` K times (rows b·K + k) from its one
 /// `encoding`. Greedy when `rng` is null, else samples with it; `record` keeps what `replay`
 /// needs; `forcedFirst` (B·K,) long, optional: row r's first action is that node when ≥ 1.
+/// `instanceRngs` (B generators, optional): samples instance b's rows with its own generator
+/// instead of `rng`, so an instance's samples do not depend on the others in the batch (data-
+/// parallel training splits a batch over ranks and must draw what one process would).
 Rollout rollout(Policy& policy, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record = false,
-                const torch::Tensor& forcedFirst = {}, std::int64_t K = 1);
+                const torch::Tensor& forcedFirst = {}, std::int64_t K = 1, std::vector<Rng>* instanceRngs = nullptr);
 
 /// The same without gradients, on the fast path when useFastPath allows (else the batched
 /// loop): logProbability is left undefined (use `replay`). Sampling draws differently on the
@@ -48,7 +51,7 @@ Rollout rollout(Policy& policy, const InstanceBatch& batch, const Encoding& enco
 /// instance, so that several decodes of one encoding project its keys once (fast path only).
 Rollout decodeRows(Policy& policy, const InstanceBatch& batch, const Encoding& encoding, Rng* rng, bool record = false,
                    std::int64_t K = 1, const std::vector<std::int64_t>* forcedFirst = nullptr,
-                   const DecodeContext* context = nullptr);
+                   const DecodeContext* context = nullptr, std::vector<Rng>* instanceRngs = nullptr);
 
 /// The K IoTDs (node numbers ≥ 1) the policy rates highest at the first step of instance b,
 /// best first (fewer when the instance has fewer). `context`: started on `batch` with one row

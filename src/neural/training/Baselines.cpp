@@ -107,7 +107,7 @@ class ReinforceBaseline : public Baseline {
  public:
   explicit ReinforceBaseline(double beta) : beta_(beta) {}
   BaselineOutput evaluate(const BaselineInput& in) override {
-    const double mean = in.reward.mean().item<double>();
+    const double mean = in.batchMeanReward;
     if (!initialised_) {
       average_ = mean;
       initialised_ = true;

@@ -28,6 +28,8 @@ struct BaselineInput {
   const std::vector<std::int64_t>* starts = nullptr;
   /// The fast path's decoder context of the (detached) encoding, one row per instance, or null.
   const DecodeContext* context = nullptr;
+  /// The mean of `reward` over the global batch (data-parallel: over every rank's rows).
+  double batchMeanReward = 0.0;
 };
 
 struct BaselineOutput {

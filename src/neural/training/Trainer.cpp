@@ -44,19 +44,69 @@ void setLearningRate(torch::optim::Adam& optimizer, double lr) {
   for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
 }
 
+/// SplitMix64's finaliser: a well-mixed 64-bit function of x.
+std::uint64_t mix(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+/// The seed of one stream of a run: batch `batch` of epoch `epoch`, `item` 0 for what the
+/// whole batch shares (its N, its UAV), i + 1 for its instance i.
+std::uint64_t streamSeed(std::uint64_t seed, int epoch, int batch, int item) {
+  return mix(mix(mix(mix(seed) ^ static_cast<std::uint64_t>(epoch)) ^ static_cast<std::uint64_t>(batch)) ^ static_cast<std::uint64_t>(item));
+}
+
 const char* kLogHeader = "epoch,seconds,actor_lr,mean_reward,baseline,actor_loss,critic_loss,grad_norm,skipped_steps,validation_energy_j,validation_uavs\n";
 
 }  // namespace
 
-Trainer::Trainer(TrainingConfig config, std::string outDir, torch::Device device, bool resume)
-    : config_(std::move(config)), outDir_(std::move(outDir)), device_(device), rng_(config_.seed) {
+Trainer::Trainer(TrainingConfig config, std::string outDir, torch::Device device, bool resume, Communicator* ranks)
+    : alone_(ranks ? nullptr : std::make_unique<Communicator>()),
+      ranks_(ranks ? ranks : alone_.get()),
+      config_(std::move(config)),
+      outDir_(std::move(outDir)),
+      device_(device),
+      rng_(config_.seed) {
   keepFreedMemoryWarm();
-  std::error_code ec;
-  std::filesystem::create_directories(outDir_, ec);
-  if (ec) throw InputError(outDir_, "", "", "cannot be created: " + ec.message());
-  if (resume) config_ = storedTrainingConfig(outDir_);
+  if (leader()) {
+    std::error_code ec;
+    std::filesystem::create_directories(outDir_, ec);
+    if (ec) throw InputError(outDir_, "", "", "cannot be created: " + ec.message());
+  }
+  // Rank 0 reads the checkpoint and hands it to the others: ranks on other machines need no
+  // copy of the run folder. An error there stops every rank with rank 0's message.
+  std::string checkpoint;
+  const std::string checkpointPath = outDir_ + "/checkpoint.pt";
+  if (resume) {
+    std::string shared;
+    if (leader()) {
+      try {
+        shared = "ok\n" + readCheckpointBytes(checkpointPath);
+      } catch (const InputError& e) {
+        shared = std::string("error\n") + e.what();
+        ranks_->shareFromRankZero(shared, "checkpoint");
+        throw;
+      }
+    }
+    shared = ranks_->shareFromRankZero(shared, "checkpoint");
+    if (shared.rfind("error\n", 0) == 0) throw InputError(checkpointPath, "", "", "on rank 0: " + shared.substr(6));
+    checkpoint = shared.substr(3);
+    config_ = trainingConfigOfCheckpoint(checkpoint, checkpointPath);
+  }
+  if (ranks_->worldSize() > 1) {
+    // Every rank needs rows in every batch (the last, shorter one included): a rank without
+    // any would skip its baseline's update and the ranks' states would part.
+    const int last = config_.poolSize % config_.batchSize;
+    if (std::min(config_.batchSize, config_.poolSize) < ranks_->worldSize() || (last > 0 && last < ranks_->worldSize()))
+      throw InputError("batch_size", "", std::to_string(config_.batchSize),
+                       fmt::format("gives some of the {} ranks no instance in a batch (pool_size {}): every batch needs at "
+                                   "least one instance per rank",
+                                   ranks_->worldSize(), config_.poolSize));
+  }
   validation_ = validationSet(config_);  // fixed for the whole run
-  torch::manual_seed(config_.seed);
+  torch::manual_seed(config_.seed);      // the same initial weights on every rank
   actor_ = makePolicy(config_.model);
   actor_->to(device_);
   actorOptimizer_ = std::make_unique<torch::optim::Adam>(actor_->parameters(), torch::optim::AdamOptions(config_.actorLr));
@@ -64,41 +114,52 @@ Trainer::Trainer(TrainingConfig config, std::string outDir, torch::Device device
   if (!baseline_->parameters().empty())
     criticOptimizer_ = std::make_unique<torch::optim::Adam>(baseline_->parameters(), torch::optim::AdamOptions(config_.criticLr));
   if (resume) {
-    loadCheckpoint();
+    loadCheckpoint(checkpoint);
   } else {
     if (!config_.initModel.empty()) startFrom(config_.initModel);
-    io::writeTextFile(outDir_ + "/config.json", writeTrainingConfig(config_));
-    io::writeTextFile(outDir_ + "/log.csv", kLogHeader);
+    if (leader()) {
+      io::writeTextFile(outDir_ + "/config.json", writeTrainingConfig(config_));
+      io::writeTextFile(outDir_ + "/log.csv", kLogHeader);
+    }
   }
+}
+
+std::string readCheckpointBytes(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw InputError(path, "", "", "does not exist: nothing to resume");
+  return io::readTextFile(path);
+}
+
+TrainingConfig trainingConfigOfCheckpoint(const std::string& bytes, const std::string& source) {
+  torch::serialize::InputArchive archive;
+  try {
+    archive.load_from(bytes.data(), bytes.size(), torch::kCPU);
+  } catch (const c10::Error& e) {
+    throw InputError(source, "", "", std::string("is not a readable checkpoint (") + e.what_without_backtrace() + ")");
+  }
+  c10::IValue stored;
+  if (!archive.try_read("training.config", stored) || !stored.isString()) throw InputError(source, "training.config", "", "is missing");
+  return readTrainingConfig(stored.toStringRef(), source + " (config)");
 }
 
 TrainingConfig storedTrainingConfig(const std::string& outDir) {
   const std::string checkpoint = outDir + "/checkpoint.pt";
-  if (!std::filesystem::exists(checkpoint)) throw InputError(checkpoint, "", "", "does not exist: nothing to resume");
-  torch::serialize::InputArchive archive;
-  try {
-    archive.load_from(checkpoint, torch::kCPU);
-  } catch (const c10::Error& e) {
-    throw InputError(checkpoint, "", "", std::string("is not a readable checkpoint (") + e.what_without_backtrace() + ")");
-  }
-  c10::IValue stored;
-  if (!archive.try_read("training.config", stored) || !stored.isString())
-    throw InputError(checkpoint, "training.config", "", "is missing");
-  return readTrainingConfig(stored.toStringRef(), checkpoint + " (config)");
+  return trainingConfigOfCheckpoint(readCheckpointBytes(checkpoint), checkpoint);
 }
 
 void Trainer::extendTo(int epochs) {
   if (epochs < epoch_)
     throw InputError("--epochs", "", std::to_string(epochs), fmt::format("is below the {} epochs this run has done", epoch_));
   config_.epochs = epochs;
-  io::writeTextFile(outDir_ + "/config.json", writeTrainingConfig(config_));
+  if (leader()) io::writeTextFile(outDir_ + "/config.json", writeTrainingConfig(config_));
 }
 
 void Trainer::run(std::ostream& progress, int maxEpochs) {
   for (int done = 0; epoch_ < config_.epochs && (maxEpochs < 0 || done < maxEpochs); ++done) {
     EpochSummary summary = trainEpoch(progress);
-    validate(summary);
     ++epoch_;
+    checkRanksAgree();
+    if (!leader()) continue;  // rank 0 alone validates and writes the run's files
+    validate(summary);
     if (summary.validationEnergyJ < bestValidation_) {
       bestValidation_ = summary.validationEnergyJ;
       saveModel(actor_, outDir_ + "/best.pt");
@@ -117,15 +178,25 @@ void Trainer::run(std::ostream& progress, int maxEpochs) {
   }
 }
 
-BaselineOutput Trainer::policyLoss(int size, torch::Tensor& reward) {
-  const int n = config_.minN + static_cast<int>(rng_.below(static_cast<std::uint64_t>(config_.maxN - config_.minN + 1)));
+BaselineOutput Trainer::policyLoss(int batchIndex, int size, torch::Tensor& reward) {
+  // What the whole batch shares, from its own stream (the same on every rank).
+  Rng shared(streamSeed(config_.seed, epoch_, batchIndex, 0));
+  const int n = config_.minN + static_cast<int>(shared.below(static_cast<std::uint64_t>(config_.maxN - config_.minN + 1)));
   auto settings = presetWith(config_.preset, config_.overrides, n);
   // Varied UAVs, one draw per batch (drawn only when asked, so other runs keep their streams).
   if (config_.batteryMaxMah > 0.0)
-    settings.uav.batteryMah = config_.batteryMinMah + (config_.batteryMaxMah - config_.batteryMinMah) * rng_.uniform();
-  if (config_.storageSpread > 0.0) settings.uav.storageMb *= 1.0 + config_.storageSpread * (2.0 * rng_.uniform() - 1.0);
+    settings.uav.batteryMah = config_.batteryMinMah + (config_.batteryMaxMah - config_.batteryMinMah) * shared.uniform();
+  if (config_.storageSpread > 0.0) settings.uav.storageMb *= 1.0 + config_.storageSpread * (2.0 * shared.uniform() - 1.0);
+  // This rank's instances of the global batch, each with its own stream: the instance, its
+  // multi-start IoTDs and its samples.
+  const auto [first, last] = shardOf(size, ranks_->rank(), ranks_->worldSize());
+  std::vector<Rng> instanceRngs;
   std::vector<Scenario> scenarios;
-  for (int b = 0; b < size; ++b) scenarios.push_back(generate::generateScenario(settings, rng_.next()));
+  for (int i = first; i < last; ++i) {
+    instanceRngs.emplace_back(streamSeed(config_.seed, epoch_, batchIndex, i + 1));
+    scenarios.push_back(generate::generateScenario(settings, instanceRngs.back().next()));
+  }
+  size = last - first;
   std::vector<ProblemData> problems(scenarios.begin(), scenarios.end());
   std::vector<const ProblemData*> pointers;
   for (const auto& p : problems) pointers.push_back(&p);
@@ -142,7 +213,7 @@ BaselineOutput Trainer::policyLoss(int size, torch::Tensor& reward) {
     for (int b = 0; b < size && n > 0; ++b) {
       for (std::int64_t i = 0; i < n; ++i) nodes[static_cast<std::size_t>(i)] = i + 1;
       for (std::int64_t k = 0; k < K; ++k) {  // a partial Fisher–Yates shuffle
-        const auto pick = k + static_cast<std::int64_t>(rng_.below(static_cast<std::uint64_t>(n - k)));
+        const auto pick = k + static_cast<std::int64_t>(instanceRngs[static_cast<std::size_t>(b)].below(static_cast<std::uint64_t>(n - k)));
         std::swap(nodes[static_cast<std::size_t>(k)], nodes[static_cast<std::size_t>(pick)]);
         starts.push_back(nodes[static_cast<std::size_t>(k)]);
       }
@@ -162,14 +233,21 @@ BaselineOutput Trainer::policyLoss(int size, torch::Tensor& reward) {
     torch::NoGradGuard noGrad;
     context = actor_->decoder->start(batch, fixed, 1);
   }
-  const Rollout sampled = decodeRows(actor_, batch, fixed, &rng_, /*record=*/true, K, forced, context.get());
+  const Rollout sampled = decodeRows(actor_, batch, fixed, nullptr, /*record=*/true, K, forced, context.get(), &instanceRngs);
   const Replay perStep = replay(actor_, batch, encoding, sampled.record, K);
   // A forced first step was not the policy's choice: it takes no part in the gradient.
   const torch::Tensor logProbability =
       forced ? perStep.logProbability.narrow(1, 1, std::max<std::int64_t>(0, perStep.logProbability.size(1) - 1)).sum(1)
              : perStep.logProbability.sum(1);
   reward = planReward(batch, sampled.flightMetres, K);
-  return baseline_->evaluate({actor_, batch, encoding, K, sampled, perStep, logProbability, reward, forced, context.get()});
+  // The global batch's mean reward (reinforce's moving average follows it): one process's own.
+  double meanReward = reward.mean().item<double>();
+  if (ranks_->worldSize() > 1 && config_.trainer == "reinforce") {
+    std::vector<torch::Tensor> sum{torch::tensor({meanReward * size, static_cast<double>(size)}, torch::kFloat64)};
+    ranks_->allReduceSum(sum);
+    meanReward = sum[0][0].item<double>() / sum[0][1].item<double>();
+  }
+  return baseline_->evaluate({actor_, batch, encoding, K, sampled, perStep, logProbability, reward, forced, context.get(), meanReward});
 }
 
 void Trainer::drawLabelOrder(std::ostream& progress) {
@@ -188,7 +266,8 @@ BaselineOutput Trainer::imitationLoss(int batchIndex, int size, torch::Tensor& r
   // The labelled instances of this batch, in the epoch's shuffled order.
   std::vector<Scenario> scenarios;
   std::vector<const std::vector<std::size_t>*> tours;
-  for (int b = 0; b < size; ++b) {
+  const auto [first, last] = shardOf(size, ranks_->rank(), ranks_->worldSize());
+  for (int b = first; b < last; ++b) {
     const Label& label = labels_[labelOrder_[static_cast<std::size_t>(batchIndex * config_.batchSize + b)]];
     scenarios.push_back(generate::generateScenario(presetWith(config_.preset, config_.overrides, label.n), label.seed));
     tours.push_back(&label.tour);
@@ -232,35 +311,44 @@ EpochSummary Trainer::trainEpoch(std::ostream& progress) {
     setLearningRate(*actorOptimizer_, s.actorLr * warmUp);
     const int size = std::min(config_.batchSize, config_.poolSize - k * config_.batchSize);
     torch::Tensor reward;  // (rows,) what the log reports as the reward
-    const BaselineOutput out = config_.trainer == "imitation" ? imitationLoss(k, size, reward) : policyLoss(size, reward);
+    const BaselineOutput out = config_.trainer == "imitation" ? imitationLoss(k, size, reward) : policyLoss(k, size, reward);
+    const auto [first, last] = shardOf(size, ranks_->rank(), ranks_->worldSize());
+    const double share = static_cast<double>(last - first) / size;  // this rank's part of the global batch
 
-    const bool finite = std::isfinite(out.actorLoss.item<double>()) &&
-                        (!out.criticLoss.defined() || std::isfinite(out.criticLoss.item<double>()));
-    double norm = 0.0;
+    const double actorLoss = out.actorLoss.item<double>();
+    const double criticLoss = out.criticLoss.defined() ? out.criticLoss.item<double>() : 0.0;
+    const bool finite = std::isfinite(actorLoss) && std::isfinite(criticLoss);
+    actorOptimizer_->zero_grad();
+    if (criticOptimizer_) criticOptimizer_->zero_grad();
     if (finite) {
+      if (criticOptimizer_ && out.criticLoss.defined()) out.criticLoss.backward();
+      out.actorLoss.backward();
+    }
+    // Every rank learns whether any had a non-finite loss, so all skip the same steps.
+    const std::vector<double> summed = synchroniseStep(
+        share, {reward.mean().item<double>() * share, out.baselineMean * share, actorLoss * share, criticLoss * share, finite ? 0.0 : 1.0});
+    double norm = 0.0;
+    if (summed[4] == 0.0) {
       if (criticOptimizer_ && out.criticLoss.defined()) {
-        criticOptimizer_->zero_grad();
-        out.criticLoss.backward();
         torch::nn::utils::clip_grad_norm_(baseline_->parameters(), config_.gradClip);
         criticOptimizer_->step();
       }
-      actorOptimizer_->zero_grad();
-      out.actorLoss.backward();
       norm = torch::nn::utils::clip_grad_norm_(actor_->parameters(), config_.gradClip);
       if (std::isfinite(norm)) actorOptimizer_->step();
     }
-    if (!finite || !std::isfinite(norm)) {
+    if (summed[4] != 0.0 || !std::isfinite(norm)) {
       ++s.skippedSteps;
       actorOptimizer_->zero_grad();
     } else {
       ++steps;
-      s.actorLoss += out.actorLoss.item<double>();
-      s.criticLoss += out.criticLoss.defined() ? out.criticLoss.item<double>() : 0.0;
+      s.actorLoss += summed[2];
+      s.criticLoss += summed[3];
       s.gradNorm += norm;
     }
-    s.meanReward += reward.mean().item<double>() / batches;
-    s.meanBaseline += out.baselineMean / batches;
-    showProgress(progress, terminal, s.epoch, k, batches, start, lastLine, reward.mean().item<double>(), out.actorLoss.item<double>());
+    s.meanReward += summed[0] / batches;
+    s.meanBaseline += summed[1] / batches;
+    const double shownLoss = summed[2];
+    showProgress(progress, terminal, s.epoch, k, batches, start, lastLine, summed[0], shownLoss);
   }
   if (terminal) progress << "\n";
   if (steps > 0) {
@@ -287,6 +375,43 @@ void Trainer::showProgress(std::ostream& progress, bool terminal, int epoch, int
     lastLine = Clock::now();
     progress << fmt::format("epoch {}: batch {}/{}, ETA {:.0f} s\n", epoch, batch + 1, batches, eta) << std::flush;
   }
+}
+
+std::vector<double> Trainer::synchroniseStep(double share, std::vector<double> figures) {
+  if (ranks_->worldSize() == 1) return figures;  // one process: its gradients are the batch's
+  std::vector<torch::Tensor> parameters = actor_->parameters();
+  for (const torch::Tensor& p : baseline_->parameters()) parameters.push_back(p);
+  // One flat buffer of every gradient, weighted by this rank's share (zero after a non-finite
+  // loss), and the step's figures beside it: two tensors, one all-reduce.
+  const bool finite = figures.back() == 0.0;
+  std::vector<torch::Tensor> flat;
+  for (torch::Tensor& p : parameters) {
+    if (!p.grad().defined()) p.mutable_grad() = torch::zeros_like(p);
+    flat.push_back(finite ? p.grad().reshape({-1}) * share : torch::zeros({p.numel()}, p.options()));
+  }
+  std::vector<torch::Tensor> buffers{torch::cat(flat), torch::tensor(figures, torch::kFloat64)};
+  ranks_->allReduceSum(buffers);
+  std::int64_t offset = 0;
+  for (torch::Tensor& p : parameters) {
+    p.mutable_grad().copy_(buffers[0].narrow(0, offset, p.numel()).view_as(p));
+    offset += p.numel();
+  }
+  std::vector<double> summed(figures.size());
+  for (std::size_t i = 0; i < summed.size(); ++i) summed[i] = buffers[1][static_cast<std::int64_t>(i)].item<double>();
+  return summed;
+}
+
+void Trainer::checkRanksAgree() {
+  if (ranks_->worldSize() == 1) return;
+  // Each rank's weight checksum c, and c²: the ranks agree when W·Σc² = (Σc)², i.e. every c is the same.
+  torch::NoGradGuard noGrad;
+  double c = 0.0;
+  for (const torch::Tensor& p : actor_->parameters()) c += p.to(torch::kFloat64).square().sum().item<double>() + p.to(torch::kFloat64).sum().item<double>();
+  std::vector<torch::Tensor> sums{torch::tensor({c, c * c}, torch::kFloat64)};
+  ranks_->allReduceSum(sums);
+  const double W = ranks_->worldSize(), total = sums[0][0].item<double>(), squares = sums[0][1].item<double>();
+  if (W * squares - total * total > 1e-12 * (W * squares + 1.0))
+    throw std::logic_error(fmt::format("rank {}: the ranks' weights differ after epoch {} (a bug: please report it)", ranks_->rank(), epoch_));
 }
 
 void Trainer::validate(EpochSummary& s) {
@@ -326,11 +451,11 @@ void Trainer::saveCheckpoint() const {
   io::writeTextFile(outDir_ + "/checkpoint.pt", bytes.str());  // atomic: a crash leaves the previous checkpoint
 }
 
-void Trainer::loadCheckpoint() {
+void Trainer::loadCheckpoint(const std::string& bytes) {
   const std::string path = outDir_ + "/checkpoint.pt";
   torch::serialize::InputArchive archive, model, actorOptimizer;
   try {
-    archive.load_from(path, device_);
+    archive.load_from(bytes.data(), bytes.size(), device_);
     archive.read("model", model);
     actor_->load(model);
     archive.read("actor_optimizer", actorOptimizer);
@@ -352,6 +477,7 @@ void Trainer::loadCheckpoint() {
   } catch (const c10::Error& e) {
     throw InputError(path, "", "", std::string("is not a usable checkpoint (") + e.what_without_backtrace() + ")");
   }
+  if (!leader()) return;
   // Log rows of epochs after the checkpoint (written before a crash) are dropped.
   std::istringstream rows(io::readTextFile(outDir_ + "/log.csv"));
   std::string kept, line;

@@ -4,6 +4,13 @@
 // clipped, non-finite losses skipped and counted), greedy validation on a fixed set, a log row
 // and an atomic checkpoint (model, optimizers, baseline, config, epoch, RNG state), plus
 // best.pt by validation energy. --resume continues bit for bit.
+//
+// Data-parallel (Distributed.h): every rank takes its shard of each global batch, the ranks'
+// gradients are summed (each weighted by its share of the rows) before every optimiser step,
+// and rank 0 alone validates and writes files. Every instance, and the samples drawn on it,
+// come from a generator seeded by (seed, epoch, batch, instance), so which rank plans an
+// instance changes nothing: W ranks draw what one process would, and a resume with another W
+// continues the same stream.
 
 #include <torch/torch.h>
 
@@ -13,6 +20,7 @@
 #include <string>
 
 #include "neural/training/Baselines.h"
+#include "neural/training/Distributed.h"
 #include "neural/training/Imitation.h"
 
 namespace autowpt::neural {
@@ -34,8 +42,9 @@ struct EpochSummary {
 class Trainer {
  public:
   /// Starts fresh in `outDir` (created), or with `resume` continues from outDir/checkpoint.pt
-  /// (its stored config wins over `config`).
-  Trainer(TrainingConfig config, std::string outDir, torch::Device device, bool resume);
+  /// (its stored config wins over `config`). `ranks`: the group of a data-parallel run (null:
+  /// this process alone); it must outlive the trainer.
+  Trainer(TrainingConfig config, std::string outDir, torch::Device device, bool resume, Communicator* ranks = nullptr);
   /// Trains the remaining epochs, at most `maxEpochs` of them this call (−1: all).
   void run(std::ostream& progress, int maxEpochs = -1);
 
@@ -51,7 +60,8 @@ class Trainer {
   EpochSummary trainEpoch(std::ostream& progress);
   /// One batch of `size` instances: the RL trainers' sampled plans and baseline loss, or
   /// imitation's cross-entropy of the teacher's tours; `reward` gets what the log reports.
-  BaselineOutput policyLoss(int size, torch::Tensor& reward);
+  /// Data-parallel: this rank's rows of global batch `batchIndex` (of `size` instances).
+  BaselineOutput policyLoss(int batchIndex, int size, torch::Tensor& reward);
   BaselineOutput imitationLoss(int batchIndex, int size, torch::Tensor& reward);
   /// imitation: the labels (built once), and this epoch's order of them.
   void drawLabelOrder(std::ostream& progress);
@@ -60,11 +70,20 @@ class Trainer {
   void showProgress(std::ostream& progress, bool terminal, int epoch, int batch, int batches, Clock::time_point start,
                     Clock::time_point& lastLine, double reward, double loss) const;
   void validate(EpochSummary& summary);
+  /// Sums the ranks' gradients (each rank's weighted by `share`, its part of the global rows)
+  /// and the step's figures; returns them summed: {reward Σ, rows, baseline Σ, actor loss,
+  /// critic loss, non-finite ranks}.
+  std::vector<double> synchroniseStep(double share, std::vector<double> figures);
+  /// Throws if the ranks' weights differ (they never should: a safety net, once an epoch).
+  void checkRanksAgree();
+  bool leader() const { return ranks_->rank() == 0; }
   void saveCheckpoint() const;
-  void loadCheckpoint();
+  void loadCheckpoint(const std::string& bytes);
   void startFrom(const std::string& modelPath);  ///< init_model: copy a trained model's weights
   void appendLog(const EpochSummary& summary) const;
 
+  std::unique_ptr<Communicator> alone_;  ///< the identity group when none is given
+  Communicator* ranks_;
   TrainingConfig config_;
   std::string outDir_;
   torch::Device device_;
@@ -82,6 +101,9 @@ class Trainer {
 
 /// The config stored in outDir/checkpoint.pt; InputError if there is none or it is unreadable.
 TrainingConfig storedTrainingConfig(const std::string& outDir);
+/// A checkpoint file's bytes (InputError if there is none), and the config stored in them.
+std::string readCheckpointBytes(const std::string& path);
+TrainingConfig trainingConfigOfCheckpoint(const std::string& bytes, const std::string& source);
 
 /// The paper's Min./Ave./Std. of total energy, mean UAV count and mean time per instance.
 struct EvaluationSummary {
