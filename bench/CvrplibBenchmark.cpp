@@ -1,12 +1,13 @@
 // Classical quality on CVRPLIB X instances against their best known solutions (BKS).
 //
 //   bench_cvrplib [--budget SECONDS] [--seeds S] [--tuning N] [--neighbours K]
-//                 [--removed MIN,MAX] [--threshold T] [FILE.vrp]...
+//                 [--swapstar-neighbours K] [--removed MIN,MAX] [--threshold T] [FILE.vrp]...
 //
 // --tuning N instead plans CVRP-like scenarios of N IoTDs (the paper preset's field, no battery
 // limit, storage for about 20 IoTDs' data, as X-n1001 has 23 customers a route; scenario seeds
 // 101…103), which have no BKS: the set on which the improver's settings are chosen, so that the
-// X instances stay a report. Prints their distances.
+// X instances stay a report. Prints their distances. --tuning-paper N: the paper preset itself
+// (few long, battery-bound routes), energies printed.
 //
 // For each file (default: ../shared/bench/cvrplib/X-n{101,502,1001}-*.vrp) and improver seeds
 // 1 … S: `savings --improve SECONDS` (the CLI's pipeline: savings, then improvePlan with that
@@ -46,13 +47,16 @@ int main(int argc, char** argv) {
   int seeds = 3;
   std::vector<std::string> files;
   std::size_t tuningN = 0;
+  bool tuningPaper = false;
   search::ImproveOptions improver;  // the improver's defaults unless a flag changes them
   improver.timeLimitSeconds = budget;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--budget") && i + 1 < argc) budget = std::stod(argv[++i]);
     else if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) seeds = std::stoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--tuning") && i + 1 < argc) tuningN = std::stoul(argv[++i]);
+    else if (!std::strcmp(argv[i], "--tuning-paper") && i + 1 < argc) tuningN = std::stoul(argv[++i]), tuningPaper = true;
     else if (!std::strcmp(argv[i], "--neighbours") && i + 1 < argc) improver.neighbours = std::stoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--swapstar-neighbours") && i + 1 < argc) improver.moves.swapStarNeighbours = std::stoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--threshold") && i + 1 < argc) improver.initialThreshold = std::stod(argv[++i]);
     else if (!std::strcmp(argv[i], "--removed") && i + 1 < argc && std::sscanf(argv[i + 1], "%d,%d", &improver.minRemoved, &improver.maxRemoved) == 2) ++i;
     else files.emplace_back(argv[i]);
@@ -63,8 +67,10 @@ int main(int argc, char** argv) {
     for (std::uint64_t scenarioSeed : {101, 102, 103}) {
       auto settings = generate::paperPreset();
       settings.n = tuningN;
-      settings.uav.batteryMah = INFINITY;
-      settings.uav.storageMb = 20.0 * 0.5 * (settings.dataMbMin + settings.dataMbMax);
+      if (!tuningPaper) {
+        settings.uav.batteryMah = INFINITY;
+        settings.uav.storageMb = 20.0 * 0.5 * (settings.dataMbMin + settings.dataMbMax);
+      }
       const Scenario scenario = generate::generateScenario(settings, scenarioSeed);
       const ProblemData problem(scenario);
       search::ImproveOptions options = improver;
@@ -72,7 +78,7 @@ int main(int argc, char** argv) {
       search::ImproveStats stats;
       const Plan plan = search::improvePlan(problem, heuristics::solveSavings(problem), options, &stats);
       if (!verifyPlan(scenario, plan).ok()) return 1;
-      fmt::print("{:<10} {:>14.1f} {:>11}\n", scenarioSeed, evaluatePlan(problem, plan).totalDistanceM, stats.iterations);
+      fmt::print("{:<10} {:>14.1f} {:>11}\n", scenarioSeed, tuningPaper ? stats.finalEnergyJ : evaluatePlan(problem, plan).totalDistanceM, stats.iterations);
     }
     return 0;
   }

@@ -145,8 +145,10 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
   double bestEnergy = currentEnergy;
   SearchSolution candidate = current;
   const int n = data.numClients();
-  const int maxRemoved = std::max(1, std::min(options.maxRemoved, n / 2));
-  const int minRemoved = std::max(1, std::min(options.minRemoved, maxRemoved));
+  const int meanRoute = current.numRoutes() > 0 ? n / current.numRoutes() : n;
+  const int automaticMax = std::clamp(meanRoute / 2, 12, 25);
+  const int maxRemoved = std::max(1, std::min(options.maxRemoved > 0 ? options.maxRemoved : automaticMax, n / 2));
+  const int minRemoved = std::max(1, std::min(options.minRemoved > 0 ? options.minRemoved : std::max(3, automaticMax / 5), maxRemoved));
   const bool counted = options.maxIterations != std::numeric_limits<std::size_t>::max();
   while ((timed || counted) && st.iterations < options.maxIterations) {
     const double elapsed = secondsSince(begin);

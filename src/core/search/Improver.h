@@ -20,11 +20,15 @@ struct ImproveOptions {
   /// the machine's speed (same seed, same plan).
   std::size_t maxIterations = std::numeric_limits<std::size_t>::max();
   std::uint64_t seed = 1;
-  // Defaults chosen on bench_cvrplib --tuning 1000 (generated scenarios), not on the X instances
-  // it reports: small ruins and a low threshold win when 10 s gives a few thousand iterations.
+  // Defaults chosen on bench_cvrplib's generated tuning scenarios (--tuning 1000: CVRP-like,
+  // 23 IoTDs a route; --tuning-paper 500: the paper preset, 170 a route), never on the X
+  // instances or the bench files it reports.
   int neighbours = 20;            ///< granular neighbourhood size k
-  int minRemoved = 3;             ///< IoTDs removed per perturbation, drawn from …
-  int maxRemoved = 12;            ///< … this range
+  /// IoTDs removed per perturbation, drawn from [minRemoved, maxRemoved]; 0 = from the plan:
+  /// maxRemoved about half a mean route, from 12 to 25, and minRemoved a fifth of it, at least
+  /// 3. Short routes (CVRP-like) want small ruins, the paper's long ones larger.
+  int minRemoved = 0;
+  int maxRemoved = 0;
   double initialThreshold = 0.001;  ///< acceptance threshold, fraction of the energy, decays to 0
   LocalSearchOptions moves;
   /// After the first strict local optimum, descend once more through penalised (possibly

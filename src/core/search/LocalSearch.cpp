@@ -66,7 +66,7 @@ std::size_t LocalSearch::runAroundChanges(SearchSolution& s, Rng& rng) {
   applied_ = 0;
   stoppedAtDeadline_ = false;
   std::vector<char> queued(static_cast<std::size_t>(data_.numClients()) + 1, 0);
-  std::vector<int> queue;
+  std::vector<int> queue, searched;  // searched: every client this run looked at
   auto enqueueTouched = [&] {
     std::vector<int> touched = s.takeTouched();
     for (std::size_t i = touched.size(); i > 1; --i) std::swap(touched[i - 1], touched[rng.below(i)]);
@@ -86,9 +86,11 @@ std::size_t LocalSearch::runAroundChanges(SearchSolution& s, Rng& rng) {
       queued[static_cast<std::size_t>(u)] = 0;
       if (!s.isRouted(u)) continue;
       if (deadlinePassed()) return applied_;
+      searched.push_back(u);
       if (tryMovesOf(s, u, false)) enqueueTouched();
     }
-    if (!(options_.swapStar && options_.betweenRoutes) || !swapStarPass(s)) break;
+    if (!(options_.swapStar && options_.betweenRoutes) || !swapStarPass(s, &searched)) break;
+    searched.clear();
     enqueueTouched();
   }
   return applied_;
@@ -116,19 +118,21 @@ bool LocalSearch::tryMovesOf(SearchSolution& s, int u, bool skipUnchanged) {
   return improved;
 }
 
-bool LocalSearch::swapStarPass(SearchSolution& s) {
+bool LocalSearch::swapStarPass(SearchSolution& s, const std::vector<int>* around) {
   const int routes = s.numRoutes();
   if (static_cast<int>(pairTested_.size()) < routes) pairTested_.resize(static_cast<std::size_t>(routes));
   for (auto& row : pairTested_) row.resize(static_cast<std::size_t>(routes), -1);
   // Route pairs worth trying: some IoTD of one has one of its nearest few in the other (all k
   // neighbours would pair nearly every route with every other at N = 1000).
   std::vector<std::vector<bool>> adjacent(static_cast<std::size_t>(routes), std::vector<bool>(static_cast<std::size_t>(routes), false));
-  for (int u = 1; u <= data_.numClients(); ++u) {
+  const int count = around ? static_cast<int>(around->size()) : data_.numClients();
+  for (int i = 0; i < count; ++i) {
+    const int u = around ? (*around)[static_cast<std::size_t>(i)] : i + 1;
     if (!s.isRouted(u)) continue;
     const auto& near = neighbours_[static_cast<std::size_t>(u)];
     const int limit = std::min(static_cast<int>(near.size()), options_.swapStarNeighbours);
-    for (int i = 0; i < limit; ++i)
-      if (const int v = near[static_cast<std::size_t>(i)]; s.isRouted(v) && s.routeOf(v) != s.routeOf(u))
+    for (int j = 0; j < limit; ++j)
+      if (const int v = near[static_cast<std::size_t>(j)]; s.isRouted(v) && s.routeOf(v) != s.routeOf(u))
         adjacent[static_cast<std::size_t>(std::min(s.routeOf(u), s.routeOf(v)))][static_cast<std::size_t>(std::max(s.routeOf(u), s.routeOf(v)))] = true;
   }
   bool improved = false;

@@ -95,7 +95,9 @@ class LocalSearch {
   const TopInsertions& insertionsInto(const SearchSolution& s, int r, int client);
   /// Best SWAP* between routes ra and rb; applies it if it improves.
   bool trySwapStar(SearchSolution& s, int ra, int rb);
-  bool swapStarPass(SearchSolution& s);
+  /// SWAP* over route pairs changed since last tried; with `around`, only pairs that one of
+  /// those clients links (the region a perturbation changed).
+  bool swapStarPass(SearchSolution& s, const std::vector<int>* around = nullptr);
   bool improves(double deltaJ) const { return deltaJ < -minGainJ_; }
   bool strict() const { return options_.storagePenaltyJPerBit <= 0.0 && options_.batteryPenalty <= 0.0; }
   /// What the search minimises for one complete route: its energy, plus weighted excess in
