@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "TestScenarios.h"
 #include "generate/Generator.h"
 #include "heuristics/SolverRegistry.h"
@@ -122,6 +124,79 @@ TEST(LocalSearchProperty, ImprovementWithPerturbationIsFeasibleNeverWorseAndDete
     EXPECT_EQ(a.routes, b.routes);
     for (const Route& r : a.routes) EXPECT_FALSE(r.iotds.empty());
   }
+}
+
+TEST(SearchSolution, TouchedAreTheClientsWhoseNeighboursChanged) {
+  // Nine IoTDs on a line; one route 1…9 (client numbers are IoTD index + 1).
+  std::vector<Iotd> devices;
+  for (int i = 0; i < 9; ++i) devices.push_back(iotd("d" + std::to_string(i), 100.0 * (i + 1), 0.0, 0.5));
+  const Scenario scenario = paperScenario(devices);
+  const ProblemData problem(scenario);
+  const search::SearchData data(problem);
+  Plan plan;
+  plan.routes = {Route{{0, 1, 2, 3, 4, 5, 6, 7, 8}}};
+  search::SearchSolution s(data, plan);
+  EXPECT_EQ(s.takeTouched().size(), 9u);  // every client is new
+  EXPECT_TRUE(s.takeTouched().empty());   // taken once
+  // Reversing 3…5 keeps 4's neighbours (3 and 5, the other way round): 2, 3, 5, 6 changed.
+  s.setRoute(0, {0, 1, 2, 5, 4, 3, 6, 7, 8, 9, 0});
+  std::vector<int> touched = s.takeTouched();
+  std::sort(touched.begin(), touched.end());
+  EXPECT_EQ(touched, (std::vector<int>{2, 3, 5, 6}));
+  // Removing 8 touches its neighbours 7 and 9 (and 8 is no longer routed).
+  s.removeClients({8});
+  touched = s.takeTouched();
+  std::sort(touched.begin(), touched.end());
+  EXPECT_EQ(touched, (std::vector<int>{7, 9}));
+  // A restored copy has nothing pending.
+  search::SearchSolution copy(data, plan);
+  copy.restore(s);
+  EXPECT_TRUE(copy.takeTouched().empty());
+}
+
+TEST(LocalSearchProperty, TheSearchAroundChangesRepairsWhatAPerturbationBroke) {
+  // From a local optimum, move a few IoTDs to the far end of their route; the search that
+  // looks only around them must undo most of the damage, move by improving feasible move.
+  Rng rng(17);
+  int perturbed = 0, repaired = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    auto settings = generate::paperPreset();
+    settings.n = 40 + rng.below(60);
+    settings.uav.storageMb = 8.0;  // several routes
+    const Scenario scenario = generate::generateScenario(settings, 3000 + static_cast<std::uint64_t>(trial));
+    const ProblemData problem(scenario);
+    const search::SearchData data(problem);
+    Rng searchRng(static_cast<std::uint64_t>(trial));
+    search::SearchSolution solution(data, randomFeasiblePlan(problem, searchRng));
+    search::LocalSearch ls(data, search::nearestNeighbours(data, 20));
+    ls.run(solution, searchRng);
+    solution.dropEmptyRoutes();
+    const double optimum = solution.energyJ();
+    if (solution.numRoutes() < 2 || solution.route(0).numClients() < 3) continue;
+    ++perturbed;
+    // Route 0's first three IoTDs go to its end, in reverse (storage is unchanged).
+    const search::SearchRoute& from = solution.route(0);
+    std::vector<int> visits{0};
+    for (int p = 4; p < from.endPosition(); ++p) visits.push_back(from.at(p));
+    for (int p = 3; p >= 1; --p) visits.push_back(from.at(p));
+    visits.push_back(0);
+    solution.setRoute(0, visits);
+    if (!data.fits(solution.route(0).whole()) || solution.energyJ() <= optimum + 1.0) {
+      --perturbed;
+      continue;
+    }
+    const double broken = solution.energyJ();
+    ls.setObserver([&](search::MoveKind, double before, double after, const search::SearchSolution& s) {
+      EXPECT_LT(after, before) << "trial " << trial;
+      ASSERT_TRUE(verifyPlan(scenario, s.toPlan()).ok()) << "trial " << trial;
+    });
+    ls.runAroundChanges(solution, searchRng);
+    EXPECT_LT(solution.energyJ(), broken) << "trial " << trial;
+    EXPECT_TRUE(solution.takeTouched().empty()) << "every touched client was searched";
+    if (solution.energyJ() <= optimum + 0.5 * (broken - optimum)) ++repaired;
+  }
+  EXPECT_GT(perturbed, 30);
+  EXPECT_GT(repaired, perturbed * 3 / 4);  // most perturbations are mostly undone
 }
 
 TEST(LocalSearch, TwoOptUncrossesTwoCrossingEdges) {
