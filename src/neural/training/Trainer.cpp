@@ -382,7 +382,7 @@ std::vector<double> Trainer::synchroniseStep(double share, std::vector<double> f
   std::vector<torch::Tensor> parameters = actor_->parameters();
   for (const torch::Tensor& p : baseline_->parameters()) parameters.push_back(p);
   // One flat buffer of every gradient, weighted by this rank's share (zero after a non-finite
-  // loss), and the step's figures beside it: two tensors, one all-reduce.
+  // loss), and the step's figures beside it: two tensors summed over the ranks.
   const bool finite = figures.back() == 0.0;
   std::vector<torch::Tensor> flat;
   for (torch::Tensor& p : parameters) {
