@@ -11,8 +11,6 @@
 // and figure all-reduces, waiting for the slower rank included).
 
 #include <fmt/format.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
 #include <sys/wait.h>
 #include <torch/torch.h>
 #include <unistd.h>
@@ -51,17 +49,6 @@ class TimedCommunicator : public Communicator {
   Communicator& inner_;
 };
 
-int freePort() {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  socklen_t length = sizeof address;
-  ::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof address);
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length);
-  ::close(fd);
-  return ntohs(address.sin_port);
-}
 
 }  // namespace
 
@@ -76,7 +63,7 @@ int main(int argc, char** argv) {
   DistributedOptions group;
   group.worldSize = world;
   group.masterAddress = "127.0.0.1";
-  group.masterPort = freePort();
+  group.masterPort = freeLoopbackPort();
   std::vector<pid_t> children;
   for (int r = 1; r < world; ++r) {
     const pid_t pid = ::fork();

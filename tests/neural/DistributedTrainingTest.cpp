@@ -3,10 +3,8 @@
 
 #include <gtest/gtest.h>
 #include <fcntl.h>
-#include <netinet/in.h>
 #include <signal.h>
 #include <spawn.h>
-#include <sys/socket.h>
 #include <sys/wait.h>
 #include <torch/torch.h>
 #include <unistd.h>
@@ -30,20 +28,6 @@ namespace {
 using testing::ScratchDir;
 using Clock = std::chrono::steady_clock;
 
-/// A loopback port nobody listens on now (the kernel's pick for a socket bound to port 0).
-int freePort() {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  address.sin_port = 0;
-  socklen_t length = sizeof address;
-  if (::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0 ||
-      ::getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length) != 0)
-    throw std::runtime_error("no free port");
-  ::close(fd);
-  return ntohs(address.sin_port);
-}
 
 TrainingConfig smoke() { return readTrainingConfig(io::readTextFile(AUTOWPT_SOURCE_DIR "/configs/smoke.json"), "smoke.json"); }
 
@@ -91,7 +75,7 @@ TEST(DistributedTraining, TwoRanksHoldIdenticalWeightsEqualToOneProcessOnTheSame
     DistributedOptions group;
     group.worldSize = 2;
     group.masterAddress = "127.0.0.1";
-    group.masterPort = freePort();
+    group.masterPort = freeLoopbackPort();
     group.timeoutSeconds = 60;
     std::unique_ptr<Communicator> ranks[2];
     std::thread meet[2];
@@ -179,7 +163,7 @@ TEST(DistributedTraining, AKilledRankStopsTheOtherAndResumingBothGivesTheUninter
 
   // Uninterrupted.
   {
-    const int port = freePort();
+    const int port = freeLoopbackPort();
     const pid_t one = startTrain(rankArgs(dir.file("config.json"), dir.file("whole"), 1, port), dir.file("whole-1.log"));
     const pid_t zero = startTrain(rankArgs(dir.file("config.json"), dir.file("whole"), 0, port), dir.file("whole-0.log"));
     ASSERT_EQ(waitFor(zero, 300), 0) << io::readTextFile(dir.file("whole-0.log"));
@@ -187,7 +171,7 @@ TEST(DistributedTraining, AKilledRankStopsTheOtherAndResumingBothGivesTheUninter
   }
   // Rank 1 killed in epoch 2: rank 0 must stop on its own, with exit code 3 and a message.
   {
-    const int port = freePort();
+    const int port = freeLoopbackPort();
     const pid_t one = startTrain(rankArgs(dir.file("config.json"), dir.file("cut"), 1, port), dir.file("cut-1.log"));
     const pid_t zero = startTrain(rankArgs(dir.file("config.json"), dir.file("cut"), 0, port), dir.file("cut-0.log"));
     const auto deadline = Clock::now() + std::chrono::seconds(300);
@@ -203,7 +187,7 @@ TEST(DistributedTraining, AKilledRankStopsTheOtherAndResumingBothGivesTheUninter
   }
   // Both restarted with --resume.
   {
-    const int port = freePort();
+    const int port = freeLoopbackPort();
     std::vector<std::string> args1 = rankArgs(dir.file("config.json"), dir.file("cut"), 1, port), args0 = rankArgs(dir.file("config.json"), dir.file("cut"), 0, port);
     args1.push_back("--resume"), args0.push_back("--resume");
     const pid_t one = startTrain(args1, dir.file("resume-1.log"));
@@ -219,7 +203,7 @@ TEST(DistributedTraining, AKilledRankStopsTheOtherAndResumingBothGivesTheUninter
 
 TEST(DistributedTraining, ARankThatNeverArrivesFailsTheOthersWithExitCodeThreeBeforeTheTimeout) {
   const ScratchDir dir;
-  std::vector<std::string> args = rankArgs(AUTOWPT_SOURCE_DIR "/configs/smoke.json", dir.file("run"), 0, freePort());
+  std::vector<std::string> args = rankArgs(AUTOWPT_SOURCE_DIR "/configs/smoke.json", dir.file("run"), 0, freeLoopbackPort());
   args.back() = "3";  // --dist-timeout 3
   const auto start = Clock::now();
   const pid_t zero = startTrain(args, dir.file("rank0.log"));

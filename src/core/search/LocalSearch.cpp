@@ -109,7 +109,7 @@ bool LocalSearch::tryMovesOf(SearchSolution& s, int u, bool skipUnchanged) {
   lastTested_[static_cast<std::size_t>(u)] = s.clock();
   bool improved = false;
   for (int v : neighbours_[static_cast<std::size_t>(u)]) {
-    if (!s.isRouted(v) || !s.isRouted(u)) continue;
+    if (!s.isRouted(v)) continue;
     if (skipUnchanged && s.route(s.routeOf(u)).modifiedAt() <= tested && s.route(s.routeOf(v)).modifiedAt() <= tested) continue;
     const bool moved = (options_.relocate && tryRelocate(s, u, v)) || (options_.swap && trySwap(s, u, v)) ||
                        (options_.twoOpt && tryTwoOpt(s, u, v)) || (options_.twoOptStar && tryTwoOptStar(s, u, v));

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <unistd.h>
 #ifdef AUTOWPT_WITH_NCCL
 #include <torch/csrc/distributed/c10d/ProcessGroupNCCL.hpp>
@@ -174,6 +176,19 @@ std::unique_ptr<Communicator> connectRanks(const DistributedOptions& o, torch::D
   if (o.worldSize == 1) return std::make_unique<Communicator>();
   const bool nccl = o.backend == "nccl" || (o.backend == "auto" && haveNccl && device.is_cuda());
   return std::make_unique<GroupCommunicator>(o, device, nccl);
+}
+
+int freeLoopbackPort() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t length = sizeof address;
+  const bool ok = fd >= 0 && ::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) == 0 &&
+                  ::getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length) == 0;
+  if (fd >= 0) ::close(fd);
+  if (!ok) throw std::runtime_error("no free loopback port");
+  return ntohs(address.sin_port);
 }
 
 std::pair<int, int> shardOf(int count, int rank, int worldSize) {

@@ -46,6 +46,10 @@ class Communicator {
 /// ranks arrived or the timeout passed: then std::runtime_error naming who is missing).
 std::unique_ptr<Communicator> connectRanks(const DistributedOptions& options, torch::Device device);
 
+/// A loopback TCP port nobody listens on now (the kernel's pick for a socket bound to port 0),
+/// for a local launch of several ranks; another process may take it before the ranks do.
+int freeLoopbackPort();
+
 /// The half-open range [first, last) of `count` items that rank `rank` of `worldSize` takes:
 /// contiguous, sizes differ by at most one.
 std::pair<int, int> shardOf(int count, int rank, int worldSize);

@@ -178,7 +178,7 @@ void Trainer::run(std::ostream& progress, int maxEpochs) {
   }
 }
 
-BaselineOutput Trainer::policyLoss(int batchIndex, int size, torch::Tensor& reward) {
+BaselineOutput Trainer::policyLoss(int batchIndex, int first, int last, torch::Tensor& reward) {
   // What the whole batch shares, from its own stream (the same on every rank).
   Rng shared(streamSeed(config_.seed, epoch_, batchIndex, 0));
   const int n = config_.minN + static_cast<int>(shared.below(static_cast<std::uint64_t>(config_.maxN - config_.minN + 1)));
@@ -189,14 +189,13 @@ BaselineOutput Trainer::policyLoss(int batchIndex, int size, torch::Tensor& rewa
   if (config_.storageSpread > 0.0) settings.uav.storageMb *= 1.0 + config_.storageSpread * (2.0 * shared.uniform() - 1.0);
   // This rank's instances of the global batch, each with its own stream: the instance, its
   // multi-start IoTDs and its samples.
-  const auto [first, last] = shardOf(size, ranks_->rank(), ranks_->worldSize());
   std::vector<Rng> instanceRngs;
   std::vector<Scenario> scenarios;
   for (int i = first; i < last; ++i) {
     instanceRngs.emplace_back(streamSeed(config_.seed, epoch_, batchIndex, i + 1));
     scenarios.push_back(generate::generateScenario(settings, instanceRngs.back().next()));
   }
-  size = last - first;
+  const int size = last - first;
   std::vector<ProblemData> problems(scenarios.begin(), scenarios.end());
   std::vector<const ProblemData*> pointers;
   for (const auto& p : problems) pointers.push_back(&p);
@@ -262,11 +261,10 @@ void Trainer::drawLabelOrder(std::ostream& progress) {
                      fmt::format("is larger than label_pool ({}): imitation draws each epoch from the labels", labels_.size()));
 }
 
-BaselineOutput Trainer::imitationLoss(int batchIndex, int size, torch::Tensor& reward) {
+BaselineOutput Trainer::imitationLoss(int batchIndex, int first, int last, torch::Tensor& reward) {
   // The labelled instances of this batch, in the epoch's shuffled order.
   std::vector<Scenario> scenarios;
   std::vector<const std::vector<std::size_t>*> tours;
-  const auto [first, last] = shardOf(size, ranks_->rank(), ranks_->worldSize());
   for (int b = first; b < last; ++b) {
     const Label& label = labels_[labelOrder_[static_cast<std::size_t>(batchIndex * config_.batchSize + b)]];
     scenarios.push_back(generate::generateScenario(presetWith(config_.preset, config_.overrides, label.n), label.seed));
@@ -311,8 +309,8 @@ EpochSummary Trainer::trainEpoch(std::ostream& progress) {
     setLearningRate(*actorOptimizer_, s.actorLr * warmUp);
     const int size = std::min(config_.batchSize, config_.poolSize - k * config_.batchSize);
     torch::Tensor reward;  // (rows,) what the log reports as the reward
-    const BaselineOutput out = config_.trainer == "imitation" ? imitationLoss(k, size, reward) : policyLoss(k, size, reward);
-    const auto [first, last] = shardOf(size, ranks_->rank(), ranks_->worldSize());
+    const auto [first, last] = shardOf(size, ranks_->rank(), ranks_->worldSize());  // this rank's instances
+    const BaselineOutput out = config_.trainer == "imitation" ? imitationLoss(k, first, last, reward) : policyLoss(k, first, last, reward);
     const double share = static_cast<double>(last - first) / size;  // this rank's part of the global batch
 
     const double actorLoss = out.actorLoss.item<double>();
@@ -406,7 +404,10 @@ void Trainer::checkRanksAgree() {
   // Each rank's weight checksum c, and c²: the ranks agree when W·Σc² = (Σc)², i.e. every c is the same.
   torch::NoGradGuard noGrad;
   double c = 0.0;
-  for (const torch::Tensor& p : actor_->parameters()) c += p.to(torch::kFloat64).square().sum().item<double>() + p.to(torch::kFloat64).sum().item<double>();
+  for (const torch::Tensor& p : actor_->parameters()) {
+    const torch::Tensor wide = p.to(torch::kFloat64);
+    c += wide.square().sum().item<double>() + wide.sum().item<double>();
+  }
   std::vector<torch::Tensor> sums{torch::tensor({c, c * c}, torch::kFloat64)};
   ranks_->allReduceSum(sums);
   const double W = ranks_->worldSize(), total = sums[0][0].item<double>(), squares = sums[0][1].item<double>();

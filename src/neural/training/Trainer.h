@@ -60,9 +60,9 @@ class Trainer {
   EpochSummary trainEpoch(std::ostream& progress);
   /// One batch of `size` instances: the RL trainers' sampled plans and baseline loss, or
   /// imitation's cross-entropy of the teacher's tours; `reward` gets what the log reports.
-  /// Data-parallel: this rank's rows of global batch `batchIndex` (of `size` instances).
-  BaselineOutput policyLoss(int batchIndex, int size, torch::Tensor& reward);
-  BaselineOutput imitationLoss(int batchIndex, int size, torch::Tensor& reward);
+  /// Instances [first, last) of global batch `batchIndex`: this rank's shard.
+  BaselineOutput policyLoss(int batchIndex, int first, int last, torch::Tensor& reward);
+  BaselineOutput imitationLoss(int batchIndex, int first, int last, torch::Tensor& reward);
   /// imitation: the labels (built once), and this epoch's order of them.
   void drawLabelOrder(std::ostream& progress);
   using Clock = std::chrono::steady_clock;
