@@ -201,6 +201,27 @@ TEST(DistributedTraining, AKilledRankStopsTheOtherAndResumingBothGivesTheUninter
   EXPECT_EQ(io::readTextFile(dir.file("whole") + "/log.csv").substr(0, 100), io::readTextFile(dir.file("cut") + "/log.csv").substr(0, 100));
 }
 
+TEST(DistributedTraining, TwoProcessesTakeTheStepOneProcessTakes) {
+  // As above, with `autowpt train` processes: rank 0's model.pt after one global step against
+  // one process's (each rank's weights are checked against the others' after every epoch).
+  const ScratchDir dir;
+  TrainingConfig config = smoke();
+  config.poolSize = config.batchSize = 8, config.epochs = 1;
+  io::writeTextFile(dir.file("config.json"), writeTrainingConfig(config));
+  const int port = freeLoopbackPort();
+  const pid_t one = startTrain(rankArgs(dir.file("config.json"), dir.file("pair"), 1, port), dir.file("pair-1.log"));
+  const pid_t zero = startTrain(rankArgs(dir.file("config.json"), dir.file("pair"), 0, port), dir.file("pair-0.log"));
+  ASSERT_EQ(waitFor(zero, 120), 0) << io::readTextFile(dir.file("pair-0.log"));
+  ASSERT_EQ(waitFor(one, 60), 0) << io::readTextFile(dir.file("pair-1.log"));
+  const pid_t alone = startTrain({"--config", dir.file("config.json"), "--out", dir.file("alone"), "--threads", "1"}, dir.file("alone.log"));
+  ASSERT_EQ(waitFor(alone, 120), 0) << io::readTextFile(dir.file("alone.log"));
+  Policy pair = loadModel(dir.file("pair") + "/model.pt", torch::kCPU), single = loadModel(dir.file("alone") + "/model.pt", torch::kCPU);
+  torch::manual_seed(config.seed);  // the trainer's initial weights
+  Policy initial = makePolicy(config.model);
+  EXPECT_LT(largestDifference(weightsOf(pair), weightsOf(single)), 0.1 * config.actorLr);
+  EXPECT_GT(largestDifference(weightsOf(initial), weightsOf(single)), 1e-5);  // the step moved the weights
+}
+
 TEST(DistributedTraining, ARankThatNeverArrivesFailsTheOthersWithExitCodeThreeBeforeTheTimeout) {
   const ScratchDir dir;
   std::vector<std::string> args = rankArgs(AUTOWPT_SOURCE_DIR "/configs/smoke.json", dir.file("run"), 0, freeLoopbackPort());
