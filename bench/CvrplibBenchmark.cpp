@@ -13,7 +13,8 @@
 // 1 … S: `savings --improve SECONDS` (the CLI's pipeline: savings, then improvePlan with that
 // seed), verified, and its distance — CVRPLIB rounds each edge to an integer, so the total
 // distance is the CVRP objective — compared with the instance's BKS. Prints the mean and the
-// best gap, the iterations and the seconds the improver used.
+// best gap, the iterations and the seconds the improver used, and the seconds to its first local
+// optimum (savings excluded).
 
 #include <fmt/format.h>
 
@@ -87,15 +88,15 @@ int main(int argc, char** argv) {
       files.push_back(fmt::format("{}/bench/cvrplib/{}.vrp", AUTOWPT_SHARED_DIR, name));
 
   fmt::print("savings --improve {} s, improver seeds 1…{}\n", budget, seeds);
-  fmt::print("{:<14} {:>8} {:>10} {:>10} {:>10} {:>10} {:>11} {:>9}\n", "instance", "BKS", "mean", "mean gap", "best gap",
-             "worst gap", "iterations", "seconds");
+  fmt::print("{:<14} {:>8} {:>10} {:>10} {:>10} {:>10} {:>11} {:>9} {:>10}\n", "instance", "BKS", "mean", "mean gap", "best gap",
+             "worst gap", "iterations", "seconds", "1st opt s");
   for (const std::string& file : files) {
     const Scenario scenario = io::readScenarioCvrplib(io::readTextFile(file), file);
     const ProblemData problem(scenario);
     const Plan start = heuristics::solveSavings(problem);
     const std::string name = std::filesystem::path(file).stem().string();
     const auto bks = kBestKnown.find(name);
-    std::vector<double> distances, iterations, seconds;
+    std::vector<double> distances, iterations, seconds, optimumSeconds;
     for (int seed = 1; seed <= seeds; ++seed) {
       search::ImproveOptions options = improver;
       options.timeLimitSeconds = budget;
@@ -109,14 +110,16 @@ int main(int argc, char** argv) {
       distances.push_back(evaluatePlan(problem, plan).totalDistanceM);
       iterations.push_back(static_cast<double>(stats.iterations));
       seconds.push_back(stats.seconds);
+      optimumSeconds.push_back(stats.secondsToLocalOptimum);
     }
     const double mean = std::accumulate(distances.begin(), distances.end(), 0.0) / distances.size();
     const double reference = bks == kBestKnown.end() ? NAN : bks->second;
     auto gap = [&](double d) { return 100.0 * (d / reference - 1.0); };
-    fmt::print("{:<14} {:>8.0f} {:>10.1f} {:>9.2f}% {:>9.2f}% {:>9.2f}% {:>11.0f} {:>9.2f}\n", name, reference, mean, gap(mean),
+    fmt::print("{:<14} {:>8.0f} {:>10.1f} {:>9.2f}% {:>9.2f}% {:>9.2f}% {:>11.0f} {:>9.2f} {:>10.2f}\n", name, reference, mean, gap(mean),
                gap(*std::min_element(distances.begin(), distances.end())), gap(*std::max_element(distances.begin(), distances.end())),
                std::accumulate(iterations.begin(), iterations.end(), 0.0) / iterations.size(),
-               std::accumulate(seconds.begin(), seconds.end(), 0.0) / seconds.size());
+               std::accumulate(seconds.begin(), seconds.end(), 0.0) / seconds.size(),
+               std::accumulate(optimumSeconds.begin(), optimumSeconds.end(), 0.0) / optimumSeconds.size());
   }
   return 0;
 }

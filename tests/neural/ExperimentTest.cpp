@@ -1,10 +1,12 @@
 // The experiments (issue 15) at smoke budget, and their statistics against a hand computation.
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
 #include <filesystem>
+#include <map>
 #include <sstream>
 
 #include "io/FileText.h"
@@ -96,6 +98,34 @@ TEST(Experiment, TheTablesStatisticsMatchAHandComputation) {
   EXPECT_EQ(s["best_cell"], "atom-tenma");  // 110 < 110 is false: the first of equal means wins
   EXPECT_NE(report.table.find("| **110** |"), std::string::npos) << report.table;
   EXPECT_THROW(readResultRows("cell,energy\n", "bad.csv"), InputError);
+}
+
+TEST(Experiment, TheFieldTableHasThePapersShapeAndSaysWhichClaimsHold) {
+  // One instance per cell. With msa the designers follow the paper (atom < gpn < pn < gnn); with
+  // luong and area gnn is best. Every designer has msa < area < luong except pn (area best).
+  const std::map<std::string, double> energies = {
+      {"atom-msa", 10}, {"atom-area", 11}, {"atom-luong", 12}, {"gpn-msa", 20}, {"gpn-area", 21}, {"gpn-luong", 22},
+      {"pn-msa", 31}, {"pn-area", 30}, {"pn-luong", 32}, {"gnn-msa", 40}, {"gnn-area", 5}, {"gnn-luong", 6}};
+  std::string csv = "experiment,cell,designer,attention,pooling,trainer,battery_mah,instance,seed,n,energy_j,uavs,distance_m,seconds\n"
+                    "field,savings+improve,,,,,0,0,1,10,8,1,1,0.1\n";
+  for (const auto& [label, energy] : energies) {
+    const std::string designer = label.substr(0, label.find('-')), attention = label.substr(label.find('-') + 1);
+    csv += fmt::format("field,{},{},{},mean,tenma,0,0,1,10,{},1,1,0.1\n", label, designer, attention, energy);
+  }
+  const ExperimentReport report = buildReport("field", "smoke", readResultRows(csv, "tiny.csv"), "savings+improve", "savings --improve 10");
+  EXPECT_NE(report.table.find("| designer | luong | area | msa |"), std::string::npos) << report.table;
+  EXPECT_NE(report.table.find("| atom | 12 | 11 | 10 |"), std::string::npos) << report.table;
+  EXPECT_NE(report.table.find("| gnn | 6 | **5** | 40 |"), std::string::npos) << report.table;
+  const nlohmann::json claims = nlohmann::json::parse(report.summary)["claims"];
+  EXPECT_EQ(claims["designer_order"]["msa"], "atom < gpn < pn < gnn");
+  EXPECT_EQ(claims["designer_order"]["luong"], "gnn < atom < gpn < pn");
+  EXPECT_FALSE(claims["designer_order_reproduced"].get<bool>());
+  EXPECT_EQ(claims["attention_order"]["atom"], "msa < area < luong");
+  EXPECT_EQ(claims["attention_order"]["pn"], "area < msa < luong");
+  EXPECT_FALSE(claims["attention_order_reproduced"].get<bool>());
+  EXPECT_FALSE(claims["best_cell_reproduced"].get<bool>());
+  EXPECT_NE(report.table.find("The paper's ordering ATOM < GPN < PN < GNN with msa: ours is atom < gpn < pn < gnn — reproduced."),
+            std::string::npos);
 }
 
 }  // namespace

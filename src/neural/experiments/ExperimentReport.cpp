@@ -167,7 +167,19 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
       md << " |\n";
     }
     md << "\n(Ave., as the paper's Table IV.)\n\n";
-  } else if (experiment == "battery" || experiment == "field") {
+  } else if (experiment == "field") {
+    md << "| designer | luong | area | msa |\n|---|---|---|---|\n";
+    for (const std::string d : {"pn", "gnn", "gpn", "atom"}) {
+      md << "| " << d;
+      for (const std::string a : {"luong", "area", "msa"}) {
+        const std::string l = d + "-" + a;
+        md << " | " << (groups.count({conditions.front(), l}) ? bold(l, fmt::format("{:.0f}", mean(conditions.front(), l))) : "–");
+      }
+      md << " |\n";
+    }
+    md << "\n(Ave., as the paper's Table VI.)\n\n";
+  }
+  if (experiment == "battery" || experiment == "field") {
     const bool battery = experiment == "battery";
     md << "| cell |";
     for (double c : conditions) md << " " << (battery ? conditionName(c) : "Ave. (J)") << " |";
@@ -214,15 +226,70 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
     md << "\n";
   }
 
-  // The paper's claims, where this experiment can test them.
-  if (experiment == "trainers") {
-    std::vector<std::pair<double, std::string>> byDesigner;
-    for (const std::string d : {"atom", "gpn", "pn", "gnn"})
-      if (groups.count({conditions.front(), d + "-tenma"})) byDesigner.emplace_back(mean(conditions.front(), d + "-tenma"), d);
-    std::stable_sort(byDesigner.begin(), byDesigner.end());
+  // The paper's claims, where this experiment can test them. An order is by mean energy; the
+  // paired intervals above say which of its steps are significant.
+  // The names ordered by the mean energy of the cell each labels, in condition c (absent cells left out).
+  auto orderBy = [&](double c, const std::vector<std::pair<std::string, std::string>>& nameAndLabel) {
+    std::vector<std::pair<double, std::string>> byMean;
+    for (const auto& [name, l] : nameAndLabel)
+      if (groups.count({c, l})) byMean.emplace_back(mean(c, l), name);
+    std::stable_sort(byMean.begin(), byMean.end());
     std::string order;
-    for (const auto& [m, d] : byDesigner) order += (order.empty() ? "" : " < ") + d;
-    const bool ordering = order == "atom < gpn < pn < gnn";
+    for (const auto& [m, name] : byMean) order += (order.empty() ? "" : " < ") + name;
+    return order;
+  };
+  auto verdict = [](bool reproduced) { return reproduced ? "reproduced" : "not reproduced"; };
+  const std::string paperDesignerOrder = "atom < gpn < pn < gnn";
+  if (experiment == "attention") {
+    // Table III: msa < area < luong under every pooling, and msa with mean pooling the best cell.
+    io::OrderedJson orders;
+    bool allReproduced = true;
+    for (const std::string p : {"mean", "sum", "max"}) {
+      const std::string order = orderBy(conditions.front(), {{"msa", "atom-msa-" + p}, {"luong", "atom-luong-" + p}, {"area", "atom-area-" + p}});
+      allReproduced = allReproduced && order == "msa < area < luong";
+      orders[p] = order;
+      md << fmt::format("The paper's attention order MSA < Area < Luong with {} pooling: ours is {} — {}.\n", p, order,
+                        verdict(order == "msa < area < luong"));
+    }
+    md << fmt::format("The paper's best cell, msa with mean pooling: ours is {} — {}.\n", out.bestCell, verdict(out.bestCell == "atom-msa-mean"));
+    summary["claims"] = {{"attention_order", orders}, {"attention_order_reproduced", allReproduced},
+                         {"best_cell_reproduced", out.bestCell == "atom-msa-mean"}};
+  } else if (experiment == "battery") {
+    // The battery figure: GNN > PN > GPN > AUTO at every battery.
+    io::OrderedJson orders;
+    bool allReproduced = true;
+    for (double c : conditions) {
+      const std::string order = orderBy(c, {{"atom", "atom"}, {"gpn", "gpn"}, {"pn", "pn"}, {"gnn", "gnn"}});
+      allReproduced = allReproduced && order == paperDesignerOrder;
+      orders[conditionName(c)] = order;
+      md << fmt::format("The paper's ordering ATOM < GPN < PN < GNN at {}: ours is {} — {}.\n", conditionName(c), order,
+                        verdict(order == paperDesignerOrder));
+    }
+    summary["claims"] = {{"designer_order", orders}, {"designer_order_reproduced", allReproduced}};
+  } else if (experiment == "field") {
+    // Table VI: ATOM < GPN < PN < GNN under every attention, and MSA < Area < Luong for every designer.
+    io::OrderedJson designerOrders, attentionOrders;
+    bool designersReproduced = true, attentionReproduced = true;
+    for (const std::string a : {"msa", "luong", "area"}) {
+      const std::string order = orderBy(conditions.front(), {{"atom", "atom-" + a}, {"gpn", "gpn-" + a}, {"pn", "pn-" + a}, {"gnn", "gnn-" + a}});
+      designersReproduced = designersReproduced && order == paperDesignerOrder;
+      designerOrders[a] = order;
+      md << fmt::format("The paper's ordering ATOM < GPN < PN < GNN with {}: ours is {} — {}.\n", a, order, verdict(order == paperDesignerOrder));
+    }
+    for (const std::string d : {"pn", "gnn", "gpn", "atom"}) {
+      const std::string order = orderBy(conditions.front(), {{"msa", d + "-msa"}, {"luong", d + "-luong"}, {"area", d + "-area"}});
+      attentionReproduced = attentionReproduced && order == "msa < area < luong";
+      attentionOrders[d] = order;
+      md << fmt::format("The paper's attention order MSA < Area < Luong for {}: ours is {} — {}.\n", d, order, verdict(order == "msa < area < luong"));
+    }
+    md << fmt::format("The paper's best cell, ATOM with MSA: ours is {} — {}.\n", out.bestCell, verdict(out.bestCell == "atom-msa"));
+    summary["claims"] = {{"designer_order", designerOrders}, {"designer_order_reproduced", designersReproduced},
+                         {"attention_order", attentionOrders}, {"attention_order_reproduced", attentionReproduced},
+                         {"best_cell_reproduced", out.bestCell == "atom-msa"}};
+  } else if (experiment == "trainers") {
+    const std::string order =
+        orderBy(conditions.front(), {{"atom", "atom-tenma"}, {"gpn", "gpn-tenma"}, {"pn", "pn-tenma"}, {"gnn", "gnn-tenma"}});
+    const bool ordering = order == paperDesignerOrder;
     std::vector<std::string> tenmaBest;
     bool allBest = true;
     for (const std::string d : {"pn", "gnn", "gpn", "atom"}) {
@@ -234,9 +301,9 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
       if (best) tenmaBest.push_back(d);
     }
     md << fmt::format("The paper's ordering ATOM < GPN < PN < GNN (with TENMA): ours is {} — {}.\n", order,
-                      ordering ? "reproduced" : "not reproduced");
+                      verdict(ordering));
     md << fmt::format("TENMA best among the trainers: for {} of 4 designers ({}) — {}.\n", tenmaBest.size(), fmt::join(tenmaBest, ", "),
-                      allBest ? "reproduced" : "not reproduced");
+                      verdict(allBest));
     summary["claims"] = {{"designer_order", order}, {"designer_order_reproduced", ordering}, {"tenma_best_for", tenmaBest},
                          {"tenma_best_reproduced", allBest}};
   }
