@@ -5,9 +5,9 @@
 //
 // --tuning N instead plans CVRP-like scenarios of N IoTDs (the paper preset's field, no battery
 // limit, storage for about 20 IoTDs' data, as X-n1001 has 23 customers a route; scenario seeds
-// 101…103), which have no BKS: the set on which the improver's settings are chosen, so that the
-// X instances stay a report. Prints their distances. --tuning-paper N: the paper preset itself
-// (few long, battery-bound routes), energies printed.
+// 101…103, improver seeds 1 … S), which have no BKS: the set on which the improver's settings
+// are chosen, so that the X instances stay a report. Prints their distances and the mean.
+// --tuning-paper N: the paper preset itself (few long, battery-bound routes), energies printed.
 //
 // For each file (default: ../shared/bench/cvrplib/X-n{101,502,1001}-*.vrp) and improver seeds
 // 1 … S: `savings --improve SECONDS` (the CLI's pipeline: savings, then improvePlan with that
@@ -63,8 +63,10 @@ int main(int argc, char** argv) {
     else files.emplace_back(argv[i]);
   }
   if (tuningN > 0) {
-    fmt::print("savings --improve {} s on CVRP-like N = {}, improver seed 1\n{:<10} {:>14} {:>11}\n", budget, tuningN, "seed",
-               "distance (m)", "iterations");
+    fmt::print("savings --improve {} s on CVRP-like N = {}, improver seeds 1…{}\n{:<10} {:>14} {:>11}\n", budget, tuningN, seeds,
+               "seed", tuningPaper ? "energy (J)" : "distance (m)", "iterations");
+    double total = 0.0;
+    int runs = 0;
     for (std::uint64_t scenarioSeed : {101, 102, 103}) {
       auto settings = generate::paperPreset();
       settings.n = tuningN;
@@ -74,13 +76,21 @@ int main(int argc, char** argv) {
       }
       const Scenario scenario = generate::generateScenario(settings, scenarioSeed);
       const ProblemData problem(scenario);
-      search::ImproveOptions options = improver;
-      options.timeLimitSeconds = budget;
-      search::ImproveStats stats;
-      const Plan plan = search::improvePlan(problem, heuristics::solveSavings(problem), options, &stats);
-      if (!verifyPlan(scenario, plan).ok()) return 1;
-      fmt::print("{:<10} {:>14.1f} {:>11}\n", scenarioSeed, tuningPaper ? stats.finalEnergyJ : evaluatePlan(problem, plan).totalDistanceM, stats.iterations);
+      const Plan start = heuristics::solveSavings(problem);
+      for (int seed = 1; seed <= seeds; ++seed) {
+        search::ImproveOptions options = improver;
+        options.timeLimitSeconds = budget;
+        options.seed = static_cast<std::uint64_t>(seed);
+        search::ImproveStats stats;
+        const Plan plan = search::improvePlan(problem, start, options, &stats);
+        if (!verifyPlan(scenario, plan).ok()) return 1;
+        const double value = tuningPaper ? stats.finalEnergyJ : evaluatePlan(problem, plan).totalDistanceM;
+        total += value;
+        ++runs;
+        fmt::print("{:<10} {:>14.1f} {:>11}\n", fmt::format("{}/{}", scenarioSeed, seed), value, stats.iterations);
+      }
     }
+    fmt::print("mean {:.1f}\n", total / runs);
     return 0;
   }
   if (files.empty())
