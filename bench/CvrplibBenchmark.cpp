@@ -1,6 +1,6 @@
 // Classical quality on CVRPLIB X instances against their best known solutions (BKS).
 //
-//   bench_cvrplib [--budget SECONDS] [--seeds S] [--tuning N] [--neighbours K]
+//   bench_cvrplib [--budget SECONDS | --iterations K] [--seeds S] [--tuning N] [--neighbours K]
 //                 [--swapstar-neighbours K] [--removed MIN,MAX] [--threshold T] [FILE.vrp]...
 //
 // --tuning N instead plans CVRP-like scenarios of N IoTDs (the paper preset's field, no battery
@@ -14,7 +14,8 @@
 // seed), verified, and its distance — CVRPLIB rounds each edge to an integer, so the total
 // distance is the CVRP objective — compared with the instance's BKS. Prints the mean and the
 // best gap, the iterations and the seconds the improver used, and the seconds to its first local
-// optimum (savings excluded).
+// optimum (savings excluded). --iterations K runs K perturbations instead of the budget: the
+// same work on any machine, so its seconds compare the search's speed (X instances only).
 
 #include <fmt/format.h>
 
@@ -49,6 +50,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> files;
   std::size_t tuningN = 0;
   bool tuningPaper = false;
+  std::size_t perturbations = 0;    // > 0: that many perturbations instead of the time budget
   search::ImproveOptions improver;  // the improver's defaults unless a flag changes them
   improver.timeLimitSeconds = budget;
   for (int i = 1; i < argc; ++i) {
@@ -59,6 +61,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--neighbours") && i + 1 < argc) improver.neighbours = std::stoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--swapstar-neighbours") && i + 1 < argc) improver.moves.swapStarNeighbours = std::stoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--threshold") && i + 1 < argc) improver.initialThreshold = std::stod(argv[++i]);
+    else if (!std::strcmp(argv[i], "--iterations") && i + 1 < argc) perturbations = std::stoul(argv[++i]);
     else if (!std::strcmp(argv[i], "--removed") && i + 1 < argc && std::sscanf(argv[i + 1], "%d,%d", &improver.minRemoved, &improver.maxRemoved) == 2) ++i;
     else files.emplace_back(argv[i]);
   }
@@ -109,7 +112,8 @@ int main(int argc, char** argv) {
     std::vector<double> distances, iterations, seconds, optimumSeconds;
     for (int seed = 1; seed <= seeds; ++seed) {
       search::ImproveOptions options = improver;
-      options.timeLimitSeconds = budget;
+      options.timeLimitSeconds = perturbations > 0 ? 0.0 : budget;
+      if (perturbations > 0) options.maxIterations = perturbations;
       options.seed = static_cast<std::uint64_t>(seed);
       search::ImproveStats stats;
       const Plan plan = search::improvePlan(problem, start, options, &stats);

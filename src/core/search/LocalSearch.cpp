@@ -153,19 +153,23 @@ using TopInsertions = LocalSearch::TopInsertions;
 
 TopInsertions cheapestInsertions(const SearchData& data, const SearchRoute& route, int client) {
   TopInsertions top;
+  // One distance a position: the client's distance to a visit serves both arcs beside it, and
+  // the route's own arcs come from its prefix sums. (SWAP*'s hottest loop.)
+  double fromPrevious = data.distance(route.at(0), client);
   for (int p = 0; p < route.endPosition(); ++p) {
-    const int a = route.at(p), b = route.at(p + 1);
-    top.add(data.distance(a, client) + data.distance(client, b) - data.distance(a, b), p);
+    const double toNext = data.distance(client, route.at(p + 1));
+    top.add(fromPrevious + toNext - route.segment(p, p + 1).distanceM, p);
+    fromPrevious = toNext;
   }
   return top;
 }
 
 /// Extra metres and place for inserting `client` into `route` once the visit at position
-/// `removed` is gone: the best precomputed place not next to it, or the removed visit's own place.
+/// `removed` is gone: the best precomputed place not next to it, or the removed visit's own place
+/// (whose shortcut, the arc that closes the gap, is `shortcut`).
 std::pair<double, int> bestInsertionWithout(const SearchData& data, const SearchRoute& route, const TopInsertions& top,
-                                            int client, int removed) {
-  const int before = route.at(removed - 1), after = route.at(removed + 1);
-  double best = data.distance(before, client) + data.distance(client, after) - data.distance(before, after);
+                                            int client, int removed, double shortcut) {
+  double best = data.distance(route.at(removed - 1), client) + data.distance(client, route.at(removed + 1)) - shortcut;
   int place = removed - 1;  // in the removed visit's place (after its predecessor)
   for (int k = 0; k < 3; ++k)
     if (top.after[k] >= 0 && top.after[k] != removed - 1 && top.after[k] != removed && top.cost[k] < best) {
@@ -173,6 +177,17 @@ std::pair<double, int> bestInsertionWithout(const SearchData& data, const Search
       place = top.after[k];
     }
   return {best, place};
+}
+
+/// Per position p of a route: the shortcut arc that replaces visit p once it is removed, and the
+/// metres its removal saves (≤ 0 with the triangle inequality).
+void removalCosts(const SearchData& data, const SearchRoute& route, std::vector<double>& shortcut, std::vector<double>& saving) {
+  shortcut.assign(static_cast<std::size_t>(route.endPosition()), 0.0);
+  saving.assign(static_cast<std::size_t>(route.endPosition()), 0.0);
+  for (int p = 1; p < route.endPosition(); ++p) {
+    shortcut[static_cast<std::size_t>(p)] = data.distance(route.at(p - 1), route.at(p + 1));
+    saving[static_cast<std::size_t>(p)] = shortcut[static_cast<std::size_t>(p)] - route.segment(p - 1, p + 1).distanceM;
+  }
 }
 
 }  // namespace
@@ -200,19 +215,22 @@ bool LocalSearch::trySwapStar(SearchSolution& s, int ra, int rb) {
   const double f = data_.flightJoulesPerMetre();
   const double costBefore = routeCost(wholeA) + routeCost(wholeB);
 
+  removalCosts(data_, a, shortcutA_, savingA_);
+  removalCosts(data_, b, shortcutB_, savingB_);
+
   double bestDelta = -minGainJ_;
   int bestP = -1, bestQ = -1, placeU = -1, placeV = -1;
   for (int p = 1; p < a.endPosition(); ++p) {
     const int u = a.at(p);
-    const double removeU = data_.distance(a.at(p - 1), a.at(p + 1)) - data_.distance(a.at(p - 1), u) - data_.distance(u, a.at(p + 1));
+    const double removeU = savingA_[static_cast<std::size_t>(p)];
     for (int q = 1; q < b.endPosition(); ++q) {
       const int v = b.at(q);
       const double dataA = wholeA.dataBits - data_.dataBits(u) + data_.dataBits(v);
       const double dataB = wholeB.dataBits - data_.dataBits(v) + data_.dataBits(u);
       if (strict() && (dataA > data_.storageBits() || dataB > data_.storageBits())) continue;
-      const double removeV = data_.distance(b.at(q - 1), b.at(q + 1)) - data_.distance(b.at(q - 1), v) - data_.distance(v, b.at(q + 1));
-      const auto [insertV, afterV] = bestInsertionWithout(data_, a, intoA[static_cast<std::size_t>(q)], v, p);
-      const auto [insertU, afterU] = bestInsertionWithout(data_, b, intoB[static_cast<std::size_t>(p)], u, q);
+      const double removeV = savingB_[static_cast<std::size_t>(q)];
+      const auto [insertV, afterV] = bestInsertionWithout(data_, a, intoA[static_cast<std::size_t>(q)], v, p, shortcutA_[static_cast<std::size_t>(p)]);
+      const auto [insertU, afterU] = bestInsertionWithout(data_, b, intoB[static_cast<std::size_t>(p)], u, q, shortcutB_[static_cast<std::size_t>(q)]);
       const double deltaA = removeU + insertV, deltaB = removeV + insertU;
       if (f * (deltaA + deltaB) >= bestDelta && strict()) continue;  // cheap bound: penalties only add
       const double delta =
@@ -265,6 +283,17 @@ bool LocalSearch::relocateSegment(SearchSolution& s, int ru, int pu, int length,
   const SearchRoute& b = s.route(rv);
   const int last = pu + length - 1;  // last position of the moved segment
   if (ru == rv && after >= pu - 1 && after <= last) return false;  // no change
+  if (strict()) {
+    // Strictly, a feasible move changes the energy by its flight alone (hover moves with the
+    // IoTDs), so the few arcs it breaks and makes settle most moves before any route is priced.
+    const int first = a.at(pu), lastVisit = a.at(last), b1 = b.at(after), b2 = b.at(after + 1);
+    const double removal = data_.distance(a.at(pu - 1), a.at(last + 1)) - a.segment(pu - 1, pu).distanceM -
+                           a.segment(last, last + 1).distanceM;
+    const double insertion = std::min(data_.distance(b1, first) + data_.distance(lastVisit, b2),
+                                      data_.distance(b1, lastVisit) + data_.distance(first, b2)) -
+                             b.segment(after, after + 1).distanceM;
+    if (!improves(data_.flightJoulesPerMetre() * (removal + insertion) - 0.5 * minGainJ_)) return false;
+  }
   const Segment moved = a.segment(pu, last);
   double bestDelta = 0.0;
   int bestOrientation = -1;
@@ -322,6 +351,13 @@ bool LocalSearch::trySwap(SearchSolution& s, int u, int v) {
   for (int la = 1; la <= options_.maxSwapSegment && pu + la <= a.endPosition(); ++la)
     for (int lb = 1; lb <= options_.maxSwapSegment && pv + lb <= b.endPosition(); ++lb) {
       const int endA = pu + la - 1, endB = pv + lb - 1;
+      if (strict()) {  // as in relocateSegment: the boundary arcs first
+        const int aPrev = a.at(pu - 1), aNext = a.at(endA + 1), bPrev = b.at(pv - 1), bNext = b.at(endB + 1);
+        const double arcs = data_.distance(aPrev, b.at(pv)) + data_.distance(b.at(endB), aNext) + data_.distance(bPrev, a.at(pu)) +
+                            data_.distance(a.at(endA), bNext) - a.segment(pu - 1, pu).distanceM - a.segment(endA, endA + 1).distanceM -
+                            b.segment(pv - 1, pv).distanceM - b.segment(endB, endB + 1).distanceM;
+        if (!improves(data_.flightJoulesPerMetre() * arcs - 0.5 * minGainJ_)) continue;
+      }
       const Segment newA = data_.merge(a.segment(0, pu - 1), b.segment(pv, endB), a.segment(endA + 1, a.endPosition()));
       const Segment newB = data_.merge(b.segment(0, pv - 1), a.segment(pu, endA), b.segment(endB + 1, b.endPosition()));
       const double delta = routeCost(newA) + routeCost(newB) - routeCost(a.whole()) - routeCost(b.whole());

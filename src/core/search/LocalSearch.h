@@ -132,6 +132,7 @@ class LocalSearch {
   static constexpr std::size_t kMaxCachedInsertions = std::size_t{1} << 19;
   std::vector<std::vector<CachedInsertions>> insertionCache_;
   TopInsertions scratch_;
+  std::vector<double> shortcutA_, savingA_, shortcutB_, savingB_;  ///< SWAP*'s removal costs per position
 };
 
 }  // namespace autowpt::search
