@@ -151,25 +151,11 @@ namespace {
 
 using TopInsertions = LocalSearch::TopInsertions;
 
-TopInsertions cheapestInsertions(const SearchData& data, const SearchRoute& route, int client) {
-  TopInsertions top;
-  // One distance a position: the client's distance to a visit serves both arcs beside it, and
-  // the route's own arcs come from its prefix sums. (SWAP*'s hottest loop.)
-  double fromPrevious = data.distance(route.at(0), client);
-  for (int p = 0; p < route.endPosition(); ++p) {
-    const double toNext = data.distance(client, route.at(p + 1));
-    top.add(fromPrevious + toNext - route.segment(p, p + 1).distanceM, p);
-    fromPrevious = toNext;
-  }
-  return top;
-}
-
-/// Extra metres and place for inserting `client` into `route` once the visit at position
-/// `removed` is gone: the best precomputed place not next to it, or the removed visit's own place
-/// (whose shortcut, the arc that closes the gap, is `shortcut`).
-std::pair<double, int> bestInsertionWithout(const SearchData& data, const SearchRoute& route, const TopInsertions& top,
-                                            int client, int removed, double shortcut) {
-  double best = data.distance(route.at(removed - 1), client) + data.distance(client, route.at(removed + 1)) - shortcut;
+/// Extra metres and place for inserting a client into a route once the visit at position
+/// `removed` is gone: the best of its three cheapest places not next to that visit, or the
+/// removed visit's own place, which costs `inPlace`.
+std::pair<double, int> bestInsertionWithout(const TopInsertions& top, int removed, double inPlace) {
+  double best = inPlace;
   int place = removed - 1;  // in the removed visit's place (after its predecessor)
   for (int k = 0; k < 3; ++k)
     if (top.after[k] >= 0 && top.after[k] != removed - 1 && top.after[k] != removed && top.cost[k] < best) {
@@ -179,44 +165,40 @@ std::pair<double, int> bestInsertionWithout(const SearchData& data, const Search
   return {best, place};
 }
 
-/// Per position p of a route: the shortcut arc that replaces visit p once it is removed, and the
-/// metres its removal saves (≤ 0 with the triangle inequality).
-void removalCosts(const SearchData& data, const SearchRoute& route, std::vector<double>& shortcut, std::vector<double>& saving) {
-  shortcut.assign(static_cast<std::size_t>(route.endPosition()), 0.0);
-  saving.assign(static_cast<std::size_t>(route.endPosition()), 0.0);
-  for (int p = 1; p < route.endPosition(); ++p) {
-    shortcut[static_cast<std::size_t>(p)] = data.distance(route.at(p - 1), route.at(p + 1));
-    saving[static_cast<std::size_t>(p)] = shortcut[static_cast<std::size_t>(p)] - route.segment(p - 1, p + 1).distanceM;
-  }
-}
-
 }  // namespace
-
-const LocalSearch::TopInsertions& LocalSearch::insertionsInto(const SearchSolution& s, int r, int client) {
-  const SearchRoute& route = s.route(r);
-  const std::size_t clients = static_cast<std::size_t>(data_.numClients()) + 1;
-  if (static_cast<std::size_t>(s.numRoutes()) * clients > kMaxCachedInsertions) return scratch_ = cheapestInsertions(data_, route, client);
-  if (insertionCache_.size() < static_cast<std::size_t>(s.numRoutes())) insertionCache_.resize(static_cast<std::size_t>(s.numRoutes()));
-  auto& row = insertionCache_[static_cast<std::size_t>(r)];
-  if (row.empty()) row.resize(clients);
-  CachedInsertions& entry = row[static_cast<std::size_t>(client)];
-  if (entry.version != route.version()) entry = {route.version(), cheapestInsertions(data_, route, client)};
-  return entry.top;
-}
 
 bool LocalSearch::trySwapStar(SearchSolution& s, int ra, int rb) {
   const SearchRoute& a = s.route(ra);
   const SearchRoute& b = s.route(rb);
   if (a.numClients() == 0 || b.numClients() == 0) return false;
-  std::vector<TopInsertions> intoB(static_cast<std::size_t>(a.endPosition())), intoA(static_cast<std::size_t>(b.endPosition()));
-  for (int p = 1; p < a.endPosition(); ++p) intoB[static_cast<std::size_t>(p)] = insertionsInto(s, rb, a.at(p));
-  for (int q = 1; q < b.endPosition(); ++q) intoA[static_cast<std::size_t>(q)] = insertionsInto(s, ra, b.at(q));
+  // Everything below comes from one table of distances between the two routes' visits, depots
+  // included: dist(p, q) = d(a[p], b[q]), (|a| + 2) × (|b| + 2) square roots for the pair.
+  const int endA = a.endPosition(), endB = b.endPosition(), width = endB + 1;
+  table_.resize(static_cast<std::size_t>((endA + 1) * width));
+  for (int p = 0; p <= endA; ++p)
+    for (int q = 0; q <= endB; ++q) table_[static_cast<std::size_t>(p * width + q)] = data_.distance(a.at(p), b.at(q));
+  auto dist = [&](int p, int q) { return table_[static_cast<std::size_t>(p * width + q)]; };
+  // The three cheapest places of each client of one route in the other.
+  intoB_.assign(static_cast<std::size_t>(endA), TopInsertions{});
+  intoA_.assign(static_cast<std::size_t>(endB), TopInsertions{});
+  for (int p = 1; p < endA; ++p)
+    for (int q = 0; q < endB; ++q) intoB_[static_cast<std::size_t>(p)].add(dist(p, q) + dist(p, q + 1) - b.segment(q, q + 1).distanceM, q);
+  for (int q = 1; q < endB; ++q)
+    for (int p = 0; p < endA; ++p) intoA_[static_cast<std::size_t>(q)].add(dist(p, q) + dist(p + 1, q) - a.segment(p, p + 1).distanceM, p);
+  // Per position: the arc that closes the gap a removed visit leaves, and the metres saved.
+  auto removal = [&](const SearchRoute& route, std::vector<double>& shortcut, std::vector<double>& saving) {
+    shortcut.assign(static_cast<std::size_t>(route.endPosition()), 0.0);
+    saving.assign(static_cast<std::size_t>(route.endPosition()), 0.0);
+    for (int p = 1; p < route.endPosition(); ++p) {
+      shortcut[static_cast<std::size_t>(p)] = data_.distance(route.at(p - 1), route.at(p + 1));
+      saving[static_cast<std::size_t>(p)] = shortcut[static_cast<std::size_t>(p)] - route.segment(p - 1, p + 1).distanceM;
+    }
+  };
+  removal(a, shortcutA_, savingA_);
+  removal(b, shortcutB_, savingB_);
   const Segment wholeA = a.whole(), wholeB = b.whole();
   const double f = data_.flightJoulesPerMetre();
   const double costBefore = routeCost(wholeA) + routeCost(wholeB);
-
-  removalCosts(data_, a, shortcutA_, savingA_);
-  removalCosts(data_, b, shortcutB_, savingB_);
 
   double bestDelta = -minGainJ_;
   int bestP = -1, bestQ = -1, placeU = -1, placeV = -1;
@@ -229,8 +211,11 @@ bool LocalSearch::trySwapStar(SearchSolution& s, int ra, int rb) {
       const double dataB = wholeB.dataBits - data_.dataBits(v) + data_.dataBits(u);
       if (strict() && (dataA > data_.storageBits() || dataB > data_.storageBits())) continue;
       const double removeV = savingB_[static_cast<std::size_t>(q)];
-      const auto [insertV, afterV] = bestInsertionWithout(data_, a, intoA[static_cast<std::size_t>(q)], v, p, shortcutA_[static_cast<std::size_t>(p)]);
-      const auto [insertU, afterU] = bestInsertionWithout(data_, b, intoB[static_cast<std::size_t>(p)], u, q, shortcutB_[static_cast<std::size_t>(q)]);
+      // v in u's place joins a[p − 1] and a[p + 1] through v; u in v's place likewise.
+      const auto [insertV, afterV] = bestInsertionWithout(intoA_[static_cast<std::size_t>(q)], p,
+                                                          dist(p - 1, q) + dist(p + 1, q) - shortcutA_[static_cast<std::size_t>(p)]);
+      const auto [insertU, afterU] = bestInsertionWithout(intoB_[static_cast<std::size_t>(p)], q,
+                                                          dist(p, q - 1) + dist(p, q + 1) - shortcutB_[static_cast<std::size_t>(q)]);
       const double deltaA = removeU + insertV, deltaB = removeV + insertU;
       if (f * (deltaA + deltaB) >= bestDelta && strict()) continue;  // cheap bound: penalties only add
       const double delta =

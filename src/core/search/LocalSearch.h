@@ -91,8 +91,6 @@ class LocalSearch {
   bool trySwap(SearchSolution& s, int u, int v);
   bool tryTwoOpt(SearchSolution& s, int u, int v);
   bool tryTwoOptStar(SearchSolution& s, int u, int v);
-  /// TopInsertions of `client` into route r, from the cache while r's visits are unchanged.
-  const TopInsertions& insertionsInto(const SearchSolution& s, int r, int client);
   /// Best SWAP* between routes ra and rb; applies it if it improves.
   bool trySwapStar(SearchSolution& s, int ra, int rb);
   /// SWAP* over route pairs changed since last tried; with `around`, only pairs that one of
@@ -123,16 +121,11 @@ class LocalSearch {
   std::vector<long> lastTested_;
   std::vector<std::vector<long>> pairTested_;  ///< SWAP*: clock when a route pair was last tried
   std::size_t applied_ = 0;
-  /// SWAP*'s insertion places, [route][client], valid while the route's version matches. Kept
-  /// only while routes × clients stays under kMaxCachedInsertions (memory, at large N).
-  struct CachedInsertions {
-    std::uint64_t version = 0;
-    TopInsertions top;
-  };
-  static constexpr std::size_t kMaxCachedInsertions = std::size_t{1} << 19;
-  std::vector<std::vector<CachedInsertions>> insertionCache_;
-  TopInsertions scratch_;
-  std::vector<double> shortcutA_, savingA_, shortcutB_, savingB_;  ///< SWAP*'s removal costs per position
+  /// SWAP*'s scratch: the distance table of a route pair, each client's three cheapest places
+  /// in the other route, and per position the shortcut arc and the metres a removal saves.
+  std::vector<double> table_;
+  std::vector<TopInsertions> intoA_, intoB_;
+  std::vector<double> shortcutA_, savingA_, shortcutB_, savingB_;
 };
 
 }  // namespace autowpt::search
