@@ -255,10 +255,31 @@ bool LocalSearch::trySwapStar(SearchSolution& s, int ra, int rb) {
 bool LocalSearch::tryRelocate(SearchSolution& s, int u, int v) {
   const int ru = s.routeOf(u), pu = s.positionOf(u), rv = s.routeOf(v), pv = s.positionOf(v);
   if (ru != rv && !options_.betweenRoutes) return false;
-  const int clientsAfterU = s.route(ru).endPosition() - pu;
+  const SearchRoute& a = s.route(ru);
+  const SearchRoute& b = s.route(rv);
+  const int clientsAfterU = a.endPosition() - pu;
+  // Strictly, a feasible move changes the energy by its flight alone (hover moves with the
+  // IoTDs), so the few arcs it breaks and makes settle most candidates before any route is
+  // priced. The segment starts at u; v's neighbours in its route are the insertion arcs' ends.
+  const int before = b.at(pv - 1), after = b.at(pv + 1);
+  const double uToV = strict() ? data_.distance(u, v) : 0.0, uToBefore = strict() ? data_.distance(u, before) : 0.0,
+               uToAfter = strict() ? data_.distance(u, after) : 0.0;
   for (int length = 1; length <= options_.maxSegment && length <= clientsAfterU; ++length) {
+    const int last = pu + length - 1;
+    bool afterV = true, beforeV = true;  // whether inserting after v (before v) may improve
+    if (strict()) {
+      const int end = a.at(last);
+      const double removal = data_.distance(a.at(pu - 1), a.at(last + 1)) - a.segment(pu - 1, pu).distanceM - a.segment(last, last + 1).distanceM;
+      const double endToV = data_.distance(end, v);
+      // After v: v–u…end–after or v–end…u–after; before v: before–u…end–v or before–end…u–v.
+      const double intoAfter = std::min(uToV + data_.distance(end, after), endToV + uToAfter) - b.segment(pv, pv + 1).distanceM;
+      const double intoBefore = std::min(uToBefore + endToV, data_.distance(before, end) + uToV) - b.segment(pv - 1, pv).distanceM;
+      const double f = data_.flightJoulesPerMetre();
+      afterV = improves(f * (removal + intoAfter) - 0.5 * minGainJ_);
+      beforeV = improves(f * (removal + intoBefore) - 0.5 * minGainJ_);
+    }
     // Insert the segment that starts at u right after v, or right before v.
-    if (relocateSegment(s, ru, pu, length, rv, pv) || relocateSegment(s, ru, pu, length, rv, pv - 1)) return true;
+    if ((afterV && relocateSegment(s, ru, pu, length, rv, pv)) || (beforeV && relocateSegment(s, ru, pu, length, rv, pv - 1))) return true;
   }
   return false;
 }
@@ -268,17 +289,6 @@ bool LocalSearch::relocateSegment(SearchSolution& s, int ru, int pu, int length,
   const SearchRoute& b = s.route(rv);
   const int last = pu + length - 1;  // last position of the moved segment
   if (ru == rv && after >= pu - 1 && after <= last) return false;  // no change
-  if (strict()) {
-    // Strictly, a feasible move changes the energy by its flight alone (hover moves with the
-    // IoTDs), so the few arcs it breaks and makes settle most moves before any route is priced.
-    const int first = a.at(pu), lastVisit = a.at(last), b1 = b.at(after), b2 = b.at(after + 1);
-    const double removal = data_.distance(a.at(pu - 1), a.at(last + 1)) - a.segment(pu - 1, pu).distanceM -
-                           a.segment(last, last + 1).distanceM;
-    const double insertion = std::min(data_.distance(b1, first) + data_.distance(lastVisit, b2),
-                                      data_.distance(b1, lastVisit) + data_.distance(first, b2)) -
-                             b.segment(after, after + 1).distanceM;
-    if (!improves(data_.flightJoulesPerMetre() * (removal + insertion) - 0.5 * minGainJ_)) return false;
-  }
   const Segment moved = a.segment(pu, last);
   double bestDelta = 0.0;
   int bestOrientation = -1;
