@@ -40,3 +40,6 @@ target_link_libraries(autowpt_core
   PRIVATE PkgConfig::CAIRO autowpt_warnings)
 # Linked into the neural plugin (a shared module) as well as the executable.
 set_target_properties(autowpt_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# sqrt never sees a negative argument in the search's distance loops, so it needs no errno, and
+# without it those loops vectorise (bit-identical: IEEE square roots round the same either way).
+set_source_files_properties(search/LocalSearch.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")

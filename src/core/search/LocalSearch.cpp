@@ -165,6 +165,19 @@ std::pair<double, int> bestInsertionWithout(const TopInsertions& top, int remove
   return {best, place};
 }
 
+/// out[k] = distance from (x, y) to (xs[k], ys[k]), rounded as SearchData::distance rounds:
+/// the same operations in the same order, so the same values, several at a time where the CPU
+/// has AVX2 (the loop vectorises; this file is built without errno for sqrt).
+__attribute__((target_clones("avx2", "default"))) void distancesFrom(double x, double y, const double* xs, const double* ys,
+                                                                     int count, bool rounded, double* out) {
+  for (int k = 0; k < count; ++k) {
+    const double dx = x - xs[k], dy = y - ys[k];
+    out[k] = std::sqrt(dx * dx + dy * dy);
+  }
+  if (rounded)
+    for (int k = 0; k < count; ++k) out[k] = std::floor(out[k] + 0.5);
+}
+
 }  // namespace
 
 bool LocalSearch::trySwapStar(SearchSolution& s, int ra, int rb) {
@@ -175,8 +188,11 @@ bool LocalSearch::trySwapStar(SearchSolution& s, int ra, int rb) {
   // included: dist(p, q) = d(a[p], b[q]), (|a| + 2) × (|b| + 2) square roots for the pair.
   const int endA = a.endPosition(), endB = b.endPosition(), width = endB + 1;
   table_.resize(static_cast<std::size_t>((endA + 1) * width));
+  xs_.resize(static_cast<std::size_t>(width));
+  ys_.resize(static_cast<std::size_t>(width));
+  for (int q = 0; q <= endB; ++q) xs_[static_cast<std::size_t>(q)] = data_.x(b.at(q)), ys_[static_cast<std::size_t>(q)] = data_.y(b.at(q));
   for (int p = 0; p <= endA; ++p)
-    for (int q = 0; q <= endB; ++q) table_[static_cast<std::size_t>(p * width + q)] = data_.distance(a.at(p), b.at(q));
+    distancesFrom(data_.x(a.at(p)), data_.y(a.at(p)), xs_.data(), ys_.data(), width, data_.roundedDistances(), &table_[static_cast<std::size_t>(p * width)]);
   auto dist = [&](int p, int q) { return table_[static_cast<std::size_t>(p * width + q)]; };
   // The three cheapest places of each client of one route in the other.
   intoB_.assign(static_cast<std::size_t>(endA), TopInsertions{});

@@ -123,7 +123,7 @@ class LocalSearch {
   std::size_t applied_ = 0;
   /// SWAP*'s scratch: the distance table of a route pair, each client's three cheapest places
   /// in the other route, and per position the shortcut arc and the metres a removal saves.
-  std::vector<double> table_;
+  std::vector<double> table_, xs_, ys_;  ///< xs_, ys_: the second route's coordinates
   std::vector<TopInsertions> intoA_, intoB_;
   std::vector<double> shortcutA_, savingA_, shortcutB_, savingB_;
 };
