@@ -166,8 +166,11 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
     st.peakRoutes = std::max(st.peakRoutes, static_cast<std::size_t>(candidate.numRoutes()));
     candidate.dropEmptyRoutes();
     const double energy = candidate.energyJ();
-    // Threshold accepting: a slightly worse plan may be taken early on, never late.
-    if (energy < currentEnergy + options.initialThreshold * (1.0 - progress) * currentEnergy) {
+    // Threshold accepting: a slightly worse plan may be taken early on, never late. The
+    // threshold falls with the square of the time left (on the tuning scenarios, better than
+    // a linear fall at N = 1000 and no worse on the paper preset).
+    const double left = 1.0 - progress;
+    if (energy < currentEnergy + options.initialThreshold * left * left * currentEnergy) {
       current.restore(candidate);
       currentEnergy = energy;
       if (energy < bestEnergy - 1e-9) {

@@ -29,7 +29,8 @@ struct ImproveOptions {
   /// 3. Short routes (CVRP-like) want small ruins, the paper's long ones larger.
   int minRemoved = 0;
   int maxRemoved = 0;
-  double initialThreshold = 0.001;  ///< acceptance threshold, fraction of the energy, decays to 0
+  /// Acceptance threshold, a fraction of the energy, falling as the square of the budget left.
+  double initialThreshold = 0.001;
   LocalSearchOptions moves;
   /// After the first strict local optimum, descend once more through penalised (possibly
   /// infeasible) plans, repair with rising penalties, descend strictly again; keep the better.
