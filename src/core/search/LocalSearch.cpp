@@ -228,10 +228,15 @@ bool LocalSearch::trySwapStar(SearchSolution& s, int ra, int rb) {
       if (strict() && (dataA > data_.storageBits() || dataB > data_.storageBits())) continue;
       const double removeV = savingB_[static_cast<std::size_t>(q)];
       // v in u's place joins a[p − 1] and a[p + 1] through v; u in v's place likewise.
-      const auto [insertV, afterV] = bestInsertionWithout(intoA_[static_cast<std::size_t>(q)], p,
-                                                          dist(p - 1, q) + dist(p + 1, q) - shortcutA_[static_cast<std::size_t>(p)]);
-      const auto [insertU, afterU] = bestInsertionWithout(intoB_[static_cast<std::size_t>(p)], q,
-                                                          dist(p, q - 1) + dist(p, q + 1) - shortcutB_[static_cast<std::size_t>(q)]);
+      const double vInPlace = dist(p - 1, q) + dist(p + 1, q) - shortcutA_[static_cast<std::size_t>(p)];
+      const double uInPlace = dist(p, q - 1) + dist(p, q + 1) - shortcutB_[static_cast<std::size_t>(q)];
+      const TopInsertions& topV = intoA_[static_cast<std::size_t>(q)];
+      const TopInsertions& topU = intoB_[static_cast<std::size_t>(p)];
+      // No insertion costs less than the cheapest place or the own place: a bound that
+      // settles most pairs before the places next to the removed visit are sorted out.
+      if (strict() && f * (removeU + removeV + std::min(vInPlace, topV.cost[0]) + std::min(uInPlace, topU.cost[0])) >= bestDelta) continue;
+      const auto [insertV, afterV] = bestInsertionWithout(topV, p, vInPlace);
+      const auto [insertU, afterU] = bestInsertionWithout(topU, q, uInPlace);
       const double deltaA = removeU + insertV, deltaB = removeV + insertU;
       if (f * (deltaA + deltaB) >= bestDelta && strict()) continue;  // cheap bound: penalties only add
       const double delta =

@@ -71,6 +71,7 @@ class LocalSearch {
     double cost[3] = {INFINITY, INFINITY, INFINITY};
     int after[3] = {-1, -1, -1};
     void add(double c, int position) {
+      if (!(c < cost[2])) return;  // the common case, settled by one comparison
       for (int k = 0; k < 3; ++k)
         if (c < cost[k]) {
           for (int m = 2; m > k; --m) cost[m] = cost[m - 1], after[m] = after[m - 1];
