@@ -287,6 +287,8 @@ bool LocalSearch::tryRelocate(SearchSolution& s, int u, int v) {
                uToAfter = strict() ? data_.distance(u, after) : 0.0;
   for (int length = 1; length <= options_.maxSegment && length <= clientsAfterU; ++length) {
     const int last = pu + length - 1;
+    // A longer segment carries more data: once b cannot store it, it cannot store longer ones.
+    if (strict() && ru != rv && b.whole().dataBits + a.segment(pu, last).dataBits > data_.storageBits()) break;
     bool afterV = true, beforeV = true;  // whether inserting after v (before v) may improve
     if (strict()) {
       const int end = a.at(last);
@@ -364,14 +366,18 @@ bool LocalSearch::trySwap(SearchSolution& s, int u, int v) {
   const SearchRoute& a = s.route(ru);
   const SearchRoute& b = s.route(rv);
   // Exchange the segment of 1 … maxSwapSegment IoTDs that starts at u with the one at v.
+  // Strictly, as in tryRelocate: storage first, then the boundary arcs (u's and v's
+  // predecessors' arcs are the same for every segment length), and only then the routes.
+  const double uFromBefore = strict() ? data_.distance(b.at(pv - 1), u) : 0.0, vFromBefore = strict() ? data_.distance(a.at(pu - 1), v) : 0.0;
   for (int la = 1; la <= options_.maxSwapSegment && pu + la <= a.endPosition(); ++la)
     for (int lb = 1; lb <= options_.maxSwapSegment && pv + lb <= b.endPosition(); ++lb) {
       const int endA = pu + la - 1, endB = pv + lb - 1;
-      if (strict()) {  // as in relocateSegment: the boundary arcs first
-        const int aPrev = a.at(pu - 1), aNext = a.at(endA + 1), bPrev = b.at(pv - 1), bNext = b.at(endB + 1);
-        const double arcs = data_.distance(aPrev, b.at(pv)) + data_.distance(b.at(endB), aNext) + data_.distance(bPrev, a.at(pu)) +
-                            data_.distance(a.at(endA), bNext) - a.segment(pu - 1, pu).distanceM - a.segment(endA, endA + 1).distanceM -
-                            b.segment(pv - 1, pv).distanceM - b.segment(endB, endB + 1).distanceM;
+      if (strict()) {
+        const double change = b.segment(pv, endB).dataBits - a.segment(pu, endA).dataBits;  // data a gains, b loses
+        if (a.whole().dataBits + change > data_.storageBits() || b.whole().dataBits - change > data_.storageBits()) continue;
+        const double arcs = vFromBefore + data_.distance(b.at(endB), a.at(endA + 1)) + uFromBefore + data_.distance(a.at(endA), b.at(endB + 1)) -
+                            a.segment(pu - 1, pu).distanceM - a.segment(endA, endA + 1).distanceM - b.segment(pv - 1, pv).distanceM -
+                            b.segment(endB, endB + 1).distanceM;
         if (!improves(data_.flightJoulesPerMetre() * arcs - 0.5 * minGainJ_)) continue;
       }
       const Segment newA = data_.merge(a.segment(0, pu - 1), b.segment(pv, endB), a.segment(endA + 1, a.endPosition()));
