@@ -106,6 +106,95 @@ TEST(LocalSearchProperty, EveryOperatorKeepsPlansFeasibleAndNeverWorsensAStep) {
   EXPECT_GT(movesSeen, 2000u);  // the operators really fired
 }
 
+/// Whether every route of `plan` fits the UAV, and the plan's energy (+∞ where one does not).
+double feasibleEnergy(const ProblemData& problem, const Plan& plan) {
+  const PlanReport report = evaluatePlan(problem, plan);
+  for (const RouteReport& r : report.routes)
+    if (r.energyJ > problem.batteryJ() || units::mbToBits(r.dataMb) > problem.storageBits()) return INFINITY;
+  return report.totalEnergyJ;
+}
+
+TEST(LocalSearchProperty, AtALocalOptimumNoRelocateOrSwapImprovesByBruteForce) {
+  // The strict search settles most candidates on storage and their boundary arcs before it
+  // prices routes. Those shortcuts must never hide an improving move: with every IoTD a
+  // neighbour of every other, enumerate each relocate (segments of 1–3, both orientations, to
+  // any place of a non-empty route) and each swap (segments of 1–2 between routes) of the
+  // optimum on whole plans, and find none that improves.
+  Rng rng(2024);
+  int tight = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Scenario scenario = randomSmallScenario(rng, 5000 + trial);
+    const ProblemData problem(scenario);
+    const search::SearchData data(problem);
+    Rng startRng(static_cast<std::uint64_t>(trial));
+    const Plan start = randomFeasiblePlan(problem, startRng);
+    // The optimum of one operator alone, so that the other cannot cover for it.
+    auto optimumOf = [&](bool relocate, bool swap) {
+      search::SearchSolution solution(data, start);
+      search::LocalSearch ls(data, search::nearestNeighbours(data, data.numClients()), only(relocate, swap, false, false, false));
+      Rng searchRng(3);
+      ls.run(solution, searchRng);
+      return solution.toPlan();
+    };
+    {
+      const Plan optimum = optimumOf(true, false);
+      const double energy = feasibleEnergy(problem, optimum);
+      ASSERT_TRUE(std::isfinite(energy));
+      const double tolerance = 1e-6 * std::max(1.0, energy);
+      tight += optimum.routes.size() > 1;
+      const auto& routes = optimum.routes;
+      for (std::size_t ra = 0; ra < routes.size(); ++ra) {
+        const auto& from = routes[ra].iotds;
+        for (std::size_t first = 0; first < from.size(); ++first)
+          for (std::size_t length = 1; length <= 3 && first + length <= from.size(); ++length) {
+            std::vector<std::size_t> segment(from.begin() + static_cast<long>(first), from.begin() + static_cast<long>(first + length));
+            for (int reversed = 0; reversed < 2; ++reversed) {
+              if (reversed) std::reverse(segment.begin(), segment.end());
+              for (std::size_t rb = 0; rb < routes.size(); ++rb) {
+                Plan moved = optimum;
+                auto& source = moved.routes[ra].iotds;
+                source.erase(source.begin() + static_cast<long>(first), source.begin() + static_cast<long>(first + length));
+                if (moved.routes[rb].iotds.empty()) continue;
+                for (std::size_t at = 0; at <= moved.routes[rb].iotds.size(); ++at) {
+                  Plan candidate = moved;
+                  auto& target = candidate.routes[rb].iotds;
+                  target.insert(target.begin() + static_cast<long>(at), segment.begin(), segment.end());
+                  EXPECT_GE(feasibleEnergy(problem, candidate), energy - tolerance)
+                      << "trial " << trial << ": relocating " << length << " IoTDs from route " << ra << " to route " << rb << " improves";
+                }
+              }
+            }
+          }
+      }
+    }
+    {
+      const Plan optimum = optimumOf(false, true);
+      const double energy = feasibleEnergy(problem, optimum);
+      ASSERT_TRUE(std::isfinite(energy));
+      const double tolerance = 1e-6 * std::max(1.0, energy);
+      const auto& routes = optimum.routes;
+      for (std::size_t ra = 0; ra < routes.size(); ++ra)
+        for (std::size_t rb = ra + 1; rb < routes.size(); ++rb)
+          for (std::size_t i = 0; i < routes[ra].iotds.size(); ++i)
+            for (std::size_t j = 0; j < routes[rb].iotds.size(); ++j)
+              for (std::size_t la = 1; la <= 2 && i + la <= routes[ra].iotds.size(); ++la)
+                for (std::size_t lb = 1; lb <= 2 && j + lb <= routes[rb].iotds.size(); ++lb) {
+                  Plan swapped = optimum;
+                  auto& a = swapped.routes[ra].iotds;
+                  auto& b = swapped.routes[rb].iotds;
+                  const std::vector<std::size_t> fromA(a.begin() + static_cast<long>(i), a.begin() + static_cast<long>(i + la));
+                  const std::vector<std::size_t> fromB(b.begin() + static_cast<long>(j), b.begin() + static_cast<long>(j + lb));
+                  a.erase(a.begin() + static_cast<long>(i), a.begin() + static_cast<long>(i + la));
+                  a.insert(a.begin() + static_cast<long>(i), fromB.begin(), fromB.end());
+                  b.erase(b.begin() + static_cast<long>(j), b.begin() + static_cast<long>(j + lb));
+                  b.insert(b.begin() + static_cast<long>(j), fromA.begin(), fromA.end());
+                  EXPECT_GE(feasibleEnergy(problem, swapped), energy - tolerance) << "trial " << trial << ": a swap improves";
+                }
+    }
+  }
+  EXPECT_GT(tight, 80);  // most trials have several routes to move IoTDs between
+}
+
 TEST(LocalSearchProperty, ImprovementWithPerturbationIsFeasibleNeverWorseAndDeterministic) {
   Rng rng(5);
   for (int trial = 0; trial < 120; ++trial) {
