@@ -1,15 +1,11 @@
 #include "search/SearchSolution.h"
 
 #include <algorithm>
-#include <atomic>
 #include <stdexcept>
 #include <utility>
 
 namespace autowpt::search {
 
-namespace {
-std::atomic<std::uint64_t> nextRouteVersion{1};
-}  // namespace
 
 void SearchRoute::assign(const SearchData& data, std::vector<int> visits, long clock) {
   visits_ = std::move(visits);
@@ -33,7 +29,6 @@ void SearchRoute::assign(const SearchData& data, std::vector<int> visits, long c
     }
   }
   modifiedAt_ = clock;
-  version_ = nextRouteVersion.fetch_add(1, std::memory_order_relaxed);
 }
 
 SearchSolution::SearchSolution(const SearchData& data, const Plan& plan)

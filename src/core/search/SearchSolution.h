@@ -29,9 +29,6 @@ class SearchRoute {
   double distanceM() const { return cumDistance_.back(); }
   /// Clock value of the last change (for skipping unchanged neighbourhoods).
   long modifiedAt() const { return modifiedAt_; }
-  /// Identifies these visits process-wide: every assignment gets a new number, copies keep it.
-  /// (modifiedAt is per solution and restored copies keep old stamps, so it cannot key caches.)
-  std::uint64_t version() const { return version_; }
 
  private:
   friend class SearchSolution;
@@ -44,7 +41,6 @@ class SearchRoute {
   std::vector<double> data_{0.0, 0.0};         ///< data of position p alone
   std::vector<double> hover_{0.0, 0.0};
   long modifiedAt_ = 0;
-  std::uint64_t version_ = 0;
 };
 
 class SearchSolution {
