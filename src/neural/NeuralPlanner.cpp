@@ -127,22 +127,9 @@ void trainModel(const TrainOptions& options) {
   DistributedOptions group;
   if (options.worldSize > 0) group.worldSize = options.worldSize;
   if (options.rank >= 0) group.rank = options.rank;
-  if (!options.master.empty()) {
-    const auto colon = options.master.rfind(':');
-    if (colon == std::string::npos || colon == 0) throw InputError("--master", "", options.master, "must be ADDR:PORT");
-    group.masterAddress = options.master.substr(0, colon);
-    try {
-      std::size_t used = 0;
-      group.masterPort = std::stoi(options.master.substr(colon + 1), &used);
-      if (used != options.master.size() - colon - 1) group.masterPort = 0;
-    } catch (const std::exception&) {
-      group.masterPort = 0;
-    }
-    if (group.masterPort < 1 || group.masterPort > 65535) throw InputError("--master", "", options.master, "must be ADDR:PORT with a port from 1 to 65535");
-  }
   group.backend = options.backend;
   group.timeoutSeconds = options.distTimeoutSeconds;
-  group = resolveDistributed(group, options.worldSize > 0, options.rank >= 0, !options.master.empty());
+  group = resolveDistributed(group, options.worldSize > 0, options.rank >= 0, options.master);
   const bool leader = group.rank == 0;
   TrainingConfig config;
   if (!options.resume || !options.configPath.empty())

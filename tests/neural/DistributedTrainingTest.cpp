@@ -155,6 +155,30 @@ std::vector<std::string> rankArgs(const std::string& config, const std::string& 
           "--master", "127.0.0.1:" + std::to_string(port), "--dist-timeout", "60"};
 }
 
+struct RankPids {
+  pid_t zero, one;
+};
+
+/// Starts a two-process `train` of dir/config.json into `out` on a fresh port: rank 1 first,
+/// then rank 0, each logging to dir/NAME-RANK.log, with `extra` arguments after the others.
+RankPids startTwoRanks(const ScratchDir& dir, const std::string& name, const std::string& out, const std::vector<std::string>& extra = {}) {
+  const int port = freeLoopbackPort();
+  auto args = [&](int rank) {
+    std::vector<std::string> a = rankArgs(dir.file("config.json"), out, rank, port);
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+  const pid_t one = startTrain(args(1), dir.file(name + "-1.log"));
+  const pid_t zero = startTrain(args(0), dir.file(name + "-0.log"));
+  return {zero, one};
+}
+
+/// Both ranks exit 0 (rank 0 within `seconds`, rank 1 within a minute after it).
+void expectBothFinish(const ScratchDir& dir, const std::string& name, RankPids pids, int seconds) {
+  ASSERT_EQ(waitFor(pids.zero, seconds), 0) << io::readTextFile(dir.file(name + "-0.log"));
+  ASSERT_EQ(waitFor(pids.one, 60), 0) << io::readTextFile(dir.file(name + "-1.log"));
+}
+
 TEST(DistributedTraining, AKilledRankStopsTheOtherAndResumingBothGivesTheUninterruptedRun) {
   const ScratchDir dir;
   TrainingConfig config = smoke();
@@ -162,18 +186,10 @@ TEST(DistributedTraining, AKilledRankStopsTheOtherAndResumingBothGivesTheUninter
   io::writeTextFile(dir.file("config.json"), writeTrainingConfig(config));
 
   // Uninterrupted.
-  {
-    const int port = freeLoopbackPort();
-    const pid_t one = startTrain(rankArgs(dir.file("config.json"), dir.file("whole"), 1, port), dir.file("whole-1.log"));
-    const pid_t zero = startTrain(rankArgs(dir.file("config.json"), dir.file("whole"), 0, port), dir.file("whole-0.log"));
-    ASSERT_EQ(waitFor(zero, 300), 0) << io::readTextFile(dir.file("whole-0.log"));
-    ASSERT_EQ(waitFor(one, 60), 0) << io::readTextFile(dir.file("whole-1.log"));
-  }
+  ASSERT_NO_FATAL_FAILURE(expectBothFinish(dir, "whole", startTwoRanks(dir, "whole", dir.file("whole")), 300));
   // Rank 1 killed in epoch 2: rank 0 must stop on its own, with exit code 3 and a message.
   {
-    const int port = freeLoopbackPort();
-    const pid_t one = startTrain(rankArgs(dir.file("config.json"), dir.file("cut"), 1, port), dir.file("cut-1.log"));
-    const pid_t zero = startTrain(rankArgs(dir.file("config.json"), dir.file("cut"), 0, port), dir.file("cut-0.log"));
+    const auto [zero, one] = startTwoRanks(dir, "cut", dir.file("cut"));
     const auto deadline = Clock::now() + std::chrono::seconds(300);
     while (logRows(dir.file("cut")) < 1 && Clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(2));
     ::kill(one, SIGKILL);
@@ -187,13 +203,7 @@ TEST(DistributedTraining, AKilledRankStopsTheOtherAndResumingBothGivesTheUninter
   }
   // Both restarted with --resume.
   {
-    const int port = freeLoopbackPort();
-    std::vector<std::string> args1 = rankArgs(dir.file("config.json"), dir.file("cut"), 1, port), args0 = rankArgs(dir.file("config.json"), dir.file("cut"), 0, port);
-    args1.push_back("--resume"), args0.push_back("--resume");
-    const pid_t one = startTrain(args1, dir.file("resume-1.log"));
-    const pid_t zero = startTrain(args0, dir.file("resume-0.log"));
-    ASSERT_EQ(waitFor(zero, 300), 0) << io::readTextFile(dir.file("resume-0.log"));
-    ASSERT_EQ(waitFor(one, 60), 0) << io::readTextFile(dir.file("resume-1.log"));
+    ASSERT_NO_FATAL_FAILURE(expectBothFinish(dir, "resume", startTwoRanks(dir, "resume", dir.file("cut"), {"--resume"}), 300));
     EXPECT_NE(io::readTextFile(dir.file("resume-0.log")).find("resuming after epoch 1 of 2"), std::string::npos);
   }
   Policy whole = loadModel(dir.file("whole") + "/model.pt", torch::kCPU), resumed = loadModel(dir.file("cut") + "/model.pt", torch::kCPU);
@@ -208,11 +218,7 @@ TEST(DistributedTraining, TwoProcessesTakeTheStepOneProcessTakes) {
   TrainingConfig config = smoke();
   config.poolSize = config.batchSize = 8, config.epochs = 1;
   io::writeTextFile(dir.file("config.json"), writeTrainingConfig(config));
-  const int port = freeLoopbackPort();
-  const pid_t one = startTrain(rankArgs(dir.file("config.json"), dir.file("pair"), 1, port), dir.file("pair-1.log"));
-  const pid_t zero = startTrain(rankArgs(dir.file("config.json"), dir.file("pair"), 0, port), dir.file("pair-0.log"));
-  ASSERT_EQ(waitFor(zero, 120), 0) << io::readTextFile(dir.file("pair-0.log"));
-  ASSERT_EQ(waitFor(one, 60), 0) << io::readTextFile(dir.file("pair-1.log"));
+  ASSERT_NO_FATAL_FAILURE(expectBothFinish(dir, "pair", startTwoRanks(dir, "pair", dir.file("pair")), 120));
   const pid_t alone = startTrain({"--config", dir.file("config.json"), "--out", dir.file("alone"), "--threads", "1"}, dir.file("alone.log"));
   ASSERT_EQ(waitFor(alone, 120), 0) << io::readTextFile(dir.file("alone.log"));
   Policy pair = loadModel(dir.file("pair") + "/model.pt", torch::kCPU), single = loadModel(dir.file("alone") + "/model.pt", torch::kCPU);

@@ -138,7 +138,18 @@ class GroupCommunicator : public Communicator {
 
 }  // namespace
 
-DistributedOptions resolveDistributed(DistributedOptions o, bool worldSizeGiven, bool rankGiven, bool masterGiven) {
+DistributedOptions resolveDistributed(DistributedOptions o, bool worldSizeGiven, bool rankGiven, const std::string& master) {
+  const bool masterGiven = !master.empty();
+  if (masterGiven) {
+    const auto colon = master.rfind(':');
+    if (colon == std::string::npos || colon == 0) throw InputError("--master", "", master, "must be ADDR:PORT");
+    o.masterAddress = master.substr(0, colon);
+    try {
+      o.masterPort = integerFrom(master.substr(colon + 1), "--master", 1, 65535);
+    } catch (const InputError&) {
+      throw InputError("--master", "", master, "must be ADDR:PORT with a port from 1 to 65535");
+    }
+  }
   if (!worldSizeGiven)
     if (const char* w = environment("WORLD_SIZE")) o.worldSize = integerFrom(w, "WORLD_SIZE", 1, 65536);
   if (!rankGiven)

@@ -24,9 +24,10 @@ struct DistributedOptions {
   double timeoutSeconds = 600.0;
 };
 
-/// W and the rendezvous from the flags, else from torchrun's WORLD_SIZE, RANK, MASTER_ADDR,
-/// MASTER_PORT; InputError (naming the flag or variable) for a bad or missing value.
-DistributedOptions resolveDistributed(DistributedOptions flags, bool worldSizeGiven, bool rankGiven, bool masterGiven);
+/// W and the rendezvous from the flags (`master`: --master ADDR:PORT, empty when not given),
+/// else from torchrun's WORLD_SIZE, RANK, MASTER_ADDR, MASTER_PORT; InputError (naming the
+/// flag or variable) for a bad or missing value.
+DistributedOptions resolveDistributed(DistributedOptions flags, bool worldSizeGiven, bool rankGiven, const std::string& master);
 
 /// The collectives the trainer needs. With one process every call is the identity.
 class Communicator {

@@ -345,8 +345,7 @@ EpochSummary Trainer::trainEpoch(std::ostream& progress) {
     }
     s.meanReward += summed[0] / batches;
     s.meanBaseline += summed[1] / batches;
-    const double shownLoss = summed[2];
-    showProgress(progress, terminal, s.epoch, k, batches, start, lastLine, summed[0], shownLoss);
+    showProgress(progress, terminal, s.epoch, k, batches, start, lastLine, summed[0], summed[2]);
   }
   if (terminal) progress << "\n";
   if (steps > 0) {
