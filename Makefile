@@ -12,7 +12,7 @@ AUTOWPT    := $(BUILD)/src/cli/autowpt
 
 PREFIX     ?= /usr/local
 
-.PHONY: all deps build build-asan test demo bench fuzz install clean
+.PHONY: all deps build build-cli build-asan test demo bench fuzz install clean
 
 all: build
 
@@ -22,6 +22,12 @@ deps:
 build: deps
 	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release > /dev/null
 	@cmake --build $(BUILD) -j$(JOBS)
+
+# Only what the demo runs: the CLI, the neural plugin and the shipped model (no tests, no
+# benchmarks), so a user's first command does not wait for the whole suite to compile.
+build-cli: deps
+	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release > /dev/null
+	@cmake --build $(BUILD) -j$(JOBS) --target autowpt
 
 # The torch-free core, CLI and tests with AddressSanitizer and UBSan.
 build-asan: deps
@@ -35,7 +41,7 @@ test: build build-asan
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ctest --test-dir $(ASAN_BUILD) --output-on-failure -j$(JOBS) -L "core|cli"
 
-demo: build
+demo: build-cli
 	$(AUTOWPT) plan examples/paper-500.json --solver atom --model models/atom-paper.pt -o plan.json --map map.svg
 	$(AUTOWPT) verify examples/paper-500.json plan.json
 	@echo "wrote plan.json and map.svg"

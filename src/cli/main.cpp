@@ -106,6 +106,10 @@ int main(int argc, char** argv) {
   tr->add_option("--rank", train.rank, "Data-parallel: this process's rank, 0 … W-1 (default $RANK)")->check(CLI::Range(0, 65535));
   tr->add_option("--master", train.master, "Data-parallel: ADDR:PORT where rank 0 serves the rendezvous (default $MASTER_ADDR:$MASTER_PORT)");
   tr->add_option("--backend", train.backend, "Data-parallel collectives: auto, gloo or nccl")->capture_default_str();
+  tr->add_flag("--labels-only", train.labelsOnly, "imitation: build (or finish) the config's teacher labels, then stop");
+  tr->add_option("--label-jobs", train.labelJobs, "imitation: teacher labels built side by side, one thread each")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
   tr->add_option("--dist-timeout", train.distTimeoutSeconds, "Data-parallel: seconds a rank waits for the others before it stops")
       ->capture_default_str();
 

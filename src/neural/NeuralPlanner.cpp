@@ -15,6 +15,7 @@
 #include "neural/Memory.h"
 #include "neural/ModelFile.h"
 #include "neural/training/Distributed.h"
+#include "neural/training/Imitation.h"
 #include "neural/training/Trainer.h"
 
 #include <fmt/format.h>
@@ -135,6 +136,15 @@ void trainModel(const TrainOptions& options) {
   if (!options.resume || !options.configPath.empty())
     config = readTrainingConfig(io::readTextFile(options.configPath), options.configPath);
   if (options.epochs > 0) config.epochs = options.epochs;
+  if (options.labelsOnly) {
+    if (config.trainer != "imitation")
+      throw InputError(options.configPath, "trainer", config.trainer, "has no labels: --labels-only needs the imitation trainer");
+    std::filesystem::create_directories(options.outDir);
+    const std::string path = labelsFile(config, options.outDir);
+    const auto labels = loadOrBuildLabels(config, path, std::cout, options.labelJobs);
+    std::cout << fmt::format("{}: {} teacher labels", path, labels.size()) << std::endl;
+    return;
+  }
   // The run folder is rank 0's: only it checks and clears it.
   if (leader && !options.resume && holdsRun(options.outDir)) {
     if (!options.force)

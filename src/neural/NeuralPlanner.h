@@ -40,6 +40,10 @@ struct TrainOptions {
   std::string master;           ///< "ADDR:PORT" of rank 0; empty: MASTER_ADDR and MASTER_PORT
   std::string backend = "auto";
   double distTimeoutSeconds = 600.0;
+  /// imitation: build (or finish) the config's label file and stop; `labelJobs` instances are
+  /// labelled side by side, one thread each (also when the training run itself builds them).
+  bool labelsOnly = false;
+  int labelJobs = 1;
 };
 /// `autowpt train`: trains, printing progress to stdout. Throws InputError for bad input: a
 /// fresh run into a folder that holds one (without `force`), a resume whose --config differs

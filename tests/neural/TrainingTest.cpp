@@ -177,7 +177,7 @@ TEST_F(TrainingTest, ImitationLearnsTheTeachersToursOnATinyFixedSet) {
 
   // The trained model nearly reproduces the teacher: greedy, its plans are within a few per cent
   // of the teacher's on the labelled instances.
-  const std::vector<Label> labels = loadOrBuildLabels(config, out("imitation"), progress);
+  const std::vector<Label> labels = loadOrBuildLabels(config, labelsFile(config, out("imitation")), progress);
   ASSERT_EQ(labels.size(), 8u);
   double model = 0.0, teacher = 0.0;
   for (const Label& label : labels) {
@@ -196,10 +196,18 @@ TEST_F(TrainingTest, ImitationLearnsTheTeachersToursOnATinyFixedSet) {
   // The label cache resumes after a torn line: the same labels again.
   const std::string cache = io::readTextFile(out("imitation") + "/labels.csv");
   io::writeTextFile(out("imitation") + "/labels.csv", cache.substr(0, cache.size() - 7));
-  const std::vector<Label> again = loadOrBuildLabels(config, out("imitation"), progress);
+  const std::vector<Label> again = loadOrBuildLabels(config, labelsFile(config, out("imitation")), progress);
   ASSERT_EQ(again.size(), labels.size());
-  for (std::size_t k = 0; k < labels.size(); ++k) EXPECT_EQ(again[k].tour, labels[k].tour);
+  for (std::size_t k = 0; k < labels.size(); ++k) {
+    EXPECT_EQ(again[k].tour, labels[k].tour);
+    EXPECT_EQ(again[k].routes, labels[k].routes);
+  }
   EXPECT_EQ(io::readTextFile(out("imitation") + "/labels.csv"), cache);
+  // Built by three threads from scratch, the file is the same line for line.
+  const std::string shared = out("imitation") + "/shared-labels.csv";
+  const std::vector<Label> parallel = loadOrBuildLabels(config, shared, progress, 3);
+  ASSERT_EQ(parallel.size(), labels.size());
+  EXPECT_EQ(io::readTextFile(shared), cache);
 }
 
 TEST_F(TrainingTest, InitModelStartsFromATrainedModelsWeights) {

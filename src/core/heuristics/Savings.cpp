@@ -157,11 +157,12 @@ Plan mergeBySavings(const ProblemData& problem, const std::vector<std::pair<std:
   return chains.plan();
 }
 
-/// Runs job(0) … job(count − 1) on up to hardware_concurrency threads (one for small work);
-/// each job writes only its own slot, so the result is the same on any number of threads.
+/// Runs job(0) … job(count − 1) on up to `most` threads (0: hardware_concurrency; one for small
+/// work); each job writes only its own slot, so the result is the same on any number of threads.
 template <typename Job>
-void forEachInParallel(std::size_t count, bool worthThreads, const Job& job) {
-  const std::size_t threads = worthThreads ? std::min<std::size_t>({count, 8, std::max(1u, std::thread::hardware_concurrency())}) : 1;
+void forEachInParallel(std::size_t count, bool worthThreads, std::size_t most, const Job& job) {
+  const std::size_t cores = most > 0 ? most : std::max(1u, std::thread::hardware_concurrency());
+  const std::size_t threads = worthThreads ? std::min<std::size_t>({count, 8, cores}) : 1;
   std::atomic<std::size_t> next{0};
   auto work = [&] {
     for (std::size_t k = next++; k < count; k = next++) job(k);
@@ -178,7 +179,7 @@ Plan clarkeWright(const ProblemData& problem, SavingsShape shape) {
   return mergeBySavings(problem, candidatePairs(problem), shape);
 }
 
-Plan solveSavings(const ProblemData& problem) {
+Plan solveSavings(const ProblemData& problem, std::size_t threads) {
   const auto pairs = candidatePairs(problem);
   // The shape grid: λ 0.5 … 2.0 and μ 0 … 1.4 in steps of 0.1 (240 shapes). Savings plans
   // react to the shape erratically, so many cheap passes beat a few careful ones. Above 1000
@@ -191,7 +192,7 @@ Plan solveSavings(const ProblemData& problem) {
   // 2.3 s on one core of the 2-core machine).
   const bool worthThreads = problem.size() >= 200;
   std::vector<std::pair<double, Plan>> ranked((shapes.size() + stride - 1) / stride);
-  forEachInParallel(ranked.size(), worthThreads, [&](std::size_t k) {
+  forEachInParallel(ranked.size(), worthThreads, threads, [&](std::size_t k) {
     Plan plan = mergeBySavings(problem, pairs, shapes[k * stride]);
     ranked[k] = {evaluatePlan(problem, plan).totalEnergyJ, std::move(plan)};
   });
@@ -206,7 +207,7 @@ Plan solveSavings(const ProblemData& problem) {
   search::LocalSearchOptions polish;
   polish.betweenRoutes = false;
   std::vector<std::pair<double, Plan>> polishedPlans(std::min(polished, ranked.size()));
-  forEachInParallel(polishedPlans.size(), worthThreads, [&](std::size_t k) {
+  forEachInParallel(polishedPlans.size(), worthThreads, threads, [&](std::size_t k) {
     search::SearchSolution solution(data, ranked[k].second);
     Rng rng(1);
     search::LocalSearch(data, neighbours, polish).run(solution, rng);

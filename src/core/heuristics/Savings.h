@@ -20,6 +20,6 @@ Plan clarkeWright(const ProblemData& problem, SavingsShape shape = {});
 /// The `savings` planner: Clarke–Wright over a grid of 240 shapes (λ 0.5 … 2.0, μ 0 … 1.4;
 /// thinned above 1000 IoTDs); the 8 best plans get their routes polished by 2-opt and or-opt
 /// inside each route; the plan of least total energy wins.
-Plan solveSavings(const ProblemData& problem);
+Plan solveSavings(const ProblemData& problem, std::size_t threads = 0);
 
 }  // namespace autowpt::heuristics

@@ -15,7 +15,7 @@ namespace {
 const std::map<std::string, ClassicalSolver>& registry() {
   static const std::map<std::string, ClassicalSolver> solvers = {
       {"nearest", [](const ProblemData& p, const SolveOptions&) { return solveNearestNeighbour(p); }},
-      {"savings", [](const ProblemData& p, const SolveOptions&) { return solveSavings(p); }},
+      {"savings", [](const ProblemData& p, const SolveOptions& o) { return solveSavings(p, o.threads); }},
   };
   return solvers;
 }

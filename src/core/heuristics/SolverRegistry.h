@@ -12,6 +12,7 @@ namespace autowpt::heuristics {
 
 struct SolveOptions {
   std::uint64_t seed = 1;
+  std::size_t threads = 0;  ///< savings' shapes side by side on this many threads (0: every core)
 };
 
 using ClassicalSolver = std::function<Plan(const ProblemData&, const SolveOptions&)>;

@@ -9,7 +9,12 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <atomic>
+#include <exception>
+#include <mutex>
+#include <optional>
 #include <sstream>
+#include <thread>
 
 #include "generate/Generator.h"
 #include "heuristics/SolverRegistry.h"
@@ -22,6 +27,7 @@ namespace autowpt::neural {
 Plan teacherPlan(const ProblemData& problem, int iterations, std::uint64_t seed) {
   heuristics::SolveOptions solve;
   solve.seed = seed;
+  solve.threads = 1;  // labels are built an instance per thread (--label-jobs)
   const Plan start = heuristics::solveClassical("savings", problem, solve);
   search::ImproveOptions improve;
   improve.maxIterations = static_cast<std::size_t>(iterations);
@@ -29,29 +35,39 @@ Plan teacherPlan(const ProblemData& problem, int iterations, std::uint64_t seed)
   return search::improvePlan(problem, start, improve);
 }
 
-std::vector<std::size_t> canonicalTour(const ProblemData& problem, const Plan& plan) {
+std::vector<std::size_t> canonicalTour(const ProblemData& problem, const std::vector<std::vector<std::size_t>>& routes) {
   const Point depot = problem.depot();
   struct Ordered {
     double angle;
     std::vector<std::size_t> iotds;
   };
-  std::vector<Ordered> routes;
-  for (const Route& route : plan.routes) {
-    if (route.iotds.empty()) continue;
+  std::vector<Ordered> ordered;
+  for (const std::vector<std::size_t>& route : routes) {
+    if (route.empty()) continue;
     double cx = 0.0, cy = 0.0;
-    for (std::size_t i : route.iotds) {
-      cx += problem.position(i).x / static_cast<double>(route.iotds.size());
-      cy += problem.position(i).y / static_cast<double>(route.iotds.size());
+    for (std::size_t i : route) {
+      cx += problem.position(i).x / static_cast<double>(route.size());
+      cy += problem.position(i).y / static_cast<double>(route.size());
     }
-    std::vector<std::size_t> iotds = route.iotds;
+    std::vector<std::size_t> iotds = route;
     auto fromDepot = [&](std::size_t i) { return std::hypot(problem.position(i).x - depot.x, problem.position(i).y - depot.y); };
     if (fromDepot(iotds.back()) < fromDepot(iotds.front())) std::reverse(iotds.begin(), iotds.end());
-    routes.push_back({std::atan2(cy - depot.y, cx - depot.x), std::move(iotds)});
+    ordered.push_back({std::atan2(cy - depot.y, cx - depot.x), std::move(iotds)});
   }
-  std::stable_sort(routes.begin(), routes.end(), [](const Ordered& a, const Ordered& b) { return a.angle < b.angle; });
+  std::stable_sort(ordered.begin(), ordered.end(), [](const Ordered& a, const Ordered& b) { return a.angle < b.angle; });
   std::vector<std::size_t> tour;
-  for (const Ordered& r : routes) tour.insert(tour.end(), r.iotds.begin(), r.iotds.end());
+  for (const Ordered& r : ordered) tour.insert(tour.end(), r.iotds.begin(), r.iotds.end());
   return tour;
+}
+
+std::vector<std::size_t> canonicalTour(const ProblemData& problem, const Plan& plan) {
+  std::vector<std::vector<std::size_t>> routes;
+  for (const Route& route : plan.routes) routes.push_back(route.iotds);
+  return canonicalTour(problem, routes);
+}
+
+std::string labelsFile(const TrainingConfig& config, const std::string& outDir) {
+  return config.labelsPath.empty() ? outDir + "/labels.csv" : config.labelsPath;
 }
 
 namespace {
@@ -63,15 +79,40 @@ generate::GeneratorSettings labelSettings(const TrainingConfig& c, int n) {
   return settings;
 }
 
-/// The k-th label's seed and size: a stream of its own, fixed by the run's seed.
+/// The k-th label's seed and size: a stream of its own, fixed by the run's seed. With one size
+/// range (n_min … n_max) the stream is the one of the first label pools.
 std::vector<std::pair<std::uint64_t, int>> labelInstances(const TrainingConfig& c) {
   Rng rng(c.seed * 0x9e3779b97f4a7c15ULL + 0x1abe1);
+  double totalShare = 0.0;
+  for (const auto& range : c.labelSizes) totalShare += range.share;
   std::vector<std::pair<std::uint64_t, int>> out;
   for (int k = 0; k < c.labelPool; ++k) {
-    const int n = c.minN + static_cast<int>(rng.below(static_cast<std::uint64_t>(c.maxN - c.minN + 1)));
+    int lo = c.minN, hi = c.maxN;
+    if (!c.labelSizes.empty()) {
+      double pick = rng.uniform() * totalShare;
+      std::size_t r = 0;
+      while (r + 1 < c.labelSizes.size() && pick >= c.labelSizes[r].share) pick -= c.labelSizes[r++].share;
+      lo = c.labelSizes[r].minN;
+      hi = c.labelSizes[r].maxN;
+    }
+    const int n = lo + static_cast<int>(rng.below(static_cast<std::uint64_t>(hi - lo + 1)));
     out.emplace_back(rng.next(), n);
   }
   return out;
+}
+
+/// One line of the label file: index, seed, n, teacher energy, the teacher's routes (IoTD
+/// indices, routes separated by '|'). A file of the first format has the canonical tour there.
+std::string labelLine(std::size_t index, const Label& label) {
+  std::string line = fmt::format("{},{},{},{:.3f},", index, label.seed, label.n, label.teacherEnergyJ);
+  for (std::size_t r = 0; r < label.routes.size(); ++r) {
+    if (r > 0) line += '|';
+    for (std::size_t k = 0; k < label.routes[r].size(); ++k) {
+      if (k > 0) line += ' ';
+      line += std::to_string(label.routes[r][k]);
+    }
+  }
+  return line + '\n';
 }
 
 bool parseLabel(const std::string& line, Label& label, int& index) {
@@ -88,38 +129,65 @@ bool parseLabel(const std::string& line, Label& label, int& index) {
   } catch (const std::exception&) {
     return false;
   }
-  std::istringstream tour(fields[4]);
-  for (std::size_t i; tour >> i;) label.tour.push_back(i);
-  return static_cast<int>(label.tour.size()) == label.n;
+  std::istringstream routes(fields[4]);
+  std::size_t count = 0;
+  for (std::string route; std::getline(routes, route, '|');) {
+    std::istringstream iotds(route);
+    label.routes.emplace_back();
+    for (std::size_t i; iotds >> i; ++count) {
+      if (i >= static_cast<std::size_t>(label.n)) return false;
+      label.routes.back().push_back(i);
+    }
+  }
+  return static_cast<int>(count) == label.n;
+}
+
+Label makeLabel(const TrainingConfig& config, std::uint64_t seed, int n) {
+  const Scenario scenario = generate::generateScenario(labelSettings(config, n), seed);
+  const ProblemData problem(scenario);
+  const Plan plan = teacherPlan(problem, config.teacherIterations, seed);
+  Label label{seed, n, evaluatePlan(problem, plan).totalEnergyJ, {}, canonicalTour(problem, plan)};
+  for (const Route& route : plan.routes)
+    if (!route.iotds.empty()) label.routes.push_back(route.iotds);
+  return label;
 }
 
 }  // namespace
 
-std::vector<Label> loadOrBuildLabels(const TrainingConfig& config, const std::string& outDir, std::ostream& progress) {
-  const std::string path = outDir + "/labels.csv";
+std::vector<Label> loadOrBuildLabels(const TrainingConfig& config, const std::string& path, std::ostream& progress, int jobs) {
   const auto instances = labelInstances(config);
   std::vector<Label> labels;
   {
     std::ifstream in(path);
     std::string line;
-    std::getline(in, line);  // header
+    std::getline(in, line);  // header: "…,routes", or "…,tour" in the first format
+    const bool firstFormat = line.size() >= 5 && line.compare(line.size() - 5, 5, ",tour") == 0;
     // Lines that match the expected instance in order are kept; a torn last line is dropped.
     for (int index; std::getline(in, line) && labels.size() < instances.size();) {
       Label label;
       const auto& [seed, n] = instances[labels.size()];
       if (!parseLabel(line, label, index) || index != static_cast<int>(labels.size()) || label.seed != seed || label.n != n) break;
+      if (firstFormat) {  // the canonical tour itself; the routes were not kept
+        if (label.routes.size() != 1) break;
+        label.tour = std::move(label.routes.front());
+        label.routes.clear();
+      }
       labels.push_back(std::move(label));
     }
+    if (firstFormat && !labels.empty() && labels.size() < instances.size())
+      throw InputError(path, "", "", "holds labels of the first format (tours without routes): finish or remove it");
+  }
+  // The canonical tour follows from the routes and the instance.
+  for (Label& label : labels) {
+    if (!label.tour.empty()) continue;
+    const ProblemData problem(generate::generateScenario(labelSettings(config, label.n), label.seed));
+    label.tour = canonicalTour(problem, label.routes);
   }
   if (labels.size() == instances.size()) return labels;
   {  // Rewrite what was kept (drops a torn line), then append the rest as it is built.
     std::ofstream out(path, std::ios::trunc);
-    out << "index,seed,n,teacher_energy_j,tour\n";
-    for (std::size_t k = 0; k < labels.size(); ++k) {
-      out << fmt::format("{},{},{},{:.3f},", k, labels[k].seed, labels[k].n, labels[k].teacherEnergyJ);
-      for (std::size_t i : labels[k].tour) out << i << ' ';
-      out << '\n';
-    }
+    out << "index,seed,n,teacher_energy_j,routes\n";
+    for (std::size_t k = 0; k < labels.size(); ++k) out << labelLine(k, labels[k]);
     if (!out) throw InputError(path, "", "", "cannot be written");
   }
   std::ofstream out(path, std::ios::app);
@@ -127,29 +195,51 @@ std::vector<Label> loadOrBuildLabels(const TrainingConfig& config, const std::st
   const auto start = std::chrono::steady_clock::now();
   auto lastLine = start;
   const std::size_t already = labels.size();
-  for (std::size_t k = labels.size(); k < instances.size(); ++k) {
-    const auto& [seed, n] = instances[k];
-    const Scenario scenario = generate::generateScenario(labelSettings(config, n), seed);
-    const ProblemData problem(scenario);
-    const Plan plan = teacherPlan(problem, config.teacherIterations, seed);
-    Label label{seed, n, evaluatePlan(problem, plan).totalEnergyJ, canonicalTour(problem, plan)};
-    out << fmt::format("{},{},{},{:.3f},", k, label.seed, label.n, label.teacherEnergyJ);
-    for (std::size_t i : label.tour) out << i << ' ';
-    out << '\n' << std::flush;  // each label on disk as soon as it exists
-    labels.push_back(std::move(label));
-    const auto now = std::chrono::steady_clock::now();
-    const double elapsed = std::chrono::duration<double>(now - start).count();
-    const double eta = elapsed / static_cast<double>(k + 1 - already) * static_cast<double>(instances.size() - k - 1);
-    if (terminal) {
-      const int width = 30, filled = static_cast<int>(width * (k + 1) / instances.size());
-      progress << fmt::format("\rteacher labels [{}{}] {}/{} ETA {:.0f} s   ", std::string(static_cast<std::size_t>(filled), '#'),
-                              std::string(static_cast<std::size_t>(width - filled), '.'), k + 1, instances.size(), eta)
-               << std::flush;
-    } else if (std::chrono::duration<double>(now - lastLine).count() >= 30.0 || k + 1 == instances.size()) {
-      lastLine = now;
-      progress << fmt::format("teacher labels {}/{}, ETA {:.0f} s\n", k + 1, instances.size(), eta) << std::flush;
+  // Workers label the next unclaimed instance; whoever completes the next one in index order
+  // writes every finished label from there, so the file is always a prefix of the pool.
+  std::vector<std::optional<Label>> built(instances.size());
+  std::mutex lock;
+  std::atomic<std::size_t> nextIndex{already};
+  std::exception_ptr failure;
+  auto work = [&] {
+    for (std::size_t k = nextIndex++; k < instances.size(); k = nextIndex++) {
+      Label label;
+      try {
+        label = makeLabel(config, instances[k].first, instances[k].second);
+      } catch (...) {
+        const std::lock_guard<std::mutex> guard(lock);
+        if (!failure) failure = std::current_exception();
+        nextIndex = instances.size();
+        return;
+      }
+      const std::lock_guard<std::mutex> guard(lock);
+      built[k] = std::move(label);
+      while (labels.size() < instances.size() && built[labels.size()]) {
+        out << labelLine(labels.size(), *built[labels.size()]) << std::flush;  // each label on disk as soon as it is next
+        labels.push_back(std::move(*built[labels.size()]));
+        built[labels.size() - 1].reset();
+      }
+      const auto now = std::chrono::steady_clock::now();
+      const double elapsed = std::chrono::duration<double>(now - start).count();
+      const std::size_t done = labels.size();
+      const double eta = done > already ? elapsed / static_cast<double>(done - already) * static_cast<double>(instances.size() - done) : 0.0;
+      if (terminal) {
+        const int width = 30, filled = static_cast<int>(width * done / instances.size());
+        progress << fmt::format("\rteacher labels [{}{}] {}/{} ETA {:.0f} s   ", std::string(static_cast<std::size_t>(filled), '#'),
+                                std::string(static_cast<std::size_t>(width - filled), '.'), done, instances.size(), eta)
+                 << std::flush;
+      } else if (std::chrono::duration<double>(now - lastLine).count() >= 30.0 || done == instances.size()) {
+        lastLine = now;
+        progress << fmt::format("teacher labels {}/{}, ETA {:.0f} s\n", done, instances.size(), eta) << std::flush;
+      }
     }
-  }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < std::max(1, jobs); ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+  if (!out) throw InputError(path, "", "", "cannot be written");
   if (terminal) progress << "\n";
   return labels;
 }

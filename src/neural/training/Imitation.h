@@ -24,17 +24,24 @@ struct Label {
   std::uint64_t seed = 0;
   int n = 0;
   double teacherEnergyJ = 0.0;
-  std::vector<std::size_t> tour;  ///< IoTD indices, every IoTD once
+  std::vector<std::vector<std::size_t>> routes;  ///< the teacher's routes (IoTD indices)
+  std::vector<std::size_t> tour;                 ///< their canonical tour, every IoTD once
 };
 
 /// The teacher's plan of `problem` and its canonical tour (see the header comment).
 Plan teacherPlan(const ProblemData& problem, int iterations, std::uint64_t seed);
 std::vector<std::size_t> canonicalTour(const ProblemData& problem, const Plan& plan);
+std::vector<std::size_t> canonicalTour(const ProblemData& problem, const std::vector<std::vector<std::size_t>>& routes);
+
+/// Where a run's labels live: the config's `labels` file, else DIR/labels.csv.
+std::string labelsFile(const TrainingConfig& config, const std::string& outDir);
 
 /// The label pool of a run: config.labelPool instances (seeds and sizes drawn from the run's
-/// seed), labelled by the teacher once and kept in DIR/labels.csv, one line per instance as it
-/// is built, so an interrupted build continues where it stopped. Progress on `progress`.
-std::vector<Label> loadOrBuildLabels(const TrainingConfig& config, const std::string& outDir, std::ostream& progress);
+/// seed), labelled by the teacher once and kept in `path` (labelsFile), one line per instance in
+/// index order as it is built, so an interrupted build continues where it stopped. `jobs`
+/// instances are labelled side by side (one thread each); the file is the same for any number.
+/// Progress on `progress`.
+std::vector<Label> loadOrBuildLabels(const TrainingConfig& config, const std::string& path, std::ostream& progress, int jobs = 1);
 
 /// The record a decode following each row's tour would leave (for `replay`); rows of `batch`
 /// are the instances of `tours`. `iotdStep` (B, T) float: 1 where the step chose an IoTD.

@@ -250,7 +250,7 @@ BaselineOutput Trainer::policyLoss(int batchIndex, int first, int last, torch::T
 }
 
 void Trainer::drawLabelOrder(std::ostream& progress) {
-  if (labels_.empty()) labels_ = loadOrBuildLabels(config_, outDir_, progress);
+  if (labels_.empty()) labels_ = loadOrBuildLabels(config_, labelsFile(config_, outDir_), progress);
   // This epoch's pool: pool_size labels in an order drawn from the run's generator.
   labelOrder_.resize(labels_.size());
   for (std::size_t i = 0; i < labelOrder_.size(); ++i) labelOrder_[i] = i;

@@ -22,7 +22,7 @@ double positive(const io::ObjectReader& r, std::string_view key, double fallback
 TrainingConfig readTrainingConfig(const std::string& json, const std::string& source) {
   const io::Json document = io::parseJson(json, source);
   const io::ObjectReader r(document, source, "");
-  r.allowOnly({"model", "trainer", "preset", "overrides", "n_min", "n_max", "pool_size", "batch_size", "samples_per_instance", "starts", "battery_mah_range", "storage_spread", "label_pool", "teacher_iterations", "epochs", "actor_lr",
+  r.allowOnly({"model", "trainer", "preset", "overrides", "n_min", "n_max", "pool_size", "batch_size", "samples_per_instance", "starts", "battery_mah_range", "storage_spread", "label_pool", "teacher_iterations", "label_sizes", "labels", "epochs", "actor_lr",
                "critic_lr", "lr_decay", "lr_warmup_steps", "grad_clip", "ema_beta", "entropy_bonus", "critic_layers", "seed", "init_model",
                "validation_size", "validation_n", "validation_seed"});
   TrainingConfig c;
@@ -85,6 +85,25 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
   }
   c.labelPool = r.integerIn("label_pool", c.labelPool, 1, 10'000'000);
   c.teacherIterations = r.integerIn("teacher_iterations", c.teacherIterations, 0, 1'000'000);
+  if (r.has("label_sizes")) {
+    const io::Json& list = r.array("label_sizes");
+    if (list.empty()) r.fail("label_sizes", "[]", "must list at least one [n_min, n_max, share]");
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const io::Json& e = list[i];
+      const std::string key = fmt::format("label_sizes[{}]", i);
+      if (!e.is_array() || e.size() != 3 || !e[0].is_number_integer() || !e[1].is_number_integer() || !e[2].is_number())
+        r.fail(key, e.dump().substr(0, 60), "must be [n_min, n_max, share] (two integers and a number)");
+      const TrainingConfig::SizeRange range{e[0].get<int>(), e[1].get<int>(), e[2].get<double>()};
+      if (!(range.minN >= 1 && range.minN <= range.maxN && range.maxN <= 100000))
+        r.fail(key, e.dump().substr(0, 60), "must have 1 ≤ n_min ≤ n_max ≤ 100000");
+      if (!(range.share > 0.0 && range.share <= 1e6)) r.fail(key, e.dump().substr(0, 60), "must have a share greater than 0 (and at most 1e6)");
+      c.labelSizes.push_back(range);
+    }
+  }
+  if (auto labels = r.optionalString("labels")) {
+    if (labels->empty()) r.fail("labels", "\"\"", "must name a file (leave it out for DIR/labels.csv)");
+    c.labelsPath = *labels;
+  }
   if (c.trainer == "imitation" && (c.batteryMaxMah > 0.0 || c.storageSpread > 0.0))
     r.fail("trainer", c.trainer, "labels the preset's UAV: it cannot be combined with battery_mah_range or storage_spread");
   if (c.trainer == "pomo" && c.starts < 2)
@@ -111,6 +130,12 @@ std::string writeTrainingConfig(const TrainingConfig& c) {
   if (c.trainer == "imitation") {
     j["label_pool"] = c.labelPool;
     j["teacher_iterations"] = c.teacherIterations;
+    if (!c.labelSizes.empty()) {
+      io::OrderedJson sizes = io::OrderedJson::array();
+      for (const auto& range : c.labelSizes) sizes.push_back({range.minN, range.maxN, range.share});
+      j["label_sizes"] = sizes;
+    }
+    if (!c.labelsPath.empty()) j["labels"] = c.labelsPath;
   }
   j["epochs"] = c.epochs;
   j["actor_lr"] = c.actorLr;

@@ -27,6 +27,16 @@ struct TrainingConfig {
   /// pool_size of them; the teacher is savings + local search with this many perturbations.
   int labelPool = 2000;
   int teacherIterations = 100;
+  /// The label pool's sizes: each label's N is drawn from one of these ranges, picked with
+  /// probability ∝ share; empty: [n_min, n_max] alone.
+  struct SizeRange {
+    int minN = 0, maxN = 0;
+    double share = 1.0;
+  };
+  std::vector<SizeRange> labelSizes;
+  /// The label file (a path as given, relative to the working folder); empty: DIR/labels.csv.
+  /// Runs that name one file share its labels (built once, by whichever run needs them first).
+  std::string labelsPath;
   int epochs = 500;
   double actorLr = 1e-5;
   double criticLr = 1e-3;
