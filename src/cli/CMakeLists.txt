@@ -7,6 +7,7 @@ add_executable(autowpt
 find_package(Threads REQUIRED)
 target_link_libraries(autowpt PRIVATE autowpt_core CLI11::CLI11 Threads::Threads autowpt_warnings)
 target_include_directories(autowpt PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_compile_definitions(autowpt PRIVATE AUTOWPT_VERSION="${PROJECT_VERSION}")
 # `plan --solver atom` without --model uses the trained model found relative to the executable,
 # in ../share/autowpt/models/ — installed (PREFIX/bin → PREFIX/share) and in the build tree alike,
 # where it is copied at build time (so no build-tree path is baked into the binary).

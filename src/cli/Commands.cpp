@@ -157,6 +157,12 @@ int runPlan(const PlanArgs& args) {
   if (!args.geojson.empty()) io::checkOutputPath(args.geojson, "--geojson");
   if (!args.timeline.empty()) io::checkOutputPath(args.timeline, "--timeline");
   if (!args.qgcFolder.empty()) io::checkOutputFolder(args.qgcFolder, "--qgc");
+  io::DistinctPaths paths;
+  paths.input("scenario", args.scenario);
+  paths.output("-o", output);
+  if (!args.map.empty()) paths.output("--map", args.map);
+  if (!args.geojson.empty()) paths.output("--geojson", args.geojson);
+  if (!args.timeline.empty()) paths.output("--timeline", args.timeline);
   const std::optional<GeoPoint> origin = args.origin.empty() ? std::nullopt : std::optional(io::parseLatLon(args.origin, "--origin"));
   const Scenario scenario = io::loadScenario(args.scenario);
   if (!args.geojson.empty() && !scenario.isGeodetic())
@@ -187,6 +193,7 @@ int runPlan(const PlanArgs& args) {
     for (const io::QgcPlanFile& mission : missions) {
       const std::string path = (std::filesystem::path(args.qgcFolder) / mission.name).string();
       io::checkOutputPath(path, "--qgc");
+      paths.output("--qgc", path);
       outputs.add(path, mission.content);
     }
   }
@@ -202,7 +209,13 @@ int runPlan(const PlanArgs& args) {
 
 int runVerify(const VerifyArgs& args) {
   const Scenario scenario = io::loadScenario(args.scenario);
-  const PlanReport claimed = io::readPlanJson(io::readTextFile(args.plan), args.plan, scenario);
+  PlanReport claimed;
+  try {
+    claimed = io::readPlanJson(io::readTextFile(args.plan), args.plan, scenario);
+  } catch (const io::PlanMismatch& mismatch) {  // a plan, but not one of this scenario: rejected
+    std::cerr << fmt::format("{}: rejected: {}\n", args.plan, mismatch.what());
+    return 1;
+  }
   const Verification verification = verifyPlan(scenario, claimed);
   if (verification.ok()) {
     std::cout << fmt::format("{}: feasible, {} UAV{}, total energy {:.3f} J; every figure checks\n", args.plan,

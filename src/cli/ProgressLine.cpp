@@ -7,7 +7,15 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "system/InputError.h"
+
 namespace autowpt::cli {
+
+void ProgressLine::checkSetting() {
+  const char* mode = std::getenv("AUTOWPT_PROGRESS");
+  if (!mode || !*mode || std::strcmp(mode, "always") == 0 || std::strcmp(mode, "never") == 0 || std::strcmp(mode, "auto") == 0) return;
+  throw InputError("AUTOWPT_PROGRESS", "", mode, "must be always, never or auto (a line when stderr is a terminal)");
+}
 
 bool ProgressLine::wanted() {
   const char* mode = std::getenv("AUTOWPT_PROGRESS");

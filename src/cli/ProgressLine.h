@@ -18,6 +18,8 @@ class ProgressLine {
   ProgressLine(const ProgressLine&) = delete;
   ProgressLine& operator=(const ProgressLine&) = delete;
 
+  /// Throws InputError unless AUTOWPT_PROGRESS is unset, empty, always, never or auto.
+  static void checkSetting();
   /// Whether a progress line would be shown here (stderr a terminal, or AUTOWPT_PROGRESS=always).
   static bool wanted();
 

@@ -4,13 +4,30 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
 #include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <set>
+#include <thread>
 #include <iostream>
 
 #include "cli/Commands.h"
+#include "cli/ProgressLine.h"
 #include "system/InputError.h"
 
 namespace {
+
+/// More compute threads than cores only slow LibTorch down (256 threads on 2 cores: 300×).
+void capThreads(int& threads) {
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (threads <= cores) return;
+  std::cerr << fmt::format("autowpt: --threads {}: this machine has {} cores; using {}\n", threads, cores, cores);
+  threads = cores;
+}
 
 std::string oneLine(std::string text) {
   for (char& c : text)
@@ -19,18 +36,72 @@ std::string oneLine(std::string text) {
   return text;
 }
 
+/// A seed is a whole number 0 … 2^64 − 1 in decimal: CLI11 alone would wrap "-1" to 2^64 − 1,
+/// saturate "1e23", and read "" as 0.
+const CLI::Validator kSeed(
+    [](std::string& text) -> std::string {
+      const std::string why = "must be a whole number from 0 to 18446744073709551615";
+      if (text.empty() || text.size() > 20 || text.find_first_not_of("0123456789") != std::string::npos)
+        return fmt::format("{} {}", text.empty() ? "''" : text, why);
+      if (text.size() == 20 && text > "18446744073709551615") return fmt::format("{} {}", text, why);
+      return {};
+    },
+    "SEED");
+
+/// "-1", "-inf" or "-.5" after an option that takes a number is that option's value, not a
+/// cluster of short flags: joined as --option=value, so its range check speaks about it.
+std::vector<std::string> joinNegativeValues(int argc, char** argv) {
+  static const std::set<std::string> numeric = {"--improve", "--improve-iterations", "--seed", "--n", "--instances",
+                                                "--threads", "--epochs", "--label-jobs", "--dist-timeout", "--world-size", "--rank"};
+  std::vector<std::string> args;
+  for (int k = 1; k < argc; ++k) {
+    const std::string arg = argv[k];
+    if (k + 1 < argc && numeric.count(arg)) {
+      const std::string next = argv[k + 1];
+      std::string lower = next;
+      for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      const bool negative = next.size() > 1 && next[0] == '-' &&
+                            (std::isdigit(static_cast<unsigned char>(next[1])) || next[1] == '.' || lower == "-inf" ||
+                             lower == "-infinity" || lower == "-nan");
+      if (negative) {
+        args.push_back(arg + "=" + next);
+        ++k;
+        continue;
+      }
+    }
+    args.push_back(arg);
+  }
+  return args;
+}
+
+/// What reached stdout must all have reached it: a full disk, a closed descriptor or a closed
+/// pipe is an error, not a silent success.
+int checkStdout(int code) {
+  std::cout.flush();
+  if (std::cout.fail() || std::fflush(stdout) != 0 || std::ferror(stdout)) {
+    std::cerr << "autowpt: standard output: writing failed (" << std::strerror(errno != 0 ? errno : EIO) << ")\n";
+    return 2;
+  }
+  return code;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace autowpt::cli;
+  // A closed pipe is a write error (EPIPE) that is reported and cleaned up after, not a signal
+  // that kills the process with a temporary file left behind.
+  std::signal(SIGPIPE, SIG_IGN);
   CLI::App app{"autowpt — UAV mission planning for wireless-power-transfer IoT fields"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("autowpt ") + AUTOWPT_VERSION);
 
   GenerateArgs generate;
   auto* gen = app.add_subcommand("generate", "Generate a random scenario from a preset");
   gen->add_option("--preset", generate.preset, "paper or field")->capture_default_str();
-  gen->add_option("--n", generate.n, "Number of IoTDs")->check(CLI::Range(0, 10'000'000));
-  gen->add_option("--seed", generate.seed, "Random seed")->capture_default_str();
+  // The largest N whose scenario and plan files a round trip test reads back (tests/cli).
+  gen->add_option("--n", generate.n, "Number of IoTDs (at most 1000000)")->check(CLI::Range(0, 1'000'000));
+  gen->add_option("--seed", generate.seed, "Random seed")->check(kSeed)->capture_default_str();
   gen->add_option("--set", generate.overrides, "Override a parameter: key=value (e.g. uav.battery_mah=1800)");
   gen->add_option("-o,--output", generate.output, "Scenario file to write (default: stdout)");
 
@@ -42,7 +113,7 @@ int main(int argc, char** argv) {
   auto* pl = app.add_subcommand("plan", "Plan the UAV missions of a scenario");
   pl->add_option("scenario", plan.scenario, "Scenario file (.json, .geojson or .vrp)")->required();
   pl->add_option("--solver", plan.solver, "Planner: atom, pn, gnn, gpn (neural, with --model), nearest or savings")->capture_default_str();
-  pl->add_option("--seed", plan.seed, "Random seed")->capture_default_str();
+  pl->add_option("--seed", plan.seed, "Random seed")->check(kSeed)->capture_default_str();
   pl->add_option("-o,--output", plan.output, "Plan file to write (default: stdout)");
   pl->add_option("--map", plan.map, "Draw the plan to FILE.svg or FILE.png");
   pl->add_option("--geojson", plan.geojson, "Also write the routes as GeoJSON (geodetic scenarios)");
@@ -54,7 +125,19 @@ int main(int argc, char** argv) {
                                  "Improve the plan by local search; with SECONDS, keep perturbing and "
                                  "searching for that long")
                       ->expected(0, 1)
-                      ->check(CLI::Range(0.0, 86400.0));
+                      ->check(CLI::Validator(
+                          [](std::string& text) -> std::string {
+                            char* end = nullptr;
+                            const double seconds = std::strtod(text.c_str(), &end);
+                            if (text.empty() || end != text.c_str() + text.size())
+                              return fmt::format("{} is not a number of seconds (--improve takes an optional "
+                                                 "SECONDS from 0 to 86400: name the scenario before it, or write --improve=S)",
+                                                 text);
+                            if (!(seconds >= 0.0 && seconds <= 86400.0))
+                              return fmt::format("{} must be a number of seconds from 0 to 86400", text);
+                            return {};
+                          },
+                          "SECONDS"));
   pl->add_option("--model", plan.model, "Model file of the neural solver (its designer must match --solver; atom's default: $AUTOWPT_MODEL, else the shipped models/atom-paper.pt)");
   pl->add_option("--decode", plan.decode, "greedy, sample:K, aug, aug:K or multistart:K, then optionally +multistart:K, +reencode and +resolve:T (neural solvers)")->capture_default_str();
   pl->add_option("--device", plan.device, "cpu or cuda (neural solvers)")->capture_default_str();
@@ -75,7 +158,7 @@ int main(int argc, char** argv) {
   model->require_subcommand(1);
   auto* init = model->add_subcommand("init", "Write a randomly initialised model (atom, or the designer of --config)");
   init->add_option("--config", modelInit.config, "Model config JSON (default: SPEC §3)");
-  init->add_option("--seed", modelInit.seed, "Random seed")->capture_default_str();
+  init->add_option("--seed", modelInit.seed, "Random seed")->check(kSeed)->capture_default_str();
   init->add_option("-o,--output", modelInit.output, "Model file to write")->required();
   ModelAverageArgs modelAverage;
   auto* average = model->add_subcommand("average", "Write the mean of the weights of models with one config (a model soup)");
@@ -117,9 +200,9 @@ int main(int argc, char** argv) {
   auto* ev = app.add_subcommand("eval", "Evaluate a model on generated instances (Min./Ave./Std.)");
   ev->add_option("--model", eval.modelPath, "Model file (default: $AUTOWPT_MODEL, else the shipped models/atom-paper.pt)");
   ev->add_option("--preset", eval.preset, "paper or field")->capture_default_str();
-  ev->add_option("--n", eval.n, "IoTDs per instance")->check(CLI::Range(0, 100000))->capture_default_str();
+  ev->add_option("--n", eval.n, "IoTDs per instance")->check(CLI::Range(1, 100000))->capture_default_str();
   ev->add_option("--instances", eval.instances, "How many instances")->check(CLI::Range(1, 1000000))->capture_default_str();
-  ev->add_option("--seed", eval.seed, "Seed of the first instance")->capture_default_str();
+  ev->add_option("--seed", eval.seed, "Seed of the first instance")->check(kSeed)->capture_default_str();
   ev->add_option("--decode", eval.decode, "greedy, sample:K, aug, aug:K or multistart:K, then optionally +multistart:K and +reencode")->capture_default_str();
   ev->add_option("--device", eval.device, "cpu or cuda")->capture_default_str();
   ev->add_option("--threads", eval.threads, "Compute threads")->check(CLI::Range(0, 256));
@@ -140,7 +223,12 @@ int main(int argc, char** argv) {
   ex->add_option("--threads", experiment.threads, "Compute threads (0: LibTorch's default)")->check(CLI::Range(0, 256));
 
   try {
-    app.parse(argc, argv);
+    std::vector<std::string> args = joinNegativeValues(argc, argv);
+    std::reverse(args.begin(), args.end());  // CLI11 takes them last first
+    app.parse(args);
+  } catch (const CLI::CallForVersion&) {
+    std::cout << app.version() << "\n";
+    return checkStdout(0);
   } catch (const CLI::CallForHelp&) {
     std::cout << app.help();
     return 0;
@@ -153,8 +241,13 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (gen->parsed()) return runGenerate(generate);
-    if (en->parsed()) return runEnergy(energy);
+    ProgressLine::checkSetting();
+    capThreads(plan.threads);
+    capThreads(train.threads);
+    capThreads(eval.threads);
+    capThreads(experiment.threads);
+    if (gen->parsed()) return checkStdout(runGenerate(generate));
+    if (en->parsed()) return checkStdout(runEnergy(energy));
     if (pl->parsed()) {
       if (improve->count() > 0) {
         if (!std::isfinite(improveSeconds))  // CLI::Range lets NaN through
@@ -164,15 +257,15 @@ int main(int argc, char** argv) {
       if (iterations->count() > 0) plan.improveIterations = static_cast<std::size_t>(improveIterations);
       // Options of the neural planners mean nothing to a classical one: runPlan says so rather than ignore them.
       for (const char* option : {"--decode", "--model", "--device"}) plan.neuralOptionsGiven = plan.neuralOptionsGiven || pl->get_option(option)->count() > 0;
-      return runPlan(plan);
+      return checkStdout(runPlan(plan));
     }
-    if (ve->parsed()) return runVerify(verify);
-    if (init->parsed()) return runModelInit(modelInit);
-    if (average->parsed()) return runModelAverage(modelAverage);
-    if (set->parsed()) return runModelSet(modelSet);
-    if (tr->parsed()) return runTrain(train);
-    if (ev->parsed()) return runEval(eval);
-    if (ex->parsed()) return runExperiment(experiment);
+    if (ve->parsed()) return checkStdout(runVerify(verify));
+    if (init->parsed()) return checkStdout(runModelInit(modelInit));
+    if (average->parsed()) return checkStdout(runModelAverage(modelAverage));
+    if (set->parsed()) return checkStdout(runModelSet(modelSet));
+    if (tr->parsed()) return checkStdout(runTrain(train));
+    if (ev->parsed()) return checkStdout(runEval(eval));
+    if (ex->parsed()) return checkStdout(runExperiment(experiment));
   } catch (const autowpt::InputError& error) {
     std::cerr << oneLine(error.what()) << "\n";
     return 2;

@@ -10,6 +10,7 @@ add_library(autowpt_core
   system/Verifier.cpp
   io/JsonFields.cpp
   io/FileText.cpp
+  io/FileLock.cpp
   io/ScenarioJson.cpp
   io/GeoJson.cpp
   io/Cvrplib.cpp
@@ -25,6 +26,7 @@ add_library(autowpt_core
   search/SearchSolution.cpp
   search/LocalSearch.cpp
   search/Improver.cpp
+  search/Split.cpp
   heuristics/SolverRegistry.cpp
   planning/DecodeOptions.cpp
   planning/Solvers.cpp

@@ -10,4 +10,7 @@ namespace autowpt::neural {
 /// cpu, or cuda when this LibTorch and machine have it; InputError naming --device otherwise.
 torch::Device deviceByName(const std::string& name);
 
+/// Drops LibTorch's "is in beta" notices from stderr (once per process; other warnings pass).
+void quietBetaNotices();
+
 }  // namespace autowpt::neural

@@ -83,7 +83,7 @@ ModelConfig readModelConfig(const std::string& json, const std::string& source) 
   const io::ObjectReader r(document, source, "");
   r.allowOnly({"designer", "attention", "lstm_hidden", "embedding_dim", "layers", "heads", "ff_dim", "comm_range_m", "nearest_k", "pooling", "features",
                "glimpse_heads", "tanh_clip", "local_term", "local_k", "local_weight", "esf_n_train", "esf_decoder",
-               "sparse_k", "sparse_from_n"});
+               "sparse_k", "sparse_from_n", "forced_returns"});
   ModelConfig c;
   if (auto designer = r.optionalString("designer")) c.designer = designerByName(*designer, source, "designer");
   // The pointer networks' own glimpse is additive (SPEC §5); everyone else's default is msa.
@@ -104,11 +104,12 @@ ModelConfig readModelConfig(const std::string& json, const std::string& source) 
   c.glimpseHeads = r.integerIn("glimpse_heads", c.glimpseHeads, 1, 64);
   c.nearestK = r.integerIn("nearest_k", c.nearestK, 0, 1000);
   if (auto range = r.optionalNumber("comm_range_m")) {
-    if (!(*range > 0.0)) r.fail("comm_range_m", fmt::format("{}", *range), "must be greater than 0");
+    if (!(*range > 0.0 && *range <= 1e7)) r.fail("comm_range_m", fmt::format("{}", *range), "must be greater than 0 and at most 1e7 m");
     c.commRangeM = *range;
   }
   if (auto clip = r.optionalNumber("tanh_clip")) {
-    if (!(*clip > 0.0)) r.fail("tanh_clip", fmt::format("{}", *clip), "must be greater than 0");
+    // Scores are floats: a clip far above the paper's 10 overflows them into NaN.
+    if (!(*clip > 0.0 && *clip <= 1000.0)) r.fail("tanh_clip", fmt::format("{}", *clip), "must be greater than 0 and at most 1000");
     c.tanhClip = *clip;
   }
   if (auto pooling = r.optionalString("pooling")) {
@@ -137,6 +138,9 @@ ModelConfig readModelConfig(const std::string& json, const std::string& source) 
   c.esfDecoder = r.boolean("esf_decoder", c.esfDecoder);
   c.sparseK = r.integerIn("sparse_k", c.sparseK, 0, 4096);
   c.sparseFromN = r.integerIn("sparse_from_n", c.sparseFromN, 1, 100'000'000);
+  c.forcedReturns = r.boolean("forced_returns", c.forcedReturns);
+  if (c.forcedReturns && c.designer != Designer::Atom)
+    r.fail("forced_returns", "true", "is an option of atom's trajectory decoder only");
   if (c.sparseK > 0 && c.sparseFromN < c.sparseK)
     r.fail("sparse_from_n", std::to_string(c.sparseFromN), fmt::format("must be at least sparse_k ({})", c.sparseK));
   for (const DependentOptions& d : dependentOptions())
@@ -179,6 +183,7 @@ std::string writeModelConfig(const ModelConfig& c) {
     j["esf_n_train"] = c.esfTrainN;
     j["esf_decoder"] = c.esfDecoder;
   }
+  if (c.forcedReturns) j["forced_returns"] = true;
   return io::dumpReadable(j) + "\n";
 }
 

@@ -75,6 +75,11 @@ struct ModelConfig {
   /// With sparseK = N − 1 it is full attention, computed another way (a test).
   int sparseK = 0;
   int sparseFromN = 5000;
+  /// Returns that follow from the state: the depot may be chosen only when no unserved IoTD
+  /// fits the storage and battery left, so a return is never a learned choice; every decode of
+  /// such a model is then cut into routes by the optimal split (search/Split.h), which ends the
+  /// routes where the visiting order says. Imitation learns the order alone this way.
+  bool forcedReturns = false;
 
   int featureCount() const { return features == FeatureSet::Full ? 4 : 3; }
   /// Whether the decoder is the LSTM pointer decoder (pn, gpn) rather than ATOM's.

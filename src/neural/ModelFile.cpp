@@ -38,11 +38,22 @@ void saveModel(Policy& model, const std::string& path) {
 }
 
 Policy loadModel(const std::string& path, torch::Device device) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "", "", "is not a model file (not found)");
+  std::string bytes;  // "-": the model comes on standard input
+  if (path == "-") {
+    bytes = io::readTextFile(path);
+  } else {
+    std::error_code ec;
+    const auto status = std::filesystem::status(path, ec);
+    if (!std::filesystem::exists(status)) throw InputError(path, "", "", "is not a model file (not found)");
+    if (std::filesystem::is_directory(status)) throw InputError(path, "", "", "is a folder, not a model file");
+    if (!std::filesystem::is_regular_file(status)) throw InputError(path, "", "", "is not a model file (not a regular file)");
+  }
   torch::serialize::InputArchive archive;
   try {
-    archive.load_from(path, torch::kCPU);
+    if (path == "-")
+      archive.load_from(bytes.data(), bytes.size(), torch::kCPU);
+    else
+      archive.load_from(path, torch::kCPU);
   } catch (const c10::Error& error) {
     throw InputError(path, "", "", "is not a readable model file (" + firstLine(error.what_without_backtrace()) + ")");
   }
@@ -78,6 +89,13 @@ Policy loadModel(const std::string& path, torch::Device device) {
                                    tensor ? fmt::format("{}", fmt::join(tensor->sizes().vec(), "×")) : "none",
                                    fmt::format("{}", fmt::join(sizes, "×"))));
   }
+  // A NaN or Inf weight makes every score NaN, and no decode can choose from NaN scores.
+  for (const auto& named : model->named_parameters())
+    if (!torch::isfinite(named.value()).all().item<bool>())
+      throw InputError(path, "weights", named.key(), "hold values that are not finite (NaN or Inf)");
+  for (const auto& named : model->named_buffers())
+    if (named.value().is_floating_point() && !torch::isfinite(named.value()).all().item<bool>())
+      throw InputError(path, "weights", named.key(), "hold values that are not finite (NaN or Inf)");
   model->to(device);
   return model;
 }

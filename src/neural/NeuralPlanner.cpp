@@ -5,10 +5,12 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <optional>
 #include <sstream>
 
 #include "generate/Generator.h"
 #include "heuristics/SolverRegistry.h"
+#include "io/FileLock.h"
 #include "io/FileText.h"
 #include "neural/decoding/Decoding.h"
 #include "neural/Device.h"
@@ -145,7 +147,15 @@ void trainModel(const TrainOptions& options) {
     std::cout << fmt::format("{}: {} teacher labels", path, labels.size()) << std::endl;
     return;
   }
-  // The run folder is rank 0's: only it checks and clears it.
+  // The run folder is rank 0's: only it locks, checks and clears it. The lock is held until
+  // the process ends: a second process training in the folder would interleave its log.
+  std::optional<io::FileLock> lock;
+  if (leader) {
+    std::error_code ec;
+    std::filesystem::create_directories(options.outDir, ec);
+    if (ec) throw InputError(options.outDir, "", "", "cannot be created: " + ec.message());
+    lock.emplace(options.outDir + "/.autowpt.lock", options.outDir);
+  }
   if (leader && !options.resume && holdsRun(options.outDir)) {
     if (!options.force)
       throw InputError(options.outDir, "", "",

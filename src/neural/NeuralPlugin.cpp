@@ -2,6 +2,7 @@
 
 #include <iostream>
 
+#include "neural/Device.h"
 #include "neural/NeuralPlanner.h"
 #include "neural/experiments/Experiment.h"
 
@@ -10,6 +11,7 @@ void experimentToStdout(const autowpt::neural::ExperimentOptions& options) { aut
 }  // namespace
 
 extern "C" const autowpt::neural::NeuralApi* autowpt_neural_api() {
+  autowpt::neural::quietBetaNotices();
   static const autowpt::neural::NeuralApi api{&autowpt::neural::planWithModel, &autowpt::neural::writeInitialModel,
                                               &autowpt::neural::trainModel, &autowpt::neural::evaluateModelFile,
                                               &autowpt::neural::averageModelFiles, &autowpt::neural::reconfigureModelFile,

@@ -99,15 +99,15 @@ std::vector<std::string> overrideKeys() {
   return keys;
 }
 
-void applyOverride(GeneratorSettings& settings, const std::string& assignment) {
+void applyOverride(GeneratorSettings& settings, const std::string& assignment, const std::string& source) {
   const auto equals = assignment.find('=');
   if (equals == std::string::npos)
-    throw InputError("--set", "", assignment, "must have the form key=value");
+    throw InputError(source, "", assignment, "must have the form key=value");
   const std::string key = assignment.substr(0, equals);
   const std::string text = assignment.substr(equals + 1);
   auto it = setters().find(key);
   if (it == setters().end())
-    throw InputError("--set", key, "", "is not a known key (known: " + fmt::format("{}", fmt::join(overrideKeys(), ", ")) + ")");
+    throw InputError(source, key, "", "is not a known key (known: " + fmt::format("{}", fmt::join(overrideKeys(), ", ")) + ")");
   double value = 0.0;
   if (key == "uav.battery_mah" && text == "null") {  // as in the scenario file: no battery limit
     it->second(settings, std::numeric_limits<double>::infinity());
@@ -115,9 +115,9 @@ void applyOverride(GeneratorSettings& settings, const std::string& assignment) {
   }
   const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
   if (error != std::errc() || end != text.data() + text.size() || !std::isfinite(value))
-    throw InputError("--set", key, text, "must be a finite number");
+    throw InputError(source, key, text, "must be a finite number");
   if (key == "n" && (value < 0.0 || value > 1e7 || value != std::floor(value)))
-    throw InputError("--set", key, text, "must be a whole number from 0 to 10000000");
+    throw InputError(source, key, text, "must be a whole number from 0 to 10000000");
   it->second(settings, value);
 }
 

@@ -38,7 +38,8 @@ std::vector<std::string> presetNames();
 /// Applies one "key=value" override (keys as in the scenario file: "uav.battery_mah",
 /// "radio.noise_dbm", "area.width_m", "depot.x_m", plus "n", "data_mb_min", "data_mb_max").
 /// Throws InputError naming the key (and listing the known keys) or the value.
-void applyOverride(GeneratorSettings& settings, const std::string& assignment);
+/// `source` names where the assignment came from in errors (a config file's overrides[k]).
+void applyOverride(GeneratorSettings& settings, const std::string& assignment, const std::string& source = "--set");
 std::vector<std::string> overrideKeys();
 
 }  // namespace autowpt::generate

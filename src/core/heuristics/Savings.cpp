@@ -7,6 +7,7 @@
 #include <limits>
 #include <thread>
 
+#include "search/Improver.h"
 #include "search/LocalSearch.h"
 #include "search/SearchData.h"
 
@@ -145,7 +146,9 @@ Plan mergeBySavings(const ProblemData& problem, const std::vector<std::pair<std:
     const double dj = problem.distanceToDepot(static_cast<std::size_t>(j));
     const double dij = problem.distance(static_cast<std::size_t>(i), static_cast<std::size_t>(j));
     const double ranked = di + dj - shape.lambda * dij + shape.mu * std::abs(di - dj);
-    if (ranked > 0.0 && di + dj - dij > 0.0) savings.push_back({ranked, di + dj - dij, i, j});
+    // Zero savings merge too (ranked last): IoTDs on the depot's own position would otherwise
+    // fly a UAV each, for the same energy.
+    if (ranked >= 0.0 && di + dj - dij >= 0.0) savings.push_back({ranked, di + dj - dij, i, j});
   }
   std::sort(savings.begin(), savings.end(), [](const Saving& a, const Saving& b) {
     if (a.ranked != b.ranked) return a.ranked > b.ranked;
@@ -220,7 +223,7 @@ Plan solveSavings(const ProblemData& problem, std::size_t threads) {
       bestEnergy = energy;
       best = std::move(plan);
     }
-  return best;
+  return search::joinRoutesAtTheDepot(problem, std::move(best));
 }
 
 }  // namespace autowpt::heuristics

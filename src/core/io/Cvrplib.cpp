@@ -138,6 +138,13 @@ class CvrplibParser {
   Scenario build() const {
     if (auto type = header_.find("TYPE"); type != header_.end() && type->second.text != "CVRP")
       fail("TYPE", type->second.text, "must be CVRP");
+    // Constraints the core has no counterpart for are refused by name, never planned as absent.
+    if (auto it = header_.find("DISTANCE"); it != header_.end())
+      fail("DISTANCE", it->second.text, "is not supported: autowpt has no route-length limit (its UAVs' limit is the battery)");
+    if (auto it = header_.find("SERVICE_TIME"); it != header_.end())
+      fail("SERVICE_TIME", it->second.text, "is not supported: autowpt's hover times follow from each IoTD's data");
+    if (auto it = header_.find("VEHICLES"); it != header_.end())
+      fail("VEHICLES", it->second.text, "is not supported: autowpt chooses the number of UAVs and has no fleet limit");
     const std::string weightType = requiredHeader("EDGE_WEIGHT_TYPE").text;
     if (weightType != "EUC_2D") fail("EDGE_WEIGHT_TYPE", weightType, "is not supported (autowpt reads EUC_2D)");
     const HeaderValue& dimensionText = requiredHeader("DIMENSION");

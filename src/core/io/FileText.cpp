@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -70,12 +71,61 @@ struct Staged {
   fs::path target;
 };
 
+/// The temporaries on disk right now, so that SIGINT, SIGTERM or SIGHUP mid-write removes them
+/// too (a fixed table: the handler may only call async-signal-safe functions).
+constexpr std::size_t kMaxTemporaries = 64;
+char temporaries[kMaxTemporaries][4096];
+volatile std::sig_atomic_t temporaryUsed[kMaxTemporaries];
+
+void removeTemporariesAndDie(int signal) {
+  for (std::size_t k = 0; k < kMaxTemporaries; ++k)
+    if (temporaryUsed[k]) ::unlink(temporaries[k]);
+  ::signal(signal, SIG_DFL);
+  ::raise(signal);
+}
+
+void registerTemporary(const fs::path& path) {
+  static const bool installed = [] {
+    for (int signal : {SIGINT, SIGTERM, SIGHUP}) {
+      struct sigaction current {};
+      // A signal the caller ignores stays ignored (nohup).
+      if (::sigaction(signal, nullptr, &current) == 0 && current.sa_handler == SIG_IGN) continue;
+      ::signal(signal, removeTemporariesAndDie);
+    }
+    return true;
+  }();
+  (void)installed;
+  const std::string text = path.string();
+  if (text.size() >= sizeof temporaries[0]) return;
+  for (std::size_t k = 0; k < kMaxTemporaries; ++k)
+    if (!temporaryUsed[k]) {
+      std::memcpy(temporaries[k], text.c_str(), text.size() + 1);
+      temporaryUsed[k] = 1;
+      return;
+    }
+}
+
+void forgetTemporary(const fs::path& path) {
+  for (std::size_t k = 0; k < kMaxTemporaries; ++k)
+    if (temporaryUsed[k] && path.string() == temporaries[k]) temporaryUsed[k] = 0;
+}
+
+void removeTemporary(const fs::path& path) {
+  ::unlink(path.c_str());
+  forgetTemporary(path);
+}
+
 Staged stageRegular(const fs::path& target, std::string_view bytes, const std::string& path) {
   const fs::path directory = directoryOf(target);
   std::string pattern = (directory / ("." + target.filename().string() + ".tmp-XXXXXX")).string();
+  // The file itself must be one the user could write: renaming over it would replace a
+  // read-only file that the folder's permission alone lets us unlink.
+  if (::access(target.c_str(), F_OK) == 0 && ::access(target.c_str(), W_OK) != 0)
+    throw InputError(path, "", "", "cannot be written: " + errnoText());
   Descriptor out{::mkstemp(pattern.data())};
   if (out.fd < 0) throw InputError(path, "", "", "cannot be written: " + errnoText());
   Staged staged{pattern, target};
+  registerTemporary(staged.temporary);
   try {
     // An existing file keeps its mode; a new one gets what open(2) would give it (0666 − umask).
     struct stat existing {};
@@ -91,7 +141,7 @@ Staged stageRegular(const fs::path& target, std::string_view bytes, const std::s
     writeAll(out.fd, bytes, path);
     if (::fsync(out.fd) != 0) throw InputError(path, "", "", "writing failed: " + errnoText());
   } catch (...) {
-    ::unlink(staged.temporary.c_str());
+    removeTemporary(staged.temporary);
     throw;
   }
   return staged;
@@ -100,9 +150,10 @@ Staged stageRegular(const fs::path& target, std::string_view bytes, const std::s
 void renameStaged(const Staged& staged, const std::string& path) {
   if (::rename(staged.temporary.c_str(), staged.target.c_str()) != 0) {
     const std::string why = errnoText();
-    ::unlink(staged.temporary.c_str());
+    removeTemporary(staged.temporary);
     throw InputError(path, "", "", "cannot be written: " + why);
   }
+  forgetTemporary(staged.temporary);
 }
 
 enum class TargetKind { Stdout, Regular, Special };
@@ -117,12 +168,19 @@ TargetKind kindOf(const std::string& path, const fs::path& target) {
 
 }  // namespace
 
-std::string readTextFile(const std::string& path, std::size_t maxBytes) {
+std::string readTextFile(const std::string& path, std::size_t maxStreamBytes) {
+  const bool standardInput = path == "-";
   std::error_code ec;
-  if (fs::is_directory(path, ec)) throw InputError(path, "", "", "is a directory, not a file");
-  Descriptor in{::open(path.c_str(), O_RDONLY | O_CLOEXEC)};
+  if (!standardInput && fs::is_directory(path, ec)) throw InputError(path, "", "", "is a directory, not a file");
+  Descriptor in{standardInput ? ::dup(STDIN_FILENO) : ::open(path.c_str(), O_RDONLY | O_CLOEXEC)};
   if (in.fd < 0) throw InputError(path, "", "", fmt::format("cannot be opened: {}", errnoText()));
+  struct stat info {};
+  const bool regular = ::fstat(in.fd, &info) == 0 && S_ISREG(info.st_mode);
+  const std::size_t maxBytes = regular ? kMaxFileBytes : maxStreamBytes;
+  if (regular && static_cast<std::size_t>(info.st_size) > maxBytes)
+    throw InputError(path, "", "", fmt::format("is larger than {} bytes", maxBytes));
   std::string content;
+  if (regular) content.reserve(static_cast<std::size_t>(info.st_size));
   char buffer[1 << 16];
   for (;;) {
     const ssize_t got = ::read(in.fd, buffer, sizeof buffer);
@@ -160,6 +218,50 @@ void checkOutputPath(const std::string& path, const std::string& option) {
     throw InputError(option, "", path, fmt::format("cannot be written: {} is not a directory", directory.string()));
   if (::access(directory.c_str(), W_OK) != 0)
     throw InputError(option, "", path, fmt::format("cannot be written: directory {}: {}", directory.string(), errnoText()));
+  if (::access(target.c_str(), F_OK) == 0 && ::access(target.c_str(), W_OK) != 0)
+    throw InputError(option, "", path, "cannot be written: " + errnoText());
+}
+
+void DistinctPaths::input(const std::string& option, const std::string& path) { add(option, path, false); }
+void DistinctPaths::output(const std::string& option, const std::string& path) { add(option, path, true); }
+
+void DistinctPaths::add(const std::string& option, const std::string& path, bool isOutput) {
+  Entry entry{option, path, isOutput, false, 0, 0, {}};
+  if (path == "-") {
+    // Standard input is read, never written; standard output takes one output at most.
+    if (isOutput)
+      for (const Entry& other : entries_)
+        if (other.output && other.path == "-")
+          throw InputError(option, "", path, fmt::format("is standard output, and so is {}: only one output can go there", other.option));
+    entries_.push_back(entry);
+    return;
+  }
+  fs::path target;
+  try {
+    target = resolveTarget(path);
+  } catch (const InputError&) {
+    target = path;  // reported by the path's own check
+  }
+  struct stat info {};
+  if (::stat(target.c_str(), &info) == 0) {
+    entry.exists = true;
+    entry.device = info.st_dev;
+    entry.inode = info.st_ino;
+    // Discarding twice harms nothing: /dev/null may take every output.
+    if (S_ISCHR(info.st_mode) && target == "/dev/null") return;
+  }
+  std::error_code ec;
+  entry.canonical = fs::weakly_canonical(fs::absolute(target, ec), ec).string();
+  for (const Entry& other : entries_) {
+    if (other.path == "-" || (!isOutput && !other.output)) continue;  // two inputs may be one file
+    const bool same = entry.exists && other.exists ? entry.device == other.device && entry.inode == other.inode
+                                                   : entry.canonical == other.canonical;
+    if (same)
+      throw InputError(option, "", path,
+                       fmt::format("is the same file as {} {}: {}", other.option, other.path,
+                                   other.output ? "two outputs cannot share a file" : "an output cannot replace an input"));
+  }
+  entries_.push_back(entry);
 }
 
 void checkOutputFolder(const std::string& path, const std::string& option) {
@@ -206,25 +308,26 @@ void OutputSet::commit() {
     resolved.push_back({&path, &bytes, target, kindOf(path, target)});
   }
   std::vector<Staged> staged;
+  std::size_t next = 0;  // staged[next …] are still temporaries
   try {
     for (const Resolved& r : resolved)
       if (r.kind == TargetKind::Regular) staged.push_back(stageRegular(r.target, *r.bytes, *r.path));
+    // Every regular file is on disk beside its target: now the outputs themselves.
+    for (const Resolved& r : resolved) {
+      if (r.kind == TargetKind::Stdout) {
+        std::cout << *r.bytes << std::flush;
+        if (!std::cout) throw InputError("-", "", "", "writing to stdout failed");
+      } else if (r.kind == TargetKind::Special) {
+        writeSpecial(r.target, *r.bytes, *r.path);
+      }
+    }
+    for (const Resolved& r : resolved)
+      if (r.kind == TargetKind::Regular) renameStaged(staged[next++], *r.path);
   } catch (...) {
-    for (const Staged& s : staged) ::unlink(s.temporary.c_str());
+    // No temporary outlives a failed commit (a closed pipe, a full device, a failed rename).
+    for (std::size_t k = next; k < staged.size(); ++k) removeTemporary(staged[k].temporary);
     throw;
   }
-  // Every regular file is on disk beside its target: now the outputs themselves.
-  std::size_t next = 0;
-  for (const Resolved& r : resolved) {
-    if (r.kind == TargetKind::Stdout) {
-      std::cout << *r.bytes << std::flush;
-      if (!std::cout) throw InputError("-", "", "", "writing to stdout failed");
-    } else if (r.kind == TargetKind::Special) {
-      writeSpecial(r.target, *r.bytes, *r.path);
-    }
-  }
-  for (const Resolved& r : resolved)
-    if (r.kind == TargetKind::Regular) renameStaged(staged[next++], *r.path);
   outputs_.clear();
 }
 

@@ -73,6 +73,9 @@ class DuplicateKeyCheck : public nlohmann::json_sax<Json> {
 }  // namespace
 
 Json parseJson(const std::string& text, const std::string& source) {
+  // nlohmann's lexer takes a NUL byte for the end of input: what follows would go unread.
+  if (const auto nul = text.find('\0'); nul != std::string::npos)
+    throw InputError(source, "", "", fmt::format("is not valid JSON: a NUL byte at offset {}", nul));
   DuplicateKeyCheck duplicates(source);
   Json::sax_parse(text, &duplicates);
   try {

@@ -65,7 +65,8 @@ PlanReport readPlanJson(const std::string& text, const std::string& source, cons
   PlanReport report;
   report.scenarioName = top.string("scenario");
   if (report.scenarioName != scenario.name)
-    top.fail("scenario", report.scenarioName, fmt::format("names another scenario than \"{}\"", printableValue(scenario.name)));
+    throw PlanMismatch(source, "scenario", report.scenarioName,
+                       fmt::format("names another scenario than \"{}\"", printableValue(scenario.name)));
   report.solver = top.optionalString("solver").value_or("");
   report.model = top.optionalString("model").value_or("");
   const std::int64_t uavCount = top.integer("uav_count");
@@ -76,6 +77,7 @@ PlanReport readPlanJson(const std::string& text, const std::string& source, cons
   report.hoverEnergyJ = top.number("hover_energy_j");
   report.totalDistanceM = top.number("total_distance_m");
   report.computeMs = top.optionalNumber("compute_ms").value_or(0.0);
+  if (!(report.computeMs >= 0.0)) top.fail("compute_ms", fmt::format("{}", report.computeMs), "must be at least 0");
   report.makespanS = top.optionalNumber("makespan_s");
 
   std::unordered_map<std::string, std::size_t> indexOf;
@@ -105,11 +107,11 @@ PlanReport readPlanJson(const std::string& text, const std::string& source, cons
         throw InputError(source, field, ids[k].dump().substr(0, 60), fmt::format("must be a string, not {}", jsonTypeName(ids[k])));
       const std::string& id = ids[k].get_ref<const std::string&>();
       auto it = indexOf.find(id);
-      if (it == indexOf.end()) throw InputError(source, field, id, "names an IoTD the scenario does not have");
+      if (it == indexOf.end()) throw PlanMismatch(source, field, id, "names an IoTD the scenario does not have");
       const ObjectReader stop(stops[k], source, route.fieldPath(fmt::format("stops[{}]", k)));
       stop.allowOnly({"id", "t_wpt_s", "t_collect_s", "energy_j"});
       if (auto stopId = stop.optionalString("id"); stopId && *stopId != id)
-        stop.fail("id", *stopId, fmt::format("does not match iotds[{}] (\"{}\")", k, printableValue(id)));
+        throw PlanMismatch(source, stop.fieldPath("id"), *stopId, fmt::format("does not match iotds[{}] (\"{}\")", k, printableValue(id)));
       out.stops.push_back({it->second, stop.number("t_wpt_s"), stop.number("t_collect_s"), stop.number("energy_j")});
     }
     report.routes.push_back(std::move(out));

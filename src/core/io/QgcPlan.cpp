@@ -67,10 +67,13 @@ GeoPoint parseLatLon(const std::string& text, const std::string& option) {
   if (comma == std::string::npos || text.find(',', comma + 1) != std::string::npos)
     throw bad("must be LAT,LON in degrees (e.g. 28.18,112.94)");
   auto number = [&](const std::string& part, double limit, const char* name) {
+    // Plain decimal degrees only: strtod would also take hex (0x1C), "inf" and leading blanks.
+    if (part.empty() || part.find_first_not_of("+-.0123456789eE") != std::string::npos)
+      throw bad(fmt::format("its {} is not a decimal number", name));
     char* end = nullptr;
     const double value = std::strtod(part.c_str(), &end);
-    if (part.empty() || end != part.c_str() + part.size() || !std::isfinite(value))
-      throw bad(fmt::format("its {} is not a number", name));
+    if (end != part.c_str() + part.size() || !std::isfinite(value))
+      throw bad(fmt::format("its {} is not a decimal number", name));
     if (std::abs(value) > limit) throw bad(fmt::format("its {} must lie within ±{} degrees", name, limit));
     return value;
   };

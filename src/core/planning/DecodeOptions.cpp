@@ -22,8 +22,8 @@ int countOf(const std::string& count, const std::string& text) {
 
 DecodeOptions parseDecode(const std::string& text) {
   constexpr const char* kForms =
-      "must be greedy, sample:K, aug, aug:K or multistart:K, optionally followed by +multistart:K, +reencode and "
-      "+resolve:T (or +resolve:Xs)";
+      "must be greedy, sample:K, aug, aug:K or multistart:K, optionally followed by +multistart:K, +reencode, +split "
+      "and +resolve:T (or +resolve:Xs)";
   DecodeOptions options;
   std::vector<std::string> parts;
   for (std::size_t start = 0;;) {
@@ -49,6 +49,8 @@ DecodeOptions parseDecode(const std::string& text) {
       } else {
         options.resolveIterations = countOf(count, text);
       }
+    } else if (kind == "split" && p > 0 && count.empty() && !options.split && !resolving) {
+      options.split = true;
     } else if (kind == "reencode" && p > 0 && count.empty() && !options.reencode && !resolving) {
       options.reencode = true;
     } else if (kind == "multistart" && options.multistart == 0 && !options.reencode && !resolving) {

@@ -16,6 +16,9 @@ struct DecodeOptions {
   /// K > 0: per view, K greedy plans each forced to start at another IoTD (the K the policy
   /// rates highest at the first step, so its own greedy plan is one of them).
   int multistart = 0;
+  /// Every candidate plan is cut into routes again by the optimal split of its visiting order
+  /// (search/Split.h): never worse. Always on for a model with forced returns.
+  bool split = false;
   /// Neural improvement after the plan is built (+resolve:T or +resolve:Xs): T times (or for X
   /// seconds) a random route and the routes whose centroids lie nearest it (about 100 IoTDs
   /// together) are planned again as an instance of their own with the same decode, kept only
@@ -26,8 +29,9 @@ struct DecodeOptions {
 };
 
 /// "greedy", "sample:K", "aug", "aug:K" or "multistart:K", then optionally "+multistart:K"
-/// (after sample/aug), "+reencode" and "+resolve:T" or "+resolve:Xs", in this order (e.g.
-/// "aug+multistart:16+reencode", "aug+resolve:30"); throws InputError naming --decode otherwise.
+/// (after sample/aug), "+reencode" and "+resolve:T" or "+resolve:Xs", in this order, and
+/// "+split" anywhere before +resolve (e.g. "aug+multistart:16+reencode", "greedy+split",
+/// "aug+resolve:30"); throws InputError naming --decode otherwise.
 DecodeOptions parseDecode(const std::string& text);
 
 }  // namespace autowpt::planning

@@ -92,6 +92,54 @@ double meanDataBits(const SearchData& data) {
 
 }  // namespace
 
+Plan joinRoutesAtTheDepot(const ProblemData& problem, Plan plan) {
+  constexpr double kAtDepotM = 1e-9;
+  struct Totals {
+    double metres = 0.0, bits = 0.0, hoverJ = 0.0;
+  };
+  auto totals = [&](const Route& route) {
+    Totals t;
+    for (std::size_t k = 0; k < route.iotds.size(); ++k) {
+      const std::size_t i = route.iotds[k];
+      t.bits += problem.dataBits(i);
+      t.hoverJ += problem.hoverEnergy(i);
+      t.metres += k == 0 ? problem.distanceToDepot(i) : problem.distance(route.iotds[k - 1], i);
+    }
+    if (!route.iotds.empty()) t.metres += problem.distanceToDepot(route.iotds.back());
+    return t;
+  };
+  auto atDepot = [&](std::size_t i) { return problem.distanceToDepot(i) <= kAtDepotM; };
+  std::vector<Totals> sums;
+  for (const Route& route : plan.routes) sums.push_back(totals(route));
+  const double perMetre = problem.flightJoulesPerMetre();
+  for (std::size_t a = 0; a < plan.routes.size(); ++a) {
+    const Route& ra = plan.routes[a];
+    if (ra.iotds.empty() || !(atDepot(ra.iotds.front()) || atDepot(ra.iotds.back()))) continue;
+    for (std::size_t b = 0; b < plan.routes.size(); ++b) {
+      Route& rb = plan.routes[b];
+      if (b == a || rb.iotds.empty()) continue;
+      const Totals joined{sums[a].metres + sums[b].metres, sums[a].bits + sums[b].bits, sums[a].hoverJ + sums[b].hoverJ};
+      if (joined.bits > problem.storageBits() || perMetre * joined.metres + joined.hoverJ > problem.batteryJ() * (1.0 - 1e-12)) continue;
+      // a's depot end meets b's depot arc: the two depot legs that go are a's zero leg and b's
+      // leg, replaced by the same leg of b, so the distance is unchanged.
+      std::vector<std::size_t> moved = ra.iotds;
+      if (atDepot(moved.back())) {  // a … then b
+        moved.insert(moved.end(), rb.iotds.begin(), rb.iotds.end());
+      } else {  // b then a reversed, ending at the depot end
+        std::reverse(moved.begin(), moved.end());
+        moved.insert(moved.begin(), rb.iotds.begin(), rb.iotds.end());
+      }
+      rb.iotds = std::move(moved);
+      sums[b] = joined;
+      plan.routes[a].iotds.clear();
+      sums[a] = Totals{};
+      break;
+    }
+  }
+  std::erase_if(plan.routes, [](const Route& route) { return route.iotds.empty(); });
+  return plan;
+}
+
 Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOptions& options, ImproveStats* stats) {
   const auto begin = Clock::now();
   const SearchData data(problem);
@@ -181,7 +229,7 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
   }
   st.finalEnergyJ = bestEnergy;
   st.seconds = secondsSince(begin);
-  return best.toPlan();
+  return joinRoutesAtTheDepot(problem, best.toPlan());
 }
 
 }  // namespace autowpt::search

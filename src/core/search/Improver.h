@@ -49,6 +49,12 @@ struct ImproveStats {
 };
 
 /// Improves a feasible plan; the result is feasible and never worse. Empty routes disappear.
+/// Routes that start or end at the depot's own position join another route for free (the arc
+/// between them runs through the depot): every move of the search gains nothing there, so
+/// without this a field of IoTDs on the depot keeps one UAV per IoTD. Each such route is
+/// appended or prepended to the first route it fits (storage and battery), energy unchanged.
+Plan joinRoutesAtTheDepot(const ProblemData& problem, Plan plan);
+
 Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOptions& options,
                  ImproveStats* stats = nullptr);
 

@@ -1,5 +1,7 @@
 #include "neural/decoding/Decoding.h"
 
+#include "search/Split.h"
+
 #include <algorithm>
 #include <charconv>
 #include <chrono>
@@ -374,9 +376,13 @@ Plan decodeBest(Policy& policy, const ProblemData& problem, const DecodeOptions&
       Plan byRoute = decodeRouteByRoute(policy, problem, views[t], device, first);
       plans.push_back(std::move(byRoute));
     }
+  // A decode's visiting order cut again where the order says (forced returns leave every route
+  // full): each candidate is split before the candidates are compared.
+  const bool split = options.split || policy->config().forcedReturns;
   Plan best;
   double bestEnergy = std::numeric_limits<double>::infinity();
-  for (const Plan& plan : plans) {
+  for (Plan& plan : plans) {
+    if (split) plan = search::splitPlan(problem, plan);
     const double energy = evaluatePlan(problem, plan).totalEnergyJ;
     if (energy < bestEnergy) {
       bestEnergy = energy;

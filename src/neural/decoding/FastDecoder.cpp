@@ -1,5 +1,7 @@
 #include "neural/decoding/FastDecoder.h"
 
+#include "system/InputError.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -17,7 +19,7 @@ class RowEnvironment {
   RowEnvironment(const InstanceBatch& batch, std::int64_t b, const ModelConfig& config)
       : n_(batch.sizes[static_cast<std::size_t>(b)] + 1), x_(batch.x[b].contiguous()), y_(batch.y[b].contiguous()),
         data_(batch.dataShare[b].contiguous()), hover_(batch.hoverShare[b].contiguous()),
-        flight_(batch.flightSharePerMetre[b][0].item<double>()), rounded_(batch.roundedDistances),
+        flight_(batch.flightSharePerMetre[b][0].item<double>()), rounded_(batch.roundedDistances), forcedReturns_(batch.forcedReturns),
         localTerm_(config.localTerm), localK_(config.localK), left_(n_ - 1), active_(n_) {
     px_ = x_.data_ptr<double>();
     py_ = y_.data_ptr<double>();
@@ -59,7 +61,7 @@ class RowEnvironment {
       allowed_[static_cast<std::size_t>(r)] = ok;
       anyIotd = anyIotd || ok;
     }
-    allowed_[0] = current_ != 0 || !anyIotd;
+    allowed_[0] = (current_ != 0 && !forcedReturns_) || !anyIotd;
     if (current_ == 0 && !anyIotd) throw std::runtime_error("decoding is stuck at the depot");
     if (localTerm_ != LocalTerm::None) computeLocalBias();
   }
@@ -124,6 +126,7 @@ class RowEnvironment {
   const double* py_ = nullptr;
   double flight_;
   bool rounded_;
+  bool forcedReturns_;
   LocalTerm localTerm_;
   int localK_;
   std::int64_t left_, active_, current_ = 0;
@@ -133,6 +136,11 @@ class RowEnvironment {
   std::vector<char> allowed_;
   std::vector<float> bias_;
 };
+
+/// A model whose finite weights still overflow its scores on a scenario: bad input, not a crash.
+InputError nonFiniteScores() {
+  return InputError("the model", "", "", "gives scores that are not finite (NaN or Inf) on this scenario: its weights overflow");
+}
 
 /// The node chosen from the scores u (+ w·b) of the active rows: the best (ties to the lower
 /// node, as argmax over the full row does) or, with `rng`, a sample.
@@ -150,10 +158,12 @@ std::int64_t choose(const RowEnvironment& env, float* u, Rng* rng) {
         choice = node;
       }
     }
+    if (choice < 0) throw nonFiniteScores();
     return choice;
   }
   for (int r = 0; r < M; ++r)
     if (allowed[r]) best = std::max(best, u[r]);
+  if (!std::isfinite(best)) throw nonFiniteScores();
   double total = 0.0;
   for (int r = 0; r < M; ++r) total += allowed[r] ? std::exp(static_cast<double>(u[r] - best)) : 0.0;
   double draw = rng->uniform() * total;

@@ -115,6 +115,7 @@ InstanceBatch makeBatch(const std::vector<const ProblemData*>& problems, const M
                         torch::Device device, const std::vector<SquareTransform>& transforms) {
   InstanceBatch batch;
   batch.batchSize = static_cast<std::int64_t>(problems.size());
+  batch.forcedReturns = config.forcedReturns;
   std::int64_t maxN = 0;
   for (const ProblemData* p : problems) {
     batch.sizes.push_back(static_cast<std::int64_t>(p->size()));
@@ -270,8 +271,9 @@ torch::Tensor DecodeState::mask() const {
                           ((battery_.unsqueeze(1) - needed) >= 0);
   const torch::Tensor atDepot = current_.eq(0);
   const torch::Tensor nothing = allowed.any(1).logical_not();
-  // The depot: whenever away from it, and always (as a no-op) once done or stuck.
-  allowed.select(1, 0).copy_(atDepot.logical_not() | nothing);
+  // The depot: whenever away from it (with forced returns only when nothing fits), and always
+  // (as a no-op) once done or stuck.
+  allowed.select(1, 0).copy_(batch_.forcedReturns ? nothing : atDepot.logical_not() | nothing);
   allowed.masked_fill_(done_.unsqueeze(1), false);
   allowed.select(1, 0).masked_fill_(done_, true);
   return allowed;

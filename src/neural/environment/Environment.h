@@ -49,6 +49,8 @@ struct InstanceBatch {
   torch::Tensor attentionNeighbours;   ///< (B, nodes, M) int64
   torch::Tensor neighbourLogitScale;   ///< (B,) float32, or undefined when ESF is off
   bool roundedDistances = false;
+  /// ModelConfig::forcedReturns: the depot is allowed only when no IoTD fits (both decoders' masks).
+  bool forcedReturns = false;
 };
 
 /// The grid sizes of area attention, and their cell count A.

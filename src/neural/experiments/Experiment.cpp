@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "generate/Generator.h"
+#include "io/FileLock.h"
 #include "io/FileText.h"
 #include "io/JsonFields.h"
 #include "neural/Device.h"
@@ -189,6 +190,9 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
   }
   const torch::Device device = deviceByName(options.device);
   if (options.threads > 0) torch::set_num_threads(options.threads);
+  // Every input is checked before any work: a bad model file is one line now, not after the
+  // yardsticks have planned the test set.
+  for (const auto& [label, path] : givenModels) loadModel(path, torch::kCPU);
 
   // The folder: a new experiment, or (with --resume) the same one continued.
   const std::string definition = describe(options, budget, cells), definitionFile = options.outDir + "/experiment.json";
@@ -202,8 +206,10 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
     if (exists) throw InputError(options.outDir, "", "", "holds an experiment: pass --resume to continue it, or choose another --out");
     fs::create_directories(options.outDir + "/cells", ec);
     if (ec) throw InputError(options.outDir, "", "", "cannot be created: " + ec.message());
-    io::writeTextFile(definitionFile, definition);
   }
+  // One process at a time in an experiment's folder (a second --resume would train the same cells).
+  const io::FileLock lock(options.outDir + "/.autowpt.lock", options.outDir);
+  if (!options.resume) io::writeTextFile(definitionFile, definition);
   const auto cellDir = [&](const std::string& label) { return options.outDir + "/cells/" + label; };
   const auto finished = [&](const std::string& label) { return fs::exists(cellDir(label) + "/results.csv", ec); };
 

@@ -18,6 +18,7 @@
 
 #include "generate/Generator.h"
 #include "heuristics/SolverRegistry.h"
+#include "io/FileLock.h"
 #include "search/Improver.h"
 #include "system/InputError.h"
 #include "system/Random.h"
@@ -156,14 +157,16 @@ Label makeLabel(const TrainingConfig& config, std::uint64_t seed, int n) {
 
 std::vector<Label> loadOrBuildLabels(const TrainingConfig& config, const std::string& path, std::ostream& progress, int jobs) {
   const auto instances = labelInstances(config);
-  std::vector<Label> labels;
-  {
+  // The labels on disk that match the pool's instances, in order (a torn last line is dropped).
+  // A pool that is a prefix of a larger one's (the same seed and sizes, fewer labels) reads the
+  // larger one's file, even while it is still being built.
+  auto readLabels = [&] {
+    std::vector<Label> labels;
     std::ifstream in(path);
     std::string line;
     std::getline(in, line);  // header: "…,routes", or "…,tour" in the first format
     const bool firstFormat = line.size() >= 5 && line.compare(line.size() - 5, 5, ",tour") == 0;
-    // Lines that match the expected instance in order are kept; a torn last line is dropped.
-    for (int index; std::getline(in, line) && labels.size() < instances.size();) {
+    for (int index; labels.size() < instances.size() && std::getline(in, line);) {
       Label label;
       const auto& [seed, n] = instances[labels.size()];
       if (!parseLabel(line, label, index) || index != static_cast<int>(labels.size()) || label.seed != seed || label.n != n) break;
@@ -176,13 +179,22 @@ std::vector<Label> loadOrBuildLabels(const TrainingConfig& config, const std::st
     }
     if (firstFormat && !labels.empty() && labels.size() < instances.size())
       throw InputError(path, "", "", "holds labels of the first format (tours without routes): finish or remove it");
-  }
-  // The canonical tour follows from the routes and the instance.
-  for (Label& label : labels) {
-    if (!label.tour.empty()) continue;
-    const ProblemData problem(generate::generateScenario(labelSettings(config, label.n), label.seed));
-    label.tour = canonicalTour(problem, label.routes);
-  }
+    // The canonical tour follows from the routes and the instance.
+    for (Label& label : labels) {
+      if (!label.tour.empty()) continue;
+      const ProblemData problem(generate::generateScenario(labelSettings(config, label.n), label.seed));
+      label.tour = canonicalTour(problem, label.routes);
+    }
+    return labels;
+  };
+  std::vector<Label> labels = readLabels();
+  if (labels.size() == instances.size()) return labels;
+  // One builder at a time per label file: a second is refused, naming the first.
+  std::error_code ec;
+  const std::filesystem::path folder = std::filesystem::path(path).parent_path();
+  if (!folder.empty()) std::filesystem::create_directories(folder, ec);
+  const io::FileLock builder(path + ".lock", path);
+  labels = readLabels();  // as the last builder left it
   if (labels.size() == instances.size()) return labels;
   {  // Rewrite what was kept (drops a torn line), then append the rest as it is built.
     std::ofstream out(path, std::ios::trunc);

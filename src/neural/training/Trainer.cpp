@@ -423,7 +423,14 @@ void Trainer::validate(EpochSummary& s) {
 void Trainer::startFrom(const std::string& path) {
   // Fine-tuning: the weights of a trained model (same model config), fresh optimizer state.
   const Policy init = loadModel(path, device_);
-  if (!(init->config() == config_.model))
+  // Decode-time options (forced returns, neighbour attention, the local term's initial weight)
+  // do not change the weights' shapes: a model with other ones may start a run.
+  ModelConfig initConfig = init->config();
+  initConfig.forcedReturns = config_.model.forcedReturns;
+  initConfig.sparseK = config_.model.sparseK;
+  initConfig.sparseFromN = config_.model.sparseFromN;
+  initConfig.localWeight = config_.model.localWeight;
+  if (!(initConfig == config_.model))
     throw InputError(path, "autowpt.config", "", "differs from the training config's model (init_model needs the same model)");
   torch::NoGradGuard noGrad;
   const auto source = init->named_parameters();

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include "generate/Presets.h"
 #include "io/JsonFields.h"
 #include "system/InputError.h"
 
@@ -42,6 +43,9 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
     for (std::size_t i = 0; i < list.size(); ++i) {
       if (!list[i].is_string()) r.fail(fmt::format("overrides[{}]", i), list[i].dump(), "must be a string key=value");
       c.overrides.push_back(list[i].get<std::string>());
+      // Checked now, against the preset, so that a bad one names this file and entry.
+      generate::GeneratorSettings settings = generate::presetByName(c.preset);
+      generate::applyOverride(settings, c.overrides.back(), fmt::format("{}: overrides[{}]", source, i));
     }
   }
   c.minN = r.integerIn("n_min", c.minN, 1, 100000);

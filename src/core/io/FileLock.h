@@ -1,0 +1,23 @@
+#pragma once
+// An advisory lock that says "a process is working here": held while the object lives and
+// released by the kernel when the process ends, however it ends (a crash included), so no
+// stale lock survives. Two runs in one folder would interleave their files.
+
+#include <string>
+
+namespace autowpt::io {
+
+class FileLock {
+ public:
+  /// Locks `lockFile` (created if missing; it holds the owner's process id). If another process
+  /// holds it, throws InputError naming `subject` and that process.
+  FileLock(const std::string& lockFile, const std::string& subject);
+  ~FileLock();
+  FileLock(const FileLock&) = delete;
+  FileLock& operator=(const FileLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+}  // namespace autowpt::io
