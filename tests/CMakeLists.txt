@@ -18,6 +18,8 @@ add_executable(autowpt_core_tests
   heuristics/NearestNeighbourTest.cpp
   heuristics/SavingsTest.cpp
   search/LocalSearchTest.cpp
+  search/SplitTest.cpp
+  io/FileLockTest.cpp
   render/MapRendererTest.cpp
 )
 target_include_directories(autowpt_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -32,6 +34,7 @@ add_executable(autowpt_cli_tests
   cli/EndToEndTest.cpp
   cli/OutputSafetyTest.cpp
   cli/MissionExportTest.cpp
+  cli/SecondDayTest.cpp
 )
 target_include_directories(autowpt_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(autowpt_cli_tests PRIVATE autowpt_core GTest::gtest_main autowpt_warnings)

@@ -8,6 +8,8 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <fcntl.h>
+#include <unistd.h>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -92,6 +94,18 @@ int main(int argc, char** argv) {
   // A closed pipe is a write error (EPIPE) that is reported and cleaned up after, not a signal
   // that kills the process with a temporary file left behind.
   std::signal(SIGPIPE, SIG_IGN);
+  // A closed stdout or stderr would hand its number to the next file opened, and output meant
+  // for it would land there: /dev/null takes the number instead, and a closed stdout fails
+  // every write to it, so lost output is still reported.
+  for (int fd : {STDOUT_FILENO, STDERR_FILENO})
+    if (::fcntl(fd, F_GETFD) < 0 && errno == EBADF) {
+      const int null = ::open("/dev/null", O_WRONLY);
+      if (null >= 0 && null != fd) {
+        ::dup2(null, fd);
+        ::close(null);
+      }
+      if (fd == STDOUT_FILENO) std::cout.setstate(std::ios::badbit);
+    }
   CLI::App app{"autowpt — UAV mission planning for wireless-power-transfer IoT fields"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("autowpt ") + AUTOWPT_VERSION);

@@ -5,6 +5,7 @@
 #include "TestScenarios.h"
 #include "generate/Generator.h"
 #include "heuristics/NearestNeighbour.h"
+#include "search/Improver.h"
 #include "system/Random.h"
 #include "system/Verifier.h"
 
@@ -13,6 +14,27 @@ namespace {
 
 using testing::iotd;
 using testing::paperScenario;
+
+TEST(Savings, IotdsOnTheDepotShareUavsAndTheImproverEmptiesRoutes) {
+  // Every IoTD on the depot: every saving is 0. 300 IoTDs of 1 MB, storage 150 MB: 2 UAVs.
+  std::vector<Iotd> iotds;
+  for (int i = 0; i < 300; ++i) iotds.push_back(iotd("d" + std::to_string(i), 0.0, 0.0, 1.0));
+  const Scenario s = paperScenario(std::move(iotds));
+  const ProblemData problem(s);
+  const Plan plan = heuristics::solveSavings(problem);
+  EXPECT_TRUE(verifyPlan(s, evaluatePlan(problem, plan)).ok());
+  EXPECT_EQ(plan.routes.size(), 2u);
+  // One UAV per IoTD, improved: the routes it can empty go.
+  Plan each;
+  for (std::size_t i = 0; i < 300; ++i) each.routes.push_back(Route{{i}});
+  search::ImproveOptions options;
+  options.maxIterations = 3;
+  const Plan improved = search::improvePlan(problem, each, options);
+  const PlanReport before = evaluatePlan(problem, each), after = evaluatePlan(problem, improved);
+  EXPECT_TRUE(verifyPlan(s, after).ok());
+  EXPECT_EQ(improved.routes.size(), 2u);
+  EXPECT_NEAR(after.totalEnergyJ, before.totalEnergyJ, 1e-9 * before.totalEnergyJ);
+}
 
 TEST(Savings, MergesTwoFarNeighboursIntoOneRoute) {
   // s_ab = 1000 + 1000.05 − 10 > 0: one UAV serves both.

@@ -56,5 +56,38 @@ TEST(GeoJson, WritesPlansAsLineStrings) {
   EXPECT_EQ(coordinates[0], coordinates[3]);
 }
 
+TEST(GeoJson, ARouteAcrossTheAntimeridianIsCutThere) {
+  // Depot at 179.999° E, an IoTD at 179.9995° W (about 160 m east across the line).
+  const std::string field = R"({"type": "FeatureCollection", "name": "dateline",
+    "features": [
+      {"type": "Feature", "geometry": {"type": "Point", "coordinates": [179.999, -16.5]}, "properties": {"depot": true}},
+      {"type": "Feature", "geometry": {"type": "Point", "coordinates": [-179.9995, -16.5005]}, "properties": {"id": "e", "data_mb": 1}}
+    ]})";
+  const Scenario s = io::parseScenario(field, "dateline.geojson");
+  const ProblemData problem(s);
+  EXPECT_LT(problem.distanceToDepot(0), 200.0);  // the short way round
+  Plan plan;
+  plan.routes = {Route{{0}}};
+  const io::Json j = io::Json::parse(io::writePlanGeoJson(s, evaluatePlan(problem, plan)));
+  const auto& geometry = j["features"][0]["geometry"];
+  ASSERT_EQ(geometry["type"], "MultiLineString");
+  const auto& parts = geometry["coordinates"];
+  ASSERT_EQ(parts.size(), 3u);  // out to the line, across to the IoTD and back, home from the line
+  for (const auto& part : parts) {
+    ASSERT_GE(part.size(), 2u);
+    for (std::size_t k = 1; k < part.size(); ++k)  // no segment of any part spans more than 180°
+      EXPECT_LE(std::abs(part[k][0].get<double>() - part[k - 1][0].get<double>()), 180.0) << part.dump();
+  }
+  EXPECT_DOUBLE_EQ(parts[0].back()[0].get<double>(), 180.0);
+  EXPECT_DOUBLE_EQ(parts[1].front()[0].get<double>(), -180.0);
+  EXPECT_DOUBLE_EQ(parts[1].back()[0].get<double>(), -180.0);
+  EXPECT_DOUBLE_EQ(parts[2].front()[0].get<double>(), 180.0);
+  // The crossing's latitude lies between the two points'.
+  const double lat = parts[0].back()[1].get<double>();
+  EXPECT_GT(lat, -16.5005);
+  EXPECT_LT(lat, -16.5);
+  EXPECT_EQ(parts[0].front(), parts[2].back());  // from the depot, back to it
+}
+
 }  // namespace
 }  // namespace autowpt

@@ -3,9 +3,12 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <sys/wait.h>
 #include <set>
 
 #include "generate/Generator.h"
+#include "io/ScenarioJson.h"
 #include "neural/decoding/Decoding.h"
 #include "neural/decoding/FastDecoder.h"
 #include "neural/ModelFile.h"
@@ -41,6 +44,8 @@ std::vector<ModelConfig> decoderVariants() {
   variants[3].localWeight = 2.0;
   variants[3].esfTrainN = 5;
   variants[3].esfDecoder = false;
+  variants.push_back(smallConfig());  // returns that follow from the state (issue 28)
+  variants[4].forcedReturns = true;
   return variants;
 }
 
@@ -450,6 +455,12 @@ TEST(AtomDecoding, ReencodingIsNeverWorseAndFollowsTheSeed) {
 }
 
 TEST(AtomDecoding, ParsesDecodeOptions) {
+  EXPECT_TRUE(parseDecode("greedy+split").split);
+  EXPECT_TRUE(parseDecode("aug:4+split+reencode").split);
+  EXPECT_FALSE(parseDecode("greedy").split);
+  EXPECT_THROW(parseDecode("split"), InputError);
+  EXPECT_THROW(parseDecode("greedy+split+split"), InputError);
+  EXPECT_THROW(parseDecode("greedy+resolve:3+split"), InputError);
   EXPECT_EQ(parseDecode("sample:128").samples, 128);
   EXPECT_TRUE(parseDecode("aug").augment);
   EXPECT_EQ(parseDecode("aug:16").samples, 16);
@@ -627,6 +638,36 @@ TEST(AtomTraining, FastRolloutRecordsWhatTheBatchedRolloutRecords) {
   EXPECT_TRUE(torch::allclose(shared.entropy, full.entropy, 1e-5, 1e-6));
 }
 
+TEST(AtomDecoding, ForcedReturnsNeverChooseTheDepotWhileAnIotdFits) {
+  ModelConfig c = smallConfig();
+  c.forcedReturns = true;
+  torch::manual_seed(5);
+  Policy model = makePolicy(c);
+  model->eval();
+  torch::NoGradGuard noGrad;
+  int returns = 0;
+  for (std::uint64_t k = 0; k < 6; ++k) {
+    const Scenario s = scenario(30 + 10 * k, 70 + k, /*tight=*/true);
+    const ProblemData p(s);
+    const InstanceBatch batch = makeBatch({&p}, c, torch::kCPU);
+    const Encoding e = model->encode(batch);
+    Rng rng(k);
+    const Rollout sampled = rollout(model, batch, e, &rng, /*record=*/true);
+    const auto mask = sampled.record.mask[0], action = sampled.record.action[0], current = sampled.record.current[0];
+    for (std::int64_t t = 0; t < action.size(0); ++t) {
+      if (action[t].item<std::int64_t>() != 0 || current[t].item<std::int64_t>() == 0) continue;
+      ++returns;
+      EXPECT_FALSE(mask[t].narrow(0, 1, mask.size(1) - 1).any().item<bool>()) << "instance " << k << " step " << t;
+    }
+    // Planned, the decode is split where its order says: verified, never above the raw decode.
+    const Plan raw = rollout(model, batch, e, nullptr).plans[0];
+    const Plan planned = decodeBest(model, p, {}, torch::kCPU);
+    EXPECT_TRUE(verifyPlan(s, evaluatePlan(p, planned)).ok());
+    EXPECT_LE(evaluatePlan(p, planned).totalEnergyJ, evaluatePlan(p, raw).totalEnergyJ * (1.0 + 1e-12));
+  }
+  EXPECT_GT(returns, 6);  // the tight UAV returns often: the rule was exercised
+}
+
 class ModelFileTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -637,6 +678,36 @@ class ModelFileTest : public ::testing::Test {
   std::string file(const char* name) const { return (dir_ / name).string(); }
   std::filesystem::path dir_;
 };
+
+TEST_F(ModelFileTest, WeightsThatAreNotFiniteAreRefusedNamingTheTensor) {
+  for (const double bad : {std::nan(""), std::numeric_limits<double>::infinity()}) {
+    torch::manual_seed(8);
+    Policy model = makePolicy(smallConfig());
+    const auto parameters = model->named_parameters();
+    const std::string name = parameters.begin()->key();
+    {
+      torch::NoGradGuard noGrad;
+      parameters.begin()->value().view(-1)[0] = bad;
+    }
+    saveModel(model, file("bad.pt"));
+    try {
+      loadModel(file("bad.pt"), torch::kCPU);
+      ADD_FAILURE() << "a model with " << bad << " loaded";
+    } catch (const InputError& error) {
+      const std::string what = error.what();
+      EXPECT_NE(what.find(file("bad.pt") + ": weights: "), std::string::npos) << what;
+      EXPECT_NE(what.find("not finite"), std::string::npos) << what;
+      EXPECT_NE(what.find(name), std::string::npos) << what;
+    }
+    // As a user runs it: one line and exit 2, not a crash.
+    const Scenario s = scenario(20, 3);
+    const std::string scenarioFile = file("s.json");
+    std::ofstream(scenarioFile) << io::writeScenarioJson(s);
+    const std::string command = std::string(AUTOWPT_BINARY) + " plan " + scenarioFile + " --model " + file("bad.pt") + " > /dev/null 2>&1";
+    const int status = std::system(command.c_str());
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << status;
+  }
+}
 
 TEST_F(ModelFileTest, SaveThenLoadGivesBitIdenticalOutputs) {
   torch::manual_seed(8);

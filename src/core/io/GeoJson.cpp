@@ -1,5 +1,7 @@
 #include "io/GeoJson.h"
 
+#include <cmath>
+
 #include <fmt/format.h>
 
 #include "generate/Presets.h"
@@ -121,20 +123,44 @@ std::string writePlanGeoJson(const Scenario& scenario, const PlanReport& report)
   auto lonLat = [](GeoPoint p) { return OrderedJson::array({p.lonDeg, p.latDeg}); };
   const MissionGeometry where = missionGeometry(scenario, std::nullopt);
   for (const RouteReport& route : report.routes) {
-    OrderedJson line = OrderedJson::array();
-    line.push_back(lonLat(where.depot));
+    std::vector<GeoPoint> points{where.depot};
     OrderedJson ids = OrderedJson::array();
     for (const StopReport& stop : route.stops) {
-      line.push_back(lonLat(where.iotds[stop.iotd]));
+      points.push_back(where.iotds[stop.iotd]);
       ids.push_back(scenario.iotds[stop.iotd].id);
     }
-    line.push_back(lonLat(where.depot));
+    points.push_back(where.depot);
+    // RFC 7946 §3.1.9: a line that crosses the antimeridian is cut there into parts that each
+    // stay on one side (179.9° to −179.9° drawn as one segment would run round the globe). The
+    // crossing's latitude is interpolated along the short way round.
+    std::vector<OrderedJson> parts{OrderedJson::array()};
+    parts.back().push_back(lonLat(points.front()));
+    for (std::size_t k = 1; k < points.size(); ++k) {
+      const GeoPoint a = points[k - 1], b = points[k];
+      const double step = b.lonDeg - a.lonDeg;
+      if (std::abs(step) > 180.0) {
+        const double east = a.lonDeg > 0.0 ? 180.0 : -180.0;       // a's side of the line
+        const double bUnwrapped = b.lonDeg + (east > 0.0 ? 360.0 : -360.0);
+        const double t = (east - a.lonDeg) / (bUnwrapped - a.lonDeg);
+        const double lat = a.latDeg + t * (b.latDeg - a.latDeg);
+        parts.back().push_back(OrderedJson::array({east, lat}));
+        parts.push_back(OrderedJson::array());
+        parts.back().push_back(OrderedJson::array({-east, lat}));
+      }
+      parts.back().push_back(lonLat(b));
+    }
     OrderedJson feature;
     feature["type"] = "Feature";
     feature["properties"] = {{"uav", route.uav}, {"distance_m", route.distanceM},
                              {"energy_j", route.energyJ}, {"data_mb", route.dataMb},
                              {"iotds", ids}};
-    feature["geometry"] = {{"type", "LineString"}, {"coordinates", line}};
+    if (parts.size() == 1) {
+      feature["geometry"] = {{"type", "LineString"}, {"coordinates", parts.front()}};
+    } else {
+      OrderedJson lines = OrderedJson::array();
+      for (OrderedJson& part : parts) lines.push_back(std::move(part));
+      feature["geometry"] = {{"type", "MultiLineString"}, {"coordinates", lines}};
+    }
     collection["features"].push_back(std::move(feature));
   }
   return dumpReadable(collection) + "\n";
