@@ -213,7 +213,9 @@ int runVerify(const VerifyArgs& args) {
   try {
     claimed = io::readPlanJson(io::readTextFile(args.plan), args.plan, scenario);
   } catch (const io::PlanMismatch& mismatch) {  // a plan, but not one of this scenario: rejected
-    std::cerr << fmt::format("{}: rejected: {}\n", args.plan, mismatch.what());
+    std::string why = mismatch.what();
+    if (why.rfind(args.plan + ": ", 0) == 0) why = why.substr(args.plan.size() + 2);
+    std::cerr << fmt::format("{}: rejected: {}\n", args.plan, why);
     return 1;
   }
   const Verification verification = verifyPlan(scenario, claimed);

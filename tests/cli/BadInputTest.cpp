@@ -101,15 +101,30 @@ TEST_P(BadPlan, IsRefusedWithOneLineNamingFileAndField) {
 
 INSTANTIATE_TEST_SUITE_P(
     Files, BadPlan,
-    ::testing::Values(BadInput{"plan-unknown-iotd.json", "routes[0].iotds[1]: names an IoTD the scenario does not have"},
-                      BadInput{"plan-truncated.json", "not valid JSON"},
+    ::testing::Values(BadInput{"plan-truncated.json", "not valid JSON"},
                       BadInput{"plan-missing-routes.json", "routes: is missing"},
                       BadInput{"plan-stops-mismatch.json", "routes[0].stops"},
                       BadInput{"plan-energy-as-string.json", "total_energy_j: must be a number"},
-                      BadInput{"plan-other-scenario.json", "scenario: names another scenario"},
                       BadInput{"plan-negative-uav.json", "routes[0].uav"},
-                      BadInput{"plan-stop-id-mismatch.json", "routes[0].stops[1].id"},
                       BadInput{"plan-wrong-format.json", "format"}));
+
+// Plans that read but are another scenario's: wrong plans (exit 1, "rejected"), not bad input.
+class WrongPlan : public ::testing::TestWithParam<BadInput> {};
+
+TEST_P(WrongPlan, IsRejectedWithExitCode1AndTheReason) {
+  const std::string file = kData + "/bad/" + GetParam().file;
+  const CliResult r = runCli({"verify", kGoodScenario, file});
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_EQ(r.err.rfind(file + ": rejected: " + GetParam().field, 0), 0u) << r.err;
+  EXPECT_EQ(r.out, "");
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Files, WrongPlan,
+    ::testing::Values(BadInput{"plan-unknown-iotd.json", "routes[0].iotds[1]: names an IoTD the scenario does not have"},
+                      BadInput{"plan-other-scenario.json", "scenario: names another scenario"},
+                      BadInput{"plan-stop-id-mismatch.json", "routes[0].stops[1].id"}));
 
 TEST(BadInput, AMillionCharacterIdGivesAShortMessage) {
   const ScratchDir dir;

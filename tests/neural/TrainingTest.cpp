@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <iostream>
 #include <sstream>
 
 #include "generate/Generator.h"
@@ -11,6 +12,7 @@
 #include "neural/training/Baselines.h"
 #include "neural/training/Imitation.h"
 #include "neural/training/Trainer.h"
+#include "search/Split.h"
 #include "system/InputError.h"
 #include "system/Random.h"
 
@@ -151,6 +153,54 @@ TEST_F(TrainingTest, VariedUavsTrainAndRoundTripThroughTheConfig) {
   EXPECT_EQ(io::readTextFile(out("varied") + "/log.csv").find("nan"), std::string::npos);
   EXPECT_THROW(readTrainingConfig(R"({"battery_mah_range": [2550, 1700]})", "c.json"), InputError);
   EXPECT_THROW(readTrainingConfig(R"({"storage_spread": 1.5})", "c.json"), InputError);
+}
+
+TEST(ImitationLabels, UnderForcedReturnsATourIsReplayedAsTheModelWouldDecodeIt) {
+  // Teacher plans of paper-preset instances with a small store (routes of about 10 IoTDs),
+  // replayed under forced returns: a return only when nothing fits, every IoTD once, and the
+  // replayed order's optimal split close to the teacher's energy.
+  ModelConfig model;
+  model.embeddingDim = 16;
+  model.heads = 2;
+  model.feedForwardDim = 32;
+  model.forcedReturns = true;
+  double teacher = 0.0, replayed = 0.0;
+  int returns = 0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    auto settings = generate::paperPreset();
+    settings.n = 40;
+    settings.uav.storageMb = 12.0;
+    const Scenario s = generate::generateScenario(settings, seed);
+    const ProblemData p(s);
+    const Plan plan = teacherPlan(p, 20, seed);
+    const std::vector<std::size_t> tour = canonicalTour(p, plan);
+    const InstanceBatch batch = makeBatch({&p}, model, torch::kCPU);
+    torch::Tensor iotdStep;
+    const DecodeRecord record = tourRecord(batch, {&tour}, &iotdStep);
+    std::vector<std::size_t> sequence;
+    for (std::int64_t t = 0; t < record.action.size(1); ++t) {
+      const std::int64_t action = record.action[0][t].item<std::int64_t>();
+      ASSERT_TRUE(record.mask[0][t][action].item<bool>()) << "a masked action at step " << t;
+      if (action > 0) {
+        sequence.push_back(static_cast<std::size_t>(action - 1));
+      } else if (record.current[0][t].item<std::int64_t>() != 0) {
+        ++returns;
+        EXPECT_FALSE(record.mask[0][t].narrow(0, 1, p.size()).any().item<bool>()) << "a return while an IoTD fits";
+      }
+    }
+    std::vector<std::size_t> sorted = sequence;
+    std::sort(sorted.begin(), sorted.end());
+    ASSERT_EQ(sorted.size(), p.size());
+    for (std::size_t i = 0; i < sorted.size(); ++i) ASSERT_EQ(sorted[i], i);
+    teacher += evaluatePlan(p, plan).totalEnergyJ;
+    Plan split;
+    split.routes = search::splitTour(p, sequence);
+    replayed += evaluatePlan(p, split).totalEnergyJ;
+  }
+  EXPECT_GT(returns, 12);
+  // Measured: the replayed orders split to within a few per cent of the teacher.
+  EXPECT_LT(replayed, 1.08 * teacher) << "replayed " << replayed << " teacher " << teacher;
+  std::cout << "replayed order, split: " << replayed / teacher - 1.0 << " above the teacher\n";
 }
 
 TEST_F(TrainingTest, ImitationLearnsTheTeachersToursOnATinyFixedSet) {

@@ -261,6 +261,10 @@ DecodeRecord tourRecord(const InstanceBatch& batch, const std::vector<const std:
   DecodeState state(batch);
   const std::int64_t B = batch.batchSize;
   std::vector<std::size_t> next(static_cast<std::size_t>(B), 0);
+  // Forced returns: the UAV goes home only when nothing fits, so the label at each step is the
+  // first IoTD of the tour not yet served that fits (the tour's own next one whenever it fits).
+  std::vector<std::vector<char>> served(static_cast<std::size_t>(B));
+  for (std::int64_t b = 0; b < B; ++b) served[static_cast<std::size_t>(b)].assign(tours[static_cast<std::size_t>(b)]->size(), 0);
   std::vector<torch::Tensor> currents, storages, batteries, masks, actions, actives, chosenIotd;
   while (!state.allDone()) {
     if (static_cast<std::int64_t>(actions.size()) > state.maxSteps()) throw std::logic_error("a teacher tour did not finish");
@@ -271,12 +275,17 @@ DecodeRecord tourRecord(const InstanceBatch& batch, const std::vector<const std:
     for (std::int64_t b = 0; b < B; ++b) {
       const auto& tour = *tours[static_cast<std::size_t>(b)];
       std::size_t& k = next[static_cast<std::size_t>(b)];
+      std::vector<char>& taken = served[static_cast<std::size_t>(b)];
+      while (k < tour.size() && taken[k]) ++k;
       if (done[b].item<bool>() || k >= tour.size()) continue;  // back to the depot (or waiting there)
-      const auto node = static_cast<std::int64_t>(tour[k]) + 1;
-      if (m[b][node]) {
-        action[b] = node;
+      std::size_t pick = k;
+      if (batch.forcedReturns)
+        while (pick < tour.size() && (taken[pick] || !m[b][static_cast<std::int64_t>(tour[pick]) + 1])) ++pick;
+      const bool fits = pick < tour.size() && m[b][static_cast<std::int64_t>(tour[pick]) + 1];
+      if (fits) {
+        action[b] = static_cast<std::int64_t>(tour[pick]) + 1;
         iotd[b] = 1.0f;
-        ++k;
+        taken[pick] = 1;
       } else if (current[b].item<std::int64_t>() == 0) {
         throw std::logic_error("a teacher tour's IoTD does not fit a fresh UAV");
       }

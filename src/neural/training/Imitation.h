@@ -45,6 +45,9 @@ std::vector<Label> loadOrBuildLabels(const TrainingConfig& config, const std::st
 
 /// The record a decode following each row's tour would leave (for `replay`); rows of `batch`
 /// are the instances of `tours`. `iotdStep` (B, T) float: 1 where the step chose an IoTD.
+/// The tour is followed under the batch's mask: its next IoTD when that fits, else a return;
+/// with forced returns (batch.forcedReturns) the first unserved IoTD of the tour that fits,
+/// and a return only when none does, as the model itself would decode.
 DecodeRecord tourRecord(const InstanceBatch& batch, const std::vector<const std::vector<std::size_t>*>& tours,
                         torch::Tensor* iotdStep);
 
