@@ -85,6 +85,25 @@ TEST_F(MapRenderer, DrawsEachRoutesBatteryBesideTheMap) {
   EXPECT_TRUE(second);
 }
 
+TEST_F(MapRenderer, ALongNameWithANewlineIsCutToTheImage) {
+  scenario_.name = "survey\nof " + std::string(600, 'W');
+  const std::string path = (dir_ / "long.png").string();
+  render::renderMap(scenario_, report_, path);
+  Pixels png;
+  png.surface.reset(cairo_image_surface_create_from_png(path.c_str()));
+  ASSERT_EQ(cairo_surface_status(png.surface.get()), CAIRO_STATUS_SUCCESS);
+  cairo_surface_flush(png.surface.get());
+  const int width = cairo_image_surface_get_width(png.surface.get());
+  // The title's band near the right edge stays white: the name ends in "…" before it.
+  int ink = 0, title = 0;
+  for (int y = 10; y < 38; ++y) {
+    for (int x = width - 14; x < width; ++x) ink += !png.near(x, y, 1.0, 1.0, 1.0);
+    for (int x = 100; x < 400; ++x) title += !png.near(x, y, 1.0, 1.0, 1.0);
+  }
+  EXPECT_EQ(ink, 0);
+  EXPECT_GT(title, 100);  // and the title is there
+}
+
 TEST_F(MapRenderer, WritesAnSvgDocument) {
   const std::string path = (dir_ / "m.svg").string();
   render::renderMap(scenario_, report_, path);

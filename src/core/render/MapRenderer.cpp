@@ -42,6 +42,8 @@ struct RouteStyle {
   Rgb colour;
   std::vector<double> dash;  ///< empty: solid
 };
+constexpr std::size_t kDashPatterns = 4;
+constexpr std::size_t kRouteStyles = 20 * kDashPatterns;  ///< distinct (colour, dash) pairs
 RouteStyle routeStyle(std::size_t r) {
   static const std::vector<std::vector<double>> kDashes = {{}, {7.0, 3.0}, {2.0, 2.5}, {8.0, 3.0, 2.0, 3.0}};
   return {kPalette[r % kPalette.size()], kDashes[(r / kPalette.size()) % kDashes.size()]};
@@ -113,6 +115,28 @@ class Painter {
     cairo_text_extents(cr_, s.c_str(), &ext);
     cairo_move_to(cr_, x - alignRight * ext.x_advance, y);
     cairo_show_text(cr_, s.c_str());
+  }
+  /// `s` as it can be drawn in at most `width` px: control characters (a newline in a name)
+  /// become spaces, and a text too wide is cut and ends in "…".
+  std::string fitted(std::string s, double size, double width, bool bold = false) {
+    for (char& c : s)
+      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';
+    cairo_select_font_face(cr_, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
+    cairo_set_font_size(cr_, size);
+    auto widthOf = [&](const std::string& t) {
+      cairo_text_extents_t ext;
+      cairo_text_extents(cr_, t.c_str(), &ext);
+      return ext.x_advance;
+    };
+    if (widthOf(s) <= width) return s;
+    // Cut at a character boundary (never inside a UTF-8 sequence) until it fits with the ellipsis.
+    while (!s.empty()) {
+      do s.pop_back();
+      while (!s.empty() && (static_cast<unsigned char>(s.back()) & 0xC0) == 0x80);
+      if (!s.empty() && static_cast<unsigned char>(s.back()) >= 0xC0) s.pop_back();  // a lead byte left alone
+      if (widthOf(s + "…") <= width) break;
+    }
+    return s + "…";
   }
   cairo_t* cr() const { return cr_; }
 
@@ -256,13 +280,20 @@ void renderTo(cairo_t* cr, const Scenario& s, const PlanReport& report) {
     for (const StopReport& stop : report.routes[r].stops)
       if (stop.iotd < routeOf.size()) routeOf[stop.iotd] = static_cast<int>(r);
 
+  // Marks scale with the field's crowding: at a few hundred IoTDs the paper-sized marks, at tens
+  // of thousands dots and hairlines, so that the routes still show between the markers.
+  const double crowding = std::min(1.0, std::sqrt(400.0 / std::max<double>(1.0, static_cast<double>(s.iotds.size()))));
+  const double lineWidth = std::max(0.35, 1.6 * crowding);
+  const double markerScale = std::max(0.2, crowding);
+  const bool outlined = s.iotds.size() <= 2000;  // outlines of tiny markers would be all one sees
+
   // Routes first, markers on top.
   cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
   for (std::size_t r = 0; r < report.routes.size(); ++r) {
     const RouteReport& route = report.routes[r];
     const RouteStyle style = routeStyle(r);
     p.colour(style.colour, 0.9);
-    cairo_set_line_width(cr, 1.6);
+    cairo_set_line_width(cr, lineWidth);
     applyDash(cr, style);
     cairo_move_to(cr, f.x(s.depot.x), f.y(s.depot.y));
     for (const StopReport& stop : route.stops) {
@@ -279,15 +310,19 @@ void renderTo(cairo_t* cr, const Scenario& s, const PlanReport& report) {
     maxData = std::max(maxData, i.dataMb);
     minData = std::min(minData, i.dataMb);
   }
-  auto radius = [&](double dataMb) { return 2.0 + 4.0 * std::sqrt(maxData > 0 ? dataMb / maxData : 0.0); };
+  auto radius = [&](double dataMb) { return markerScale * (2.0 + 4.0 * std::sqrt(maxData > 0 ? dataMb / maxData : 0.0)); };
   for (std::size_t i = 0; i < s.iotds.size(); ++i) {
     const Point q = s.iotds[i].position;
     const Rgb c = routeOf[i] >= 0 ? routeStyle(static_cast<std::size_t>(routeOf[i])).colour : Rgb{0.6, 0.6, 0.6};
     cairo_arc(cr, f.x(q.x), f.y(q.y), radius(s.iotds[i].dataMb), 0, 2 * M_PI);
     p.colour(c, 0.85);
+    if (!outlined) {
+      cairo_fill(cr);
+      continue;
+    }
     cairo_fill_preserve(cr);
     p.colour({0.15, 0.15, 0.15}, 0.8);
-    cairo_set_line_width(cr, 0.6);
+    cairo_set_line_width(cr, 0.6 * markerScale);
     cairo_stroke(cr);
   }
   // Data center.
@@ -301,7 +336,8 @@ void renderTo(cairo_t* cr, const Scenario& s, const PlanReport& report) {
 
   // Title.
   p.colour({0.1, 0.1, 0.12});
-  p.text(kPlotLeft, 32, fmt::format("{} — {}", s.name, report.solver.empty() ? "plan" : report.solver), 20, true);
+  const std::string title = fmt::format("{} — {}", s.name, report.solver.empty() ? "plan" : report.solver);
+  p.text(kPlotLeft, 32, p.fitted(title, 20, kWidthPx - kPlotLeft - 20, true), 20, true);
   p.text(kPlotLeft, 55,
          fmt::format("{} IoTDs · {} UAV{} · total energy {} (flight {} + hover {}) · flight {}",
                      s.iotds.size(), report.uavCount, report.uavCount == 1 ? "" : "s",
@@ -341,13 +377,22 @@ void renderTo(cairo_t* cr, const Scenario& s, const PlanReport& report) {
     p.text(kLegendLeft, y, fmt::format("… and {} more UAV{}", report.routes.size() - rows, report.routes.size() - rows == 1 ? "" : "s"), 12, true);
     y += 24;
   }
+  if (report.routes.size() > kRouteStyles) {  // say how the styles repeat rather than pretend they don't
+    p.colour({0.1, 0.1, 0.12});
+    p.text(kLegendLeft, y, fmt::format("line styles repeat every {} UAVs (UAV k as UAV k − {})", kRouteStyles, kRouteStyles), 11);
+    y += 20;
+  }
   // Marker key.
   y += 10;
   p.colour({0.1, 0.1, 0.12});
   p.text(kLegendLeft, y, "IoTD data", 12, true);
   y += 18;
-  for (double dataMb : {minData, 0.5 * (minData + maxData), maxData}) {  // the smallest, middle and largest
-    cairo_arc(cr, kLegendLeft + 8, y - 4, radius(dataMb), 0, 2 * M_PI);
+  // The smallest, middle and largest size, each once (one row when every IoTD holds the same).
+  std::vector<double> keySizes;
+  for (double dataMb : {minData, 0.5 * (minData + maxData), maxData})
+    if (keySizes.empty() || fmt::format("{:.2f}", dataMb) != fmt::format("{:.2f}", keySizes.back())) keySizes.push_back(dataMb);
+  for (double dataMb : keySizes) {
+    cairo_arc(cr, kLegendLeft + 8, y - 4, std::max(1.5, radius(dataMb)), 0, 2 * M_PI);
     p.colour({0.6, 0.6, 0.6}, 0.85);
     cairo_fill(cr);
     p.colour({0.1, 0.1, 0.12});
