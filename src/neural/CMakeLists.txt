@@ -59,3 +59,9 @@ endif()
 add_library(autowpt_neural_plugin MODULE NeuralPlugin.cpp)
 target_link_libraries(autowpt_neural_plugin PRIVATE autowpt_neural autowpt_warnings)
 set_target_properties(autowpt_neural_plugin PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/src/cli)
+# One translation unit per few sources: each LibTorch unit costs ~20 s here even with the
+# precompiled header, most of it template instantiation that sources of one unit share.
+option(AUTOWPT_NEURAL_UNITY "Compile the neural library as a few unity units (a faster first build)" ON)
+if(AUTOWPT_NEURAL_UNITY)
+  set_target_properties(autowpt_neural PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 7)
+endif()
