@@ -155,6 +155,28 @@ TEST_F(TrainingTest, VariedUavsTrainAndRoundTripThroughTheConfig) {
   EXPECT_THROW(readTrainingConfig(R"({"storage_spread": 1.5})", "c.json"), InputError);
 }
 
+TEST_F(TrainingTest, ValidationSetsAndTheSelectionRuleReadWriteAndApply) {
+  const TrainingConfig c = readTrainingConfig(R"({"validation_sets": [[3, 10], [2, 20]], "validation_seed": 7, "selection": "average5"})", "v.json");
+  ASSERT_EQ(c.validationSets.size(), 2u);
+  EXPECT_EQ(c.validationSets[1], std::make_pair(2, 20));
+  EXPECT_EQ(c.selection, "average5");
+  EXPECT_EQ(writeTrainingConfig(readTrainingConfig(writeTrainingConfig(c), "again.json")), writeTrainingConfig(c));
+  EXPECT_THROW(readTrainingConfig(R"({"validation_sets": [[3, 10]], "validation_n": 5})", "v.json"), InputError);
+  EXPECT_THROW(readTrainingConfig(R"({"selection": "luckiest"})", "v.json"), InputError);
+  EXPECT_THROW(readTrainingConfig(R"({"validation_sets": [[0, 10]]})", "v.json"), InputError);
+  // "last": best.pt is the last epoch's model.
+  TrainingConfig config = smoke();
+  config.epochs = 3;
+  config.validationSets = {{2, 8}, {1, 12}};
+  config.selection = "last";
+  std::ostringstream progress;
+  Trainer run(config, out("last"), torch::kCPU, false);
+  run.run(progress);
+  const Policy best = loadModel(out("last") + "/best.pt", torch::kCPU), last = loadModel(out("last") + "/model.pt", torch::kCPU);
+  const auto a = best->named_parameters(), b = last->named_parameters();
+  for (const auto& p : a) EXPECT_TRUE(torch::equal(p.value(), *b.find(p.key()))) << p.key();
+}
+
 TEST(ImitationLabels, UnderForcedReturnsATourIsReplayedAsTheModelWouldDecodeIt) {
   // Teacher plans of paper-preset instances with a small store (routes of about 10 IoTDs),
   // replayed under forced returns: a return only when nothing fits, every IoTD once, and the

@@ -35,8 +35,17 @@ generate::GeneratorSettings presetWith(const std::string& preset, const std::vec
 /// Validation instances: fixed by the config, independent of training.
 std::vector<Scenario> validationSet(const TrainingConfig& c) {
   std::vector<Scenario> set;
-  const auto settings = presetWith(c.preset, c.overrides, c.validationN);
-  for (int k = 0; k < c.validationSize; ++k) set.push_back(generate::generateScenario(settings, c.validationSeed + static_cast<std::uint64_t>(k)));
+  if (c.validationSets.empty()) {
+    const auto settings = presetWith(c.preset, c.overrides, c.validationN);
+    for (int k = 0; k < c.validationSize; ++k) set.push_back(generate::generateScenario(settings, c.validationSeed + static_cast<std::uint64_t>(k)));
+    return set;
+  }
+  for (std::size_t k = 0; k < c.validationSets.size(); ++k) {
+    const auto [size, n] = c.validationSets[k];
+    const auto settings = presetWith(c.preset, c.overrides, n);
+    for (int i = 0; i < size; ++i)
+      set.push_back(generate::generateScenario(settings, c.validationSeed + 100000 * k + static_cast<std::uint64_t>(i)));
+  }
   return set;
 }
 
@@ -160,8 +169,18 @@ void Trainer::run(std::ostream& progress, int maxEpochs) {
     checkRanksAgree();
     if (!leader()) continue;  // rank 0 alone validates and writes the run's files
     validate(summary);
-    if (summary.validationEnergyJ < bestValidation_) {
-      bestValidation_ = summary.validationEnergyJ;
+    // best.pt: the epoch the config's selection names (its criterion kept in the checkpoint).
+    validationHistory_.push_back(summary.validationEnergyJ);
+    double criterion = summary.validationEnergyJ;  // "best"
+    if (config_.selection == "last") criterion = -static_cast<double>(epoch_);
+    if (config_.selection == "average5") {
+      const std::size_t window = std::min<std::size_t>(5, validationHistory_.size());
+      criterion = 0.0;
+      for (std::size_t k = validationHistory_.size() - window; k < validationHistory_.size(); ++k) criterion += validationHistory_[k] / window;
+      if (window < 5) criterion = INFINITY;  // no full window yet: the first five epochs cannot be chosen alone
+    }
+    if (criterion < bestValidation_ || (bestValidation_ == INFINITY && epoch_ == 1)) {
+      bestValidation_ = criterion;
       saveModel(actor_, outDir_ + "/best.pt");
     }
     saveModel(actor_, outDir_ + "/model.pt");
@@ -488,7 +507,14 @@ void Trainer::loadCheckpoint(const std::string& bytes) {
   // Log rows of epochs after the checkpoint (written before a crash) are dropped.
   std::istringstream rows(io::readTextFile(outDir_ + "/log.csv"));
   std::string kept, line;
-  for (int row = -1; std::getline(rows, line) && row < epoch_; ++row) kept += line + "\n";
+  for (int row = -1; std::getline(rows, line) && row < epoch_; ++row) {
+    kept += line + "\n";
+    // The validation figures so far, for the selection's moving window.
+    if (row >= 0) {
+      const auto last = line.rfind(','), before = line.rfind(',', last - 1);
+      validationHistory_.push_back(std::stod(line.substr(before + 1, last - before - 1)));
+    }
+  }
   io::writeTextFile(outDir_ + "/log.csv", kept);
 }
 

@@ -96,7 +96,8 @@ class Trainer {
   std::vector<Label> labels_;             ///< imitation: the labelled pool
   std::vector<std::size_t> labelOrder_;   ///< imitation: this epoch's order of labels_
   int epoch_ = 0;
-  double bestValidation_ = INFINITY;
+  double bestValidation_ = INFINITY;     ///< the selection's criterion of best.pt's epoch
+  std::vector<double> validationHistory_;  ///< every epoch's validation energy, for average5
 };
 
 /// The config stored in outDir/checkpoint.pt; InputError if there is none or it is unreadable.

@@ -25,7 +25,7 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
   const io::ObjectReader r(document, source, "");
   r.allowOnly({"model", "trainer", "preset", "overrides", "n_min", "n_max", "pool_size", "batch_size", "samples_per_instance", "starts", "battery_mah_range", "storage_spread", "label_pool", "teacher_iterations", "label_sizes", "labels", "epochs", "actor_lr",
                "critic_lr", "lr_decay", "lr_warmup_steps", "grad_clip", "ema_beta", "entropy_bonus", "critic_layers", "seed", "init_model",
-               "validation_size", "validation_n", "validation_seed"});
+               "validation_size", "validation_n", "validation_seed", "validation_sets", "selection"});
   TrainingConfig c;
   if (r.has("model")) c.model = readModelConfig(r.required("model").dump(), source + " (model)");
   if (auto trainer = r.optionalString("trainer")) {
@@ -74,6 +74,26 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
   c.validationSize = r.integerIn("validation_size", c.validationSize, 1, 1'000'000);
   c.validationN = r.integerIn("validation_n", c.validationN, 1, 100000);
   if (r.has("validation_seed")) c.validationSeed = static_cast<std::uint64_t>(r.integerIn("validation_seed", 1, 0, 2'000'000'000));
+  if (r.has("validation_sets")) {
+    if (r.has("validation_size") || r.has("validation_n"))
+      r.fail("validation_sets", "", "replaces validation_size and validation_n: give one or the other");
+    const io::Json& list = r.array("validation_sets");
+    if (list.empty()) r.fail("validation_sets", "[]", "must list at least one [instances, n]");
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const io::Json& e = list[i];
+      const std::string key = fmt::format("validation_sets[{}]", i);
+      if (!e.is_array() || e.size() != 2 || !e[0].is_number_integer() || !e[1].is_number_integer())
+        r.fail(key, e.dump().substr(0, 60), "must be [instances, n] (two integers)");
+      const int size = e[0].get<int>(), n = e[1].get<int>();
+      if (size < 1 || size > 100000 || n < 1 || n > 100000) r.fail(key, e.dump().substr(0, 60), "must have 1 ≤ instances, n ≤ 100000");
+      c.validationSets.emplace_back(size, n);
+    }
+  }
+  if (auto selection = r.optionalString("selection")) {
+    if (*selection != "best" && *selection != "average5" && *selection != "last")
+      r.fail("selection", *selection, "must be best, average5 or last");
+    c.selection = *selection;
+  }
   if (r.has("battery_mah_range")) {
     const io::Json& range = r.required("battery_mah_range");
     if (!range.is_array() || range.size() != 2 || !range[0].is_number() || !range[1].is_number())
@@ -152,9 +172,16 @@ std::string writeTrainingConfig(const TrainingConfig& c) {
   j["critic_layers"] = c.criticLayers;
   j["seed"] = c.seed;
   if (!c.initModel.empty()) j["init_model"] = c.initModel;
-  j["validation_size"] = c.validationSize;
-  j["validation_n"] = c.validationN;
+  if (c.validationSets.empty()) {
+    j["validation_size"] = c.validationSize;
+    j["validation_n"] = c.validationN;
+  } else {
+    io::OrderedJson sets = io::OrderedJson::array();
+    for (const auto& [size, n] : c.validationSets) sets.push_back({size, n});
+    j["validation_sets"] = sets;
+  }
   j["validation_seed"] = c.validationSeed;
+  if (c.selection != "best") j["selection"] = c.selection;
   return io::dumpReadable(j) + "\n";
 }
 

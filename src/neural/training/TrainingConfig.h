@@ -56,6 +56,13 @@ struct TrainingConfig {
   int validationSize = 100;
   int validationN = 500;
   std::uint64_t validationSeed = 1000;
+  /// Several validation sets of (instances, N) in place of validation_size × validation_n: set k
+  /// draws seeds validation_seed + 100000·k + i. The figure is the mean energy over all of them.
+  std::vector<std::pair<int, int>> validationSets;
+  /// Which epoch's model best.pt holds: "best" (least validation energy, the paper's), "average5"
+  /// (the last epoch of the five-evaluation window of least mean energy: one lucky epoch of a
+  /// noisy validation cannot win) or "last".
+  std::string selection = "best";
 };
 
 /// Parses a training config; unknown keys, wrong types, bad values → InputError naming the file.
