@@ -2,12 +2,16 @@
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
+#include <sys/wait.h>
+#include <thread>
 #include <iostream>
 #include <sstream>
 
 #include "generate/Generator.h"
 #include "io/FileText.h"
+#include "io/ScenarioJson.h"
 #include "neural/ModelFile.h"
 #include "neural/training/Baselines.h"
 #include "neural/training/Imitation.h"
@@ -396,6 +400,79 @@ TEST(TrainingConfig, RefusesUnknownKeysAndBadValues) {
   EXPECT_EQ(c.maxN, 50);
   EXPECT_EQ(readTrainingConfig(writeTrainingConfig(c), "again.json").minN, 50);
   EXPECT_EQ(readTrainingConfig("{}", "c.json").actorLr, 1e-5);  // the paper's defaults
+}
+
+}  // namespace
+}  // namespace autowpt::neural
+
+namespace autowpt::neural {
+namespace {
+
+/// Runs a shell command line; its exit code and stderr.
+std::pair<int, std::string> shell(const std::string& command, const std::string& errFile) {
+  const int status = std::system((command + " 2> " + errFile).c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, io::readTextFile(errFile)};
+}
+
+TEST(SecondDayNeural, ASecondTrainingInAFolderInUseIsRefusedNamingTheFirst) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("autowpt-lock-run-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string config = (dir / "long.json").string(), run = (dir / "run").string();
+  std::string text = io::readTextFile(AUTOWPT_SOURCE_DIR "/configs/smoke.json");
+  text.replace(text.find("\"epochs\": 2"), 11, "\"epochs\": 100000");
+  io::writeTextFile(config, text);
+  const std::string binary = AUTOWPT_BINARY;
+  // The first run trains (for good) in the background; the second, a resume, is refused.
+  ASSERT_EQ(std::system((binary + " train --config " + config + " --out " + run + " > /dev/null 2>&1 & echo $! > " + (dir / "pid").string()).c_str()), 0);
+  const std::string pid = io::readTextFile((dir / "pid").string()).substr(0, io::readTextFile((dir / "pid").string()).find('\n'));
+  for (int k = 0; k < 200 && !std::filesystem::exists(run + "/checkpoint.pt"); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const auto [code, err] = shell(binary + " train --out " + run + " --resume > /dev/null", (dir / "err").string());
+  EXPECT_EQ(code, 2) << err;
+  EXPECT_NE(err.find(run + ": is in use by another autowpt process (pid " + pid + ")"), std::string::npos) << err;
+  // --force would have removed its files: refused the same way, and the files are still there.
+  const auto [forced, forcedErr] = shell(binary + " train --config " + config + " --out " + run + " --force > /dev/null", (dir / "err").string());
+  EXPECT_EQ(forced, 2) << forcedErr;
+  EXPECT_TRUE(std::filesystem::exists(run + "/log.csv"));
+  auto killAndWait = [](const std::string& which) {
+    std::system(("kill -9 " + which + " 2> /dev/null").c_str());
+    for (int k = 0; k < 100 && std::system(("kill -0 " + which + " 2> /dev/null").c_str()) == 0; ++k)
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  };
+  killAndWait(pid);
+  // Killed, it leaves no stale lock: the run resumes (and is stopped again after 2 s).
+  const std::string again = (dir / "again").string();
+  std::system((binary + " train --out " + run + " --resume --epochs 100000 > /dev/null 2> " + (dir / "err2").string() +
+               " & echo $! > " + again + "; sleep 2").c_str());
+  killAndWait(io::readTextFile(again).substr(0, io::readTextFile(again).find('\n')));
+  EXPECT_EQ(io::readTextFile((dir / "err2").string()).find("in use"), std::string::npos) << io::readTextFile((dir / "err2").string());
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SecondDayNeural, AnExperimentChecksItsModelsBeforePlanningAndBetaNoticesStayQuiet) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("autowpt-exp-check-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string config = (dir / "e.json").string(), out = (dir / "exp").string(), err = (dir / "err").string();
+  io::writeTextFile(config, R"({"models": {"atom-msa-mean": "/nonexistent/model.pt"}})");
+  const auto [code, message] = shell(std::string(AUTOWPT_BINARY) + " experiment attention --budget smoke --out " + out + " --config " + config + " > /dev/null", err);
+  EXPECT_EQ(code, 2) << message;
+  EXPECT_NE(message.find("/nonexistent/model.pt"), std::string::npos) << message;
+  EXPECT_FALSE(std::filesystem::exists(out + "/cells/nearest/results.csv"));  // nothing was planned first
+  // A max-pooling model (scatter_reduce, "in beta" in LibTorch 1.13) plans without that notice.
+  ModelConfig c;
+  c.embeddingDim = 16;
+  c.heads = 2;
+  c.feedForwardDim = 32;
+  c.pooling = Pooling::Max;
+  Policy model = makePolicy(c);
+  saveModel(model, (dir / "max.pt").string());
+  auto settings = generate::paperPreset();
+  settings.n = 20;
+  io::writeTextFile((dir / "s.json").string(), io::writeScenarioJson(generate::generateScenario(settings, 1)));
+  const auto [planned, planErr] = shell(std::string(AUTOWPT_BINARY) + " plan " + (dir / "s.json").string() + " --model " +
+                                            (dir / "max.pt").string() + " -o /dev/null > /dev/null", err);
+  EXPECT_EQ(planned, 0) << planErr;
+  EXPECT_EQ(planErr.find("beta"), std::string::npos) << planErr;
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
