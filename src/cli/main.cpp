@@ -4,18 +4,19 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
-#include <fcntl.h>
-#include <unistd.h>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <iostream>
 #include <set>
 #include <thread>
-#include <iostream>
 
 #include "cli/Commands.h"
 #include "cli/ProgressLine.h"

@@ -7,6 +7,7 @@
 
 #include <cerrno>
 #include <csignal>
+#include <mutex>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -77,6 +78,13 @@ constexpr std::size_t kMaxTemporaries = 64;
 char temporaries[kMaxTemporaries][4096];
 volatile std::sig_atomic_t temporaryUsed[kMaxTemporaries];
 
+/// Threads that write files take turns at the table (the handler reads it without a lock: a
+/// slot is marked used only once its path is complete).
+std::mutex& temporariesLock() {
+  static std::mutex lock;
+  return lock;
+}
+
 void removeTemporariesAndDie(int signal) {
   for (std::size_t k = 0; k < kMaxTemporaries; ++k)
     if (temporaryUsed[k]) ::unlink(temporaries[k]);
@@ -95,6 +103,7 @@ void registerTemporary(const fs::path& path) {
     return true;
   }();
   (void)installed;
+  const std::lock_guard<std::mutex> guard(temporariesLock());
   const std::string text = path.string();
   if (text.size() >= sizeof temporaries[0]) return;
   for (std::size_t k = 0; k < kMaxTemporaries; ++k)
@@ -106,6 +115,7 @@ void registerTemporary(const fs::path& path) {
 }
 
 void forgetTemporary(const fs::path& path) {
+  const std::lock_guard<std::mutex> guard(temporariesLock());
   for (std::size_t k = 0; k < kMaxTemporaries; ++k)
     if (temporaryUsed[k] && path.string() == temporaries[k]) temporaryUsed[k] = 0;
 }
