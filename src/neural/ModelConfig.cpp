@@ -83,7 +83,7 @@ ModelConfig readModelConfig(const std::string& json, const std::string& source) 
   const io::ObjectReader r(document, source, "");
   r.allowOnly({"designer", "attention", "lstm_hidden", "embedding_dim", "layers", "heads", "ff_dim", "comm_range_m", "nearest_k", "pooling", "features",
                "glimpse_heads", "tanh_clip", "local_term", "local_k", "local_weight", "esf_n_train", "esf_decoder",
-               "sparse_k", "sparse_from_n", "forced_returns"});
+               "sparse_k", "sparse_from_n", "returns"});
   ModelConfig c;
   if (auto designer = r.optionalString("designer")) c.designer = designerByName(*designer, source, "designer");
   // The pointer networks' own glimpse is additive (SPEC §5); everyone else's default is msa.
@@ -138,9 +138,14 @@ ModelConfig readModelConfig(const std::string& json, const std::string& source) 
   c.esfDecoder = r.boolean("esf_decoder", c.esfDecoder);
   c.sparseK = r.integerIn("sparse_k", c.sparseK, 0, 4096);
   c.sparseFromN = r.integerIn("sparse_from_n", c.sparseFromN, 1, 100'000'000);
-  c.forcedReturns = r.boolean("forced_returns", c.forcedReturns);
-  if (c.forcedReturns && c.designer != Designer::Atom)
-    r.fail("forced_returns", "true", "is an option of atom's trajectory decoder only");
+  if (auto returns = r.optionalString("returns")) {
+    if (*returns == "chosen") c.returns = ReturnRule::Chosen;
+    else if (*returns == "forced") c.returns = ReturnRule::Forced;
+    else if (*returns == "implied") c.returns = ReturnRule::Implied;
+    else r.fail("returns", *returns, "must be chosen, forced or implied");
+    if (c.returnsFollowTheState() && c.designer != Designer::Atom)
+      r.fail("returns", *returns, "is an option of atom's trajectory decoder only");
+  }
   if (c.sparseK > 0 && c.sparseFromN < c.sparseK)
     r.fail("sparse_from_n", std::to_string(c.sparseFromN), fmt::format("must be at least sparse_k ({})", c.sparseK));
   for (const DependentOptions& d : dependentOptions())
@@ -183,7 +188,7 @@ std::string writeModelConfig(const ModelConfig& c) {
     j["esf_n_train"] = c.esfTrainN;
     j["esf_decoder"] = c.esfDecoder;
   }
-  if (c.forcedReturns) j["forced_returns"] = true;
+  if (c.returnsFollowTheState()) j["returns"] = c.returns == ReturnRule::Forced ? "forced" : "implied";
   return io::dumpReadable(j) + "\n";
 }
 

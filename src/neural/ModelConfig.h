@@ -46,6 +46,13 @@ enum class LocalTerm {
   Log      ///< b_j = −ln(max(d_j / d_(k), 10⁻³)) for the k nearest allowed, 0 beyond them
 };
 
+/// Who decides when a UAV goes back to the depot (atom's trajectory decoder).
+enum class ReturnRule {
+  Chosen,  ///< the paper's: the depot is a choice whenever the UAV is away from it
+  Forced,  ///< the depot only when no unserved IoTD fits the storage and battery left
+  Implied  ///< never chosen: an IoTD that does not fit is reached through the depot (a fresh UAV)
+};
+
 struct ModelConfig {
   Designer designer = Designer::Atom;
   Attention attention = Attention::Msa;
@@ -75,11 +82,13 @@ struct ModelConfig {
   /// With sparseK = N − 1 it is full attention, computed another way (a test).
   int sparseK = 0;
   int sparseFromN = 5000;
-  /// Returns that follow from the state: the depot may be chosen only when no unserved IoTD
-  /// fits the storage and battery left, so a return is never a learned choice; every decode of
-  /// such a model is then cut into routes by the optimal split (search/Split.h), which ends the
-  /// routes where the visiting order says. Imitation learns the order alone this way.
-  bool forcedReturns = false;
+  /// Returns that follow from the state (Forced, Implied): a return is never a learned choice,
+  /// and every decode of such a model is cut into routes by the optimal split (search/Split.h),
+  /// which ends the routes where the visiting order says. Imitation learns the order alone.
+  /// Under Implied a teacher's tour replays unchanged (every IoTD a fresh UAV can serve stays
+  /// allowed); under Forced the replay must pull forward IoTDs that fit.
+  ReturnRule returns = ReturnRule::Chosen;
+  bool returnsFollowTheState() const { return returns != ReturnRule::Chosen; }
 
   int featureCount() const { return features == FeatureSet::Full ? 4 : 3; }
   /// Whether the decoder is the LSTM pointer decoder (pn, gpn) rather than ATOM's.

@@ -45,7 +45,9 @@ std::vector<ModelConfig> decoderVariants() {
   variants[3].esfTrainN = 5;
   variants[3].esfDecoder = false;
   variants.push_back(smallConfig());  // returns that follow from the state (issue 28)
-  variants[4].forcedReturns = true;
+  variants[4].returns = ReturnRule::Forced;
+  variants.push_back(smallConfig());
+  variants[5].returns = ReturnRule::Implied;
   return variants;
 }
 
@@ -222,7 +224,7 @@ TEST(Environment, BatchedMaskEqualsAPlainReimplementationOnRandomStates) {
     state.step(action);
   }
   for (std::int64_t b = 0; b < batch.batchSize; ++b) {
-    const Plan plan = sequenceToPlan(state.actions(), b);
+    const Plan plan = sequenceToPlan(state.actions(), state.returnsBefore(), b);
     const Verification v = verifyPlan(scenarios[static_cast<std::size_t>(b)], plan);
     EXPECT_TRUE(v.ok()) << v.violations.front();
     EXPECT_NEAR(state.flownMetres()[b].item<double>(), evaluatePlan(problems[static_cast<std::size_t>(b)], plan).totalDistanceM, 1e-6);
@@ -640,7 +642,7 @@ TEST(AtomTraining, FastRolloutRecordsWhatTheBatchedRolloutRecords) {
 
 TEST(AtomDecoding, ForcedReturnsNeverChooseTheDepotWhileAnIotdFits) {
   ModelConfig c = smallConfig();
-  c.forcedReturns = true;
+  c.returns = ReturnRule::Forced;
   torch::manual_seed(5);
   Policy model = makePolicy(c);
   model->eval();
@@ -666,6 +668,60 @@ TEST(AtomDecoding, ForcedReturnsNeverChooseTheDepotWhileAnIotdFits) {
     EXPECT_LE(evaluatePlan(p, planned).totalEnergyJ, evaluatePlan(p, raw).totalEnergyJ * (1.0 + 1e-12));
   }
   EXPECT_GT(returns, 6);  // the tight UAV returns often: the rule was exercised
+}
+
+TEST(AtomDecoding, ImpliedReturnsGoThroughTheDepotExactlyWhenTheChoiceDoesNotFit) {
+  ModelConfig c = smallConfig();
+  c.returns = ReturnRule::Implied;
+  torch::manual_seed(6);
+  Policy model = makePolicy(c);
+  model->eval();
+  torch::NoGradGuard noGrad;
+  int implied = 0;
+  for (std::uint64_t k = 0; k < 6; ++k) {
+    const Scenario s = scenario(30 + 10 * k, 90 + k, /*tight=*/true);
+    const ProblemData p(s);
+    const InstanceBatch batch = makeBatch({&p}, c, torch::kCPU);
+    const Encoding e = model->encode(batch);
+    Rng rng(k);
+    DecodeState state(batch);
+    // Sampled by hand so that each step's state is seen: the depot is chosen only at the end,
+    // and a choice goes through the depot iff the paper's mask would not have allowed it.
+    while (!state.allDone()) {
+      const torch::Tensor mask = state.mask()[0];
+      const std::int64_t unserved = mask.narrow(0, 1, p.size()).sum().item<std::int64_t>();
+      EXPECT_EQ(mask[0].item<bool>(), unserved == 0);
+      std::vector<std::int64_t> candidates;
+      for (std::int64_t i = 0; i < mask.size(0); ++i)
+        if (mask[i].item<bool>()) candidates.push_back(i);
+      const std::int64_t pick = candidates[static_cast<std::size_t>(rng.below(candidates.size()))];
+      const int here = static_cast<int>(state.current()[0].item<std::int64_t>());
+      const Point from = here == 0 ? s.depot : p.position(static_cast<std::size_t>(here - 1));
+      const bool fits = pick == 0 || (p.dataBits(static_cast<std::size_t>(pick - 1)) <= state.storageShare()[0].item<double>() * p.storageBits() * (1 + 1e-12) &&
+                                      state.batteryShare()[0].item<double>() * p.batteryJ() -
+                                              p.flightJoulesPerMetre() * (s.distance(from, p.position(static_cast<std::size_t>(pick - 1))) +
+                                                                          s.distance(p.position(static_cast<std::size_t>(pick - 1)), s.depot)) -
+                                              p.hoverEnergy(static_cast<std::size_t>(pick - 1)) >= -1e-6);
+      state.step(torch::tensor({pick}, torch::kInt64));
+      const bool via = state.returnsBefore().back()[0].item<bool>();
+      if (here != 0) {
+        EXPECT_EQ(via, !fits) << "instance " << k << " IoTD " << pick;
+      }
+      implied += via;
+    }
+    const Plan plan = sequenceToPlan(state.actions(), state.returnsBefore(), 0);
+    const Verification v = verifyPlan(s, plan);
+    ASSERT_TRUE(v.ok()) << v.violations.front();
+    EXPECT_NEAR(state.flownMetres()[0].item<double>(), evaluatePlan(p, plan).totalDistanceM, 1e-6);
+    // The model's own decodes: the fast path agrees with the batched one (also a variant of
+    // decoderVariants), and planned they are split, verified and never above the raw decode.
+    const Plan raw = rollout(model, batch, e, nullptr).plans[0];
+    EXPECT_TRUE(verifyPlan(s, raw).ok());
+    const Plan planned = decodeBest(model, p, {}, torch::kCPU);
+    EXPECT_TRUE(verifyPlan(s, evaluatePlan(p, planned)).ok());
+    EXPECT_LE(evaluatePlan(p, planned).totalEnergyJ, evaluatePlan(p, raw).totalEnergyJ * (1.0 + 1e-12));
+  }
+  EXPECT_GT(implied, 6);
 }
 
 class ModelFileTest : public ::testing::Test {

@@ -181,15 +181,18 @@ TEST_F(TrainingTest, ValidationSetsAndTheSelectionRuleReadWriteAndApply) {
   for (const auto& p : a) EXPECT_TRUE(torch::equal(p.value(), *b.find(p.key()))) << p.key();
 }
 
-TEST(ImitationLabels, UnderForcedReturnsATourIsReplayedAsTheModelWouldDecodeIt) {
-  // Teacher plans of paper-preset instances with a small store (routes of about 10 IoTDs),
-  // replayed under forced returns: a return only when nothing fits, every IoTD once, and the
-  // replayed order's optimal split close to the teacher's energy.
+TEST(ImitationLabels, UnderReturnsThatFollowTheStateATourIsReplayedAsTheModelWouldDecodeIt) {
+  // Teacher plans of paper-preset instances, replayed under forced returns (a return only when
+  // nothing fits) and implied ones (the tour unchanged, a return implied where the next IoTD
+  // does not fit): every IoTD once, no return chosen while an IoTD fits, and the replayed
+  // order's optimal split close to (forced) or at most (implied) the teacher's energy.
+  for (const ReturnRule rule : {ReturnRule::Forced, ReturnRule::Implied}) {
   ModelConfig model;
   model.embeddingDim = 16;
   model.heads = 2;
   model.feedForwardDim = 32;
-  model.forcedReturns = true;
+  model.returns = rule;
+  const bool implied = rule == ReturnRule::Implied;
   // Small stores (routes of about 10 IoTDs) and the paper's own UAV at N = 100 (two routes).
   for (const bool smallStore : {true, false}) {
   double teacher = 0.0, replayed = 0.0;
@@ -220,19 +223,32 @@ TEST(ImitationLabels, UnderForcedReturnsATourIsReplayedAsTheModelWouldDecodeIt) 
     std::sort(sorted.begin(), sorted.end());
     ASSERT_EQ(sorted.size(), p.size());
     for (std::size_t i = 0; i < sorted.size(); ++i) ASSERT_EQ(sorted[i], i);
+    if (implied) {
+      EXPECT_EQ(sequence, tour);
+    }
     teacher += evaluatePlan(p, plan).totalEnergyJ;
     Plan split;
     split.routes = search::splitTour(p, sequence);
     replayed += evaluatePlan(p, split).totalEnergyJ;
   }
-  EXPECT_GT(returns, smallStore ? 12 : 5);
-  // Measured: the replayed orders split to 6.6 % (small store) and 11.1 % (paper UAV) above the
-  // teacher: the IoTDs pulled forward to fill a route are out of place in the next one. The
-  // teacher's own tour splits to the teacher's energy; a rule under which a choice that does not
-  // fit implies the return (so the tour replays unchanged) is the fix this bound waits for.
-  EXPECT_LT(replayed, 1.15 * teacher) << "replayed " << replayed << " teacher " << teacher;
-  std::cout << (smallStore ? "small store" : "paper UAV, N = 100") << ": replayed order, split: " << replayed / teacher - 1.0
-            << " above the teacher\n";
+  // Forced: returns chosen when nothing fits; implied: none chosen until all are served.
+  if (implied) {
+    EXPECT_EQ(returns, 6);  // each instance's last, once all are served
+  } else {
+    EXPECT_GT(returns, smallStore ? 12 : 5);
+  }
+  // Measured under forced returns: the replayed orders split to 6.6 % (small store) and 11.1 %
+  // (paper UAV) above the teacher, as the IoTDs pulled forward to fill a route are out of place
+  // in the next one. Under implied returns the teacher's own tour is replayed, and it splits to
+  // at most the teacher's energy.
+  if (implied) {
+    EXPECT_LE(replayed, teacher * (1.0 + 1e-12)) << "replayed " << replayed << " teacher " << teacher;
+  } else {
+    EXPECT_LT(replayed, 1.15 * teacher) << "replayed " << replayed << " teacher " << teacher;
+  }
+  std::cout << (implied ? "implied" : "forced") << ", " << (smallStore ? "small store" : "paper UAV, N = 100")
+            << ": replayed order, split: " << replayed / teacher - 1.0 << " above the teacher\n";
+  }
   }
 }
 

@@ -105,7 +105,7 @@ Rollout rollout(Policy& policy, const InstanceBatch& batch, const Encoding& enco
   Rollout result;
   result.logProbability = total;
   result.flightMetres = state.flownMetres();
-  for (std::int64_t b = 0; b < rows.batchSize; ++b) result.plans.push_back(sequenceToPlan(state.actions(), b));
+  for (std::int64_t b = 0; b < rows.batchSize; ++b) result.plans.push_back(sequenceToPlan(state.actions(), state.returnsBefore(), b));
   if (record && !actions.empty()) {
     result.record = {torch::stack(currents, 1), torch::stack(storages, 1), torch::stack(batteries, 1),
                      torch::stack(masks, 1),    torch::stack(actions, 1),  torch::stack(actives, 1)};
@@ -378,7 +378,7 @@ Plan decodeBest(Policy& policy, const ProblemData& problem, const DecodeOptions&
     }
   // A decode's visiting order cut again where the order says (forced returns leave every route
   // full): each candidate is split before the candidates are compared.
-  const bool split = options.split || policy->config().forcedReturns;
+  const bool split = options.split || policy->config().returnsFollowTheState();
   Plan best;
   double bestEnergy = std::numeric_limits<double>::infinity();
   for (Plan& plan : plans) {

@@ -19,7 +19,7 @@ class RowEnvironment {
   RowEnvironment(const InstanceBatch& batch, std::int64_t b, const ModelConfig& config)
       : n_(batch.sizes[static_cast<std::size_t>(b)] + 1), x_(batch.x[b].contiguous()), y_(batch.y[b].contiguous()),
         data_(batch.dataShare[b].contiguous()), hover_(batch.hoverShare[b].contiguous()),
-        flight_(batch.flightSharePerMetre[b][0].item<double>()), rounded_(batch.roundedDistances), forcedReturns_(batch.forcedReturns),
+        flight_(batch.flightSharePerMetre[b][0].item<double>()), rounded_(batch.roundedDistances), returns_(batch.returns),
         localTerm_(config.localTerm), localK_(config.localK), left_(n_ - 1), active_(n_) {
     px_ = x_.data_ptr<double>();
     py_ = y_.data_ptr<double>();
@@ -27,6 +27,7 @@ class RowEnvironment {
       nodeAt_.push_back(i);
       rowOf_.push_back(i);
       depotDistance_.push_back(distance(0, i));
+      freshFits_.push_back(i > 0 && fits(i, 1.0, 1.0, depotDistance_.back()));
     }
     allowed_.assign(static_cast<std::size_t>(n_), 0);
     hereDistance_.assign(static_cast<std::size_t>(n_), 0.0);
@@ -47,8 +48,6 @@ class RowEnvironment {
 
   /// The mask (SPEC §1) over the active rows, and the local term's b_j when there is one.
   void computeMask() {
-    const double* data = data_.data_ptr<double>();
-    const double* hover = hover_.data_ptr<double>();
     bool anyIotd = false;
     for (std::int64_t r = 1; r < active_; ++r) {
       const std::int64_t i = nodeAt_[static_cast<std::size_t>(r)];
@@ -57,24 +56,35 @@ class RowEnvironment {
       const double dx = px_[current_] - px_[i], dy = py_[current_] - py_[i], plain = std::sqrt(dx * dx + dy * dy);
       hereDistance_[static_cast<std::size_t>(r)] = plain;
       const double here = rounded_ ? std::floor(plain + 0.5) : plain;
-      const bool ok = data[i] <= storage_ && battery_ - (flight_ * (here + depotDistance_[static_cast<std::size_t>(i)]) + hover[i]) >= 0;
+      const bool ok = returns_ == ReturnRule::Implied ? freshFits_[static_cast<std::size_t>(i)] : fits(i, storage_, battery_, here);
       allowed_[static_cast<std::size_t>(r)] = ok;
       anyIotd = anyIotd || ok;
     }
-    allowed_[0] = (current_ != 0 && !forcedReturns_) || !anyIotd;
+    allowed_[0] = (current_ != 0 && returns_ == ReturnRule::Chosen) || !anyIotd;
     if (current_ == 0 && !anyIotd) throw std::runtime_error("decoding is stuck at the depot");
     if (localTerm_ != LocalTerm::None) computeLocalBias();
   }
 
-  /// Moves to `node` (0: back to the depot, the UAV starts full); `retire` is told which row
-  /// leaves the active set. Returns the hop's length.
+  /// Whether moving to `node` goes through the depot first (implied returns, DecodeState::step).
+  bool returnsBefore(std::int64_t node) const {
+    return returns_ == ReturnRule::Implied && node != 0 && current_ != 0 && !fits(node, storage_, battery_, distance(current_, node));
+  }
+
+  /// Moves to `node` (0: back to the depot, the UAV starts full; through the depot when
+  /// returnsBefore(node)); `retire` is told which row leaves the active set. Returns the
+  /// distance flown.
   template <typename Retire>
   double step(std::int64_t node, Retire&& retire) {
-    const double hop = distance(current_, node);
+    double hop = distance(current_, node), fromHere = hop;
+    if (returnsBefore(node)) {
+      fromHere = depotDistance_[static_cast<std::size_t>(node)];
+      hop = distance(current_, 0) + fromHere;
+      battery_ = storage_ = 1.0;
+    }
     if (node == 0) {
       battery_ = storage_ = 1.0;
     } else {
-      battery_ -= flight_ * hop + hover_.data_ptr<double>()[node];
+      battery_ -= flight_ * fromHere + hover_.data_ptr<double>()[node];
       storage_ -= data_.data_ptr<double>()[node];
       const std::int64_t row = rowOf_[static_cast<std::size_t>(node)], last = active_ - 1;
       const std::int64_t moved = nodeAt_[static_cast<std::size_t>(last)];
@@ -89,6 +99,12 @@ class RowEnvironment {
   }
 
  private:
+  /// The mask's test (SPEC §1) of IoTD i from a node `here` metres away, with these shares left.
+  bool fits(std::int64_t i, double storage, double battery, double here) const {
+    return data_.data_ptr<double>()[i] <= storage &&
+           battery - (flight_ * (here + depotDistance_[static_cast<std::size_t>(i)]) + hover_.data_ptr<double>()[i]) >= 0;
+  }
+
   double distance(std::int64_t i, std::int64_t j) const {
     const double dx = px_[i] - px_[j], dy = py_[i] - py_[j];
     const double d = std::sqrt(dx * dx + dy * dy);
@@ -126,14 +142,14 @@ class RowEnvironment {
   const double* py_ = nullptr;
   double flight_;
   bool rounded_;
-  bool forcedReturns_;
+  ReturnRule returns_;
   LocalTerm localTerm_;
   int localK_;
   std::int64_t left_, active_, current_ = 0;
   double battery_ = 1.0, storage_ = 1.0;
   std::vector<std::int64_t> nodeAt_, rowOf_;
   std::vector<double> depotDistance_, hereDistance_, allowedDistances_;
-  std::vector<char> allowed_;
+  std::vector<char> allowed_, freshFits_;
   std::vector<float> bias_;
 };
 
@@ -217,6 +233,11 @@ Plan decodeRowFast(Policy& policy, const InstanceBatch& batch, const DecodeConte
       choice = how.forcedFirst;
     } else {
       choice = choose(env, u.data(), how.rng);
+    }
+    if (env.returnsBefore(choice)) {  // implied returns: the route ends before this IoTD
+      plan.routes.push_back(std::move(route));
+      route = Route{};
+      if (how.firstRouteOnly) break;
     }
     if (how.trace) how.trace->action.push_back(choice);
     flown += env.step(choice, [&](int from, int to) { scorer->moveRow(from, to); });

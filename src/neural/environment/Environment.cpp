@@ -115,7 +115,7 @@ InstanceBatch makeBatch(const std::vector<const ProblemData*>& problems, const M
                         torch::Device device, const std::vector<SquareTransform>& transforms) {
   InstanceBatch batch;
   batch.batchSize = static_cast<std::int64_t>(problems.size());
-  batch.forcedReturns = config.forcedReturns;
+  batch.returns = config.returns;
   std::int64_t maxN = 0;
   for (const ProblemData* p : problems) {
     batch.sizes.push_back(static_cast<std::int64_t>(p->size()));
@@ -255,6 +255,8 @@ DecodeState::DecodeState(const InstanceBatch& batch) : batch_(batch) {
   done_ = real_.any(1).logical_not();  // nothing to serve: done from the start
   depotDistance_ = distanceFrom(current_);
   hereDistance_ = depotDistance_;
+  freshFits_ = real_ & (batch.dataShare <= 1.0) &
+               ((1.0 - (batch.flightSharePerMetre * (2.0 * depotDistance_) + batch.hoverShare)) >= 0);
   const std::int64_t maxN = *std::max_element(batch.sizes.begin(), batch.sizes.end());
   maxSteps_ = 2 * maxN + 2;
 }
@@ -266,14 +268,18 @@ torch::Tensor DecodeState::distanceFrom(const torch::Tensor& node) const {
 }
 
 torch::Tensor DecodeState::mask() const {
-  const torch::Tensor needed = batch_.flightSharePerMetre * (hereDistance_ + depotDistance_) + batch_.hoverShare;
-  torch::Tensor allowed = real_ & served_.logical_not() & (batch_.dataShare <= storage_.unsqueeze(1)) &
-                          ((battery_.unsqueeze(1) - needed) >= 0);
+  torch::Tensor allowed;
+  if (batch_.returns == ReturnRule::Implied) {
+    allowed = freshFits_ & served_.logical_not();
+  } else {
+    const torch::Tensor needed = batch_.flightSharePerMetre * (hereDistance_ + depotDistance_) + batch_.hoverShare;
+    allowed = real_ & served_.logical_not() & (batch_.dataShare <= storage_.unsqueeze(1)) & ((battery_.unsqueeze(1) - needed) >= 0);
+  }
   const torch::Tensor atDepot = current_.eq(0);
   const torch::Tensor nothing = allowed.any(1).logical_not();
-  // The depot: whenever away from it (with forced returns only when nothing fits), and always
-  // (as a no-op) once done or stuck.
-  allowed.select(1, 0).copy_(batch_.forcedReturns ? nothing : atDepot.logical_not() | nothing);
+  // The depot: whenever away from it (when returns follow the state only when nothing fits, or
+  // nothing is left), and always (as a no-op) once done or stuck.
+  allowed.select(1, 0).copy_(batch_.returns != ReturnRule::Chosen ? nothing : atDepot.logical_not() | nothing);
   allowed.masked_fill_(done_.unsqueeze(1), false);
   allowed.select(1, 0).masked_fill_(done_, true);
   return allowed;
@@ -281,13 +287,28 @@ torch::Tensor DecodeState::mask() const {
 
 void DecodeState::step(const torch::Tensor& action) {
   const torch::Tensor act = action.to(torch::kInt64).masked_fill(done_, 0);
-  const torch::Tensor hop = hereDistance_.gather(1, act.unsqueeze(1)).squeeze(1);
-  flown_ = flown_ + hop;
+  const torch::Tensor column = act.unsqueeze(1);
+  torch::Tensor hop = hereDistance_.gather(1, column).squeeze(1);
   const torch::Tensor toDepot = act.eq(0);
-  const torch::Tensor spend = batch_.flightSharePerMetre.squeeze(1) * hop + batch_.hoverShare.gather(1, act.unsqueeze(1)).squeeze(1);
-  battery_ = torch::where(toDepot, torch::ones_like(battery_), battery_ - spend);
-  storage_ = torch::where(toDepot, torch::ones_like(storage_),
-                          storage_ - batch_.dataShare.gather(1, act.unsqueeze(1)).squeeze(1));
+  const torch::Tensor flight = batch_.flightSharePerMetre.squeeze(1), hover = batch_.hoverShare.gather(1, column).squeeze(1);
+  const torch::Tensor data = batch_.dataShare.gather(1, column).squeeze(1);
+  torch::Tensor battery = battery_, storage = storage_, fromHere = hop;
+  if (batch_.returns == ReturnRule::Implied) {
+    // The mask's test of the other rules, for the chosen IoTD alone (same arithmetic, so a
+    // decode replayed under another rule agrees); one that fails is reached via the depot.
+    const torch::Tensor back = depotDistance_.gather(1, column).squeeze(1);
+    const torch::Tensor fits = (data <= storage_) & ((battery_ - (flight * (hop + back) + hover)) >= 0);
+    const torch::Tensor via = toDepot.logical_not() & fits.logical_not();
+    const torch::Tensor home = hereDistance_.select(1, 0);
+    fromHere = torch::where(via, back, hop);
+    hop = torch::where(via, home + back, hop);
+    battery = torch::where(via, torch::ones_like(battery_), battery_);
+    storage = torch::where(via, torch::ones_like(storage_), storage_);
+    returnsBefore_.push_back(via);
+  }
+  flown_ = flown_ + hop;
+  battery_ = torch::where(toDepot, torch::ones_like(battery_), battery - (flight * fromHere + hover));
+  storage_ = torch::where(toDepot, torch::ones_like(storage_), storage - data);
   served_.scatter_(1, act.unsqueeze(1), (act > 0).unsqueeze(1) | served_.gather(1, act.unsqueeze(1)));
   current_ = act;
   hereDistance_ = distanceFrom(current_);
@@ -298,17 +319,17 @@ void DecodeState::step(const torch::Tensor& action) {
     throw std::runtime_error("decoding did not finish within its step limit");
 }
 
-Plan sequenceToPlan(const std::vector<torch::Tensor>& actions, std::int64_t b) {
+Plan sequenceToPlan(const std::vector<torch::Tensor>& actions, const std::vector<torch::Tensor>& returnsBefore, std::int64_t b) {
   Plan plan;
   Route route;
-  for (const torch::Tensor& step : actions) {
-    const std::int64_t node = step[b].item<std::int64_t>();
-    if (node == 0) {
+  for (std::size_t t = 0; t < actions.size(); ++t) {
+    const std::int64_t node = actions[t][b].item<std::int64_t>();
+    const bool via = !returnsBefore.empty() && returnsBefore[t][b].item<bool>();
+    if (node == 0 || via) {
       if (!route.iotds.empty()) plan.routes.push_back(std::move(route));
       route = Route{};
-    } else {
-      route.iotds.push_back(static_cast<std::size_t>(node - 1));
     }
+    if (node != 0) route.iotds.push_back(static_cast<std::size_t>(node - 1));
   }
   if (!route.iotds.empty()) plan.routes.push_back(std::move(route));
   return plan;

@@ -49,8 +49,8 @@ struct InstanceBatch {
   torch::Tensor attentionNeighbours;   ///< (B, nodes, M) int64
   torch::Tensor neighbourLogitScale;   ///< (B,) float32, or undefined when ESF is off
   bool roundedDistances = false;
-  /// ModelConfig::forcedReturns: the depot is allowed only when no IoTD fits (both decoders' masks).
-  bool forcedReturns = false;
+  /// ModelConfig::returns, read by both decoders' masks and steps.
+  ReturnRule returns = ReturnRule::Chosen;
 };
 
 /// The grid sizes of area attention, and their cell count A.
@@ -80,9 +80,13 @@ class DecodeState {
 
   /// (B, nodes) bool: what may be chosen now (SPEC §1). IoTD i iff unserved, D_i ≤ C_t and
   /// E_t − P^F(|c − p_i| + |p_i − p_0|)/v − e_i ≥ 0; the depot iff not at the depot; the depot
-  /// alone when nothing else is allowed or the instance is done.
+  /// alone when nothing else is allowed or the instance is done. With forced returns the depot
+  /// only when no IoTD fits; with implied returns every unserved IoTD a fresh UAV can serve,
+  /// and the depot only when all are served.
   torch::Tensor mask() const;
-  /// Applies one action per instance (ignored for finished instances).
+  /// Applies one action per instance (ignored for finished instances). Under implied returns
+  /// an IoTD that does not fit is reached through the depot: flown |c − p_0| + |p_0 − p_i|, and
+  /// served by a fresh UAV.
   void step(const torch::Tensor& action);
   bool allDone() const { return done_.all().item<bool>(); }
 
@@ -93,6 +97,9 @@ class DecodeState {
   const torch::Tensor& flownMetres() const { return flown_; }     ///< (B,) flight distance so far
   /// Actions taken so far, one (B,) tensor per step.
   const std::vector<torch::Tensor>& actions() const { return actions_; }
+  /// Per step, (B,) bool: whether that step's IoTD was reached through the depot (implied
+  /// returns); empty under the other rules.
+  const std::vector<torch::Tensor>& returnsBefore() const { return returnsBefore_; }
   /// Upper bound on steps for a complete decode: a guard against a stuck decoder.
   std::int64_t maxSteps() const { return maxSteps_; }
 
@@ -102,11 +109,13 @@ class DecodeState {
   const InstanceBatch& batch_;
   torch::Tensor current_, battery_, storage_, served_, done_, real_, depotDistance_, flown_;
   torch::Tensor hereDistance_;  ///< (B, nodes) from the current node, computed once per step
-  std::vector<torch::Tensor> actions_;
+  torch::Tensor freshFits_;     ///< (B, nodes) bool: IoTDs a fresh UAV from the depot can serve
+  std::vector<torch::Tensor> actions_, returnsBefore_;
   std::int64_t maxSteps_;
 };
 
-/// Splits instance b's action sequence at the depot into routes (IoTD indices).
-Plan sequenceToPlan(const std::vector<torch::Tensor>& actions, std::int64_t b);
+/// Splits instance b's action sequence into routes (IoTD indices) at the depot and, when
+/// `returnsBefore` is not empty (DecodeState::returnsBefore), before each implied return.
+Plan sequenceToPlan(const std::vector<torch::Tensor>& actions, const std::vector<torch::Tensor>& returnsBefore, std::int64_t b);
 
 }  // namespace autowpt::neural

@@ -36,7 +36,11 @@ Plan teacherPlan(const ProblemData& problem, int iterations, std::uint64_t seed)
   return search::improvePlan(problem, start, improve);
 }
 
-std::vector<std::size_t> canonicalTour(const ProblemData& problem, const std::vector<std::vector<std::size_t>>& routes) {
+namespace {
+
+/// The routes in the order of their centroids' polar angle about the depot, each starting at
+/// its end nearer the depot.
+std::vector<std::vector<std::size_t>> sweepRoutes(const ProblemData& problem, const std::vector<std::vector<std::size_t>>& routes) {
   const Point depot = problem.depot();
   struct Ordered {
     double angle;
@@ -56,9 +60,42 @@ std::vector<std::size_t> canonicalTour(const ProblemData& problem, const std::ve
     ordered.push_back({std::atan2(cy - depot.y, cx - depot.x), std::move(iotds)});
   }
   std::stable_sort(ordered.begin(), ordered.end(), [](const Ordered& a, const Ordered& b) { return a.angle < b.angle; });
+  std::vector<std::vector<std::size_t>> out;
+  for (Ordered& r : ordered) out.push_back(std::move(r.iotds));
+  return out;
+}
+
+std::vector<std::size_t> concatenated(const std::vector<std::vector<std::size_t>>& routes) {
   std::vector<std::size_t> tour;
-  for (const Ordered& r : ordered) tour.insert(tour.end(), r.iotds.begin(), r.iotds.end());
+  for (const auto& r : routes) tour.insert(tour.end(), r.begin(), r.end());
   return tour;
+}
+
+}  // namespace
+
+std::vector<std::size_t> canonicalTour(const ProblemData& problem, const std::vector<std::vector<std::size_t>>& routes) {
+  return concatenated(sweepRoutes(problem, routes));
+}
+
+std::vector<std::vector<std::size_t>> equivalentTours(const ProblemData& problem, const Label& label, int count) {
+  if (count != 1 && count != 2 && count != 4 && count != 8 && count != 16)
+    throw std::logic_error("equivalentTours: count must be 1, 2, 4, 8 or 16");
+  if (label.routes.empty() || count == 1) return {label.tour};
+  const std::vector<std::vector<std::size_t>> sweep = sweepRoutes(problem, label.routes);
+  std::vector<std::vector<std::size_t>> tours;
+  const int flips = count / 2;  // direction patterns of the first log2(flips) routes met
+  for (int way = 0; way < 2; ++way) {
+    std::vector<std::vector<std::size_t>> routes = sweep;
+    if (way == 1) std::reverse(routes.begin(), routes.end());
+    for (int pattern = 0; pattern < flips; ++pattern) {
+      std::vector<std::vector<std::size_t>> flipped = routes;
+      for (std::size_t k = 0; k < flipped.size() && k < 4; ++k)
+        if (pattern & (1 << k)) std::reverse(flipped[k].begin(), flipped[k].end());
+      std::vector<std::size_t> tour = concatenated(flipped);
+      if (std::find(tours.begin(), tours.end(), tour) == tours.end()) tours.push_back(std::move(tour));
+    }
+  }
+  return tours;
 }
 
 std::vector<std::size_t> canonicalTour(const ProblemData& problem, const Plan& plan) {
@@ -263,6 +300,7 @@ DecodeRecord tourRecord(const InstanceBatch& batch, const std::vector<const std:
   std::vector<std::size_t> next(static_cast<std::size_t>(B), 0);
   // Forced returns: the UAV goes home only when nothing fits, so the label at each step is the
   // first IoTD of the tour not yet served that fits (the tour's own next one whenever it fits).
+  // Implied returns: the mask allows every unserved IoTD, so the label is the tour's next.
   std::vector<std::vector<char>> served(static_cast<std::size_t>(B));
   for (std::int64_t b = 0; b < B; ++b) served[static_cast<std::size_t>(b)].assign(tours[static_cast<std::size_t>(b)]->size(), 0);
   std::vector<torch::Tensor> currents, storages, batteries, masks, actions, actives, chosenIotd;
@@ -279,7 +317,7 @@ DecodeRecord tourRecord(const InstanceBatch& batch, const std::vector<const std:
       while (k < tour.size() && taken[k]) ++k;
       if (done[b].item<bool>() || k >= tour.size()) continue;  // back to the depot (or waiting there)
       std::size_t pick = k;
-      if (batch.forcedReturns)
+      if (batch.returns == ReturnRule::Forced)
         while (pick < tour.size() && (taken[pick] || !m[b][static_cast<std::int64_t>(tour[pick]) + 1])) ++pick;
       const bool fits = pick < tour.size() && m[b][static_cast<std::int64_t>(tour[pick]) + 1];
       if (fits) {

@@ -33,6 +33,14 @@ Plan teacherPlan(const ProblemData& problem, int iterations, std::uint64_t seed)
 std::vector<std::size_t> canonicalTour(const ProblemData& problem, const Plan& plan);
 std::vector<std::size_t> canonicalTour(const ProblemData& problem, const std::vector<std::vector<std::size_t>>& routes);
 
+/// The teacher's equivalent visiting orders (issue 28): its routes in sweep order both ways
+/// round the depot × the directions of the first routes the sweep meets, at most `count`
+/// (1, 2, 4, 8 or 16) distinct tours, the canonical tour first. With count = 2^k the sweep is
+/// taken both ways (k ≥ 1) and each of the first k − 1 routes both ways round; later routes
+/// start at their end nearer the depot, as in the canonical tour. A label without routes (the
+/// first file format) has its canonical tour alone.
+std::vector<std::vector<std::size_t>> equivalentTours(const ProblemData& problem, const Label& label, int count);
+
 /// Where a run's labels live: the config's `labels` file, else DIR/labels.csv.
 std::string labelsFile(const TrainingConfig& config, const std::string& outDir);
 
@@ -46,8 +54,9 @@ std::vector<Label> loadOrBuildLabels(const TrainingConfig& config, const std::st
 /// The record a decode following each row's tour would leave (for `replay`); rows of `batch`
 /// are the instances of `tours`. `iotdStep` (B, T) float: 1 where the step chose an IoTD.
 /// The tour is followed under the batch's mask: its next IoTD when that fits, else a return;
-/// with forced returns (batch.forcedReturns) the first unserved IoTD of the tour that fits,
-/// and a return only when none does, as the model itself would decode.
+/// with forced returns the first unserved IoTD of the tour that fits, and a return only when
+/// none does, as the model itself would decode; with implied returns the tour unchanged (its
+/// returns are implied where the next IoTD does not fit).
 DecodeRecord tourRecord(const InstanceBatch& batch, const std::vector<const std::vector<std::size_t>*>& tours,
                         torch::Tensor* iotdStep);
 

@@ -67,7 +67,25 @@ std::uint64_t streamSeed(std::uint64_t seed, int epoch, int batch, int item) {
   return mix(mix(mix(mix(seed) ^ static_cast<std::uint64_t>(epoch)) ^ static_cast<std::uint64_t>(batch)) ^ static_cast<std::uint64_t>(item));
 }
 
-const char* kLogHeader = "epoch,seconds,actor_lr,mean_reward,baseline,actor_loss,critic_loss,grad_norm,skipped_steps,validation_energy_j,validation_uavs\n";
+const char* kLogHeader =
+    "epoch,seconds,actor_lr,mean_reward,baseline,actor_loss,critic_loss,grad_norm,skipped_steps,validation_energy_j,validation_uavs,"
+    "heldout_loss\n";
+
+/// Field `column` (named in the log's header) of one log row; logs written before a column
+/// existed lack it (NaN). Columns are found by name, so either layout resumes.
+double logField(const std::string& header, const std::string& row, const std::string& column) {
+  auto split = [](const std::string& line) {
+    std::vector<std::string> parts;
+    std::size_t from = 0;
+    for (std::size_t comma; (comma = line.find(',', from)) != std::string::npos; from = comma + 1) parts.push_back(line.substr(from, comma - from));
+    parts.push_back(line.substr(from));
+    return parts;
+  };
+  const std::vector<std::string> names = split(header), fields = split(row);
+  for (std::size_t k = 0; k < names.size() && k < fields.size(); ++k)
+    if (names[k] == column) return std::stod(fields[k]);
+  return NAN;
+}
 
 }  // namespace
 
@@ -270,8 +288,9 @@ BaselineOutput Trainer::policyLoss(int batchIndex, int first, int last, torch::T
 
 void Trainer::drawLabelOrder(std::ostream& progress) {
   if (labels_.empty()) labels_ = loadOrBuildLabels(config_, labelsFile(config_, outDir_), progress);
-  // This epoch's pool: pool_size labels in an order drawn from the run's generator.
-  labelOrder_.resize(labels_.size());
+  // This epoch's pool: pool_size labels in an order drawn from the run's generator (never the
+  // held-out ones at the end).
+  labelOrder_.resize(labels_.size() - std::min<std::size_t>(labels_.size(), static_cast<std::size_t>(config_.heldoutLabels)));
   for (std::size_t i = 0; i < labelOrder_.size(); ++i) labelOrder_[i] = i;
   for (std::size_t i = 0; i + 1 < labelOrder_.size(); ++i)
     std::swap(labelOrder_[i], labelOrder_[i + static_cast<std::size_t>(rng_.below(labelOrder_.size() - i))]);
@@ -280,25 +299,62 @@ void Trainer::drawLabelOrder(std::ostream& progress) {
                      fmt::format("is larger than label_pool ({}): imitation draws each epoch from the labels", labels_.size()));
 }
 
-BaselineOutput Trainer::imitationLoss(int batchIndex, int first, int last, torch::Tensor& reward) {
-  // The labelled instances of this batch, in the epoch's shuffled order.
+std::pair<torch::Tensor, double> Trainer::labelLikelihood(const std::vector<const Label*>& labels, bool augment) {
   std::vector<Scenario> scenarios;
-  std::vector<const std::vector<std::size_t>*> tours;
-  for (int b = first; b < last; ++b) {
-    const Label& label = labels_[labelOrder_[static_cast<std::size_t>(batchIndex * config_.batchSize + b)]];
-    scenarios.push_back(generate::generateScenario(presetWith(config_.preset, config_.overrides, label.n), label.seed));
-    tours.push_back(&label.tour);
-  }
+  for (const Label* label : labels)
+    scenarios.push_back(generate::generateScenario(presetWith(config_.preset, config_.overrides, label->n), label->seed));
   std::vector<ProblemData> problems(scenarios.begin(), scenarios.end());
   std::vector<const ProblemData*> pointers;
   for (const auto& p : problems) pointers.push_back(&p);
-  const InstanceBatch batch = makeBatch(pointers, config_.model, device_);
+  std::vector<SquareTransform> views;
+  if (augment && config_.labelSymmetries)
+    for (std::size_t b = 0; b < labels.size(); ++b) views.push_back(SquareTransform::fromIndex(static_cast<int>(rng_.below(8))));
+  const InstanceBatch batch = makeBatch(pointers, config_.model, device_, views);
+  // Each label's tour: the canonical one, or the likeliest of its equivalent tours, found by a
+  // replay without gradients of all S of them (max Σ log p has the argmax tour's gradient).
+  std::vector<std::vector<std::size_t>> chosen;
+  const std::int64_t S = config_.labelOrders;
+  if (S > 1) {
+    std::vector<std::vector<std::size_t>> candidates;
+    std::vector<const ProblemData*> rowProblems;
+    std::vector<SquareTransform> rowViews;
+    for (std::size_t b = 0; b < labels.size(); ++b) {
+      std::vector<std::vector<std::size_t>> tours = equivalentTours(problems[b], *labels[b], static_cast<int>(S));
+      tours.resize(static_cast<std::size_t>(S), tours.front());  // fewer distinct ones: the canonical again
+      for (auto& tour : tours) {
+        candidates.push_back(std::move(tour));
+        rowProblems.push_back(pointers[b]);
+        if (!views.empty()) rowViews.push_back(views[b]);
+      }
+    }
+    torch::NoGradGuard noGrad;
+    const InstanceBatch rows = makeBatch(rowProblems, config_.model, device_, rowViews);
+    std::vector<const std::vector<std::size_t>*> tours;
+    for (const auto& tour : candidates) tours.push_back(&tour);
+    torch::Tensor iotdStep;
+    const DecodeRecord record = tourRecord(rows, tours, &iotdStep);
+    const Replay all = replay(actor_, batch, actor_->encode(batch), record, S);
+    const torch::Tensor best = (all.logProbability * iotdStep).sum(1).view({-1, S}).argmax(1).to(torch::kCPU);  // (B,)
+    for (std::size_t b = 0; b < labels.size(); ++b)
+      chosen.push_back(std::move(candidates[b * static_cast<std::size_t>(S) + static_cast<std::size_t>(best[static_cast<std::int64_t>(b)].item<std::int64_t>())]));
+  } else {
+    for (const Label* label : labels) chosen.push_back(label->tour);
+  }
+  std::vector<const std::vector<std::size_t>*> tours;
+  for (const auto& tour : chosen) tours.push_back(&tour);
   torch::Tensor iotdStep;  // (B, T) 1 where the tour chose an IoTD
   const DecodeRecord record = tourRecord(batch, tours, &iotdStep);
-  const Encoding encoding = actor_->encode(batch);
-  const Replay perStep = replay(actor_, batch, encoding, record);
-  // Cross-entropy of the tour's IoTD choices; the returns are the state's, not learned.
-  const torch::Tensor likelihood = (perStep.logProbability * iotdStep).sum() / iotdStep.sum().clamp_min(1.0);
+  const Replay perStep = replay(actor_, batch, actor_->encode(batch), record);
+  // The tour's IoTD choices only; the returns are the state's, not learned.
+  return {(perStep.logProbability * iotdStep).sum(), iotdStep.sum().item<double>()};
+}
+
+BaselineOutput Trainer::imitationLoss(int batchIndex, int first, int last, torch::Tensor& reward) {
+  // The labelled instances of this batch, in the epoch's shuffled order.
+  std::vector<const Label*> labels;
+  for (int b = first; b < last; ++b) labels.push_back(&labels_[labelOrder_[static_cast<std::size_t>(batchIndex * config_.batchSize + b)]]);
+  const auto [sum, steps] = labelLikelihood(labels, /*augment=*/true);
+  const torch::Tensor likelihood = sum / std::max(1.0, steps);
   reward = likelihood.detach().reshape({1});
   BaselineOutput out;
   out.actorLoss = -likelihood;
@@ -437,6 +493,19 @@ void Trainer::validate(EpochSummary& s) {
   const EvaluationSummary v = evaluateModel(actor_, validation_, DecodeOptions{}, device_);
   s.validationEnergyJ = v.meanEnergyJ;
   s.validationUavs = v.meanUavs;
+  if (config_.trainer != "imitation" || config_.heldoutLabels <= 0 || labels_.empty()) return;
+  // The held-out labels' cross-entropy per IoTD step, the loss the run trains (no symmetry).
+  torch::NoGradGuard noGrad;
+  actor_->eval();
+  double sum = 0.0, steps = 0.0;
+  for (std::size_t k = labels_.size() - static_cast<std::size_t>(config_.heldoutLabels); k < labels_.size();) {
+    std::vector<const Label*> batch;
+    for (; k < labels_.size() && batch.size() < static_cast<std::size_t>(config_.batchSize); ++k) batch.push_back(&labels_[k]);
+    const auto [part, n] = labelLikelihood(batch, /*augment=*/false);
+    sum += part.item<double>();
+    steps += n;
+  }
+  s.heldoutLoss = -sum / std::max(1.0, steps);
 }
 
 void Trainer::startFrom(const std::string& path) {
@@ -445,7 +514,7 @@ void Trainer::startFrom(const std::string& path) {
   // Decode-time options (forced returns, neighbour attention, the local term's initial weight)
   // do not change the weights' shapes: a model with other ones may start a run.
   ModelConfig initConfig = init->config();
-  initConfig.forcedReturns = config_.model.forcedReturns;
+  initConfig.returns = config_.model.returns;
   initConfig.sparseK = config_.model.sparseK;
   initConfig.sparseFromN = config_.model.sparseFromN;
   initConfig.localWeight = config_.model.localWeight;
@@ -506,14 +575,12 @@ void Trainer::loadCheckpoint(const std::string& bytes) {
   if (!leader()) return;
   // Log rows of epochs after the checkpoint (written before a crash) are dropped.
   std::istringstream rows(io::readTextFile(outDir_ + "/log.csv"));
-  std::string kept, line;
+  std::string kept, line, header;
   for (int row = -1; std::getline(rows, line) && row < epoch_; ++row) {
     kept += line + "\n";
     // The validation figures so far, for the selection's moving window.
-    if (row >= 0) {
-      const auto last = line.rfind(','), before = line.rfind(',', last - 1);
-      validationHistory_.push_back(std::stod(line.substr(before + 1, last - before - 1)));
-    }
+    if (row < 0) header = line;
+    else validationHistory_.push_back(logField(header, line, "validation_energy_j"));
   }
   io::writeTextFile(outDir_ + "/log.csv", kept);
 }
@@ -521,20 +588,19 @@ void Trainer::loadCheckpoint(const std::string& bytes) {
 void Trainer::appendLog(const EpochSummary& s) const {
   {
     std::ofstream log(outDir_ + "/log.csv", std::ios::app);
-    log << fmt::format("{},{:.3f},{:.6g},{:.6f},{:.6f},{:.6g},{:.6g},{:.6g},{},{:.3f},{:.3f}\n", s.epoch, s.seconds, s.actorLr,
+    log << fmt::format("{},{:.3f},{:.6g},{:.6f},{:.6f},{:.6g},{:.6g},{:.6g},{},{:.3f},{:.3f},{:.6g}\n", s.epoch, s.seconds, s.actorLr,
                      s.meanReward, s.meanBaseline, s.actorLoss, s.criticLoss, s.gradNorm, s.skippedSteps,
-                     s.validationEnergyJ, s.validationUavs);
+                     s.validationEnergyJ, s.validationUavs, s.heldoutLoss);
   }
   // The validation curve so far, from the log itself (so a resumed run draws every epoch).
   render::LineChart chart{fmt::format("validation energy per epoch ({}, {})", config_.trainer, config_.preset), "epoch",
                           "mean total energy, greedy (J)", {}, {}, {}};
   std::istringstream rows(io::readTextFile(outDir_ + "/log.csv"));
-  std::string line;
-  std::getline(rows, line);  // header
+  std::string line, header;
+  std::getline(rows, header);
   while (std::getline(rows, line)) {
-    const auto first = line.find(','), penultimate = line.rfind(',', line.rfind(',') - 1);
-    chart.x.push_back(std::stod(line.substr(0, first)));
-    chart.y.push_back(std::stod(line.substr(penultimate + 1, line.rfind(',') - penultimate - 1)));
+    chart.x.push_back(logField(header, line, "epoch"));
+    chart.y.push_back(logField(header, line, "validation_energy_j"));
   }
   render::renderLineChart(chart, outDir_ + "/validation.png");
 }

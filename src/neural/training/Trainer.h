@@ -37,6 +37,7 @@ struct EpochSummary {
   int skippedSteps = 0;
   double validationEnergyJ = 0.0;
   double validationUavs = 0.0;
+  double heldoutLoss = 0.0;  ///< imitation with heldout_labels: their cross-entropy per IoTD step
 };
 
 class Trainer {
@@ -63,6 +64,10 @@ class Trainer {
   /// Instances [first, last) of global batch `batchIndex`: this rank's shard.
   BaselineOutput policyLoss(int batchIndex, int first, int last, torch::Tensor& reward);
   BaselineOutput imitationLoss(int batchIndex, int first, int last, torch::Tensor& reward);
+  /// The labels' log-likelihood under the actor, each label's likeliest equivalent tour
+  /// (label_orders), seen through a random symmetry when `augment` (label_symmetries):
+  /// {Σ log p over the IoTD steps (a scalar with the graph), the number of those steps}.
+  std::pair<torch::Tensor, double> labelLikelihood(const std::vector<const Label*>& labels, bool augment);
   /// imitation: the labels (built once), and this epoch's order of them.
   void drawLabelOrder(std::ostream& progress);
   using Clock = std::chrono::steady_clock;

@@ -37,6 +37,14 @@ struct TrainingConfig {
   /// The label file (a path as given, relative to the working folder); empty: DIR/labels.csv.
   /// Runs that name one file share its labels (built once, by whichever run needs them first).
   std::string labelsPath;
+  /// The loss is the cross-entropy of the likeliest of this many equivalent teacher tours
+  /// (equivalentTours: 1 the canonical tour alone, 2, 4, 8 or 16).
+  int labelOrders = 1;
+  /// Each label instance is seen through one of the square's 8 symmetries, drawn per epoch.
+  bool labelSymmetries = false;
+  /// The last this many labels of the pool are never trained on: their cross-entropy is
+  /// logged after each epoch (heldout_loss).
+  int heldoutLabels = 0;
   int epochs = 500;
   double actorLr = 1e-5;
   double criticLr = 1e-3;
