@@ -19,6 +19,7 @@
 #include "search/Split.h"
 #include "system/InputError.h"
 #include "system/Random.h"
+#include "system/Verifier.h"
 
 namespace autowpt::neural {
 namespace {
@@ -252,6 +253,77 @@ TEST(ImitationLabels, UnderReturnsThatFollowTheStateATourIsReplayedAsTheModelWou
   }
 }
 
+TEST(ImitationLabels, EquivalentToursAreTheTeachersRoutesAndTheBestOfThemIsNeverLessLikely) {
+  ModelConfig model;
+  model.embeddingDim = 16;
+  model.heads = 2;
+  model.feedForwardDim = 32;
+  model.returns = ReturnRule::Implied;
+  torch::manual_seed(3);
+  Policy actor = makePolicy(model);
+  std::vector<ProblemData> problems;
+  std::vector<Label> labels;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    auto settings = generate::paperPreset();
+    settings.n = 40;
+    settings.uav.storageMb = 12.0;  // routes of about 10 IoTDs: several routes to order
+    problems.emplace_back(generate::generateScenario(settings, seed));
+    const Plan plan = teacherPlan(problems.back(), 10, seed);
+    Label label;
+    label.seed = seed;
+    label.n = 40;
+    for (const Route& r : plan.routes) label.routes.push_back(r.iotds);
+    label.tour = canonicalTour(problems.back(), plan);
+    labels.push_back(std::move(label));
+  }
+  for (std::size_t b = 0; b < problems.size(); ++b) {
+    const Label& label = labels[b];
+    ASSERT_GE(label.routes.size(), 3u);
+    for (const int count : {1, 2, 4, 8, 16}) {
+      const auto tours = equivalentTours(problems[b], label, count);
+      ASSERT_FALSE(tours.empty());
+      EXPECT_LE(tours.size(), static_cast<std::size_t>(count));
+      EXPECT_GE(tours.size(), std::min<std::size_t>(static_cast<std::size_t>(count), 2));  // the sweep both ways
+      EXPECT_EQ(tours.front(), label.tour);
+      for (const auto& tour : tours) {
+        EXPECT_EQ(std::count(tours.begin(), tours.end(), tour), 1);
+        // The teacher's routes, each contiguous in the tour (in either direction).
+        std::size_t at = 0;
+        std::vector<char> seen(label.routes.size(), 0);
+        while (at < tour.size()) {
+          bool matched = false;
+          for (std::size_t r = 0; r < label.routes.size() && !matched; ++r) {
+            const auto& route = label.routes[r];
+            if (seen[r] || at + route.size() > tour.size()) continue;
+            const bool forward = std::equal(route.begin(), route.end(), tour.begin() + static_cast<std::ptrdiff_t>(at));
+            const bool backward = std::equal(route.rbegin(), route.rend(), tour.begin() + static_cast<std::ptrdiff_t>(at));
+            if (forward || backward) {
+              seen[r] = 1;
+              at += route.size();
+              matched = true;
+            }
+          }
+          ASSERT_TRUE(matched) << "tour position " << at << " starts no teacher route";
+        }
+      }
+    }
+  }
+  // The loss's likelihood: the best of 4 is never below the canonical tour's, instance by instance.
+  std::vector<const ProblemData*> pointers;
+  std::vector<const Label*> labelPointers;
+  for (std::size_t b = 0; b < problems.size(); ++b) {
+    pointers.push_back(&problems[b]);
+    labelPointers.push_back(&labels[b]);
+  }
+  torch::NoGradGuard noGrad;
+  const auto [canonical, steps] = tourLikelihood(actor, pointers, labelPointers, 1, {}, torch::kCPU);
+  const auto [best, bestSteps] = tourLikelihood(actor, pointers, labelPointers, 4, {}, torch::kCPU);
+  EXPECT_EQ(steps, 160.0);
+  EXPECT_EQ(bestSteps, steps);
+  for (std::int64_t b = 0; b < 4; ++b) EXPECT_GE(best[b].item<double>(), canonical[b].item<double>() - 1e-4) << b;
+  EXPECT_GT((best - canonical).sum().item<double>(), 1e-3);  // a random model prefers another order somewhere
+}
+
 TEST_F(TrainingTest, ImitationLearnsTheTeachersToursOnATinyFixedSet) {
   TrainingConfig config = readTrainingConfig(
       R"({"model": {"embedding_dim": 32, "layers": 2, "heads": 4, "ff_dim": 64}, "trainer": "imitation",
@@ -410,7 +482,51 @@ TEST_F(TrainingTest, TenmaLowersTheGreedyValidationEnergyByTenPercent) {
   EXPECT_LT(after.meanEnergyJ, 0.9 * before.meanEnergyJ) << progress.str();
 }
 
+TEST_F(TrainingTest, ImpliedReturnsImitationWithEquivalentToursLearnsAndLogsItsHeldOutLoss) {
+  // The campaign's recipe in small: implied returns, the likeliest of 4 equivalent tours, the
+  // square's symmetries, 4 held-out labels. The held-out cross-entropy is logged and falls, and
+  // the model (its decodes split) comes near the teacher on its own labels.
+  TrainingConfig config = readTrainingConfig(
+      R"({"model": {"embedding_dim": 32, "layers": 2, "heads": 4, "ff_dim": 64, "returns": "implied"}, "trainer": "imitation",
+          "n_min": 16, "n_max": 16, "label_pool": 12, "teacher_iterations": 20, "pool_size": 8, "batch_size": 8,
+          "label_orders": 4, "label_symmetries": true, "heldout_labels": 4,
+          "epochs": 60, "actor_lr": 3e-3, "lr_decay": 1.0, "seed": 5, "validation_size": 2, "validation_n": 16})",
+      "implied.json");
+  std::ostringstream progress;
+  Trainer run(config, out("implied"), torch::kCPU, false);
+  run.run(progress);
+  std::istringstream log(io::readTextFile(out("implied") + "/log.csv"));
+  std::string header, line;
+  std::getline(log, header);
+  ASSERT_EQ(header.substr(header.rfind(',') + 1), "heldout_loss");
+  std::vector<double> heldout;
+  while (std::getline(log, line)) heldout.push_back(std::stod(line.substr(line.rfind(',') + 1)));
+  ASSERT_EQ(heldout.size(), 60u);
+  EXPECT_LT(heldout.back(), heldout.front() - 0.2) << heldout.front() << " → " << heldout.back();
+  const std::vector<Label> labels = loadOrBuildLabels(config, labelsFile(config, out("implied")), progress);
+  double model = 0.0, teacher = 0.0;
+  for (std::size_t k = 0; k < 8; ++k) {  // the trained-on ones
+    auto settings = generate::paperPreset();
+    settings.n = 16;
+    const ProblemData p(generate::generateScenario(settings, labels[k].seed));
+    const Plan plan = decodeBest(run.model(), p, {}, torch::kCPU);
+    EXPECT_TRUE(verifyPlan(p.scenario(), plan).ok());
+    model += evaluatePlan(p, plan).totalEnergyJ;
+    teacher += labels[k].teacherEnergyJ;
+  }
+  EXPECT_LT(model, 1.08 * teacher) << "model " << model << ", teacher " << teacher;  // measured +5.9 %
+}
+
 TEST(TrainingConfig, RefusesUnknownKeysAndBadValues) {
+  EXPECT_THROW(readTrainingConfig(R"({"trainer": "imitation", "label_orders": 3})", "c.json"), InputError);
+  EXPECT_THROW(readTrainingConfig(R"({"trainer": "imitation", "label_pool": 100, "pool_size": 80, "heldout_labels": 30})", "c.json"), InputError);
+  EXPECT_THROW(readTrainingConfig(R"({"trainer": "tenma", "label_symmetries": true})", "c.json"), InputError);
+  const TrainingConfig imitation = readTrainingConfig(
+      R"({"trainer": "imitation", "label_pool": 100, "pool_size": 80, "heldout_labels": 20, "label_orders": 8, "label_symmetries": true})", "c.json");
+  const TrainingConfig again = readTrainingConfig(writeTrainingConfig(imitation), "again.json");
+  EXPECT_EQ(again.heldoutLabels, 20);
+  EXPECT_EQ(again.labelOrders, 8);
+  EXPECT_TRUE(again.labelSymmetries);
   EXPECT_THROW(readTrainingConfig(R"({"epochs": 2, "colour": 1})", "c.json"), InputError);
   EXPECT_THROW(readTrainingConfig(R"({"trainer": "ppo"})", "c.json"), InputError);
   EXPECT_THROW(readTrainingConfig(R"({"n_min": 10, "n_max": 5})", "c.json"), InputError);

@@ -342,4 +342,47 @@ DecodeRecord tourRecord(const InstanceBatch& batch, const std::vector<const std:
           torch::stack(masks, 1),    torch::stack(actions, 1),  torch::stack(actives, 1)};
 }
 
+std::pair<torch::Tensor, double> tourLikelihood(Policy& actor, const std::vector<const ProblemData*>& problems,
+                                               const std::vector<const Label*>& labels, int orders,
+                                               const std::vector<SquareTransform>& views, torch::Device device) {
+  const InstanceBatch batch = makeBatch(problems, actor->config(), device, views);
+  // Each label's tour: the canonical one, or the likeliest of its equivalent tours, found by a
+  // replay without gradients of all S of them (max Σ log p has the argmax tour's gradient).
+  std::vector<std::vector<std::size_t>> chosen;
+  const std::int64_t S = orders;
+  if (S > 1) {
+    std::vector<std::vector<std::size_t>> candidates;
+    std::vector<const ProblemData*> rowProblems;
+    std::vector<SquareTransform> rowViews;
+    for (std::size_t b = 0; b < labels.size(); ++b) {
+      std::vector<std::vector<std::size_t>> tours = equivalentTours(*problems[b], *labels[b], static_cast<int>(S));
+      tours.resize(static_cast<std::size_t>(S), tours.front());  // fewer distinct ones: the canonical again
+      for (auto& tour : tours) {
+        candidates.push_back(std::move(tour));
+        rowProblems.push_back(problems[b]);
+        if (!views.empty()) rowViews.push_back(views[b]);
+      }
+    }
+    torch::NoGradGuard noGrad;
+    const InstanceBatch rows = makeBatch(rowProblems, actor->config(), device, rowViews);
+    std::vector<const std::vector<std::size_t>*> tours;
+    for (const auto& tour : candidates) tours.push_back(&tour);
+    torch::Tensor iotdStep;
+    const DecodeRecord record = tourRecord(rows, tours, &iotdStep);
+    const Replay all = replay(actor, batch, actor->encode(batch), record, S);
+    const torch::Tensor best = (all.logProbability * iotdStep).sum(1).view({-1, S}).argmax(1).to(torch::kCPU);  // (B,)
+    for (std::size_t b = 0; b < labels.size(); ++b)
+      chosen.push_back(std::move(candidates[b * static_cast<std::size_t>(S) + static_cast<std::size_t>(best[static_cast<std::int64_t>(b)].item<std::int64_t>())]));
+  } else {
+    for (const Label* label : labels) chosen.push_back(label->tour);
+  }
+  std::vector<const std::vector<std::size_t>*> tours;
+  for (const auto& tour : chosen) tours.push_back(&tour);
+  torch::Tensor iotdStep;  // (B, T) 1 where the tour chose an IoTD
+  const DecodeRecord record = tourRecord(batch, tours, &iotdStep);
+  const Replay perStep = replay(actor, batch, actor->encode(batch), record);
+  // The tour's IoTD choices only; the returns are the state's, not learned.
+  return {(perStep.logProbability * iotdStep).sum(1), iotdStep.sum().item<double>()};
+}
+
 }  // namespace autowpt::neural

@@ -60,4 +60,13 @@ std::vector<Label> loadOrBuildLabels(const TrainingConfig& config, const std::st
 DecodeRecord tourRecord(const InstanceBatch& batch, const std::vector<const std::vector<std::size_t>*>& tours,
                         torch::Tensor* iotdStep);
 
+/// The imitation loss's likelihood: for each label (of `problems`, seen through `views` when
+/// given), Σ log p over the IoTD steps of its likeliest of `orders` equivalent tours
+/// (equivalentTours; 1: the canonical tour), with the graph for training. Returns that (B,)
+/// and the number of IoTD steps in all. The likeliest tour is found by a replay of all of them
+/// without gradients (the maximum's gradient is the argmax tour's), then replayed alone.
+std::pair<torch::Tensor, double> tourLikelihood(Policy& actor, const std::vector<const ProblemData*>& problems,
+                                               const std::vector<const Label*>& labels, int orders,
+                                               const std::vector<SquareTransform>& views, torch::Device device);
+
 }  // namespace autowpt::neural

@@ -309,44 +309,8 @@ std::pair<torch::Tensor, double> Trainer::labelLikelihood(const std::vector<cons
   std::vector<SquareTransform> views;
   if (augment && config_.labelSymmetries)
     for (std::size_t b = 0; b < labels.size(); ++b) views.push_back(SquareTransform::fromIndex(static_cast<int>(rng_.below(8))));
-  const InstanceBatch batch = makeBatch(pointers, config_.model, device_, views);
-  // Each label's tour: the canonical one, or the likeliest of its equivalent tours, found by a
-  // replay without gradients of all S of them (max Σ log p has the argmax tour's gradient).
-  std::vector<std::vector<std::size_t>> chosen;
-  const std::int64_t S = config_.labelOrders;
-  if (S > 1) {
-    std::vector<std::vector<std::size_t>> candidates;
-    std::vector<const ProblemData*> rowProblems;
-    std::vector<SquareTransform> rowViews;
-    for (std::size_t b = 0; b < labels.size(); ++b) {
-      std::vector<std::vector<std::size_t>> tours = equivalentTours(problems[b], *labels[b], static_cast<int>(S));
-      tours.resize(static_cast<std::size_t>(S), tours.front());  // fewer distinct ones: the canonical again
-      for (auto& tour : tours) {
-        candidates.push_back(std::move(tour));
-        rowProblems.push_back(pointers[b]);
-        if (!views.empty()) rowViews.push_back(views[b]);
-      }
-    }
-    torch::NoGradGuard noGrad;
-    const InstanceBatch rows = makeBatch(rowProblems, config_.model, device_, rowViews);
-    std::vector<const std::vector<std::size_t>*> tours;
-    for (const auto& tour : candidates) tours.push_back(&tour);
-    torch::Tensor iotdStep;
-    const DecodeRecord record = tourRecord(rows, tours, &iotdStep);
-    const Replay all = replay(actor_, batch, actor_->encode(batch), record, S);
-    const torch::Tensor best = (all.logProbability * iotdStep).sum(1).view({-1, S}).argmax(1).to(torch::kCPU);  // (B,)
-    for (std::size_t b = 0; b < labels.size(); ++b)
-      chosen.push_back(std::move(candidates[b * static_cast<std::size_t>(S) + static_cast<std::size_t>(best[static_cast<std::int64_t>(b)].item<std::int64_t>())]));
-  } else {
-    for (const Label* label : labels) chosen.push_back(label->tour);
-  }
-  std::vector<const std::vector<std::size_t>*> tours;
-  for (const auto& tour : chosen) tours.push_back(&tour);
-  torch::Tensor iotdStep;  // (B, T) 1 where the tour chose an IoTD
-  const DecodeRecord record = tourRecord(batch, tours, &iotdStep);
-  const Replay perStep = replay(actor_, batch, actor_->encode(batch), record);
-  // The tour's IoTD choices only; the returns are the state's, not learned.
-  return {(perStep.logProbability * iotdStep).sum(), iotdStep.sum().item<double>()};
+  const auto [perInstance, steps] = tourLikelihood(actor_, pointers, labels, config_.labelOrders, views, device_);
+  return {perInstance.sum(), steps};
 }
 
 BaselineOutput Trainer::imitationLoss(int batchIndex, int first, int last, torch::Tensor& reward) {
