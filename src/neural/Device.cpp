@@ -1,6 +1,6 @@
 #include "neural/Device.h"
 
-#include <torch/version.h>
+#include "neural/TorchCompat.h"
 
 #include "system/InputError.h"
 
@@ -24,34 +24,18 @@ namespace {
 /// autowpt can act on; every other warning goes to LibTorch's own handler as before.
 bool isBetaNotice(const std::string& message) { return message.find("is in beta") != std::string::npos; }
 
-#if TORCH_VERSION_MAJOR >= 2
-class QuietBetaNotices : public c10::WarningHandler {
+class QuietBetaNotices : public compat::FilteringWarningHandler {
  public:
-  explicit QuietBetaNotices(c10::WarningHandler* next) : next_(next) {}
-  void process(const c10::Warning& warning) override {
-    if (!isBetaNotice(warning.msg())) next_->process(warning);
-  }
+  using FilteringWarningHandler::FilteringWarningHandler;
 
- private:
-  c10::WarningHandler* next_;
+ protected:
+  bool keep(const std::string& message) const override { return !isBetaNotice(message); }
 };
-#else
-class QuietBetaNotices : public c10::WarningHandler {
- public:
-  explicit QuietBetaNotices(c10::WarningHandler* next) : next_(next) {}
-  void process(const c10::SourceLocation& where, const std::string& message, const bool verbatim) override {
-    if (!isBetaNotice(message)) next_->process(where, message, verbatim);
-  }
-
- private:
-  c10::WarningHandler* next_;
-};
-#endif
 }  // namespace
 
 void quietBetaNotices() {
-  static QuietBetaNotices handler(c10::Warning::get_warning_handler());
-  c10::Warning::set_warning_handler(&handler);
+  static QuietBetaNotices handler(compat::warningHandler());
+  compat::setWarningHandler(&handler);
 }
 
 }  // namespace autowpt::neural

@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <stdexcept>
 
+#include "neural/TorchCompat.h"
 #include "system/InputError.h"
 
 namespace autowpt::neural {
@@ -133,7 +134,7 @@ class GroupCommunicator : public Communicator {
   torch::Device device_;
   bool nccl_;
   c10::intrusive_ptr<c10d::Store> store_;
-  c10::intrusive_ptr<c10d::ProcessGroup> group_;
+  c10::intrusive_ptr<compat::CollectiveBackend> group_;
 };
 
 }  // namespace
