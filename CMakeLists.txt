@@ -39,8 +39,19 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Boost 1.74 REQUIRED)
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+find_package(PkgConfig)
+if(PKG_CONFIG_FOUND)
+  pkg_check_modules(CAIRO IMPORTED_TARGET cairo)
+endif()
+if(NOT TARGET PkgConfig::CAIRO)
+  # Without pkg-config's files (the unpacked prefix of scripts/cuda-prefix.sh): the header and
+  # the library alone, which is all autowpt uses of Cairo.
+  find_path(AUTOWPT_CAIRO_INCLUDE cairo.h PATH_SUFFIXES cairo REQUIRED)
+  find_library(AUTOWPT_CAIRO_LIBRARY NAMES cairo REQUIRED)
+  add_library(PkgConfig::CAIRO INTERFACE IMPORTED)
+  set_target_properties(PkgConfig::CAIRO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${AUTOWPT_CAIRO_INCLUDE}"
+                                                    INTERFACE_LINK_LIBRARIES "${AUTOWPT_CAIRO_LIBRARY}")
+endif()
 
 add_subdirectory(src/core)
 if(AUTOWPT_WITH_TORCH)

@@ -1,7 +1,8 @@
 // ATOM planning speed and memory (issue: ATOM, item 8).
 //
 //   bench_atom_speed [--runs R] [--threads T] [--model FILE] [--designers atom,pn,gnn,gpn]
-//   bench_atom_speed --scale N [--runs R] [--threads T] [--model FILE]
+//                    [--sizes 100,500,1000,2000] [--device cpu|cuda]
+//   bench_atom_speed --scale N [--runs R] [--threads T] [--model FILE] [--device cpu|cuda]
 //
 // --scale N: only greedy at N IoTDs (issue 16: N = 10 000 within 10 s and 1 GB), the encoding
 // and the whole decode timed apart, and the peak memory of this process.
@@ -19,6 +20,7 @@
 #include <cstring>
 
 #include "generate/Generator.h"
+#include "neural/Device.h"
 #include "neural/decoding/Decoding.h"
 #include "neural/ModelFile.h"
 #include "neural/Memory.h"
@@ -60,18 +62,29 @@ int main(int argc, char** argv) {
   std::vector<std::size_t> sizes = {100, 500, 1000, 2000};
   std::string designers = "atom,pn,gnn,gpn";
   std::size_t scale = 0;
+  torch::Device device = torch::kCPU;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--runs")) runs = std::stoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--threads")) threads = std::stoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--model")) modelPath = argv[i + 1];
     if (!std::strcmp(argv[i], "--designers")) designers = argv[i + 1];
     if (!std::strcmp(argv[i], "--scale")) scale = std::stoul(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--device")) device = deviceByName(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--sizes")) {
+      sizes.clear();
+      for (std::string list = argv[i + 1]; !list.empty();) {
+        sizes.push_back(std::stoul(list));
+        const auto comma = list.find(',');
+        list = comma == std::string::npos ? "" : list.substr(comma + 1);
+      }
+    }
   }
   torch::set_num_threads(threads);
   keepFreedMemoryWarm();
   torch::manual_seed(1);
   // Random weights of the default config, or a model file (its config: e.g. the local term).
-  Policy model = modelPath.empty() ? makePolicy(ModelConfig{}) : loadModel(modelPath, torch::kCPU);
+  Policy model = modelPath.empty() ? makePolicy(ModelConfig{}) : loadModel(modelPath, device);
+  model->to(device);
   model->eval();
   torch::NoGradGuard noGrad;
 
@@ -82,16 +95,16 @@ int main(int argc, char** argv) {
     std::vector<double> encodeMs, planMs;
     std::size_t uavs = 0;
     for (int r = 0; r < std::max(1, runs); ++r) {
-      encodeMs.push_back(timeMs([&] { model->encode(makeBatch(one, model->config(), torch::kCPU)); }));
+      encodeMs.push_back(timeMs([&] { model->encode(makeBatch(one, model->config(), device)); }));
       Plan plan;
-      planMs.push_back(timeMs([&] { plan = decodeBest(model, p, parseDecode("greedy"), torch::kCPU); }));
+      planMs.push_back(timeMs([&] { plan = decodeBest(model, p, parseDecode("greedy"), device); }));
       uavs = plan.routes.size();
     }
     fmt::print("greedy N={}: encode {:.0f} ms, whole plan {:.0f} ms (medians of {}), {} UAVs, peak resident memory {:.0f} MB\n",
                scale, median(encodeMs), median(planMs), encodeMs.size(), uavs, peakRssMb());
     return 0;
   }
-  fmt::print("{:<34} {:>12} {:>10}\n", "case", "median (ms)", "steps");
+  fmt::print("{:<34} {:>12} {:>10}   ({})\n", "case", "median (ms)", "steps", device.str());
   for (std::size_t n : sizes) {
     const Scenario s = paper(n, 1);
     const ProblemData p(s);
@@ -99,7 +112,7 @@ int main(int argc, char** argv) {
     std::size_t steps = 0;
     for (int r = 0; r <= runs; ++r) {
       Plan plan;
-      const double t = timeMs([&] { plan = decodeBest(model, p, parseDecode("greedy"), torch::kCPU); });
+      const double t = timeMs([&] { plan = decodeBest(model, p, parseDecode("greedy"), device); });
       if (r > 0) ms.push_back(t);
       steps = n + plan.routes.size();
     }
@@ -110,7 +123,7 @@ int main(int argc, char** argv) {
     const ProblemData p(s);
     std::vector<double> ms;
     for (int r = 0; r <= std::max(1, runs / 2); ++r) {
-      const double t = timeMs([&] { decodeBest(model, p, parseDecode("sample:128"), torch::kCPU); });
+      const double t = timeMs([&] { decodeBest(model, p, parseDecode("sample:128"), device); });
       if (r > 0) ms.push_back(t);
     }
     fmt::print("{:<34} {:>12.1f}\n", "sample:128 N=500", median(ms));
@@ -124,7 +137,7 @@ int main(int argc, char** argv) {
     std::vector<double> ms;
     for (int r = 0; r <= runs; ++r) {
       const double t = timeMs([&] {
-        const InstanceBatch batch = makeBatch(pointers, model->config(), torch::kCPU);
+        const InstanceBatch batch = makeBatch(pointers, model->config(), device);
         rollout(model, batch, model->encode(batch), nullptr);
       });
       if (r > 0) ms.push_back(t);
@@ -140,13 +153,14 @@ int main(int argc, char** argv) {
     start = comma + 1;
     torch::manual_seed(1);
     Policy policy = makePolicy(config);
+    policy->to(device);
     policy->eval();
     for (std::size_t n : {std::size_t{100}, std::size_t{500}}) {
       const Scenario s = paper(n, 1);
       const ProblemData p(s);
       std::vector<double> ms;
       for (int r = 0; r <= runs; ++r) {
-        const double t = timeMs([&] { decodeBest(policy, p, parseDecode("greedy"), torch::kCPU); });
+        const double t = timeMs([&] { decodeBest(policy, p, parseDecode("greedy"), device); });
         if (r > 0) ms.push_back(t);
       }
       fmt::print("{:<34} {:>12.1f}\n", fmt::format("greedy N={} {} ({})", n, designerName(config.designer), attentionName(config.attention)),

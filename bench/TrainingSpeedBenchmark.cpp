@@ -1,7 +1,9 @@
 // Training throughput: instances per second of the TENMA training loop (sampling rollout,
 // greedy baseline rollout, critic, Adam) for N = 50 at batch 128 and N = 100 at batch 64.
 //
-//   bench_training_speed [--threads T] [--batches K] [--world-size W]
+//   bench_training_speed [--threads T] [--batches K] [--world-size W] [--sizes 50:128,100:64] [--device cpu|cuda]
+//
+// --sizes: the cases as N:batch; --device: where the one rank trains (cuda: the GPU).
 //
 // SPEC §3 model (d = 128, L = 3, 8 heads, FF 512). Prints the median over K batches after one
 // warm-up batch. Compare with the PyTorch Attention Model figures in ../shared/bench/README.md.
@@ -21,6 +23,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "neural/Device.h"
 #include "neural/training/Distributed.h"
 #include "neural/training/Trainer.h"
 
@@ -54,7 +57,19 @@ class TimedCommunicator : public Communicator {
 
 int main(int argc, char** argv) {
   int threads = 1, batches = 5, world = 1;
+  std::vector<std::pair<int, int>> cases = {{50, 128}, {100, 64}};
+  torch::Device device = torch::kCPU;
   for (int i = 1; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--device")) device = deviceByName(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--sizes")) {
+      cases.clear();
+      for (std::string list = argv[i + 1]; !list.empty();) {
+        const auto colon = list.find(':');
+        cases.emplace_back(std::stoi(list), std::stoi(list.substr(colon + 1)));
+        const auto comma = list.find(',');
+        list = comma == std::string::npos ? "" : list.substr(comma + 1);
+      }
+    }
     if (!std::strcmp(argv[i], "--threads")) threads = std::stoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--batches")) batches = std::stoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--world-size")) world = std::stoi(argv[i + 1]);
@@ -76,12 +91,12 @@ int main(int argc, char** argv) {
   }
   const bool leader = group.rank == 0;
   torch::set_num_threads(threads);
-  const std::unique_ptr<Communicator> ranks = connectRanks(group, torch::kCPU);
+  const std::unique_ptr<Communicator> ranks = connectRanks(group, device);
   TimedCommunicator timed(*ranks);
   if (leader)
-    fmt::print("{:>5} {:>6} {:>6} {:>8} {:>14} {:>16} {:>16}\n", "N", "batch", "ranks", "threads", "s per batch", "instances/s",
-               "all-reduce share");
-  for (auto [n, batch] : {std::pair{50, 128}, std::pair{100, 64}}) {
+    fmt::print("{:>5} {:>6} {:>6} {:>8} {:>14} {:>16} {:>16}   ({})\n", "N", "batch", "ranks", "threads", "s per batch", "instances/s",
+               "all-reduce share", device.str());
+  for (auto [n, batch] : cases) {
     TrainingConfig config;
     config.trainer = "tenma";
     config.minN = config.maxN = n;
@@ -92,7 +107,7 @@ int main(int argc, char** argv) {
     config.validationN = 5;  // keeps validation out of the timing
     const auto dir = std::filesystem::temp_directory_path() / fmt::format("autowpt-bench-train-{}-{}", n, ::getpid());
     if (leader) std::filesystem::remove_all(dir);
-    Trainer trainer(config, dir.string(), torch::kCPU, false, &timed);
+    Trainer trainer(config, dir.string(), device, false, &timed);
     std::ostringstream quiet;
     std::vector<double> seconds, shares;
     for (int k = 0; k <= batches; ++k) {

@@ -52,7 +52,7 @@ gtest_discover_tests(autowpt_cli_tests PROPERTIES LABELS "cli;badinput" DISCOVER
 
 if(AUTOWPT_WITH_TORCH)
   add_executable(autowpt_neural_tests neural/AtomTest.cpp neural/TrainingTest.cpp neural/DesignerTest.cpp neural/ExperimentTest.cpp
-                 neural/PropertyTest.cpp neural/DistributedTrainingTest.cpp)
+                 neural/PropertyTest.cpp neural/DistributedTrainingTest.cpp neural/DeviceTest.cpp)
   target_include_directories(autowpt_neural_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(autowpt_neural_tests PRIVATE autowpt_neural GTest::gtest_main autowpt_warnings)
   target_compile_definitions(autowpt_neural_tests PRIVATE AUTOWPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -44,11 +44,16 @@ set_source_files_properties(policies/attention/AdditiveRow.cpp PROPERTIES
 set_target_properties(autowpt_neural PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # Data-parallel training (issue 18): LibTorch's c10d with Gloo. Its header needs gloo's headers
 # (Debian: libgloo-dev) and USE_C10D_GLOO, which Debian's LibTorch was built with.
+# PyTorch's own LibTorch (pip) has Gloo inside libtorch_cpu and ships no gloo headers: there
+# the headers come from elsewhere (scripts/cuda-prefix.sh) and AUTOWPT_LINK_GLOO is OFF.
 find_path(AUTOWPT_GLOO_INCLUDE gloo/algorithm.h REQUIRED)
-find_library(AUTOWPT_GLOO_LIBRARY NAMES gloo REQUIRED)
 set_source_files_properties(training/Distributed.cpp PROPERTIES COMPILE_DEFINITIONS USE_C10D_GLOO SKIP_PRECOMPILE_HEADERS ON)
 target_include_directories(autowpt_neural PRIVATE ${AUTOWPT_GLOO_INCLUDE})
-target_link_libraries(autowpt_neural PRIVATE ${AUTOWPT_GLOO_LIBRARY})
+option(AUTOWPT_LINK_GLOO "Link libgloo (Debian's LibTorch has it apart; PyTorch's has it inside)" ON)
+if(AUTOWPT_LINK_GLOO)
+  find_library(AUTOWPT_GLOO_LIBRARY NAMES gloo REQUIRED)
+  target_link_libraries(autowpt_neural PRIVATE ${AUTOWPT_GLOO_LIBRARY})
+endif()
 # NCCL for CUDA ranks: only with a CUDA LibTorch built with it (not Debian's); untested here.
 option(AUTOWPT_WITH_NCCL "Data-parallel training over NCCL (needs a CUDA LibTorch with NCCL)" OFF)
 if(AUTOWPT_WITH_NCCL)

@@ -56,7 +56,7 @@ std::string writeInitialModel(const std::string& configPath, std::uint64_t seed,
 
 void reconfigureModelFile(const std::string& input, const std::vector<std::string>& assignments, const std::string& output) {
   static const std::vector<std::string> kDecodeTimeKeys = {"local_term", "local_k", "local_weight", "esf_n_train", "esf_decoder",
-                                                              "sparse_k", "sparse_from_n"};
+                                                              "sparse_k", "sparse_from_n", "returns"};
   for (const std::string& a : assignments) {
     const std::string key = a.substr(0, a.find('='));
     if (std::find(kDecodeTimeKeys.begin(), kDecodeTimeKeys.end(), key) == kDecodeTimeKeys.end())
