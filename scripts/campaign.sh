@@ -4,7 +4,8 @@
 #                                  one thread each, niced, in the background), each resumed from
 #                                  runs/campaign/STAGE/ or from its committed checkpoint
 #   scripts/campaign.sh snapshot   copy each stage's log, plot and latest model (and with
-#                                  --checkpoint its checkpoint) into campaign/STAGE/ to commit
+#                                  --checkpoint its checkpoint and best.pt, 12 MB a stage:
+#                                  once a session) into campaign/STAGE/ to commit
 # The labels (configs/campaign/imitation.json: 30 000 teacher plans, savings
 # --improve-iterations 500) are committed gzipped; they are rebuilt only if that file is gone
 # (about 2.3 CPU-hours, two threads here).
@@ -19,8 +20,8 @@ if [[ "${1:-}" == "snapshot" ]]; then
   for stage in $STAGES; do
     [[ -d $RUN/$stage ]] || continue
     mkdir -p campaign/$stage
-    files=(log.csv config.json model.pt best.pt validation.png)
-    if [[ "${2:-}" == "--checkpoint" ]]; then files+=(checkpoint.pt); fi
+    files=(log.csv config.json model.pt validation.png)
+    if [[ "${2:-}" == "--checkpoint" ]]; then files+=(checkpoint.pt best.pt); fi
     for f in "${files[@]}"; do
       if [[ -f $RUN/$stage/$f ]]; then cp "$RUN/$stage/$f" campaign/$stage/; fi
     done

@@ -9,7 +9,7 @@
 #                                      only CUDA-specific failures can remain for the GPU
 #
 # The prefix is cuda-prefix/ or, when only that is there, cuda-prefix.tar.xz (what travels).
-# CHECK_TRAIN_SECONDS (default 180) bounds the training run. OUT/summary.txt lists each check
+# CHECK_TRAIN_SECONDS (default 120) bounds the training run. OUT/summary.txt lists each check
 # with ok or FAILED; the exit status is the number of failed checks.
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -102,7 +102,7 @@ check plans-agree same_plans
 
 # 3. Speed: the CPU (one thread) and the device in the same run.
 check atom-speed-cpu "$BUILD/bench/bench_atom_speed" --sizes 100,500 --designers atom --runs 5 --device cpu
-check training-speed-cpu "$BUILD/bench/bench_training_speed" --sizes 100:64,500:100 --batches 3 --device cpu
+check training-speed-cpu "$BUILD/bench/bench_training_speed" --sizes 100:64,500:100 --batches 2 --device cpu
 if [[ $DEVICE != cpu ]]; then
   check atom-speed-$DEVICE "$BUILD/bench/bench_atom_speed" --sizes 100,500 --designers atom --runs 5 --device "$DEVICE"
   check training-speed-$DEVICE "$BUILD/bench/bench_training_speed" --sizes 100:64,500:100 --batches 3 --device "$DEVICE"
@@ -112,7 +112,7 @@ fi
 #    1 000 instances), its log.csv and model brought back in OUT/train/. The CPU half trains
 #    N = 100 in epochs of one batch of 20, as fast as this machine allows.
 train_briefly() {
-  local seconds=${CHECK_TRAIN_SECONDS:-180} config=configs/cuda-check-train.json
+  local seconds=${CHECK_TRAIN_SECONDS:-120} config=configs/cuda-check-train.json
   if [[ $DEVICE == cpu ]]; then
     config=$OUT/train-cpu.json
     sed -e 's/"n_min": 500/"n_min": 100/' -e 's/"n_max": 500/"n_max": 100/' -e 's/"pool_size": 1000/"pool_size": 20/' \

@@ -501,6 +501,7 @@ TEST(AtomDecoding, MultiStartPlansStartAtDistinctIotdsAndTheBestIsNeverWorseThan
       const Encoding e = model->encode(batch);
       const auto context = model->decoder->start(batch, e, 1);
       const std::vector<std::int64_t> starts = firstStepRanking(model, batch, e, context.get(), 0, 6);
+      EXPECT_EQ(firstStepRankings(model, batch, e, 6).front(), starts);  // the batched step ranks alike
       ASSERT_EQ(starts.size(), 6u);
       EXPECT_EQ(std::set<std::int64_t>(starts.begin(), starts.end()).size(), 6u);
       // The best-rated start is greedy's own first step.

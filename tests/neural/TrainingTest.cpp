@@ -111,34 +111,39 @@ TEST_F(TrainingTest, EveryTrainerTakesSeveralSamplesPerInstance) {
 }
 
 TEST_F(TrainingTest, MultiStartTrainingRunsForPomoAndTenmaAndResumesBitForBit) {
-  for (const std::string& trainer : {std::string("pomo"), std::string("tenma")}) {
+  for (const std::string& run : {std::string("pomo"), std::string("tenma"), std::string("tenma-top")}) {
+    const std::string trainer = run.substr(0, run.find('-'));
     TrainingConfig config = smoke();
     config.trainer = trainer;
     config.starts = 6;  // above some of smoke's N (5–12): K = min(N, starts)
+    if (run == "tenma-top") config.startChoice = "top";  // the policy's own best first steps
     config.model.localTerm = LocalTerm::Log;  // and the local term learns its weight
     config.model.localWeight = 1.0;
     std::ostringstream progress;
-    Trainer straight(config, out(trainer + "-straight"), torch::kCPU, false);
+    Trainer straight(config, out(run + "-straight"), torch::kCPU, false);
     const float w0 = straight.model()->decoder->localWeight().item<float>();
     straight.run(progress);
-    EXPECT_NE(straight.model()->decoder->localWeight().item<float>(), w0) << trainer << ": w did not learn";
-    const std::string log = io::readTextFile(out(trainer + "-straight") + "/log.csv");
+    EXPECT_NE(straight.model()->decoder->localWeight().item<float>(), w0) << run << ": w did not learn";
+    const std::string log = io::readTextFile(out(run + "-straight") + "/log.csv");
     EXPECT_EQ(log.find("nan"), std::string::npos) << log;
     EXPECT_EQ(log.find("inf"), std::string::npos) << log;
-    EXPECT_EQ(readTrainingConfig(io::readTextFile(out(trainer + "-straight") + "/config.json"), "config.json").starts, 6);
+    EXPECT_EQ(readTrainingConfig(io::readTextFile(out(run + "-straight") + "/config.json"), "config.json").starts, 6);
+    EXPECT_EQ(readTrainingConfig(io::readTextFile(out(run + "-straight") + "/config.json"), "config.json").startChoice, config.startChoice);
     {
-      Trainer first(config, out(trainer + "-resumed"), torch::kCPU, false);
+      Trainer first(config, out(run + "-resumed"), torch::kCPU, false);
       first.run(progress, 1);
     }
-    Trainer second(config, out(trainer + "-resumed"), torch::kCPU, true);
+    Trainer second(config, out(run + "-resumed"), torch::kCPU, true);
     second.run(progress);
     const auto a = straight.model()->named_parameters(), b = second.model()->named_parameters();
-    for (const auto& p : a) EXPECT_TRUE(torch::equal(p.value(), *b.find(p.key()))) << trainer << " " << p.key();
+    for (const auto& p : a) EXPECT_TRUE(torch::equal(p.value(), *b.find(p.key()))) << run << " " << p.key();
   }
   // pomo needs starts, and starts exclude several samples per instance.
   EXPECT_THROW(readTrainingConfig(R"({"trainer": "pomo"})", "c.json"), InputError);
   EXPECT_THROW(readTrainingConfig(R"({"trainer": "tenma", "starts": 4, "samples_per_instance": 2})", "c.json"), InputError);
   EXPECT_THROW(readTrainingConfig(R"({"trainer": "a2c", "starts": 4})", "c.json"), InputError);
+  EXPECT_THROW(readTrainingConfig(R"({"trainer": "tenma", "start_choice": "top"})", "c.json"), InputError);
+  EXPECT_THROW(readTrainingConfig(R"({"trainer": "tenma", "starts": 4, "start_choice": "best"})", "c.json"), InputError);
 }
 
 TEST_F(TrainingTest, VariedUavsTrainAndRoundTripThroughTheConfig) {

@@ -208,37 +208,56 @@ Replay replay(Policy& policy, const InstanceBatch& batch, const Encoding& encodi
   return out;
 }
 
-std::vector<std::int64_t> firstStepRanking(Policy& policy, const InstanceBatch& batch, const Encoding& encoding,
-                                           const DecodeContext* context, std::int64_t b, int K) {
-  std::vector<float> scores;
-  if (useFastPath(policy, encoding.nodes.device())) {
-    if (!context) throw std::logic_error("firstStepRanking: the fast path needs a started context");
-    RowDecode how;
-    how.firstStepScores = &scores;
-    decodeRowFast(policy, batch, *context, b, how);
-  } else {
-    // One step of the batched decoder for row b (the others ride along), from a fresh context:
-    // a step advances a recurrent decoder's state.
-    const std::unique_ptr<DecodeContext> fresh = policy->decoder->start(batch, encoding, 1);
-    DecodeState state(batch);
-    const torch::Tensor mask = state.mask();
-    const torch::Tensor logp = policy->decoder->step(
-        *fresh, {state.current(), state.storageShare(), state.batteryShare(), mask, localTermBias(batch, policy->config(), state.current(), mask)});
-    const torch::Tensor row = logp[b].to(torch::kCPU, torch::kFloat32).contiguous();
-    scores.assign(row.data_ptr<float>(), row.data_ptr<float>() + row.numel());
-  }
+namespace {
+
+/// (B, n) float32 on the CPU: every row's first-step log-probabilities, from a fresh context (a
+/// step advances a recurrent decoder's state).
+torch::Tensor batchedFirstStep(Policy& policy, const InstanceBatch& batch, const Encoding& encoding) {
+  const std::unique_ptr<DecodeContext> fresh = policy->decoder->start(batch, encoding, 1);
+  DecodeState state(batch);
+  const torch::Tensor mask = state.mask();
+  const torch::Tensor logp = policy->decoder->step(
+      *fresh, {state.current(), state.storageShare(), state.batteryShare(), mask, localTermBias(batch, policy->config(), state.current(), mask)});
+  return logp.to(torch::kCPU, torch::kFloat32).contiguous();
+}
+
+/// The K nodes ≥ 1 of `scores` (n entries) with the highest finite scores, best first; ties to
+/// the lower node, as greedy's argmax.
+std::vector<std::int64_t> bestNodes(const float* scores, std::int64_t n, int K) {
   std::vector<std::int64_t> nodes;
-  const auto n = static_cast<std::int64_t>(batch.sizes[static_cast<std::size_t>(b)]) + 1;
   for (std::int64_t i = 1; i < n; ++i)
-    if (std::isfinite(scores[static_cast<std::size_t>(i)])) nodes.push_back(i);
-  // Best first; ties to the lower node, as greedy's argmax.
+    if (std::isfinite(scores[i])) nodes.push_back(i);
   const auto k = std::min<std::size_t>(static_cast<std::size_t>(K), nodes.size());
   std::partial_sort(nodes.begin(), nodes.begin() + static_cast<std::ptrdiff_t>(k), nodes.end(), [&](std::int64_t a, std::int64_t c) {
-    const float sa = scores[static_cast<std::size_t>(a)], sc = scores[static_cast<std::size_t>(c)];
-    return sa != sc ? sa > sc : a < c;
+    return scores[a] != scores[c] ? scores[a] > scores[c] : a < c;
   });
   nodes.resize(k);
   return nodes;
+}
+
+}  // namespace
+
+std::vector<std::int64_t> firstStepRanking(Policy& policy, const InstanceBatch& batch, const Encoding& encoding,
+                                           const DecodeContext* context, std::int64_t b, int K) {
+  const auto n = static_cast<std::int64_t>(batch.sizes[static_cast<std::size_t>(b)]) + 1;
+  if (useFastPath(policy, encoding.nodes.device())) {
+    if (!context) throw std::logic_error("firstStepRanking: the fast path needs a started context");
+    std::vector<float> scores;
+    RowDecode how;
+    how.firstStepScores = &scores;
+    decodeRowFast(policy, batch, *context, b, how);
+    return bestNodes(scores.data(), n, K);
+  }
+  const torch::Tensor all = batchedFirstStep(policy, batch, encoding);  // row b's, the others ride along
+  return bestNodes(all[b].data_ptr<float>(), n, K);
+}
+
+std::vector<std::vector<std::int64_t>> firstStepRankings(Policy& policy, const InstanceBatch& batch, const Encoding& encoding, int K) {
+  const torch::Tensor all = batchedFirstStep(policy, batch, encoding);
+  std::vector<std::vector<std::int64_t>> out;
+  for (std::int64_t b = 0; b < batch.batchSize; ++b)
+    out.push_back(bestNodes(all[b].data_ptr<float>(), static_cast<std::int64_t>(batch.sizes[static_cast<std::size_t>(b)]) + 1, K));
+  return out;
 }
 
 namespace {

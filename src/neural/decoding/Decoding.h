@@ -58,6 +58,8 @@ Rollout decodeRows(Policy& policy, const InstanceBatch& batch, const Encoding& e
 /// per instance; the fast path needs it, the batched one starts its own (a step advances it).
 std::vector<std::int64_t> firstStepRanking(Policy& policy, const InstanceBatch& batch, const Encoding& encoding,
                                            const DecodeContext* context, std::int64_t b, int K);
+/// The same for every instance of `batch` at once (one batched step; training's top-K starts).
+std::vector<std::vector<std::int64_t>> firstStepRankings(Policy& policy, const InstanceBatch& batch, const Encoding& encoding, int K);
 
 /// Per-step figures of a recorded decode, all T steps at once (teacher forcing).
 struct Replay {

@@ -240,11 +240,21 @@ BaselineOutput Trainer::policyLoss(int batchIndex, int first, int last, torch::T
 
   // Each instance is encoded once and sampled K times (rows b·K + k): the encoder, most of a
   // step's work, is shared by the K plans.
-  // With multi-start, the K rows of an instance start at K distinct random IoTDs (rows b·K + k).
+  // With multi-start, the K rows of an instance start at K distinct IoTDs (rows b·K + k): drawn at
+  // random, or the K the policy rates highest at the first step (start_choice top).
   const std::int64_t K = config_.starts > 0 ? std::max<std::int64_t>(1, std::min<std::int64_t>(n, config_.starts))
                                             : config_.samplesPerInstance;
+  const Encoding encoding = actor_->encode(batch);
   std::vector<std::int64_t> starts;
-  if (config_.starts > 0) {
+  if (config_.starts > 0 && config_.startChoice == "top") {
+    torch::NoGradGuard noGrad;
+    const Encoding fixed{encoding.nodes.detach(), encoding.graph.detach()};
+    const std::vector<std::vector<std::int64_t>> top = firstStepRankings(actor_, batch, fixed, static_cast<int>(K));
+    for (int b = 0; b < size && n > 0; ++b) {
+      starts.insert(starts.end(), top[static_cast<std::size_t>(b)].begin(), top[static_cast<std::size_t>(b)].end());
+      starts.resize(static_cast<std::size_t>((b + 1) * K), top[static_cast<std::size_t>(b)].front());  // fewer allowed than K: the best again
+    }
+  } else if (config_.starts > 0) {
     std::vector<std::int64_t> nodes(static_cast<std::size_t>(n));
     for (int b = 0; b < size && n > 0; ++b) {
       for (std::int64_t i = 0; i < n; ++i) nodes[static_cast<std::size_t>(i)] = i + 1;
@@ -257,7 +267,6 @@ BaselineOutput Trainer::policyLoss(int batchIndex, int first, int last, torch::T
   }
   if (config_.starts > 0 && n == 0) starts.assign(static_cast<std::size_t>(size * K), -1);  // nothing to start at
   const std::vector<std::int64_t>* forced = starts.empty() ? nullptr : &starts;
-  const Encoding encoding = actor_->encode(batch);
   // Sample without gradients (the fast path where it can), then recompute every step's
   // log-probability in one batched pass: the same gradient as back-propagating through the
   // step loop, far less autograd work.

@@ -23,7 +23,7 @@ double positive(const io::ObjectReader& r, std::string_view key, double fallback
 TrainingConfig readTrainingConfig(const std::string& json, const std::string& source) {
   const io::Json document = io::parseJson(json, source);
   const io::ObjectReader r(document, source, "");
-  r.allowOnly({"model", "trainer", "preset", "overrides", "n_min", "n_max", "pool_size", "batch_size", "samples_per_instance", "starts", "battery_mah_range", "storage_spread", "label_pool", "teacher_iterations", "label_sizes", "labels", "label_orders", "label_symmetries", "heldout_labels", "epochs", "actor_lr",
+  r.allowOnly({"model", "trainer", "preset", "overrides", "n_min", "n_max", "pool_size", "batch_size", "samples_per_instance", "starts", "start_choice", "battery_mah_range", "storage_spread", "label_pool", "teacher_iterations", "label_sizes", "labels", "label_orders", "label_symmetries", "heldout_labels", "epochs", "actor_lr",
                "critic_lr", "lr_decay", "lr_warmup_steps", "grad_clip", "ema_beta", "entropy_bonus", "critic_layers", "seed", "init_model",
                "validation_size", "validation_n", "validation_seed", "validation_sets", "selection"});
   TrainingConfig c;
@@ -55,6 +55,11 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
   c.batchSize = r.integerIn("batch_size", c.batchSize, 1, 1'000'000);
   c.samplesPerInstance = r.integerIn("samples_per_instance", c.samplesPerInstance, 1, 1024);
   c.starts = r.integerIn("starts", c.starts, 0, 1024);
+  if (auto choice = r.optionalString("start_choice")) {
+    if (*choice != "random" && *choice != "top") r.fail("start_choice", *choice, "must be random or top");
+    if (c.starts == 0) r.fail("start_choice", *choice, "needs starts (the number of starts per instance)");
+    c.startChoice = *choice;
+  }
   if (c.starts > 0 && c.samplesPerInstance > 1)
     r.fail("starts", std::to_string(c.starts), "cannot be combined with samples_per_instance > 1 (the starts are the samples)");
   c.epochs = r.integerIn("epochs", c.epochs, 1, 1'000'000);
@@ -159,6 +164,7 @@ std::string writeTrainingConfig(const TrainingConfig& c) {
   j["batch_size"] = c.batchSize;
   j["samples_per_instance"] = c.samplesPerInstance;
   if (c.starts > 0) j["starts"] = c.starts;
+  if (c.startChoice != "random") j["start_choice"] = c.startChoice;
   if (c.batteryMaxMah > 0.0) j["battery_mah_range"] = {c.batteryMinMah, c.batteryMaxMah};
   if (c.storageSpread > 0.0) j["storage_spread"] = c.storageSpread;
   if (c.trainer == "imitation") {

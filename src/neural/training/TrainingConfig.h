@@ -23,6 +23,10 @@ struct TrainingConfig {
   /// is not trained. Needed by pomo (its baseline is the mean of the K), optional for tenma
   /// (whose greedy baseline then starts where each sample starts). Excludes samples_per_instance.
   int starts = 0;
+  /// Which K IoTDs the starts are: "random" (distinct, drawn), or "top", the K the policy rates
+  /// highest at the first step (its own greedy first step among them), so that training
+  /// improves the decodes greedy and multistart make rather than recovery from bad first steps.
+  std::string startChoice = "random";
   /// imitation: instances labelled by the teacher once (DIR/labels.csv), each epoch draws
   /// pool_size of them; the teacher is savings + local search with this many perturbations.
   int labelPool = 2000;
