@@ -1,7 +1,7 @@
 // Quality of an ATOM model on the evaluation set (bench/eval-set, issue 13), beside the
 // classical planners, against the set's reference plans.
 //
-//   bench_atom_quality [--model FILE] [--decodes greedy,aug:16] [--solvers nearest,savings]
+//   bench_atom_quality [--model FILE] [--baseline FILE] [--decodes greedy,aug:16] [--solvers nearest,savings]
 //                      [--sizes 100,500,1000] [--limit K] [--set DIR] [--csv FILE] [--threads T]
 //
 // Default model: the shipped models/atom-paper.pt. One row per N and planner: mean gap to the
@@ -9,6 +9,9 @@
 // mean UAV count against the references', and the mean seconds per instance (the model loaded
 // once; the decode itself). --limit K takes the first K instances of each size; --csv writes
 // one row per instance and planner, for paired comparisons. Every plan passes the verifier.
+// --baseline FILE: every decode also with that model ("base:<decode>"), and a second table of
+// the paired differences per N and decode: model gap − baseline gap, mean ± 95 % interval
+// (1.96 standard errors), and the instances where the model plans less energy (wins) or the same.
 
 #include <fmt/format.h>
 #include <torch/torch.h>
@@ -47,11 +50,12 @@ struct Row {
 
 int main(int argc, char** argv) {
   std::string set = AUTOWPT_EVAL_SET, model = AUTOWPT_SHIPPED_MODEL, decodes = "greedy,aug:16", solvers = "nearest,savings";
-  std::string sizes, csv;
+  std::string sizes, csv, baseline;
   int threads = 1, limit = 0;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--set")) set = argv[i + 1];
     else if (!std::strcmp(argv[i], "--model")) model = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--baseline")) baseline = argv[i + 1];
     else if (!std::strcmp(argv[i], "--decodes")) decodes = argv[i + 1];
     else if (!std::strcmp(argv[i], "--solvers")) solvers = argv[i + 1];
     else if (!std::strcmp(argv[i], "--sizes")) sizes = argv[i + 1];
@@ -70,10 +74,14 @@ int main(int argc, char** argv) {
   const std::vector<bench::EvalInstance> instances = bench::loadEvalSet(set, sizeSet, limit);
   neural::Policy atom = neural::loadModel(model, torch::kCPU);
   atom->eval();
+  neural::Policy base = baseline.empty() ? nullptr : neural::loadModel(baseline, torch::kCPU);
+  if (base) base->eval();
 
   // Planner names: "atom:<decode>" or a classical solver's name.
   std::vector<std::string> planners;
   for (const std::string& d : splitList(decodes)) planners.push_back("atom:" + d);
+  if (base)
+    for (const std::string& d : splitList(decodes)) planners.push_back("base:" + d);
   for (const std::string& s : splitList(solvers)) planners.push_back(s);
 
   std::map<std::pair<int, std::string>, Row> rows;
@@ -83,9 +91,9 @@ int main(int argc, char** argv) {
     for (const std::string& planner : planners) {
       const auto start = std::chrono::steady_clock::now();
       Plan plan;
-      if (planner.rfind("atom:", 0) == 0) {
+      if (planner.rfind("atom:", 0) == 0 || planner.rfind("base:", 0) == 0) {
         torch::NoGradGuard noGrad;
-        plan = neural::decodeBest(atom, problem, neural::parseDecode(planner.substr(5)), torch::kCPU);
+        plan = neural::decodeBest(planner[0] == 'a' ? atom : base, problem, neural::parseDecode(planner.substr(5)), torch::kCPU);
       } else {
         plan = heuristics::solveClassical(planner, problem, {});
       }
@@ -119,6 +127,25 @@ int main(int argc, char** argv) {
     const double std = row.gaps.size() > 1 ? std::sqrt(squares / (count - 1.0)) : 0.0;
     fmt::print("| {} | {} | {} | {:+.2f} ± {:.2f} % | {:.2f} ({:.2f}) | {:.3f} |\n", key.first, key.second, row.gaps.size(),
                100.0 * mean, 100.0 * std, row.uavs / count, row.referenceUavs / count, row.seconds / count);
+  }
+  if (base) {
+    fmt::print("\nbaseline {}\n\n| N | decode | instances | model − baseline gap (95 % interval) | wins / ties |\n|---|---|---|---|---|\n", baseline);
+    for (const auto& [key, row] : rows) {
+      if (key.second.rfind("atom:", 0) != 0) continue;
+      const Row& other = rows.at({key.first, "base:" + key.second.substr(5)});
+      const double count = static_cast<double>(row.gaps.size());
+      double mean = 0.0, squares = 0.0;
+      int wins = 0, ties = 0;
+      for (std::size_t i = 0; i < row.gaps.size(); ++i) {
+        mean += (row.gaps[i] - other.gaps[i]) / count;
+        wins += row.gaps[i] < other.gaps[i];
+        ties += row.gaps[i] == other.gaps[i];
+      }
+      for (std::size_t i = 0; i < row.gaps.size(); ++i) squares += std::pow(row.gaps[i] - other.gaps[i] - mean, 2);
+      const double half = row.gaps.size() > 1 ? 1.96 * std::sqrt(squares / (count - 1.0) / count) : 0.0;
+      fmt::print("| {} | {} | {} | {:+.2f} % ({:+.2f} … {:+.2f}) | {} / {} |\n", key.first, key.second.substr(5), row.gaps.size(),
+                 100.0 * mean, 100.0 * (mean - half), 100.0 * (mean + half), wins, ties);
+    }
   }
   if (!csv.empty()) io::writeTextFile(csv, perInstance);
   return 0;

@@ -3,6 +3,7 @@
 #   scripts/campaign.sh            the training stages named in campaign/stages.txt (at most two:
 #                                  one thread each, niced, in the background), each resumed from
 #                                  runs/campaign/STAGE/ or from its committed checkpoint
+#   scripts/campaign.sh table      the stages' curves so far, as the README's table
 #   scripts/campaign.sh snapshot   copy each stage's log, plot and latest model (and with
 #                                  --checkpoint its checkpoint and best.pt, 12 MB a stage:
 #                                  once a session) into campaign/STAGE/ to commit
@@ -16,6 +17,21 @@ RUN=runs/campaign
 STAGES=${CAMPAIGN_STAGES:-$(grep -v '^#' campaign/stages.txt | xargs)}
 mkdir -p "$RUN" campaign
 if [[ ! -f $RUN/labels.csv && -f campaign/labels.csv.gz ]]; then gunzip -c campaign/labels.csv.gz > "$RUN/labels.csv"; fi
+if [[ "${1:-}" == "table" ]]; then
+  # The README's curve: each stage's epochs with label passes, hours of its one thread so far, held-out loss
+  # and validation energy against the start (the shipped weights under implied returns plan
+  # 85 731 J on the same sets: 200 × N = 100 and 40 × N = 300, weighted by count).
+  echo "| stage | epoch | label passes | hours (1 thread) | held-out loss | validation (J) | vs start | UAVs |"
+  echo "|---|---|---|---|---|---|---|---|"
+  for stage in $STAGES; do
+    log=$RUN/$stage/log.csv
+    [[ -f $log ]] || log=campaign/$stage/log.csv
+    [[ -f $log ]] || continue
+    pool=$(grep -o '"pool_size": [0-9]*' "configs/campaign/$stage.json" | grep -o '[0-9]*$')
+    awk -F, -v stage="$stage" -v pool="$pool" 'NR > 1 { t += $2; printf "| %s | %d | %d | %.2f | %.3f | %.0f | %+.1f %% | %.2f |\n", stage, $1, $1 * pool, t / 3600, $12, $10, 100 * ($10 / 85731 - 1), $11 }' "$log"
+  done
+  exit 0
+fi
 if [[ "${1:-}" == "snapshot" ]]; then
   for stage in $STAGES; do
     [[ -d $RUN/$stage ]] || continue
