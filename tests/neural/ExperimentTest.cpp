@@ -65,6 +65,16 @@ TEST(Experiment, EveryExperimentRunsEndToEndAtSmokeBudgetAndWritesEveryOutput) {
       EXPECT_THROW(runExperiment(other, progress), InputError);
     }
   }
+  // The yardstick does not move: savings + local search (a fixed count of iterations) plans the
+  // same test instances to the same figures in every experiment on them.
+  auto yardstick = [&](const std::string& experiment) {
+    std::vector<std::pair<std::uint64_t, double>> out;
+    for (const ResultRow& r : readResultRows(io::readTextFile((root / experiment / "results.csv").string()), "results.csv"))
+      if (r.cell.label == "savings+improve") out.emplace_back(r.seed, r.energyJ);
+    return out;
+  };
+  ASSERT_EQ(yardstick("attention").size(), 4u);
+  EXPECT_EQ(yardstick("attention"), yardstick("trainers"));
   fs::remove_all(root);
 }
 

@@ -37,8 +37,11 @@ struct Budget {
   int testN = 100;
   int testInstances = 50;
   std::uint64_t testSeed = 800000;
-  double improveSeconds = 10.0;  ///< the yardstick savings --improve SECONDS …
-  int improveIterations = 0;     ///< … or, when > 0, this many iterations (deterministic: smoke)
+  /// The yardstick savings + local search: a fixed number of iterations, so its figures are the
+  /// same on the same instances in every experiment and on every machine (a time limit moved
+  /// them: 67 599 J in one experiment, 67 635 J in another); or, with 0 iterations, SECONDS.
+  double improveSeconds = 0.0;
+  int improveIterations = 5000;  ///< 0.8 s at N = 100 here, where --improve 10 found the same plans
 };
 
 const std::vector<double> kBatteryLevels = {1700, 1870, 2040, 2210, 2380, 2550};
@@ -57,7 +60,7 @@ Budget budgetFor(const std::string& name, const std::string& experiment) {
     t.minN = 5, t.maxN = 12, t.poolSize = 16, t.batchSize = 8, t.epochs = 2;
     t.actorLr = 1e-3, t.criticLr = 1e-3, t.criticLayers = 1;
     t.validationSize = 4, t.validationN = 10;
-    b.testN = 12, b.testInstances = 4, b.improveSeconds = 0.0, b.improveIterations = 20;
+    b.testN = 12, b.testInstances = 4, b.improveIterations = 20;
   } else if (name == "cpu") {
     // Every cell sees 60 × 512 = 30 720 training instances at N 50–100 (the paper's 5 × 10⁶ at
     // N = 500 is a GPU's work), about 15 s an epoch here; the model is the paper's size.
@@ -178,8 +181,11 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
     if (auto s = r.optionalNumber("improve_seconds")) {
       if (!(*s >= 0.0 && *s <= 86400.0)) r.fail("improve_seconds", fmt::format("{}", *s), "must be from 0 to 86400");
       budget.improveSeconds = *s;
+      if (!r.has("improve_iterations")) budget.improveIterations = 0;  // a time limit instead of the count
     }
     budget.improveIterations = r.integerIn("improve_iterations", budget.improveIterations, 0, 1000000);
+    if (budget.improveIterations == 0 && budget.improveSeconds <= 0.0)
+      r.fail("improve_iterations", "0", "needs improve_seconds above 0 (the yardstick's local search must stop)");
     if (r.has("models"))
       for (const auto& [label, path] : r.required("models").items()) {
         if (std::none_of(cells.begin(), cells.end(), [&](const ExperimentCell& c) { return c.label == label; }))
@@ -224,8 +230,8 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
     planning::PlanRequest request;
     request.solver = c.label == "nearest" ? "nearest" : "savings";
     if (c.label == "savings+improve") {
-      request.improveSeconds = budget.improveSeconds;
       if (budget.improveIterations > 0) request.improveIterations = static_cast<std::size_t>(budget.improveIterations);
+      else request.improveSeconds = budget.improveSeconds;
     }
     const auto rows = evaluateCell(c, options.experiment, budget, [&](const ProblemData& p) { return planning::planProblem(p, request); });
     fs::create_directories(cellDir(c.label), ec);
