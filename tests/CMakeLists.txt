@@ -8,6 +8,7 @@ add_executable(autowpt_core_tests
   core/VerifierTest.cpp
   core/GeodesyTest.cpp
   core/PropertyTest.cpp
+  core/StatisticsTest.cpp
   io/ScenarioJsonTest.cpp
   io/GeoJsonTest.cpp
   io/CvrplibTest.cpp

@@ -110,32 +110,53 @@ TEST(Experiment, TheTablesStatisticsMatchAHandComputation) {
   EXPECT_THROW(readResultRows("cell,energy\n", "bad.csv"), InputError);
 }
 
-TEST(Experiment, TheFieldTableHasThePapersShapeAndSaysWhichClaimsHold) {
-  // One instance per cell. With msa the designers follow the paper (atom < gpn < pn < gnn); with
-  // luong and area gnn is best. Every designer has msa < area < luong except pn (area best).
+TEST(Experiment, TheFieldTableHasThePapersShapeAndSaysWhichClaimsTheDataSupports) {
+  // Six instances per cell, each cell its base energy + 3 J per instance + a small jitter, so
+  // that differences of 1 J are consistent and significant after Holm. With msa the designers
+  // follow the paper (atom < gpn < pn < gnn); with luong and area gnn is best. Every designer
+  // has msa < area < luong except pn, whose msa and area plans are identical: a tie.
   const std::map<std::string, double> energies = {
       {"atom-msa", 10}, {"atom-area", 11}, {"atom-luong", 12}, {"gpn-msa", 20}, {"gpn-area", 21}, {"gpn-luong", 22},
-      {"pn-msa", 31}, {"pn-area", 30}, {"pn-luong", 32}, {"gnn-msa", 40}, {"gnn-area", 5}, {"gnn-luong", 6}};
-  std::string csv = "experiment,cell,designer,attention,pooling,trainer,battery_mah,instance,seed,n,energy_j,uavs,distance_m,seconds\n"
-                    "field,savings+improve,,,,,0,0,1,10,8,1,1,0.1\n";
+      {"pn-msa", 30}, {"pn-area", 30}, {"pn-luong", 32}, {"gnn-msa", 40}, {"gnn-area", 5}, {"gnn-luong", 6}};
+  std::string csv = "experiment,cell,designer,attention,pooling,trainer,battery_mah,instance,seed,n,energy_j,uavs,distance_m,seconds\n";
+  for (int i = 0; i < 6; ++i) csv += fmt::format("field,savings+improve,,,,,0,{},{},10,{},1,1,0.1\n", i, i + 1, 4 + 3 * i);
+  int k = 0;
   for (const auto& [label, energy] : energies) {
     const std::string designer = label.substr(0, label.find('-')), attention = label.substr(label.find('-') + 1);
-    csv += fmt::format("field,{},{},{},mean,tenma,0,0,1,10,{},1,1,0.1\n", label, designer, attention, energy);
+    ++k;
+    for (int i = 0; i < 6; ++i) {
+      const double jitter = label.rfind("pn-", 0) == 0 && label != "pn-luong" ? 0.0 : 0.01 * ((k * 7 + i * 3) % 5);
+      csv += fmt::format("field,{},{},{},mean,tenma,0,{},{},10,{},1,1,0.1\n", label, designer, attention, i, i + 1, energy + 3 * i + jitter);
+    }
   }
-  const ExperimentReport report = buildReport("field", "smoke", readResultRows(csv, "tiny.csv"), "savings+improve", "savings --improve 10");
+  const ExperimentReport report = buildReport("field", "smoke", readResultRows(csv, "tiny.csv"), "savings+improve", "savings --improve-iterations 20");
   EXPECT_NE(report.table.find("| designer | luong | area | msa |"), std::string::npos) << report.table;
-  EXPECT_NE(report.table.find("| atom | 12 | 11 | 10 |"), std::string::npos) << report.table;
-  EXPECT_NE(report.table.find("| gnn | 6 | **5** | 40 |"), std::string::npos) << report.table;
   const nlohmann::json claims = nlohmann::json::parse(report.summary)["claims"];
-  EXPECT_EQ(claims["designer_order"]["msa"], "atom < gpn < pn < gnn");
-  EXPECT_EQ(claims["designer_order"]["luong"], "gnn < atom < gpn < pn");
-  EXPECT_FALSE(claims["designer_order_reproduced"].get<bool>());
-  EXPECT_EQ(claims["attention_order"]["atom"], "msa < area < luong");
-  EXPECT_EQ(claims["attention_order"]["pn"], "area < msa < luong");
-  EXPECT_FALSE(claims["attention_order_reproduced"].get<bool>());
-  EXPECT_FALSE(claims["best_cell_reproduced"].get<bool>());
+  EXPECT_EQ(claims["orders"]["designers-msa"], "atom < gpn < pn < gnn");
+  EXPECT_EQ(claims["verdicts"]["designers-msa"], "reproduced");
+  EXPECT_EQ(claims["orders"]["designers-luong"], "gnn < atom < gpn < pn");
+  EXPECT_EQ(claims["verdicts"]["designers-luong"], "contradicted");
+  EXPECT_EQ(claims["orders"]["attention-atom"], "msa < area < luong");
+  EXPECT_EQ(claims["verdicts"]["attention-atom"], "reproduced");
+  EXPECT_EQ(claims["orders"]["attention-pn"], "msa ≈ area < luong");  // identical plans: a tie, not an order
+  EXPECT_EQ(claims["verdicts"]["attention-pn"], "not resolved");
+  EXPECT_FALSE(claims["all_reproduced"].get<bool>());
+  EXPECT_EQ(claims["best_cell"], "gnn-area");
   EXPECT_NE(report.table.find("The paper's ordering ATOM < GPN < PN < GNN with msa: ours is atom < gpn < pn < gnn — reproduced."),
-            std::string::npos);
+            std::string::npos) << report.table;
+  EXPECT_NE(report.table.find("| attention-pn | msa | area | +0 | 1 | 1 |"), std::string::npos) << report.table;
+
+  // One instance per cell: no comparison can be significant, so nothing is ordered or resolved.
+  std::string single = "experiment,cell,designer,attention,pooling,trainer,battery_mah,instance,seed,n,energy_j,uavs,distance_m,seconds\n"
+                       "field,savings+improve,,,,,0,0,1,10,8,1,1,0.1\n";
+  for (const auto& [label, energy] : energies) {
+    const std::string designer = label.substr(0, label.find('-')), attention = label.substr(label.find('-') + 1);
+    single += fmt::format("field,{},{},{},mean,tenma,0,0,1,10,{},1,1,0.1\n", label, designer, attention, energy);
+  }
+  const nlohmann::json one = nlohmann::json::parse(buildReport("field", "smoke", readResultRows(single, "one.csv"), "savings+improve", "")
+                                                       .summary)["claims"];
+  EXPECT_EQ(one["orders"]["designers-msa"], "atom ≈ gpn ≈ pn ≈ gnn");
+  EXPECT_EQ(one["verdicts"]["designers-msa"], "not resolved");
 }
 
 }  // namespace

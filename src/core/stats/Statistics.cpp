@@ -46,7 +46,49 @@ Paired pairedComparison(const std::vector<double>& a, const std::vector<double>&
   p.meanDifference = d.mean;
   p.ci95 = d.ci95;
   p.winRate = a.empty() ? 0.0 : wins / static_cast<double>(a.size());
+  if (d.count > 1) {
+    if (d.std > 0.0) {
+      const double t = d.mean / (d.std / std::sqrt(static_cast<double>(d.count)));
+      const boost::math::students_t distribution(static_cast<double>(d.count - 1));
+      p.pValue = 2.0 * boost::math::cdf(boost::math::complement(distribution, std::abs(t)));
+    } else {
+      p.pValue = d.mean == 0.0 ? 1.0 : 0.0;
+    }
+  }
   return p;
+}
+
+std::vector<double> holmAdjusted(const std::vector<double>& pValues) {
+  const std::size_t m = pValues.size();
+  std::vector<std::size_t> order(m);
+  for (std::size_t i = 0; i < m; ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return pValues[a] < pValues[b]; });
+  std::vector<double> adjusted(m);
+  double running = 0.0;
+  for (std::size_t k = 0; k < m; ++k) {
+    running = std::max(running, std::min(1.0, static_cast<double>(m - k) * pValues[order[k]]));
+    adjusted[order[k]] = running;
+  }
+  return adjusted;
+}
+
+std::string supportedOrder(std::vector<RankedName> cells, const std::function<bool(const std::string&, const std::string&)>& differ) {
+  std::stable_sort(cells.begin(), cells.end(), [](const RankedName& a, const RankedName& b) { return a.mean < b.mean; });
+  std::string out;
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    if (i > 0) out += differ(cells[i - 1].name, cells[i].name) ? " < " : " ≈ ";
+    out += cells[i].name;
+  }
+  return out;
+}
+
+std::string orderVerdict(const std::vector<std::string>& claimed, const std::function<bool(const std::string&, const std::string&)>& better) {
+  for (std::size_t i = 0; i < claimed.size(); ++i)
+    for (std::size_t j = i + 1; j < claimed.size(); ++j)
+      if (better(claimed[j], claimed[i])) return "contradicted";
+  for (std::size_t i = 0; i + 1 < claimed.size(); ++i)
+    if (!better(claimed[i], claimed[i + 1])) return "not resolved";
+  return "reproduced";
 }
 
 }  // namespace autowpt::stats

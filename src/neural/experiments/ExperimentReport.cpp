@@ -226,87 +226,129 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
     md << "\n";
   }
 
-  // The paper's claims, where this experiment can test them. An order is by mean energy; the
-  // paired intervals above say which of its steps are significant.
-  // The names ordered by the mean energy of the cell each labels, in condition c (absent cells left out).
-  auto orderBy = [&](double c, const std::vector<std::pair<std::string, std::string>>& nameAndLabel) {
-    std::vector<std::pair<double, std::string>> byMean;
-    for (const auto& [name, l] : nameAndLabel)
-      if (groups.count({c, l})) byMean.emplace_back(mean(c, l), name);
-    std::stable_sort(byMean.begin(), byMean.end());
-    std::string order;
-    for (const auto& [m, name] : byMean) order += (order.empty() ? "" : " < ") + name;
-    return order;
+  // The paper's claims, where this experiment can test them. Each claim's cells are compared
+  // pairwise (paired t-test over the instances); the table's whole family of comparisons is
+  // Holm-adjusted; an order is stated only where neighbours differ after adjustment (" ≈ " a
+  // tie), and each claim is reproduced, contradicted or not resolved at this budget.
+  struct Claim {
+    std::string text;                                          ///< the paper's claim, as the table states it
+    std::string key;                                           ///< its entry in summary.json
+    double condition = 0.0;
+    std::vector<std::pair<std::string, std::string>> cells;    ///< (name, cell label), the claimed order
+    bool bestOf = false;                                       ///< the first is claimed best of all, not an order
   };
-  auto verdict = [](bool reproduced) { return reproduced ? "reproduced" : "not reproduced"; };
-  const std::string paperDesignerOrder = "atom < gpn < pn < gnn";
+  std::vector<Claim> claims;
+  auto designers = [](const std::string& suffix) {
+    return std::vector<std::pair<std::string, std::string>>{{"atom", "atom" + suffix}, {"gpn", "gpn" + suffix}, {"pn", "pn" + suffix}, {"gnn", "gnn" + suffix}};
+  };
   if (experiment == "attention") {
-    // Table III: msa < area < luong under every pooling, and msa with mean pooling the best cell.
-    io::OrderedJson orders;
-    bool allReproduced = true;
-    for (const std::string p : {"mean", "sum", "max"}) {
-      const std::string order = orderBy(conditions.front(), {{"msa", "atom-msa-" + p}, {"luong", "atom-luong-" + p}, {"area", "atom-area-" + p}});
-      allReproduced = allReproduced && order == "msa < area < luong";
-      orders[p] = order;
-      md << fmt::format("The paper's attention order MSA < Area < Luong with {} pooling: ours is {} — {}.\n", p, order,
-                        verdict(order == "msa < area < luong"));
-    }
-    md << fmt::format("The paper's best cell, msa with mean pooling: ours is {} — {}.\n", out.bestCell, verdict(out.bestCell == "atom-msa-mean"));
-    summary["claims"] = {{"attention_order", orders}, {"attention_order_reproduced", allReproduced},
-                         {"best_cell_reproduced", out.bestCell == "atom-msa-mean"}};
+    // Table III: msa < area < luong under every pooling.
+    for (const std::string pooling : {"mean", "sum", "max"})
+      claims.push_back({fmt::format("The paper's attention order MSA < Area < Luong with {} pooling", pooling), pooling, conditions.front(),
+                        {{"msa", "atom-msa-" + pooling}, {"area", "atom-area-" + pooling}, {"luong", "atom-luong-" + pooling}}});
   } else if (experiment == "battery") {
-    // The battery figure: GNN > PN > GPN > AUTO at every battery.
-    io::OrderedJson orders;
-    bool allReproduced = true;
-    for (double c : conditions) {
-      const std::string order = orderBy(c, {{"atom", "atom"}, {"gpn", "gpn"}, {"pn", "pn"}, {"gnn", "gnn"}});
-      allReproduced = allReproduced && order == paperDesignerOrder;
-      orders[conditionName(c)] = order;
-      md << fmt::format("The paper's ordering ATOM < GPN < PN < GNN at {}: ours is {} — {}.\n", conditionName(c), order,
-                        verdict(order == paperDesignerOrder));
-    }
-    summary["claims"] = {{"designer_order", orders}, {"designer_order_reproduced", allReproduced}};
+    // The battery figure: AUTO < GPN < PN < GNN at every battery.
+    for (double c : conditions) claims.push_back({fmt::format("The paper's ordering ATOM < GPN < PN < GNN at {}", conditionName(c)), conditionName(c), c, designers("")});
   } else if (experiment == "field") {
-    // Table VI: ATOM < GPN < PN < GNN under every attention, and MSA < Area < Luong for every designer.
-    io::OrderedJson designerOrders, attentionOrders;
-    bool designersReproduced = true, attentionReproduced = true;
-    for (const std::string a : {"msa", "luong", "area"}) {
-      const std::string order = orderBy(conditions.front(), {{"atom", "atom-" + a}, {"gpn", "gpn-" + a}, {"pn", "pn-" + a}, {"gnn", "gnn-" + a}});
-      designersReproduced = designersReproduced && order == paperDesignerOrder;
-      designerOrders[a] = order;
-      md << fmt::format("The paper's ordering ATOM < GPN < PN < GNN with {}: ours is {} — {}.\n", a, order, verdict(order == paperDesignerOrder));
-    }
-    for (const std::string d : {"pn", "gnn", "gpn", "atom"}) {
-      const std::string order = orderBy(conditions.front(), {{"msa", d + "-msa"}, {"luong", d + "-luong"}, {"area", d + "-area"}});
-      attentionReproduced = attentionReproduced && order == "msa < area < luong";
-      attentionOrders[d] = order;
-      md << fmt::format("The paper's attention order MSA < Area < Luong for {}: ours is {} — {}.\n", d, order, verdict(order == "msa < area < luong"));
-    }
-    md << fmt::format("The paper's best cell, ATOM with MSA: ours is {} — {}.\n", out.bestCell, verdict(out.bestCell == "atom-msa"));
-    summary["claims"] = {{"designer_order", designerOrders}, {"designer_order_reproduced", designersReproduced},
-                         {"attention_order", attentionOrders}, {"attention_order_reproduced", attentionReproduced},
-                         {"best_cell_reproduced", out.bestCell == "atom-msa"}};
+    // Table VI: ATOM < GPN < PN < GNN under every attention, MSA < Area < Luong for every designer.
+    for (const std::string a : {"msa", "luong", "area"})
+      claims.push_back({fmt::format("The paper's ordering ATOM < GPN < PN < GNN with {}", a), "designers-" + a, conditions.front(), designers("-" + a)});
+    for (const std::string d : {"pn", "gnn", "gpn", "atom"})
+      claims.push_back({fmt::format("The paper's attention order MSA < Area < Luong for {}", d), "attention-" + d, conditions.front(),
+                        {{"msa", d + "-msa"}, {"area", d + "-area"}, {"luong", d + "-luong"}}});
   } else if (experiment == "trainers") {
-    const std::string order =
-        orderBy(conditions.front(), {{"atom", "atom-tenma"}, {"gpn", "gpn-tenma"}, {"pn", "pn-tenma"}, {"gnn", "gnn-tenma"}});
-    const bool ordering = order == paperDesignerOrder;
-    std::vector<std::string> tenmaBest;
-    bool allBest = true;
-    for (const std::string d : {"pn", "gnn", "gpn", "atom"}) {
-      bool best = groups.count({conditions.front(), d + "-tenma"}) > 0;
-      for (const std::string t : {"reinforce", "ac", "a2c"})
-        if (best && groups.count({conditions.front(), d + "-" + t}) && mean(conditions.front(), d + "-" + t) < mean(conditions.front(), d + "-tenma"))
-          best = false;
-      allBest = allBest && best;
-      if (best) tenmaBest.push_back(d);
+    // Table IV: ATOM < GPN < PN < GNN with TENMA; the best trainer is TENMA for ATOM and A2C for
+    // PN, GNN and GPN.
+    claims.push_back({"The paper's ordering ATOM < GPN < PN < GNN (with TENMA)", "designers", conditions.front(), designers("-tenma")});
+    for (const std::string d : {"atom", "pn", "gnn", "gpn"}) {
+      const std::string best = d == "atom" ? "tenma" : "a2c";
+      std::vector<std::pair<std::string, std::string>> cells = {{best, d + "-" + best}};
+      for (const std::string t : {"reinforce", "ac", "a2c", "tenma"})
+        if (t != best) cells.emplace_back(t, d + "-" + t);
+      claims.push_back({fmt::format("The paper's best trainer for {}: {}", d, best == "tenma" ? "TENMA" : "A2C"), "best-trainer-" + d,
+                        conditions.front(), cells, true});
     }
-    md << fmt::format("The paper's ordering ATOM < GPN < PN < GNN (with TENMA): ours is {} — {}.\n", order,
-                      verdict(ordering));
-    md << fmt::format("TENMA best among the trainers: for {} of 4 designers ({}) — {}.\n", tenmaBest.size(), fmt::join(tenmaBest, ", "),
-                      verdict(allBest));
-    summary["claims"] = {{"designer_order", order}, {"designer_order_reproduced", ordering}, {"tenma_best_for", tenmaBest},
-                         {"tenma_best_reproduced", allBest}};
   }
+  // The family: every pair of present cells within each claim.
+  struct Comparison {
+    std::size_t claim;
+    std::string a, b;  ///< names; a − b
+    stats::Paired paired;
+    double holm = 1.0;
+  };
+  std::vector<Comparison> family;
+  for (std::size_t k = 0; k < claims.size(); ++k) {
+    const Claim& claim = claims[k];
+    for (std::size_t i = 0; i < claim.cells.size(); ++i)
+      for (std::size_t j = i + 1; j < claim.cells.size(); ++j) {
+        if (claim.bestOf && i > 0) break;  // a best-of claim compares the claimed best with each other
+        const auto& [na, la] = claim.cells[i];
+        const auto& [nb, lb] = claim.cells[j];
+        if (!groups.count({claim.condition, la}) || !groups.count({claim.condition, lb})) continue;
+        const auto& ea = groups[{claim.condition, la}].energies;
+        const auto& eb = groups[{claim.condition, lb}].energies;
+        if (ea.size() != eb.size()) continue;
+        family.push_back({k, na, nb, stats::pairedComparison(ea, eb)});
+      }
+  }
+  std::vector<double> raw;
+  for (const Comparison& c : family) raw.push_back(c.paired.pValue);
+  const std::vector<double> adjusted = stats::holmAdjusted(raw);
+  for (std::size_t i = 0; i < family.size(); ++i) family[i].holm = adjusted[i];
+  // Whether name a is significantly below name b in claim k (after adjustment).
+  auto below = [&](std::size_t k, const std::string& a, const std::string& b) {
+    for (const Comparison& c : family) {
+      if (c.claim != k || c.holm >= 0.05) continue;
+      if (c.a == a && c.b == b) return c.paired.meanDifference < 0.0;
+      if (c.a == b && c.b == a) return c.paired.meanDifference > 0.0;
+    }
+    return false;
+  };
+  io::OrderedJson verdicts, orders;
+  bool allReproduced = !claims.empty();
+  for (std::size_t k = 0; k < claims.size(); ++k) {
+    const Claim& claim = claims[k];
+    std::vector<stats::RankedName> present;
+    std::vector<std::string> claimed;
+    for (const auto& [name, label] : claim.cells)
+      if (groups.count({claim.condition, label})) {
+        present.push_back({name, mean(claim.condition, label)});
+        claimed.push_back(name);
+      }
+    const auto differ = [&](const std::string& a, const std::string& b) { return below(k, a, b) || below(k, b, a); };
+    const auto better = [&](const std::string& a, const std::string& b) { return below(k, a, b); };
+    std::string verdict;
+    if (claim.bestOf) {
+      verdict = "reproduced";
+      for (std::size_t i = 1; i < claimed.size(); ++i) {
+        if (better(claimed[i], claimed.front())) verdict = "contradicted";
+        else if (verdict != "contradicted" && !better(claimed.front(), claimed[i])) verdict = "not resolved";
+      }
+    } else {
+      verdict = stats::orderVerdict(claimed, better);
+    }
+    const std::string order = stats::supportedOrder(present, differ);
+    allReproduced = allReproduced && verdict == "reproduced";
+    verdicts[claim.key] = verdict;
+    orders[claim.key] = order;
+    md << fmt::format("{}: ours is {} — {}.\n", claim.text, order, verdict);
+  }
+  if (!family.empty()) {
+    md << fmt::format("\nThe comparisons behind them ({}, paired t-tests over the instances; Holm-adjusted over these {}):\n\n", "a − b",
+                      family.size());
+    md << "| claim | a | b | a − b (J) | p | Holm p |\n|---|---|---|---|---|---|\n";
+    for (const Comparison& c : family)
+      md << fmt::format("| {} | {} | {} | {:+.0f} | {:.3g} | {:.3g} |\n", claims[c.claim].key, c.a, c.b, c.paired.meanDifference, c.paired.pValue,
+                        c.holm);
+  }
+  if (experiment == "attention" || experiment == "field") {
+    const std::string paperBest = experiment == "attention" ? "atom-msa-mean" : "atom-msa";
+    md << fmt::format("The paper's best cell, {}: ours (by mean) is {}.\n", paperBest, out.bestCell);
+    summary["claims"]["best_cell"] = out.bestCell;
+  }
+  summary["claims"]["orders"] = orders;
+  summary["claims"]["verdicts"] = verdicts;
+  summary["claims"]["all_reproduced"] = allReproduced;
   out.table = md.str();
   out.summary = io::dumpReadable(summary) + "\n";
   return out;
