@@ -225,10 +225,12 @@ int main(int argc, char** argv) {
 
   autowpt::neural::ExperimentOptions experiment;
   auto* ex = app.add_subcommand("experiment", "Run one of the paper's experiments: train every cell, evaluate, write tables and plots");
-  ex->add_option("experiment", experiment.experiment, "attention, trainers, battery or field")
+  ex->add_option("experiment", experiment.experiment, "attention, trainers, battery or field; or render DIR (the tables and plots again, from DIR/results.csv)")
       ->required()
-      ->check(CLI::IsMember({"attention", "trainers", "battery", "field"}));
-  ex->add_option("--out", experiment.outDir, "Folder of the experiment")->required();
+      ->check(CLI::IsMember({"attention", "trainers", "battery", "field", "render"}));
+  std::string renderDir;
+  ex->add_option("dir", renderDir, "render: the experiment's folder");
+  ex->add_option("--out", experiment.outDir, "Folder of the experiment");
   ex->add_option("--budget", experiment.budget, "smoke (seconds), cpu (this machine, ≤ ~10 h) or paper (GPU)")
       ->check(CLI::IsMember({"smoke", "cpu", "paper"}))
       ->capture_default_str();
@@ -280,7 +282,17 @@ int main(int argc, char** argv) {
     if (set->parsed()) return checkStdout(runModelSet(modelSet));
     if (tr->parsed()) return checkStdout(runTrain(train));
     if (ev->parsed()) return checkStdout(runEval(eval));
-    if (ex->parsed()) return checkStdout(runExperiment(experiment));
+    if (ex->parsed()) {
+      if (experiment.experiment == "render") {
+        if (renderDir.empty()) throw autowpt::InputError("experiment render", "", "", "needs the experiment's folder (experiment render DIR)");
+        experiment.outDir = renderDir;
+      } else if (!renderDir.empty()) {
+        throw autowpt::InputError("experiment", "", renderDir, "takes one name; the folder is --out DIR");
+      } else if (experiment.outDir.empty()) {
+        throw autowpt::InputError("experiment", "--out", "", "is required: the folder of the experiment");
+      }
+      return checkStdout(runExperiment(experiment));
+    }
   } catch (const autowpt::InputError& error) {
     std::cerr << oneLine(error.what()) << "\n";
     return 2;

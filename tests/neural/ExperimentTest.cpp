@@ -75,6 +75,23 @@ TEST(Experiment, EveryExperimentRunsEndToEndAtSmokeBudgetAndWritesEveryOutput) {
   };
   ASSERT_EQ(yardstick("attention").size(), 4u);
   EXPECT_EQ(yardstick("attention"), yardstick("trainers"));
+  // render redraws the tables and the battery plot from results.csv alone, byte for byte.
+  for (const std::string name : {"trainers", "battery"}) {
+    const fs::path dir = root / name;
+    const std::string table = io::readTextFile((dir / "table.md").string()), summary = io::readTextFile((dir / "summary.json").string());
+    fs::remove(dir / "table.md");
+    fs::remove(dir / "summary.json");
+    fs::remove(dir / "battery.png");
+    fs::remove_all(dir / "cells");  // no model and no cell is needed
+    ExperimentOptions render;
+    render.experiment = "render";
+    render.outDir = dir.string();
+    std::ostringstream progress;
+    runExperiment(render, progress);
+    EXPECT_EQ(io::readTextFile((dir / "table.md").string()), table) << name;
+    EXPECT_EQ(io::readTextFile((dir / "summary.json").string()), summary) << name;
+    EXPECT_EQ(fs::exists(dir / "battery.png"), name == "battery");
+  }
   fs::remove_all(root);
 }
 

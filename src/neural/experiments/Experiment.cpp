@@ -169,7 +169,44 @@ std::string describe(const ExperimentOptions& o, const Budget& b, const std::vec
 
 std::vector<std::string> experimentNames() { return {"attention", "trainers", "battery", "field"}; }
 
+namespace {
+
+/// The folder's tables, summary and battery plot from the rows (every cell's results).
+ExperimentReport writeReport(const std::string& dir, const std::string& experiment, const std::string& budget, const std::string& yardstick,
+                 const std::vector<ResultRow>& all) {
+  const ExperimentReport report = buildReport(experiment, budget, all, "savings+improve", yardstick);
+  io::writeTextFile(dir + "/table.md", report.table);
+  io::writeTextFile(dir + "/summary.json", report.summary);
+  if (experiment == "battery") renderBatteryChart(all, dir + "/battery.png");
+  return report;
+}
+
+std::string yardstickName(double seconds, int iterations) {
+  return iterations > 0 ? fmt::format("savings --improve-iterations {}", iterations) : fmt::format("savings --improve {:g}", seconds);
+}
+
+/// experiment render DIR: table.md, summary.json and battery.png again from DIR/results.csv and
+/// DIR/experiment.json alone (no model, no planning); the field map needs the best cell's model
+/// and is left as it is.
+void renderExperiment(const std::string& dir, std::ostream& progress) {
+  const std::string definitionFile = dir + "/experiment.json", resultsFile = dir + "/results.csv";
+  const io::Json definition = io::parseJson(io::readTextFile(definitionFile), definitionFile);
+  if (!definition.is_object() || !definition.contains("experiment") || !definition["experiment"].is_string() ||
+      !definition.contains("budget") || !definition.contains("test") || !definition["test"].is_object())
+    throw InputError(definitionFile, "", "", "is not an experiment's definition (experiment, budget, test)");
+  const std::string experiment = definition["experiment"].get<std::string>();
+  const io::Json& test = definition["test"];
+  const double seconds = test.value("classical_improve_seconds", 0.0);
+  const int iterations = test.value("classical_improve_iterations", 0);
+  writeReport(dir, experiment, definition["budget"].get<std::string>(), yardstickName(seconds, iterations),
+              readResultRows(io::readTextFile(resultsFile), resultsFile));
+  progress << fmt::format("rendered: {}/table.md, summary.json{}\n", dir, experiment == "battery" ? ", battery.png" : "") << std::flush;
+}
+
+}  // namespace
+
 void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
+  if (options.experiment == "render") return renderExperiment(options.outDir, progress);
   const std::vector<ExperimentCell> cells = cellsOf(options.experiment);
   Budget budget = budgetFor(options.budget, options.experiment);
   std::map<std::string, std::string> givenModels;
@@ -292,12 +329,8 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
     all.insert(all.end(), rows.begin(), rows.end());
   }
   io::writeTextFile(options.outDir + "/results.csv", writeResultRows(all, options.experiment));
-  const std::string yardstick = budget.improveIterations > 0 ? fmt::format("savings --improve-iterations {}", budget.improveIterations)
-                                                             : fmt::format("savings --improve {:g}", budget.improveSeconds);
-  const ExperimentReport report = buildReport(options.experiment, options.budget, all, "savings+improve", yardstick);
-  io::writeTextFile(options.outDir + "/table.md", report.table);
-  io::writeTextFile(options.outDir + "/summary.json", report.summary);
-  if (options.experiment == "battery") renderBatteryChart(all, options.outDir + "/battery.png");
+  const ExperimentReport report =
+      writeReport(options.outDir, options.experiment, options.budget, yardstickName(budget.improveSeconds, budget.improveIterations), all);
   if (options.experiment == "field" && !report.bestCell.empty()) {
     // The best cell's plan of the first field instance.
     const ExperimentCell& best = *std::find_if(cells.begin(), cells.end(), [&](const ExperimentCell& c) { return c.label == report.bestCell; });

@@ -21,7 +21,7 @@
 namespace autowpt::neural {
 
 struct ExperimentOptions {
-  std::string experiment;   ///< attention | trainers | battery | field
+  std::string experiment;   ///< attention | trainers | battery | field, or render (outDir's tables again)
   std::string outDir;
   std::string budget = "cpu";
   std::string configPath;   ///< optional: {"models": {"CELL": "model.pt"}, "test_instances": K, "improve_seconds": S}
