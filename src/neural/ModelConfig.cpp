@@ -83,7 +83,7 @@ ModelConfig readModelConfig(const std::string& json, const std::string& source) 
   const io::ObjectReader r(document, source, "");
   r.allowOnly({"designer", "attention", "lstm_hidden", "embedding_dim", "layers", "heads", "ff_dim", "comm_range_m", "nearest_k", "pooling", "features",
                "glimpse_heads", "tanh_clip", "local_term", "local_k", "local_weight", "esf_n_train", "esf_decoder",
-               "sparse_k", "sparse_from_n", "returns"});
+               "sparse_k", "sparse_from_n", "returns", "embedding_norm"});
   ModelConfig c;
   if (auto designer = r.optionalString("designer")) c.designer = designerByName(*designer, source, "designer");
   // The pointer networks' own glimpse is additive (SPEC §5); everyone else's default is msa.
@@ -138,6 +138,9 @@ ModelConfig readModelConfig(const std::string& json, const std::string& source) 
   c.esfDecoder = r.boolean("esf_decoder", c.esfDecoder);
   c.sparseK = r.integerIn("sparse_k", c.sparseK, 0, 4096);
   c.sparseFromN = r.integerIn("sparse_from_n", c.sparseFromN, 1, 100'000'000);
+  c.embeddingNorm = r.boolean("embedding_norm", c.embeddingNorm);
+  if (r.has("embedding_norm") && c.designer != Designer::PointerNetwork)
+    r.fail("embedding_norm", "", "is an option of pn's linear embedding only");
   if (auto returns = r.optionalString("returns")) {
     if (*returns == "chosen") c.returns = ReturnRule::Chosen;
     else if (*returns == "forced") c.returns = ReturnRule::Forced;
@@ -188,6 +191,7 @@ std::string writeModelConfig(const ModelConfig& c) {
     j["esf_n_train"] = c.esfTrainN;
     j["esf_decoder"] = c.esfDecoder;
   }
+  if (c.designer == Designer::PointerNetwork) j["embedding_norm"] = c.embeddingNorm;
   if (c.returnsFollowTheState()) j["returns"] = c.returns == ReturnRule::Forced ? "forced" : "implied";
   return io::dumpReadable(j) + "\n";
 }

@@ -88,6 +88,12 @@ struct ModelConfig {
   /// Under Implied a teacher's tour replays unchanged (every IoTD a fresh UAV can serve stays
   /// allowed); under Forced the replay must pull forward IoTDs that fit.
   ReturnRule returns = ReturnRule::Chosen;
+  /// pn: each node's linear embedding layer-normalised (no parameters). Without it the signal
+  /// from the node the UAV is at reaches the pointer through several small linear maps, the
+  /// LSTM's gradient is about 1/200 of gpn's, and pn does not learn (issue 29: N = 20, flat at
+  /// 65 000 J for 24 epochs; normalised, 40 600 J after 16). Model files written before it
+  /// existed read as false, and plan as they always did.
+  bool embeddingNorm = true;
   bool returnsFollowTheState() const { return returns != ReturnRule::Chosen; }
 
   int featureCount() const { return features == FeatureSet::Full ? 4 : 3; }

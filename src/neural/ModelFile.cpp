@@ -68,7 +68,10 @@ Policy loadModel(const std::string& path, torch::Device device) {
   if (!archive.try_read(kConfigKey, configValue) || !configValue.isString())
     throw InputError(path, kConfigKey, "", "is missing");
   // A version-1 config has no designer or attention: it reads as atom/msa.
-  const ModelConfig config = readModelConfig(configValue.toStringRef(), path + " (config)");
+  ModelConfig config = readModelConfig(configValue.toStringRef(), path + " (config)");
+  // A pn file from before embedding_norm existed: its embeddings were not normalised.
+  if (config.designer == Designer::PointerNetwork && configValue.toStringRef().find("\"embedding_norm\"") == std::string::npos)
+    config.embeddingNorm = false;
   if (fileVersion == 1 && !(config.designer == Designer::Atom && config.attention == Attention::Msa))
     throw InputError(path, kConfigKey, "", "names a designer, which version-1 files cannot have");
   Policy model = makePolicy(config);

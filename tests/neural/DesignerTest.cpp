@@ -6,6 +6,9 @@
 #include <torch/torch.h>
 
 #include <filesystem>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
 
 #include "generate/Generator.h"
 #include "io/FileText.h"
@@ -156,6 +159,62 @@ TEST(DesignerTraining, EveryTrainerTrainsEveryDesignerForTwoSmokeEpochs) {
       EXPECT_EQ(trained->config().designer, designer) << label;
     }
   std::filesystem::remove_all(dir);
+}
+
+TEST(DesignerTraining, ThePointerNetworkLearnsToRouteQuickly) {
+  // Issue 29: pn's validation curve was flat noise. At N = 20 (tenma, 12 epochs of 512, lr 1e-3,
+  // d = 32) its greedy energy stayed at about 63 000 J with plain linear embeddings; normalised
+  // (ModelConfig::embeddingNorm) it falls to about 40 500 J, as gpn's and atom's do.
+  const auto dir = std::filesystem::temp_directory_path() / ("autowpt-pn-learns-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  TrainingConfig config = readTrainingConfig(
+      R"({"model": {"designer": "pn", "embedding_dim": 32, "lstm_hidden": 32}, "trainer": "tenma", "preset": "paper",
+          "n_min": 20, "n_max": 20, "pool_size": 512, "batch_size": 64, "epochs": 12, "actor_lr": 1e-3, "critic_lr": 1e-3,
+          "seed": 3, "validation_size": 40, "validation_n": 20, "validation_seed": 5000})",
+      "pn.json");
+  ASSERT_TRUE(config.model.embeddingNorm);
+  Trainer run(config, dir.string(), torch::kCPU, false);
+  std::ostringstream progress;
+  run.run(progress);
+  std::istringstream log(io::readTextFile((dir / "log.csv").string()));
+  std::string header, line;
+  std::getline(log, header);
+  std::vector<double> validation;
+  while (std::getline(log, line)) {
+    std::vector<std::string> fields;
+    std::stringstream row(line);
+    for (std::string f; std::getline(row, f, ',');) fields.push_back(f);
+    validation.push_back(std::stod(fields[9]));  // validation_energy_j
+  }
+  ASSERT_EQ(validation.size(), 12u);
+  EXPECT_LT(validation.back(), 0.8 * validation.front()) << validation.front() << " → " << validation.back();
+  std::filesystem::remove_all(dir);
+}
+
+TEST(DesignerRegistry, APointerNetworkFileFromBeforeEmbeddingNormPlansAsItAlwaysDid) {
+  // A pn file whose config has no embedding_norm (written before it existed) reads without it.
+  const auto path = (std::filesystem::temp_directory_path() / ("autowpt-pn-old-" + std::to_string(::getpid()) + ".pt")).string();
+  ModelConfig c = configOf({Designer::PointerNetwork, Attention::Additive, Pooling::Mean});
+  c.embeddingNorm = false;
+  torch::manual_seed(4);
+  Policy old = makePolicy(c);
+  nlohmann::json written = nlohmann::json::parse(writeModelConfig(c));
+  ASSERT_EQ(written.erase("embedding_norm"), 1u);  // the key, as an old file lacks it
+  const std::string config = written.dump();
+  torch::serialize::OutputArchive archive;
+  archive.write("autowpt.format_version", torch::tensor({std::int64_t{2}}, torch::kInt64));
+  archive.write("autowpt.config", c10::IValue(config));
+  old->save(archive);
+  archive.save_to(path);
+  Policy loaded = loadModel(path, torch::kCPU);
+  EXPECT_FALSE(loaded->config().embeddingNorm);
+  const Scenario s = scenario(25, 8);
+  const ProblemData p(s);
+  EXPECT_EQ(decodeBest(loaded, p, parseDecode("greedy"), torch::kCPU).routes, decodeBest(old, p, parseDecode("greedy"), torch::kCPU).routes);
+  // A new pn model normalises, and says so in its file.
+  EXPECT_TRUE(makePolicy(configOf({Designer::PointerNetwork, Attention::Additive, Pooling::Mean}))->config().embeddingNorm);
+  EXPECT_NE(writeModelConfig(configOf({Designer::PointerNetwork, Attention::Additive, Pooling::Mean})).find("\"embedding_norm\": true"), std::string::npos);
+  std::filesystem::remove(path);
 }
 
 TEST(DesignerRegistry, NamesEveryKnownDesignerAndAttentionAndRefusesTheRest) {

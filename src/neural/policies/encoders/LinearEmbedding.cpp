@@ -1,6 +1,7 @@
 // The pointer network's encoder (SPEC §5, Nazari et al. 2018): each node embedded on its own,
-// e_i = W X_i (the depot its own embedding of its position), no attention, no graph; the graph
-// embedding is pooled as every designer's is (the critics use it).
+// e_i = W X_i (the depot its own embedding of its position), no attention, no graph, each
+// layer-normalised (ModelConfig::embeddingNorm); the graph embedding is pooled as every
+// designer's is (the critics use it).
 
 #include "neural/policies/encoders/Encoders.h"
 
@@ -19,7 +20,8 @@ class LinearEmbeddingImpl : public EncoderImpl {
     pool_ = register_module("pool", nn::Linear(2 * d, d));
   }
   Encoding forward(const InstanceBatch& batch) override {
-    const torch::Tensor h = withDepotRow(input_(batch.iotdFeatures), depot_(batch.depotFeatures), batch.padding);
+    torch::Tensor h = withDepotRow(input_(batch.iotdFeatures), depot_(batch.depotFeatures), batch.padding);
+    if (config_.embeddingNorm) h = torch::layer_norm(h, {config_.embeddingDim});  // ModelConfig::embeddingNorm: why
     return {h, poolGraph(h, nodeDegrees(batch, h.options()), batch, config_.pooling, pool_)};
   }
 
