@@ -70,3 +70,5 @@ option(AUTOWPT_NEURAL_UNITY "Compile the neural library as a few unity units (a 
 if(AUTOWPT_NEURAL_UNITY)
   set_target_properties(autowpt_neural PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 7)
 endif()
+# Experiments record the commit of the source they were built from (provenance.json).
+set_property(SOURCE experiments/Experiment.cpp APPEND PROPERTY COMPILE_DEFINITIONS AUTOWPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

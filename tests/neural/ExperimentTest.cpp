@@ -36,6 +36,15 @@ TEST(Experiment, EveryExperimentRunsEndToEndAtSmokeBudgetAndWritesEveryOutput) {
     runExperiment(options, progress);
     const std::string results = io::readTextFile(options.outDir + "/results.csv");
     EXPECT_EQ(lineCount(results), 1 + (cells + 3) * conditions * 4) << name;
+    // What made it: the commit (this test runs from a git checkout), the versions, the seeds.
+    const nlohmann::json provenance = nlohmann::json::parse(io::readTextFile(options.outDir + "/provenance.json"));
+    ASSERT_EQ(provenance.size(), 1u) << name;
+    const std::string commit = provenance[0]["commit"].get<std::string>();
+    EXPECT_TRUE(commit.size() == 40 || commit.rfind("unknown", 0) == 0) << commit;  // "unknown" only where git is missing
+    EXPECT_TRUE(provenance[0]["dirty"].is_boolean());
+    EXPECT_FALSE(provenance[0]["libtorch"].get<std::string>().empty());
+    EXPECT_NE(provenance[0]["compiler"].get<std::string>().find("g++"), std::string::npos);
+    EXPECT_EQ(provenance[0]["seeds"]["test_first"], 800000);
     EXPECT_EQ(results.substr(0, results.find('\n')),
               "experiment,cell,designer,attention,pooling,trainer,battery_mah,instance,seed,n,energy_j,uavs,distance_m,seconds");
     const auto rows = readResultRows(results, "results.csv");

@@ -7,7 +7,10 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <cstdio>
 #include <sstream>
+#include <thread>
+#include <torch/version.h>
 
 #include "generate/Generator.h"
 #include "io/FileLock.h"
@@ -171,6 +174,49 @@ std::vector<std::string> experimentNames() { return {"attention", "trainers", "b
 
 namespace {
 
+/// The output of a command line (its first line), or "" when it cannot run.
+std::string firstLineOf(const std::string& command) {
+  std::FILE* pipe = ::popen((command + " 2>/dev/null").c_str(), "r");
+  if (!pipe) return "";
+  char buffer[512] = {};
+  std::string out = std::fgets(buffer, sizeof buffer, pipe) ? buffer : "";
+  ::pclose(pipe);
+  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+  return out;
+}
+
+/// What made this run of the experiment, one entry per run (a new one and each --resume) in
+/// DIR/provenance.json: the source's commit and whether its tree was dirty (from the source
+/// folder this binary was built from, when it is still a git checkout), the LibTorch and
+/// compiler versions, the machine and the seeds. Apart from experiment.json, so that --resume
+/// still compares the options alone.
+void recordProvenance(const std::string& dir, const ExperimentOptions& options, const Budget& budget) {
+  const std::string source = AUTOWPT_SOURCE_DIR;
+  const std::string commit = firstLineOf("git -C '" + source + "' rev-parse HEAD");
+  const std::string dirty = commit.empty() ? "" : firstLineOf("git -C '" + source + "' status --porcelain --untracked-files=no");
+  io::OrderedJson run;
+  run["started"] = firstLineOf("date -u +%Y-%m-%dT%H:%M:%SZ");
+  run["resume"] = options.resume;
+  run["commit"] = commit.empty() ? "unknown (not built from a git checkout)" : commit;
+  run["dirty"] = !dirty.empty();
+  run["libtorch"] = TORCH_VERSION;
+  run["compiler"] = std::string("g++ ") + __VERSION__;
+  run["machine"] = firstLineOf("uname -srm");
+  run["cores"] = static_cast<int>(std::thread::hardware_concurrency());
+  run["device"] = options.device;
+  run["threads"] = options.threads;
+  run["seeds"] = {{"training", budget.training.seed}, {"validation", budget.training.validationSeed}, {"test_first", budget.testSeed}};
+  const std::string file = dir + "/provenance.json";
+  io::OrderedJson runs = io::OrderedJson::array();
+  std::error_code ec;
+  if (fs::exists(file, ec)) {
+    runs = io::OrderedJson::parse(io::readTextFile(file), nullptr, /*allow_exceptions=*/false);
+    if (!runs.is_array()) runs = io::OrderedJson::array();
+  }
+  runs.push_back(run);
+  io::writeTextFile(file, io::dumpReadable(runs) + "\n");
+}
+
 /// The folder's tables, summary and battery plot from the rows (every cell's results).
 ExperimentReport writeReport(const std::string& dir, const std::string& experiment, const std::string& budget, const std::string& yardstick,
                  const std::vector<ResultRow>& all) {
@@ -255,6 +301,10 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
   if (!options.resume) io::writeTextFile(definitionFile, definition);
   const auto cellDir = [&](const std::string& label) { return options.outDir + "/cells/" + label; };
   const auto finished = [&](const std::string& label) { return fs::exists(cellDir(label) + "/results.csv", ec); };
+  // A run that has work to do says what made it; --resume on a finished folder changes nothing.
+  const bool allFinished = std::all_of(cells.begin(), cells.end(), [&](const ExperimentCell& c) { return finished(c.label); }) &&
+                           finished("nearest") && finished("savings") && finished("savings+improve");
+  if (!allFinished) recordProvenance(options.outDir, options, budget);
 
   // The yardsticks on the same instances.
   std::vector<ExperimentCell> classical = {cell("nearest", Designer::Atom, Attention::Msa, Pooling::Mean, ""),
