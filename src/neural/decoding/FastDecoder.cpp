@@ -70,13 +70,13 @@ class RowEnvironment {
     return returns_ == ReturnRule::Implied && node != 0 && current_ != 0 && !fits(node, storage_, battery_, distance(current_, node));
   }
 
-  /// Moves to `node` (0: back to the depot, the UAV starts full; through the depot when
-  /// returnsBefore(node)); `retire` is told which row leaves the active set. Returns the
-  /// distance flown.
+  /// Moves to `node` (0: back to the depot, the UAV starts full; through the depot when `via`,
+  /// which is returnsBefore(node), asked once by the caller); `retire` is told which row leaves
+  /// the active set. Returns the distance flown.
   template <typename Retire>
-  double step(std::int64_t node, Retire&& retire) {
+  double step(std::int64_t node, bool via, Retire&& retire) {
     double hop = distance(current_, node), fromHere = hop;
-    if (returnsBefore(node)) {
+    if (via) {
       fromHere = depotDistance_[static_cast<std::size_t>(node)];
       hop = distance(current_, 0) + fromHere;
       battery_ = storage_ = 1.0;
@@ -234,13 +234,14 @@ Plan decodeRowFast(Policy& policy, const InstanceBatch& batch, const DecodeConte
     } else {
       choice = choose(env, u.data(), how.rng);
     }
-    if (env.returnsBefore(choice)) {  // implied returns: the route ends before this IoTD
+    const bool via = env.returnsBefore(choice);
+    if (via) {  // implied returns: the route ends before this IoTD
       plan.routes.push_back(std::move(route));
       route = Route{};
       if (how.firstRouteOnly) break;
     }
     if (how.trace) how.trace->action.push_back(choice);
-    flown += env.step(choice, [&](int from, int to) { scorer->moveRow(from, to); });
+    flown += env.step(choice, via, [&](int from, int to) { scorer->moveRow(from, to); });
     if (choice == 0) {
       plan.routes.push_back(std::move(route));
       route = Route{};
