@@ -3,6 +3,7 @@
 #               ATOM and the shipped model (models/atom-paper.pt)
 #   make test   install dependencies if missing, build, run the whole suite through ctest
 #               (release build, then the torch-free tests again under ASan + UBSan)
+#   make python build the Python package into build/python (PYTHONPATH=build/python)
 #   make fuzz SECONDS=N   build the libFuzzer harnesses with clang and run each for N seconds
 
 BUILD      ?= build
@@ -12,7 +13,7 @@ AUTOWPT    := $(BUILD)/src/cli/autowpt
 
 PREFIX     ?= /usr/local
 
-.PHONY: all deps build build-cli build-asan test demo bench fuzz install clean
+.PHONY: all deps build build-cli build-asan python test demo bench fuzz install clean
 
 all: build
 
@@ -28,6 +29,12 @@ build: deps
 build-cli: deps
 	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release > /dev/null
 	@cmake --build $(BUILD) -j$(JOBS) --target autowpt
+
+# The Python package in the build tree (build/python/autowpt): with PYTHONPATH=$(BUILD)/python,
+# `import autowpt` works (README, "From Python").
+python: deps
+	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release > /dev/null
+	@cmake --build $(BUILD) -j$(JOBS) --target autowpt_python
 
 # The torch-free core, CLI and tests with AddressSanitizer and UBSan.
 build-asan: deps

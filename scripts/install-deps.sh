@@ -9,6 +9,7 @@ PACKAGES=(
   libtorch-dev libopenblas0-pthread libblas-dev libgloo-dev
   nlohmann-json3-dev libcli11-dev libfmt-dev libspdlog-dev libboost-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcairo2-dev fonts-dejavu-core
+  python3-dev pybind11-dev python3-numpy python3-pytest python3-torch python3-matplotlib
 )
 if [[ "${1:-}" == "--fuzz" ]]; then PACKAGES+=(clang libclang-rt-14-dev); fi
 

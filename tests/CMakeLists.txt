@@ -9,6 +9,7 @@ add_executable(autowpt_core_tests
   core/GeodesyTest.cpp
   core/PropertyTest.cpp
   core/StatisticsTest.cpp
+  core/BatchEnvironmentTest.cpp
   io/ScenarioJsonTest.cpp
   io/GeoJsonTest.cpp
   io/CvrplibTest.cpp
@@ -63,4 +64,12 @@ if(AUTOWPT_WITH_TORCH)
   # pools on two cores thrash (../shared/bench/README.md).
   gtest_discover_tests(autowpt_neural_tests PROPERTIES LABELS "neural" DISCOVERY_TIMEOUT 120
                        ENVIRONMENT "OPENBLAS_NUM_THREADS=1;OMP_NUM_THREADS=1")
+endif()
+
+# The Python package (tests/python, pytest), against the CLI and the verifier; the examples'
+# short modes run inside it.
+if(TARGET autowpt_python)
+  add_test(NAME python COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python PROPERTIES LABELS "python" TIMEOUT 900 ENVIRONMENT
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;AUTOWPT_BINARY=$<TARGET_FILE:autowpt>;AUTOWPT_SOURCE_DIR=${PROJECT_SOURCE_DIR};OPENBLAS_NUM_THREADS=1")
 endif()

@@ -1,11 +1,16 @@
+# Finding and loading the neural plugin (and the shipped model): the CLI's and the Python module's.
+add_library(autowpt_neural_loader STATIC NeuralLoader.cpp)
+target_include_directories(autowpt_neural_loader PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(autowpt_neural_loader PUBLIC autowpt_core ${CMAKE_DL_LIBS} PRIVATE autowpt_warnings)
+set_target_properties(autowpt_neural_loader PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
 add_executable(autowpt
   main.cpp
   Commands.cpp
-  NeuralLoader.cpp
   ProgressLine.cpp
 )
 find_package(Threads REQUIRED)
-target_link_libraries(autowpt PRIVATE autowpt_core CLI11::CLI11 Threads::Threads autowpt_warnings)
+target_link_libraries(autowpt PRIVATE autowpt_core autowpt_neural_loader CLI11::CLI11 Threads::Threads autowpt_warnings)
 target_include_directories(autowpt PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(autowpt PRIVATE AUTOWPT_VERSION="${PROJECT_VERSION}")
 # `plan --solver atom` without --model uses the trained model found relative to the executable,
@@ -25,5 +30,5 @@ if(AUTOWPT_WITH_TORCH)
   add_dependencies(autowpt autowpt_neural_plugin)
   install(TARGETS autowpt_neural_plugin LIBRARY DESTINATION lib/autowpt)
   target_compile_definitions(autowpt PRIVATE AUTOWPT_HAVE_TORCH=1)
-  target_link_libraries(autowpt PRIVATE ${CMAKE_DL_LIBS})
+  target_compile_definitions(autowpt_neural_loader PRIVATE AUTOWPT_HAVE_TORCH=1)
 endif()

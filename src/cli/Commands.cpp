@@ -30,23 +30,6 @@ namespace {
 /// -o PATH, with no -o meaning stdout.
 std::string outputOrStdout(const std::string& path) { return path.empty() ? "-" : path; }
 
-/// The model `--solver atom` uses without --model: $AUTOWPT_MODEL if set, else the trained model
-/// shipped with autowpt, found relative to the executable (../share/autowpt/models/, where both
-/// the build tree and `make install` put it), so a copied or installed binary never loads
-/// another tree's file.
-std::string defaultModelPath() {
-  const char* fromEnvironment = std::getenv("AUTOWPT_MODEL");
-  const std::string path = fromEnvironment && *fromEnvironment
-                               ? std::string(fromEnvironment)
-                               : (executableDirectory() / ".." / "share" / "autowpt" / "models" / "atom-paper.pt").lexically_normal().string();
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    throw InputError("--model", "", path,
-                     "was not given and the default model does not exist (pass --model FILE, set AUTOWPT_MODEL, "
-                     "or use --solver savings)");
-  return path;
-}
-
 /// A folder of missions describes one plan: uav-K.plan files of an earlier plan with more UAVs
 /// than this one (K > count, regular files only) are removed, and each removal is said.
 void removeStaleMissions(const std::string& folder, std::size_t count) {

@@ -2,6 +2,7 @@
 
 #include <dlfcn.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -9,19 +10,26 @@
 
 namespace autowpt::cli {
 
+namespace {
+constexpr const char* kPluginFile = "libautowpt_neural_plugin.so";
+}
+
 std::filesystem::path executableDirectory() {
   std::error_code ec;
   return std::filesystem::read_symlink("/proc/self/exe", ec).parent_path();
 }
 
-const neural::NeuralApi& neuralApi() {
+const neural::NeuralApi& neuralApiFrom([[maybe_unused]] const std::vector<std::filesystem::path>& candidates) {
 #ifdef AUTOWPT_HAVE_TORCH
-  static const neural::NeuralApi* api = [] {
-    // Beside the executable (the build tree), else in ../lib/autowpt (an installed tree).
-    const std::filesystem::path dir = executableDirectory();
-    std::string path = (dir / "libautowpt_neural_plugin.so").string();
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec)) path = (dir / ".." / "lib" / "autowpt" / "libautowpt_neural_plugin.so").lexically_normal().string();
+  static const neural::NeuralApi* api = [&candidates] {
+    std::string path = candidates.empty() ? std::string(kPluginFile) : candidates.back().lexically_normal().string();
+    for (const auto& candidate : candidates) {
+      std::error_code ec;
+      if (std::filesystem::exists(candidate, ec)) {
+        path = candidate.lexically_normal().string();
+        break;
+      }
+    }
     void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (!handle) {
       const char* why = dlerror();
@@ -38,12 +46,33 @@ const neural::NeuralApi& neuralApi() {
 #endif
 }
 
-void installNeuralBackend() {
+const neural::NeuralApi& neuralApi() {
+  const std::filesystem::path dir = executableDirectory();
+  return neuralApiFrom({dir / kPluginFile, dir / ".." / "lib" / "autowpt" / kPluginFile});
+}
+
+void installNeuralBackend([[maybe_unused]] std::function<const neural::NeuralApi&()> api) {
 #ifdef AUTOWPT_HAVE_TORCH
-  planning::setNeuralBackend([](const std::string& solver, const ProblemData& problem, const planning::SolveOptions& options) {
-    return neuralApi().planWithModel(solver, problem, options);
+  planning::setNeuralBackend([api = std::move(api)](const std::string& solver, const planning::SolveOptions& options) {
+    return api().prepareModelPlanner(solver, options);
   });
 #endif
+}
+
+std::string defaultModelPath(std::vector<std::filesystem::path> shipped) {
+  const char* fromEnvironment = std::getenv("AUTOWPT_MODEL");
+  if (fromEnvironment && *fromEnvironment) shipped = {fromEnvironment};
+  for (const auto& candidate : shipped) {
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(candidate, ec)) return candidate.lexically_normal().string();
+  }
+  throw InputError("--model", "", shipped.empty() ? std::string() : shipped.back().lexically_normal().string(),
+                   "was not given and the default model does not exist (pass --model FILE, set AUTOWPT_MODEL, "
+                   "or use --solver savings)");
+}
+
+std::string defaultModelPath() {
+  return defaultModelPath({executableDirectory() / ".." / "share" / "autowpt" / "models" / "atom-paper.pt"});
 }
 
 }  // namespace autowpt::cli

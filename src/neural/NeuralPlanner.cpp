@@ -27,9 +27,9 @@
 namespace autowpt::neural {
 
 
-Plan planWithModel(const std::string& solver, const ProblemData& problem, const planning::SolveOptions& options) {
+planning::PreparedSolver prepareModelPlanner(const std::string& solver, const planning::SolveOptions& options) {
   keepFreedMemoryWarm();
-  DecodeOptions decode = parseDecode(options.decode);
+  const DecodeOptions decode = parseDecode(options.decode);
   const torch::Device device = deviceByName(options.device);
   if (options.threads > 0) torch::set_num_threads(options.threads);
   Policy model = loadModel(options.model, device);
@@ -37,13 +37,18 @@ Plan planWithModel(const std::string& solver, const ProblemData& problem, const 
   if (designer != solver)
     throw InputError("--model", "", options.model,
                      fmt::format("is a {} model: --solver {} needs a {} model (or pass --solver {})", designer, solver, solver, designer));
-  decode.seed = options.seed;
-  const auto start = std::chrono::steady_clock::now();
-  Plan plan = decodeBest(model, problem, decode, device);
-  plan.computeMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  plan.solver = solver;
-  plan.model = options.model;
-  return plan;
+  // The model's weights are only read while decoding, so calls on several threads may share it.
+  return [model, decode, device, solver, path = options.model](const ProblemData& problem, std::uint64_t seed) {
+    DecodeOptions seeded = decode;
+    seeded.seed = seed;
+    const auto start = std::chrono::steady_clock::now();
+    Policy policy = model;  // a handle to the shared module
+    Plan plan = decodeBest(policy, problem, seeded, device);
+    plan.computeMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    plan.solver = solver;
+    plan.model = path;
+    return plan;
+  };
 }
 
 std::string writeInitialModel(const std::string& configPath, std::uint64_t seed, const std::string& output) {

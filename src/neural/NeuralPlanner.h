@@ -11,10 +11,11 @@
 
 namespace autowpt::neural {
 
-/// Plans with the model file options.model, whose designer must be `solver` (atom, pn, gnn or
-/// gpn; a one-line InputError naming both otherwise). Throws InputError for a bad model file or
-/// option. The neural backend of planning::solve.
-Plan planWithModel(const std::string& solver, const ProblemData& problem, const planning::SolveOptions& options);
+/// Loads the model file options.model, whose designer must be `solver` (atom, pn, gnn or gpn; a
+/// one-line InputError naming both otherwise), and returns the planner that decodes with it
+/// (options.decode, device, threads; the seed is each call's). Throws InputError for a bad model
+/// file or option. The neural backend of planning::prepareSolver.
+planning::PreparedSolver prepareModelPlanner(const std::string& solver, const planning::SolveOptions& options);
 
 /// Writes a randomly initialised model (config from `configPath`, or the SPEC §3 defaults: ATOM;
 /// the config's `designer` and `attention` pick any other).
@@ -75,7 +76,7 @@ void reconfigureModelFile(const std::string& input, const std::vector<std::strin
 struct ExperimentOptions;
 
 struct NeuralApi {
-  Plan (*planWithModel)(const std::string&, const ProblemData&, const planning::SolveOptions&);
+  planning::PreparedSolver (*prepareModelPlanner)(const std::string&, const planning::SolveOptions&);
   std::string (*writeInitialModel)(const std::string&, std::uint64_t, const std::string&);
   void (*trainModel)(const TrainOptions&);
   void (*evaluateModelFile)(const EvalOptions&);

@@ -12,7 +12,7 @@ void experimentToStdout(const autowpt::neural::ExperimentOptions& options) { aut
 
 extern "C" const autowpt::neural::NeuralApi* autowpt_neural_api() {
   autowpt::neural::quietBetaNotices();
-  static const autowpt::neural::NeuralApi api{&autowpt::neural::planWithModel, &autowpt::neural::writeInitialModel,
+  static const autowpt::neural::NeuralApi api{&autowpt::neural::prepareModelPlanner, &autowpt::neural::writeInitialModel,
                                               &autowpt::neural::trainModel, &autowpt::neural::evaluateModelFile,
                                               &autowpt::neural::averageModelFiles, &autowpt::neural::reconfigureModelFile,
                                               &experimentToStdout};

@@ -34,9 +34,11 @@ TEST(NeuralProperty, EveryDesignerPlansEveryValidScenarioAndEveryPlanVerifies) {
     policies.emplace(designerName(d), makePolicy(c));
   }
   for (auto& [name, policy] : policies) policy->eval();
-  planning::setNeuralBackend([&](const std::string& solver, const ProblemData& problem, const planning::SolveOptions& options) {
-    torch::NoGradGuard noGrad;
-    return decodeBest(policies.at(solver), problem, planning::parseDecode(options.decode), torch::kCPU);
+  planning::setNeuralBackend([&](const std::string& solver, const planning::SolveOptions& options) -> planning::PreparedSolver {
+    return [&policies, solver, decode = planning::parseDecode(options.decode)](const ProblemData& problem, std::uint64_t) {
+      torch::NoGradGuard noGrad;
+      return decodeBest(policies.at(solver), problem, decode, torch::kCPU);
+    };
   });
 
   std::size_t planned = 0, index = 0;

@@ -384,6 +384,23 @@ TEST_F(TrainingTest, ImitationLearnsTheTeachersToursOnATinyFixedSet) {
   const std::vector<Label> parallel = loadOrBuildLabels(config, shared, progress, 3);
   ASSERT_EQ(parallel.size(), labels.size());
   EXPECT_EQ(io::readTextFile(shared), cache);
+  // A run of another seed pointed at the file is refused and leaves it whole (it once rewrote
+  // the campaign's 30 000 labels); with the builder's label_seed it reads them.
+  TrainingConfig other = config;
+  other.seed = config.seed + 1;
+  other.labelsPath = shared;
+  try {
+    loadOrBuildLabels(other, shared, progress);
+    ADD_FAILURE() << "labels of other instances were accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("is a label of other instances"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(io::readTextFile(shared), cache);
+  other.labelSeed = config.seed;
+  const std::vector<Label> borrowed = loadOrBuildLabels(other, shared, progress);
+  ASSERT_EQ(borrowed.size(), labels.size());
+  for (std::size_t k = 0; k < labels.size(); ++k) EXPECT_EQ(borrowed[k].routes, labels[k].routes);
+  EXPECT_EQ(readTrainingConfig(writeTrainingConfig(other), "config").labelSeed, std::optional<std::uint64_t>(config.seed));
 }
 
 TEST_F(TrainingTest, InitModelStartsFromATrainedModelsWeights) {

@@ -9,13 +9,16 @@
 
 namespace autowpt::planning {
 
-Plan planProblem(const ProblemData& problem, const PlanRequest& request) {
-  Plan plan = solve(request.solver, problem, request.options);
+Planner::Planner(PlanRequest request) : request_(std::move(request)), solver_(prepareSolver(request_.solver, request_.options)) {}
+
+Plan Planner::plan(const ProblemData& problem, std::uint64_t seed) const {
+  const PlanRequest& request = request_;
+  Plan plan = solver_(problem, seed);
   if (request.improveSeconds || request.improveIterations) {
     search::ImproveOptions improve;
     improve.timeLimitSeconds = request.improveSeconds.value_or(0.0);
     if (request.improveIterations) improve.maxIterations = *request.improveIterations;
-    improve.seed = request.options.seed;
+    improve.seed = seed;
     search::ImproveStats stats;
     Plan improved = search::improvePlan(problem, plan, improve, &stats);
     improved.solver = plan.solver + "+improve";
@@ -29,5 +32,7 @@ Plan planProblem(const ProblemData& problem, const PlanRequest& request) {
         fmt::format("solver {} produced a plan the verifier rejects: {}", request.solver, verification.violations.front()));
   return plan;
 }
+
+Plan planProblem(const ProblemData& problem, const PlanRequest& request) { return Planner(request).plan(problem, request.options.seed); }
 
 }  // namespace autowpt::planning

@@ -19,6 +19,21 @@ struct PlanRequest {
   std::optional<std::size_t> improveIterations;
 };
 
+/// The pipeline with its solver loaded once (a neural model is read when it is made), for
+/// planning many scenarios warm. const and thread-safe: threads may plan with one Planner.
+class Planner {
+ public:
+  /// Throws InputError for an unknown solver or a model that does not load.
+  explicit Planner(PlanRequest request);
+  /// The verified plan of `problem` (request.options.seed is replaced by `seed`).
+  Plan plan(const ProblemData& problem, std::uint64_t seed) const;
+  const PlanRequest& request() const { return request_; }
+
+ private:
+  PlanRequest request_;
+  PreparedSolver solver_;
+};
+
 /// The verified plan of `request` for `problem` (its scenario); Plan::computeMs counts solver
 /// and improvement. Throws InputError for bad options, std::logic_error if the verifier
 /// rejects a plan (a solver bug).

@@ -45,14 +45,22 @@ void checkSolveOptions(const std::string& solver, const SolveOptions& options, b
   }
 }
 
-Plan solve(const std::string& solver, const ProblemData& problem, const SolveOptions& options) {
+PreparedSolver prepareSolver(const std::string& solver, const SolveOptions& options) {
   if (isNeuralSolver(solver)) {
     if (!hasNeuralBackend()) throw InputError("--solver", "", solver, "needs the neural part, which this build does not have");
-    return backend()(solver, problem, options);
+    return backend()(solver, options);
   }
-  heuristics::SolveOptions classical;
-  classical.seed = options.seed;
-  return heuristics::solveClassical(solver, problem, classical);
+  if (!heuristics::isClassicalSolver(solver))
+    throw InputError("--solver", "", solver, fmt::format("is not a known solver (known: {})", fmt::join(solverNames(), ", ")));
+  return [solver](const ProblemData& problem, std::uint64_t seed) {
+    heuristics::SolveOptions classical;
+    classical.seed = seed;
+    return heuristics::solveClassical(solver, problem, classical);
+  };
+}
+
+Plan solve(const std::string& solver, const ProblemData& problem, const SolveOptions& options) {
+  return prepareSolver(solver, options)(problem, options.seed);
 }
 
 }  // namespace autowpt::planning

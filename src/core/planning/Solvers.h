@@ -23,8 +23,13 @@ struct SolveOptions {
   int threads = 0;                ///< 0: LibTorch's default
 };
 
-/// A neural backend: plans with `solver` (a neural designer's name) and options.model.
-using NeuralBackend = std::function<Plan(const std::string& solver, const ProblemData&, const SolveOptions&)>;
+/// A solver with everything it needs loaded (a neural one: its model file), ready to plan many
+/// scenarios warm; the seed is each call's. Safe to call from several threads at once.
+using PreparedSolver = std::function<Plan(const ProblemData&, std::uint64_t seed)>;
+
+/// A neural backend: loads options.model for `solver` (a neural designer's name) and returns the
+/// planner that decodes with it.
+using NeuralBackend = std::function<PreparedSolver(const std::string& solver, const SolveOptions&)>;
 
 std::vector<std::string> neuralSolverNames();  ///< atom, pn, gnn, gpn
 std::vector<std::string> solverNames();        ///< the neural ones (when a backend is installed), then the classical ones
@@ -39,7 +44,11 @@ bool hasNeuralBackend();
 /// neural-only options given to a classical solver.
 void checkSolveOptions(const std::string& solver, const SolveOptions& options, bool neuralOptionsGiven);
 
-/// Runs the named solver; Plan::computeMs is its wall time.
+/// The named solver, loaded once (options.seed is not used: each call passes its own).
+PreparedSolver prepareSolver(const std::string& solver, const SolveOptions& options);
+
+/// Runs the named solver once; Plan::computeMs is its wall time (for a neural one without the
+/// model's loading).
 Plan solve(const std::string& solver, const ProblemData& problem, const SolveOptions& options);
 
 }  // namespace autowpt::planning

@@ -117,10 +117,10 @@ generate::GeneratorSettings labelSettings(const TrainingConfig& c, int n) {
   return settings;
 }
 
-/// The k-th label's seed and size: a stream of its own, fixed by the run's seed. With one size
+/// The k-th label's seed and size: a stream of its own, fixed by the run's label_seed (or seed). With one size
 /// range (n_min … n_max) the stream is the one of the first label pools.
 std::vector<std::pair<std::uint64_t, int>> labelInstances(const TrainingConfig& c) {
-  Rng rng(c.seed * 0x9e3779b97f4a7c15ULL + 0x1abe1);
+  Rng rng(c.labelSeed.value_or(c.seed) * 0x9e3779b97f4a7c15ULL + 0x1abe1);
   double totalShare = 0.0;
   for (const auto& range : c.labelSizes) totalShare += range.share;
   std::vector<std::pair<std::uint64_t, int>> out;
@@ -206,7 +206,13 @@ std::vector<Label> loadOrBuildLabels(const TrainingConfig& config, const std::st
     for (int index; labels.size() < instances.size() && std::getline(in, line);) {
       Label label;
       const auto& [seed, n] = instances[labels.size()];
-      if (!parseLabel(line, label, index) || index != static_cast<int>(labels.size()) || label.seed != seed || label.n != n) break;
+      if (!parseLabel(line, label, index)) break;  // a torn last line: rebuilt
+      if (index != static_cast<int>(labels.size()) || label.seed != seed || label.n != n)
+        // Another pool's labels: never overwritten (they may have cost hours).
+        throw InputError(path, fmt::format("line {}", labels.size() + 2), fmt::format("index {}, seed {}, n {}", index, label.seed, label.n),
+                         fmt::format("is a label of other instances (this config's label {} is seed {}, n {}): give the run "
+                                     "its own \"labels\" file, or the label_seed of the run that built this one",
+                                     labels.size(), seed, n));
       if (firstFormat) {  // the canonical tour itself; the routes were not kept
         if (label.routes.size() != 1) break;
         label.tour = std::move(label.routes.front());

@@ -23,7 +23,7 @@ double positive(const io::ObjectReader& r, std::string_view key, double fallback
 TrainingConfig readTrainingConfig(const std::string& json, const std::string& source) {
   const io::Json document = io::parseJson(json, source);
   const io::ObjectReader r(document, source, "");
-  r.allowOnly({"model", "trainer", "preset", "overrides", "n_min", "n_max", "pool_size", "batch_size", "samples_per_instance", "starts", "start_choice", "battery_mah_range", "storage_spread", "label_pool", "teacher_iterations", "label_sizes", "labels", "label_orders", "label_symmetries", "heldout_labels", "epochs", "actor_lr",
+  r.allowOnly({"model", "trainer", "preset", "overrides", "n_min", "n_max", "pool_size", "batch_size", "samples_per_instance", "starts", "start_choice", "battery_mah_range", "storage_spread", "label_pool", "teacher_iterations", "label_sizes", "labels", "label_seed", "label_orders", "label_symmetries", "heldout_labels", "epochs", "actor_lr",
                "critic_lr", "lr_decay", "lr_warmup_steps", "grad_clip", "ema_beta", "entropy_bonus", "critic_layers", "seed", "init_model",
                "validation_size", "validation_n", "validation_seed", "validation_sets", "selection"});
   TrainingConfig c;
@@ -133,6 +133,7 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
     if (labels->empty()) r.fail("labels", "\"\"", "must name a file (leave it out for DIR/labels.csv)");
     c.labelsPath = *labels;
   }
+  if (r.has("label_seed")) c.labelSeed = static_cast<std::uint64_t>(r.integerIn("label_seed", 1, 0, 2'000'000'000));
   c.labelOrders = r.integerIn("label_orders", c.labelOrders, 1, 16);
   if ((c.labelOrders & (c.labelOrders - 1)) != 0) r.fail("label_orders", std::to_string(c.labelOrders), "must be 1, 2, 4, 8 or 16");
   c.labelSymmetries = r.boolean("label_symmetries", c.labelSymmetries);
@@ -176,6 +177,7 @@ std::string writeTrainingConfig(const TrainingConfig& c) {
       j["label_sizes"] = sizes;
     }
     if (!c.labelsPath.empty()) j["labels"] = c.labelsPath;
+    if (c.labelSeed) j["label_seed"] = *c.labelSeed;
     if (c.labelOrders != 1) j["label_orders"] = c.labelOrders;
     if (c.labelSymmetries) j["label_symmetries"] = true;
     if (c.heldoutLabels > 0) j["heldout_labels"] = c.heldoutLabels;

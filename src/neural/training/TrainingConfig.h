@@ -2,6 +2,7 @@
 // Everything a training run needs, in one JSON file (SPEC §4). Torch-free.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -64,6 +65,9 @@ struct TrainingConfig {
   /// Each batch's storage is the preset's × U(1 − spread, 1 + spread); 0 keeps it.
   double storageSpread = 0.0;
   std::uint64_t seed = 1;
+  /// The seed of the label instances (imitation); unset: `seed`. Runs that differ in their seed
+  /// share one label file by giving the same label_seed.
+  std::optional<std::uint64_t> labelSeed;
   std::string initModel;                 ///< start from this model file's weights (empty: random)
   int validationSize = 100;
   int validationN = 500;

@@ -1,0 +1,260 @@
+// autowpt.Plan, plan(), verify() and Planner: the CLI's planning pipeline (solve → improve →
+// verify) with its solver loaded once.
+
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <optional>
+
+#include "cli/NeuralLoader.h"
+#include "io/FileText.h"
+#include "io/PlanJson.h"
+#include "io/Timeline.h"
+#include "planning/Pipeline.h"
+#include "python/Bindings.h"
+#include "system/InputError.h"
+#include "render/MapRenderer.h"
+#include "system/Verifier.h"
+#include "system/Units.h"
+
+namespace autowpt::python {
+
+namespace {
+
+struct VerificationResult {
+  bool ok = false;
+  std::vector<std::string> violations;
+};
+
+/// planning::Planner with what the Python side passed, the model resolved as the CLI does.
+struct PlannerHandle {
+  std::string solver;
+  std::unique_ptr<planning::Planner> planner;
+};
+
+std::vector<std::filesystem::path> g_shippedModels;
+
+std::unique_ptr<PlannerHandle> makePlanner(const std::string& solver, std::optional<std::string> model, const std::string& decode,
+                                           std::optional<double> improve, std::optional<std::size_t> improveIterations,
+                                           const std::string& device, int threads) {
+  planning::PlanRequest request;
+  request.solver = solver;
+  request.options.decode = decode;
+  request.options.device = device;
+  request.options.threads = threads;
+  if (model) request.options.model = *model;
+  if (improve && !(*improve >= 0.0 && *improve <= 86400.0))
+    throw InputError("improve", "", std::to_string(*improve), "must be a number of seconds from 0 to 86400");
+  request.improveSeconds = improve;
+  request.improveIterations = improveIterations;
+  const bool neuralOptionsGiven = model.has_value() || decode != "greedy" || device != "cpu";
+  planning::checkSolveOptions(solver, request.options, neuralOptionsGiven);
+  if (planning::isNeuralSolver(solver) && request.options.model.empty()) {
+    if (solver != "atom")
+      throw InputError("--model", "", "", "is required with --solver " + solver + ": autowpt ships a trained atom model only");
+    request.options.model = cli::defaultModelPath(g_shippedModels);
+  }
+  auto handle = std::make_unique<PlannerHandle>();
+  handle->solver = solver;
+  py::gil_scoped_release release;  // a model may take a while to load
+  handle->planner = std::make_unique<planning::Planner>(request);
+  return handle;
+}
+
+PlanHandle planWith(const PlannerHandle& planner, const ScenarioPtr& scenario, std::uint64_t seed) {
+  PlanHandle out;
+  out.scenario = scenario;
+  py::gil_scoped_release release;
+  const Plan plan = planner.planner->plan(scenario->problem, seed);
+  out.report = evaluatePlan(scenario->problem, plan);
+  return out;
+}
+
+py::array_t<double> column(const std::vector<double>& values) { return py::array_t<double>(values.size(), values.data()); }
+
+py::dict routeDict(const ScenarioHandle& s, const RouteReport& r) {
+  py::dict d;
+  d["uav"] = r.uav;
+  std::vector<std::size_t> iotds;
+  std::vector<std::string> ids;
+  std::vector<double> wpt, collect, energy;
+  for (const StopReport& stop : r.stops) {
+    iotds.push_back(stop.iotd);
+    ids.push_back(s.scenario.iotds[stop.iotd].id);
+    wpt.push_back(stop.wptSeconds);
+    collect.push_back(stop.collectSeconds);
+    energy.push_back(stop.energyJ);
+  }
+  d["iotds"] = iotds;
+  d["ids"] = ids;
+  d["t_wpt_s"] = column(wpt);
+  d["t_collect_s"] = column(collect);
+  d["energy_j"] = column(energy);
+  d["distance_m"] = r.distanceM;
+  d["route_energy_j"] = r.energyJ;
+  d["data_mb"] = r.dataMb;
+  d["duration_s"] = r.durationS;
+  return d;
+}
+
+}  // namespace
+
+void setShippedModels(std::vector<std::filesystem::path> candidates) { g_shippedModels = std::move(candidates); }
+
+void bindPlanning(py::module_& m) {
+  py::class_<VerificationResult>(m, "Verification", "The verifier's verdict: ok, and the reasons when not.")
+      .def_readonly("ok", &VerificationResult::ok)
+      .def_readonly("violations", &VerificationResult::violations, "One sentence per violation; empty iff ok.")
+      .def_property_readonly("reason", [](const VerificationResult& v) { return v.violations.empty() ? std::string() : v.violations.front(); })
+      .def("__bool__", [](const VerificationResult& v) { return v.ok; })
+      .def("__repr__", [](const VerificationResult& v) {
+        return v.ok ? std::string("<autowpt.Verification ok>") : "<autowpt.Verification rejected: " + v.violations.front() + ">";
+      });
+
+  py::class_<PlanHandle>(m, "Plan", "A plan and every figure of its plan file (immutable).")
+      .def_property_readonly("scenario", [](const PlanHandle& p) { return p.scenario; })
+      .def_property_readonly("routes", [](const PlanHandle& p) {
+        std::vector<std::vector<std::size_t>> routes;
+        for (const RouteReport& r : p.report.routes) {
+          routes.emplace_back();
+          for (const StopReport& stop : r.stops) routes.back().push_back(stop.iotd);
+        }
+        return routes;
+      }, "Per UAV, the IoTD indices (into Scenario.ids) in visiting order.")
+      .def_property_readonly("route_ids", [](const PlanHandle& p) {
+        std::vector<std::vector<std::string>> routes;
+        for (const RouteReport& r : p.report.routes) {
+          routes.emplace_back();
+          for (const StopReport& stop : r.stops) routes.back().push_back(p.scenario->scenario.iotds[stop.iotd].id);
+        }
+        return routes;
+      }, "Per UAV, the IoTD ids in visiting order.")
+      .def_property_readonly("route_reports", [](const PlanHandle& p) {
+        py::list out;
+        for (const RouteReport& r : p.report.routes) out.append(routeDict(*p.scenario, r));
+        return out;
+      }, "Per UAV: its stops (indices, ids, t_wpt_s, t_collect_s, energy_j) and its distance, energy, data and duration.")
+      .def_property_readonly("uav_count", [](const PlanHandle& p) { return p.report.uavCount; })
+      .def_property_readonly("total_energy_j", [](const PlanHandle& p) { return p.report.totalEnergyJ; })
+      .def_property_readonly("flight_energy_j", [](const PlanHandle& p) { return p.report.flightEnergyJ; })
+      .def_property_readonly("hover_energy_j", [](const PlanHandle& p) { return p.report.hoverEnergyJ; })
+      .def_property_readonly("total_distance_m", [](const PlanHandle& p) { return p.report.totalDistanceM; })
+      .def_property_readonly("compute_ms", [](const PlanHandle& p) { return p.report.computeMs; })
+      .def_property_readonly("makespan_s", [](const PlanHandle& p) { return p.report.makespanS; })
+      .def_property_readonly("solver", [](const PlanHandle& p) { return p.report.solver; })
+      .def_property_readonly("model", [](const PlanHandle& p) { return p.report.model; })
+      .def("to_json", [](const PlanHandle& p) { return io::writePlanJson(p.scenario->scenario, p.report); }, "The plan file's text (SPEC §7).")
+      .def(
+          "save", [](const PlanHandle& p, const std::string& path) { io::writeTextFile(path, io::writePlanJson(p.scenario->scenario, p.report)); },
+          py::arg("path"), "Writes the plan file (as `plan -o`).")
+      .def(
+          "map",
+          [](const PlanHandle& p, const std::string& path) {
+            render::checkMapPath(path);
+            io::writeTextFile(path, render::renderMapBytes(p.scenario->scenario, p.report, path));
+          },
+          py::arg("path"), "Draws the map `plan --map` draws (.svg or .png).")
+      .def("timeline", [](const PlanHandle& p) {
+        const auto timelines = io::routeTimelines(p.scenario->problem, p.report);
+        std::vector<double> uav, stop, iotd, arrival, wpt, collect, departure, battery, storage, returns;
+        for (const io::RouteTimeline& t : timelines) {
+          for (std::size_t k = 0; k < t.stops.size(); ++k) {
+            const io::TimelineStop& s = t.stops[k];
+            const ServiceTimes& service = p.scenario->problem.service(s.iotd);
+            uav.push_back(t.uav);
+            stop.push_back(static_cast<double>(k + 1));
+            iotd.push_back(static_cast<double>(s.iotd));
+            arrival.push_back(s.arrivalS);
+            wpt.push_back(service.wptSeconds);
+            collect.push_back(service.collectSeconds);
+            departure.push_back(s.departureS);
+            battery.push_back(s.batteryLeftJ);
+            storage.push_back(units::bitsToMb(s.storageLeftBits));
+          }
+          returns.push_back(t.returnS);
+        }
+        py::dict d;
+        d["uav"] = column(uav).attr("astype")("int64");
+        d["stop"] = column(stop).attr("astype")("int64");
+        d["iotd"] = column(iotd).attr("astype")("int64");
+        d["arrival_s"] = column(arrival);
+        d["wpt_s"] = column(wpt);
+        d["collect_s"] = column(collect);
+        d["departure_s"] = column(departure);
+        d["battery_left_j"] = column(battery);
+        d["storage_left_mb"] = column(storage);
+        d["return_s"] = column(returns);
+        return d;
+      }, "The mission timeline (`plan --timeline`) as arrays, one entry per stop; return_s per UAV.")
+      .def("__repr__", [](const PlanHandle& p) {
+        return "<autowpt.Plan " + p.report.solver + ": " + std::to_string(p.report.uavCount) + " UAVs, " +
+               std::to_string(p.report.totalEnergyJ) + " J>";
+      });
+
+  m.def(
+      "evaluate",
+      [](const ScenarioPtr& scenario, const std::vector<std::vector<std::size_t>>& routes, const std::string& solver) {
+        Plan plan;
+        plan.solver = solver;
+        const std::size_t n = scenario->scenario.iotds.size();
+        for (std::size_t r = 0; r < routes.size(); ++r) {
+          for (std::size_t i : routes[r])
+            if (i >= n)
+              throw InputError("evaluate", "routes[" + std::to_string(r) + "]", std::to_string(i),
+                               "is not an IoTD index (0 … " + std::to_string(n - 1) + ")");
+          plan.routes.push_back(Route{routes[r]});
+        }
+        PlanHandle p;
+        p.scenario = scenario;
+        p.report = evaluatePlan(scenario->problem, plan);
+        return p;
+      },
+      py::arg("scenario"), py::arg("routes"), py::arg("solver") = "custom",
+      "A Plan of your own routes (IoTD indices per UAV) with every figure computed; whether it is "
+      "feasible is verify()'s business.");
+  m.def(
+      "_load_plan",
+      [](const std::string& text, const std::string& source, const ScenarioPtr& scenario) {
+        PlanHandle p;
+        p.scenario = scenario;
+        p.report = io::readPlanJson(text, source, scenario->scenario);
+        return p;
+      },
+      py::arg("text"), py::arg("source"), py::arg("scenario"));
+  m.def(
+      "verify",
+      [](const ScenarioPtr& scenario, const PlanHandle& plan) {
+        VerificationResult v;
+        v.violations = verifyPlan(scenario->scenario, plan.report).violations;
+        v.ok = v.violations.empty();
+        return v;
+      },
+      py::arg("scenario"), py::arg("plan"),
+      "The independent verifier (`autowpt verify`): every IoTD once, storage and battery, every stated figure.");
+  m.def(
+      "_verify_text",
+      [](const ScenarioPtr& scenario, const std::string& text, const std::string& source) {
+        VerificationResult v;
+        try {
+          v.violations = verifyPlan(scenario->scenario, io::readPlanJson(text, source, scenario->scenario)).violations;
+        } catch (const io::PlanMismatch& mismatch) {  // a plan of another scenario: rejected, as `verify` does
+          v.violations = {mismatch.what()};
+        }
+        v.ok = v.violations.empty();
+        return v;
+      },
+      py::arg("scenario"), py::arg("text"), py::arg("source"));
+
+  py::class_<PlannerHandle>(m, "Planner", R"(A planner with its solver loaded once (a neural model is read here).
+
+plan(scenario, seed=1) runs the CLI's pipeline (solve, optional local search, verify) and
+releases the GIL, so several threads may plan with one Planner at once.)")
+      .def(py::init(&makePlanner), py::arg("solver") = "savings", py::arg("model") = py::none(), py::arg("decode") = "greedy",
+           py::arg("improve") = py::none(), py::arg("improve_iterations") = py::none(), py::arg("device") = "cpu",
+           py::arg("threads") = 1)
+      .def_property_readonly("solver", [](const PlannerHandle& p) { return p.solver; })
+      .def_property_readonly("model", [](const PlannerHandle& p) { return p.planner->request().options.model; })
+      .def("plan", &planWith, py::arg("scenario"), py::arg("seed") = 1, "The verified plan of `scenario`.");
+}
+
+}  // namespace autowpt::python

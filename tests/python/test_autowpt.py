@@ -1,0 +1,281 @@
+"""The Python package against the CLI and the verifier (run by ctest: `make test`)."""
+
+import json
+import os
+import subprocess
+import sys
+import threading
+
+import numpy as np
+import pytest
+
+import autowpt
+
+ROOT = os.environ.get("AUTOWPT_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
+CLI = os.environ.get("AUTOWPT_BINARY", os.path.join(ROOT, "build", "src", "cli", "autowpt"))
+
+
+def cli(*args):
+    return subprocess.run([CLI, *args], capture_output=True, text=True)
+
+
+@pytest.fixture(scope="module")
+def scenario():
+    return autowpt.generate("paper", n=60, seed=11)
+
+
+def test_scenario_round_trips_through_dict_and_file(scenario, tmp_path):
+    again = autowpt.Scenario.from_dict(scenario.to_dict())
+    assert again.to_json() == scenario.to_json()
+    path = tmp_path / "s.json"
+    scenario.save(str(path))
+    loaded = autowpt.Scenario.load(str(path))
+    assert loaded.to_json() == scenario.to_json()
+    assert loaded.ids == scenario.ids
+    np.testing.assert_array_equal(loaded.positions, scenario.positions)
+
+
+def test_scenario_arrays_are_views_of_the_file_values(scenario):
+    d = scenario.to_dict()
+    positions, data = scenario.positions, scenario.data_mb
+    assert positions.shape == (60, 2) and data.shape == (60,)
+    assert not positions.flags.writeable and not positions.flags.owndata
+    for k, iotd in enumerate(d["iotds"]):
+        assert positions[k, 0] == iotd["x_m"] and positions[k, 1] == iotd["y_m"]
+        assert data[k] == iotd["data_mb"]
+
+
+def test_energy_equals_the_cli_energy_table(scenario, tmp_path):
+    path = tmp_path / "s.json"
+    scenario.save(str(path))
+    rows = cli("energy", str(path)).stdout.strip().splitlines()[1:]
+    e = scenario.energy()
+    assert len(rows) == scenario.n
+    for k, row in enumerate(rows):
+        _, _, wpt, collect, energy = row.split(",")
+        assert float(wpt) == pytest.approx(e["t_wpt_s"][k], rel=1e-8)
+        assert float(collect) == pytest.approx(e["t_collect_s"][k], rel=1e-8)
+        assert float(energy) == pytest.approx(e["energy_j"][k], rel=1e-8)
+
+
+def test_generate_takes_the_set_keys(tmp_path):
+    a = autowpt.generate("paper", n=30, seed=3, **{"uav.battery_mah": 1900, "data_mb_max": 1.0})
+    b = autowpt.generate("paper", n=30, seed=3, battery_mah=1900, data_mb_max=1.0)
+    assert a.to_json() == b.to_json()
+    out = tmp_path / "g.json"
+    assert cli("generate", "--preset", "paper", "--n", "30", "--seed", "3", "--set", "uav.battery_mah=1900",
+               "--set", "data_mb_max=1.0", "-o", str(out)).returncode == 0
+    assert autowpt.Scenario.load(str(out)).to_json() == a.to_json()
+    assert a.data_mb.max() <= 1.0
+
+
+CASES = [
+    ("nearest", {}),
+    ("savings", {}),
+    ("savings", {"improve_iterations": 200}),
+    ("atom", {}),
+    ("atom", {"decode": "aug+multistart:4"}),
+    ("atom", {"improve_iterations": 50}),
+]
+
+
+@pytest.mark.parametrize("solver,options", CASES)
+def test_plan_equals_the_cli_plan_for_the_same_seed(scenario, tmp_path, solver, options):
+    path, out = tmp_path / "s.json", tmp_path / "p.json"
+    scenario.save(str(path))
+    args = ["plan", str(path), "--solver", solver, "--seed", "5", "-o", str(out)]
+    if "improve_iterations" in options:
+        args += ["--improve-iterations", str(options["improve_iterations"])]
+    if "decode" in options:
+        args += ["--decode", options["decode"]]
+    if solver == "atom":
+        args += ["--threads", "1"]
+    r = cli(*args)
+    assert r.returncode == 0, r.stderr
+    mine = autowpt.plan(scenario, solver=solver, seed=5, **options)
+    theirs = json.loads(out.read_text())
+    assert mine.route_ids == [[stop["id"] for stop in route["stops"]] for route in theirs["routes"]]
+    assert mine.total_energy_j == pytest.approx(theirs["total_energy_j"], rel=1e-12)
+    assert autowpt.verify(scenario, mine).ok
+    # The plan file round trip: what Python writes, the CLI verifies.
+    mine.save(str(tmp_path / "mine.json"))
+    assert cli("verify", str(path), str(tmp_path / "mine.json")).returncode == 0
+    assert autowpt.verify(scenario, str(tmp_path / "mine.json")).ok
+    assert autowpt.load_plan(str(tmp_path / "mine.json"), scenario).to_json() == mine.to_json()
+
+
+def test_plan_reports_every_figure(scenario):
+    p = autowpt.plan(scenario, solver="savings")
+    reports = p.route_reports
+    assert len(reports) == p.uav_count == len(p.routes)
+    assert sum(r["route_energy_j"] for r in reports) == pytest.approx(p.total_energy_j, rel=1e-12)
+    assert p.flight_energy_j + p.hover_energy_j == pytest.approx(p.total_energy_j, rel=1e-12)
+    assert sorted(i for route in p.routes for i in route) == list(range(scenario.n))
+    t = p.timeline()
+    assert len(t["iotd"]) == scenario.n and len(t["return_s"]) == p.uav_count
+    assert np.all(t["departure_s"] > t["arrival_s"])
+    assert max(t["return_s"]) == pytest.approx(p.makespan_s)
+
+
+def test_map_draws_svg_and_png(scenario, tmp_path):
+    p = autowpt.plan(scenario, solver="nearest")
+    p.map(str(tmp_path / "m.svg"))
+    p.map(str(tmp_path / "m.png"))
+    assert (tmp_path / "m.svg").read_text().startswith("<?xml")
+    assert (tmp_path / "m.png").read_bytes()[:4] == b"\x89PNG"
+    with pytest.raises(autowpt.InputError, match="--map"):
+        p.map(str(tmp_path / "m.jpg"))
+
+
+def test_verify_rejects_a_broken_plan_with_the_reason(scenario):
+    p = autowpt.plan(scenario, solver="savings")
+    d = p.to_dict()
+    d["total_energy_j"] += 1.0  # a figure the plan states wrongly
+    v = autowpt.verify(scenario, d)
+    assert not v.ok and "total_energy_j" in v.reason
+    missing = autowpt.evaluate(scenario, [r[1:] if k == 0 else r for k, r in enumerate(p.routes)])
+    v = autowpt.verify(scenario, missing)
+    assert not v.ok and "is not served by any UAV" in v.reason
+    overfull = autowpt.evaluate(scenario, [list(range(scenario.n))])
+    v = autowpt.verify(scenario, overfull)
+    assert not v and ("storage" in v.reason or "battery" in v.reason)
+
+
+def test_bad_input_raises_input_error_with_the_cli_message(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"name": "x", "area": {"width_m": 100, "height_m": 100}, "depot": {"x_m": 0, "y_m": 0},'
+                   ' "uav": {"speed_mps": -3}, "iotds": []}')
+    with pytest.raises(autowpt.InputError) as e:
+        autowpt.Scenario.load(str(bad))
+    r = cli("plan", str(bad))
+    assert r.returncode == 2
+    assert str(e.value) == r.stderr.strip()
+    with pytest.raises(autowpt.InputError) as e:
+        autowpt.Planner(solver="tsp")
+    assert str(e.value) == cli("plan", str(ROOT + "/examples/paper-500.json"), "--solver", "tsp").stderr.strip()
+    with pytest.raises(autowpt.InputError, match="decode"):
+        autowpt.Planner(solver="atom", decode="beam:3")
+    with pytest.raises(autowpt.InputError, match="classical"):
+        autowpt.Planner(solver="savings", decode="aug")
+    with pytest.raises(ValueError):  # InputError is a ValueError
+        autowpt.generate("moon")
+
+
+def test_two_threads_plan_at_once_with_one_planner():
+    planner = autowpt.Planner(solver="atom")
+    scenarios = [autowpt.generate("paper", n=80, seed=s) for s in range(4)]
+    alone = [planner.plan(s).route_ids for s in scenarios]
+    results = [None] * 4
+
+    def work(k):
+        results[k] = planner.plan(scenarios[k]).route_ids
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert results == alone
+
+
+def random_rollout(env, rng):
+    obs = env.reset()
+    reward_sum = np.zeros(env.batch_size)
+    steps = 0
+    while not obs["done"].all():
+        mask = obs["action_mask"]
+        actions = np.array([rng.choice(np.flatnonzero(row)) for row in mask])
+        obs, reward, done = env.step(actions)
+        reward_sum += reward
+        steps += 1
+        assert steps < 10 * env.num_nodes
+    return obs, reward_sum
+
+
+def test_a_random_policy_gives_verified_plans_whose_reward_is_minus_their_energy():
+    rng = np.random.default_rng(4)
+    env = autowpt.Env(preset="paper", n=25, batch_size=8, seed=100)
+    for _ in range(2):
+        obs, rewards = random_rollout(env, rng)
+        for b, p in enumerate(env.plans()):
+            assert autowpt.verify(env.scenarios[b], p).ok
+            assert rewards[b] == -p.total_energy_j
+            assert sorted(i for r in p.routes for i in r) == list(range(25))
+
+
+def test_the_mask_refuses_exactly_what_the_verifier_would():
+    rng = np.random.default_rng(9)
+    # Tight storage and battery, so both refuse often.
+    scenarios = [autowpt.generate("paper", n=12, seed=s, storage_mb=3, battery_mah=200, width_m=200, height_m=200)
+                 for s in range(3)]
+    env = autowpt.Env(scenarios)
+    obs = env.reset()
+    routes = [[[]] for _ in scenarios]
+    checked = refused = 0
+    while not obs["done"].all():
+        for b, s in enumerate(scenarios):
+            if obs["done"][b]:
+                continue
+            served = {i for r in routes[b] for i in r}
+            for node in range(1, env.num_nodes):
+                i = node - 1
+                if i in served:
+                    assert not obs["action_mask"][b, node]
+                    continue
+                # The open route extended by i; every other unserved IoTD alone on its UAV.
+                plan = [r for r in routes[b][:-1] if r] + [routes[b][-1] + [i]]
+                plan += [[j] for j in range(s.n) if j not in served and j != i]
+                verdict = autowpt.verify(s, autowpt.evaluate(s, plan)).ok
+                assert bool(obs["action_mask"][b, node]) == verdict, (b, node)
+                checked += 1
+                refused += not verdict
+        actions = np.array([rng.choice(np.flatnonzero(row)) for row in obs["action_mask"]])
+        for b, a in enumerate(actions):
+            if obs["done"][b]:
+                continue
+            if a == 0:
+                routes[b].append([])
+            else:
+                routes[b][-1].append(a - 1)
+        obs, _, _ = env.step(actions)
+    assert checked > 100 and refused > 20
+
+
+def test_env_observation_and_bad_actions():
+    s = [autowpt.generate("paper", n=10, seed=k) for k in range(2)]
+    env = autowpt.Env(s)
+    obs = env.reset()
+    assert obs["locs"].shape == (2, 11, 2) and obs["node_features"].shape == (2, 11, 4)
+    np.testing.assert_array_equal(obs["locs"][:, 1:], np.stack([x.positions for x in s]))
+    np.testing.assert_array_equal(obs["depot"], obs["locs"][:, 0])
+    assert not obs["action_mask"][:, 0].any()  # at the depot with work to do
+    assert (obs["storage_left"] == 1).all() and (obs["current_node"] == 0).all()
+    with pytest.raises(autowpt.InputError, match="refused by the action mask"):
+        env.step([0, 1])
+    with pytest.raises(autowpt.InputError, match="not a node"):
+        env.step([1, 11])
+    obs, reward, done = env.step([3, 4])
+    assert list(obs["current_node"]) == [3, 4] and obs["visited"][0, 3] and not done.any()
+    assert obs["storage_left"][0] == pytest.approx(1 - s[0].data_mb[2] / s[0].storage_mb)
+    with pytest.raises(autowpt.InputError, match="one N"):
+        autowpt.Env([s[0], autowpt.generate("paper", n=11)])
+    with pytest.raises(autowpt.InputError, match="not done"):
+        env.plan(0)
+
+
+def test_env_arrays_share_memory_with_torch():
+    torch = pytest.importorskip("torch")
+    env = autowpt.Env(preset="paper", n=10, batch_size=4, seed=1)
+    obs = env.reset()
+    features = torch.from_numpy(obs["node_features"].copy())
+    assert features.shape == (4, 11, 4)
+    mask = torch.from_numpy(obs["action_mask"])
+    assert mask.dtype == torch.bool and mask.data_ptr() == obs["action_mask"].ctypes.data
+
+
+@pytest.mark.parametrize("example", ["quickstart.py", "train_policy.py"])
+def test_examples_run_in_their_short_mode(example, tmp_path):
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "examples", "python", example), "--short", "--out", str(tmp_path)],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "verified" in r.stdout
