@@ -35,6 +35,30 @@ def test_scenario_round_trips_through_dict_and_file(scenario, tmp_path):
     np.testing.assert_array_equal(loaded.positions, scenario.positions)
 
 
+GEOJSON = """{"type": "FeatureCollection", "name": "yuelu-test", "features": [
+  {"type": "Feature", "geometry": {"type": "Point", "coordinates": [112.936, 28.185]}, "properties": {"depot": true}},
+  {"type": "Feature", "geometry": {"type": "Point", "coordinates": [112.936, 28.186]}, "properties": {"id": "aq-1", "data_mb": 12.5}},
+  {"type": "Feature", "geometry": {"type": "Point", "coordinates": [112.937, 28.185]}, "properties": {"id": "aq-2", "data_mb": 30}}
+]}"""
+
+
+def test_scenarios_load_from_geojson_and_cvrplib(tmp_path):
+    path = tmp_path / "field.geojson"
+    path.write_text(GEOJSON)
+    s = autowpt.Scenario.load(str(path))
+    assert s.ids == ["aq-1", "aq-2"] and list(s.data_mb) == [12.5, 30.0]
+    assert autowpt.verify(s, autowpt.plan(s, solver="savings")).ok
+    assert autowpt.Scenario.from_json(GEOJSON, "field.geojson").to_json() == s.to_json()
+    vrp = os.path.join(ROOT, "..", "shared", "bench", "cvrplib", "X-n101-k25.vrp")
+    if os.path.exists(vrp):
+        x = autowpt.Scenario.load(vrp)
+        assert x.n == 100 and x.battery_j == float("inf")
+        r = cli("plan", vrp, "--solver", "savings", "-o", str(tmp_path / "x.json"))
+        assert r.returncode == 0, r.stderr
+        mine = autowpt.plan(x, solver="savings")
+        assert mine.total_energy_j == json.loads((tmp_path / "x.json").read_text())["total_energy_j"]
+
+
 def test_scenario_arrays_are_views_of_the_file_values(scenario):
     d = scenario.to_dict()
     positions, data = scenario.positions, scenario.data_mb
@@ -102,6 +126,24 @@ def test_plan_equals_the_cli_plan_for_the_same_seed(scenario, tmp_path, solver, 
     assert cli("verify", str(path), str(tmp_path / "mine.json")).returncode == 0
     assert autowpt.verify(scenario, str(tmp_path / "mine.json")).ok
     assert autowpt.load_plan(str(tmp_path / "mine.json"), scenario).to_json() == mine.to_json()
+
+
+@pytest.mark.parametrize("designer", ["pn", "gnn", "gpn"])
+def test_untrained_designers_plan_as_the_cli_does(scenario, tmp_path, designer):
+    config, model = tmp_path / "c.json", tmp_path / "m.pt"
+    config.write_text(json.dumps({"designer": designer, "embedding_dim": 16, "heads": 2, "ff_dim": 32, "lstm_hidden": 16}))
+    assert cli("model", "init", "--config", str(config), "--seed", "3", "-o", str(model)).returncode == 0
+    path, out = tmp_path / "s.json", tmp_path / "p.json"
+    scenario.save(str(path))
+    for decode in ("greedy", "sample:8"):
+        r = cli("plan", str(path), "--solver", designer, "--model", str(model), "--decode", decode, "--seed", "9",
+                "--threads", "1", "-o", str(out))
+        assert r.returncode == 0, r.stderr
+        mine = autowpt.plan(scenario, solver=designer, model=str(model), decode=decode, seed=9)
+        theirs = json.loads(out.read_text())
+        assert mine.route_ids == [[stop["id"] for stop in route["stops"]] for route in theirs["routes"]]
+    with pytest.raises(autowpt.InputError, match="is a " + designer + " model"):
+        autowpt.Planner(solver="atom", model=str(model))
 
 
 def test_plan_reports_every_figure(scenario):
