@@ -236,6 +236,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   ex->add_option("--config", experiment.configPath, "JSON: {\"models\": {\"CELL\": \"model.pt\"}, \"test_instances\": K, \"improve_seconds\": S}");
   ex->add_flag("--resume", experiment.resume, "Continue: finished cells are kept, a cell's training continues from its checkpoint");
+  ex->add_option("--seeds", experiment.seeds, "Train every cell K times with training seeds 15, 16, … (default: 3 at cpu, 1 at smoke and paper)")
+      ->check(CLI::Range(1, 100));
   ex->add_option("--device", experiment.device, "cpu or cuda")->check(CLI::IsMember({"cpu", "cuda"}))->capture_default_str();
   ex->add_option("--threads", experiment.threads, "Compute threads (0: LibTorch's default)")->check(CLI::Range(0, 256));
 

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "io/FileText.h"
@@ -46,7 +47,8 @@ TEST(Experiment, EveryExperimentRunsEndToEndAtSmokeBudgetAndWritesEveryOutput) {
     EXPECT_NE(provenance[0]["compiler"].get<std::string>().find("g++"), std::string::npos);
     EXPECT_EQ(provenance[0]["seeds"]["test_first"], 800000);
     EXPECT_EQ(results.substr(0, results.find('\n')),
-              "experiment,cell,designer,attention,pooling,trainer,battery_mah,instance,seed,n,energy_j,uavs,distance_m,seconds");
+              "experiment,cell,designer,attention,pooling,trainer,battery_mah,instance,seed,training_seed,n,energy_j,uavs,"
+              "distance_m,seconds");
     const auto rows = readResultRows(results, "results.csv");
     for (const ResultRow& r : rows) EXPECT_GT(r.energyJ, 0.0) << name << " " << r.cell.label;
     const std::string table = io::readTextFile(options.outDir + "/table.md");
@@ -101,6 +103,46 @@ TEST(Experiment, EveryExperimentRunsEndToEndAtSmokeBudgetAndWritesEveryOutput) {
     EXPECT_EQ(io::readTextFile((dir / "summary.json").string()), summary) << name;
     EXPECT_EQ(fs::exists(dir / "battery.png"), name == "battery");
   }
+  fs::remove_all(root);
+}
+
+TEST(Experiment, ATwoSeedSmokeExperimentReportsTwoSeedsPerCell) {
+  const fs::path root = fs::temp_directory_path() / ("autowpt-seeds-" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  ExperimentOptions options;
+  options.experiment = "attention";
+  options.outDir = (root / "attention").string();
+  options.budget = "smoke";
+  options.threads = 1;
+  options.seeds = 2;
+  std::ostringstream progress;
+  runExperiment(options, progress);
+  // 9 cells × 2 seeds and 3 classical rows, 4 test instances each.
+  const auto rows = readResultRows(io::readTextFile(options.outDir + "/results.csv"), "results.csv");
+  ASSERT_EQ(rows.size(), (9u * 2 + 3) * 4);
+  std::map<std::string, std::set<std::uint64_t>> seeds;
+  for (const ResultRow& r : rows) seeds[r.cell.label].insert(r.trainingSeed);
+  const std::set<std::uint64_t> classical = {0}, trained = {15, 16};
+  for (const auto& [label, s] : seeds)
+    EXPECT_EQ(s, (label == "nearest" || label == "savings" || label == "savings+improve") ? classical : trained) << label;
+  EXPECT_TRUE(fs::exists(options.outDir + "/cells/atom-msa-mean/seed-16/best.pt"));
+  const nlohmann::json summary = nlohmann::json::parse(io::readTextFile(options.outDir + "/summary.json"));
+  EXPECT_EQ(summary["training_seeds"], 2);
+  const nlohmann::json& cell = summary["cells"]["atom-msa-mean"]["test set"];
+  ASSERT_EQ(cell["seed_means_j"].size(), 2u);
+  // The cell's mean is the mean of its seeds' means (every seed plans the same instances).
+  EXPECT_NEAR(cell["mean_j"].get<double>(), (cell["seed_means_j"][0].get<double>() + cell["seed_means_j"][1].get<double>()) / 2, 1e-6);
+  const std::string table = io::readTextFile(options.outDir + "/table.md");
+  EXPECT_NE(table.find("| seeds | 95 % CI between seeds |"), std::string::npos);
+  EXPECT_NE(table.find("trained 2 times"), std::string::npos);
+  const nlohmann::json provenance = nlohmann::json::parse(io::readTextFile(options.outDir + "/provenance.json"));
+  EXPECT_EQ(provenance[0]["seeds"]["training"], nlohmann::json::array({15, 16}));
+  // --resume of the finished folder changes nothing; with another seed count it is refused.
+  options.resume = true;
+  runExperiment(options, progress);
+  EXPECT_EQ(nlohmann::json::parse(io::readTextFile(options.outDir + "/provenance.json")).size(), 1u);
+  options.seeds = 3;
+  EXPECT_THROW(runExperiment(options, progress), InputError);
   fs::remove_all(root);
 }
 

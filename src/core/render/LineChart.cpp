@@ -16,7 +16,8 @@ namespace autowpt::render {
 
 namespace {
 constexpr int kWidth = 900, kHeight = 560;
-constexpr double kLeft = 100, kRight = 40, kTop = 60, kBottom = 70;
+constexpr double kLeft = 100, kTop = 70, kBottom = 70;
+constexpr double kRightPlain = 40, kRightLegend = 190;  ///< named series: their legend beside the plot, never on the data
 
 }  // namespace
 
@@ -46,6 +47,7 @@ void renderLineChart(const LineChart& given, const std::string& path) {
       wholeX = wholeX && line.x[i] == std::floor(line.x[i]);
     }
   if (!(x0 <= x1)) x0 = 0, x1 = 1, y0 = 0, y1 = 1;  // nothing to draw
+  if (chart.yLo < chart.yHi) y0 = chart.yLo, y1 = chart.yHi;
   if (x1 <= x0) x1 = x0 + 1;
   if (y1 <= y0) {  // a constant series sits in the middle, not on the bottom edge
     const double half = std::max(1.0, std::abs(y0) * 0.01);
@@ -55,7 +57,8 @@ void renderLineChart(const LineChart& given, const std::string& path) {
   const double pad = 0.05 * (y1 - y0);
   y0 -= pad;
   y1 += pad;
-  const double w = kWidth - kLeft - kRight, h = kHeight - kTop - kBottom;
+  const bool legend = std::any_of(chart.series.begin(), chart.series.end(), [](const Series& s) { return !s.name.empty(); });
+  const double w = kWidth - kLeft - (legend ? kRightLegend : kRightPlain), h = kHeight - kTop - kBottom;
   auto px = [&](double v) { return kLeft + (v - x0) / (x1 - x0) * w; };
   auto py = [&](double v) { return kTop + (y1 - v) / (y1 - y0) * h; };
   auto text = [&](double x, double y, const std::string& s, double size, double align) {
@@ -75,7 +78,7 @@ void renderLineChart(const LineChart& given, const std::string& path) {
     cairo_line_to(cr, kLeft + w, py(v));
     cairo_stroke(cr);
     cairo_set_source_rgb(cr, 0.3, 0.3, 0.3);
-    text(kLeft - 8, py(v) + 4, fmt::format("{:g}", v), 11, 1.0);
+    text(kLeft - 8, py(v) + 4, fmt::format("{:g}", std::abs(v) < 1e-9 * ys ? 0.0 : v), 11, 1.0);  // no "-0"
   }
   for (double v = std::ceil(x0 / xs) * xs; v <= x1 + 1e-9; v += xs) {
     cairo_set_source_rgb(cr, 0.3, 0.3, 0.3);
@@ -85,13 +88,17 @@ void renderLineChart(const LineChart& given, const std::string& path) {
   cairo_rectangle(cr, kLeft, kTop, w, h);
   cairo_stroke(cr);
 
-  // The series, each in its colour, error bars under the points, a legend for named ones.
+  // The series, each in its colour, error bars under the points, clipped at the frame; a legend
+  // for named ones to the right of the frame.
   static constexpr double kColours[][3] = {{0.122, 0.467, 0.706}, {1.0, 0.498, 0.055}, {0.173, 0.627, 0.173}, {0.839, 0.153, 0.157},
                                            {0.580, 0.404, 0.741}, {0.549, 0.337, 0.294}, {0.890, 0.467, 0.761}, {0.498, 0.498, 0.498}};
   for (std::size_t k = 0; k < chart.series.size(); ++k) {
     const Series& line = chart.series[k];
     const double* c = kColours[k % 8];
     const std::size_t n = std::min(line.x.size(), line.y.size());
+    cairo_save(cr);
+    cairo_rectangle(cr, kLeft, kTop, w, h);
+    cairo_clip(cr);
     cairo_set_source_rgb(cr, c[0], c[1], c[2]);
     cairo_set_line_width(cr, 2.0);
     for (std::size_t i = 0; i < n; ++i) (i == 0 ? cairo_move_to : cairo_line_to)(cr, px(line.x[i]), py(line.y[i]));
@@ -111,19 +118,26 @@ void renderLineChart(const LineChart& given, const std::string& path) {
       cairo_arc(cr, px(line.x[i]), py(line.y[i]), 3.0, 0, 2 * M_PI);
       cairo_fill(cr);
     }
+    cairo_restore(cr);  // (the colour too)
     if (!line.name.empty()) {
       const double ly = kTop + 16 + 18 * static_cast<double>(k);
-      cairo_rectangle(cr, kLeft + w - 150, ly - 9, 18, 4);
+      cairo_set_source_rgb(cr, c[0], c[1], c[2]);
+      cairo_rectangle(cr, kLeft + w + 14, ly - 9, 18, 4);
       cairo_fill(cr);
       cairo_set_source_rgb(cr, 0.15, 0.15, 0.15);
-      text(kLeft + w - 126, ly - 3, line.name, 12, 0.0);
+      text(kLeft + w + 38, ly - 3, line.name, 12, 0.0);
     }
   }
 
   cairo_set_source_rgb(cr, 0.1, 0.1, 0.12);
   cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_BOLD);
-  text(kLeft, 36, chart.title, 18, 0.0);
+  text(kLeft, 32, chart.title, 18, 0.0);
   cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  if (!chart.note.empty()) {
+    cairo_set_source_rgb(cr, 0.3, 0.3, 0.35);
+    text(kLeft, 54, chart.note, 12, 0.0);
+    cairo_set_source_rgb(cr, 0.1, 0.1, 0.12);
+  }
   text(kLeft + w / 2, kHeight - 22, chart.xLabel, 13, 0.5);
   cairo_save(cr);
   cairo_translate(cr, 28, kTop + h / 2);

@@ -19,7 +19,11 @@ struct LineChart {
   std::string yLabel;
   std::vector<double> x;  ///< the single series (when `series` is empty)
   std::vector<double> y;
-  std::vector<Series> series;  ///< several named series, in the map's colours, with a legend
+  std::vector<Series> series;  ///< several named series, in the map's colours, with a legend beside the plot
+  std::string note;            ///< a line under the title: what the chart leaves out, or clips
+  /// The y range drawn (lo < hi), when not every point's: what lies outside is clipped at the
+  /// frame (say so in `note`). Unset (lo ≥ hi): every point and error bar fits.
+  double yLo = 0.0, yHi = 0.0;
 };
 
 /// Writes `chart` to a PNG file; throws InputError for another extension or an unwritable path.

@@ -250,6 +250,22 @@ void drawBatteryChart(Painter& p, const Scenario& s, const PlanReport& report) {
     cairo_stroke(cr);
   }
   cairo_set_dash(cr, nullptr, 0, 0);
+  // UAVs at one power drain their batteries alike, so the lines lie close: each is named at its
+  // return, the names pushed apart where they would overlap.
+  std::vector<std::pair<double, std::size_t>> ends;  // (label y, route)
+  for (std::size_t r = 0; r < timelines.size(); ++r) ends.emplace_back(py(value(timelines[r].energyUsedJ)), r);
+  std::sort(ends.begin(), ends.end());
+  constexpr double kLabelGap = 12.0;
+  for (std::size_t k = 1; k < ends.size(); ++k) ends[k].first = std::max(ends[k].first, ends[k - 1].first + kLabelGap);
+  // Names pushed below the frame move the stack up instead.
+  if (!ends.empty()) ends.back().first = std::min(ends.back().first, kChartTop + kChartHeight - 4.0);
+  for (std::size_t k = ends.size(); k-- > 1;) ends[k - 1].first = std::min(ends[k - 1].first, ends[k].first - kLabelGap);
+  for (const auto& [y, r] : ends) {
+    const double x = px(timelines[r].returnS);
+    const bool inside = x + 50 > kChartLeft + kChartWidth;  // near the right edge: the name goes left of the end
+    p.colour(routeStyle(r).colour);
+    p.text(inside ? x - 4 : x + 4, y + 4, fmt::format("UAV {}", timelines[r].uav), 10, true, inside ? 1.0 : 0.0);
+  }
 
   // The tightest route: the least battery at a return, or the most energy used.
   if (!timelines.empty()) {

@@ -45,6 +45,9 @@ struct Budget {
   /// them: 67 599 J in one experiment, 67 635 J in another); or, with 0 iterations, SECONDS.
   double improveSeconds = 0.0;
   int improveIterations = 5000;  ///< 0.8 s at N = 100 here, where --improve 10 found the same plans
+  /// Each neural cell is trained this many times, training seeds training.seed, + 1, …, so that
+  /// a comparison is between recipes rather than between two training runs.
+  int seeds = 1;
 };
 
 const std::vector<double> kBatteryLevels = {1700, 1870, 2040, 2210, 2380, 2550};
@@ -70,7 +73,7 @@ Budget budgetFor(const std::string& name, const std::string& experiment) {
     t.minN = 50, t.maxN = 100, t.poolSize = 512, t.batchSize = 32, t.epochs = 60;
     t.actorLr = 1e-4, t.criticLr = 1e-3, t.lrDecay = 0.98, t.lrWarmupSteps = 16;
     t.validationSize = 20, t.validationN = 100;
-    b.testN = 100, b.testInstances = 50;
+    b.testN = 100, b.testInstances = 100, b.seeds = 3;
   } else if (name == "paper") {
     t.minN = 500, t.maxN = 500, t.poolSize = 10000, t.batchSize = 100, t.epochs = 500;
     t.actorLr = 1e-4, t.criticLr = 1e-3, t.lrDecay = 0.98;
@@ -87,6 +90,13 @@ Budget budgetFor(const std::string& name, const std::string& experiment) {
   t.validationSeed = 5000;  // validation, training and test seeds never meet
   if (experiment == "battery") t.batteryMinMah = kBatteryLevels.front(), t.batteryMaxMah = kBatteryLevels.back();
   return b;
+}
+
+/// The training seeds of every neural cell.
+std::vector<std::uint64_t> trainingSeeds(const Budget& b) {
+  std::vector<std::uint64_t> seeds;
+  for (int k = 0; k < b.seeds; ++k) seeds.push_back(b.training.seed + static_cast<std::uint64_t>(k));
+  return seeds;
 }
 
 ExperimentCell cell(const std::string& label, Designer designer, Attention attention, Pooling pooling, const std::string& trainer) {
@@ -135,7 +145,8 @@ std::vector<double> conditionsOf(const std::string& experiment) { return experim
 
 /// Plans every instance of every condition with `plan` and returns the cell's rows.
 template <typename PlanFn>
-std::vector<ResultRow> evaluateCell(const ExperimentCell& c, const std::string& experiment, const Budget& budget, PlanFn&& plan) {
+std::vector<ResultRow> evaluateCell(const ExperimentCell& c, const std::string& experiment, const Budget& budget, std::uint64_t trainingSeed,
+                                    PlanFn&& plan) {
   std::vector<ResultRow> rows;
   for (double battery : conditionsOf(experiment)) {
     const std::vector<Scenario> scenarios = testSet(experiment, budget, battery);
@@ -147,8 +158,8 @@ std::vector<ResultRow> evaluateCell(const ExperimentCell& c, const std::string& 
       const Verification v = verifyPlan(scenarios[k], p);
       if (!v.ok()) throw std::logic_error(fmt::format("cell {} produced a plan the verifier rejects: {}", c.label, v.violations.front()));
       const PlanReport report = evaluatePlan(problem, p);
-      rows.push_back({c, battery, static_cast<int>(k), budget.testSeed + k, budget.testN, report.totalEnergyJ, report.uavCount,
-                      report.totalDistanceM, seconds});
+      rows.push_back({c, battery, static_cast<int>(k), budget.testSeed + k, trainingSeed, budget.testN, report.totalEnergyJ,
+                      report.uavCount, report.totalDistanceM, seconds});
     }
   }
   return rows;
@@ -162,6 +173,7 @@ std::string describe(const ExperimentOptions& o, const Budget& b, const std::vec
                {"batteries_mah", conditionsOf(o.experiment)}, {"classical_improve_seconds", b.improveSeconds},
                {"classical_improve_iterations", b.improveIterations}};
   j["training"] = io::OrderedJson::parse(writeTrainingConfig(b.training));
+  if (b.seeds > 1) j["training_seeds"] = trainingSeeds(b);
   std::vector<std::string> labels;
   for (const auto& c : cells) labels.push_back(c.label);
   j["cells"] = labels;
@@ -205,7 +217,7 @@ void recordProvenance(const std::string& dir, const ExperimentOptions& options, 
   run["cores"] = static_cast<int>(std::thread::hardware_concurrency());
   run["device"] = options.device;
   run["threads"] = options.threads;
-  run["seeds"] = {{"training", budget.training.seed}, {"validation", budget.training.validationSeed}, {"test_first", budget.testSeed}};
+  run["seeds"] = {{"training", trainingSeeds(budget)}, {"validation", budget.training.validationSeed}, {"test_first", budget.testSeed}};
   const std::string file = dir + "/provenance.json";
   io::OrderedJson runs = io::OrderedJson::array();
   std::error_code ec;
@@ -223,7 +235,7 @@ ExperimentReport writeReport(const std::string& dir, const std::string& experime
   const ExperimentReport report = buildReport(experiment, budget, all, "savings+improve", yardstick);
   io::writeTextFile(dir + "/table.md", report.table);
   io::writeTextFile(dir + "/summary.json", report.summary);
-  if (experiment == "battery") renderBatteryChart(all, dir + "/battery.png");
+  if (experiment == "battery") renderBatteryChart(all, "savings+improve", yardstick, dir + "/battery.png");
   return report;
 }
 
@@ -277,6 +289,8 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
         givenModels[label] = path.get<std::string>();
       }
   }
+  if (options.seeds < 0 || options.seeds > 100) throw InputError("--seeds", "", std::to_string(options.seeds), "must be from 1 to 100");
+  if (options.seeds > 0) budget.seeds = options.seeds;
   const torch::Device device = deviceByName(options.device);
   if (options.threads > 0) torch::set_num_threads(options.threads);
   // Every input is checked before any work: a bad model file is one line now, not after the
@@ -299,11 +313,22 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
   // One process at a time in an experiment's folder (a second --resume would train the same cells).
   const io::FileLock lock(options.outDir + "/.autowpt.lock", options.outDir);
   if (!options.resume) io::writeTextFile(definitionFile, definition);
+  // A cell's first training seed runs in cells/LABEL, each further one in cells/LABEL/seed-S.
+  const std::vector<std::uint64_t> seeds = trainingSeeds(budget);
   const auto cellDir = [&](const std::string& label) { return options.outDir + "/cells/" + label; };
-  const auto finished = [&](const std::string& label) { return fs::exists(cellDir(label) + "/results.csv", ec); };
+  const auto seedDir = [&](const std::string& label, std::size_t k) {
+    return k == 0 ? cellDir(label) : fmt::format("{}/seed-{}", cellDir(label), seeds[k]);
+  };
+  const auto finishedSeed = [&](const std::string& label, std::size_t k) { return fs::exists(seedDir(label, k) + "/results.csv", ec); };
+  const auto finished = [&](const std::string& label) {
+    for (std::size_t k = 0; k < (givenModels.count(label) ? 1 : seeds.size()); ++k)
+      if (!finishedSeed(label, k)) return false;
+    return true;
+  };
+  const auto classicalFinished = [&](const std::string& label) { return finishedSeed(label, 0); };
   // A run that has work to do says what made it; --resume on a finished folder changes nothing.
   const bool allFinished = std::all_of(cells.begin(), cells.end(), [&](const ExperimentCell& c) { return finished(c.label); }) &&
-                           finished("nearest") && finished("savings") && finished("savings+improve");
+                           classicalFinished("nearest") && classicalFinished("savings") && classicalFinished("savings+improve");
   if (!allFinished) recordProvenance(options.outDir, options, budget);
 
   // The yardsticks on the same instances.
@@ -312,7 +337,7 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
                                            cell("savings+improve", Designer::Atom, Attention::Msa, Pooling::Mean, "")};
   for (ExperimentCell& c : classical) {
     c.classical = true;
-    if (finished(c.label)) continue;
+    if (classicalFinished(c.label)) continue;
     progress << fmt::format("[{}] planning the test set\n", c.label) << std::flush;
     planning::PlanRequest request;
     request.solver = c.label == "nearest" ? "nearest" : "savings";
@@ -320,52 +345,61 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
       if (budget.improveIterations > 0) request.improveIterations = static_cast<std::size_t>(budget.improveIterations);
       else request.improveSeconds = budget.improveSeconds;
     }
-    const auto rows = evaluateCell(c, options.experiment, budget, [&](const ProblemData& p) { return planning::planProblem(p, request); });
+    const auto rows = evaluateCell(c, options.experiment, budget, 0, [&](const ProblemData& p) { return planning::planProblem(p, request); });
     fs::create_directories(cellDir(c.label), ec);
     io::writeTextFile(cellDir(c.label) + "/results.csv", writeResultRows(rows, options.experiment));
   }
 
-  // The cells: train (or resume training), then evaluate best.pt.
+  // The cells: train (or resume training) each seed, then evaluate its best.pt. A model given in
+  // --config stands for every seed of its cell (it is evaluated once).
   const auto started = Clock::now();
   int epochsThisRun = 0, epochsLeft = 0;
   for (const ExperimentCell& c : cells)
-    if (!finished(c.label) && !givenModels.count(c.label)) epochsLeft += budget.training.epochs;
+    for (std::size_t k = 0; k < seeds.size(); ++k)
+      if (!finishedSeed(c.label, k) && !givenModels.count(c.label)) epochsLeft += budget.training.epochs;
   for (std::size_t index = 0; index < cells.size(); ++index) {
     const ExperimentCell& c = cells[index];
-    const std::string dir = cellDir(c.label);
-    if (finished(c.label)) continue;
-    std::string modelPath;
-    if (givenModels.count(c.label)) {
-      modelPath = givenModels[c.label];
-    } else {
-      TrainingConfig config = budget.training;
-      config.model = budget.model;
-      config.model.designer = c.designer;
-      config.model.attention = c.attention;
-      config.model.pooling = c.pooling;
-      config.trainer = c.trainer;
-      const bool resumeCell = fs::exists(dir + "/checkpoint.pt", ec);
-      Trainer trainer(config, dir, device, resumeCell);
-      std::ostringstream trainerLog;
-      while (trainer.epochsDone() < trainer.config().epochs) {
-        trainer.run(trainerLog, 1);
-        ++epochsThisRun;
-        --epochsLeft;
-        const double elapsed = std::chrono::duration<double>(Clock::now() - started).count();
-        const double eta = elapsed / epochsThisRun * epochsLeft;
-        progress << fmt::format("[cell {}/{} {}] epoch {}/{}, experiment ETA {:.0f} min\n", index + 1, cells.size(), c.label,
-                                trainer.epochsDone(), trainer.config().epochs, eta / 60.0)
-                 << std::flush;
+    for (std::size_t k = 0; k < (givenModels.count(c.label) ? 1 : seeds.size()); ++k) {
+      const std::string dir = seedDir(c.label, k);
+      if (finishedSeed(c.label, k)) continue;
+      const std::string name = seeds.size() > 1 ? fmt::format("{} seed {}", c.label, seeds[k]) : c.label;
+      std::string modelPath;
+      if (givenModels.count(c.label)) {
+        modelPath = givenModels[c.label];
+      } else {
+        TrainingConfig config = budget.training;
+        config.model = budget.model;
+        config.model.designer = c.designer;
+        config.model.attention = c.attention;
+        config.model.pooling = c.pooling;
+        config.trainer = c.trainer;
+        config.seed = seeds[k];
+        fs::create_directories(dir, ec);
+        const bool resumeCell = fs::exists(dir + "/checkpoint.pt", ec);
+        Trainer trainer(config, dir, device, resumeCell);
+        std::ostringstream trainerLog;
+        while (trainer.epochsDone() < trainer.config().epochs) {
+          trainer.run(trainerLog, 1);
+          ++epochsThisRun;
+          --epochsLeft;
+          const double elapsed = std::chrono::duration<double>(Clock::now() - started).count();
+          const double eta = elapsed / epochsThisRun * epochsLeft;
+          progress << fmt::format("[cell {}/{} {}] epoch {}/{}, experiment ETA {:.0f} min\n", index + 1, cells.size(), name,
+                                  trainer.epochsDone(), trainer.config().epochs, eta / 60.0)
+                   << std::flush;
+        }
+        // The cell's curve, titled with the cell (validation.png names only the trainer).
+        renderValidationCurve(io::readTextFile(dir + "/log.csv"), fmt::format("{}: validation energy per epoch", name), dir + "/training.png");
+        modelPath = dir + "/best.pt";
       }
-      fs::copy_file(dir + "/validation.png", dir + "/training.png", fs::copy_options::overwrite_existing, ec);
-      modelPath = dir + "/best.pt";
+      Policy policy = loadModel(modelPath, device);
+      progress << fmt::format("[cell {}/{} {}] evaluating {}\n", index + 1, cells.size(), name, modelPath) << std::flush;
+      const std::uint64_t seed = givenModels.count(c.label) ? 0 : seeds[k];
+      const auto rows = evaluateCell(c, options.experiment, budget, seed,
+                                     [&](const ProblemData& p) { return decodeBest(policy, p, DecodeOptions{}, device); });
+      fs::create_directories(dir, ec);
+      io::writeTextFile(dir + "/results.csv", writeResultRows(rows, options.experiment));  // last: it marks the seed done
     }
-    Policy policy = loadModel(modelPath, device);
-    progress << fmt::format("[cell {}/{} {}] evaluating {}\n", index + 1, cells.size(), c.label, modelPath) << std::flush;
-    const auto rows = evaluateCell(c, options.experiment, budget,
-                                   [&](const ProblemData& p) { return decodeBest(policy, p, DecodeOptions{}, device); });
-    fs::create_directories(dir, ec);
-    io::writeTextFile(dir + "/results.csv", writeResultRows(rows, options.experiment));  // last: it marks the cell done
   }
 
   // Everything together, then the tables, the summary and the plots.
@@ -374,17 +408,26 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
     auto rows = readResultRows(io::readTextFile(cellDir(c.label) + "/results.csv"), cellDir(c.label) + "/results.csv");
     all.insert(all.end(), rows.begin(), rows.end());
   }
-  for (const ExperimentCell& c : cells) {
-    auto rows = readResultRows(io::readTextFile(cellDir(c.label) + "/results.csv"), cellDir(c.label) + "/results.csv");
-    all.insert(all.end(), rows.begin(), rows.end());
-  }
+  for (const ExperimentCell& c : cells)
+    for (std::size_t k = 0; k < (givenModels.count(c.label) ? 1 : seeds.size()); ++k) {
+      const std::string file = seedDir(c.label, k) + "/results.csv";
+      auto rows = readResultRows(io::readTextFile(file), file);
+      all.insert(all.end(), rows.begin(), rows.end());
+    }
   io::writeTextFile(options.outDir + "/results.csv", writeResultRows(all, options.experiment));
   const ExperimentReport report =
       writeReport(options.outDir, options.experiment, options.budget, yardstickName(budget.improveSeconds, budget.improveIterations), all);
   if (options.experiment == "field" && !report.bestCell.empty()) {
     // The best cell's plan of the first field instance.
     const ExperimentCell& best = *std::find_if(cells.begin(), cells.end(), [&](const ExperimentCell& c) { return c.label == report.bestCell; });
-    Policy policy = loadModel(givenModels.count(best.label) ? givenModels[best.label] : cellDir(best.label) + "/best.pt", device);
+    const std::string bestModel = givenModels.count(best.label) ? givenModels[best.label] : cellDir(best.label) + "/best.pt";
+    if (!fs::exists(bestModel, ec)) {
+      // A cell finished on another machine travels without its model (scripts/experiments.sh).
+      progress << fmt::format("field-map.png not drawn: {} is not on this machine\n", bestModel) << std::flush;
+      progress << fmt::format("done: {}/table.md, results.csv, summary.json\n", options.outDir) << std::flush;
+      return;
+    }
+    Policy policy = loadModel(bestModel, device);
     const Scenario scenario = testSet(options.experiment, budget, 0.0).front();
     const ProblemData problem(scenario);
     PlanReport planned = evaluatePlan(problem, decodeBest(policy, problem, DecodeOptions{}, device));

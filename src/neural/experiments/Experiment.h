@@ -26,6 +26,8 @@ struct ExperimentOptions {
   std::string budget = "cpu";
   std::string configPath;   ///< optional: {"models": {"CELL": "model.pt"}, "test_instances": K, "improve_seconds": S}
   bool resume = false;
+  /// Training seeds per cell (15, 16, …): 0 takes the budget's (3 at cpu, 1 at smoke and paper).
+  int seeds = 0;
   std::string device = "cpu";
   int threads = 0;
 };

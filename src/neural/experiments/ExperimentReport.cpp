@@ -16,7 +16,9 @@ namespace autowpt::neural {
 
 namespace {
 
-constexpr const char* kHeader = "experiment,cell,designer,attention,pooling,trainer,battery_mah,instance,seed,n,energy_j,uavs,distance_m,seconds";
+constexpr const char* kHeaderBeforeSeeds = "experiment,cell,designer,attention,pooling,trainer,battery_mah,instance,seed,n,energy_j,uavs,distance_m,seconds";
+constexpr const char* kHeader =
+    "experiment,cell,designer,attention,pooling,trainer,battery_mah,instance,seed,training_seed,n,energy_j,uavs,distance_m,seconds";
 
 const char* poolingName(Pooling p) { return p == Pooling::Mean ? "mean" : p == Pooling::Sum ? "sum" : "max"; }
 
@@ -28,12 +30,46 @@ std::vector<std::string> splitCsv(const std::string& line) {
   return fields;
 }
 
-/// One cell's rows of one condition, in instance order.
+/// One cell's rows of one condition, in instance order; with several training seeds, each
+/// instance's figures are the means over the seeds, and seedMeans the mean energy of each seed.
 struct Group {
   ExperimentCell cell;
   double battery = 0.0;
   std::vector<double> energies, uavs, seconds;
+  std::vector<double> seedMeans;
 };
+
+/// The groups of `rows`, seeds averaged per instance.
+std::map<std::pair<double, std::string>, Group> groupRows(const std::vector<ResultRow>& rows) {
+  struct Sums {
+    ExperimentCell cell;
+    std::map<int, std::vector<const ResultRow*>> byInstance;
+    std::map<std::uint64_t, std::vector<double>> bySeed;
+  };
+  std::map<std::pair<double, std::string>, Sums> sums;
+  for (const ResultRow& r : rows) {
+    Sums& s = sums[{r.batteryMah, r.cell.label}];
+    s.cell = r.cell;
+    s.byInstance[r.instance].push_back(&r);
+    s.bySeed[r.trainingSeed].push_back(r.energyJ);
+  }
+  std::map<std::pair<double, std::string>, Group> groups;
+  for (const auto& [key, s] : sums) {
+    Group& g = groups[key];
+    g.cell = s.cell;
+    g.battery = key.first;
+    for (const auto& [instance, members] : s.byInstance) {
+      double e = 0.0, u = 0.0, t = 0.0;
+      for (const ResultRow* r : members) e += r->energyJ, u += r->uavs, t += r->seconds;
+      const double k = static_cast<double>(members.size());
+      g.energies.push_back(e / k);
+      g.uavs.push_back(u / k);
+      g.seconds.push_back(t / k);
+    }
+    for (const auto& [seed, energies] : s.bySeed) g.seedMeans.push_back(stats::summarize(energies).mean);
+  }
+  return groups;
+}
 
 std::string conditionName(double battery) { return battery > 0 ? fmt::format("{:g} mAh", battery) : std::string("test set"); }
 
@@ -49,10 +85,10 @@ std::string writeResultRows(const std::vector<ResultRow>& rows, const std::strin
   std::string out = std::string(kHeader) + "\n";
   for (const ResultRow& r : rows) {
     const ExperimentCell& c = r.cell;
-    out += fmt::format("{},{},{},{},{},{},{:g},{},{},{},{:.3f},{},{:.3f},{:.4f}\n", experiment, c.label,
+    out += fmt::format("{},{},{},{},{},{},{:g},{},{},{},{},{:.3f},{},{:.3f},{:.4f}\n", experiment, c.label,
                        c.classical ? "" : designerName(c.designer), c.classical ? "" : attentionName(c.attention),
-                       c.classical ? "" : poolingName(c.pooling), c.trainer, r.batteryMah, r.instance, r.seed, r.n, r.energyJ,
-                       r.uavs, r.distanceM, r.seconds);
+                       c.classical ? "" : poolingName(c.pooling), c.trainer, r.batteryMah, r.instance, r.seed, r.trainingSeed, r.n,
+                       r.energyJ, r.uavs, r.distanceM, r.seconds);
   }
   return out;
 }
@@ -60,11 +96,14 @@ std::string writeResultRows(const std::vector<ResultRow>& rows, const std::strin
 std::vector<ResultRow> readResultRows(const std::string& csv, const std::string& source) {
   std::istringstream lines(csv);
   std::string line;
-  if (!std::getline(lines, line) || line != kHeader) throw InputError(source, "", "", "is not an experiment results file");
+  if (!std::getline(lines, line) || (line != kHeader && line != kHeaderBeforeSeeds))
+    throw InputError(source, "", "", "is not an experiment results file");
+  const std::size_t fields = line == kHeader ? 15 : 14;
+  const std::size_t shift = fields - 14;  // the fields after seed move one on with training_seed
   std::vector<ResultRow> rows;
   for (int number = 2; std::getline(lines, line); ++number) {
     const auto f = splitCsv(line);
-    if (f.size() != 14) throw InputError(source, fmt::format("line {}", number), "", "does not have 14 fields");
+    if (f.size() != fields) throw InputError(source, fmt::format("line {}", number), "", fmt::format("does not have {} fields", fields));
     try {
       ResultRow r;
       r.cell.label = f[1];
@@ -79,11 +118,12 @@ std::vector<ResultRow> readResultRows(const std::string& csv, const std::string&
       r.batteryMah = std::stod(f[6]);
       r.instance = std::stoi(f[7]);
       r.seed = std::stoull(f[8]);
-      r.n = std::stoi(f[9]);
-      r.energyJ = std::stod(f[10]);
-      r.uavs = std::stoi(f[11]);
-      r.distanceM = std::stod(f[12]);
-      r.seconds = std::stod(f[13]);
+      if (shift) r.trainingSeed = std::stoull(f[9]);
+      r.n = std::stoi(f[9 + shift]);
+      r.energyJ = std::stod(f[10 + shift]);
+      r.uavs = std::stoi(f[11 + shift]);
+      r.distanceM = std::stod(f[12 + shift]);
+      r.seconds = std::stod(f[13 + shift]);
       rows.push_back(r);
     } catch (const std::logic_error&) {  // std::stod and friends
       throw InputError(source, fmt::format("line {}", number), line.substr(0, 80), "has a field that is not a number");
@@ -97,17 +137,14 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
   // Groups in the order the rows name them: conditions, then cells.
   std::vector<double> conditions;
   std::vector<std::string> labels;
-  std::map<std::pair<double, std::string>, Group> groups;
   for (const ResultRow& r : rows) {
     if (std::find(conditions.begin(), conditions.end(), r.batteryMah) == conditions.end()) conditions.push_back(r.batteryMah);
     if (std::find(labels.begin(), labels.end(), r.cell.label) == labels.end()) labels.push_back(r.cell.label);
-    Group& g = groups[{r.batteryMah, r.cell.label}];
-    g.cell = r.cell;
-    g.battery = r.batteryMah;
-    g.energies.push_back(r.energyJ);
-    g.uavs.push_back(r.uavs);
-    g.seconds.push_back(r.seconds);
   }
+  std::map<std::pair<double, std::string>, Group> groups = groupRows(rows);
+  std::size_t seeds = 1;
+  for (const auto& [key, g] : groups)
+    if (!g.cell.classical) seeds = std::max(seeds, g.seedMeans.size());
   const auto reference = std::find_if(labels.begin(), labels.end(), [&](const std::string& l) { return isReference(groups[{conditions.front(), l}].cell); });
   const std::string referenceLabel = reference == labels.end() ? "" : *reference;
 
@@ -133,7 +170,15 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
   summary["yardstick"] = yardstick;
   summary["yardstick_command"] = described;
   summary["best_cell"] = out.bestCell;
+  if (seeds > 1) summary["training_seeds"] = seeds;
   md << fmt::format("# Experiment `{}` ({} budget)\n\n", experiment, budget);
+  if (seeds > 1)
+    md << fmt::format("Every neural cell was trained {} times, with distinct training seeds. Its figure for an instance is the mean over "
+                      "its seeds' plans, and every interval, gap and paired test below is over the instances of those means: a paired "
+                      "t-test asks whether one recipe beats another on these instances, averaged over training runs. The interval of "
+                      "the seeds' means (t with {} degrees of freedom) is beside it: a difference inside it may be the luck of one "
+                      "training run.\n\n",
+                      seeds, seeds - 1);
   md << fmt::format("Total energy per plan (J) on the test set; every plan passed the verifier. Bold: the best neural cell ({}). "
                     "Gap: the mean per-instance gap to `{}` (`{}`). Δ: the paired difference to `{}` (ATOM + TENMA) on the same "
                     "instances, with its 95 % interval (* where the interval excludes 0), and the share of instances on which the "
@@ -198,8 +243,9 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
   // Every cell in full, per condition.
   for (double c : conditions) {
     if (conditions.size() > 1) md << "### " << conditionName(c) << "\n\n";
-    md << "| cell | instances | Min. | Ave. | Std. | 95 % CI of Ave. | UAVs | s per plan | gap to yardstick | Δ vs reference (95 % CI) | better than reference |\n";
-    md << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+    md << "| cell | instances | Min. | Ave. | Std. | 95 % CI of Ave. |" << (seeds > 1 ? " seeds | 95 % CI between seeds |" : "")
+       << " UAVs | s per plan | gap to yardstick | Δ vs reference (95 % CI) | better than reference |\n";
+    md << "|---|---|---|---|---|---|" << (seeds > 1 ? "---|---|" : "") << "---|---|---|---|---|\n";
     const Group& yard = groups[{c, yardstick}];
     for (const std::string& l : labels) {
       const Group& g = groups[{c, l}];
@@ -218,8 +264,17 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
         cellJson["vs_reference"] = {{"mean_difference_j", p.meanDifference}, {"ci95_j", p.ci95}, {"win_rate", p.winRate},
                                     {"significant", p.significant()}};
       }
-      md << fmt::format("| {} | {} | {:.0f} | {} | {:.0f} | ± {:.0f} | {:.2f} | {:.3f} | {:+.2f} % | {} | {} |\n", l, s.count, s.min,
-                        bold(l, fmt::format("{:.0f}", s.mean)), s.std, s.ci95, stats::summarize(g.uavs).mean,
+      std::string betweenSeeds;
+      if (seeds > 1) {
+        const auto between = stats::summarize(g.seedMeans);
+        betweenSeeds = g.cell.classical ? " – | – |" : fmt::format(" {} | ± {:.0f} |", g.seedMeans.size(), between.ci95);
+        if (!g.cell.classical) {
+          cellJson["seed_means_j"] = g.seedMeans;
+          cellJson["between_seed_ci95_j"] = between.ci95;
+        }
+      }
+      md << fmt::format("| {} | {} | {:.0f} | {} | {:.0f} | ± {:.0f} |{} {:.2f} | {:.3f} | {:+.2f} % | {} | {} |\n", l, s.count, s.min,
+                        bold(l, fmt::format("{:.0f}", s.mean)), s.std, s.ci95, betweenSeeds, stats::summarize(g.uavs).mean,
                         stats::summarize(g.seconds).mean, 100.0 * gap, versus, wins);
       summary["cells"][l][conditionName(c)] = cellJson;
     }
@@ -236,7 +291,19 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
     double condition = 0.0;
     std::vector<std::pair<std::string, std::string>> cells;    ///< (name, cell label), the claimed order
     bool bestOf = false;                                       ///< the first is claimed best of all, not an order
+    std::string source;                                        ///< where the paper makes it (section, table or figure)
+    std::string quote;                                         ///< the paper's own words, where its text says it
   };
+  // The paper's words behind each claim (../shared/paper, §IV "Results and Discussion").
+  const std::string attentionQuote =
+      "the proposed ATOM model, which incorporates a multi-head self-attention layer with mean graph pooling in its graph encoder, "
+      "consistently exhibits the lowest energy consumption across all scenarios";
+  const std::string batteryQuote =
+      "GNN gets the highest energy cost, followed by PN, GPN, and AUTO. It is clear that the AUTO framework achieves the lowest "
+      "energy cost among all neural network-based methods";
+  const std::string fieldQuote = "in this field case, the ATOM model can generate the best UAV trajectories";
+  const std::string trainersQuote = "the energy cost of the AUTO framework (ATOM+TENMA) is the lowest";
+  const std::string tenmaQuote = "The TENMA in the training process achieves the highest reward by minimizing the variance of the reward";
   std::vector<Claim> claims;
   auto designers = [](const std::string& suffix) {
     return std::vector<std::pair<std::string, std::string>>{{"atom", "atom" + suffix}, {"gpn", "gpn" + suffix}, {"pn", "pn" + suffix}, {"gnn", "gnn" + suffix}};
@@ -245,28 +312,35 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
     // Table III: msa < area < luong under every pooling.
     for (const std::string pooling : {"mean", "sum", "max"})
       claims.push_back({fmt::format("The paper's attention order MSA < Area < Luong with {} pooling", pooling), pooling, conditions.front(),
-                        {{"msa", "atom-msa-" + pooling}, {"area", "atom-area-" + pooling}, {"luong", "atom-luong-" + pooling}}});
+                        {{"msa", "atom-msa-" + pooling}, {"area", "atom-area-" + pooling}, {"luong", "atom-luong-" + pooling}}, false,
+                        "§IV-B and Table III (its Ave. column: MSA < Area < Luong under every pooling)", attentionQuote});
   } else if (experiment == "battery") {
     // The battery figure: AUTO < GPN < PN < GNN at every battery.
-    for (double c : conditions) claims.push_back({fmt::format("The paper's ordering ATOM < GPN < PN < GNN at {}", conditionName(c)), conditionName(c), c, designers("")});
+    for (double c : conditions)
+      claims.push_back({fmt::format("The paper's ordering ATOM < GPN < PN < GNN at {}", conditionName(c)), conditionName(c), c, designers(""),
+                        false, "§IV-C and its figure “Energy cost with different battery capacities of UAVs”", batteryQuote});
   } else if (experiment == "field") {
     // Table VI: ATOM < GPN < PN < GNN under every attention, MSA < Area < Luong for every designer.
     for (const std::string a : {"msa", "luong", "area"})
-      claims.push_back({fmt::format("The paper's ordering ATOM < GPN < PN < GNN with {}", a), "designers-" + a, conditions.front(), designers("-" + a)});
+      claims.push_back({fmt::format("The paper's ordering ATOM < GPN < PN < GNN with {}", a), "designers-" + a, conditions.front(), designers("-" + a),
+                        false, "§IV-D and Table VI (every column: ATOM < GPN < PN < GNN)", fieldQuote});
     for (const std::string d : {"pn", "gnn", "gpn", "atom"})
       claims.push_back({fmt::format("The paper's attention order MSA < Area < Luong for {}", d), "attention-" + d, conditions.front(),
-                        {{"msa", d + "-msa"}, {"area", d + "-area"}, {"luong", d + "-luong"}}});
+                        {{"msa", d + "-msa"}, {"area", d + "-area"}, {"luong", d + "-luong"}}, false,
+                        "Table VI (§IV-D; every row: MSA < Area < Luong)", ""});
   } else if (experiment == "trainers") {
     // Table IV: ATOM < GPN < PN < GNN with TENMA; the best trainer is TENMA for ATOM and A2C for
     // PN, GNN and GPN.
-    claims.push_back({"The paper's ordering ATOM < GPN < PN < GNN (with TENMA)", "designers", conditions.front(), designers("-tenma")});
+    claims.push_back({"The paper's ordering ATOM < GPN < PN < GNN (with TENMA)", "designers", conditions.front(), designers("-tenma"), false,
+                      "§IV-C and Table IV (its TENMA column: ATOM < GPN < PN < GNN)", trainersQuote});
     for (const std::string d : {"atom", "pn", "gnn", "gpn"}) {
       const std::string best = d == "atom" ? "tenma" : "a2c";
       std::vector<std::pair<std::string, std::string>> cells = {{best, d + "-" + best}};
       for (const std::string t : {"reinforce", "ac", "a2c", "tenma"})
         if (t != best) cells.emplace_back(t, d + "-" + t);
       claims.push_back({fmt::format("The paper's best trainer for {}: {}", d, best == "tenma" ? "TENMA" : "A2C"), "best-trainer-" + d,
-                        conditions.front(), cells, true});
+                        conditions.front(), cells, true, fmt::format("Table IV (§IV-C; the least of its {} row)", d == "atom" ? "ATOM" : d == "pn" ? "PN" : d == "gnn" ? "GNN" : "GPN"),
+                        d == "atom" ? tenmaQuote : ""});
     }
   }
   // The family: every pair of present cells within each claim.
@@ -304,7 +378,7 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
     }
     return false;
   };
-  io::OrderedJson verdicts, orders;
+  io::OrderedJson verdicts, orders, sources;
   bool allReproduced = !claims.empty();
   for (std::size_t k = 0; k < claims.size(); ++k) {
     const Claim& claim = claims[k];
@@ -331,7 +405,9 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
     allReproduced = allReproduced && verdict == "reproduced";
     verdicts[claim.key] = verdict;
     orders[claim.key] = order;
-    md << fmt::format("{}: ours is {} — {}.\n", claim.text, order, verdict);
+    md << fmt::format("- {}: ours is {} — {}. The paper: {}{}.\n", claim.text, order, verdict, claim.source,
+                      claim.quote.empty() ? std::string(" (its text does not say it)") : ": “" + claim.quote + "”");
+    sources[claim.key] = {{"source", claim.source}, {"quote", claim.quote}};
   }
   if (!family.empty()) {
     md << fmt::format("\nThe comparisons behind them ({}, paired t-tests over the instances; Holm-adjusted over these {}):\n\n", "a − b",
@@ -348,31 +424,54 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
   }
   summary["claims"]["orders"] = orders;
   summary["claims"]["verdicts"] = verdicts;
+  summary["claims"]["sources"] = sources;
   summary["claims"]["all_reproduced"] = allReproduced;
   out.table = md.str();
   out.summary = io::dumpReadable(summary) + "\n";
   return out;
 }
 
-void renderBatteryChart(const std::vector<ResultRow>& rows, const std::string& path) {
-  render::LineChart chart{"total energy against the UAV battery", "battery (mAh)", "mean total energy (J), 95 % interval", {}, {}, {}};
-  std::map<std::string, std::map<double, std::vector<double>>> byCell;
+void renderBatteryChart(const std::vector<ResultRow>& rows, const std::string& yardstick, const std::string& described,
+                        const std::string& path) {
+  // Per cell and battery the mean per-instance gap to the yardstick (seed-averaged, as in the
+  // tables), so that every designer's curve is read against the same reference.
   std::vector<std::string> order;
-  for (const ResultRow& r : rows) {
-    if (r.cell.label == "nearest") continue;  // far above the others; it would flatten the plot
-    if (!byCell.count(r.cell.label)) order.push_back(r.cell.label);
-    byCell[r.cell.label][r.batteryMah].push_back(r.energyJ);
-  }
+  for (const ResultRow& r : rows)
+    if (r.cell.label != yardstick && std::find(order.begin(), order.end(), r.cell.label) == order.end()) order.push_back(r.cell.label);
+  const auto groups = groupRows(rows);
+  std::vector<render::Series> all;
   for (const std::string& label : order) {
     render::Series series{label, {}, {}, {}};
-    for (const auto& [battery, energies] : byCell[label]) {
-      const auto s = stats::summarize(energies);
-      series.x.push_back(battery);
+    for (const auto& [key, group] : groups) {
+      if (key.second != label) continue;
+      const auto yard = groups.find({key.first, yardstick});
+      if (yard == groups.end() || yard->second.energies.size() != group.energies.size()) continue;
+      std::vector<double> gaps;
+      for (std::size_t i = 0; i < group.energies.size(); ++i) gaps.push_back(100.0 * (group.energies[i] / yard->second.energies[i] - 1.0));
+      const auto s = stats::summarize(gaps);
+      series.x.push_back(key.first);
       series.y.push_back(s.mean);
       series.error.push_back(s.ci95);
     }
-    chart.series.push_back(series);
+    if (!series.x.empty()) all.push_back(series);
   }
+  // A cell far above every other (an untrained pointer network) would squash the rest into a
+  // band: it is left out of the drawing and its range said under the title.
+  render::LineChart chart{"gap to the yardstick against the UAV battery", "battery (mAh)",
+                          "mean gap to " + yardstick + " (%), 95 % interval", {}, {}, {}, "", 0.0, 0.0};
+  std::vector<std::string> outside;
+  for (const render::Series& series : all) {
+    double othersMax = -INFINITY;
+    for (const render::Series& other : all)
+      if (&other != &series) othersMax = std::max(othersMax, *std::max_element(other.y.begin(), other.y.end()));
+    const auto [lo, hi] = std::minmax_element(series.y.begin(), series.y.end());
+    if (all.size() > 2 && *lo > 2.0 * std::max(othersMax, 1.0))
+      outside.push_back(fmt::format("{} {:+.0f} … {:+.0f} %", series.name, *lo, *hi));
+    else
+      chart.series.push_back(series);
+  }
+  chart.note = fmt::format("yardstick: {}", described);
+  if (!outside.empty()) chart.note += fmt::format("; not drawn, far above: {}", fmt::join(outside, ", "));
   render::renderLineChart(chart, path);
 }
 

@@ -25,7 +25,10 @@ struct ResultRow {
   ExperimentCell cell;
   double batteryMah = 0.0;  ///< the condition: the test set's battery (0: the preset's)
   int instance = 0;
-  std::uint64_t seed = 0;
+  std::uint64_t seed = 0;   ///< the test instance's generator seed
+  /// The cell's training seed (experiment --seeds: one model per seed); 0 for a classical planner
+  /// and in results files written before seeds.
+  std::uint64_t trainingSeed = 0;
   int n = 0;
   double energyJ = 0.0;
   int uavs = 0;
@@ -34,9 +37,11 @@ struct ResultRow {
 };
 
 /// The CSV (header experiment,cell,designer,attention,pooling,trainer,battery_mah,instance,
-/// seed,n,energy_j,uavs,distance_m,seconds; a classical row leaves designer to trainer empty).
+/// seed,training_seed,n,energy_j,uavs,distance_m,seconds; a classical row leaves designer to
+/// trainer empty).
 std::string writeResultRows(const std::vector<ResultRow>& rows, const std::string& experiment = "");
-/// Reads what writeResultRows wrote; InputError for anything else.
+/// Reads what writeResultRows wrote (or, without training_seed, what it wrote before seeds);
+/// InputError for anything else.
 std::vector<ResultRow> readResultRows(const std::string& csv, const std::string& source);
 
 struct ExperimentReport {
@@ -45,11 +50,16 @@ struct ExperimentReport {
   std::string bestCell;  ///< the neural cell of least mean energy (over every condition)
 };
 /// `yardstick`: the classical cell the gaps are measured to (savings+improve), `described` as
-/// the command it stands for.
+/// the command it stands for. A cell trained with several seeds is, per instance, the mean over
+/// its seeds: every interval and paired test is over instances of those means, and the table
+/// adds the interval of the seeds' means (how far the training run alone moves the figure).
 ExperimentReport buildReport(const std::string& experiment, const std::string& budget, const std::vector<ResultRow>& rows,
                              const std::string& yardstick, const std::string& described);
 
-/// Mean energy against the battery, one series per cell with 95 % error bars (PNG).
-void renderBatteryChart(const std::vector<ResultRow>& rows, const std::string& path);
+/// The mean per-instance gap to `yardstick` (a classical cell, `described` as its command)
+/// against the battery, one series per cell with 95 % error bars (PNG); a cell far above every
+/// other is left out and named, with its range, under the title.
+void renderBatteryChart(const std::vector<ResultRow>& rows, const std::string& yardstick, const std::string& described,
+                        const std::string& path);
 
 }  // namespace autowpt::neural

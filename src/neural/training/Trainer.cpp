@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -566,16 +567,29 @@ void Trainer::appendLog(const EpochSummary& s) const {
                      s.validationEnergyJ, s.validationUavs, s.heldoutLoss);
   }
   // The validation curve so far, from the log itself (so a resumed run draws every epoch).
-  render::LineChart chart{fmt::format("validation energy per epoch ({}, {})", config_.trainer, config_.preset), "epoch",
-                          "mean total energy, greedy (J)", {}, {}, {}};
-  std::istringstream rows(io::readTextFile(outDir_ + "/log.csv"));
+  renderValidationCurve(io::readTextFile(outDir_ + "/log.csv"), fmt::format("validation energy per epoch ({}, {})", config_.trainer, config_.preset),
+                        outDir_ + "/validation.png");
+}
+
+void renderValidationCurve(const std::string& logCsv, const std::string& title, const std::string& path) {
+  render::LineChart chart{title, "epoch", "mean total energy, greedy (J)", {}, {}, {}, "", 0.0, 0.0};
+  std::istringstream rows(logCsv);
   std::string line, header;
   std::getline(rows, header);
   while (std::getline(rows, line)) {
     chart.x.push_back(logField(header, line, "epoch"));
     chart.y.push_back(logField(header, line, "validation_energy_j"));
   }
-  render::renderLineChart(chart, outDir_ + "/validation.png");
+  if (chart.y.size() >= 3) {
+    const auto [lo, hi] = std::minmax_element(chart.y.begin() + 1, chart.y.end());
+    const double range = std::max(*hi - *lo, 1e-9 * std::abs(*hi));
+    if (chart.y.front() > *hi + range) {
+      chart.yLo = *lo - 0.08 * range;
+      chart.yHi = *hi + 0.08 * range;
+      chart.note = fmt::format("epoch {:g} ({:.0f} J) lies above the range drawn", chart.x.front(), chart.y.front());
+    }
+  }
+  render::renderLineChart(chart, path);
 }
 
 EvaluationSummary evaluateModel(Policy& model, const std::vector<Scenario>& scenarios, const DecodeOptions& decode,

@@ -109,6 +109,11 @@ class Trainer {
 TrainingConfig storedTrainingConfig(const std::string& outDir);
 /// A checkpoint file's bytes (InputError if there is none), and the config stored in them.
 std::string readCheckpointBytes(const std::string& path);
+
+/// The validation curve of a run's log.csv (validation_energy_j per epoch) as a PNG titled
+/// `title`. A first epoch far above the rest (a model still untrained) is clipped at the frame
+/// and its value said under the title, so that it does not flatten the rest of the curve.
+void renderValidationCurve(const std::string& logCsv, const std::string& title, const std::string& path);
 TrainingConfig trainingConfigOfCheckpoint(const std::string& bytes, const std::string& source);
 
 /// The paper's Min./Ave./Std. of total energy, mean UAV count and mean time per instance.
