@@ -113,7 +113,7 @@ int main(int argc, char** argv) {
 
   GenerateArgs generate;
   auto* gen = app.add_subcommand("generate", "Generate a random scenario from a preset");
-  gen->add_option("--preset", generate.preset, "paper or field")->capture_default_str();
+  gen->add_option("--preset", generate.preset, "paper, field or cvrp-x (the CVRP classes of Uchoa et al. 2017)")->capture_default_str();
   // The largest N whose scenario and plan files a round trip test reads back (tests/cli).
   gen->add_option("--n", generate.n, "Number of IoTDs (at most 1000000)")->check(CLI::Range(0, 1'000'000));
   gen->add_option("--seed", generate.seed, "Random seed")->check(kSeed)->capture_default_str();

@@ -2,6 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <tuple>
+
 #include "heuristics/NearestNeighbour.h"
 #include "io/FileText.h"
 #include "io/ScenarioJson.h"
@@ -92,6 +97,125 @@ TEST(Generator, GeneratesAnEmptyScenario) {
   auto settings = generate::paperPreset();
   settings.n = 0;
   EXPECT_TRUE(generate::generateScenario(settings, 1).iotds.empty());
+}
+
+}  // namespace
+}  // namespace autowpt
+
+namespace autowpt {
+namespace {
+
+Scenario cvrpX(std::size_t n, std::uint64_t seed, const std::vector<std::string>& overrides) {
+  generate::GeneratorSettings settings = generate::cvrpXPreset();
+  settings.n = n;
+  for (const std::string& o : overrides) generate::applyOverride(settings, o);
+  return generate::generateScenario(settings, seed);
+}
+
+double meanNearestNeighbourM(const Scenario& s) {
+  double sum = 0.0;
+  for (std::size_t i = 0; i < s.iotds.size(); ++i) {
+    double best = INFINITY;
+    for (std::size_t j = 0; j < s.iotds.size(); ++j)
+      if (j != i) best = std::min(best, std::hypot(s.iotds[i].position.x - s.iotds[j].position.x, s.iotds[i].position.y - s.iotds[j].position.y));
+    sum += best;
+  }
+  return sum / static_cast<double>(s.iotds.size());
+}
+
+TEST(CvrpXGenerator, PlacesTheDepotAndTheCustomersAsTheClassSays) {
+  EXPECT_EQ(cvrpX(50, 1, {"cvrp.depot=central"}).depot, (Point{500.0, 500.0}));
+  EXPECT_EQ(cvrpX(50, 1, {"cvrp.depot=eccentric"}).depot, (Point{0.0, 0.0}));
+  for (const std::string customers : {"random", "clustered", "random-clustered"}) {
+    const Scenario s = cvrpX(300, 4, {"cvrp.customers=" + customers, "cvrp.depot=random"});
+    EXPECT_EQ(s.distanceRule, DistanceRule::RoundedEuclidean);
+    EXPECT_FALSE(s.uav.hasBatteryLimit());
+    for (const Iotd& i : s.iotds) {  // the integer grid [0, 1000]²
+      EXPECT_EQ(i.position.x, std::floor(i.position.x));
+      EXPECT_TRUE(i.position.x >= 0 && i.position.x <= 1000 && i.position.y >= 0 && i.position.y <= 1000);
+    }
+  }
+  // Clusters: customers closer to their nearest neighbour than uniform ones (≈ 29 m at N = 300;
+  // 3–8 clusters, so the mean over seeds); half clustered lies between.
+  double uniform = 0.0, clustered = 0.0, mixed = 0.0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    uniform += meanNearestNeighbourM(cvrpX(300, seed, {"cvrp.customers=random"})) / 6;
+    clustered += meanNearestNeighbourM(cvrpX(300, seed, {"cvrp.customers=clustered"})) / 6;
+    mixed += meanNearestNeighbourM(cvrpX(300, seed, {"cvrp.customers=random-clustered"})) / 6;
+  }
+  EXPECT_NEAR(uniform, 0.5 * 1000 / std::sqrt(300.0), 3.0);  // a Poisson field's mean nearest-neighbour distance
+  EXPECT_LT(clustered, 0.75 * uniform);
+  EXPECT_LT(clustered, mixed);
+  EXPECT_LT(mixed, 0.97 * uniform);
+}
+
+TEST(CvrpXGenerator, DrawsTheDemandsOfEachKindAndTheCapacityOfTheRouteSize) {
+  const std::vector<std::tuple<std::string, double, double>> ranges = {{"unitary", 1, 1},       {"small-wide", 1, 10},
+                                                                       {"small-narrow", 5, 10}, {"large-wide", 1, 100},
+                                                                       {"large-narrow", 50, 100}};
+  for (const auto& [kind, lo, hi] : ranges) {
+    const Scenario s = cvrpX(400, 9, {"cvrp.demand=" + kind, "cvrp.route_size=8"});
+    double total = 0.0, low = INFINITY, high = 0.0;
+    for (const Iotd& i : s.iotds) {
+      EXPECT_EQ(i.dataMb, std::floor(i.dataMb)) << kind;
+      total += i.dataMb, low = std::min(low, i.dataMb), high = std::max(high, i.dataMb);
+    }
+    EXPECT_EQ(low, lo) << kind;  // 400 draws reach both ends
+    EXPECT_EQ(high, hi) << kind;
+    // Capacity ⌈r·ΣD/N⌉: N·C/ΣD is r, up to the rounding up.
+    EXPECT_EQ(s.uav.storageMb, std::ceil(8.0 * total / 400.0)) << kind;
+  }
+  const Scenario quadrant = cvrpX(400, 9, {"cvrp.demand=quadrant"});
+  for (const Iotd& i : quadrant.iotds) {
+    const bool odd = (i.position.x >= 500) == (i.position.y >= 500);
+    EXPECT_TRUE(odd ? i.dataMb >= 51 && i.dataMb <= 100 : i.dataMb >= 1 && i.dataMb <= 50) << i.position.x << "," << i.position.y;
+  }
+  const Scenario many = cvrpX(1000, 9, {"cvrp.demand=many-small"});
+  const auto small = std::count_if(many.iotds.begin(), many.iotds.end(), [](const Iotd& i) { return i.dataMb <= 10; });
+  EXPECT_GT(small, 650);
+  EXPECT_LT(small, 970);
+  for (const Iotd& i : many.iotds) EXPECT_TRUE(i.dataMb <= 10 || i.dataMb >= 50);
+  // The capacity always holds the largest demand, however short the routes.
+  const Scenario shortRoutes = cvrpX(100, 3, {"cvrp.demand=large-narrow", "cvrp.route_size=1"});
+  double largest = 0.0;
+  for (const Iotd& i : shortRoutes.iotds) largest = std::max(largest, i.dataMb);
+  EXPECT_EQ(shortRoutes.uav.storageMb, largest);
+}
+
+TEST(CvrpXGenerator, DrawsUnsetClassesFromTheSeedAndRepeatsItself) {
+  std::set<std::string> depots, customers, demands;
+  double routeSizes = 0.0;
+  for (std::uint64_t seed = 0; seed < 200; ++seed) {
+    const Scenario s = cvrpX(20, seed, {});
+    // The name says the class: cvrp-x-N-sS-depot_D-customers_C-demand_K-rR.
+    auto between = [&](const std::string& from, const std::string& to) {
+      const std::size_t at = s.name.find(from) + from.size();
+      return s.name.substr(at, s.name.find(to, at) - at);
+    };
+    depots.insert(between("depot_", "-customers_"));
+    customers.insert(between("customers_", "-demand_"));
+    demands.insert(between("demand_", "-r"));
+    const double r = std::stod(s.name.substr(s.name.rfind("-r") + 2));
+    EXPECT_TRUE(r >= 3.0 && r <= 25.0) << s.name;
+    routeSizes += r;
+  }
+  EXPECT_EQ(depots.size(), 3u);
+  EXPECT_EQ(customers.size(), 3u);
+  EXPECT_EQ(demands.size(), 7u);
+  EXPECT_NEAR(routeSizes / 200, (3.0 + 6.0 + 25.0) / 3.0, 1.5);  // the triangular distribution's mean
+  EXPECT_EQ(io::writeScenarioJson(cvrpX(150, 77, {})), io::writeScenarioJson(cvrpX(150, 77, {})));
+  EXPECT_NE(io::writeScenarioJson(cvrpX(150, 77, {})), io::writeScenarioJson(cvrpX(150, 78, {})));
+}
+
+TEST(CvrpXGenerator, RefusesUnknownKindsAndClassKeysOfOtherPresets) {
+  generate::GeneratorSettings settings = generate::cvrpXPreset();
+  EXPECT_THROW(generate::applyOverride(settings, "cvrp.demand=tiny"), InputError);
+  EXPECT_THROW(generate::applyOverride(settings, "cvrp.route_size=0"), InputError);
+  generate::GeneratorSettings paper = generate::paperPreset();
+  EXPECT_THROW(generate::applyOverride(paper, "cvrp.depot=central"), InputError);
+  // A battery of its own makes it a UAV scenario again.
+  generate::applyOverride(settings, "uav.battery_mah=2200");
+  EXPECT_TRUE(generate::generateScenario(settings, 1).uav.hasBatteryLimit());
 }
 
 }  // namespace

@@ -91,6 +91,9 @@ def test_generate_takes_the_set_keys(tmp_path):
                "--set", "data_mb_max=1.0", "-o", str(out)).returncode == 0
     assert autowpt.Scenario.load(str(out)).to_json() == a.to_json()
     assert a.data_mb.max() <= 1.0
+    x = autowpt.generate("cvrp-x", n=50, seed=2, demand="quadrant", route_size=6)
+    assert "demand_quadrant" in x.name and x.battery_j == float("inf")
+    assert x.to_json() == autowpt.generate("cvrp-x", n=50, seed=2, **{"cvrp.demand": "quadrant", "cvrp.route_size": 6}).to_json()
 
 
 CASES = [

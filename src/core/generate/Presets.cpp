@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <limits>
@@ -53,12 +54,23 @@ GeneratorSettings fieldPreset() {
   return s;
 }
 
-std::vector<std::string> presetNames() { return {"paper", "field"}; }
+GeneratorSettings cvrpXPreset() {
+  GeneratorSettings s = paperPreset();  // the paper's UAV and radio, as CVRPLIB files read
+  s.preset = "cvrp-x";
+  s.n = 100;
+  s.region = {1000.0, 1000.0};
+  s.uav.batteryMah = std::numeric_limits<double>::infinity();
+  s.cvrp = CvrpClass{};
+  return s;
+}
+
+std::vector<std::string> presetNames() { return {"paper", "field", "cvrp-x"}; }
 
 GeneratorSettings presetByName(const std::string& name) {
   if (name == "paper") return paperPreset();
   if (name == "field") return fieldPreset();
-  throw InputError("--preset", "", name, "is not a known preset (known: paper, field)");
+  if (name == "cvrp-x") return cvrpXPreset();
+  throw InputError("--preset", "", name, "is not a known preset (known: paper, field, cvrp-x)");
 }
 
 namespace {
@@ -91,11 +103,80 @@ const std::map<std::string, Setter>& setters() {
   return table;
 }
 
+/// The cvrp-x class keys, whose values are names (route_size a number).
+template <typename Kind>
+const std::vector<std::pair<std::string, Kind>>& kindNames();
+template <>
+const std::vector<std::pair<std::string, DepotPlacement>>& kindNames() {
+  static const std::vector<std::pair<std::string, DepotPlacement>> names = {
+      {"central", DepotPlacement::Central}, {"eccentric", DepotPlacement::Eccentric}, {"random", DepotPlacement::Random}};
+  return names;
+}
+template <>
+const std::vector<std::pair<std::string, CustomerPlacement>>& kindNames() {
+  static const std::vector<std::pair<std::string, CustomerPlacement>> names = {
+      {"random", CustomerPlacement::Random}, {"clustered", CustomerPlacement::Clustered}, {"random-clustered", CustomerPlacement::RandomClustered}};
+  return names;
+}
+template <>
+const std::vector<std::pair<std::string, DemandKind>>& kindNames() {
+  static const std::vector<std::pair<std::string, DemandKind>> names = {
+      {"unitary", DemandKind::Unitary},         {"small-wide", DemandKind::SmallWide}, {"small-narrow", DemandKind::SmallNarrow},
+      {"large-wide", DemandKind::LargeWide},    {"large-narrow", DemandKind::LargeNarrow}, {"quadrant", DemandKind::Quadrant},
+      {"many-small", DemandKind::ManySmallFewLarge}};
+  return names;
+}
+
+template <typename Kind>
+Kind kindByName(const std::string& source, const std::string& key, const std::string& text) {
+  std::vector<std::string> known;
+  for (const auto& [name, kind] : kindNames<Kind>()) {
+    if (name == text) return kind;
+    known.push_back(name);
+  }
+  throw InputError(source, key, text, fmt::format("is not a known kind (known: {})", fmt::join(known, ", ")));
+}
+
+const std::vector<std::string> kCvrpKeys = {"cvrp.customers", "cvrp.demand", "cvrp.depot", "cvrp.route_size"};
+
+/// Applies a cvrp-x class key; false for any other key.
+bool applyCvrpOverride(GeneratorSettings& settings, const std::string& key, const std::string& text, const std::string& source) {
+  if (std::find(kCvrpKeys.begin(), kCvrpKeys.end(), key) == kCvrpKeys.end()) return false;
+  if (!settings.cvrp) throw InputError(source, key, text, "is a key of the cvrp-x preset");
+  CvrpClass& c = *settings.cvrp;
+  if (key == "cvrp.depot") c.depot = kindByName<DepotPlacement>(source, key, text);
+  if (key == "cvrp.customers") c.customers = kindByName<CustomerPlacement>(source, key, text);
+  if (key == "cvrp.demand") c.demand = kindByName<DemandKind>(source, key, text);
+  if (key == "cvrp.route_size") {
+    double r = 0.0;
+    const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), r);
+    if (error != std::errc() || end != text.data() + text.size() || !(r >= 1.0 && r <= 1e6))
+      throw InputError(source, key, text, "must be a number of customers per route from 1 to 1000000");
+    c.routeSize = r;
+  }
+  return true;
+}
+
 }  // namespace
+
+std::string kindName(DepotPlacement kind) {
+  for (const auto& [name, k] : kindNames<DepotPlacement>()) if (k == kind) return name;
+  return "";
+}
+std::string kindName(CustomerPlacement kind) {
+  for (const auto& [name, k] : kindNames<CustomerPlacement>()) if (k == kind) return name;
+  return "";
+}
+std::string kindName(DemandKind kind) {
+  for (const auto& [name, k] : kindNames<DemandKind>()) if (k == kind) return name;
+  return "";
+}
 
 std::vector<std::string> overrideKeys() {
   std::vector<std::string> keys;
   for (const auto& [key, setter] : setters()) keys.push_back(key);
+  keys.insert(keys.end(), kCvrpKeys.begin(), kCvrpKeys.end());
+  std::sort(keys.begin(), keys.end());
   return keys;
 }
 
@@ -105,6 +186,7 @@ void applyOverride(GeneratorSettings& settings, const std::string& assignment, c
     throw InputError(source, "", assignment, "must have the form key=value");
   const std::string key = assignment.substr(0, equals);
   const std::string text = assignment.substr(equals + 1);
+  if (applyCvrpOverride(settings, key, text, source)) return;
   auto it = setters().find(key);
   if (it == setters().end())
     throw InputError(source, key, "", "is not a known key (known: " + fmt::format("{}", fmt::join(overrideKeys(), ", ")) + ")");

@@ -252,10 +252,11 @@ void drawBatteryChart(Painter& p, const Scenario& s, const PlanReport& report) {
   cairo_set_dash(cr, nullptr, 0, 0);
   // UAVs at one power drain their batteries alike, so the lines lie close: each is named at its
   // return, the names pushed apart where they would overlap.
-  std::vector<std::pair<double, std::size_t>> ends;  // (label y, route)
-  for (std::size_t r = 0; r < timelines.size(); ++r) ends.emplace_back(py(value(timelines[r].energyUsedJ)), r);
-  std::sort(ends.begin(), ends.end());
   constexpr double kLabelGap = 12.0;
+  std::vector<std::pair<double, std::size_t>> ends;  // (label y, route); none where they would not fit beside the panel
+  if (static_cast<double>(timelines.size()) * kLabelGap <= kChartHeight)
+    for (std::size_t r = 0; r < timelines.size(); ++r) ends.emplace_back(py(value(timelines[r].energyUsedJ)), r);
+  std::sort(ends.begin(), ends.end());
   for (std::size_t k = 1; k < ends.size(); ++k) ends[k].first = std::max(ends[k].first, ends[k - 1].first + kLabelGap);
   // Names pushed below the frame move the stack up instead.
   if (!ends.empty()) ends.back().first = std::min(ends.back().first, kChartTop + kChartHeight - 4.0);
