@@ -13,6 +13,10 @@ add_executable(bench_cvrplib CvrplibBenchmark.cpp)
 target_link_libraries(bench_cvrplib PRIVATE autowpt_core autowpt_warnings)
 target_compile_definitions(bench_cvrplib PRIVATE AUTOWPT_SHARED_DIR="${AUTOWPT_SHARED_DIR}")
 
+add_executable(bench_anytime AnytimeBenchmark.cpp)
+target_link_libraries(bench_anytime PRIVATE autowpt_core autowpt_warnings)
+target_compile_definitions(bench_anytime PRIVATE AUTOWPT_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
 add_executable(bench_environment EnvironmentBenchmark.cpp)
 target_link_libraries(bench_environment PRIVATE autowpt_core autowpt_warnings)
 

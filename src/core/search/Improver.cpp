@@ -149,6 +149,7 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
 
   SearchSolution current(data, start);
   st.initialEnergyJ = current.energyJ();
+  st.trace.emplace_back(0.0, st.initialEnergyJ);
   if (data.numClients() < 2) {
     Plan plan = current.toPlan();
     st.localOptimumEnergyJ = st.finalEnergyJ = st.initialEnergyJ;
@@ -187,6 +188,7 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
   st.peakRoutes = static_cast<std::size_t>(current.numRoutes());
   st.localOptimumEnergyJ = current.energyJ();
   st.secondsToLocalOptimum = secondsSince(begin);
+  st.trace.emplace_back(st.secondsToLocalOptimum, st.localOptimumEnergyJ);
 
   double currentEnergy = st.localOptimumEnergyJ;
   SearchSolution best = current;
@@ -224,6 +226,7 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
       if (energy < bestEnergy - 1e-9) {
         best.restore(candidate);
         bestEnergy = energy;
+        st.trace.emplace_back(secondsSince(begin), bestEnergy);
       }
     }
   }

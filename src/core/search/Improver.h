@@ -7,6 +7,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <utility>
+#include <vector>
 
 #include "search/LocalSearch.h"
 #include "system/Plan.h"
@@ -46,6 +48,9 @@ struct ImproveStats {
   std::size_t iterations = 0;
   std::size_t movesToLocalOptimum = 0;
   std::size_t peakRoutes = 0;  ///< the most routes (empty ones included) a working plan held
+  /// The best energy so far against the seconds since the start: the start, the first local
+  /// optimum, then every new best (an anytime curve: gap at t, primal integral).
+  std::vector<std::pair<double, double>> trace;
 };
 
 /// Improves a feasible plan; the result is feasible and never worse. Empty routes disappear.

@@ -1,0 +1,185 @@
+// Classical quality against time, as OR benchmarks report it (issue 26, item 4): per instance
+// class the mean gap of `savings --improve T` for T = 1, 2, 5, 10, 30, 60 s (one run per budget:
+// the improver's acceptance schedule follows its budget), and the primal integral of the
+// longest run's best-so-far curve, with the spread over improver seeds.
+//
+//   bench_anytime [--set test|tuning] [--instances K] [--seeds S] [--budgets 1,2,5,10,30,60]
+//                 [--references FILE] [--build-references SECONDS]
+//
+// The classes: cvrp-x (Uchoa et al. 2017) with random, clustered and random-clustered customers,
+// each with short (r = 5) and long (r = 15) routes, depot and demands drawn from the seed; and
+// the paper preset. Instance k of class c has N = 100 + (k · 337) mod 901 and scenario seed
+// base + 100·c + k, base 20000 for the test set and 10000 for the tuning set (the improver's
+// settings are chosen on the tuning set, never on the one reported).
+// The gap is on the flight energy (∝ distance: the CVRP objective; the hover energy is the same
+// in every plan), against the reference: the best of long runs of this improver
+// (--build-references SECONDS: best of the seeds, written to FILE, instances already there kept),
+// as no published best known exists for generated instances.
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "generate/Generator.h"
+#include "heuristics/Savings.h"
+#include "io/FileText.h"
+#include "search/Improver.h"
+#include "stats/Statistics.h"
+#include "system/Verifier.h"
+
+using namespace autowpt;
+
+namespace {
+
+struct InstanceClass {
+  std::string name;
+  std::vector<std::string> overrides;  ///< cvrp-x class keys; empty: the paper preset
+};
+
+const std::vector<InstanceClass> kClasses = {
+    {"R short", {"cvrp.customers=random", "cvrp.route_size=5"}},
+    {"R long", {"cvrp.customers=random", "cvrp.route_size=15"}},
+    {"C short", {"cvrp.customers=clustered", "cvrp.route_size=5"}},
+    {"C long", {"cvrp.customers=clustered", "cvrp.route_size=15"}},
+    {"RC short", {"cvrp.customers=random-clustered", "cvrp.route_size=5"}},
+    {"RC long", {"cvrp.customers=random-clustered", "cvrp.route_size=15"}},
+    {"paper", {}},
+};
+
+Scenario instance(std::size_t c, int k, std::uint64_t base) {
+  const InstanceClass& cls = kClasses[c];
+  generate::GeneratorSettings settings = cls.overrides.empty() ? generate::paperPreset() : generate::cvrpXPreset();
+  for (const std::string& o : cls.overrides) generate::applyOverride(settings, o, "bench_anytime");
+  settings.n = static_cast<std::size_t>(100 + (k * 337) % 901);
+  return generate::generateScenario(settings, base + 100 * c + static_cast<std::uint64_t>(k));
+}
+
+double hoverTotal(const ProblemData& p) {
+  double sum = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) sum += p.hoverEnergy(i);
+  return sum;
+}
+
+std::vector<double> parseList(const char* text) {
+  std::vector<double> out;
+  for (std::string list = text; !list.empty();) {
+    out.push_back(std::stod(list));
+    const auto comma = list.find(',');
+    list = comma == std::string::npos ? "" : list.substr(comma + 1);
+  }
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string set = "test", referencesFile = std::string(AUTOWPT_BENCH_DIR) + "/anytime-references.json";
+  int instances = 4, seeds = 3;
+  double buildSeconds = 0.0;
+  std::vector<double> budgets = {1, 2, 5, 10, 30, 60};
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--set")) set = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--instances")) instances = std::stoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--seeds")) seeds = std::stoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--budgets")) budgets = parseList(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--references")) referencesFile = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--build-references")) buildSeconds = std::stod(argv[i + 1]);
+  }
+  const std::uint64_t base = set == "tuning" ? 10000 : 20000;
+  nlohmann::json references = nlohmann::json::object();
+  if (std::filesystem::exists(referencesFile)) references = nlohmann::json::parse(io::readTextFile(referencesFile));
+
+  // The best plan of `seeds` runs of SECONDS, its flight energy; the start's trace point too.
+  auto run = [&](const ProblemData& problem, const Plan& start, double seconds, int seed, search::ImproveStats& stats) {
+    search::ImproveOptions options;
+    options.timeLimitSeconds = seconds;
+    options.seed = static_cast<std::uint64_t>(seed);
+    const Plan plan = search::improvePlan(problem, start, options, &stats);
+    if (!verifyPlan(problem.scenario(), plan).ok()) {
+      fmt::print(stderr, "{}: the improver's plan does not verify\n", problem.scenario().name);
+      std::exit(1);
+    }
+    return evaluatePlan(problem, plan).flightEnergyJ;
+  };
+
+  if (buildSeconds > 0.0) {
+    for (std::size_t c = 0; c < kClasses.size(); ++c)
+      for (int k = 0; k < instances; ++k) {
+        const Scenario s = instance(c, k, base);
+        if (references.contains(s.name)) continue;
+        const ProblemData problem(s);
+        const Plan start = heuristics::solveSavings(problem);
+        double best = INFINITY;
+        for (int seed = 1; seed <= seeds; ++seed) {
+          search::ImproveStats stats;
+          best = std::min(best, run(problem, start, buildSeconds, 1000 + seed, stats));
+        }
+        references[s.name] = {{"flight_energy_j", best}, {"how", fmt::format("best of {} runs of savings --improve {}", seeds, buildSeconds)}};
+        io::writeTextFile(referencesFile, references.dump(1) + "\n");  // after each: resumable
+        fmt::print("{}: {:.1f} J\n", s.name, best);
+      }
+    return 0;
+  }
+
+  const double longest = *std::max_element(budgets.begin(), budgets.end());
+  fmt::print("savings --improve T on the {} set ({} instances a class, improver seeds 1…{}); gap of the flight energy to the "
+             "references in {}\n",
+             set, instances, seeds, referencesFile);
+  fmt::print("{:<10}", "class");
+  for (double b : budgets) fmt::print(" {:>14}", fmt::format("{:g} s", b));
+  fmt::print(" {:>16}\n", fmt::format("integral {:g} s", longest));
+  for (std::size_t c = 0; c < kClasses.size(); ++c) {
+    // Per seed, the class's mean gap at each budget and its mean primal integral.
+    std::vector<std::vector<double>> gapBySeed(budgets.size(), std::vector<double>(static_cast<std::size_t>(seeds), 0.0));
+    std::vector<double> integralBySeed(static_cast<std::size_t>(seeds), 0.0);
+    int counted = 0;
+    for (int k = 0; k < instances; ++k) {
+      const Scenario s = instance(c, k, base);
+      if (!references.contains(s.name)) {
+        fmt::print(stderr, "{}: no reference (run --build-references first)\n", s.name);
+        continue;
+      }
+      ++counted;
+      const double reference = references[s.name]["flight_energy_j"].get<double>();
+      const ProblemData problem(s);
+      const double hover = hoverTotal(problem);
+      const Plan start = heuristics::solveSavings(problem);
+      for (int seed = 1; seed <= seeds; ++seed) {
+        for (std::size_t b = 0; b < budgets.size(); ++b) {
+          search::ImproveStats stats;
+          const double flight = run(problem, start, budgets[b], seed, stats);
+          gapBySeed[b][static_cast<std::size_t>(seed - 1)] += flight / reference - 1.0;
+          if (budgets[b] == longest) {
+            // ∫ gap(t) dt / T over the best-so-far curve, a step function of the trace.
+            double integral = 0.0;
+            for (std::size_t p = 0; p < stats.trace.size(); ++p) {
+              const double from = std::min(stats.trace[p].first, longest);
+              const double to = p + 1 < stats.trace.size() ? std::min(stats.trace[p + 1].first, longest) : longest;
+              integral += ((stats.trace[p].second - hover) / reference - 1.0) * (to - from);
+            }
+            integralBySeed[static_cast<std::size_t>(seed - 1)] += integral / longest;
+          }
+        }
+      }
+    }
+    if (counted == 0) continue;
+    fmt::print("{:<10}", kClasses[c].name);
+    for (auto& bySeed : gapBySeed) {
+      for (double& g : bySeed) g /= counted;
+      const auto s = stats::summarize(bySeed);
+      fmt::print(" {:>14}", fmt::format("{:.2f} ± {:.2f} %", 100 * s.mean, 100 * s.std));
+    }
+    for (double& g : integralBySeed) g /= counted;
+    const auto s = stats::summarize(integralBySeed);
+    fmt::print(" {:>16}\n", fmt::format("{:.2f} ± {:.2f} %", 100 * s.mean, 100 * s.std));
+  }
+  fmt::print("(± the standard deviation over the improver seeds of the class's mean)\n");
+  return 0;
+}
