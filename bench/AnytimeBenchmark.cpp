@@ -4,7 +4,7 @@
 // longest run's best-so-far curve, with the spread over improver seeds.
 //
 //   bench_anytime [--set test|tuning] [--instances K] [--seeds S] [--budgets 1,2,5,10,30,60]
-//                 [--references FILE] [--build-references SECONDS]
+//                 [--references FILE] [--build-references SECONDS] [--ruin related|strings|mixed]
 //
 // The classes: cvrp-x (Uchoa et al. 2017) with random, clustered and random-clustered customers,
 // each with short (r = 5) and long (r = 15) routes, depot and demands drawn from the seed; and
@@ -84,6 +84,7 @@ int main(int argc, char** argv) {
   int instances = 4, seeds = 3;
   double buildSeconds = 0.0;
   std::vector<double> budgets = {1, 2, 5, 10, 30, 60};
+  search::RuinKind ruin = search::ImproveOptions{}.ruin;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--set")) set = argv[i + 1];
     else if (!std::strcmp(argv[i], "--instances")) instances = std::stoi(argv[i + 1]);
@@ -91,6 +92,10 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--budgets")) budgets = parseList(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--references")) referencesFile = argv[i + 1];
     else if (!std::strcmp(argv[i], "--build-references")) buildSeconds = std::stod(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--ruin")) {
+      const std::string kind = argv[i + 1];
+      ruin = kind == "strings" ? search::RuinKind::Strings : kind == "mixed" ? search::RuinKind::Mixed : search::RuinKind::Related;
+    }
   }
   const std::uint64_t base = set == "tuning" ? 10000 : 20000;
   nlohmann::json references = nlohmann::json::object();
@@ -99,6 +104,7 @@ int main(int argc, char** argv) {
   // The best plan of `seeds` runs of SECONDS, its flight energy; the start's trace point too.
   auto run = [&](const ProblemData& problem, const Plan& start, double seconds, int seed, search::ImproveStats& stats) {
     search::ImproveOptions options;
+    options.ruin = ruin;
     options.timeLimitSeconds = seconds;
     options.seed = static_cast<std::uint64_t>(seed);
     const Plan plan = search::improvePlan(problem, start, options, &stats);

@@ -1,7 +1,8 @@
 // Classical quality on CVRPLIB X instances against their best known solutions (BKS).
 //
 //   bench_cvrplib [--budget SECONDS | --iterations K] [--seeds S] [--tuning N] [--neighbours K]
-//                 [--swapstar-neighbours K] [--removed MIN,MAX] [--threshold T] [FILE.vrp]...
+//                 [--swapstar-neighbours K] [--removed MIN,MAX] [--threshold T] [--ruin related|strings|mixed]
+//                 [FILE.vrp]...
 //
 // --tuning N instead plans CVRP-like scenarios of N IoTDs (the paper preset's field, no battery
 // limit, storage for about 20 IoTDs' data, as X-n1001 has 23 customers a route; scenario seeds
@@ -62,6 +63,10 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--swapstar-neighbours") && i + 1 < argc) improver.moves.swapStarNeighbours = std::stoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--threshold") && i + 1 < argc) improver.initialThreshold = std::stod(argv[++i]);
     else if (!std::strcmp(argv[i], "--iterations") && i + 1 < argc) perturbations = std::stoul(argv[++i]);
+    else if (!std::strcmp(argv[i], "--ruin") && i + 1 < argc) {
+      const std::string kind = argv[++i];
+      improver.ruin = kind == "strings" ? search::RuinKind::Strings : kind == "mixed" ? search::RuinKind::Mixed : search::RuinKind::Related;
+    }
     else if (!std::strcmp(argv[i], "--removed") && i + 1 < argc && std::sscanf(argv[i + 1], "%d,%d", &improver.minRemoved, &improver.maxRemoved) == 2) ++i;
     else files.emplace_back(argv[i]);
   }

@@ -415,3 +415,97 @@ TEST(NeighbourLists, TheGridGivesTheListsOfTheFullScanOnEveryKindOfField) {
 
 }  // namespace
 }  // namespace autowpt
+
+namespace autowpt {
+namespace {
+
+TEST(ImproverRuins, EveryRuinKindKeepsPlansFeasibleNeverWorseAndDeterministic) {
+  for (const search::RuinKind kind : {search::RuinKind::Strings, search::RuinKind::Mixed}) {
+    Rng rng(7);
+    for (int trial = 0; trial < 80; ++trial) {
+      const Scenario scenario = randomSmallScenario(rng, 3000 + trial);
+      const ProblemData problem(scenario);
+      Rng startRng(static_cast<std::uint64_t>(trial));
+      const Plan start = randomFeasiblePlan(problem, startRng);
+      search::ImproveOptions options;
+      options.maxIterations = 40;
+      options.seed = static_cast<std::uint64_t>(trial);
+      options.ruin = kind;
+      const Plan a = search::improvePlan(problem, start, options);
+      const Plan b = search::improvePlan(problem, start, options);
+      const Verification v = verifyPlan(scenario, a);
+      ASSERT_TRUE(v.ok()) << v.violations.front();
+      EXPECT_LE(energyOf(problem, a), energyOf(problem, start) + 1e-9);
+      EXPECT_EQ(a.routes, b.routes);
+    }
+  }
+}
+
+/// The least total energy of any plan, by brute force: for every subset of IoTDs the shortest
+/// route through it (Held–Karp from the depot), kept if it fits storage and battery; then the
+/// best partition into such routes.
+double bruteForceOptimumJ(const ProblemData& p) {
+  const std::size_t n = p.size();
+  const std::size_t full = (std::size_t{1} << n) - 1;
+  std::vector<std::vector<double>> path(full + 1, std::vector<double>(n, INFINITY));
+  for (std::size_t i = 0; i < n; ++i) path[std::size_t{1} << i][i] = p.distanceToDepot(i);
+  for (std::size_t mask = 1; mask <= full; ++mask)
+    for (std::size_t last = 0; last < n; ++last) {
+      if (!(mask >> last & 1) || path[mask][last] == INFINITY) continue;
+      for (std::size_t next = 0; next < n; ++next)
+        if (!(mask >> next & 1)) {
+          double& to = path[mask | std::size_t{1} << next][next];
+          to = std::min(to, path[mask][last] + p.distance(last, next));
+        }
+    }
+  std::vector<double> route(full + 1, INFINITY);
+  for (std::size_t mask = 1; mask <= full; ++mask) {
+    double length = INFINITY, bits = 0.0, hover = 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+      if (mask >> i & 1) {
+        length = std::min(length, path[mask][i] + p.distanceToDepot(i));
+        bits += p.dataBits(i), hover += p.hoverEnergy(i);
+      }
+    const double energy = length * p.flightJoulesPerMetre() + hover;
+    if (bits <= p.storageBits() && energy <= p.batteryJ()) route[mask] = energy;
+  }
+  std::vector<double> best(full + 1, INFINITY);
+  best[0] = 0.0;
+  for (std::size_t mask = 1; mask <= full; ++mask) {
+    const std::size_t low = mask & (~mask + 1);  // the route of the lowest IoTD left
+    for (std::size_t sub = mask; sub; sub = (sub - 1) & mask)
+      if ((sub & low) && route[sub] < INFINITY) best[mask] = std::min(best[mask], route[sub] + best[mask ^ sub]);
+  }
+  return best[full];
+}
+
+TEST(ImproverRuins, StringRemovalFindsTheBruteForceOptimumOnTinyScenarios) {
+  Rng rng(11);
+  int tight = 0;
+  for (int trial = 0; trial < 30; ++trial) {
+    auto settings = generate::paperPreset();
+    settings.n = 4 + rng.below(4);  // 4 … 7 IoTDs
+    settings.region = {300.0, 300.0};
+    settings.uav.storageMb = 1.5 + rng.uniform(0.0, 2.0);  // two or three IoTDs a route
+    const Scenario scenario = generate::generateScenario(settings, 5000 + static_cast<std::uint64_t>(trial));
+    const ProblemData problem(scenario);
+    const double optimum = bruteForceOptimumJ(problem);
+    Rng startRng(static_cast<std::uint64_t>(trial));
+    const Plan start = randomFeasiblePlan(problem, startRng);
+    double best = INFINITY;
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      search::ImproveOptions options;
+      options.maxIterations = 300;
+      options.seed = seed;
+      options.ruin = search::RuinKind::Strings;
+      best = std::min(best, energyOf(problem, search::improvePlan(problem, start, options)));
+    }
+    EXPECT_GE(best, optimum * (1.0 - 1e-12)) << trial;  // nothing beats the optimum
+    EXPECT_LE(best, optimum * (1.0 + 1e-9)) << "trial " << trial << ": " << best << " J, the optimum " << optimum << " J";
+    tight += evaluatePlan(problem, start).uavCount > 1;
+  }
+  EXPECT_GT(tight, 20);  // most have several routes, where strings matter
+}
+
+}  // namespace
+}  // namespace autowpt

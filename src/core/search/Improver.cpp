@@ -27,6 +27,38 @@ std::vector<int> ruin(SearchSolution& s, const std::vector<std::vector<int>>& ne
   return removed;
 }
 
+/// String removal after Christiaens and Vanden Berghe (2020), "Slack induction by string
+/// removals": from a random client, the routes of it and of its nearest neighbours each lose one
+/// string of consecutive clients that holds that neighbour, of a random length up to the mean
+/// route's, until `count` are out.
+std::vector<int> ruinStrings(SearchSolution& s, const std::vector<std::vector<int>>& neighbours, int count, Rng& rng) {
+  const int n = s.data().numClients();
+  const int seed = 1 + static_cast<int>(rng.below(static_cast<std::uint64_t>(n)));
+  int routed = 0, routes = 0;
+  for (int r = 0; r < s.numRoutes(); ++r)
+    if (s.route(r).numClients() > 0) routed += s.route(r).numClients(), ++routes;
+  const int meanRoute = std::max(1, routes > 0 ? routed / routes : 1);
+  std::vector<int> removed;
+  std::vector<char> routeTaken(static_cast<std::size_t>(s.numRoutes()), 0);
+  std::vector<int> around{seed};
+  around.insert(around.end(), neighbours[static_cast<std::size_t>(seed)].begin(), neighbours[static_cast<std::size_t>(seed)].end());
+  for (int v : around) {
+    const int left = count - static_cast<int>(removed.size());
+    if (left <= 0) break;
+    const int r = s.routeOf(v);
+    if (r < 0 || routeTaken[static_cast<std::size_t>(r)]) continue;
+    routeTaken[static_cast<std::size_t>(r)] = 1;
+    const SearchRoute& route = s.route(r);
+    const int length = 1 + static_cast<int>(rng.below(static_cast<std::uint64_t>(std::min({route.numClients(), meanRoute, left}))));
+    // The string's first position, so that it holds v: from max(1, p − length + 1) to min(p, last − length + 1).
+    const int p = s.positionOf(v), lo = std::max(1, p - length + 1), hi = std::min(p, route.numClients() - length + 1);
+    const int first = lo + static_cast<int>(rng.below(static_cast<std::uint64_t>(hi - lo + 1)));
+    for (int k = first; k < first + length; ++k) removed.push_back(route.at(k));
+  }
+  s.removeClients(removed);
+  return removed;
+}
+
 /// Inserts each client at its cheapest feasible position next to one of its neighbours or at
 /// either end of any route; a new route where nothing fits.
 void recreate(SearchSolution& s, std::vector<int> clients, const std::vector<std::vector<int>>& neighbours, Rng& rng) {
@@ -209,7 +241,9 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
 
     candidate.restore(current);
     const int count = minRemoved + static_cast<int>(rng.below(static_cast<std::uint64_t>(maxRemoved - minRemoved + 1)));
-    recreate(candidate, ruin(candidate, search.neighbours(), count, rng), search.neighbours(), rng);
+    const bool strings = options.ruin == RuinKind::Strings || (options.ruin == RuinKind::Mixed && rng.below(2) == 0);
+    std::vector<int> removed = strings ? ruinStrings(candidate, search.neighbours(), count, rng) : ruin(candidate, search.neighbours(), count, rng);
+    recreate(candidate, std::move(removed), search.neighbours(), rng);
     search.runAroundChanges(candidate, rng);
     // Routes the search emptied go: kept, they pile up over iterations and every later pass
     // (and SWAP*'s route-pair memory) grows with them.

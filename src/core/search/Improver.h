@@ -15,6 +15,13 @@
 
 namespace autowpt::search {
 
+/// How a perturbation ruins the plan before recreating it.
+enum class RuinKind {
+  Related,  ///< a random IoTD and its nearest routed neighbours
+  Strings,  ///< strings (runs of consecutive stops) around a random IoTD, one per nearby route (SISR)
+  Mixed,    ///< one or the other, at random
+};
+
 struct ImproveOptions {
   /// Wall-clock budget for the whole improvement; 0 stops at the first local optimum.
   double timeLimitSeconds = 0.0;
@@ -31,6 +38,10 @@ struct ImproveOptions {
   /// 3. Short routes (CVRP-like) want small ruins, the paper's long ones larger.
   int minRemoved = 0;
   int maxRemoved = 0;
+  /// Strings take whole runs of a route, so short routes (CVRP's 5–10 stops) are broken up and
+  /// rebuilt rather than losing a stop here and there. Related stays the default until the
+  /// tuning set says otherwise (bench_anytime --set tuning).
+  RuinKind ruin = RuinKind::Related;
   /// Acceptance threshold, a fraction of the energy, falling as the square of the budget left.
   double initialThreshold = 0.001;
   LocalSearchOptions moves;
