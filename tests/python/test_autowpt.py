@@ -248,6 +248,19 @@ def test_a_random_policy_gives_verified_plans_whose_reward_is_minus_their_energy
             assert sorted(i for r in p.routes for i in r) == list(range(25))
 
 
+def test_env_on_cvrp_scenarios_without_a_battery_limit():
+    # Rounded distances and no battery: the mask is storage alone, the battery share stays 1.
+    rng = np.random.default_rng(2)
+    env = autowpt.Env([autowpt.generate("cvrp-x", n=30, seed=s, route_size=4) for s in range(4)])
+    obs, rewards = random_rollout(env, rng)
+    assert (obs["battery_left"] == 1).all()
+    assert (env.reset()["node_features"][:, :, 3] == 0).all()
+    obs, rewards = random_rollout(env, rng)
+    for b, p in enumerate(env.plans()):
+        assert autowpt.verify(env.scenarios[b], p).ok
+        assert rewards[b] == -p.total_energy_j
+
+
 def test_the_mask_refuses_exactly_what_the_verifier_would():
     rng = np.random.default_rng(9)
     # Tight storage and battery, so both refuse often.
