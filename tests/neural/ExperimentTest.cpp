@@ -146,6 +146,25 @@ TEST(Experiment, ATwoSeedSmokeExperimentReportsTwoSeedsPerCell) {
   fs::remove_all(root);
 }
 
+TEST(Experiment, RenderReproducesTheCommittedTablesFromTheirResults) {
+  // results/NAME/table.md and summary.json are what `experiment render` makes of the folder's
+  // results.csv and experiment.json, byte for byte (no model, no cell folder needed).
+  const fs::path root = fs::temp_directory_path() / ("autowpt-render-" + std::to_string(::getpid()));
+  for (const std::string name : {"attention", "trainers", "battery", "field"}) {
+    const fs::path committed = fs::path(AUTOWPT_SOURCE_DIR) / "results" / name, dir = root / name;
+    fs::create_directories(dir);
+    for (const char* file : {"experiment.json", "results.csv"}) fs::copy_file(committed / file, dir / file);
+    ExperimentOptions render;
+    render.experiment = "render";
+    render.outDir = dir.string();
+    std::ostringstream progress;
+    runExperiment(render, progress);
+    EXPECT_EQ(io::readTextFile((dir / "table.md").string()), io::readTextFile((committed / "table.md").string())) << name;
+    EXPECT_EQ(io::readTextFile((dir / "summary.json").string()), io::readTextFile((committed / "summary.json").string())) << name;
+  }
+  fs::remove_all(root);
+}
+
 TEST(Experiment, TheTablesStatisticsMatchAHandComputation) {
   // Two cells, three instances: atom (the reference) 100, 110, 120 J; pn 90, 115, 125 J; the
   // yardstick 80, 100, 100 J.
