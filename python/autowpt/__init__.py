@@ -16,6 +16,7 @@ import os as _os
 import numpy as _np
 
 from ._autowpt import (  # noqa: F401  (re-exported)
+    __version__,
     InputError,
     Plan,
     Planner,

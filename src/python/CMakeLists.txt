@@ -9,6 +9,7 @@ pybind11_add_module(autowpt_python MODULE NO_EXTRAS
 )
 target_include_directories(autowpt_python PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(autowpt_python PRIVATE autowpt_core autowpt_neural_loader autowpt_warnings)
+target_compile_definitions(autowpt_python PRIVATE AUTOWPT_VERSION="${PROJECT_VERSION}")
 set(AUTOWPT_PYTHON_PACKAGE "${CMAKE_BINARY_DIR}/python/autowpt")
 set_target_properties(autowpt_python PROPERTIES OUTPUT_NAME _autowpt LIBRARY_OUTPUT_DIRECTORY "${AUTOWPT_PYTHON_PACKAGE}"
                                                 CXX_VISIBILITY_PRESET hidden)

@@ -29,6 +29,7 @@ PYBIND11_MODULE(_autowpt, m) {
   namespace py = pybind11;
   using namespace autowpt;
   m.doc() = "autowpt: UAV mission planning for WPT-assisted IoT fields (C++ core).";
+  m.attr("__version__") = AUTOWPT_VERSION;
   py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
 
   // The neural plugin and the shipped model, where the build tree and `make install` put them

@@ -24,6 +24,10 @@ def scenario():
     return autowpt.generate("paper", n=60, seed=11)
 
 
+def test_the_package_says_the_version_the_cli_says():
+    assert cli("--version").stdout.strip().endswith(autowpt.__version__)
+
+
 def test_scenario_round_trips_through_dict_and_file(scenario, tmp_path):
     again = autowpt.Scenario.from_dict(scenario.to_dict())
     assert again.to_json() == scenario.to_json()
