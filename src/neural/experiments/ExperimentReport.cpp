@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include "io/Csv.h"
 #include "io/JsonFields.h"
 #include "render/LineChart.h"
 #include "stats/Statistics.h"
@@ -22,13 +23,6 @@ constexpr const char* kHeader =
 
 const char* poolingName(Pooling p) { return p == Pooling::Mean ? "mean" : p == Pooling::Sum ? "sum" : "max"; }
 
-std::vector<std::string> splitCsv(const std::string& line) {
-  std::vector<std::string> fields;
-  std::size_t start = 0;
-  for (std::size_t comma; (comma = line.find(',', start)) != std::string::npos; start = comma + 1) fields.push_back(line.substr(start, comma - start));
-  fields.push_back(line.substr(start));
-  return fields;
-}
 
 /// One cell's rows of one condition, in instance order; with several training seeds, each
 /// instance's figures are the means over the seeds, and seedMeans the mean energy of each seed.
@@ -102,7 +96,7 @@ std::vector<ResultRow> readResultRows(const std::string& csv, const std::string&
   const std::size_t shift = fields - 14;  // the fields after seed move one on with training_seed
   std::vector<ResultRow> rows;
   for (int number = 2; std::getline(lines, line); ++number) {
-    const auto f = splitCsv(line);
+    const auto f = io::splitPlainCsv(line);
     if (f.size() != fields) throw InputError(source, fmt::format("line {}", number), "", fmt::format("does not have {} fields", fields));
     try {
       ResultRow r;

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "generate/Generator.h"
+#include "io/Csv.h"
 #include "io/FileText.h"
 #include "neural/training/Imitation.h"
 #include "neural/Memory.h"
@@ -75,14 +76,7 @@ const char* kLogHeader =
 /// Field `column` (named in the log's header) of one log row; logs written before a column
 /// existed lack it (NaN). Columns are found by name, so either layout resumes.
 double logField(const std::string& header, const std::string& row, const std::string& column) {
-  auto split = [](const std::string& line) {
-    std::vector<std::string> parts;
-    std::size_t from = 0;
-    for (std::size_t comma; (comma = line.find(',', from)) != std::string::npos; from = comma + 1) parts.push_back(line.substr(from, comma - from));
-    parts.push_back(line.substr(from));
-    return parts;
-  };
-  const std::vector<std::string> names = split(header), fields = split(row);
+  const std::vector<std::string> names = io::splitPlainCsv(header), fields = io::splitPlainCsv(row);
   for (std::size_t k = 0; k < names.size() && k < fields.size(); ++k)
     if (names[k] == column) return std::stod(fields[k]);
   return NAN;
