@@ -5,6 +5,7 @@ import os
 import subprocess
 import sys
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -225,6 +226,31 @@ def test_two_threads_plan_at_once_with_one_planner():
     for t in threads:
         t.join()
     assert results == alone
+
+
+def test_planning_releases_the_gil():
+    # While one thread plans (savings + search on N = 2000, a second or two), Python runs on in
+    # this one: with the GIL held through the call, no sample of this loop would fall inside it.
+    big = autowpt.generate("paper", n=2000, seed=1)
+    planner = autowpt.Planner(solver="savings", improve_iterations=200)
+    span = []
+
+    def work():
+        span.append(time.perf_counter())
+        planner.plan(big)
+        span.append(time.perf_counter())
+
+    worker = threading.Thread(target=work)
+    samples, k = [], 0
+    worker.start()
+    while worker.is_alive():
+        k += 1
+        if k % 1000 == 0:
+            samples.append(time.perf_counter())
+    worker.join()
+    start, end = span
+    middle = [t for t in samples if start + 0.25 * (end - start) < t < end - 0.25 * (end - start)]
+    assert len(middle) > 10
 
 
 def random_rollout(env, rng):
