@@ -5,6 +5,7 @@
 //
 //   bench_anytime [--set test|tuning] [--instances K] [--seeds S] [--budgets 1,2,5,10,30,60]
 //                 [--references FILE] [--build-references SECONDS] [--ruin related|strings|mixed]
+//                 [--plot gap.png]
 //
 // The classes: cvrp-x (Uchoa et al. 2017) with random, clustered and random-clustered customers,
 // each with short (r = 5) and long (r = 15) routes, depot and demands drawn from the seed; and
@@ -29,6 +30,7 @@
 
 #include "generate/Generator.h"
 #include "heuristics/Savings.h"
+#include "render/LineChart.h"
 #include "io/FileText.h"
 #include "search/Improver.h"
 #include "stats/Statistics.h"
@@ -85,6 +87,7 @@ int main(int argc, char** argv) {
   double buildSeconds = 0.0;
   std::vector<double> budgets = {1, 2, 5, 10, 30, 60};
   search::RuinKind ruin = search::ImproveOptions{}.ruin;
+  std::string plotFile;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--set")) set = argv[i + 1];
     else if (!std::strcmp(argv[i], "--instances")) instances = std::stoi(argv[i + 1]);
@@ -92,6 +95,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--budgets")) budgets = parseList(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--references")) referencesFile = argv[i + 1];
     else if (!std::strcmp(argv[i], "--build-references")) buildSeconds = std::stod(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--plot")) plotFile = argv[i + 1];
     else if (!std::strcmp(argv[i], "--ruin")) {
       const std::string kind = argv[i + 1];
       ruin = kind == "strings" ? search::RuinKind::Strings : kind == "mixed" ? search::RuinKind::Mixed : search::RuinKind::Related;
@@ -138,6 +142,9 @@ int main(int argc, char** argv) {
   fmt::print("savings --improve T on the {} set ({} instances a class, improver seeds 1…{}); gap of the flight energy to the "
              "references in {}\n",
              set, instances, seeds, referencesFile);
+  // --plot: the mean gap against the budget, one line per class, the seeds' spread as bars.
+  render::LineChart chart{"savings --improve T: gap to the references against T", "budget T (s)", "mean gap of the flight energy (%)",
+                          {}, {}, {}, fmt::format("{} set, {} instances a class, improver seeds 1…{}", set, instances, seeds), 0.0, 0.0};
   fmt::print("{:<10}", "class");
   for (double b : budgets) fmt::print(" {:>14}", fmt::format("{:g} s", b));
   fmt::print(" {:>16}\n", fmt::format("integral {:g} s", longest));
@@ -177,15 +184,25 @@ int main(int argc, char** argv) {
     }
     if (counted == 0) continue;
     fmt::print("{:<10}", kClasses[c].name);
-    for (auto& bySeed : gapBySeed) {
+    render::Series series{kClasses[c].name, {}, {}, {}};
+    for (std::size_t b = 0; b < budgets.size(); ++b) {
+      auto& bySeed = gapBySeed[b];
       for (double& g : bySeed) g /= counted;
       const auto s = stats::summarize(bySeed);
       fmt::print(" {:>14}", fmt::format("{:.2f} ± {:.2f} %", 100 * s.mean, 100 * s.std));
+      series.x.push_back(budgets[b]);
+      series.y.push_back(100 * s.mean);
+      series.error.push_back(100 * s.std);
     }
+    chart.series.push_back(series);
     for (double& g : integralBySeed) g /= counted;
     const auto s = stats::summarize(integralBySeed);
     fmt::print(" {:>16}\n", fmt::format("{:.2f} ± {:.2f} %", 100 * s.mean, 100 * s.std));
   }
   fmt::print("(± the standard deviation over the improver seeds of the class's mean)\n");
+  if (!plotFile.empty()) {
+    render::renderLineChart(chart, plotFile);
+    fmt::print("plot: {}\n", plotFile);
+  }
   return 0;
 }
