@@ -123,10 +123,7 @@ void bindEnvironment(py::module_& m) {
             if (actions.ndim() != 1 || static_cast<std::size_t>(actions.shape(0)) != h.env->batchSize())
               throw InputError("Env.step", "actions", "shape " + std::to_string(actions.ndim() == 1 ? actions.shape(0) : -1),
                                "must hold one node per row (" + std::to_string(h.env->batchSize()) + ")");
-            {
-              py::gil_scoped_release release;
-              h.env->step(actions.data());
-            }
+            h.env->step(actions.data());  // with the GIL held: two threads never step one environment at once
             return py::make_tuple(observation(h), copy(h.env->reward()), boolCopy(h.env->done(), {h.env->batchSize()}));
           },
           py::arg("actions"))
