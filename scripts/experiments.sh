@@ -35,13 +35,15 @@ if [[ "${1:-}" == "snapshot" ]]; then
       rm -rf "results/in-progress/$name"
       mkdir -p "results/in-progress/$name"
       cp "$dir"/experiment.json "results/in-progress/$name/"
-      [[ -f $dir/provenance.json ]] && cp "$dir/provenance.json" "results/in-progress/$name/"
+      if [[ -f $dir/provenance.json ]]; then cp "$dir/provenance.json" "results/in-progress/$name/"; fi
       # Only what is finished: a seed's folder with its results.csv.
       find "$dir/cells" -name results.csv | while read -r f; do
         seed=$(dirname "$f")
         rel=${seed#"$dir"/}
         mkdir -p "results/in-progress/$name/$rel"
-        for g in results.csv log.csv config.json training.png; do [[ -f $seed/$g ]] && cp "$seed/$g" "results/in-progress/$name/$rel/"; done
+        for g in results.csv log.csv config.json training.png; do
+          if [[ -f $seed/$g ]]; then cp "$seed/$g" "results/in-progress/$name/$rel/"; fi
+        done
       done
       echo "snapshot: results/in-progress/$name ($(find "results/in-progress/$name/cells" -name results.csv | wc -l) seeds and yardsticks finished)"
     fi
