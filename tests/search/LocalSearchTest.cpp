@@ -196,22 +196,27 @@ TEST(LocalSearchProperty, AtALocalOptimumNoRelocateOrSwapImprovesByBruteForce) {
 }
 
 TEST(LocalSearchProperty, ImprovementWithPerturbationIsFeasibleNeverWorseAndDeterministic) {
-  Rng rng(5);
-  for (int trial = 0; trial < 120; ++trial) {
-    const Scenario scenario = randomSmallScenario(rng, 1000 + trial);
-    const ProblemData problem(scenario);
-    Rng startRng(static_cast<std::uint64_t>(trial));
-    const Plan start = randomFeasiblePlan(problem, startRng);
-    search::ImproveOptions options;
-    options.maxIterations = 40;
-    options.seed = static_cast<std::uint64_t>(trial);
-    const Plan a = search::improvePlan(problem, start, options);
-    const Plan b = search::improvePlan(problem, start, options);
-    const Verification v = verifyPlan(scenario, a);
-    ASSERT_TRUE(v.ok()) << v.violations.front();
-    EXPECT_LE(energyOf(problem, a), energyOf(problem, start) + 1e-9);
-    EXPECT_EQ(a.routes, b.routes);
-    for (const Route& r : a.routes) EXPECT_FALSE(r.iotds.empty());
+  // Every ruin kind: the related IoTDs (the default), strings (SISR) and both at random.
+  for (const search::RuinKind kind : {search::RuinKind::Related, search::RuinKind::Strings, search::RuinKind::Mixed}) {
+    const int k = static_cast<int>(kind);
+    Rng rng(static_cast<std::uint64_t>(5 + k));
+    for (int trial = 0; trial < (kind == search::RuinKind::Related ? 120 : 80); ++trial) {
+      const Scenario scenario = randomSmallScenario(rng, 1000 + 1000 * k + trial);
+      const ProblemData problem(scenario);
+      Rng startRng(static_cast<std::uint64_t>(trial));
+      const Plan start = randomFeasiblePlan(problem, startRng);
+      search::ImproveOptions options;
+      options.maxIterations = 40;
+      options.seed = static_cast<std::uint64_t>(trial);
+      options.ruin = kind;
+      const Plan a = search::improvePlan(problem, start, options);
+      const Plan b = search::improvePlan(problem, start, options);
+      const Verification v = verifyPlan(scenario, a);
+      ASSERT_TRUE(v.ok()) << v.violations.front();
+      EXPECT_LE(energyOf(problem, a), energyOf(problem, start) + 1e-9);
+      EXPECT_EQ(a.routes, b.routes);
+      for (const Route& r : a.routes) EXPECT_FALSE(r.iotds.empty());
+    }
   }
 }
 
@@ -418,28 +423,6 @@ TEST(NeighbourLists, TheGridGivesTheListsOfTheFullScanOnEveryKindOfField) {
 
 namespace autowpt {
 namespace {
-
-TEST(ImproverRuins, EveryRuinKindKeepsPlansFeasibleNeverWorseAndDeterministic) {
-  for (const search::RuinKind kind : {search::RuinKind::Strings, search::RuinKind::Mixed}) {
-    Rng rng(7);
-    for (int trial = 0; trial < 80; ++trial) {
-      const Scenario scenario = randomSmallScenario(rng, 3000 + trial);
-      const ProblemData problem(scenario);
-      Rng startRng(static_cast<std::uint64_t>(trial));
-      const Plan start = randomFeasiblePlan(problem, startRng);
-      search::ImproveOptions options;
-      options.maxIterations = 40;
-      options.seed = static_cast<std::uint64_t>(trial);
-      options.ruin = kind;
-      const Plan a = search::improvePlan(problem, start, options);
-      const Plan b = search::improvePlan(problem, start, options);
-      const Verification v = verifyPlan(scenario, a);
-      ASSERT_TRUE(v.ok()) << v.violations.front();
-      EXPECT_LE(energyOf(problem, a), energyOf(problem, start) + 1e-9);
-      EXPECT_EQ(a.routes, b.routes);
-    }
-  }
-}
 
 /// The least total energy of any plan, by brute force: for every subset of IoTDs the shortest
 /// route through it (Held–Karp from the depot), kept if it fits storage and battery; then the
