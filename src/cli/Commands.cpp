@@ -124,12 +124,7 @@ int runPlan(const PlanArgs& args) {
   request.improveIterations = args.improveIterations;
   // The solver and its options are checked before anything loads or plans.
   planning::checkSolveOptions(args.solver, request.options, args.neuralOptionsGiven);
-  if (planning::isNeuralSolver(args.solver) && request.options.model.empty()) {
-    if (args.solver != "atom")
-      throw InputError("--model", "", "", fmt::format("is required with --solver {}: autowpt ships a trained atom model only "
-                                                      "(train one with `autowpt train`)", args.solver));
-    request.options.model = defaultModelPath();
-  }
+  resolveModel(args.solver, request.options, shippedModels());
   // Every output is checked before any planning, so a bad path costs nothing.
   const std::string output = outputOrStdout(args.output);
   io::checkOutputPath(output, "-o");

@@ -71,8 +71,18 @@ std::string defaultModelPath(std::vector<std::filesystem::path> shipped) {
                    "or use --solver savings)");
 }
 
-std::string defaultModelPath() {
-  return defaultModelPath({executableDirectory() / ".." / "share" / "autowpt" / "models" / "atom-paper.pt"});
+void resolveModel(const std::string& solver, planning::SolveOptions& options, const std::vector<std::filesystem::path>& shipped) {
+  if (!planning::isNeuralSolver(solver) || !options.model.empty()) return;
+  if (solver != "atom")
+    throw InputError("--model", "", "",
+                     "is required with --solver " + solver + ": autowpt ships a trained atom model only (train one with `autowpt train`)");
+  options.model = defaultModelPath(shipped);
 }
+
+std::vector<std::filesystem::path> shippedModels() {
+  return {executableDirectory() / ".." / "share" / "autowpt" / "models" / "atom-paper.pt"};
+}
+
+std::string defaultModelPath() { return defaultModelPath(shippedModels()); }
 
 }  // namespace autowpt::cli

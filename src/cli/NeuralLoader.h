@@ -28,8 +28,13 @@ void installNeuralBackend(std::function<const neural::NeuralApi&()> api = neural
 /// `shipped` that is a file. Throws InputError (naming the last candidate) when there is none.
 std::string defaultModelPath(std::vector<std::filesystem::path> shipped);
 
+/// A neural solver given no model file gets the shipped one (atom only: an InputError names the
+/// other designers, which ship none). Does nothing for a classical solver or a given model.
+void resolveModel(const std::string& solver, planning::SolveOptions& options, const std::vector<std::filesystem::path>& shipped);
+
 /// The CLI's shipped model: ../share/autowpt/models/atom-paper.pt from the executable, where
 /// both the build tree and `make install` put it (a copied binary never loads another tree's).
+std::vector<std::filesystem::path> shippedModels();
 std::string defaultModelPath();
 
 /// The folder of the running executable (symlinks resolved).

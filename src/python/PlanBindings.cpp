@@ -28,7 +28,6 @@ struct VerificationResult {
 
 /// planning::Planner with what the Python side passed, the model resolved as the CLI does.
 struct PlannerHandle {
-  std::string solver;
   std::unique_ptr<planning::Planner> planner;
 };
 
@@ -49,13 +48,8 @@ std::unique_ptr<PlannerHandle> makePlanner(const std::string& solver, std::optio
   request.improveIterations = improveIterations;
   const bool neuralOptionsGiven = model.has_value() || decode != "greedy" || device != "cpu";
   planning::checkSolveOptions(solver, request.options, neuralOptionsGiven);
-  if (planning::isNeuralSolver(solver) && request.options.model.empty()) {
-    if (solver != "atom")
-      throw InputError("--model", "", "", "is required with --solver " + solver + ": autowpt ships a trained atom model only");
-    request.options.model = cli::defaultModelPath(g_shippedModels);
-  }
+  cli::resolveModel(solver, request.options, g_shippedModels);
   auto handle = std::make_unique<PlannerHandle>();
-  handle->solver = solver;
   py::gil_scoped_release release;  // a model may take a while to load
   handle->planner = std::make_unique<planning::Planner>(request);
   return handle;
@@ -252,7 +246,7 @@ releases the GIL, so several threads may plan with one Planner at once.)")
       .def(py::init(&makePlanner), py::arg("solver") = "savings", py::arg("model") = py::none(), py::arg("decode") = "greedy",
            py::arg("improve") = py::none(), py::arg("improve_iterations") = py::none(), py::arg("device") = "cpu",
            py::arg("threads") = 1)
-      .def_property_readonly("solver", [](const PlannerHandle& p) { return p.solver; })
+      .def_property_readonly("solver", [](const PlannerHandle& p) { return p.planner->request().solver; })
       .def_property_readonly("model", [](const PlannerHandle& p) { return p.planner->request().options.model; })
       .def("plan", &planWith, py::arg("scenario"), py::arg("seed") = 1, "The verified plan of `scenario`.");
 }
