@@ -4,8 +4,10 @@
 // longest run's best-so-far curve, with the spread over improver seeds.
 //
 //   bench_anytime [--set test|tuning] [--instances K] [--seeds S] [--budgets 1,2,5,10,30,60]
-//                 [--references FILE] [--build-references SECONDS] [--ruin related|strings|mixed]
-//                 [--plot gap.png]
+//                 [--references FILE] [--build-references SECONDS] [--update-references]
+//                 [--classes "R short,C long"] [--plot gap.png] [--runs runs.csv]
+//                 [--ruin related|strings|mixed] [--threshold F] [--min-removed K] [--max-removed K]
+//                 [--neighbours K] [--elimination RATE] [--elimination-effort SHARE]   (the improver's settings, to tune them on --set tuning)
 //
 // The classes: cvrp-x (Uchoa et al. 2017) with random, clustered and random-clustered customers,
 // each with short (r = 5) and long (r = 15) routes, depot and demands drawn from the seed; and
@@ -15,13 +17,16 @@
 // The gap is on the flight energy (∝ distance: the CVRP objective; the hover energy is the same
 // in every plan), against the reference: the best of long runs of this improver
 // (--build-references SECONDS: best of the seeds, written to FILE, instances already there kept),
-// as no published best known exists for generated instances.
+// as no published best known exists for generated instances. --update-references makes a run
+// that beats its reference the new one (as a best known solution is updated), so that the
+// tuning set's references grow stronger with every variant tried.
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -82,13 +87,21 @@ std::vector<double> parseList(const char* text) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // each class's line as it is done, into a log too
   std::string set = "test", referencesFile = std::string(AUTOWPT_BENCH_DIR) + "/anytime-references.json";
   int instances = 4, seeds = 3;
   double buildSeconds = 0.0;
   std::vector<double> budgets = {1, 2, 5, 10, 30, 60};
-  search::RuinKind ruin = search::ImproveOptions{}.ruin;
-  std::string plotFile;
-  for (int i = 1; i + 1 < argc; i += 2) {
+  search::ImproveOptions settings;  // the improver's settings under test; budget and seed set per run
+  std::string plotFile, classFilter, runsFile;  // runsFile: every run's figures, for paired comparisons
+  bool updateReferences = false;
+  for (int i = 1; i < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--update-references")) {
+      updateReferences = true;
+      --i;
+      continue;
+    }
+    if (i + 1 >= argc) break;
     if (!std::strcmp(argv[i], "--set")) set = argv[i + 1];
     else if (!std::strcmp(argv[i], "--instances")) instances = std::stoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--seeds")) seeds = std::stoi(argv[i + 1]);
@@ -96,19 +109,27 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--references")) referencesFile = argv[i + 1];
     else if (!std::strcmp(argv[i], "--build-references")) buildSeconds = std::stod(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--plot")) plotFile = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--runs")) runsFile = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--classes")) classFilter = std::string(",") + argv[i + 1] + ",";
+    else if (!std::strcmp(argv[i], "--threshold")) settings.initialThreshold = std::stod(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--min-removed")) settings.minRemoved = std::stoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--max-removed")) settings.maxRemoved = std::stoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--neighbours")) settings.neighbours = std::stoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--elimination")) settings.eliminationRate = std::stod(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--elimination-effort")) settings.eliminationEffort = std::stod(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--ruin")) {
       const std::string kind = argv[i + 1];
-      ruin = kind == "strings" ? search::RuinKind::Strings : kind == "mixed" ? search::RuinKind::Mixed : search::RuinKind::Related;
+      settings.ruin = kind == "strings" ? search::RuinKind::Strings : kind == "mixed" ? search::RuinKind::Mixed : search::RuinKind::Related;
     }
   }
+  auto selected = [&](std::size_t c) { return classFilter.empty() || classFilter.find("," + kClasses[c].name + ",") != std::string::npos; };
   const std::uint64_t base = set == "tuning" ? 10000 : 20000;
   nlohmann::json references = nlohmann::json::object();
   if (std::filesystem::exists(referencesFile)) references = nlohmann::json::parse(io::readTextFile(referencesFile));
 
   // The best plan of `seeds` runs of SECONDS, its flight energy; the start's trace point too.
   auto run = [&](const ProblemData& problem, const Plan& start, double seconds, int seed, search::ImproveStats& stats) {
-    search::ImproveOptions options;
-    options.ruin = ruin;
+    search::ImproveOptions options = settings;
     options.timeLimitSeconds = seconds;
     options.seed = static_cast<std::uint64_t>(seed);
     const Plan plan = search::improvePlan(problem, start, options, &stats);
@@ -121,7 +142,7 @@ int main(int argc, char** argv) {
 
   if (buildSeconds > 0.0) {
     for (std::size_t c = 0; c < kClasses.size(); ++c)
-      for (int k = 0; k < instances; ++k) {
+      for (int k = 0; k < instances && selected(c); ++k) {
         const Scenario s = instance(c, k, base);
         if (references.contains(s.name)) continue;
         const ProblemData problem(s);
@@ -139,16 +160,21 @@ int main(int argc, char** argv) {
   }
 
   const double longest = *std::max_element(budgets.begin(), budgets.end());
+  std::string runsCsv = "class,instance,seed,budget_s,flight_energy_j,gap,iterations\n";
   fmt::print("savings --improve T on the {} set ({} instances a class, improver seeds 1…{}); gap of the flight energy to the "
              "references in {}\n",
              set, instances, seeds, referencesFile);
   // --plot: the mean gap against the budget, one line per class, the seeds' spread as bars.
   render::LineChart chart{"savings --improve T: gap to the references against T", "budget T (s)", "mean gap of the flight energy (%)",
                           {}, {}, {}, fmt::format("{} set, {} instances a class, improver seeds 1…{}", set, instances, seeds), 0.0, 0.0};
+  fmt::print("improver: ruin {}, threshold {:g}, removed {}…{} (0: from the plan), {} neighbours, elimination {:g} (at most {:g} of the effort)\n",
+             settings.ruin == search::RuinKind::Strings ? "strings" : settings.ruin == search::RuinKind::Mixed ? "mixed" : "related",
+             settings.initialThreshold, settings.minRemoved, settings.maxRemoved, settings.neighbours, settings.eliminationRate, settings.eliminationEffort);
   fmt::print("{:<10}", "class");
   for (double b : budgets) fmt::print(" {:>14}", fmt::format("{:g} s", b));
   fmt::print(" {:>16}\n", fmt::format("integral {:g} s", longest));
   for (std::size_t c = 0; c < kClasses.size(); ++c) {
+    if (!selected(c)) continue;
     // Per seed, the class's mean gap at each budget and its mean primal integral.
     std::vector<std::vector<double>> gapBySeed(budgets.size(), std::vector<double>(static_cast<std::size_t>(seeds), 0.0));
     std::vector<double> integralBySeed(static_cast<std::size_t>(seeds), 0.0);
@@ -168,7 +194,14 @@ int main(int argc, char** argv) {
         for (std::size_t b = 0; b < budgets.size(); ++b) {
           search::ImproveStats stats;
           const double flight = run(problem, start, budgets[b], seed, stats);
+          if (updateReferences && flight < references[s.name]["flight_energy_j"].get<double>() - 1e-6) {
+            references[s.name]["flight_energy_j"] = flight;
+            references[s.name]["how"] = "best seen in bench_anytime runs";
+            io::writeTextFile(referencesFile, references.dump(1) + "\n");
+          }
           gapBySeed[b][static_cast<std::size_t>(seed - 1)] += flight / reference - 1.0;
+          runsCsv += fmt::format("{},{},{},{:g},{:.3f},{:.6f},{}\n", kClasses[c].name, s.name, seed, budgets[b], flight, flight / reference - 1.0,
+                                 stats.iterations);
           if (budgets[b] == longest) {
             // ∫ gap(t) dt / T over the best-so-far curve, a step function of the trace.
             double integral = 0.0;
@@ -200,6 +233,7 @@ int main(int argc, char** argv) {
     fmt::print(" {:>16}\n", fmt::format("{:.2f} ± {:.2f} %", 100 * s.mean, 100 * s.std));
   }
   fmt::print("(± the standard deviation over the improver seeds of the class's mean)\n");
+  if (!runsFile.empty()) io::writeTextFile(runsFile, runsCsv);
   if (!plotFile.empty()) {
     render::renderLineChart(chart, plotFile);
     fmt::print("plot: {}\n", plotFile);

@@ -196,23 +196,31 @@ TEST(LocalSearchProperty, AtALocalOptimumNoRelocateOrSwapImprovesByBruteForce) {
 }
 
 TEST(LocalSearchProperty, ImprovementWithPerturbationIsFeasibleNeverWorseAndDeterministic) {
-  // Every ruin kind: the related IoTDs (the default), strings (SISR) and both at random.
-  for (const search::RuinKind kind : {search::RuinKind::Related, search::RuinKind::Strings, search::RuinKind::Mixed}) {
-    const int k = static_cast<int>(kind);
+  // Every perturbation: the related IoTDs (the default), strings (SISR), both at random, and
+  // route elimination alone (every perturbation empties a route through penalised descents).
+  struct Variant {
+    search::RuinKind ruin;
+    double eliminationRate;
+    int trials;
+  };
+  const std::vector<Variant> variants = {{search::RuinKind::Related, 0.0, 120}, {search::RuinKind::Strings, 0.0, 80},
+                                         {search::RuinKind::Mixed, 0.1, 80}, {search::RuinKind::Related, 1.0, 80}};
+  for (std::size_t k = 0; k < variants.size(); ++k) {
     Rng rng(static_cast<std::uint64_t>(5 + k));
-    for (int trial = 0; trial < (kind == search::RuinKind::Related ? 120 : 80); ++trial) {
-      const Scenario scenario = randomSmallScenario(rng, 1000 + 1000 * k + trial);
+    for (int trial = 0; trial < variants[k].trials; ++trial) {
+      const Scenario scenario = randomSmallScenario(rng, 1000 + 1000 * static_cast<int>(k) + trial);
       const ProblemData problem(scenario);
       Rng startRng(static_cast<std::uint64_t>(trial));
       const Plan start = randomFeasiblePlan(problem, startRng);
       search::ImproveOptions options;
       options.maxIterations = 40;
       options.seed = static_cast<std::uint64_t>(trial);
-      options.ruin = kind;
+      options.ruin = variants[k].ruin;
+      options.eliminationRate = variants[k].eliminationRate;
       const Plan a = search::improvePlan(problem, start, options);
       const Plan b = search::improvePlan(problem, start, options);
       const Verification v = verifyPlan(scenario, a);
-      ASSERT_TRUE(v.ok()) << v.violations.front();
+      ASSERT_TRUE(v.ok()) << "variant " << k << ": " << v.violations.front();
       EXPECT_LE(energyOf(problem, a), energyOf(problem, start) + 1e-9);
       EXPECT_EQ(a.routes, b.routes);
       for (const Route& r : a.routes) EXPECT_FALSE(r.iotds.empty());
@@ -488,6 +496,42 @@ TEST(ImproverRuins, StringRemovalFindsTheBruteForceOptimumOnTinyScenarios) {
     tight += evaluatePlan(problem, start).uavCount > 1;
   }
   EXPECT_GT(tight, 20);  // most have several routes, where strings matter
+}
+
+TEST(ImproverRuins, RouteEliminationFindsTheBruteForceOptimumOnNearlyFullTinyScenarios) {
+  // Storage for one to three IoTDs a route, one UAV per IoTD to start, and half the
+  // perturbations eliminations: nearly full routes, where the descent alone often stops above
+  // the optimum.
+  Rng rng(13);
+  int aboveAfterDescent = 0;
+  for (int trial = 0; trial < 30; ++trial) {
+    auto settings = generate::paperPreset();
+    settings.n = 8 + rng.below(4);  // 8 … 11 IoTDs
+    settings.region = {300.0, 300.0};
+    settings.uav.storageMb = 1.6 + rng.uniform(0.0, 1.4);
+    const Scenario scenario = generate::generateScenario(settings, 7000 + static_cast<std::uint64_t>(trial));
+    const ProblemData problem(scenario);
+    const double optimum = bruteForceOptimumJ(problem);
+    Plan start;
+    for (std::size_t i = 0; i < problem.size(); ++i) start.routes.push_back(Route{{i}});
+    search::ImproveOptions descent;
+    descent.penalisedDescent = false;
+    aboveAfterDescent += energyOf(problem, search::improvePlan(problem, start, descent)) > optimum * (1.0 + 1e-9);
+    double best = INFINITY;
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      search::ImproveOptions options;
+      options.maxIterations = 300;
+      options.seed = seed;
+      options.eliminationRate = 0.5;
+      options.penalisedDescent = false;
+      const Plan plan = search::improvePlan(problem, start, options);
+      ASSERT_TRUE(verifyPlan(scenario, plan).ok());
+      best = std::min(best, energyOf(problem, plan));
+    }
+    EXPECT_GE(best, optimum * (1.0 - 1e-12)) << trial;
+    EXPECT_LE(best, optimum * (1.0 + 1e-9)) << "trial " << trial << ": " << best << " J, the optimum " << optimum << " J";
+  }
+  EXPECT_GT(aboveAfterDescent, 5) << aboveAfterDescent;
 }
 
 }  // namespace

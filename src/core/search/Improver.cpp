@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <limits>
 
 namespace autowpt::search {
@@ -59,23 +60,40 @@ std::vector<int> ruinStrings(SearchSolution& s, const std::vector<std::vector<in
   return removed;
 }
 
+/// Excess storage and battery priced in J (per bit, per J): what a penalised recreate pays.
+struct ExcessPrice {
+  double perBit = 0.0, perJ = 0.0;
+};
+
 /// Inserts each client at its cheapest feasible position next to one of its neighbours or at
-/// either end of any route; a new route where nothing fits.
-void recreate(SearchSolution& s, std::vector<int> clients, const std::vector<std::vector<int>>& neighbours, Rng& rng) {
+/// either end of any route; a new route where nothing fits. With `excess`, every position is
+/// allowed and priced by its extra energy plus the excess storage and battery it adds: nothing
+/// opens a route, so the plan may come out infeasible (route elimination's start).
+void recreate(SearchSolution& s, std::vector<int> clients, const std::vector<std::vector<int>>& neighbours, Rng& rng,
+              const ExcessPrice* excess = nullptr) {
   const SearchData& data = s.data();
+  auto priced = [&](const Segment& w) {
+    return excess->perBit * std::max(0.0, w.dataBits - data.storageBits()) + excess->perJ * std::max(0.0, data.energyJ(w) - data.batteryJ());
+  };
   for (std::size_t i = clients.size(); i > 1; --i) std::swap(clients[i - 1], clients[rng.below(i)]);
   for (int u : clients) {
-    double bestDelta = std::numeric_limits<double>::infinity();
+    double bestCost = std::numeric_limits<double>::infinity();
     int bestRoute = -1, bestAfter = -1;
     auto consider = [&](int r, int after) {
       const SearchRoute& route = s.route(r);
       if (after < 0 || after >= route.endPosition()) return;
       const int a = route.at(after), b = route.at(after + 1);
       const double delta = data.distance(a, u) + data.distance(u, b) - data.distance(a, b);
-      if (delta >= bestDelta) return;
       const Segment whole = route.whole();
-      if (!data.fits({0, 0, whole.distanceM + delta, whole.dataBits + data.dataBits(u), whole.hoverJ + data.hoverJ(u)})) return;
-      bestDelta = delta;
+      const Segment grown{0, 0, whole.distanceM + delta, whole.dataBits + data.dataBits(u), whole.hoverJ + data.hoverJ(u)};
+      double cost = delta;
+      if (excess) {
+        cost = data.flightJoulesPerMetre() * delta + priced(grown) - priced(whole);
+      } else if (delta >= bestCost || !data.fits(grown)) {
+        return;
+      }
+      if (cost >= bestCost) return;
+      bestCost = cost;
       bestRoute = r;
       bestAfter = after;
     };
@@ -120,6 +138,43 @@ double meanDataBits(const SearchData& data) {
   double sum = 0.0;
   for (int u = 1; u <= data.numClients(); ++u) sum += data.dataBits(u);
   return data.numClients() ? sum / data.numClients() : 0.0;
+}
+
+/// One fewer UAV, for instances whose routes are nearly full: a strict recreate cannot empty a
+/// route there (each of its IoTDs fits nowhere else, so it reopens one), and a plan with 23
+/// routes where 22 would do stays so (a 99 %-loaded CVRP instance kept 23 in 10 s). The
+/// lighter of two random routes is emptied into the others at their cheapest places whatever
+/// storage and battery say, penalised descents with rising penalties push the excess out, and a
+/// strict descent polishes what is left. False when it ends infeasible (the candidate is then
+/// rejected).
+bool eliminateRoute(SearchSolution& s, std::vector<LocalSearch>& ladder, const ExcessPrice& firstPrice, LocalSearch& strict, Rng& rng) {
+  int routes = 0;
+  for (int r = 0; r < s.numRoutes(); ++r) routes += s.route(r).numClients() > 0;
+  if (routes < 2) return false;
+  auto randomRoute = [&] {
+    while (true) {
+      const int r = static_cast<int>(rng.below(static_cast<std::uint64_t>(s.numRoutes())));
+      if (s.route(r).numClients() > 0) return r;
+    }
+  };
+  int victim = randomRoute();
+  const int other = randomRoute();
+  if (s.route(other).whole().dataBits < s.route(victim).whole().dataBits) victim = other;
+  const std::vector<int>& visits = s.route(victim).visits();
+  std::vector<int> clients(visits.begin() + 1, visits.end() - 1);
+  const long since = s.clock();
+  s.removeClients(clients);
+  recreate(s, std::move(clients), strict.neighbours(), rng, &firstPrice);
+  for (std::size_t level = 0; level < ladder.size() && !isFeasible(s); ++level) {
+    for (int r = 0; r < s.numRoutes(); ++r)
+      if (!s.data().fits(s.route(r).whole())) s.touchRoute(r);
+    ladder[level].runAroundChanges(s, rng);
+  }
+  if (!isFeasible(s)) return false;
+  for (int r = 0; r < s.numRoutes(); ++r)
+    if (s.route(r).modifiedAt() > since) s.touchRoute(r);
+  strict.runAroundChanges(s, rng);
+  return true;
 }
 
 }  // namespace
@@ -195,12 +250,13 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
   const auto neighbours = nearestNeighbours(data, options.neighbours);
   LocalSearch search(data, neighbours, options.moves);
   search.setDeadline(deadline);
+  // The storage penalty's scale: what moving one IoTD elsewhere typically costs, per mean IoTD's data.
+  const double perBit = typicalDetourJ(data, neighbours) / std::max(1.0, meanDataBits(data));
   st.movesToLocalOptimum = search.run(current, rng);
   if (options.penalisedDescent && !search.stoppedAtDeadline()) {
     // From that optimum, a second descent that may cross infeasible plans: penalised search
     // with rising penalties until feasible, then strict search again. The better is kept.
     SearchSolution crossing = current;
-    const double perBit = typicalDetourJ(data, neighbours) / std::max(1.0, meanDataBits(data));
     for (double factor : {0.2, 1.0, 10.0, 100.0, 1000.0}) {
       LocalSearchOptions penalised = options.moves;
       penalised.storagePenaltyJPerBit = factor * perBit;
@@ -232,6 +288,26 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
   const int maxRemoved = std::max(1, std::min(options.maxRemoved > 0 ? options.maxRemoved : automaticMax, n / 2));
   const int minRemoved = std::max(1, std::min(options.minRemoved > 0 ? options.minRemoved : std::max(3, automaticMax / 5), maxRemoved));
   const bool counted = options.maxIterations != std::numeric_limits<std::size_t>::max();
+  // Route elimination's penalised descents, one search per penalty (each keeps its own memory).
+  // The first penalty is ten typical detours per mean IoTD's excess data: at one, a descent merges
+  // the routes into a few overfull ones (a depot leg saves more than the penalty costs) that no
+  // later penalty splits again, as no empty route is left to split into.
+  const std::vector<double> eliminationFactors = {10.0, 100.0, 1000.0};
+  std::vector<LocalSearch> ladder;
+  for (double factor : eliminationFactors) {
+    LocalSearchOptions penalised = options.moves;
+    penalised.storagePenaltyJPerBit = factor * perBit;
+    penalised.batteryPenalty = factor;
+    ladder.emplace_back(data, search.neighbours(), penalised);
+    ladder.back().setDeadline(deadline);
+  }
+  const ExcessPrice firstPrice{eliminationFactors.front() * perBit, eliminationFactors.front()};
+  // No plan flies fewer UAVs than storage and hover energy alone need: at that count an
+  // elimination cannot succeed and is not tried.
+  double totalBits = 0.0, totalHoverJ = 0.0;
+  for (int u = 1; u <= n; ++u) totalBits += data.dataBits(u), totalHoverJ += data.hoverJ(u);
+  const double fewestRoutes = std::max(std::ceil(totalBits / data.storageBits() - 1e-9), std::ceil(totalHoverJ / data.batteryJ() - 1e-9));
+  int eliminationsTried = 0, eliminationsFeasible = 0;
   while ((timed || counted) && st.iterations < options.maxIterations) {
     const double elapsed = secondsSince(begin);
     if (timed && elapsed >= options.timeLimitSeconds) break;
@@ -240,11 +316,28 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
     ++st.iterations;
 
     candidate.restore(current);
-    const int count = minRemoved + static_cast<int>(rng.below(static_cast<std::uint64_t>(maxRemoved - minRemoved + 1)));
-    const bool strings = options.ruin == RuinKind::Strings || (options.ruin == RuinKind::Mixed && rng.below(2) == 0);
-    std::vector<int> removed = strings ? ruinStrings(candidate, search.neighbours(), count, rng) : ruin(candidate, search.neighbours(), count, rng);
-    recreate(candidate, std::move(removed), search.neighbours(), rng);
-    search.runAroundChanges(candidate, rng);
+    // An elimination's penalised descents may cost 150 ordinary perturbations where
+    // displacing the excess takes long chains of moves: they get at most their share of the
+    // search's effort, and are tried as often as they pay: the rate falls with the share of
+    // them that end feasible (where bin packing is hard, 2 in 55 end feasible at 150 perturbations'
+    // cost each; on a 99 %-full instance 80 in 90 do).
+    std::size_t ladderWork = 0;
+    for (const LocalSearch& l : ladder) ladderWork += l.work();
+    const double effortShare = static_cast<double>(ladderWork) / static_cast<double>(std::max<std::size_t>(1, ladderWork + search.work()));
+    const double eliminationRate = options.eliminationRate * (eliminationsFeasible + 1.0) / (eliminationsTried + 2.0);
+    const bool eliminating = current.numRoutes() > fewestRoutes && effortShare <= options.eliminationEffort && eliminationRate > 0.0 &&
+                             rng.uniform() < eliminationRate;
+    if (eliminating) {
+      ++eliminationsTried;
+      if (!eliminateRoute(candidate, ladder, firstPrice, search, rng)) continue;
+      ++eliminationsFeasible;
+    } else {
+      const int count = minRemoved + static_cast<int>(rng.below(static_cast<std::uint64_t>(maxRemoved - minRemoved + 1)));
+      const bool strings = options.ruin == RuinKind::Strings || (options.ruin == RuinKind::Mixed && rng.below(2) == 0);
+      std::vector<int> removed = strings ? ruinStrings(candidate, search.neighbours(), count, rng) : ruin(candidate, search.neighbours(), count, rng);
+      recreate(candidate, std::move(removed), search.neighbours(), rng);
+      search.runAroundChanges(candidate, rng);
+    }
     // Routes the search emptied go: kept, they pile up over iterations and every later pass
     // (and SWAP*'s route-pair memory) grows with them.
     st.peakRoutes = std::max(st.peakRoutes, static_cast<std::size_t>(candidate.numRoutes()));

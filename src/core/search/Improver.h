@@ -42,6 +42,12 @@ struct ImproveOptions {
   /// rebuilt rather than losing a stop here and there. Related stays the default until the
   /// tuning set says otherwise (bench_anytime --set tuning).
   RuinKind ruin = RuinKind::Related;
+  /// Share of the perturbations that try to fly one UAV fewer (route elimination: the lighter
+  /// of two routes emptied into the others through penalised descents); what nearly full routes
+  /// need, where a ruin and strict recreate cannot empty a route.
+  double eliminationRate = 0.1;
+  /// The most of the search's effort (LocalSearch::work) eliminations may take.
+  double eliminationEffort = 0.2;
   /// Acceptance threshold, a fraction of the energy, falling as the square of the budget left.
   double initialThreshold = 0.001;
   LocalSearchOptions moves;

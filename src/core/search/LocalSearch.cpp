@@ -107,6 +107,7 @@ bool LocalSearch::deadlinePassed() {
 bool LocalSearch::tryMovesOf(SearchSolution& s, int u, bool skipUnchanged) {
   const long tested = lastTested_[static_cast<std::size_t>(u)];
   lastTested_[static_cast<std::size_t>(u)] = s.clock();
+  work_ += kMovesPerNeighbour * neighbours_[static_cast<std::size_t>(u)].size();
   bool improved = false;
   for (int v : neighbours_[static_cast<std::size_t>(u)]) {
     if (!s.isRouted(v)) continue;
@@ -187,6 +188,7 @@ bool LocalSearch::trySwapStar(SearchSolution& s, int ra, int rb) {
   // Everything below comes from one table of distances between the two routes' visits, depots
   // included: dist(p, q) = d(a[p], b[q]), (|a| + 2) × (|b| + 2) square roots for the pair.
   const int endA = a.endPosition(), endB = b.endPosition(), width = endB + 1;
+  work_ += static_cast<std::size_t>((endA + 1) * width);
   table_.resize(static_cast<std::size_t>((endA + 1) * width));
   xs_.resize(static_cast<std::size_t>(width));
   ys_.resize(static_cast<std::size_t>(width));

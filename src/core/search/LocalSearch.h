@@ -65,6 +65,11 @@ class LocalSearch {
   /// would test every client near a changed route. Ends at a local optimum of those moves.
   std::size_t runAroundChanges(SearchSolution& solution, Rng& rng);
   const std::vector<std::vector<int>>& neighbours() const { return neighbours_; }
+  /// The effort spent so far, machine-independent: move evaluations of node moves (about
+  /// kMovesPerNeighbour per neighbour of each client searched) plus SWAP*'s distance-table cells.
+  /// The improver shares its effort between perturbation kinds by it, so that the same seed and
+  /// iteration count give the same plan on any machine.
+  std::size_t work() const { return work_; }
 
   /// The three cheapest places to insert one client into a route: extra metres, insert after.
   struct TopInsertions {
@@ -122,6 +127,8 @@ class LocalSearch {
   std::vector<long> lastTested_;
   std::vector<std::vector<long>> pairTested_;  ///< SWAP*: clock when a route pair was last tried
   std::size_t applied_ = 0;
+  static constexpr std::size_t kMovesPerNeighbour = 16;
+  std::size_t work_ = 0;
   /// SWAP*'s scratch: the distance table of a route pair, each client's three cheapest places
   /// in the other route, and per position the shortcut arc and the metres a removal saves.
   std::vector<double> table_, xs_, ys_;  ///< xs_, ys_: the second route's coordinates

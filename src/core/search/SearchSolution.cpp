@@ -87,6 +87,16 @@ std::vector<int> SearchSolution::takeTouched() {
   return std::exchange(touched_, {});
 }
 
+void SearchSolution::touchRoute(int r) {
+  const SearchRoute& route = routes_[static_cast<std::size_t>(r)];
+  for (int p = 1; p < route.endPosition(); ++p) {
+    const auto c = static_cast<std::size_t>(route.at(p));
+    if (isTouched_[c]) continue;
+    isTouched_[c] = 1;
+    touched_.push_back(route.at(p));
+  }
+}
+
 int SearchSolution::addRoute(const std::vector<int>& clients) {
   routes_.emplace_back();
   std::vector<int> visits{0};

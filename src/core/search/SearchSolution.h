@@ -79,6 +79,9 @@ class SearchSolution {
   /// Clients whose arcs (the pair of visits beside them, either way round) changed since the
   /// last takeTouched(), each once: where a local search after a small change needs to look.
   std::vector<int> takeTouched();
+  /// Marks every client of route r as touched, so that the next runAroundChanges searches
+  /// around the whole route (a route a penalised search left overfull or changed).
+  void touchRoute(int r);
 
  private:
   const SearchData* data_;
