@@ -11,7 +11,8 @@
 //
 // The classes: cvrp-x (Uchoa et al. 2017) with random, clustered and random-clustered customers,
 // each with short (r = 5) and long (r = 15) routes, depot and demands drawn from the seed; and
-// the paper preset. Instance k of class c has N = 100 + (k · 337) mod 901 and scenario seed
+// the paper preset as it is (about 170 IoTDs a route), with storage 15 MB (about 17 a route)
+// and with battery and storage doubled (one or two routes). Instance k of class c has N = 100 + (k · 337) mod 901 and scenario seed
 // base + 100·c + k, base 20000 for the test set and 10000 for the tuning set (the improver's
 // settings are chosen on the tuning set, never on the one reported).
 // The gap is on the flight energy (∝ distance: the CVRP objective; the hover energy is the same
@@ -47,22 +48,26 @@ namespace {
 
 struct InstanceClass {
   std::string name;
-  std::vector<std::string> overrides;  ///< cvrp-x class keys; empty: the paper preset
+  bool paper;                          ///< the paper preset, else cvrp-x
+  std::vector<std::string> overrides;  ///< cvrp-x class keys, or the paper preset's storage and battery
 };
 
 const std::vector<InstanceClass> kClasses = {
-    {"R short", {"cvrp.customers=random", "cvrp.route_size=5"}},
-    {"R long", {"cvrp.customers=random", "cvrp.route_size=15"}},
-    {"C short", {"cvrp.customers=clustered", "cvrp.route_size=5"}},
-    {"C long", {"cvrp.customers=clustered", "cvrp.route_size=15"}},
-    {"RC short", {"cvrp.customers=random-clustered", "cvrp.route_size=5"}},
-    {"RC long", {"cvrp.customers=random-clustered", "cvrp.route_size=15"}},
-    {"paper", {}},
+    {"R short", false, {"cvrp.customers=random", "cvrp.route_size=5"}},
+    {"R long", false, {"cvrp.customers=random", "cvrp.route_size=15"}},
+    {"C short", false, {"cvrp.customers=clustered", "cvrp.route_size=5"}},
+    {"C long", false, {"cvrp.customers=clustered", "cvrp.route_size=15"}},
+    {"RC short", false, {"cvrp.customers=random-clustered", "cvrp.route_size=5"}},
+    {"RC long", false, {"cvrp.customers=random-clustered", "cvrp.route_size=15"}},
+    {"paper", true, {}},  // about 170 IoTDs a route at N = 500 (3 UAVs)
+    // Added after the first references: new classes go last, so that no instance's seed moves.
+    {"paper short", true, {"uav.storage_mb=15"}},                         // storage binds: about 17 a route
+    {"paper long", true, {"uav.battery_mah=11400", "uav.storage_mb=1000"}},  // both doubled: one or two routes
 };
 
 Scenario instance(std::size_t c, int k, std::uint64_t base) {
   const InstanceClass& cls = kClasses[c];
-  generate::GeneratorSettings settings = cls.overrides.empty() ? generate::paperPreset() : generate::cvrpXPreset();
+  generate::GeneratorSettings settings = cls.paper ? generate::paperPreset() : generate::cvrpXPreset();
   for (const std::string& o : cls.overrides) generate::applyOverride(settings, o, "bench_anytime");
   settings.n = static_cast<std::size_t>(100 + (k * 337) % 901);
   return generate::generateScenario(settings, base + 100 * c + static_cast<std::uint64_t>(k));
