@@ -470,27 +470,42 @@ double bruteForceOptimumJ(const ProblemData& p) {
   return best[full];
 }
 
+/// A paper-preset scenario in a 300 m square with nLo … nLo + 3 IoTDs and storage drawn from
+/// [storageLo, storageLo + storageSpan) MB: small enough for bruteForceOptimumJ.
+Scenario tinyScenario(Rng& rng, std::size_t nLo, double storageLo, double storageSpan, std::uint64_t seed) {
+  auto settings = generate::paperPreset();
+  settings.n = nLo + rng.below(4);
+  settings.region = {300.0, 300.0};
+  settings.uav.storageMb = storageLo + rng.uniform(0.0, storageSpan);
+  return generate::generateScenario(settings, seed);
+}
+
+/// The least energy of improver seeds 1 … 3, 300 perturbations each; every plan verified.
+double bestOfThreeSeedsJ(const ProblemData& problem, const Plan& start, search::ImproveOptions options) {
+  double best = INFINITY;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    options.maxIterations = 300;
+    options.seed = seed;
+    const Plan plan = search::improvePlan(problem, start, options);
+    EXPECT_TRUE(verifyPlan(problem.scenario(), plan).ok());
+    best = std::min(best, energyOf(problem, plan));
+  }
+  return best;
+}
+
 TEST(ImproverRuins, StringRemovalFindsTheBruteForceOptimumOnTinyScenarios) {
   Rng rng(11);
   int tight = 0;
   for (int trial = 0; trial < 30; ++trial) {
-    auto settings = generate::paperPreset();
-    settings.n = 4 + rng.below(4);  // 4 … 7 IoTDs
-    settings.region = {300.0, 300.0};
-    settings.uav.storageMb = 1.5 + rng.uniform(0.0, 2.0);  // two or three IoTDs a route
-    const Scenario scenario = generate::generateScenario(settings, 5000 + static_cast<std::uint64_t>(trial));
+    // 4 … 7 IoTDs, two or three a route.
+    const Scenario scenario = tinyScenario(rng, 4, 1.5, 2.0, 5000 + static_cast<std::uint64_t>(trial));
     const ProblemData problem(scenario);
     const double optimum = bruteForceOptimumJ(problem);
     Rng startRng(static_cast<std::uint64_t>(trial));
     const Plan start = randomFeasiblePlan(problem, startRng);
-    double best = INFINITY;
-    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-      search::ImproveOptions options;
-      options.maxIterations = 300;
-      options.seed = seed;
-      options.ruin = search::RuinKind::Strings;
-      best = std::min(best, energyOf(problem, search::improvePlan(problem, start, options)));
-    }
+    search::ImproveOptions options;
+    options.ruin = search::RuinKind::Strings;
+    const double best = bestOfThreeSeedsJ(problem, start, options);
     EXPECT_GE(best, optimum * (1.0 - 1e-12)) << trial;  // nothing beats the optimum
     EXPECT_LE(best, optimum * (1.0 + 1e-9)) << "trial " << trial << ": " << best << " J, the optimum " << optimum << " J";
     tight += evaluatePlan(problem, start).uavCount > 1;
@@ -499,35 +514,21 @@ TEST(ImproverRuins, StringRemovalFindsTheBruteForceOptimumOnTinyScenarios) {
 }
 
 TEST(ImproverRuins, RouteEliminationFindsTheBruteForceOptimumOnNearlyFullTinyScenarios) {
-  // Storage for one to three IoTDs a route, one UAV per IoTD to start, and half the
-  // perturbations eliminations: nearly full routes, where the descent alone often stops above
-  // the optimum.
+  // 8 … 11 IoTDs, one to three a route, one UAV per IoTD to start, and half the perturbations
+  // eliminations: nearly full routes, where the descent alone often stops above the optimum.
   Rng rng(13);
   int aboveAfterDescent = 0;
   for (int trial = 0; trial < 30; ++trial) {
-    auto settings = generate::paperPreset();
-    settings.n = 8 + rng.below(4);  // 8 … 11 IoTDs
-    settings.region = {300.0, 300.0};
-    settings.uav.storageMb = 1.6 + rng.uniform(0.0, 1.4);
-    const Scenario scenario = generate::generateScenario(settings, 7000 + static_cast<std::uint64_t>(trial));
+    const Scenario scenario = tinyScenario(rng, 8, 1.6, 1.4, 7000 + static_cast<std::uint64_t>(trial));
     const ProblemData problem(scenario);
     const double optimum = bruteForceOptimumJ(problem);
     Plan start;
     for (std::size_t i = 0; i < problem.size(); ++i) start.routes.push_back(Route{{i}});
-    search::ImproveOptions descent;
-    descent.penalisedDescent = false;
-    aboveAfterDescent += energyOf(problem, search::improvePlan(problem, start, descent)) > optimum * (1.0 + 1e-9);
-    double best = INFINITY;
-    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-      search::ImproveOptions options;
-      options.maxIterations = 300;
-      options.seed = seed;
-      options.eliminationRate = 0.5;
-      options.penalisedDescent = false;
-      const Plan plan = search::improvePlan(problem, start, options);
-      ASSERT_TRUE(verifyPlan(scenario, plan).ok());
-      best = std::min(best, energyOf(problem, plan));
-    }
+    search::ImproveOptions options;
+    options.penalisedDescent = false;
+    aboveAfterDescent += energyOf(problem, search::improvePlan(problem, start, options)) > optimum * (1.0 + 1e-9);
+    options.eliminationRate = 0.5;
+    const double best = bestOfThreeSeedsJ(problem, start, options);
     EXPECT_GE(best, optimum * (1.0 - 1e-12)) << trial;
     EXPECT_LE(best, optimum * (1.0 + 1e-9)) << "trial " << trial << ": " << best << " J, the optimum " << optimum << " J";
   }

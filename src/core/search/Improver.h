@@ -39,8 +39,8 @@ struct ImproveOptions {
   int minRemoved = 0;
   int maxRemoved = 0;
   /// Strings take whole runs of a route, so short routes (CVRP's 5–10 stops) are broken up and
-  /// rebuilt rather than losing a stop here and there. Related stays the default until the
-  /// tuning set says otherwise (bench_anytime --set tuning).
+  /// rebuilt rather than losing a stop here and there. On the tuning set none of the three
+  /// is significantly better (bench/anytime-tuning/README.md), so related stays.
   RuinKind ruin = RuinKind::Related;
   /// Share of the perturbations that try to fly one UAV fewer (route elimination: the lighter
   /// of two routes emptied into the others through penalised descents); what nearly full routes
