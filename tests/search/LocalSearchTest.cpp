@@ -480,8 +480,10 @@ Scenario tinyScenario(Rng& rng, std::size_t nLo, double storageLo, double storag
   return generate::generateScenario(settings, seed);
 }
 
-/// The least energy of improver seeds 1 … 3, 300 perturbations each; every plan verified.
-double bestOfThreeSeedsJ(const ProblemData& problem, const Plan& start, search::ImproveOptions options) {
+/// The best of improver seeds 1 … 3 (300 perturbations each, every plan verified) is the
+/// brute-force optimum: never below it, and found.
+void expectBestOfThreeSeedsIsTheOptimum(const ProblemData& problem, const Plan& start, search::ImproveOptions options, int trial) {
+  const double optimum = bruteForceOptimumJ(problem);
   double best = INFINITY;
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {
     options.maxIterations = 300;
@@ -490,7 +492,8 @@ double bestOfThreeSeedsJ(const ProblemData& problem, const Plan& start, search::
     EXPECT_TRUE(verifyPlan(problem.scenario(), plan).ok());
     best = std::min(best, energyOf(problem, plan));
   }
-  return best;
+  EXPECT_GE(best, optimum * (1.0 - 1e-12)) << trial;
+  EXPECT_LE(best, optimum * (1.0 + 1e-9)) << "trial " << trial << ": " << best << " J, the optimum " << optimum << " J";
 }
 
 TEST(ImproverRuins, StringRemovalFindsTheBruteForceOptimumOnTinyScenarios) {
@@ -499,15 +502,12 @@ TEST(ImproverRuins, StringRemovalFindsTheBruteForceOptimumOnTinyScenarios) {
   for (int trial = 0; trial < 30; ++trial) {
     // 4 … 7 IoTDs, two or three a route.
     const Scenario scenario = tinyScenario(rng, 4, 1.5, 2.0, 5000 + static_cast<std::uint64_t>(trial));
-    const ProblemData problem(scenario);
-    const double optimum = bruteForceOptimumJ(problem);
+    const ProblemData problem(scenario);  // holds a reference: the scenario must outlive it
     Rng startRng(static_cast<std::uint64_t>(trial));
     const Plan start = randomFeasiblePlan(problem, startRng);
     search::ImproveOptions options;
     options.ruin = search::RuinKind::Strings;
-    const double best = bestOfThreeSeedsJ(problem, start, options);
-    EXPECT_GE(best, optimum * (1.0 - 1e-12)) << trial;  // nothing beats the optimum
-    EXPECT_LE(best, optimum * (1.0 + 1e-9)) << "trial " << trial << ": " << best << " J, the optimum " << optimum << " J";
+    expectBestOfThreeSeedsIsTheOptimum(problem, start, options, trial);
     tight += evaluatePlan(problem, start).uavCount > 1;
   }
   EXPECT_GT(tight, 20);  // most have several routes, where strings matter
@@ -521,16 +521,13 @@ TEST(ImproverRuins, RouteEliminationFindsTheBruteForceOptimumOnNearlyFullTinySce
   for (int trial = 0; trial < 30; ++trial) {
     const Scenario scenario = tinyScenario(rng, 8, 1.6, 1.4, 7000 + static_cast<std::uint64_t>(trial));
     const ProblemData problem(scenario);
-    const double optimum = bruteForceOptimumJ(problem);
     Plan start;
     for (std::size_t i = 0; i < problem.size(); ++i) start.routes.push_back(Route{{i}});
     search::ImproveOptions options;
     options.penalisedDescent = false;
-    aboveAfterDescent += energyOf(problem, search::improvePlan(problem, start, options)) > optimum * (1.0 + 1e-9);
+    aboveAfterDescent += energyOf(problem, search::improvePlan(problem, start, options)) > bruteForceOptimumJ(problem) * (1.0 + 1e-9);
     options.eliminationRate = 0.5;
-    const double best = bestOfThreeSeedsJ(problem, start, options);
-    EXPECT_GE(best, optimum * (1.0 - 1e-12)) << trial;
-    EXPECT_LE(best, optimum * (1.0 + 1e-9)) << "trial " << trial << ": " << best << " J, the optimum " << optimum << " J";
+    expectBestOfThreeSeedsIsTheOptimum(problem, start, options, trial);
   }
   EXPECT_GT(aboveAfterDescent, 5) << aboveAfterDescent;
 }
