@@ -115,6 +115,14 @@ void recreate(SearchSolution& s, std::vector<int> clients, const std::vector<std
   }
 }
 
+/// The moves of a penalised search: excess storage at `factor` × perBit J a bit, excess battery
+/// at `factor` J a J.
+LocalSearchOptions penalisedMoves(LocalSearchOptions moves, double factor, double perBit) {
+  moves.storagePenaltyJPerBit = factor * perBit;
+  moves.batteryPenalty = factor;
+  return moves;
+}
+
 bool isFeasible(const SearchSolution& s) {
   for (int r = 0; r < s.numRoutes(); ++r)
     if (!s.data().fits(s.route(r).whole())) return false;
@@ -258,10 +266,7 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
     // with rising penalties until feasible, then strict search again. The better is kept.
     SearchSolution crossing = current;
     for (double factor : {0.2, 1.0, 10.0, 100.0, 1000.0}) {
-      LocalSearchOptions penalised = options.moves;
-      penalised.storagePenaltyJPerBit = factor * perBit;
-      penalised.batteryPenalty = factor;
-      LocalSearch penalisedSearch(data, neighbours, penalised);
+      LocalSearch penalisedSearch(data, neighbours, penalisedMoves(options.moves, factor, perBit));
       penalisedSearch.setDeadline(deadline);
       penalisedSearch.run(crossing, rng);
     }
@@ -295,10 +300,7 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
   const std::vector<double> eliminationFactors = {10.0, 100.0, 1000.0};
   std::vector<LocalSearch> ladder;
   for (double factor : eliminationFactors) {
-    LocalSearchOptions penalised = options.moves;
-    penalised.storagePenaltyJPerBit = factor * perBit;
-    penalised.batteryPenalty = factor;
-    ladder.emplace_back(data, search.neighbours(), penalised);
+    ladder.emplace_back(data, search.neighbours(), penalisedMoves(options.moves, factor, perBit));
     ladder.back().setDeadline(deadline);
   }
   const ExcessPrice firstPrice{eliminationFactors.front() * perBit, eliminationFactors.front()};
