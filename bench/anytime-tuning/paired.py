@@ -4,10 +4,11 @@ how often B is below A, and the mean iterations.
 
 The unit of the interval is one (instance, improver seed): its runs at several budgets share a
 start and a seed, so they are not independent; each unit contributes the mean of its
-differences over the budgets compared (normal approximation over the units). With one budget a
-unit is one run.
+differences over the budgets compared, and the interval is Student's t over the units (--normal:
+1.96, as the tables of bench/anytime-tuning/README.md were computed). With one budget a unit is
+one run.
 
-    python3 bench/anytime-tuning/paired.py A.csv B.csv [--budget SECONDS]...
+    python3 bench/anytime-tuning/paired.py A.csv B.csv [--budget SECONDS]... [--normal]
 """
 import argparse, csv, statistics as st, math, collections
 
@@ -15,7 +16,11 @@ parser = argparse.ArgumentParser()
 parser.add_argument('a')
 parser.add_argument('b')
 parser.add_argument('--budget', action='append', help='compare only the runs of this budget (repeatable)')
+parser.add_argument('--normal', action='store_true', help='the normal approximation (1.96) instead of t')
 args = parser.parse_args()
+# Student's t, 0.975 quantile, by degrees of freedom (the normal's 1.96 beyond 30).
+T975 = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160, 2.145, 2.131,
+        2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042]
 
 
 def load(f):
@@ -38,7 +43,10 @@ for k in a:
 
 
 def interval(v):
-    return 1.96 * st.stdev(v) / math.sqrt(len(v)) if len(v) > 1 else 0.0
+    if len(v) < 2:
+        return 0.0
+    q = 1.96 if args.normal or len(v) - 1 > len(T975) else T975[len(v) - 2]
+    return q * st.stdev(v) / math.sqrt(len(v))
 
 
 allv = []
