@@ -8,15 +8,21 @@
 #                                  --checkpoint its checkpoint and best.pt, 12 MB a stage:
 #                                  once a session) into campaign/STAGE/ to commit
 # The labels (configs/campaign/imitation.json: 30 000 teacher plans, savings
-# --improve-iterations 500) are committed gzipped; they are rebuilt only if that file is gone
-# (about 2.3 CPU-hours, two threads here).
+# --improve-iterations 500; configs/campaign/large.json: 6 000 of N 400-600) are committed
+# gzipped; they are rebuilt only if that file is gone (about 2.3 and 1.3 CPU-hours here).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 AUTOWPT=build/src/cli/autowpt
 RUN=runs/campaign
 STAGES=${CAMPAIGN_STAGES:-$(grep -v '^#' campaign/stages.txt | xargs)}
 mkdir -p "$RUN" campaign
-if [[ ! -f $RUN/labels.csv && -f campaign/labels.csv.gz ]]; then gunzip -c campaign/labels.csv.gz > "$RUN/labels.csv"; fi
+# Every committed label pool (campaign/labels*.csv.gz; a pool still being built is a prefix that
+# its stage finishes) is unpacked where its config reads it, unless a copy is already there.
+for packed in campaign/labels*.csv.gz; do
+  [[ -f $packed ]] || continue
+  unpacked=$RUN/$(basename "$packed" .gz)
+  if [[ ! -f $unpacked ]]; then gunzip -c "$packed" > "$unpacked"; fi
+done
 if [[ "${1:-}" == "table" ]]; then
   # The README's curve: each stage's epochs with label passes, hours of its one thread so far, held-out loss
   # and validation energy against the start (the shipped weights under implied returns plan
@@ -28,11 +34,23 @@ if [[ "${1:-}" == "table" ]]; then
     [[ -f $log ]] || log=campaign/$stage/log.csv
     [[ -f $log ]] || continue
     pool=$(grep -o '"pool_size": [0-9]*' "configs/campaign/$stage.json" | grep -o '[0-9]*$')
-    awk -F, -v stage="$stage" -v pool="$pool" 'NR > 1 { t += $2; printf "| %s | %d | %d | %.2f | %.3f | %.0f | %+.1f %% | %.2f |\n", stage, $1, $1 * pool, t / 3600, $12, $10, 100 * ($10 / 85731 - 1), $11 }' "$log"
+    # The start's figure holds for the two sets above only (large.json adds N = 500).
+    start=0
+    if grep -q '"validation_sets": \[\[200, 100\], \[40, 300\]\]' "configs/campaign/$stage.json"; then start=85731; fi
+    awk -F, -v stage="$stage" -v pool="$pool" -v start="$start" 'NR > 1 { t += $2; vs = start > 0 ? sprintf("%+.1f %%", 100 * ($10 / start - 1)) : "—"
+      printf "| %s | %d | %d | %.2f | %.3f | %.0f | %s | %.2f |\n", stage, $1, $1 * pool, t / 3600, $12, $10, vs, $11 }' "$log"
   done
   exit 0
 fi
 if [[ "${1:-}" == "snapshot" ]]; then
+  # Label pools, gzipped, when the run's copy holds more labels than the committed one.
+  for labels in "$RUN"/labels*.csv; do
+    [[ -f $labels ]] || continue
+    packed=campaign/$(basename "$labels").gz
+    if [[ ! -f $packed ]] || (( $(wc -l < "$labels") > $(gunzip -c "$packed" | wc -l) )); then
+      gzip -9 -n -c "$labels" > "$packed"
+    fi
+  done
   for stage in $STAGES; do
     [[ -d $RUN/$stage ]] || continue
     mkdir -p campaign/$stage
