@@ -60,6 +60,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--tuning") && i + 1 < argc) tuningN = std::stoul(argv[++i]);
     else if (!std::strcmp(argv[i], "--tuning-paper") && i + 1 < argc) tuningN = std::stoul(argv[++i]), tuningPaper = true;
     else if (!std::strcmp(argv[i], "--neighbours") && i + 1 < argc) improver.neighbours = std::stoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--neighbours-early") && i + 1 < argc) improver.neighboursEarly = std::stoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--swapstar-neighbours") && i + 1 < argc) improver.moves.swapStarNeighbours = std::stoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--threshold") && i + 1 < argc) improver.initialThreshold = std::stod(argv[++i]);
     else if (!std::strcmp(argv[i], "--iterations") && i + 1 < argc) perturbations = std::stoul(argv[++i]);

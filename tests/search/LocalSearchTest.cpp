@@ -197,14 +197,17 @@ TEST(LocalSearchProperty, AtALocalOptimumNoRelocateOrSwapImprovesByBruteForce) {
 
 TEST(LocalSearchProperty, ImprovementWithPerturbationIsFeasibleNeverWorseAndDeterministic) {
   // Every perturbation: the related IoTDs (the default), strings (SISR), both at random, and
-  // route elimination alone (every perturbation empties a route through penalised descents).
+  // route elimination alone (every perturbation empties a route through penalised descents),
+  // and the related ruin with a neighbourhood that grows from 2 to 20 over the iterations.
   struct Variant {
     search::RuinKind ruin;
     double eliminationRate;
     int trials;
+    int neighboursEarly = 0;
   };
   const std::vector<Variant> variants = {{search::RuinKind::Related, 0.0, 120}, {search::RuinKind::Strings, 0.0, 80},
-                                         {search::RuinKind::Mixed, 0.1, 80}, {search::RuinKind::Related, 1.0, 80}};
+                                         {search::RuinKind::Mixed, 0.1, 80}, {search::RuinKind::Related, 1.0, 80},
+                                         {search::RuinKind::Related, 0.1, 80, 2}};
   for (std::size_t k = 0; k < variants.size(); ++k) {
     Rng rng(static_cast<std::uint64_t>(5 + k));
     for (int trial = 0; trial < variants[k].trials; ++trial) {
@@ -217,6 +220,7 @@ TEST(LocalSearchProperty, ImprovementWithPerturbationIsFeasibleNeverWorseAndDete
       options.seed = static_cast<std::uint64_t>(trial);
       options.ruin = variants[k].ruin;
       options.eliminationRate = variants[k].eliminationRate;
+      options.neighboursEarly = variants[k].neighboursEarly;
       const Plan a = search::improvePlan(problem, start, options);
       const Plan b = search::improvePlan(problem, start, options);
       const Verification v = verifyPlan(scenario, a);
@@ -299,6 +303,35 @@ TEST(LocalSearchProperty, TheSearchAroundChangesRepairsWhatAPerturbationBroke) {
   }
   EXPECT_GT(perturbed, 30);
   EXPECT_GT(repaired, perturbed * 3 / 4);  // most perturbations are mostly undone
+}
+
+TEST(LocalSearch, ANeighbourLimitSearchesOnlyTheNearestAndStaysFeasible) {
+  // The improver's growing neighbourhood: with a limit of 1 node moves test each client's one
+  // nearest neighbour instead of 10, so a descent costs a fraction of the work (an ignored
+  // limit gives the same descent and the same work), and still only improves feasibly.
+  search::LocalSearchOptions nodeMoves;
+  nodeMoves.swapStar = false;  // work() then counts node moves alone
+  Rng rng(17);
+  std::size_t limitedWork = 0, fullWork = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const Scenario scenario = randomSmallScenario(rng, trial);
+    const ProblemData problem(scenario);
+    const search::SearchData data(problem);
+    Rng startRng(static_cast<std::uint64_t>(trial));
+    const Plan start = randomFeasiblePlan(problem, startRng);
+    for (const bool limited : {true, false}) {
+      search::SearchSolution solution(data, start);
+      search::LocalSearch ls(data, search::nearestNeighbours(data, 10), nodeMoves);
+      if (limited) ls.setNeighbourLimit(1);
+      Rng searchRng(7);
+      ls.run(solution, searchRng);
+      const Plan plan = solution.toPlan();
+      ASSERT_TRUE(verifyPlan(scenario, plan).ok()) << "trial " << trial;
+      EXPECT_LE(energyOf(problem, plan), energyOf(problem, start) + 1e-9);
+      (limited ? limitedWork : fullWork) += ls.work();
+    }
+  }
+  EXPECT_LT(2 * limitedWork, fullWork);
 }
 
 TEST(LocalSearch, TwoOptUncrossesTwoCrossingEdges) {

@@ -258,6 +258,8 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
   const auto neighbours = nearestNeighbours(data, options.neighbours);
   LocalSearch search(data, neighbours, options.moves);
   search.setDeadline(deadline);
+  const bool growing = options.neighboursEarly > 0 && options.neighboursEarly < options.neighbours;
+  if (growing) search.setNeighbourLimit(options.neighboursEarly);
   // The storage penalty's scale: what moving one IoTD elsewhere typically costs, per mean IoTD's data.
   const double perBit = typicalDetourJ(data, neighbours) / std::max(1.0, meanDataBits(data));
   st.movesToLocalOptimum = search.run(current, rng);
@@ -316,6 +318,8 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
     const double progress = timed ? elapsed / options.timeLimitSeconds
                                   : static_cast<double>(st.iterations) / static_cast<double>(options.maxIterations);
     ++st.iterations;
+    if (growing)
+      search.setNeighbourLimit(options.neighboursEarly + static_cast<int>(std::lround((options.neighbours - options.neighboursEarly) * progress)));
 
     candidate.restore(current);
     // An elimination's penalised descents may cost 150 ordinary perturbations where

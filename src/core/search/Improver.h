@@ -33,6 +33,9 @@ struct ImproveOptions {
   // 23 IoTDs a route; --tuning-paper 500: the paper preset, 170 a route), never on the X
   // instances or the bench files it reports.
   int neighbours = 20;            ///< granular neighbourhood size k
+  /// > 0: node moves start with this many neighbours and reach `neighbours` at the end of the
+  /// budget (time-adaptive: cheap descents early, the full neighbourhood late); 0: always k.
+  int neighboursEarly = 0;
   /// IoTDs removed per perturbation, drawn from [minRemoved, maxRemoved]; 0 = from the plan:
   /// maxRemoved about half a mean route, from 12 to 25, and minRemoved a fifth of it, at least
   /// 3. Short routes (CVRP-like) want small ruins, the paper's long ones larger.

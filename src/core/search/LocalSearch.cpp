@@ -107,9 +107,12 @@ bool LocalSearch::deadlinePassed() {
 bool LocalSearch::tryMovesOf(SearchSolution& s, int u, bool skipUnchanged) {
   const long tested = lastTested_[static_cast<std::size_t>(u)];
   lastTested_[static_cast<std::size_t>(u)] = s.clock();
-  work_ += kMovesPerNeighbour * neighbours_[static_cast<std::size_t>(u)].size();
+  const auto& near = neighbours_[static_cast<std::size_t>(u)];
+  const std::size_t count = std::min(near.size(), static_cast<std::size_t>(neighbourLimit_));
+  work_ += kMovesPerNeighbour * count;
   bool improved = false;
-  for (int v : neighbours_[static_cast<std::size_t>(u)]) {
+  for (std::size_t j = 0; j < count; ++j) {
+    const int v = near[j];
     if (!s.isRouted(v)) continue;
     if (skipUnchanged && s.route(s.routeOf(u)).modifiedAt() <= tested && s.route(s.routeOf(v)).modifiedAt() <= tested) continue;
     const bool moved = (options_.relocate && tryRelocate(s, u, v)) || (options_.swap && trySwap(s, u, v)) ||

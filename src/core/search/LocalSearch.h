@@ -12,7 +12,9 @@
 #include <cmath>
 #include <cstdint>
 #include <cstddef>
+#include <algorithm>
 #include <functional>
+#include <limits>
 #include <vector>
 
 #include "search/SearchSolution.h"
@@ -65,6 +67,9 @@ class LocalSearch {
   /// would test every client near a changed route. Ends at a local optimum of those moves.
   std::size_t runAroundChanges(SearchSolution& solution, Rng& rng);
   const std::vector<std::vector<int>>& neighbours() const { return neighbours_; }
+  /// Node moves test only each client's `k` nearest neighbours (the improver's time-adaptive
+  /// neighbourhood: small and fast early, all of them late); SWAP* and the lists are unchanged.
+  void setNeighbourLimit(int k) { neighbourLimit_ = std::max(1, k); }
   /// The effort spent so far, machine-independent: move evaluations of node moves (about
   /// kMovesPerNeighbour per neighbour of each client searched) plus SWAP*'s distance-table cells.
   /// The improver shares its effort between perturbation kinds by it, so that the same seed and
@@ -120,6 +125,7 @@ class LocalSearch {
 
   const SearchData& data_;
   std::vector<std::vector<int>> neighbours_;
+  int neighbourLimit_ = std::numeric_limits<int>::max();
   LocalSearchOptions options_;
   std::chrono::steady_clock::time_point deadline_ = std::chrono::steady_clock::time_point::max();
   bool stoppedAtDeadline_ = false;
