@@ -52,6 +52,24 @@ Scenario randomSmallScenario(Rng& rng, int trial) {
 
 double energyOf(const ProblemData& problem, const Plan& plan) { return evaluatePlan(problem, plan).totalEnergyJ; }
 
+/// The property tests' case: a random small scenario, its data, and a poor feasible start
+/// drawn from its own seed. Bound by name: `const auto& [scenario, problem, data, start] = …`.
+struct SmallCase {
+  Scenario scenario;
+  ProblemData problem;
+  search::SearchData data;
+  Plan start;
+  SmallCase(Rng& rng, int scenarioSeed, int startSeed)
+      : scenario(randomSmallScenario(rng, scenarioSeed)), problem(scenario), data(problem), start(startFor(problem, startSeed)) {}
+  SmallCase(const SmallCase&) = delete;  // problem and data may refer to the members before them
+
+ private:
+  static Plan startFor(const ProblemData& problem, int seed) {
+    Rng startRng(static_cast<std::uint64_t>(seed));
+    return randomFeasiblePlan(problem, startRng);
+  }
+};
+
 struct OperatorCase {
   const char* name;
   search::LocalSearchOptions options;
@@ -76,11 +94,7 @@ TEST(LocalSearchProperty, EveryOperatorKeepsPlansFeasibleAndNeverWorsensAStep) {
   Rng rng(99);
   std::size_t movesSeen = 0;
   for (int trial = 0; trial < 300; ++trial) {
-    const Scenario scenario = randomSmallScenario(rng, trial);
-    const ProblemData problem(scenario);
-    const search::SearchData data(problem);
-    Rng startRng(static_cast<std::uint64_t>(trial));
-    const Plan start = randomFeasiblePlan(problem, startRng);
+    const auto& [scenario, problem, data, start] = SmallCase(rng, trial, trial);
     ASSERT_TRUE(verifyPlan(scenario, start).ok());
     for (const OperatorCase& c : cases) {
       auto runOnce = [&](bool check) {
@@ -123,11 +137,7 @@ TEST(LocalSearchProperty, AtALocalOptimumNoRelocateOrSwapImprovesByBruteForce) {
   Rng rng(2024);
   int tight = 0;
   for (int trial = 0; trial < 200; ++trial) {
-    const Scenario scenario = randomSmallScenario(rng, 5000 + trial);
-    const ProblemData problem(scenario);
-    const search::SearchData data(problem);
-    Rng startRng(static_cast<std::uint64_t>(trial));
-    const Plan start = randomFeasiblePlan(problem, startRng);
+    const auto& [scenario, problem, data, start] = SmallCase(rng, 5000 + trial, trial);
     // The optimum of one operator alone, so that the other cannot cover for it.
     auto optimumOf = [&](bool relocate, bool swap) {
       search::SearchSolution solution(data, start);
@@ -211,10 +221,7 @@ TEST(LocalSearchProperty, ImprovementWithPerturbationIsFeasibleNeverWorseAndDete
   for (std::size_t k = 0; k < variants.size(); ++k) {
     Rng rng(static_cast<std::uint64_t>(5 + k));
     for (int trial = 0; trial < variants[k].trials; ++trial) {
-      const Scenario scenario = randomSmallScenario(rng, 1000 + 1000 * static_cast<int>(k) + trial);
-      const ProblemData problem(scenario);
-      Rng startRng(static_cast<std::uint64_t>(trial));
-      const Plan start = randomFeasiblePlan(problem, startRng);
+      const auto& [scenario, problem, data, start] = SmallCase(rng, 1000 + 1000 * static_cast<int>(k) + trial, trial);
       search::ImproveOptions options;
       options.maxIterations = 40;
       options.seed = static_cast<std::uint64_t>(trial);
@@ -314,11 +321,7 @@ TEST(LocalSearch, ANeighbourLimitSearchesOnlyTheNearestAndStaysFeasible) {
   Rng rng(17);
   std::size_t limitedWork = 0, fullWork = 0;
   for (int trial = 0; trial < 40; ++trial) {
-    const Scenario scenario = randomSmallScenario(rng, trial);
-    const ProblemData problem(scenario);
-    const search::SearchData data(problem);
-    Rng startRng(static_cast<std::uint64_t>(trial));
-    const Plan start = randomFeasiblePlan(problem, startRng);
+    const auto& [scenario, problem, data, start] = SmallCase(rng, trial, trial);
     for (const bool limited : {true, false}) {
       search::SearchSolution solution(data, start);
       search::LocalSearch ls(data, search::nearestNeighbours(data, 10), nodeMoves);
