@@ -7,7 +7,8 @@
 //                 [--references FILE] [--build-references SECONDS] [--update-references]
 //                 [--classes "R short,C long"] [--plot gap.png] [--runs runs.csv [--ledger-only]]
 //                 [--ruin related|strings|mixed] [--threshold F] [--min-removed K] [--max-removed K]
-//                 [--neighbours K] [--elimination RATE] [--elimination-effort SHARE]   (the improver's settings, to tune them on --set tuning)
+//                 [--neighbours K] [--elimination RATE] [--elimination-effort SHARE]
+//                 [--spread F] [--restart-after F] [--elite K]   (the improver's settings, to tune them on --set tuning)
 //
 // The classes: cvrp-x (Uchoa et al. 2017) with random, clustered and random-clustered customers,
 // each with short (r = 5) and long (r = 15) routes, depot and demands drawn from the seed; and
@@ -220,6 +221,9 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--neighbours")) settings.neighbours = std::stoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--elimination")) settings.eliminationRate = std::stod(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--elimination-effort")) settings.eliminationEffort = std::stod(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--spread")) settings.spreadThreshold = std::stod(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--restart-after")) settings.restartAfter = std::stod(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--elite")) settings.eliteSize = std::stoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--ruin")) {
       const std::string kind = argv[i + 1];
       settings.ruin = kind == "strings" ? search::RuinKind::Strings : kind == "mixed" ? search::RuinKind::Mixed : search::RuinKind::Related;
@@ -269,12 +273,15 @@ int main(int argc, char** argv) {
   }
 
   const double longest = *std::max_element(budgets.begin(), budgets.end());
-  const std::string improver = fmt::format("{} threshold {:g} removed {}-{} neighbours {} elimination {:g} effort {:g}",
-                                           settings.ruin == search::RuinKind::Strings ? "strings"
-                                           : settings.ruin == search::RuinKind::Mixed ? "mixed"
-                                                                                      : "related",
-                                           settings.initialThreshold, settings.minRemoved, settings.maxRemoved, settings.neighbours,
-                                           settings.eliminationRate, settings.eliminationEffort);
+  std::string improver = fmt::format("{} threshold {:g} removed {}-{} neighbours {} elimination {:g} effort {:g}",
+                                     settings.ruin == search::RuinKind::Strings ? "strings"
+                                     : settings.ruin == search::RuinKind::Mixed ? "mixed"
+                                                                                : "related",
+                                     settings.initialThreshold, settings.minRemoved, settings.maxRemoved, settings.neighbours,
+                                     settings.eliminationRate, settings.eliminationEffort);
+  // Settings added later join the key only when set, so that older ledgers keep matching.
+  if (settings.spreadThreshold > 0.0) improver += fmt::format(" spread {:g}", settings.spreadThreshold);
+  if (settings.restartAfter > 0.0) improver += fmt::format(" restart {:g} elite {}", settings.restartAfter, settings.eliteSize);
   // --runs FILE is the ledger of every run: rows already there (a run cut short, or the
   // classes split between two processes and the files joined) are read, not run again.
   std::map<std::string, RunRow> ledger;

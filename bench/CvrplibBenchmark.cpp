@@ -2,6 +2,7 @@
 //
 //   bench_cvrplib [--budget SECONDS | --iterations K] [--seeds S] [--tuning N] [--neighbours K]
 //                 [--swapstar-neighbours K] [--removed MIN,MAX] [--threshold T] [--ruin related|strings|mixed]
+//                 [--neighbours-early K] [--spread F] [--restart-after F] [--elite K]
 //                 [FILE.vrp]...
 //
 // --tuning N instead plans CVRP-like scenarios of N IoTDs (the paper preset's field, no battery
@@ -63,6 +64,9 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--neighbours-early") && i + 1 < argc) improver.neighboursEarly = std::stoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--swapstar-neighbours") && i + 1 < argc) improver.moves.swapStarNeighbours = std::stoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--threshold") && i + 1 < argc) improver.initialThreshold = std::stod(argv[++i]);
+    else if (!std::strcmp(argv[i], "--spread") && i + 1 < argc) improver.spreadThreshold = std::stod(argv[++i]);
+    else if (!std::strcmp(argv[i], "--restart-after") && i + 1 < argc) improver.restartAfter = std::stod(argv[++i]);
+    else if (!std::strcmp(argv[i], "--elite") && i + 1 < argc) improver.eliteSize = std::stoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--iterations") && i + 1 < argc) perturbations = std::stoul(argv[++i]);
     else if (!std::strcmp(argv[i], "--ruin") && i + 1 < argc) {
       const std::string kind = argv[++i];

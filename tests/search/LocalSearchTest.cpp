@@ -208,16 +208,19 @@ TEST(LocalSearchProperty, AtALocalOptimumNoRelocateOrSwapImprovesByBruteForce) {
 TEST(LocalSearchProperty, ImprovementWithPerturbationIsFeasibleNeverWorseAndDeterministic) {
   // Every perturbation: the related IoTDs (the default), strings (SISR), both at random, and
   // route elimination alone (every perturbation empties a route through penalised descents),
-  // and the related ruin with a neighbourhood that grows from 2 to 20 over the iterations.
+  // the related ruin with a neighbourhood that grows from 2 to 20 over the iterations, and
+  // acceptance by the outcomes' spread with restarts from the elite after every few stalls.
   struct Variant {
     search::RuinKind ruin;
     double eliminationRate;
     int trials;
     int neighboursEarly = 0;
+    double spreadThreshold = 0.0;
+    double restartAfter = 0.0;
   };
   const std::vector<Variant> variants = {{search::RuinKind::Related, 0.0, 120}, {search::RuinKind::Strings, 0.0, 80},
-                                         {search::RuinKind::Mixed, 0.1, 80}, {search::RuinKind::Related, 1.0, 80},
-                                         {search::RuinKind::Related, 0.1, 80, 2}};
+                                         {search::RuinKind::Mixed, 0.1, 80},    {search::RuinKind::Related, 1.0, 80},
+                                         {search::RuinKind::Related, 0.1, 80, 2}, {search::RuinKind::Related, 0.1, 80, 0, 2.0, 0.1}};
   for (std::size_t k = 0; k < variants.size(); ++k) {
     Rng rng(static_cast<std::uint64_t>(5 + k));
     for (int trial = 0; trial < variants[k].trials; ++trial) {
@@ -228,6 +231,8 @@ TEST(LocalSearchProperty, ImprovementWithPerturbationIsFeasibleNeverWorseAndDete
       options.ruin = variants[k].ruin;
       options.eliminationRate = variants[k].eliminationRate;
       options.neighboursEarly = variants[k].neighboursEarly;
+      options.spreadThreshold = variants[k].spreadThreshold;
+      options.restartAfter = variants[k].restartAfter;
       const Plan a = search::improvePlan(problem, start, options);
       const Plan b = search::improvePlan(problem, start, options);
       const Verification v = verifyPlan(scenario, a);
@@ -566,6 +571,31 @@ TEST(ImproverRuins, RouteEliminationFindsTheBruteForceOptimumOnNearlyFullTinySce
     expectBestOfThreeSeedsIsTheOptimum(problem, start, options, trial);
   }
   EXPECT_GT(aboveAfterDescent, 5) << aboveAfterDescent;
+}
+
+TEST(ImproverRestarts, AStalledSearchRestartsFromTheEliteAndStillFindsTheBruteForceOptimum) {
+  // 6 … 9 IoTDs, a stall limit of one perturbation per IoTD and acceptance by the outcomes'
+  // spread: the search restarts often, and from accepted plans only, so the best of three
+  // seeds is still the optimum and no plan is lost on the way back.
+  Rng rng(17);
+  std::size_t restarts = 0;
+  for (int trial = 0; trial < 30; ++trial) {
+    const Scenario scenario = tinyScenario(rng, 6, 1.5, 2.0, 9000 + static_cast<std::uint64_t>(trial));
+    const ProblemData problem(scenario);
+    Rng startRng(static_cast<std::uint64_t>(trial));
+    const Plan start = randomFeasiblePlan(problem, startRng);
+    search::ImproveOptions options;
+    options.spreadThreshold = 1.0;
+    options.restartAfter = 1.0;
+    options.eliteSize = 3;
+    expectBestOfThreeSeedsIsTheOptimum(problem, start, options, trial);
+    search::ImproveStats stats;
+    options.maxIterations = 300;
+    search::improvePlan(problem, start, options, &stats);
+    restarts += stats.restarts;
+  }
+  // 300 perturbations with a new best at most every few: dozens of restarts a trial.
+  EXPECT_GT(restarts, 30u * 20u) << restarts;
 }
 
 }  // namespace

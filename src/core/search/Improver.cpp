@@ -123,6 +123,54 @@ LocalSearchOptions penalisedMoves(LocalSearchOptions moves, double factor, doubl
   return moves;
 }
 
+/// The spread of the perturbations' outcomes: the median |energy change| of the last
+/// kWindow candidates whose energy differed from the current plan's.
+class OutcomeSpread {
+ public:
+  void add(double change) {
+    if (std::abs(change) <= 1e-9) return;  // the same plan again: says nothing of the spread
+    if (window_.size() < kWindow) window_.push_back(std::abs(change));
+    else window_[next_] = std::abs(change);
+    next_ = (next_ + 1) % kWindow;
+  }
+  /// 0 until a few outcomes are in (nothing worse is accepted before).
+  double median() const {
+    if (window_.size() < 16) return 0.0;
+    scratch_ = window_;
+    auto middle = scratch_.begin() + static_cast<std::ptrdiff_t>(scratch_.size() / 2);
+    std::nth_element(scratch_.begin(), middle, scratch_.end());
+    return *middle;
+  }
+
+ private:
+  static constexpr std::size_t kWindow = 256;
+  std::vector<double> window_;
+  mutable std::vector<double> scratch_;
+  std::size_t next_ = 0;
+};
+
+/// The best distinct plans accepted so far (energies apart by more than a millijoule), best
+/// first: where a stalled search restarts.
+class Elite {
+ public:
+  explicit Elite(std::size_t size) : size_(size) {}
+  void offer(const SearchSolution& s, double energy) {
+    if (size_ == 0) return;
+    if (members_.size() == size_ && energy >= members_.back().first) return;
+    for (const auto& m : members_)
+      if (std::abs(m.first - energy) <= 1e-3) return;
+    auto at = std::find_if(members_.begin(), members_.end(), [&](const auto& m) { return energy < m.first; });
+    members_.insert(at, {energy, s});
+    if (members_.size() > size_) members_.pop_back();
+  }
+  bool empty() const { return members_.empty(); }
+  const std::pair<double, SearchSolution>& draw(Rng& rng) const { return members_[rng.below(members_.size())]; }
+
+ private:
+  std::size_t size_;
+  std::vector<std::pair<double, SearchSolution>> members_;
+};
+
 bool isFeasible(const SearchSolution& s) {
   for (int r = 0; r < s.numRoutes(); ++r)
     if (!s.data().fits(s.route(r).whole())) return false;
@@ -312,12 +360,24 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
   for (int u = 1; u <= n; ++u) totalBits += data.dataBits(u), totalHoverJ += data.hoverJ(u);
   const double fewestRoutes = std::max(std::ceil(totalBits / data.storageBits() - 1e-9), std::ceil(totalHoverJ / data.batteryJ() - 1e-9));
   int eliminationsTried = 0, eliminationsFeasible = 0;
+  OutcomeSpread spread;
+  Elite elite(options.restartAfter > 0.0 ? static_cast<std::size_t>(std::max(1, options.eliteSize)) : 0);
+  elite.offer(current, currentEnergy);
+  const std::size_t stallLimit = static_cast<std::size_t>(std::max(1.0, std::ceil(options.restartAfter * n)));
+  std::size_t sinceBest = 0;  // perturbations since the last new best or restart
   while ((timed || counted) && st.iterations < options.maxIterations) {
     const double elapsed = secondsSince(begin);
     if (timed && elapsed >= options.timeLimitSeconds) break;
     const double progress = timed ? elapsed / options.timeLimitSeconds
                                   : static_cast<double>(st.iterations) / static_cast<double>(options.maxIterations);
     ++st.iterations;
+    if (options.restartAfter > 0.0 && ++sinceBest > stallLimit && !elite.empty()) {
+      const auto& [energy, plan] = elite.draw(rng);
+      current.restore(plan);
+      currentEnergy = energy;
+      sinceBest = 0;
+      ++st.restarts;
+    }
     if (growing)
       search.setNeighbourLimit(options.neighboursEarly + static_cast<int>(std::lround((options.neighbours - options.neighboursEarly) * progress)));
 
@@ -353,12 +413,17 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
     // threshold falls with the square of the time left (on the tuning scenarios, better than
     // a linear fall at N = 1000 and no worse on the paper preset).
     const double left = 1.0 - progress;
-    if (energy < currentEnergy + options.initialThreshold * left * left * currentEnergy) {
+    spread.add(energy - currentEnergy);
+    const double threshold = options.spreadThreshold > 0.0 ? options.spreadThreshold * spread.median()
+                                                           : options.initialThreshold * currentEnergy;
+    if (energy < currentEnergy + threshold * left * left) {
       current.restore(candidate);
       currentEnergy = energy;
+      elite.offer(current, currentEnergy);
       if (energy < bestEnergy - 1e-9) {
         best.restore(candidate);
         bestEnergy = energy;
+        sinceBest = 0;
         st.trace.emplace_back(secondsSince(begin), bestEnergy);
       }
     }

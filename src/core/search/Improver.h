@@ -53,6 +53,18 @@ struct ImproveOptions {
   double eliminationEffort = 0.2;
   /// Acceptance threshold, a fraction of the energy, falling as the square of the budget left.
   double initialThreshold = 0.001;
+  /// > 0: the threshold follows the spread of the perturbations' outcomes instead: this many
+  /// times the median |energy change| of the last 256 candidates that changed the energy,
+  /// falling as the square of the budget left. A fraction of the energy is too loose where
+  /// one move changes little (long routes) and too tight where it changes much (short ones);
+  /// the spread is what the instance's own moves gain and lose. 0: the fraction above.
+  double spreadThreshold = 0.0;
+  /// > 0: when this many × N perturbations in a row found no new best, the search restarts
+  /// from one of the best distinct plans it has accepted (an elite of `eliteSize`, drawn at
+  /// random), so that a search stuck in one valley (every seed ending on the same plan) moves
+  /// on. 0: no restarts.
+  double restartAfter = 0.0;
+  int eliteSize = 4;
   LocalSearchOptions moves;
   /// After the first strict local optimum, descend once more through penalised (possibly
   /// infeasible) plans, repair with rising penalties, descend strictly again; keep the better.
@@ -67,6 +79,7 @@ struct ImproveStats {
   double seconds = 0.0;
   std::size_t iterations = 0;
   std::size_t movesToLocalOptimum = 0;
+  std::size_t restarts = 0;  ///< stalls after which the search went back to an elite plan
   std::size_t peakRoutes = 0;  ///< the most routes (empty ones included) a working plan held
   /// The best energy so far against the seconds since the start: the start, the first local
   /// optimum, then every new best (an anytime curve: gap at t, primal integral).
