@@ -2,7 +2,8 @@
 // `--improve`: local search to a local optimum (strict, then once through penalised infeasible
 // plans and back), then — while time (or an iteration budget) remains — ruin and recreate:
 // remove a few related IoTDs, reinsert each greedily at its cheapest feasible place, search
-// locally again, and accept by a decaying threshold.
+// locally again, and accept by a decaying threshold (optionally one that follows the spread of
+// the outcomes, and restarts from an elite of accepted plans when the search stalls).
 
 #include <cstddef>
 #include <cstdint>
