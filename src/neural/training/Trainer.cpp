@@ -340,6 +340,9 @@ EpochSummary Trainer::trainEpoch(std::ostream& progress) {
 
   const int batches = (config_.poolSize + config_.batchSize - 1) / config_.batchSize;
   if (config_.trainer == "imitation") drawLabelOrder(progress);
+  // The ETA counts from the first batch: the first epoch loads (or builds) the labels above, which
+  // took minutes at N 400-600 and made its estimates 2 h for an epoch of 12 minutes.
+  const auto batchesStart = Clock::now();
   const bool terminal = ::isatty(STDOUT_FILENO) && &progress == &std::cout;
   auto lastLine = start;
   int steps = 0;
@@ -388,7 +391,7 @@ EpochSummary Trainer::trainEpoch(std::ostream& progress) {
     }
     s.meanReward += summed[0] / batches;
     s.meanBaseline += summed[1] / batches;
-    showProgress(progress, terminal, s.epoch, k, batches, start, lastLine, summed[0], summed[2]);
+    showProgress(progress, terminal, s.epoch, k, batches, batchesStart, lastLine, summed[0], summed[2]);
   }
   if (terminal) progress << "\n";
   if (steps > 0) {
