@@ -46,6 +46,7 @@
 #include <string>
 #include <vector>
 
+#include "ImproverFlags.h"
 #include "generate/Generator.h"
 #include "heuristics/Savings.h"
 #include "render/LineChart.h"
@@ -215,19 +216,11 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--plot")) plotFile = argv[i + 1];
     else if (!std::strcmp(argv[i], "--runs")) runsFile = argv[i + 1];
     else if (!std::strcmp(argv[i], "--classes")) classFilter = std::string(",") + argv[i + 1] + ",";
-    else if (!std::strcmp(argv[i], "--threshold")) settings.initialThreshold = std::stod(argv[i + 1]);
+    else if (bench::parseImproverFlag(argv[i], argv[i + 1], settings)) continue;
     else if (!std::strcmp(argv[i], "--min-removed")) settings.minRemoved = std::stoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--max-removed")) settings.maxRemoved = std::stoi(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--neighbours")) settings.neighbours = std::stoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--elimination")) settings.eliminationRate = std::stod(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--elimination-effort")) settings.eliminationEffort = std::stod(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--spread")) settings.spreadThreshold = std::stod(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--restart-after")) settings.restartAfter = std::stod(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--elite")) settings.eliteSize = std::stoi(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--ruin")) {
-      const std::string kind = argv[i + 1];
-      settings.ruin = kind == "strings" ? search::RuinKind::Strings : kind == "mixed" ? search::RuinKind::Mixed : search::RuinKind::Related;
-    }
   }
   auto selected = [&](std::size_t c) { return classFilter.empty() || classFilter.find("," + kClasses[c].name + ",") != std::string::npos; };
   const std::uint64_t base = set == "tuning" ? 10000 : 20000;

@@ -30,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "ImproverFlags.h"
 #include "generate/Generator.h"
 #include "heuristics/Savings.h"
 #include "io/Cvrplib.h"
@@ -60,18 +61,10 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) seeds = std::stoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--tuning") && i + 1 < argc) tuningN = std::stoul(argv[++i]);
     else if (!std::strcmp(argv[i], "--tuning-paper") && i + 1 < argc) tuningN = std::stoul(argv[++i]), tuningPaper = true;
-    else if (!std::strcmp(argv[i], "--neighbours") && i + 1 < argc) improver.neighbours = std::stoi(argv[++i]);
+    else if (i + 1 < argc && bench::parseImproverFlag(argv[i], argv[i + 1], improver)) ++i;
     else if (!std::strcmp(argv[i], "--neighbours-early") && i + 1 < argc) improver.neighboursEarly = std::stoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--swapstar-neighbours") && i + 1 < argc) improver.moves.swapStarNeighbours = std::stoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--threshold") && i + 1 < argc) improver.initialThreshold = std::stod(argv[++i]);
-    else if (!std::strcmp(argv[i], "--spread") && i + 1 < argc) improver.spreadThreshold = std::stod(argv[++i]);
-    else if (!std::strcmp(argv[i], "--restart-after") && i + 1 < argc) improver.restartAfter = std::stod(argv[++i]);
-    else if (!std::strcmp(argv[i], "--elite") && i + 1 < argc) improver.eliteSize = std::stoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--iterations") && i + 1 < argc) perturbations = std::stoul(argv[++i]);
-    else if (!std::strcmp(argv[i], "--ruin") && i + 1 < argc) {
-      const std::string kind = argv[++i];
-      improver.ruin = kind == "strings" ? search::RuinKind::Strings : kind == "mixed" ? search::RuinKind::Mixed : search::RuinKind::Related;
-    }
     else if (!std::strcmp(argv[i], "--removed") && i + 1 < argc && std::sscanf(argv[i + 1], "%d,%d", &improver.minRemoved, &improver.maxRemoved) == 2) ++i;
     else files.emplace_back(argv[i]);
   }

@@ -413,9 +413,11 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
     // threshold falls with the square of the time left (on the tuning scenarios, better than
     // a linear fall at N = 1000 and no worse on the paper preset).
     const double left = 1.0 - progress;
-    spread.add(energy - currentEnergy);
-    const double threshold = options.spreadThreshold > 0.0 ? options.spreadThreshold * spread.median()
-                                                           : options.initialThreshold * currentEnergy;
+    double threshold = options.initialThreshold * currentEnergy;
+    if (options.spreadThreshold > 0.0) {  // the default path keeps no window
+      spread.add(energy - currentEnergy);
+      threshold = options.spreadThreshold * spread.median();
+    }
     if (energy < currentEnergy + threshold * left * left) {
       current.restore(candidate);
       currentEnergy = energy;
