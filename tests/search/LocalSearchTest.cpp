@@ -52,6 +52,12 @@ Scenario randomSmallScenario(Rng& rng, int trial) {
 
 double energyOf(const ProblemData& problem, const Plan& plan) { return evaluatePlan(problem, plan).totalEnergyJ; }
 
+/// A poor feasible start drawn from its own seed.
+Plan randomStart(const ProblemData& problem, int seed) {
+  Rng startRng(static_cast<std::uint64_t>(seed));
+  return randomFeasiblePlan(problem, startRng);
+}
+
 /// The property tests' case: a random small scenario, its data, and a poor feasible start
 /// drawn from its own seed. Bound by name: `const auto& [scenario, problem, data, start] = …`.
 struct SmallCase {
@@ -60,14 +66,8 @@ struct SmallCase {
   search::SearchData data;
   Plan start;
   SmallCase(Rng& rng, int scenarioSeed, int startSeed)
-      : scenario(randomSmallScenario(rng, scenarioSeed)), problem(scenario), data(problem), start(startFor(problem, startSeed)) {}
+      : scenario(randomSmallScenario(rng, scenarioSeed)), problem(scenario), data(problem), start(randomStart(problem, startSeed)) {}
   SmallCase(const SmallCase&) = delete;  // problem and data may refer to the members before them
-
- private:
-  static Plan startFor(const ProblemData& problem, int seed) {
-    Rng startRng(static_cast<std::uint64_t>(seed));
-    return randomFeasiblePlan(problem, startRng);
-  }
 };
 
 struct OperatorCase {
@@ -544,8 +544,7 @@ TEST(ImproverRuins, StringRemovalFindsTheBruteForceOptimumOnTinyScenarios) {
     // 4 … 7 IoTDs, two or three a route.
     const Scenario scenario = tinyScenario(rng, 4, 1.5, 2.0, 5000 + static_cast<std::uint64_t>(trial));
     const ProblemData problem(scenario);  // holds a reference: the scenario must outlive it
-    Rng startRng(static_cast<std::uint64_t>(trial));
-    const Plan start = randomFeasiblePlan(problem, startRng);
+    const Plan start = randomStart(problem, trial);
     search::ImproveOptions options;
     options.ruin = search::RuinKind::Strings;
     expectBestOfThreeSeedsIsTheOptimum(problem, start, options, trial);
@@ -582,8 +581,7 @@ TEST(ImproverRestarts, AStalledSearchRestartsFromTheEliteAndStillFindsTheBruteFo
   for (int trial = 0; trial < 30; ++trial) {
     const Scenario scenario = tinyScenario(rng, 6, 1.5, 2.0, 9000 + static_cast<std::uint64_t>(trial));
     const ProblemData problem(scenario);
-    Rng startRng(static_cast<std::uint64_t>(trial));
-    const Plan start = randomFeasiblePlan(problem, startRng);
+    const Plan start = randomStart(problem, trial);
     search::ImproveOptions options;
     options.spreadThreshold = 1.0;
     options.restartAfter = 1.0;
