@@ -147,9 +147,9 @@ void trainModel(const TrainOptions& options) {
     if (config.trainer != "imitation")
       throw InputError(options.configPath, "trainer", config.trainer, "has no labels: --labels-only needs the imitation trainer");
     std::filesystem::create_directories(options.outDir);
-    const std::string path = labelsFile(config, options.outDir);
-    const auto labels = loadOrBuildLabels(config, path, std::cout, options.labelJobs);
-    std::cout << fmt::format("{}: {} teacher labels", path, labels.size()) << std::endl;
+    const RunLabels run = loadRunLabels(config, options.outDir, std::cout, options.labelJobs);
+    const std::string from = config.labelSources.empty() ? labelsFile(config, options.outDir) : fmt::format("{} label sources", config.labelSources.size());
+    std::cout << fmt::format("{}: {} teacher labels ({} held out)", from, run.labels.size(), run.labels.size() - run.trainable) << std::endl;
     return;
   }
   // The run folder is rank 0's: only it locks, checks and clears it. The lock is held until

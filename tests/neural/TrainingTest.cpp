@@ -1,3 +1,4 @@
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
@@ -401,6 +402,95 @@ TEST_F(TrainingTest, ImitationLearnsTheTeachersToursOnATinyFixedSet) {
   ASSERT_EQ(borrowed.size(), labels.size());
   for (std::size_t k = 0; k < labels.size(); ++k) EXPECT_EQ(borrowed[k].routes, labels[k].routes);
   EXPECT_EQ(readTrainingConfig(writeTrainingConfig(other), "config").labelSeed, std::optional<std::uint64_t>(config.seed));
+}
+
+TEST_F(TrainingTest, LabelSourcesTrainOnSeveralPoolsAndKeepEachOnesHeldOutLabels) {
+  std::filesystem::create_directories(dir_);
+  auto source = [&](const std::string& name, int n, int pool, int heldout, int seed, const std::string& preset) {
+    const std::string path = out(name + ".json");
+    io::writeTextFile(path, fmt::format(R"({{"trainer": "imitation", "preset": "{}", "n_min": {}, "label_pool": {}, "heldout_labels": {},
+        "pool_size": 1, "teacher_iterations": 5, "labels": "{}", "seed": {}}})", preset, n, pool, heldout, out(name + ".csv"), seed));
+    return path;
+  };
+  const std::string small = source("small", 8, 6, 2, 5, "paper"), large = source("large", 12, 4, 1, 6, "paper");
+  TrainingConfig config = readTrainingConfig(fmt::format(
+      R"({{"model": {{"embedding_dim": 16, "layers": 1, "heads": 2, "ff_dim": 32}}, "trainer": "imitation", "label_sources": ["{}", "{}"],
+          "pool_size": 7, "batch_size": 7, "epochs": 1, "seed": 3, "validation_size": 2, "validation_n": 10}})", small, large), "mixed.json");
+  EXPECT_EQ(readTrainingConfig(writeTrainingConfig(config), "again.json").labelSources, config.labelSources);
+  std::ostringstream progress;
+  const RunLabels run = loadRunLabels(config, out("mixed"), progress);
+  // Each pool is its own config's labels: their training labels first, then their held-out ones.
+  const std::vector<Label> a = loadOrBuildLabels(readTrainingConfig(io::readTextFile(small), small), out("small.csv"), progress);
+  const std::vector<Label> b = loadOrBuildLabels(readTrainingConfig(io::readTextFile(large), large), out("large.csv"), progress);
+  ASSERT_EQ(run.labels.size(), 10u);
+  EXPECT_EQ(run.trainable, 7u);
+  const std::vector<const Label*> expected{&a[0], &a[1], &a[2], &a[3], &b[0], &b[1], &b[2], &a[4], &a[5], &b[3]};
+  for (std::size_t k = 0; k < expected.size(); ++k) {
+    EXPECT_EQ(run.labels[k].seed, expected[k]->seed) << k;
+    EXPECT_EQ(run.labels[k].n, expected[k]->n) << k;
+    EXPECT_EQ(run.labels[k].routes, expected[k]->routes) << k;
+  }
+  // One epoch trains on all 7 training labels and logs the held-out cross-entropy of the 3 others.
+  Trainer trainer(config, out("mixed"), torch::kCPU, false);
+  trainer.run(progress);
+  std::istringstream log(io::readTextFile(out("mixed") + "/log.csv"));
+  std::string header, row, field;
+  std::getline(log, header);
+  std::getline(log, row);
+  std::istringstream fields(row);
+  for (int k = 0; k < 12; ++k) std::getline(fields, field, ',');
+  EXPECT_GT(std::stod(field), 0.0) << row;
+  // pool_size beyond the sources' training labels is refused; so are a source of another preset,
+  // a source that has label sources itself, and a pool of the run's own beside the sources.
+  config.poolSize = 8;
+  EXPECT_THROW(Trainer(config, out("too-many"), torch::kCPU, false).run(progress), InputError);
+  config.poolSize = 7;
+  config.labelSources = {small, source("field", 8, 4, 1, 7, "field")};
+  try {
+    loadRunLabels(config, out("mixed"), progress);
+    ADD_FAILURE() << "a source of another preset was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("field.json: preset"), std::string::npos) << e.what();
+  }
+  io::writeTextFile(out("nested.json"), fmt::format(R"({{"trainer": "imitation", "label_sources": ["{}"]}})", small));
+  config.labelSources = {out("nested.json")};
+  EXPECT_THROW(loadRunLabels(config, out("mixed"), progress), InputError);
+  EXPECT_THROW(readTrainingConfig(R"({"trainer": "imitation", "label_sources": ["a.json"], "label_pool": 10})", "c.json"), InputError);
+  EXPECT_THROW(readTrainingConfig(R"({"trainer": "imitation", "label_sources": []})", "c.json"), InputError);
+  EXPECT_THROW(readTrainingConfig(R"({"trainer": "tenma", "label_sources": ["a.json"]})", "c.json"), InputError);
+}
+
+TEST(ImitationBatches, GroupedBySizeEachFullBatchHoldsTheNearestSizesAndNoLabelIsLostOrAdded) {
+  std::vector<Label> labels(23);
+  Rng draw(4);
+  for (Label& label : labels) label.n = 100 + static_cast<int>(draw.below(500));
+  std::vector<std::size_t> order(labels.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = (i * 7) % order.size();  // a shuffled pool
+  const std::vector<std::size_t> before = order;
+  Rng rng(9);
+  groupBatchesBySize(order, 20, labels, 6, rng);  // an epoch of 20 labels: 3 full batches and 2 more
+  std::vector<std::size_t> epoch(order.begin(), order.begin() + 20), was(before.begin(), before.begin() + 20);
+  std::sort(epoch.begin(), epoch.end());
+  std::sort(was.begin(), was.end());
+  EXPECT_EQ(epoch, was);
+  EXPECT_TRUE(std::equal(order.begin() + 20, order.end(), before.begin() + 20));  // the rest untouched
+  // Sorted by N, the epoch's labels are cut into 6, 6, 6 and 2: each batch is one run of that sort.
+  std::vector<int> sizes;
+  for (std::size_t k = 0; k < 20; ++k) sizes.push_back(labels[before[k]].n);
+  std::sort(sizes.begin(), sizes.end());
+  std::vector<std::vector<int>> runs{{sizes.begin(), sizes.begin() + 6}, {sizes.begin() + 6, sizes.begin() + 12},
+                                     {sizes.begin() + 12, sizes.begin() + 18}};
+  std::vector<std::vector<int>> batches;
+  for (std::size_t b = 0; b < 3; ++b) {
+    std::vector<int> batch;
+    for (std::size_t k = 6 * b; k < 6 * b + 6; ++k) batch.push_back(labels[order[k]].n);
+    std::sort(batch.begin(), batch.end());
+    EXPECT_NE(std::find(runs.begin(), runs.end(), batch), runs.end()) << b;
+    batches.push_back(batch);
+  }
+  EXPECT_EQ(labels[order[18]].n, sizes[18]);  // the partial batch is last
+  EXPECT_EQ(labels[order[19]].n, sizes[19]);
+  EXPECT_NE(batches, runs);  // the full batches' order is drawn, not ascending (seed 9)
 }
 
 TEST_F(TrainingTest, InitModelStartsFromATrainedModelsWeights) {

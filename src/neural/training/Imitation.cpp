@@ -19,6 +19,7 @@
 #include "generate/Generator.h"
 #include "heuristics/SolverRegistry.h"
 #include "io/FileLock.h"
+#include "io/FileText.h"
 #include "search/Improver.h"
 #include "system/InputError.h"
 #include "system/Random.h"
@@ -297,6 +298,46 @@ std::vector<Label> loadOrBuildLabels(const TrainingConfig& config, const std::st
   if (!out) throw InputError(path, "", "", "cannot be written");
   if (terminal) progress << "\n";
   return labels;
+}
+
+RunLabels loadRunLabels(const TrainingConfig& config, const std::string& outDir, std::ostream& progress, int jobs) {
+  // The first labels of a pool are trained on, its last heldout_labels held out.
+  auto trainable = [](const TrainingConfig& c, std::size_t size) { return size - std::min(size, static_cast<std::size_t>(c.heldoutLabels)); };
+  RunLabels run;
+  if (config.labelSources.empty()) {
+    run.labels = loadOrBuildLabels(config, labelsFile(config, outDir), progress, jobs);
+    run.trainable = trainable(config, run.labels.size());
+    return run;
+  }
+  std::vector<Label> heldout;
+  for (const std::string& path : config.labelSources) {
+    const TrainingConfig source = readTrainingConfig(io::readTextFile(path), path);
+    if (source.trainer != "imitation") throw InputError(path, "trainer", source.trainer, "must be imitation in a label source");
+    if (!source.labelSources.empty()) throw InputError(path, "label_sources", "", "is not allowed in a label source: it needs a pool of its own");
+    if (source.labelsPath.empty()) throw InputError(path, "labels", "", "must name the label file in a label source");
+    if (source.preset != config.preset || source.overrides != config.overrides)
+      throw InputError(path, "preset", source.preset,
+                       fmt::format("must be the run's ({}), and so must the overrides: the label instances are generated from them", config.preset));
+    std::vector<Label> labels = loadOrBuildLabels(source, source.labelsPath, progress, jobs);
+    const auto split = labels.begin() + static_cast<std::ptrdiff_t>(trainable(source, labels.size()));
+    run.labels.insert(run.labels.end(), std::make_move_iterator(labels.begin()), std::make_move_iterator(split));
+    heldout.insert(heldout.end(), std::make_move_iterator(split), std::make_move_iterator(labels.end()));
+  }
+  run.trainable = run.labels.size();
+  run.labels.insert(run.labels.end(), std::make_move_iterator(heldout.begin()), std::make_move_iterator(heldout.end()));
+  return run;
+}
+
+void groupBatchesBySize(std::vector<std::size_t>& order, std::size_t count, const std::vector<Label>& labels, std::size_t batchSize, Rng& rng) {
+  count = std::min(count, order.size());
+  std::stable_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(count),
+                   [&](std::size_t a, std::size_t b) { return labels[a].n < labels[b].n; });
+  const std::size_t full = count / batchSize;
+  auto batchStart = [&](std::size_t k) { return order.begin() + static_cast<std::ptrdiff_t>(k * batchSize); };
+  for (std::size_t i = 0; i + 1 < full; ++i) {
+    const std::size_t j = i + static_cast<std::size_t>(rng.below(full - i));
+    if (j != i) std::swap_ranges(batchStart(i), batchStart(i + 1), batchStart(j));
+  }
 }
 
 DecodeRecord tourRecord(const InstanceBatch& batch, const std::vector<const std::vector<std::size_t>*>& tours,

@@ -16,6 +16,7 @@
 
 #include "neural/decoding/Decoding.h"
 #include "neural/training/TrainingConfig.h"
+#include "system/Random.h"
 
 namespace autowpt::neural {
 
@@ -50,6 +51,26 @@ std::string labelsFile(const TrainingConfig& config, const std::string& outDir);
 /// instances are labelled side by side (one thread each); the file is the same for any number.
 /// Progress on `progress`.
 std::vector<Label> loadOrBuildLabels(const TrainingConfig& config, const std::string& path, std::ostream& progress, int jobs = 1);
+
+/// The labels a run trains on: its training labels first, then the held-out ones, whose
+/// cross-entropy is logged after each epoch (heldout_loss) and which are never trained on.
+struct RunLabels {
+  std::vector<Label> labels;
+  std::size_t trainable = 0;  ///< labels[0, trainable) are trained on
+};
+
+/// The run's own pool (loadOrBuildLabels on labelsFile(config, outDir), its last heldout_labels
+/// held out), or with label_sources the pools of those configs, each read or built and checked
+/// against its own config: their training labels in source order, then their held-out ones.
+/// A source that is not an imitation config with a pool and a "labels" file of its own, or whose
+/// preset or overrides differ from the run's, is refused (InputError naming it).
+RunLabels loadRunLabels(const TrainingConfig& config, const std::string& outDir, std::ostream& progress, int jobs = 1);
+
+/// Makes the first `count` entries of `order` (indices into `labels`) batches of `batchSize`
+/// labels of about the same N, since a batch costs what its largest instance costs (the others
+/// are padded to it): sorted by N, then the full batches in an order drawn from `rng`, the
+/// partial one, if any, last. The same labels, only regrouped.
+void groupBatchesBySize(std::vector<std::size_t>& order, std::size_t count, const std::vector<Label>& labels, std::size_t batchSize, Rng& rng);
 
 /// The record a decode following each row's tour would leave (for `replay`); rows of `batch`
 /// are the instances of `tours`. `iotdStep` (B, T) float: 1 where the step chose an IoTD.

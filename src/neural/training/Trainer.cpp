@@ -291,16 +291,22 @@ BaselineOutput Trainer::policyLoss(int batchIndex, int first, int last, torch::T
 }
 
 void Trainer::drawLabelOrder(std::ostream& progress) {
-  if (labels_.empty()) labels_ = loadOrBuildLabels(config_, labelsFile(config_, outDir_), progress);
+  if (labels_.empty()) {
+    RunLabels run = loadRunLabels(config_, outDir_, progress);
+    labels_ = std::move(run.labels);
+    trainableLabels_ = run.trainable;
+  }
   // This epoch's pool: pool_size labels in an order drawn from the run's generator (never the
   // held-out ones at the end).
-  labelOrder_.resize(labels_.size() - std::min<std::size_t>(labels_.size(), static_cast<std::size_t>(config_.heldoutLabels)));
+  labelOrder_.resize(trainableLabels_);
   for (std::size_t i = 0; i < labelOrder_.size(); ++i) labelOrder_[i] = i;
   for (std::size_t i = 0; i + 1 < labelOrder_.size(); ++i)
     std::swap(labelOrder_[i], labelOrder_[i + static_cast<std::size_t>(rng_.below(labelOrder_.size() - i))]);
   if (static_cast<int>(labelOrder_.size()) < config_.poolSize)
     throw InputError("pool_size", "", std::to_string(config_.poolSize),
-                     fmt::format("is larger than label_pool ({}): imitation draws each epoch from the labels", labels_.size()));
+                     fmt::format("is larger than the {} training labels: imitation draws each epoch from them", trainableLabels_));
+  if (config_.batchBySize)
+    groupBatchesBySize(labelOrder_, static_cast<std::size_t>(config_.poolSize), labels_, static_cast<std::size_t>(config_.batchSize), rng_);
 }
 
 std::pair<torch::Tensor, double> Trainer::labelLikelihood(const std::vector<const Label*>& labels, bool augment) {
@@ -464,12 +470,12 @@ void Trainer::validate(EpochSummary& s) {
   const EvaluationSummary v = evaluateModel(actor_, validation_, DecodeOptions{}, device_);
   s.validationEnergyJ = v.meanEnergyJ;
   s.validationUavs = v.meanUavs;
-  if (config_.trainer != "imitation" || config_.heldoutLabels <= 0 || labels_.empty()) return;
+  if (config_.trainer != "imitation" || trainableLabels_ == labels_.size()) return;
   // The held-out labels' cross-entropy per IoTD step, the loss the run trains (no symmetry).
   torch::NoGradGuard noGrad;
   actor_->eval();
   double sum = 0.0, steps = 0.0;
-  for (std::size_t k = labels_.size() - static_cast<std::size_t>(config_.heldoutLabels); k < labels_.size();) {
+  for (std::size_t k = trainableLabels_; k < labels_.size();) {
     std::vector<const Label*> batch;
     for (; k < labels_.size() && batch.size() < static_cast<std::size_t>(config_.batchSize); ++k) batch.push_back(&labels_[k]);
     const auto [part, n] = labelLikelihood(batch, /*augment=*/false);

@@ -98,7 +98,8 @@ class Trainer {
   std::unique_ptr<torch::optim::Adam> criticOptimizer_;
   Rng rng_;
   std::vector<Scenario> validation_;
-  std::vector<Label> labels_;             ///< imitation: the labelled pool
+  std::vector<Label> labels_;             ///< imitation: the labelled pool, held-out labels last
+  std::size_t trainableLabels_ = 0;       ///< imitation: labels_[0, trainableLabels_) are trained on
   std::vector<std::size_t> labelOrder_;   ///< imitation: this epoch's order of labels_
   int epoch_ = 0;
   double bestValidation_ = INFINITY;     ///< the selection's criterion of best.pt's epoch

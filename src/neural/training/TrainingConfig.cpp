@@ -23,7 +23,7 @@ double positive(const io::ObjectReader& r, std::string_view key, double fallback
 TrainingConfig readTrainingConfig(const std::string& json, const std::string& source) {
   const io::Json document = io::parseJson(json, source);
   const io::ObjectReader r(document, source, "");
-  r.allowOnly({"model", "trainer", "preset", "overrides", "n_min", "n_max", "pool_size", "batch_size", "samples_per_instance", "starts", "start_choice", "battery_mah_range", "storage_spread", "label_pool", "teacher_iterations", "label_sizes", "labels", "label_seed", "label_orders", "label_symmetries", "heldout_labels", "epochs", "actor_lr",
+  r.allowOnly({"model", "trainer", "preset", "overrides", "n_min", "n_max", "pool_size", "batch_size", "samples_per_instance", "starts", "start_choice", "battery_mah_range", "storage_spread", "label_pool", "teacher_iterations", "label_sizes", "labels", "label_seed", "label_orders", "label_symmetries", "heldout_labels", "label_sources", "batch_by_size", "epochs", "actor_lr",
                "critic_lr", "lr_decay", "lr_warmup_steps", "grad_clip", "ema_beta", "entropy_bonus", "critic_layers", "seed", "init_model",
                "validation_size", "validation_n", "validation_seed", "validation_sets", "selection"});
   TrainingConfig c;
@@ -137,12 +137,25 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
   c.labelOrders = r.integerIn("label_orders", c.labelOrders, 1, 16);
   if ((c.labelOrders & (c.labelOrders - 1)) != 0) r.fail("label_orders", std::to_string(c.labelOrders), "must be 1, 2, 4, 8 or 16");
   c.labelSymmetries = r.boolean("label_symmetries", c.labelSymmetries);
+  c.batchBySize = r.boolean("batch_by_size", c.batchBySize);
   c.heldoutLabels = r.integerIn("heldout_labels", c.heldoutLabels, 0, 10'000'000);
   if (c.trainer == "imitation" && c.heldoutLabels > 0 && c.heldoutLabels + c.poolSize > c.labelPool)
     r.fail("heldout_labels", std::to_string(c.heldoutLabels),
            fmt::format("leaves fewer than pool_size ({}) of the label_pool ({}) to train on", c.poolSize, c.labelPool));
+  if (r.has("label_sources")) {
+    const io::Json& list = r.array("label_sources");
+    if (list.empty()) r.fail("label_sources", "[]", "must name at least one imitation config (leave it out for the run's own labels)");
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      if (!list[i].is_string() || list[i].get<std::string>().empty())
+        r.fail(fmt::format("label_sources[{}]", i), list[i].dump().substr(0, 60), "must be the path of an imitation config");
+      c.labelSources.push_back(list[i].get<std::string>());
+    }
+    // The pool is the sources': a pool of the run's own beside them would be ambiguous.
+    for (const char* key : {"label_pool", "label_sizes", "labels", "label_seed", "teacher_iterations", "heldout_labels"})
+      if (r.has(key)) r.fail(key, "", "belongs to the label sources' configs when label_sources is given");
+  }
   if (c.trainer != "imitation")
-    for (const char* key : {"label_orders", "label_symmetries", "heldout_labels"})
+    for (const char* key : {"label_orders", "label_symmetries", "heldout_labels", "label_sources", "batch_by_size"})
       if (r.has(key)) r.fail(key, "", "is an option of the imitation trainer");
   if (c.trainer == "imitation" && (c.batteryMaxMah > 0.0 || c.storageSpread > 0.0))
     r.fail("trainer", c.trainer, "labels the preset's UAV: it cannot be combined with battery_mah_range or storage_spread");
@@ -169,17 +182,22 @@ std::string writeTrainingConfig(const TrainingConfig& c) {
   if (c.batteryMaxMah > 0.0) j["battery_mah_range"] = {c.batteryMinMah, c.batteryMaxMah};
   if (c.storageSpread > 0.0) j["storage_spread"] = c.storageSpread;
   if (c.trainer == "imitation") {
-    j["label_pool"] = c.labelPool;
-    j["teacher_iterations"] = c.teacherIterations;
-    if (!c.labelSizes.empty()) {
-      io::OrderedJson sizes = io::OrderedJson::array();
-      for (const auto& range : c.labelSizes) sizes.push_back({range.minN, range.maxN, range.share});
-      j["label_sizes"] = sizes;
+    if (!c.labelSources.empty()) {
+      j["label_sources"] = c.labelSources;
+    } else {
+      j["label_pool"] = c.labelPool;
+      j["teacher_iterations"] = c.teacherIterations;
+      if (!c.labelSizes.empty()) {
+        io::OrderedJson sizes = io::OrderedJson::array();
+        for (const auto& range : c.labelSizes) sizes.push_back({range.minN, range.maxN, range.share});
+        j["label_sizes"] = sizes;
+      }
+      if (!c.labelsPath.empty()) j["labels"] = c.labelsPath;
+      if (c.labelSeed) j["label_seed"] = *c.labelSeed;
     }
-    if (!c.labelsPath.empty()) j["labels"] = c.labelsPath;
-    if (c.labelSeed) j["label_seed"] = *c.labelSeed;
     if (c.labelOrders != 1) j["label_orders"] = c.labelOrders;
     if (c.labelSymmetries) j["label_symmetries"] = true;
+    if (c.batchBySize) j["batch_by_size"] = true;
     if (c.heldoutLabels > 0) j["heldout_labels"] = c.heldoutLabels;
   }
   j["epochs"] = c.epochs;

@@ -50,6 +50,15 @@ struct TrainingConfig {
   /// The last this many labels of the pool are never trained on: their cross-entropy is
   /// logged after each epoch (heldout_loss).
   int heldoutLabels = 0;
+  /// The label pools of other imitation configs (paths as given, relative to the working
+  /// folder) in place of this run's own, so that one run trains on pools of several sizes: each
+  /// pool is read (or built) and checked against its own config, its held-out labels stay held
+  /// out, and each epoch draws pool_size from all their training labels. The sources share this
+  /// run's preset and overrides (the label instances are generated from them).
+  std::vector<std::string> labelSources;
+  /// Each batch holds labels of about the same N (the epoch's labels sorted by N, the batches'
+  /// order drawn): a batch of mixed sizes costs as if all were the largest.
+  bool batchBySize = false;
   int epochs = 500;
   double actorLr = 1e-5;
   double criticLr = 1e-3;
