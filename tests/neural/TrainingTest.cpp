@@ -8,6 +8,8 @@
 #include <sys/wait.h>
 #include <thread>
 #include <iostream>
+#include <limits>
+#include <optional>
 #include <sstream>
 
 #include "generate/Generator.h"
@@ -282,6 +284,27 @@ TEST(ImitationLabels, EquivalentToursAreTheTeachersRoutesAndTheBestOfThemIsNever
     label.tour = canonicalTour(problems.back(), plan);
     labels.push_back(std::move(label));
   }
+  // The teacher's routes, each contiguous in the tour (in either direction).
+  auto teachersRoutes = [](const Label& label, const std::vector<std::size_t>& tour) {
+    std::size_t at = 0;
+    std::vector<char> seen(label.routes.size(), 0);
+    while (at < tour.size()) {
+      bool matched = false;
+      for (std::size_t r = 0; r < label.routes.size() && !matched; ++r) {
+        const auto& route = label.routes[r];
+        if (seen[r] || at + route.size() > tour.size()) continue;
+        const bool forward = std::equal(route.begin(), route.end(), tour.begin() + static_cast<std::ptrdiff_t>(at));
+        const bool backward = std::equal(route.rbegin(), route.rend(), tour.begin() + static_cast<std::ptrdiff_t>(at));
+        if (forward || backward) {
+          seen[r] = 1;
+          at += route.size();
+          matched = true;
+        }
+      }
+      if (!matched) return false;
+    }
+    return true;
+  };
   for (std::size_t b = 0; b < problems.size(); ++b) {
     const Label& label = labels[b];
     ASSERT_GE(label.routes.size(), 3u);
@@ -293,26 +316,23 @@ TEST(ImitationLabels, EquivalentToursAreTheTeachersRoutesAndTheBestOfThemIsNever
       EXPECT_EQ(tours.front(), label.tour);
       for (const auto& tour : tours) {
         EXPECT_EQ(std::count(tours.begin(), tours.end(), tour), 1);
-        // The teacher's routes, each contiguous in the tour (in either direction).
-        std::size_t at = 0;
-        std::vector<char> seen(label.routes.size(), 0);
-        while (at < tour.size()) {
-          bool matched = false;
-          for (std::size_t r = 0; r < label.routes.size() && !matched; ++r) {
-            const auto& route = label.routes[r];
-            if (seen[r] || at + route.size() > tour.size()) continue;
-            const bool forward = std::equal(route.begin(), route.end(), tour.begin() + static_cast<std::ptrdiff_t>(at));
-            const bool backward = std::equal(route.rbegin(), route.rend(), tour.begin() + static_cast<std::ptrdiff_t>(at));
-            if (forward || backward) {
-              seen[r] = 1;
-              at += route.size();
-              matched = true;
-            }
-          }
-          ASSERT_TRUE(matched) << "tour position " << at << " starts no teacher route";
-        }
+        EXPECT_TRUE(teachersRoutes(label, tour)) << b << ", " << count;
       }
+      // From any end of any route: every tour starts there, with the route that ends there.
+      for (const auto& route : label.routes)
+        for (const std::size_t first : {route.front(), route.back()}) {
+          const auto from = equivalentTours(problems[b], label, count, first);
+          EXPECT_LE(from.size(), static_cast<std::size_t>(count));
+          EXPECT_GE(from.size(), std::min<std::size_t>(static_cast<std::size_t>(count), 2));
+          for (const auto& tour : from) {
+            EXPECT_EQ(std::count(from.begin(), from.end(), tour), 1);
+            EXPECT_EQ(tour.front(), first);
+            EXPECT_TRUE(std::equal(route.begin(), route.end(), tour.begin()) || std::equal(route.rbegin(), route.rend(), tour.begin()));
+            EXPECT_TRUE(teachersRoutes(label, tour)) << b << ", " << count << ", from " << first;
+          }
+        }
     }
+    EXPECT_THROW(equivalentTours(problems[b], label, 4, label.routes[0][1]), std::logic_error);  // no route's end
   }
   // The loss's likelihood: the best of 4 is never below the canonical tour's, instance by instance.
   std::vector<const ProblemData*> pointers;
@@ -322,12 +342,37 @@ TEST(ImitationLabels, EquivalentToursAreTheTeachersRoutesAndTheBestOfThemIsNever
     labelPointers.push_back(&labels[b]);
   }
   torch::NoGradGuard noGrad;
-  const auto [canonical, steps] = tourLikelihood(actor, pointers, labelPointers, 1, {}, torch::kCPU);
-  const auto [best, bestSteps] = tourLikelihood(actor, pointers, labelPointers, 4, {}, torch::kCPU);
+  const auto [canonical, steps] = tourLikelihood(actor, pointers, labelPointers, 1, false, {}, torch::kCPU);
+  const auto [best, bestSteps] = tourLikelihood(actor, pointers, labelPointers, 4, false, {}, torch::kCPU);
   EXPECT_EQ(steps, 160.0);
   EXPECT_EQ(bestSteps, steps);
   for (std::int64_t b = 0; b < 4; ++b) EXPECT_GE(best[b].item<double>(), canonical[b].item<double>() - 1e-4) << b;
   EXPECT_GT((best - canonical).sum().item<double>(), 1e-3);  // a random model prefers another order somewhere
+  // From the likeliest start: the first step is at least as likely as the canonical tour's, and
+  // the best of 4 from there is never below the one tour from there.
+  const auto [fromStart, fromSteps] = tourLikelihood(actor, pointers, labelPointers, 1, true, {}, torch::kCPU);
+  const auto [bestFromStart, bestFromSteps] = tourLikelihood(actor, pointers, labelPointers, 4, true, {}, torch::kCPU);
+  EXPECT_EQ(fromSteps, steps);
+  EXPECT_EQ(bestFromSteps, steps);
+  const InstanceBatch batch = makeBatch(pointers, actor->config(), torch::kCPU, {});
+  const torch::Tensor first = firstStepLogProbabilities(actor, batch, actor->encode(batch));
+  for (std::int64_t b = 0; b < 4; ++b) {
+    EXPECT_GE(bestFromStart[b].item<double>(), fromStart[b].item<double>() - 1e-4) << b;
+    const std::size_t start = *likeliestStart(labels[static_cast<std::size_t>(b)], first[b].data_ptr<float>());
+    EXPECT_GE(first[b][static_cast<std::int64_t>(start) + 1].item<float>(), first[b][static_cast<std::int64_t>(labels[static_cast<std::size_t>(b)].tour.front()) + 1].item<float>());
+  }
+}
+
+TEST(ImitationLabels, TheLikeliestStartIsTheBestRatedEndOfATeacherRoute) {
+  Label label;
+  label.n = 7;
+  label.routes = {{0, 1, 2}, {3, 4}, {5, 6}};
+  std::vector<float> scores(8, -std::numeric_limits<float>::infinity());
+  EXPECT_EQ(likeliestStart(label, scores.data()), std::nullopt);  // every end masked
+  scores = {-1.0f, -3.0f, -0.1f, -2.5f, -2.1f, -4.0f, -2.0f, -2.2f};  // node i + 1 is IoTD i
+  EXPECT_EQ(likeliestStart(label, scores.data()), std::optional<std::size_t>(5));  // IoTD 1 (-0.1) is inside a route
+  scores[4] = -2.0f;  // IoTDs 3 and 5 tie: the lower
+  EXPECT_EQ(likeliestStart(label, scores.data()), std::optional<std::size_t>(3));
 }
 
 TEST_F(TrainingTest, ImitationLearnsTheTeachersToursOnATinyFixedSet) {
@@ -639,6 +684,11 @@ TEST(TrainingConfig, RefusesUnknownKeysAndBadValues) {
   EXPECT_EQ(again.heldoutLabels, 20);
   EXPECT_EQ(again.labelOrders, 8);
   EXPECT_TRUE(again.labelSymmetries);
+  EXPECT_THROW(readTrainingConfig(R"({"trainer": "imitation", "label_start": "first"})", "c.json"), InputError);
+  EXPECT_THROW(readTrainingConfig(R"({"trainer": "tenma", "label_start": "likeliest"})", "c.json"), InputError);
+  const TrainingConfig likeliest = readTrainingConfig(R"({"trainer": "imitation", "label_start": "likeliest", "batch_by_size": true})", "c.json");
+  EXPECT_EQ(readTrainingConfig(writeTrainingConfig(likeliest), "again.json").labelStart, "likeliest");
+  EXPECT_TRUE(readTrainingConfig(writeTrainingConfig(likeliest), "again.json").batchBySize);
   EXPECT_THROW(readTrainingConfig(R"({"epochs": 2, "colour": 1})", "c.json"), InputError);
   EXPECT_THROW(readTrainingConfig(R"({"trainer": "ppo"})", "c.json"), InputError);
   EXPECT_THROW(readTrainingConfig(R"({"n_min": 10, "n_max": 5})", "c.json"), InputError);

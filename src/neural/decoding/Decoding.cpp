@@ -208,11 +208,7 @@ Replay replay(Policy& policy, const InstanceBatch& batch, const Encoding& encodi
   return out;
 }
 
-namespace {
-
-/// (B, n) float32 on the CPU: every row's first-step log-probabilities, from a fresh context (a
-/// step advances a recurrent decoder's state).
-torch::Tensor batchedFirstStep(Policy& policy, const InstanceBatch& batch, const Encoding& encoding) {
+torch::Tensor firstStepLogProbabilities(Policy& policy, const InstanceBatch& batch, const Encoding& encoding) {
   const std::unique_ptr<DecodeContext> fresh = policy->decoder->start(batch, encoding, 1);
   DecodeState state(batch);
   const torch::Tensor mask = state.mask();
@@ -220,6 +216,8 @@ torch::Tensor batchedFirstStep(Policy& policy, const InstanceBatch& batch, const
       *fresh, {state.current(), state.storageShare(), state.batteryShare(), mask, localTermBias(batch, policy->config(), state.current(), mask)});
   return logp.to(torch::kCPU, torch::kFloat32).contiguous();
 }
+
+namespace {
 
 /// The K nodes ≥ 1 of `scores` (n entries) with the highest finite scores, best first; ties to
 /// the lower node, as greedy's argmax.
@@ -248,12 +246,12 @@ std::vector<std::int64_t> firstStepRanking(Policy& policy, const InstanceBatch& 
     decodeRowFast(policy, batch, *context, b, how);
     return bestNodes(scores.data(), n, K);
   }
-  const torch::Tensor all = batchedFirstStep(policy, batch, encoding);  // row b's, the others ride along
+  const torch::Tensor all = firstStepLogProbabilities(policy, batch, encoding);  // row b's, the others ride along
   return bestNodes(all[b].data_ptr<float>(), n, K);
 }
 
 std::vector<std::vector<std::int64_t>> firstStepRankings(Policy& policy, const InstanceBatch& batch, const Encoding& encoding, int K) {
-  const torch::Tensor all = batchedFirstStep(policy, batch, encoding);
+  const torch::Tensor all = firstStepLogProbabilities(policy, batch, encoding);
   std::vector<std::vector<std::int64_t>> out;
   for (std::int64_t b = 0; b < batch.batchSize; ++b)
     out.push_back(bestNodes(all[b].data_ptr<float>(), static_cast<std::int64_t>(batch.sizes[static_cast<std::size_t>(b)]) + 1, K));

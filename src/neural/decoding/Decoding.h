@@ -60,6 +60,9 @@ std::vector<std::int64_t> firstStepRanking(Policy& policy, const InstanceBatch& 
                                            const DecodeContext* context, std::int64_t b, int K);
 /// The same for every instance of `batch` at once (one batched step; training's top-K starts).
 std::vector<std::vector<std::int64_t>> firstStepRankings(Policy& policy, const InstanceBatch& batch, const Encoding& encoding, int K);
+/// (B, nodes) float32 on the CPU: every row's first-step log-probabilities (−inf where masked),
+/// from a fresh context (a step advances a recurrent decoder's state). One batched step.
+torch::Tensor firstStepLogProbabilities(Policy& policy, const InstanceBatch& batch, const Encoding& encoding);
 
 /// Per-step figures of a recorded decode, all T steps at once (teacher forcing).
 struct Replay {

@@ -78,25 +78,44 @@ std::vector<std::size_t> canonicalTour(const ProblemData& problem, const std::ve
   return concatenated(sweepRoutes(problem, routes));
 }
 
-std::vector<std::vector<std::size_t>> equivalentTours(const ProblemData& problem, const Label& label, int count) {
+std::vector<std::vector<std::size_t>> equivalentTours(const ProblemData& problem, const Label& label, int count, std::optional<std::size_t> first) {
   if (count != 1 && count != 2 && count != 4 && count != 8 && count != 16)
     throw std::logic_error("equivalentTours: count must be 1, 2, 4, 8 or 16");
-  if (label.routes.empty() || count == 1) return {label.tour};
-  const std::vector<std::vector<std::size_t>> sweep = sweepRoutes(problem, label.routes);
+  if (label.routes.empty() || (count == 1 && !first)) return {label.tour};
+  std::vector<std::vector<std::size_t>> sweep = sweepRoutes(problem, label.routes);
+  std::size_t given = 0;  // routes at the front whose place and direction are fixed
+  if (first) {
+    // The sweep from the route that ends at `first`, that route from there.
+    const auto from = std::find_if(sweep.begin(), sweep.end(), [&](const auto& r) { return r.front() == *first || r.back() == *first; });
+    if (from == sweep.end()) throw std::logic_error("equivalentTours: the first IoTD is no end of a teacher route");
+    std::rotate(sweep.begin(), from, sweep.end());
+    if (sweep.front().front() != *first) std::reverse(sweep.front().begin(), sweep.front().end());
+    given = 1;
+  }
   std::vector<std::vector<std::size_t>> tours;
-  const int flips = count / 2;  // direction patterns of the first log2(flips) routes met
-  for (int way = 0; way < 2; ++way) {
+  const int flips = std::max(1, count / 2);  // direction patterns of the next log2(flips) routes met
+  for (int way = 0; way < std::min(count, 2); ++way) {
     std::vector<std::vector<std::size_t>> routes = sweep;
-    if (way == 1) std::reverse(routes.begin(), routes.end());
+    if (way == 1) std::reverse(routes.begin() + static_cast<std::ptrdiff_t>(given), routes.end());
     for (int pattern = 0; pattern < flips; ++pattern) {
       std::vector<std::vector<std::size_t>> flipped = routes;
-      for (std::size_t k = 0; k < flipped.size() && k < 4; ++k)
-        if (pattern & (1 << k)) std::reverse(flipped[k].begin(), flipped[k].end());
+      for (std::size_t k = 0; given + k < flipped.size() && k < 4; ++k)
+        if (pattern & (1 << k)) std::reverse(flipped[given + k].begin(), flipped[given + k].end());
       std::vector<std::size_t> tour = concatenated(flipped);
       if (std::find(tours.begin(), tours.end(), tour) == tours.end()) tours.push_back(std::move(tour));
     }
   }
   return tours;
+}
+
+std::optional<std::size_t> likeliestStart(const Label& label, const float* firstStepScores) {
+  std::optional<std::size_t> best;
+  for (const std::vector<std::size_t>& route : label.routes)
+    for (const std::size_t end : {route.front(), route.back()}) {
+      const float score = firstStepScores[end + 1];
+      if (std::isfinite(score) && (!best || score > firstStepScores[*best + 1] || (score == firstStepScores[*best + 1] && end < *best))) best = end;
+    }
+  return best;
 }
 
 std::vector<std::size_t> canonicalTour(const ProblemData& problem, const Plan& plan) {
@@ -390,36 +409,47 @@ DecodeRecord tourRecord(const InstanceBatch& batch, const std::vector<const std:
 }
 
 std::pair<torch::Tensor, double> tourLikelihood(Policy& actor, const std::vector<const ProblemData*>& problems,
-                                               const std::vector<const Label*>& labels, int orders,
+                                               const std::vector<const Label*>& labels, int orders, bool likeliestStarts,
                                                const std::vector<SquareTransform>& views, torch::Device device) {
   const InstanceBatch batch = makeBatch(problems, actor->config(), device, views);
   // Each label's tour: the canonical one, or the likeliest of its equivalent tours, found by a
-  // replay without gradients of all S of them (max Σ log p has the argmax tour's gradient).
+  // replay without gradients of all S of them (max Σ log p has the argmax tour's gradient);
+  // with likeliestStarts all of them start where the policy's first step rates highest.
   std::vector<std::vector<std::size_t>> chosen;
   const std::int64_t S = orders;
-  if (S > 1) {
+  if (S > 1 || likeliestStarts) {
+    torch::NoGradGuard noGrad;
+    const Encoding encoding = actor->encode(batch);
+    std::vector<std::optional<std::size_t>> starts(labels.size());
+    if (likeliestStarts) {
+      const torch::Tensor first = firstStepLogProbabilities(actor, batch, encoding);  // (B, nodes)
+      for (std::size_t b = 0; b < labels.size(); ++b) starts[b] = likeliestStart(*labels[b], first[static_cast<std::int64_t>(b)].data_ptr<float>());
+    }
     std::vector<std::vector<std::size_t>> candidates;
     std::vector<const ProblemData*> rowProblems;
     std::vector<SquareTransform> rowViews;
     for (std::size_t b = 0; b < labels.size(); ++b) {
-      std::vector<std::vector<std::size_t>> tours = equivalentTours(*problems[b], *labels[b], static_cast<int>(S));
-      tours.resize(static_cast<std::size_t>(S), tours.front());  // fewer distinct ones: the canonical again
+      std::vector<std::vector<std::size_t>> tours = equivalentTours(*problems[b], *labels[b], static_cast<int>(S), starts[b]);
+      tours.resize(static_cast<std::size_t>(S), tours.front());  // fewer distinct ones: the first again
       for (auto& tour : tours) {
         candidates.push_back(std::move(tour));
         rowProblems.push_back(problems[b]);
         if (!views.empty()) rowViews.push_back(views[b]);
       }
     }
-    torch::NoGradGuard noGrad;
-    const InstanceBatch rows = makeBatch(rowProblems, actor->config(), device, rowViews);
-    std::vector<const std::vector<std::size_t>*> tours;
-    for (const auto& tour : candidates) tours.push_back(&tour);
-    torch::Tensor iotdStep;
-    const DecodeRecord record = tourRecord(rows, tours, &iotdStep);
-    const Replay all = replay(actor, batch, actor->encode(batch), record, S);
-    const torch::Tensor best = (all.logProbability * iotdStep).sum(1).view({-1, S}).argmax(1).to(torch::kCPU);  // (B,)
-    for (std::size_t b = 0; b < labels.size(); ++b)
-      chosen.push_back(std::move(candidates[b * static_cast<std::size_t>(S) + static_cast<std::size_t>(best[static_cast<std::int64_t>(b)].item<std::int64_t>())]));
+    if (S == 1) {
+      chosen = std::move(candidates);
+    } else {
+      const InstanceBatch rows = makeBatch(rowProblems, actor->config(), device, rowViews);
+      std::vector<const std::vector<std::size_t>*> tours;
+      for (const auto& tour : candidates) tours.push_back(&tour);
+      torch::Tensor iotdStep;
+      const DecodeRecord record = tourRecord(rows, tours, &iotdStep);
+      const Replay all = replay(actor, batch, encoding, record, S);
+      const torch::Tensor best = (all.logProbability * iotdStep).sum(1).view({-1, S}).argmax(1).to(torch::kCPU);  // (B,)
+      for (std::size_t b = 0; b < labels.size(); ++b)
+        chosen.push_back(std::move(candidates[b * static_cast<std::size_t>(S) + static_cast<std::size_t>(best[static_cast<std::int64_t>(b)].item<std::int64_t>())]));
+    }
   } else {
     for (const Label* label : labels) chosen.push_back(label->tour);
   }

@@ -11,6 +11,7 @@
 // them taught a model to return everywhere.
 
 #include <iosfwd>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,8 +40,18 @@ std::vector<std::size_t> canonicalTour(const ProblemData& problem, const std::ve
 /// (1, 2, 4, 8 or 16) distinct tours, the canonical tour first. With count = 2^k the sweep is
 /// taken both ways (k ≥ 1) and each of the first k − 1 routes both ways round; later routes
 /// start at their end nearer the depot, as in the canonical tour. A label without routes (the
-/// first file format) has its canonical tour alone.
-std::vector<std::vector<std::size_t>> equivalentTours(const ProblemData& problem, const Label& label, int count);
+/// first file format) has its canonical tour alone. With `first` (an end of one of the routes)
+/// every tour starts there: the route that ends there comes first, from that end, then the
+/// others round the sweep both ways, × the directions of the next routes met.
+std::vector<std::vector<std::size_t>> equivalentTours(const ProblemData& problem, const Label& label, int count,
+                                                      std::optional<std::size_t> first = std::nullopt);
+
+/// The end of one of the label's routes whose first step `firstStepScores` (indexed by node:
+/// IoTD i is node i + 1) rates highest, ties to the lower IoTD; none when every end is masked.
+/// Imitation with label_start "likeliest" starts the label's tours there: which route the
+/// teacher's tour begins with is arbitrary (the sweep's angle origin, hidden further by the
+/// square's symmetries), so a fixed start teaches a first step the model cannot predict.
+std::optional<std::size_t> likeliestStart(const Label& label, const float* firstStepScores);
 
 /// Where a run's labels live: the config's `labels` file, else DIR/labels.csv.
 std::string labelsFile(const TrainingConfig& config, const std::string& outDir);
@@ -85,9 +96,10 @@ DecodeRecord tourRecord(const InstanceBatch& batch, const std::vector<const std:
 /// given), Σ log p over the IoTD steps of its likeliest of `orders` equivalent tours
 /// (equivalentTours; 1: the canonical tour), with the graph for training. Returns that (B,)
 /// and the number of IoTD steps in all. The likeliest tour is found by a replay of all of them
-/// without gradients (the maximum's gradient is the argmax tour's), then replayed alone.
+/// without gradients (the maximum's gradient is the argmax tour's), then replayed alone. With
+/// `likeliestStarts` every tour of a label starts at its likeliestStart (one batched step).
 std::pair<torch::Tensor, double> tourLikelihood(Policy& actor, const std::vector<const ProblemData*>& problems,
-                                               const std::vector<const Label*>& labels, int orders,
+                                               const std::vector<const Label*>& labels, int orders, bool likeliestStarts,
                                                const std::vector<SquareTransform>& views, torch::Device device);
 
 }  // namespace autowpt::neural

@@ -319,7 +319,7 @@ std::pair<torch::Tensor, double> Trainer::labelLikelihood(const std::vector<cons
   std::vector<SquareTransform> views;
   if (augment && config_.labelSymmetries)
     for (std::size_t b = 0; b < labels.size(); ++b) views.push_back(SquareTransform::fromIndex(static_cast<int>(rng_.below(8))));
-  const auto [perInstance, steps] = tourLikelihood(actor_, pointers, labels, config_.labelOrders, views, device_);
+  const auto [perInstance, steps] = tourLikelihood(actor_, pointers, labels, config_.labelOrders, config_.labelStart == "likeliest", views, device_);
   return {perInstance.sum(), steps};
 }
 

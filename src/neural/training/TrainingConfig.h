@@ -45,6 +45,9 @@ struct TrainingConfig {
   /// The loss is the cross-entropy of the likeliest of this many equivalent teacher tours
   /// (equivalentTours: 1 the canonical tour alone, 2, 4, 8 or 16).
   int labelOrders = 1;
+  /// Where each label's tours start: "sweep" (the route the sweep meets first) or "likeliest"
+  /// (the end of a teacher route the policy's first step rates highest: likeliestStart).
+  std::string labelStart = "sweep";
   /// Each label instance is seen through one of the square's 8 symmetries, drawn per epoch.
   bool labelSymmetries = false;
   /// The last this many labels of the pool are never trained on: their cross-entropy is
