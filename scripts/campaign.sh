@@ -4,6 +4,8 @@
 #                                  one thread each, niced, in the background), each resumed from
 #                                  runs/campaign/STAGE/ or from its committed checkpoint
 #   scripts/campaign.sh table      the stages' curves so far, as the README's table
+#   scripts/campaign.sh sets MODEL [STAGE]   MODEL's greedy energy on each validation set of the
+#                                  stage's config (default: the first stage listed), one line a set
 #   scripts/campaign.sh snapshot   copy each stage's log, plot and latest model (and with
 #                                  --checkpoint its checkpoint and best.pt, 12 MB a stage:
 #                                  once a session) into campaign/STAGE/ to commit
@@ -40,6 +42,19 @@ if [[ "${1:-}" == "table" ]]; then
     awk -F, -v stage="$stage" -v pool="$pool" -v start="$start" 'NR > 1 { t += $2; vs = start > 0 ? sprintf("%+.1f %%", 100 * ($10 / start - 1)) : "—"
       printf "| %s | %d | %d | %.2f | %.3f | %.0f | %s | %.2f |\n", stage, $1, $1 * pool, t / 3600, $12, $10, vs, $11 }' "$log"
   done
+  exit 0
+fi
+if [[ "${1:-}" == "sets" ]]; then
+  # Set k of validation_sets is K instances of N from seed validation_seed + 100000 k (the trainer's).
+  model=${2:?usage: scripts/campaign.sh sets MODEL [STAGE]}
+  stage=${3:-${STAGES%% *}}
+  [[ -x $AUTOWPT ]] || make build-cli
+  python3 -c 'import json, sys
+c = json.load(open(sys.argv[1]))
+for k, (count, n) in enumerate(c["validation_sets"]): print(count, n, c["validation_seed"] + 100000 * k)' "configs/campaign/$stage.json" |
+    while read -r count n seed; do
+      OPENBLAS_NUM_THREADS=1 "$AUTOWPT" eval --model "$model" --n "$n" --instances "$count" --seed "$seed" --threads 1 | tail -1
+    done
   exit 0
 fi
 if [[ "${1:-}" == "snapshot" ]]; then
