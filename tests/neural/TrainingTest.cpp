@@ -342,16 +342,21 @@ TEST(ImitationLabels, EquivalentToursAreTheTeachersRoutesAndTheBestOfThemIsNever
     labelPointers.push_back(&labels[b]);
   }
   torch::NoGradGuard noGrad;
-  const auto [canonical, steps] = tourLikelihood(actor, pointers, labelPointers, 1, false, {}, torch::kCPU);
-  const auto [best, bestSteps] = tourLikelihood(actor, pointers, labelPointers, 4, false, {}, torch::kCPU);
+  const TourLikelihood canonicalTours = tourLikelihood(actor, pointers, labelPointers, 1, false, false, {}, torch::kCPU);
+  const TourLikelihood bestTours = tourLikelihood(actor, pointers, labelPointers, 4, false, false, {}, torch::kCPU);
+  const torch::Tensor canonical = canonicalTours.teacher, best = bestTours.teacher;
+  const double steps = canonicalTours.teacherSteps, bestSteps = bestTours.teacherSteps;
+  EXPECT_FALSE(canonicalTours.rollout.defined());
   EXPECT_EQ(steps, 160.0);
   EXPECT_EQ(bestSteps, steps);
   for (std::int64_t b = 0; b < 4; ++b) EXPECT_GE(best[b].item<double>(), canonical[b].item<double>() - 1e-4) << b;
   EXPECT_GT((best - canonical).sum().item<double>(), 1e-3);  // a random model prefers another order somewhere
   // From the likeliest start: the first step is at least as likely as the canonical tour's, and
   // the best of 4 from there is never below the one tour from there.
-  const auto [fromStart, fromSteps] = tourLikelihood(actor, pointers, labelPointers, 1, true, {}, torch::kCPU);
-  const auto [bestFromStart, bestFromSteps] = tourLikelihood(actor, pointers, labelPointers, 4, true, {}, torch::kCPU);
+  const TourLikelihood fromStartTours = tourLikelihood(actor, pointers, labelPointers, 1, true, false, {}, torch::kCPU);
+  const TourLikelihood bestFromStartTours = tourLikelihood(actor, pointers, labelPointers, 4, true, false, {}, torch::kCPU);
+  const torch::Tensor fromStart = fromStartTours.teacher, bestFromStart = bestFromStartTours.teacher;
+  const double fromSteps = fromStartTours.teacherSteps, bestFromSteps = bestFromStartTours.teacherSteps;
   EXPECT_EQ(fromSteps, steps);
   EXPECT_EQ(bestFromSteps, steps);
   const InstanceBatch batch = makeBatch(pointers, actor->config(), torch::kCPU, {});
@@ -361,6 +366,49 @@ TEST(ImitationLabels, EquivalentToursAreTheTeachersRoutesAndTheBestOfThemIsNever
     const std::size_t start = *likeliestStart(labels[static_cast<std::size_t>(b)], first[b].data_ptr<float>());
     EXPECT_GE(first[b][static_cast<std::int64_t>(start) + 1].item<float>(), first[b][static_cast<std::int64_t>(labels[static_cast<std::size_t>(b)].tour.front()) + 1].item<float>());
   }
+}
+
+TEST(ImitationLabels, AlongItsOwnDecodeTheExpertOfATourThePolicyDecodesIsThePolicysOwnChoice) {
+  ModelConfig model;
+  model.embeddingDim = 16;
+  model.heads = 2;
+  model.feedForwardDim = 32;
+  model.returns = ReturnRule::Implied;
+  torch::manual_seed(5);
+  Policy actor = makePolicy(model);
+  std::vector<ProblemData> problems;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    auto settings = generate::paperPreset();
+    settings.n = 30;
+    problems.emplace_back(generate::generateScenario(settings, seed));
+  }
+  std::vector<const ProblemData*> pointers;
+  for (const auto& p : problems) pointers.push_back(&p);
+  torch::NoGradGuard noGrad;
+  // Labels whose tour is the policy's own greedy visiting order.
+  const InstanceBatch batch = makeBatch(pointers, actor->config(), torch::kCPU, {});
+  const DecodeRecord greedy = decodeRows(actor, batch, actor->encode(batch), nullptr, /*record=*/true).record;
+  std::vector<Label> labels(problems.size());
+  for (std::size_t b = 0; b < labels.size(); ++b) {
+    labels[b].n = 30;
+    for (std::int64_t t = 0; t < greedy.action.size(1); ++t)
+      if (greedy.action[static_cast<std::int64_t>(b)][t].item<std::int64_t>() >= 1)
+        labels[b].tour.push_back(static_cast<std::size_t>(greedy.action[static_cast<std::int64_t>(b)][t].item<std::int64_t>() - 1));
+    ASSERT_EQ(labels[b].tour.size(), 30u);
+  }
+  std::vector<const Label*> labelPointers;
+  for (const Label& l : labels) labelPointers.push_back(&l);
+  // The expert's choice at each state of the greedy decode is then the decode's own: both terms agree.
+  const TourLikelihood same = tourLikelihood(actor, pointers, labelPointers, 1, false, true, {}, torch::kCPU);
+  EXPECT_EQ(same.rolloutSteps, 90.0);
+  EXPECT_EQ(same.teacherSteps, 90.0);
+  for (std::int64_t b = 0; b < 3; ++b) EXPECT_NEAR(same.rollout[b].item<double>(), same.teacher[b].item<double>(), 1e-3) << b;
+  // Another tour: the greedy decode's states now get the other tour's next IoTDs, which the
+  // policy rates lower than its own choices.
+  for (Label& l : labels) std::reverse(l.tour.begin() + 1, l.tour.end());
+  const TourLikelihood other = tourLikelihood(actor, pointers, labelPointers, 1, false, true, {}, torch::kCPU);
+  EXPECT_EQ(other.rolloutSteps, 90.0);
+  for (std::int64_t b = 0; b < 3; ++b) EXPECT_LT(other.rollout[b].item<double>(), same.rollout[b].item<double>() - 1e-3) << b;
 }
 
 TEST(ImitationLabels, TheLikeliestStartIsTheBestRatedEndOfATeacherRoute) {
@@ -447,6 +495,30 @@ TEST_F(TrainingTest, ImitationLearnsTheTeachersToursOnATinyFixedSet) {
   ASSERT_EQ(borrowed.size(), labels.size());
   for (std::size_t k = 0; k < labels.size(); ++k) EXPECT_EQ(borrowed[k].routes, labels[k].routes);
   EXPECT_EQ(readTrainingConfig(writeTrainingConfig(other), "config").labelSeed, std::optional<std::uint64_t>(config.seed));
+}
+
+TEST_F(TrainingTest, ImitationWithDaggerStillLearnsTheTeachersToursOnATinyFixedSet) {
+  // Half of the loss from the expert along the policy's own greedy decodes, implied returns.
+  TrainingConfig config = readTrainingConfig(
+      R"({"model": {"embedding_dim": 32, "layers": 2, "heads": 4, "ff_dim": 64, "returns": "implied"}, "trainer": "imitation",
+          "n_min": 10, "n_max": 10, "label_pool": 8, "teacher_iterations": 20, "pool_size": 8, "batch_size": 8, "dagger_weight": 0.5,
+          "epochs": 80, "actor_lr": 3e-3, "lr_decay": 1.0, "seed": 3, "validation_size": 2, "validation_n": 10})",
+      "dagger.json");
+  std::ostringstream progress;
+  Trainer run(config, out("dagger"), torch::kCPU, false);
+  run.run(progress);
+  const std::vector<Label> labels = loadOrBuildLabels(config, labelsFile(config, out("dagger")), progress);
+  double model = 0.0, teacher = 0.0;
+  for (const Label& label : labels) {
+    auto settings = generate::paperPreset();
+    settings.n = 10;
+    const ProblemData p(generate::generateScenario(settings, label.seed));
+    const Plan plan = decodeBest(run.model(), p, {}, torch::kCPU);
+    EXPECT_TRUE(verifyPlan(p.scenario(), plan).ok());
+    model += evaluatePlan(p, plan).totalEnergyJ;
+    teacher += label.teacherEnergyJ;
+  }
+  EXPECT_LT(model, 1.03 * teacher) << "model " << model << ", teacher " << teacher;
 }
 
 TEST_F(TrainingTest, LabelSourcesTrainOnSeveralPoolsAndKeepEachOnesHeldOutLabels) {

@@ -190,7 +190,7 @@ Rollout decodeRows(Policy& policy, const InstanceBatch& batch, const Encoding& e
 }
 
 Replay replay(Policy& policy, const InstanceBatch& batch, const Encoding& encoding, const DecodeRecord& record,
-              std::int64_t rowsPerInstance) {
+              std::int64_t rowsPerInstance, const torch::Tensor* targets) {
   const auto B = encoding.nodes.size(0) * rowsPerInstance, S = policy->decoder->stateDim();
   if (!record.action.defined()) {  // nothing was decoded (every instance empty)
     const auto zeros = torch::zeros({B, 0}, encoding.nodes.options());
@@ -202,7 +202,7 @@ Replay replay(Policy& policy, const InstanceBatch& batch, const Encoding& encodi
   Replay out;
   out.state = scores.state;
   out.active = record.active.to(logp.dtype());
-  out.logProbability = logp.gather(2, record.action.unsqueeze(2)).squeeze(2) * out.active;
+  out.logProbability = logp.gather(2, (targets ? *targets : record.action).unsqueeze(2)).squeeze(2) * out.active;
   // Masked entries are −inf: 0 · −inf must count as 0.
   out.entropy = -(logp.exp() * logp.masked_fill(record.mask.logical_not(), 0.0)).sum(2) * out.active;
   return out;

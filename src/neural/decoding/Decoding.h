@@ -78,8 +78,10 @@ struct Replay {
 /// With `rowsPerInstance` = K, the record's rows are K decodes of each instance of `encoding`
 /// (row b·K + k), and the keys are projected once per instance.
 /// `batch` is the encoded batch (its coordinates give the local term, its sizes ESF).
+/// `targets` (R, T) long: the nodes whose log-probability logProbability holds at each step, in
+/// place of the record's own actions (imitation of an expert along the policy's own decode).
 Replay replay(Policy& policy, const InstanceBatch& batch, const Encoding& encoding, const DecodeRecord& record,
-              std::int64_t rowsPerInstance = 1);
+              std::int64_t rowsPerInstance = 1, const torch::Tensor* targets = nullptr);
 
 /// Greedy, route by route: after each return to the depot the IoTDs left are a new instance (the
 /// next UAV starts full), so each UAV's route is the first route of a greedy decode of the IoTDs

@@ -408,9 +408,53 @@ DecodeRecord tourRecord(const InstanceBatch& batch, const std::vector<const std:
           torch::stack(masks, 1),    torch::stack(actions, 1),  torch::stack(actives, 1)};
 }
 
-std::pair<torch::Tensor, double> tourLikelihood(Policy& actor, const std::vector<const ProblemData*>& problems,
-                                               const std::vector<const Label*>& labels, int orders, bool likeliestStarts,
-                                               const std::vector<SquareTransform>& views, torch::Device device) {
+namespace {
+
+/// The expert's choice at each step of `record`, a decode of the rows of `tours` by the policy
+/// itself: the first IoTD of the row's tour not yet visited that the step's mask allows, searched
+/// from the place after the IoTD the decode visited last (cyclically, from the tour's start at
+/// first). Returns (R, T) long targets and (R, T) float weights, 1 where the step chose an IoTD
+/// and such an IoTD exists (there the target is the record's own action, a finite log p).
+std::pair<torch::Tensor, torch::Tensor> expertTargets(const DecodeRecord& record, const std::vector<const std::vector<std::size_t>*>& tours) {
+  const torch::Tensor action = record.action.to(torch::kCPU).contiguous(), mask = record.mask.to(torch::kCPU).contiguous(),
+                      active = record.active.to(torch::kCPU).contiguous();
+  const std::int64_t R = action.size(0), T = action.size(1);
+  torch::Tensor target = action.clone(), weight = torch::zeros({R, T}, torch::kFloat32);
+  auto a = action.accessor<std::int64_t, 2>();
+  auto m = mask.accessor<bool, 3>();
+  auto on = active.accessor<bool, 2>();
+  auto out = target.accessor<std::int64_t, 2>();
+  auto w = weight.accessor<float, 2>();
+  for (std::int64_t r = 0; r < R; ++r) {
+    const std::vector<std::size_t>& tour = *tours[static_cast<std::size_t>(r)];
+    std::vector<std::size_t> place(tour.size());
+    for (std::size_t k = 0; k < tour.size(); ++k) place[tour[k]] = k;
+    std::vector<char> visited(tour.size(), 0);
+    std::size_t from = 0;
+    for (std::int64_t t = 0; t < T && on[r][t]; ++t) {
+      if (a[r][t] >= 1) {
+        for (std::size_t j = 0; j < tour.size(); ++j) {
+          const std::size_t k = (from + j) % tour.size();
+          if (!visited[k] && m[r][t][static_cast<std::int64_t>(tour[k]) + 1]) {
+            out[r][t] = static_cast<std::int64_t>(tour[k]) + 1;
+            w[r][t] = 1.0f;
+            break;
+          }
+        }
+        const std::size_t k = place[static_cast<std::size_t>(a[r][t] - 1)];
+        visited[k] = 1;
+        from = (k + 1) % tour.size();
+      }
+    }
+  }
+  return {target.to(record.action.device()), weight.to(record.action.device())};
+}
+
+}  // namespace
+
+TourLikelihood tourLikelihood(Policy& actor, const std::vector<const ProblemData*>& problems, const std::vector<const Label*>& labels,
+                              int orders, bool likeliestStarts, bool rollouts, const std::vector<SquareTransform>& views,
+                              torch::Device device) {
   const InstanceBatch batch = makeBatch(problems, actor->config(), device, views);
   // Each label's tour: the canonical one, or the likeliest of its equivalent tours, found by a
   // replay without gradients of all S of them (max Σ log p has the argmax tour's gradient);
@@ -457,9 +501,26 @@ std::pair<torch::Tensor, double> tourLikelihood(Policy& actor, const std::vector
   for (const auto& tour : chosen) tours.push_back(&tour);
   torch::Tensor iotdStep;  // (B, T) 1 where the tour chose an IoTD
   const DecodeRecord record = tourRecord(batch, tours, &iotdStep);
-  const Replay perStep = replay(actor, batch, actor->encode(batch), record);
+  const Encoding encoding = actor->encode(batch);
+  const Replay perStep = replay(actor, batch, encoding, record);
   // The tour's IoTD choices only; the returns are the state's, not learned.
-  return {(perStep.logProbability * iotdStep).sum(1), iotdStep.sum().item<double>()};
+  TourLikelihood out;
+  out.teacher = (perStep.logProbability * iotdStep).sum(1);
+  out.teacherSteps = iotdStep.sum().item<double>();
+  if (!rollouts) return out;
+  // The states the policy's own greedy decode visits, each labelled with the expert's choice.
+  DecodeRecord own;
+  {
+    torch::NoGradGuard noGrad;
+    const Encoding fixed = actor->encode(batch);
+    const std::unique_ptr<DecodeContext> context = useFastPath(actor, device) ? actor->decoder->start(batch, fixed, 1) : nullptr;
+    own = decodeRows(actor, batch, fixed, nullptr, /*record=*/true, 1, nullptr, context.get()).record;
+  }
+  const auto [target, weight] = expertTargets(own, tours);
+  const Replay expert = replay(actor, batch, encoding, own, 1, &target);
+  out.rollout = (expert.logProbability * weight).sum(1);
+  out.rolloutSteps = weight.sum().item<double>();
+  return out;
 }
 
 }  // namespace autowpt::neural

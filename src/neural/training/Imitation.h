@@ -92,14 +92,26 @@ void groupBatchesBySize(std::vector<std::size_t>& order, std::size_t count, cons
 DecodeRecord tourRecord(const InstanceBatch& batch, const std::vector<const std::vector<std::size_t>*>& tours,
                         torch::Tensor* iotdStep);
 
+/// The imitation loss's likelihoods, per label.
+struct TourLikelihood {
+  torch::Tensor teacher;      ///< (B,) Σ log p over the IoTD steps of the label's chosen tour
+  double teacherSteps = 0.0;  ///< IoTD steps of all the chosen tours
+  torch::Tensor rollout;      ///< (B,) Σ log p of the expert's choices along the policy's own greedy decode (with rollouts)
+  double rolloutSteps = 0.0;
+};
+
 /// The imitation loss's likelihood: for each label (of `problems`, seen through `views` when
 /// given), Σ log p over the IoTD steps of its likeliest of `orders` equivalent tours
-/// (equivalentTours; 1: the canonical tour), with the graph for training. Returns that (B,)
-/// and the number of IoTD steps in all. The likeliest tour is found by a replay of all of them
-/// without gradients (the maximum's gradient is the argmax tour's), then replayed alone. With
-/// `likeliestStarts` every tour of a label starts at its likeliestStart (one batched step).
-std::pair<torch::Tensor, double> tourLikelihood(Policy& actor, const std::vector<const ProblemData*>& problems,
-                                               const std::vector<const Label*>& labels, int orders, bool likeliestStarts,
-                                               const std::vector<SquareTransform>& views, torch::Device device);
+/// (equivalentTours; 1: the canonical tour), with the graph for training, and the number of IoTD
+/// steps in all. The likeliest tour is found by a replay of all of them without gradients (the
+/// maximum's gradient is the argmax tour's), then replayed alone. With `likeliestStarts` every
+/// tour of a label starts at its likeliestStart (one batched step). With `rollouts` (DAgger:
+/// the states a model that imitated only the teacher's would never see) the policy also decodes
+/// each instance greedily, and at each state of that decode the expert's choice is the first IoTD
+/// of the chosen tour not yet visited after the one visited last (cyclically); `rollout` is
+/// Σ log p of those choices, differentiable.
+TourLikelihood tourLikelihood(Policy& actor, const std::vector<const ProblemData*>& problems, const std::vector<const Label*>& labels,
+                              int orders, bool likeliestStarts, bool rollouts, const std::vector<SquareTransform>& views,
+                              torch::Device device);
 
 }  // namespace autowpt::neural

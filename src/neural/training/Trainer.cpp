@@ -309,7 +309,7 @@ void Trainer::drawLabelOrder(std::ostream& progress) {
     groupBatchesBySize(labelOrder_, static_cast<std::size_t>(config_.poolSize), labels_, static_cast<std::size_t>(config_.batchSize), rng_);
 }
 
-std::pair<torch::Tensor, double> Trainer::labelLikelihood(const std::vector<const Label*>& labels, bool augment) {
+TourLikelihood Trainer::labelLikelihood(const std::vector<const Label*>& labels, bool augment) {
   std::vector<Scenario> scenarios;
   for (const Label* label : labels)
     scenarios.push_back(generate::generateScenario(presetWith(config_.preset, config_.overrides, label->n), label->seed));
@@ -319,19 +319,22 @@ std::pair<torch::Tensor, double> Trainer::labelLikelihood(const std::vector<cons
   std::vector<SquareTransform> views;
   if (augment && config_.labelSymmetries)
     for (std::size_t b = 0; b < labels.size(); ++b) views.push_back(SquareTransform::fromIndex(static_cast<int>(rng_.below(8))));
-  const auto [perInstance, steps] = tourLikelihood(actor_, pointers, labels, config_.labelOrders, config_.labelStart == "likeliest", views, device_);
-  return {perInstance.sum(), steps};
+  // The expert along the policy's own decodes in training only: the held-out loss stays the teacher's.
+  return tourLikelihood(actor_, pointers, labels, config_.labelOrders, config_.labelStart == "likeliest",
+                        /*rollouts=*/augment && config_.daggerWeight > 0.0, views, device_);
 }
 
 BaselineOutput Trainer::imitationLoss(int batchIndex, int first, int last, torch::Tensor& reward) {
   // The labelled instances of this batch, in the epoch's shuffled order.
   std::vector<const Label*> labels;
   for (int b = first; b < last; ++b) labels.push_back(&labels_[labelOrder_[static_cast<std::size_t>(batchIndex * config_.batchSize + b)]]);
-  const auto [sum, steps] = labelLikelihood(labels, /*augment=*/true);
-  const torch::Tensor likelihood = sum / std::max(1.0, steps);
-  reward = likelihood.detach().reshape({1});
+  const TourLikelihood l = labelLikelihood(labels, /*augment=*/true);
+  const torch::Tensor teacher = l.teacher.sum() / std::max(1.0, l.teacherSteps);  // per IoTD step
+  reward = teacher.detach().reshape({1});  // mean_reward in the log: the teacher's tours, as without DAgger
   BaselineOutput out;
-  out.actorLoss = -likelihood;
+  out.actorLoss = -teacher;
+  if (l.rollout.defined())
+    out.actorLoss = -(1.0 - config_.daggerWeight) * teacher - config_.daggerWeight * l.rollout.sum() / std::max(1.0, l.rolloutSteps);
   return out;
 }
 
@@ -478,9 +481,9 @@ void Trainer::validate(EpochSummary& s) {
   for (std::size_t k = trainableLabels_; k < labels_.size();) {
     std::vector<const Label*> batch;
     for (; k < labels_.size() && batch.size() < static_cast<std::size_t>(config_.batchSize); ++k) batch.push_back(&labels_[k]);
-    const auto [part, n] = labelLikelihood(batch, /*augment=*/false);
-    sum += part.item<double>();
-    steps += n;
+    const TourLikelihood part = labelLikelihood(batch, /*augment=*/false);
+    sum += part.teacher.sum().item<double>();
+    steps += part.teacherSteps;
   }
   s.heldoutLoss = -sum / std::max(1.0, steps);
 }

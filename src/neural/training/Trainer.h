@@ -67,7 +67,7 @@ class Trainer {
   /// The labels' log-likelihood under the actor, each label's likeliest equivalent tour
   /// (label_orders), seen through a random symmetry when `augment` (label_symmetries):
   /// {Σ log p over the IoTD steps (a scalar with the graph), the number of those steps}.
-  std::pair<torch::Tensor, double> labelLikelihood(const std::vector<const Label*>& labels, bool augment);
+  TourLikelihood labelLikelihood(const std::vector<const Label*>& labels, bool augment);
   /// imitation: the labels (built once), and this epoch's order of them.
   void drawLabelOrder(std::ostream& progress);
   using Clock = std::chrono::steady_clock;

@@ -48,6 +48,9 @@ struct TrainingConfig {
   /// Where each label's tours start: "sweep" (the route the sweep meets first) or "likeliest"
   /// (the end of a teacher route the policy's first step rates highest: likeliestStart).
   std::string labelStart = "sweep";
+  /// DAgger: the loss is (1 − w) × the teacher tours' cross-entropy + w × the cross-entropy of
+  /// the expert's choices at the states of the policy's own greedy decode (tourLikelihood); 0: off.
+  double daggerWeight = 0.0;
   /// Each label instance is seen through one of the square's 8 symmetries, drawn per epoch.
   bool labelSymmetries = false;
   /// The last this many labels of the pool are never trained on: their cross-entropy is
