@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <deque>
 #include <filesystem>
 #include <sys/wait.h>
 #include <thread>
@@ -261,21 +262,27 @@ TEST(ImitationLabels, UnderReturnsThatFollowTheStateATourIsReplayedAsTheModelWou
   }
 }
 
-TEST(ImitationLabels, EquivalentToursAreTheTeachersRoutesAndTheBestOfThemIsNeverLessLikely) {
+/// An untrained policy small enough for tests (d = 16, 2 heads, FF 32) under implied returns.
+Policy tinyImpliedPolicy(std::uint64_t seed) {
   ModelConfig model;
   model.embeddingDim = 16;
   model.heads = 2;
   model.feedForwardDim = 32;
   model.returns = ReturnRule::Implied;
-  torch::manual_seed(3);
-  Policy actor = makePolicy(model);
+  torch::manual_seed(seed);
+  return makePolicy(model);
+}
+
+TEST(ImitationLabels, EquivalentToursAreTheTeachersRoutesAndTheBestOfThemIsNeverLessLikely) {
+  Policy actor = tinyImpliedPolicy(3);
+  std::deque<Scenario> scenarios;  // each ProblemData keeps a pointer to its scenario
   std::vector<ProblemData> problems;
   std::vector<Label> labels;
   for (std::uint64_t seed = 1; seed <= 4; ++seed) {
     auto settings = generate::paperPreset();
     settings.n = 40;
     settings.uav.storageMb = 12.0;  // routes of about 10 IoTDs: several routes to order
-    problems.emplace_back(generate::generateScenario(settings, seed));
+    problems.emplace_back(scenarios.emplace_back(generate::generateScenario(settings, seed)));
     const Plan plan = teacherPlan(problems.back(), 10, seed);
     Label label;
     label.seed = seed;
@@ -369,18 +376,13 @@ TEST(ImitationLabels, EquivalentToursAreTheTeachersRoutesAndTheBestOfThemIsNever
 }
 
 TEST(ImitationLabels, AlongItsOwnDecodeTheExpertOfATourThePolicyDecodesIsThePolicysOwnChoice) {
-  ModelConfig model;
-  model.embeddingDim = 16;
-  model.heads = 2;
-  model.feedForwardDim = 32;
-  model.returns = ReturnRule::Implied;
-  torch::manual_seed(5);
-  Policy actor = makePolicy(model);
+  Policy actor = tinyImpliedPolicy(5);
+  std::deque<Scenario> scenarios;  // each ProblemData keeps a pointer to its scenario
   std::vector<ProblemData> problems;
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {
     auto settings = generate::paperPreset();
     settings.n = 30;
-    problems.emplace_back(generate::generateScenario(settings, seed));
+    problems.emplace_back(scenarios.emplace_back(generate::generateScenario(settings, seed)));
   }
   std::vector<const ProblemData*> pointers;
   for (const auto& p : problems) pointers.push_back(&p);
@@ -512,7 +514,8 @@ TEST_F(TrainingTest, ImitationWithDaggerStillLearnsTheTeachersToursOnATinyFixedS
   for (const Label& label : labels) {
     auto settings = generate::paperPreset();
     settings.n = 10;
-    const ProblemData p(generate::generateScenario(settings, label.seed));
+    const Scenario scenario = generate::generateScenario(settings, label.seed);
+    const ProblemData p(scenario);
     const Plan plan = decodeBest(run.model(), p, {}, torch::kCPU);
     EXPECT_TRUE(verifyPlan(p.scenario(), plan).ok());
     model += evaluatePlan(p, plan).totalEnergyJ;
@@ -737,7 +740,8 @@ TEST_F(TrainingTest, ImpliedReturnsImitationWithEquivalentToursLearnsAndLogsItsH
   for (std::size_t k = 0; k < 8; ++k) {  // the trained-on ones
     auto settings = generate::paperPreset();
     settings.n = 16;
-    const ProblemData p(generate::generateScenario(settings, labels[k].seed));
+    const Scenario scenario = generate::generateScenario(settings, labels[k].seed);
+    const ProblemData p(scenario);
     const Plan plan = decodeBest(run.model(), p, {}, torch::kCPU);
     EXPECT_TRUE(verifyPlan(p.scenario(), plan).ok());
     model += evaluatePlan(p, plan).totalEnergyJ;

@@ -14,6 +14,8 @@ class ProblemData {
  public:
   /// `scenario` must have passed validateScenario; it must outlive this object.
   explicit ProblemData(const Scenario& scenario);
+  /// A temporary scenario would not outlive it (the object keeps a pointer to it).
+  explicit ProblemData(Scenario&&) = delete;
 
   const Scenario& scenario() const { return *scenario_; }
   const EnergyModel& energyModel() const { return energy_; }

@@ -245,8 +245,8 @@ std::vector<Label> loadOrBuildLabels(const TrainingConfig& config, const std::st
     // The canonical tour follows from the routes and the instance.
     for (Label& label : labels) {
       if (!label.tour.empty()) continue;
-      const ProblemData problem(generate::generateScenario(labelSettings(config, label.n), label.seed));
-      label.tour = canonicalTour(problem, label.routes);
+      const Scenario scenario = generate::generateScenario(labelSettings(config, label.n), label.seed);
+      label.tour = canonicalTour(ProblemData(scenario), label.routes);
     }
     return labels;
   };
