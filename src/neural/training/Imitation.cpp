@@ -414,7 +414,7 @@ namespace {
 /// itself: the first IoTD of the row's tour not yet visited that the step's mask allows, searched
 /// from the place after the IoTD the decode visited last (cyclically, from the tour's start at
 /// first). Returns (R, T) long targets and (R, T) float weights, 1 where the step chose an IoTD
-/// and such an IoTD exists (there the target is the record's own action, a finite log p).
+/// and such an IoTD exists; elsewhere the target is the record's own action (a finite log p).
 std::pair<torch::Tensor, torch::Tensor> expertTargets(const DecodeRecord& record, const std::vector<const std::vector<std::size_t>*>& tours) {
   const torch::Tensor action = record.action.to(torch::kCPU).contiguous(), mask = record.mask.to(torch::kCPU).contiguous(),
                       active = record.active.to(torch::kCPU).contiguous();
