@@ -43,6 +43,23 @@ class TrainingTest : public ::testing::Test {
   std::filesystem::path dir_;
 };
 
+/// The summed energy of `model`'s greedy plans (each one verified) and of the teacher's on the
+/// labels' instances (paper preset, N = n).
+std::pair<double, double> greedyAndTeacherEnergy(Policy& model, const std::vector<Label>& labels, std::size_t n) {
+  double planned = 0.0, teacher = 0.0;
+  for (const Label& label : labels) {
+    auto settings = generate::paperPreset();
+    settings.n = n;
+    const Scenario scenario = generate::generateScenario(settings, label.seed);
+    const ProblemData p(scenario);
+    const Plan plan = decodeBest(model, p, {}, torch::kCPU);
+    EXPECT_TRUE(verifyPlan(scenario, plan).ok());
+    planned += evaluatePlan(p, plan).totalEnergyJ;
+    teacher += label.teacherEnergyJ;
+  }
+  return {planned, teacher};
+}
+
 TEST_F(TrainingTest, EveryTrainerRunsTwoSmokeEpochsWithFiniteLossesAndLoadableFiles) {
   for (const std::string& trainer : trainerNames()) {
     TrainingConfig config = smoke();
@@ -451,18 +468,12 @@ TEST_F(TrainingTest, ImitationLearnsTheTeachersToursOnATinyFixedSet) {
   // of the teacher's on the labelled instances.
   const std::vector<Label> labels = loadOrBuildLabels(config, labelsFile(config, out("imitation")), progress);
   ASSERT_EQ(labels.size(), 8u);
-  double model = 0.0, teacher = 0.0;
   for (const Label& label : labels) {
-    auto settings = generate::paperPreset();
-    settings.n = 10;
-    const Scenario s = generate::generateScenario(settings, label.seed);
-    const ProblemData p(s);
     std::vector<std::size_t> sorted = label.tour;
     std::sort(sorted.begin(), sorted.end());
     for (std::size_t i = 0; i < sorted.size(); ++i) EXPECT_EQ(sorted[i], i);  // every IoTD once
-    model += evaluatePlan(p, decodeBest(run.model(), p, {}, torch::kCPU)).totalEnergyJ;
-    teacher += label.teacherEnergyJ;
   }
+  const auto [model, teacher] = greedyAndTeacherEnergy(run.model(), labels, 10);
   EXPECT_LT(model, 1.03 * teacher) << "model " << model << ", teacher " << teacher;
 
   // The label cache resumes after a torn line: the same labels again.
@@ -510,17 +521,7 @@ TEST_F(TrainingTest, ImitationWithDaggerStillLearnsTheTeachersToursOnATinyFixedS
   Trainer run(config, out("dagger"), torch::kCPU, false);
   run.run(progress);
   const std::vector<Label> labels = loadOrBuildLabels(config, labelsFile(config, out("dagger")), progress);
-  double model = 0.0, teacher = 0.0;
-  for (const Label& label : labels) {
-    auto settings = generate::paperPreset();
-    settings.n = 10;
-    const Scenario scenario = generate::generateScenario(settings, label.seed);
-    const ProblemData p(scenario);
-    const Plan plan = decodeBest(run.model(), p, {}, torch::kCPU);
-    EXPECT_TRUE(verifyPlan(p.scenario(), plan).ok());
-    model += evaluatePlan(p, plan).totalEnergyJ;
-    teacher += label.teacherEnergyJ;
-  }
+  const auto [model, teacher] = greedyAndTeacherEnergy(run.model(), labels, 10);
   EXPECT_LT(model, 1.03 * teacher) << "model " << model << ", teacher " << teacher;
 }
 
