@@ -456,6 +456,9 @@ TourLikelihood tourLikelihood(Policy& actor, const std::vector<const ProblemData
                               int orders, bool likeliestStarts, bool rollouts, const std::vector<SquareTransform>& views,
                               torch::Device device) {
   const InstanceBatch batch = makeBatch(problems, actor->config(), device, views);
+  // One encoding, with the graph for training, serves every replay and decode below (those
+  // without gradients run under NoGradGuard, which records nothing on it).
+  const Encoding encoding = actor->encode(batch);
   // Each label's tour: the canonical one, or the likeliest of its equivalent tours, found by a
   // replay without gradients of all S of them (max Σ log p has the argmax tour's gradient);
   // with likeliestStarts all of them start where the policy's first step rates highest.
@@ -463,7 +466,6 @@ TourLikelihood tourLikelihood(Policy& actor, const std::vector<const ProblemData
   const std::int64_t S = orders;
   if (S > 1 || likeliestStarts) {
     torch::NoGradGuard noGrad;
-    const Encoding encoding = actor->encode(batch);
     std::vector<std::optional<std::size_t>> starts(labels.size());
     if (likeliestStarts) {
       const torch::Tensor first = firstStepLogProbabilities(actor, batch, encoding);  // (B, nodes)
@@ -501,7 +503,6 @@ TourLikelihood tourLikelihood(Policy& actor, const std::vector<const ProblemData
   for (const auto& tour : chosen) tours.push_back(&tour);
   torch::Tensor iotdStep;  // (B, T) 1 where the tour chose an IoTD
   const DecodeRecord record = tourRecord(batch, tours, &iotdStep);
-  const Encoding encoding = actor->encode(batch);
   const Replay perStep = replay(actor, batch, encoding, record);
   // The tour's IoTD choices only; the returns are the state's, not learned.
   TourLikelihood out;
@@ -512,9 +513,8 @@ TourLikelihood tourLikelihood(Policy& actor, const std::vector<const ProblemData
   DecodeRecord own;
   {
     torch::NoGradGuard noGrad;
-    const Encoding fixed = actor->encode(batch);
-    const std::unique_ptr<DecodeContext> context = useFastPath(actor, device) ? actor->decoder->start(batch, fixed, 1) : nullptr;
-    own = decodeRows(actor, batch, fixed, nullptr, /*record=*/true, 1, nullptr, context.get()).record;
+    const std::unique_ptr<DecodeContext> context = useFastPath(actor, device) ? actor->decoder->start(batch, encoding, 1) : nullptr;
+    own = decodeRows(actor, batch, encoding, nullptr, /*record=*/true, 1, nullptr, context.get()).record;
   }
   const auto [target, weight] = expertTargets(own, tours);
   const Replay expert = replay(actor, batch, encoding, own, 1, &target);
