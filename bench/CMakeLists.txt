@@ -39,3 +39,8 @@ if(AUTOWPT_WITH_TORCH)
   add_executable(bench_training_speed TrainingSpeedBenchmark.cpp)
   target_link_libraries(bench_training_speed PRIVATE autowpt_neural autowpt_warnings)
 endif()
+
+if(AUTOWPT_WITH_TORCH)
+  add_executable(bench_imitation_speed ImitationSpeedBenchmark.cpp)
+  target_link_libraries(bench_imitation_speed PRIVATE autowpt_neural autowpt_warnings)
+endif()

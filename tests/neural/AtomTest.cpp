@@ -586,8 +586,8 @@ TEST(AtomTraining, ReplayGivesTheStepByStepLogProbabilitiesAndGradients) {
       for (std::size_t i = 0; i < params.size(); ++i)
         EXPECT_TRUE(torch::allclose(params[i].grad(), expected[i], 1e-3, 1e-5)) << "parameter " << i << " sampled " << sampled << " local term " << static_cast<int>(c.localTerm);
       // Every row's entropy is positive on its real steps and 0 once finished.
-      EXPECT_TRUE((steps.entropy >= -1e-6).all().item<bool>());
-      EXPECT_EQ((steps.entropy * (1.0 - steps.active)).abs().sum().item<float>(), 0.0f);
+      EXPECT_TRUE((steps.entropy() >= -1e-6).all().item<bool>());
+      EXPECT_EQ((steps.entropy() * (1.0 - steps.active)).abs().sum().item<float>(), 0.0f);
     }
   }
 }
@@ -638,7 +638,7 @@ TEST(AtomTraining, FastRolloutRecordsWhatTheBatchedRolloutRecords) {
   EXPECT_TRUE(torch::equal(perInstance.flightMetres, k.flightMetres));
   const Replay shared = replay(model, batch, encoding, k.record, K), full = replay(model, rows, expanded, k.record);
   EXPECT_TRUE(torch::allclose(shared.logProbability, full.logProbability, 1e-5, 1e-6));
-  EXPECT_TRUE(torch::allclose(shared.entropy, full.entropy, 1e-5, 1e-6));
+  EXPECT_TRUE(torch::allclose(shared.entropy(), full.entropy(), 1e-5, 1e-6));
 }
 
 TEST(AtomDecoding, ForcedReturnsNeverChooseTheDepotWhileAnIotdFits) {

@@ -194,7 +194,7 @@ Replay replay(Policy& policy, const InstanceBatch& batch, const Encoding& encodi
   const auto B = encoding.nodes.size(0) * rowsPerInstance, S = policy->decoder->stateDim();
   if (!record.action.defined()) {  // nothing was decoded (every instance empty)
     const auto zeros = torch::zeros({B, 0}, encoding.nodes.options());
-    return {torch::zeros({B, 0, S}, encoding.nodes.options()), zeros, zeros, zeros};
+    return {torch::zeros({B, 0, S}, encoding.nodes.options()), zeros, zeros, {}, {}};
   }
   const torch::Tensor bias = localTermBias(batch, policy->config(), record.current, record.mask, rowsPerInstance);
   const StepScores scores = policy->decoder->replay(batch, encoding, record, rowsPerInstance, bias);
@@ -203,9 +203,15 @@ Replay replay(Policy& policy, const InstanceBatch& batch, const Encoding& encodi
   out.state = scores.state;
   out.active = record.active.to(logp.dtype());
   out.logProbability = logp.gather(2, (targets ? *targets : record.action).unsqueeze(2)).squeeze(2) * out.active;
-  // Masked entries are −inf: 0 · −inf must count as 0.
-  out.entropy = -(logp.exp() * logp.masked_fill(record.mask.logical_not(), 0.0)).sum(2) * out.active;
+  out.distribution = logp;
+  out.allowed = record.mask;
   return out;
+}
+
+torch::Tensor Replay::entropy() const {
+  if (!distribution.defined()) return torch::zeros_like(logProbability);
+  // Masked entries are −inf: 0 · −inf must count as 0.
+  return -(distribution.exp() * distribution.masked_fill(allowed.logical_not(), 0.0)).sum(2) * active;
 }
 
 torch::Tensor firstStepLogProbabilities(Policy& policy, const InstanceBatch& batch, const Encoding& encoding) {

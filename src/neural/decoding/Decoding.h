@@ -68,8 +68,12 @@ torch::Tensor firstStepLogProbabilities(Policy& policy, const InstanceBatch& bat
 struct Replay {
   torch::Tensor state;           ///< (B, T, S) the decoder's state features (DecoderImpl::stateDim)
   torch::Tensor logProbability;  ///< (B, T) log p(π_t), 0 where the row had finished
-  torch::Tensor entropy;         ///< (B, T) entropy of each step's distribution, 0 where finished
   torch::Tensor active;          ///< (B, T) float, 1 for rows not yet finished
+  torch::Tensor distribution;    ///< (B, T, n) every node's log-probability (−inf where masked); undefined when T = 0
+  torch::Tensor allowed;         ///< (B, T, n) bool, the record's masks
+  /// (B, T) entropy of each step's distribution, 0 where finished. On demand: three passes over
+  /// (B, T, n) that only the entropy bonus needs (8 % of an imitation step at N = 300).
+  torch::Tensor entropy() const;
 };
 
 /// Recomputes the log-probabilities of a recorded decode under the model's current weights,

@@ -213,6 +213,10 @@ InstanceBatch makeBatch(const std::vector<const ProblemData*>& problems, const M
   return batch;
 }
 
+torch::Tensor withBlockedOut(const torch::Tensor& scores, const torch::Tensor& blocked) {
+  return scores + torch::zeros(blocked.sizes(), scores.options()).masked_fill_(blocked, -INFINITY);
+}
+
 torch::Tensor localTermBias(const InstanceBatch& batch, const ModelConfig& config, const torch::Tensor& current,
                             const torch::Tensor& mask, std::int64_t rowsPerInstance) {
   if (config.localTerm == LocalTerm::None) return {};

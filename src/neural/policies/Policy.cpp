@@ -14,7 +14,7 @@ torch::Tensor DecoderImpl::finish(torch::Tensor logits, const torch::Tensor& mas
     TORCH_CHECK(localBias.defined(), "the model has a local term: its decoder needs the bias b_j");
     logits = logits + localWeight_ * localBias;
   }
-  return torch::log_softmax(logits.masked_fill(mask.logical_not(), -INFINITY), -1);
+  return torch::log_softmax(withBlockedOut(logits, mask.logical_not()), -1);
 }
 
 PolicyImpl::PolicyImpl(const ModelConfig& config, Encoder encoderModule, Decoder decoderModule) : config_(config) {

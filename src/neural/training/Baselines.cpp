@@ -214,7 +214,7 @@ class StepCriticBaseline : public WithCritic<StateCritic> {
     const double rows = static_cast<double>(in.reward.size(0));
     const torch::Tensor count = steps.active.sum().clamp_min(1.0);
     BaselineOutput out;
-    out.actorLoss = -((reward - value.detach()) * steps.logProbability).sum() / rows - entropyBonus_ * steps.entropy.sum() / rows;
+    out.actorLoss = -((reward - value.detach()) * steps.logProbability).sum() / rows - entropyBonus_ * steps.entropy().sum() / rows;
     out.criticLoss = ((value - reward).square() * steps.active).sum() / count;
     out.baselineMean = ((value.detach() * steps.active).sum() / count).item<double>();
     return out;

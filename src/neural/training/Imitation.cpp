@@ -374,23 +374,29 @@ DecodeRecord tourRecord(const InstanceBatch& batch, const std::vector<const std:
     if (static_cast<std::int64_t>(actions.size()) > state.maxSteps()) throw std::logic_error("a teacher tour did not finish");
     const torch::Tensor mask = state.mask().to(torch::kCPU);
     const torch::Tensor current = state.current().to(torch::kCPU), done = state.done().to(torch::kCPU);
+    // Element access through accessors: a tensor element per row and step (select, item) cost a
+    // fifth of an imitation step at N = 300.
     auto m = mask.accessor<bool, 2>();
+    const auto isDone = done.accessor<bool, 1>();
+    const auto at = current.accessor<std::int64_t, 1>();
     torch::Tensor action = torch::zeros({B}, torch::kInt64), iotd = torch::zeros({B}, torch::kFloat32);
+    auto chosen = action.accessor<std::int64_t, 1>();
+    auto isIotd = iotd.accessor<float, 1>();
     for (std::int64_t b = 0; b < B; ++b) {
       const auto& tour = *tours[static_cast<std::size_t>(b)];
       std::size_t& k = next[static_cast<std::size_t>(b)];
       std::vector<char>& taken = served[static_cast<std::size_t>(b)];
       while (k < tour.size() && taken[k]) ++k;
-      if (done[b].item<bool>() || k >= tour.size()) continue;  // back to the depot (or waiting there)
+      if (isDone[b] || k >= tour.size()) continue;  // back to the depot (or waiting there)
       std::size_t pick = k;
       if (batch.returns == ReturnRule::Forced)
         while (pick < tour.size() && (taken[pick] || !m[b][static_cast<std::int64_t>(tour[pick]) + 1])) ++pick;
       const bool fits = pick < tour.size() && m[b][static_cast<std::int64_t>(tour[pick]) + 1];
       if (fits) {
-        action[b] = static_cast<std::int64_t>(tour[pick]) + 1;
-        iotd[b] = 1.0f;
+        chosen[b] = static_cast<std::int64_t>(tour[pick]) + 1;
+        isIotd[b] = 1.0f;
         taken[pick] = 1;
-      } else if (current[b].item<std::int64_t>() == 0) {
+      } else if (at[b] == 0) {
         throw std::logic_error("a teacher tour's IoTD does not fit a fresh UAV");
       }
     }

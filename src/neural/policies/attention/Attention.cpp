@@ -32,8 +32,7 @@ torch::Tensor attendInBlocks(const torch::Tensor& q, const torch::Tensor& keys, 
   const torch::Tensor keysT = keys.transpose(-2, -1);
   std::vector<torch::Tensor> parts;
   for (std::int64_t start = 0; start < n; start += block) {
-    torch::Tensor scores = torch::matmul(q.narrow(rowsDim, start, std::min(block, n - start)), keysT);
-    scores.masked_fill_(blocked, -INFINITY);
+    const torch::Tensor scores = withBlockedOut(torch::matmul(q.narrow(rowsDim, start, std::min(block, n - start)), keysT), blocked);
     parts.push_back(torch::matmul(torch::softmax(scores, -1), values));
   }
   return parts.size() == 1 ? parts.front() : torch::cat(parts, rowsDim);

@@ -111,7 +111,7 @@ torch::Tensor dotProductContext(const torch::Tensor& query, const GlimpseKeys& k
   const torch::Tensor v = keys.values.view({R, n, heads, dh}).transpose(1, 2);
   torch::Tensor scores = torch::matmul(q, k.transpose(-2, -1)) / std::sqrt(static_cast<double>(dh));  // (R, H, T, n)
   if (keys.scale.defined()) scores = scores * keys.scale.view({R, 1, 1, 1});
-  scores = scores.masked_fill(mask.logical_not().unsqueeze(1), -INFINITY);
+  scores = withBlockedOut(scores, mask.logical_not().unsqueeze(1));
   return torch::matmul(torch::softmax(scores, -1), v).transpose(1, 2).reshape({R, T, d});  // (R, T, d)
 }
 
