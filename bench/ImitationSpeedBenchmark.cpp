@@ -9,7 +9,8 @@
 //   canonical     the canonical tour's replay and backward (label_orders 1)
 //   best of 4     the likeliest of 4 equivalent tours (their replay without gradients), then as above
 //   + likeliest   the same with each tour starting where the first step rates highest (label_start)
-// each with the square's symmetries, as the trainer draws them, and the model of SPEC §3.
+// each with the square's symmetries, as the trainer draws them, and the campaign's model (SPEC §3
+// with implied returns and the log local term, k = 50).
 // --profile: one more `+ likeliest` step of the last size under LibTorch's profiler, written to
 // FILE as a Chrome trace (chrome://tracing, or sum its events' durations by name).
 
@@ -62,8 +63,11 @@ int main(int argc, char** argv) {
   torch::set_num_threads(threads);
   keepFreedMemoryWarm();  // as the trainer does
   torch::manual_seed(1);
-  ModelConfig model;
-  model.returns = ReturnRule::Implied;  // the campaign's
+  ModelConfig model;  // the campaign's (configs/campaign/mixed.json)
+  model.returns = ReturnRule::Implied;
+  model.localTerm = LocalTerm::Log;
+  model.localK = 50;
+  model.localWeight = 4.0;
   Policy actor = makePolicy(model);
   actor->train();
   torch::optim::Adam adam(actor->parameters(), torch::optim::AdamOptions(1e-4));

@@ -213,30 +213,46 @@ InstanceBatch makeBatch(const std::vector<const ProblemData*>& problems, const M
   return batch;
 }
 
-torch::Tensor withBlockedOut(const torch::Tensor& scores, const torch::Tensor& blocked) {
-  return scores + torch::zeros(blocked.sizes(), scores.options()).masked_fill_(blocked, -INFINITY);
+torch::Tensor withBlockedOut(torch::Tensor scores, const torch::Tensor& blocked) {
+  if (!scores.requires_grad()) return scores.masked_fill_(blocked, -INFINITY);
+  return scores + torch::where(blocked, -INFINITY, 0.0).to(scores.dtype());
 }
 
 torch::Tensor localTermBias(const InstanceBatch& batch, const ModelConfig& config, const torch::Tensor& current,
                             const torch::Tensor& mask, std::int64_t rowsPerInstance) {
   if (config.localTerm == LocalTerm::None) return {};
   const bool oneStep = current.dim() == 1;
-  const torch::Tensor here = oneStep ? current.unsqueeze(1) : current;           // (B, T)
-  const torch::Tensor allowed = oneStep ? mask.unsqueeze(1) : mask;              // (B, T, n)
-  auto perRow = [&](const torch::Tensor& t) { return rowsPerInstance == 1 ? t : t.repeat_interleave(rowsPerInstance, 0); };
-  const torch::Tensor x = perRow(batch.x), y = perRow(batch.y);                  // (B, n)
-  const torch::Tensor cx = x.gather(1, here), cy = y.gather(1, here);            // (B, T)
-  const torch::Tensor d = ((x.unsqueeze(1) - cx.unsqueeze(2)).square() + (y.unsqueeze(1) - cy.unsqueeze(2)).square()).sqrt();
+  const torch::Tensor here = oneStep ? current.unsqueeze(1) : current;           // (R, T)
+  const torch::Tensor allowed = oneStep ? mask.unsqueeze(1) : mask;              // (R, T, n)
+  const auto R = here.size(0), T = here.size(1), n = batch.x.size(1);
+  torch::Tensor d;  // (R, T, n) metres from each step's current node
+  if (oneStep) {
+    auto perRow = [&](const torch::Tensor& t) { return rowsPerInstance == 1 ? t : t.repeat_interleave(rowsPerInstance, 0); };
+    const torch::Tensor x = perRow(batch.x), y = perRow(batch.y);                // (R, n)
+    const torch::Tensor cx = x.gather(1, here), cy = y.gather(1, here);          // (R, 1)
+    d = ((x.unsqueeze(1) - cx.unsqueeze(2)).square() + (y.unsqueeze(1) - cy.unsqueeze(2)).square()).sqrt();
+  } else {
+    // A replay's T ≈ n steps: the instances' pairwise distances (B, n, n), the same operations in
+    // the same order (so the same values), then one row per step, in place of six passes of
+    // (R, T, n) float64 temporaries.
+    const torch::Tensor pairwise =
+        ((batch.x.unsqueeze(1) - batch.x.unsqueeze(2)).square() + (batch.y.unsqueeze(1) - batch.y.unsqueeze(2)).square()).sqrt();
+    const torch::Tensor instance = torch::arange(R / rowsPerInstance, here.options()).repeat_interleave(rowsPerInstance).unsqueeze(1);  // (R, 1)
+    d = pairwise.view({-1, n}).index_select(0, (instance * n + here).reshape({-1})).view({R, T, n});
+  }
   // d_(k): the k-th smallest allowed distance, or the largest allowed one when fewer are allowed.
   const std::int64_t k = std::min<std::int64_t>(config.localK, d.size(2));
-  const torch::Tensor kth = std::get<0>(d.masked_fill(allowed.logical_not(), INFINITY).topk(k, -1, /*largest=*/false))
-                                .select(-1, k - 1);
-  const torch::Tensor farthest = d.masked_fill(allowed.logical_not(), -INFINITY).amax(-1);
-  const torch::Tensor dk = torch::where(kth.isinf(), farthest, kth).clamp_min(1e-9).unsqueeze(2);  // (B, T, 1)
-  const torch::Tensor ratio = d / dk, near = allowed.logical_and(d <= dk);
-  const torch::Tensor bias = config.localTerm == LocalTerm::Log
-                                 ? torch::where(near, -ratio.clamp_min(1e-3).log(), torch::zeros_like(ratio))
-                                 : torch::where(near, -ratio, -torch::ones_like(ratio));
+  const torch::Tensor blocked = allowed.logical_not();
+  const torch::Tensor kth = std::get<0>(d.masked_fill(blocked, INFINITY).kthvalue(k, -1));
+  const torch::Tensor farthest = d.masked_fill(blocked, -INFINITY).amax(-1);
+  const torch::Tensor dk = torch::where(kth.isinf(), farthest, kth).clamp_min(1e-9).unsqueeze(2);  // (R, T, 1)
+  const torch::Tensor far = blocked.logical_or_(d > dk);  // outside the k nearest allowed: no bias
+  // −log max(d/d_k, 10⁻³) (log) or −d/d_k (linear, −1 outside), in place on the one ratio tensor.
+  torch::Tensor bias = d / dk;
+  if (config.localTerm == LocalTerm::Log)
+    bias.clamp_min_(1e-3).log_().neg_().masked_fill_(far, 0.0);
+  else
+    bias.neg_().masked_fill_(far, -1.0);
   const torch::Tensor out = bias.to(torch::kFloat32);
   return oneStep ? out.squeeze(1) : out;
 }

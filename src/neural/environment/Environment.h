@@ -74,11 +74,12 @@ InstanceBatch makeBatch(const std::vector<const ProblemData*>& problems, const M
 torch::Tensor localTermBias(const InstanceBatch& batch, const ModelConfig& config, const torch::Tensor& current,
                             const torch::Tensor& mask, std::int64_t rowsPerInstance = 1);
 
-/// `scores` with −inf where `blocked` (bool, broadcastable to scores) is true, as masked_fill
-/// gives, but by adding a 0 / −inf bias: the softmax that follows already sends a zero gradient
-/// there, and the addition passes the gradient through where masked_fill's backward copies it
-/// whole (a copy of the largest tensor of a training step: 16 % of an imitation step at N = 300).
-torch::Tensor withBlockedOut(const torch::Tensor& scores, const torch::Tensor& blocked);
+/// `scores` with −inf where `blocked` (bool, broadcastable to scores) is true, for a softmax
+/// to follow. Without gradients `scores` (a temporary) is filled in place. With them a 0 / −inf
+/// bias is added instead of masked_fill: the softmax already sends a zero gradient there, and the
+/// addition passes the gradient through where masked_fill's backward copies it whole (a copy of
+/// the largest tensor of a training step: 16 % of an imitation step at N = 300).
+torch::Tensor withBlockedOut(torch::Tensor scores, const torch::Tensor& blocked);
 
 class DecodeState {
  public:
