@@ -24,6 +24,7 @@
 #include <deque>
 
 #include "generate/Generator.h"
+#include "SizeBatchList.h"
 #include "neural/Memory.h"
 #include "neural/policies/Policy.h"
 #include "neural/training/Imitation.h"
@@ -47,15 +48,7 @@ int main(int argc, char** argv) {
   std::string profile;
   std::vector<std::pair<int, int>> cases = {{100, 64}, {500, 64}};
   for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--sizes")) {
-      cases.clear();
-      for (std::string list = argv[i + 1]; !list.empty();) {
-        const auto colon = list.find(':');
-        cases.emplace_back(std::stoi(list), std::stoi(list.substr(colon + 1)));
-        const auto comma = list.find(',');
-        list = comma == std::string::npos ? "" : list.substr(comma + 1);
-      }
-    }
+    if (!std::strcmp(argv[i], "--sizes")) cases = autowpt::bench::parseSizeBatchList(argv[i + 1]);
     if (!std::strcmp(argv[i], "--threads")) threads = std::stoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--batches")) batches = std::stoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--profile")) profile = argv[i + 1];

@@ -23,6 +23,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "SizeBatchList.h"
 #include "neural/Device.h"
 #include "neural/training/Distributed.h"
 #include "neural/training/Trainer.h"
@@ -61,15 +62,7 @@ int main(int argc, char** argv) {
   torch::Device device = torch::kCPU;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--device")) device = deviceByName(argv[i + 1]);
-    if (!std::strcmp(argv[i], "--sizes")) {
-      cases.clear();
-      for (std::string list = argv[i + 1]; !list.empty();) {
-        const auto colon = list.find(':');
-        cases.emplace_back(std::stoi(list), std::stoi(list.substr(colon + 1)));
-        const auto comma = list.find(',');
-        list = comma == std::string::npos ? "" : list.substr(comma + 1);
-      }
-    }
+    if (!std::strcmp(argv[i], "--sizes")) cases = autowpt::bench::parseSizeBatchList(argv[i + 1]);
     if (!std::strcmp(argv[i], "--threads")) threads = std::stoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--batches")) batches = std::stoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--world-size")) world = std::stoi(argv[i + 1]);
