@@ -231,6 +231,48 @@ TEST(Environment, BatchedMaskEqualsAPlainReimplementationOnRandomStates) {
   }
 }
 
+TEST(Environment, AReplaysLocalTermBiasIsEachSteps) {
+  // A replay computes the local term's bias for all T steps at once, from the instances'
+  // pairwise distances; it must be the per-step decode's bias bit for bit (both kinds, k above and
+  // below the allowed count, K rows per instance, padded instances of different N).
+  std::vector<Scenario> scenarios;
+  for (std::uint64_t k = 0; k < 3; ++k) scenarios.push_back(scenario(6 + 9 * k, 20 + k, k == 1));
+  std::vector<ProblemData> problems(scenarios.begin(), scenarios.end());
+  std::vector<const ProblemData*> pointers;
+  for (const auto& p : problems) pointers.push_back(&p);
+  const std::int64_t K = 2;
+  std::vector<const ProblemData*> rows;
+  for (const auto* p : pointers) rows.insert(rows.end(), K, p);
+  for (const LocalTerm kind : {LocalTerm::Log, LocalTerm::Linear}) {
+    for (const int k : {3, 50}) {
+      ModelConfig config = smallConfig();
+      config.localTerm = kind;
+      config.localK = k;
+      const InstanceBatch batch = makeBatch(pointers, config, torch::kCPU), rowBatch = makeBatch(rows, config, torch::kCPU);
+      DecodeState state(rowBatch);
+      Rng rng(7);
+      std::vector<torch::Tensor> currents, masks, perStep;
+      while (!state.allDone()) {
+        const torch::Tensor mask = state.mask();
+        currents.push_back(state.current());
+        masks.push_back(mask);
+        perStep.push_back(localTermBias(rowBatch, config, state.current(), mask));
+        torch::Tensor action = torch::zeros({rowBatch.batchSize}, torch::kInt64);
+        for (std::int64_t b = 0; b < rowBatch.batchSize; ++b) {
+          std::vector<std::int64_t> allowed;
+          for (std::int64_t i = 0; i < mask.size(1); ++i)
+            if (mask[b][i].item<bool>()) allowed.push_back(i);
+          action[b] = allowed[rng.below(allowed.size())];
+        }
+        state.step(action);
+      }
+      const torch::Tensor replayed = localTermBias(batch, config, torch::stack(currents, 1), torch::stack(masks, 1), K);  // (B·K, T, n)
+      EXPECT_TRUE(torch::equal(replayed, torch::stack(perStep, 1))) << "kind " << static_cast<int>(kind) << " k " << k;
+      EXPECT_GT(replayed.abs().sum().item<double>(), 0.0);  // the bias is not all zero
+    }
+  }
+}
+
 TEST(Environment, AStuckDecodeIsAnErrorNotAHang) {
   const Scenario s = scenario(5, 1);
   const ProblemData p(s);

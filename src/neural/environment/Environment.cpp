@@ -242,7 +242,7 @@ torch::Tensor localTermBias(const InstanceBatch& batch, const ModelConfig& confi
   }
   // d_(k): the k-th smallest allowed distance, or the largest allowed one when fewer are allowed.
   const std::int64_t k = std::min<std::int64_t>(config.localK, d.size(2));
-  const torch::Tensor blocked = allowed.logical_not();
+  torch::Tensor blocked = allowed.logical_not();  // becomes `far` below
   const torch::Tensor kth = std::get<0>(d.masked_fill(blocked, INFINITY).kthvalue(k, -1));
   const torch::Tensor farthest = d.masked_fill(blocked, -INFINITY).amax(-1);
   const torch::Tensor dk = torch::where(kth.isinf(), farthest, kth).clamp_min(1e-9).unsqueeze(2);  // (R, T, 1)
