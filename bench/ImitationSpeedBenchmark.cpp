@@ -75,13 +75,7 @@ int main(int argc, char** argv) {
       settings.n = n;
       const std::uint64_t seed = 5000 + static_cast<std::uint64_t>(b);
       problems.emplace_back(scenarios.emplace_back(generate::generateScenario(settings, seed)));
-      const Plan plan = teacherPlan(problems.back(), 5, seed);
-      Label& label = labels.emplace_back();
-      label.seed = seed;
-      label.n = n;
-      for (const Route& route : plan.routes)
-        if (!route.iotds.empty()) label.routes.push_back(route.iotds);
-      label.tour = canonicalTour(problems.back(), plan);
+      labels.push_back(labelOf(problems.back(), teacherPlan(problems.back(), 5, seed), seed));
     }
     std::vector<const ProblemData*> pointers;
     std::vector<const Label*> labelPointers;

@@ -300,13 +300,7 @@ TEST(ImitationLabels, EquivalentToursAreTheTeachersRoutesAndTheBestOfThemIsNever
     settings.n = 40;
     settings.uav.storageMb = 12.0;  // routes of about 10 IoTDs: several routes to order
     problems.emplace_back(scenarios.emplace_back(generate::generateScenario(settings, seed)));
-    const Plan plan = teacherPlan(problems.back(), 10, seed);
-    Label label;
-    label.seed = seed;
-    label.n = 40;
-    for (const Route& r : plan.routes) label.routes.push_back(r.iotds);
-    label.tour = canonicalTour(problems.back(), plan);
-    labels.push_back(std::move(label));
+    labels.push_back(labelOf(problems.back(), teacherPlan(problems.back(), 10, seed), seed));
   }
   // The teacher's routes, each contiguous in the tour (in either direction).
   auto teachersRoutes = [](const Label& label, const std::vector<std::size_t>& tour) {

@@ -225,19 +225,21 @@ torch::Tensor localTermBias(const InstanceBatch& batch, const ModelConfig& confi
   const torch::Tensor here = oneStep ? current.unsqueeze(1) : current;           // (R, T)
   const torch::Tensor allowed = oneStep ? mask.unsqueeze(1) : mask;              // (R, T, n)
   const auto R = here.size(0), T = here.size(1), n = batch.x.size(1);
+  // Metres from each (cx, cy) (…, m) to every node (…, n) of its row → (…, m, n).
+  auto metresFrom = [](const torch::Tensor& x, const torch::Tensor& y, const torch::Tensor& cx, const torch::Tensor& cy) {
+    return ((x.unsqueeze(1) - cx.unsqueeze(2)).square() + (y.unsqueeze(1) - cy.unsqueeze(2)).square()).sqrt();
+  };
   torch::Tensor d;  // (R, T, n) metres from each step's current node
   if (oneStep) {
     auto perRow = [&](const torch::Tensor& t) { return rowsPerInstance == 1 ? t : t.repeat_interleave(rowsPerInstance, 0); };
-    const torch::Tensor x = perRow(batch.x), y = perRow(batch.y);                // (R, n)
-    const torch::Tensor cx = x.gather(1, here), cy = y.gather(1, here);          // (R, 1)
-    d = ((x.unsqueeze(1) - cx.unsqueeze(2)).square() + (y.unsqueeze(1) - cy.unsqueeze(2)).square()).sqrt();
+    const torch::Tensor x = perRow(batch.x), y = perRow(batch.y);  // (R, n)
+    d = metresFrom(x, y, x.gather(1, here), y.gather(1, here));
   } else {
-    // A replay's T ≈ n steps: the instances' pairwise distances (B, n, n), the same operations in
-    // the same order (so the same values), then one row per step, in place of six passes of
-    // (R, T, n) float64 temporaries.
-    const torch::Tensor pairwise =
-        ((batch.x.unsqueeze(1) - batch.x.unsqueeze(2)).square() + (batch.y.unsqueeze(1) - batch.y.unsqueeze(2)).square()).sqrt();
-    const torch::Tensor instance = torch::arange(R / rowsPerInstance, here.options()).repeat_interleave(rowsPerInstance).unsqueeze(1);  // (R, 1)
+    // A replay's T ≈ n steps: the instances' pairwise distances (B, n, n), by the same operations
+    // (so the same values), then one row per step, in place of six passes of (R, T, n) float64
+    // temporaries.
+    const torch::Tensor pairwise = metresFrom(batch.x, batch.y, batch.x, batch.y);
+    const torch::Tensor instance = torch::arange(batch.batchSize, here.options()).repeat_interleave(rowsPerInstance).unsqueeze(1);  // (R, 1)
     d = pairwise.view({-1, n}).index_select(0, (instance * n + here).reshape({-1})).view({R, T, n});
   }
   // d_(k): the k-th smallest allowed distance, or the largest allowed one when fewer are allowed.

@@ -124,6 +124,13 @@ std::vector<std::size_t> canonicalTour(const ProblemData& problem, const Plan& p
   return canonicalTour(problem, routes);
 }
 
+Label labelOf(const ProblemData& problem, const Plan& plan, std::uint64_t seed) {
+  Label label{seed, static_cast<int>(problem.size()), evaluatePlan(problem, plan).totalEnergyJ, {}, canonicalTour(problem, plan)};
+  for (const Route& route : plan.routes)
+    if (!route.iotds.empty()) label.routes.push_back(route.iotds);
+  return label;
+}
+
 std::string labelsFile(const TrainingConfig& config, const std::string& outDir) {
   return config.labelsPath.empty() ? outDir + "/labels.csv" : config.labelsPath;
 }
@@ -203,11 +210,7 @@ bool parseLabel(const std::string& line, Label& label, int& index) {
 Label makeLabel(const TrainingConfig& config, std::uint64_t seed, int n) {
   const Scenario scenario = generate::generateScenario(labelSettings(config, n), seed);
   const ProblemData problem(scenario);
-  const Plan plan = teacherPlan(problem, config.teacherIterations, seed);
-  Label label{seed, n, evaluatePlan(problem, plan).totalEnergyJ, {}, canonicalTour(problem, plan)};
-  for (const Route& route : plan.routes)
-    if (!route.iotds.empty()) label.routes.push_back(route.iotds);
-  return label;
+  return labelOf(problem, teacherPlan(problem, config.teacherIterations, seed), seed);
 }
 
 }  // namespace

@@ -34,6 +34,9 @@ struct Label {
 Plan teacherPlan(const ProblemData& problem, int iterations, std::uint64_t seed);
 std::vector<std::size_t> canonicalTour(const ProblemData& problem, const Plan& plan);
 std::vector<std::size_t> canonicalTour(const ProblemData& problem, const std::vector<std::vector<std::size_t>>& routes);
+/// The label of `problem` (generated from `seed`) with the teacher's `plan`: its energy, its
+/// non-empty routes and their canonical tour.
+Label labelOf(const ProblemData& problem, const Plan& plan, std::uint64_t seed);
 
 /// The teacher's equivalent visiting orders (issue 28): its routes in sweep order both ways
 /// round the depot × the directions of the first routes the sweep meets, at most `count`
