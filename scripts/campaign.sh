@@ -24,6 +24,9 @@ for packed in campaign/labels*.csv.gz; do
   [[ -f $packed ]] || continue
   unpacked=$RUN/$(basename "$packed" .gz)
   if [[ ! -f $unpacked ]]; then gunzip -c "$packed" > "$unpacked"; fi
+  # A model teacher's pool names its teacher beside it (PATH.teacher); the pool is refused without it.
+  teacher=${packed%.gz}.teacher
+  if [[ -f $teacher && ! -f $unpacked.teacher ]]; then cp "$teacher" "$unpacked.teacher"; fi
 done
 if [[ "${1:-}" == "table" ]]; then
   # The README's curve: each stage's epochs with label passes, hours of its one thread so far, held-out loss
@@ -65,6 +68,7 @@ if [[ "${1:-}" == "snapshot" ]]; then
     if [[ ! -f $packed ]] || (( $(wc -l < "$labels") > $(gunzip -c "$packed" | wc -l) )); then
       gzip -9 -n -c "$labels" > "$packed"
     fi
+    if [[ -f $labels.teacher ]]; then cp "$labels.teacher" "${packed%.gz}.teacher"; fi
   done
   for stage in $STAGES; do
     [[ -d $RUN/$stage ]] || continue

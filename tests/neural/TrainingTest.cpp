@@ -504,6 +504,73 @@ TEST_F(TrainingTest, ImitationLearnsTheTeachersToursOnATinyFixedSet) {
   EXPECT_EQ(readTrainingConfig(writeTrainingConfig(other), "config").labelSeed, std::optional<std::uint64_t>(config.seed));
 }
 
+TEST_F(TrainingTest, AModelTeachersLabelsAreItsOwnDecodesImprovedAndAFileOfAnotherTeacherIsRefused) {
+  // Self-improvement: the teacher is a model file (an untrained tiny one under implied returns).
+  Policy teacher = tinyImpliedPolicy(7);
+  std::filesystem::create_directories(dir_);
+  saveModel(teacher, out("teacher.pt"));
+  auto configOf = [&](const std::string& decode, int iterations) {
+    return readTrainingConfig(fmt::format(R"({{"model": {{"embedding_dim": 16, "heads": 2, "ff_dim": 32, "returns": "implied"}},
+        "trainer": "imitation", "n_min": 12, "n_max": 12, "label_pool": 6, "pool_size": 6, "batch_size": 6, "seed": 5,
+        "teacher_model": "{}", "teacher_decode": "{}", "teacher_iterations": {}}})",
+                                          out("teacher.pt"), decode, iterations),
+                              "self.json");
+  };
+  std::ostringstream progress;
+  const TrainingConfig decoded = configOf("multistart:4", 0), improved = configOf("multistart:4", 30);
+  const std::vector<Label> plain = loadOrBuildLabels(decoded, out("decoded.csv"), progress);
+  const std::vector<Label> better = loadOrBuildLabels(improved, out("improved.csv"), progress);
+  ASSERT_EQ(plain.size(), 6u);
+  ASSERT_EQ(better.size(), 6u);
+  for (std::size_t k = 0; k < plain.size(); ++k) {
+    auto settings = generate::paperPreset();
+    settings.n = 12;
+    const Scenario scenario = generate::generateScenario(settings, plain[k].seed);
+    const ProblemData p(scenario);
+    // Without search the label is the model's own decode (split, as an implied model plans).
+    DecodeOptions options = parseDecode("multistart:4");
+    options.seed = plain[k].seed;
+    const Plan own = decodeBest(teacher, p, options, torch::kCPU);
+    ASSERT_TRUE(verifyPlan(scenario, own).ok());
+    EXPECT_NEAR(plain[k].teacherEnergyJ, evaluatePlan(p, own).totalEnergyJ, 1e-3);
+    EXPECT_EQ(better[k].seed, plain[k].seed);
+    // The search starts from it and never makes it worse; over six labels it finds something.
+    EXPECT_LE(better[k].teacherEnergyJ, plain[k].teacherEnergyJ + 1e-3);
+  }
+  double plainSum = 0.0, betterSum = 0.0;
+  for (std::size_t k = 0; k < plain.size(); ++k) plainSum += plain[k].teacherEnergyJ, betterSum += better[k].teacherEnergyJ;
+  EXPECT_LT(betterSum, plainSum);
+  // The file remembers its teacher: another decode, budget or the savings teacher is refused and
+  // the file left whole; the same teacher reads it.
+  const std::string file = io::readTextFile(out("decoded.csv"));
+  for (const TrainingConfig& other : {configOf("greedy", 0), improved, readTrainingConfig(R"({"trainer": "imitation", "n_min": 12,
+        "n_max": 12, "label_pool": 6, "pool_size": 6, "batch_size": 6, "seed": 5})", "savings.json")}) {
+    try {
+      loadOrBuildLabels(other, out("decoded.csv"), progress);
+      ADD_FAILURE() << "labels of another teacher were accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("teacher"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(io::readTextFile(out("decoded.csv")), file);
+  EXPECT_EQ(loadOrBuildLabels(decoded, out("decoded.csv"), progress).size(), 6u);
+  // A savings teacher's file is not a model's either.
+  const TrainingConfig savings = readTrainingConfig(R"({"trainer": "imitation", "n_min": 12, "n_max": 12, "label_pool": 2,
+      "pool_size": 2, "batch_size": 2, "seed": 5, "teacher_iterations": 5})", "savings.json");
+  loadOrBuildLabels(savings, out("savings.csv"), progress);
+  TrainingConfig model = decoded;
+  model.labelPool = 2;
+  model.poolSize = 2;
+  EXPECT_THROW(loadOrBuildLabels(model, out("savings.csv"), progress), InputError);
+  // The config keys round-trip and are checked.
+  const TrainingConfig again = readTrainingConfig(writeTrainingConfig(improved), "again.json");
+  EXPECT_EQ(again.teacherModel, out("teacher.pt"));
+  EXPECT_EQ(again.teacherDecode, "multistart:4");
+  EXPECT_THROW(readTrainingConfig(R"({"trainer": "imitation", "teacher_decode": "greedy"})", "c.json"), InputError);
+  EXPECT_THROW(readTrainingConfig(R"({"trainer": "imitation", "teacher_model": "m.pt", "teacher_decode": "sample:x"})", "c.json"),
+               InputError);
+}
+
 TEST_F(TrainingTest, ImitationWithDaggerStillLearnsTheTeachersToursOnATinyFixedSet) {
   // Half of the loss from the expert along the policy's own greedy decodes, implied returns.
   TrainingConfig config = readTrainingConfig(

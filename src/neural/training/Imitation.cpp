@@ -20,6 +20,7 @@
 #include "heuristics/SolverRegistry.h"
 #include "io/FileLock.h"
 #include "io/FileText.h"
+#include "neural/ModelFile.h"
 #include "search/Improver.h"
 #include "system/InputError.h"
 #include "system/Random.h"
@@ -35,6 +36,17 @@ Plan teacherPlan(const ProblemData& problem, int iterations, std::uint64_t seed)
   improve.maxIterations = static_cast<std::size_t>(iterations);
   improve.seed = seed;
   return search::improvePlan(problem, start, improve);
+}
+
+Plan modelTeacherPlan(Policy& teacher, const ProblemData& problem, const std::string& decode, int iterations, std::uint64_t seed) {
+  DecodeOptions options = parseDecode(decode);
+  options.seed = seed;
+  const Plan decoded = decodeBest(teacher, problem, options, torch::kCPU);
+  if (iterations == 0) return decoded;
+  search::ImproveOptions improve;
+  improve.maxIterations = static_cast<std::size_t>(iterations);
+  improve.seed = seed;
+  return search::improvePlan(problem, decoded, improve);
 }
 
 namespace {
@@ -207,10 +219,47 @@ bool parseLabel(const std::string& line, Label& label, int& index) {
   return static_cast<int>(count) == label.n;
 }
 
-Label makeLabel(const TrainingConfig& config, std::uint64_t seed, int n) {
+/// `teacher` is the config's teacher_model (loaded), null for the savings teacher.
+Label makeLabel(const TrainingConfig& config, std::uint64_t seed, int n, Policy* teacher) {
   const Scenario scenario = generate::generateScenario(labelSettings(config, n), seed);
   const ProblemData problem(scenario);
-  return labelOf(problem, teacherPlan(problem, config.teacherIterations, seed), seed);
+  if (!teacher) return labelOf(problem, teacherPlan(problem, config.teacherIterations, seed), seed);
+  return labelOf(problem, modelTeacherPlan(*teacher, problem, config.teacherDecode, config.teacherIterations, seed), seed);
+}
+
+/// 64-bit FNV-1a of a file's bytes: which model built a label file.
+std::uint64_t fileDigest(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "", "", "cannot be read (the teacher_model of a label pool)");
+  std::uint64_t h = 14695981039346656037ULL;
+  char buffer[1 << 16];
+  while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
+    for (std::streamsize k = 0; k < in.gcount(); ++k) h = (h ^ static_cast<unsigned char>(buffer[k])) * 1099511628211ULL;
+    if (!in) break;
+  }
+  return h;
+}
+
+/// What a model teacher's label file was built by, kept beside it in PATH.teacher: the same
+/// instances labelled by another model, decode or search budget are other labels, and one file
+/// never mixes them. The savings teacher's files (the first ones) have no such file.
+std::string modelTeacherIdentity(const TrainingConfig& config) {
+  return fmt::format("teacher_model fnv1a64 {:016x}, teacher_decode {}, teacher_iterations {}", fileDigest(config.teacherModel),
+                     config.teacherDecode, config.teacherIterations);
+}
+
+/// Refuses a label file built by another teacher than `config`'s; `holdsLabels`: the file has
+/// labels (an empty or missing one is anyone's to build).
+void checkTeacher(const TrainingConfig& config, const std::string& path, bool holdsLabels) {
+  const std::string sidecar = path + ".teacher";
+  std::string built;
+  if (std::ifstream in(sidecar); in) std::getline(in, built);
+  const std::string wanted = config.teacherModel.empty() ? "" : modelTeacherIdentity(config);
+  if (!holdsLabels || built == wanted) return;
+  if (wanted.empty())
+    throw InputError(path, "", built, "holds labels of a model teacher (its .teacher file): this config's teacher is savings");
+  throw InputError(path, "", built.empty() ? "savings" : built,
+                   fmt::format("holds labels of another teacher than this config's ({}): give the run its own \"labels\" file", wanted));
 }
 
 }  // namespace
@@ -254,6 +303,7 @@ std::vector<Label> loadOrBuildLabels(const TrainingConfig& config, const std::st
     return labels;
   };
   std::vector<Label> labels = readLabels();
+  checkTeacher(config, path, !labels.empty());
   if (labels.size() == instances.size()) return labels;
   // One builder at a time per label file: a second is refused, naming the first.
   std::error_code ec;
@@ -261,7 +311,13 @@ std::vector<Label> loadOrBuildLabels(const TrainingConfig& config, const std::st
   if (!folder.empty()) std::filesystem::create_directories(folder, ec);
   const io::FileLock builder(path + ".lock", path);
   labels = readLabels();  // as the last builder left it
+  checkTeacher(config, path, !labels.empty());
   if (labels.size() == instances.size()) return labels;
+  if (!config.teacherModel.empty()) {
+    std::ofstream sidecar(path + ".teacher", std::ios::trunc);
+    sidecar << modelTeacherIdentity(config) << "\n";
+    if (!sidecar) throw InputError(path + ".teacher", "", "", "cannot be written");
+  }
   {  // Rewrite what was kept (drops a torn line), then append the rest as it is built.
     std::ofstream out(path, std::ios::trunc);
     out << "index,seed,n,teacher_energy_j,routes\n";
@@ -280,10 +336,12 @@ std::vector<Label> loadOrBuildLabels(const TrainingConfig& config, const std::st
   std::atomic<std::size_t> nextIndex{already};
   std::exception_ptr failure;
   auto work = [&] {
+    std::optional<Policy> teacher;  // each worker decodes with a copy of its own
     for (std::size_t k = nextIndex++; k < instances.size(); k = nextIndex++) {
       Label label;
       try {
-        label = makeLabel(config, instances[k].first, instances[k].second);
+        if (!config.teacherModel.empty() && !teacher) teacher = loadModel(config.teacherModel, torch::kCPU);
+        label = makeLabel(config, instances[k].first, instances[k].second, teacher ? &*teacher : nullptr);
       } catch (...) {
         const std::lock_guard<std::mutex> guard(lock);
         if (!failure) failure = std::current_exception();

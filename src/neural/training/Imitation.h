@@ -32,6 +32,10 @@ struct Label {
 
 /// The teacher's plan of `problem` and its canonical tour (see the header comment).
 Plan teacherPlan(const ProblemData& problem, int iterations, std::uint64_t seed);
+/// A model as the teacher (teacher_model): its plan decoded with `decode` (seeded with `seed`),
+/// then `iterations` of local search from it (none for 0). Self-improvement: a label the
+/// policy's own decodes are close to, where the savings teacher's tours are often far from them.
+Plan modelTeacherPlan(Policy& teacher, const ProblemData& problem, const std::string& decode, int iterations, std::uint64_t seed);
 std::vector<std::size_t> canonicalTour(const ProblemData& problem, const Plan& plan);
 std::vector<std::size_t> canonicalTour(const ProblemData& problem, const std::vector<std::vector<std::size_t>>& routes);
 /// The label of `problem` (generated from `seed`) with the teacher's `plan`: its energy, its
@@ -63,6 +67,8 @@ std::string labelsFile(const TrainingConfig& config, const std::string& outDir);
 /// seed), labelled by the teacher once and kept in `path` (labelsFile), one line per instance in
 /// index order as it is built, so an interrupted build continues where it stopped. `jobs`
 /// instances are labelled side by side (one thread each); the file is the same for any number.
+/// A model teacher's file has its teacher beside it (PATH.teacher: the model's digest, decode
+/// and search budget), and a file of another teacher is refused, never extended or rewritten.
 /// Progress on `progress`.
 std::vector<Label> loadOrBuildLabels(const TrainingConfig& config, const std::string& path, std::ostream& progress, int jobs = 1);
 

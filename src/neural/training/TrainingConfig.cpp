@@ -4,6 +4,7 @@
 
 #include "generate/Presets.h"
 #include "io/JsonFields.h"
+#include "planning/DecodeOptions.h"
 #include "system/InputError.h"
 
 namespace autowpt::neural {
@@ -23,7 +24,7 @@ double positive(const io::ObjectReader& r, std::string_view key, double fallback
 TrainingConfig readTrainingConfig(const std::string& json, const std::string& source) {
   const io::Json document = io::parseJson(json, source);
   const io::ObjectReader r(document, source, "");
-  r.allowOnly({"model", "trainer", "preset", "overrides", "n_min", "n_max", "pool_size", "batch_size", "samples_per_instance", "starts", "start_choice", "battery_mah_range", "storage_spread", "label_pool", "teacher_iterations", "label_sizes", "labels", "label_seed", "label_orders", "label_start", "dagger_weight", "label_symmetries", "heldout_labels", "label_sources", "batch_by_size", "epochs", "actor_lr",
+  r.allowOnly({"model", "trainer", "preset", "overrides", "n_min", "n_max", "pool_size", "batch_size", "samples_per_instance", "starts", "start_choice", "battery_mah_range", "storage_spread", "label_pool", "teacher_iterations", "teacher_model", "teacher_decode", "label_sizes", "labels", "label_seed", "label_orders", "label_start", "dagger_weight", "label_symmetries", "heldout_labels", "label_sources", "batch_by_size", "epochs", "actor_lr",
                "critic_lr", "lr_decay", "lr_warmup_steps", "grad_clip", "ema_beta", "entropy_bonus", "critic_layers", "seed", "init_model",
                "validation_size", "validation_n", "validation_seed", "validation_sets", "selection"});
   TrainingConfig c;
@@ -114,6 +115,19 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
   }
   c.labelPool = r.integerIn("label_pool", c.labelPool, 1, 10'000'000);
   c.teacherIterations = r.integerIn("teacher_iterations", c.teacherIterations, 0, 1'000'000);
+  if (auto teacher = r.optionalString("teacher_model")) {
+    if (teacher->empty()) r.fail("teacher_model", "\"\"", "must name a model file (leave it out for the savings teacher)");
+    c.teacherModel = *teacher;
+  }
+  if (auto decode = r.optionalString("teacher_decode")) {
+    if (c.teacherModel.empty()) r.fail("teacher_decode", *decode, "needs teacher_model");
+    try {
+      planning::parseDecode(*decode);
+    } catch (const InputError&) {
+      r.fail("teacher_decode", *decode, "is not a decode (the forms of plan --decode: greedy, sample:K, aug, aug:K, multistart:K, …)");
+    }
+    c.teacherDecode = *decode;
+  }
   if (r.has("label_sizes")) {
     const io::Json& list = r.array("label_sizes");
     if (list.empty()) r.fail("label_sizes", "[]", "must list at least one [n_min, n_max, share]");
@@ -159,7 +173,7 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
       c.labelSources.push_back(list[i].get<std::string>());
     }
     // The pool is the sources': a pool of the run's own beside them would be ambiguous.
-    for (const char* key : {"label_pool", "label_sizes", "labels", "label_seed", "teacher_iterations", "heldout_labels"})
+    for (const char* key : {"label_pool", "label_sizes", "labels", "label_seed", "teacher_iterations", "teacher_model", "teacher_decode", "heldout_labels"})
       if (r.has(key)) r.fail(key, "", "belongs to the label sources' configs when label_sources is given");
   }
   if (c.trainer != "imitation")
@@ -195,6 +209,10 @@ std::string writeTrainingConfig(const TrainingConfig& c) {
     } else {
       j["label_pool"] = c.labelPool;
       j["teacher_iterations"] = c.teacherIterations;
+      if (!c.teacherModel.empty()) {
+        j["teacher_model"] = c.teacherModel;
+        j["teacher_decode"] = c.teacherDecode;
+      }
       if (!c.labelSizes.empty()) {
         io::OrderedJson sizes = io::OrderedJson::array();
         for (const auto& range : c.labelSizes) sizes.push_back({range.minN, range.maxN, range.share});

@@ -32,6 +32,11 @@ struct TrainingConfig {
   /// pool_size of them; the teacher is savings + local search with this many perturbations.
   int labelPool = 2000;
   int teacherIterations = 100;
+  /// A model as the teacher (self-improvement): each label is that model's plan, decoded with
+  /// teacher_decode, then teacher_iterations of local search from it. Labels close to what the
+  /// policy itself decodes, but better. Empty: savings is the teacher.
+  std::string teacherModel;
+  std::string teacherDecode = "multistart:16";
   /// The label pool's sizes: each label's N is drawn from one of these ranges, picked with
   /// probability ∝ share; empty: [n_min, n_max] alone.
   struct SizeRange {
