@@ -512,7 +512,7 @@ TEST_F(TrainingTest, AModelTeachersLabelsAreItsOwnDecodesImprovedAndAFileOfAnoth
   auto configOf = [&](const std::string& decode, int iterations) {
     return readTrainingConfig(fmt::format(R"({{"model": {{"embedding_dim": 16, "heads": 2, "ff_dim": 32, "returns": "implied"}},
         "trainer": "imitation", "n_min": 12, "n_max": 12, "label_pool": 6, "pool_size": 6, "batch_size": 6, "seed": 5,
-        "teacher_model": "{}", "teacher_decode": "{}", "teacher_iterations": {}}})",
+        "overrides": ["uav.storage_mb=4"], "teacher_model": "{}", "teacher_decode": "{}", "teacher_iterations": {}}})",
                                           out("teacher.pt"), decode, iterations),
                               "self.json");
   };
@@ -525,6 +525,7 @@ TEST_F(TrainingTest, AModelTeachersLabelsAreItsOwnDecodesImprovedAndAFileOfAnoth
   for (std::size_t k = 0; k < plain.size(); ++k) {
     auto settings = generate::paperPreset();
     settings.n = 12;
+    settings.uav.storageMb = 4.0;  // several routes
     const Scenario scenario = generate::generateScenario(settings, plain[k].seed);
     const ProblemData p(scenario);
     // Without search the label is the model's own decode (split, as an implied model plans).
@@ -544,7 +545,7 @@ TEST_F(TrainingTest, AModelTeachersLabelsAreItsOwnDecodesImprovedAndAFileOfAnoth
   // the file left whole; the same teacher reads it.
   const std::string file = io::readTextFile(out("decoded.csv"));
   for (const TrainingConfig& other : {configOf("greedy", 0), improved, readTrainingConfig(R"({"trainer": "imitation", "n_min": 12,
-        "n_max": 12, "label_pool": 6, "pool_size": 6, "batch_size": 6, "seed": 5})", "savings.json")}) {
+        "n_max": 12, "label_pool": 6, "pool_size": 6, "batch_size": 6, "seed": 5, "overrides": ["uav.storage_mb=4"]})", "savings.json")}) {
     try {
       loadOrBuildLabels(other, out("decoded.csv"), progress);
       ADD_FAILURE() << "labels of another teacher were accepted";
@@ -556,12 +557,40 @@ TEST_F(TrainingTest, AModelTeachersLabelsAreItsOwnDecodesImprovedAndAFileOfAnoth
   EXPECT_EQ(loadOrBuildLabels(decoded, out("decoded.csv"), progress).size(), 6u);
   // A savings teacher's file is not a model's either.
   const TrainingConfig savings = readTrainingConfig(R"({"trainer": "imitation", "n_min": 12, "n_max": 12, "label_pool": 2,
-      "pool_size": 2, "batch_size": 2, "seed": 5, "teacher_iterations": 5})", "savings.json");
+      "pool_size": 2, "batch_size": 2, "seed": 5, "teacher_iterations": 5, "overrides": ["uav.storage_mb=4"]})", "savings.json");
   loadOrBuildLabels(savings, out("savings.csv"), progress);
   TrainingConfig model = decoded;
   model.labelPool = 2;
   model.poolSize = 2;
   EXPECT_THROW(loadOrBuildLabels(model, out("savings.csv"), progress), InputError);
+  // label_tour decoded: each label's tour is the teacher's own visiting order, its routes as it
+  // decoded them (the sweep's canonical tour reorders them).
+  TrainingConfig decodedTours = decoded;
+  decodedTours.labelsPath = out("decoded.csv");
+  decodedTours.labelTour = "decoded";
+  const RunLabels run = loadRunLabels(decodedTours, out("run"), progress);
+  ASSERT_EQ(run.labels.size(), 6u);
+  std::size_t reordered = 0;
+  for (std::size_t k = 0; k < run.labels.size(); ++k) {
+    auto settings = generate::paperPreset();
+    settings.n = 12;
+    settings.uav.storageMb = 4.0;  // several routes
+    const Scenario scenario = generate::generateScenario(settings, plain[k].seed);
+    const ProblemData p(scenario);
+    DecodeOptions options = parseDecode("multistart:4");
+    options.seed = plain[k].seed;
+    std::vector<std::size_t> visited;
+    for (const Route& route : decodeBest(teacher, p, options, torch::kCPU).routes) visited.insert(visited.end(), route.iotds.begin(), route.iotds.end());
+    EXPECT_EQ(run.labels[k].tour, visited);
+    reordered += plain[k].tour != visited;
+  }
+  EXPECT_GT(reordered, 0u) << "the canonical tours were the decoded orders already: the test shows nothing";
+  EXPECT_EQ(readTrainingConfig(writeTrainingConfig(decodedTours), "again.json").labelTour, "decoded");
+  for (const char* bad : {R"({"trainer": "imitation", "label_tour": "decoded"})",
+                          R"({"trainer": "imitation", "teacher_model": "m.pt", "label_orders": 4, "label_tour": "decoded"})",
+                          R"({"trainer": "imitation", "teacher_model": "m.pt", "label_start": "likeliest", "label_tour": "decoded"})",
+                          R"({"trainer": "imitation", "label_tour": "random"})", R"({"trainer": "tenma", "label_tour": "sweep"})"})
+    EXPECT_THROW(readTrainingConfig(bad, "c.json"), InputError) << bad;
   // The config keys round-trip and are checked.
   const TrainingConfig again = readTrainingConfig(writeTrainingConfig(improved), "again.json");
   EXPECT_EQ(again.teacherModel, out("teacher.pt"));

@@ -387,6 +387,10 @@ RunLabels loadRunLabels(const TrainingConfig& config, const std::string& outDir,
   if (config.labelSources.empty()) {
     run.labels = loadOrBuildLabels(config, labelsFile(config, outDir), progress, jobs);
     run.trainable = trainable(config, run.labels.size());
+    // The teacher model's own visiting order: its routes as it decoded them (a split keeps the
+    // decoded order), instead of the sweep's canonical order.
+    if (config.labelTour == "decoded")
+      for (Label& label : run.labels) label.tour = concatenated(label.routes);
     return run;
   }
   std::vector<Label> heldout;

@@ -53,6 +53,11 @@ struct TrainingConfig {
   /// Where each label's tours start: "sweep" (the route the sweep meets first) or "likeliest"
   /// (the end of a teacher route the policy's first step rates highest: likeliestStart).
   std::string labelStart = "sweep";
+  /// Each label's tour: "sweep" (the canonical tour: routes by angle, each from its end nearer
+  /// the depot) or "decoded" (the routes in the order and direction the teacher_model decoded
+  /// them: its own visiting order, so that self-distillation trains the very steps its best
+  /// decode took; needs a teacher_model, label_orders 1 and label_start sweep).
+  std::string labelTour = "sweep";
   /// DAgger: the loss is (1 − w) × the teacher tours' cross-entropy + w × the cross-entropy of
   /// the expert's choices at the states of the policy's own greedy decode (tourLikelihood); 0: off.
   double daggerWeight = 0.0;
