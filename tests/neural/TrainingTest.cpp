@@ -522,22 +522,35 @@ TEST_F(TrainingTest, AModelTeachersLabelsAreItsOwnDecodesImprovedAndAFileOfAnoth
   const std::vector<Label> better = loadOrBuildLabels(improved, out("improved.csv"), progress);
   ASSERT_EQ(plain.size(), 6u);
   ASSERT_EQ(better.size(), 6u);
+  // Without search a label is the model's own decode (split, as an implied model plans), and
+  // with label_tour decoded its tour is that decode's visiting order (the sweep's canonical tour
+  // reorders the routes).
+  TrainingConfig decodedTours = decoded;
+  decodedTours.labelsPath = out("decoded.csv");
+  decodedTours.labelTour = "decoded";
+  const RunLabels run = loadRunLabels(decodedTours, out("run"), progress);
+  ASSERT_EQ(run.labels.size(), 6u);
+  std::size_t reordered = 0;
   for (std::size_t k = 0; k < plain.size(); ++k) {
     auto settings = generate::paperPreset();
     settings.n = 12;
     settings.uav.storageMb = 4.0;  // several routes
     const Scenario scenario = generate::generateScenario(settings, plain[k].seed);
     const ProblemData p(scenario);
-    // Without search the label is the model's own decode (split, as an implied model plans).
     DecodeOptions options = parseDecode("multistart:4");
     options.seed = plain[k].seed;
     const Plan own = decodeBest(teacher, p, options, torch::kCPU);
     ASSERT_TRUE(verifyPlan(scenario, own).ok());
     EXPECT_NEAR(plain[k].teacherEnergyJ, evaluatePlan(p, own).totalEnergyJ, 1e-3);
+    std::vector<std::size_t> visited;
+    for (const Route& route : own.routes) visited.insert(visited.end(), route.iotds.begin(), route.iotds.end());
+    EXPECT_EQ(run.labels[k].tour, visited);
+    reordered += plain[k].tour != visited;
     EXPECT_EQ(better[k].seed, plain[k].seed);
     // The search starts from it and never makes it worse; over six labels it finds something.
     EXPECT_LE(better[k].teacherEnergyJ, plain[k].teacherEnergyJ + 1e-3);
   }
+  EXPECT_GT(reordered, 0u) << "the canonical tours were the decoded orders already: the test shows nothing";
   double plainSum = 0.0, betterSum = 0.0;
   for (std::size_t k = 0; k < plain.size(); ++k) plainSum += plain[k].teacherEnergyJ, betterSum += better[k].teacherEnergyJ;
   EXPECT_LT(betterSum, plainSum);
@@ -563,28 +576,6 @@ TEST_F(TrainingTest, AModelTeachersLabelsAreItsOwnDecodesImprovedAndAFileOfAnoth
   model.labelPool = 2;
   model.poolSize = 2;
   EXPECT_THROW(loadOrBuildLabels(model, out("savings.csv"), progress), InputError);
-  // label_tour decoded: each label's tour is the teacher's own visiting order, its routes as it
-  // decoded them (the sweep's canonical tour reorders them).
-  TrainingConfig decodedTours = decoded;
-  decodedTours.labelsPath = out("decoded.csv");
-  decodedTours.labelTour = "decoded";
-  const RunLabels run = loadRunLabels(decodedTours, out("run"), progress);
-  ASSERT_EQ(run.labels.size(), 6u);
-  std::size_t reordered = 0;
-  for (std::size_t k = 0; k < run.labels.size(); ++k) {
-    auto settings = generate::paperPreset();
-    settings.n = 12;
-    settings.uav.storageMb = 4.0;  // several routes
-    const Scenario scenario = generate::generateScenario(settings, plain[k].seed);
-    const ProblemData p(scenario);
-    DecodeOptions options = parseDecode("multistart:4");
-    options.seed = plain[k].seed;
-    std::vector<std::size_t> visited;
-    for (const Route& route : decodeBest(teacher, p, options, torch::kCPU).routes) visited.insert(visited.end(), route.iotds.begin(), route.iotds.end());
-    EXPECT_EQ(run.labels[k].tour, visited);
-    reordered += plain[k].tour != visited;
-  }
-  EXPECT_GT(reordered, 0u) << "the canonical tours were the decoded orders already: the test shows nothing";
   EXPECT_EQ(readTrainingConfig(writeTrainingConfig(decodedTours), "again.json").labelTour, "decoded");
   for (const char* bad : {R"({"trainer": "imitation", "label_tour": "decoded"})",
                           R"({"trainer": "imitation", "teacher_model": "m.pt", "label_orders": 4, "label_tour": "decoded"})",
