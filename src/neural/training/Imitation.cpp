@@ -248,13 +248,11 @@ std::string modelTeacherIdentity(const TrainingConfig& config) {
                      config.teacherDecode, config.teacherIterations);
 }
 
-/// Refuses a label file built by another teacher than `config`'s; `holdsLabels`: the file has
-/// labels (an empty or missing one is anyone's to build).
-void checkTeacher(const TrainingConfig& config, const std::string& path, bool holdsLabels) {
-  const std::string sidecar = path + ".teacher";
+/// Refuses a label file built by another teacher than `wanted` (modelTeacherIdentity, empty for
+/// savings); `holdsLabels`: the file has labels (an empty or missing one is anyone's to build).
+void checkTeacher(const std::string& wanted, const std::string& path, bool holdsLabels) {
   std::string built;
-  if (std::ifstream in(sidecar); in) std::getline(in, built);
-  const std::string wanted = config.teacherModel.empty() ? "" : modelTeacherIdentity(config);
+  if (std::ifstream in(path + ".teacher"); in) std::getline(in, built);
   if (!holdsLabels || built == wanted) return;
   if (wanted.empty())
     throw InputError(path, "", built, "holds labels of a model teacher (its .teacher file): this config's teacher is savings");
@@ -302,8 +300,9 @@ std::vector<Label> loadOrBuildLabels(const TrainingConfig& config, const std::st
     }
     return labels;
   };
+  const std::string teacherIdentity = config.teacherModel.empty() ? "" : modelTeacherIdentity(config);
   std::vector<Label> labels = readLabels();
-  checkTeacher(config, path, !labels.empty());
+  checkTeacher(teacherIdentity, path, !labels.empty());
   if (labels.size() == instances.size()) return labels;
   // One builder at a time per label file: a second is refused, naming the first.
   std::error_code ec;
@@ -311,13 +310,9 @@ std::vector<Label> loadOrBuildLabels(const TrainingConfig& config, const std::st
   if (!folder.empty()) std::filesystem::create_directories(folder, ec);
   const io::FileLock builder(path + ".lock", path);
   labels = readLabels();  // as the last builder left it
-  checkTeacher(config, path, !labels.empty());
+  checkTeacher(teacherIdentity, path, !labels.empty());
   if (labels.size() == instances.size()) return labels;
-  if (!config.teacherModel.empty()) {
-    std::ofstream sidecar(path + ".teacher", std::ios::trunc);
-    sidecar << modelTeacherIdentity(config) << "\n";
-    if (!sidecar) throw InputError(path + ".teacher", "", "", "cannot be written");
-  }
+  if (!teacherIdentity.empty()) io::writeTextFile(path + ".teacher", teacherIdentity + "\n");
   {  // Rewrite what was kept (drops a torn line), then append the rest as it is built.
     std::ofstream out(path, std::ios::trunc);
     out << "index,seed,n,teacher_energy_j,routes\n";
