@@ -37,7 +37,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <map>
@@ -91,16 +90,6 @@ double hoverTotal(const ProblemData& p) {
   double sum = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) sum += p.hoverEnergy(i);
   return sum;
-}
-
-std::vector<double> parseList(const char* text) {
-  std::vector<double> out;
-  for (std::string list = text; !list.empty();) {
-    out.push_back(std::stod(list));
-    const auto comma = list.find(',');
-    list = comma == std::string::npos ? "" : list.substr(comma + 1);
-  }
-  return out;
 }
 
 /// One run of the ledger (--runs): `meanFlightEnergyJ` (the time average of the best-so-far
@@ -200,28 +189,24 @@ int main(int argc, char** argv) {
   std::string plotFile, classFilter, runsFile;  // runsFile: every run's figures, for paired comparisons
   bool updateReferences = false;
   bool ledgerOnly = false;  // --ledger-only: the table of the instances whose runs are all in --runs, nothing run
-  for (int i = 1; i < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--update-references") || !std::strcmp(argv[i], "--ledger-only")) {
-      (argv[i][2] == 'u' ? updateReferences : ledgerOnly) = true;
-      --i;
-      continue;
-    }
-    if (i + 1 >= argc) break;
-    if (!std::strcmp(argv[i], "--set")) set = argv[i + 1];
-    else if (!std::strcmp(argv[i], "--instances")) instances = std::stoi(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--seeds")) seeds = std::stoi(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--budgets")) budgets = parseList(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--references")) referencesFile = argv[i + 1];
-    else if (!std::strcmp(argv[i], "--build-references")) buildSeconds = std::stod(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--plot")) plotFile = argv[i + 1];
-    else if (!std::strcmp(argv[i], "--runs")) runsFile = argv[i + 1];
-    else if (!std::strcmp(argv[i], "--classes")) classFilter = std::string(",") + argv[i + 1] + ",";
-    else if (bench::parseImproverFlag(argv[i], argv[i + 1], settings)) continue;
-    else if (!std::strcmp(argv[i], "--min-removed")) settings.minRemoved = std::stoi(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--max-removed")) settings.maxRemoved = std::stoi(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--elimination")) settings.eliminationRate = std::stod(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--elimination-effort")) settings.eliminationEffort = std::stod(argv[i + 1]);
-  }
+  bench::BenchOptions commandLine;
+  commandLine.option("--set", set)
+      .option("--instances", instances)
+      .option("--seeds", seeds)
+      .action("--budgets", [&](const std::string& v) { budgets = bench::parseList(v, &bench::parseReal); })
+      .option("--references", referencesFile)
+      .option("--build-references", buildSeconds)
+      .flag("--update-references", updateReferences)
+      .option("--plot", plotFile)
+      .option("--runs", runsFile)
+      .flag("--ledger-only", ledgerOnly)
+      .action("--classes", [&](const std::string& v) { classFilter = "," + v + ","; })
+      .option("--min-removed", settings.minRemoved)
+      .option("--max-removed", settings.maxRemoved)
+      .option("--elimination", settings.eliminationRate)
+      .option("--elimination-effort", settings.eliminationEffort);
+  bench::addImproverOptions(commandLine, settings);
+  if (const int code = commandLine.parse(argc, argv); code >= 0) return code;
   auto selected = [&](std::size_t c) { return classFilter.empty() || classFilter.find("," + kClasses[c].name + ",") != std::string::npos; };
   const std::uint64_t base = set == "tuning" ? 10000 : 20000;
   nlohmann::json references = nlohmann::json::object();

@@ -18,11 +18,11 @@
 
 #include <chrono>
 #include <cmath>
-#include <cstring>
 #include <iostream>
 #include <map>
 #include <sstream>
 
+#include "BenchOptions.h"
 #include "EvalSet.h"
 #include "heuristics/SolverRegistry.h"
 #include "neural/decoding/Decoding.h"
@@ -52,25 +52,21 @@ int run(int argc, char** argv) {
   std::string set = AUTOWPT_EVAL_SET, model = AUTOWPT_SHIPPED_MODEL, decodes = "greedy,aug:16", solvers = "nearest,savings";
   std::string sizes, csv, baseline;
   int threads = 1, limit = 0;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--set")) set = argv[i + 1];
-    else if (!std::strcmp(argv[i], "--model")) model = argv[i + 1];
-    else if (!std::strcmp(argv[i], "--baseline")) baseline = argv[i + 1];
-    else if (!std::strcmp(argv[i], "--decodes")) decodes = argv[i + 1];
-    else if (!std::strcmp(argv[i], "--solvers")) solvers = argv[i + 1];
-    else if (!std::strcmp(argv[i], "--sizes")) sizes = argv[i + 1];
-    else if (!std::strcmp(argv[i], "--limit")) limit = std::stoi(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--csv")) csv = argv[i + 1];
-    else if (!std::strcmp(argv[i], "--threads")) threads = std::stoi(argv[i + 1]);
-    else {
-      std::cerr << "unknown option " << argv[i] << "\n";
-      return 2;
-    }
-  }
+  bench::BenchOptions commandLine;
+  commandLine.option("--set", set)
+      .option("--model", model)
+      .option("--baseline", baseline)
+      .option("--decodes", decodes)
+      .option("--solvers", solvers)
+      .option("--sizes", sizes)
+      .option("--limit", limit)
+      .option("--csv", csv)
+      .option("--threads", threads);
+  if (const int code = commandLine.parse(argc, argv); code >= 0) return code;
   torch::set_num_threads(threads);
   neural::keepFreedMemoryWarm();
   std::set<int> sizeSet;
-  for (const std::string& s : splitList(sizes)) sizeSet.insert(std::stoi(s));
+  for (const std::string& s : splitList(sizes)) sizeSet.insert(bench::parseInt(s));
   const std::vector<bench::EvalInstance> instances = bench::loadEvalSet(set, sizeSet, limit);
   neural::Policy atom = neural::loadModel(model, torch::kCPU);
   atom->eval();

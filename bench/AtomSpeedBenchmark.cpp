@@ -17,8 +17,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstring>
 
+#include "BenchOptions.h"
 #include "generate/Generator.h"
 #include "neural/Device.h"
 #include "neural/decoding/Decoding.h"
@@ -63,22 +63,15 @@ int main(int argc, char** argv) {
   std::string designers = "atom,pn,gnn,gpn";
   std::size_t scale = 0;
   torch::Device device = torch::kCPU;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--runs")) runs = std::stoi(argv[i + 1]);
-    if (!std::strcmp(argv[i], "--threads")) threads = std::stoi(argv[i + 1]);
-    if (!std::strcmp(argv[i], "--model")) modelPath = argv[i + 1];
-    if (!std::strcmp(argv[i], "--designers")) designers = argv[i + 1];
-    if (!std::strcmp(argv[i], "--scale")) scale = std::stoul(argv[i + 1]);
-    if (!std::strcmp(argv[i], "--device")) device = deviceByName(argv[i + 1]);
-    if (!std::strcmp(argv[i], "--sizes")) {
-      sizes.clear();
-      for (std::string list = argv[i + 1]; !list.empty();) {
-        sizes.push_back(std::stoul(list));
-        const auto comma = list.find(',');
-        list = comma == std::string::npos ? "" : list.substr(comma + 1);
-      }
-    }
-  }
+  bench::BenchOptions commandLine;
+  commandLine.option("--runs", runs)
+      .option("--threads", threads)
+      .option("--model", modelPath)
+      .option("--designers", designers)
+      .option("--scale", scale)
+      .action("--device", [&](const std::string& v) { device = deviceByName(v); })
+      .action("--sizes", [&](const std::string& v) { sizes = bench::parseList(v, &bench::parseCount); });
+  if (const int code = commandLine.parse(argc, argv); code >= 0) return code;
   torch::set_num_threads(threads);
   keepFreedMemoryWarm();
   torch::manual_seed(1);

@@ -23,7 +23,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
+#include <stdexcept>
 #include <filesystem>
 #include <map>
 #include <numeric>
@@ -56,18 +56,22 @@ int main(int argc, char** argv) {
   std::size_t perturbations = 0;    // > 0: that many perturbations instead of the time budget
   search::ImproveOptions improver;  // the improver's defaults unless a flag changes them
   improver.timeLimitSeconds = budget;
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--budget") && i + 1 < argc) budget = std::stod(argv[++i]);
-    else if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) seeds = std::stoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--tuning") && i + 1 < argc) tuningN = std::stoul(argv[++i]);
-    else if (!std::strcmp(argv[i], "--tuning-paper") && i + 1 < argc) tuningN = std::stoul(argv[++i]), tuningPaper = true;
-    else if (i + 1 < argc && bench::parseImproverFlag(argv[i], argv[i + 1], improver)) ++i;
-    else if (!std::strcmp(argv[i], "--neighbours-early") && i + 1 < argc) improver.neighboursEarly = std::stoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--swapstar-neighbours") && i + 1 < argc) improver.moves.swapStarNeighbours = std::stoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--iterations") && i + 1 < argc) perturbations = std::stoul(argv[++i]);
-    else if (!std::strcmp(argv[i], "--removed") && i + 1 < argc && std::sscanf(argv[i + 1], "%d,%d", &improver.minRemoved, &improver.maxRemoved) == 2) ++i;
-    else files.emplace_back(argv[i]);
-  }
+  bench::BenchOptions commandLine;
+  commandLine.option("--budget", budget)
+      .option("--seeds", seeds)
+      .option("--tuning", tuningN)
+      .action("--tuning-paper", [&](const std::string& v) { tuningN = bench::parseCount(v), tuningPaper = true; })
+      .option("--neighbours-early", improver.neighboursEarly)
+      .option("--swapstar-neighbours", improver.moves.swapStarNeighbours)
+      .option("--iterations", perturbations)
+      .action("--removed", [&](const std::string& v) {
+        const std::vector<int> range = bench::parseList(v, &bench::parseInt);
+        if (range.size() != 2) throw std::invalid_argument("'" + v + "' is not MIN,MAX");
+        improver.minRemoved = range[0], improver.maxRemoved = range[1];
+      })
+      .files(files);
+  bench::addImproverOptions(commandLine, improver);
+  if (const int code = commandLine.parse(argc, argv); code >= 0) return code;
   if (tuningN > 0) {
     fmt::print("savings --improve {} s on CVRP-like N = {}, improver seeds 1…{}\n{:<10} {:>14} {:>11}\n", budget, tuningN, seeds,
                "seed", tuningPaper ? "energy (J)" : "distance (m)", "iterations");

@@ -8,8 +8,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstring>
 
+#include "BenchOptions.h"
 #include "environment/BatchEnvironment.h"
 #include "generate/Generator.h"
 #include "generate/Presets.h"
@@ -20,11 +20,9 @@ using namespace autowpt;
 int main(int argc, char** argv) {
   std::size_t batch = 64, n = 100;
   int episodes = 20;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--batch")) batch = std::stoul(argv[i + 1]);
-    if (!std::strcmp(argv[i], "--n")) n = std::stoul(argv[i + 1]);
-    if (!std::strcmp(argv[i], "--episodes")) episodes = std::stoi(argv[i + 1]);
-  }
+  bench::BenchOptions commandLine;
+  commandLine.option("--batch", batch).option("--n", n).option("--episodes", episodes);
+  if (const int code = commandLine.parse(argc, argv); code >= 0) return code;
   std::vector<Scenario> scenarios;
   auto settings = generate::paperPreset();
   settings.n = n;

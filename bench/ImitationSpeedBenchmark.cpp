@@ -20,7 +20,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstring>
 #include <deque>
 
 #include "generate/Generator.h"
@@ -47,12 +46,12 @@ int main(int argc, char** argv) {
   int threads = 1, batches = 5;
   std::string profile;
   std::vector<std::pair<int, int>> cases = {{100, 64}, {500, 64}};
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--sizes")) cases = autowpt::bench::parseSizeBatchList(argv[i + 1]);
-    if (!std::strcmp(argv[i], "--threads")) threads = std::stoi(argv[i + 1]);
-    if (!std::strcmp(argv[i], "--batches")) batches = std::stoi(argv[i + 1]);
-    if (!std::strcmp(argv[i], "--profile")) profile = argv[i + 1];
-  }
+  bench::BenchOptions commandLine;
+  commandLine.action("--sizes", [&](const std::string& v) { cases = bench::parseSizeBatchList(v); })
+      .option("--threads", threads)
+      .option("--batches", batches)
+      .option("--profile", profile);
+  if (const int code = commandLine.parse(argc, argv); code >= 0) return code;
   torch::set_num_threads(threads);
   keepFreedMemoryWarm();  // as the trainer does
   torch::manual_seed(1);

@@ -1,30 +1,29 @@
 #pragma once
 // The improver settings that bench_cvrplib and bench_anytime both take on their command lines
-// (to tune them on the tuning sets), parsed in one place.
+// (to tune them on the tuning sets), declared in one place.
 
-#include <cstring>
+#include <stdexcept>
 #include <string>
 
+#include "BenchOptions.h"
 #include "search/Improver.h"
 
 namespace autowpt::bench {
 
-/// Applies `flag value` to `options` when it is one of the shared improver flags: --neighbours K,
-/// --threshold F, --ruin related|strings|mixed, --spread F, --restart-after F, --elite K.
-/// False for any other flag (the caller's own).
-inline bool parseImproverFlag(const char* flag, const char* value, search::ImproveOptions& options) {
-  if (!std::strcmp(flag, "--neighbours")) options.neighbours = std::stoi(value);
-  else if (!std::strcmp(flag, "--threshold")) options.initialThreshold = std::stod(value);
-  else if (!std::strcmp(flag, "--spread")) options.spreadThreshold = std::stod(value);
-  else if (!std::strcmp(flag, "--restart-after")) options.restartAfter = std::stod(value);
-  else if (!std::strcmp(flag, "--elite")) options.eliteSize = std::stoi(value);
-  else if (!std::strcmp(flag, "--ruin")) {
-    const std::string kind = value;
-    options.ruin = kind == "strings" ? search::RuinKind::Strings : kind == "mixed" ? search::RuinKind::Mixed : search::RuinKind::Related;
-  } else {
-    return false;
-  }
-  return true;
+/// The shared improver options, applied to `settings`: --neighbours K, --threshold F, --spread F,
+/// --restart-after F, --elite K, --ruin related|strings|mixed (another kind is refused).
+inline void addImproverOptions(BenchOptions& options, search::ImproveOptions& settings) {
+  options.option("--neighbours", settings.neighbours)
+      .option("--threshold", settings.initialThreshold)
+      .option("--spread", settings.spreadThreshold)
+      .option("--restart-after", settings.restartAfter)
+      .option("--elite", settings.eliteSize)
+      .action("--ruin", [&settings](const std::string& kind) {
+        if (kind == "related") settings.ruin = search::RuinKind::Related;
+        else if (kind == "strings") settings.ruin = search::RuinKind::Strings;
+        else if (kind == "mixed") settings.ruin = search::RuinKind::Mixed;
+        else throw std::invalid_argument("'" + kind + "' is not related, strings or mixed");
+      });
 }
 
 }  // namespace autowpt::bench

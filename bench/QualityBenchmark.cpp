@@ -8,10 +8,10 @@
 #include <fmt/format.h>
 
 #include <chrono>
-#include <cstring>
 #include <iostream>
 #include <map>
 
+#include "BenchOptions.h"
 #include "BenchScenarios.h"
 #include "heuristics/NearestNeighbour.h"
 #include "heuristics/Savings.h"
@@ -41,10 +41,9 @@ Row timed(const std::string& solver, F&& run) {
 int main(int argc, char** argv) {
   std::string shared = AUTOWPT_SHARED_DIR;
   double seconds = 10.0;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--shared")) shared = argv[i + 1];
-    if (!std::strcmp(argv[i], "--seconds")) seconds = std::stod(argv[i + 1]);
-  }
+  bench::BenchOptions commandLine;
+  commandLine.option("--shared", shared).option("--seconds", seconds);
+  if (const int code = commandLine.parse(argc, argv); code >= 0) return code;
   fmt::print("{:<16} {:>5}  {:<26} {:>13} {:>5} {:>8} {:>8}\n", "file", "N", "solver", "energy (J)", "UAVs", "gap", "seconds");
   std::map<std::string, std::vector<double>> gaps;
   for (const bench::BenchScenario& entry : bench::benchScenarios(shared)) {

@@ -14,10 +14,10 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstring>
 #include <functional>
 #include <vector>
 
+#include "BenchOptions.h"
 #include "generate/Generator.h"
 #include "heuristics/NearestNeighbour.h"
 #include "heuristics/Savings.h"
@@ -65,12 +65,12 @@ void measure(const char* solver, std::size_t n, int runs, const std::function<Pl
 int main(int argc, char** argv) {
   int runs = 3;
   std::vector<std::size_t> nearest, savings, read;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--runs")) runs = std::stoi(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--nearest")) nearest.push_back(std::stoul(argv[i + 1]));
-    else if (!std::strcmp(argv[i], "--savings")) savings.push_back(std::stoul(argv[i + 1]));
-    else if (!std::strcmp(argv[i], "--read")) read.push_back(std::stoul(argv[i + 1]));
-  }
+  bench::BenchOptions commandLine;
+  commandLine.option("--runs", runs)
+      .action("--nearest", [&](const std::string& v) { nearest.push_back(bench::parseCount(v)); })
+      .action("--savings", [&](const std::string& v) { savings.push_back(bench::parseCount(v)); })
+      .action("--read", [&](const std::string& v) { read.push_back(bench::parseCount(v)); });
+  if (const int code = commandLine.parse(argc, argv); code >= 0) return code;
   if (nearest.empty() && savings.empty() && read.empty()) {
     nearest = {100000, 1000000};
     savings = {10000};

@@ -11,9 +11,9 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstring>
 #include <vector>
 
+#include "BenchOptions.h"
 #include "generate/Generator.h"
 #include "heuristics/Savings.h"
 #include "search/Improver.h"
@@ -32,11 +32,11 @@ int main(int argc, char** argv) {
   int runs = 5;
   double budget = 0.0;
   std::vector<std::size_t> sizes;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--runs")) runs = std::stoi(argv[i + 1]);
-    if (!std::strcmp(argv[i], "--n")) sizes.push_back(std::stoul(argv[i + 1]));
-    if (!std::strcmp(argv[i], "--budget")) budget = std::stod(argv[i + 1]);
-  }
+  bench::BenchOptions commandLine;
+  commandLine.option("--runs", runs)
+      .action("--n", [&](const std::string& v) { sizes.push_back(bench::parseCount(v)); })
+      .option("--budget", budget);
+  if (const int code = commandLine.parse(argc, argv); code >= 0) return code;
   if (sizes.empty()) sizes = {500, 2000};
   fmt::print("{:>6} {:>5} {:>16} {:>16} {:>12} {:>18}\n", "N", "runs", "savings (s)", "to LO (s)", "LO gain",
              budget > 0.0 ? fmt::format("--improve {} (s)", budget) : "");

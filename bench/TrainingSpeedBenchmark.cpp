@@ -19,7 +19,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstring>
 #include <filesystem>
 #include <sstream>
 
@@ -60,13 +59,13 @@ int main(int argc, char** argv) {
   int threads = 1, batches = 5, world = 1;
   std::vector<std::pair<int, int>> cases = {{50, 128}, {100, 64}};
   torch::Device device = torch::kCPU;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--device")) device = deviceByName(argv[i + 1]);
-    if (!std::strcmp(argv[i], "--sizes")) cases = autowpt::bench::parseSizeBatchList(argv[i + 1]);
-    if (!std::strcmp(argv[i], "--threads")) threads = std::stoi(argv[i + 1]);
-    if (!std::strcmp(argv[i], "--batches")) batches = std::stoi(argv[i + 1]);
-    if (!std::strcmp(argv[i], "--world-size")) world = std::stoi(argv[i + 1]);
-  }
+  autowpt::bench::BenchOptions commandLine;
+  commandLine.action("--device", [&](const std::string& v) { device = deviceByName(v); })
+      .action("--sizes", [&](const std::string& v) { cases = autowpt::bench::parseSizeBatchList(v); })
+      .option("--threads", threads)
+      .option("--batches", batches)
+      .option("--world-size", world);
+  if (const int code = commandLine.parse(argc, argv); code >= 0) return code;
   // The other ranks are forks of this process, made before LibTorch starts any thread.
   DistributedOptions group;
   group.worldSize = world;

@@ -24,8 +24,9 @@ add_executable(autowpt_core_tests
   io/FileLockTest.cpp
   render/MapRendererTest.cpp
   render/LineChartTest.cpp
+  bench/BenchOptionsTest.cpp
 )
-target_include_directories(autowpt_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(autowpt_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/bench)
 target_link_libraries(autowpt_core_tests PRIVATE autowpt_core GTest::gtest_main PkgConfig::CAIRO autowpt_warnings)
 target_compile_definitions(autowpt_core_tests PRIVATE AUTOWPT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
   AUTOWPT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
