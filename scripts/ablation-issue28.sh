@@ -4,6 +4,7 @@
 # shipped model with the same decode. About 3 minutes on one thread.
 #   scripts/ablation-issue28.sh          plan every arm (bench/ablation-issue28/ARM.csv), then the table
 #   scripts/ablation-issue28.sh ARM...   plan those arms again, then the table
+#   scripts/ablation-issue28.sh improve [MODEL...]   --improve 2 at N = 500: savings against each model
 #   scripts/ablation-issue28.sh table    the table again from those files
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -30,6 +31,35 @@ arms=(
   "self-d1-decoded|campaign/self-d1-decoded/model.pt|"
   "mixed-decay-then-tenma|campaign/tenma-after-decay/model.pt|"
 )
+if [[ "${1:-}" == "improve" ]]; then
+  # The issue's third target: `plan --solver atom --improve 2` against `--solver savings --improve 2`
+  # at N = 500 (the CLI as a user runs it, seed 1, one thread), paired against savings. About 2.5 s
+  # an instance: 3 minutes for the 3 arms. The arms: savings, then MODEL... (default: the shipped one).
+  shift
+  models=("${@:-models/atom-paper.pt}")
+  names=(improve2-savings)
+  for model in "" "${models[@]}"; do
+    if [[ -z $model ]]; then name=improve2-savings; args=(--solver savings)
+    else name=improve2-$(basename "$(dirname "$model")"); [[ $model == models/atom-paper.pt ]] && name=improve2-shipped
+      args=(--solver atom --model "$model" --threads 1); names+=("$name"); fi
+    echo "instance,n,planner,energy_j,uavs,reference_energy_j,reference_uavs,gap,seconds" > "$OUT/$name.csv"
+    for scenario in bench/eval-set/scenarios/paper-n500-*.json; do
+      instance=$(basename "$scenario" .json)
+      start=$(date +%s%N)
+      "$AUTOWPT" plan "$scenario" "${args[@]}" --improve 2 --seed 1 -o runs/ablation-issue28/plan.json > /dev/null 2>&1
+      milliseconds=$(( ($(date +%s%N) - start) / 1000000 ))
+      /usr/bin/python3 -c 'import json, sys
+plan, reference = (json.load(open(f)) for f in sys.argv[1:3])
+e, r = plan["total_energy_j"], reference["total_energy_j"]
+u, ru = plan["uav_count"], reference["uav_count"]
+print(f"{sys.argv[3]},500,plan:improve-2,{e:.3f},{u},{r:.3f},{ru},{e / r - 1:.6f},{int(sys.argv[4]) / 1000:.2f}")' \
+        runs/ablation-issue28/plan.json "bench/eval-set/references/$instance.json" "$instance" "$milliseconds" >> "$OUT/$name.csv"
+    done
+    echo "planned: $name"
+  done
+  /usr/bin/python3 bench/ablation-issue28/table.py "$OUT" "${names[@]}"
+  exit 0
+fi
 if [[ "${1:-}" != "table" ]]; then
   # Returns that follow from the state, on the shipped weights (such models always split).
   "$AUTOWPT" model set models/atom-paper.pt returns=forced -o runs/ablation-issue28/forced.pt
