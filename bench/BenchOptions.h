@@ -6,9 +6,11 @@
 // be measured under settings other than the ones typed. `--help` lists the options.
 
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -26,7 +28,8 @@ inline long long parseWhole(const std::string& text) {
 }
 inline int parseInt(const std::string& text) {
   const long long value = parseWhole(text);
-  if (value < -2147483647LL || value > 2147483647LL) throw std::invalid_argument("'" + text + "' is out of range");
+  if (value < std::numeric_limits<int>::min() || value > std::numeric_limits<int>::max())
+    throw std::invalid_argument("'" + text + "' is out of range");
   return static_cast<int>(value);
 }
 /// A count: a whole number ≥ 0.
@@ -40,7 +43,7 @@ inline double parseReal(const std::string& text) {
   char* end = nullptr;
   errno = 0;
   const double value = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end != '\0' || errno == ERANGE || !(value - value == 0.0))
+  if (text.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(value))
     throw std::invalid_argument("'" + text + "' is not a finite number");
   return value;
 }
