@@ -282,6 +282,12 @@ void drawBatteryChart(Painter& p, const Scenario& s, const PlanReport& report) {
     const auto last = std::max_element(timelines.begin(), timelines.end(),
                                        [](const io::RouteTimeline& a, const io::RouteTimeline& b) { return a.returnS < b.returnS; });
     p.text(kChartLeft, kChartTop + kChartHeight + 90, fmt::format("last back: UAV {} after {:.0f} s", last->uav, last->returnS), 12);
+    // Why the lines lie close: every UAV draws one of these powers at any moment.
+    const UavSpec& uav = s.uav;
+    const double chargingW = uav.hoverPowerW + uav.wptPowerW, collectingW = uav.hoverPowerW + uav.collectPowerW;
+    const std::string stops = std::lround(chargingW) == std::lround(collectingW) ? fmt::format("{:.0f} W charging or collecting", chargingW)
+                                                       : fmt::format("{:.0f} W charging, {:.0f} W collecting", chargingW, collectingW);
+    p.text(kChartLeft, kChartTop + kChartHeight + 110, fmt::format("every UAV draws {:.0f} W flying, {}", uav.flightPowerW, stops), 12);
   }
 }
 
