@@ -20,6 +20,7 @@
 
 #include "cli/Commands.h"
 #include "cli/ProgressLine.h"
+#include "planning/DecodeOptions.h"
 #include "system/InputError.h"
 
 namespace {
@@ -154,7 +155,7 @@ int main(int argc, char** argv) {
                           },
                           "SECONDS"));
   pl->add_option("--model", plan.model, "Model file of the neural solver (its designer must match --solver; atom's default: $AUTOWPT_MODEL, else the shipped models/atom-paper.pt)");
-  pl->add_option("--decode", plan.decode, "greedy, sample:K, aug, aug:K or multistart:K, then optionally +multistart:K, +reencode and +resolve:T (neural solvers)")->capture_default_str();
+  pl->add_option("--decode", plan.decode, std::string(autowpt::planning::kDecodeForms) + " (neural solvers)")->capture_default_str();
   pl->add_option("--device", plan.device, "cpu or cuda (neural solvers)")->capture_default_str();
   pl->add_option("--threads", plan.threads, "Compute threads for LibTorch (0: its default)")->check(CLI::Range(0, 256));
   // Read signed and range-checked: a size_t option would take -1 as 2^64 − 1.
@@ -218,7 +219,7 @@ int main(int argc, char** argv) {
   ev->add_option("--n", eval.n, "IoTDs per instance")->check(CLI::Range(1, 100000))->capture_default_str();
   ev->add_option("--instances", eval.instances, "How many instances")->check(CLI::Range(1, 1000000))->capture_default_str();
   ev->add_option("--seed", eval.seed, "Seed of the first instance")->check(kSeed)->capture_default_str();
-  ev->add_option("--decode", eval.decode, "greedy, sample:K, aug, aug:K or multistart:K, then optionally +multistart:K and +reencode")->capture_default_str();
+  ev->add_option("--decode", eval.decode, autowpt::planning::kDecodeForms)->capture_default_str();
   ev->add_option("--device", eval.device, "cpu or cuda")->capture_default_str();
   ev->add_option("--threads", eval.threads, "Compute threads")->check(CLI::Range(0, 256));
   ev->add_flag("--compare", eval.compare, "Also plan the same instances with nearest and savings, and give the model's gap to each");

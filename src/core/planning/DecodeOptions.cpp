@@ -21,9 +21,7 @@ int countOf(const std::string& count, const std::string& text) {
 }  // namespace
 
 DecodeOptions parseDecode(const std::string& text) {
-  constexpr const char* kForms =
-      "must be greedy, sample:K, aug, aug:K or multistart:K, optionally followed by +multistart:K, +reencode, +split "
-      "and +resolve:T (or +resolve:Xs)";
+  const std::string kForms = std::string("must be ") + kDecodeForms;
   DecodeOptions options;
   std::vector<std::string> parts;
   for (std::size_t start = 0;;) {

@@ -28,6 +28,12 @@ struct DecodeOptions {
   std::uint64_t seed = 1;
 };
 
+/// Every --decode form in one line: the help of each command that takes --decode and the error
+/// of a form that does not parse.
+inline constexpr const char* kDecodeForms =
+    "greedy, sample:K, aug, aug:K or multistart:K, optionally followed by +multistart:K, +reencode, +split and "
+    "+resolve:T (or +resolve:Xs)";
+
 /// "greedy", "sample:K", "aug", "aug:K" or "multistart:K", then optionally "+multistart:K"
 /// (after sample/aug), "+reencode" and "+resolve:T" or "+resolve:Xs", in this order, and
 /// "+split" anywhere before +resolve (e.g. "aug+multistart:16+reencode", "greedy+split",
