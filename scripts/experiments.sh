@@ -3,6 +3,7 @@
 # after another in one niced background job of one thread, continued where the last machine
 # stopped.
 #   scripts/experiments.sh            run (or continue) the experiments of results/rerun.txt
+#                                     (EXPERIMENT_JOBS=K: K seeds at once, a process of one thread each)
 #   scripts/experiments.sh snapshot   copy what is finished into the tree to commit: a finished
 #                                     experiment replaces results/NAME/; one under way goes to
 #                                     results/in-progress/NAME/ (its finished seeds, no model
@@ -13,6 +14,8 @@ cd "$(dirname "$0")/.."
 AUTOWPT=build/src/cli/autowpt
 RUN=runs/experiments
 NAMES=${EXPERIMENTS:-$(grep -v '^#' results/rerun.txt | xargs)}
+# Seeds trained at once, one thread each (EXPERIMENT_JOBS=2 when no campaign stage uses the other core).
+JOBS=${EXPERIMENT_JOBS:-1}
 mkdir -p "$RUN"
 # The small files of a folder (no model or checkpoint: they would not travel), with its layout.
 copy_small() {
@@ -61,6 +64,6 @@ nohup nice -n 10 bash -c '
     dir='"$RUN"'/$name
     [[ -f $dir/table.md ]] && continue
     resume=(); [[ -f $dir/experiment.json ]] && resume=(--resume)
-    '"$AUTOWPT"' experiment "$name" --out "$dir" --budget cpu --seeds 3 --threads 1 "${resume[@]}" || exit 1
+    '"$AUTOWPT"' experiment "$name" --out "$dir" --budget cpu --seeds 3 --threads 1 --jobs '"$JOBS"' "${resume[@]}" || exit 1
   done' >> "$RUN/experiments.log" 2>&1 &
 echo "experiments: $NAMES running in the background (log in $RUN/experiments.log)"

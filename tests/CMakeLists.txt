@@ -22,6 +22,7 @@ add_executable(autowpt_core_tests
   search/LocalSearchTest.cpp
   search/SplitTest.cpp
   io/FileLockTest.cpp
+  io/ChildProcessTest.cpp
   render/MapRendererTest.cpp
   render/LineChartTest.cpp
   bench/BenchOptionsTest.cpp

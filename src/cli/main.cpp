@@ -56,7 +56,7 @@ const CLI::Validator kSeed(
 /// cluster of short flags: joined as --option=value, so its range check speaks about it.
 std::vector<std::string> joinNegativeValues(int argc, char** argv) {
   static const std::set<std::string> numeric = {"--improve", "--improve-iterations", "--seed", "--n", "--instances",
-                                                "--threads", "--epochs", "--label-jobs", "--dist-timeout", "--world-size", "--rank"};
+                                                "--threads", "--epochs", "--label-jobs", "--jobs", "--seeds", "--dist-timeout", "--world-size", "--rank"};
   std::vector<std::string> args;
   for (int k = 1; k < argc; ++k) {
     const std::string arg = argv[k];
@@ -240,7 +240,12 @@ int main(int argc, char** argv) {
   ex->add_option("--seeds", experiment.seeds, "Train every cell K times with training seeds 15, 16, … (default: 3 at cpu, 1 at smoke and paper)")
       ->check(CLI::Range(1, 100));
   ex->add_option("--device", experiment.device, "cpu or cuda")->check(CLI::IsMember({"cpu", "cuda"}))->capture_default_str();
-  ex->add_option("--threads", experiment.threads, "Compute threads (0: LibTorch's default)")->check(CLI::Range(0, 256));
+  ex->add_option("--threads", experiment.threads, "Compute threads of each job (0: LibTorch's default, with --jobs K the cores / K)")
+      ->check(CLI::Range(0, 256));
+  ex->add_option("--jobs", experiment.jobs, "Seeds trained at once, each in a process of its own (the results do not depend on it)")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  ex->add_option("--worker-of", experiment.workerOf)->group("");  // set by --jobs for its worker processes
 
   try {
     std::vector<std::string> args = joinNegativeValues(argc, argv);

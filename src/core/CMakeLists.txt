@@ -10,6 +10,7 @@ add_library(autowpt_core
   system/Verifier.cpp
   io/JsonFields.cpp
   io/FileText.cpp
+  io/ChildProcess.cpp
   io/FileLock.cpp
   io/ScenarioJson.cpp
   io/GeoJson.cpp

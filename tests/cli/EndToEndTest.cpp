@@ -8,6 +8,8 @@
 #include <fstream>
 #include <map>
 #include <numeric>
+#include <set>
+#include <sstream>
 
 #include "cli/RunCli.h"
 
@@ -303,6 +305,64 @@ TEST(EndToEndExperiment, AnExperimentKilledMidCellResumesToTheSameResults) {
   EXPECT_EQ(a, b);
   // Resuming with another budget is refused.
   EXPECT_EQ(runCli({"experiment", "attention", "--budget", "cpu", "--out", killed, "--resume"}).exitCode, 2);
+}
+
+TEST(EndToEndExperiment, JobsTrainSeedsSideBySideToTheSameResults) {
+  const ScratchDir dir;
+  const std::string one = dir.file("one"), two = dir.file("two");
+  const std::vector<std::string> run = {"experiment", "trainers", "--budget", "smoke", "--seeds", "2", "--threads", "1"};
+  auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args = run;
+    args.insert(args.end(), extra.begin(), extra.end());
+    return runCli(args);
+  };
+  ASSERT_EQ(with({"--out", one}).exitCode, 0);
+  const CliResult r = with({"--out", two, "--jobs", "2"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  // Each seed's folder lock names the last process that held it: the experiment's and its worker's.
+  std::set<std::string> holders;
+  int seeds = 0;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(two + "/cells"))
+    if (entry.path().filename() == ".autowpt.lock") {
+      holders.insert(slurp(entry.path().string()));
+      ++seeds;
+    }
+  EXPECT_EQ(seeds, 32);  // 16 cells x 2 seeds
+  EXPECT_EQ(holders.size(), 2u) << "the worker trained no seed";
+  // Every column but the planning time is the same as one job's.
+  auto withoutSeconds = [](const std::string& csv) {
+    std::istringstream lines(csv);
+    std::string line, out;
+    while (std::getline(lines, line)) out += line.substr(0, line.rfind(',')) + "\n";
+    return out;
+  };
+  const std::string a = withoutSeconds(slurp(one + "/results.csv")), b = withoutSeconds(slurp(two + "/results.csv"));
+  EXPECT_GT(std::count(a.begin(), a.end(), '\n'), 100);
+  EXPECT_EQ(a, b);
+  // A finished folder is left as it is, with any --jobs.
+  const std::string table = slurp(two + "/table.md");
+  ASSERT_EQ(with({"--out", two, "--jobs", "3", "--resume"}).exitCode, 0);
+  EXPECT_EQ(slurp(two + "/table.md"), table);
+  EXPECT_EQ(with({"--out", dir.file("three"), "--jobs", "0"}).exitCode, 2);
+}
+
+TEST(EndToEndExperiment, WorkersEndWithAnExperimentKilledByNine) {
+  const ScratchDir dir;
+  const std::string out = dir.file("killed");
+  // Start with two jobs, wait until the worker has claimed a seed (its pid in a seed's lock;
+  // bounded: 30 s), kill -9 the experiment, and give the worker a second to follow it.
+  const std::string script =
+      shellQuote(AUTOWPT_BINARY) + " experiment trainers --budget smoke --seeds 2 --threads 1 --jobs 2 --out " + shellQuote(out) +
+      " > /dev/null 2>&1 & pid=$!; for i in $(seq 1 3000); do w=$(pgrep -f -- \"--worker-of $pid\"); [ -n \"$w\" ] && grep -rqx "
+      "--include=.autowpt.lock \"$w\" " + shellQuote(out + "/cells") + " 2> /dev/null && break; sleep 0.01; done; kill -9 $pid; " +
+      "wait $pid; sleep 1; pgrep -f -- \"--worker-of $pid\" > " + shellQuote(dir.file("left")) + "; true";
+  ASSERT_EQ(std::system(script.c_str()), 0);
+  ASSERT_FALSE(std::filesystem::exists(out + "/results.csv")) << "the experiment finished before it was killed";
+  EXPECT_EQ(slurp(dir.file("left")), "") << "a worker outlived its experiment";
+  const CliResult resumed = runCli({"experiment", "trainers", "--budget", "smoke", "--seeds", "2", "--threads", "1", "--jobs", "2",
+                                    "--out", out, "--resume"});
+  EXPECT_EQ(resumed.exitCode, 0) << resumed.err;
+  EXPECT_TRUE(std::filesystem::exists(out + "/table.md"));
 }
 
 TEST(EndToEndAtom, BadModelFilesAndOptionsGiveExitCodeTwo) {

@@ -37,6 +37,19 @@ TEST(FileLock, ASecondHolderIsRefusedNamingTheFirst) {
   std::filesystem::remove(path);
 }
 
+TEST(FileLock, TryLockGivesNothingWhileAnotherHoldsItAndTheLockAfter) {
+  const std::string path = lockPath() + "-try";
+  {
+    const io::FileLock first(path, "runs/c");
+    EXPECT_EQ(io::FileLock::tryLock(path, "runs/c"), nullptr);
+  }
+  const std::unique_ptr<io::FileLock> taken = io::FileLock::tryLock(path, "runs/c");
+  ASSERT_NE(taken, nullptr);
+  EXPECT_THROW(io::FileLock(path, "runs/c"), InputError);  // and it is held
+  EXPECT_THROW(io::FileLock::tryLock("/nonexistent-dir/x.lock", "runs/d"), InputError);  // cannot be opened
+  std::filesystem::remove(path);
+}
+
 TEST(FileLock, ACrashedHolderLeavesNoStaleLock) {
   const std::string path = lockPath() + "-crash";
   const pid_t child = ::fork();

@@ -7,12 +7,16 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <memory>
+#include <optional>
 #include <cstdio>
 #include <sstream>
 #include <thread>
 #include <torch/version.h>
+#include <unistd.h>
 
 #include "generate/Generator.h"
+#include "io/ChildProcess.h"
 #include "io/FileLock.h"
 #include "io/FileText.h"
 #include "io/JsonFields.h"
@@ -261,6 +265,15 @@ void renderExperiment(const std::string& dir, std::ostream& progress) {
   progress << fmt::format("rendered: {}/table.md, summary.json{}\n", dir, experiment == "battery" ? ", battery.png" : "") << std::flush;
 }
 
+/// The command line of a worker of this process (--jobs): the same experiment and folder, resumed.
+std::vector<std::string> workerArguments(const ExperimentOptions& o, int threads) {
+  std::vector<std::string> a = {"experiment", o.experiment, "--out", o.outDir, "--budget", o.budget, "--resume",
+                                "--device", o.device, "--threads", std::to_string(threads), "--worker-of", std::to_string(::getpid())};
+  if (o.seeds > 0) a.insert(a.end(), {"--seeds", std::to_string(o.seeds)});
+  if (!o.configPath.empty()) a.insert(a.end(), {"--config", o.configPath});
+  return a;
+}
+
 }  // namespace
 
 void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
@@ -291,8 +304,14 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
   }
   if (options.seeds < 0 || options.seeds > 100) throw InputError("--seeds", "", std::to_string(options.seeds), "must be from 1 to 100");
   if (options.seeds > 0) budget.seeds = options.seeds;
+  if (options.jobs < 1 || options.jobs > 256) throw InputError("--jobs", "", std::to_string(options.jobs), "must be from 1 to 256");
+  const bool worker = options.workerOf > 0;
+  if (worker && !io::endWithParent(options.workerOf)) return;  // its parent has gone: nothing to do for it
   const torch::Device device = deviceByName(options.device);
-  if (options.threads > 0) torch::set_num_threads(options.threads);
+  // Several jobs share the cores: with no --threads each process takes its share of them.
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = options.threads > 0 || options.jobs == 1 ? options.threads : std::max(1, cores / options.jobs);
+  if (threads > 0) torch::set_num_threads(threads);
   // Every input is checked before any work: a bad model file is one line now, not after the
   // yardsticks have planned the test set.
   for (const auto& [label, path] : givenModels) loadModel(path, torch::kCPU);
@@ -310,8 +329,10 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
     fs::create_directories(options.outDir + "/cells", ec);
     if (ec) throw InputError(options.outDir, "", "", "cannot be created: " + ec.message());
   }
-  // One process at a time in an experiment's folder (a second --resume would train the same cells).
-  const io::FileLock lock(options.outDir + "/.autowpt.lock", options.outDir);
+  // One experiment process at a time in a folder (a second --resume would train the same cells);
+  // its workers work under its lock, each seed under a lock of its own (below).
+  std::optional<io::FileLock> lock;
+  if (!worker) lock.emplace(options.outDir + "/.autowpt.lock", options.outDir);
   if (!options.resume) io::writeTextFile(definitionFile, definition);
   // A cell's first training seed runs in cells/LABEL, each further one in cells/LABEL/seed-S.
   const std::vector<std::uint64_t> seeds = trainingSeeds(budget);
@@ -329,7 +350,11 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
   // A run that has work to do says what made it; --resume on a finished folder changes nothing.
   const bool allFinished = std::all_of(cells.begin(), cells.end(), [&](const ExperimentCell& c) { return finished(c.label); }) &&
                            classicalFinished("nearest") && classicalFinished("savings") && classicalFinished("savings+improve");
-  if (!allFinished) recordProvenance(options.outDir, options, budget);
+  if (!allFinished && !worker) recordProvenance(options.outDir, options, budget);
+  // The workers start first, so that they train while this process plans the yardsticks.
+  std::vector<std::unique_ptr<io::ChildProcess>> workers;
+  if (!allFinished && !worker)
+    for (int j = 1; j < options.jobs; ++j) workers.push_back(std::make_unique<io::ChildProcess>(workerArguments(options, threads)));
 
   // The yardsticks on the same instances.
   std::vector<ExperimentCell> classical = {cell("nearest", Designer::Atom, Attention::Msa, Pooling::Mean, ""),
@@ -337,7 +362,7 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
                                            cell("savings+improve", Designer::Atom, Attention::Msa, Pooling::Mean, "")};
   for (ExperimentCell& c : classical) {
     c.classical = true;
-    if (classicalFinished(c.label)) continue;
+    if (classicalFinished(c.label) || worker) continue;
     progress << fmt::format("[{}] planning the test set\n", c.label) << std::flush;
     planning::PlanRequest request;
     request.solver = c.label == "nearest" ? "nearest" : "savings";
@@ -362,6 +387,10 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
     for (std::size_t k = 0; k < (givenModels.count(c.label) ? 1 : seeds.size()); ++k) {
       const std::string dir = seedDir(c.label, k);
       if (finishedSeed(c.label, k)) continue;
+      // A seed another process of this run is training is left to it; a finished one is done.
+      fs::create_directories(dir, ec);
+      const std::unique_ptr<io::FileLock> seedLock = io::FileLock::tryLock(dir + "/.autowpt.lock", dir);
+      if (!seedLock || finishedSeed(c.label, k)) continue;
       const std::string name = seeds.size() > 1 ? fmt::format("{} seed {}", c.label, seeds[k]) : c.label;
       std::string modelPath;
       if (givenModels.count(c.label)) {
@@ -381,9 +410,9 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
         while (trainer.epochsDone() < trainer.config().epochs) {
           trainer.run(trainerLog, 1);
           ++epochsThisRun;
-          --epochsLeft;
+          epochsLeft = std::max(0, epochsLeft - options.jobs);  // the other jobs are taken to keep pace
           const double elapsed = std::chrono::duration<double>(Clock::now() - started).count();
-          const double eta = elapsed / epochsThisRun * epochsLeft;
+          const double eta = elapsed / epochsThisRun * epochsLeft / options.jobs;
           progress << fmt::format("[cell {}/{} {}] epoch {}/{}, experiment ETA {:.0f} min\n", index + 1, cells.size(), name,
                                   trainer.epochsDone(), trainer.config().epochs, eta / 60.0)
                    << std::flush;
@@ -402,7 +431,13 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
     }
   }
 
-  // Everything together, then the tables, the summary and the plots.
+  if (worker) return;
+  // The workers' seeds, then everything together: the tables, the summary and the plots.
+  for (const auto& w : workers)
+    if (const int status = w->wait(); status != 0)
+      throw std::runtime_error(fmt::format("a training worker (pid {}) stopped with status {}: the seeds finished are kept, "
+                                           "--resume trains the rest",
+                                           w->pid(), status));
   std::vector<ResultRow> all;
   for (const ExperimentCell& c : classical) {
     auto rows = readResultRows(io::readTextFile(cellDir(c.label) + "/results.csv"), cellDir(c.label) + "/results.csv");

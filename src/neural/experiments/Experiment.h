@@ -30,6 +30,13 @@ struct ExperimentOptions {
   int seeds = 0;
   std::string device = "cpu";
   int threads = 0;
+  /// Seeds trained at once (--jobs): this process and jobs − 1 worker processes of this program,
+  /// each claiming one seed at a time by a lock in the seed's folder. Processes, not threads:
+  /// a seed's model then depends on its seed alone, as in a run of one job.
+  int jobs = 1;
+  /// A worker (--worker-of PID, set by the process that started it): trains unclaimed seeds of
+  /// the folder that PID holds, and leaves the yardsticks and the tables to it.
+  int workerOf = 0;
 };
 
 std::vector<std::string> experimentNames();
