@@ -280,6 +280,14 @@ TEST(EndToEndDesigners, EveryDesignerInitsPlansAndVerifiesFromTheCommandLine) {
   EXPECT_NE(r.err.find("--decode"), std::string::npos) << r.err;
 }
 
+/// An experiment's results.csv without its last column, the planning time (a clock reading).
+std::string withoutSeconds(const std::string& csv) {
+  std::istringstream lines(csv);
+  std::string line, out;
+  while (std::getline(lines, line)) out += line.substr(0, line.rfind(',')) + "\n";
+  return out;
+}
+
 TEST(EndToEndExperiment, AnExperimentKilledMidCellResumesToTheSameResults) {
   const ScratchDir dir;
   const std::string killed = dir.file("killed"), straight = dir.file("straight");
@@ -294,12 +302,6 @@ TEST(EndToEndExperiment, AnExperimentKilledMidCellResumesToTheSameResults) {
   ASSERT_EQ(resumed.exitCode, 0) << resumed.err;
   ASSERT_EQ(runCli({"experiment", "attention", "--budget", "smoke", "--threads", "1", "--out", straight}).exitCode, 0);
   // Every column but the planning time (a clock reading) is the same.
-  auto withoutSeconds = [](const std::string& csv) {
-    std::istringstream lines(csv);
-    std::string line, out;
-    while (std::getline(lines, line)) out += line.substr(0, line.rfind(',')) + "\n";
-    return out;
-  };
   const std::string a = withoutSeconds(slurp(killed + "/results.csv")), b = withoutSeconds(slurp(straight + "/results.csv"));
   EXPECT_GT(std::count(a.begin(), a.end(), '\n'), 40);
   EXPECT_EQ(a, b);
@@ -330,12 +332,6 @@ TEST(EndToEndExperiment, JobsTrainSeedsSideBySideToTheSameResults) {
   EXPECT_EQ(seeds, 32);  // 16 cells x 2 seeds
   EXPECT_EQ(holders.size(), 2u) << "the worker trained no seed";
   // Every column but the planning time is the same as one job's.
-  auto withoutSeconds = [](const std::string& csv) {
-    std::istringstream lines(csv);
-    std::string line, out;
-    while (std::getline(lines, line)) out += line.substr(0, line.rfind(',')) + "\n";
-    return out;
-  };
   const std::string a = withoutSeconds(slurp(one + "/results.csv")), b = withoutSeconds(slurp(two + "/results.csv"));
   EXPECT_GT(std::count(a.begin(), a.end(), '\n'), 100);
   EXPECT_EQ(a, b);
