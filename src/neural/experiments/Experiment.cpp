@@ -268,7 +268,8 @@ void renderExperiment(const std::string& dir, std::ostream& progress) {
 /// The command line of a worker of this process (--jobs): the same experiment and folder, resumed.
 std::vector<std::string> workerArguments(const ExperimentOptions& o, int threads) {
   std::vector<std::string> a = {"experiment", o.experiment, "--out", o.outDir, "--budget", o.budget, "--resume",
-                                "--device", o.device, "--threads", std::to_string(threads), "--worker-of", std::to_string(::getpid())};
+                                "--device", o.device, "--threads", std::to_string(threads), "--jobs", std::to_string(o.jobs),
+                                "--worker-of", std::to_string(::getpid())};  // --jobs for its ETA
   if (o.seeds > 0) a.insert(a.end(), {"--seeds", std::to_string(o.seeds)});
   if (!o.configPath.empty()) a.insert(a.end(), {"--config", o.configPath});
   return a;
