@@ -307,6 +307,8 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
   if (options.seeds > 0) budget.seeds = options.seeds;
   if (options.jobs < 1 || options.jobs > 256) throw InputError("--jobs", "", std::to_string(options.jobs), "must be from 1 to 256");
   const bool worker = options.workerOf > 0;
+  if (worker && !options.resume)
+    throw InputError("--worker-of", "", std::to_string(options.workerOf), "is for the workers --jobs starts, which resume its folder");
   if (worker && !io::endWithParent(options.workerOf)) return;  // its parent has gone: nothing to do for it
   const torch::Device device = deviceByName(options.device);
   // Several jobs share the cores: with no --threads each process takes its share of them.
