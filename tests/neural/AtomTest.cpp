@@ -396,6 +396,25 @@ TEST(AtomDecoding, ResolvingNeverRaisesTheEnergyAndFollowsTheSeed) {
     EXPECT_LT(evaluatePlan(p, fromSingles).totalEnergyJ, evaluatePlan(p, singles).totalEnergyJ);
   }
   EXPECT_TRUE(improved) << "resolving never improved an untrained model's greedy plan";
+  {
+    // Without sampling a group decodes the same until the plan changes: resolving stops once
+    // every route's group has failed, and more iterations give the very same plan.
+    const Scenario s = scenario(150, 97, /*tight=*/true);
+    const ProblemData p(s);
+    const Plan greedy = decodeBest(model, p, {}, torch::kCPU);
+    int decoded = 0, decodedLonger = 0;
+    const Plan some = resolveRoutes(model, p, greedy, parseDecode("greedy+resolve:400"), torch::kCPU, &decoded);
+    const Plan more = resolveRoutes(model, p, greedy, parseDecode("greedy+resolve:4000"), torch::kCPU, &decodedLonger);
+    EXPECT_LT(decoded, 400);
+    EXPECT_GE(decoded, static_cast<int>(some.routes.size()));  // each route of the final plan was tried
+    EXPECT_EQ(decodedLonger, decoded);
+    EXPECT_EQ(more.routes, some.routes);
+    EXPECT_TRUE(verifyPlan(s, some).ok());
+    // With sampling each iteration draws anew: every one is decoded.
+    int sampled = 0;
+    resolveRoutes(model, p, greedy, parseDecode("sample:2+resolve:12"), torch::kCPU, &sampled);
+    EXPECT_EQ(sampled, 12);
+  }
   EXPECT_EQ(parseDecode("aug+resolve:2.5s").resolveSeconds, 2.5);
   EXPECT_THROW(parseDecode("greedy+resolve"), InputError);
   EXPECT_THROW(parseDecode("greedy+resolve:4+reencode"), InputError);

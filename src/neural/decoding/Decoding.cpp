@@ -416,8 +416,16 @@ Plan decodeBest(Policy& policy, const ProblemData& problem, const DecodeOptions&
   return best;
 }
 
-Plan resolveRoutes(Policy& policy, const ProblemData& problem, Plan plan, const DecodeOptions& options, torch::Device device) {
+Plan resolveRoutes(Policy& policy, const ProblemData& problem, Plan plan, const DecodeOptions& options, torch::Device device,
+                   int* groupsDecoded) {
   constexpr std::size_t kGroupIotds = 100;  // where the model plans best (trained at N 80–250)
+  if (groupsDecoded) *groupsDecoded = 0;
+  // Without sampling a group's decode is a function of the group alone, and the group of a seed
+  // route a function of the plan: a seed tried since the plan last changed would give what it
+  // gave, so it is not decoded again, and once every seed has been tried nothing can change.
+  const bool deterministic = options.samples == 0;
+  std::vector<char> triedSinceChange(plan.routes.size(), 0);
+  std::size_t tried = 0;
   const auto start = std::chrono::steady_clock::now();
   auto outOfTime = [&](int done) {
     if (options.resolveIterations > 0) return done >= options.resolveIterations;
@@ -437,6 +445,14 @@ Plan resolveRoutes(Policy& policy, const ProblemData& problem, Plan plan, const 
       centroids.push_back(c);
     }
     const std::size_t seed = static_cast<std::size_t>(rng.below(plan.routes.size()));
+    if (deterministic) {
+      if (triedSinceChange[seed]) {
+        rng.next();  // the draw the decode's seed would take: the same plans as decoding it again
+        continue;
+      }
+      triedSinceChange[seed] = 1;
+      ++tried;
+    }
     std::vector<std::size_t> order(plan.routes.size());
     for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
     auto gap = [&](std::size_t k) { return std::hypot(centroids[k].x - centroids[seed].x, centroids[k].y - centroids[seed].y); };
@@ -458,7 +474,11 @@ Plan resolveRoutes(Policy& policy, const ProblemData& problem, Plan plan, const 
     }
     inner.seed = rng.next();
     const Plan after = decodeBest(policy, partProblem, inner, device);
-    if (!(evaluatePlan(partProblem, after).totalEnergyJ < evaluatePlan(partProblem, before).totalEnergyJ - 1e-9)) continue;
+    if (groupsDecoded) ++*groupsDecoded;
+    if (!(evaluatePlan(partProblem, after).totalEnergyJ < evaluatePlan(partProblem, before).totalEnergyJ - 1e-9)) {
+      if (deterministic && tried == plan.routes.size()) break;
+      continue;
+    }
     // Accepted: the group's routes replaced by the new ones, in the whole instance's numbering.
     std::vector<char> inGroup(plan.routes.size(), 0);
     for (std::size_t k : group) inGroup[k] = 1;
@@ -472,6 +492,8 @@ Plan resolveRoutes(Policy& policy, const ProblemData& problem, Plan plan, const 
       for (std::size_t i : r.iotds) improved.routes.back().iotds.push_back(members[i]);
     }
     plan = std::move(improved);
+    triedSinceChange.assign(plan.routes.size(), 0);
+    tried = 0;
   }
   return plan;
 }

@@ -101,7 +101,10 @@ Plan decodeRouteByRoute(Policy& policy, const ProblemData& problem, SquareTransf
 Plan decodeBest(Policy& policy, const ProblemData& problem, const DecodeOptions& options, torch::Device device);
 
 /// +resolve on its own: improves `plan` by re-planning groups of neighbouring routes with the
-/// model (decoded with `options`, its resolve fields giving the budget); never worse.
-Plan resolveRoutes(Policy& policy, const ProblemData& problem, Plan plan, const DecodeOptions& options, torch::Device device);
+/// model (decoded with `options`, its resolve fields giving the budget); never worse. Without
+/// sampling it stops early once no group can change (the budget's remaining iterations would
+/// decode what they decoded before); `groupsDecoded` (optional): how many groups it decoded.
+Plan resolveRoutes(Policy& policy, const ProblemData& problem, Plan plan, const DecodeOptions& options, torch::Device device,
+                   int* groupsDecoded = nullptr);
 
 }  // namespace autowpt::neural
