@@ -345,16 +345,26 @@ TEST(EndToEndExperiment, JobsTrainSeedsSideBySideToTheSameResults) {
 TEST(EndToEndExperiment, WorkersEndWithAnExperimentKilledByNine) {
   const ScratchDir dir;
   const std::string out = dir.file("killed");
-  // Start with two jobs, wait until the worker has claimed a seed (its pid in a seed's lock;
-  // bounded: 30 s), kill -9 the experiment, and give the worker a second to follow it.
+  // Start with two jobs, wait until the worker has claimed a seed (a seed's lock naming another
+  // process than the experiment; bounded: 30 s), kill -9 the experiment, give the worker a second.
   const std::string script =
       shellQuote(AUTOWPT_BINARY) + " experiment trainers --budget smoke --seeds 2 --threads 1 --jobs 2 --out " + shellQuote(out) +
-      " > /dev/null 2>&1 & pid=$!; for i in $(seq 1 3000); do w=$(pgrep -f -- \"--worker-of $pid\"); [ -n \"$w\" ] && grep -rqx "
-      "--include=.autowpt.lock \"$w\" " + shellQuote(out + "/cells") + " 2> /dev/null && break; sleep 0.01; done; kill -9 $pid; " +
-      "wait $pid; sleep 1; pgrep -f -- \"--worker-of $pid\" > " + shellQuote(dir.file("left")) + "; true";
-  ASSERT_EQ(std::system(script.c_str()), 0);
+      " > /dev/null 2>&1 & pid=$!; echo $pid > " + shellQuote(dir.file("pid")) + "; for i in $(seq 1 3000); do [ -n \"$(grep -rLx " +
+      "--include=.autowpt.lock $pid " + shellQuote(out + "/cells") + " 2> /dev/null)\" ] && break; sleep 0.01; done; " +
+      "kill -9 $pid; wait $pid; sleep 1";
+  ASSERT_NE(std::system(script.c_str()), -1);
   ASSERT_FALSE(std::filesystem::exists(out + "/results.csv")) << "the experiment finished before it was killed";
-  EXPECT_EQ(slurp(dir.file("left")), "") << "a worker outlived its experiment";
+  // No process is left whose command line says it works for the killed experiment.
+  std::string pid = slurp(dir.file("pid"));
+  pid.erase(pid.find_last_not_of('\n') + 1);
+  const std::string mark = std::string("--worker-of") + '\0' + pid + '\0';
+  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream cmdline(entry.path() / "cmdline", std::ios::binary);
+    const std::string line((std::istreambuf_iterator<char>(cmdline)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(line.find(mark), std::string::npos) << "process " << name << " (a worker) outlived its experiment";
+  }
   const CliResult resumed = runCli({"experiment", "trainers", "--budget", "smoke", "--seeds", "2", "--threads", "1", "--jobs", "2",
                                     "--out", out, "--resume"});
   EXPECT_EQ(resumed.exitCode, 0) << resumed.err;

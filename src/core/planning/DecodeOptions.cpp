@@ -21,7 +21,7 @@ int countOf(const std::string& count, const std::string& text) {
 }  // namespace
 
 DecodeOptions parseDecode(const std::string& text) {
-  const std::string kForms = std::string("must be ") + kDecodeForms;
+  const std::string forms = std::string("must be ") + kDecodeForms;
   DecodeOptions options;
   std::vector<std::string> parts;
   for (std::size_t start = 0;;) {
@@ -34,7 +34,7 @@ DecodeOptions parseDecode(const std::string& text) {
     const std::string& part = parts[p];
     const auto colon = part.find(':');
     const std::string kind = part.substr(0, colon), count = colon == std::string::npos ? "" : part.substr(colon + 1);
-    if (colon != std::string::npos && count.empty()) throw InputError("--decode", "", text, kForms);
+    if (colon != std::string::npos && count.empty()) throw InputError("--decode", "", text, forms);
     const bool resolving = options.resolveIterations > 0 || options.resolveSeconds > 0.0;
     if (kind == "resolve" && p > 0 && !resolving && p + 1 == parts.size()) {
       if (count.empty()) throw InputError("--decode", "", text, "resolve needs a budget (resolve:T or resolve:Xs)");
@@ -60,7 +60,7 @@ DecodeOptions parseDecode(const std::string& text) {
       if (kind == "greedy" && !count.empty()) throw InputError("--decode", "", text, "greedy takes no count");
       if (!count.empty()) options.samples = countOf(count, text);
     } else {
-      throw InputError("--decode", "", text, kForms);
+      throw InputError("--decode", "", text, forms);
     }
   }
   return options;
