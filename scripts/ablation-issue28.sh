@@ -29,7 +29,7 @@ arms=(
   "self-r1|campaign/self-r1/model.pt|"
   "self-d1|campaign/self-d1/model.pt|"
   "self-d1-decoded|campaign/self-d1-decoded/model.pt|"
-  "mixed-decay-then-tenma|campaign/tenma-after-decay/model.pt|"
+  "mixed-decay-then-tenma|campaign/tenma-after-decay/best.pt|"  # its config selects by the average of five epochs
 )
 if [[ "${1:-}" == "improve" ]]; then
   # The issue's third target: `plan --solver atom --improve 2` against `--solver savings --improve 2`
