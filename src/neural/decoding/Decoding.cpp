@@ -438,12 +438,6 @@ Plan resolveRoutes(Policy& policy, const ProblemData& problem, Plan plan, const 
   const Scenario& whole = problem.scenario();
   for (int done = 0; !outOfTime(done) && plan.routes.size() > 0; ++done) {
     // A random route and the routes whose centroids are nearest to its centroid.
-    std::vector<Point> centroids;
-    for (const Route& r : plan.routes) {
-      Point c{0.0, 0.0};
-      for (std::size_t i : r.iotds) c = {c.x + problem.position(i).x / r.iotds.size(), c.y + problem.position(i).y / r.iotds.size()};
-      centroids.push_back(c);
-    }
     const std::size_t seed = static_cast<std::size_t>(rng.below(plan.routes.size()));
     if (deterministic) {
       if (triedSinceChange[seed]) {
@@ -452,6 +446,12 @@ Plan resolveRoutes(Policy& policy, const ProblemData& problem, Plan plan, const 
       }
       triedSinceChange[seed] = 1;
       ++tried;
+    }
+    std::vector<Point> centroids;
+    for (const Route& r : plan.routes) {
+      Point c{0.0, 0.0};
+      for (std::size_t i : r.iotds) c = {c.x + problem.position(i).x / r.iotds.size(), c.y + problem.position(i).y / r.iotds.size()};
+      centroids.push_back(c);
     }
     std::vector<std::size_t> order(plan.routes.size());
     for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;

@@ -406,7 +406,6 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
         config.model.pooling = c.pooling;
         config.trainer = c.trainer;
         config.seed = seeds[k];
-        fs::create_directories(dir, ec);
         const bool resumeCell = fs::exists(dir + "/checkpoint.pt", ec);
         Trainer trainer(config, dir, device, resumeCell);
         std::ostringstream trainerLog;
@@ -429,7 +428,6 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
       const std::uint64_t seed = givenModels.count(c.label) ? 0 : seeds[k];
       const auto rows = evaluateCell(c, options.experiment, budget, seed,
                                      [&](const ProblemData& p) { return decodeBest(policy, p, DecodeOptions{}, device); });
-      fs::create_directories(dir, ec);
       io::writeTextFile(dir + "/results.csv", writeResultRows(rows, options.experiment));  // last: it marks the seed done
     }
   }
