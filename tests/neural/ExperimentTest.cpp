@@ -60,6 +60,8 @@ TEST(Experiment, EveryExperimentRunsEndToEndAtSmokeBudgetAndWritesEveryOutput) {
     for (const auto& [label, cell] : summary["cells"].items()) {
       if (label != "nearest" && label != "savings" && label != "savings+improve") {
         EXPECT_TRUE(fs::exists(options.outDir + "/cells/" + label + "/training.png")) << name << " " << label;
+        // The trainer's own curve, titled with the trainer alone, is not left beside it.
+        EXPECT_FALSE(fs::exists(options.outDir + "/cells/" + label + "/validation.png")) << name << " " << label;
       }
     }
     EXPECT_EQ(fs::exists(options.outDir + "/battery.png"), name == "battery");
@@ -244,6 +246,32 @@ TEST(Experiment, TheFieldTableHasThePapersShapeAndSaysWhichClaimsTheDataSupports
                                                        .summary)["claims"];
   EXPECT_EQ(one["orders"]["designers-msa"], "atom ≈ gpn ≈ pn ≈ gnn");
   EXPECT_EQ(one["verdicts"]["designers-msa"], "not resolved");
+}
+
+TEST(Experiment, ABestTrainerClaimOrdersOnlyWhatItsTestsSupport) {
+  // Table IV's best-trainer claims: TENMA for ATOM, A2C for the others. For gnn the trainers are
+  // tenma 10 < reinforce 11 < a2c 12 = ac 12 J (+ 3 J per instance, a small jitter): A2C is beaten,
+  // and the order between reinforce and a2c, neither of them the claimed best, must be a test's
+  // (it was once printed "≈" without any test behind it), while the a2c / ac tie stays a tie.
+  std::string csv = "experiment,cell,designer,attention,pooling,trainer,battery_mah,instance,seed,n,energy_j,uavs,distance_m,seconds\n";
+  for (int i = 0; i < 6; ++i) csv += fmt::format("trainers,savings+improve,,,,,0,{},{},10,{},1,1,0.1\n", i, i + 1, 4 + 3 * i);
+  const std::map<std::string, double> energies = {{"atom-tenma", 1}, {"atom-reinforce", 2}, {"atom-ac", 3}, {"atom-a2c", 4},
+                                                  {"gnn-tenma", 10}, {"gnn-reinforce", 11}, {"gnn-ac", 12}, {"gnn-a2c", 12}};
+  int k = 0;
+  for (const auto& [label, energy] : energies) {
+    const std::string designer = label.substr(0, label.find('-')), trainer = label.substr(label.find('-') + 1);
+    ++k;
+    for (int i = 0; i < 6; ++i) {
+      const double jitter = label == "gnn-ac" || label == "gnn-a2c" ? 0.0 : 0.01 * ((k * 7 + i * 3) % 5);
+      csv += fmt::format("trainers,{},{},msa,mean,{},0,{},{},10,{},1,1,0.1\n", label, designer, trainer, i, i + 1, energy + 3 * i + jitter);
+    }
+  }
+  const nlohmann::json claims =
+      nlohmann::json::parse(buildReport("trainers", "smoke", readResultRows(csv, "tiny.csv"), "savings+improve", "").summary)["claims"];
+  EXPECT_EQ(claims["orders"]["best-trainer-gnn"], "tenma < reinforce < a2c ≈ ac");
+  EXPECT_EQ(claims["verdicts"]["best-trainer-gnn"], "contradicted");
+  EXPECT_EQ(claims["orders"]["best-trainer-atom"], "tenma < reinforce < ac < a2c");
+  EXPECT_EQ(claims["verdicts"]["best-trainer-atom"], "reproduced");
 }
 
 }  // namespace

@@ -832,6 +832,31 @@ TEST_F(TrainingTest, ImpliedReturnsImitationWithEquivalentToursLearnsAndLogsItsH
   EXPECT_LT(model, 1.08 * teacher) << "model " << model << ", teacher " << teacher;  // measured +5.9 %
 }
 
+TEST(ValidationCurve, AnEarlySpikeOfUpToThreeEpochsIsClippedAndSaidAndAnOrdinaryCurveIsNot) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("autowpt-curve-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  auto log = [](const std::vector<double>& energies) {
+    std::string csv = "epoch,seconds,validation_energy_j\n";
+    for (std::size_t k = 0; k < energies.size(); ++k) csv += fmt::format("{},1,{}\n", k + 1, energies[k]);
+    return csv;
+  };
+  const std::string png = (dir / "curve.png").string();
+  // A curve that falls steadily (by a tenth of what is left an epoch) is drawn whole.
+  std::vector<double> falling;
+  for (int k = 0; k < 30; ++k) falling.push_back(80000 + 100000 * std::pow(0.9, k));
+  EXPECT_EQ(renderValidationCurve(log(falling), "t", png), "");
+  EXPECT_EQ(io::readTextFile(png).substr(1, 3), "PNG");
+  // The untrained first epoch far above the rest.
+  EXPECT_EQ(renderValidationCurve(log({300000, 100000, 99000, 98000, 97000}), "t", png), "epoch 1 (300000 J) lies above the range drawn");
+  // The first steps' spike at epoch 2 (gnn-tenma seed 16 of the trainers experiment drew its
+  // last 50 epochs into a tenth of the frame): epochs 1-2 are clipped.
+  EXPECT_EQ(renderValidationCurve(log({184000, 243000, 158000, 149000, 122000, 110000, 100000, 97000, 96500}), "t", png),
+            "epochs 1–2 (up to 243000 J) reach above the range drawn");
+  // A spike later than epoch 3 is part of the curve.
+  EXPECT_EQ(renderValidationCurve(log({100000, 99000, 98000, 97000, 300000, 96000, 95000}), "t", png), "");
+  std::filesystem::remove_all(dir);
+}
+
 TEST(TrainingConfig, RefusesUnknownKeysAndBadValues) {
   EXPECT_THROW(readTrainingConfig(R"({"trainer": "imitation", "label_orders": 3})", "c.json"), InputError);
   EXPECT_THROW(readTrainingConfig(R"({"trainer": "imitation", "label_pool": 100, "pool_size": 80, "heldout_labels": 30})", "c.json"), InputError);

@@ -247,9 +247,24 @@ std::string yardstickName(double seconds, int iterations) {
   return iterations > 0 ? fmt::format("savings --improve-iterations {}", iterations) : fmt::format("savings --improve {:g}", seconds);
 }
 
+/// A seed's training curve, cells/CELL[/seed-S]/training.png from its log.csv, titled with the
+/// cell and seed. The trainer's validation.png is the same curve titled with the trainer alone,
+/// which a reader of the folder cannot place: it goes.
+void drawTrainingCurve(const std::string& seedDir, const std::string& name) {
+  renderValidationCurve(io::readTextFile(seedDir + "/log.csv"), fmt::format("{}: validation energy per epoch", name), seedDir + "/training.png");
+  std::error_code ec;
+  fs::remove(seedDir + "/validation.png", ec);
+}
+
+/// The name of a cell's training run k in titles and progress: "atom-tenma seed 16" (the label
+/// alone when the cell has one seed).
+std::string seedRunName(const std::string& label, const std::vector<std::uint64_t>& seeds, std::size_t k) {
+  return seeds.size() > 1 ? fmt::format("{} seed {}", label, seeds[k]) : label;
+}
+
 /// experiment render DIR: table.md, summary.json and battery.png again from DIR/results.csv and
-/// DIR/experiment.json alone (no model, no planning); the field map needs the best cell's model
-/// and is left as it is.
+/// DIR/experiment.json alone (no model, no planning), and each training curve present from its
+/// log.csv; the field map needs the best cell's model and is left as it is.
 void renderExperiment(const std::string& dir, std::ostream& progress) {
   const std::string definitionFile = dir + "/experiment.json", resultsFile = dir + "/results.csv";
   const io::Json definition = io::parseJson(io::readTextFile(definitionFile), definitionFile);
@@ -262,7 +277,25 @@ void renderExperiment(const std::string& dir, std::ostream& progress) {
   const int iterations = test.value("classical_improve_iterations", 0);
   writeReport(dir, experiment, definition["budget"].get<std::string>(), yardstickName(seconds, iterations),
               readResultRows(io::readTextFile(resultsFile), resultsFile));
-  progress << fmt::format("rendered: {}/table.md, summary.json{}\n", dir, experiment == "battery" ? ", battery.png" : "") << std::flush;
+  int curves = 0;
+  std::vector<std::uint64_t> seeds;
+  if (definition.contains("training_seeds") && definition["training_seeds"].is_array())
+    for (const auto& seed : definition["training_seeds"])
+      if (seed.is_number_unsigned()) seeds.push_back(seed.get<std::uint64_t>());
+  if (definition.contains("cells") && definition["cells"].is_array())
+    for (const auto& cell : definition["cells"]) {
+      if (!cell.is_string()) continue;
+      const std::string label = cell.get<std::string>();
+      for (std::size_t k = 0; k < std::max<std::size_t>(1, seeds.size()); ++k) {
+        const std::string seedDir = k == 0 ? dir + "/cells/" + label : fmt::format("{}/cells/{}/seed-{}", dir, label, seeds[k]);
+        if (!fs::exists(seedDir + "/log.csv")) continue;
+        drawTrainingCurve(seedDir, seeds.empty() ? label : seedRunName(label, seeds, k));
+        ++curves;
+      }
+    }
+  progress << fmt::format("rendered: {}/table.md, summary.json{}, {} training curves\n", dir, experiment == "battery" ? ", battery.png" : "",
+                          curves)
+           << std::flush;
 }
 
 /// The command line of a worker of this process (--jobs): the same experiment and folder, resumed.
@@ -394,7 +427,7 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
       fs::create_directories(dir, ec);
       const std::unique_ptr<io::FileLock> seedLock = io::FileLock::tryLock(dir + "/.autowpt.lock", dir);
       if (!seedLock || finishedSeed(c.label, k)) continue;
-      const std::string name = seeds.size() > 1 ? fmt::format("{} seed {}", c.label, seeds[k]) : c.label;
+      const std::string name = seedRunName(c.label, seeds, k);
       std::string modelPath;
       if (givenModels.count(c.label)) {
         modelPath = givenModels[c.label];
@@ -419,8 +452,7 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
                                   trainer.epochsDone(), trainer.config().epochs, eta / 60.0)
                    << std::flush;
         }
-        // The cell's curve, titled with the cell (validation.png names only the trainer).
-        renderValidationCurve(io::readTextFile(dir + "/log.csv"), fmt::format("{}: validation energy per epoch", name), dir + "/training.png");
+        drawTrainingCurve(dir, name);
         modelPath = dir + "/best.pt";
       }
       Policy policy = loadModel(modelPath, device);

@@ -337,7 +337,9 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
                         d == "atom" ? tenmaQuote : ""});
     }
   }
-  // The family: every pair of present cells within each claim.
+  // The family: every pair of present cells within each claim. A best-of claim's verdict rests on
+  // the claimed best against each other cell, but its stated order needs every neighbour tested
+  // too ("tenma ≈ reinforce" must be a test, not a pair nobody compared).
   struct Comparison {
     std::size_t claim;
     std::string a, b;  ///< names; a − b
@@ -349,7 +351,6 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
     const Claim& claim = claims[k];
     for (std::size_t i = 0; i < claim.cells.size(); ++i)
       for (std::size_t j = i + 1; j < claim.cells.size(); ++j) {
-        if (claim.bestOf && i > 0) break;  // a best-of claim compares the claimed best with each other
         const auto& [na, la] = claim.cells[i];
         const auto& [nb, lb] = claim.cells[j];
         if (!groups.count({claim.condition, la}) || !groups.count({claim.condition, lb})) continue;

@@ -577,7 +577,7 @@ void Trainer::appendLog(const EpochSummary& s) const {
                         outDir_ + "/validation.png");
 }
 
-void renderValidationCurve(const std::string& logCsv, const std::string& title, const std::string& path) {
+std::string renderValidationCurve(const std::string& logCsv, const std::string& title, const std::string& path) {
   render::LineChart chart{title, "epoch", "mean total energy, greedy (J)", {}, {}, {}, "", 0.0, 0.0};
   std::istringstream rows(logCsv);
   std::string line, header;
@@ -586,16 +586,22 @@ void renderValidationCurve(const std::string& logCsv, const std::string& title, 
     chart.x.push_back(logField(header, line, "epoch"));
     chart.y.push_back(logField(header, line, "validation_energy_j"));
   }
-  if (chart.y.size() >= 3) {
-    const auto [lo, hi] = std::minmax_element(chart.y.begin() + 1, chart.y.end());
+  // The shortest lead of at most 3 epochs (4 points left after it at least) whose highest value
+  // lies more than the rest's whole range above the rest.
+  for (std::size_t lead = 1; lead <= 3 && lead + 4 <= chart.y.size(); ++lead) {
+    const auto [lo, hi] = std::minmax_element(chart.y.begin() + static_cast<std::ptrdiff_t>(lead), chart.y.end());
     const double range = std::max(*hi - *lo, 1e-9 * std::abs(*hi));
-    if (chart.y.front() > *hi + range) {
-      chart.yLo = *lo - 0.08 * range;
-      chart.yHi = *hi + 0.08 * range;
-      chart.note = fmt::format("epoch {:g} ({:.0f} J) lies above the range drawn", chart.x.front(), chart.y.front());
-    }
+    const double leadHigh = *std::max_element(chart.y.begin(), chart.y.begin() + static_cast<std::ptrdiff_t>(lead));
+    if (leadHigh <= *hi + range) continue;
+    chart.yLo = *lo - 0.08 * range;
+    chart.yHi = *hi + 0.08 * range;
+    chart.note = lead == 1 ? fmt::format("epoch {:g} ({:.0f} J) lies above the range drawn", chart.x.front(), chart.y.front())
+                           : fmt::format("epochs {:g}–{:g} (up to {:.0f} J) reach above the range drawn", chart.x.front(),
+                                         chart.x[lead - 1], leadHigh);
+    break;
   }
   render::renderLineChart(chart, path);
+  return chart.note;
 }
 
 EvaluationSummary evaluateModel(Policy& model, const std::vector<Scenario>& scenarios, const DecodeOptions& decode,

@@ -112,9 +112,10 @@ TrainingConfig storedTrainingConfig(const std::string& outDir);
 std::string readCheckpointBytes(const std::string& path);
 
 /// The validation curve of a run's log.csv (validation_energy_j per epoch) as a PNG titled
-/// `title`. A first epoch far above the rest (a model still untrained) is clipped at the frame
-/// and its value said under the title, so that it does not flatten the rest of the curve.
-void renderValidationCurve(const std::string& logCsv, const std::string& title, const std::string& path);
+/// `title`. The first one to three epochs, when they reach far above the rest (a model still
+/// untrained, or its first steps' spike), are clipped at the frame and said under the title, so
+/// that they do not flatten the rest of the curve. Returns that note ("" when nothing is clipped).
+std::string renderValidationCurve(const std::string& logCsv, const std::string& title, const std::string& path);
 TrainingConfig trainingConfigOfCheckpoint(const std::string& bytes, const std::string& source);
 
 /// The paper's Min./Ave./Std. of total energy, mean UAV count and mean time per instance.
