@@ -30,6 +30,8 @@ arms=(
   "self-d1|campaign/self-d1/model.pt|"
   "self-d1-decoded|campaign/self-d1-decoded/model.pt|"
   "mixed-decay-then-tenma|campaign/tenma-after-decay/best.pt|"  # its config selects by the average of five epochs
+  "mixed-decay-then-tenma-2|campaign/tenma-after-decay-2/best.pt|"  # 40 epochs more of the same
+  "shipped-then-tenma|campaign/tenma-shipped/best.pt|"  # the same RL recipe from the shipped model
 )
 if [[ "${1:-}" == "improve" ]]; then
   # The issue's third target: `plan --solver atom --improve 2` against `--solver savings --improve 2`
