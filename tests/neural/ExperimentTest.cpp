@@ -251,7 +251,7 @@ TEST(Experiment, TheFieldTableHasThePapersShapeAndSaysWhichClaimsTheDataSupports
 TEST(Experiment, ABestTrainerClaimOrdersOnlyWhatItsTestsSupport) {
   // Table IV's best-trainer claims: TENMA for ATOM, A2C for the others. For gnn the trainers are
   // tenma 10 < reinforce 11 < a2c 12 = ac 12 J (+ 3 J per instance, a small jitter): A2C is beaten,
-  // and the order between reinforce and a2c, neither of them the claimed best, must be a test's
+  // and the order between tenma and reinforce, neither of them the claimed best, must be a test's
   // (it was once printed "≈" without any test behind it), while the a2c / ac tie stays a tie.
   std::string csv = "experiment,cell,designer,attention,pooling,trainer,battery_mah,instance,seed,n,energy_j,uavs,distance_m,seconds\n";
   for (int i = 0; i < 6; ++i) csv += fmt::format("trainers,savings+improve,,,,,0,{},{},10,{},1,1,0.1\n", i, i + 1, 4 + 3 * i);

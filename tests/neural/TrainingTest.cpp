@@ -849,7 +849,7 @@ TEST(ValidationCurve, AnEarlySpikeOfUpToThreeEpochsIsClippedAndSaidAndAnOrdinary
   // The untrained first epoch far above the rest.
   EXPECT_EQ(renderValidationCurve(log({300000, 100000, 99000, 98000, 97000}), "t", png), "epoch 1 (300000 J) lies above the range drawn");
   // The first steps' spike at epoch 2 (gnn-tenma seed 16 of the trainers experiment drew its
-  // last 50 epochs into a tenth of the frame): epochs 1-2 are clipped.
+  // last 50 epochs into a twentieth of the frame): epochs 1-2 are clipped.
   EXPECT_EQ(renderValidationCurve(log({184000, 243000, 158000, 149000, 122000, 110000, 100000, 97000, 96500}), "t", png),
             "epochs 1–2 (up to 243000 J) reach above the range drawn");
   // A spike later than epoch 3 is part of the curve.
