@@ -262,6 +262,12 @@ std::string seedRunName(const std::string& label, const std::vector<std::uint64_
   return seeds.size() > 1 ? fmt::format("{} seed {}", label, seeds[k]) : label;
 }
 
+/// A cell's training run k: its first training seed in OUT/cells/LABEL, each further one in
+/// OUT/cells/LABEL/seed-S.
+std::string seedFolder(const std::string& outDir, const std::string& label, const std::vector<std::uint64_t>& seeds, std::size_t k) {
+  return k == 0 ? outDir + "/cells/" + label : fmt::format("{}/cells/{}/seed-{}", outDir, label, seeds[k]);
+}
+
 /// experiment render DIR: table.md, summary.json and battery.png again from DIR/results.csv and
 /// DIR/experiment.json alone (no model, no planning), and each training curve present from its
 /// log.csv; the field map needs the best cell's model and is left as it is.
@@ -287,9 +293,9 @@ void renderExperiment(const std::string& dir, std::ostream& progress) {
       if (!cell.is_string()) continue;
       const std::string label = cell.get<std::string>();
       for (std::size_t k = 0; k < std::max<std::size_t>(1, seeds.size()); ++k) {
-        const std::string seedDir = k == 0 ? dir + "/cells/" + label : fmt::format("{}/cells/{}/seed-{}", dir, label, seeds[k]);
+        const std::string seedDir = seedFolder(dir, label, seeds, k);
         if (!fs::exists(seedDir + "/log.csv")) continue;
-        drawTrainingCurve(seedDir, seeds.empty() ? label : seedRunName(label, seeds, k));
+        drawTrainingCurve(seedDir, seedRunName(label, seeds, k));
         ++curves;
       }
     }
@@ -370,12 +376,9 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
   std::optional<io::FileLock> lock;
   if (!worker) lock.emplace(options.outDir + "/.autowpt.lock", options.outDir);
   if (!options.resume) io::writeTextFile(definitionFile, definition);
-  // A cell's first training seed runs in cells/LABEL, each further one in cells/LABEL/seed-S.
   const std::vector<std::uint64_t> seeds = trainingSeeds(budget);
   const auto cellDir = [&](const std::string& label) { return options.outDir + "/cells/" + label; };
-  const auto seedDir = [&](const std::string& label, std::size_t k) {
-    return k == 0 ? cellDir(label) : fmt::format("{}/seed-{}", cellDir(label), seeds[k]);
-  };
+  const auto seedDir = [&](const std::string& label, std::size_t k) { return seedFolder(options.outDir, label, seeds, k); };
   const auto finishedSeed = [&](const std::string& label, std::size_t k) { return fs::exists(seedDir(label, k) + "/results.csv", ec); };
   const auto finished = [&](const std::string& label) {
     for (std::size_t k = 0; k < (givenModels.count(label) ? 1 : seeds.size()); ++k)
