@@ -20,7 +20,7 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 
-# Warnings are errors for our own code (STYLE.md: warnings as errors).
+# Warnings are errors for our own code (our style: warnings as errors).
 add_library(autowpt_warnings INTERFACE)
 # -Wno-restrict: GCC 12 false positive on std::string concatenation (GCC PR 105651).
 target_compile_options(autowpt_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror

@@ -1,10 +1,4 @@
-# autowpt — the two commands of the README, and a few more for developers.
-#   make demo   install dependencies if missing, build, plan examples/paper-500.json with
-#               ATOM and the shipped model (models/atom-paper.pt)
-#   make test   install dependencies if missing, build, run the whole suite through ctest
-#               (release build, then the torch-free tests again under ASan + UBSan)
-#   make python build the Python package into build/python (PYTHONPATH=build/python)
-#   make fuzz SECONDS=N   build the libFuzzer harnesses with clang and run each for N seconds
+# autowpt — the two commands of the README, and a few more for developers (`make help`).
 
 BUILD      ?= build
 ASAN_BUILD ?= build-asan
@@ -13,9 +7,22 @@ AUTOWPT    := $(BUILD)/src/cli/autowpt
 
 PREFIX     ?= /usr/local
 
-.PHONY: all deps build build-cli build-asan python test demo bench fuzz install clean
+.PHONY: all help deps build build-cli build-asan python test demo bench fuzz install clean
 
 all: build
+
+help:
+	@echo "make demo      install dependencies if missing, build the CLI, plan examples/paper-500.json"
+	@echo "               with ATOM and the shipped model (models/atom-paper/model.pt), verify the plan"
+	@echo "make test      install dependencies if missing, build, run the whole suite through ctest"
+	@echo "               (release build, then the torch-free tests again under ASan + UBSan)"
+	@echo "make build     the release build of everything in build/ (CLI, plugin, tests, benchmarks, Python)"
+	@echo "make build-cli only what the demo runs: the CLI, the neural plugin and the shipped model"
+	@echo "make python    the Python package into build/python (PYTHONPATH=build/python)"
+	@echo "make bench     build/bench/bench_quality: the classical planners against bench/data"
+	@echo "make fuzz SECONDS=N   the libFuzzer harnesses with clang, each for N seconds"
+	@echo "make install [PREFIX=/usr/local]   the CLI, plugin, shipped model and Python package"
+	@echo "make clean     remove build/ and build-asan/"
 
 deps:
 	@scripts/install-deps.sh
@@ -49,7 +56,7 @@ test: build build-asan
 	  ctest --test-dir $(ASAN_BUILD) --output-on-failure -j$(JOBS) -L "core|cli"
 
 demo: build-cli
-	$(AUTOWPT) plan examples/paper-500.json --solver atom --model models/atom-paper.pt -o plan.json --map map.svg
+	$(AUTOWPT) plan examples/paper-500.json --solver atom --model models/atom-paper/model.pt -o plan.json --map map.svg
 	$(AUTOWPT) verify examples/paper-500.json plan.json
 	@echo "wrote plan.json and map.svg"
 

@@ -1,4 +1,4 @@
-// Classical quality against time, as OR benchmarks report it (issue 26, item 4): per instance
+// Classical quality against time, as OR benchmarks report it: per instance
 // class the mean gap of `savings --improve T` for T = 1, 2, 5, 10, 30, 60 s (one run per budget:
 // the improver's acceptance schedule follows its budget), and the primal integral of the
 // longest run's best-so-far curve, with the spread over improver seeds.

@@ -1,10 +1,10 @@
-// Quality of an ATOM model on the evaluation set (bench/eval-set, issue 13), beside the
+// Quality of an ATOM model on the evaluation set (bench/eval-set), beside the
 // classical planners, against the set's reference plans.
 //
 //   bench_atom_quality [--model FILE] [--baseline FILE] [--decodes greedy,aug:16] [--solvers nearest,savings]
 //                      [--sizes 100,500,1000] [--limit K] [--set DIR] [--csv FILE] [--threads T]
 //
-// Default model: the shipped models/atom-paper.pt. One row per N and planner: mean gap to the
+// Default model: the shipped models/atom-paper/model.pt. One row per N and planner: mean gap to the
 // references ± its standard deviation over the instances (gap = energy / reference − 1), the
 // mean UAV count against the references', and the mean seconds per instance (the model loaded
 // once; the decode itself). --limit K takes the first K instances of each size; --csv writes

@@ -4,7 +4,7 @@
 //                    [--sizes 100,500,1000,2000] [--device cpu|cuda]
 //   bench_atom_speed --scale N [--runs R] [--threads T] [--model FILE] [--device cpu|cuda]
 //
-// --scale N: only greedy at N IoTDs (issue 16: N = 10 000 within 10 s and 1 GB), the encoding
+// --scale N: only greedy at N IoTDs (the target: N = 10 000 within 10 s and 1 GB), the encoding
 // and the whole decode timed apart, and the peak memory of this process.
 // Random weights, d = 128, L = 3, 8 heads, FF 512. Greedy batch 1 for N = 100, 500, 1000, 2000;
 // sampling 128 for N = 500; batched greedy throughput for N = 100 at batch 64; then greedy

@@ -1,5 +1,5 @@
 #pragma once
-// The scenario files of ../shared/bench with their reference figures (reference.json), sorted
+// The scenario files of bench/data with their reference figures (reference.json), sorted
 // by N then name. Shared by the quality benchmarks.
 
 #include <algorithm>
@@ -19,8 +19,7 @@ struct BenchScenario {
   double nearestEnergyJ = 0.0;  ///< the reference's nearest-neighbour total energy
 };
 
-inline std::vector<BenchScenario> benchScenarios(const std::string& sharedDir) {
-  const std::string dir = sharedDir + "/bench";
+inline std::vector<BenchScenario> benchScenarios(const std::string& dir) {
   const auto reference = nlohmann::json::parse(io::readTextFile(dir + "/reference.json"));
   std::vector<BenchScenario> list;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {

@@ -1,17 +1,17 @@
-# Benchmarks: programs that print tables (quality against ../shared/bench, speed medians).
+# Benchmarks: programs that print tables (quality against bench/data, speed medians).
 # They are built with the project and run by hand or `make bench`; tests never time anything.
-set(AUTOWPT_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "The shared/ folder with bench scenarios")
+set(AUTOWPT_BENCH_DATA "${CMAKE_CURRENT_SOURCE_DIR}/data")  # scenarios, CVRPLIB files, reference figures
 
 add_executable(bench_quality QualityBenchmark.cpp)
 target_link_libraries(bench_quality PRIVATE autowpt_core autowpt_warnings)
-target_compile_definitions(bench_quality PRIVATE AUTOWPT_SHARED_DIR="${AUTOWPT_SHARED_DIR}")
+target_compile_definitions(bench_quality PRIVATE AUTOWPT_BENCH_DATA="${AUTOWPT_BENCH_DATA}")
 
 add_executable(bench_search_speed SearchSpeedBenchmark.cpp)
 target_link_libraries(bench_search_speed PRIVATE autowpt_core autowpt_warnings)
 
 add_executable(bench_cvrplib CvrplibBenchmark.cpp)
 target_link_libraries(bench_cvrplib PRIVATE autowpt_core autowpt_warnings)
-target_compile_definitions(bench_cvrplib PRIVATE AUTOWPT_SHARED_DIR="${AUTOWPT_SHARED_DIR}")
+target_compile_definitions(bench_cvrplib PRIVATE AUTOWPT_BENCH_DATA="${AUTOWPT_BENCH_DATA}")
 
 add_executable(bench_anytime AnytimeBenchmark.cpp)
 target_link_libraries(bench_anytime PRIVATE autowpt_core autowpt_warnings)
@@ -32,7 +32,7 @@ if(AUTOWPT_WITH_TORCH)
   add_executable(bench_atom_quality AtomQualityBenchmark.cpp)
   target_link_libraries(bench_atom_quality PRIVATE autowpt_neural autowpt_warnings)
   target_compile_definitions(bench_atom_quality PRIVATE AUTOWPT_EVAL_SET="${CMAKE_CURRENT_SOURCE_DIR}/eval-set"
-                             AUTOWPT_SHIPPED_MODEL="${PROJECT_SOURCE_DIR}/models/atom-paper.pt")
+                             AUTOWPT_SHIPPED_MODEL="${PROJECT_SOURCE_DIR}/models/atom-paper/model.pt")
 endif()
 
 if(AUTOWPT_WITH_TORCH)

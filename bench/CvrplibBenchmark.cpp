@@ -11,7 +11,7 @@
 // are chosen, so that the X instances stay a report. Prints their distances and the mean.
 // --tuning-paper N: the paper preset itself (few long, battery-bound routes), energies printed.
 //
-// For each file (default: ../shared/bench/cvrplib/X-n{101,502,1001}-*.vrp) and improver seeds
+// For each file (default: bench/data/cvrplib/X-n{101,502,1001}-*.vrp) and improver seeds
 // 1 … S: `savings --improve SECONDS` (the CLI's pipeline: savings, then improvePlan with that
 // seed), verified, and its distance — CVRPLIB rounds each edge to an integer, so the total
 // distance is the CVRP objective — compared with the instance's BKS. Prints the mean and the
@@ -105,7 +105,7 @@ int main(int argc, char** argv) {
   }
   if (files.empty())
     for (const char* name : {"X-n101-k25", "X-n502-k39", "X-n1001-k43"})
-      files.push_back(fmt::format("{}/bench/cvrplib/{}.vrp", AUTOWPT_SHARED_DIR, name));
+      files.push_back(fmt::format("{}/cvrplib/{}.vrp", AUTOWPT_BENCH_DATA, name));
 
   fmt::print("savings --improve {} s, improver seeds 1…{}\n", budget, seeds);
   fmt::print("{:<14} {:>8} {:>10} {:>10} {:>10} {:>10} {:>11} {:>9} {:>10}\n", "instance", "BKS", "mean", "mean gap", "best gap",

@@ -1,5 +1,5 @@
 #pragma once
-// The fixed evaluation set of bench/eval-set (issue 13): paper-preset scenarios with documented
+// The fixed evaluation set of bench/eval-set: paper-preset scenarios with documented
 // seeds and a reference plan each (savings + 30 s of local search; bench/eval-set/build.sh).
 // Every quality figure in the README comes from it. Shared by the quality benchmarks.
 

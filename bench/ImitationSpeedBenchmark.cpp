@@ -1,4 +1,4 @@
-// Imitation throughput (issue 28's campaign): seconds per batch of one imitation step, and what
+// Imitation throughput (the imitation campaign's): seconds per batch of one imitation step, and what
 // each part of it costs, so that the campaign's label passes are spent where they teach.
 //
 //   bench_imitation_speed [--threads T] [--batches K] [--sizes 100:64,500:64] [--profile FILE]
@@ -9,7 +9,7 @@
 //   canonical     the canonical tour's replay and backward (label_orders 1)
 //   best of 4     the likeliest of 4 equivalent tours (their replay without gradients), then as above
 //   + likeliest   the same with each tour starting where the first step rates highest (label_start)
-// each with the square's symmetries, as the trainer draws them, and the campaign's model (SPEC §3
+// each with the square's symmetries, as the trainer draws them, and the campaign's model (docs/model.md
 // with implied returns and the log local term, k = 50).
 // --profile: one more `+ likeliest` step of the last size under LibTorch's profiler, written to
 // FILE as a Chrome trace (chrome://tracing, or sum its events' durations by name).
@@ -55,7 +55,7 @@ int main(int argc, char** argv) {
   torch::set_num_threads(threads);
   keepFreedMemoryWarm();  // as the trainer does
   torch::manual_seed(1);
-  ModelConfig model;  // the campaign's (configs/campaign/mixed.json)
+  ModelConfig model;  // the campaign's (lab/campaign/mixed/stage.json)
   model.returns = ReturnRule::Implied;
   model.localTerm = LocalTerm::Log;
   model.localK = 50;

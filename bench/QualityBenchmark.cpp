@@ -1,6 +1,6 @@
-// Quality of the classical planners on ../shared/bench against the reference figures there.
+// Quality of the classical planners on bench/data against the reference figures there.
 //
-//   bench_quality [--shared DIR] [--seconds S]
+//   bench_quality [--data DIR] [--seconds S]
 //
 // Prints one row per file and solver: total energy, UAV count, gap to the reference
 // (our energy / hgs_total_energy_j − 1) and seconds. Every plan passes the verifier first.
@@ -39,14 +39,14 @@ Row timed(const std::string& solver, F&& run) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string shared = AUTOWPT_SHARED_DIR;
+  std::string data = AUTOWPT_BENCH_DATA;
   double seconds = 10.0;
   bench::BenchOptions commandLine;
-  commandLine.option("--shared", shared).option("--seconds", seconds);
+  commandLine.option("--data", data).option("--seconds", seconds);
   if (const int code = commandLine.parse(argc, argv); code >= 0) return code;
   fmt::print("{:<16} {:>5}  {:<26} {:>13} {:>5} {:>8} {:>8}\n", "file", "N", "solver", "energy (J)", "UAVs", "gap", "seconds");
   std::map<std::string, std::vector<double>> gaps;
-  for (const bench::BenchScenario& entry : bench::benchScenarios(shared)) {
+  for (const bench::BenchScenario& entry : bench::benchScenarios(data)) {
     const Scenario scenario = io::loadScenario(entry.file);
     const ProblemData problem(scenario);
     const std::string& key = entry.key;

@@ -1,4 +1,4 @@
-// The classical planners at scale (issue 16 item 9): median wall time of `nearest` and
+// The classical planners at scale: median wall time of `nearest` and
 // `savings` on paper-preset fields of N IoTDs (generated in memory, seed 1 … R), the plan
 // verified, and the process's peak resident memory after each size.
 //

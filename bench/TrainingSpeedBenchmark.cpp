@@ -5,8 +5,8 @@
 //
 // --sizes: the cases as N:batch; --device: where the one rank trains (cuda: the GPU).
 //
-// SPEC §3 model (d = 128, L = 3, 8 heads, FF 512). Prints the median over K batches after one
-// warm-up batch. Compare with the PyTorch Attention Model figures in ../shared/bench/README.md.
+// docs/model.md model (d = 128, L = 3, 8 heads, FF 512). Prints the median over K batches after one
+// warm-up batch. Compare with the PyTorch Attention Model figures in docs/benchmarks.md.
 // --world-size W: W processes (this one forks the others) train data-parallel over Gloo on the
 // loopback, each on its shard of the same global batch; the figure is the global batch's
 // instances per second, with the all-reduce's share of a step (rank 0's time in the gradient

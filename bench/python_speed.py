@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The Python package's overhead, measured in one run against the C++ it binds (issue 27):
+"""The Python package's overhead, measured in one run against the C++ it binds:
 
   * autowpt.Planner("atom") greedy at N = 500 (the whole pipeline: decode, verify, figures)
     against bench_atom_speed's greedy N = 500 batch 1 (decode alone), the shipped model, one

@@ -1,4 +1,4 @@
-# libFuzzer harnesses (issue 17): clang only, configured by scripts/fuzz.sh (`make fuzz`).
+# libFuzzer harnesses: clang only, configured by scripts/fuzz.sh (`make fuzz`).
 # The torch-free core is built with coverage instrumentation and ASan + UBSan (the top-level
 # CMakeLists adds those flags when AUTOWPT_FUZZ is on); each harness links libFuzzer's main.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The CUDA path, checked on a GPU machine (issue 30): builds the CLI, the neural plugin, the
+# The CUDA path, checked on a GPU machine: builds the CLI, the neural plugin, the
 # neural tests and the speed benchmarks against that machine's CUDA PyTorch (its LibTorch, found
 # through `python3 -c 'import torch; print(torch.utils.cmake_prefix_path)'`) and the libraries
 # of scripts/cuda-prefix.sh, then runs each check and writes its log and figures to OUT.

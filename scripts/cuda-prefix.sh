@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fills a folder with what scripts/cuda-check.sh needs beyond a GPU machine that has CUDA,
-# CMake, a compiler and a CUDA PyTorch but no package registry (issue 30): the small libraries
-# of SPEC §9 (nlohmann-json, CLI11, fmt, the Boost.Math headers, Cairo and the libraries it
+# CMake, a compiler and a CUDA PyTorch but no package registry: the small libraries
+# of docs/development.md (nlohmann-json, CLI11, fmt, the Boost.Math headers, Cairo and the libraries it
 # loads, OpenBLAS, googletest, gloo's headers, the DejaVu font), from Debian 12's own .deb
 # files: `apt-get download`, then `dpkg -x` into the folder, never into /.
 #   scripts/cuda-prefix.sh [DIR]        (default cuda-prefix/ and cuda-prefix.tar.xz, which

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 17: builds the libFuzzer harnesses with clang (ASan + UBSan) in build-fuzz/ and runs
+# Builds the libFuzzer harnesses with clang (ASan + UBSan) in build-fuzz/ and runs
 # each for SECONDS, seeded from tests/data (and configs/, models/ for the configs). The corpus
 # grows in build-fuzz/corpus/NAME across runs; a crash, hang (> 10 s), leak or sanitizer report
 # lands in build-fuzz/findings/NAME/ and the script exits 1. At the end: executions, coverage
@@ -27,10 +27,10 @@ seed() {
 shopt -s nullglob
 seed scenario_json tests/data/good/small.json tests/data/good/huge-hover-energy.json examples/*.json tests/data/bad/[!pg]*.json tests/data/bad/geodetic-*.json
 seed geojson tests/data/bad/*.geojson fuzz/seeds/geojson/*.geojson
-seed cvrplib tests/data/bad/*.vrp ../shared/bench/cvrplib/X-n101-k25.vrp
+seed cvrplib tests/data/bad/*.vrp bench/data/cvrplib/*.vrp
 seed plan_json tests/data/good/small-plan.json tests/data/bad/plan-*.json
 seed model_config fuzz/seeds/model_config/*.json
-seed training_config configs/*.json models/*.json configs/ablation/*.json
+seed training_config configs/*.json models/*/training/*.json lab/ablation/*.json
 
 status=0
 summary=()

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Installs every Debian package autowpt builds, tests and benchmarks with (SPEC §9).
+# Installs every Debian package autowpt builds, tests and benchmarks with (docs/development.md).
 # Idempotent: when everything is present it only runs dpkg-query and exits.
 # --fuzz: also clang and its libFuzzer runtime (scripts/fuzz.sh, `make fuzz`).
 set -euo pipefail
@@ -10,6 +10,7 @@ PACKAGES=(
   nlohmann-json3-dev libcli11-dev libfmt-dev libspdlog-dev libboost-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcairo2-dev fonts-dejavu-core
   python3-dev pybind11-dev python3-numpy python3-pytest python3-torch python3-matplotlib
+  python3-pip python3-setuptools python3-wheel
 )
 if [[ "${1:-}" == "--fuzz" ]]; then PACKAGES+=(clang libclang-rt-14-dev); fi
 

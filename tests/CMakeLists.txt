@@ -30,7 +30,7 @@ add_executable(autowpt_core_tests
 target_include_directories(autowpt_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/bench)
 target_link_libraries(autowpt_core_tests PRIVATE autowpt_core GTest::gtest_main PkgConfig::CAIRO autowpt_warnings)
 target_compile_definitions(autowpt_core_tests PRIVATE AUTOWPT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
-  AUTOWPT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  AUTOWPT_BENCH_DATA="${PROJECT_SOURCE_DIR}/bench/data")
 gtest_discover_tests(autowpt_core_tests PROPERTIES LABELS "core" DISCOVERY_TIMEOUT 60)
 
 # Tests that run the autowpt executable as a user would.
@@ -39,7 +39,7 @@ add_executable(autowpt_cli_tests
   cli/EndToEndTest.cpp
   cli/OutputSafetyTest.cpp
   cli/MissionExportTest.cpp
-  cli/SecondDayTest.cpp
+  cli/UsageEdgeCasesTest.cpp
 )
 target_include_directories(autowpt_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(autowpt_cli_tests PRIVATE autowpt_core GTest::gtest_main autowpt_warnings)
@@ -64,7 +64,7 @@ if(AUTOWPT_WITH_TORCH)
                              AUTOWPT_BINARY="$<TARGET_FILE:autowpt>")
   add_dependencies(autowpt_neural_tests autowpt autowpt_neural_plugin)
   # One compute thread each: ctest runs tests side by side on two cores, and two OpenBLAS
-  # pools on two cores thrash (../shared/bench/README.md).
+  # pools on two cores thrash (docs/benchmarks.md, "What moves a timing").
   gtest_discover_tests(autowpt_neural_tests PROPERTIES LABELS "neural" DISCOVERY_TIMEOUT 120
                        ENVIRONMENT "OPENBLAS_NUM_THREADS=1;OMP_NUM_THREADS=1")
 endif()
@@ -75,4 +75,16 @@ if(TARGET autowpt_python)
   add_test(NAME python COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python PROPERTIES LABELS "python" TIMEOUT 900 ENVIRONMENT
     "PYTHONPATH=${CMAKE_BINARY_DIR}/python;AUTOWPT_BINARY=$<TARGET_FILE:autowpt>;AUTOWPT_SOURCE_DIR=${PROJECT_SOURCE_DIR};OPENBLAS_NUM_THREADS=1")
+endif()
+
+# The repository itself: nothing tracked refers to a path outside it, and the tracked tree stays
+# under 40 MB (tests/repository/check_repository.py). Debian's python3, whatever PATH holds.
+find_program(AUTOWPT_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT AUTOWPT_SYSTEM_PYTHON)
+  find_program(AUTOWPT_SYSTEM_PYTHON NAMES python3)
+endif()
+if(AUTOWPT_SYSTEM_PYTHON)
+  add_test(NAME repository.self_test COMMAND ${AUTOWPT_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/repository/check_repository.py --self-test)
+  add_test(NAME repository.stands_alone_and_small COMMAND ${AUTOWPT_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/repository/check_repository.py ${PROJECT_SOURCE_DIR})
+  set_tests_properties(repository.self_test repository.stands_alone_and_small PROPERTIES LABELS "repository")
 endif()

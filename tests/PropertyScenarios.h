@@ -1,5 +1,5 @@
 #pragma once
-// Random small scenarios for the property tests (issue 17 item 4): N 1–40, UAV and radio
+// Random small scenarios for the property tests: N 1–40, UAV and radio
 // parameters drawn from their documented physical ranges (README, "Physical ranges"; mostly
 // within a factor of a few of the paper preset, sometimes anywhere in the range), and the edge
 // cases cycled by index: every IoTD on the depot, one IoTD, no battery limit, storage just above

@@ -9,7 +9,7 @@
 
 namespace autowpt::testing {
 
-/// The paper preset's UAV and radio (SPEC §2) over a 1 km square with the depot at (0, 0).
+/// The paper preset's UAV and radio (docs/system-model.md, "Presets") over a 1 km square with the depot at (0, 0).
 inline Scenario paperScenario(std::vector<Iotd> iotds, std::string name = "hand") {
   Scenario s;
   s.name = std::move(name);

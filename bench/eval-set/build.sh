@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Builds the fixed evaluation set (issue 13): paper-preset scenarios with documented seeds and,
+# Builds the fixed evaluation set: paper-preset scenarios with documented seeds and,
 # for each, a reference plan from the project's strongest classical run, savings followed by
 # 30 s of local search with ruin and recreate on one core. Resumable: a scenario whose plan is
 # already here is skipped. Run from the repository root after `make build`:

@@ -76,9 +76,26 @@ def plan(scenario, solver="savings", improve=None, improve_iterations=None, seed
          threads=1, device="cpu"):
     """The verified plan of `scenario`, as `autowpt plan` makes it (same seed, same plan).
 
-    improve: seconds of local search after the solver (0: to the first local optimum);
-    improve_iterations: a fixed number of perturbations instead (machine-independent).
-    model, decode, device: the neural solvers' (atom without model: the shipped model)."""
+    Args:
+        scenario: a Scenario (Scenario.load, generate, Scenario.from_dict).
+        solver: "nearest", "savings" (default), or a neural designer: "atom", "pn", "gnn", "gpn".
+        improve: seconds of local search after the solver (0: to the first local optimum);
+            None: no search. The constructor's own time comes before it.
+        improve_iterations: a fixed number of perturbations instead of seconds, so that the same
+            seed gives the same plan on any machine.
+        seed: the seed of the search and of sampling decodes (0 … 2**64 - 1).
+        model: a model file for a neural solver (atom without one: the shipped model).
+        decode: a neural solver's decode, as `plan --decode` ("greedy", "multistart:16",
+            "aug+multistart:8", "greedy+split", …; docs/planners.md).
+        threads: compute threads for this plan (capped at the core count).
+        device: "cpu", or "cuda" with a CUDA LibTorch.
+
+    Returns:
+        A Plan that has passed the independent verifier.
+
+    Raises:
+        InputError: bad arguments or an unservable scenario, with the CLI's one-line message.
+    """
     return Planner(solver=solver, model=model, decode=decode, improve=improve, improve_iterations=improve_iterations,
                    device=device, threads=threads).plan(scenario, seed)
 
@@ -102,7 +119,7 @@ def load_plan(path, scenario):
 
 
 class Env:
-    """B scenarios of equal N stepped together under the action mask of SPEC §1.
+    """B scenarios of equal N stepped together under the action mask of docs/system-model.md.
 
         env = autowpt.Env([s1, s2, ...])                      # fixed scenarios
         env = autowpt.Env(preset="paper", n=20, batch_size=64, seed=1)  # a fresh batch per reset()

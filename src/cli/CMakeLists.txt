@@ -18,12 +18,12 @@ target_compile_definitions(autowpt PRIVATE AUTOWPT_VERSION="${PROJECT_VERSION}")
 # where it is copied at build time (so no build-tree path is baked into the binary).
 set(AUTOWPT_BUILD_MODELS "${CMAKE_CURRENT_BINARY_DIR}/../share/autowpt/models")
 add_custom_command(OUTPUT "${AUTOWPT_BUILD_MODELS}/atom-paper.pt"
-  COMMAND ${CMAKE_COMMAND} -E copy_if_different "${PROJECT_SOURCE_DIR}/models/atom-paper.pt" "${AUTOWPT_BUILD_MODELS}/atom-paper.pt"
-  DEPENDS "${PROJECT_SOURCE_DIR}/models/atom-paper.pt")
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different "${PROJECT_SOURCE_DIR}/models/atom-paper/model.pt" "${AUTOWPT_BUILD_MODELS}/atom-paper.pt"
+  DEPENDS "${PROJECT_SOURCE_DIR}/models/atom-paper/model.pt")
 add_custom_target(autowpt_shipped_model ALL DEPENDS "${AUTOWPT_BUILD_MODELS}/atom-paper.pt")
 add_dependencies(autowpt autowpt_shipped_model)
 install(TARGETS autowpt RUNTIME DESTINATION bin)
-install(FILES "${PROJECT_SOURCE_DIR}/models/atom-paper.pt" DESTINATION share/autowpt/models)
+install(FILES "${PROJECT_SOURCE_DIR}/models/atom-paper/model.pt" DESTINATION share/autowpt/models RENAME atom-paper.pt)
 if(AUTOWPT_WITH_TORCH)
   # The neural part is a plugin loaded on demand (see NeuralLoader.cpp); the CLI itself
   # does not link LibTorch.

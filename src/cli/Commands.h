@@ -45,7 +45,7 @@ struct PlanArgs {
   std::optional<double> improveSeconds;
   std::optional<std::size_t> improveIterations;  ///< deterministic perturbation budget
   // Neural solvers (--solver atom, pn, gnn, gpn).
-  std::string model;  ///< empty: for atom $AUTOWPT_MODEL, else the shipped models/atom-paper.pt
+  std::string model;  ///< empty: for atom $AUTOWPT_MODEL, else the shipped models/atom-paper/model.pt
   bool neuralOptionsGiven = false;  ///< --model, --decode or --device on the command line
   std::string decode = "greedy";
   std::string device = "cpu";
@@ -60,7 +60,7 @@ struct VerifyArgs {
 int runVerify(const VerifyArgs& args);
 
 struct ModelInitArgs {
-  std::string config;  ///< model config JSON; empty: SPEC §3 defaults
+  std::string config;  ///< model config JSON; empty: docs/model.md defaults
   std::uint64_t seed = 1;
   std::string output;
 };

@@ -154,7 +154,7 @@ int main(int argc, char** argv) {
                             return {};
                           },
                           "SECONDS"));
-  pl->add_option("--model", plan.model, "Model file of the neural solver (its designer must match --solver; atom's default: $AUTOWPT_MODEL, else the shipped models/atom-paper.pt)");
+  pl->add_option("--model", plan.model, "Model file of the neural solver (its designer must match --solver; atom's default: $AUTOWPT_MODEL, else the shipped models/atom-paper/model.pt)");
   pl->add_option("--decode", plan.decode, std::string(autowpt::planning::kDecodeForms) + " (neural solvers)")->capture_default_str();
   pl->add_option("--device", plan.device, "cpu or cuda (neural solvers)")->capture_default_str();
   pl->add_option("--threads", plan.threads, "Compute threads for LibTorch (0: its default)")->check(CLI::Range(0, 256));
@@ -173,7 +173,7 @@ int main(int argc, char** argv) {
   auto* model = app.add_subcommand("model", "Model files");
   model->require_subcommand(1);
   auto* init = model->add_subcommand("init", "Write a randomly initialised model (atom, or the designer of --config)");
-  init->add_option("--config", modelInit.config, "Model config JSON (default: SPEC §3)");
+  init->add_option("--config", modelInit.config, "Model config JSON (default: ATOM at the paper's sizes, docs/model.md)");
   init->add_option("--seed", modelInit.seed, "Random seed")->check(kSeed)->capture_default_str();
   init->add_option("-o,--output", modelInit.output, "Model file to write")->required();
   ModelAverageArgs modelAverage;
@@ -191,7 +191,7 @@ int main(int argc, char** argv) {
   set->add_option("-o,--output", modelSet.output, "Model file to write")->required();
 
   autowpt::neural::TrainOptions train;
-  auto* tr = app.add_subcommand("train", "Train a model of any designer (SPEC §4)");
+  auto* tr = app.add_subcommand("train", "Train a model of any designer (docs/training.md)");
   tr->add_option("--config", train.configPath, "Training config JSON (configs/)");
   tr->add_option("--out", train.outDir, "Output folder: checkpoint.pt, best.pt, model.pt, log.csv")->required();
   tr->add_flag("--resume", train.resume, "Continue from OUT/checkpoint.pt");
@@ -214,7 +214,7 @@ int main(int argc, char** argv) {
 
   autowpt::neural::EvalOptions eval;
   auto* ev = app.add_subcommand("eval", "Evaluate a model on generated instances (Min./Ave./Std.)");
-  ev->add_option("--model", eval.modelPath, "Model file (default: $AUTOWPT_MODEL, else the shipped models/atom-paper.pt)");
+  ev->add_option("--model", eval.modelPath, "Model file (default: $AUTOWPT_MODEL, else the shipped models/atom-paper/model.pt)");
   ev->add_option("--preset", eval.preset, "paper or field")->capture_default_str();
   ev->add_option("--n", eval.n, "IoTDs per instance")->check(CLI::Range(1, 100000))->capture_default_str();
   ev->add_option("--instances", eval.instances, "How many instances")->check(CLI::Range(1, 1000000))->capture_default_str();

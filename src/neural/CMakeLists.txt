@@ -42,7 +42,7 @@ target_precompile_headers(autowpt_neural PRIVATE <torch/torch.h>)
 set_source_files_properties(policies/attention/AdditiveRow.cpp PROPERTIES
   SKIP_PRECOMPILE_HEADERS ON COMPILE_OPTIONS "-ffast-math;-fopenmp-simd")
 set_target_properties(autowpt_neural PROPERTIES POSITION_INDEPENDENT_CODE ON)
-# Data-parallel training (issue 18): LibTorch's c10d with Gloo. Its header needs gloo's headers
+# Data-parallel training: LibTorch's c10d with Gloo. Its header needs gloo's headers
 # (Debian: libgloo-dev) and USE_C10D_GLOO, which Debian's LibTorch was built with.
 # PyTorch's own LibTorch (pip) has Gloo inside libtorch_cpu and ships no gloo headers: there
 # the headers come from elsewhere (scripts/cuda-prefix.sh) and AUTOWPT_LINK_GLOO is OFF.

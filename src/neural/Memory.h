@@ -1,6 +1,6 @@
 #pragma once
 // Fresh memory is expensive on the machines we run on: writing into newly mapped pages costs
-// far more than the arithmetic (../shared/bench/README.md). Tensors of a few MB are mapped and
+// far more than the arithmetic (docs/benchmarks.md, "What moves a timing"). Tensors of a few MB are mapped and
 // unmapped by malloc on every allocation unless told otherwise; this keeps freed memory in the
 // process so the next forward pass reuses warm pages.
 

@@ -86,7 +86,7 @@ ModelConfig readModelConfig(const std::string& json, const std::string& source) 
                "sparse_k", "sparse_from_n", "returns", "embedding_norm"});
   ModelConfig c;
   if (auto designer = r.optionalString("designer")) c.designer = designerByName(*designer, source, "designer");
-  // The pointer networks' own glimpse is additive (SPEC §5); everyone else's default is msa.
+  // The pointer networks' own glimpse is additive (docs/model.md); everyone else's default is msa.
   if (c.pointerDecoder()) c.attention = Attention::Additive;
   if (auto attention = r.optionalString("attention")) {
     const auto known = std::find_if(kAttentions.begin(), kAttentions.end(), [&](const auto& a) { return a.second == *attention; });

@@ -1,5 +1,5 @@
 #pragma once
-// The model configuration (SPEC §3, §5): which designer and attention kind, and their sizes, read
+// The model configuration (docs/model.md): which designer and attention kind, and their sizes, read
 // from and written to JSON. Torch-free, so the CLI and the model file share it without LibTorch
 // in their headers.
 
@@ -9,7 +9,7 @@
 
 namespace autowpt::neural {
 
-/// The trajectory designers (SPEC §5), policy = encoder + decoder:
+/// The trajectory designers (docs/model.md), policy = encoder + decoder:
 enum class Designer {
   Atom,                ///< graph-transformer encoder + trajectory decoder (the paper's)
   PointerNetwork,      ///< pn: linear node embedding + LSTM pointer decoder
@@ -18,7 +18,7 @@ enum class Designer {
 };
 
 /// The attention kind of a designer's attention. ATOM's is its encoder's self-attention; the
-/// others' encoders have none, so theirs is the decoder's glimpse (SPEC §5, Policy.h):
+/// others' encoders have none, so theirs is the decoder's glimpse (docs/model.md, Policy.h):
 ///   atom × msa   : the paper's ATOM (multi-head scaled dot product, `heads` heads)
 ///   atom × luong : every encoder layer single-head multiplicative, score h_iᵀ W h_j
 ///   atom × area  : every encoder layer attends over nodes and grid areas (Li et al. 2019)
@@ -36,7 +36,7 @@ enum class FeatureSet {
   Full    ///< plus e_i/E_max (the default: the battery constraint depends on it)
 };
 
-/// A size-invariant local term added to the pointer logits (issue 13; ELG/DAR-style):
+/// A size-invariant local term added to the pointer logits (ELG/DAR-style):
 /// u_j = C·tanh(c_j) + w·b_j with d_j the distance from the current node to candidate j (depot
 /// included) and d_(k) the distance to the k-th nearest allowed candidate (the farthest allowed
 /// one when fewer are allowed), so b_j has no unit and no N.
@@ -90,7 +90,7 @@ struct ModelConfig {
   ReturnRule returns = ReturnRule::Chosen;
   /// pn: each node's linear embedding layer-normalised (no parameters). Without it the signal
   /// from the node the UAV is at reaches the pointer through several small linear maps, the
-  /// LSTM's gradient is about 1/200 of gpn's, and pn does not learn (issue 29: N = 20, flat at
+  /// LSTM's gradient is about 1/200 of gpn's, and pn does not learn (measured at N = 20: flat at
   /// 65 000 J for 24 epochs; normalised, 40 600 J after 16). Model files written before it
   /// existed read as false, and plan as they always did.
   bool embeddingNorm = true;

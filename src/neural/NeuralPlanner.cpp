@@ -100,7 +100,7 @@ void averageModelFiles(const std::vector<std::string>& inputs, const std::string
 
 namespace {
 
-/// The files a training run leaves in its folder (SPEC §4); any of them means "a run is here".
+/// The files a training run leaves in its folder (docs/training.md); any of them means "a run is here".
 const std::vector<std::string> kRunFiles = {"checkpoint.pt", "log.csv", "model.pt", "best.pt", "config.json",
                                             "validation.png"};
 

@@ -17,7 +17,7 @@ namespace autowpt::neural {
 /// file or option. The neural backend of planning::prepareSolver.
 planning::PreparedSolver prepareModelPlanner(const std::string& solver, const planning::SolveOptions& options);
 
-/// Writes a randomly initialised model (config from `configPath`, or the SPEC §3 defaults: ATOM;
+/// Writes a randomly initialised model (config from `configPath`, or the docs/model.md defaults: ATOM;
 /// the config's `designer` and `attention` pick any other).
 /// Returns the designer's name.
 std::string writeInitialModel(const std::string& configPath, std::uint64_t seed, const std::string& output);
@@ -35,7 +35,7 @@ struct TrainOptions {
   int epochs = 0;      ///< > 0: train to this many epochs (overrides the config; extends a resumed run)
   std::string device = "cpu";
   int threads = 0;
-  // Data-parallel training (issue 18); unset values come from torchrun's environment variables.
+  // Data-parallel training; unset values come from torchrun's environment variables.
   int worldSize = 0;            ///< 0: not given (WORLD_SIZE, else 1)
   int rank = -1;                ///< −1: not given (RANK, else 0)
   std::string master;           ///< "ADDR:PORT" of rank 0; empty: MASTER_ADDR and MASTER_PORT

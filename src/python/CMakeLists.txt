@@ -13,8 +13,9 @@ target_compile_definitions(autowpt_python PRIVATE AUTOWPT_VERSION="${PROJECT_VER
 set(AUTOWPT_PYTHON_PACKAGE "${CMAKE_BINARY_DIR}/python/autowpt")
 set_target_properties(autowpt_python PROPERTIES OUTPUT_NAME _autowpt LIBRARY_OUTPUT_DIRECTORY "${AUTOWPT_PYTHON_PACKAGE}"
                                                 CXX_VISIBILITY_PRESET hidden)
-# The package's Python files beside the module, so PYTHONPATH=build/python imports the build tree.
-file(GLOB AUTOWPT_PYTHON_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/python/autowpt/*.py")
+# The package's Python files and type stubs beside the module, so PYTHONPATH=build/python imports the build tree.
+file(GLOB AUTOWPT_PYTHON_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/python/autowpt/*.py"
+     "${PROJECT_SOURCE_DIR}/python/autowpt/*.pyi" "${PROJECT_SOURCE_DIR}/python/autowpt/py.typed")
 set(copied)
 foreach(source ${AUTOWPT_PYTHON_SOURCES})
   get_filename_component(name ${source} NAME)

@@ -32,15 +32,18 @@ PYBIND11_MODULE(_autowpt, m) {
   m.attr("__version__") = AUTOWPT_VERSION;
   py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
 
-  // The neural plugin and the shipped model, where the build tree and `make install` put them
-  // relative to this module (the CLI finds them relative to its executable the same way).
+  // The neural plugin and the shipped model, where a pip install (inside the package), the build
+  // tree and `make install` put them relative to this module (the CLI finds them relative to its
+  // executable the same way).
   const std::filesystem::path here = moduleDirectory();
   const std::filesystem::path buildTree = here / ".." / "..";  // build/python/autowpt → build
   const std::filesystem::path prefix = here / ".." / ".." / ".." / "..";  // PREFIX/lib/python3/dist-packages/autowpt → PREFIX
-  const std::vector<std::filesystem::path> plugins = {buildTree / "src" / "cli" / "libautowpt_neural_plugin.so",
+  const std::vector<std::filesystem::path> plugins = {here / "libautowpt_neural_plugin.so",
+                                                      buildTree / "src" / "cli" / "libautowpt_neural_plugin.so",
                                                       prefix / "lib" / "autowpt" / "libautowpt_neural_plugin.so"};
   cli::installNeuralBackend([plugins]() -> const neural::NeuralApi& { return cli::neuralApiFrom(plugins); });
-  python::setShippedModels({buildTree / "src" / "share" / "autowpt" / "models" / "atom-paper.pt",
+  python::setShippedModels({here / "models" / "atom-paper.pt",
+                            buildTree / "src" / "share" / "autowpt" / "models" / "atom-paper.pt",
                             prefix / "share" / "autowpt" / "models" / "atom-paper.pt"});
 
   python::bindScenarios(m);

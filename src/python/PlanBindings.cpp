@@ -137,7 +137,7 @@ void bindPlanning(py::module_& m) {
       .def_property_readonly("makespan_s", [](const PlanHandle& p) { return p.report.makespanS; })
       .def_property_readonly("solver", [](const PlanHandle& p) { return p.report.solver; })
       .def_property_readonly("model", [](const PlanHandle& p) { return p.report.model; })
-      .def("to_json", [](const PlanHandle& p) { return io::writePlanJson(p.scenario->scenario, p.report); }, "The plan file's text (SPEC §7).")
+      .def("to_json", [](const PlanHandle& p) { return io::writePlanJson(p.scenario->scenario, p.report); }, "The plan file's text (docs/file-formats.md).")
       .def(
           "save", [](const PlanHandle& p, const std::string& path) { io::writeTextFile(path, io::writePlanJson(p.scenario->scenario, p.report)); },
           py::arg("path"), "Writes the plan file (as `plan -o`).")

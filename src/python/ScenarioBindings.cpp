@@ -66,7 +66,7 @@ arrays that view the scenario's own memory (read-only).)")
       })
       .def_property_readonly("depot", [](const ScenarioHandle& s) { return py::make_tuple(s.scenario.depot.x, s.scenario.depot.y); },
                              "(x, y) of the data center, metres.")
-      .def_property_readonly("scale_m", [](const ScenarioHandle& s) { return s.scenario.scaleM(); }, "S of SPEC §3.")
+      .def_property_readonly("scale_m", [](const ScenarioHandle& s) { return s.scenario.scaleM(); }, "S of docs/model.md.")
       .def_property_readonly("battery_j", [](const ScenarioHandle& s) { return s.problem.batteryJ(); }, "E_max (inf: no limit).")
       .def_property_readonly("storage_mb", [](const ScenarioHandle& s) { return s.scenario.uav.storageMb; }, "C_max, MB.")
       .def_property_readonly(

@@ -1,5 +1,5 @@
 // generate → plan → verify through the executable, with the figures recomputed here from the
-// files alone (coordinates, the SPEC's flight power and the SPEC's hover energy per MB).
+// files alone (coordinates, the paper preset's flight power and its hover energy per MB).
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -18,7 +18,7 @@ namespace {
 
 using nlohmann::json;
 
-// Paper preset: flight 75 W at 10 m/s; hover energy is linear in data, and SPEC §1 gives
+// Paper preset: flight 75 W at 10 m/s; hover energy is linear in data, and docs/system-model.md gives
 // 39.951433 J for 0.85 MB, i.e. 47.0016859 J per MB.
 constexpr double kFlightJPerM = 7.5;
 constexpr double kHoverJPerMb = 39.951433 / 0.85;
@@ -466,7 +466,7 @@ TEST(EndToEndAtom, AnInstalledBinaryFindsItsModelAndACopiedOneDoesNotLoadAnother
 }
 
 TEST(EndToEndAtom, PlanUsesTheShippedModelByDefault) {
-  // models/atom-paper.pt ships with the source tree; `plan` without options plans with it.
+  // models/atom-paper/model.pt ships with the source tree; `plan` without options plans with it.
   const ScratchDir dir;
   const std::string scenarioFile = dir.file("s.json"), planFile = dir.file("p.json");
   ASSERT_EQ(runCli({"generate", "--n", "100", "--seed", "12", "-o", scenarioFile}).exitCode, 0);

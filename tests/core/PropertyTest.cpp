@@ -1,4 +1,4 @@
-// Property test (issue 17 item 4): 1 000 random small scenarios that pass validation, each
+// Property test: 1 000 random small scenarios that pass validation, each
 // through every classical solver with and without local search, the plan written to a plan
 // file and read back; every plan must pass the independent verifier, figures included. A
 // scenario the validator refuses must be refused with an InputError, never anything else.

@@ -1,4 +1,4 @@
-// The experiment tables' statistics (issue 29): the paired t-test's p-value, Holm's adjustment
+// The experiment tables' statistics: the paired t-test's p-value, Holm's adjustment
 // and orders that never state a tie as an order, against hand-computed values.
 
 #include <gtest/gtest.h>

@@ -11,7 +11,7 @@ using testing::iotd;
 using testing::paperScenario;
 
 // depot (0,0) → d1 (300,400) → d2 (300,0) → depot: 500 + 400 + 300 = 1200 m.
-// Flight 75 W / 10 m/s · 1200 m = 9000 J. Hover (SPEC §1): 0.85 MB → 39.951433 J,
+// Flight 75 W / 10 m/s · 1200 m = 9000 J. Hover (docs/system-model.md): 0.85 MB → 39.951433 J,
 // 0.2 MB → 9.400337 J. Route energy 9049.351770 J.
 constexpr double kRouteMetres = 1200.0;
 constexpr double kFlightJ = 75.0 / 10.0 * kRouteMetres;

@@ -45,7 +45,7 @@ TEST(Generator, DrawsThePaperPresetAsSpecified) {
     EXPECT_LE(i.position.y, 1000.0);
     totalMb += i.dataMb;
   }
-  // ≈ 500 · 0.85 MB = 425 MB: storage alone needs 3 UAVs of 150 MB (SPEC §2).
+  // ≈ 500 · 0.85 MB = 425 MB: storage alone needs 3 UAVs of 150 MB (docs/system-model.md, "Presets").
   EXPECT_NEAR(totalMb, 425.0, 20.0);
   EXPECT_DOUBLE_EQ(s.uav.batteryJoules(), 58608.0);
 }

@@ -63,9 +63,8 @@ TEST(ScenarioJson, ConvertsGeodeticPositionsToTheDepotFrame) {
   EXPECT_NEAR(s.distance(s.depot, s.iotds[0].position), 110.80, 0.05);
 }
 
-TEST(ScenarioJson, ReadsTheSharedBenchFiles) {
-  const std::string file = AUTOWPT_SHARED_DIR "/bench/paper-n100-s1.json";
-  if (!std::filesystem::exists(file)) GTEST_SKIP() << "no shared/ folder beside this checkout";
+TEST(ScenarioJson, ReadsTheBenchFiles) {
+  const std::string file = AUTOWPT_BENCH_DATA "/paper-n100-s1.json";
   const Scenario s = io::loadScenario(file);
   EXPECT_EQ(s.name, "paper-100-s1");
   EXPECT_EQ(s.iotds.size(), 100u);

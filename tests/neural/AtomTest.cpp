@@ -44,7 +44,7 @@ std::vector<ModelConfig> decoderVariants() {
   variants[3].localWeight = 2.0;
   variants[3].esfTrainN = 5;
   variants[3].esfDecoder = false;
-  variants.push_back(smallConfig());  // returns that follow from the state (issue 28)
+  variants.push_back(smallConfig());  // returns that follow from the state
   variants[4].returns = ReturnRule::Forced;
   variants.push_back(smallConfig());
   variants[5].returns = ReturnRule::Implied;
@@ -154,7 +154,7 @@ TEST(Environment, BuildsTheNearestNeighbourGraphWhenAsked) {
   }
 }
 
-/// The mask of SPEC §1 computed the plain way, for one instance.
+/// The mask of docs/system-model.md computed the plain way, for one instance.
 std::vector<bool> scalarMask(const ProblemData& p, int current, double batteryJ, double storageBits,
                              const std::vector<bool>& served, bool done) {
   const std::size_t n = p.size();
@@ -483,7 +483,7 @@ TEST(AtomDecoding, ReencodingDecodesEachRouteAsAFreshInstanceOfTheIotdsLeft) {
 }
 
 TEST(AtomDecoding, ReencodingKeepsTheWholeInstancesFrameWithoutAnArea) {
-  // Without an area the frame is the bounding box (SPEC §3); the IoTDs left must keep the
+  // Without an area the frame is the bounding box (docs/model.md); the IoTDs left must keep the
   // whole instance's frame, or the first UAV would see other features than plain greedy.
   torch::manual_seed(17);
   Policy model = makePolicy(smallConfig());

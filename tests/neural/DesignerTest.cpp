@@ -1,4 +1,4 @@
-// Every designer × attention kind × pooling behind the one policy interface (issue 14): plans
+// Every designer × attention kind × pooling behind the one policy interface: plans
 // are feasible on both decoding paths and identical between them, replay gives the step loop's
 // log-probabilities, model files round-trip, and every trainer trains every designer.
 
@@ -162,7 +162,7 @@ TEST(DesignerTraining, EveryTrainerTrainsEveryDesignerForTwoSmokeEpochs) {
 }
 
 TEST(DesignerTraining, ThePointerNetworkLearnsToRouteQuickly) {
-  // Issue 29: pn's validation curve was flat noise. At N = 20 (tenma, 12 epochs of 512, lr 1e-3,
+  // pn's validation curve was flat noise. At N = 20 (tenma, 12 epochs of 512, lr 1e-3,
   // d = 32) its greedy energy stayed at about 63 000 J with plain linear embeddings; normalised
   // (ModelConfig::embeddingNorm) it falls to about 40 500 J, as gpn's and atom's do.
   const auto dir = std::filesystem::temp_directory_path() / ("autowpt-pn-learns-" + std::to_string(::getpid()));
@@ -241,7 +241,7 @@ TEST(DesignerRegistry, NamesEveryKnownDesignerAndAttentionAndRefusesTheRest) {
 }
 
 TEST(DesignerRegistry, TheShippedVersionOneModelPlansExactlyAsBeforeTheInterface) {
-  // The stage-6 model (shipped as models/atom-paper.pt until stage 7; tests/data keeps it) was
+  // The stage-6 model (shipped as models/atom-paper/model.pt until stage 7; tests/data keeps it) was
   // written before the designers existed (format version 1). These
   // energies are the eval set's first instance as bench_atom_quality measured it with the code
   // before the policy interface (runs/evalS6.csv of that session).

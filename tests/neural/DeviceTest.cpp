@@ -1,4 +1,4 @@
-// The neural path on an accelerator (issue 30): decoding, replay and every trainer on the device
+// The neural path on an accelerator: decoding, replay and every trainer on the device
 // that AUTOWPT_TEST_DEVICE names (cuda), each compared with the CPU. scripts/cuda-check.sh runs
 // them on a GPU machine against a CUDA LibTorch (and with cpu in its CPU half, which checks the
 // tests themselves); without that variable (CI, make test) every test here is skipped.
@@ -78,8 +78,8 @@ std::vector<ModelConfig> designers() {
 
 TEST(OnTheDevice, GreedyPlansEqualTheCpusOnTheEvaluationSetsN100Instances) {
   DEVICE_OR_SKIP(device);
-  Policy cpu = loadModel(AUTOWPT_SOURCE_DIR "/models/atom-paper.pt", torch::kCPU);
-  Policy there = loadModel(AUTOWPT_SOURCE_DIR "/models/atom-paper.pt", device);
+  Policy cpu = loadModel(AUTOWPT_SOURCE_DIR "/models/atom-paper/model.pt", torch::kCPU);
+  Policy there = loadModel(AUTOWPT_SOURCE_DIR "/models/atom-paper/model.pt", device);
   int compared = 0;
   for (const auto& entry : std::filesystem::directory_iterator(AUTOWPT_SOURCE_DIR "/bench/eval-set/scenarios")) {
     const std::string name = entry.path().filename().string();

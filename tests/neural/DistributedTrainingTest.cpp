@@ -1,4 +1,4 @@
-// Data-parallel training (issue 18) on the loopback: ranks in threads of this process for the
+// Data-parallel training on the loopback: ranks in threads of this process for the
 // weights, ranks as `autowpt train` processes for kill -9, resume and a rank that never comes.
 
 #include <gtest/gtest.h>

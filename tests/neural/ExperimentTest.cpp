@@ -1,4 +1,4 @@
-// The experiments (issue 15) at smoke budget, and their statistics against a hand computation.
+// The experiments at smoke budget, and their statistics against a hand computation.
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Property test of the neural designers (issue 17 item 4): the core property test's 1 000 valid
+// Property test of the neural designers: the core property test's 1 000 valid
 // random small scenarios (tests/PropertyScenarios.h) through atom (the shipped model) and
 // untrained pn, gnn and gpn models, greedy with and without local search, every tenth also with
 // aug+multistart:4, all through the planning pipeline. Every plan must pass the verifier.
@@ -21,7 +21,7 @@ namespace {
 TEST(NeuralProperty, EveryDesignerPlansEveryValidScenarioAndEveryPlanVerifies) {
   torch::manual_seed(17);
   std::map<std::string, Policy> policies;
-  policies.emplace("atom", loadModel(AUTOWPT_SOURCE_DIR "/models/atom-paper.pt", torch::kCPU));
+  policies.emplace("atom", loadModel(AUTOWPT_SOURCE_DIR "/models/atom-paper/model.pt", torch::kCPU));
   for (Designer d : {Designer::PointerNetwork, Designer::Gnn, Designer::GraphPointerNetwork}) {
     ModelConfig c;
     c.designer = d;

@@ -898,7 +898,7 @@ std::pair<int, std::string> shell(const std::string& command, const std::string&
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, io::readTextFile(errFile)};
 }
 
-TEST(SecondDayNeural, ASecondTrainingInAFolderInUseIsRefusedNamingTheFirst) {
+TEST(NeuralUsageEdgeCases, ASecondTrainingInAFolderInUseIsRefusedNamingTheFirst) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("autowpt-lock-run-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string config = (dir / "long.json").string(), run = (dir / "run").string();
@@ -932,7 +932,7 @@ TEST(SecondDayNeural, ASecondTrainingInAFolderInUseIsRefusedNamingTheFirst) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(SecondDayNeural, AnExperimentChecksItsModelsBeforePlanningAndBetaNoticesStayQuiet) {
+TEST(NeuralUsageEdgeCases, AnExperimentChecksItsModelsBeforePlanningAndBetaNoticesStayQuiet) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("autowpt-exp-check-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string config = (dir / "e.json").string(), out = (dir / "exp").string(), err = (dir / "err").string();

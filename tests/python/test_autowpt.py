@@ -54,14 +54,13 @@ def test_scenarios_load_from_geojson_and_cvrplib(tmp_path):
     assert s.ids == ["aq-1", "aq-2"] and list(s.data_mb) == [12.5, 30.0]
     assert autowpt.verify(s, autowpt.plan(s, solver="savings")).ok
     assert autowpt.Scenario.from_json(GEOJSON, "field.geojson").to_json() == s.to_json()
-    vrp = os.path.join(ROOT, "..", "shared", "bench", "cvrplib", "X-n101-k25.vrp")
-    if os.path.exists(vrp):
-        x = autowpt.Scenario.load(vrp)
-        assert x.n == 100 and x.battery_j == float("inf")
-        r = cli("plan", vrp, "--solver", "savings", "-o", str(tmp_path / "x.json"))
-        assert r.returncode == 0, r.stderr
-        mine = autowpt.plan(x, solver="savings")
-        assert mine.total_energy_j == json.loads((tmp_path / "x.json").read_text())["total_energy_j"]
+    vrp = os.path.join(ROOT, "bench", "data", "cvrplib", "X-n101-k25.vrp")
+    x = autowpt.Scenario.load(vrp)
+    assert x.n == 100 and x.battery_j == float("inf")
+    r = cli("plan", vrp, "--solver", "savings", "-o", str(tmp_path / "x.json"))
+    assert r.returncode == 0, r.stderr
+    mine = autowpt.plan(x, solver="savings")
+    assert mine.total_energy_j == json.loads((tmp_path / "x.json").read_text())["total_energy_j"]
 
 
 def test_scenario_arrays_are_views_of_the_file_values(scenario):
@@ -367,3 +366,34 @@ def test_examples_run_in_their_short_mode(example, tmp_path):
                        capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stdout + r.stderr
     assert "verified" in r.stdout
+
+
+def test_the_type_stubs_name_every_member_of_the_native_module():
+    import ast
+    import inspect
+    from autowpt import _autowpt
+    with open(os.path.join(ROOT, "python", "autowpt", "_autowpt.pyi")) as f:
+        stub = ast.parse(f.read())
+    declared = {}
+    for node in stub.body:
+        if isinstance(node, ast.ClassDef):
+            declared[node.name] = {n.name for n in node.body if isinstance(n, ast.FunctionDef)}
+        elif isinstance(node, ast.FunctionDef):
+            declared[node.name] = None
+        elif isinstance(node, ast.AnnAssign):
+            declared[node.target.id] = None
+    public = {name for name in dir(_autowpt) if not (name.startswith("__") and name != "__version__")}
+    assert public == set(declared), (sorted(public - set(declared)), sorted(set(declared) - public))
+    for name, members in declared.items():
+        obj = getattr(_autowpt, name)
+        if members is None or not inspect.isclass(obj) or issubclass(obj, Exception):
+            continue
+        own = {k for k in vars(obj) if not k.startswith("__")}
+        stubbed = {k for k in members if not k.startswith("__")}
+        assert own == stubbed, (name, sorted(own - stubbed), sorted(stubbed - own))
+
+
+def test_help_of_plan_lists_its_arguments():
+    doc = autowpt.plan.__doc__
+    for argument in ("scenario", "solver", "improve", "improve_iterations", "seed", "model", "decode", "threads", "device"):
+        assert f"    {argument}:" in doc, argument

@@ -398,7 +398,7 @@ TEST(LocalSearch, RoutesDoNotPileUpOverManyPerturbations) {
   // X-n101-k25 (tight capacities: recreate often finds no room and opens a route). Before
   // emptied routes were dropped, 1 000 iterations held far more routes than the plan and grew in time
   // and memory; now the working plan stays near the plan's own route count.
-  const Scenario s = io::loadScenario(AUTOWPT_SHARED_DIR "/bench/cvrplib/X-n101-k25.vrp");
+  const Scenario s = io::loadScenario(AUTOWPT_BENCH_DATA "/cvrplib/X-n101-k25.vrp");
   const ProblemData problem(s);
   const Plan start = heuristics::solveClassical("savings", problem, {});
   search::ImproveOptions options;

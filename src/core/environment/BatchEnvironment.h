@@ -1,6 +1,6 @@
 #pragma once
 // A torch-free environment for policies written elsewhere (the Python package's autowpt.Env):
-// B scenarios of equal N stepped together, one node per row and step, under the mask of SPEC §1
+// B scenarios of equal N stepped together, one node per row and step, under the mask of docs/system-model.md
 // (the paper's: the policy chooses when to return). Node 0 is the depot, node i is IoTD i − 1.
 // Every array is row-major and stays where it is for the environment's life, so a binding can
 // view it without copying.
@@ -39,7 +39,7 @@ class BatchEnvironment {
   bool allDone() const;
 
   // Constants, (B, N + 1, ·) row-major: positions in metres of the scenario frame; features
-  // (x, y) normalised to [0, 1] by the frame (origin and S of SPEC §3), D_i / C_max and
+  // (x, y) normalised to [0, 1] by the frame (origin and S of docs/model.md), D_i / C_max and
   // e_i / E_max (0 without a battery limit); the depot's data and hover features are 0.
   const std::vector<double>& positions() const { return positions_; }  ///< (B, N + 1, 2)
   const std::vector<double>& features() const { return features_; }    ///< (B, N + 1, 4)

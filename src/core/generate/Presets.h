@@ -1,5 +1,5 @@
 #pragma once
-// Generator presets (SPEC §2) and `--set key=value` overrides.
+// Generator presets (docs/system-model.md, "Presets") and `--set key=value` overrides.
 
 #include <cstdint>
 #include <optional>
@@ -53,9 +53,9 @@ struct GeneratorSettings {
   std::optional<CvrpClass> cvrp;
 };
 
-/// SPEC §2 `paper`: 1 km square, depot in a corner, Table II of the paper.
+/// docs/system-model.md, "Presets" `paper`: 1 km square, depot in a corner, Table II of the paper.
 GeneratorSettings paperPreset();
-/// SPEC §2 `field`: synthetic 3 km × 4 km field around Yuelu Mountain, DJI Matrice 100.
+/// docs/system-model.md, "Presets" `field`: synthetic 3 km × 4 km field around Yuelu Mountain, DJI Matrice 100.
 GeneratorSettings fieldPreset();
 /// `cvrp-x`: CVRP instances of the X set's classes (Uchoa et al. 2017), N = 100 by default,
 /// unlimited battery (`--set uav.battery_mah=…` gives one), rounded distances as CVRPLIB's.

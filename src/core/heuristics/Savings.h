@@ -10,7 +10,7 @@ struct SavingsShape {
   double mu = 0.0;
 };
 
-/// One pass of Clarke–Wright parallel savings (SPEC §6). Start with one UAV per IoTD; merge
+/// One pass of Clarke–Wright parallel savings (docs/planners.md). Start with one UAV per IoTD; merge
 /// the two routes whose ends i, j have the largest shaped saving, as long as the merged route
 /// fits both the storage and the battery (flight energy plus every hover energy e_i).
 /// Deterministic: ties go to the lower pair of indices. Above 200 IoTDs only pairs among each

@@ -1,5 +1,5 @@
 #pragma once
-// The autowpt plan JSON format (SPEC §7).
+// The autowpt plan JSON format (docs/file-formats.md).
 
 #include <string>
 

@@ -1,5 +1,5 @@
 #pragma once
-// The autowpt scenario JSON format (SPEC §7), planar or geodetic.
+// The autowpt scenario JSON format (docs/file-formats.md), planar or geodetic.
 
 #include <string>
 

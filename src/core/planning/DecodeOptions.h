@@ -1,5 +1,5 @@
 #pragma once
-// How a neural planner decodes (SPEC §3, `--decode`): torch-free, so the command line checks a
+// How a neural planner decodes (docs/model.md, `--decode`): torch-free, so the command line checks a
 // --decode before it loads the neural part.
 
 #include <cstdint>

@@ -1,6 +1,6 @@
 #pragma once
 // One solver registry for classical and neural planners (`plan --solver NAME`): nearest and
-// savings are built in; atom, pn, gnn and gpn (the neural designers, SPEC §5) run through a
+// savings are built in; atom, pn, gnn and gpn (the neural designers, docs/model.md) run through a
 // neural backend that whoever can load the neural part installs (the CLI's plugin loader), so
 // this library stays torch-free.
 

@@ -1,5 +1,5 @@
 #pragma once
-// Local search over granular neighbourhoods (SPEC §6): relocate of segments of 1–3 IoTDs
+// Local search over granular neighbourhoods (docs/planners.md): relocate of segments of 1–3 IoTDs
 // (or-opt inside a route, relocate between routes, both orientations), swap of segments of 1–2
 // IoTDs between routes, 2-opt inside a route and 2-opt* between routes. Every move is priced and checked against
 // storage and battery in O(1) from the routes' prefix sums; only improving feasible moves are

@@ -9,7 +9,7 @@
 
 namespace autowpt::search {
 
-/// A run of consecutive visits, summarised for O(1) concatenation (STYLE.md: segments that
+/// A run of consecutive visits, summarised for O(1) concatenation (segments that
 /// merge). Reversing a segment keeps its length because distances are symmetric.
 struct Segment {
   int first = 0;
@@ -50,7 +50,7 @@ class SearchData {
   }
   /// Energy of a complete route (a segment from depot to depot): P^F·L/v + Σ e_i.
   double energyJ(const Segment& route) const { return flightJPerM_ * route.distanceM + route.hoverJ; }
-  /// Both constraints of SPEC §1.
+  /// Both constraints of docs/system-model.md.
   bool fits(const Segment& route) const {
     return route.dataBits <= storageBits_ && energyJ(route) <= batteryJ_;
   }

@@ -1,5 +1,5 @@
 #pragma once
-// Summary statistics for experiment tables (issue 15): a sample's min, mean, standard deviation
+// Summary statistics for experiment tables: a sample's min, mean, standard deviation
 // and the 95 % confidence interval of its mean (Student's t), and the paired comparison of two
 // planners on the same instances.
 

@@ -1,5 +1,5 @@
 #pragma once
-// The closed-form time allocation of problem P1 (SPEC §1) and the UAV's energy accounting.
+// The closed-form time allocation of problem P1 (docs/system-model.md) and the UAV's energy accounting.
 //
 //   g = β0 / H²,  γ = η g² P^T / σ²,  a = P^T + P^H,  b = P^C + P^H
 //   x*    = (1 + W0((b·γ/a − 1)/e)) / ln 2          spectral efficiency, bit/s/Hz

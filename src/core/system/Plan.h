@@ -1,5 +1,5 @@
 #pragma once
-// Plans (SPEC §1, §7): which IoTDs each UAV serves and in what order, and the full report of
+// Plans (docs/system-model.md, docs/file-formats.md): which IoTDs each UAV serves and in what order, and the full report of
 // what such a plan costs, as written to and read from plan files.
 
 #include <optional>

@@ -181,7 +181,7 @@ void validateScenario(const Scenario& s, const std::string& source) {
     check.nonNegative(field + ".data_mb", iotd.dataMb);
     if (iotd.dataMb > kMaxDataMb) check.fail(field + ".data_mb", iotd.dataMb, fmt::format("must be at most {} MB", kMaxDataMb));
 
-    // Servable at all: alone on a UAV of its own (SPEC §1, "Infeasible input").
+    // Servable at all: alone on a UAV of its own (docs/system-model.md, "Infeasible input").
     if (iotd.dataBits() > storageBits)
       check.fail(field + ".data_mb", iotd.dataMb,
                  fmt::format("IoTD \"{}\" holds more data than a UAV can store ({} MB)",

@@ -1,5 +1,5 @@
 #pragma once
-// The scenario: the IoT field, the data center and the UAV and radio parameters (SPEC §1, §7).
+// The scenario: the IoT field, the data center and the UAV and radio parameters (docs/system-model.md, docs/file-formats.md).
 // Fields keep the units of the scenario file where those are not SI (MB, mAh, dBm, dB); the
 // accessors named after SI units convert.
 
@@ -91,7 +91,7 @@ struct Scenario {
   bool isGeodetic() const { return depotGeo.has_value(); }
   /// Ground distance under the scenario's distance rule, metres.
   double distance(Point a, Point b) const;
-  /// S of SPEC §3: the longer side of the area, or of the bounding box of depot and IoTDs
+  /// S of docs/model.md: the longer side of the area, or of the bounding box of depot and IoTDs
   /// (with its lower-left corner taken as the origin) where no area is given.
   double scaleM() const;
   /// Lower-left corner of the bounding frame used for drawing and normalisation.
@@ -100,7 +100,7 @@ struct Scenario {
 };
 
 /// Checks every field and every IoTD's servability; throws InputError naming `source` and the
-/// offending field. A scenario that passes has a plan (one UAV per IoTD, SPEC §1).
+/// offending field. A scenario that passes has a plan (one UAV per IoTD, docs/system-model.md).
 void validateScenario(const Scenario& scenario, const std::string& source);
 
 /// The documented range of one physical parameter (README, "Physical ranges"): min … max, or

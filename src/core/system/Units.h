@@ -6,7 +6,7 @@
 
 namespace autowpt::units {
 
-/// 1 MB = 10^6 bytes = 8·10^6 bit (SPEC preamble).
+/// 1 MB = 10^6 bytes = 8·10^6 bit (docs/system-model.md, "Units").
 inline constexpr double kBitsPerMb = 8e6;
 /// 1 mAh at V volts = 3.6·V J.
 inline constexpr double kJoulesPerMahVolt = 3.6;

@@ -1,5 +1,5 @@
 #pragma once
-// The independent plan verifier (SPEC §1): every IoTD served exactly once, every route within
+// The independent plan verifier (docs/system-model.md): every IoTD served exactly once, every route within
 // storage and battery, and every figure the plan states recomputed from the scenario alone.
 // It shares no code with the planners beyond the closed-form EnergyModel.
 

@@ -267,7 +267,7 @@ std::vector<std::vector<std::int64_t>> firstStepRankings(Policy& policy, const I
 namespace {
 
 /// The IoTDs `iotds` of `whole` as an instance of their own that keeps the whole instance's
-/// frame, so their features do not change when the frame is their bounding box (SPEC §3):
+/// frame, so their features do not change when the frame is their bounding box (docs/model.md):
 /// shifted to the frame's corner, in an S × S area. Distances, and so energies, are unchanged.
 Scenario subsetInWholeFrame(const Scenario& whole, const std::vector<std::size_t>& iotds) {
   const Point origin = whole.frameOrigin();

@@ -1,5 +1,5 @@
 #pragma once
-// Decoding strategies (SPEC §3): greedy, sampling best of K, the 8 symmetric transforms of the
+// Decoding strategies (docs/model.md): greedy, sampling best of K, the 8 symmetric transforms of the
 // square, and both together; the plan of least total energy wins.
 
 #include <torch/torch.h>

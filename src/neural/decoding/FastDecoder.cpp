@@ -46,7 +46,7 @@ class RowEnvironment {
   const char* allowed() const { return allowed_.data(); }
   const float* bias() const { return bias_.data(); }
 
-  /// The mask (SPEC §1) over the active rows, and the local term's b_j when there is one.
+  /// The mask (docs/system-model.md) over the active rows, and the local term's b_j when there is one.
   void computeMask() {
     bool anyIotd = false;
     for (std::int64_t r = 1; r < active_; ++r) {
@@ -99,7 +99,7 @@ class RowEnvironment {
   }
 
  private:
-  /// The mask's test (SPEC §1) of IoTD i from a node `here` metres away, with these shares left.
+  /// The mask's test (docs/system-model.md) of IoTD i from a node `here` metres away, with these shares left.
   bool fits(std::int64_t i, double storage, double battery, double here) const {
     return data_.data_ptr<double>()[i] <= storage &&
            battery - (flight_ * (here + depotDistance_[static_cast<std::size_t>(i)]) + hover_.data_ptr<double>()[i]) >= 0;

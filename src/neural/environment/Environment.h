@@ -1,8 +1,8 @@
 #pragma once
-// The one translator between scenarios and tensors (SPEC §3, STYLE.md): a batch of scenarios
+// The one translator between scenarios and tensors (docs/model.md): a batch of scenarios
 // (different N padded, with a padding mask) becomes node features, the communication graph
 // and the per-instance constants; DecodeState steps UAVs through it under the action mask of
-// SPEC §1; decoded sequences become Plans. Node 0 of every instance is the depot, node i is
+// docs/system-model.md; decoded sequences become Plans. Node 0 of every instance is the depot, node i is
 // IoTD i − 1. Environment tensors are float64 so that the mask decides exactly as the verifier.
 
 #include <torch/torch.h>
@@ -57,7 +57,7 @@ struct InstanceBatch {
 inline constexpr int kAreaGrids[] = {2, 4, 8};
 inline constexpr std::int64_t kAreaCells = 2 * 2 + 4 * 4 + 8 * 8;
 
-/// The reward of each row's plan (SPEC §3): R = −flight length / S, float32; rows b·K + k
+/// The reward of each row's plan (docs/model.md): R = −flight length / S, float32; rows b·K + k
 /// are instance b's (`rowsPerInstance` = K).
 torch::Tensor planReward(const InstanceBatch& batch, const torch::Tensor& flightMetres, std::int64_t rowsPerInstance = 1);
 
@@ -85,7 +85,7 @@ class DecodeState {
  public:
   explicit DecodeState(const InstanceBatch& batch);
 
-  /// (B, nodes) bool: what may be chosen now (SPEC §1). IoTD i iff unserved, D_i ≤ C_t and
+  /// (B, nodes) bool: what may be chosen now (docs/system-model.md). IoTD i iff unserved, D_i ≤ C_t and
   /// E_t − P^F(|c − p_i| + |p_i − p_0|)/v − e_i ≥ 0; the depot iff not at the depot; the depot
   /// alone when nothing else is allowed or the instance is done. With forced returns the depot
   /// only when no IoTD fits; with implied returns every unserved IoTD a fresh UAV can serve,

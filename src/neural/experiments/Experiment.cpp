@@ -86,7 +86,7 @@ Budget budgetFor(const std::string& name, const std::string& experiment) {
   } else {
     throw InputError("--budget", "", name, "must be smoke, cpu or paper");
   }
-  if (experiment == "field") {  // the field case is 125 IoTDs (SPEC §2)
+  if (experiment == "field") {  // the field case is 125 IoTDs (docs/system-model.md, "Presets")
     b.testN = 125;
     if (name != "smoke") t.minN = std::min(t.minN, 60), t.maxN = 125, t.validationN = 125;
   }
@@ -493,7 +493,7 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
     const ExperimentCell& best = *std::find_if(cells.begin(), cells.end(), [&](const ExperimentCell& c) { return c.label == report.bestCell; });
     const std::string bestModel = givenModels.count(best.label) ? givenModels[best.label] : cellDir(best.label) + "/best.pt";
     if (!fs::exists(bestModel, ec)) {
-      // A cell finished on another machine travels without its model (scripts/experiments.sh).
+      // A cell finished on another machine travels without its model (lab/experiments.sh).
       progress << fmt::format("field-map.png not drawn: {} is not on this machine\n", bestModel) << std::flush;
       progress << fmt::format("done: {}/table.md, results.csv, summary.json\n", options.outDir) << std::flush;
       return;

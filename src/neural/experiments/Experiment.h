@@ -1,5 +1,5 @@
 #pragma once
-// The paper's experiments (§V, issue 15), one command each: a grid of cells, each cell a model
+// The paper's experiments (§IV), one command each: a grid of cells, each cell a model
 // trained under one budget (or reused from --config) and evaluated on a fixed test set, beside
 // the classical planners on the same instances. Outputs in DIR: results.csv, table.md,
 // summary.json and the plots (battery.png, field-map.png; per cell training.png).

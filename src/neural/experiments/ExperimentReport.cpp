@@ -288,7 +288,7 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
     std::string source;                                        ///< where the paper makes it (section, table or figure)
     std::string quote;                                         ///< the paper's own words, where its text says it
   };
-  // The paper's words behind each claim (../shared/paper, §IV "Results and Discussion").
+  // The paper's words behind each claim (the paper, §IV "Results and Discussion").
   const std::string attentionQuote =
       "the proposed ATOM model, which incorporates a multi-head self-attention layer with mean graph pooling in its graph encoder, "
       "consistently exhibits the lowest energy consumption across all scenarios";

@@ -1,6 +1,6 @@
 #pragma once
 // The one policy interface (rl4co's shape: environment / policy = encoder + decoder / trainer +
-// baseline). Every designer of SPEC §5 is an Encoder and a Decoder behind it; decoding
+// baseline). Every designer of docs/model.md is an Encoder and a Decoder behind it; decoding
 // strategies, trainers, baselines, the model file and the plugin talk to Policy only.
 //
 //   encode   InstanceBatch → Encoding                      once per instance (and view)
@@ -41,7 +41,7 @@ struct StepInput {
   torch::Tensor current;    ///< (R,) long, the node the UAV is at
   torch::Tensor storage;    ///< (R,) float64, C_t / C_max
   torch::Tensor battery;    ///< (R,) float64, E_t / E_max
-  torch::Tensor mask;       ///< (R, n) bool, what may be chosen (SPEC §1)
+  torch::Tensor mask;       ///< (R, n) bool, what may be chosen (docs/system-model.md)
   torch::Tensor localBias;  ///< (R, n) float, b_j of the local term; undefined without one
 };
 

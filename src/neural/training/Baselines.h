@@ -1,5 +1,5 @@
 #pragma once
-// The trainers of SPEC §4 differ only in their baseline: one interface, chosen by name
+// The trainers of docs/training.md differ only in their baseline: one interface, chosen by name
 // (rl4co's shape). Each turns a sampled rollout and its reward into the actor's loss and, where
 // it has a critic, the critic's loss.
 

@@ -1,5 +1,5 @@
 #pragma once
-// Data-parallel training over torch's c10d (issue 18): W processes, one per rank, meet through
+// Data-parallel training over torch's c10d: W processes, one per rank, meet through
 // a TCP store at rank 0's address; each computes the gradients of its shard of the global
 // batch, and a sum all-reduce (Gloo for CPU tensors, NCCL for CUDA ones where the build has
 // it) gives every rank the global batch's gradient, so all ranks hold the same weights. The

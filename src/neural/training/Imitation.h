@@ -1,5 +1,5 @@
 #pragma once
-// Imitation (issue 13, item 3): learn from the project's own classical plans first, then go on
+// Imitation: learn from the project's own classical plans first, then go on
 // with pomo or tenma via init_model. A teacher plan (savings + local search, a fixed number of
 // ruin-and-recreate iterations, so the same seed gives the same labels on any machine) becomes
 // one "giant tour": its routes in the order of their centroids' polar angle about the depot,
@@ -7,7 +7,7 @@
 // first). The tour is replayed through the decoding mask: each next IoTD in tour order if it
 // fits, else a return to the depot, so the route boundaries follow from the state the model
 // sees. The loss is the cross-entropy of the tour's IoTD choices only: the teacher's returns
-// are not a function of that state (../shared/notes/size-generalisation.md), and imitating
+// are not a function of that state (docs/history/size-generalisation.md), and imitating
 // them taught a model to return everywhere.
 
 #include <iosfwd>
@@ -42,7 +42,7 @@ std::vector<std::size_t> canonicalTour(const ProblemData& problem, const std::ve
 /// non-empty routes and their canonical tour.
 Label labelOf(const ProblemData& problem, const Plan& plan, std::uint64_t seed);
 
-/// The teacher's equivalent visiting orders (issue 28): its routes in sweep order both ways
+/// The teacher's equivalent visiting orders: its routes in sweep order both ways
 /// round the depot × the directions of the first routes the sweep meets, at most `count`
 /// (1, 2, 4, 8 or 16) distinct tours, the canonical tour first. With count = 2^k the sweep is
 /// taken both ways (k ≥ 1) and each of the first k − 1 routes both ways round; later routes

@@ -1,5 +1,5 @@
 #pragma once
-// One training loop for every trainer (SPEC §4): per epoch a fresh experience pool from the
+// One training loop for every trainer (docs/training.md): per epoch a fresh experience pool from the
 // generator, the trainer's updates (Adam, learning rates decayed per epoch, gradient norm
 // clipped, non-finite losses skipped and counted), greedy validation on a fixed set, a log row
 // and an atomic checkpoint (model, optimizers, baseline, config, epoch, RNG state), plus

@@ -1,5 +1,5 @@
 #pragma once
-// Everything a training run needs, in one JSON file (SPEC §4). Torch-free.
+// Everything a training run needs, in one JSON file (docs/training.md). Torch-free.
 
 #include <cstdint>
 #include <optional>
@@ -84,7 +84,7 @@ struct TrainingConfig {
   double emaBeta = 0.8;                  ///< reinforce baseline smoothing
   double entropyBonus = 0.01;            ///< a2c
   int criticLayers = 3;                  ///< ac / tenma critic encoder depth
-  /// Varied UAVs (issue 13): > 0 draws each batch's battery uniformly from [min, max] mAh,
+  /// Varied UAVs: > 0 draws each batch's battery uniformly from [min, max] mAh,
   /// so one model serves the paper's battery sweep; 0 keeps the preset's.
   double batteryMinMah = 0.0, batteryMaxMah = 0.0;
   /// Each batch's storage is the preset's × U(1 − spread, 1 + spread); 0 keeps it.

@@ -1,5 +1,5 @@
 #pragma once
-// The attention kinds of SPEC §5 (ModelConfig::attention), in two roles:
+// The attention kinds of docs/model.md (ModelConfig::attention), in two roles:
 //  - an encoder layer's token mixing (ATOM's encoder): msa, luong, area;
 //  - a decoder's glimpse, context c = Σ_j a_j v_j over the allowed nodes (pn, gpn, and gnn when
 //    its attention is not msa): msa, luong, area, additive.

@@ -1,5 +1,5 @@
 #pragma once
-// The designers' decoders (SPEC §3, §5), one file each: ATOM's trajectory decoder (glimpse and
+// The designers' decoders (docs/model.md), one file each: ATOM's trajectory decoder (glimpse and
 // pointer over the node embeddings, Trajectory.cpp; also gnn's) and the LSTM pointer decoder of
 // pn and gpn (Pointer.cpp).
 

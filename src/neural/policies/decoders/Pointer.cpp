@@ -1,4 +1,4 @@
-// The LSTM pointer decoder of pn and gpn (SPEC §5; Bello et al. 2016, Nazari et al. 2018): at
+// The LSTM pointer decoder of pn and gpn (docs/model.md; Bello et al. 2016, Nazari et al. 2018): at
 // each step an LSTM (hidden `lstm_hidden`; initial state h_0 = tanh(W_0 h_G) from the pooled
 // graph embedding, c_0 = 0, so the decoder starts knowing the instance) is fed the embedding of the node
 // the UAV is at and [C_t/C_max ; E_t/E_max]; its output h_t queries the glimpse (additive by

@@ -1,4 +1,4 @@
-// ATOM's trajectory decoder (SPEC §3). Decoder state h_s(t) = [h_sa ; h_last ; C_t/C_max ;
+// ATOM's trajectory decoder (docs/model.md). Decoder state h_s(t) = [h_sa ; h_last ; C_t/C_max ;
 // E_t/E_max] (2d + 2); glimpse c = Σ_i a_i v_i over the allowed nodes, a = softmax(q·k_i/√dh)
 // with q = W_q h_s (`glimpse_heads` heads); pointer u_i = C·tanh((W_c [c ; h_s])·(W_p h_i)/√d)
 // (+ w·b_i with a local term), masked −inf. gnn uses this decoder too; with an attention kind

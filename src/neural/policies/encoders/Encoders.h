@@ -1,5 +1,5 @@
 #pragma once
-// The designers' encoders (SPEC §3, §5), one file each: ATOM's graph transformer
+// The designers' encoders (docs/model.md), one file each: ATOM's graph transformer
 // (GraphTransformer.cpp), the message-passing GNN of gnn and gpn (MessagePassing.cpp) and the
 // pointer network's linear embedding (LinearEmbedding.cpp). All pool the graph embedding the same
 // way (Pooling.cpp), so `pooling` means one thing for every designer.
@@ -15,7 +15,7 @@ Encoder makeLinearEmbeddingEncoder(const ModelConfig& config);
 
 /// Each node's degree in the communication graph (self loop included), (B·n,) float.
 torch::Tensor nodeDegrees(const InstanceBatch& batch, const torch::TensorOptions& options);
-/// The graph embedding pooled over edges (i, j) of W_G [h_i ; h_j] (mean, sum or max; SPEC §3):
+/// The graph embedding pooled over edges (i, j) of W_G [h_i ; h_j] (mean, sum or max; docs/model.md):
 /// h (B, n, d), degree from nodeDegrees, pool the Linear(2d, d) W_G → (B, d).
 torch::Tensor poolGraph(const torch::Tensor& h, const torch::Tensor& degree, const InstanceBatch& batch, Pooling pooling,
                         torch::nn::Linear& pool);

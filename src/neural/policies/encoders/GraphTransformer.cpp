@@ -1,4 +1,4 @@
-// ATOM's encoder (SPEC §3): the graph embedding layer h0_i = W1 X_i + W2 mean_{j ∈ N(i)} X_j
+// ATOM's encoder (docs/model.md): the graph embedding layer h0_i = W1 X_i + W2 mean_{j ∈ N(i)} X_j
 // (self loop included; the depot its own embedding of its position), L pre-norm attention
 // layers of the model's attention kind, and the graph pooling.
 

@@ -1,4 +1,4 @@
-// The pointer network's encoder (SPEC §5, Nazari et al. 2018): each node embedded on its own,
+// The pointer network's encoder (docs/model.md, Nazari et al. 2018): each node embedded on its own,
 // e_i = W X_i (the depot its own embedding of its position), no attention, no graph, each
 // layer-normalised (ModelConfig::embeddingNorm); the graph embedding is pooled as every
 // designer's is (the critics use it).

@@ -1,4 +1,4 @@
-// The encoder of gnn and gpn (SPEC §5): h0_i = W_in X_i (the depot its own embedding of its
+// The encoder of gnn and gpn (docs/model.md): h0_i = W_in X_i (the depot its own embedding of its
 // position), then L message-passing layers on the communication graph,
 // h ← LN(h + ReLU(W_s h_i + W_n mean_{j ∈ N(i)} h_j)), and the graph pooling. The depot has no
 // edges: its row keeps its own embedding through the residuals.

@@ -1,0 +1,137 @@
+# Type stubs of the native module autowpt._autowpt (src/python/*.cpp), for editors and type
+# checkers. tests/python/test_autowpt.py checks that they name every public member the module
+# has, and nothing it lacks.
+from typing import Any, Dict, List, Optional, Tuple
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+class InputError(ValueError):
+    """Bad input: one line naming the file, the field and the value (the CLI's exit code 2)."""
+
+class Scenario:
+    """A validated scenario (immutable)."""
+    @staticmethod
+    def load(path: str) -> Scenario:
+        """A scenario file: scenario JSON, GeoJSON or CVRPLIB (by content and extension)."""
+    @staticmethod
+    def from_json(text: str, source: str = ...) -> Scenario: ...
+    @staticmethod
+    def from_dict(d: Dict[str, Any], source: str = ...) -> Scenario: ...
+    def to_json(self) -> str: ...
+    def to_dict(self) -> Dict[str, Any]: ...
+    def save(self, path: str) -> None: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def n(self) -> int:
+        """Number of IoTDs."""
+    @property
+    def ids(self) -> List[str]: ...
+    @property
+    def depot(self) -> Tuple[float, float]:
+        """(x, y) of the data center, metres."""
+    @property
+    def scale_m(self) -> float:
+        """S, the field's size that node features are normalised by."""
+    @property
+    def battery_j(self) -> float:
+        """E_max (inf: no limit)."""
+    @property
+    def storage_mb(self) -> float:
+        """C_max, MB."""
+    @property
+    def positions(self) -> npt.NDArray[np.float64]:
+        """(N, 2) IoTD positions, metres in the scenario frame (a read-only view)."""
+    @property
+    def data_mb(self) -> npt.NDArray[np.float64]:
+        """(N,) data each IoTD uploads, MB (a read-only view)."""
+    def energy(self) -> Dict[str, Any]:
+        """Per IoTD: ids, data_mb, t_wpt_s, t_collect_s, energy_j (as `autowpt energy`)."""
+
+class Plan:
+    """A plan and every figure of its plan file (immutable)."""
+    @property
+    def scenario(self) -> Scenario: ...
+    @property
+    def routes(self) -> List[List[int]]:
+        """Per UAV, the IoTD indices (into Scenario.ids) in visiting order."""
+    @property
+    def route_ids(self) -> List[List[str]]:
+        """Per UAV, the IoTD ids in visiting order."""
+    @property
+    def route_reports(self) -> List[Dict[str, Any]]: ...
+    @property
+    def uav_count(self) -> int: ...
+    @property
+    def total_energy_j(self) -> float: ...
+    @property
+    def flight_energy_j(self) -> float: ...
+    @property
+    def hover_energy_j(self) -> float: ...
+    @property
+    def total_distance_m(self) -> float: ...
+    @property
+    def compute_ms(self) -> float: ...
+    @property
+    def makespan_s(self) -> float: ...
+    @property
+    def solver(self) -> str: ...
+    @property
+    def model(self) -> str: ...
+    def to_json(self) -> str: ...
+    def to_dict(self) -> Dict[str, Any]: ...
+    def save(self, path: str) -> None: ...
+    def map(self, path: str) -> None:
+        """Draws the plan (SVG or PNG, by the extension), as `plan --map`."""
+    def timeline(self) -> Dict[str, Any]:
+        """The mission timeline (`plan --timeline`) as arrays, one entry per stop."""
+
+class Verification:
+    """The verifier's verdict: ok, and the reasons when not."""
+    @property
+    def ok(self) -> bool: ...
+    @property
+    def violations(self) -> List[str]: ...
+    @property
+    def reason(self) -> str: ...
+    def __bool__(self) -> bool: ...
+
+class Planner:
+    """A planner with its solver loaded once (a neural model is read here)."""
+    def __init__(self, solver: str = "savings", model: Optional[str] = None, decode: str = "greedy",
+                 improve: Optional[float] = None, improve_iterations: Optional[int] = None,
+                 device: str = "cpu", threads: int = 1) -> None: ...
+    @property
+    def solver(self) -> str: ...
+    @property
+    def model(self) -> str: ...
+    def plan(self, scenario: Scenario, seed: int = 1) -> Plan:
+        """The verified plan of `scenario`."""
+
+class _Env:
+    def __init__(self, *args: Any, **kwargs: Any) -> None: ...
+    def reset(self, seed: Optional[int] = None) -> Dict[str, npt.NDArray[Any]]: ...
+    def step(self, actions: npt.NDArray[np.int64]) -> Tuple[Dict[str, npt.NDArray[Any]], npt.NDArray[np.float64], npt.NDArray[np.bool_]]: ...
+    @property
+    def batch_size(self) -> int: ...
+    @property
+    def num_nodes(self) -> int: ...
+    @property
+    def scenarios(self) -> List[Scenario]: ...
+    @property
+    def all_done(self) -> bool: ...
+    def plan(self, row: int) -> Plan: ...
+
+def evaluate(scenario: Scenario, routes: List[List[int]], solver: str = "custom") -> Plan:
+    """A Plan of your own routes (IoTD indices per UAV) with every figure computed."""
+def verify(scenario: Scenario, plan: Plan) -> Verification:
+    """The independent verifier (`autowpt verify`)."""
+def override_keys() -> List[str]:
+    """The keys generate() takes (those of `autowpt generate --set`)."""
+def preset_names() -> List[str]: ...
+def _generate(preset: str, n: Optional[int], seed: int, overrides: List[str]) -> Scenario: ...
+def _load_plan(text: str, source: str, scenario: Scenario) -> Plan: ...
+def _verify_text(scenario: Scenario, text: str, source: str) -> Verification: ...
