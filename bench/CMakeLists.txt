@@ -6,6 +6,9 @@ add_executable(bench_quality QualityBenchmark.cpp)
 target_link_libraries(bench_quality PRIVATE autowpt_core autowpt_warnings)
 target_compile_definitions(bench_quality PRIVATE AUTOWPT_BENCH_DATA="${AUTOWPT_BENCH_DATA}")
 
+add_executable(bench_pipelines PipelineBenchmark.cpp)
+target_link_libraries(bench_pipelines PRIVATE autowpt_core autowpt_warnings)
+
 add_executable(bench_search_speed SearchSpeedBenchmark.cpp)
 target_link_libraries(bench_search_speed PRIVATE autowpt_core autowpt_warnings)
 

@@ -23,11 +23,12 @@ import time
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
 PIPELINES = {
+    "auto (the default)": [],
+    "auto --time-limit 1": ["--time-limit", "1"],
     "nearest": ["--solver", "nearest"],
     "nearest --improve 1": ["--solver", "nearest", "--improve", "1"],
     "savings": ["--solver", "savings"],
     "savings --improve 1": ["--solver", "savings", "--improve", "1"],
-    "savings --improve 10": ["--solver", "savings", "--improve", "10"],
     "atom (greedy)": ["--solver", "atom"],
     "atom multistart:16": ["--solver", "atom", "--decode", "multistart:16"],
 }

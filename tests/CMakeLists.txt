@@ -21,6 +21,7 @@ add_executable(autowpt_core_tests
   heuristics/SavingsTest.cpp
   search/LocalSearchTest.cpp
   search/SplitTest.cpp
+  planning/PipelineTest.cpp
   io/FileLockTest.cpp
   io/ChildProcessTest.cpp
   render/MapRendererTest.cpp
@@ -40,6 +41,7 @@ add_executable(autowpt_cli_tests
   cli/OutputSafetyTest.cpp
   cli/MissionExportTest.cpp
   cli/UsageEdgeCasesTest.cpp
+  cli/DefaultPipelineTest.cpp
 )
 target_include_directories(autowpt_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(autowpt_cli_tests PRIVATE autowpt_core GTest::gtest_main autowpt_warnings)

@@ -72,13 +72,14 @@ def generate(preset="paper", n=None, seed=1, **overrides):
     return _autowpt._generate(preset, n, seed, _override_list(overrides))
 
 
-def plan(scenario, solver="savings", improve=None, improve_iterations=None, seed=1, model=None, decode="greedy",
-         threads=1, device="cpu"):
+def plan(scenario, solver="auto", improve=None, improve_iterations=None, seed=1, model=None, decode="greedy",
+         threads=1, device="cpu", time_limit=None):
     """The verified plan of `scenario`, as `autowpt plan` makes it (same seed, same plan).
 
     Args:
         scenario: a Scenario (Scenario.load, generate, Scenario.from_dict).
-        solver: "nearest", "savings" (default), or a neural designer: "atom", "pn", "gnn", "gpn".
+        solver: "auto" (default: nearest and savings starts, then local search until the time
+            limit), "nearest", "savings", or a neural designer: "atom", "pn", "gnn", "gpn".
         improve: seconds of local search after the solver (0: to the first local optimum);
             None: no search. The constructor's own time comes before it.
         improve_iterations: a fixed number of perturbations instead of seconds, so that the same
@@ -89,6 +90,9 @@ def plan(scenario, solver="savings", improve=None, improve_iterations=None, seed
             "aug+multistart:8", "greedy+split", …; docs/planners.md).
         threads: compute threads for this plan (capped at the core count).
         device: "cpu", or "cuda" with a CUDA LibTorch.
+        time_limit: seconds of wall clock for the whole planning; what the solver leaves goes to
+            the search. auto's default: N/400 s within [0.2, 5] (none when improve_iterations
+            bounds the search instead, which makes the plan the same on any machine).
 
     Returns:
         A Plan that has passed the independent verifier.
@@ -97,7 +101,7 @@ def plan(scenario, solver="savings", improve=None, improve_iterations=None, seed
         InputError: bad arguments or an unservable scenario, with the CLI's one-line message.
     """
     return Planner(solver=solver, model=model, decode=decode, improve=improve, improve_iterations=improve_iterations,
-                   device=device, threads=threads).plan(scenario, seed)
+                   device=device, threads=threads, time_limit=time_limit).plan(scenario, seed)
 
 
 def verify(scenario, plan):

@@ -101,9 +101,9 @@ class Verification:
 
 class Planner:
     """A planner with its solver loaded once (a neural model is read here)."""
-    def __init__(self, solver: str = "savings", model: Optional[str] = None, decode: str = "greedy",
+    def __init__(self, solver: str = "auto", model: Optional[str] = None, decode: str = "greedy",
                  improve: Optional[float] = None, improve_iterations: Optional[int] = None,
-                 device: str = "cpu", threads: int = 1) -> None: ...
+                 device: str = "cpu", threads: int = 1, time_limit: Optional[float] = None) -> None: ...
     @property
     def solver(self) -> str: ...
     @property

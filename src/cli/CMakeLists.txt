@@ -7,6 +7,7 @@ set_target_properties(autowpt_neural_loader PROPERTIES POSITION_INDEPENDENT_CODE
 add_executable(autowpt
   main.cpp
   Commands.cpp
+  StopOnSignal.cpp
   ProgressLine.cpp
 )
 find_package(Threads REQUIRED)

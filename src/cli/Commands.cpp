@@ -9,6 +9,7 @@
 
 #include "cli/NeuralLoader.h"
 #include "cli/ProgressLine.h"
+#include "cli/StopOnSignal.h"
 #include "generate/Generator.h"
 #include "planning/Pipeline.h"
 #include "io/Csv.h"
@@ -122,6 +123,8 @@ int runPlan(const PlanArgs& args) {
   request.options.threads = args.threads;
   request.improveSeconds = args.improveSeconds;
   request.improveIterations = args.improveIterations;
+  request.timeLimitSeconds = args.timeLimitSeconds;
+  planning::checkPlanRequest(request);
   // The solver and its options are checked before anything loads or plans.
   planning::checkSolveOptions(args.solver, request.options, args.neuralOptionsGiven);
   resolveModel(args.solver, request.options, shippedModels());
@@ -149,11 +152,14 @@ int runPlan(const PlanArgs& args) {
   std::optional<io::MissionGeometry> missionGeometry;
   if (!args.qgcFolder.empty()) missionGeometry = io::missionGeometry(scenario, origin);
   const ProblemData problem(scenario);
-  // solve → improve → verify, in the library.
+  // solve → improve → verify, in the library. Ctrl-C or SIGTERM meanwhile ends the search with
+  // the best plan so far, which is verified and written (a second one ends the process).
   Plan plan;
   {
     const ProgressLine progress(fmt::format("autowpt: {}{} planning {} IoTDs", args.solver,
                                             request.improveSeconds || request.improveIterations ? " + improve" : "", problem.size()));
+    const StopOnSignal stopOnSignal;
+    request.stop = &stopOnSignal.flag();
     plan = planning::planProblem(problem, request);
   }
   const PlanReport report = evaluatePlan(problem, plan);
@@ -178,10 +184,16 @@ int runPlan(const PlanArgs& args) {
   outputs.commit();
   if (missionGeometry) removeStaleMissions(args.qgcFolder, missions.size());
   const bool toStdout = output == "-";
-  (toStdout ? std::cerr : std::cout)
-      << fmt::format("{}: {} UAV{}, total energy {:.3f} J (flight {:.3f} J + hover {:.3f} J), {:.1f} m, {:.1f} ms\n",
+  std::ostream& out = toStdout ? std::cerr : std::cout;
+  out << fmt::format("{}: {} UAV{}, total energy {:.3f} J (flight {:.3f} J + hover {:.3f} J), {:.1f} m, {:.1f} ms{}\n",
                      plan.solver, report.uavCount, report.uavCount == 1 ? "" : "s", report.totalEnergyJ,
-                     report.flightEnergyJ, report.hoverEnergyJ, report.totalDistanceM, report.computeMs);
+                     report.flightEnergyJ, report.hoverEnergyJ, report.totalDistanceM, report.computeMs,
+                     plan.timeLimitS ? fmt::format(" of a {:g} s limit", *plan.timeLimitS) : "");
+  if (plan.interrupted) out << "autowpt: interrupted: this is the best plan found so far, verified\n";
+  if (plan.timeLimitS && report.computeMs > 1000.0 * *plan.timeLimitS * 1.05)
+    out << fmt::format("autowpt: over the time limit by {:.3f} s: {} alone takes longer than {:g} s at N = {}\n",
+                       report.computeMs / 1000.0 - *plan.timeLimitS, args.solver == "auto" ? "the fastest start" : args.solver,
+                       *plan.timeLimitS, problem.size());
   return 0;
 }
 

@@ -28,11 +28,7 @@ int runEnergy(const EnergyArgs& args);
 
 struct PlanArgs {
   std::string scenario;
-#ifdef AUTOWPT_HAVE_TORCH
-  std::string solver = "atom";  ///< with the shipped model unless --model says otherwise
-#else
-  std::string solver = "savings";  ///< a build without the neural part
-#endif
+  std::string solver = "auto";  ///< the classical portfolio within a time limit
   std::uint64_t seed = 1;
   std::string output;   ///< plan JSON; empty: stdout
   std::string map;      ///< .svg or .png, optional
@@ -44,6 +40,8 @@ struct PlanArgs {
   /// the first local optimum). Absent: no improvement.
   std::optional<double> improveSeconds;
   std::optional<std::size_t> improveIterations;  ///< deterministic perturbation budget
+  /// --time-limit: the whole planning's wall clock; what the solver leaves goes to the search.
+  std::optional<double> timeLimitSeconds;
   // Neural solvers (--solver atom, pn, gnn, gpn).
   std::string model;  ///< empty: for atom $AUTOWPT_MODEL, else the shipped models/atom-paper/model.pt
   bool neuralOptionsGiven = false;  ///< --model, --decode or --device on the command line

@@ -128,7 +128,12 @@ int main(int argc, char** argv) {
   PlanArgs plan;
   auto* pl = app.add_subcommand("plan", "Plan the UAV missions of a scenario");
   pl->add_option("scenario", plan.scenario, "Scenario file (.json, .geojson or .vrp)")->required();
-  pl->add_option("--solver", plan.solver, "Planner: atom, pn, gnn, gpn (neural, with --model), nearest or savings")->capture_default_str();
+  pl->add_option("--solver", plan.solver, "Planner: auto (nearest and savings starts, then local search until --time-limit), "
+                                          "nearest, savings, or atom, pn, gnn, gpn (neural, with --model)")->capture_default_str();
+  double timeLimit = 0.0;
+  auto* timeLimitOption = pl->add_option("--time-limit", timeLimit,
+                                         "Seconds of wall clock for the whole planning (construction, search, verification); "
+                                         "what the solver leaves goes to the search. auto's default: N/400 s within [0.2, 5]");
   pl->add_option("--seed", plan.seed, "Random seed")->check(kSeed)->capture_default_str();
   pl->add_option("-o,--output", plan.output, "Plan file to write (default: stdout)");
   pl->add_option("--map", plan.map, "Draw the plan to FILE.svg or FILE.png");
@@ -280,6 +285,7 @@ int main(int argc, char** argv) {
         plan.improveSeconds = improveSeconds;
       }
       if (iterations->count() > 0) plan.improveIterations = static_cast<std::size_t>(improveIterations);
+      if (timeLimitOption->count() > 0) plan.timeLimitSeconds = timeLimit;
       // Options of the neural planners mean nothing to a classical one: runPlan says so rather than ignore them.
       for (const char* option : {"--decode", "--model", "--device"}) plan.neuralOptionsGiven = plan.neuralOptionsGiven || pl->get_option(option)->count() > 0;
       return checkStdout(runPlan(plan));

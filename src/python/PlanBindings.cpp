@@ -4,6 +4,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <optional>
 
 #include "cli/NeuralLoader.h"
@@ -35,7 +36,7 @@ std::vector<std::filesystem::path> g_shippedModels;
 
 std::unique_ptr<PlannerHandle> makePlanner(const std::string& solver, std::optional<std::string> model, const std::string& decode,
                                            std::optional<double> improve, std::optional<std::size_t> improveIterations,
-                                           const std::string& device, int threads) {
+                                           const std::string& device, int threads, std::optional<double> timeLimit) {
   planning::PlanRequest request;
   request.solver = solver;
   request.options.decode = decode;
@@ -46,6 +47,10 @@ std::unique_ptr<PlannerHandle> makePlanner(const std::string& solver, std::optio
     throw InputError("improve", "", std::to_string(*improve), "must be a number of seconds from 0 to 86400");
   request.improveSeconds = improve;
   request.improveIterations = improveIterations;
+  if (timeLimit && !std::isfinite(*timeLimit))
+    throw InputError("time_limit", "", std::to_string(*timeLimit), "must be a number of seconds");
+  request.timeLimitSeconds = timeLimit;
+  planning::checkPlanRequest(request);
   const bool neuralOptionsGiven = model.has_value() || decode != "greedy" || device != "cpu";
   planning::checkSolveOptions(solver, request.options, neuralOptionsGiven);
   cli::resolveModel(solver, request.options, g_shippedModels);
@@ -243,9 +248,9 @@ void bindPlanning(py::module_& m) {
 
 plan(scenario, seed=1) runs the CLI's pipeline (solve, optional local search, verify) and
 releases the GIL, so several threads may plan with one Planner at once.)")
-      .def(py::init(&makePlanner), py::arg("solver") = "savings", py::arg("model") = py::none(), py::arg("decode") = "greedy",
+      .def(py::init(&makePlanner), py::arg("solver") = "auto", py::arg("model") = py::none(), py::arg("decode") = "greedy",
            py::arg("improve") = py::none(), py::arg("improve_iterations") = py::none(), py::arg("device") = "cpu",
-           py::arg("threads") = 1)
+           py::arg("threads") = 1, py::arg("time_limit") = py::none())
       .def_property_readonly("solver", [](const PlannerHandle& p) { return p.planner->request().solver; })
       .def_property_readonly("model", [](const PlannerHandle& p) { return p.planner->request().options.model; })
       .def("plan", &planWith, py::arg("scenario"), py::arg("seed") = 1, "The verified plan of `scenario`.");

@@ -274,7 +274,7 @@ TEST(EndToEndDesigners, EveryDesignerInitsPlansAndVerifiesFromTheCommandLine) {
   EXPECT_EQ(r.exitCode, 2);
   EXPECT_NE(r.err.find("--model: is required with --solver gnn"), std::string::npos) << r.err;
   r = runCli({"plan", scenarioFile, "--solver", "transformer"});
-  EXPECT_NE(r.err.find("known: atom, pn, gnn, gpn, nearest, savings"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("known: auto, atom, pn, gnn, gpn, nearest, savings"), std::string::npos) << r.err;
   r = runCli({"plan", scenarioFile, "--solver", "gpn", "--model", dir.file("gpn.pt"), "--decode", "beam:3"});
   EXPECT_EQ(r.exitCode, 2);
   EXPECT_NE(r.err.find("--decode"), std::string::npos) << r.err;
@@ -396,7 +396,7 @@ TEST(EndToEndAtom, BadModelFilesAndOptionsGiveExitCodeTwo) {
   }
   // No --model and no default model where AUTOWPT_MODEL points.
   ::setenv("AUTOWPT_MODEL", dir.file("gone.pt").c_str(), 1);
-  const CliResult r = runCli({"plan", scenarioFile});
+  const CliResult r = runCli({"plan", scenarioFile, "--solver", "atom"});
   ::unsetenv("AUTOWPT_MODEL");
   EXPECT_EQ(r.exitCode, 2) << r.err;
   EXPECT_NE(r.err.find("--model: was not given and the default model does not exist"), std::string::npos) << r.err;
@@ -449,7 +449,7 @@ TEST(EndToEndAtom, AnInstalledBinaryFindsItsModelAndACopiedOneDoesNotLoadAnother
   const std::string scenarioFile = dir.file("s.json");
   ASSERT_EQ(runCli({"generate", "--n", "30", "--seed", "4", "-o", scenarioFile}).exitCode, 0);
   ::unsetenv("AUTOWPT_MODEL");
-  const std::string installed = shellQuote(prefix + "/bin/autowpt") + " plan " + shellQuote(scenarioFile) + " --threads 1 -o " +
+  const std::string installed = shellQuote(prefix + "/bin/autowpt") + " plan " + shellQuote(scenarioFile) + " --solver atom --threads 1 -o " +
                                 shellQuote(dir.file("p.json")) + " > /dev/null 2>&1";
   EXPECT_EQ(std::system(installed.c_str()), 0);
   const json plan = json::parse(slurp(dir.file("p.json")));
@@ -458,19 +458,19 @@ TEST(EndToEndAtom, AnInstalledBinaryFindsItsModelAndACopiedOneDoesNotLoadAnother
   // The binary alone, copied elsewhere: no model beside it, one clear line, exit 2.
   std::filesystem::create_directories(dir.file("alone"));
   std::filesystem::copy_file(prefix + "/bin/autowpt", dir.file("alone/autowpt"));
-  const std::string alone = shellQuote(dir.file("alone/autowpt")) + " plan " + shellQuote(scenarioFile) + " 2> " + shellQuote(dir.file("err"));
+  const std::string alone = shellQuote(dir.file("alone/autowpt")) + " plan " + shellQuote(scenarioFile) + " --solver atom 2> " + shellQuote(dir.file("err"));
   const int status = std::system(alone.c_str());
   EXPECT_EQ(WEXITSTATUS(status), 2);
   EXPECT_NE(slurp(dir.file("err")).find("--model: was not given and the default model does not exist"), std::string::npos)
       << slurp(dir.file("err"));
 }
 
-TEST(EndToEndAtom, PlanUsesTheShippedModelByDefault) {
-  // models/atom-paper/model.pt ships with the source tree; `plan` without options plans with it.
+TEST(EndToEndAtom, AtomUsesTheShippedModelWithoutModel) {
+  // models/atom-paper/model.pt ships with the source tree; `plan --solver atom` plans with it.
   const ScratchDir dir;
   const std::string scenarioFile = dir.file("s.json"), planFile = dir.file("p.json");
   ASSERT_EQ(runCli({"generate", "--n", "100", "--seed", "12", "-o", scenarioFile}).exitCode, 0);
-  const CliResult r = runCli({"plan", scenarioFile, "--threads", "1", "-o", planFile});
+  const CliResult r = runCli({"plan", scenarioFile, "--solver", "atom", "--threads", "1", "-o", planFile});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_EQ(runCli({"verify", scenarioFile, planFile}).exitCode, 0);
   const json plan = json::parse(slurp(planFile));

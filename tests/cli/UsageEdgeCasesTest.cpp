@@ -291,10 +291,10 @@ TEST_F(UsageEdgeCasesTest, NeuralInputsAreCheckedWithOneLine) {
   EXPECT_EQ(r.exitCode, 2);
   EXPECT_NE(r.err.find("tanh_clip"), std::string::npos) << r.err;
   // A folder or a device as the model: said as such.
-  r = runCli({"plan", scenario_, "--model", dir_.file("")});
+  r = runCli({"plan", scenario_, "--solver", "atom", "--model", dir_.file("")});
   EXPECT_EQ(r.exitCode, 2);
   EXPECT_NE(r.err.find("is a folder"), std::string::npos) << r.err;
-  r = runCli({"plan", scenario_, "--model", "/dev/null"});
+  r = runCli({"plan", scenario_, "--solver", "atom", "--model", "/dev/null"});
   EXPECT_EQ(r.exitCode, 2);
   EXPECT_NE(r.err.find("not a regular file"), std::string::npos) << r.err;
   // eval of no IoTDs is refused rather than printing -nan.

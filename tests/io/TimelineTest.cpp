@@ -16,7 +16,7 @@ using testing::paperScenario;
 TEST(Timeline, FollowsEachRouteAndEndsWithItsEnergyAndDuration) {
   const Scenario s = paperScenario({iotd("a", 300, 400, 1.0), iotd("b, with a comma", 300, 0, 0.5)});
   const ProblemData problem(s);
-  const PlanReport report = evaluatePlan(problem, Plan{{Route{{0, 1}}}, "hand", "", 0});
+  const PlanReport report = evaluatePlan(problem, Plan{{Route{{0, 1}}}, "hand", "", 0, {}, false});
   const auto timelines = io::routeTimelines(problem, report);
   ASSERT_EQ(timelines.size(), 1u);
   const io::RouteTimeline& t = timelines[0];
@@ -39,7 +39,7 @@ TEST(Timeline, AnUnlimitedBatteryStillCountsTheEnergyUsed) {
   Scenario s = paperScenario({iotd("a", 300, 400, 1.0)});
   s.uav.batteryMah = std::numeric_limits<double>::infinity();
   const ProblemData problem(s);
-  const PlanReport report = evaluatePlan(problem, Plan{{Route{{0}}}, "hand", "", 0});
+  const PlanReport report = evaluatePlan(problem, Plan{{Route{{0}}}, "hand", "", 0, {}, false});
   const io::RouteTimeline t = io::routeTimelines(problem, report)[0];
   EXPECT_NEAR(t.energyUsedJ, report.routes[0].energyJ, 1e-6);
   EXPECT_TRUE(std::isinf(t.batteryLeftJ));

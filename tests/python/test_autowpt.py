@@ -395,5 +395,6 @@ def test_the_type_stubs_name_every_member_of_the_native_module():
 
 def test_help_of_plan_lists_its_arguments():
     doc = autowpt.plan.__doc__
-    for argument in ("scenario", "solver", "improve", "improve_iterations", "seed", "model", "decode", "threads", "device"):
+    for argument in ("scenario", "solver", "improve", "improve_iterations", "seed", "model", "decode", "threads", "device",
+                     "time_limit"):
         assert f"    {argument}:" in doc, argument

@@ -182,7 +182,19 @@ Plan clarkeWright(const ProblemData& problem, SavingsShape shape) {
   return mergeBySavings(problem, candidatePairs(problem), shape);
 }
 
-Plan solveSavings(const ProblemData& problem, std::size_t threads) {
+namespace {
+constexpr int kShapeGrid = 240;  // λ 0.5 … 2.0 × μ 0 … 1.4, steps of 0.1
+std::size_t strideFor(std::size_t n, std::size_t shapeStride) {
+  return std::max<std::size_t>({1, n / 1000, shapeStride});
+}
+}  // namespace
+
+std::size_t savingsShapeCount(std::size_t n, std::size_t shapeStride) {
+  const std::size_t stride = strideFor(n, shapeStride);
+  return (kShapeGrid + stride - 1) / stride;
+}
+
+Plan solveSavings(const ProblemData& problem, std::size_t threads, std::size_t shapeStride) {
   const auto pairs = candidatePairs(problem);
   // The shape grid: λ 0.5 … 2.0 and μ 0 … 1.4 in steps of 0.1 (240 shapes). Savings plans
   // react to the shape erratically, so many cheap passes beat a few careful ones. Above 1000
@@ -190,7 +202,7 @@ Plan solveSavings(const ProblemData& problem, std::size_t threads) {
   std::vector<SavingsShape> shapes;
   for (int l = 5; l <= 20; ++l)
     for (int m = 0; m <= 14; ++m) shapes.push_back({l / 10.0, m / 10.0});
-  const std::size_t stride = std::max<std::size_t>(1, problem.size() / 1000);
+  const std::size_t stride = strideFor(problem.size(), shapeStride);
   // The shapes are independent: they run side by side on the cores there are (N = 10 000:
   // 2.3 s on one core of the 2-core machine).
   const bool worthThreads = problem.size() >= 200;

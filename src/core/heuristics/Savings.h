@@ -19,7 +19,12 @@ Plan clarkeWright(const ProblemData& problem, SavingsShape shape = {});
 
 /// The `savings` planner: Clarke–Wright over a grid of 240 shapes (λ 0.5 … 2.0, μ 0 … 1.4;
 /// thinned above 1000 IoTDs); the 8 best plans get their routes polished by 2-opt and or-opt
-/// inside each route; the plan of least total energy wins.
-Plan solveSavings(const ProblemData& problem, std::size_t threads = 0);
+/// inside each route; the plan of least total energy wins. `shapeStride` > 0 keeps every k-th
+/// shape of the grid instead (fewer passes, for a time budget; never below the thinning the size
+/// asks for); 0 is the planner's own choice.
+Plan solveSavings(const ProblemData& problem, std::size_t threads = 0, std::size_t shapeStride = 0);
+
+/// The number of shapes solveSavings runs with `shapeStride` (0: its own choice) at N IoTDs.
+std::size_t savingsShapeCount(std::size_t n, std::size_t shapeStride = 0);
 
 }  // namespace autowpt::heuristics

@@ -26,6 +26,9 @@ std::string writePlanJson(const Scenario& scenario, const PlanReport& report) {
   j["hover_energy_j"] = report.hoverEnergyJ;
   j["total_distance_m"] = report.totalDistanceM;
   j["compute_ms"] = report.computeMs;
+  // Only where they say something, so a plan without a limit reads as it always did.
+  if (report.timeLimitS) j["time_limit_s"] = *report.timeLimitS;
+  if (report.interrupted) j["interrupted"] = true;
   j["makespan_s"] = report.makespanS.value_or(0.0);
   j["routes"] = OrderedJson::array();
   for (const RouteReport& route : report.routes) {
@@ -56,7 +59,7 @@ PlanReport readPlanJson(const std::string& text, const std::string& source, cons
   const Json document = parseJson(text, source);
   const ObjectReader top(document, source, "");
   top.allowOnly({"format", "version", "scenario", "solver", "model", "uav_count", "total_energy_j",
-                 "flight_energy_j", "hover_energy_j", "total_distance_m", "compute_ms", "makespan_s", "routes"});
+                 "flight_energy_j", "hover_energy_j", "total_distance_m", "compute_ms", "time_limit_s", "interrupted", "makespan_s", "routes"});
   if (const std::string format = top.string("format"); format != kFormat)
     top.fail("format", "\"" + format + "\"", fmt::format("must be \"{}\"", kFormat));
   if (const auto version = top.integer("version"); version != 1)
@@ -79,6 +82,10 @@ PlanReport readPlanJson(const std::string& text, const std::string& source, cons
   report.computeMs = top.optionalNumber("compute_ms").value_or(0.0);
   if (!(report.computeMs >= 0.0)) top.fail("compute_ms", fmt::format("{}", report.computeMs), "must be at least 0");
   report.makespanS = top.optionalNumber("makespan_s");
+  report.timeLimitS = top.optionalNumber("time_limit_s");
+  if (report.timeLimitS && !(*report.timeLimitS > 0.0))
+    top.fail("time_limit_s", fmt::format("{}", *report.timeLimitS), "must be more than 0");
+  report.interrupted = top.boolean("interrupted", false);
 
   std::unordered_map<std::string, std::size_t> indexOf;
   indexOf.reserve(scenario.iotds.size());

@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "heuristics/SolverRegistry.h"
+#include "planning/Pipeline.h"
 #include "system/InputError.h"
 
 namespace autowpt::planning {
@@ -19,7 +20,9 @@ NeuralBackend& backend() {
 std::vector<std::string> neuralSolverNames() { return {"atom", "pn", "gnn", "gpn"}; }
 
 std::vector<std::string> solverNames() {
-  std::vector<std::string> names = hasNeuralBackend() ? neuralSolverNames() : std::vector<std::string>{};
+  std::vector<std::string> names = {"auto"};
+  if (hasNeuralBackend())
+    for (const std::string& name : neuralSolverNames()) names.push_back(name);
   for (const std::string& name : heuristics::classicalSolverNames()) names.push_back(name);
   return names;
 }
@@ -29,7 +32,9 @@ bool isNeuralSolver(const std::string& name) {
   return std::find(names.begin(), names.end(), name) != names.end();
 }
 
-bool isKnownSolver(const std::string& name) { return heuristics::isClassicalSolver(name) || (hasNeuralBackend() && isNeuralSolver(name)); }
+bool isKnownSolver(const std::string& name) {
+  return name == "auto" || heuristics::isClassicalSolver(name) || (hasNeuralBackend() && isNeuralSolver(name));
+}
 
 void setNeuralBackend(NeuralBackend b) { backend() = std::move(b); }
 bool hasNeuralBackend() { return static_cast<bool>(backend()); }
@@ -41,7 +46,9 @@ void checkSolveOptions(const std::string& solver, const SolveOptions& options, b
     parseDecode(options.decode);  // throws naming --decode
     if (options.device != "cpu" && options.device != "cuda") throw InputError("--device", "", options.device, "must be cpu or cuda");
   } else if (neuralOptionsGiven) {
-    throw InputError("--solver", "", solver, "is classical: --decode, --model and --device apply to the neural solvers only");
+    throw InputError("--solver", "", solver,
+                     fmt::format("is {}: --decode, --model and --device apply to the neural solvers only",
+                                 solver == "auto" ? "the classical portfolio" : "classical"));
   }
 }
 
@@ -49,6 +56,14 @@ PreparedSolver prepareSolver(const std::string& solver, const SolveOptions& opti
   if (isNeuralSolver(solver)) {
     if (!hasNeuralBackend()) throw InputError("--solver", "", solver, "needs the neural part, which this build does not have");
     return backend()(solver, options);
+  }
+  if (solver == "auto") {
+    // The portfolio with its default limit (Planner runs it directly, with the request's).
+    return [](const ProblemData& problem, std::uint64_t seed) {
+      PlanRequest request;
+      request.options.seed = seed;
+      return planProblem(problem, request);
+    };
   }
   if (!heuristics::isClassicalSolver(solver))
     throw InputError("--solver", "", solver, fmt::format("is not a known solver (known: {})", fmt::join(solverNames(), ", ")));

@@ -32,7 +32,7 @@ using PreparedSolver = std::function<Plan(const ProblemData&, std::uint64_t seed
 using NeuralBackend = std::function<PreparedSolver(const std::string& solver, const SolveOptions&)>;
 
 std::vector<std::string> neuralSolverNames();  ///< atom, pn, gnn, gpn
-std::vector<std::string> solverNames();        ///< the neural ones (when a backend is installed), then the classical ones
+std::vector<std::string> solverNames();        ///< auto, the neural ones (when a backend is installed), then the classical ones
 bool isNeuralSolver(const std::string& name);
 bool isKnownSolver(const std::string& name);
 

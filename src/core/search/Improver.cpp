@@ -306,6 +306,7 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
   const auto neighbours = nearestNeighbours(data, options.neighbours);
   LocalSearch search(data, neighbours, options.moves);
   search.setDeadline(deadline);
+  search.setStopFlag(options.stop);
   const bool growing = options.neighboursEarly > 0 && options.neighboursEarly < options.neighbours;
   if (growing) search.setNeighbourLimit(options.neighboursEarly);
   // The storage penalty's scale: what moving one IoTD elsewhere typically costs, per mean IoTD's data.
@@ -318,11 +319,13 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
     for (double factor : {0.2, 1.0, 10.0, 100.0, 1000.0}) {
       LocalSearch penalisedSearch(data, neighbours, penalisedMoves(options.moves, factor, perBit));
       penalisedSearch.setDeadline(deadline);
+      penalisedSearch.setStopFlag(options.stop);
       penalisedSearch.run(crossing, rng);
     }
     if (isFeasible(crossing)) {
       LocalSearch polish(data, neighbours, options.moves);
       polish.setDeadline(deadline);
+      polish.setStopFlag(options.stop);
       st.movesToLocalOptimum += polish.run(crossing, rng);
       if (crossing.energyJ() < current.energyJ() - 1e-9) current.restore(crossing);
     }
@@ -352,6 +355,7 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
   for (double factor : eliminationFactors) {
     ladder.emplace_back(data, search.neighbours(), penalisedMoves(options.moves, factor, perBit));
     ladder.back().setDeadline(deadline);
+    ladder.back().setStopFlag(options.stop);
   }
   const ExcessPrice firstPrice{eliminationFactors.front() * perBit, eliminationFactors.front()};
   // No plan flies fewer UAVs than storage and hover energy alone need: at that count an
@@ -365,9 +369,11 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
   elite.offer(current, currentEnergy);
   const std::size_t stallLimit = static_cast<std::size_t>(std::max(1.0, std::ceil(options.restartAfter * n)));
   std::size_t sinceBest = 0;  // perturbations since the last new best or restart
+  const auto stopRequested = [&] { return options.stop && options.stop->load(std::memory_order_relaxed); };
   while ((timed || counted) && st.iterations < options.maxIterations) {
     const double elapsed = secondsSince(begin);
     if (timed && elapsed >= options.timeLimitSeconds) break;
+    if (stopRequested()) break;
     const double progress = timed ? elapsed / options.timeLimitSeconds
                                   : static_cast<double>(st.iterations) / static_cast<double>(options.maxIterations);
     ++st.iterations;
@@ -432,6 +438,7 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
   }
   st.finalEnergyJ = bestEnergy;
   st.seconds = secondsSince(begin);
+  st.stopped = stopRequested();
   return joinRoutesAtTheDepot(problem, best.toPlan());
 }
 

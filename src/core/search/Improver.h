@@ -5,6 +5,7 @@
 // locally again, and accept by a decaying threshold (optionally one that follows the spread of
 // the outcomes, and restarts from an elite of accepted plans when the search stalls).
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -67,6 +68,9 @@ struct ImproveOptions {
   double restartAfter = 0.0;
   int eliteSize = 4;
   LocalSearchOptions moves;
+  /// A stop request (Ctrl-C, SIGTERM): once *stop is true the search ends as at its deadline and
+  /// returns the best plan so far. Null: none.
+  const std::atomic<bool>* stop = nullptr;
   /// After the first strict local optimum, descend once more through penalised (possibly
   /// infeasible) plans, repair with rising penalties, descend strictly again; keep the better.
   bool penalisedDescent = true;
@@ -81,6 +85,7 @@ struct ImproveStats {
   std::size_t iterations = 0;
   std::size_t movesToLocalOptimum = 0;
   std::size_t restarts = 0;  ///< stalls after which the search went back to an elite plan
+  bool stopped = false;      ///< the search ended at a stop request, before its budget
   std::size_t peakRoutes = 0;  ///< the most routes (empty ones included) a working plan held
   /// The best energy so far against the seconds since the start: the start, the first local
   /// optimum, then every new best (an anytime curve: gap at t, primal integral).

@@ -99,7 +99,9 @@ std::size_t LocalSearch::runAroundChanges(SearchSolution& s, Rng& rng) {
 bool LocalSearch::deadlinePassed() {
   // Read once per client (a few hundred moves tried): cheap, and at N = 10 000 the first
   // descent alone would otherwise overrun any budget.
-  if (deadline_ == std::chrono::steady_clock::time_point::max() || std::chrono::steady_clock::now() < deadline_) return false;
+  const bool stopRequested = stop_ && stop_->load(std::memory_order_relaxed);
+  if (!stopRequested && (deadline_ == std::chrono::steady_clock::time_point::max() || std::chrono::steady_clock::now() < deadline_))
+    return false;
   stoppedAtDeadline_ = true;
   return true;
 }

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <cstddef>
 #include <algorithm>
+#include <atomic>
 #include <functional>
 #include <limits>
 #include <vector>
@@ -55,7 +56,9 @@ class LocalSearch {
   /// A time budget: run() stops at this point even before a local optimum (the plan stays
   /// feasible: every applied move was). Without one, run() always descends to the optimum.
   void setDeadline(std::chrono::steady_clock::time_point deadline) { deadline_ = deadline; }
-  /// Whether the last run() stopped at the deadline.
+  /// A stop request (Ctrl-C): once *stop is true, run() stops as at a deadline. Null: none.
+  void setStopFlag(const std::atomic<bool>* stop) { stop_ = stop; }
+  /// Whether the last run() stopped at the deadline (or at a stop request).
   bool stoppedAtDeadline() const { return stoppedAtDeadline_; }
   /// Applies improving moves until none is left (a local optimum); returns how many it applied.
   /// Pairs whose routes are unchanged since they were last tested are skipped, so a run after a
@@ -129,6 +132,7 @@ class LocalSearch {
   LocalSearchOptions options_;
   std::chrono::steady_clock::time_point deadline_ = std::chrono::steady_clock::time_point::max();
   bool stoppedAtDeadline_ = false;
+  const std::atomic<bool>* stop_ = nullptr;
   MoveObserver observer_;
   std::vector<long> lastTested_;
   std::vector<std::vector<long>> pairTested_;  ///< SWAP*: clock when a route pair was last tried

@@ -7,6 +7,8 @@ Plan PlanReport::plan() const {
   result.solver = solver;
   result.model = model;
   result.computeMs = computeMs;
+  result.timeLimitS = timeLimitS;
+  result.interrupted = interrupted;
   for (const RouteReport& route : routes) {
     Route r;
     for (const StopReport& stop : route.stops) r.iotds.push_back(stop.iotd);
@@ -29,6 +31,8 @@ PlanReport evaluatePlan(const ProblemData& problem, const Plan& plan) {
   report.solver = plan.solver;
   report.model = plan.model;
   report.computeMs = plan.computeMs;
+  report.timeLimitS = plan.timeLimitS;
+  report.interrupted = plan.interrupted;
   report.uavCount = static_cast<int>(plan.routes.size());
   report.makespanS = 0.0;
   for (std::size_t r = 0; r < plan.routes.size(); ++r) {

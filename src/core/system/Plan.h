@@ -22,6 +22,10 @@ struct Plan {
   std::string solver;
   std::string model;        ///< model file for neural solvers, empty otherwise
   double computeMs = 0.0;   ///< wall time the solver took
+  /// The planning's wall-clock limit (`--time-limit`), when it had one.
+  std::optional<double> timeLimitS;
+  /// The search ended at a stop request (Ctrl-C, SIGTERM): the best plan found so far.
+  bool interrupted = false;
 };
 
 struct StopReport {
@@ -53,6 +57,8 @@ struct PlanReport {
   double hoverEnergyJ = 0.0;
   double totalDistanceM = 0.0;
   double computeMs = 0.0;
+  std::optional<double> timeLimitS;  ///< as Plan's
+  bool interrupted = false;          ///< as Plan's
   /// The longest route's return time: when the last UAV is back (all leave at t = 0); a plan
   /// file may leave it out.
   std::optional<double> makespanS;
