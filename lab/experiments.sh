@@ -13,7 +13,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 AUTOWPT=build/src/cli/autowpt
 RUN=runs/experiments
-NAMES=${EXPERIMENTS:-$(grep -v '^#' lab/rerun.txt | xargs)}
+NAMES=${EXPERIMENTS:-$({ grep -v '^#' lab/rerun.txt || true; } | xargs)}
 # Seeds trained at once, one thread each (EXPERIMENT_JOBS=2 when no campaign stage uses the other core).
 JOBS=${EXPERIMENT_JOBS:-1}
 mkdir -p "$RUN"

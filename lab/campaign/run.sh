@@ -19,7 +19,7 @@ cd "$(dirname "$0")/../.."
 AUTOWPT=build/src/cli/autowpt
 RUN=runs/campaign
 HISTORY=4f87529
-STAGES=${CAMPAIGN_STAGES:-$(grep -v '^#' lab/campaign/stages.txt | xargs)}
+STAGES=${CAMPAIGN_STAGES:-$({ grep -v '^#' lab/campaign/stages.txt || true; } | xargs)}
 mkdir -p "$RUN"
 # FILE of the history commit's campaign/ into runs/campaign/, unless a copy is already there.
 restore() {

@@ -227,6 +227,10 @@ int main(int argc, char** argv) {
   ev->add_option("--decode", eval.decode, autowpt::planning::kDecodeForms)->capture_default_str();
   ev->add_option("--device", eval.device, "cpu or cuda")->capture_default_str();
   ev->add_option("--threads", eval.threads, "Compute threads")->check(CLI::Range(0, 256));
+  double evalTimeLimit = 0.0;
+  auto* evalTimeLimitOption = ev->add_option("--time-limit", evalTimeLimit,
+                                             "Each plan's wall clock: the decode, then local search with what it leaves "
+                                             "(with --compare also auto within it)");
   ev->add_flag("--compare", eval.compare, "Also plan the same instances with nearest and savings, and give the model's gap to each");
 
   autowpt::neural::ExperimentOptions experiment;
@@ -295,7 +299,10 @@ int main(int argc, char** argv) {
     if (average->parsed()) return checkStdout(runModelAverage(modelAverage));
     if (set->parsed()) return checkStdout(runModelSet(modelSet));
     if (tr->parsed()) return checkStdout(runTrain(train));
-    if (ev->parsed()) return checkStdout(runEval(eval));
+    if (ev->parsed()) {
+      if (evalTimeLimitOption->count() > 0) eval.timeLimitSeconds = evalTimeLimit;
+      return checkStdout(runEval(eval));
+    }
     if (ex->parsed()) {
       if (experiment.experiment == "render") {
         if (renderDir.empty()) throw autowpt::InputError("experiment render", "", "", "needs the experiment's folder (experiment render DIR)");

@@ -10,6 +10,7 @@
 
 #include "generate/Generator.h"
 #include "heuristics/SolverRegistry.h"
+#include "planning/Pipeline.h"
 #include "io/FileLock.h"
 #include "io/FileText.h"
 #include "neural/decoding/Decoding.h"
@@ -206,23 +207,33 @@ void evaluateModelFile(const EvalOptions& options) {
   if (options.threads > 0) torch::set_num_threads(options.threads);
   if (options.n < 0 || options.instances < 1) throw InputError("--instances", "", std::to_string(options.instances), "must be at least 1");
   Policy model = loadModel(options.modelPath, device);
+  if (options.timeLimitSeconds && !(*options.timeLimitSeconds > 0.0 && *options.timeLimitSeconds <= 1e6))
+    throw InputError("--time-limit", "", fmt::format("{}", *options.timeLimitSeconds), "must be more than 0 and at most 1e6 seconds");
   const EvaluationSummary s = evaluateModel(model, options.preset, options.n, options.instances, options.seed,
-                                            parseDecode(options.decode), device);
+                                            parseDecode(options.decode), device, options.timeLimitSeconds);
   const std::string designer = designerName(model->config().designer);
+  const std::string what = options.timeLimitSeconds ? fmt::format("{} + local search within {:g} s", options.decode, *options.timeLimitSeconds)
+                                                    : options.decode;
   std::cout << fmt::format("{} instance{} of {} N={} ({}): min {:.1f} J, mean {:.1f} J, std {:.1f} J, {:.2f} UAVs, {:.1f} ms per instance\n",
-                           s.instances, s.instances == 1 ? "" : "s", options.preset, options.n, options.decode, s.minEnergyJ,
+                           s.instances, s.instances == 1 ? "" : "s", options.preset, options.n, what, s.minEnergyJ,
                            s.meanEnergyJ, s.stdEnergyJ, s.meanUavs, s.meanMs);
   if (!options.compare) return;
   // The same instances (seed, seed + 1, …) through the classical planners, for a yardstick.
   generate::GeneratorSettings settings = generate::presetByName(options.preset);
   settings.n = static_cast<std::size_t>(options.n);
-  for (const std::string solver : {"nearest", "savings"}) {
+  std::vector<std::string> solvers = {"nearest", "savings"};
+  if (options.timeLimitSeconds) solvers.push_back("auto");
+  for (const std::string& solver : solvers) {
     double energy = 0.0, uavs = 0.0, ms = 0.0;
     for (int k = 0; k < options.instances; ++k) {
       const Scenario scenario = generate::generateScenario(settings, options.seed + static_cast<std::uint64_t>(k));
       const ProblemData problem(scenario);
       const auto start = std::chrono::steady_clock::now();
-      const Plan plan = heuristics::solveClassical(solver, problem, {});
+      planning::PlanRequest autoRequest;
+      autoRequest.timeLimitSeconds = options.timeLimitSeconds;
+      autoRequest.options.seed = options.seed + static_cast<std::uint64_t>(k);
+      autoRequest.options.threads = options.threads;
+      const Plan plan = solver == "auto" ? planning::planProblem(problem, autoRequest) : heuristics::solveClassical(solver, problem, {});
       ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
       const PlanReport report = evaluatePlan(problem, plan);
       energy += report.totalEnergyJ;

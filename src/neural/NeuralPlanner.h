@@ -3,6 +3,7 @@
 // not compile LibTorch headers.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -61,6 +62,9 @@ struct EvalOptions {
   std::string device = "cpu";
   int threads = 0;
   bool compare = false;  ///< also plan the same instances with nearest and savings, with ATOM's gap to each
+  /// Each plan's wall-clock limit: the decode, then local search with what it left (and with
+  /// --compare, auto within the same limit beside nearest and savings).
+  std::optional<double> timeLimitSeconds;
 };
 /// `autowpt eval`: prints Min./Ave./Std. of total energy, mean UAVs and time per instance.
 void evaluateModelFile(const EvalOptions& options);

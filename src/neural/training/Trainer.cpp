@@ -18,6 +18,7 @@
 #include "neural/Memory.h"
 #include "neural/ModelFile.h"
 #include "render/LineChart.h"
+#include "search/Improver.h"
 #include "system/InputError.h"
 #include "system/Verifier.h"
 
@@ -605,7 +606,7 @@ std::string renderValidationCurve(const std::string& logCsv, const std::string& 
 }
 
 EvaluationSummary evaluateModel(Policy& model, const std::vector<Scenario>& scenarios, const DecodeOptions& decode,
-                                torch::Device device) {
+                                torch::Device device, std::optional<double> timeLimitSeconds) {
   EvaluationSummary s;
   s.instances = static_cast<int>(scenarios.size());
   if (scenarios.empty()) return s;
@@ -616,7 +617,17 @@ EvaluationSummary evaluateModel(Policy& model, const std::vector<Scenario>& scen
     const auto start = Clock::now();
     DecodeOptions options = decode;
     options.seed = decode.seed + k;
-    const Plan plan = decodeBest(model, problem, options, device);
+    Plan plan = decodeBest(model, problem, options, device);
+    if (timeLimitSeconds) {
+      // What the decode left of the limit goes to local search, as `plan --time-limit` spends it.
+      const double left = *timeLimitSeconds - std::chrono::duration<double>(Clock::now() - start).count();
+      if (left > 0.0) {
+        search::ImproveOptions improve;
+        improve.timeLimitSeconds = left;
+        improve.seed = options.seed;
+        plan = search::improvePlan(problem, plan, improve);
+      }
+    }
     ms += std::chrono::duration<double, std::milli>(Clock::now() - start).count();
     const Verification v = verifyPlan(scenarios[k], plan);
     if (!v.ok()) throw std::logic_error("the model produced a plan the verifier rejects: " + v.violations.front());
@@ -636,13 +647,13 @@ EvaluationSummary evaluateModel(Policy& model, const std::vector<Scenario>& scen
 }
 
 EvaluationSummary evaluateModel(Policy& model, const std::string& preset, int n, int instances, std::uint64_t seed,
-                                const DecodeOptions& decode, torch::Device device) {
+                                const DecodeOptions& decode, torch::Device device, std::optional<double> timeLimitSeconds) {
   const auto settings = presetWith(preset, {}, n);
   std::vector<Scenario> scenarios;
   for (int k = 0; k < instances; ++k) scenarios.push_back(generate::generateScenario(settings, seed + static_cast<std::uint64_t>(k)));
   DecodeOptions seeded = decode;
   seeded.seed = seed;
-  return evaluateModel(model, scenarios, seeded, device);
+  return evaluateModel(model, scenarios, seeded, device, timeLimitSeconds);
 }
 
 }  // namespace autowpt::neural

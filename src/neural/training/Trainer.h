@@ -17,6 +17,7 @@
 #include <chrono>
 #include <iosfwd>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "neural/training/Baselines.h"
@@ -123,10 +124,13 @@ struct EvaluationSummary {
   double minEnergyJ = 0.0, meanEnergyJ = 0.0, stdEnergyJ = 0.0, meanUavs = 0.0, meanMs = 0.0;
   int instances = 0;
 };
+/// With a time limit, each decode is followed by local search until the limit (the decode's own
+/// time counted), as `plan --time-limit`.
 EvaluationSummary evaluateModel(Policy& model, const std::vector<Scenario>& scenarios, const DecodeOptions& decode,
-                                torch::Device device);
+                                torch::Device device, std::optional<double> timeLimitSeconds = std::nullopt);
 /// The same over `instances` generated instances of `preset` with seeds seed, seed + 1, ….
 EvaluationSummary evaluateModel(Policy& model, const std::string& preset, int n, int instances, std::uint64_t seed,
-                                const DecodeOptions& decode, torch::Device device);
+                                const DecodeOptions& decode, torch::Device device,
+                                std::optional<double> timeLimitSeconds = std::nullopt);
 
 }  // namespace autowpt::neural
