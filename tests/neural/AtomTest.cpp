@@ -821,7 +821,7 @@ TEST_F(ModelFileTest, WeightsThatAreNotFiniteAreRefusedNamingTheTensor) {
     const Scenario s = scenario(20, 3);
     const std::string scenarioFile = file("s.json");
     std::ofstream(scenarioFile) << io::writeScenarioJson(s);
-    const std::string command = std::string(AUTOWPT_BINARY) + " plan " + scenarioFile + " --model " + file("bad.pt") + " > /dev/null 2>&1";
+    const std::string command = std::string(AUTOWPT_BINARY) + " plan " + scenarioFile + " --solver atom --model " + file("bad.pt") + " > /dev/null 2>&1";
     const int status = std::system(command.c_str());
     EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << status;
   }

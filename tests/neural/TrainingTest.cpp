@@ -952,7 +952,7 @@ TEST(NeuralUsageEdgeCases, AnExperimentChecksItsModelsBeforePlanningAndBetaNotic
   auto settings = generate::paperPreset();
   settings.n = 20;
   io::writeTextFile((dir / "s.json").string(), io::writeScenarioJson(generate::generateScenario(settings, 1)));
-  const auto [planned, planErr] = shell(std::string(AUTOWPT_BINARY) + " plan " + (dir / "s.json").string() + " --model " +
+  const auto [planned, planErr] = shell(std::string(AUTOWPT_BINARY) + " plan " + (dir / "s.json").string() + " --solver atom --model " +
                                             (dir / "max.pt").string() + " -o /dev/null > /dev/null", err);
   EXPECT_EQ(planned, 0) << planErr;
   EXPECT_EQ(planErr.find("beta"), std::string::npos) << planErr;
