@@ -110,10 +110,7 @@ def main():
         env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", AUTOWPT_PROGRESS="never")
         for name in args.pipelines.split(","):
             solver, decode = PIPELINES[name]
-            planners = {}
-            for budget in budgets:
-                planners[budget] = autowpt.Planner(solver=solver, decode=decode, threads=1, time_limit=budget,
-                                                   **({} if solver != "atom" else {}))
+            planners = {budget: autowpt.Planner(solver=solver, decode=decode, threads=1, time_limit=budget) for budget in budgets}
             for key, n, path, s, ref in items:
                 if ref is None:
                     continue

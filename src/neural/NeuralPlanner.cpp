@@ -207,8 +207,7 @@ void evaluateModelFile(const EvalOptions& options) {
   if (options.threads > 0) torch::set_num_threads(options.threads);
   if (options.n < 0 || options.instances < 1) throw InputError("--instances", "", std::to_string(options.instances), "must be at least 1");
   Policy model = loadModel(options.modelPath, device);
-  if (options.timeLimitSeconds && !(*options.timeLimitSeconds > 0.0 && *options.timeLimitSeconds <= 1e6))
-    throw InputError("--time-limit", "", fmt::format("{}", *options.timeLimitSeconds), "must be more than 0 and at most 1e6 seconds");
+  planning::checkTimeLimit(options.timeLimitSeconds);
   const EvaluationSummary s = evaluateModel(model, options.preset, options.n, options.instances, options.seed,
                                             parseDecode(options.decode), device, options.timeLimitSeconds);
   const std::string designer = designerName(model->config().designer);
@@ -229,11 +228,16 @@ void evaluateModelFile(const EvalOptions& options) {
       const Scenario scenario = generate::generateScenario(settings, options.seed + static_cast<std::uint64_t>(k));
       const ProblemData problem(scenario);
       const auto start = std::chrono::steady_clock::now();
-      planning::PlanRequest autoRequest;
-      autoRequest.timeLimitSeconds = options.timeLimitSeconds;
-      autoRequest.options.seed = options.seed + static_cast<std::uint64_t>(k);
-      autoRequest.options.threads = options.threads;
-      const Plan plan = solver == "auto" ? planning::planProblem(problem, autoRequest) : heuristics::solveClassical(solver, problem, {});
+      Plan plan;
+      if (solver == "auto") {
+        planning::PlanRequest request;
+        request.timeLimitSeconds = options.timeLimitSeconds;
+        request.options.seed = options.seed + static_cast<std::uint64_t>(k);
+        request.options.threads = options.threads;
+        plan = planning::planProblem(problem, request);
+      } else {
+        plan = heuristics::solveClassical(solver, problem, {});
+      }
       ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
       const PlanReport report = evaluatePlan(problem, plan);
       energy += report.totalEnergyJ;

@@ -4,7 +4,6 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
-#include <cmath>
 #include <optional>
 
 #include "cli/NeuralLoader.h"
@@ -47,10 +46,7 @@ std::unique_ptr<PlannerHandle> makePlanner(const std::string& solver, std::optio
     throw InputError("improve", "", std::to_string(*improve), "must be a number of seconds from 0 to 86400");
   request.improveSeconds = improve;
   request.improveIterations = improveIterations;
-  if (timeLimit && !std::isfinite(*timeLimit))
-    throw InputError("time_limit", "", std::to_string(*timeLimit), "must be a number of seconds");
-  request.timeLimitSeconds = timeLimit;
-  planning::checkPlanRequest(request);
+  request.timeLimitSeconds = timeLimit;  // checked by Planner before anything loads
   const bool neuralOptionsGiven = model.has_value() || decode != "greedy" || device != "cpu";
   planning::checkSolveOptions(solver, request.options, neuralOptionsGiven);
   cli::resolveModel(solver, request.options, g_shippedModels);

@@ -398,3 +398,12 @@ def test_help_of_plan_lists_its_arguments():
     for argument in ("scenario", "solver", "improve", "improve_iterations", "seed", "model", "decode", "threads", "device",
                      "time_limit"):
         assert f"    {argument}:" in doc, argument
+
+
+def test_the_package_version_is_the_projects():
+    import re
+    with open(os.path.join(ROOT, "pyproject.toml")) as f:
+        packaged = re.search(r'^version = "([^"]+)"', f.read(), re.M).group(1)
+    with open(os.path.join(ROOT, "CMakeLists.txt")) as f:
+        built = re.search(r"project\(autowpt VERSION ([0-9.]+)", f.read()).group(1)
+    assert packaged == built == autowpt.__version__

@@ -183,7 +183,6 @@ Plan clarkeWright(const ProblemData& problem, SavingsShape shape) {
 }
 
 namespace {
-constexpr int kShapeGrid = 240;  // λ 0.5 … 2.0 × μ 0 … 1.4, steps of 0.1
 std::size_t strideFor(std::size_t n, std::size_t shapeStride) {
   return std::max<std::size_t>({1, n / 1000, shapeStride});
 }
@@ -191,7 +190,7 @@ std::size_t strideFor(std::size_t n, std::size_t shapeStride) {
 
 std::size_t savingsShapeCount(std::size_t n, std::size_t shapeStride) {
   const std::size_t stride = strideFor(n, shapeStride);
-  return (kShapeGrid + stride - 1) / stride;
+  return (kSavingsShapes + stride - 1) / stride;
 }
 
 Plan solveSavings(const ProblemData& problem, std::size_t threads, std::size_t shapeStride) {

@@ -17,6 +17,9 @@ struct SavingsShape {
 /// IoTD's 100 nearest are considered, to keep memory and time near linear.
 Plan clarkeWright(const ProblemData& problem, SavingsShape shape = {});
 
+/// The size of the savings shape grid (λ 0.5 … 2.0 × μ 0 … 1.4, steps of 0.1).
+constexpr std::size_t kSavingsShapes = 240;
+
 /// The `savings` planner: Clarke–Wright over a grid of 240 shapes (λ 0.5 … 2.0, μ 0 … 1.4;
 /// thinned above 1000 IoTDs); the 8 best plans get their routes polished by 2-opt and or-opt
 /// inside each route; the plan of least total energy wins. `shapeStride` > 0 keeps every k-th

@@ -27,20 +27,21 @@ double reserveSeconds(std::size_t n) { return 0.002 + 2e-6 * static_cast<double>
 
 double energyOf(const ProblemData& problem, const Plan& plan) { return evaluatePlan(problem, plan).totalEnergyJ; }
 
-/// Local search on `start` within what is left of the limit (and/or an iteration count).
-Plan improveWithin(const ProblemData& problem, Plan start, std::uint64_t seed, std::optional<double> seconds,
-                   std::optional<std::size_t> iterations, const std::atomic<bool>* stop, bool* interrupted) {
-  search::ImproveOptions improve;
-  improve.timeLimitSeconds = seconds.value_or(0.0);
-  if (iterations) improve.maxIterations = *iterations;
-  improve.seed = seed;
-  improve.stop = stop;
-  search::ImproveStats stats;
-  Plan improved = search::improvePlan(problem, start, improve, &stats);
-  improved.solver = start.solver + "+improve";
-  improved.model = start.model;
-  if (stats.stopped) *interrupted = true;
-  return improved;
+/// auto's start: nearest, and savings with the shapes `limitSeconds` buys, whichever is better.
+Plan portfolioStart(const ProblemData& problem, double limitSeconds, const PlanRequest& request) {
+  Plan start = heuristics::solveNearestNeighbour(problem);
+  std::string name = "nearest";
+  const std::size_t stride = autoSavingsStride(problem.size(), limitSeconds, request.options.threads, request.portfolio);
+  if (stride > 0) {
+    Plan savings = heuristics::solveSavings(problem, static_cast<std::size_t>(std::max(0, request.options.threads)), stride);
+    if (energyOf(problem, savings) < energyOf(problem, start) - 1e-9) {
+      start = std::move(savings);
+      name = "savings";
+    }
+  }
+  start.solver = "auto:" + name;
+  start.model.clear();
+  return start;
 }
 
 }  // namespace
@@ -58,9 +59,13 @@ std::size_t autoSavingsStride(std::size_t n, double limitSeconds, int threads, c
   return static_cast<std::size_t>(std::ceil(240.0 / std::floor(affordable)));
 }
 
+void checkTimeLimit(std::optional<double> seconds) {
+  if (seconds && !(*seconds > 0.0 && *seconds <= 1e6))
+    throw InputError("--time-limit", "", fmt::format("{}", *seconds), "must be more than 0 and at most 1e6 seconds");
+}
+
 void checkPlanRequest(const PlanRequest& request) {
-  if (request.timeLimitSeconds && !(*request.timeLimitSeconds > 0.0 && *request.timeLimitSeconds <= 1e6))
-    throw InputError("--time-limit", "", fmt::format("{}", *request.timeLimitSeconds), "must be more than 0 and at most 1e6 seconds");
+  checkTimeLimit(request.timeLimitSeconds);
   if (request.solver == "auto" && request.improveSeconds)
     throw InputError("--improve", "", fmt::format("{}", *request.improveSeconds),
                      "does not apply to --solver auto, which improves until its time limit (--time-limit)");
@@ -75,44 +80,36 @@ Plan Planner::plan(const ProblemData& problem, std::uint64_t seed) const {
   const PlanRequest& request = request_;
   const auto begin = Clock::now();
   const std::size_t n = problem.size();
-  bool interrupted = false;
-  Plan plan;
+  const bool portfolio = request.solver == "auto";
   std::optional<double> limit = request.timeLimitSeconds;
-  if (request.solver == "auto") {
-    // Without a limit, an iteration count alone bounds the search (the same plan anywhere).
-    if (!limit && !request.improveIterations) limit = defaultTimeLimitSeconds(n);
-    Plan start = heuristics::solveNearestNeighbour(problem);
-    std::string startName = "nearest";
-    const std::size_t stride = autoSavingsStride(n, limit.value_or(defaultTimeLimitSeconds(n)), request.options.threads, request.portfolio);
-    if (stride > 0) {
-      Plan savings = heuristics::solveSavings(problem, static_cast<std::size_t>(std::max(0, request.options.threads)), stride);
-      if (energyOf(problem, savings) < energyOf(problem, start) - 1e-9) {
-        start = std::move(savings);
-        startName = "savings";
-      }
-    }
-    start.solver = "auto:" + startName;
-    start.model.clear();
-    std::optional<double> left;
-    if (limit) left = *limit - secondsSince(begin) - reserveSeconds(n);
-    if (!left || *left > 0.0) {
-      // A limit already spent by the starts leaves the better start as it is (the overrun is said).
-      plan = improveWithin(problem, std::move(start), seed, left, request.improveIterations, request.stop, &interrupted);
-    } else {
-      plan = std::move(start);
-    }
-  } else {
-    plan = solver_(problem, seed);
-    std::optional<double> seconds = request.improveSeconds;
-    if (limit) {
-      // What the solver leaves of the limit goes to the search (`--improve S` caps it further);
-      // a limit already spent leaves the plan as it is.
-      const double left = *limit - secondsSince(begin) - reserveSeconds(n);
-      seconds = seconds && *seconds > 0.0 ? std::min(*seconds, left) : left;
-    }
-    const bool improving = (seconds || request.improveIterations) && !(limit && *seconds <= 0.0);
-    if (improving)  // `--improve` alone (0 seconds) is "to the first local optimum"
-      plan = improveWithin(problem, std::move(plan), seed, seconds, request.improveIterations, request.stop, &interrupted);
+  // auto without a limit has its default one, unless an iteration count alone bounds its search
+  // (then it has no clock: the same plan anywhere).
+  if (portfolio && !limit && !request.improveIterations) limit = defaultTimeLimitSeconds(n);
+  Plan plan = portfolio ? portfolioStart(problem, limit.value_or(defaultTimeLimitSeconds(n)), request) : solver_(problem, seed);
+
+  // The search: auto's always; another solver's when asked for or when a limit leaves it time.
+  // What the construction left of the limit goes to it (`--improve S` caps it further); a limit
+  // already spent leaves the plan as it is (the caller says the overrun).
+  std::optional<double> seconds = request.improveSeconds;
+  bool searching = portfolio || seconds || request.improveIterations || limit;
+  if (limit) {
+    const double left = *limit - secondsSince(begin) - reserveSeconds(n);
+    seconds = seconds && *seconds > 0.0 ? std::min(*seconds, left) : left;
+    searching = searching && left > 0.0;
+  }
+  bool interrupted = false;
+  if (searching) {
+    search::ImproveOptions improve;
+    improve.timeLimitSeconds = seconds.value_or(0.0);  // 0 without a limit: to the first local optimum
+    if (request.improveIterations) improve.maxIterations = *request.improveIterations;
+    improve.seed = seed;
+    improve.stop = request.stop;
+    search::ImproveStats stats;
+    Plan improved = search::improvePlan(problem, plan, improve, &stats);
+    improved.solver = plan.solver + "+improve";
+    improved.model = plan.model;
+    interrupted = stats.stopped;
+    plan = std::move(improved);
   }
   const Verification verification = verifyPlan(problem.scenario(), plan);
   if (!verification.ok())

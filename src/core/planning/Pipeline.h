@@ -55,6 +55,9 @@ struct PlanRequest {
   const std::atomic<bool>* stop = nullptr;
 };
 
+/// Refuses a time limit that is not a number of seconds in (0, 1e6] (InputError naming --time-limit).
+void checkTimeLimit(std::optional<double> seconds);
+
 /// Refuses options that contradict each other (InputError naming them): a time limit that is
 /// not a positive number, `--improve` with auto (auto spends the time limit).
 void checkPlanRequest(const PlanRequest& request);

@@ -3,9 +3,9 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <stdexcept>
 
 #include "heuristics/SolverRegistry.h"
-#include "planning/Pipeline.h"
 #include "system/InputError.h"
 
 namespace autowpt::planning {
@@ -57,14 +57,8 @@ PreparedSolver prepareSolver(const std::string& solver, const SolveOptions& opti
     if (!hasNeuralBackend()) throw InputError("--solver", "", solver, "needs the neural part, which this build does not have");
     return backend()(solver, options);
   }
-  if (solver == "auto") {
-    // The portfolio with its default limit (Planner runs it directly, with the request's).
-    return [](const ProblemData& problem, std::uint64_t seed) {
-      PlanRequest request;
-      request.options.seed = seed;
-      return planProblem(problem, request);
-    };
-  }
+  if (solver == "auto")  // a portfolio around a time limit, not one constructor: planning::Planner runs it
+    throw std::logic_error("auto has no prepared solver: plan it through planning::Planner");
   if (!heuristics::isClassicalSolver(solver))
     throw InputError("--solver", "", solver, fmt::format("is not a known solver (known: {})", fmt::join(solverNames(), ", ")));
   return [solver](const ProblemData& problem, std::uint64_t seed) {

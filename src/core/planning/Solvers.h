@@ -44,7 +44,8 @@ bool hasNeuralBackend();
 /// neural-only options given to a classical solver.
 void checkSolveOptions(const std::string& solver, const SolveOptions& options, bool neuralOptionsGiven);
 
-/// The named solver, loaded once (options.seed is not used: each call passes its own).
+/// The named solver, loaded once (options.seed is not used: each call passes its own). `auto` is
+/// none: planning::Planner runs the portfolio itself.
 PreparedSolver prepareSolver(const std::string& solver, const SolveOptions& options);
 
 /// Runs the named solver once; Plan::computeMs is its wall time (for a neural one without the
