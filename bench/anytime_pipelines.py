@@ -12,7 +12,7 @@ used to choose anything) whose references are built once by `savings` with a lon
 Rows are appended to a ledger (CSV) as they finish, so a stopped run continues.
 
     OPENBLAS_NUM_THREADS=1 PYTHONPATH=build/python /usr/bin/python3 bench/anytime_pipelines.py
-        [--build-references] [--cold] [--ledger bench/anytime-pipelines/runs.csv] [--table]
+        [--build-references] [--cold] [--ledger bench/anytime-pipelines/runs.csv] [--table] [--plot gap.png]
 """
 import argparse
 import csv
@@ -87,6 +87,7 @@ def main():
     parser.add_argument("--ledger", default=os.path.join(HERE, "runs.csv"))
     parser.add_argument("--binary", default=os.path.join(ROOT, "build", "src", "cli", "autowpt"))
     parser.add_argument("--table", action="store_true", help="only print the table from the ledger")
+    parser.add_argument("--plot", help="also draw the mean gap against the budget, one panel per N (PNG)")
     parser.add_argument("--pipelines", default=",".join(PIPELINES))
     parser.add_argument("--budgets", default=",".join(str(b) for b in BUDGETS))
     args = parser.parse_args()
@@ -148,6 +149,8 @@ def main():
                         ledger.flush()
         ledger.close()
     table(args.ledger)
+    if args.plot:
+        plot(args.ledger, args.plot)
 
 
 def table(path):
@@ -173,6 +176,35 @@ def table(path):
                     cells.append(f"{gap:+.2f}" + (f" ({wall:.2g} s)" if wall > 1.1 * b else ""))
                 if any(c != "–" for c in cells):
                     print(f"| {n} | {name} | " + " | ".join(cells) + " |")
+
+
+def plot(path, out):
+    """Mean gap to the reference against the total budget (log scale), one panel per N, warm."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    rows = [r for r in csv.DictReader(open(path)) if r["mode"] == "warm"]
+    sizes = sorted({int(r["n"]) for r in rows})
+    figure, axes = plt.subplots(1, len(sizes), figsize=(3.2 * len(sizes), 3.4), squeeze=False)
+    for ax, n in zip(axes[0], sizes):
+        for name in PIPELINES:
+            points = sorted({float(r["budget"]) for r in rows if int(r["n"]) == n and r["pipeline"] == name})
+            if not points:
+                continue
+            gaps = [statistics.mean(float(r["gap_pct"]) for r in rows
+                                    if int(r["n"]) == n and r["pipeline"] == name and float(r["budget"]) == b) for b in points]
+            ax.plot(points, gaps, marker="o", markersize=3, label=name)
+        count = len({r["scenario"] for r in rows if int(r["n"]) == n})
+        ax.set_xscale("log")
+        ax.set_title(f"N = {n} ({count} scenario{'s' if count > 1 else ''})", fontsize=9)
+        ax.set_xlabel("total time T (s)", fontsize=8)
+        ax.axhline(0, color="grey", linewidth=0.5)
+        ax.tick_params(labelsize=7)
+    axes[0][0].set_ylabel("mean gap to the reference (%)", fontsize=8)
+    axes[0][-1].legend(fontsize=7)
+    figure.suptitle("Plan quality against total planning time (warm, one thread; construction counted)", fontsize=10)
+    figure.tight_layout()
+    figure.savefig(out, dpi=110)
 
 
 if __name__ == "__main__":
