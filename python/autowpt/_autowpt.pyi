@@ -78,6 +78,12 @@ class Plan:
     @property
     def makespan_s(self) -> float: ...
     @property
+    def time_limit_s(self) -> Optional[float]:
+        """The planning's wall-clock limit, or None."""
+    @property
+    def interrupted(self) -> bool:
+        """Whether Ctrl-C ended the search: the best plan found so far, verified."""
+    @property
     def solver(self) -> str: ...
     @property
     def model(self) -> str: ...

@@ -4,6 +4,9 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
+#include <chrono>
+#include <future>
 #include <optional>
 
 #include "cli/NeuralLoader.h"
@@ -56,11 +59,41 @@ std::unique_ptr<PlannerHandle> makePlanner(const std::string& solver, std::optio
   return handle;
 }
 
+/// Python delivers signals to its main thread only, the one that imported the module.
+const unsigned long g_mainThread = PyThread_get_thread_ident();
+
+/// Whether a plan may take long enough to be worth interrupting: one that searches, or decodes a
+/// model. A plain construction is a few microseconds to a second and runs inline (a worker
+/// thread would cost more than a small plan).
+bool worthInterrupting(const planning::PlanRequest& request) {
+  return request.solver == "auto" || request.timeLimitSeconds || request.improveSeconds || request.improveIterations ||
+         planning::isNeuralSolver(request.solver);
+}
+
+/// Plans without the GIL. On the main thread, a plan worth interrupting runs on a worker while
+/// this thread polls Python's signals: Ctrl-C ends the search, and the best plan so far comes
+/// back verified, with `interrupted` true (the interrupt is taken, not raised), as the CLI
+/// writes it.
 PlanHandle planWith(const PlannerHandle& planner, const ScenarioPtr& scenario, std::uint64_t seed) {
   PlanHandle out;
   out.scenario = scenario;
-  py::gil_scoped_release release;
-  const Plan plan = planner.planner->plan(scenario->problem, seed);
+  std::atomic<bool> stop{false};
+  Plan plan;
+  if (PyThread_get_thread_ident() != g_mainThread || !worthInterrupting(planner.planner->request())) {
+    py::gil_scoped_release release;
+    plan = planner.planner->plan(scenario->problem, seed);
+  } else {
+    py::gil_scoped_release release;
+    auto planning = std::async(std::launch::async, [&] { return planner.planner->plan(scenario->problem, seed, &stop); });
+    while (planning.wait_for(std::chrono::milliseconds(50)) != std::future_status::ready) {
+      py::gil_scoped_acquire acquire;
+      if (PyErr_CheckSignals() != 0) {
+        PyErr_Clear();
+        stop = true;
+      }
+    }
+    plan = planning.get();
+  }
   out.report = evaluatePlan(scenario->problem, plan);
   return out;
 }
@@ -136,6 +169,10 @@ void bindPlanning(py::module_& m) {
       .def_property_readonly("total_distance_m", [](const PlanHandle& p) { return p.report.totalDistanceM; })
       .def_property_readonly("compute_ms", [](const PlanHandle& p) { return p.report.computeMs; })
       .def_property_readonly("makespan_s", [](const PlanHandle& p) { return p.report.makespanS; })
+      .def_property_readonly("time_limit_s", [](const PlanHandle& p) { return p.report.timeLimitS; },
+                             "The planning's wall-clock limit, or None.")
+      .def_property_readonly("interrupted", [](const PlanHandle& p) { return p.report.interrupted; },
+                             "Whether Ctrl-C ended the search: the best plan found so far, verified.")
       .def_property_readonly("solver", [](const PlanHandle& p) { return p.report.solver; })
       .def_property_readonly("model", [](const PlanHandle& p) { return p.report.model; })
       .def("to_json", [](const PlanHandle& p) { return io::writePlanJson(p.scenario->scenario, p.report); }, "The plan file's text (docs/file-formats.md).")

@@ -407,3 +407,27 @@ def test_the_package_version_is_the_projects():
     with open(os.path.join(ROOT, "CMakeLists.txt")) as f:
         built = re.search(r"project\(autowpt VERSION ([0-9.]+)", f.read()).group(1)
     assert packaged == built == autowpt.__version__
+
+
+def test_ctrl_c_during_a_plan_returns_the_best_verified_plan_so_far():
+    import signal
+    import threading
+    import time
+    s = autowpt.generate("paper", n=800, seed=2)
+    # Ctrl-C as an interactive Python has it (a test runner may start us with SIGINT ignored).
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        timer = threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT))
+        start = time.monotonic()
+        timer.start()
+        p = autowpt.plan(s, time_limit=60)
+        took = time.monotonic() - start
+        timer.join()
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    assert p.interrupted and p.time_limit_s == 60
+    assert autowpt.verify(s, p).ok
+    assert took < 30, took  # it stopped, long before its minute
+    # Without a signal, a plan is not marked.
+    q = autowpt.plan(autowpt.generate("paper", n=30, seed=2), time_limit=0.2)
+    assert not q.interrupted and q.time_limit_s == 0.2

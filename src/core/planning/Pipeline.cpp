@@ -76,7 +76,7 @@ Planner::Planner(PlanRequest request) : request_(std::move(request)) {
   if (request_.solver != "auto") solver_ = prepareSolver(request_.solver, request_.options);
 }
 
-Plan Planner::plan(const ProblemData& problem, std::uint64_t seed) const {
+Plan Planner::plan(const ProblemData& problem, std::uint64_t seed, const std::atomic<bool>* stop) const {
   const PlanRequest& request = request_;
   const auto begin = Clock::now();
   const std::size_t n = problem.size();
@@ -103,7 +103,7 @@ Plan Planner::plan(const ProblemData& problem, std::uint64_t seed) const {
     improve.timeLimitSeconds = seconds.value_or(0.0);  // 0 without a limit: to the first local optimum
     if (request.improveIterations) improve.maxIterations = *request.improveIterations;
     improve.seed = seed;
-    improve.stop = request.stop;
+    improve.stop = stop ? stop : request.stop;
     search::ImproveStats stats;
     Plan improved = search::improvePlan(problem, plan, improve, &stats);
     improved.solver = plan.solver + "+improve";

@@ -68,8 +68,9 @@ class Planner {
  public:
   /// Throws InputError for an unknown solver or a model that does not load.
   explicit Planner(PlanRequest request);
-  /// The verified plan of `problem` (request.options.seed is replaced by `seed`).
-  Plan plan(const ProblemData& problem, std::uint64_t seed) const;
+  /// The verified plan of `problem` (request.options.seed is replaced by `seed`). `stop`, when
+  /// given, is this call's stop request in place of the request's.
+  Plan plan(const ProblemData& problem, std::uint64_t seed, const std::atomic<bool>* stop = nullptr) const;
   const PlanRequest& request() const { return request_; }
 
  private:
