@@ -11,6 +11,7 @@ Every plan that leaves plan() or Planner.plan() has passed the independent verif
 """
 
 import json as _json
+import math as _math
 import os as _os
 
 import numpy as _np
@@ -32,8 +33,24 @@ __all__ = ["Env", "InputError", "Plan", "Planner", "Scenario", "Verification", "
            "override_keys", "preset_names", "verify"]
 
 
+def _first_non_finite(value, path=""):
+    """(field path, value) of the first NaN or infinity in a scenario dict ("uav.speed_mps",
+    "iotds[3].data_mb"), or None: JSON has no such numbers, so its parser could only say where."""
+    if isinstance(value, float) and not _math.isfinite(value):
+        return path, value
+    items = value.items() if isinstance(value, dict) else enumerate(value) if isinstance(value, (list, tuple)) else ()
+    for key, item in items:
+        found = _first_non_finite(item, f"{path}[{key}]" if isinstance(key, int) else f"{path}.{key}" if path else str(key))
+        if found is not None:
+            return found
+    return None
+
+
 def _scenario_from_dict(d, source="scenario.json"):
     """A scenario from the dict of its JSON file (Scenario.to_dict's inverse)."""
+    bad = _first_non_finite(d)
+    if bad is not None:
+        raise InputError(f"{source}: {bad[0]}: must be a finite number (value {bad[1]})")
     return Scenario.from_json(_json.dumps(d), source)
 
 
@@ -60,6 +77,8 @@ def _override_list(overrides):
                 key = matches[0]
         if isinstance(value, bool):
             value = "true" if value else "false"
+        elif value is None:  # as null in the scenario file: uav.battery_mah=None is no battery limit
+            value = "null"
         out.append(f"{key}={value}")
     return out
 

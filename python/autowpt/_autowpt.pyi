@@ -1,20 +1,23 @@
 # Type stubs of the native module autowpt._autowpt (src/python/*.cpp), for editors and type
 # checkers. tests/python/test_autowpt.py checks that they name every public member the module
 # has, and nothing it lacks.
-from typing import Any, Dict, List, Optional, Tuple
+import os
+from typing import Any, Dict, List, Optional, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
 
 __version__: str
 
+PathLike = Union[str, "os.PathLike[str]"]
+
 class InputError(ValueError):
     """Bad input: one line naming the file, the field and the value (the CLI's exit code 2)."""
 
 class Scenario:
-    """A validated scenario (immutable)."""
+    """A validated scenario (immutable; pickles and copies)."""
     @staticmethod
-    def load(path: str) -> Scenario:
+    def load(path: PathLike) -> Scenario:
         """A scenario file: scenario JSON, GeoJSON or CVRPLIB (by content and extension)."""
     @staticmethod
     def from_json(text: str, source: str = ...) -> Scenario: ...
@@ -22,7 +25,8 @@ class Scenario:
     def from_dict(d: Dict[str, Any], source: str = ...) -> Scenario: ...
     def to_json(self) -> str: ...
     def to_dict(self) -> Dict[str, Any]: ...
-    def save(self, path: str) -> None: ...
+    def save(self, path: PathLike) -> None:
+        """Writes autowpt JSON with the CLI's output rules (never onto the file it was loaded from)."""
     @property
     def name(self) -> str: ...
     @property
@@ -89,8 +93,9 @@ class Plan:
     def model(self) -> str: ...
     def to_json(self) -> str: ...
     def to_dict(self) -> Dict[str, Any]: ...
-    def save(self, path: str) -> None: ...
-    def map(self, path: str) -> None:
+    def save(self, path: PathLike, allow_infeasible: bool = False) -> None:
+        """The plan file (`plan -o`'s rules); a plan the verifier rejects raises unless allow_infeasible."""
+    def map(self, path: PathLike) -> None:
         """Draws the plan (SVG or PNG, by the extension), as `plan --map`."""
     def timeline(self) -> Dict[str, Any]:
         """The mission timeline (`plan --timeline`) as arrays, one entry per stop."""

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -31,21 +32,35 @@ namespace {
 /// -o PATH, with no -o meaning stdout.
 std::string outputOrStdout(const std::string& path) { return path.empty() ? "-" : path; }
 
-/// A folder of missions describes one plan: uav-K.plan files of an earlier plan with more UAVs
-/// than this one (K > count, regular files only) are removed, and each removal is said.
-void removeStaleMissions(const std::string& folder, std::size_t count) {
+/// The mission files an export into `folder` may touch: every uav-K.plan there (K a number
+/// without leading zeros, regular files only). Each is written or, when this plan has fewer
+/// UAVs than K, removed, so each counts as an output from the start.
+std::vector<std::string> missionFilesIn(const std::string& folder) {
+  std::vector<std::string> files;
   std::error_code ec;
   for (const auto& entry : std::filesystem::directory_iterator(folder, ec)) {
     const std::string name = entry.path().filename().string();
-    // Exactly the names this export writes: uav-K.plan, K a number without leading zeros.
     if (name.size() < 10 || name.size() > 20 || name.rfind("uav-", 0) != 0 || !name.ends_with(".plan")) continue;
     const std::string digits = name.substr(4, name.size() - 9);
     if (digits.find_first_not_of("0123456789") != std::string::npos) continue;
-    const std::size_t number = std::stoull(digits);
-    if (name != fmt::format("uav-{}.plan", number) || number <= count) continue;
+    if (name != fmt::format("uav-{}.plan", std::stoull(digits))) continue;
     if (entry.is_symlink(ec) || !entry.is_regular_file(ec)) continue;
-    if (std::filesystem::remove(entry.path(), ec))
-      std::cerr << fmt::format("{}: removed (left from an earlier plan with more UAVs)\n", entry.path().string());
+    files.push_back(entry.path().string());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+/// A folder of missions describes one plan: the uav-K.plan files of an earlier plan with more
+/// UAVs than this one (K > count) are removed, and each removal is said. `stale` comes from
+/// missionFilesIn, checked against every input and output before planning.
+void removeStaleMissions(const std::vector<std::string>& stale, std::size_t count) {
+  std::error_code ec;
+  for (const std::string& path : stale) {
+    const std::string name = std::filesystem::path(path).filename().string();
+    if (std::stoull(name.substr(4, name.size() - 9)) <= count) continue;
+    if (std::filesystem::remove(path, ec))
+      std::cerr << fmt::format("{}: removed (left from an earlier plan with more UAVs)\n", path);
   }
 }
 
@@ -93,7 +108,7 @@ int runExperiment(const neural::ExperimentOptions& args) {
 int runGenerate(const GenerateArgs& args) {
   generate::GeneratorSettings settings = generate::presetByName(args.preset);
   if (args.n) settings.n = *args.n;
-  for (const std::string& assignment : args.overrides) generate::applyOverride(settings, assignment);
+  generate::applyOverrides(settings, args.overrides, "--set", args.n ? "--n" : "");
   io::checkOutputPath(outputOrStdout(args.output), "-o");
   const Scenario scenario = generate::generateScenario(settings, args.seed);
   io::writeTextFile(outputOrStdout(args.output), io::writeScenarioJson(scenario));
@@ -151,6 +166,13 @@ int runPlan(const PlanArgs& args) {
   // Where the missions fly is settled before planning, so a missing --origin costs nothing.
   std::optional<io::MissionGeometry> missionGeometry;
   if (!args.qgcFolder.empty()) missionGeometry = io::missionGeometry(scenario, origin);
+  // Missions already in the folder are written over or removed: none may be an input or
+  // another output (the scenario itself may be q/uav-9.plan).
+  std::vector<std::string> existingMissions;
+  if (missionGeometry) {
+    existingMissions = missionFilesIn(args.qgcFolder);
+    for (const std::string& path : existingMissions) paths.output("--qgc", path);
+  }
   const ProblemData problem(scenario);
   // solve → improve → verify, in the library. Ctrl-C or SIGTERM meanwhile ends the search with
   // the best plan so far, which is verified and written (a second one ends the process).
@@ -177,12 +199,15 @@ int runPlan(const PlanArgs& args) {
     for (const io::QgcPlanFile& mission : missions) {
       const std::string path = (std::filesystem::path(args.qgcFolder) / mission.name).string();
       io::checkOutputPath(path, "--qgc");
-      paths.output("--qgc", path);
+      const bool registered = std::any_of(existingMissions.begin(), existingMissions.end(), [&](const std::string& existing) {
+        return std::filesystem::path(existing).filename() == mission.name;
+      });
+      if (!registered) paths.output("--qgc", path);
       outputs.add(path, mission.content);
     }
   }
   outputs.commit();
-  if (missionGeometry) removeStaleMissions(args.qgcFolder, missions.size());
+  if (missionGeometry) removeStaleMissions(existingMissions, missions.size());
   const bool toStdout = output == "-";
   std::ostream& out = toStdout ? std::cerr : std::cout;
   out << fmt::format("{}: {} UAV{}, total energy {:.3f} J (flight {:.3f} J + hover {:.3f} J), {:.1f} m, {:.1f} ms{}\n",

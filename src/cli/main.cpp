@@ -20,6 +20,7 @@
 
 #include "cli/Commands.h"
 #include "cli/ProgressLine.h"
+#include "generate/Presets.h"
 #include "planning/DecodeOptions.h"
 #include "system/InputError.h"
 
@@ -115,8 +116,8 @@ int main(int argc, char** argv) {
   GenerateArgs generate;
   auto* gen = app.add_subcommand("generate", "Generate a random scenario from a preset");
   gen->add_option("--preset", generate.preset, "paper, field or cvrp-x (the CVRP classes of Uchoa et al. 2017)")->capture_default_str();
-  // The largest N whose scenario and plan files a round trip test reads back (tests/cli).
-  gen->add_option("--n", generate.n, "Number of IoTDs (at most 1000000)")->check(CLI::Range(0, 1'000'000));
+  gen->add_option("--n", generate.n, fmt::format("Number of IoTDs (at most {})", autowpt::generate::kMaxGeneratedIotds))
+      ->check(CLI::Range(std::size_t{0}, autowpt::generate::kMaxGeneratedIotds));
   gen->add_option("--seed", generate.seed, "Random seed")->check(kSeed)->capture_default_str();
   gen->add_option("--set", generate.overrides, "Override a parameter: key=value (e.g. uav.battery_mah=1800)");
   gen->add_option("-o,--output", generate.output, "Scenario file to write (default: stdout)");
@@ -187,10 +188,12 @@ int main(int argc, char** argv) {
   average->add_option("-o,--output", modelAverage.output, "Model file to write")->required();
 
   ModelSetArgs modelSet;
-  auto* set = model->add_subcommand("set", "Write a model with its decode-time options changed (local term, ESF), weights kept");
+  auto* set = model->add_subcommand("set", "Write a model with its decode-time options changed (local term, ESF, sparse "
+                                           "attention, returns), weights kept");
   set->add_option("model", modelSet.input, "Model file")->required();
-  set->add_option("assignments", modelSet.assignments, "key=value: local_term=none|lin|log, local_k=K, local_weight=W, "
-                                                       "esf_n_train=N, esf_decoder=true|false")
+  std::vector<std::string> changeable;
+  for (const autowpt::planning::ChangeableModelKey& k : autowpt::planning::kChangeableModelKeys) changeable.push_back(fmt::format("{}={}", k.key, k.values));
+  set->add_option("assignments", modelSet.assignments, fmt::format("key=value, each key once: {}", fmt::join(changeable, "; ")))
       ->required()
       ->expected(1, -1);
   set->add_option("-o,--output", modelSet.output, "Model file to write")->required();

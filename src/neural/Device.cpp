@@ -4,7 +4,16 @@
 
 #include "system/InputError.h"
 
+// OpenBLAS's, when the BLAS alternative is OpenBLAS (weak: the reference BLAS has none).
+extern "C" void openblas_set_num_threads(int threads) __attribute__((weak));
+
 namespace autowpt::neural {
+
+void useComputeThreads(int threads) {
+  if (threads <= 0) return;
+  torch::set_num_threads(threads);
+  if (openblas_set_num_threads) openblas_set_num_threads(threads);
+}
 
 torch::Device deviceByName(const std::string& name) {
   if (name == "cpu") return torch::kCPU;

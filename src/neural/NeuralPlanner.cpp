@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <exception>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <sstream>
 
@@ -32,7 +34,7 @@ planning::PreparedSolver prepareModelPlanner(const std::string& solver, const pl
   keepFreedMemoryWarm();
   const DecodeOptions decode = parseDecode(options.decode);
   const torch::Device device = deviceByName(options.device);
-  if (options.threads > 0) torch::set_num_threads(options.threads);
+  useComputeThreads(options.threads);
   Policy model = loadModel(options.model, device);
   const std::string designer = designerName(model->config().designer);
   if (designer != solver)
@@ -61,13 +63,16 @@ std::string writeInitialModel(const std::string& configPath, std::uint64_t seed,
 }
 
 void reconfigureModelFile(const std::string& input, const std::vector<std::string>& assignments, const std::string& output) {
-  static const std::vector<std::string> kDecodeTimeKeys = {"local_term", "local_k", "local_weight", "esf_n_train", "esf_decoder",
-                                                              "sparse_k", "sparse_from_n", "returns"};
+  std::vector<std::string> changeable;
+  for (const planning::ChangeableModelKey& k : planning::kChangeableModelKeys) changeable.push_back(k.key);
+  std::map<std::string, std::string> given;
   for (const std::string& a : assignments) {
     const std::string key = a.substr(0, a.find('='));
-    if (std::find(kDecodeTimeKeys.begin(), kDecodeTimeKeys.end(), key) == kDecodeTimeKeys.end())
+    if (std::find(changeable.begin(), changeable.end(), key) == changeable.end())
       throw InputError("model set", key, a,
-                       fmt::format("cannot be changed in a trained model (changeable: {})", fmt::join(kDecodeTimeKeys, ", ")));
+                       fmt::format("cannot be changed in a trained model (changeable: {})", fmt::join(changeable, ", ")));
+    const auto [previous, fresh] = given.emplace(key, a);
+    if (!fresh) throw InputError("model set", key, a, fmt::format("is given twice (also \"{}\"): give each key once", previous->second));
   }
   torch::NoGradGuard noGrad;
   Policy source = loadModel(input, torch::kCPU);
@@ -131,7 +136,7 @@ std::string firstDifference(const TrainingConfig& a, const TrainingConfig& b) {
 
 void trainModel(const TrainOptions& options) {
   const torch::Device device = deviceByName(options.device);
-  if (options.threads > 0) torch::set_num_threads(options.threads);
+  useComputeThreads(options.threads);
   if (options.resume && options.force) throw InputError("--force", "", "", "cannot be combined with --resume");
   DistributedOptions group;
   if (options.worldSize > 0) group.worldSize = options.worldSize;
@@ -183,6 +188,18 @@ void trainModel(const TrainOptions& options) {
   std::ostream silent(nullptr);
   std::ostream& out = leader ? std::cout : silent;
   if (group.worldSize > 1) out << fmt::format("{} ranks met at {}:{}\n", group.worldSize, group.masterAddress, group.masterPort) << std::flush;
+  // A new run that is refused or fails before its first checkpoint (a label file another
+  // process is building, a bad init_model, …) leaves nothing behind: its config.json and
+  // header-only log.csv would make the folder look like a run that --resume cannot continue.
+  struct ForgetUnstartedRun {
+    std::string folder;
+    bool armed;
+    ~ForgetUnstartedRun() {
+      std::error_code ec;
+      if (!armed || std::uncaught_exceptions() == 0 || std::filesystem::exists(folder + "/checkpoint.pt", ec)) return;
+      for (const std::string& name : kRunFiles) std::filesystem::remove(folder + "/" + name, ec);
+    }
+  } forget{options.outDir, leader && !options.resume};
   Trainer trainer(config, options.outDir, device, options.resume, ranks.get());
   if (options.resume && options.epochs > 0) trainer.extendTo(options.epochs);
   if (options.resume) out << fmt::format("resuming after epoch {} of {}\n", trainer.epochsDone(), trainer.config().epochs);
@@ -204,7 +221,7 @@ void trainModel(const TrainOptions& options) {
 void evaluateModelFile(const EvalOptions& options) {
   keepFreedMemoryWarm();
   const torch::Device device = deviceByName(options.device);
-  if (options.threads > 0) torch::set_num_threads(options.threads);
+  useComputeThreads(options.threads);
   if (options.n < 0 || options.instances < 1) throw InputError("--instances", "", std::to_string(options.instances), "must be at least 1");
   Policy model = loadModel(options.modelPath, device);
   planning::checkTimeLimit(options.timeLimitSeconds);

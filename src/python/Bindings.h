@@ -7,6 +7,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "system/Plan.h"
 #include "system/ProblemData.h"
@@ -23,6 +24,7 @@ struct ScenarioHandle {
   ScenarioHandle& operator=(const ScenarioHandle&) = delete;
   Scenario scenario;
   ProblemData problem;
+  std::string sourcePath;  ///< the file Scenario.load read (absolute), empty for one built in memory
 };
 using ScenarioPtr = std::shared_ptr<ScenarioHandle>;
 
@@ -30,10 +32,19 @@ using ScenarioPtr = std::shared_ptr<ScenarioHandle>;
 struct PlanHandle {
   ScenarioPtr scenario;
   PlanReport report;
+  std::string sourcePath;  ///< the plan file load_plan read (absolute), else empty
 };
 
 /// Validates `scenario` (InputError naming `source`) and wraps it.
 ScenarioPtr makeScenario(Scenario scenario, const std::string& source);
+
+/// A path argument as Python gives it: str or any os.PathLike (pathlib.Path).
+std::string pathArgument(const py::object& path);
+
+/// The CLI's output rules for a save from Python (`what`: "Plan.save", …): checkOutputPath,
+/// and none of `inputs` (files the objects came from) may be written, not through a symlink
+/// either. Throws InputError.
+void checkOutput(const std::string& path, const std::string& what, const std::vector<std::string>& inputs);
 
 void bindScenarios(py::module_& m);
 void bindPlanning(py::module_& m);

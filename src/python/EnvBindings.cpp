@@ -4,6 +4,8 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <fmt/format.h>
+
 #include <cstring>
 #include <optional>
 
@@ -19,6 +21,9 @@ namespace {
 
 using environment::BatchEnvironment;
 
+/// The most nodes (B·(N + 1)) a generated Env holds: about 2 GB.
+constexpr std::size_t kMaxEnvNodes = 10'000'000;
+
 struct EnvHandle {
   std::vector<ScenarioPtr> scenarios;
   std::shared_ptr<BatchEnvironment> env;
@@ -26,6 +31,9 @@ struct EnvHandle {
   std::optional<generate::GeneratorSettings> generator;
   std::size_t batchSize = 0;
   std::uint64_t nextSeed = 1;
+  // The constructor draws the first batch (seeds seed … seed + B − 1) so that batch_size and
+  // num_nodes answer at once; the first reset() without a seed hands out that batch.
+  bool firstBatchUnused = false;
 
   void build(std::vector<ScenarioPtr> batch) {
     std::vector<Scenario> copies;
@@ -89,13 +97,21 @@ std::unique_ptr<EnvHandle> fromScenarios(const std::vector<ScenarioPtr>& scenari
 std::unique_ptr<EnvHandle> fromGenerator(const std::string& preset, std::size_t n, std::size_t batchSize, std::uint64_t seed,
                                          const std::vector<std::string>& overrides) {
   if (batchSize == 0) throw InputError("Env", "batch_size", "0", "must be at least 1");
+  if (n > generate::kMaxGeneratedIotds)
+    throw InputError("Env", "n", std::to_string(n), fmt::format("must be at most {}", generate::kMaxGeneratedIotds));
+  // About 200 bytes a node (the scenario, its problem data, state and mask): checked before
+  // anything is allocated, so a typo in batch_size is one line, not a MemoryError.
+  if (batchSize > kMaxEnvNodes / (n + 1))
+    throw InputError("Env", "batch_size", std::to_string(batchSize),
+                     fmt::format("times N + 1 ({}) must be at most {} nodes", n + 1, kMaxEnvNodes));
   auto h = std::make_unique<EnvHandle>();
   h->generator = generate::presetByName(preset);
   h->generator->n = n;
-  for (const std::string& o : overrides) generate::applyOverride(*h->generator, o);
+  generate::applyOverrides(*h->generator, overrides, "overrides");
   h->batchSize = batchSize;
   h->nextSeed = seed;
   h->draw();
+  h->firstBatchUnused = true;
   return h;
 }
 
@@ -108,18 +124,27 @@ void bindEnvironment(py::module_& m) {
       .def(
           "reset",
           [](EnvHandle& h, std::optional<std::uint64_t> seed) {
-            if (h.generator) {
+            if (h.generator && !seed && h.firstBatchUnused) {
+              h.env->reset();
+            } else if (h.generator) {
               if (seed) h.nextSeed = *seed;
               h.draw();
             } else {
               h.env->reset();
             }
+            h.firstBatchUnused = false;
             return observation(h);
           },
           py::arg("seed") = py::none())
       .def(
           "step",
-          [](EnvHandle& h, py::array_t<std::int64_t, py::array::c_style | py::array::forcecast> actions) {
+          [](EnvHandle& h, const py::array& given) {
+            // Node numbers only: 2.9 is not node 2, True is not node 1 (a cast would say so).
+            const char kind = given.dtype().kind();
+            if (kind != 'i' && kind != 'u')
+              throw InputError("Env.step", "actions", fmt::format("dtype {}", std::string(py::str(given.dtype()))),
+                               "must be integer node numbers");
+            const auto actions = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(given);
             if (actions.ndim() != 1 || static_cast<std::size_t>(actions.shape(0)) != h.env->batchSize())
               throw InputError("Env.step", "actions", "shape " + std::to_string(actions.ndim() == 1 ? actions.shape(0) : -1),
                                "must hold one node per row (" + std::to_string(h.env->batchSize()) + ")");

@@ -4,10 +4,15 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <filesystem>
 #include <future>
 #include <optional>
+#include <thread>
 
 #include "cli/NeuralLoader.h"
 #include "io/FileText.h"
@@ -39,6 +44,15 @@ std::vector<std::filesystem::path> g_shippedModels;
 std::unique_ptr<PlannerHandle> makePlanner(const std::string& solver, std::optional<std::string> model, const std::string& decode,
                                            std::optional<double> improve, std::optional<std::size_t> improveIterations,
                                            const std::string& device, int threads, std::optional<double> timeLimit) {
+  // As the CLI's --threads: 0 … 256, and no more than the cores (more only slow LibTorch down).
+  if (threads < 0 || threads > 256)
+    throw InputError("Planner", "threads", std::to_string(threads), "must be from 0 to 256 (0: LibTorch's default)");
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (threads > cores) {
+    const std::string note = fmt::format("autowpt: threads {}: this machine has {} cores; using {}", threads, cores, cores);
+    if (PyErr_WarnEx(PyExc_RuntimeWarning, note.c_str(), 1) != 0) throw py::error_already_set();
+    threads = cores;
+  }
   planning::PlanRequest request;
   request.solver = solver;
   request.options.decode = decode;
@@ -139,7 +153,18 @@ void bindPlanning(py::module_& m) {
         return v.ok ? std::string("<autowpt.Verification ok>") : "<autowpt.Verification rejected: " + v.violations.front() + ">";
       });
 
-  py::class_<PlanHandle>(m, "Plan", "A plan and every figure of its plan file (immutable).")
+  py::class_<PlanHandle>(m, "Plan", "A plan and every figure of its plan file (immutable; pickles and copies).")
+      .def(py::pickle(
+          [](const PlanHandle& p) { return py::make_tuple(p.scenario, io::writePlanJson(p.scenario->scenario, p.report)); },
+          [](const py::tuple& state) {
+            if (state.size() != 2) throw InputError("Plan", "__setstate__", "", "is not a pickled Plan");
+            PlanHandle p;
+            p.scenario = state[0].cast<ScenarioPtr>();
+            p.report = io::readPlanJson(state[1].cast<std::string>(), "plan.json", p.scenario->scenario);
+            return p;
+          }))
+      .def("__copy__", [](const PlanHandle& p) { return p; })
+      .def("__deepcopy__", [](const PlanHandle& p, const py::object&) { return p; }, py::arg("memo"))
       .def_property_readonly("scenario", [](const PlanHandle& p) { return p.scenario; })
       .def_property_readonly("routes", [](const PlanHandle& p) {
         std::vector<std::vector<std::size_t>> routes;
@@ -177,15 +202,31 @@ void bindPlanning(py::module_& m) {
       .def_property_readonly("model", [](const PlanHandle& p) { return p.report.model; })
       .def("to_json", [](const PlanHandle& p) { return io::writePlanJson(p.scenario->scenario, p.report); }, "The plan file's text (docs/file-formats.md).")
       .def(
-          "save", [](const PlanHandle& p, const std::string& path) { io::writeTextFile(path, io::writePlanJson(p.scenario->scenario, p.report)); },
-          py::arg("path"), "Writes the plan file (as `plan -o`).")
+          "save",
+          [](const PlanHandle& p, const py::object& given, bool allowInfeasible) {
+            const std::string path = pathArgument(given);
+            checkOutput(path, "Plan.save", {p.scenario->sourcePath, p.sourcePath});
+            // The CLI writes verified plans only; an evaluate() plan of your own may not be one.
+            const auto violations = verifyPlan(p.scenario->scenario, p.report).violations;
+            if (!violations.empty() && !allowInfeasible)
+              throw InputError("Plan.save", "", path,
+                               fmt::format("this plan fails the verifier ({} violation{}, the first: {}): pass "
+                                           "allow_infeasible=True to write it anyway",
+                                           violations.size(), violations.size() == 1 ? "" : "s", violations.front()));
+            io::writeTextFile(path, io::writePlanJson(p.scenario->scenario, p.report));
+          },
+          py::arg("path"), py::arg("allow_infeasible") = false,
+          "Writes the plan file (as `plan -o`, with its output rules: never onto the scenario's or the plan's "
+          "own file). A plan the verifier rejects raises InputError unless allow_infeasible=True.")
       .def(
           "map",
-          [](const PlanHandle& p, const std::string& path) {
+          [](const PlanHandle& p, const py::object& given) {
+            const std::string path = pathArgument(given);
             render::checkMapPath(path);
+            checkOutput(path, "Plan.map", {p.scenario->sourcePath, p.sourcePath});
             io::writeTextFile(path, render::renderMapBytes(p.scenario->scenario, p.report, path));
           },
-          py::arg("path"), "Draws the map `plan --map` draws (.svg or .png).")
+          py::arg("path"), "Draws the map `plan --map` draws (.svg or .png; the CLI's output rules).")
       .def("timeline", [](const PlanHandle& p) {
         const auto timelines = io::routeTimelines(p.scenario->problem, p.report);
         std::vector<double> uav, stop, iotd, arrival, wpt, collect, departure, battery, storage, returns;
@@ -250,6 +291,8 @@ void bindPlanning(py::module_& m) {
         PlanHandle p;
         p.scenario = scenario;
         p.report = io::readPlanJson(text, source, scenario->scenario);
+        std::error_code ec;
+        if (std::filesystem::exists(source, ec)) p.sourcePath = std::filesystem::absolute(source, ec).string();
         return p;
       },
       py::arg("text"), py::arg("source"), py::arg("scenario"));

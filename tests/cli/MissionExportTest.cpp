@@ -129,5 +129,29 @@ TEST(MissionExport, RefusesBeforePlanningWithoutAPlaceAndRemovesOnlyStaleMission
   EXPECT_EQ(slurp(folder + "/notes.txt"), "old");
 }
 
+TEST(MissionExport, NeverRemovesOrOverwritesAnInputThatLooksLikeAMission) {
+  const ScratchDir dir;
+  const std::string folder = dir.file("q"), planFile = dir.file("p.json");
+  std::filesystem::create_directory(folder);
+  // The scenario itself is named like a mission of a bigger plan (9 UAVs): the clean-up of
+  // stale missions would remove it, so the command is refused before anything is written.
+  const std::string scenarioFile = folder + "/uav-9.plan";
+  ASSERT_EQ(runCli({"generate", "--n", "30", "--seed", "8", "-o", scenarioFile}).exitCode, 0);
+  const std::string before = slurp(scenarioFile);
+  const CliResult r = runCli({"plan", scenarioFile, "--solver", "nearest", "--qgc", folder, "--origin", "28,112", "-o", planFile});
+  EXPECT_EQ(r.exitCode, 2) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("uav-9.plan"), std::string::npos) << r.err;
+  ASSERT_TRUE(std::filesystem::exists(scenarioFile));
+  EXPECT_EQ(slurp(scenarioFile), before);
+  EXPECT_FALSE(std::filesystem::exists(planFile));
+  // -o onto a mission file the export would remove is refused the same way.
+  const std::string other = dir.file("s.json");
+  ASSERT_EQ(runCli({"generate", "--n", "30", "--seed", "8", "-o", other}).exitCode, 0);
+  const CliResult o = runCli({"plan", other, "--solver", "nearest", "--qgc", folder, "--origin", "28,112", "-o", scenarioFile});
+  EXPECT_EQ(o.exitCode, 2) << o.err;
+  EXPECT_EQ(slurp(scenarioFile), before);
+}
+
 }  // namespace
 }  // namespace autowpt::testing

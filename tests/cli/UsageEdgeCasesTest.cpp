@@ -72,9 +72,26 @@ TEST_F(UsageEdgeCasesTest, AnOutputThatNamesTheInputOrAnotherOutputIsRefusedBefo
   }
   EXPECT_EQ(slurp(scenario_), before);
   EXPECT_FALSE(fs::exists(plan));
-  // /dev/null takes any number of outputs, and distinct files are fine.
+  // /dev/null takes any number of outputs (the map too, whatever its extension), and distinct files are fine.
   EXPECT_EQ(runCli({"plan", scenario_, "--solver", "nearest", "-o", "/dev/null", "--timeline", "/dev/null"}).exitCode, 0);
+  const CliResult discardedMap = runCli({"plan", scenario_, "--solver", "nearest", "-o", "/dev/null", "--map", "/dev/null"});
+  EXPECT_EQ(discardedMap.exitCode, 0) << discardedMap.err;
   EXPECT_EQ(runCli({"plan", scenario_, "--solver", "nearest", "-o", plan, "--timeline", dir_.file("t.csv")}).exitCode, 0);
+}
+
+TEST_F(UsageEdgeCasesTest, GenerateTakesEachKeyOnceAndOneLimitOfN) {
+  for (const std::vector<std::string>& bad : std::vector<std::vector<std::string>>{
+           {"--n", "3", "--set", "n=5"},                          // which one?
+           {"--set", "uav.speed_mps=5", "--set", "uav.speed_mps=6"},
+           {"--set", "n=1000001"},                                // --n's limit holds for --set n= too
+           {"--preset", "cvrp-x", "--set", "uav.storage_mb=5"}}) {  // settled by the class
+    std::vector<std::string> args = {"generate", "-o", dir_.file("g.json")};
+    args.insert(args.end(), bad.begin(), bad.end());
+    const CliResult r = runCli(args);
+    EXPECT_EQ(r.exitCode, 2) << bad[1] << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(dir_.file("g.json"))) << bad[1];
+  }
 }
 
 TEST_F(UsageEdgeCasesTest, SeedsAreWholeNumbersInRangeOrExitCode2) {

@@ -218,5 +218,42 @@ TEST(CvrpXGenerator, RefusesUnknownKindsAndClassKeysOfOtherPresets) {
   EXPECT_TRUE(generate::generateScenario(settings, 1).uav.hasBatteryLimit());
 }
 
+TEST(CvrpXGenerator, RefusesByNameTheKeysItsClassSettlesInsteadOfIgnoringThem) {
+  // The class settles the grid, the depot, the demands and the capacity: these keys once
+  // changed nothing, with exit 0. Each is refused naming itself; the UAV's own keys apply.
+  for (const char* key : {"uav.storage_mb=5", "area.width_m=50", "area.height_m=50", "depot.x_m=3", "depot.y_m=3",
+                          "data_mb_min=1", "data_mb_max=2"}) {
+    generate::GeneratorSettings settings = generate::cvrpXPreset();
+    try {
+      generate::applyOverride(settings, key);
+      ADD_FAILURE() << key << " was accepted";
+    } catch (const InputError& e) {
+      const std::string name = std::string(key).substr(0, std::string(key).find('='));
+      EXPECT_NE(std::string(e.what()).find(name + ": is settled by the cvrp-x class"), std::string::npos) << e.what();
+    }
+  }
+  generate::GeneratorSettings settings = generate::cvrpXPreset();
+  generate::applyOverride(settings, "uav.speed_mps=7");
+  EXPECT_EQ(generate::generateScenario(settings, 3).uav.speedMps, 7.0);
+}
+
+TEST(Generator, AKeyGivenTwiceIsRefusedAsADuplicateJsonKeyIs) {
+  generate::GeneratorSettings settings = generate::paperPreset();
+  EXPECT_THROW(generate::applyOverrides(settings, {"n=3", "uav.speed_mps=5", "n=5"}), InputError);
+  try {
+    generate::applyOverrides(settings, {"n=5"}, "--set", "--n");  // generate --n 3 --set n=5
+    ADD_FAILURE() << "--n and --set n= were both taken";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--n"), std::string::npos) << e.what();
+  }
+  generate::GeneratorSettings fine = generate::paperPreset();
+  generate::applyOverrides(fine, {"n=7", "uav.speed_mps=5"});
+  EXPECT_EQ(fine.n, 7u);
+  EXPECT_EQ(fine.uav.speedMps, 5.0);
+  // One limit of N everywhere: --set n= as --n.
+  EXPECT_NO_THROW(generate::applyOverride(fine, "n=1000000"));
+  EXPECT_THROW(generate::applyOverride(fine, "n=1000001"), InputError);
+}
+
 }  // namespace
 }  // namespace autowpt

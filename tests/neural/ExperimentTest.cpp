@@ -167,6 +167,80 @@ TEST(Experiment, RenderReproducesTheCommittedTablesFromTheirResults) {
   fs::remove_all(root);
 }
 
+TEST(Experiment, RenderRefusesResultsThatAreNotTheExperimentsGridOrHoldImpossibleValues) {
+  // A results.csv that lost rows, gained some, repeats one or holds a value no run writes is
+  // refused with one line naming the file (and the line), never drawn as 0 J cells.
+  const fs::path root = fs::temp_directory_path() / ("autowpt-render-bad-" + std::to_string(::getpid()));
+  const fs::path committed = fs::path(AUTOWPT_SOURCE_DIR) / "results" / "attention";
+  const std::string original = io::readTextFile((committed / "results.csv").string());
+  std::vector<std::string> lines;
+  for (std::istringstream in(original); std::getline(in, lines.emplace_back());) {}
+  lines.pop_back();
+  ASSERT_GT(lines.size(), 100u);
+  const auto withLines = [&](std::vector<std::string> edited) {
+    std::string text;
+    for (const std::string& l : edited) text += l + "\n";
+    return text;
+  };
+  // Line 3 (nearest, instance 1) as fields, to damage one at a time.
+  const auto fieldsOf = [](const std::string& line) {
+    std::vector<std::string> f;
+    std::string field;
+    for (std::istringstream in(line); std::getline(in, field, ',');) f.push_back(field);
+    return f;
+  };
+  const auto joined = [](const std::vector<std::string>& f) {
+    std::string line;
+    for (std::size_t k = 0; k < f.size(); ++k) line += (k ? "," : "") + f[k];
+    return line;
+  };
+  const std::vector<std::string> third = fieldsOf(lines[2]);
+  const auto withField = [&](std::size_t index, const std::string& value) {
+    std::vector<std::string> f = third, edited = lines;
+    f[index] = value;
+    edited[2] = joined(f);
+    return withLines(edited);
+  };
+  std::vector<std::string> lost = lines, extra = lines, repeated = lines;
+  lost.erase(lost.begin() + 40, lost.begin() + 45);
+  std::vector<std::string> unknown = third;
+  unknown[1] = "atom-msa-median";
+  extra.push_back(joined(unknown));
+  repeated.push_back(lines[2]);
+  const std::vector<std::pair<std::string, std::string>> damaged = {
+      {"lost rows", withLines(lost)},
+      {"a cell experiment.json lacks", withLines(extra)},
+      {"a repeated row", withLines(repeated)},
+      {"header only", lines[0] + "\n"},
+      {"nan energy", withField(11, "nan")},
+      {"negative energy", withField(11, "-84455.9")},
+      {"zero energy", withField(11, "0")},
+      {"0 UAVs", withField(12, "0")},
+      {"seed 1e99", withField(8, "1e99")},
+      {"a seed that is not the instance's", withField(8, "800007")},
+  };
+  for (const auto& [what, text] : damaged) {
+    const fs::path dir = root / "x";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    fs::copy_file(committed / "experiment.json", dir / "experiment.json");
+    io::writeTextFile((dir / "results.csv").string(), text);
+    ExperimentOptions render;
+    render.experiment = "render";
+    render.outDir = dir.string();
+    std::ostringstream progress;
+    try {
+      runExperiment(render, progress);
+      ADD_FAILURE() << what << ": rendered";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("results.csv"), std::string::npos) << what << ": " << e.what();
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << what << ": " << e.what();
+    }
+    EXPECT_FALSE(fs::exists(dir / "table.md")) << what;
+  }
+  fs::remove_all(root);
+}
+
 TEST(Experiment, TheTablesStatisticsMatchAHandComputation) {
   // Two cells, three instances: atom (the reference) 100, 110, 120 J; pn 90, 115, 125 J; the
   // yardstick 80, 100, 100 J.

@@ -14,12 +14,14 @@
 #include <sstream>
 
 #include "generate/Generator.h"
+#include "io/FileLock.h"
 #include "io/FileText.h"
 #include "io/ScenarioJson.h"
 #include "neural/ModelFile.h"
 #include "neural/training/Baselines.h"
 #include "neural/training/Imitation.h"
 #include "neural/training/Trainer.h"
+#include "planning/DecodeOptions.h"
 #include "search/Split.h"
 #include "system/InputError.h"
 #include "system/Random.h"
@@ -502,6 +504,36 @@ TEST_F(TrainingTest, ImitationLearnsTheTeachersToursOnATinyFixedSet) {
   ASSERT_EQ(borrowed.size(), labels.size());
   for (std::size_t k = 0; k < labels.size(); ++k) EXPECT_EQ(borrowed[k].routes, labels[k].routes);
   EXPECT_EQ(readTrainingConfig(writeTrainingConfig(other), "config").labelSeed, std::optional<std::uint64_t>(config.seed));
+
+  // A label whose routes name an IoTD the instance lacks, or one IoTD twice, is refused naming
+  // the file and line (not trained on, not an internal error), and the file stays as it was.
+  std::vector<std::string> lines;
+  for (std::istringstream in(cache); std::getline(in, lines.emplace_back());) {}
+  lines.pop_back();
+  ASSERT_GE(lines.size(), 3u);
+  const std::string second = lines[2];  // label 1: index,seed,n,energy,routes
+  const std::size_t routesAt = second.rfind(',') + 1;
+  const int n = std::stoi(second.substr(second.find(',', second.find(',') + 1) + 1));
+  const std::string routes = second.substr(routesAt);  // "i j|k …": IoTDs, routes split by '|'
+  const std::string first = routes.substr(0, routes.find_first_of(" |"));
+  const std::string allButLast = second.substr(0, routesAt + routes.find_last_of(" |") + 1);
+  ASSERT_NE(routes.find_first_of(" |"), std::string::npos) << second;
+  for (const auto& [what, line] : std::vector<std::pair<std::string, std::string>>{
+           {"lacks", allButLast + std::to_string(n)},  // the last IoTD replaced by one past the end
+           {"twice", allButLast + first}}) {           // … by the first again
+    std::string text;
+    for (std::size_t k = 0; k < lines.size(); ++k) text += (k == 2 ? line : lines[k]) + "\n";
+    const std::string damaged = out("imitation") + "/damaged.csv";
+    io::writeTextFile(damaged, text);
+    try {
+      loadOrBuildLabels(config, damaged, progress);
+      ADD_FAILURE() << what << ": a damaged label was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(damaged + ": line 3"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(io::readTextFile(damaged), text);
+  }
 }
 
 TEST_F(TrainingTest, AModelTeachersLabelsAreItsOwnDecodesImprovedAndAFileOfAnotherTeacherIsRefused) {
@@ -929,6 +961,57 @@ TEST(NeuralUsageEdgeCases, ASecondTrainingInAFolderInUseIsRefusedNamingTheFirst)
                " & echo $! > " + again + "; sleep 2").c_str());
   killAndWait(io::readTextFile(again).substr(0, io::readTextFile(again).find('\n')));
   EXPECT_EQ(io::readTextFile((dir / "err2").string()).find("in use"), std::string::npos) << io::readTextFile((dir / "err2").string());
+  std::filesystem::remove_all(dir);
+}
+
+TEST(NeuralUsageEdgeCases, ARunRefusedBeforeItsFirstEpochLeavesNothingBehind) {
+  // The run's label file is being built by another process: the new run is refused, and its
+  // folder holds no config.json or log.csv that would make `train` ask for a --resume that has
+  // nothing to resume.
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("autowpt-refused-run-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string config = (dir / "imitation.json").string(), run = (dir / "run").string(), labels = (dir / "labels.csv").string();
+  std::string text = io::readTextFile(AUTOWPT_SOURCE_DIR "/configs/smoke.json");
+  const std::string tenma = "\"trainer\": \"tenma\"";
+  text.replace(text.find(tenma), tenma.size(), "\"trainer\": \"imitation\", \"label_pool\": 16, \"labels\": \"" + labels + "\"");
+  io::writeTextFile(config, text);
+  const std::string binary = AUTOWPT_BINARY;
+  {
+    const io::FileLock builder(labels + ".lock", labels);  // as a label builder holds it
+    const auto [code, err] = shell(binary + " train --config " + config + " --out " + run + " --threads 1 > /dev/null", (dir / "err").string());
+    EXPECT_EQ(code, 2) << err;
+    EXPECT_NE(err.find("is in use by another autowpt process"), std::string::npos) << err;
+    for (const char* name : {"config.json", "log.csv", "checkpoint.pt", "model.pt", "best.pt"})
+      EXPECT_FALSE(std::filesystem::exists(run + "/" + name)) << name;
+  }
+  // Free again, the same command trains (no "pass --resume", no --force needed).
+  const auto [code, err] = shell(binary + " train --config " + config + " --out " + run + " --threads 1 > /dev/null", (dir / "err").string());
+  EXPECT_EQ(code, 0) << err;
+  EXPECT_TRUE(std::filesystem::exists(run + "/checkpoint.pt"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(NeuralUsageEdgeCases, ModelSetListsEveryKeyItTakesOnceAndSaysTheRange) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("autowpt-model-set-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string binary = AUTOWPT_BINARY, model = AUTOWPT_SOURCE_DIR "/models/atom-paper/model.pt";
+  const std::string out = (dir / "b.pt").string(), err = (dir / "err").string();
+  // --help names every key `model set` accepts, from the one list.
+  std::system((binary + " model set --help > " + (dir / "help").string()).c_str());
+  const std::string help = io::readTextFile((dir / "help").string());
+  for (const planning::ChangeableModelKey& k : planning::kChangeableModelKeys) EXPECT_NE(help.find(std::string(k.key) + "="), std::string::npos) << k.key;
+  for (const char* key : {"sparse_k", "sparse_from_n", "returns"}) EXPECT_NE(help.find(key), std::string::npos) << key;
+  // A key given twice is refused, not last-wins.
+  const auto [twice, twiceErr] = shell(binary + " model set " + model + " local_k=5 local_k=6 -o " + out, err);
+  EXPECT_EQ(twice, 2) << twiceErr;
+  EXPECT_NE(twiceErr.find("local_k: is given twice"), std::string::npos) << twiceErr;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  // A whole number out of range says the range, not "must be an integer".
+  const auto [big, bigErr] = shell(binary + " model set " + model + " local_k=1e9 -o " + out, err);
+  EXPECT_EQ(big, 2) << bigErr;
+  EXPECT_NE(bigErr.find("between 1 and 100000"), std::string::npos) << bigErr;
+  const auto [fine, fineErr] = shell(binary + " model set " + model + " local_k=6 -o " + out + " > /dev/null", err);
+  EXPECT_EQ(fine, 0) << fineErr;
   std::filesystem::remove_all(dir);
 }
 

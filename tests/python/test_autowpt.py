@@ -63,11 +63,11 @@ def test_scenarios_load_from_geojson_and_cvrplib(tmp_path):
     assert mine.total_energy_j == json.loads((tmp_path / "x.json").read_text())["total_energy_j"]
 
 
-def test_scenario_arrays_are_views_of_the_file_values(scenario):
+def test_scenario_arrays_hold_the_file_values_as_read_only_copies(scenario):
     d = scenario.to_dict()
     positions, data = scenario.positions, scenario.data_mb
     assert positions.shape == (60, 2) and data.shape == (60,)
-    assert not positions.flags.writeable and not positions.flags.owndata
+    assert not positions.flags.writeable and not data.flags.writeable
     for k, iotd in enumerate(d["iotds"]):
         assert positions[k, 0] == iotd["x_m"] and positions[k, 1] == iotd["y_m"]
         assert data[k] == iotd["data_mb"]
@@ -431,3 +431,138 @@ def test_ctrl_c_during_a_plan_returns_the_best_verified_plan_so_far():
     # Without a signal, a plan is not marked.
     q = autowpt.plan(autowpt.generate("paper", n=30, seed=2), time_limit=0.2)
     assert not q.interrupted and q.time_limit_s == 0.2
+
+
+# What a new user's third day broke (each failed before its fix).
+
+def test_an_in_place_torch_op_on_a_scenario_array_never_changes_the_scenario():
+    torch = pytest.importorskip("torch")
+    s = autowpt.generate("paper", n=30, seed=5)
+    before = autowpt.plan(s, solver="nearest")
+    import warnings
+    with warnings.catch_warnings():  # torch says the array is not writable, and writes anyway
+        warnings.simplefilter("ignore")
+        torch.from_numpy(s.positions).mul_(3.0)
+        torch.from_numpy(s.energy()["energy_j"]).zero_()
+    after = autowpt.plan(s, solver="nearest")
+    assert autowpt.verify(s, after).ok
+    assert after.total_energy_j == before.total_energy_j
+    np.testing.assert_array_equal(s.positions, autowpt.generate("paper", n=30, seed=5).positions)
+
+
+def test_save_and_map_follow_the_cli_output_rules(tmp_path):
+    path = tmp_path / "s.json"
+    autowpt.generate("paper", n=20, seed=3).save(path)  # a pathlib.Path is a path
+    s = autowpt.Scenario.load(path)
+    original = path.read_text()
+    p = autowpt.plan(s, solver="nearest")
+    link = tmp_path / "link.json"
+    os.symlink(path, link)
+    for target in (path, str(path), link, tmp_path / "." / "s.json"):
+        with pytest.raises(autowpt.InputError, match="cannot replace an input"):
+            p.save(target)
+        with pytest.raises(autowpt.InputError, match="cannot replace an input"):
+            s.save(target)
+    with pytest.raises(autowpt.InputError):
+        p.map(tmp_path / "s.json")  # not .svg/.png, and the input besides
+    assert path.read_text() == original
+    p.save(tmp_path / "p.json")
+    again = autowpt.load_plan(tmp_path / "p.json", s)
+    with pytest.raises(autowpt.InputError, match="cannot replace an input"):
+        again.save(tmp_path / "p.json")  # the plan file it was read from
+    p.map(tmp_path / "m.svg")
+    p.map("/dev/null")  # /dev/null takes any output
+    assert (tmp_path / "m.svg").read_text().startswith("<?xml")
+
+
+def test_an_infeasible_evaluate_plan_is_refused_by_save(tmp_path):
+    s = autowpt.generate("paper", n=80, seed=2, battery_mah=1000)
+    one = autowpt.evaluate(s, [list(range(s.n))])
+    assert not autowpt.verify(s, one).ok
+    with pytest.raises(autowpt.InputError, match="fails the verifier"):
+        one.save(tmp_path / "bad.json")
+    assert not (tmp_path / "bad.json").exists()
+    one.save(tmp_path / "bad.json", allow_infeasible=True)
+    assert not autowpt.verify(s, tmp_path / "bad.json").ok
+
+
+def test_env_step_takes_integer_node_numbers_only():
+    env = autowpt.Env([autowpt.generate("paper", n=10, seed=k) for k in range(3)])
+    first = env.reset()
+    for bad in ([2.9, 3.99, 4.5], [True, False, True], ["2", "3", "4"], np.array([2.0, 3.0, 4.0])):
+        with pytest.raises(autowpt.InputError, match="integer node numbers"):
+            env.step(bad)
+    obs, _, _ = env.step(np.array([2, 3, 4], dtype=np.int32))  # nothing moved before: this is the first step
+    assert list(obs["current_node"]) == [2, 3, 4] and (obs["i"] == 1).all()
+    assert (first["i"] == 0).all()
+
+
+def test_env_first_reset_gives_the_batch_of_its_seed():
+    env = autowpt.Env(preset="paper", n=8, batch_size=2, seed=1)
+    obs = env.reset()
+    expected = np.stack([autowpt.generate("paper", n=8, seed=k).positions for k in (1, 2)])
+    np.testing.assert_array_equal(obs["locs"][:, 1:], expected)
+    np.testing.assert_array_equal(env.reset(seed=1)["locs"], obs["locs"])
+    nxt = env.reset()  # continues: seeds 3, 4
+    np.testing.assert_array_equal(nxt["locs"][:, 1:], np.stack([autowpt.generate("paper", n=8, seed=k).positions for k in (3, 4)]))
+
+
+def test_one_limit_of_n_everywhere_and_no_allocation_for_a_huge_env():
+    for n in (10**9, 3_000_000):
+        with pytest.raises(autowpt.InputError, match="at most 1000000"):
+            autowpt.generate("paper", n=n)
+    with pytest.raises(autowpt.InputError, match="batch_size"):
+        autowpt.Env(preset="paper", n=20, batch_size=10**8)
+    assert cli("generate", "--n", "1000001").returncode == 2
+
+
+def test_battery_none_means_no_battery_limit():
+    s = autowpt.generate("paper", n=5, battery_mah=None)
+    assert s.battery_j == float("inf")
+    assert s.to_dict()["uav"]["battery_mah"] is None
+
+
+def test_scenarios_and_plans_pickle_and_copy():
+    import copy
+    import pickle
+    s = autowpt.generate("paper", n=25, seed=9)
+    p = autowpt.plan(s, solver="savings")
+    s2 = pickle.loads(pickle.dumps(s))
+    assert s2.to_json() == s.to_json()
+    assert autowpt.plan(s2, solver="savings").total_energy_j == p.total_energy_j
+    p2 = pickle.loads(pickle.dumps(p))
+    assert p2.to_json() == p.to_json() and autowpt.verify(p2.scenario, p2).ok
+    assert copy.copy(s) is s and copy.deepcopy(s) is s  # immutable
+    assert copy.deepcopy(p).to_json() == p.to_json() and copy.copy(p).routes == p.routes
+    import multiprocessing
+    with multiprocessing.get_context("spawn").Pool(1) as pool:
+        assert pool.apply(_energy_of, (s,)) == p.total_energy_j
+
+
+def _energy_of(s):
+    return autowpt.plan(s, solver="savings").total_energy_j
+
+
+def test_paths_and_non_finite_fields_are_named():
+    import pathlib
+    s = autowpt.generate("paper", n=5)
+    d = s.to_dict()
+    d["uav"]["speed_mps"] = float("nan")
+    with pytest.raises(autowpt.InputError, match=r"uav\.speed_mps: must be a finite number"):
+        autowpt.Scenario.from_dict(d)
+    d = s.to_dict()
+    d["iotds"][3]["data_mb"] = float("inf")
+    with pytest.raises(autowpt.InputError, match=r"iotds\[3\]\.data_mb"):
+        autowpt.Scenario.from_dict(d)
+    assert autowpt.Scenario.load(pathlib.Path(ROOT) / "examples" / "paper-500.json").n == 500
+
+
+def test_planner_threads_are_checked_and_capped_as_the_cli_caps_them():
+    for bad in (-1, 257, 10**6):
+        with pytest.raises(autowpt.InputError, match="threads"):
+            autowpt.Planner(solver="nearest", threads=bad)
+    cores = os.cpu_count()
+    if cores < 256:
+        with pytest.warns(RuntimeWarning, match=f"this machine has {cores} cores; using {cores}"):
+            planner = autowpt.Planner(solver="nearest", threads=cores + 1)
+        assert autowpt.verify(autowpt.generate("paper", n=10), planner.plan(autowpt.generate("paper", n=10))).ok

@@ -138,6 +138,9 @@ Kind kindByName(const std::string& source, const std::string& key, const std::st
 }
 
 const std::vector<std::string> kCvrpKeys = {"cvrp.customers", "cvrp.demand", "cvrp.depot", "cvrp.route_size"};
+/// What the cvrp-x class settles itself (generateCvrpX never reads these settings).
+const std::vector<std::string> kCvrpSettledKeys = {"area.width_m", "area.height_m", "depot.x_m", "depot.y_m",
+                                                   "data_mb_min", "data_mb_max", "uav.storage_mb"};
 
 /// Applies a cvrp-x class key; false for any other key.
 bool applyCvrpOverride(GeneratorSettings& settings, const std::string& key, const std::string& text, const std::string& source) {
@@ -190,6 +193,10 @@ void applyOverride(GeneratorSettings& settings, const std::string& assignment, c
   auto it = setters().find(key);
   if (it == setters().end())
     throw InputError(source, key, "", "is not a known key (known: " + fmt::format("{}", fmt::join(overrideKeys(), ", ")) + ")");
+  if (settings.cvrp && std::find(kCvrpSettledKeys.begin(), kCvrpSettledKeys.end(), key) != kCvrpSettledKeys.end())
+    throw InputError(source, key, text,
+                     "is settled by the cvrp-x class (the grid [0, 1000]², its depot, integer demands and the capacity ⌈r·ΣD/N⌉): "
+                     "use cvrp.depot, cvrp.demand or cvrp.route_size");
   double value = 0.0;
   if (key == "uav.battery_mah" && text == "null") {  // as in the scenario file: no battery limit
     it->second(settings, std::numeric_limits<double>::infinity());
@@ -198,9 +205,23 @@ void applyOverride(GeneratorSettings& settings, const std::string& assignment, c
   const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
   if (error != std::errc() || end != text.data() + text.size() || !std::isfinite(value))
     throw InputError(source, key, text, "must be a finite number");
-  if (key == "n" && (value < 0.0 || value > 1e7 || value != std::floor(value)))
-    throw InputError(source, key, text, "must be a whole number from 0 to 10000000");
+  if (key == "n" && (value < 0.0 || value > static_cast<double>(kMaxGeneratedIotds) || value != std::floor(value)))
+    throw InputError(source, key, text, fmt::format("must be a whole number from 0 to {}", kMaxGeneratedIotds));
   it->second(settings, value);
+}
+
+void applyOverrides(GeneratorSettings& settings, const std::vector<std::string>& assignments, const std::string& source,
+                    const std::string& nGivenBy) {
+  std::map<std::string, std::size_t> seen;
+  for (std::size_t k = 0; k < assignments.size(); ++k) {
+    const std::string key = assignments[k].substr(0, assignments[k].find('='));
+    if (key == "n" && !nGivenBy.empty())
+      throw InputError(source, key, assignments[k], fmt::format("sets the number of IoTDs that {} sets already: give one", nGivenBy));
+    const auto [previous, fresh] = seen.emplace(key, k);
+    if (!fresh)
+      throw InputError(source, key, assignments[k], fmt::format("is given twice (also \"{}\"): give each key once", assignments[previous->second]));
+    applyOverride(settings, assignments[k], source);
+  }
 }
 
 }  // namespace autowpt::generate

@@ -33,6 +33,10 @@ struct CvrpClass {
   std::optional<double> routeSize;
 };
 
+/// The most IoTDs a generated scenario has, everywhere (`generate --n`, `--set n=`, Python's
+/// `generate(n=)`): the largest N whose scenario and plan files a round trip test reads back.
+constexpr std::size_t kMaxGeneratedIotds = 1'000'000;
+
 /// Everything the generator needs; a preset is a filled-in value of this.
 struct GeneratorSettings {
   std::string preset;               ///< "paper" or "field"
@@ -71,7 +75,12 @@ std::vector<std::string> presetNames();
 /// large-wide|large-narrow|quadrant|many-small, "cvrp.route_size" = r).
 /// Throws InputError naming the key (and listing the known keys) or the value.
 /// `source` names where the assignment came from in errors (a config file's overrides[k]).
+/// cvrp-x refuses the keys its class settles (area, depot, data ranges, storage) by name.
 void applyOverride(GeneratorSettings& settings, const std::string& assignment, const std::string& source = "--set");
+/// Applies each override in order; a key given twice is refused (naming both), as a duplicate
+/// key of a JSON file is, and so is "n" when `nGivenBy` names another option that set it.
+void applyOverrides(GeneratorSettings& settings, const std::vector<std::string>& assignments,
+                    const std::string& source = "--set", const std::string& nGivenBy = "");
 std::vector<std::string> overrideKeys();
 
 /// The names the cvrp-x keys take (and scenario names show).

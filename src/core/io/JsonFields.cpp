@@ -202,6 +202,15 @@ std::int64_t ObjectReader::integer(std::string_view key) const {
 
 int ObjectReader::integerIn(std::string_view key, int fallback, int lo, int hi) const {
   if (!has(key)) return fallback;
+  // A whole number written as a float (1e9, 5.0) is a number out of range or in it, not a
+  // type error: the message says the range either way.
+  const Json& value = required(key);
+  if (value.is_number_float()) {
+    const double d = value.get<double>();
+    if (!std::isfinite(d) || d != std::floor(d) || d < lo || d > hi)
+      fail(key, shortDump(value), fmt::format("must be an integer between {} and {}", lo, hi));
+    return static_cast<int>(d);
+  }
   const std::int64_t v = integer(key);
   if (v < lo || v > hi) fail(key, std::to_string(v), fmt::format("must be between {} and {}", lo, hi));
   return static_cast<int>(v);

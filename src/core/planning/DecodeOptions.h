@@ -28,6 +28,18 @@ struct DecodeOptions {
   std::uint64_t seed = 1;
 };
 
+/// The options of a trained model that `model set` may change (they act at decode time, the
+/// weights stay), each with the values it takes: the one list both `model set` and its --help use.
+struct ChangeableModelKey {
+  const char* key;
+  const char* values;
+};
+inline constexpr ChangeableModelKey kChangeableModelKeys[] = {
+    {"local_term", "none|lin|log"},       {"local_k", "K, 1 … 100000"},           {"local_weight", "W, -1000 … 1000"},
+    {"esf_n_train", "N, 0 … 10000000"},   {"esf_decoder", "true|false"},          {"sparse_k", "K, 0 … 4096"},
+    {"sparse_from_n", "N, 1 … 100000000"}, {"returns", "chosen|forced|implied"},
+};
+
 /// Every --decode form in one line: the help of each command that takes --decode and the error
 /// of a form that does not parse.
 inline constexpr const char* kDecodeForms =

@@ -437,13 +437,15 @@ bool endsWith(const std::string& s, const std::string& suffix) {
 }  // namespace
 
 void checkMapPath(const std::string& path) {
+  // /dev/null takes any output (the map is drawn, as SVG, and discarded: a dry run).
+  if (path == "/dev/null") return;
   if (!endsWith(path, ".svg") && !endsWith(path, ".png"))
     throw InputError("--map", "", path, "must end in .svg or .png");
 }
 
 std::string renderMapBytes(const Scenario& scenario, const PlanReport& report, const std::string& path) {
   checkMapPath(path);
-  const bool svg = endsWith(path, ".svg");
+  const bool svg = !endsWith(path, ".png");
   std::string bytes;
   using SurfacePtr = std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)>;
   SurfacePtr surface(svg ? cairo_svg_surface_create_for_stream(&appendToString, &bytes, kWidthPx, kHeightPx)

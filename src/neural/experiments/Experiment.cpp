@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <sstream>
 #include <thread>
+#include <tuple>
 #include <torch/version.h>
 #include <unistd.h>
 
@@ -268,6 +269,76 @@ std::string seedFolder(const std::string& outDir, const std::string& label, cons
   return k == 0 ? outDir + "/cells/" + label : fmt::format("{}/cells/{}/seed-{}", outDir, label, seeds[k]);
 }
 
+/// Refuses results that are not the experiment's whole grid: every cell of experiment.json (and
+/// the classical ones) × training seed × battery condition × test instance exactly once, each
+/// with the instance's seed and N. Tables of a damaged file would show 0 J cells as best.
+void checkResultsAreTheGrid(const io::Json& definition, const std::vector<ResultRow>& rows, const std::string& definitionFile,
+                            const std::string& resultsFile) {
+  const io::Json& test = definition["test"];
+  const auto number = [&](const io::Json& object, const char* key) {
+    if (!object.contains(key) || !object[key].is_number())
+      throw InputError(definitionFile, fmt::format("test.{}", key), "", "must be a number");
+    return object[key].get<double>();
+  };
+  const int instances = static_cast<int>(number(test, "instances"));
+  const std::uint64_t firstSeed = static_cast<std::uint64_t>(number(test, "first_seed"));
+  const int n = static_cast<int>(number(test, "n"));
+  std::vector<double> batteries;
+  if (test.contains("batteries_mah") && test["batteries_mah"].is_array())
+    for (const auto& b : test["batteries_mah"]) if (b.is_number()) batteries.push_back(b.get<double>());
+  if (batteries.empty()) batteries.push_back(0.0);
+  std::vector<std::uint64_t> trainingSeeds;
+  if (definition.contains("training_seeds") && definition["training_seeds"].is_array())
+    for (const auto& seed : definition["training_seeds"]) if (seed.is_number_unsigned()) trainingSeeds.push_back(seed.get<std::uint64_t>());
+  // Cell → the training seeds its rows must carry (0 for a classical planner).
+  std::map<std::string, std::vector<std::uint64_t>> cells = {{"nearest", {0}}, {"savings", {0}}, {"savings+improve", {0}}};
+  if (definition.contains("cells") && definition["cells"].is_array())
+    for (const auto& cell : definition["cells"]) {
+      if (!cell.is_string()) continue;
+      std::vector<std::uint64_t> seeds = trainingSeeds;
+      if (seeds.empty()) {  // a folder from before seeds: one model, whatever its seed
+        const auto first = std::find_if(rows.begin(), rows.end(), [&](const ResultRow& r) { return r.cell.label == cell.get<std::string>(); });
+        seeds.push_back(first == rows.end() ? 0 : first->trainingSeed);
+      }
+      cells[cell.get<std::string>()] = seeds;
+    }
+  using Key = std::tuple<std::string, std::uint64_t, double, int>;
+  std::map<Key, std::size_t> seen;  // → the row's line
+  const auto describe = [](const Key& k) {
+    return fmt::format("cell {}, training seed {}, battery {:g} mAh, instance {}", std::get<0>(k), std::get<1>(k), std::get<2>(k), std::get<3>(k));
+  };
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const ResultRow& r = rows[k];
+    const std::string line = fmt::format("line {}", k + 2);
+    const Key key{r.cell.label, r.trainingSeed, r.batteryMah, r.instance};
+    const auto cell = cells.find(r.cell.label);
+    if (cell == cells.end())
+      throw InputError(resultsFile, line, r.cell.label, fmt::format("is not a cell of {} (nor nearest, savings, savings+improve)", definitionFile));
+    if (std::find(cell->second.begin(), cell->second.end(), r.trainingSeed) == cell->second.end() ||
+        std::find(batteries.begin(), batteries.end(), r.batteryMah) == batteries.end() || r.instance < 0 || r.instance >= instances)
+      throw InputError(resultsFile, line, describe(key), fmt::format("is not in the grid of {}", definitionFile));
+    if (r.seed != firstSeed + static_cast<std::uint64_t>(r.instance) || r.n != n)
+      throw InputError(resultsFile, line, fmt::format("seed {}, n {}", r.seed, r.n),
+                       fmt::format("is not test instance {} of {} (seed {}, n {})", r.instance, definitionFile,
+                                   firstSeed + static_cast<std::uint64_t>(r.instance), n));
+    const auto [previous, fresh] = seen.emplace(key, k + 2);
+    if (!fresh) throw InputError(resultsFile, line, describe(key), fmt::format("repeats line {}", previous->second));
+  }
+  const std::size_t expected = [&] {
+    std::size_t total = 0;
+    for (const auto& [label, seeds] : cells) total += seeds.size() * batteries.size() * static_cast<std::size_t>(instances);
+    return total;
+  }();
+  if (seen.size() == expected) return;
+  for (const auto& [label, seeds] : cells)
+    for (const std::uint64_t seed : seeds)
+      for (const double battery : batteries)
+        for (int instance = 0; instance < instances; ++instance)
+          if (!seen.count(Key{label, seed, battery, instance}))
+            throw InputError(resultsFile, "", fmt::format("{} of {} rows", seen.size(), expected),
+                             fmt::format("lacks rows of {}: the first missing is {}", definitionFile, describe(Key{label, seed, battery, instance})));
+}
+
 /// experiment render DIR: table.md, summary.json and battery.png again from DIR/results.csv and
 /// DIR/experiment.json alone (no model, no planning), and each training curve present from its
 /// log.csv; the field map needs the best cell's model and is left as it is.
@@ -281,8 +352,9 @@ void renderExperiment(const std::string& dir, std::ostream& progress) {
   const io::Json& test = definition["test"];
   const double seconds = test.value("classical_improve_seconds", 0.0);
   const int iterations = test.value("classical_improve_iterations", 0);
-  writeReport(dir, experiment, definition["budget"].get<std::string>(), yardstickName(seconds, iterations),
-              readResultRows(io::readTextFile(resultsFile), resultsFile));
+  const std::vector<ResultRow> rows = readResultRows(io::readTextFile(resultsFile), resultsFile);
+  checkResultsAreTheGrid(definition, rows, definitionFile, resultsFile);
+  writeReport(dir, experiment, definition["budget"].get<std::string>(), yardstickName(seconds, iterations), rows);
   int curves = 0;
   std::vector<std::uint64_t> seeds;
   if (definition.contains("training_seeds") && definition["training_seeds"].is_array())
@@ -353,7 +425,7 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
   // Several jobs share the cores: with no --threads each process takes its share of them.
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int threads = options.threads > 0 || options.jobs == 1 ? options.threads : std::max(1, cores / options.jobs);
-  if (threads > 0) torch::set_num_threads(threads);
+  useComputeThreads(threads);
   // Every input is checked before any work: a bad model file is one line now, not after the
   // yardsticks have planned the test set.
   for (const auto& [label, path] : givenModels) loadModel(path, torch::kCPU);

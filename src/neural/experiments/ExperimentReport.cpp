@@ -98,8 +98,35 @@ std::vector<ResultRow> readResultRows(const std::string& csv, const std::string&
   for (int number = 2; std::getline(lines, line); ++number) {
     const auto f = io::splitPlainCsv(line);
     if (f.size() != fields) throw InputError(source, fmt::format("line {}", number), "", fmt::format("does not have {} fields", fields));
+    // Whole fields only ("1e99" is not seed 1), and values a run can have written.
+    const auto whole = [&](const std::string& text, const char* field, long double lo, long double hi) {
+      long double value = 0;
+      std::size_t used = 0;
+      try {
+        value = std::stold(text, &used);
+      } catch (const std::logic_error&) {
+        used = 0;
+      }
+      if (used != text.size() || text.empty() || value != std::floor(value) || value < lo || value > hi)
+        throw InputError(source, fmt::format("line {}: {}", number, field), text, fmt::format("must be a whole number from {} to {}", lo, hi));
+      return value;
+    };
+    const auto real = [&](const std::string& text, const char* field, bool positive) {
+      double value = 0.0;
+      std::size_t used = 0;
+      try {
+        value = std::stod(text, &used);
+      } catch (const std::logic_error&) {
+        used = 0;
+      }
+      if (used != text.size() || text.empty() || !std::isfinite(value) || value < 0.0 || (positive && value == 0.0))
+        throw InputError(source, fmt::format("line {}: {}", number, field), text,
+                         positive ? "must be a finite number above 0" : "must be a finite number, 0 or more");
+      return value;
+    };
     try {
       ResultRow r;
+      if (f[1].empty()) throw InputError(source, fmt::format("line {}: cell", number), "", "must name the cell");
       r.cell.label = f[1];
       r.cell.classical = f[2].empty();
       if (!r.cell.classical) {
@@ -109,15 +136,16 @@ std::vector<ResultRow> readResultRows(const std::string& csv, const std::string&
         r.cell.pooling = config.pooling;
       }
       r.cell.trainer = f[5];
-      r.batteryMah = std::stod(f[6]);
-      r.instance = std::stoi(f[7]);
-      r.seed = std::stoull(f[8]);
-      if (shift) r.trainingSeed = std::stoull(f[9]);
-      r.n = std::stoi(f[9 + shift]);
-      r.energyJ = std::stod(f[10 + shift]);
-      r.uavs = std::stoi(f[11 + shift]);
-      r.distanceM = std::stod(f[12 + shift]);
-      r.seconds = std::stod(f[13 + shift]);
+      constexpr long double kSeedMax = 18446744073709551615.0L;
+      r.batteryMah = real(f[6], "battery_mah", false);
+      r.instance = static_cast<int>(whole(f[7], "instance", 0, 100'000'000));
+      r.seed = static_cast<std::uint64_t>(whole(f[8], "seed", 0, kSeedMax));
+      if (shift) r.trainingSeed = static_cast<std::uint64_t>(whole(f[9], "training_seed", 0, kSeedMax));
+      r.n = static_cast<int>(whole(f[9 + shift], "n", 1, 10'000'000));
+      r.energyJ = real(f[10 + shift], "energy_j", true);
+      r.uavs = static_cast<int>(whole(f[11 + shift], "uavs", 1, 10'000'000));
+      r.distanceM = real(f[12 + shift], "distance_m", false);
+      r.seconds = real(f[13 + shift], "seconds", false);
       rows.push_back(r);
     } catch (const std::logic_error&) {  // std::stod and friends
       throw InputError(source, fmt::format("line {}", number), line.substr(0, 80), "has a field that is not a number");

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -151,7 +152,7 @@ namespace {
 
 generate::GeneratorSettings labelSettings(const TrainingConfig& c, int n) {
   generate::GeneratorSettings settings = generate::presetByName(c.preset);
-  for (const std::string& o : c.overrides) generate::applyOverride(settings, o);
+  generate::applyOverrides(settings, c.overrides);
   settings.n = static_cast<std::size_t>(n);
   return settings;
 }
@@ -192,31 +193,43 @@ std::string labelLine(std::size_t index, const Label& label) {
   return line + '\n';
 }
 
-bool parseLabel(const std::string& line, Label& label, int& index) {
+/// Reads one line of a label file; the empty string when it is a label, else what is wrong
+/// with it (every IoTD 0 … n − 1 exactly once in the routes).
+std::string parseLabel(const std::string& line, Label& label, int& index) {
   std::istringstream in(line);
   std::string field;
   std::vector<std::string> fields;
   while (std::getline(in, field, ',')) fields.push_back(field);
-  if (fields.size() != 5) return false;
+  if (fields.size() != 5) return "must have 5 fields: index,seed,n,teacher_energy_j,routes";
   try {
     index = std::stoi(fields[0]);
     label.seed = std::stoull(fields[1]);
     label.n = std::stoi(fields[2]);
     label.teacherEnergyJ = std::stod(fields[3]);
   } catch (const std::exception&) {
-    return false;
+    return "must have numbers in its index, seed, n and teacher_energy_j fields";
   }
+  if (label.n < 1) return "must have n ≥ 1";
+  std::vector<char> seen(static_cast<std::size_t>(label.n), 0);
   std::istringstream routes(fields[4]);
-  std::size_t count = 0;
   for (std::string route; std::getline(routes, route, '|');) {
     std::istringstream iotds(route);
     label.routes.emplace_back();
-    for (std::size_t i; iotds >> i; ++count) {
-      if (i >= static_cast<std::size_t>(label.n)) return false;
+    std::string token;
+    while (iotds >> token) {
+      std::size_t i = 0;
+      const auto [end, error] = std::from_chars(token.data(), token.data() + token.size(), i);
+      if (error != std::errc() || end != token.data() + token.size())
+        return fmt::format("has \"{}\" in its routes, which is not an IoTD index", token);
+      if (i >= seen.size()) return fmt::format("has IoTD {} in its routes, which an instance of n = {} lacks", i, label.n);
+      if (seen[i]) return fmt::format("has IoTD {} twice in its routes", i);
+      seen[i] = 1;
       label.routes.back().push_back(i);
     }
   }
-  return static_cast<int>(count) == label.n;
+  const auto missing = std::find(seen.begin(), seen.end(), 0);
+  if (missing != seen.end()) return fmt::format("lacks IoTD {} in its routes (each of 0 … {} once)", missing - seen.begin(), label.n - 1);
+  return "";
 }
 
 /// `teacher` is the config's teacher_model (loaded), null for the savings teacher.
@@ -273,10 +286,14 @@ std::vector<Label> loadOrBuildLabels(const TrainingConfig& config, const std::st
     std::string line;
     std::getline(in, line);  // header: "…,routes", or "…,tour" in the first format
     const bool firstFormat = line.size() >= 5 && line.compare(line.size() - 5, 5, ",tour") == 0;
-    for (int index; labels.size() < instances.size() && std::getline(in, line);) {
+    for (int index = -1; labels.size() < instances.size() && std::getline(in, line);) {
       Label label;
       const auto& [seed, n] = instances[labels.size()];
-      if (!parseLabel(line, label, index)) break;  // a torn last line: rebuilt
+      const std::string wrong = parseLabel(line, label, index);
+      // A last line without its newline is one a crash tore while writing: it is rebuilt.
+      // Any other bad line is refused, so that nothing trains on it and nothing after it is lost.
+      if (!wrong.empty() && in.eof()) break;
+      if (!wrong.empty()) throw InputError(path, fmt::format("line {}", labels.size() + 2), line.substr(0, 60), wrong);
       if (index != static_cast<int>(labels.size()) || label.seed != seed || label.n != n)
         // Another pool's labels: never overwritten (they may have cost hours).
         throw InputError(path, fmt::format("line {}", labels.size() + 2), fmt::format("index {}, seed {}, n {}", index, label.seed, label.n),

@@ -30,7 +30,7 @@ using Clock = std::chrono::steady_clock;
 
 generate::GeneratorSettings presetWith(const std::string& preset, const std::vector<std::string>& overrides, int n) {
   generate::GeneratorSettings settings = generate::presetByName(preset);
-  for (const std::string& o : overrides) generate::applyOverride(settings, o);
+  generate::applyOverrides(settings, overrides);
   settings.n = static_cast<std::size_t>(n);
   return settings;
 }

@@ -48,6 +48,8 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
       generate::GeneratorSettings settings = generate::presetByName(c.preset);
       generate::applyOverride(settings, c.overrides.back(), fmt::format("{}: overrides[{}]", source, i));
     }
+    generate::GeneratorSettings settings = generate::presetByName(c.preset);
+    generate::applyOverrides(settings, c.overrides, fmt::format("{}: overrides", source));
   }
   c.minN = r.integerIn("n_min", c.minN, 1, 100000);
   c.maxN = r.has("n_max") ? r.integerIn("n_max", c.maxN, 1, 100000) : (r.has("n_min") ? c.minN : c.maxN);
