@@ -41,9 +41,11 @@ planning::PreparedSolver prepareModelPlanner(const std::string& solver, const pl
     throw InputError("--model", "", options.model,
                      fmt::format("is a {} model: --solver {} needs a {} model (or pass --solver {})", designer, solver, solver, designer));
   // The model's weights are only read while decoding, so calls on several threads may share it.
-  return [model, decode, device, solver, path = options.model](const ProblemData& problem, std::uint64_t seed) {
+  return [model, decode, device, solver, path = options.model](const ProblemData& problem, std::uint64_t seed,
+                                                               const std::atomic<bool>* stop) {
     DecodeOptions seeded = decode;
     seeded.seed = seed;
+    seeded.stop = stop;
     const auto start = std::chrono::steady_clock::now();
     Policy policy = model;  // a handle to the shared module
     Plan plan = decodeBest(policy, problem, seeded, device);

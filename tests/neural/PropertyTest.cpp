@@ -35,7 +35,7 @@ TEST(NeuralProperty, EveryDesignerPlansEveryValidScenarioAndEveryPlanVerifies) {
   }
   for (auto& [name, policy] : policies) policy->eval();
   planning::setNeuralBackend([&](const std::string& solver, const planning::SolveOptions& options) -> planning::PreparedSolver {
-    return [&policies, solver, decode = planning::parseDecode(options.decode)](const ProblemData& problem, std::uint64_t) {
+    return [&policies, solver, decode = planning::parseDecode(options.decode)](const ProblemData& problem, std::uint64_t, const std::atomic<bool>*) {
       torch::NoGradGuard noGrad;
       return decodeBest(policies.at(solver), problem, decode, torch::kCPU);
     };

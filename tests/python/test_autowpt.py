@@ -566,3 +566,22 @@ def test_planner_threads_are_checked_and_capped_as_the_cli_caps_them():
         with pytest.warns(RuntimeWarning, match=f"this machine has {cores} cores; using {cores}"):
             planner = autowpt.Planner(solver="nearest", threads=cores + 1)
         assert autowpt.verify(autowpt.generate("paper", n=10), planner.plan(autowpt.generate("paper", n=10))).ok
+
+
+def test_ctrl_c_during_a_long_neural_decode_ends_its_resolve_and_returns_a_verified_plan():
+    import signal
+    s = autowpt.generate("paper", n=300, seed=4)
+    planner = autowpt.Planner(solver="atom", decode="sample:2+resolve:120s")  # sampling: every group may change again
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        timer = threading.Timer(1.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+        start = time.monotonic()
+        timer.start()
+        p = planner.plan(s)
+        took = time.monotonic() - start
+        timer.join()
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    assert p.interrupted
+    assert autowpt.verify(s, p).ok
+    assert took < 60, took  # not its two minutes of resolving

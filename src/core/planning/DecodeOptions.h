@@ -2,6 +2,7 @@
 // How a neural planner decodes (docs/model.md, `--decode`): torch-free, so the command line checks a
 // --decode before it loads the neural part.
 
+#include <atomic>
 #include <cstdint>
 #include <string>
 
@@ -26,6 +27,8 @@ struct DecodeOptions {
   int resolveIterations = 0;
   double resolveSeconds = 0.0;
   std::uint64_t seed = 1;
+  /// Once true (Ctrl-C), +reencode and +resolve stop and the best plan so far is returned.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 /// The options of a trained model that `model set` may change (they act at decode time, the

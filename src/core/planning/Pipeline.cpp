@@ -85,7 +85,10 @@ Plan Planner::plan(const ProblemData& problem, std::uint64_t seed, const std::at
   // auto without a limit has its default one, unless an iteration count alone bounds its search
   // (then it has no clock: the same plan anywhere).
   if (portfolio && !limit && !request.improveIterations) limit = defaultTimeLimitSeconds(n);
-  Plan plan = portfolio ? portfolioStart(problem, limit.value_or(defaultTimeLimitSeconds(n)), request) : solver_(problem, seed);
+  const std::atomic<bool>* stopFlag = stop ? stop : request.stop;
+  Plan plan = portfolio ? portfolioStart(problem, limit.value_or(defaultTimeLimitSeconds(n)), request) : solver_(problem, seed, stopFlag);
+  // A stop during a decode's +resolve or +reencode ended it early: the plan says so.
+  const bool stoppedInConstruction = stopFlag && stopFlag->load();
 
   // The search: auto's always; another solver's when asked for or when a limit leaves it time.
   // What the construction left of the limit goes to it (`--improve S` caps it further); a limit
@@ -97,18 +100,18 @@ Plan Planner::plan(const ProblemData& problem, std::uint64_t seed, const std::at
     seconds = seconds && *seconds > 0.0 ? std::min(*seconds, left) : left;
     searching = searching && left > 0.0;
   }
-  bool interrupted = false;
-  if (searching) {
+  bool interrupted = stoppedInConstruction;
+  if (searching && !stoppedInConstruction) {
     search::ImproveOptions improve;
     improve.timeLimitSeconds = seconds.value_or(0.0);  // 0 without a limit: to the first local optimum
     if (request.improveIterations) improve.maxIterations = *request.improveIterations;
     improve.seed = seed;
-    improve.stop = stop ? stop : request.stop;
+    improve.stop = stopFlag;
     search::ImproveStats stats;
     Plan improved = search::improvePlan(problem, plan, improve, &stats);
     improved.solver = plan.solver + "+improve";
     improved.model = plan.model;
-    interrupted = stats.stopped;
+    interrupted = interrupted || stats.stopped;
     plan = std::move(improved);
   }
   const Verification verification = verifyPlan(problem.scenario(), plan);

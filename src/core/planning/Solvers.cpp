@@ -61,7 +61,7 @@ PreparedSolver prepareSolver(const std::string& solver, const SolveOptions& opti
     throw std::logic_error("auto has no prepared solver: plan it through planning::Planner");
   if (!heuristics::isClassicalSolver(solver))
     throw InputError("--solver", "", solver, fmt::format("is not a known solver (known: {})", fmt::join(solverNames(), ", ")));
-  return [solver](const ProblemData& problem, std::uint64_t seed) {
+  return [solver](const ProblemData& problem, std::uint64_t seed, const std::atomic<bool>*) {
     heuristics::SolveOptions classical;
     classical.seed = seed;
     return heuristics::solveClassical(solver, problem, classical);
@@ -69,7 +69,7 @@ PreparedSolver prepareSolver(const std::string& solver, const SolveOptions& opti
 }
 
 Plan solve(const std::string& solver, const ProblemData& problem, const SolveOptions& options) {
-  return prepareSolver(solver, options)(problem, options.seed);
+  return prepareSolver(solver, options)(problem, options.seed, nullptr);
 }
 
 }  // namespace autowpt::planning

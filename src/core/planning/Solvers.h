@@ -5,6 +5,7 @@
 // this library stays torch-free.
 
 #include <cstdint>
+#include <atomic>
 #include <functional>
 #include <string>
 #include <vector>
@@ -24,8 +25,10 @@ struct SolveOptions {
 };
 
 /// A solver with everything it needs loaded (a neural one: its model file), ready to plan many
-/// scenarios warm; the seed is each call's. Safe to call from several threads at once.
-using PreparedSolver = std::function<Plan(const ProblemData&, std::uint64_t seed)>;
+/// scenarios warm; the seed is each call's. Safe to call from several threads at once. `stop`
+/// (may be null), once true, ends a long decode's optional parts (+resolve, +reencode) with the
+/// best plan so far; a construction itself runs to its end.
+using PreparedSolver = std::function<Plan(const ProblemData&, std::uint64_t seed, const std::atomic<bool>* stop)>;
 
 /// A neural backend: loads options.model for `solver` (a neural designer's name) and returns the
 /// planner that decodes with it.

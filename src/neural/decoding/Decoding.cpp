@@ -392,7 +392,7 @@ Plan decodeBest(Policy& policy, const ProblemData& problem, const DecodeOptions&
   Candidates candidates = decodeWhole(policy, problem, views, perTransform, sampler, options.multistart, device);
   std::vector<Plan>& plans = candidates.plans;
   if (options.reencode)  // candidates too, so +reencode is never worse
-    for (std::size_t t = 0; t < views.size(); ++t) {
+    for (std::size_t t = 0; t < views.size() && !(options.stop && *options.stop); ++t) {
       // Its first route is the view's greedy one (the first UAV sees the whole instance).
       const Plan& greedy = plans[candidates.greedyOfView[t]];
       const Route* first = greedy.routes.empty() ? nullptr : &greedy.routes.front();
@@ -428,6 +428,7 @@ Plan resolveRoutes(Policy& policy, const ProblemData& problem, Plan plan, const 
   std::size_t tried = 0;
   const auto start = std::chrono::steady_clock::now();
   auto outOfTime = [&](int done) {
+    if (options.stop && *options.stop) return true;
     if (options.resolveIterations > 0) return done >= options.resolveIterations;
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >= options.resolveSeconds;
   };
