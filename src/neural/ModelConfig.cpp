@@ -83,7 +83,7 @@ ModelConfig readModelConfig(const std::string& json, const std::string& source) 
   const io::ObjectReader r(document, source, "");
   r.allowOnly({"designer", "attention", "lstm_hidden", "embedding_dim", "layers", "heads", "ff_dim", "comm_range_m", "nearest_k", "pooling", "features",
                "glimpse_heads", "tanh_clip", "local_term", "local_k", "local_weight", "esf_n_train", "esf_decoder",
-               "sparse_k", "sparse_from_n", "returns", "embedding_norm"});
+               "sparse_k", "sparse_from_n", "returns", "embedding_norm", "return_context"});
   ModelConfig c;
   if (auto designer = r.optionalString("designer")) c.designer = designerByName(*designer, source, "designer");
   // The pointer networks' own glimpse is additive (docs/model.md); everyone else's default is msa.
@@ -149,6 +149,8 @@ ModelConfig readModelConfig(const std::string& json, const std::string& source) 
     if (c.returnsFollowTheState() && c.designer != Designer::Atom)
       r.fail("returns", *returns, "is an option of atom's trajectory decoder only");
   }
+  c.returnContext = r.boolean("return_context", c.returnContext);
+  if (c.returnContext && c.pointerDecoder()) r.fail("return_context", "true", "is an option of the trajectory decoder (atom, gnn) only");
   if (c.sparseK > 0 && c.sparseFromN < c.sparseK)
     r.fail("sparse_from_n", std::to_string(c.sparseFromN), fmt::format("must be at least sparse_k ({})", c.sparseK));
   for (const DependentOptions& d : dependentOptions())
@@ -193,6 +195,7 @@ std::string writeModelConfig(const ModelConfig& c) {
   }
   if (c.designer == Designer::PointerNetwork) j["embedding_norm"] = c.embeddingNorm;
   if (c.returnsFollowTheState()) j["returns"] = c.returns == ReturnRule::Forced ? "forced" : "implied";
+  if (c.returnContext) j["return_context"] = true;
   return io::dumpReadable(j) + "\n";
 }
 

@@ -94,6 +94,12 @@ struct ModelConfig {
   /// 65 000 J for 24 epochs; normalised, 40 600 J after 16). Model files written before it
   /// existed read as false, and plan as they always did.
   bool embeddingNorm = true;
+  /// ATOM's trajectory decoder sees what a return depends on besides the current route: the
+  /// remaining work (unserved data / C_max, unserved hover energy / E_max, unserved count / N)
+  /// and the distance home / S, through a linear map into the pointer's query that starts at
+  /// zero, so that a trained model given it plans exactly as before and fine-tuning learns it
+  /// (lab/returns: the teacher's returns are predictable from these).
+  bool returnContext = false;
   bool returnsFollowTheState() const { return returns != ReturnRule::Chosen; }
 
   int featureCount() const { return features == FeatureSet::Full ? 4 : 3; }

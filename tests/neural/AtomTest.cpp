@@ -608,6 +608,55 @@ TEST(AtomTraining, ASampledLossReachesEveryParameter) {
   }
 }
 
+TEST(AtomDecoding, TheReturnContextStartsAtZeroAndIsTheSameOnEveryPath) {
+  // return_context's map starts at zero: a trained model given it plans exactly as before.
+  // Moved away from zero, it changes plans, and the fast row decoder, the batched decoder and
+  // the replay of a recorded decode still see the same work shares (one function of the weights).
+  torch::manual_seed(41);
+  Policy plain = makePolicy(smallConfig());
+  ModelConfig withContext = smallConfig();
+  withContext.returnContext = true;
+  Policy contextual = makePolicy(withContext);
+  EXPECT_EQ(readModelConfig(writeModelConfig(withContext), "m").returnContext, true);
+  EXPECT_EQ(writeModelConfig(smallConfig()).find("return_context"), std::string::npos);  // old files unchanged
+  torch::NoGradGuard noGrad;
+  const auto from = plain->named_parameters();
+  torch::Tensor weights;
+  for (auto& p : contextual->named_parameters()) {
+    if (const torch::Tensor* t = from.find(p.key())) p.value().copy_(*t);
+    if (p.key().find("return_context") != std::string::npos) weights = p.value();
+  }
+  ASSERT_TRUE(weights.defined());
+  EXPECT_EQ(weights.abs().sum().item<float>(), 0.0f);
+  bool changed = false;
+  for (std::uint64_t k = 0; k < 5; ++k) {
+    const Scenario s = scenario(30 + 25 * k, 90 + k, k % 2 == 1);
+    const ProblemData p(s);
+    weights.zero_();
+    EXPECT_EQ(decodeBest(contextual, p, {}, torch::kCPU).routes, decodeBest(plain, p, {}, torch::kCPU).routes) << k;
+    // Small: the shares reach 20 and more (unserved data / C_max), and large weights saturate
+    // the pointer's tanh into exact ties that the two paths' rounding breaks differently.
+    weights.normal_(0.0, 0.05);
+    const InstanceBatch batch = makeBatch({&p}, withContext, torch::kCPU);
+    const Encoding e = contextual->encode(batch);
+    const Rollout batched = rollout(contextual, batch, e, nullptr, /*record=*/true);
+    const Plan fast = decodeRowFast(contextual, batch, *contextual->decoder->start(batch, e, 1), 0);
+    EXPECT_EQ(fast.routes, batched.plans[0].routes) << k;
+    EXPECT_TRUE(verifyPlan(s, fast).ok());
+    changed = changed || fast.routes != decodeBest(plain, p, {}, torch::kCPU).routes;
+    // The replay's log p of the recorded actions is the step loop's.
+    const Replay again = replay(contextual, batch, e, batched.record);
+    EXPECT_NEAR(again.logProbability.sum().item<double>(), batched.logProbability.sum().item<double>(),
+                1e-3 * std::max(1.0, std::abs(batched.logProbability.sum().item<double>())))
+        << k;
+  }
+  EXPECT_TRUE(changed) << "a non-zero return context never changed a plan";
+  ModelConfig pointer = smallConfig();
+  pointer.designer = Designer::PointerNetwork;
+  pointer.returnContext = true;
+  EXPECT_THROW(readModelConfig(writeModelConfig(pointer), "m"), InputError);
+}
+
 TEST(AtomTraining, ReplayGivesTheStepByStepLogProbabilitiesAndGradients) {
   // Training samples without gradients and replays the recorded decode in one batched pass;
   // that must be the same function of the weights as back-propagating through the step loop.

@@ -210,6 +210,89 @@ TEST_F(TrainingTest, ValidationSetsAndTheSelectionRuleReadWriteAndApply) {
   for (const auto& p : a) EXPECT_TRUE(torch::equal(p.value(), *b.find(p.key()))) << p.key();
 }
 
+TEST(ImitationLabels, WithTheTeachersReturnsAReplayIsExactlyTheTeachersPlan) {
+  // Each label's tour with a return after each route, replayed under chosen returns: the steps
+  // visit the teacher's routes as they are (its real returns), so the plan is the teacher's and
+  // its energy the teacher's; each return is a labelled step of the return weight.
+  ModelConfig model;
+  model.embeddingDim = 16;
+  model.heads = 2;
+  model.feedForwardDim = 32;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    auto settings = generate::paperPreset();
+    settings.n = seed % 2 ? 40 : 100;
+    if (seed % 2) settings.uav.storageMb = 12.0;  // routes of about 10 IoTDs
+    const Scenario s = generate::generateScenario(settings, seed);
+    const ProblemData p(s);
+    const Label label = labelOf(p, teacherPlan(p, 20, seed), seed);
+    const std::vector<std::size_t> tour = tourWithReturns(label);
+    ASSERT_EQ(std::count(tour.begin(), tour.end(), kReturnStep), static_cast<std::ptrdiff_t>(label.routes.size()));
+    const InstanceBatch batch = makeBatch({&p}, model, torch::kCPU);
+    torch::Tensor weight;
+    const DecodeRecord record = tourRecord(batch, {&tour}, &weight, 0.25);
+    std::vector<torch::Tensor> actions;
+    for (std::int64_t t = 0; t < record.action.size(1); ++t) actions.push_back(record.action.select(1, t));
+    const Plan replayed = sequenceToPlan(actions, {}, 0);
+    ASSERT_TRUE(verifyPlan(s, replayed).ok());
+    ASSERT_EQ(replayed.routes.size(), label.routes.size()) << seed;
+    std::vector<std::vector<std::size_t>> want = label.routes, got;
+    for (const Route& r : replayed.routes) got.push_back(r.iotds);
+    // The routes as the tour orders them; the same set either way.
+    auto sorted = [](std::vector<std::vector<std::size_t>> routes) {
+      for (auto& r : routes) std::sort(r.begin(), r.end());
+      std::sort(routes.begin(), routes.end());
+      return routes;
+    };
+    EXPECT_EQ(sorted(got), sorted(want)) << seed;
+    EXPECT_NEAR(evaluatePlan(p, replayed).totalEnergyJ, label.teacherEnergyJ, 1e-3 * label.teacherEnergyJ) << seed;
+    // IoTD steps weigh 1, returns 0.25.
+    EXPECT_NEAR(weight.sum().item<double>(), static_cast<double>(s.iotds.size()) + 0.25 * static_cast<double>(label.routes.size()), 1e-9);
+  }
+}
+
+TEST(ImitationLabels, TheReturnWeightScalesTheReturnStepsOfTheLossAndNothingElse) {
+  ModelConfig model;
+  model.embeddingDim = 16;
+  model.heads = 2;
+  model.feedForwardDim = 32;
+  torch::manual_seed(3);
+  Policy policy = makePolicy(model);
+  std::vector<Scenario> scenarios;
+  std::vector<Label> labels;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    auto settings = generate::paperPreset();
+    settings.n = 30;
+    settings.uav.storageMb = 10.0;
+    scenarios.push_back(generate::generateScenario(settings, seed));
+  }
+  std::vector<ProblemData> problems(scenarios.begin(), scenarios.end());
+  std::vector<const ProblemData*> pointers;
+  std::vector<const Label*> labelPointers;
+  for (std::size_t k = 0; k < problems.size(); ++k) {
+    pointers.push_back(&problems[k]);
+    labels.push_back(labelOf(problems[k], teacherPlan(problems[k], 10, k + 1), k + 1));
+  }
+  for (const Label& l : labels) labelPointers.push_back(&l);
+  torch::NoGradGuard noGrad;
+  auto at = [&](std::optional<double> w) { return tourLikelihood(policy, pointers, labelPointers, 1, false, false, {}, torch::kCPU, w); };
+  const TourLikelihood none = at(0.0), one = at(1.0), three = at(3.0);
+  // Σ w·log p is linear in w: the IoTD steps' part stays, the returns' part scales.
+  const torch::Tensor returnsPart = one.teacher - none.teacher;
+  EXPECT_TRUE(torch::allclose(three.teacher - none.teacher, 3.0 * returnsPart, 1e-5, 1e-4));
+  EXPECT_TRUE((returnsPart < 0).all().item<bool>());  // a return's log p is below 0 for an untrained policy
+  double routes = 0.0, iotds = 0.0;
+  for (const Label& l : labels) routes += static_cast<double>(l.routes.size()), iotds += l.n;
+  EXPECT_DOUBLE_EQ(none.teacherSteps, iotds);
+  EXPECT_DOUBLE_EQ(three.teacherSteps, iotds + 3.0 * routes);
+  // A config asks for it by name, and only where it can work.
+  TrainingConfig config = readTrainingConfig(R"({"trainer": "imitation", "label_pool": 8, "pool_size": 8, "label_returns": "teacher", "return_weight": 0.5})", "c.json");
+  EXPECT_EQ(config.labelReturns, "teacher");
+  EXPECT_EQ(readTrainingConfig(writeTrainingConfig(config), "again").returnWeight, 0.5);
+  EXPECT_THROW(readTrainingConfig(R"({"trainer": "imitation", "label_pool": 8, "pool_size": 8, "return_weight": 0.5})", "c.json"), InputError);
+  EXPECT_THROW(readTrainingConfig(R"({"trainer": "imitation", "label_pool": 8, "pool_size": 8, "label_returns": "teacher", "model": {"returns": "implied"}})", "c.json"), InputError);
+  EXPECT_THROW(readTrainingConfig(R"({"trainer": "imitation", "label_pool": 8, "pool_size": 8, "label_orders": 4, "label_returns": "teacher"})", "c.json"), InputError);
+}
+
 TEST(ImitationLabels, UnderReturnsThatFollowTheStateATourIsReplayedAsTheModelWouldDecodeIt) {
   // Teacher plans of paper-preset instances, replayed under forced returns (a return only when
   // nothing fits) and implied ones (the tour unchanged, a return implied where the next IoTD

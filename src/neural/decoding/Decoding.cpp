@@ -84,7 +84,8 @@ Rollout rollout(Policy& policy, const InstanceBatch& batch, const Encoding& enco
   while (!state.allDone()) {
     const torch::Tensor mask = state.mask();
     const StepInput input{state.current(), state.storageShare(), state.batteryShare(), mask,
-                          localTermBias(rows, policy->config(), state.current(), mask)};
+                          localTermBias(rows, policy->config(), state.current(), mask),
+                          policy->config().returnContext ? state.workShares() : torch::Tensor()};
     const torch::Tensor logp = policy->decoder->step(*context, input);
     torch::Tensor action = rng || instanceRngs ? sample(logp.detach(), rng, instanceRngs, K) : logp.argmax(1);
     if (forcedFirst.defined() && state.actions().empty())
@@ -219,7 +220,8 @@ torch::Tensor firstStepLogProbabilities(Policy& policy, const InstanceBatch& bat
   DecodeState state(batch);
   const torch::Tensor mask = state.mask();
   const torch::Tensor logp = policy->decoder->step(
-      *fresh, {state.current(), state.storageShare(), state.batteryShare(), mask, localTermBias(batch, policy->config(), state.current(), mask)});
+      *fresh, {state.current(), state.storageShare(), state.batteryShare(), mask, localTermBias(batch, policy->config(), state.current(), mask),
+               policy->config().returnContext ? state.workShares() : torch::Tensor()});
   return logp.to(torch::kCPU, torch::kFloat32).contiguous();
 }
 

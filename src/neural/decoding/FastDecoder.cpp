@@ -20,9 +20,13 @@ class RowEnvironment {
       : n_(batch.sizes[static_cast<std::size_t>(b)] + 1), x_(batch.x[b].contiguous()), y_(batch.y[b].contiguous()),
         data_(batch.dataShare[b].contiguous()), hover_(batch.hoverShare[b].contiguous()),
         flight_(batch.flightSharePerMetre[b][0].item<double>()), rounded_(batch.roundedDistances), returns_(batch.returns),
-        localTerm_(config.localTerm), localK_(config.localK), left_(n_ - 1), active_(n_) {
+        localTerm_(config.localTerm), localK_(config.localK), left_(n_ - 1), active_(n_), scale_(batch.scale[b].item<double>()) {
     px_ = x_.data_ptr<double>();
     py_ = y_.data_ptr<double>();
+    for (std::int64_t i = 1; i < n_; ++i) {
+      unservedData_ += data_.data_ptr<double>()[i];
+      unservedHover_ += hover_.data_ptr<double>()[i];
+    }
     for (std::int64_t i = 0; i < n_; ++i) {
       nodeAt_.push_back(i);
       rowOf_.push_back(i);
@@ -45,6 +49,15 @@ class RowEnvironment {
   std::int64_t rowOf(std::int64_t node) const { return rowOf_[static_cast<std::size_t>(node)]; }
   const char* allowed() const { return allowed_.data(); }
   const float* bias() const { return bias_.data(); }
+  /// DecodeState::workShares of this row now: unserved data, hover energy and count as shares,
+  /// and the distance home / S.
+  const double* work() {
+    work_[0] = unservedData_;
+    work_[1] = unservedHover_;
+    work_[2] = static_cast<double>(left_) / static_cast<double>(std::max<std::int64_t>(1, n_ - 1));
+    work_[3] = depotDistance_[static_cast<std::size_t>(current_)] / scale_;
+    return work_;
+  }
 
   /// The mask (docs/system-model.md) over the active rows, and the local term's b_j when there is one.
   void computeMask() {
@@ -86,6 +99,8 @@ class RowEnvironment {
     } else {
       battery_ -= flight_ * fromHere + hover_.data_ptr<double>()[node];
       storage_ -= data_.data_ptr<double>()[node];
+      unservedData_ -= data_.data_ptr<double>()[node];
+      unservedHover_ -= hover_.data_ptr<double>()[node];
       const std::int64_t row = rowOf_[static_cast<std::size_t>(node)], last = active_ - 1;
       const std::int64_t moved = nodeAt_[static_cast<std::size_t>(last)];
       retire(static_cast<int>(last), static_cast<int>(row));
@@ -147,6 +162,8 @@ class RowEnvironment {
   int localK_;
   std::int64_t left_, active_, current_ = 0;
   double battery_ = 1.0, storage_ = 1.0;
+  double scale_, unservedData_ = 0.0, unservedHover_ = 0.0;
+  double work_[4] = {0.0, 0.0, 0.0, 0.0};
   std::vector<std::int64_t> nodeAt_, rowOf_;
   std::vector<double> depotDistance_, hereDistance_, allowedDistances_;
   std::vector<char> allowed_, freshFits_;
@@ -201,6 +218,7 @@ Plan decodeRowFast(Policy& policy, const InstanceBatch& batch, const DecodeConte
   const torch::Tensor& weight = policy->decoder->localWeight();
   const float localWeight = weight.defined() ? weight.item<float>() : 0.0f;
   std::vector<float> u(static_cast<std::size_t>(n));
+  const bool returnContext = policy->config().returnContext;
 
   Plan plan;
   Route route;
@@ -218,7 +236,7 @@ Plan decodeRowFast(Policy& policy, const InstanceBatch& batch, const DecodeConte
       t.mask.resize(offset + static_cast<std::size_t>(n), 0);
       for (int r = 0; r < M; ++r) t.mask[offset + static_cast<std::size_t>(env.nodeAt(r))] = env.allowed()[r];
     }
-    scorer->score(env.current(), env.storage(), env.battery(), env.allowed(), M, u.data());
+    scorer->score(env.current(), env.storage(), env.battery(), returnContext ? env.work() : nullptr, env.allowed(), M, u.data());
     if (weight.defined())
       for (int r = 0; r < M; ++r) u[static_cast<std::size_t>(r)] += localWeight * env.bias()[r];
     if (how.firstStepScores) {

@@ -283,6 +283,39 @@ DecodeState::DecodeState(const InstanceBatch& batch) : batch_(batch) {
   maxSteps_ = 2 * maxN + 2;
 }
 
+torch::Tensor DecodeState::workShares() const {
+  const torch::Tensor unserved = (real_ & served_.logical_not()).to(torch::kFloat64);  // (B, nodes)
+  const torch::Tensor sizes = torch::tensor(batch_.sizes, torch::kFloat64).to(unserved.device()).clamp_min(1.0);
+  const torch::Tensor home = depotDistance_.gather(1, current_.unsqueeze(1)).squeeze(1) / batch_.scale;
+  return torch::stack({(batch_.dataShare * unserved).sum(1), (batch_.hoverShare * unserved).sum(1), unserved.sum(1) / sizes, home}, 1);
+}
+
+torch::Tensor workSharesOfRecord(const InstanceBatch& batch, const torch::Tensor& current, const torch::Tensor& action,
+                                 std::int64_t K) {
+  const std::int64_t R = action.size(0), T = action.size(1), n = batch.nodes;
+  auto perRow = [K](const torch::Tensor& t) { return K == 1 ? t : t.repeat_interleave(K, 0); };
+  const torch::Tensor real = perRow(batch.padding.logical_not()).to(torch::kFloat64);  // (R, n)
+  // Served before step t: the one-hot choices of steps 0 … t − 1 (the depot's column dropped).
+  torch::Tensor chosen = torch::zeros({R, T, n}, real.options());
+  chosen.scatter_(2, action.unsqueeze(2), 1.0);
+  chosen.select(2, 0).zero_();
+  const torch::Tensor servedBefore = chosen.cumsum(1) - chosen;
+  const torch::Tensor unserved = (real.unsqueeze(1) - servedBefore).clamp_min(0.0);
+  unserved.select(2, 0).zero_();
+  std::vector<std::int64_t> sizes;
+  for (std::int64_t b = 0; b < batch.batchSize; ++b) sizes.insert(sizes.end(), static_cast<std::size_t>(K), batch.sizes[static_cast<std::size_t>(b)]);
+  const torch::Tensor count = torch::tensor(sizes, torch::kFloat64).to(real.device()).clamp_min(1.0);  // (R,)
+  // The distance home of the node before each step, under the scenario's distance rule.
+  const torch::Tensor x = perRow(batch.x), y = perRow(batch.y);
+  const torch::Tensor dx = x.gather(1, current) - x.select(1, 0).unsqueeze(1), dy = y.gather(1, current) - y.select(1, 0).unsqueeze(1);
+  torch::Tensor home = (dx.square() + dy.square()).sqrt();
+  if (batch.roundedDistances) home = (home + 0.5).floor();
+  home = home / perRow(batch.scale).unsqueeze(1);
+  return torch::stack({(unserved * perRow(batch.dataShare).unsqueeze(1)).sum(2), (unserved * perRow(batch.hoverShare).unsqueeze(1)).sum(2),
+                       unserved.sum(2) / count.unsqueeze(1), home},
+                      2);
+}
+
 torch::Tensor DecodeState::distanceFrom(const torch::Tensor& node) const {
   const auto cx = batch_.x.gather(1, node.unsqueeze(1)), cy = batch_.y.gather(1, node.unsqueeze(1));
   torch::Tensor d = ((batch_.x - cx).square() + (batch_.y - cy).square()).sqrt();

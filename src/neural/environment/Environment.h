@@ -107,6 +107,10 @@ class DecodeState {
   /// Per step, (B,) bool: whether that step's IoTD was reached through the depot (implied
   /// returns); empty under the other rules.
   const std::vector<torch::Tensor>& returnsBefore() const { return returnsBefore_; }
+  /// (B, 4) float64, what a return depends on besides the route so far (ModelConfig::
+  /// returnContext): unserved data / C_max, unserved hover energy / E_max, unserved IoTDs / N,
+  /// and the distance from the current node to the depot / S.
+  torch::Tensor workShares() const;
   /// Upper bound on steps for a complete decode: a guard against a stuck decoder.
   std::int64_t maxSteps() const { return maxSteps_; }
 
@@ -120,6 +124,11 @@ class DecodeState {
   std::vector<torch::Tensor> actions_, returnsBefore_;
   std::int64_t maxSteps_;
 };
+
+/// workShares before every step of a recorded decode: `current` (R, T) the node before step t,
+/// `action` (R, T) the node chosen at step t; rows b·K + k are instance b's. Returns (R, T, 4).
+torch::Tensor workSharesOfRecord(const InstanceBatch& batch, const torch::Tensor& current, const torch::Tensor& action,
+                                 std::int64_t rowsPerInstance = 1);
 
 /// Splits instance b's action sequence into routes (IoTD indices) at the depot and, when
 /// `returnsBefore` is not empty (DecodeState::returnsBefore), before each implied return.

@@ -43,6 +43,9 @@ struct StepInput {
   torch::Tensor battery;    ///< (R,) float64, E_t / E_max
   torch::Tensor mask;       ///< (R, n) bool, what may be chosen (docs/system-model.md)
   torch::Tensor localBias;  ///< (R, n) float, b_j of the local term; undefined without one
+  /// (R, 4) float64, the remaining work and the way home (workShares); undefined unless the
+  /// decoder's config has return_context.
+  torch::Tensor work;
 };
 
 /// What a decode saw before each of its T steps, so that its log-probabilities can be
@@ -68,8 +71,9 @@ class RowScorer {
  public:
   virtual ~RowScorer() = default;
   /// The pointer logits u_j (before the local term) of the first `active` rows, row r holding
-  /// node nodeAt[r]; `allowed` per row. A recurrent decoder advances its state here.
-  virtual void score(std::int64_t current, double storage, double battery, const char* allowed, int active,
+  /// node nodeAt[r]; `allowed` per row; `work` the 4 shares of workShares (null unless the
+  /// config has return_context). A recurrent decoder advances its state here.
+  virtual void score(std::int64_t current, double storage, double battery, const double* work, const char* allowed, int active,
                      float* logits) = 0;
   /// Row `to` takes row `from`'s data (the node of `to` was served and leaves the active set).
   virtual void moveRow(int from, int to) = 0;

@@ -436,8 +436,22 @@ void groupBatchesBySize(std::vector<std::size_t>& order, std::size_t count, cons
   }
 }
 
+std::vector<std::size_t> tourWithReturns(const Label& label) {
+  if (label.routes.empty()) throw InputError("labels", "", "", "of the first format (tours without routes) cannot be replayed with the teacher's returns");
+  std::vector<std::size_t> routeOf(static_cast<std::size_t>(label.n), 0);
+  for (std::size_t r = 0; r < label.routes.size(); ++r)
+    for (const std::size_t i : label.routes[r]) routeOf[i] = r;
+  std::vector<std::size_t> out;
+  for (std::size_t k = 0; k < label.tour.size(); ++k) {
+    if (k > 0 && routeOf[label.tour[k]] != routeOf[label.tour[k - 1]]) out.push_back(kReturnStep);
+    out.push_back(label.tour[k]);
+  }
+  if (!out.empty()) out.push_back(kReturnStep);
+  return out;
+}
+
 DecodeRecord tourRecord(const InstanceBatch& batch, const std::vector<const std::vector<std::size_t>*>& tours,
-                        torch::Tensor* iotdStep) {
+                        torch::Tensor* iotdStep, double returnWeight) {
   DecodeState state(batch);
   const std::int64_t B = batch.batchSize;
   std::vector<std::size_t> next(static_cast<std::size_t>(B), 0);
@@ -445,7 +459,12 @@ DecodeRecord tourRecord(const InstanceBatch& batch, const std::vector<const std:
   // first IoTD of the tour not yet served that fits (the tour's own next one whenever it fits).
   // Implied returns: the mask allows every unserved IoTD, so the label is the tour's next.
   std::vector<std::vector<char>> served(static_cast<std::size_t>(B));
-  for (std::int64_t b = 0; b < B; ++b) served[static_cast<std::size_t>(b)].assign(tours[static_cast<std::size_t>(b)]->size(), 0);
+  std::vector<char> withReturns(static_cast<std::size_t>(B), 0);  // tours of tourWithReturns
+  for (std::int64_t b = 0; b < B; ++b) {
+    const auto& tour = *tours[static_cast<std::size_t>(b)];
+    served[static_cast<std::size_t>(b)].assign(tour.size(), 0);
+    withReturns[static_cast<std::size_t>(b)] = std::find(tour.begin(), tour.end(), kReturnStep) != tour.end();
+  }
   std::vector<torch::Tensor> currents, storages, batteries, masks, actions, actives, chosenIotd;
   while (!state.allDone()) {
     if (static_cast<std::int64_t>(actions.size()) > state.maxSteps()) throw std::logic_error("a teacher tour did not finish");
@@ -463,18 +482,26 @@ DecodeRecord tourRecord(const InstanceBatch& batch, const std::vector<const std:
       const auto& tour = *tours[static_cast<std::size_t>(b)];
       std::size_t& k = next[static_cast<std::size_t>(b)];
       std::vector<char>& taken = served[static_cast<std::size_t>(b)];
-      while (k < tour.size() && taken[k]) ++k;
+      while (k < tour.size() && (taken[k] || (tour[k] == kReturnStep && at[b] == 0))) ++k;
       if (isDone[b] || k >= tour.size()) continue;  // back to the depot (or waiting there)
+      if (tour[k] == kReturnStep) {  // the teacher's own return: a labelled step
+        chosen[b] = 0;
+        isIotd[b] = static_cast<float>(returnWeight);
+        taken[k] = 1;
+        continue;
+      }
       std::size_t pick = k;
       if (batch.returns == ReturnRule::Forced)
         while (pick < tour.size() && (taken[pick] || !m[b][static_cast<std::int64_t>(tour[pick]) + 1])) ++pick;
-      const bool fits = pick < tour.size() && m[b][static_cast<std::int64_t>(tour[pick]) + 1];
+      const bool fits = pick < tour.size() && tour[pick] != kReturnStep && m[b][static_cast<std::int64_t>(tour[pick]) + 1];
       if (fits) {
         chosen[b] = static_cast<std::int64_t>(tour[pick]) + 1;
         isIotd[b] = 1.0f;
         taken[pick] = 1;
       } else if (at[b] == 0) {
         throw std::logic_error("a teacher tour's IoTD does not fit a fresh UAV");
+      } else if (withReturns[static_cast<std::size_t>(b)]) {
+        throw std::logic_error("a teacher route does not fit the UAV the mask allows");
       }
     }
     currents.push_back(state.current());
@@ -537,7 +564,9 @@ std::pair<torch::Tensor, torch::Tensor> expertTargets(const DecodeRecord& record
 
 TourLikelihood tourLikelihood(Policy& actor, const std::vector<const ProblemData*>& problems, const std::vector<const Label*>& labels,
                               int orders, bool likeliestStarts, bool rollouts, const std::vector<SquareTransform>& views,
-                              torch::Device device) {
+                              torch::Device device, std::optional<double> teacherReturnWeight) {
+  if (teacherReturnWeight && (orders > 1 || likeliestStarts || rollouts || actor->config().returnsFollowTheState()))
+    throw std::logic_error("the teacher's returns need one tour per label, no DAgger and a model with chosen returns");
   const InstanceBatch batch = makeBatch(problems, actor->config(), device, views);
   // One encoding, with the graph for training, serves every replay and decode below (those
   // without gradients run under NoGradGuard, which records nothing on it).
@@ -580,14 +609,15 @@ TourLikelihood tourLikelihood(Policy& actor, const std::vector<const ProblemData
         chosen.push_back(std::move(candidates[b * static_cast<std::size_t>(S) + static_cast<std::size_t>(best[static_cast<std::int64_t>(b)].item<std::int64_t>())]));
     }
   } else {
-    for (const Label* label : labels) chosen.push_back(label->tour);
+    for (const Label* label : labels) chosen.push_back(teacherReturnWeight ? tourWithReturns(*label) : label->tour);
   }
   std::vector<const std::vector<std::size_t>*> tours;
   for (const auto& tour : chosen) tours.push_back(&tour);
-  torch::Tensor iotdStep;  // (B, T) 1 where the tour chose an IoTD
-  const DecodeRecord record = tourRecord(batch, tours, &iotdStep);
+  torch::Tensor iotdStep;  // (B, T) 1 where the tour chose an IoTD, the return weight at a teacher's return
+  const DecodeRecord record = tourRecord(batch, tours, &iotdStep, teacherReturnWeight.value_or(0.0));
   const Replay perStep = replay(actor, batch, encoding, record);
-  // The tour's IoTD choices only; the returns are the state's, not learned.
+  // The tour's IoTD choices, and with the teacher's returns those too; otherwise the returns
+  // are the state's, not learned.
   TourLikelihood out;
   out.teacher = (perStep.logProbability * iotdStep).sum(1);
   out.teacherSteps = iotdStep.sum().item<double>();

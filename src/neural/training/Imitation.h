@@ -98,13 +98,23 @@ void groupBatchesBySize(std::vector<std::size_t>& order, std::size_t count, cons
 /// with forced returns the first unserved IoTD of the tour that fits, and a return only when
 /// none does, as the model itself would decode; with implied returns the tour unchanged (its
 /// returns are implied where the next IoTD does not fit).
+/// A tour may hold kReturnStep between routes (tourWithReturns): there the replay returns to
+/// the depot as the teacher did, a labelled step of weight `returnWeight` in *iotdStep (the
+/// IoTD steps weigh 1, the state's own returns 0).
 DecodeRecord tourRecord(const InstanceBatch& batch, const std::vector<const std::vector<std::size_t>*>& tours,
-                        torch::Tensor* iotdStep);
+                        torch::Tensor* iotdStep, double returnWeight = 0.0);
+
+/// The marker of a teacher's return in a tour (tourWithReturns).
+inline constexpr std::size_t kReturnStep = static_cast<std::size_t>(-1);
+/// The label's tour with a kReturnStep after each of its routes (the routes in the tour's order
+/// and direction): a replay of it is the teacher's plan, its real returns included, so that the
+/// battery and storage of every state are the teacher's. InputError for a label without routes.
+std::vector<std::size_t> tourWithReturns(const Label& label);
 
 /// The imitation loss's likelihoods, per label.
 struct TourLikelihood {
-  torch::Tensor teacher;      ///< (B,) Σ log p over the IoTD steps of the label's chosen tour
-  double teacherSteps = 0.0;  ///< IoTD steps of all the chosen tours
+  torch::Tensor teacher;      ///< (B,) Σ w·log p over the labelled steps of the label's chosen tour (w: 1, or the return weight)
+  double teacherSteps = 0.0;  ///< Σ w over those steps of all the chosen tours
   torch::Tensor rollout;      ///< (B,) Σ log p of the expert's choices along the policy's own greedy decode (with rollouts)
   double rolloutSteps = 0.0;
 };
@@ -118,9 +128,12 @@ struct TourLikelihood {
 /// the states a model that imitated only the teacher's would never see) the policy also decodes
 /// each instance greedily, and at each state of that decode the expert's choice is the first IoTD
 /// of the chosen tour not yet visited after the one visited last (cyclically); `rollout` is
-/// Σ log p of those choices, differentiable.
+/// Σ log p of those choices, differentiable. With `teacherReturnWeight` w each label's tour
+/// carries the teacher's returns (tourWithReturns: the states are the teacher's own) and each
+/// return is a labelled step of weight w; it needs orders 1, no likeliestStarts, no rollouts
+/// and a model with chosen returns.
 TourLikelihood tourLikelihood(Policy& actor, const std::vector<const ProblemData*>& problems, const std::vector<const Label*>& labels,
                               int orders, bool likeliestStarts, bool rollouts, const std::vector<SquareTransform>& views,
-                              torch::Device device);
+                              torch::Device device, std::optional<double> teacherReturnWeight = std::nullopt);
 
 }  // namespace autowpt::neural

@@ -322,7 +322,8 @@ TourLikelihood Trainer::labelLikelihood(const std::vector<const Label*>& labels,
     for (std::size_t b = 0; b < labels.size(); ++b) views.push_back(SquareTransform::fromIndex(static_cast<int>(rng_.below(8))));
   // The expert along the policy's own decodes in training only: the held-out loss stays the teacher's.
   return tourLikelihood(actor_, pointers, labels, config_.labelOrders, config_.labelStart == "likeliest",
-                        /*rollouts=*/augment && config_.daggerWeight > 0.0, views, device_);
+                        /*rollouts=*/augment && config_.daggerWeight > 0.0, views, device_,
+                        config_.labelReturns == "teacher" ? std::optional<double>(config_.returnWeight) : std::nullopt);
 }
 
 BaselineOutput Trainer::imitationLoss(int batchIndex, int first, int last, torch::Tensor& reward) {
@@ -499,11 +500,19 @@ void Trainer::startFrom(const std::string& path) {
   initConfig.sparseK = config_.model.sparseK;
   initConfig.sparseFromN = config_.model.sparseFromN;
   initConfig.localWeight = config_.model.localWeight;
+  // return_context may be added: its map starts at zero, so the run starts from the model's plans.
+  const bool addsReturnContext = config_.model.returnContext && !initConfig.returnContext;
+  initConfig.returnContext = config_.model.returnContext;
   if (!(initConfig == config_.model))
     throw InputError(path, "autowpt.config", "", "differs from the training config's model (init_model needs the same model)");
   torch::NoGradGuard noGrad;
   const auto source = init->named_parameters();
-  for (auto& p : actor_->named_parameters()) p.value().copy_(*source.find(p.key()));
+  for (auto& p : actor_->named_parameters()) {
+    const torch::Tensor* from = source.find(p.key());
+    if (!from && addsReturnContext && p.key().find("return_context") != std::string::npos) continue;  // zero, as built
+    if (!from) throw InputError(path, p.key(), "", "is missing from the init_model");
+    p.value().copy_(*from);
+  }
 }
 
 void Trainer::saveCheckpoint() const {

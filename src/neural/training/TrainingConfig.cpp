@@ -24,7 +24,7 @@ double positive(const io::ObjectReader& r, std::string_view key, double fallback
 TrainingConfig readTrainingConfig(const std::string& json, const std::string& source) {
   const io::Json document = io::parseJson(json, source);
   const io::ObjectReader r(document, source, "");
-  r.allowOnly({"model", "trainer", "preset", "overrides", "n_min", "n_max", "pool_size", "batch_size", "samples_per_instance", "starts", "start_choice", "battery_mah_range", "storage_spread", "label_pool", "teacher_iterations", "teacher_model", "teacher_decode", "label_sizes", "labels", "label_seed", "label_orders", "label_start", "label_tour", "dagger_weight", "label_symmetries", "heldout_labels", "label_sources", "batch_by_size", "epochs", "actor_lr",
+  r.allowOnly({"model", "trainer", "preset", "overrides", "n_min", "n_max", "pool_size", "batch_size", "samples_per_instance", "starts", "start_choice", "battery_mah_range", "storage_spread", "label_pool", "teacher_iterations", "teacher_model", "teacher_decode", "label_sizes", "labels", "label_seed", "label_orders", "label_start", "label_tour", "label_returns", "return_weight", "dagger_weight", "label_symmetries", "heldout_labels", "label_sources", "batch_by_size", "epochs", "actor_lr",
                "critic_lr", "lr_decay", "lr_warmup_steps", "grad_clip", "ema_beta", "entropy_bonus", "critic_layers", "seed", "init_model",
                "validation_size", "validation_n", "validation_seed", "validation_sets", "selection"});
   TrainingConfig c;
@@ -166,6 +166,18 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
     if (!(*w >= 0.0 && *w < 1.0)) r.fail("dagger_weight", fmt::format("{}", *w), "must be at least 0 and less than 1");
     c.daggerWeight = *w;
   }
+  if (auto returns = r.optionalString("label_returns")) {
+    if (*returns != "state" && *returns != "teacher") r.fail("label_returns", *returns, "must be state or teacher");
+    if (*returns == "teacher" && (c.labelOrders != 1 || c.labelStart != "sweep" || c.daggerWeight > 0.0 || c.model.returnsFollowTheState()))
+      r.fail("label_returns", *returns,
+             "needs a model with chosen returns, label_orders 1, label_start sweep and no dagger_weight (the teacher's routes replayed as they are)");
+    c.labelReturns = *returns;
+  }
+  if (auto w = r.optionalNumber("return_weight")) {
+    if (!(*w >= 0.0 && *w <= 100.0)) r.fail("return_weight", fmt::format("{}", *w), "must be from 0 to 100");
+    if (c.labelReturns != "teacher") r.fail("return_weight", fmt::format("{}", *w), "needs label_returns teacher");
+    c.returnWeight = *w;
+  }
   c.labelSymmetries = r.boolean("label_symmetries", c.labelSymmetries);
   c.batchBySize = r.boolean("batch_by_size", c.batchBySize);
   c.heldoutLabels = r.integerIn("heldout_labels", c.heldoutLabels, 0, 10'000'000);
@@ -185,7 +197,7 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
       if (r.has(key)) r.fail(key, "", "belongs to the label sources' configs when label_sources is given");
   }
   if (c.trainer != "imitation")
-    for (const char* key : {"label_orders", "label_start", "label_tour", "dagger_weight", "label_symmetries", "heldout_labels", "label_sources", "batch_by_size"})
+    for (const char* key : {"label_orders", "label_start", "label_tour", "label_returns", "return_weight", "dagger_weight", "label_symmetries", "heldout_labels", "label_sources", "batch_by_size"})
       if (r.has(key)) r.fail(key, "", "is an option of the imitation trainer");
   if (c.trainer == "imitation" && (c.batteryMaxMah > 0.0 || c.storageSpread > 0.0))
     r.fail("trainer", c.trainer, "labels the preset's UAV: it cannot be combined with battery_mah_range or storage_spread");
@@ -232,6 +244,10 @@ std::string writeTrainingConfig(const TrainingConfig& c) {
     if (c.labelOrders != 1) j["label_orders"] = c.labelOrders;
     if (c.labelStart != "sweep") j["label_start"] = c.labelStart;
     if (c.labelTour != "sweep") j["label_tour"] = c.labelTour;
+    if (c.labelReturns != "state") {
+      j["label_returns"] = c.labelReturns;
+      j["return_weight"] = c.returnWeight;
+    }
     if (c.daggerWeight > 0.0) j["dagger_weight"] = c.daggerWeight;
     if (c.labelSymmetries) j["label_symmetries"] = true;
     if (c.batchBySize) j["batch_by_size"] = true;

@@ -58,6 +58,13 @@ struct TrainingConfig {
   /// them: its own visiting order, so that self-distillation trains the very steps its best
   /// decode took; needs a teacher_model, label_orders 1 and label_start sweep).
   std::string labelTour = "sweep";
+  /// Which returns a label's replay takes: "state" (a return only where the next IoTD of the
+  /// tour does not fit; the loss has the IoTD choices alone) or "teacher" (the teacher's own
+  /// returns after each of its routes, so that every state's battery and storage are the
+  /// teacher's, and each return is a labelled step of weight return_weight). "teacher" needs a
+  /// model with chosen returns, label_orders 1, label_start sweep and no DAgger.
+  std::string labelReturns = "state";
+  double returnWeight = 1.0;
   /// DAgger: the loss is (1 − w) × the teacher tours' cross-entropy + w × the cross-entropy of
   /// the expert's choices at the states of the policy's own greedy decode (tourLikelihood); 0: off.
   double daggerWeight = 0.0;

@@ -38,7 +38,8 @@ class PointerRowScorer : public RowScorer {
         hidden_(hidden.data_ptr<float>(), hidden.data_ptr<float>() + hiddenSize_), cell_(static_cast<std::size_t>(hiddenSize_), 0.0f),
         context_(static_cast<std::size_t>(d_)), query_(static_cast<std::size_t>(d_)) {}
 
-  void score(std::int64_t current, double storage, double battery, const char* allowed, int active, float* logits) override {
+  void score(std::int64_t current, double storage, double battery, const double* /*work*/, const char* allowed, int active,
+             float* logits) override {
     const float* last = nodes_.data_ptr<float>() + current * d_;
     std::copy(last, last + d_, input_.begin());
     input_[static_cast<std::size_t>(d_)] = static_cast<float>(storage);

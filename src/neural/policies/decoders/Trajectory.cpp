@@ -1,10 +1,13 @@
 // ATOM's trajectory decoder (docs/model.md). Decoder state h_s(t) = [h_sa ; h_last ; C_t/C_max ;
 // E_t/E_max] (2d + 2); glimpse c = Σ_i a_i v_i over the allowed nodes, a = softmax(q·k_i/√dh)
 // with q = W_q h_s (`glimpse_heads` heads); pointer u_i = C·tanh((W_c [c ; h_s])·(W_p h_i)/√d)
-// (+ w·b_i with a local term), masked −inf. gnn uses this decoder too; with an attention kind
-// other than msa its glimpse is that kind's (policies/attention).
+// (+ w·b_i with a local term), masked −inf. With return_context the pointer's query adds
+// W_r·[unserved data, hover, count, distance home] (4 shares, W_r zero at the start). gnn uses
+// this decoder too; with an attention kind other than msa its glimpse is that kind's
+// (policies/attention).
 
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 #include "neural/Blas.h"
@@ -14,6 +17,8 @@
 namespace autowpt::neural {
 
 namespace nn = torch::nn;
+
+constexpr std::int64_t kWorkShares = 4;  ///< DecodeState::workShares' width
 
 namespace {
 
@@ -28,14 +33,16 @@ struct TrajectoryContext : DecodeContext {
 class TrajectoryRowScorer : public RowScorer {
  public:
   TrajectoryRowScorer(std::unique_ptr<RowGlimpse> glimpse, const torch::Tensor& nodes, const torch::Tensor& graph,
-                      const torch::Tensor& pointerKeys, const torch::Tensor& pointerQuery, double clip)
-      : glimpse_(std::move(glimpse)), d_(static_cast<int>(nodes.size(1))), state_(static_cast<std::size_t>(2 * d_ + 2)),
+                      const torch::Tensor& pointerKeys, const torch::Tensor& pointerQuery, const torch::Tensor& returnContext,
+                      double clip)
+      : returnContext_(returnContext), glimpse_(std::move(glimpse)), d_(static_cast<int>(nodes.size(1))), state_(static_cast<std::size_t>(2 * d_ + 2)),
         pointerIn_(static_cast<std::size_t>(3 * d_ + 2)), pointerQuery_(static_cast<std::size_t>(d_)), nodes_(nodes),
         pointerRows_(pointerKeys.data_ptr<float>(), pointerKeys.data_ptr<float>() + pointerKeys.numel()), wc_(pointerQuery),
         clip_(static_cast<float>(clip)), scale_(1.0f / std::sqrt(static_cast<float>(d_))) {
     std::copy(graph.data_ptr<float>(), graph.data_ptr<float>() + d_, state_.begin());
   }
-  void score(std::int64_t current, double storage, double battery, const char* allowed, int active, float* logits) override {
+  void score(std::int64_t current, double storage, double battery, const double* work, const char* allowed, int active,
+             float* logits) override {
     float* s = state_.data();
     const float* last = nodes_.data_ptr<float>() + current * d_;
     std::copy(last, last + d_, s + d_);
@@ -45,6 +52,10 @@ class TrajectoryRowScorer : public RowScorer {
     glimpse_->context(s, allowed, active, pin);  // pin = [c ; h_s]
     std::copy(s, s + 2 * d_ + 2, pin + d_);
     blas::matVec(wc_.data_ptr<float>(), d_, 3 * d_ + 2, 3 * d_ + 2, pin, pointerQuery_.data());
+    if (returnContext_.defined() && work) {  // + W_r·work, W_r (d, 4)
+      const float w[4] = {static_cast<float>(work[0]), static_cast<float>(work[1]), static_cast<float>(work[2]), static_cast<float>(work[3])};
+      blas::matVecAdd(returnContext_.data_ptr<float>(), d_, 4, 4, w, pointerQuery_.data());
+    }
     blas::matVec(pointerRows_.data(), active, d_, d_, pointerQuery_.data(), logits);
     for (int r = 0; r < active; ++r) logits[r] = clip_ * std::tanh(logits[r] * scale_);
   }
@@ -54,6 +65,7 @@ class TrajectoryRowScorer : public RowScorer {
   }
 
  private:
+  torch::Tensor returnContext_;  ///< W_r (d, 4), undefined without return_context
   std::unique_ptr<RowGlimpse> glimpse_;
   int d_;
   std::vector<float> state_, pointerIn_, pointerQuery_;
@@ -80,6 +92,11 @@ class TrajectoryDecoderImpl : public DecoderImpl {
     }
     pointerQuery_ = register_module("pointer_query", nn::Linear(nn::LinearOptions(d + state, d).bias(false)));
     pointerKey_ = register_module("pointer_key", nn::Linear(nn::LinearOptions(d, d).bias(false)));
+    if (config.returnContext) {
+      returnContext_ = register_module("return_context", nn::Linear(nn::LinearOptions(kWorkShares, d).bias(false)));
+      torch::NoGradGuard noGrad;
+      returnContext_->weight.zero_();  // plans exactly as without it until training moves it
+    }
     registerLocalWeight(config);
   }
 
@@ -100,7 +117,8 @@ class TrajectoryDecoderImpl : public DecoderImpl {
     const auto R = c.nodes.size(0), d = c.nodes.size(2);
     const torch::Tensor last = c.nodes.gather(1, in.current.view({R, 1, 1}).expand({R, 1, d}));  // (R, 1, d)
     const torch::Tensor state = decoderState(c.graph.unsqueeze(1), last, in.storage.unsqueeze(1), in.battery.unsqueeze(1));
-    return scores(c.glimpse, c.pointerKeys, state, in.mask.unsqueeze(1), in.localBias.defined() ? in.localBias.unsqueeze(1) : in.localBias)
+    return scores(c.glimpse, c.pointerKeys, state, in.mask.unsqueeze(1), in.localBias.defined() ? in.localBias.unsqueeze(1) : in.localBias,
+                  in.work.defined() ? in.work.unsqueeze(1) : in.work)
         .squeeze(1);
   }
 
@@ -113,7 +131,8 @@ class TrajectoryDecoderImpl : public DecoderImpl {
     const torch::Tensor last = c.nodes.gather(1, record.current.unsqueeze(2).expand({R, T, d}));
     StepScores out;
     out.state = decoderState(c.graph.unsqueeze(1).expand({R, T, d}), last, record.storage, record.battery);  // (R, T, 2d + 2)
-    out.logProbability = scores(c.glimpse, c.pointerKeys, out.state, record.mask, localBias);
+    const torch::Tensor work = returnContext_ ? workSharesOfRecord(batch, record.current, record.action, K) : torch::Tensor();
+    out.logProbability = scores(c.glimpse, c.pointerKeys, out.state, record.mask, localBias, work);
     return out;
   }
 
@@ -134,7 +153,8 @@ class TrajectoryDecoderImpl : public DecoderImpl {
       if (!glimpse) return nullptr;
     }
     return std::make_unique<TrajectoryRowScorer>(std::move(glimpse), rows(c.nodes), c.graph[b].contiguous(), rows(c.pointerKeys),
-                                                 pointerQuery_->weight.contiguous(), config_.tanhClip);
+                                                 pointerQuery_->weight.contiguous(),
+                                                 returnContext_ ? returnContext_->weight.contiguous() : torch::Tensor(), config_.tanhClip);
   }
   bool hasRowPath() const override { return ownGlimpse_ || config_.attention != Attention::Area; }
 
@@ -154,12 +174,17 @@ class TrajectoryDecoderImpl : public DecoderImpl {
     return torch::cat({graph.expand_as(last), last, storage.unsqueeze(-1).to(last.dtype()), battery.unsqueeze(-1).to(last.dtype())}, -1);
   }
 
-  /// Log-probabilities (R, T, n) for states (R, T, 2d + 2) under masks (R, T, n).
+  /// Log-probabilities (R, T, n) for states (R, T, 2d + 2) under masks (R, T, n); `work`
+  /// (R, T, 4) float64 with return_context.
   torch::Tensor scores(const GlimpseKeys& keys, const torch::Tensor& pointerKeys, const torch::Tensor& states,
-                       const torch::Tensor& mask, const torch::Tensor& localBias) {
+                       const torch::Tensor& mask, const torch::Tensor& localBias, const torch::Tensor& work) {
     const torch::Tensor context = ownGlimpse_ ? ownGlimpse(keys, states, mask) : glimpse_->forward(keys, states, mask);  // (R, T, d)
     const auto d = pointerKeys.size(2);
-    const torch::Tensor query = pointerQuery_(torch::cat({context, states}, 2));  // (R, T, d)
+    torch::Tensor query = pointerQuery_(torch::cat({context, states}, 2));  // (R, T, d)
+    if (returnContext_) {
+      if (!work.defined()) throw std::logic_error("a return_context decoder was stepped without the work shares");
+      query = query + returnContext_(work.to(query.dtype()));
+    }
     const torch::Tensor logits = torch::matmul(query, pointerKeys.transpose(1, 2)) / std::sqrt(static_cast<double>(d));  // (R, T, n)
     return finish(config_.tanhClip * torch::tanh(logits), mask, localBias);
   }
@@ -174,6 +199,7 @@ class TrajectoryDecoderImpl : public DecoderImpl {
   nn::Linear glimpseQuery_{nullptr}, glimpseKey_{nullptr}, glimpseValue_{nullptr}, glimpseOut_{nullptr};
   Glimpse glimpse_{nullptr};
   nn::Linear pointerQuery_{nullptr}, pointerKey_{nullptr};
+  nn::Linear returnContext_{nullptr};  ///< W_r with return_context
 };
 
 }  // namespace
