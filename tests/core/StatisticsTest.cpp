@@ -21,6 +21,20 @@ TEST(Statistics, ThePairedTestsPValueMatchesTheTDistribution) {
   EXPECT_EQ(pairedComparison({3}, {2}).pValue, 1.0);
 }
 
+TEST(Statistics, WelchsTestMatchesAHandComputation) {
+  // a = 1 … 4, b = 2, 4, … 10: t = −2.2514, Welch–Satterthwaite df 5.5208, two-sided p 0.06913
+  // (the t density integrated numerically, independently of boost).
+  const stats::Welch w = stats::welchComparison({1, 2, 3, 4}, {2, 4, 6, 8, 10});
+  EXPECT_DOUBLE_EQ(w.meanDifference, -3.5);
+  EXPECT_NEAR(w.degreesOfFreedom, 5.520788, 1e-5);
+  EXPECT_NEAR(w.pValue, 0.069134, 2e-5);
+  // Three seeds a side can be told apart only when they separate clearly.
+  EXPECT_LT(stats::welchComparison({100, 101, 102}, {110, 111, 112}).pValue, 0.01);
+  EXPECT_GT(stats::welchComparison({100, 110, 120}, {105, 115, 125}).pValue, 0.5);
+  EXPECT_EQ(stats::welchComparison({100}, {110, 111}).pValue, 1.0);  // one seed: nothing to test
+  EXPECT_EQ(stats::welchComparison({5, 5}, {5, 5}).pValue, 1.0);
+}
+
 TEST(Statistics, HolmAdjustsStepDownAndKeepsTheOrder) {
   // Sorted 0.005, 0.01, 0.03, 0.04 → ×4, ×3, ×2, ×1 = 0.02, 0.03, 0.06, 0.04 → monotone 0.02,
   // 0.03, 0.06, 0.06, returned in the given order.

@@ -305,8 +305,17 @@ TEST(Experiment, TheFieldTableHasThePapersShapeAndSaysWhichClaimsTheDataSupports
   EXPECT_EQ(claims["verdicts"]["attention-pn"], "not resolved");
   EXPECT_FALSE(claims["all_reproduced"].get<bool>());
   EXPECT_EQ(claims["best_cell"], "gnn-area");
-  EXPECT_NE(report.table.find("The paper's ordering ATOM < GPN < PN < GNN with msa: ours is atom < gpn < pn < gnn — reproduced."),
+  EXPECT_NE(report.table.find("The paper's ordering ATOM < GPN < PN < GNN with msa: ours is atom < gpn < pn < gnn — reproduced (one "
+                              "training seed: these models)."),
             std::string::npos) << report.table;
+  // Each quote belongs to the claim whose cells it names: "ATOM … the best trajectories" to the
+  // best-designer claims, none to the orders of the others, which the text never states.
+  for (const std::string a : {"msa", "luong", "area"}) {
+    EXPECT_NE(claims["sources"]["best-designer-" + a]["quote"].get<std::string>().find("ATOM model can generate the best"), std::string::npos);
+    EXPECT_EQ(claims["sources"]["designers-" + a]["quote"], "");
+  }
+  EXPECT_EQ(claims["verdicts"]["best-designer-msa"], "reproduced");
+  EXPECT_EQ(claims["verdicts"]["best-designer-luong"], "contradicted");
   EXPECT_NE(report.table.find("| attention-pn | msa | area | +0 | 1 | 1 |"), std::string::npos) << report.table;
 
   // One instance per cell: no comparison can be significant, so nothing is ordered or resolved.
@@ -320,6 +329,35 @@ TEST(Experiment, TheFieldTableHasThePapersShapeAndSaysWhichClaimsTheDataSupports
                                                        .summary)["claims"];
   EXPECT_EQ(one["orders"]["designers-msa"], "atom ≈ gpn ≈ pn ≈ gnn");
   EXPECT_EQ(one["verdicts"]["designers-msa"], "not resolved");
+}
+
+TEST(Experiment, OnlyTheSeedLevelReproducesOrContradictsAClaimAboutAMethod) {
+  // Three training seeds a cell, 20 instances. atom is below gnn by 2 J on every instance (the
+  // instance level sees it), but when the seeds' means interleave the recipes are not shown to
+  // differ; when they separate clearly, the seed level decides.
+  const auto report = [](double spread) {
+    std::string csv = "experiment,cell,designer,attention,pooling,trainer,battery_mah,instance,seed,training_seed,n,energy_j,uavs,distance_m,seconds\n";
+    for (int i = 0; i < 20; ++i) csv += fmt::format("trainers,savings+improve,,,,,0,{},{},0,10,{},1,1,0.1\n", i, i + 1, 100 + i);
+    const std::map<std::string, double> cells = {{"atom-tenma", 100}, {"gpn-tenma", 104}, {"pn-tenma", 106}, {"gnn-tenma", 102}};
+    for (const auto& [label, base] : cells)
+      for (int seed = 0; seed < 3; ++seed)
+        for (int i = 0; i < 20; ++i) {
+          const std::string designer = label.substr(0, label.find('-'));
+          // The seeds' offsets: spread × (−1, 0, +1), the same for every cell, with a small jitter.
+          const double energy = base + 3 * i + spread * (seed - 1) + 0.01 * ((seed * 7 + i * 3 + static_cast<int>(base)) % 5);
+          csv += fmt::format("trainers,{},{},msa,mean,tenma,0,{},{},{},10,{},1,1,0.1\n", label, designer, i, i + 1, 15 + seed, energy);
+        }
+    return nlohmann::json::parse(buildReport("trainers", "cpu", readResultRows(csv, "t.csv"), "savings+improve", "").summary)["claims"];
+  };
+  const nlohmann::json interleaved = report(10.0), separate = report(0.05);
+  EXPECT_EQ(interleaved["sources"]["designers-best"]["models"], "reproduced");
+  EXPECT_EQ(interleaved["sources"]["designers-best"]["seeds"], "not resolved");
+  EXPECT_EQ(interleaved["verdicts"]["designers-best"], "not resolved (models differ, recipes not shown to)");
+  EXPECT_EQ(interleaved["verdicts"]["designers"], "not resolved (models differ, recipes not shown to)");
+  EXPECT_EQ(separate["verdicts"]["designers-best"], "reproduced");
+  EXPECT_EQ(separate["verdicts"]["designers"], "contradicted");  // gnn is second, not last
+  EXPECT_NE(separate["sources"]["designers-best"]["quote"].get<std::string>().find("ATOM+TENMA) is the lowest"), std::string::npos);
+  EXPECT_EQ(separate["sources"]["designers"]["quote"], "");
 }
 
 TEST(Experiment, ABestTrainerClaimOrdersOnlyWhatItsTestsSupport) {

@@ -58,6 +58,21 @@ Paired pairedComparison(const std::vector<double>& a, const std::vector<double>&
   return p;
 }
 
+Welch welchComparison(const std::vector<double>& a, const std::vector<double>& b) {
+  Welch w;
+  const Summary sa = summarize(a), sb = summarize(b);
+  w.meanDifference = sa.mean - sb.mean;
+  if (sa.count < 2 || sb.count < 2) return w;
+  const double va = sa.std * sa.std / static_cast<double>(sa.count), vb = sb.std * sb.std / static_cast<double>(sb.count);
+  if (va + vb <= 0.0) return w;
+  w.degreesOfFreedom = (va + vb) * (va + vb) /
+                       (va * va / static_cast<double>(sa.count - 1) + vb * vb / static_cast<double>(sb.count - 1));
+  const double t = w.meanDifference / std::sqrt(va + vb);
+  const boost::math::students_t distribution(w.degreesOfFreedom);
+  w.pValue = 2.0 * boost::math::cdf(boost::math::complement(distribution, std::abs(t)));
+  return w;
+}
+
 std::vector<double> holmAdjusted(const std::vector<double>& pValues) {
   const std::size_t m = pValues.size();
   std::vector<std::size_t> order(m);

@@ -33,6 +33,17 @@ struct Paired {
 /// Throws std::invalid_argument when the sizes differ.
 Paired pairedComparison(const std::vector<double>& a, const std::vector<double>& b);
 
+/// a against b as independent samples of unequal variance (Welch's t-test): the experiments'
+/// test over the training seeds, a[k] the mean energy of cell a's model trained with seed k.
+struct Welch {
+  double meanDifference = 0.0;  ///< mean(a) − mean(b)
+  double degreesOfFreedom = 0.0;  ///< Welch–Satterthwaite
+  /// Two-sided p-value; 1 when either sample has fewer than 2 values or both have no spread
+  /// (then nothing can be told apart).
+  double pValue = 1.0;
+};
+Welch welchComparison(const std::vector<double>& a, const std::vector<double>& b);
+
 /// Holm's step-down adjustment of a family of p-values (same order as given): the k-th smallest
 /// becomes max over j ≤ k of min(1, (m − j + 1)·p_(j)), which holds the family-wise error rate.
 std::vector<double> holmAdjusted(const std::vector<double>& pValues);

@@ -324,6 +324,9 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
       "GNN gets the highest energy cost, followed by PN, GPN, and AUTO. It is clear that the AUTO framework achieves the lowest "
       "energy cost among all neural network-based methods";
   const std::string fieldQuote = "in this field case, the ATOM model can generate the best UAV trajectories";
+  const std::string poolingQuote =
+      "mean pooling, compared to max pooling, preserves more information of IoTDs and is more sensitive to features of IoTDs than sum "
+      "pooling, making it more suitable for our ATOM model";
   const std::string trainersQuote = "the energy cost of the AUTO framework (ATOM+TENMA) is the lowest";
   const std::string tenmaQuote = "The TENMA in the training process achieves the highest reward by minimizing the variance of the reward";
   std::vector<Claim> claims;
@@ -331,21 +334,35 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
     return std::vector<std::pair<std::string, std::string>>{{"atom", "atom" + suffix}, {"gpn", "gpn" + suffix}, {"pn", "pn" + suffix}, {"gnn", "gnn" + suffix}};
   };
   if (experiment == "attention") {
-    // Table III: msa < area < luong under every pooling.
+    // §IV-B's own claims: MSA with mean pooling is the lowest of all nine, and mean pooling
+    // suits MSA better than max and sum; then Table III's order msa < area < luong under every
+    // pooling, which its text does not state.
+    std::vector<std::pair<std::string, std::string>> all = {{"msa-mean", "atom-msa-mean"}};
+    for (const std::string a : {"msa", "area", "luong"})
+      for (const std::string pooling : {"mean", "sum", "max"})
+        if (a != "msa" || pooling != "mean") all.emplace_back(a + "-" + pooling, "atom-" + a + "-" + pooling);
+    claims.push_back({"The paper's best cell MSA with mean pooling, lowest of all nine", "msa-mean-best", conditions.front(), all, true,
+                      "§IV-B (and Table III)", attentionQuote});
+    claims.push_back({"The paper's pooling for MSA: mean below max and sum", "mean-pooling", conditions.front(),
+                      {{"mean", "atom-msa-mean"}, {"max", "atom-msa-max"}, {"sum", "atom-msa-sum"}}, true, "§IV-B", poolingQuote});
     for (const std::string pooling : {"mean", "sum", "max"})
       claims.push_back({fmt::format("The paper's attention order MSA < Area < Luong with {} pooling", pooling), pooling, conditions.front(),
                         {{"msa", "atom-msa-" + pooling}, {"area", "atom-area-" + pooling}, {"luong", "atom-luong-" + pooling}}, false,
-                        "§IV-B and Table III (its Ave. column: MSA < Area < Luong under every pooling)", attentionQuote});
+                        "Table III (its Ave. column: MSA < Area < Luong under every pooling)", ""});
   } else if (experiment == "battery") {
     // The battery figure: AUTO < GPN < PN < GNN at every battery.
     for (double c : conditions)
       claims.push_back({fmt::format("The paper's ordering ATOM < GPN < PN < GNN at {}", conditionName(c)), conditionName(c), c, designers(""),
                         false, "§IV-C and its figure “Energy cost with different battery capacities of UAVs”", batteryQuote});
   } else if (experiment == "field") {
-    // Table VI: ATOM < GPN < PN < GNN under every attention, MSA < Area < Luong for every designer.
+    // §IV-D: ATOM gives the best trajectories; Table VI: ATOM < GPN < PN < GNN under every
+    // attention, MSA < Area < Luong for every designer (its text states neither order).
+    for (const std::string a : {"msa", "luong", "area"})
+      claims.push_back({fmt::format("The paper's best designer ATOM with {}", a), "best-designer-" + a, conditions.front(), designers("-" + a),
+                        true, "§IV-D and Table VI", fieldQuote});
     for (const std::string a : {"msa", "luong", "area"})
       claims.push_back({fmt::format("The paper's ordering ATOM < GPN < PN < GNN with {}", a), "designers-" + a, conditions.front(), designers("-" + a),
-                        false, "§IV-D and Table VI (every column: ATOM < GPN < PN < GNN)", fieldQuote});
+                        false, "Table VI (every column: ATOM < GPN < PN < GNN)", ""});
     for (const std::string d : {"pn", "gnn", "gpn", "atom"})
       claims.push_back({fmt::format("The paper's attention order MSA < Area < Luong for {}", d), "attention-" + d, conditions.front(),
                         {{"msa", d + "-msa"}, {"area", d + "-area"}, {"luong", d + "-luong"}}, false,
@@ -353,8 +370,10 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
   } else if (experiment == "trainers") {
     // Table IV: ATOM < GPN < PN < GNN with TENMA; the best trainer is TENMA for ATOM and A2C for
     // PN, GNN and GPN.
+    claims.push_back({"The paper's best framework ATOM + TENMA, lowest of the four designers with TENMA", "designers-best", conditions.front(),
+                      designers("-tenma"), true, "§IV-C and Table IV", trainersQuote});
     claims.push_back({"The paper's ordering ATOM < GPN < PN < GNN (with TENMA)", "designers", conditions.front(), designers("-tenma"), false,
-                      "§IV-C and Table IV (its TENMA column: ATOM < GPN < PN < GNN)", trainersQuote});
+                      "Table IV (its TENMA column: ATOM < GPN < PN < GNN)", ""});
     for (const std::string d : {"atom", "pn", "gnn", "gpn"}) {
       const std::string best = d == "atom" ? "tenma" : "a2c";
       std::vector<std::pair<std::string, std::string>> cells = {{best, d + "-" + best}};
@@ -368,11 +387,17 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
   // The family: every pair of present cells within each claim. A best-of claim's verdict rests on
   // the claimed best against each other cell, but its stated order needs every neighbour tested
   // too ("tenma ≈ reinforce" must be a test, not a pair nobody compared).
+  // Two levels: the paired test over the instances says whether these trained models differ;
+  // Welch's test over the training seeds' means says whether the recipes do (only it can
+  // reproduce or contradict a claim about a method). Each level is its own Holm family.
   struct Comparison {
-    std::size_t claim;
+    std::size_t claim = 0;
     std::string a, b;  ///< names; a − b
     stats::Paired paired;
     double holm = 1.0;
+    bool bySeeds = false;  ///< both cells have two or more training seeds
+    stats::Welch seeds;
+    double seedHolm = 1.0;
   };
   std::vector<Comparison> family;
   for (std::size_t k = 0; k < claims.size(); ++k) {
@@ -385,22 +410,41 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
         const auto& ea = groups[{claim.condition, la}].energies;
         const auto& eb = groups[{claim.condition, lb}].energies;
         if (ea.size() != eb.size()) continue;
-        family.push_back({k, na, nb, stats::pairedComparison(ea, eb)});
+        Comparison c;
+        c.claim = k;
+        c.a = na;
+        c.b = nb;
+        c.paired = stats::pairedComparison(ea, eb);
+        const auto& sa = groups[{claim.condition, la}].seedMeans;
+        const auto& sb = groups[{claim.condition, lb}].seedMeans;
+        c.bySeeds = sa.size() >= 2 && sb.size() >= 2;
+        if (c.bySeeds) c.seeds = stats::welchComparison(sa, sb);
+        family.push_back(c);
       }
   }
-  std::vector<double> raw;
-  for (const Comparison& c : family) raw.push_back(c.paired.pValue);
-  const std::vector<double> adjusted = stats::holmAdjusted(raw);
-  for (std::size_t i = 0; i < family.size(); ++i) family[i].holm = adjusted[i];
-  // Whether name a is significantly below name b in claim k (after adjustment).
-  auto below = [&](std::size_t k, const std::string& a, const std::string& b) {
+  std::vector<double> raw, rawSeeds;
+  for (const Comparison& c : family) {
+    raw.push_back(c.paired.pValue);
+    if (c.bySeeds) rawSeeds.push_back(c.seeds.pValue);
+  }
+  const std::vector<double> adjusted = stats::holmAdjusted(raw), adjustedSeeds = stats::holmAdjusted(rawSeeds);
+  for (std::size_t i = 0, s = 0; i < family.size(); ++i) {
+    family[i].holm = adjusted[i];
+    if (family[i].bySeeds) family[i].seedHolm = adjustedSeeds[s++];
+  }
+  const bool seedLevel = std::any_of(family.begin(), family.end(), [](const Comparison& c) { return c.bySeeds; });
+  // Whether name a is significantly below name b in claim k (after adjustment), over the
+  // instances or over the seeds.
+  auto belowAt = [&](bool bySeeds, std::size_t k, const std::string& a, const std::string& b) {
     for (const Comparison& c : family) {
-      if (c.claim != k || c.holm >= 0.05) continue;
-      if (c.a == a && c.b == b) return c.paired.meanDifference < 0.0;
-      if (c.a == b && c.b == a) return c.paired.meanDifference > 0.0;
+      if (c.claim != k || (bySeeds ? !c.bySeeds || c.seedHolm >= 0.05 : c.holm >= 0.05)) continue;
+      const double difference = bySeeds ? c.seeds.meanDifference : c.paired.meanDifference;
+      if (c.a == a && c.b == b) return difference < 0.0;
+      if (c.a == b && c.b == a) return difference > 0.0;
     }
     return false;
   };
+  auto below = [&](std::size_t k, const std::string& a, const std::string& b) { return belowAt(false, k, a, b); };
   io::OrderedJson verdicts, orders, sources;
   bool allReproduced = !claims.empty();
   for (std::size_t k = 0; k < claims.size(); ++k) {
@@ -413,32 +457,45 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
         claimed.push_back(name);
       }
     const auto differ = [&](const std::string& a, const std::string& b) { return below(k, a, b) || below(k, b, a); };
-    const auto better = [&](const std::string& a, const std::string& b) { return below(k, a, b); };
-    std::string verdict;
-    if (claim.bestOf) {
-      verdict = "reproduced";
+    const auto verdictAt = [&](bool bySeeds) {
+      const auto better = [&](const std::string& a, const std::string& b) { return belowAt(bySeeds, k, a, b); };
+      if (!claim.bestOf) return stats::orderVerdict(claimed, better);
+      std::string v = "reproduced";
       for (std::size_t i = 1; i < claimed.size(); ++i) {
-        if (better(claimed[i], claimed.front())) verdict = "contradicted";
-        else if (verdict != "contradicted" && !better(claimed.front(), claimed[i])) verdict = "not resolved";
+        if (better(claimed[i], claimed.front())) v = "contradicted";
+        else if (v != "contradicted" && !better(claimed.front(), claimed[i])) v = "not resolved";
       }
-    } else {
-      verdict = stats::orderVerdict(claimed, better);
-    }
+      return v;
+    };
+    const std::string models = verdictAt(false);
+    // With training seeds only the seed level decides; the instance level alone speaks of
+    // these models (one seed: the instance level is all there is, and the line says so).
+    const std::string recipes = seedLevel ? verdictAt(true) : "";
+    std::string verdict = seedLevel ? recipes : models;
+    if (seedLevel && recipes == "not resolved" && models != "not resolved") verdict = "not resolved (models differ, recipes not shown to)";
     const std::string order = stats::supportedOrder(present, differ);
     allReproduced = allReproduced && verdict == "reproduced";
     verdicts[claim.key] = verdict;
     orders[claim.key] = order;
-    md << fmt::format("- {}: ours is {} — {}. The paper: {}{}.\n", claim.text, order, verdict, claim.source,
+    const std::string levels = seedLevel ? fmt::format(" (these models: {}; over the seeds: {})", models, recipes) : " (one training seed: these models)";
+    md << fmt::format("- {}: ours is {} — {}{}. The paper: {}{}.\n", claim.text, order, verdict, levels, claim.source,
                       claim.quote.empty() ? std::string(" (its text does not say it)") : ": “" + claim.quote + "”");
-    sources[claim.key] = {{"source", claim.source}, {"quote", claim.quote}};
+    sources[claim.key] = {{"source", claim.source}, {"quote", claim.quote}, {"models", models}, {"seeds", recipes}};
   }
   if (!family.empty()) {
-    md << fmt::format("\nThe comparisons behind them ({}, paired t-tests over the instances; Holm-adjusted over these {}):\n\n", "a − b",
-                      family.size());
-    md << "| claim | a | b | a − b (J) | p | Holm p |\n|---|---|---|---|---|---|\n";
-    for (const Comparison& c : family)
-      md << fmt::format("| {} | {} | {} | {:+.0f} | {:.3g} | {:.3g} |\n", claims[c.claim].key, c.a, c.b, c.paired.meanDifference, c.paired.pValue,
-                        c.holm);
+    md << fmt::format("\nThe comparisons behind them ({}; paired t-tests over the instances, Holm-adjusted over these {}{}):\n\n", "a − b",
+                      family.size(), seedLevel ? fmt::format("; Welch's t-tests over the training seeds' means, Holm-adjusted over the {}", rawSeeds.size()) : "");
+    if (seedLevel) {
+      md << "| claim | a | b | a − b (J) | p | Holm p | seeds: a − b (J) | Welch p | Holm p |\n|---|---|---|---|---|---|---|---|---|\n";
+      for (const Comparison& c : family)
+        md << fmt::format("| {} | {} | {} | {:+.0f} | {:.3g} | {:.3g} | {} |\n", claims[c.claim].key, c.a, c.b, c.paired.meanDifference, c.paired.pValue,
+                          c.holm, c.bySeeds ? fmt::format("{:+.0f} | {:.3g} | {:.3g}", c.seeds.meanDifference, c.seeds.pValue, c.seedHolm) : "– | – | –");
+    } else {
+      md << "| claim | a | b | a − b (J) | p | Holm p |\n|---|---|---|---|---|---|\n";
+      for (const Comparison& c : family)
+        md << fmt::format("| {} | {} | {} | {:+.0f} | {:.3g} | {:.3g} |\n", claims[c.claim].key, c.a, c.b, c.paired.meanDifference, c.paired.pValue,
+                          c.holm);
+    }
   }
   if (experiment == "attention" || experiment == "field") {
     const std::string paperBest = experiment == "attention" ? "atom-msa-mean" : "atom-msa";
