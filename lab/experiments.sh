@@ -1,19 +1,30 @@
 #!/usr/bin/env bash
-# The paper's experiments again at the cpu budget with 3 training seeds, one
-# after another in one niced background job of one thread, continued where the last machine
-# stopped.
-#   lab/experiments.sh            run (or continue) the experiments of lab/rerun.txt
-#                                     (EXPERIMENT_JOBS=K: K seeds at once, a process of one thread each)
-#   lab/experiments.sh snapshot   copy what is finished into the tree to commit: a finished
-#                                     experiment replaces results/NAME/; one under way goes to
-#                                     results/in-progress/NAME/ (its finished seeds, no model
-#                                     files), from which a fresh machine continues it
+# The paper's experiments again at the cpu budget with 3 training seeds, in one niced background
+# job of one thread, continued where the last machine stopped (docs/experiments.md, "Rerunning").
+#   lab/experiments.sh                 run (or continue) the experiments listed in lab/rerun.txt
+#   lab/experiments.sh run NAME...     run (or continue) these: attention, trainers, battery, field
+#                                          (a finished one is refused: rerun a cell, or remove its folder)
+#   lab/experiments.sh cell NAME CELL [SEED]   rerun one cell of a finished experiment (every
+#                                          training seed, or one), from its seeds to the same rows,
+#                                          then its tables again; works from a fresh clone
+#                                          (results/NAME is copied to runs/experiments/NAME first)
+#   lab/experiments.sh snapshot        copy what is finished into the tree to commit: a finished
+#                                          experiment replaces results/NAME/; one under way goes to
+#                                          results/in-progress/NAME/ (its finished seeds, no model
+#                                          files), from which a fresh machine continues it
+#   EXPERIMENT_JOBS=K                  K seeds at once, a process of one thread each
 # A seed whose training was under way when the machine stopped starts again (a few minutes).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-AUTOWPT=build/src/cli/autowpt
-RUN=runs/experiments
+AUTOWPT=${AUTOWPT_BINARY:-build/src/cli/autowpt}
+RUN=${EXPERIMENTS_DIR:-runs/experiments}  # EXPERIMENTS_DIR: elsewhere (the tests)
+KNOWN="attention trainers battery field"
 NAMES=${EXPERIMENTS:-$({ grep -v '^#' lab/rerun.txt || true; } | xargs)}
+command=${1:-run}
+if [[ $command == run && $# -gt 1 ]]; then shift; NAMES="$*"; fi
+for name in $NAMES; do
+  [[ " $KNOWN " == *" $name "* ]] || { echo "lab/experiments.sh: $name is not an experiment (known: $KNOWN)" >&2; exit 2; }
+done
 # Seeds trained at once, one thread each (EXPERIMENT_JOBS=2 when no campaign stage uses the other core).
 JOBS=${EXPERIMENT_JOBS:-1}
 mkdir -p "$RUN"
@@ -23,7 +34,32 @@ copy_small() {
   (cd "$from" && find . -type f ! -name '*.pt' ! -name '.autowpt.lock' -print0) |
     while IFS= read -r -d '' f; do mkdir -p "$to/$(dirname "$f")"; cp "$from/$f" "$to/$f"; done
 }
-if [[ "${1:-}" == "snapshot" ]]; then
+if [[ $command == cell ]]; then
+  name=${2:-}; cell=${3:-}; seed=${4:-}
+  [[ -n $name && -n $cell ]] || { echo "usage: lab/experiments.sh cell NAME CELL [SEED]" >&2; exit 2; }
+  [[ " $KNOWN " == *" $name "* ]] || { echo "lab/experiments.sh: $name is not an experiment (known: $KNOWN)" >&2; exit 2; }
+  dir=$RUN/$name
+  if [[ ! -f $dir/experiment.json ]]; then
+    [[ -f results/$name/experiment.json ]] || { echo "lab/experiments.sh: no $dir and no results/$name to start from" >&2; exit 2; }
+    copy_small "results/$name" "$dir"
+  fi
+  grep -q "\"$cell\"" "$dir/experiment.json" || { echo "lab/experiments.sh: $cell is not a cell of $name (see $dir/experiment.json)" >&2; exit 2; }
+  seeds=$(python3 -c 'import json,sys; print(" ".join(str(s) for s in json.load(open(sys.argv[1])).get("training_seeds", [])))' "$dir/experiment.json")
+  first=${seeds%% *}
+  folders=()
+  for s in $seeds; do
+    [[ -z $seed || $seed == "$s" ]] || continue
+    if [[ $s == "$first" ]]; then folders+=("$dir/cells/$cell"); else folders+=("$dir/cells/$cell/seed-$s"); fi
+  done
+  [[ ${#folders[@]} -gt 0 ]] || { echo "lab/experiments.sh: $seed is not a training seed of $name (its seeds: $seeds)" >&2; exit 2; }
+  for f in "${folders[@]}"; do rm -f "$f/results.csv" "$f"/*.pt; done
+  [[ -x $AUTOWPT ]] || make build-cli
+  export OPENBLAS_NUM_THREADS=1
+  budget=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["budget"])' "$dir/experiment.json")
+  echo "rerunning $name / $cell (${seed:-every seed}) in $dir"
+  exec nice -n 10 "$AUTOWPT" experiment "$name" --out "$dir" --budget "$budget" --seeds "$(wc -w <<< "$seeds")" --threads 1 --resume
+fi
+if [[ $command == snapshot ]]; then
   for name in $NAMES; do
     dir=$RUN/$name
     [[ -f $dir/experiment.json ]] || continue
@@ -53,6 +89,17 @@ if [[ "${1:-}" == "snapshot" ]]; then
   done
   exit 0
 fi
+[[ $command == run ]] || { echo "usage: lab/experiments.sh [run NAME... | cell NAME CELL [SEED] | snapshot]" >&2; exit 2; }
+if [[ -z $NAMES ]]; then
+  echo "lab/experiments.sh: lab/rerun.txt lists no experiment: name them (lab/experiments.sh run NAME..., known: $KNOWN)" >&2
+  exit 2
+fi
+for name in $NAMES; do
+  if [[ -f $RUN/$name/table.md ]]; then
+    echo "lab/experiments.sh: $name is finished ($RUN/$name/table.md): rerun a cell (lab/experiments.sh cell $name CELL) or remove $RUN/$name to run it all again" >&2
+    exit 2
+  fi
+done
 [[ -x $AUTOWPT ]] || make build-cli
 export OPENBLAS_NUM_THREADS=1
 # A fresh machine: an experiment under way continues from its committed finished seeds.
@@ -62,7 +109,6 @@ done
 nohup nice -n 10 bash -c '
   for name in '"$NAMES"'; do
     dir='"$RUN"'/$name
-    [[ -f $dir/table.md ]] && continue
     resume=(); [[ -f $dir/experiment.json ]] && resume=(--resume)
     '"$AUTOWPT"' experiment "$name" --out "$dir" --budget cpu --seeds 3 --threads 1 --jobs '"$JOBS"' "${resume[@]}" || exit 1
   done' >> "$RUN/experiments.log" 2>&1 &

@@ -69,6 +69,9 @@ if(AUTOWPT_WITH_TORCH)
   # pools on two cores thrash (docs/benchmarks.md, "What moves a timing").
   gtest_discover_tests(autowpt_neural_tests PROPERTIES LABELS "neural" DISCOVERY_TIMEOUT 120
                        ENVIRONMENT "OPENBLAS_NUM_THREADS=1;OMP_NUM_THREADS=1")
+  # lab/experiments.sh, the documented rerun of one cell, on a smoke experiment.
+  add_test(NAME lab.rerun_cell COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lab/rerun_cell.sh ${PROJECT_SOURCE_DIR} $<TARGET_FILE:autowpt>)
+  set_tests_properties(lab.rerun_cell PROPERTIES LABELS "neural" TIMEOUT 600)
 endif()
 
 # The Python package (tests/python, pytest), against the CLI and the verifier; the examples'
