@@ -244,7 +244,7 @@ int main(int argc, char** argv) {
   std::string renderDir;
   ex->add_option("dir", renderDir, "render: the experiment's folder");
   ex->add_option("--out", experiment.outDir, "Folder of the experiment");
-  ex->add_option("--budget", experiment.budget, "smoke (seconds), cpu (this machine, ≤ ~10 h) or paper (GPU)")
+  ex->add_option("--budget", experiment.budget, "smoke (seconds), cpu (this machine, ≤ ~10 h), long (cpu until validation stops falling, ≤ 600 epochs) or paper (GPU)")
       ->check(CLI::IsMember({"smoke", "cpu", "paper"}))
       ->capture_default_str();
   ex->add_option("--config", experiment.configPath, "JSON: {\"models\": {\"CELL\": \"model.pt\"}, \"test_instances\": K, \"improve_seconds\": S}");

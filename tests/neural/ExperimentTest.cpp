@@ -65,6 +65,7 @@ TEST(Experiment, EveryExperimentRunsEndToEndAtSmokeBudgetAndWritesEveryOutput) {
       }
     }
     EXPECT_EQ(fs::exists(options.outDir + "/battery.png"), name == "battery");
+    EXPECT_EQ(fs::exists(options.outDir + "/battery-gap.png"), name == "battery");
     EXPECT_EQ(fs::exists(options.outDir + "/field-map.png"), name == "field");
     if (name == "trainers") {
       EXPECT_NE(table.find("The paper's ordering ATOM < GPN < PN < GNN"), std::string::npos);
@@ -95,6 +96,7 @@ TEST(Experiment, EveryExperimentRunsEndToEndAtSmokeBudgetAndWritesEveryOutput) {
     fs::remove(dir / "table.md");
     fs::remove(dir / "summary.json");
     fs::remove(dir / "battery.png");
+    fs::remove(dir / "battery-gap.png");
     fs::remove_all(dir / "cells");  // no model and no cell is needed
     ExperimentOptions render;
     render.experiment = "render";
@@ -104,6 +106,7 @@ TEST(Experiment, EveryExperimentRunsEndToEndAtSmokeBudgetAndWritesEveryOutput) {
     EXPECT_EQ(io::readTextFile((dir / "table.md").string()), table) << name;
     EXPECT_EQ(io::readTextFile((dir / "summary.json").string()), summary) << name;
     EXPECT_EQ(fs::exists(dir / "battery.png"), name == "battery");
+    EXPECT_EQ(fs::exists(dir / "battery-gap.png"), name == "battery");
   }
   fs::remove_all(root);
 }

@@ -93,6 +93,29 @@ TEST_F(TrainingTest, EveryTrainerRunsTwoSmokeEpochsWithFiniteLossesAndLoadableFi
   }
 }
 
+TEST_F(TrainingTest, ARunThatStopsImprovingEndsByItsRuleAndAResumeHasNothingLeft) {
+  // stop_when_flat 0.2 with a learning rate too small to move the greedy plans: the validation
+  // energy stays at epoch 1's, so from epoch 10 on (9 epochs behind, ≥ 2) the run ends there.
+  TrainingConfig config = smoke();
+  config.epochs = 40;
+  config.actorLr = 1e-12;
+  config.criticLr = 1e-12;
+  config.stopWhenFlat = 0.2;
+  EXPECT_EQ(readTrainingConfig(writeTrainingConfig(config), "again").stopWhenFlat, 0.2);
+  std::ostringstream progress;
+  {
+    Trainer run(config, out("flat"), torch::kCPU, false);
+    run.run(progress);
+    EXPECT_EQ(run.epochsDone(), 10);
+  }
+  EXPECT_NE(progress.str().find("validation has not improved for 9 of 10 epochs (stop_when_flat 0.2)"), std::string::npos) << progress.str();
+  EXPECT_EQ(readTrainingConfig(io::readTextFile(out("flat") + "/config.json"), "config.json").epochs, 10);
+  Trainer resumed(config, out("flat"), torch::kCPU, true);
+  EXPECT_EQ(resumed.epochsDone(), 10);
+  EXPECT_EQ(resumed.config().epochs, 10);
+  EXPECT_THROW(readTrainingConfig(R"({"stop_when_flat": 1.5})", "c.json"), InputError);
+}
+
 TEST_F(TrainingTest, OneEpochResumeOneEpochEqualsTwoEpochsStraight) {
   for (const std::string& trainer : {std::string("tenma"), std::string("a2c")}) {
     TrainingConfig config = smoke();

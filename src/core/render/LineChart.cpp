@@ -22,6 +22,41 @@ constexpr double kRightPlain = 40, kRightLegend = 190;  ///< named series: their
 
 }  // namespace
 
+namespace {
+/// The reference lines (dashed, grey, labelled at the right inside the frame) and the marked x
+/// (dotted, labelled at the top), clipped at the frame.
+template <typename Px, typename Py, typename Text>
+void drawMarks(cairo_t* cr, const LineChart& chart, double left, double top, double w, double h, const Px& px, const Py& py,
+               const Text& text) {
+  cairo_save(cr);
+  cairo_rectangle(cr, left, top, w, h);
+  cairo_clip(cr);
+  cairo_set_line_width(cr, 1.3);
+  const double dash[] = {6.0, 4.0};
+  for (const ReferenceLine& r : chart.references) {
+    cairo_set_source_rgb(cr, 0.45, 0.45, 0.5);
+    cairo_set_dash(cr, dash, 2, 0.0);
+    cairo_move_to(cr, left, py(r.y));
+    cairo_line_to(cr, left + w, py(r.y));
+    cairo_stroke(cr);
+    cairo_set_dash(cr, nullptr, 0, 0.0);
+    text(left + w - 6, py(r.y) - 5, r.label, 11, 1.0);
+  }
+  if (!chart.markLabel.empty()) {
+    const double dots[] = {2.0, 3.0};
+    cairo_set_source_rgb(cr, 0.2, 0.5, 0.2);
+    cairo_set_dash(cr, dots, 2, 0.0);
+    cairo_move_to(cr, px(chart.markX), top);
+    cairo_line_to(cr, px(chart.markX), top + h);
+    cairo_stroke(cr);
+    cairo_set_dash(cr, nullptr, 0, 0.0);
+    const bool rightHalf = px(chart.markX) > left + w / 2;
+    text(px(chart.markX) + (rightHalf ? -5 : 5), top + 15, chart.markLabel, 11, rightHalf ? 1.0 : 0.0);
+  }
+  cairo_restore(cr);
+}
+}  // namespace
+
 void renderLineChart(const LineChart& given, const std::string& path) {
   // One drawing path: a single series is a series without a name.
   LineChart chart = given;
@@ -47,6 +82,7 @@ void renderLineChart(const LineChart& given, const std::string& path) {
       y1 = std::max(y1, line.y[i] + e);
       wholeX = wholeX && line.x[i] == std::floor(line.x[i]);
     }
+  for (const ReferenceLine& r : chart.references) y0 = std::min(y0, r.y), y1 = std::max(y1, r.y);
   if (chart.logX && x0 <= x1 && !(x0 > 0.0)) throw InputError(path, "", "", "a chart with a logarithmic x axis needs every x above 0");
   if (!(x0 <= x1)) x0 = chart.logX ? 1 : 0, x1 = chart.logX ? 10 : 1, y0 = 0, y1 = 1;  // nothing to draw
   // Drawn coordinate of x: itself, or its logarithm.
@@ -155,6 +191,8 @@ void renderLineChart(const LineChart& given, const std::string& path) {
       text(kLeft + w + 38, ly - 3, line.name, 12, 0.0);
     }
   }
+
+  drawMarks(cr, chart, kLeft, kTop, w, h, px, py, text);
 
   cairo_set_source_rgb(cr, 0.1, 0.1, 0.12);
   cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_BOLD);

@@ -13,6 +13,12 @@ struct Series {
   std::vector<double> error;  ///< optional: ± this at each point, drawn as an error bar
 };
 
+/// A horizontal line across the plot at y (a yardstick), labelled at its right end.
+struct ReferenceLine {
+  std::string label;
+  double y = 0.0;
+};
+
 struct LineChart {
   std::string title;
   std::string xLabel;
@@ -27,6 +33,10 @@ struct LineChart {
   /// x on a logarithmic scale (every x > 0), ticks at 1, 2, 5 × powers of ten: budgets of 1 … 60 s
   /// would otherwise crowd the short ones into the left edge.
   bool logX = false;
+  std::vector<ReferenceLine> references{};  ///< drawn dashed, grey, inside the y range
+  /// A vertical dotted line at markX (the selected epoch), labelled at its top; none when empty.
+  std::string markLabel{};
+  double markX = 0.0;
 };
 
 /// Writes `chart` to a PNG file; throws InputError for another extension or an unwritable path.

@@ -28,6 +28,7 @@
 #include "neural/training/Trainer.h"
 #include "planning/Pipeline.h"
 #include "render/MapRenderer.h"
+#include "stats/Statistics.h"
 #include "system/InputError.h"
 #include "system/Verifier.h"
 
@@ -72,20 +73,24 @@ Budget budgetFor(const std::string& name, const std::string& experiment) {
     t.actorLr = 1e-3, t.criticLr = 1e-3, t.criticLayers = 1;
     t.validationSize = 4, t.validationN = 10;
     b.testN = 12, b.testInstances = 4, b.improveIterations = 20;
-  } else if (name == "cpu") {
+  } else if (name == "cpu" || name == "long") {
     // Every cell sees 60 × 512 = 30 720 training instances at N 50–100 (the paper's 5 × 10⁶ at
     // N = 500 is a GPU's work), about 15 s an epoch here; the model is the paper's size.
     t.minN = 50, t.maxN = 100, t.poolSize = 512, t.batchSize = 32, t.epochs = 60;
     t.actorLr = 1e-4, t.criticLr = 1e-3, t.lrDecay = 0.98, t.lrWarmupSteps = 16;
     t.validationSize = 20, t.validationN = 100;
     b.testN = 100, b.testInstances = 100, b.seeds = 3;
+    // long: the same cells trained until validation stops falling (no new best for a fifth of
+    // the epochs done, from epoch 10 on), at most 600 epochs: what cpu's 60 measure is the
+    // learning speed at 30 720 instances, while every curve still falls.
+    if (name == "long") t.epochs = 600, t.stopWhenFlat = 0.2;
   } else if (name == "paper") {
     t.minN = 500, t.maxN = 500, t.poolSize = 10000, t.batchSize = 100, t.epochs = 500;
     t.actorLr = 1e-4, t.criticLr = 1e-3, t.lrDecay = 0.98;
     t.validationSize = 100, t.validationN = 500;
     b.testN = 500, b.testInstances = 100;
   } else {
-    throw InputError("--budget", "", name, "must be smoke, cpu or paper");
+    throw InputError("--budget", "", name, "must be smoke, cpu, long or paper");
   }
   if (experiment == "field") {  // the field case is 125 IoTDs (docs/system-model.md, "Presets")
     b.testN = 125;
@@ -251,9 +256,17 @@ std::string yardstickName(double seconds, int iterations) {
 /// A seed's training curve, cells/CELL[/seed-S]/training.png from its log.csv, titled with the
 /// cell and seed. The trainer's validation.png is the same curve titled with the trainer alone,
 /// which a reader of the folder cannot place: it goes.
-void drawTrainingCurve(const std::string& seedDir, const std::string& name) {
-  renderValidationCurve(io::readTextFile(seedDir + "/log.csv"), fmt::format("{}: validation energy per epoch", name), seedDir + "/training.png");
+/// The curve says what the seed was validated on and marks the epoch its best.pt holds (from
+/// the seed's config.json), and draws `marks`' yardstick.
+void drawTrainingCurve(const std::string& seedDir, const std::string& name, CurveMarks marks = {}) {
   std::error_code ec;
+  if (fs::exists(seedDir + "/config.json", ec)) {
+    const TrainingConfig config = readTrainingConfig(io::readTextFile(seedDir + "/config.json"), seedDir + "/config.json");
+    marks.validation = validationDescription(config);
+    marks.selection = config.selection;
+  }
+  renderValidationCurve(io::readTextFile(seedDir + "/log.csv"), fmt::format("{}: validation energy per epoch", name), seedDir + "/training.png",
+                        marks);
   fs::remove(seedDir + "/validation.png", ec);
 }
 
@@ -339,6 +352,36 @@ void checkResultsAreTheGrid(const io::Json& definition, const std::vector<Result
                              fmt::format("lacks rows of {}: the first missing is {}", definitionFile, describe(Key{label, seed, battery, instance})));
 }
 
+/// Every seed's training curve of the folder, each with the yardstick's mean energy on the
+/// test set as a dashed line (a different set from the validation's, and said so); the count.
+int drawTrainingCurves(const std::string& dir, const io::Json& definition, const std::vector<ResultRow>& rows, const std::string& yardstick) {
+  std::vector<double> yardstickEnergies;
+  for (const ResultRow& r : rows)
+    if (r.cell.label == "savings+improve") yardstickEnergies.push_back(r.energyJ);
+  CurveMarks marks;
+  if (!yardstickEnergies.empty()) {
+    marks.yardstickJ = stats::summarize(yardstickEnergies).mean;
+    marks.yardstickLabel = fmt::format("{} on the test set: {:.0f} J", yardstick, marks.yardstickJ);
+  }
+  int curves = 0;
+  std::vector<std::uint64_t> seeds;
+  if (definition.contains("training_seeds") && definition["training_seeds"].is_array())
+    for (const auto& seed : definition["training_seeds"])
+      if (seed.is_number_unsigned()) seeds.push_back(seed.get<std::uint64_t>());
+  if (definition.contains("cells") && definition["cells"].is_array())
+    for (const auto& cell : definition["cells"]) {
+      if (!cell.is_string()) continue;
+      const std::string label = cell.get<std::string>();
+      for (std::size_t k = 0; k < std::max<std::size_t>(1, seeds.size()); ++k) {
+        const std::string seedDir = seedFolder(dir, label, seeds, k);
+        if (!fs::exists(seedDir + "/log.csv")) continue;
+        drawTrainingCurve(seedDir, seedRunName(label, seeds, k), marks);
+        ++curves;
+      }
+    }
+  return curves;
+}
+
 /// experiment render DIR: table.md, summary.json and battery.png again from DIR/results.csv and
 /// DIR/experiment.json alone (no model, no planning), and each training curve present from its
 /// log.csv; the field map needs the best cell's model and is left as it is.
@@ -355,23 +398,9 @@ void renderExperiment(const std::string& dir, std::ostream& progress) {
   const std::vector<ResultRow> rows = readResultRows(io::readTextFile(resultsFile), resultsFile);
   checkResultsAreTheGrid(definition, rows, definitionFile, resultsFile);
   writeReport(dir, experiment, definition["budget"].get<std::string>(), yardstickName(seconds, iterations), rows);
-  int curves = 0;
-  std::vector<std::uint64_t> seeds;
-  if (definition.contains("training_seeds") && definition["training_seeds"].is_array())
-    for (const auto& seed : definition["training_seeds"])
-      if (seed.is_number_unsigned()) seeds.push_back(seed.get<std::uint64_t>());
-  if (definition.contains("cells") && definition["cells"].is_array())
-    for (const auto& cell : definition["cells"]) {
-      if (!cell.is_string()) continue;
-      const std::string label = cell.get<std::string>();
-      for (std::size_t k = 0; k < std::max<std::size_t>(1, seeds.size()); ++k) {
-        const std::string seedDir = seedFolder(dir, label, seeds, k);
-        if (!fs::exists(seedDir + "/log.csv")) continue;
-        drawTrainingCurve(seedDir, seedRunName(label, seeds, k));
-        ++curves;
-      }
-    }
-  progress << fmt::format("rendered: {}/table.md, summary.json{}, {} training curves\n", dir, experiment == "battery" ? ", battery.png" : "",
+  const int curves = drawTrainingCurves(dir, definition, rows, yardstickName(seconds, iterations));
+  progress << fmt::format("rendered: {}/table.md, summary.json{}, {} training curves\n", dir,
+                          experiment == "battery" ? ", battery.png, battery-gap.png" : "",
                           curves)
            << std::flush;
 }
@@ -560,6 +589,8 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
   io::writeTextFile(options.outDir + "/results.csv", writeResultRows(all, options.experiment));
   const ExperimentReport report =
       writeReport(options.outDir, options.experiment, options.budget, yardstickName(budget.improveSeconds, budget.improveIterations), all);
+  drawTrainingCurves(options.outDir, io::parseJson(definition, definitionFile), all,
+                     yardstickName(budget.improveSeconds, budget.improveIterations));
   if (options.experiment == "field" && !report.bestCell.empty()) {
     // The best cell's plan of the first field instance.
     const ExperimentCell& best = *std::find_if(cells.begin(), cells.end(), [&](const ExperimentCell& c) { return c.label == report.bestCell; });

@@ -551,9 +551,37 @@ void renderBatteryChart(const std::vector<ResultRow>& rows, const std::string& y
     else
       chart.series.push_back(series);
   }
-  chart.note = fmt::format("yardstick: {}", described);
+  chart.note = fmt::format("yardstick: {}; bars: 95 % interval over the test instances", described);
   if (!outside.empty()) chart.note += fmt::format("; not drawn, far above: {}", fmt::join(outside, ", "));
-  render::renderLineChart(chart, path);
+  render::renderLineChart(chart, path.substr(0, path.size() - 4) + "-gap.png");
+
+  // The paper's own panel: each cell's mean energy against the battery, the yardstick among them.
+  render::LineChart energy{"energy cost against the UAV battery", "battery (mAh)", "mean total energy per plan (J), 95 % interval", {}, {},
+                           {}, "", 0.0, 0.0};
+  for (const std::string& label : order) {
+    if (std::find_if(chart.series.begin(), chart.series.end(), [&](const render::Series& s) { return s.name == label; }) == chart.series.end())
+      continue;  // the same cells as the gap panel
+    render::Series series{label, {}, {}, {}};
+    for (const auto& [key, group] : groups)
+      if (key.second == label) {
+        const auto s = stats::summarize(group.energies);
+        series.x.push_back(key.first);
+        series.y.push_back(s.mean);
+        series.error.push_back(s.ci95);
+      }
+    energy.series.push_back(series);
+  }
+  render::Series yard{yardstick, {}, {}, {}};
+  for (const auto& [key, group] : groups)
+    if (key.second == yardstick) {
+      yard.x.push_back(key.first);
+      yard.y.push_back(stats::summarize(group.energies).mean);
+      yard.error.push_back(stats::summarize(group.energies).ci95);
+    }
+  if (!yard.x.empty()) energy.series.push_back(yard);
+  energy.note = fmt::format("an instance's energy: its seeds' plans' mean; bars: 95 % interval over the test instances{}",
+                            outside.empty() ? "" : fmt::format("; not drawn, far above: {}", fmt::join(outside, ", ")));
+  render::renderLineChart(energy, path);
 }
 
 }  // namespace autowpt::neural

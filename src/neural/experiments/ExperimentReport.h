@@ -56,9 +56,11 @@ struct ExperimentReport {
 ExperimentReport buildReport(const std::string& experiment, const std::string& budget, const std::vector<ResultRow>& rows,
                              const std::string& yardstick, const std::string& described);
 
-/// The mean per-instance gap to `yardstick` (a classical cell, `described` as its command)
-/// against the battery, one series per cell with 95 % error bars (PNG); a cell far above every
-/// other is left out and named, with its range, under the title.
+/// The battery sweep as the paper draws it, each cell's mean energy against the battery with the
+/// yardstick among them (`path`), and as a second panel the mean per-instance gap to `yardstick`
+/// (a classical cell, `described` as its command), PATH-gap.png; one series per cell, error bars
+/// the 95 % interval of the mean over the test instances; a cell far above every other is left
+/// out of both and named, with its range, under the title.
 void renderBatteryChart(const std::vector<ResultRow>& rows, const std::string& yardstick, const std::string& described,
                         const std::string& path);
 

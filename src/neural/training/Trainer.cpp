@@ -176,39 +176,66 @@ void Trainer::extendTo(int epochs) {
   if (leader()) io::writeTextFile(outDir_ + "/config.json", writeTrainingConfig(config_));
 }
 
+int Trainer::epochsSinceBestValidation() const {
+  const auto best = std::min_element(validationHistory_.begin(), validationHistory_.end());
+  return epoch_ - (static_cast<int>(best - validationHistory_.begin()) + 1);
+}
+
+bool Trainer::validationIsFlat() const {
+  constexpr int kFirstEpoch = 10;
+  if (config_.stopWhenFlat <= 0.0 || epoch_ < kFirstEpoch || validationHistory_.empty()) return false;
+  return epochsSinceBestValidation() >= std::max(1, static_cast<int>(std::ceil(config_.stopWhenFlat * epoch_)));
+}
+
 void Trainer::run(std::ostream& progress, int maxEpochs) {
   for (int done = 0; epoch_ < config_.epochs && (maxEpochs < 0 || done < maxEpochs); ++done) {
     EpochSummary summary = trainEpoch(progress);
     ++epoch_;
     checkRanksAgree();
-    if (!leader()) continue;  // rank 0 alone validates and writes the run's files
-    validate(summary);
-    // best.pt: the epoch the config's selection names (its criterion kept in the checkpoint).
-    validationHistory_.push_back(summary.validationEnergyJ);
-    double criterion = summary.validationEnergyJ;  // "best"
-    if (config_.selection == "last") criterion = -static_cast<double>(epoch_);
-    if (config_.selection == "average5") {
-      const std::size_t window = std::min<std::size_t>(5, validationHistory_.size());
-      criterion = 0.0;
-      for (std::size_t k = validationHistory_.size() - window; k < validationHistory_.size(); ++k) criterion += validationHistory_[k] / window;
-      if (window < 5) criterion = INFINITY;  // no full window yet: the first five epochs cannot be chosen alone
+    if (leader()) validateAndSave(summary, progress);
+    if (config_.stopWhenFlat <= 0.0) continue;
+    // Rank 0 alone validates: its verdict on stopping is every rank's.
+    const bool flat = ranks_->shareFromRankZero(leader() && validationIsFlat() ? "1" : "0", fmt::format("flat-{}", epoch_)) == "1";
+    if (!flat) continue;
+    config_.epochs = epoch_;  // the cap becomes the run's length: a resume has nothing left to do
+    if (leader()) {
+      io::writeTextFile(outDir_ + "/config.json", writeTrainingConfig(config_));
+      saveCheckpoint();
+      progress << fmt::format("validation has not improved for {} of {} epochs (stop_when_flat {:g}): the run ends here\n",
+                              epochsSinceBestValidation(), epoch_, config_.stopWhenFlat)
+               << std::flush;
     }
-    if (criterion < bestValidation_ || (bestValidation_ == INFINITY && epoch_ == 1)) {
-      bestValidation_ = criterion;
-      saveModel(actor_, outDir_ + "/best.pt");
-    }
-    saveModel(actor_, outDir_ + "/model.pt");
-    // The log row first: a crash between the two leaves a row ahead of the checkpoint, which
-    // --resume drops, rather than a checkpoint ahead of the log, whose row would be lost.
-    appendLog(summary);
-    saveCheckpoint();
-    progress << fmt::format("epoch {}/{}: reward {:.4f}, baseline {:.4f}, actor loss {:.4g}, critic loss {:.4g}, "
-                            "validation {:.1f} J with {:.2f} UAVs, {:.1f} s{}\n",
-                            summary.epoch, config_.epochs, summary.meanReward, summary.meanBaseline, summary.actorLoss,
-                            summary.criticLoss, summary.validationEnergyJ, summary.validationUavs, summary.seconds,
-                            summary.skippedSteps ? fmt::format(", {} non-finite steps skipped", summary.skippedSteps) : "")
-             << std::flush;  // every line out at once, even into a pipe or a file
+    break;
   }
+}
+
+void Trainer::validateAndSave(EpochSummary& summary, std::ostream& progress) {
+  validate(summary);
+  // best.pt: the epoch the config's selection names (its criterion kept in the checkpoint).
+  validationHistory_.push_back(summary.validationEnergyJ);
+  double criterion = summary.validationEnergyJ;  // "best"
+  if (config_.selection == "last") criterion = -static_cast<double>(epoch_);
+  if (config_.selection == "average5") {
+    const std::size_t window = std::min<std::size_t>(5, validationHistory_.size());
+    criterion = 0.0;
+    for (std::size_t k = validationHistory_.size() - window; k < validationHistory_.size(); ++k) criterion += validationHistory_[k] / window;
+    if (window < 5) criterion = INFINITY;  // no full window yet: the first five epochs cannot be chosen alone
+  }
+  if (criterion < bestValidation_ || (bestValidation_ == INFINITY && epoch_ == 1)) {
+    bestValidation_ = criterion;
+    saveModel(actor_, outDir_ + "/best.pt");
+  }
+  saveModel(actor_, outDir_ + "/model.pt");
+  // The log row first: a crash between the two leaves a row ahead of the checkpoint, which
+  // --resume drops, rather than a checkpoint ahead of the log, whose row would be lost.
+  appendLog(summary);
+  saveCheckpoint();
+  progress << fmt::format("epoch {}/{}: reward {:.4f}, baseline {:.4f}, actor loss {:.4g}, critic loss {:.4g}, "
+                          "validation {:.1f} J with {:.2f} UAVs, {:.1f} s{}\n",
+                          summary.epoch, config_.epochs, summary.meanReward, summary.meanBaseline, summary.actorLoss,
+                          summary.criticLoss, summary.validationEnergyJ, summary.validationUavs, summary.seconds,
+                          summary.skippedSteps ? fmt::format(", {} non-finite steps skipped", summary.skippedSteps) : "")
+           << std::flush;  // every line out at once, even into a pipe or a file
 }
 
 BaselineOutput Trainer::policyLoss(int batchIndex, int first, int last, torch::Tensor& reward) {
@@ -584,10 +611,34 @@ void Trainer::appendLog(const EpochSummary& s) const {
   }
   // The validation curve so far, from the log itself (so a resumed run draws every epoch).
   renderValidationCurve(io::readTextFile(outDir_ + "/log.csv"), fmt::format("validation energy per epoch ({}, {})", config_.trainer, config_.preset),
-                        outDir_ + "/validation.png");
+                        outDir_ + "/validation.png", {validationDescription(config_), config_.selection, 0.0, ""});
 }
 
-std::string renderValidationCurve(const std::string& logCsv, const std::string& title, const std::string& path) {
+int selectedEpoch(const std::vector<double>& validation, const std::string& selection) {
+  if (validation.empty()) return 0;
+  if (selection == "last") return static_cast<int>(validation.size());
+  if (selection == "average5") {
+    int chosen = 0;
+    double least = INFINITY;
+    for (std::size_t end = 5; end <= validation.size(); ++end) {
+      double mean = 0.0;
+      for (std::size_t k = end - 5; k < end; ++k) mean += validation[k] / 5;
+      if (mean < least) least = mean, chosen = static_cast<int>(end);
+    }
+    return chosen;
+  }
+  return static_cast<int>(std::min_element(validation.begin(), validation.end()) - validation.begin()) + 1;
+}
+
+std::string validationDescription(const TrainingConfig& c) {
+  if (c.validationSets.empty()) return fmt::format("validation: {} instances of N = {}", c.validationSize, c.validationN);
+  std::vector<std::string> sets;
+  for (const auto& [count, n] : c.validationSets) sets.push_back(fmt::format("{} × N = {}", count, n));
+  return fmt::format("validation: {}", fmt::join(sets, ", "));
+}
+
+std::string renderValidationCurve(const std::string& logCsv, const std::string& title, const std::string& path,
+                                  const CurveMarks& marks) {
   render::LineChart chart{title, "epoch", "mean total energy, greedy (J)", {}, {}, {}, "", 0.0, 0.0};
   std::istringstream rows(logCsv);
   std::string line, header;
@@ -610,8 +661,15 @@ std::string renderValidationCurve(const std::string& logCsv, const std::string& 
                                          chart.x[lead - 1], leadHigh);
     break;
   }
+  const std::string clipped = chart.note;
+  if (!marks.validation.empty()) chart.note = marks.validation + (clipped.empty() ? "" : "; " + clipped);
+  if (const int epoch = marks.selection.empty() ? 0 : selectedEpoch(chart.y, marks.selection); epoch > 0) {
+    chart.markX = chart.x[static_cast<std::size_t>(epoch - 1)];
+    chart.markLabel = fmt::format("best.pt: epoch {:g} ({})", chart.markX, marks.selection);
+  }
+  if (marks.yardstickJ > 0.0) chart.references.push_back({marks.yardstickLabel, marks.yardstickJ});
   render::renderLineChart(chart, path);
-  return chart.note;
+  return clipped;
 }
 
 EvaluationSummary evaluateModel(Policy& model, const std::vector<Scenario>& scenarios, const DecodeOptions& decode,

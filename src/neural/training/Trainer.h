@@ -76,6 +76,11 @@ class Trainer {
   void showProgress(std::ostream& progress, bool terminal, int epoch, int batch, int batches, Clock::time_point start,
                     Clock::time_point& lastLine, double reward, double loss) const;
   void validate(EpochSummary& summary);
+  /// Rank 0 after each epoch: validates, keeps best.pt / model.pt, logs and checkpoints.
+  void validateAndSave(EpochSummary& summary, std::ostream& progress);
+  /// stop_when_flat: whether the best validation is that share of the epochs done behind.
+  bool validationIsFlat() const;
+  int epochsSinceBestValidation() const;
   /// Sums the ranks' gradients (each rank's weighted by `share`, its part of the global rows)
   /// and the step's figures; returns them summed: {reward Σ, rows, baseline Σ, actor loss,
   /// critic loss, non-finite ranks}.
@@ -116,7 +121,22 @@ std::string readCheckpointBytes(const std::string& path);
 /// `title`. The first one to three epochs, when they reach far above the rest (a model still
 /// untrained, or its first steps' spike), are clipped at the frame and said under the title, so
 /// that they do not flatten the rest of the curve. Returns that note ("" when nothing is clipped).
-std::string renderValidationCurve(const std::string& logCsv, const std::string& title, const std::string& path);
+/// What a curve says beside the energies: what it was validated on, the epoch best.pt holds
+/// (marked), and a yardstick line.
+struct CurveMarks {
+  std::string validation;     ///< "validation: 20 instances of N = 100"; empty: not said
+  std::string selection;      ///< the run's selection rule (best, average5, last); empty: no mark
+  double yardstickJ = 0.0;    ///< > 0: a dashed line there …
+  std::string yardstickLabel; ///< … labelled so
+};
+std::string renderValidationCurve(const std::string& logCsv, const std::string& title, const std::string& path,
+                                  const CurveMarks& marks = {});
+/// The epoch (1-based) whose model best.pt holds under `selection`, from the validation energies
+/// of epochs 1 … E: the least (the first of equals), the last of the five-epoch window of least
+/// mean (from epoch 5 on), or the last; 0 when there is none.
+int selectedEpoch(const std::vector<double>& validation, const std::string& selection);
+/// "validation: 20 instances of N = 100" or "validation: 200 × N = 100, 40 × N = 300".
+std::string validationDescription(const TrainingConfig& config);
 TrainingConfig trainingConfigOfCheckpoint(const std::string& bytes, const std::string& source);
 
 /// The paper's Min./Ave./Std. of total energy, mean UAV count and mean time per instance.

@@ -111,6 +111,10 @@ struct TrainingConfig {
   /// (the last epoch of the five-evaluation window of least mean energy: one lucky epoch of a
   /// noisy validation cannot win) or "last".
   std::string selection = "best";
+  /// Training until validation stops falling: > 0 ends the run (epochs then being a cap) once
+  /// the best greedy validation energy is this share of the epochs done or more behind (0.2:
+  /// after epoch 50, no new best since epoch 40), from epoch 10 on; 0: all `epochs`.
+  double stopWhenFlat = 0.0;
 };
 
 /// Parses a training config; unknown keys, wrong types, bad values → InputError naming the file.
