@@ -16,7 +16,9 @@
 #include "neural/ModelFile.h"
 #include "neural/decoding/Decoding.h"
 #include "neural/decoding/FastDecoder.h"
+#include "neural/training/Baselines.h"
 #include "neural/training/Trainer.h"
+#include "planning/Solvers.h"
 #include "system/InputError.h"
 #include "system/Verifier.h"
 
@@ -238,6 +240,15 @@ TEST(DesignerRegistry, NamesEveryKnownDesignerAndAttentionAndRefusesTheRest) {
   EXPECT_EQ(readModelConfig("{}", "m.json").attention, Attention::Msa);
   const ModelConfig gnn = readModelConfig(R"({"designer": "gnn", "attention": "luong"})", "m.json");
   EXPECT_EQ(readModelConfig(writeModelConfig(gnn), "again.json"), gnn);
+  // The torch-free core names the neural solvers before the plugin loads: the same list as the
+  // designer registry's, in its order.
+  EXPECT_EQ(planning::neuralSolverNames(), designerNames());
+  // Every trainer the configs accept is one makeBaseline makes (imitation included).
+  for (const std::string& trainer : trainerNames()) {
+    TrainingConfig config;
+    config.trainer = trainer;
+    EXPECT_NO_THROW(makeBaseline(config, 10, torch::kCPU)) << trainer;
+  }
 }
 
 TEST(DesignerRegistry, TheShippedVersionOneModelPlansExactlyAsBeforeTheInterface) {

@@ -70,7 +70,7 @@ GeneratorSettings presetByName(const std::string& name) {
   if (name == "paper") return paperPreset();
   if (name == "field") return fieldPreset();
   if (name == "cvrp-x") return cvrpXPreset();
-  throw InputError("--preset", "", name, "is not a known preset (known: paper, field, cvrp-x)");
+  throw InputError("--preset", "", name, fmt::format("is not a known preset (known: {})", fmt::join(presetNames(), ", ")));
 }
 
 namespace {

@@ -226,7 +226,6 @@ class StepCriticBaseline : public WithCritic<StateCritic> {
 
 }  // namespace
 
-std::vector<std::string> trainerNames() { return {"reinforce", "ac", "a2c", "tenma", "pomo", "imitation"}; }
 
 std::unique_ptr<Baseline> makeBaseline(const TrainingConfig& config, std::int64_t stateDim, torch::Device device) {
   if (config.trainer == "reinforce") return std::make_unique<ReinforceBaseline>(config.emaBeta);

@@ -53,6 +53,5 @@ class Baseline {
 /// critics see only what every policy gives (Encoding, the decoder state), never a designer's
 /// internals.
 std::unique_ptr<Baseline> makeBaseline(const TrainingConfig& config, std::int64_t stateDim, torch::Device device);
-std::vector<std::string> trainerNames();
 
 }  // namespace autowpt::neural

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
 #include "generate/Presets.h"
 #include "io/JsonFields.h"
 #include "planning/DecodeOptions.h"
@@ -21,6 +23,8 @@ double positive(const io::ObjectReader& r, std::string_view key, double fallback
 
 }  // namespace
 
+std::vector<std::string> trainerNames() { return {"reinforce", "ac", "a2c", "tenma", "pomo", "imitation"}; }
+
 TrainingConfig readTrainingConfig(const std::string& json, const std::string& source) {
   const io::Json document = io::parseJson(json, source);
   const io::ObjectReader r(document, source, "");
@@ -30,9 +34,9 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
   TrainingConfig c;
   if (r.has("model")) c.model = readModelConfig(r.required("model").dump(), source + " (model)");
   if (auto trainer = r.optionalString("trainer")) {
-    if (*trainer != "reinforce" && *trainer != "ac" && *trainer != "a2c" && *trainer != "tenma" && *trainer != "pomo" &&
-        *trainer != "imitation")
-      r.fail("trainer", *trainer, "is not a known trainer (known: reinforce, ac, a2c, tenma, pomo, imitation)");
+    const std::vector<std::string> known = trainerNames();
+    if (std::find(known.begin(), known.end(), *trainer) == known.end())
+      r.fail("trainer", *trainer, fmt::format("is not a known trainer (known: {})", fmt::join(known, ", ")));
     c.trainer = *trainer;
   }
   if (auto preset = r.optionalString("preset")) {

@@ -117,6 +117,10 @@ struct TrainingConfig {
   double stopWhenFlat = 0.0;
 };
 
+/// The trainers, by the names configs and --help use: each is a baseline of Baselines.cpp
+/// (makeBaseline), imitation its own loss.
+std::vector<std::string> trainerNames();
+
 /// Parses a training config; unknown keys, wrong types, bad values → InputError naming the file.
 TrainingConfig readTrainingConfig(const std::string& json, const std::string& source);
 std::string writeTrainingConfig(const TrainingConfig& config);
