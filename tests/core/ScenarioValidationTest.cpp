@@ -1,10 +1,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
 #include <limits>
 
 #include "TestScenarios.h"
+#include "generate/Generator.h"
+#include "generate/Presets.h"
 #include "system/EnergyModel.h"
+#include "system/ProblemData.h"
 #include "system/InputError.h"
 
 namespace autowpt {
@@ -118,6 +122,30 @@ TEST(ScenarioValidation, RejectsARadioThatCannotCarryData) {
   Scenario s = paperScenario({iotd("a", 10, 10, 1.0)});
   s.radio.refGainDb = -400.0;  // γ underflows to 0
   EXPECT_NE(validationError(s).find("s.json: radio"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace autowpt
+
+namespace autowpt {
+namespace {
+
+TEST(ProblemDataPreconditions, WhatPlannersDivideByIsCheckedNotOnlyDocumented) {
+  // A caller that skipped validateScenario gets an internal error at once, not plans built on a
+  // zero speed or a NaN position.
+  auto settings = generate::paperPreset();
+  settings.n = 5;
+  const Scenario good = generate::generateScenario(settings, 1);
+  EXPECT_NO_THROW(ProblemData{good});
+  Scenario slow = good;
+  slow.uav.speedMps = 0.0;
+  EXPECT_THROW(ProblemData{slow}, std::invalid_argument);
+  Scenario lost = good;
+  lost.iotds[2].position.x = std::nan("");
+  EXPECT_THROW(ProblemData{lost}, std::invalid_argument);
+  Scenario full = good;
+  full.uav.storageMb = 0.0;
+  EXPECT_THROW(ProblemData{full}, std::invalid_argument);
 }
 
 }  // namespace

@@ -1,5 +1,9 @@
 #include "system/ProblemData.h"
 
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
 namespace autowpt {
 
 ProblemData::ProblemData(const Scenario& scenario)
@@ -18,6 +22,22 @@ ProblemData::ProblemData(const Scenario& scenario)
     service_.push_back(energy_.service(iotd.dataBits()));
     depotDistance_.push_back(scenario.distance(scenario.depot, iotd.position));
   }
+  checkWhatPlannersNeed();
+}
+
+void ProblemData::checkWhatPlannersNeed() const {
+  const auto fail = [](const std::string& what) {
+    throw std::invalid_argument("ProblemData: " + what + " (the scenario did not pass validateScenario)");
+  };
+  const UavSpec& uav = scenario_->uav;
+  if (!(uav.speedMps > 0.0 && std::isfinite(uav.speedMps))) fail("the speed is not a finite positive number");
+  if (!(storageBits_ > 0.0 && std::isfinite(storageBits_))) fail("the storage is not a finite positive number");
+  if (!(batteryJ_ > 0.0)) fail("the battery is not positive");
+  if (!std::isfinite(scenario_->depot.x) || !std::isfinite(scenario_->depot.y)) fail("the depot is not a finite position");
+  for (std::size_t i = 0; i < positions_.size(); ++i)
+    if (!std::isfinite(positions_[i].x) || !std::isfinite(positions_[i].y) || !(dataBits_[i] >= 0.0 && std::isfinite(dataBits_[i])) ||
+        !(service_[i].energyJ >= 0.0 && std::isfinite(service_[i].energyJ)))
+      fail("IoTD " + std::to_string(i) + " has a position, data size or hover energy that is not finite and non-negative");
 }
 
 }  // namespace autowpt

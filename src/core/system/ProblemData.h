@@ -12,7 +12,11 @@ namespace autowpt {
 
 class ProblemData {
  public:
-  /// `scenario` must have passed validateScenario; it must outlive this object.
+  /// `scenario` must have passed validateScenario (its errors are the user's, with the field
+  /// named); it must outlive this object. What every planner and the verifier divide by or
+  /// compare against is checked here too (a finite positive speed, storage and battery, finite
+  /// positions, finite non-negative data and hover energies): std::invalid_argument, an internal
+  /// error, when a caller skipped the validation.
   explicit ProblemData(const Scenario& scenario);
   /// A temporary scenario would not outlive it (the object keeps a pointer to it).
   explicit ProblemData(Scenario&&) = delete;
@@ -38,6 +42,7 @@ class ProblemData {
   double flightJoulesPerMetre() const { return energy_.flightJoulesPerMetre(); }
 
  private:
+  void checkWhatPlannersNeed() const;
   const Scenario* scenario_;
   EnergyModel energy_;
   std::vector<Point> positions_;
