@@ -49,7 +49,7 @@
 #include "generate/Generator.h"
 #include "heuristics/Savings.h"
 #include "render/LineChart.h"
-#include "io/FileLock.h"
+#include "os/FileLock.h"
 #include "io/FileText.h"
 #include "search/Improver.h"
 #include "stats/Statistics.h"
@@ -126,7 +126,7 @@ std::string formatRun(const RunRow& r, const nlohmann::json& references) {
 }
 
 /// Locks FILE.lock into `lock`, or exits 2 with the line that names the process holding it.
-void lockOrExit(const std::string& file, std::optional<io::FileLock>& lock) {
+void lockOrExit(const std::string& file, std::optional<os::FileLock>& lock) {
   try {
     lock.emplace(file + ".lock", file);
   } catch (const std::exception& e) {
@@ -230,7 +230,7 @@ int main(int argc, char** argv) {
   };
 
   if (buildSeconds > 0.0) {
-    std::optional<io::FileLock> referencesLock;  // one builder a file, as for the ledger
+    std::optional<os::FileLock> referencesLock;  // one builder a file, as for the ledger
     lockOrExit(referencesFile, referencesLock);
     for (std::size_t c = 0; c < kClasses.size(); ++c)
       for (int k = 0; k < instances && selected(c); ++k) {
@@ -265,7 +265,7 @@ int main(int argc, char** argv) {
   std::map<std::string, RunRow> ledger;
   std::vector<std::string> ledgerOrder;
   // One writer a ledger: a second process on the same file would overwrite the first's rows.
-  std::optional<io::FileLock> ledgerLock;
+  std::optional<os::FileLock> ledgerLock;
   if (ledgerOnly && runsFile.empty()) {
     fmt::print(stderr, "--ledger-only needs --runs FILE\n");
     return 2;

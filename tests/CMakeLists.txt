@@ -22,8 +22,8 @@ add_executable(autowpt_core_tests
   search/LocalSearchTest.cpp
   search/SplitTest.cpp
   planning/PipelineTest.cpp
-  io/FileLockTest.cpp
-  io/ChildProcessTest.cpp
+  os/FileLockTest.cpp
+  os/ChildProcessTest.cpp
   render/MapRendererTest.cpp
   render/LineChartTest.cpp
   bench/BenchOptionsTest.cpp

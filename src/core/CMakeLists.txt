@@ -10,8 +10,8 @@ add_library(autowpt_core
   system/Verifier.cpp
   io/JsonFields.cpp
   io/FileText.cpp
-  io/ChildProcess.cpp
-  io/FileLock.cpp
+  os/ChildProcess.cpp
+  os/FileLock.cpp
   io/ScenarioJson.cpp
   io/GeoJson.cpp
   io/Cvrplib.cpp

@@ -13,7 +13,7 @@
 #include "generate/Generator.h"
 #include "heuristics/SolverRegistry.h"
 #include "planning/Pipeline.h"
-#include "io/FileLock.h"
+#include "os/FileLock.h"
 #include "io/FileText.h"
 #include "neural/decoding/Decoding.h"
 #include "neural/Device.h"
@@ -162,7 +162,7 @@ void trainModel(const TrainOptions& options) {
   }
   // The run folder is rank 0's: only it locks, checks and clears it. The lock is held until
   // the process ends: a second process training in the folder would interleave its log.
-  std::optional<io::FileLock> lock;
+  std::optional<os::FileLock> lock;
   if (leader) {
     std::error_code ec;
     std::filesystem::create_directories(options.outDir, ec);

@@ -14,7 +14,7 @@
 #include <sstream>
 
 #include "generate/Generator.h"
-#include "io/FileLock.h"
+#include "os/FileLock.h"
 #include "io/FileText.h"
 #include "io/ScenarioJson.h"
 #include "neural/ModelFile.h"
@@ -1083,7 +1083,7 @@ TEST(NeuralUsageEdgeCases, ARunRefusedBeforeItsFirstEpochLeavesNothingBehind) {
   io::writeTextFile(config, text);
   const std::string binary = AUTOWPT_BINARY;
   {
-    const io::FileLock builder(labels + ".lock", labels);  // as a label builder holds it
+    const os::FileLock builder(labels + ".lock", labels);  // as a label builder holds it
     const auto [code, err] = shell(binary + " train --config " + config + " --out " + run + " --threads 1 > /dev/null", (dir / "err").string());
     EXPECT_EQ(code, 2) << err;
     EXPECT_NE(err.find("is in use by another autowpt process"), std::string::npos) << err;

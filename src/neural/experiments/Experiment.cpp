@@ -17,8 +17,8 @@
 #include <unistd.h>
 
 #include "generate/Generator.h"
-#include "io/ChildProcess.h"
-#include "io/FileLock.h"
+#include "os/ChildProcess.h"
+#include "os/FileLock.h"
 #include "io/FileText.h"
 #include "io/JsonFields.h"
 #include "neural/Device.h"
@@ -449,7 +449,7 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
   const bool worker = options.workerOf > 0;
   if (worker && !options.resume)
     throw InputError("--worker-of", "", std::to_string(options.workerOf), "is for the workers --jobs starts, which resume its folder");
-  if (worker && !io::endWithParent(options.workerOf)) return;  // its parent has gone: nothing to do for it
+  if (worker && !os::endWithParent(options.workerOf)) return;  // its parent has gone: nothing to do for it
   const torch::Device device = deviceByName(options.device);
   // Several jobs share the cores: with no --threads each process takes its share of them.
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -474,7 +474,7 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
   }
   // One experiment process at a time in a folder (a second --resume would train the same cells);
   // its workers work under its lock, each seed under a lock of its own (below).
-  std::optional<io::FileLock> lock;
+  std::optional<os::FileLock> lock;
   if (!worker) lock.emplace(options.outDir + "/.autowpt.lock", options.outDir);
   if (!options.resume) io::writeTextFile(definitionFile, definition);
   const std::vector<std::uint64_t> seeds = trainingSeeds(budget);
@@ -492,9 +492,9 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
                            classicalFinished("nearest") && classicalFinished("savings") && classicalFinished("savings+improve");
   if (!allFinished && !worker) recordProvenance(options.outDir, options, budget);
   // The workers start first, so that they train while this process plans the yardsticks.
-  std::vector<std::unique_ptr<io::ChildProcess>> workers;
+  std::vector<std::unique_ptr<os::ChildProcess>> workers;
   if (!allFinished && !worker)
-    for (int j = 1; j < options.jobs; ++j) workers.push_back(std::make_unique<io::ChildProcess>(workerArguments(options, threads)));
+    for (int j = 1; j < options.jobs; ++j) workers.push_back(std::make_unique<os::ChildProcess>(workerArguments(options, threads)));
 
   // The yardsticks on the same instances.
   std::vector<ExperimentCell> classical = {cell("nearest", Designer::Atom, Attention::Msa, Pooling::Mean, ""),
@@ -529,7 +529,7 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
       if (finishedSeed(c.label, k)) continue;
       // A seed another process of this run is training is left to it; a finished one is done.
       fs::create_directories(dir, ec);
-      const std::unique_ptr<io::FileLock> seedLock = io::FileLock::tryLock(dir + "/.autowpt.lock", dir);
+      const std::unique_ptr<os::FileLock> seedLock = os::FileLock::tryLock(dir + "/.autowpt.lock", dir);
       if (!seedLock || finishedSeed(c.label, k)) continue;
       const std::string name = seedRunName(c.label, seeds, k);
       std::string modelPath;

@@ -19,7 +19,7 @@
 
 #include "generate/Generator.h"
 #include "heuristics/SolverRegistry.h"
-#include "io/FileLock.h"
+#include "os/FileLock.h"
 #include "io/FileText.h"
 #include "neural/ModelFile.h"
 #include "search/Improver.h"
@@ -325,7 +325,7 @@ std::vector<Label> loadOrBuildLabels(const TrainingConfig& config, const std::st
   std::error_code ec;
   const std::filesystem::path folder = std::filesystem::path(path).parent_path();
   if (!folder.empty()) std::filesystem::create_directories(folder, ec);
-  const io::FileLock builder(path + ".lock", path);
+  const os::FileLock builder(path + ".lock", path);
   labels = readLabels();  // as the last builder left it
   checkTeacher(teacherIdentity, path, !labels.empty());
   if (labels.size() == instances.size()) return labels;

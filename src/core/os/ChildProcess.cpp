@@ -1,4 +1,4 @@
-#include "io/ChildProcess.h"
+#include "os/ChildProcess.h"
 
 #include <signal.h>
 #include <spawn.h>
@@ -13,7 +13,7 @@
 
 extern char** environ;
 
-namespace autowpt::io {
+namespace autowpt::os {
 
 ChildProcess::ChildProcess(const std::vector<std::string>& arguments) {
   // argv[0] names the program as ps shows it; the file run is this process's own (even if its
@@ -57,4 +57,4 @@ bool endWithParent(int parentPid) {
   return ::getppid() == parentPid;
 }
 
-}  // namespace autowpt::io
+}  // namespace autowpt::os

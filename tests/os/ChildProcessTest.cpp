@@ -1,7 +1,7 @@
 // This program started again as a child: its exit status comes back, and a child still running
 // when its object goes is ended, not left behind.
 
-#include "io/ChildProcess.h"
+#include "os/ChildProcess.h"
 
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -28,12 +28,12 @@ const std::vector<std::string> kChild = {"--gtest_filter=ChildProcess.DoesWhatIt
 
 TEST(ChildProcess, GivesTheChildsExitStatus) {
   ::setenv("AUTOWPT_CHILD", "exit 3", 1);
-  io::ChildProcess child(kChild);
+  os::ChildProcess child(kChild);
   ::unsetenv("AUTOWPT_CHILD");
   EXPECT_GT(child.pid(), 0);
   EXPECT_EQ(child.wait(), 3);
   EXPECT_EQ(child.wait(), 3);  // the same again, without a second waitpid
-  io::ChildProcess none({"--gtest_filter=NoSuchTest.Anywhere"});
+  os::ChildProcess none({"--gtest_filter=NoSuchTest.Anywhere"});
   EXPECT_EQ(none.wait(), 0);
 }
 
@@ -42,7 +42,7 @@ TEST(ChildProcess, AChildStillRunningEndsWithItsObject) {
   int pid = 0;
   const auto start = std::chrono::steady_clock::now();
   {
-    io::ChildProcess sleeper(kChild);
+    os::ChildProcess sleeper(kChild);
     pid = sleeper.pid();
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     EXPECT_EQ(::kill(pid, 0), 0);  // running
@@ -53,8 +53,8 @@ TEST(ChildProcess, AChildStillRunningEndsWithItsObject) {
 }
 
 TEST(ChildProcess, EndWithParentSaysWhetherTheParentIsStillThere) {
-  EXPECT_TRUE(io::endWithParent(static_cast<int>(::getppid())));
-  EXPECT_FALSE(io::endWithParent(static_cast<int>(::getpid())));  // never its own parent
+  EXPECT_TRUE(os::endWithParent(static_cast<int>(::getppid())));
+  EXPECT_FALSE(os::endWithParent(static_cast<int>(::getpid())));  // never its own parent
 }
 
 }  // namespace

@@ -1,7 +1,7 @@
 // The advisory lock of a run folder: a second holder is refused with the first's process id,
 // and a crash releases it.
 
-#include "io/FileLock.h"
+#include "os/FileLock.h"
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -22,9 +22,9 @@ std::string lockPath() {
 TEST(FileLock, ASecondHolderIsRefusedNamingTheFirst) {
   const std::string path = lockPath();
   {
-    const io::FileLock first(path, "runs/a");
+    const os::FileLock first(path, "runs/a");
     try {
-      const io::FileLock second(path, "runs/a");
+      const os::FileLock second(path, "runs/a");
       ADD_FAILURE() << "a second lock was granted";
     } catch (const InputError& error) {
       const std::string what = error.what();
@@ -33,20 +33,20 @@ TEST(FileLock, ASecondHolderIsRefusedNamingTheFirst) {
           << what;
     }
   }
-  const io::FileLock again(path, "runs/a");  // released with its holder
+  const os::FileLock again(path, "runs/a");  // released with its holder
   std::filesystem::remove(path);
 }
 
 TEST(FileLock, TryLockGivesNothingWhileAnotherHoldsItAndTheLockAfter) {
   const std::string path = lockPath() + "-try";
   {
-    const io::FileLock first(path, "runs/c");
-    EXPECT_EQ(io::FileLock::tryLock(path, "runs/c"), nullptr);
+    const os::FileLock first(path, "runs/c");
+    EXPECT_EQ(os::FileLock::tryLock(path, "runs/c"), nullptr);
   }
-  const std::unique_ptr<io::FileLock> taken = io::FileLock::tryLock(path, "runs/c");
+  const std::unique_ptr<os::FileLock> taken = os::FileLock::tryLock(path, "runs/c");
   ASSERT_NE(taken, nullptr);
-  EXPECT_THROW(io::FileLock(path, "runs/c"), InputError);  // and it is held
-  EXPECT_THROW(io::FileLock::tryLock("/nonexistent-dir/x.lock", "runs/d"), InputError);  // cannot be opened
+  EXPECT_THROW(os::FileLock(path, "runs/c"), InputError);  // and it is held
+  EXPECT_THROW(os::FileLock::tryLock("/nonexistent-dir/x.lock", "runs/d"), InputError);  // cannot be opened
   std::filesystem::remove(path);
 }
 
@@ -55,13 +55,13 @@ TEST(FileLock, ACrashedHolderLeavesNoStaleLock) {
   const pid_t child = ::fork();
   ASSERT_GE(child, 0);
   if (child == 0) {
-    const io::FileLock held(path, "runs/b");
+    const os::FileLock held(path, "runs/b");
     ::raise(SIGKILL);  // no destructor runs
   }
   int status = 0;
   ::waitpid(child, &status, 0);
   ASSERT_TRUE(WIFSIGNALED(status));
-  EXPECT_NO_THROW(io::FileLock(path, "runs/b"));
+  EXPECT_NO_THROW(os::FileLock(path, "runs/b"));
   std::filesystem::remove(path);
 }
 

@@ -1,4 +1,4 @@
-#include "io/FileLock.h"
+#include "os/FileLock.h"
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -10,7 +10,7 @@
 
 #include "system/InputError.h"
 
-namespace autowpt::io {
+namespace autowpt::os {
 
 bool FileLock::acquire(const std::string& lockFile, const std::string& subject, std::string& owner) {
   fd_ = ::open(lockFile.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
@@ -52,4 +52,4 @@ FileLock::~FileLock() {
   if (fd_ >= 0) ::close(fd_);  // closing the last descriptor releases the lock
 }
 
-}  // namespace autowpt::io
+}  // namespace autowpt::os

@@ -6,7 +6,7 @@
 #include <memory>
 #include <string>
 
-namespace autowpt::io {
+namespace autowpt::os {
 
 class FileLock {
  public:
@@ -28,4 +28,4 @@ class FileLock {
   int fd_ = -1;
 };
 
-}  // namespace autowpt::io
+}  // namespace autowpt::os

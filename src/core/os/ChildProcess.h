@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-namespace autowpt::io {
+namespace autowpt::os {
 
 class ChildProcess {
  public:
@@ -35,4 +35,4 @@ class ChildProcess {
 /// False when the parent has already gone (the child should stop).
 bool endWithParent(int parentPid);
 
-}  // namespace autowpt::io
+}  // namespace autowpt::os
