@@ -149,6 +149,7 @@ void bindEnvironment(py::module_& m) {
               throw InputError("Env.step", "actions", "shape " + std::to_string(actions.ndim() == 1 ? actions.shape(0) : -1),
                                "must hold one node per row (" + std::to_string(h.env->batchSize()) + ")");
             h.env->step(actions.data());  // with the GIL held: two threads never step one environment at once
+            h.firstBatchUnused = false;     // stepped without a reset(): the next reset() draws the next batch
             return py::make_tuple(observation(h), copy(h.env->reward()), boolCopy(h.env->done(), {h.env->batchSize()}));
           },
           py::arg("actions"))

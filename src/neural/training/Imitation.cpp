@@ -209,7 +209,7 @@ std::string parseLabel(const std::string& line, Label& label, int& index) {
   } catch (const std::exception&) {
     return "must have numbers in its index, seed, n and teacher_energy_j fields";
   }
-  if (label.n < 1) return "must have n ≥ 1";
+  if (label.n < 1 || label.n > 10'000'000) return "must have n from 1 to 10 000 000";
   std::vector<char> seen(static_cast<std::size_t>(label.n), 0);
   std::istringstream routes(fields[4]);
   for (std::string route; std::getline(routes, route, '|');) {
