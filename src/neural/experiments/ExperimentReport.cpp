@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -99,15 +101,10 @@ std::vector<ResultRow> readResultRows(const std::string& csv, const std::string&
     const auto f = io::splitPlainCsv(line);
     if (f.size() != fields) throw InputError(source, fmt::format("line {}", number), "", fmt::format("does not have {} fields", fields));
     // Whole fields only ("1e99" is not seed 1), and values a run can have written.
-    const auto whole = [&](const std::string& text, const char* field, long double lo, long double hi) {
-      long double value = 0;
-      std::size_t used = 0;
-      try {
-        value = std::stold(text, &used);
-      } catch (const std::logic_error&) {
-        used = 0;
-      }
-      if (used != text.size() || text.empty() || value != std::floor(value) || value < lo || value > hi)
+    const auto whole = [&](const std::string& text, const char* field, std::uint64_t lo, std::uint64_t hi) {
+      std::uint64_t value = 0;
+      const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);  // digits only
+      if (text.empty() || error != std::errc() || end != text.data() + text.size() || value < lo || value > hi)
         throw InputError(source, fmt::format("line {}: {}", number, field), text, fmt::format("must be a whole number from {} to {}", lo, hi));
       return value;
     };
@@ -136,7 +133,7 @@ std::vector<ResultRow> readResultRows(const std::string& csv, const std::string&
         r.cell.pooling = config.pooling;
       }
       r.cell.trainer = f[5];
-      constexpr long double kSeedMax = 18446744073709551615.0L;
+      constexpr std::uint64_t kSeedMax = std::numeric_limits<std::uint64_t>::max();
       r.batteryMah = real(f[6], "battery_mah", false);
       r.instance = static_cast<int>(whole(f[7], "instance", 0, 100'000'000));
       r.seed = static_cast<std::uint64_t>(whole(f[8], "seed", 0, kSeedMax));
