@@ -316,15 +316,19 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
     // From that optimum, a second descent that may cross infeasible plans: penalised search
     // with rising penalties until feasible, then strict search again. The better is kept.
     SearchSolution crossing = current;
+    const auto penalisedDeadline =
+        timed ? std::min(deadline, Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+                                                      options.penalisedShare * options.timeLimitSeconds)))
+              : deadline;
     for (double factor : {0.2, 1.0, 10.0, 100.0, 1000.0}) {
       LocalSearch penalisedSearch(data, neighbours, penalisedMoves(options.moves, factor, perBit));
-      penalisedSearch.setDeadline(deadline);
+      penalisedSearch.setDeadline(penalisedDeadline);
       penalisedSearch.setStopFlag(options.stop);
       penalisedSearch.run(crossing, rng);
     }
     if (isFeasible(crossing)) {
       LocalSearch polish(data, neighbours, options.moves);
-      polish.setDeadline(deadline);
+      polish.setDeadline(penalisedDeadline);
       polish.setStopFlag(options.stop);
       st.movesToLocalOptimum += polish.run(crossing, rng);
       if (crossing.energyJ() < current.energyJ() - 1e-9) current.restore(crossing);

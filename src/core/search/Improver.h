@@ -74,6 +74,11 @@ struct ImproveOptions {
   /// After the first strict local optimum, descend once more through penalised (possibly
   /// infeasible) plans, repair with rising penalties, descend strictly again; keep the better.
   bool penalisedDescent = true;
+  /// With a time limit, the penalised descent may take at most this share of it (it ends at
+  /// that deadline and its plan is kept only when feasible and better): at N = 10 000 it would
+  /// take about 5 s and gain nothing, so a 5 s budget spent 3.9 s there and none on the
+  /// perturbations that do gain. A count of iterations bounds nothing here.
+  double penalisedShare = 0.25;
 };
 
 struct ImproveStats {
