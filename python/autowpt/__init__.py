@@ -48,10 +48,14 @@ def _first_non_finite(value, path=""):
 
 def _scenario_from_dict(d, source="scenario.json"):
     """A scenario from the dict of its JSON file (Scenario.to_dict's inverse)."""
-    bad = _first_non_finite(d)
-    if bad is not None:
-        raise InputError(f"{source}: {bad[0]}: must be a finite number (value {bad[1]})")
-    return Scenario.from_json(_json.dumps(d), source)
+    try:
+        text = _json.dumps(d, allow_nan=False)
+    except ValueError:  # a NaN or infinity somewhere: name its field (only then is the dict walked)
+        bad = _first_non_finite(d)
+        if bad is None:
+            raise
+        raise InputError(f"{source}: {bad[0]}: must be a finite number (value {bad[1]})") from None
+    return Scenario.from_json(text, source)
 
 
 def _scenario_to_dict(self):

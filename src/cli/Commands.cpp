@@ -32,36 +32,40 @@ namespace {
 /// -o PATH, with no -o meaning stdout.
 std::string outputOrStdout(const std::string& path) { return path.empty() ? "-" : path; }
 
+/// A mission file an export may touch: DIR/uav-K.plan.
+struct MissionFile {
+  std::string path;
+  std::size_t uav = 0;  ///< K
+};
+
 /// The mission files an export into `folder` may touch: every uav-K.plan there (K a number
 /// without leading zeros, regular files only). Each is written or, when this plan has fewer
 /// UAVs than K, removed, so each counts as an output from the start.
-std::vector<std::string> missionFilesIn(const std::string& folder) {
-  std::vector<std::string> files;
+std::vector<MissionFile> missionFilesIn(const std::string& folder) {
+  std::vector<MissionFile> files;
   std::error_code ec;
   for (const auto& entry : std::filesystem::directory_iterator(folder, ec)) {
     const std::string name = entry.path().filename().string();
     if (name.size() < 10 || name.size() > 20 || name.rfind("uav-", 0) != 0 || !name.ends_with(".plan")) continue;
     const std::string digits = name.substr(4, name.size() - 9);
     if (digits.find_first_not_of("0123456789") != std::string::npos) continue;
-    if (name != fmt::format("uav-{}.plan", std::stoull(digits))) continue;
+    const std::size_t uav = std::stoull(digits);
+    if (name != fmt::format("uav-{}.plan", uav)) continue;
     if (entry.is_symlink(ec) || !entry.is_regular_file(ec)) continue;
-    files.push_back(entry.path().string());
+    files.push_back({entry.path().string(), uav});
   }
-  std::sort(files.begin(), files.end());
+  std::sort(files.begin(), files.end(), [](const MissionFile& a, const MissionFile& b) { return a.path < b.path; });
   return files;
 }
 
 /// A folder of missions describes one plan: the uav-K.plan files of an earlier plan with more
-/// UAVs than this one (K > count) are removed, and each removal is said. `stale` comes from
+/// UAVs than this one (K > count) are removed, and each removal is said. `existing` comes from
 /// missionFilesIn, checked against every input and output before planning.
-void removeStaleMissions(const std::vector<std::string>& stale, std::size_t count) {
+void removeStaleMissions(const std::vector<MissionFile>& existing, std::size_t count) {
   std::error_code ec;
-  for (const std::string& path : stale) {
-    const std::string name = std::filesystem::path(path).filename().string();
-    if (std::stoull(name.substr(4, name.size() - 9)) <= count) continue;
-    if (std::filesystem::remove(path, ec))
-      std::cerr << fmt::format("{}: removed (left from an earlier plan with more UAVs)\n", path);
-  }
+  for (const MissionFile& file : existing)
+    if (file.uav > count && std::filesystem::remove(file.path, ec))
+      std::cerr << fmt::format("{}: removed (left from an earlier plan with more UAVs)\n", file.path);
 }
 
 }  // namespace
@@ -168,10 +172,10 @@ int runPlan(const PlanArgs& args) {
   if (!args.qgcFolder.empty()) missionGeometry = io::missionGeometry(scenario, origin);
   // Missions already in the folder are written over or removed: none may be an input or
   // another output (the scenario itself may be q/uav-9.plan).
-  std::vector<std::string> existingMissions;
+  std::vector<MissionFile> existingMissions;
   if (missionGeometry) {
     existingMissions = missionFilesIn(args.qgcFolder);
-    for (const std::string& path : existingMissions) paths.output("--qgc", path);
+    for (const MissionFile& file : existingMissions) paths.output("--qgc", file.path);
   }
   const ProblemData problem(scenario);
   // solve → improve → verify, in the library. Ctrl-C or SIGTERM meanwhile ends the search with
@@ -199,8 +203,8 @@ int runPlan(const PlanArgs& args) {
     for (const io::QgcPlanFile& mission : missions) {
       const std::string path = (std::filesystem::path(args.qgcFolder) / mission.name).string();
       io::checkOutputPath(path, "--qgc");
-      const bool registered = std::any_of(existingMissions.begin(), existingMissions.end(), [&](const std::string& existing) {
-        return std::filesystem::path(existing).filename() == mission.name;
+      const bool registered = std::any_of(existingMissions.begin(), existingMissions.end(), [&](const MissionFile& existing) {
+        return std::filesystem::path(existing.path).filename() == mission.name;
       });
       if (!registered) paths.output("--qgc", path);
       outputs.add(path, mission.content);

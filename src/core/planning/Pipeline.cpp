@@ -53,10 +53,10 @@ std::size_t autoSavingsStride(std::size_t n, double limitSeconds, int threads, c
   const double perShape = options.savingsSecondsPerIotdShape * static_cast<double>(n) / std::max(1, threads);
   const double affordable = options.savingsShare * limitSeconds / perShape;
   // Every shape savings would run on its own (its thinning above 1000 IoTDs included) fits: its
-  // own choice; fewer than the fewest worth a start: none; else every k-th of the 240.
+  // own choice; fewer than the fewest worth a start: none; else every k-th of the grid.
   if (affordable >= static_cast<double>(heuristics::savingsShapeCount(n))) return 1;
   if (affordable < static_cast<double>(options.fewestSavingsShapes)) return 0;
-  return static_cast<std::size_t>(std::ceil(240.0 / std::floor(affordable)));
+  return static_cast<std::size_t>(std::ceil(static_cast<double>(heuristics::kSavingsShapes) / std::floor(affordable)));
 }
 
 void checkTimeLimit(std::optional<double> seconds) {

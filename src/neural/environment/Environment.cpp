@@ -279,15 +279,15 @@ DecodeState::DecodeState(const InstanceBatch& batch) : batch_(batch) {
   hereDistance_ = depotDistance_;
   freshFits_ = real_ & (batch.dataShare <= 1.0) &
                ((1.0 - (batch.flightSharePerMetre * (2.0 * depotDistance_) + batch.hoverShare)) >= 0);
+  iotdCount_ = torch::tensor(batch.sizes, torch::kFloat64).to(device).clamp_min(1.0);
   const std::int64_t maxN = *std::max_element(batch.sizes.begin(), batch.sizes.end());
   maxSteps_ = 2 * maxN + 2;
 }
 
 torch::Tensor DecodeState::workShares() const {
   const torch::Tensor unserved = (real_ & served_.logical_not()).to(torch::kFloat64);  // (B, nodes)
-  const torch::Tensor sizes = torch::tensor(batch_.sizes, torch::kFloat64).to(unserved.device()).clamp_min(1.0);
   const torch::Tensor home = depotDistance_.gather(1, current_.unsqueeze(1)).squeeze(1) / batch_.scale;
-  return torch::stack({(batch_.dataShare * unserved).sum(1), (batch_.hoverShare * unserved).sum(1), unserved.sum(1) / sizes, home}, 1);
+  return torch::stack({(batch_.dataShare * unserved).sum(1), (batch_.hoverShare * unserved).sum(1), unserved.sum(1) / iotdCount_, home}, 1);
 }
 
 torch::Tensor workSharesOfRecord(const InstanceBatch& batch, const torch::Tensor& current, const torch::Tensor& action,

@@ -120,6 +120,7 @@ class DecodeState {
   const InstanceBatch& batch_;
   torch::Tensor current_, battery_, storage_, served_, done_, real_, depotDistance_, flown_;
   torch::Tensor hereDistance_;  ///< (B, nodes) from the current node, computed once per step
+  torch::Tensor iotdCount_;     ///< (B,) float64 N of each instance (at least 1), for workShares
   torch::Tensor freshFits_;     ///< (B, nodes) bool: IoTDs a fresh UAV from the depot can serve
   std::vector<torch::Tensor> actions_, returnsBefore_;
   std::int64_t maxSteps_;

@@ -571,9 +571,10 @@ void renderBatteryChart(const std::vector<ResultRow>& rows, const std::string& y
   render::Series yard{yardstick, {}, {}, {}};
   for (const auto& [key, group] : groups)
     if (key.second == yardstick) {
+      const auto s = stats::summarize(group.energies);
       yard.x.push_back(key.first);
-      yard.y.push_back(stats::summarize(group.energies).mean);
-      yard.error.push_back(stats::summarize(group.energies).ci95);
+      yard.y.push_back(s.mean);
+      yard.error.push_back(s.ci95);
     }
   if (!yard.x.empty()) energy.series.push_back(yard);
   energy.note = fmt::format("an instance's energy: its seeds' plans' mean; bars: 95 % interval over the test instances{}",
