@@ -585,3 +585,22 @@ def test_ctrl_c_during_a_long_neural_decode_ends_its_resolve_and_returns_a_verif
     assert p.interrupted
     assert autowpt.verify(s, p).ok
     assert took < 60, took  # not its two minutes of resolving
+
+
+def test_ctrl_c_during_a_long_multistart_decode_ends_it_between_passes():
+    import signal
+    s = autowpt.generate("paper", n=2000, seed=4)
+    planner = autowpt.Planner(solver="atom", decode="multistart:64")  # 64 passes of about 0.5 s each here
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        timer = threading.Timer(1.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+        start = time.monotonic()
+        timer.start()
+        p = planner.plan(s)
+        took = time.monotonic() - start
+        timer.join()
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    assert p.interrupted
+    assert autowpt.verify(s, p).ok
+    assert took < 20, took  # not its 64 passes

@@ -293,9 +293,10 @@ struct Candidates {
 
 /// The whole instance encoded once per view; `perTransform` decodes of each view (sampled with
 /// `sampler`, else greedy), plus each view's greedy plan when sampling, plus `multistart`
-/// greedy plans per view forced to start at the IoTDs the view's policy rates highest.
+/// greedy plans per view forced to start at the IoTDs the view's policy rates highest (on the
+/// fast path each its own pass, so that a `stop` request ends them between passes).
 Candidates decodeWhole(Policy& policy, const ProblemData& problem, const std::vector<SquareTransform>& views,
-                       int perTransform, Rng* sampler, int multistart, torch::Device device) {
+                       int perTransform, Rng* sampler, int multistart, torch::Device device, const std::atomic<bool>* stop) {
   const InstanceBatch viewBatch = makeBatch(std::vector<const ProblemData*>(views.size(), &problem), policy->config(), device, views);
   const Encoding encoding = policy->encode(viewBatch);
   Candidates out;
@@ -326,7 +327,7 @@ Candidates decodeWhole(Policy& policy, const ProblemData& problem, const std::ve
   if (starts.empty()) return out;  // multistart:1, or fewer IoTDs than starts: greedy's plan is all there is
   if (fast) {
     // From the views' one context: the keys are not projected again per start.
-    for (std::size_t k = 0; k < starts.size(); ++k) {
+    for (std::size_t k = 0; k < starts.size() && !(stop && *stop); ++k) {
       RowDecode how;
       how.forcedFirst = starts[k];
       plans.push_back(decodeRowFast(policy, viewBatch, *context, rows[k], how));
@@ -391,7 +392,7 @@ Plan decodeBest(Policy& policy, const ProblemData& problem, const DecodeOptions&
   for (int t = 0; t < transforms; ++t) views.push_back(SquareTransform::fromIndex(t));
   Rng rng(options.seed);
   Rng* sampler = options.samples > 0 ? &rng : nullptr;
-  Candidates candidates = decodeWhole(policy, problem, views, perTransform, sampler, options.multistart, device);
+  Candidates candidates = decodeWhole(policy, problem, views, perTransform, sampler, options.multistart, device, options.stop);
   std::vector<Plan>& plans = candidates.plans;
   if (options.reencode)  // candidates too, so +reencode is never worse
     for (std::size_t t = 0; t < views.size() && !(options.stop && *options.stop); ++t) {
