@@ -568,39 +568,36 @@ def test_planner_threads_are_checked_and_capped_as_the_cli_caps_them():
         assert autowpt.verify(autowpt.generate("paper", n=10), planner.plan(autowpt.generate("paper", n=10))).ok
 
 
-def test_ctrl_c_during_a_long_neural_decode_ends_its_resolve_and_returns_a_verified_plan():
+def _plan_with_ctrl_c_after(planner, scenario, seconds):
+    """planner.plan(scenario) with a SIGINT after `seconds`, as Ctrl-C in an interactive Python
+    (a test runner may start us with SIGINT ignored); the plan and how long it took."""
     import signal
-    s = autowpt.generate("paper", n=300, seed=4)
-    planner = autowpt.Planner(solver="atom", decode="sample:2+resolve:120s")  # sampling: every group may change again
     previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
-        timer = threading.Timer(1.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+        timer = threading.Timer(seconds, lambda: os.kill(os.getpid(), signal.SIGINT))
         start = time.monotonic()
         timer.start()
-        p = planner.plan(s)
+        p = planner.plan(scenario)
         took = time.monotonic() - start
         timer.join()
     finally:
         signal.signal(signal.SIGINT, previous)
+    return p, took
+
+
+def test_ctrl_c_during_a_long_neural_decode_ends_its_resolve_and_returns_a_verified_plan():
+    s = autowpt.generate("paper", n=300, seed=4)
+    # sampling: every group may change again, so the resolve would run its whole two minutes
+    p, took = _plan_with_ctrl_c_after(autowpt.Planner(solver="atom", decode="sample:2+resolve:120s"), s, 1.5)
     assert p.interrupted
     assert autowpt.verify(s, p).ok
     assert took < 60, took  # not its two minutes of resolving
 
 
 def test_ctrl_c_during_a_long_multistart_decode_ends_it_between_passes():
-    import signal
     s = autowpt.generate("paper", n=2000, seed=4)
-    planner = autowpt.Planner(solver="atom", decode="multistart:64")  # 64 passes of about 0.5 s each here
-    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
-    try:
-        timer = threading.Timer(1.5, lambda: os.kill(os.getpid(), signal.SIGINT))
-        start = time.monotonic()
-        timer.start()
-        p = planner.plan(s)
-        took = time.monotonic() - start
-        timer.join()
-    finally:
-        signal.signal(signal.SIGINT, previous)
+    # 64 passes of about 0.5 s each here
+    p, took = _plan_with_ctrl_c_after(autowpt.Planner(solver="atom", decode="multistart:64"), s, 1.5)
     assert p.interrupted
     assert autowpt.verify(s, p).ok
     assert took < 20, took  # not its 64 passes

@@ -555,9 +555,11 @@ void renderBatteryChart(const std::vector<ResultRow>& rows, const std::string& y
   // The paper's own panel: each cell's mean energy against the battery, the yardstick among them.
   render::LineChart energy{"energy cost against the UAV battery", "battery (mAh)", "mean total energy per plan (J), 95 % interval", {}, {},
                            {}, "", 0.0, 0.0};
-  for (const std::string& label : order) {
-    if (std::find_if(chart.series.begin(), chart.series.end(), [&](const render::Series& s) { return s.name == label; }) == chart.series.end())
-      continue;  // the same cells as the gap panel
+  // The gap panel's cells, then the yardstick itself.
+  std::vector<std::string> drawn;
+  for (const render::Series& s : chart.series) drawn.push_back(s.name);
+  drawn.push_back(yardstick);
+  for (const std::string& label : drawn) {
     render::Series series{label, {}, {}, {}};
     for (const auto& [key, group] : groups)
       if (key.second == label) {
@@ -566,17 +568,8 @@ void renderBatteryChart(const std::vector<ResultRow>& rows, const std::string& y
         series.y.push_back(s.mean);
         series.error.push_back(s.ci95);
       }
-    energy.series.push_back(series);
+    if (!series.x.empty()) energy.series.push_back(series);
   }
-  render::Series yard{yardstick, {}, {}, {}};
-  for (const auto& [key, group] : groups)
-    if (key.second == yardstick) {
-      const auto s = stats::summarize(group.energies);
-      yard.x.push_back(key.first);
-      yard.y.push_back(s.mean);
-      yard.error.push_back(s.ci95);
-    }
-  if (!yard.x.empty()) energy.series.push_back(yard);
   energy.note = fmt::format("an instance's energy: its seeds' plans' mean; bars: 95 % interval over the test instances{}",
                             outside.empty() ? "" : fmt::format("; not drawn, far above: {}", fmt::join(outside, ", ")));
   render::renderLineChart(energy, path);
