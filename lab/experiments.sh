@@ -13,11 +13,17 @@
 #                                          results/in-progress/NAME/ (its finished seeds, no model
 #                                          files), from which a fresh machine continues it
 #   EXPERIMENT_JOBS=K                  K seeds at once, a process of one thread each
+#   EXPERIMENT_BUDGET=long             the long budget (train until validation stops falling) in
+#                                          runs/experiments-long, snapshots to results/NAME-long
+#   EXPERIMENT_CELLS=a,b,...           only these cells, in this order (a later run may add cells)
 # A seed whose training was under way when the machine stopped starts again (a few minutes).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 AUTOWPT=${AUTOWPT_BINARY:-build/src/cli/autowpt}
-RUN=${EXPERIMENTS_DIR:-runs/experiments}  # EXPERIMENTS_DIR: elsewhere (the tests)
+BUDGET=${EXPERIMENT_BUDGET:-cpu}
+case $BUDGET in cpu) SUFFIX= ;; long) SUFFIX=-long ;; *) echo "lab/experiments.sh: EXPERIMENT_BUDGET is cpu or long, not $BUDGET" >&2; exit 2 ;; esac
+RUN=${EXPERIMENTS_DIR:-runs/experiments$SUFFIX}  # EXPERIMENTS_DIR: elsewhere (the tests)
+CELLS=${EXPERIMENT_CELLS:-}
 KNOWN="attention trainers battery field"
 NAMES=${EXPERIMENTS:-$({ grep -v '^#' lab/rerun.txt || true; } | xargs)}
 command=${1:-run}
@@ -34,14 +40,16 @@ copy_small() {
   (cd "$from" && find . -type f ! -name '*.pt' ! -name '.autowpt.lock' -print0) |
     while IFS= read -r -d '' f; do mkdir -p "$to/$(dirname "$f")"; cp "$from/$f" "$to/$f"; done
 }
+# The cells an experiment folder runs, comma-separated, in its order.
+cells_of() { python3 -c 'import json,sys; print(",".join(json.load(open(sys.argv[1]))["cells"]))' "$1"; }
 if [[ $command == cell ]]; then
   name=${2:-}; cell=${3:-}; seed=${4:-}
   [[ -n $name && -n $cell ]] || { echo "usage: lab/experiments.sh cell NAME CELL [SEED]" >&2; exit 2; }
   [[ " $KNOWN " == *" $name "* ]] || { echo "lab/experiments.sh: $name is not an experiment (known: $KNOWN)" >&2; exit 2; }
   dir=$RUN/$name
   if [[ ! -f $dir/experiment.json ]]; then
-    [[ -f results/$name/experiment.json ]] || { echo "lab/experiments.sh: no $dir and no results/$name to start from" >&2; exit 2; }
-    copy_small "results/$name" "$dir"
+    [[ -f results/$name$SUFFIX/experiment.json ]] || { echo "lab/experiments.sh: no $dir and no results/$name$SUFFIX to start from" >&2; exit 2; }
+    copy_small "results/$name$SUFFIX" "$dir"
   fi
   grep -q "\"$cell\"" "$dir/experiment.json" || { echo "lab/experiments.sh: $cell is not a cell of $name (see $dir/experiment.json)" >&2; exit 2; }
   seeds=$(python3 -c 'import json,sys; print(" ".join(str(s) for s in json.load(open(sys.argv[1])).get("training_seeds", [])))' "$dir/experiment.json")
@@ -57,34 +65,35 @@ if [[ $command == cell ]]; then
   export OPENBLAS_NUM_THREADS=1
   budget=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["budget"])' "$dir/experiment.json")
   echo "rerunning $name / $cell (${seed:-every seed}) in $dir"
-  exec nice -n 10 "$AUTOWPT" experiment "$name" --out "$dir" --budget "$budget" --seeds "$(wc -w <<< "$seeds")" --threads 1 --resume
+  cells=$(cells_of "$dir/experiment.json")
+  exec nice -n 10 "$AUTOWPT" experiment "$name" --out "$dir" --budget "$budget" --seeds "$(wc -w <<< "$seeds")" --cells "$cells" --threads 1 --resume
 fi
 if [[ $command == snapshot ]]; then
   for name in $NAMES; do
     dir=$RUN/$name
     [[ -f $dir/experiment.json ]] || continue
     if [[ -f $dir/table.md ]]; then
-      rm -rf "results/$name" "results/in-progress/$name"
-      copy_small "$dir" "results/$name"
+      rm -rf "results/$name$SUFFIX" "results/in-progress/$name$SUFFIX"
+      copy_small "$dir" "results/$name$SUFFIX"
       # The best cell's first-seed model, which the README's field map and tables rest on.
       best=$(grep -o '"best_cell": "[^"]*"' "$dir/summary.json" | head -1 | sed 's/.*: "//; s/"$//')
-      if [[ -n $best && -f $dir/cells/$best/best.pt ]]; then cp "$dir/cells/$best/best.pt" "results/$name/cells/$best/"; fi
-      echo "snapshot: results/$name (finished)"
+      if [[ -n $best && -f $dir/cells/$best/best.pt ]]; then cp "$dir/cells/$best/best.pt" "results/$name$SUFFIX/cells/$best/"; fi
+      echo "snapshot: results/$name$SUFFIX (finished)"
     else
-      rm -rf "results/in-progress/$name"
-      mkdir -p "results/in-progress/$name"
-      cp "$dir"/experiment.json "results/in-progress/$name/"
-      if [[ -f $dir/provenance.json ]]; then cp "$dir/provenance.json" "results/in-progress/$name/"; fi
+      rm -rf "results/in-progress/$name$SUFFIX"
+      mkdir -p "results/in-progress/$name$SUFFIX"
+      cp "$dir"/experiment.json "results/in-progress/$name$SUFFIX/"
+      if [[ -f $dir/provenance.json ]]; then cp "$dir/provenance.json" "results/in-progress/$name$SUFFIX/"; fi
       # Only what is finished: a seed's folder with its results.csv.
       find "$dir/cells" -name results.csv | while read -r f; do
         seed=$(dirname "$f")
         rel=${seed#"$dir"/}
-        mkdir -p "results/in-progress/$name/$rel"
+        mkdir -p "results/in-progress/$name$SUFFIX/$rel"
         for g in results.csv log.csv config.json training.png; do
-          if [[ -f $seed/$g ]]; then cp "$seed/$g" "results/in-progress/$name/$rel/"; fi
+          if [[ -f $seed/$g ]]; then cp "$seed/$g" "results/in-progress/$name$SUFFIX/$rel/"; fi
         done
       done
-      echo "snapshot: results/in-progress/$name ($(find "results/in-progress/$name/cells" -name results.csv | wc -l) seeds and yardsticks finished)"
+      echo "snapshot: results/in-progress/$name$SUFFIX ($(find "results/in-progress/$name$SUFFIX/cells" -name results.csv | wc -l) seeds and yardsticks finished)"
     fi
   done
   exit 0
@@ -104,12 +113,16 @@ done
 export OPENBLAS_NUM_THREADS=1
 # A fresh machine: an experiment under way continues from its committed finished seeds.
 for name in $NAMES; do
-  if [[ ! -d $RUN/$name && -f results/in-progress/$name/experiment.json ]]; then copy_small "results/in-progress/$name" "$RUN/$name"; fi
+  if [[ ! -d $RUN/$name && -f results/in-progress/$name$SUFFIX/experiment.json ]]; then copy_small "results/in-progress/$name$SUFFIX" "$RUN/$name"; fi
 done
 nohup nice -n 10 bash -c '
   for name in '"$NAMES"'; do
     dir='"$RUN"'/$name
     resume=(); [[ -f $dir/experiment.json ]] && resume=(--resume)
-    '"$AUTOWPT"' experiment "$name" --out "$dir" --budget cpu --seeds 3 --threads 1 --jobs '"$JOBS"' "${resume[@]}" || exit 1
+    cells='"$CELLS"'
+    # A run under way goes on with its own cells unless EXPERIMENT_CELLS adds some.
+    if [[ -z $cells && -f $dir/experiment.json ]]; then cells=$(python3 -c "import json,sys; print(\",\".join(json.load(open(sys.argv[1]))[\"cells\"]))" "$dir/experiment.json"); fi
+    chosen=(); [[ -n $cells ]] && chosen=(--cells "$cells")
+    '"$AUTOWPT"' experiment "$name" --out "$dir" --budget '"$BUDGET"' --seeds 3 --threads 1 --jobs '"$JOBS"' "${resume[@]}" "${chosen[@]}" || exit 1
   done' >> "$RUN/experiments.log" 2>&1 &
 echo "experiments: $NAMES running in the background (log in $RUN/experiments.log)"

@@ -245,12 +245,14 @@ int main(int argc, char** argv) {
   ex->add_option("dir", renderDir, "render: the experiment's folder");
   ex->add_option("--out", experiment.outDir, "Folder of the experiment");
   ex->add_option("--budget", experiment.budget, "smoke (seconds), cpu (this machine, ≤ ~10 h), long (cpu until validation stops falling, ≤ 600 epochs) or paper (GPU)")
-      ->check(CLI::IsMember({"smoke", "cpu", "paper"}))
+      ->check(CLI::IsMember({"smoke", "cpu", "long", "paper"}))
       ->capture_default_str();
   ex->add_option("--config", experiment.configPath, "JSON: {\"models\": {\"CELL\": \"model.pt\"}, \"test_instances\": K, \"improve_seconds\": S}");
   ex->add_flag("--resume", experiment.resume, "Continue: finished cells are kept, a cell's training continues from its checkpoint");
   ex->add_option("--seeds", experiment.seeds, "Train every cell K times with training seeds 15, 16, … (default: 3 at cpu, 1 at smoke and paper)")
       ->check(CLI::Range(1, 100));
+  ex->add_option("--cells", experiment.cells, "Only these cells, in this order (comma-separated labels, e.g. atom-tenma,gnn-tenma); a --resume may add cells")
+      ->delimiter(',');
   ex->add_option("--device", experiment.device, "cpu or cuda")->check(CLI::IsMember({"cpu", "cuda"}))->capture_default_str();
   ex->add_option("--threads", experiment.threads, "Compute threads of each job (0: LibTorch's default, with --jobs K the cores / K)")
       ->check(CLI::Range(0, 256));

@@ -305,8 +305,51 @@ TEST(EndToEndExperiment, AnExperimentKilledMidCellResumesToTheSameResults) {
   const std::string a = withoutSeconds(slurp(killed + "/results.csv")), b = withoutSeconds(slurp(straight + "/results.csv"));
   EXPECT_GT(std::count(a.begin(), a.end(), '\n'), 40);
   EXPECT_EQ(a, b);
-  // Resuming with another budget is refused.
-  EXPECT_EQ(runCli({"experiment", "attention", "--budget", "cpu", "--out", killed, "--resume"}).exitCode, 2);
+  // Resuming with another budget is refused, by the experiment (the command line knows every
+  // budget the help names, long included).
+  for (const char* other : {"cpu", "long", "paper"}) {
+    const CliResult refused = runCli({"experiment", "attention", "--budget", other, "--out", killed, "--resume"});
+    EXPECT_EQ(refused.exitCode, 2) << other;
+    EXPECT_EQ(refused.err.find("not in"), std::string::npos) << other << ": " << refused.err;
+    EXPECT_NE(refused.err.find("budget"), std::string::npos) << other << ": " << refused.err;
+  }
+}
+
+TEST(EndToEndExperiment, SomeCellsRunInTheirOrderTestOnlyTheClaimsTheyCoverAndAResumeMayAddCells) {
+  const ScratchDir dir;
+  const std::string out = dir.file("some");
+  const std::vector<std::string> run = {"experiment", "trainers", "--budget", "smoke", "--seeds", "2", "--threads", "1", "--out", out};
+  auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args = run;
+    args.insert(args.end(), extra.begin(), extra.end());
+    return runCli(args);
+  };
+  const CliResult first = with({"--cells", "atom-tenma,atom-a2c,atom-ac"});
+  ASSERT_EQ(first.exitCode, 0) << first.err;
+  // Trained in the order given, and only these.
+  EXPECT_LT(first.out.find("atom-tenma seed 15"), first.out.find("atom-a2c seed 15")) << first.out;
+  EXPECT_FALSE(std::filesystem::exists(out + "/cells/gnn-tenma"));
+  // A claim with a cell not run is "not tested", never reproduced or contradicted from a part.
+  const std::string table = slurp(out + "/table.md");
+  EXPECT_NE(table.find("best trainer for atom: TENMA: not tested (not run: atom-reinforce)"), std::string::npos) << table;
+  EXPECT_EQ(table.find("— reproduced"), std::string::npos) << table;
+  EXPECT_EQ(table.find("— contradicted"), std::string::npos) << table;
+  // A resume may add the missing cell (the finished ones are kept), then tests the claim.
+  const std::string before = slurp(out + "/cells/atom-tenma/results.csv");
+  const CliResult grown = with({"--cells", "atom-tenma,atom-a2c,atom-ac,atom-reinforce", "--resume"});
+  ASSERT_EQ(grown.exitCode, 0) << grown.err;
+  EXPECT_EQ(grown.out.find("atom-tenma seed"), std::string::npos) << "a finished cell was trained again";
+  EXPECT_EQ(slurp(out + "/cells/atom-tenma/results.csv"), before);
+  EXPECT_EQ(slurp(out + "/table.md").find("best trainer for atom: TENMA: not tested"), std::string::npos);
+  // Fewer cells, another order, a label twice or not a cell: refused, one line.
+  for (const char* cells : {"atom-tenma,atom-a2c", "atom-a2c,atom-tenma,atom-ac,atom-reinforce"})
+    EXPECT_EQ(with({"--cells", cells, "--resume"}).exitCode, 2) << cells;
+  const CliResult twice = runCli({"experiment", "trainers", "--budget", "smoke", "--cells", "atom-ac,atom-ac", "--out", dir.file("twice")});
+  EXPECT_EQ(twice.exitCode, 2);
+  EXPECT_NE(twice.err.find("atom-ac"), std::string::npos) << twice.err;
+  const CliResult unknown = runCli({"experiment", "trainers", "--budget", "smoke", "--cells", "atom-msa-mean", "--out", dir.file("unknown")});
+  EXPECT_EQ(unknown.exitCode, 2);
+  EXPECT_NE(unknown.err.find("is not a cell of trainers"), std::string::npos) << unknown.err;
 }
 
 TEST(EndToEndExperiment, JobsTrainSeedsSideBySideToTheSameResults) {

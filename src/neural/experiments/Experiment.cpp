@@ -411,15 +411,46 @@ std::vector<std::string> workerArguments(const ExperimentOptions& o, int threads
                                 "--device", o.device, "--threads", std::to_string(threads), "--jobs", std::to_string(o.jobs),
                                 "--worker-of", std::to_string(::getpid())};  // --jobs for its ETA
   if (o.seeds > 0) a.insert(a.end(), {"--seeds", std::to_string(o.seeds)});
+  if (!o.cells.empty()) a.insert(a.end(), {"--cells", fmt::format("{}", fmt::join(o.cells, ","))});
   if (!o.configPath.empty()) a.insert(a.end(), {"--config", o.configPath});
   return a;
+}
+
+/// Whether experiment.json `after` is `before` with cells added (the others kept, in their order
+/// first): a resume may grow a run that a budget could not afford at once.
+bool addsCellsOnly(const std::string& before, const std::string& after) {
+  io::Json a = io::Json::parse(before, nullptr, false), b = io::Json::parse(after, nullptr, false);
+  if (a.is_discarded() || b.is_discarded() || !a.contains("cells") || !b.contains("cells")) return false;
+  const std::vector<std::string> old = a["cells"].get<std::vector<std::string>>(), now = b["cells"].get<std::vector<std::string>>();
+  if (now.size() <= old.size() || !std::equal(old.begin(), old.end(), now.begin())) return false;
+  a.erase("cells"), b.erase("cells");
+  return a == b;
+}
+
+/// The experiment's cells, or the ones `chosen` names in that order (each once, each a cell).
+std::vector<ExperimentCell> chosenCells(const std::string& experiment, const std::vector<std::string>& chosen) {
+  const std::vector<ExperimentCell> all = cellsOf(experiment);
+  if (chosen.empty()) return all;
+  std::vector<ExperimentCell> cells;
+  for (const std::string& label : chosen) {
+    const auto found = std::find_if(all.begin(), all.end(), [&](const ExperimentCell& c) { return c.label == label; });
+    if (found == all.end()) {
+      std::vector<std::string> known;
+      for (const auto& c : all) known.push_back(c.label);
+      throw InputError("--cells", "", label, fmt::format("is not a cell of {} (its cells: {})", experiment, fmt::join(known, ", ")));
+    }
+    if (std::any_of(cells.begin(), cells.end(), [&](const ExperimentCell& c) { return c.label == label; }))
+      throw InputError("--cells", "", label, "is named twice");
+    cells.push_back(*found);
+  }
+  return cells;
 }
 
 }  // namespace
 
 void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
   if (options.experiment == "render") return renderExperiment(options.outDir, progress);
-  const std::vector<ExperimentCell> cells = cellsOf(options.experiment);
+  const std::vector<ExperimentCell> cells = chosenCells(options.experiment, options.cells);
   Budget budget = budgetFor(options.budget, options.experiment);
   std::map<std::string, std::string> givenModels;
   if (!options.configPath.empty()) {
@@ -463,10 +494,13 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
   const std::string definition = describe(options, budget, cells), definitionFile = options.outDir + "/experiment.json";
   std::error_code ec;
   const bool exists = fs::exists(definitionFile, ec);
+  bool addsCells = false;
   if (options.resume) {
     if (!exists) throw InputError(definitionFile, "", "", "does not exist: nothing to resume");
-    if (io::readTextFile(definitionFile) != definition)
-      throw InputError(definitionFile, "", "", "describes another experiment or budget: --resume continues it only with the same options");
+    const std::string before = io::readTextFile(definitionFile);
+    addsCells = before != definition && addsCellsOnly(before, definition);
+    if (before != definition && !addsCells)
+      throw InputError(definitionFile, "", "", "describes another experiment or budget: --resume continues it only with the same options (or more --cells)");
   } else {
     if (exists) throw InputError(options.outDir, "", "", "holds an experiment: pass --resume to continue it, or choose another --out");
     fs::create_directories(options.outDir + "/cells", ec);
@@ -476,7 +510,7 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
   // its workers work under its lock, each seed under a lock of its own (below).
   std::optional<os::FileLock> lock;
   if (!worker) lock.emplace(options.outDir + "/.autowpt.lock", options.outDir);
-  if (!options.resume) io::writeTextFile(definitionFile, definition);
+  if (!options.resume || addsCells) io::writeTextFile(definitionFile, definition);
   const std::vector<std::uint64_t> seeds = trainingSeeds(budget);
   const auto cellDir = [&](const std::string& label) { return options.outDir + "/cells/" + label; };
   const auto seedDir = [&](const std::string& label, std::size_t k) { return seedFolder(options.outDir, label, seeds, k); };

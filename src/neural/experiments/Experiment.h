@@ -28,6 +28,10 @@ struct ExperimentOptions {
   bool resume = false;
   /// Training seeds per cell (15, 16, …): 0 takes the budget's (3 at cpu, 1 at smoke and paper).
   int seeds = 0;
+  /// The cells to run, in this order (--cells): empty runs every cell of the experiment. A
+  /// subset is what a long budget affords; the tables then test only the claims whose cells
+  /// all ran, and say so of the others.
+  std::vector<std::string> cells;
   std::string device = "cpu";
   int threads = 0;
   /// Seeds trained at once (--jobs): this process and jobs − 1 worker processes of this program,

@@ -397,13 +397,16 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
     double seedHolm = 1.0;
   };
   std::vector<Comparison> family;
+  const auto allRan = [&](const Claim& claim) {
+    return std::all_of(claim.cells.begin(), claim.cells.end(), [&](const auto& cell) { return groups.count({claim.condition, cell.second}) > 0; });
+  };
   for (std::size_t k = 0; k < claims.size(); ++k) {
     const Claim& claim = claims[k];
+    if (!allRan(claim)) continue;  // not tested: its pairs are no part of the family
     for (std::size_t i = 0; i < claim.cells.size(); ++i)
       for (std::size_t j = i + 1; j < claim.cells.size(); ++j) {
         const auto& [na, la] = claim.cells[i];
         const auto& [nb, lb] = claim.cells[j];
-        if (!groups.count({claim.condition, la}) || !groups.count({claim.condition, lb})) continue;
         const auto& ea = groups[{claim.condition, la}].energies;
         const auto& eb = groups[{claim.condition, lb}].energies;
         if (ea.size() != eb.size()) continue;
@@ -447,12 +450,23 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
   for (std::size_t k = 0; k < claims.size(); ++k) {
     const Claim& claim = claims[k];
     std::vector<stats::RankedName> present;
-    std::vector<std::string> claimed;
+    std::vector<std::string> claimed, missing;
     for (const auto& [name, label] : claim.cells)
       if (groups.count({claim.condition, label})) {
         present.push_back({name, mean(claim.condition, label)});
         claimed.push_back(name);
+      } else {
+        missing.push_back(label);
       }
+    // A run of some cells (--cells) tests a claim only when every cell it names ran: an order
+    // or a "best of" over fewer cells is not the paper's claim.
+    if (!missing.empty()) {
+      allReproduced = false;
+      verdicts[claim.key] = "not tested";
+      md << fmt::format("- {}: not tested (not run: {}).\n", claim.text, fmt::join(missing, ", "));
+      sources[claim.key] = {{"source", claim.source}, {"quote", claim.quote}, {"not_run", missing}};
+      continue;
+    }
     const auto differ = [&](const std::string& a, const std::string& b) { return below(k, a, b) || below(k, b, a); };
     const auto verdictAt = [&](bool bySeeds) {
       const auto better = [&](const std::string& a, const std::string& b) { return belowAt(bySeeds, k, a, b); };
