@@ -40,6 +40,25 @@ EVAL_COUNTS = {100: 10, 500: 5, 1000: 3}
 GENERATED = {2000: (910000, 2, 60.0), 10000: (920000, 1, 120.0)}  # seed base, count, reference seconds
 
 
+def use_counts(text):
+    """--counts N:K,…: the first K scenarios of each named size (the generated sizes' too)."""
+    counts = dict((int(n), int(k)) for n, k in (item.split(":") for item in text.split(",")))
+    unknown = set(counts) - set(EVAL_COUNTS) - set(GENERATED)
+    if unknown:
+        sys.exit(f"--counts: no scenarios of N = {sorted(unknown)} (sizes: {sorted(EVAL_COUNTS) + sorted(GENERATED)})")
+    for n in list(EVAL_COUNTS):
+        if n in counts:
+            EVAL_COUNTS[n] = counts[n]
+        else:
+            del EVAL_COUNTS[n]
+    for n in list(GENERATED):
+        if n in counts:
+            base, _, seconds = GENERATED[n]
+            GENERATED[n] = (base, counts[n], seconds)
+        else:
+            del GENERATED[n]
+
+
 def scenarios():
     """(key, N, path or None, scenario, reference energy or None)."""
     out = []
@@ -90,7 +109,12 @@ def main():
     parser.add_argument("--plot", help="also draw the mean gap against the budget, one panel per N (PNG)")
     parser.add_argument("--pipelines", default=",".join(PIPELINES))
     parser.add_argument("--budgets", default=",".join(str(b) for b in BUDGETS))
+    parser.add_argument("--counts", help="N:K,… the first K scenarios of each size (default: "
+                        + ",".join(f"{n}:{k}" for n, k in EVAL_COUNTS.items()) + ","
+                        + ",".join(f"{n}:{c}" for n, (_, c, _) in GENERATED.items()) + ")")
     args = parser.parse_args()
+    if args.counts:
+        use_counts(args.counts)
     if args.build_references:
         build_references()
         return

@@ -160,8 +160,8 @@ class Env:
     frame, D_i / C_max, e_i / E_max (these three views are read-only and shared with the
     environment); current_node (B,); storage_left, battery_left (B,) as shares of C_max and
     E_max; visited, action_mask (B, N+1) bool; done (B,) bool; i (B,) steps taken. The mask is
-    the verifier's rule: an IoTD may be chosen iff the route so far, extended by it and closed
-    at the depot, is within storage and battery; the depot whenever the UAV is away from it, or
+    the decoders' own rule (which the verifier accepts): an IoTD may be chosen iff the route so
+    far, extended by it and closed at the depot, is within storage and battery; the depot whenever the UAV is away from it, or
     when nothing else may be chosen. The reward is 0 until a row's last step, then minus its
     plan's total energy in joules (as Plan.total_energy_j). torch.from_numpy shares the arrays.
     """

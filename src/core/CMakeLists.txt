@@ -28,6 +28,7 @@ add_library(autowpt_core
   search/LocalSearch.cpp
   search/Improver.cpp
   search/Split.cpp
+  environment/RowEnvironment.cpp
   environment/BatchEnvironment.cpp
   heuristics/SolverRegistry.cpp
   planning/DecodeOptions.cpp

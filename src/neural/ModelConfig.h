@@ -3,6 +3,7 @@
 // from and written to JSON. Torch-free, so the CLI and the model file share it without LibTorch
 // in their headers.
 
+#include "environment/ReturnRule.h"  // ModelConfig::returns: who decides when a UAV goes back
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -46,12 +47,6 @@ enum class LocalTerm {
   Log      ///< b_j = −ln(max(d_j / d_(k), 10⁻³)) for the k nearest allowed, 0 beyond them
 };
 
-/// Who decides when a UAV goes back to the depot (atom's trajectory decoder).
-enum class ReturnRule {
-  Chosen,  ///< the paper's: the depot is a choice whenever the UAV is away from it
-  Forced,  ///< the depot only when no unserved IoTD fits the storage and battery left
-  Implied  ///< never chosen: an IoTD that does not fit is reached through the depot (a fresh UAV)
-};
 
 struct ModelConfig {
   Designer designer = Designer::Atom;

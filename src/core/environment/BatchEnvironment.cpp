@@ -21,6 +21,8 @@ BatchEnvironment::BatchEnvironment(std::vector<Scenario> scenarios) : scenarios_
   // ProblemData keeps a pointer to its scenario: scenarios_ never moves from here on.
   problems_.reserve(scenarios_.size());
   for (const Scenario& s : scenarios_) problems_.emplace_back(s);
+  constants_.reserve(scenarios_.size());
+  for (const ProblemData& p : problems_) constants_.push_back(rowConstants(p));
   nodes_ = n + 1;
   const std::size_t batch = scenarios_.size();
   positions_.assign(batch * nodes_ * 2, 0.0);
@@ -49,6 +51,9 @@ BatchEnvironment::BatchEnvironment(std::vector<Scenario> scenarios) : scenarios_
 
 void BatchEnvironment::reset() {
   const std::size_t batch = scenarios_.size();
+  rows_.clear();
+  rows_.reserve(batch);
+  for (const RowConstants& c : constants_) rows_.emplace_back(c, ReturnRule::Chosen);
   current_.assign(batch, 0);
   steps_.assign(batch, 0);
   storageLeft_.assign(batch, 1.0);
@@ -57,37 +62,21 @@ void BatchEnvironment::reset() {
   visited_.assign(batch * nodes_, 0);
   mask_.assign(batch * nodes_, 0);
   done_.assign(batch, 0);
-  routeDistance_.assign(batch, 0.0);
-  routeHoverJ_.assign(batch, 0.0);
-  routeDataBits_.assign(batch, 0.0);
-  served_.assign(batch, 0);
   routes_.assign(batch, std::vector<Route>(1));
   for (std::size_t b = 0; b < batch; ++b) computeMask(b);
 }
 
 void BatchEnvironment::computeMask(std::size_t b) {
-  const ProblemData& p = problems_[b];
-  const Scenario& s = scenarios_[b];
   std::uint8_t* allowed = &mask_[b * nodes_];
-  const std::uint8_t* seen = &visited_[b * nodes_];
-  const std::int64_t here = current_[b];
-  const Point at = here == 0 ? s.depot : p.position(static_cast<std::size_t>(here - 1));
-  const double storageLimit = p.storageBits() * (1.0 + kCapacitySlack);
-  const double batteryLimit = p.batteryJ() * (1.0 + kCapacitySlack);
-  bool anyIotd = false;
-  for (std::size_t node = 1; node < nodes_; ++node) {
-    const std::size_t i = node - 1;
-    bool ok = !seen[node] && routeDataBits_[b] + p.dataBits(i) <= storageLimit;
-    if (ok) {
-      const double distance = routeDistance_[b] + s.distance(at, p.position(i)) + p.distanceToDepot(i);
-      // distance · P^F / v, in the verifier's order of operations.
-      ok = distance * s.uav.flightPowerW / s.uav.speedMps + (routeHoverJ_[b] + p.hoverEnergy(i)) <= batteryLimit;
-    }
-    allowed[node] = ok;
-    anyIotd = anyIotd || ok;
+  std::fill(allowed, allowed + nodes_, 0);
+  if (done_[b]) {  // finished: the depot alone, as a no-op
+    allowed[0] = 1;
+    return;
   }
-  // The depot: from an IoTD, or when nothing else may be chosen (forced back; or done).
-  allowed[0] = here != 0 || !anyIotd;
+  RowEnvironment& row = rows_[b];
+  row.computeMask();
+  // The row form lists the depot and the unserved IoTDs; the mask is over every node.
+  for (int r = 0; r < row.active(); ++r) allowed[row.nodeAt(r)] = row.allowed()[r] != 0;
 }
 
 void BatchEnvironment::step(const std::int64_t* actions) {
@@ -104,34 +93,23 @@ void BatchEnvironment::step(const std::int64_t* actions) {
     reward_[b] = 0.0;
     if (done_[b]) continue;
     const std::int64_t node = actions[b];
-    const ProblemData& p = problems_[b];
-    const Scenario& s = scenarios_[b];
+    RowEnvironment& row = rows_[b];
     ++steps_[b];
+    row.step(node, false);  // chosen returns: never through the depot unasked
+    current_[b] = node;
+    storageLeft_[b] = row.storage();
+    batteryLeft_[b] = row.battery();
     if (node == 0) {
       // Back at the depot: the route closes and a fresh UAV starts.
-      current_[b] = 0;
-      routeDistance_[b] = routeHoverJ_[b] = routeDataBits_[b] = 0.0;
-      storageLeft_[b] = batteryLeft_[b] = 1.0;
-      if (served_[b] == nodes_ - 1) {
+      if (row.finished()) {
         done_[b] = 1;
-        reward_[b] = -evaluatePlan(p, plan(b)).totalEnergyJ;
+        reward_[b] = -evaluatePlan(problems_[b], plan(b)).totalEnergyJ;
       } else {
         routes_[b].emplace_back();
       }
     } else {
-      const std::size_t i = static_cast<std::size_t>(node - 1);
-      const Point at = current_[b] == 0 ? s.depot : p.position(static_cast<std::size_t>(current_[b] - 1));
-      routeDistance_[b] += s.distance(at, p.position(i));
-      routeHoverJ_[b] += p.hoverEnergy(i);
-      routeDataBits_[b] += p.dataBits(i);
       visited_[b * nodes_ + static_cast<std::size_t>(node)] = 1;
-      ++served_[b];
-      routes_[b].back().iotds.push_back(i);
-      current_[b] = node;
-      storageLeft_[b] = 1.0 - routeDataBits_[b] / p.storageBits();
-      batteryLeft_[b] = std::isfinite(p.batteryJ())
-                            ? 1.0 - (routeDistance_[b] * s.uav.flightPowerW / s.uav.speedMps + routeHoverJ_[b]) / p.batteryJ()
-                            : 1.0;
+      routes_[b].back().iotds.push_back(static_cast<std::size_t>(node - 1));
     }
     computeMask(b);
   }

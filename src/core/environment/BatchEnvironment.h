@@ -5,14 +5,16 @@
 // Every array is row-major and stays where it is for the environment's life, so a binding can
 // view it without copying.
 //
-// The mask is the verifier's rule exactly: IoTD i may be chosen iff it is unserved and the route
-// so far, extended by i and closed at the depot, passes the verifier's storage and battery
-// checks (same sums, same order, same slack). The reward of a row is 0 until the step that
-// finishes it, then minus the plan's total energy as evaluatePlan computes it.
+// Each row is a RowEnvironment (RowEnvironment.h), the decoders' own rule with the paper's
+// chosen returns: IoTD i may be chosen iff it is unserved and the route so far, extended by i
+// and closed at the depot, fits the storage and battery left, so every plan it lets a policy
+// build passes the verifier (whose slack is on the other side). The reward of a row is 0 until
+// the step that finishes it, then minus the plan's total energy as evaluatePlan computes it.
 
 #include <cstdint>
 #include <vector>
 
+#include "environment/RowEnvironment.h"
 #include "system/Plan.h"
 #include "system/ProblemData.h"
 
@@ -49,7 +51,7 @@ class BatchEnvironment {
   const std::vector<std::int64_t>& current() const { return current_; }   ///< (B,) node
   const std::vector<double>& storageLeft() const { return storageLeft_; } ///< (B,) C_t / C_max
   /// (B,) E_t / E_max, where E_t is the battery minus the route's energy so far (flight there and
-  /// hover); 1 without a battery limit.
+  /// hover, subtracted step by step as the decoders do); 1 without a battery limit.
   const std::vector<double>& batteryLeft() const { return batteryLeft_; }
   const std::vector<std::uint8_t>& visited() const { return visited_; }   ///< (B, N + 1); the depot never
   const std::vector<std::uint8_t>& mask() const { return mask_; }         ///< (B, N + 1): may be chosen now
@@ -65,14 +67,13 @@ class BatchEnvironment {
 
   std::vector<Scenario> scenarios_;
   std::vector<ProblemData> problems_;
+  std::vector<RowConstants> constants_;  ///< each row's; rows_ refer to them (never moved)
+  std::vector<RowEnvironment> rows_;
   std::size_t nodes_ = 0;
   std::vector<double> positions_, features_;
   std::vector<std::int64_t> current_, steps_;
   std::vector<double> storageLeft_, batteryLeft_, reward_;
   std::vector<std::uint8_t> visited_, mask_, done_;
-  // The open route of each row, summed as the verifier sums it.
-  std::vector<double> routeDistance_, routeHoverJ_, routeDataBits_;
-  std::vector<std::size_t> served_;
   std::vector<std::vector<Route>> routes_;
 };
 

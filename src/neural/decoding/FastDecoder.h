@@ -1,9 +1,9 @@
 #pragma once
 // The inference decoder for the CPU: the same computation as the batched step loop
 // (DecodeState + the decoder's step), one instance at a time, with every buffer allocated once.
-// The environment side (mask, local term, step) is here for every designer; the scores come
-// from the decoder's RowScorer (Policy.h), a handful of BLAS matrix–vector products over the
-// rows still active (O(N·d) per step, no per-step tensors). GPU decoding, and decoders without
+// The environment is core's RowEnvironment (of which DecodeState is the batched form), the
+// pointer's local term is here, and the scores come from the decoder's RowScorer (Policy.h), a
+// handful of BLAS matrix–vector products over the rows still active (O(N·d) per step, no per-step tensors). GPU decoding, and decoders without
 // a row path, use the batched rollout; CPU training decodes here without gradients and replays
 // the recorded steps batched (Decoding.h).
 

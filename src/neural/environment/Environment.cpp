@@ -154,26 +154,27 @@ InstanceBatch makeBatch(const std::vector<const ProblemData*>& problems, const M
       if (t.flipY) v = 1.0 - v;
       return std::make_pair(u, v);
     };
-    const double batteryJ = p.batteryJ(), storageBits = p.storageBits();
+    batch.rows.push_back(environment::rowConstants(p));
+    const environment::RowConstants& row = batch.rows.back();
     pa[b][0] = false;
     const auto [du, dv] = normalised(s.depot);
     da[b][0] = static_cast<float>(du);
     da[b][1] = static_cast<float>(dv);
-    xa[b][0] = s.depot.x;
-    ya[b][0] = s.depot.y;
-    flight[b][0] = p.flightJoulesPerMetre() / batteryJ;  // 0 with an unlimited battery
+    xa[b][0] = row.x[0];
+    ya[b][0] = row.y[0];
+    flight[b][0] = row.flightSharePerMetre;
     for (std::size_t i = 0; i < p.size(); ++i) {
       const auto node = static_cast<std::int64_t>(i + 1);
       pa[b][node] = false;
       const auto [u, v] = normalised(p.position(i));
       fa[b][node][0] = static_cast<float>(u);
       fa[b][node][1] = static_cast<float>(v);
-      fa[b][node][2] = static_cast<float>(p.dataBits(i) / storageBits);
-      if (F == 4) fa[b][node][3] = static_cast<float>(p.hoverEnergy(i) / batteryJ);
-      xa[b][node] = p.position(i).x;
-      ya[b][node] = p.position(i).y;
-      dsa[b][node] = p.dataBits(i) / storageBits;
-      hsa[b][node] = p.hoverEnergy(i) / batteryJ;
+      fa[b][node][2] = static_cast<float>(row.dataShare[i + 1]);
+      if (F == 4) fa[b][node][3] = static_cast<float>(row.hoverShare[i + 1]);
+      xa[b][node] = row.x[i + 1];
+      ya[b][node] = row.y[i + 1];
+      dsa[b][node] = row.dataShare[i + 1];
+      hsa[b][node] = row.hoverShare[i + 1];
     }
     const std::size_t before = instance.size();
     for (auto [i, j] : graphEdges(p, config)) {
@@ -183,6 +184,9 @@ InstanceBatch makeBatch(const std::vector<const ProblemData*>& problems, const M
     }
     edgeCount[static_cast<std::size_t>(b)] = static_cast<float>(instance.size() - before);
   }
+  // DecodeState applies one distance rule to the whole batch (rounded if any instance is), and
+  // so does the row form, so that the two decide alike on every batch.
+  for (environment::RowConstants& row : batch.rows) row.roundedDistances = batch.roundedDistances;
   auto longTensor = [](const std::vector<std::int64_t>& v) {
     return torch::from_blob(const_cast<std::int64_t*>(v.data()), {static_cast<std::int64_t>(v.size())}, torch::kInt64).clone();
   };

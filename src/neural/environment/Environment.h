@@ -9,6 +9,7 @@
 
 #include <vector>
 
+#include "environment/RowEnvironment.h"
 #include "neural/ModelConfig.h"
 #include "system/Plan.h"
 
@@ -49,6 +50,9 @@ struct InstanceBatch {
   torch::Tensor attentionNeighbours;   ///< (B, nodes, M) int64
   torch::Tensor neighbourLogitScale;   ///< (B,) float32, or undefined when ESF is off
   bool roundedDistances = false;
+  /// Each instance's constants for the row form of the environment (the fast decoder), from
+  /// which the tensors above are filled: one source of the numbers both forms decide on.
+  std::vector<environment::RowConstants> rows;
   /// ModelConfig::returns, read by both decoders' masks and steps.
   ReturnRule returns = ReturnRule::Chosen;
 };
