@@ -334,6 +334,10 @@ TEST(AtomDecoding, TheFastCpuDecoderDecodesLikeTheBatchedPath) {
       const Plan batched = rollout(model, batch, e, nullptr).plans[0];
       const Plan fast = decodeRowFast(model, batch, *model->decoder->start(batch, e, 1), 0);
       EXPECT_EQ(fast.routes, batched.routes) << "variant " << variant << " instance " << k;
+      // Rows repeated for K decodes keep the instance's rule (returns included): greedy twice is
+      // the same plan twice.
+      const Rollout twice = rollout(model, batch, e, nullptr, false, {}, 2);
+      for (const Plan& again : twice.plans) EXPECT_EQ(again.routes, batched.routes) << "variant " << variant << " instance " << k << ", K = 2";
     }
   }
 }

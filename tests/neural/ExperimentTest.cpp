@@ -320,6 +320,16 @@ TEST(Experiment, TheFieldTableHasThePapersShapeAndSaysWhichClaimsTheDataSupports
   EXPECT_EQ(claims["verdicts"]["best-designer-msa"], "reproduced");
   EXPECT_EQ(claims["verdicts"]["best-designer-luong"], "contradicted");
   EXPECT_NE(report.table.find("| attention-pn | msa | area | +0 | 1 | 1 |"), std::string::npos) << report.table;
+  // A pair two claims name is one test: each best-designer claim and its designers' order name
+  // the same six pairs, so the family holds 3 × 6 + 4 × 3 = 30 distinct tests (48 rows), and the
+  // shared rows read the same figures under both claims.
+  EXPECT_NE(report.table.find("Holm-adjusted over the 30 distinct tests"), std::string::npos) << report.table;
+  const auto rowAfterKey = [&](const std::string& start) {
+    const std::size_t at = report.table.find(start);
+    return at == std::string::npos ? std::string("missing ") + start
+                                   : report.table.substr(at + start.find(" | "), report.table.find('\n', at) - at - start.find(" | "));
+  };
+  EXPECT_EQ(rowAfterKey("| best-designer-msa | atom | gpn |"), rowAfterKey("| designers-msa | atom | gpn |"));
 
   // One instance per cell: no comparison can be significant, so nothing is ordered or resolved.
   std::string single = "experiment,cell,designer,attention,pooling,trainer,battery_mah,instance,seed,n,energy_j,uavs,distance_m,seconds\n"

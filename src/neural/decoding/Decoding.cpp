@@ -64,6 +64,9 @@ InstanceBatch selectRows(const InstanceBatch& batch, const std::vector<std::int6
   rows.logitScale = pick(batch.logitScale);
   rows.areaMembers = pick(batch.areaMembers);
   rows.roundedDistances = batch.roundedDistances;
+  rows.returns = batch.returns;  // the mask's rule travels with the rows (it was left at Chosen)
+  if (!batch.rows.empty())
+    for (std::int64_t b : index) rows.rows.push_back(batch.rows[static_cast<std::size_t>(b)]);
   return rows;
 }
 

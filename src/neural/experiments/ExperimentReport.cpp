@@ -8,6 +8,7 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <tuple>
 
 #include "io/Csv.h"
 #include "io/JsonFields.h"
@@ -397,6 +398,10 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
     double seedHolm = 1.0;
   };
   std::vector<Comparison> family;
+  // A pair of cells two claims both name (e.g. ATOM against GNN, in "best designer" and in the
+  // designers' order) is one test: it enters each Holm family once, and both claims read it.
+  std::map<std::tuple<double, std::string, std::string>, std::size_t> testOf;  // (condition, label, label) → first comparison
+  std::vector<std::size_t> test;  // per comparison: the comparison whose test it shares (itself when first)
   const auto allRan = [&](const Claim& claim) {
     return std::all_of(claim.cells.begin(), claim.cells.end(), [&](const auto& cell) { return groups.count({claim.condition, cell.second}) > 0; });
   };
@@ -419,18 +424,27 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
         const auto& sb = groups[{claim.condition, lb}].seedMeans;
         c.bySeeds = sa.size() >= 2 && sb.size() >= 2;
         if (c.bySeeds) c.seeds = stats::welchComparison(sa, sb);
+        const auto key = std::make_tuple(claim.condition, std::min(la, lb), std::max(la, lb));
+        test.push_back(testOf.emplace(key, family.size()).first->second);
         family.push_back(c);
       }
   }
+  // Holm over the distinct tests of each level, then every comparison takes its test's value.
   std::vector<double> raw, rawSeeds;
-  for (const Comparison& c : family) {
-    raw.push_back(c.paired.pValue);
-    if (c.bySeeds) rawSeeds.push_back(c.seeds.pValue);
+  std::vector<std::size_t> rawIndex(family.size(), 0), seedIndex(family.size(), 0);
+  for (std::size_t i = 0; i < family.size(); ++i) {
+    if (test[i] != i) continue;
+    rawIndex[i] = raw.size();
+    raw.push_back(family[i].paired.pValue);
+    if (family[i].bySeeds) {
+      seedIndex[i] = rawSeeds.size();
+      rawSeeds.push_back(family[i].seeds.pValue);
+    }
   }
   const std::vector<double> adjusted = stats::holmAdjusted(raw), adjustedSeeds = stats::holmAdjusted(rawSeeds);
-  for (std::size_t i = 0, s = 0; i < family.size(); ++i) {
-    family[i].holm = adjusted[i];
-    if (family[i].bySeeds) family[i].seedHolm = adjustedSeeds[s++];
+  for (std::size_t i = 0; i < family.size(); ++i) {
+    family[i].holm = adjusted[rawIndex[test[i]]];
+    if (family[i].bySeeds) family[i].seedHolm = adjustedSeeds[seedIndex[test[i]]];
   }
   const bool seedLevel = std::any_of(family.begin(), family.end(), [](const Comparison& c) { return c.bySeeds; });
   // Whether name a is significantly below name b in claim k (after adjustment), over the
@@ -494,8 +508,10 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
     sources[claim.key] = {{"source", claim.source}, {"quote", claim.quote}, {"models", models}, {"seeds", recipes}};
   }
   if (!family.empty()) {
-    md << fmt::format("\nThe comparisons behind them ({}; paired t-tests over the instances, Holm-adjusted over these {}{}):\n\n", "a − b",
-                      family.size(), seedLevel ? fmt::format("; Welch's t-tests over the training seeds' means, Holm-adjusted over the {}", rawSeeds.size()) : "");
+    // A pair two claims name is one test, listed under each claim.
+    md << fmt::format("\nThe comparisons behind them ({}; paired t-tests over the instances, Holm-adjusted over the {} distinct tests{}):\n\n",
+                      "a − b", raw.size(),
+                      seedLevel ? fmt::format("; Welch's t-tests over the training seeds' means, Holm-adjusted over the {} distinct tests", rawSeeds.size()) : "");
     if (seedLevel) {
       md << "| claim | a | b | a − b (J) | p | Holm p | seeds: a − b (J) | Welch p | Holm p |\n|---|---|---|---|---|---|---|---|---|\n";
       for (const Comparison& c : family)
