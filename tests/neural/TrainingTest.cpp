@@ -114,6 +114,13 @@ TEST_F(TrainingTest, ARunThatStopsImprovingEndsByItsRuleAndAResumeHasNothingLeft
   EXPECT_EQ(resumed.epochsDone(), 10);
   EXPECT_EQ(resumed.config().epochs, 10);
   EXPECT_THROW(readTrainingConfig(R"({"stop_when_flat": 1.5})", "c.json"), InputError);
+  // stop_when_flat_from holds the rule back: the same flat run goes on to epoch 14.
+  config.stopWhenFlatFrom = 14;
+  EXPECT_EQ(readTrainingConfig(writeTrainingConfig(config), "again").stopWhenFlatFrom, 14);
+  Trainer later(config, out("flat-later"), torch::kCPU, false);
+  later.run(progress);
+  EXPECT_EQ(later.epochsDone(), 14);
+  EXPECT_THROW(readTrainingConfig(R"({"stop_when_flat_from": 0})", "c.json"), InputError);
 }
 
 TEST_F(TrainingTest, OneEpochResumeOneEpochEqualsTwoEpochsStraight) {

@@ -81,9 +81,10 @@ Budget budgetFor(const std::string& name, const std::string& experiment) {
     t.validationSize = 20, t.validationN = 100;
     b.testN = 100, b.testInstances = 100, b.seeds = 3;
     // long: the same cells trained until validation stops falling (no new best for a fifth of
-    // the epochs done, from epoch 10 on), at most 600 epochs: what cpu's 60 measure is the
-    // learning speed at 30 720 instances, while every curve still falls.
-    if (name == "long") t.epochs = 600, t.stopWhenFlat = 0.2;
+    // the epochs done), never fewer than cpu's 60 epochs, at most 600: what cpu's 60 measure is
+    // the learning speed at 30 720 instances, while every curve still falls. (From epoch 10 on,
+    // a plateau of 2 epochs on the 20 validation instances ended runs at 94–110 kJ.)
+    if (name == "long") t.epochs = 600, t.stopWhenFlat = 0.2, t.stopWhenFlatFrom = 60;
   } else if (name == "paper") {
     t.minN = 500, t.maxN = 500, t.poolSize = 10000, t.batchSize = 100, t.epochs = 500;
     t.actorLr = 1e-4, t.criticLr = 1e-3, t.lrDecay = 0.98;

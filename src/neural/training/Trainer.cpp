@@ -182,8 +182,7 @@ int Trainer::epochsSinceBestValidation() const {
 }
 
 bool Trainer::validationIsFlat() const {
-  constexpr int kFirstEpoch = 10;
-  if (config_.stopWhenFlat <= 0.0 || epoch_ < kFirstEpoch || validationHistory_.empty()) return false;
+  if (config_.stopWhenFlat <= 0.0 || epoch_ < config_.stopWhenFlatFrom || validationHistory_.empty()) return false;
   return epochsSinceBestValidation() >= std::max(1, static_cast<int>(std::ceil(config_.stopWhenFlat * epoch_)));
 }
 

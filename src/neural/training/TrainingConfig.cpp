@@ -30,7 +30,8 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
   const io::ObjectReader r(document, source, "");
   r.allowOnly({"model", "trainer", "preset", "overrides", "n_min", "n_max", "pool_size", "batch_size", "samples_per_instance", "starts", "start_choice", "battery_mah_range", "storage_spread", "label_pool", "teacher_iterations", "teacher_model", "teacher_decode", "label_sizes", "labels", "label_seed", "label_orders", "label_start", "label_tour", "label_returns", "return_weight", "dagger_weight", "label_symmetries", "heldout_labels", "label_sources", "batch_by_size", "epochs", "actor_lr",
                "critic_lr", "lr_decay", "lr_warmup_steps", "grad_clip", "ema_beta", "entropy_bonus", "critic_layers", "seed", "init_model",
-               "validation_size", "validation_n", "validation_seed", "validation_sets", "selection", "stop_when_flat"});
+               "validation_size", "validation_n", "validation_seed", "validation_sets", "selection", "stop_when_flat",
+               "stop_when_flat_from"});
   TrainingConfig c;
   if (r.has("model")) c.model = readModelConfig(r.required("model").dump(), source + " (model)");
   if (auto trainer = r.optionalString("trainer")) {
@@ -105,6 +106,7 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
     if (!(*flat >= 0.0 && *flat <= 1.0)) r.fail("stop_when_flat", fmt::format("{}", *flat), "must be a share of the epochs done, from 0 to 1");
     c.stopWhenFlat = *flat;
   }
+  c.stopWhenFlatFrom = r.integerIn("stop_when_flat_from", c.stopWhenFlatFrom, 1, 10'000'000);
   if (auto selection = r.optionalString("selection")) {
     if (*selection != "best" && *selection != "average5" && *selection != "last")
       r.fail("selection", *selection, "must be best, average5 or last");
@@ -283,6 +285,7 @@ std::string writeTrainingConfig(const TrainingConfig& c) {
   j["validation_seed"] = c.validationSeed;
   if (c.selection != "best") j["selection"] = c.selection;
   if (c.stopWhenFlat > 0.0) j["stop_when_flat"] = c.stopWhenFlat;
+  if (c.stopWhenFlat > 0.0 && c.stopWhenFlatFrom != TrainingConfig{}.stopWhenFlatFrom) j["stop_when_flat_from"] = c.stopWhenFlatFrom;
   return io::dumpReadable(j) + "\n";
 }
 

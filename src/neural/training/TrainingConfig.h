@@ -113,8 +113,11 @@ struct TrainingConfig {
   std::string selection = "best";
   /// Training until validation stops falling: > 0 ends the run (epochs then being a cap) once
   /// the best greedy validation energy is this share of the epochs done or more behind (0.2:
-  /// after epoch 50, no new best since epoch 40), from epoch 10 on; 0: all `epochs`.
+  /// after epoch 50, no new best since epoch 40), from epoch stopWhenFlatFrom on; 0: all `epochs`.
   double stopWhenFlat = 0.0;
+  /// The first epoch at which stop_when_flat may end a run (stop_when_flat_from): early on a
+  /// fifth of the epochs is one or two, which a noisy validation set's plateau ends at once.
+  int stopWhenFlatFrom = 10;
 };
 
 /// The trainers, by the names configs and --help use: each is a baseline of Baselines.cpp
