@@ -3,9 +3,10 @@
 // for the same instance, warm (in process), one thread.
 //
 //   bench_pipelines [--sizes 100,500,1000,2000] [--instances K] [--seed S] [--limits-x 1,2]
-//                   [--shares 0,0.15,0.3,0.5] [--threads T]
+//                   [--limits SECONDS,…] [--shares 0,0.15,0.3,0.5] [--threads T]
 //
-// The limits are multiples (--limits-x) of auto's default limit at each N. Instances: paper
+// The limits are multiples (--limits-x) of auto's default limit at each N, or (--limits) the
+// same seconds at every N. Instances: paper
 // preset, seeds S, S + 1, … (default 600000, apart from the evaluation set's 900001 on and the
 // trainers' seeds). Share 0 is the nearest-neighbour start alone. Every plan passes the
 // verifier. Prints one row per N, limit and share: mean gap ± standard deviation, the mean time
@@ -29,7 +30,7 @@
 using namespace autowpt;
 
 int main(int argc, char** argv) {
-  std::string sizes = "100,500,1000,2000", limitsX = "1,2", shares = "0,0.15,0.3,0.5";
+  std::string sizes = "100,500,1000,2000", limitsX = "1,2", limits, shares = "0,0.15,0.3,0.5";
   std::size_t instances = 10, seed = 600000;
   int threads = 1;
   bench::BenchOptions commandLine;
@@ -37,11 +38,12 @@ int main(int argc, char** argv) {
       .option("--instances", instances)
       .option("--seed", seed)
       .option("--limits-x", limitsX)
+      .option("--limits", limits)
       .option("--shares", shares)
       .option("--threads", threads);
   if (const int code = commandLine.parse(argc, argv); code >= 0) return code;
   const auto sizeList = bench::parseList<std::size_t>(sizes, bench::parseCount);
-  const auto limitList = bench::parseList<double>(limitsX, bench::parseReal);
+  const auto limitList = bench::parseList<double>(limits.empty() ? limitsX : limits, bench::parseReal);
   const auto shareList = bench::parseList<double>(shares, bench::parseReal);
 
   fmt::print("| N | limit (s) | savings share | gap to the best setting | seconds / limit | best on |\n|---|---|---|---|---|---|\n");
@@ -49,7 +51,7 @@ int main(int argc, char** argv) {
     generate::GeneratorSettings settings = generate::paperPreset();
     settings.n = n;
     for (double x : limitList) {
-      const double limit = x * planning::defaultTimeLimitSeconds(n);
+      const double limit = limits.empty() ? x * planning::defaultTimeLimitSeconds(n) : x;
       // energy[share][instance]
       std::vector<std::vector<double>> energy(shareList.size(), std::vector<double>(instances));
       std::vector<std::vector<double>> seconds(shareList.size(), std::vector<double>(instances));
