@@ -42,6 +42,7 @@ copy_small() {
 }
 # The cells an experiment folder runs, comma-separated, in its order.
 cells_of() { python3 -c 'import json,sys; print(",".join(json.load(open(sys.argv[1]))["cells"]))' "$1"; }
+export -f cells_of  # for the background job below
 if [[ $command == cell ]]; then
   name=${2:-}; cell=${3:-}; seed=${4:-}
   [[ -n $name && -n $cell ]] || { echo "usage: lab/experiments.sh cell NAME CELL [SEED]" >&2; exit 2; }
@@ -121,7 +122,7 @@ nohup nice -n 10 bash -c '
     resume=(); [[ -f $dir/experiment.json ]] && resume=(--resume)
     cells='"$CELLS"'
     # A run under way goes on with its own cells unless EXPERIMENT_CELLS adds some.
-    if [[ -z $cells && -f $dir/experiment.json ]]; then cells=$(python3 -c "import json,sys; print(\",\".join(json.load(open(sys.argv[1]))[\"cells\"]))" "$dir/experiment.json"); fi
+    if [[ -z $cells && -f $dir/experiment.json ]]; then cells=$(cells_of "$dir/experiment.json"); fi
     chosen=(); [[ -n $cells ]] && chosen=(--cells "$cells")
     '"$AUTOWPT"' experiment "$name" --out "$dir" --budget '"$BUDGET"' --seeds 3 --threads 1 --jobs '"$JOBS"' "${resume[@]}" "${chosen[@]}" || exit 1
   done' >> "$RUN/experiments.log" 2>&1 &

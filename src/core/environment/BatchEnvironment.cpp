@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cmath>
 
 #include "system/InputError.h"
 #include "system/Verifier.h"
@@ -27,23 +26,19 @@ BatchEnvironment::BatchEnvironment(std::vector<Scenario> scenarios) : scenarios_
   const std::size_t batch = scenarios_.size();
   positions_.assign(batch * nodes_ * 2, 0.0);
   features_.assign(batch * nodes_ * kFeatures, 0.0);
+  // The observations from the rows' own constants (the depot's shares are 0 there too).
   for (std::size_t b = 0; b < batch; ++b) {
-    const Scenario& s = scenarios_[b];
-    const ProblemData& p = problems_[b];
-    const Point origin = s.frameOrigin();
-    const double scale = s.scaleM();
+    const RowConstants& c = constants_[b];
+    const Point origin = scenarios_[b].frameOrigin();
     for (std::size_t node = 0; node < nodes_; ++node) {
-      const Point at = node == 0 ? s.depot : p.position(node - 1);
       double* position = &positions_[(b * nodes_ + node) * 2];
-      position[0] = at.x;
-      position[1] = at.y;
+      position[0] = c.x[node];
+      position[1] = c.y[node];
       double* feature = &features_[(b * nodes_ + node) * kFeatures];
-      feature[0] = (at.x - origin.x) / scale;
-      feature[1] = (at.y - origin.y) / scale;
-      if (node > 0) {
-        feature[2] = p.dataBits(node - 1) / p.storageBits();
-        feature[3] = std::isfinite(p.batteryJ()) ? p.hoverEnergy(node - 1) / p.batteryJ() : 0.0;
-      }
+      feature[0] = (c.x[node] - origin.x) / c.scale;
+      feature[1] = (c.y[node] - origin.y) / c.scale;
+      feature[2] = c.dataShare[node];
+      feature[3] = c.hoverShare[node];
     }
   }
   reset();

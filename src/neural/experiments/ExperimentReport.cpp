@@ -400,8 +400,10 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
   std::vector<Comparison> family;
   // A pair of cells two claims both name (e.g. ATOM against GNN, in "best designer" and in the
   // designers' order) is one test: it enters each Holm family once, and both claims read it.
-  std::map<std::tuple<double, std::string, std::string>, std::size_t> testOf;  // (condition, label, label) → first comparison
-  std::vector<std::size_t> test;  // per comparison: the comparison whose test it shares (itself when first)
+  // Per distinct test its raw p-values (each level) and, per comparison, where its test's are.
+  std::map<std::tuple<double, std::string, std::string>, std::pair<std::size_t, std::size_t>> testOf;  // (condition, label, label)
+  std::vector<double> raw, rawSeeds;
+  std::vector<std::pair<std::size_t, std::size_t>> testIndex;  // per comparison: (raw, rawSeeds) index
   const auto allRan = [&](const Claim& claim) {
     return std::all_of(claim.cells.begin(), claim.cells.end(), [&](const auto& cell) { return groups.count({claim.condition, cell.second}) > 0; });
   };
@@ -424,27 +426,21 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
         const auto& sb = groups[{claim.condition, lb}].seedMeans;
         c.bySeeds = sa.size() >= 2 && sb.size() >= 2;
         if (c.bySeeds) c.seeds = stats::welchComparison(sa, sb);
-        const auto key = std::make_tuple(claim.condition, std::min(la, lb), std::max(la, lb));
-        test.push_back(testOf.emplace(key, family.size()).first->second);
+        const auto [at, fresh] = testOf.emplace(std::make_tuple(claim.condition, std::min(la, lb), std::max(la, lb)),
+                                                std::make_pair(raw.size(), rawSeeds.size()));
+        if (fresh) {
+          raw.push_back(c.paired.pValue);
+          if (c.bySeeds) rawSeeds.push_back(c.seeds.pValue);
+        }
+        testIndex.push_back(at->second);
         family.push_back(c);
       }
   }
   // Holm over the distinct tests of each level, then every comparison takes its test's value.
-  std::vector<double> raw, rawSeeds;
-  std::vector<std::size_t> rawIndex(family.size(), 0), seedIndex(family.size(), 0);
-  for (std::size_t i = 0; i < family.size(); ++i) {
-    if (test[i] != i) continue;
-    rawIndex[i] = raw.size();
-    raw.push_back(family[i].paired.pValue);
-    if (family[i].bySeeds) {
-      seedIndex[i] = rawSeeds.size();
-      rawSeeds.push_back(family[i].seeds.pValue);
-    }
-  }
   const std::vector<double> adjusted = stats::holmAdjusted(raw), adjustedSeeds = stats::holmAdjusted(rawSeeds);
   for (std::size_t i = 0; i < family.size(); ++i) {
-    family[i].holm = adjusted[rawIndex[test[i]]];
-    if (family[i].bySeeds) family[i].seedHolm = adjustedSeeds[seedIndex[test[i]]];
+    family[i].holm = adjusted[testIndex[i].first];
+    if (family[i].bySeeds) family[i].seedHolm = adjustedSeeds[testIndex[i].second];
   }
   const bool seedLevel = std::any_of(family.begin(), family.end(), [](const Comparison& c) { return c.bySeeds; });
   // Whether name a is significantly below name b in claim k (after adjustment), over the
