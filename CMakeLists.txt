@@ -69,7 +69,7 @@ if(AUTOWPT_WITH_PYTHON AND NOT AUTOWPT_SANITIZE AND NOT AUTOWPT_FUZZ)
   set(PYBIND11_FINDPYTHON ON)
   find_package(pybind11 CONFIG QUIET)
   if(Python3_FOUND AND pybind11_FOUND)
-    add_subdirectory(src/python)
+    add_subdirectory(python/native ${CMAKE_BINARY_DIR}/python-native)  # its build files outside build/python, the package
   else()
     message(STATUS "autowpt: no Python package (install python3-dev and pybind11-dev: scripts/install-deps.sh)")
   endif()

@@ -3,7 +3,7 @@
 pyproject.toml holds the metadata; this file only adds the build step: CMake configures the
 project in build/pip/ (no tests, no benchmarks), builds the extension module autowpt._autowpt
 and the neural plugin, and copies both, with the shipped model, into the package, where the
-module looks for them first (src/python/Module.cpp).
+module looks for them first (python/native/Module.cpp).
 """
 import os
 import shutil

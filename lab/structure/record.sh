@@ -9,7 +9,8 @@
 # Set: the two examples, the tests' good scenarios, the first 10 / 5 / 5 scenarios of N = 100 /
 # 500 / 1000 of bench/eval-set; planners nearest, savings, savings and auto with a fixed
 # iteration count, the shipped atom model under every decode form, and four small models trained
-# here from fixed seeds (atom with implied returns, a local term and return context; pn, gnn, gpn)
+# here from fixed seeds (atom with implied returns, a local term and return context; pn, gnn, gpn; pn with area
+# attention, which decodes by the batched step loop)
 # whose training logs are recorded too; a Python Env rollout of the nearest allowed node.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -46,6 +47,8 @@ train atom-implied '{"model": {"returns": "implied", "local_term": "log", "retur
 train pn '{"model": {"designer": "pn"}, "trainer": "reinforce"}'
 train gnn '{"model": {"designer": "gnn"}, "trainer": "ac"}'
 train gpn '{"model": {"designer": "gpn"}, "trainer": "a2c"}'
+# Area attention has no row path: this one decodes by the batched step loop even on the CPU.
+train pn-area '{"model": {"designer": "pn", "attention": "area"}, "trainer": "reinforce"}'
 
 scenarios=(examples/paper-500.json examples/field-125.json tests/data/good/small.json tests/data/good/huge-hover-energy.json)
 for n in 100 500 1000; do
@@ -64,7 +67,7 @@ for s in "${scenarios[@]}"; do
     for decode in sample:4 aug:4 multistart:4 greedy+reencode greedy+split multistart:4+resolve:2 aug:2+multistart:2; do
       plan "$key.atom.$decode" "$s" --solver atom --decode "$decode" --seed 7
     done
-    for m in atom-implied pn gnn gpn; do
+    for m in atom-implied pn gnn gpn pn-area; do
       designer=${m%%-*}
       for decode in greedy sample:4 multistart:4; do
         plan "$key.$m.$decode" "$s" --solver "$designer" --model "$OUT/models/$m/model.pt" --decode "$decode" --seed 7

@@ -1,4 +1,4 @@
-# Type stubs of the native module autowpt._autowpt (src/python/*.cpp), for editors and type
+# Type stubs of the native module autowpt._autowpt (python/native/*.cpp), for editors and type
 # checkers. tests/python/test_autowpt.py checks that they name every public member the module
 # has, and nothing it lacks.
 import os

@@ -18,6 +18,8 @@ add_library(autowpt_neural
   policies/encoders/LinearEmbedding.cpp
   policies/decoders/Trajectory.cpp
   policies/decoders/Pointer.cpp
+  decoding/BatchedDecoder.cpp
+  decoding/DecodeSession.cpp
   decoding/Decoding.cpp
   decoding/FastDecoder.cpp
   Device.cpp

@@ -342,6 +342,55 @@ TEST(AtomDecoding, TheFastCpuDecoderDecodesLikeTheBatchedPath) {
   }
 }
 
+TEST(DecodeSessions, TheRowAndTheBatchedSessionDecodeAlikeWhateverTheyAreAsked) {
+  // Every decode a session offers, on the path openDecoding chooses on the CPU (the row decoder)
+  // and on the step loop: greedy plans and records, first-step rankings, forced starts, first routes.
+  int variant = 0;
+  for (const ModelConfig& c : decoderVariants()) {
+    ++variant;
+    torch::manual_seed(23);
+    Policy model = makePolicy(c);
+    model->eval();
+    torch::NoGradGuard noGrad;
+    std::vector<Scenario> scenarios{scenario(30, 61), scenario(18, 62, true), scenario(0, 63)};
+    std::vector<ProblemData> problems(scenarios.begin(), scenarios.end());
+    const InstanceBatch batch = makeBatch({&problems[0], &problems[1], &problems[2]}, c, torch::kCPU);
+    const Encoding e = model->encode(batch);
+    const auto rows = openDecoding(model, batch, e), steps = openDecoding(model, batch, e, DecodePath::Batched);
+    ASSERT_TRUE(rows->fast());
+    ASSERT_FALSE(steps->fast());
+    const Rollout a = rows->decode({.samples = 2, .record = true}), b = steps->decode({.samples = 2, .record = true});
+    ASSERT_EQ(a.plans.size(), 6u);
+    for (std::size_t r = 0; r < a.plans.size(); ++r) EXPECT_EQ(a.plans[r].routes, b.plans[r].routes) << "variant " << variant << " row " << r;
+    EXPECT_FALSE(a.logProbability.defined() || b.logProbability.defined());  // replay gives them
+    EXPECT_TRUE(torch::equal(a.record.action, b.record.action)) << "variant " << variant;
+    EXPECT_TRUE(torch::equal(a.record.mask, b.record.mask)) << "variant " << variant;
+    std::vector<std::int64_t> instances, starts;
+    for (std::int64_t i = 0; i < 2; ++i) {
+      const std::vector<std::int64_t> ranked = rows->firstStepRanking(i, 4);
+      EXPECT_EQ(ranked, steps->firstStepRanking(i, 4)) << "variant " << variant << " instance " << i;
+      EXPECT_EQ(ranked.front(), static_cast<std::int64_t>(a.plans[static_cast<std::size_t>(2 * i)].routes.front().iotds.front()) + 1);
+      for (std::int64_t first : ranked) {
+        instances.push_back(i);
+        starts.push_back(first);
+      }
+      EXPECT_EQ(rows->firstRoute(i).iotds, a.plans[static_cast<std::size_t>(2 * i)].routes.front().iotds);
+      EXPECT_EQ(steps->firstRoute(i).iotds, a.plans[static_cast<std::size_t>(2 * i)].routes.front().iotds);
+    }
+    const std::vector<Plan> fromRows = rows->decodeFrom(instances, starts, nullptr), fromSteps = steps->decodeFrom(instances, starts, nullptr);
+    ASSERT_EQ(fromRows.size(), starts.size());
+    ASSERT_EQ(fromSteps.size(), starts.size());
+    for (std::size_t k = 0; k < starts.size(); ++k) {
+      EXPECT_EQ(fromRows[k].routes, fromSteps[k].routes) << "variant " << variant << " start " << k;
+      EXPECT_EQ(static_cast<std::int64_t>(fromRows[k].routes.front().iotds.front()) + 1, starts[k]);
+      EXPECT_TRUE(verifyPlan(scenarios[static_cast<std::size_t>(instances[k])], fromRows[k]).ok());
+    }
+    // A stop request ends the row decoder's forced decodes between passes.
+    const std::atomic<bool> stop{true};
+    EXPECT_TRUE(rows->decodeFrom(instances, starts, &stop).empty());
+  }
+}
+
 TEST(AtomDecoding, TheLocalTermChangesPlansOnlyThroughItsWeight) {
   // w = 0 (an untrained term, or an old model reconfigured) plans exactly as without the term;
   // ESF is 1 at and below its trained size.
@@ -565,7 +614,7 @@ TEST(AtomDecoding, MultiStartPlansStartAtDistinctIotdsAndTheBestIsNeverWorseThan
       const InstanceBatch batch = makeBatch({&p}, c, torch::kCPU);
       const Encoding e = model->encode(batch);
       const auto context = model->decoder->start(batch, e, 1);
-      const std::vector<std::int64_t> starts = firstStepRanking(model, batch, e, context.get(), 0, 6);
+      const std::vector<std::int64_t> starts = openDecoding(model, batch, e)->firstStepRanking(0, 6);
       EXPECT_EQ(firstStepRankings(model, batch, e, 6).front(), starts);  // the batched step ranks alike
       ASSERT_EQ(starts.size(), 6u);
       EXPECT_EQ(std::set<std::int64_t>(starts.begin(), starts.end()).size(), 6u);
@@ -715,7 +764,7 @@ TEST(AtomTraining, FastRolloutRecordsWhatTheBatchedRolloutRecords) {
   const InstanceBatch batch = makeBatch({&problems[0], &problems[1], &problems[2], &problems[3]}, model->config(), torch::kCPU);
   torch::NoGradGuard noGrad;
   const Encoding encoding = model->encode(batch);
-  const Rollout batched = rollout(model, batch, encoding, nullptr, true), fast = decodeRows(model, batch, encoding, nullptr, true);
+  const Rollout batched = rollout(model, batch, encoding, nullptr, true), fast = openDecoding(model, batch, encoding)->decode({.record = true});
   for (std::size_t b = 0; b < batched.plans.size(); ++b) EXPECT_EQ(fast.plans[b].routes, batched.plans[b].routes) << b;
   EXPECT_TRUE(torch::allclose(fast.flightMetres, batched.flightMetres, 1e-12, 1e-9));
   const DecodeRecord &a = fast.record, &e = batched.record;
@@ -727,7 +776,7 @@ TEST(AtomTraining, FastRolloutRecordsWhatTheBatchedRolloutRecords) {
   EXPECT_TRUE(torch::allclose(a.battery, e.battery, 0.0, 1e-12));
   // A sampled fast decode replays to finite log-probabilities of plans the verifier accepts.
   Rng rng(4);
-  const Rollout sampled = decodeRows(model, batch, encoding, &rng, true);
+  const Rollout sampled = openDecoding(model, batch, encoding)->decode({.rng = &rng, .record = true});
   const Replay steps = replay(model, batch, encoding, sampled.record);
   EXPECT_TRUE(torch::isfinite(steps.logProbability).all().item<bool>());
   EXPECT_LT(steps.logProbability.sum().item<float>(), 0.0f);
@@ -741,11 +790,11 @@ TEST(AtomTraining, FastRolloutRecordsWhatTheBatchedRolloutRecords) {
   const InstanceBatch rows = makeBatch(repeated, model->config(), torch::kCPU);
   const Encoding expanded{encoding.nodes.repeat_interleave(K, 0), encoding.graph.repeat_interleave(K, 0)};
   Rng many(9);
-  const Rollout k = decodeRows(model, rows, expanded, &many, true);
+  const Rollout k = openDecoding(model, rows, expanded)->decode({.rng = &many, .record = true});
   ASSERT_EQ(k.plans.size(), problems.size() * K);
   // Decoding each instance K times from its own keys gives exactly the repeated batch's rows.
   Rng again(9);
-  const Rollout perInstance = decodeRows(model, batch, encoding, &again, true, K);
+  const Rollout perInstance = openDecoding(model, batch, encoding)->decode({.samples = K, .rng = &again, .record = true});
   for (std::size_t r = 0; r < k.plans.size(); ++r) EXPECT_EQ(perInstance.plans[r].routes, k.plans[r].routes) << r;
   EXPECT_TRUE(torch::equal(perInstance.record.mask, k.record.mask));
   EXPECT_TRUE(torch::equal(perInstance.record.action, k.record.action));

@@ -515,7 +515,7 @@ TEST(ImitationLabels, AlongItsOwnDecodeTheExpertOfATourThePolicyDecodesIsThePoli
   torch::NoGradGuard noGrad;
   // Labels whose tour is the policy's own greedy visiting order.
   const InstanceBatch batch = makeBatch(pointers, actor->config(), torch::kCPU, {});
-  const DecodeRecord greedy = decodeRows(actor, batch, actor->encode(batch), nullptr, /*record=*/true).record;
+  const DecodeRecord greedy = openDecoding(actor, batch, actor->encode(batch))->decode({.record = true}).record;
   std::vector<Label> labels(problems.size());
   for (std::size_t b = 0; b < labels.size(); ++b) {
     labels[b].n = 30;
@@ -900,17 +900,13 @@ TEST_F(TrainingTest, TenmasBaselineStartsAtTheRealRewardOfTheGreedyPlan) {
   const Encoding encoding = actor->encode(batch);
   const std::int64_t K = 2;
   Rng rng(3);
-  Rollout sampled, greedy;
-  {
-    torch::NoGradGuard noGrad;
-    sampled = decodeRows(actor, batch, encoding, &rng, true, K);
-    greedy = decodeRows(actor, batch, encoding, nullptr);
-  }
+  const std::unique_ptr<DecodeSession> decodes = openDecoding(actor, batch, encoding);
+  const Rollout sampled = decodes->decode({.samples = K, .rng = &rng, .record = true}), greedy = decodes->decode({});
   const Replay steps = replay(actor, batch, encoding, sampled.record, K);
   const torch::Tensor logProbability = steps.logProbability.sum(1);
   const torch::Tensor reward = (-sampled.flightMetres / batch.scale.repeat_interleave(K)).to(torch::kFloat32);
   const auto baseline = makeBaseline(config, actor->decoder->stateDim(), torch::kCPU);
-  const BaselineOutput result = baseline->evaluate({actor, batch, encoding, K, sampled, steps, logProbability, reward});
+  const BaselineOutput result = baseline->evaluate({actor, batch, encoding, K, sampled, steps, logProbability, reward, nullptr, *decodes});
   const double greedyReward = (-greedy.flightMetres / batch.scale).mean().item<double>();
   EXPECT_NEAR(result.baselineMean, greedyReward, 1e-5 * std::abs(greedyReward));
   EXPECT_GT(result.criticLoss.item<double>(), 0.0);  // it does have a residual to learn

@@ -163,7 +163,7 @@ class RealRewardBaseline : public WithCritic<ResidualCritic> {
       torch::NoGradGuard noGrad;
       // Multi-start: each sample's greedy reference starts where the sample was forced to.
       const std::int64_t K = in.starts ? in.samples : 1;
-      const Rollout greedy = decodeRows(in.actor, in.batch, fixed, nullptr, false, K, in.starts, in.context);
+      const Rollout greedy = in.decodes.decode({.samples = K, .forcedFirst = in.starts});
       reference = planReward(in.batch, greedy.flightMetres, K).to(in.reward.dtype());  // (B·K,) or (B,)
       if (!in.starts) reference = reference.repeat_interleave(in.samples);
     }

@@ -26,8 +26,9 @@ struct BaselineInput {
   const torch::Tensor& reward;  ///< (B·K,) R = −flight length / S
   /// Multi-start: each row's forced first IoTD (B·K entries), else null.
   const std::vector<std::int64_t>* starts = nullptr;
-  /// The fast path's decoder context of the (detached) encoding, one row per instance, or null.
-  const DecodeContext* context = nullptr;
+  /// The session that decoded the samples, from the detached encoding: greedy references decode
+  /// on its path and (on the CPU) from its projected keys.
+  DecodeSession& decodes;
   /// The mean of `reward` over the global batch (data-parallel: over every rank's rows).
   double batchMeanReward = 0.0;
 };

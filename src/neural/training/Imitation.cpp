@@ -626,8 +626,7 @@ TourLikelihood tourLikelihood(Policy& actor, const std::vector<const ProblemData
   DecodeRecord own;
   {
     torch::NoGradGuard noGrad;
-    const std::unique_ptr<DecodeContext> context = useFastPath(actor, device) ? actor->decoder->start(batch, encoding, 1) : nullptr;
-    own = decodeRows(actor, batch, encoding, nullptr, /*record=*/true, 1, nullptr, context.get()).record;
+    own = openDecoding(actor, batch, encoding)->decode({.record = true}).record;
   }
   const auto [target, weight] = expertTargets(own, tours);
   const Replay expert = replay(actor, batch, encoding, own, 1, &target);

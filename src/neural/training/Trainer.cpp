@@ -293,14 +293,10 @@ BaselineOutput Trainer::policyLoss(int batchIndex, int first, int last, torch::T
   // log-probability in one batched pass: the same gradient as back-propagating through the
   // step loop, far less autograd work.
   const Encoding fixed{encoding.nodes.detach(), encoding.graph.detach()};
-  // The fast path's decoder context, started once: the samples and tenma's greedy references
-  // decode from the same projected keys.
-  std::unique_ptr<DecodeContext> context;
-  if (useFastPath(actor_, device_)) {
-    torch::NoGradGuard noGrad;
-    context = actor_->decoder->start(batch, fixed, 1);
-  }
-  const Rollout sampled = decodeRows(actor_, batch, fixed, nullptr, /*record=*/true, K, forced, context.get(), &instanceRngs);
+  // One session: the samples and tenma's greedy references decode on one path, from the same
+  // projected keys.
+  const std::unique_ptr<DecodeSession> decodes = openDecoding(actor_, batch, fixed);
+  const Rollout sampled = decodes->decode({.samples = K, .instanceRngs = &instanceRngs, .forcedFirst = forced, .record = true});
   const Replay perStep = replay(actor_, batch, encoding, sampled.record, K);
   // A forced first step was not the policy's choice: it takes no part in the gradient.
   const torch::Tensor logProbability =
@@ -314,7 +310,7 @@ BaselineOutput Trainer::policyLoss(int batchIndex, int first, int last, torch::T
     ranks_->allReduceSum(sum);
     meanReward = sum[0][0].item<double>() / sum[0][1].item<double>();
   }
-  return baseline_->evaluate({actor_, batch, encoding, K, sampled, perStep, logProbability, reward, forced, context.get(), meanReward});
+  return baseline_->evaluate({actor_, batch, encoding, K, sampled, perStep, logProbability, reward, forced, *decodes, meanReward});
 }
 
 void Trainer::drawLabelOrder(std::ostream& progress) {

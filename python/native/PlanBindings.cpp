@@ -19,7 +19,7 @@
 #include "io/PlanJson.h"
 #include "io/Timeline.h"
 #include "planning/Pipeline.h"
-#include "python/Bindings.h"
+#include "Bindings.h"
 #include "system/InputError.h"
 #include "render/MapRenderer.h"
 #include "system/Verifier.h"

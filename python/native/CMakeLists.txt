@@ -1,4 +1,4 @@
-# autowpt._autowpt, the extension module of the Python package (python/autowpt): the torch-free
+# autowpt._autowpt, the extension module of the Python package (python/autowpt, beside this folder): the torch-free
 # core, with the neural planners through the same plugin the CLI loads on demand, so that
 # `import autowpt` does not load LibTorch.
 pybind11_add_module(autowpt_python MODULE NO_EXTRAS

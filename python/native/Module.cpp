@@ -5,7 +5,7 @@
 #include <filesystem>
 
 #include "cli/NeuralLoader.h"
-#include "python/Bindings.h"
+#include "Bindings.h"
 #include "system/InputError.h"
 
 namespace autowpt::python {

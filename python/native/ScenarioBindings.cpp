@@ -13,7 +13,7 @@
 #include "io/FileText.h"
 #include "io/ScenarioJson.h"
 #include "io/ScenarioLoader.h"
-#include "python/Bindings.h"
+#include "Bindings.h"
 #include "system/InputError.h"
 
 namespace autowpt::python {

@@ -12,7 +12,7 @@
 #include "environment/BatchEnvironment.h"
 #include "generate/Generator.h"
 #include "generate/Presets.h"
-#include "python/Bindings.h"
+#include "Bindings.h"
 #include "system/InputError.h"
 
 namespace autowpt::python {
