@@ -33,6 +33,8 @@ add_library(autowpt_neural
   training/Imitation.cpp
   experiments/Experiment.cpp
   experiments/ExperimentReport.cpp
+  experiments/PaperClaims.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/PaperClaimsText.cpp
 )
 target_include_directories(autowpt_neural PUBLIC ${PROJECT_SOURCE_DIR}/src)
 # The system BLAS (OpenBLAS via Debian's alternatives) for the CPU decoder's matrix–vector products.
@@ -72,5 +74,9 @@ option(AUTOWPT_NEURAL_UNITY "Compile the neural library as a few unity units (a 
 if(AUTOWPT_NEURAL_UNITY)
   set_target_properties(autowpt_neural PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 7)
 endif()
+# The paper's claims, a data file built into the program (a configure step again when it changes).
+file(READ experiments/paper-claims.json AUTOWPT_PAPER_CLAIMS)
+configure_file(experiments/PaperClaimsText.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/PaperClaimsText.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS experiments/paper-claims.json)
 # Experiments record the commit of the source they were built from (provenance.json).
 set_property(SOURCE experiments/Experiment.cpp APPEND PROPERTY COMPILE_DEFINITIONS AUTOWPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -13,6 +13,7 @@
 #include "io/FileText.h"
 #include "neural/experiments/Experiment.h"
 #include "neural/experiments/ExperimentReport.h"
+#include "neural/experiments/PaperClaims.h"
 #include "system/InputError.h"
 
 namespace autowpt::neural {
@@ -397,6 +398,42 @@ TEST(Experiment, ABestTrainerClaimOrdersOnlyWhatItsTestsSupport) {
   EXPECT_EQ(claims["verdicts"]["best-trainer-gnn"], "contradicted");
   EXPECT_EQ(claims["orders"]["best-trainer-atom"], "tenma < reinforce < ac < a2c");
   EXPECT_EQ(claims["verdicts"]["best-trainer-atom"], "reproduced");
+}
+
+TEST(PaperClaims, TheClaimsFileNamesOnlyCellsOfItsExperimentsAndEveryQuoteItCites) {
+  const nlohmann::ordered_json file = nlohmann::ordered_json::parse(paperClaimsText());
+  const std::vector<std::string> names = experimentNames();
+  for (const auto& [experiment, entries] : file.at("experiments").items()) {
+    EXPECT_NE(std::find(names.begin(), names.end(), experiment), names.end()) << experiment;
+    for (const auto& entry : entries) {
+      if (entry.contains("quote")) {
+        EXPECT_TRUE(file.at("quotes").contains(entry.at("quote").get<std::string>())) << entry.at("key");
+      }
+    }
+  }
+  const auto name = [](double mah) { return fmt::format("{:g} mAh", mah); };
+  for (const std::string& experiment : names) {
+    const std::vector<std::string> labels = experimentCellLabels(experiment);
+    const std::vector<PaperClaim> claims = paperClaims(experiment, {1000.0, 2500.0}, +name);
+    EXPECT_FALSE(claims.empty()) << experiment;
+    std::set<std::pair<double, std::string>> keys;
+    for (const PaperClaim& claim : claims) {
+      EXPECT_TRUE(keys.insert({claim.condition, claim.key}).second) << experiment << ": " << claim.key << " twice";
+      EXPECT_GE(claim.cells.size(), 2u) << claim.key;
+      EXPECT_FALSE(claim.text.empty() || claim.source.empty()) << claim.key;
+      for (const auto& [shown, label] : claim.cells) {
+        EXPECT_NE(std::find(labels.begin(), labels.end(), label), labels.end()) << experiment << ": " << claim.key << " names " << label;
+      }
+    }
+  }
+  // A claim made at every battery is one claim per condition, named by it; the others are made at the first.
+  const std::vector<PaperClaim> battery = paperClaims("battery", {1000.0, 2500.0}, +name);
+  ASSERT_EQ(battery.size(), 2u);
+  EXPECT_EQ(battery[1].key, "2500 mAh");
+  EXPECT_EQ(battery[1].condition, 2500.0);
+  EXPECT_EQ(battery[1].text, "The paper's ordering ATOM < GPN < PN < GNN at 2500 mAh");
+  for (const PaperClaim& claim : paperClaims("trainers", {1000.0, 2500.0}, +name)) EXPECT_EQ(claim.condition, 1000.0) << claim.key;
+  EXPECT_TRUE(paperClaims("no-such-experiment", {0.0}, +name).empty());
 }
 
 }  // namespace

@@ -195,6 +195,12 @@ std::string describe(const ExperimentOptions& o, const Budget& b, const std::vec
 
 std::vector<std::string> experimentNames() { return {"attention", "trainers", "battery", "field"}; }
 
+std::vector<std::string> experimentCellLabels(const std::string& experiment) {
+  std::vector<std::string> labels;
+  for (const ExperimentCell& c : cellsOf(experiment)) labels.push_back(c.label);
+  return labels;
+}
+
 namespace {
 
 /// The output of a command line (its first line), or "" when it cannot run.

@@ -44,6 +44,8 @@ struct ExperimentOptions {
 };
 
 std::vector<std::string> experimentNames();
+/// The labels of an experiment's cells, neural and classical, in the order it runs them.
+std::vector<std::string> experimentCellLabels(const std::string& experiment);
 
 /// Runs (or with `resume` continues) the experiment, printing progress. Throws InputError for
 /// bad options, a folder that holds another experiment, or a resume whose options differ.

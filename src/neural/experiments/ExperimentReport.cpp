@@ -12,6 +12,7 @@
 
 #include "io/Csv.h"
 #include "io/JsonFields.h"
+#include "neural/experiments/PaperClaims.h"
 #include "render/LineChart.h"
 #include "stats/Statistics.h"
 #include "system/InputError.h"
@@ -152,123 +153,144 @@ std::vector<ResultRow> readResultRows(const std::string& csv, const std::string&
   return rows;
 }
 
-ExperimentReport buildReport(const std::string& experiment, const std::string& budget, const std::vector<ResultRow>& rows,
-                             const std::string& yardstick, const std::string& described) {
-  // Groups in the order the rows name them: conditions, then cells.
+namespace {
+
+using Groups = std::map<std::pair<double, std::string>, Group>;
+
+/// What every part of the report reads: the groups, in the order the rows name them.
+struct ReportContext {
+  std::string experiment, budget, yardstick, described;
   std::vector<double> conditions;
   std::vector<std::string> labels;
-  for (const ResultRow& r : rows) {
-    if (std::find(conditions.begin(), conditions.end(), r.batteryMah) == conditions.end()) conditions.push_back(r.batteryMah);
-    if (std::find(labels.begin(), labels.end(), r.cell.label) == labels.end()) labels.push_back(r.cell.label);
-  }
-  std::map<std::pair<double, std::string>, Group> groups = groupRows(rows);
-  std::size_t seeds = 1;
-  for (const auto& [key, g] : groups)
-    if (!g.cell.classical) seeds = std::max(seeds, g.seedMeans.size());
-  const auto reference = std::find_if(labels.begin(), labels.end(), [&](const std::string& l) { return isReference(groups[{conditions.front(), l}].cell); });
-  const std::string referenceLabel = reference == labels.end() ? "" : *reference;
+  Groups groups;
+  std::size_t seeds = 1;       ///< training seeds of the neural cells
+  std::string referenceLabel;  ///< ATOM + TENMA's cell, empty when absent
+  std::string bestCell;        ///< the neural cell of least mean energy over the conditions
 
-  // The best neural cell: least mean energy averaged over the conditions.
-  ExperimentReport out;
+  double mean(double c, const std::string& l) { return stats::summarize(groups[{c, l}].energies).mean; }
+  std::string bold(const std::string& l, const std::string& text) const { return l == bestCell ? "**" + text + "**" : text; }
+};
+
+ReportContext reportContext(const std::string& experiment, const std::string& budget, const std::vector<ResultRow>& rows,
+                            const std::string& yardstick, const std::string& described) {
+  ReportContext r;
+  r.experiment = experiment;
+  r.budget = budget;
+  r.yardstick = yardstick;
+  r.described = described;
+  r.groups = groupRows(rows);
+  for (const ResultRow& row : rows) {
+    if (std::find(r.conditions.begin(), r.conditions.end(), row.batteryMah) == r.conditions.end()) r.conditions.push_back(row.batteryMah);
+    if (std::find(r.labels.begin(), r.labels.end(), row.cell.label) == r.labels.end()) r.labels.push_back(row.cell.label);
+  }
+  for (const auto& [key, g] : r.groups)
+    if (!g.cell.classical) r.seeds = std::max(r.seeds, g.seedMeans.size());
+  const auto reference = std::find_if(r.labels.begin(), r.labels.end(), [&](const std::string& l) { return isReference(r.groups[{r.conditions.front(), l}].cell); });
+  r.referenceLabel = reference == r.labels.end() ? "" : *reference;
   double bestMean = INFINITY;
-  for (const std::string& l : labels) {
+  for (const std::string& l : r.labels) {
     double sum = 0.0;
     bool neural = true;
-    for (double c : conditions) {
-      const Group& g = groups[{c, l}];
+    for (double c : r.conditions) {
+      const Group& g = r.groups[{c, l}];
       neural = neural && !g.cell.classical;
       sum += stats::summarize(g.energies).mean;
     }
-    if (neural && sum / conditions.size() < bestMean) bestMean = sum / conditions.size(), out.bestCell = l;
+    if (neural && sum / r.conditions.size() < bestMean) bestMean = sum / r.conditions.size(), r.bestCell = l;
   }
+  return r;
+}
 
-  std::ostringstream md;
-  io::OrderedJson summary;
-  summary["experiment"] = experiment;
-  summary["budget"] = budget;
-  summary["reference"] = referenceLabel;
-  summary["yardstick"] = yardstick;
-  summary["yardstick_command"] = described;
-  summary["best_cell"] = out.bestCell;
-  if (seeds > 1) summary["training_seeds"] = seeds;
-  md << fmt::format("# Experiment `{}` ({} budget)\n\n", experiment, budget);
-  if (seeds > 1)
+void writeIntroduction(std::ostringstream& md, io::OrderedJson& summary, const ReportContext& r) {
+  summary["experiment"] = r.experiment;
+  summary["budget"] = r.budget;
+  summary["reference"] = r.referenceLabel;
+  summary["yardstick"] = r.yardstick;
+  summary["yardstick_command"] = r.described;
+  summary["best_cell"] = r.bestCell;
+  if (r.seeds > 1) summary["training_seeds"] = r.seeds;
+  md << fmt::format("# Experiment `{}` ({} budget)\n\n", r.experiment, r.budget);
+  if (r.seeds > 1)
     md << fmt::format("Every neural cell was trained {} times, with distinct training seeds. Its figure for an instance is the mean over "
                       "its seeds' plans, and every interval, gap and paired test below is over the instances of those means: a paired "
                       "t-test asks whether one recipe beats another on these instances, averaged over training runs. The interval of "
                       "the seeds' means (t with {} degrees of freedom) is beside it: a difference inside it may be the luck of one "
                       "training run.\n\n",
-                      seeds, seeds - 1);
+                      r.seeds, r.seeds - 1);
   md << fmt::format("Total energy per plan (J) on the test set; every plan passed the verifier. Bold: the best neural cell ({}). "
                     "Gap: the mean per-instance gap to `{}` (`{}`). Δ: the paired difference to `{}` (ATOM + TENMA) on the same "
                     "instances, with its 95 % interval (* where the interval excludes 0), and the share of instances on which the "
                     "cell is better.\n\n",
-                    out.bestCell, yardstick, described, referenceLabel.empty() ? "none" : referenceLabel);
+                    r.bestCell, r.yardstick, r.described, r.referenceLabel.empty() ? "none" : r.referenceLabel);
+}
 
-  // The paper's table shape.
-  auto mean = [&](double c, const std::string& l) { return stats::summarize(groups[{c, l}].energies).mean; };
-  auto bold = [&](const std::string& l, const std::string& text) { return l == out.bestCell ? "**" + text + "**" : text; };
-  if (experiment == "attention") {
+/// A designer × column table of mean energies, as the paper's Tables IV and VI.
+void writeMeansGrid(std::ostringstream& md, ReportContext& r, const std::vector<std::string>& columns, const std::string& caption) {
+  md << "| designer |";
+  for (const std::string& c : columns) md << " " << c << " |";
+  md << "\n|---|";
+  for (std::size_t k = 0; k < columns.size(); ++k) md << "---|";
+  md << "\n";
+  const double c0 = r.conditions.front();
+  for (const std::string d : {"pn", "gnn", "gpn", "atom"}) {
+    md << "| " << d;
+    for (const std::string& c : columns) {
+      const std::string l = d + "-" + c;
+      md << " | " << (r.groups.count({c0, l}) ? r.bold(l, fmt::format("{:.0f}", r.mean(c0, l))) : "–");
+    }
+    md << " |\n";
+  }
+  md << "\n(" << caption << ")\n\n";
+}
+
+/// The paper's table shape for this experiment.
+void writePaperTable(std::ostringstream& md, ReportContext& r) {
+  if (r.experiment == "attention") {
     md << "| attention | mean | sum | max |\n|---|---|---|---|\n";
     for (const std::string a : {"msa", "luong", "area"}) {
       md << "| " << a;
       for (const std::string p : {"mean", "sum", "max"}) {
         const std::string l = "atom-" + a + "-" + p;
-        if (!groups.count({conditions.front(), l})) { md << " | –"; continue; }
-        const auto s = stats::summarize(groups[{conditions.front(), l}].energies);
-        md << " | " << bold(l, fmt::format("{:.0f} / {:.0f} / {:.0f}", s.min, s.mean, s.std));
+        if (!r.groups.count({r.conditions.front(), l})) { md << " | –"; continue; }
+        const auto s = stats::summarize(r.groups[{r.conditions.front(), l}].energies);
+        md << " | " << r.bold(l, fmt::format("{:.0f} / {:.0f} / {:.0f}", s.min, s.mean, s.std));
       }
       md << " |\n";
     }
     md << "\n(Min. / Ave. / Std., as the paper's Table III.)\n\n";
-  } else if (experiment == "trainers") {
-    md << "| designer | reinforce | ac | a2c | tenma |\n|---|---|---|---|---|\n";
-    for (const std::string d : {"pn", "gnn", "gpn", "atom"}) {
-      md << "| " << d;
-      for (const std::string t : {"reinforce", "ac", "a2c", "tenma"}) {
-        const std::string l = d + "-" + t;
-        md << " | " << (groups.count({conditions.front(), l}) ? bold(l, fmt::format("{:.0f}", mean(conditions.front(), l))) : "–");
-      }
-      md << " |\n";
-    }
-    md << "\n(Ave., as the paper's Table IV.)\n\n";
-  } else if (experiment == "field") {
-    md << "| designer | luong | area | msa |\n|---|---|---|---|\n";
-    for (const std::string d : {"pn", "gnn", "gpn", "atom"}) {
-      md << "| " << d;
-      for (const std::string a : {"luong", "area", "msa"}) {
-        const std::string l = d + "-" + a;
-        md << " | " << (groups.count({conditions.front(), l}) ? bold(l, fmt::format("{:.0f}", mean(conditions.front(), l))) : "–");
-      }
-      md << " |\n";
-    }
-    md << "\n(Ave., as the paper's Table VI.)\n\n";
+  } else if (r.experiment == "trainers") {
+    writeMeansGrid(md, r, {"reinforce", "ac", "a2c", "tenma"}, "Ave., as the paper's Table IV.");
+  } else if (r.experiment == "field") {
+    writeMeansGrid(md, r, {"luong", "area", "msa"}, "Ave., as the paper's Table VI.");
   }
-  if (experiment == "battery" || experiment == "field") {
-    const bool battery = experiment == "battery";
+  if (r.experiment == "battery" || r.experiment == "field") {
+    const bool battery = r.experiment == "battery";
     md << "| cell |";
-    for (double c : conditions) md << " " << (battery ? conditionName(c) : "Ave. (J)") << " |";
+    for (double c : r.conditions) md << " " << (battery ? conditionName(c) : "Ave. (J)") << " |";
     md << (battery ? "" : " s per plan |") << "\n|---|";
-    for (std::size_t k = 0; k < conditions.size() + (battery ? 0 : 1); ++k) md << "---|";
+    for (std::size_t k = 0; k < r.conditions.size() + (battery ? 0 : 1); ++k) md << "---|";
     md << "\n";
-    for (const std::string& l : labels) {
+    for (const std::string& l : r.labels) {
       md << "| " << l;
-      for (double c : conditions) md << " | " << bold(l, fmt::format("{:.0f}", mean(c, l)));
-      if (!battery) md << fmt::format(" | {:.3f}", stats::summarize(groups[{conditions.front(), l}].seconds).mean);
+      for (double c : r.conditions) md << " | " << r.bold(l, fmt::format("{:.0f}", r.mean(c, l)));
+      if (!battery) md << fmt::format(" | {:.3f}", stats::summarize(r.groups[{r.conditions.front(), l}].seconds).mean);
       md << " |\n";
     }
     md << "\n";
   }
+}
 
-  // Every cell in full, per condition.
-  for (double c : conditions) {
-    if (conditions.size() > 1) md << "### " << conditionName(c) << "\n\n";
-    md << "| cell | instances | Min. | Ave. | Std. | 95 % CI of Ave. |" << (seeds > 1 ? " seeds | 95 % CI between seeds |" : "")
+/// Every cell in full, per condition.
+void writeCellTables(std::ostringstream& md, io::OrderedJson& summary, ReportContext& r) {
+  const bool seeds = r.seeds > 1;
+  for (double c : r.conditions) {
+    if (r.conditions.size() > 1) md << "### " << conditionName(c) << "\n\n";
+    md << "| cell | instances | Min. | Ave. | Std. | 95 % CI of Ave. |" << (seeds ? " seeds | 95 % CI between seeds |" : "")
        << " UAVs | s per plan | gap to yardstick | Δ vs reference (95 % CI) | better than reference |\n";
-    md << "|---|---|---|---|---|---|" << (seeds > 1 ? "---|---|" : "") << "---|---|---|---|---|\n";
-    const Group& yard = groups[{c, yardstick}];
-    for (const std::string& l : labels) {
-      const Group& g = groups[{c, l}];
+    md << "|---|---|---|---|---|---|" << (seeds ? "---|---|" : "") << "---|---|---|---|---|\n";
+    const Group& yard = r.groups[{c, r.yardstick}];
+    for (const std::string& l : r.labels) {
+      const Group& g = r.groups[{c, l}];
       const auto s = stats::summarize(g.energies);
       double gap = 0.0;
       if (yard.energies.size() == g.energies.size())
@@ -277,15 +299,15 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
                                   {"mean_uavs", stats::summarize(g.uavs).mean}, {"mean_seconds", stats::summarize(g.seconds).mean},
                                   {"gap_to_yardstick", gap}};
       std::string versus = "–", wins = "–";
-      if (!referenceLabel.empty() && l != referenceLabel && groups[{c, referenceLabel}].energies.size() == g.energies.size()) {
-        const auto p = stats::pairedComparison(g.energies, groups[{c, referenceLabel}].energies);
+      if (!r.referenceLabel.empty() && l != r.referenceLabel && r.groups[{c, r.referenceLabel}].energies.size() == g.energies.size()) {
+        const auto p = stats::pairedComparison(g.energies, r.groups[{c, r.referenceLabel}].energies);
         versus = fmt::format("{:+.0f} ± {:.0f}{}", p.meanDifference, p.ci95, p.significant() ? " *" : "");
         wins = fmt::format("{:.0f} %", 100.0 * p.winRate);
         cellJson["vs_reference"] = {{"mean_difference_j", p.meanDifference}, {"ci95_j", p.ci95}, {"win_rate", p.winRate},
                                     {"significant", p.significant()}};
       }
       std::string betweenSeeds;
-      if (seeds > 1) {
+      if (seeds) {
         const auto between = stats::summarize(g.seedMeans);
         betweenSeeds = g.cell.classical ? " – | – |" : fmt::format(" {} | ± {:.0f} |", g.seedMeans.size(), between.ci95);
         if (!g.cell.classical) {
@@ -294,158 +316,36 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
         }
       }
       md << fmt::format("| {} | {} | {:.0f} | {} | {:.0f} | ± {:.0f} |{} {:.2f} | {:.3f} | {:+.2f} % | {} | {} |\n", l, s.count, s.min,
-                        bold(l, fmt::format("{:.0f}", s.mean)), s.std, s.ci95, betweenSeeds, stats::summarize(g.uavs).mean,
+                        r.bold(l, fmt::format("{:.0f}", s.mean)), s.std, s.ci95, betweenSeeds, stats::summarize(g.uavs).mean,
                         stats::summarize(g.seconds).mean, 100.0 * gap, versus, wins);
       summary["cells"][l][conditionName(c)] = cellJson;
     }
     md << "\n";
   }
+}
 
-  // The paper's claims, where this experiment can test them. Each claim's cells are compared
-  // pairwise (paired t-test over the instances); the table's whole family of comparisons is
-  // Holm-adjusted; an order is stated only where neighbours differ after adjustment (" ≈ " a
-  // tie), and each claim is reproduced, contradicted or not resolved at this budget.
-  struct Claim {
-    std::string text;                                          ///< the paper's claim, as the table states it
-    std::string key;                                           ///< its entry in summary.json
-    double condition = 0.0;
-    std::vector<std::pair<std::string, std::string>> cells;    ///< (name, cell label), the claimed order
-    bool bestOf = false;                                       ///< the first is claimed best of all, not an order
-    std::string source;                                        ///< where the paper makes it (section, table or figure)
-    std::string quote;                                         ///< the paper's own words, where its text says it
-  };
-  // The paper's words behind each claim (the paper, §IV "Results and Discussion").
-  const std::string attentionQuote =
-      "the proposed ATOM model, which incorporates a multi-head self-attention layer with mean graph pooling in its graph encoder, "
-      "consistently exhibits the lowest energy consumption across all scenarios";
-  const std::string batteryQuote =
-      "GNN gets the highest energy cost, followed by PN, GPN, and AUTO. It is clear that the AUTO framework achieves the lowest "
-      "energy cost among all neural network-based methods";
-  const std::string fieldQuote = "in this field case, the ATOM model can generate the best UAV trajectories";
-  const std::string poolingQuote =
-      "mean pooling, compared to max pooling, preserves more information of IoTDs and is more sensitive to features of IoTDs than sum "
-      "pooling, making it more suitable for our ATOM model";
-  const std::string trainersQuote = "the energy cost of the AUTO framework (ATOM+TENMA) is the lowest";
-  const std::string tenmaQuote = "The TENMA in the training process achieves the highest reward by minimizing the variance of the reward";
-  std::vector<Claim> claims;
-  auto designers = [](const std::string& suffix) {
-    return std::vector<std::pair<std::string, std::string>>{{"atom", "atom" + suffix}, {"gpn", "gpn" + suffix}, {"pn", "pn" + suffix}, {"gnn", "gnn" + suffix}};
-  };
-  if (experiment == "attention") {
-    // §IV-B's own claims: MSA with mean pooling is the lowest of all nine, and mean pooling
-    // suits MSA better than max and sum; then Table III's order msa < area < luong under every
-    // pooling, which its text does not state.
-    std::vector<std::pair<std::string, std::string>> all = {{"msa-mean", "atom-msa-mean"}};
-    for (const std::string a : {"msa", "area", "luong"})
-      for (const std::string pooling : {"mean", "sum", "max"})
-        if (a != "msa" || pooling != "mean") all.emplace_back(a + "-" + pooling, "atom-" + a + "-" + pooling);
-    claims.push_back({"The paper's best cell MSA with mean pooling, lowest of all nine", "msa-mean-best", conditions.front(), all, true,
-                      "§IV-B (and Table III)", attentionQuote});
-    claims.push_back({"The paper's pooling for MSA: mean below max and sum", "mean-pooling", conditions.front(),
-                      {{"mean", "atom-msa-mean"}, {"max", "atom-msa-max"}, {"sum", "atom-msa-sum"}}, true, "§IV-B", poolingQuote});
-    for (const std::string pooling : {"mean", "sum", "max"})
-      claims.push_back({fmt::format("The paper's attention order MSA < Area < Luong with {} pooling", pooling), pooling, conditions.front(),
-                        {{"msa", "atom-msa-" + pooling}, {"area", "atom-area-" + pooling}, {"luong", "atom-luong-" + pooling}}, false,
-                        "Table III (its Ave. column: MSA < Area < Luong under every pooling)", ""});
-  } else if (experiment == "battery") {
-    // The battery figure: AUTO < GPN < PN < GNN at every battery.
-    for (double c : conditions)
-      claims.push_back({fmt::format("The paper's ordering ATOM < GPN < PN < GNN at {}", conditionName(c)), conditionName(c), c, designers(""),
-                        false, "§IV-C and its figure “Energy cost with different battery capacities of UAVs”", batteryQuote});
-  } else if (experiment == "field") {
-    // §IV-D: ATOM gives the best trajectories; Table VI: ATOM < GPN < PN < GNN under every
-    // attention, MSA < Area < Luong for every designer (its text states neither order).
-    for (const std::string a : {"msa", "luong", "area"})
-      claims.push_back({fmt::format("The paper's best designer ATOM with {}", a), "best-designer-" + a, conditions.front(), designers("-" + a),
-                        true, "§IV-D and Table VI", fieldQuote});
-    for (const std::string a : {"msa", "luong", "area"})
-      claims.push_back({fmt::format("The paper's ordering ATOM < GPN < PN < GNN with {}", a), "designers-" + a, conditions.front(), designers("-" + a),
-                        false, "Table VI (every column: ATOM < GPN < PN < GNN)", ""});
-    for (const std::string d : {"pn", "gnn", "gpn", "atom"})
-      claims.push_back({fmt::format("The paper's attention order MSA < Area < Luong for {}", d), "attention-" + d, conditions.front(),
-                        {{"msa", d + "-msa"}, {"area", d + "-area"}, {"luong", d + "-luong"}}, false,
-                        "Table VI (§IV-D; every row: MSA < Area < Luong)", ""});
-  } else if (experiment == "trainers") {
-    // Table IV: ATOM < GPN < PN < GNN with TENMA; the best trainer is TENMA for ATOM and A2C for
-    // PN, GNN and GPN.
-    claims.push_back({"The paper's best framework ATOM + TENMA, lowest of the four designers with TENMA", "designers-best", conditions.front(),
-                      designers("-tenma"), true, "§IV-C and Table IV", trainersQuote});
-    claims.push_back({"The paper's ordering ATOM < GPN < PN < GNN (with TENMA)", "designers", conditions.front(), designers("-tenma"), false,
-                      "Table IV (its TENMA column: ATOM < GPN < PN < GNN)", ""});
-    for (const std::string d : {"atom", "pn", "gnn", "gpn"}) {
-      const std::string best = d == "atom" ? "tenma" : "a2c";
-      std::vector<std::pair<std::string, std::string>> cells = {{best, d + "-" + best}};
-      for (const std::string t : {"reinforce", "ac", "a2c", "tenma"})
-        if (t != best) cells.emplace_back(t, d + "-" + t);
-      claims.push_back({fmt::format("The paper's best trainer for {}: {}", d, best == "tenma" ? "TENMA" : "A2C"), "best-trainer-" + d,
-                        conditions.front(), cells, true, fmt::format("Table IV (§IV-C; the least of its {} row)", d == "atom" ? "ATOM" : d == "pn" ? "PN" : d == "gnn" ? "GNN" : "GPN"),
-                        d == "atom" ? tenmaQuote : ""});
-    }
-  }
-  // The family: every pair of present cells within each claim. A best-of claim's verdict rests on
-  // the claimed best against each other cell, but its stated order needs every neighbour tested
-  // too ("tenma ≈ reinforce" must be a test, not a pair nobody compared).
-  // Two levels: the paired test over the instances says whether these trained models differ;
-  // Welch's test over the training seeds' means says whether the recipes do (only it can
-  // reproduce or contradict a claim about a method). Each level is its own Holm family.
-  struct Comparison {
-    std::size_t claim = 0;
-    std::string a, b;  ///< names; a − b
-    stats::Paired paired;
-    double holm = 1.0;
-    bool bySeeds = false;  ///< both cells have two or more training seeds
-    stats::Welch seeds;
-    double seedHolm = 1.0;
-  };
+/// One pair of a claim's cells, compared at two levels: the paired test over the instances says
+/// whether these trained models differ; Welch's test over the training seeds' means whether the
+/// recipes do (only it can reproduce or contradict a claim about a method).
+struct Comparison {
+  std::size_t claim = 0;
+  std::string a, b;  ///< names; a − b
+  stats::Paired paired;
+  double holm = 1.0;
+  bool bySeeds = false;  ///< both cells have two or more training seeds
+  stats::Welch seeds;
+  double seedHolm = 1.0;
+};
+
+/// Every comparison the claims make, each level Holm-adjusted over its distinct tests.
+struct ClaimTests {
   std::vector<Comparison> family;
-  // A pair of cells two claims both name (e.g. ATOM against GNN, in "best designer" and in the
-  // designers' order) is one test: it enters each Holm family once, and both claims read it.
-  // Per distinct test its raw p-values (each level) and, per comparison, where its test's are.
-  std::map<std::tuple<double, std::string, std::string>, std::pair<std::size_t, std::size_t>> testOf;  // (condition, label, label)
-  std::vector<double> raw, rawSeeds;
-  std::vector<std::pair<std::size_t, std::size_t>> testIndex;  // per comparison: (raw, rawSeeds) index
-  const auto allRan = [&](const Claim& claim) {
-    return std::all_of(claim.cells.begin(), claim.cells.end(), [&](const auto& cell) { return groups.count({claim.condition, cell.second}) > 0; });
-  };
-  for (std::size_t k = 0; k < claims.size(); ++k) {
-    const Claim& claim = claims[k];
-    if (!allRan(claim)) continue;  // not tested: its pairs are no part of the family
-    for (std::size_t i = 0; i < claim.cells.size(); ++i)
-      for (std::size_t j = i + 1; j < claim.cells.size(); ++j) {
-        const auto& [na, la] = claim.cells[i];
-        const auto& [nb, lb] = claim.cells[j];
-        const auto& ea = groups[{claim.condition, la}].energies;
-        const auto& eb = groups[{claim.condition, lb}].energies;
-        if (ea.size() != eb.size()) continue;
-        Comparison c;
-        c.claim = k;
-        c.a = na;
-        c.b = nb;
-        c.paired = stats::pairedComparison(ea, eb);
-        const auto& sa = groups[{claim.condition, la}].seedMeans;
-        const auto& sb = groups[{claim.condition, lb}].seedMeans;
-        c.bySeeds = sa.size() >= 2 && sb.size() >= 2;
-        if (c.bySeeds) c.seeds = stats::welchComparison(sa, sb);
-        const auto [at, fresh] = testOf.emplace(std::make_tuple(claim.condition, std::min(la, lb), std::max(la, lb)),
-                                                std::make_pair(raw.size(), rawSeeds.size()));
-        if (fresh) {
-          raw.push_back(c.paired.pValue);
-          if (c.bySeeds) rawSeeds.push_back(c.seeds.pValue);
-        }
-        testIndex.push_back(at->second);
-        family.push_back(c);
-      }
-  }
-  // Holm over the distinct tests of each level, then every comparison takes its test's value.
-  const std::vector<double> adjusted = stats::holmAdjusted(raw), adjustedSeeds = stats::holmAdjusted(rawSeeds);
-  for (std::size_t i = 0; i < family.size(); ++i) {
-    family[i].holm = adjusted[testIndex[i].first];
-    if (family[i].bySeeds) family[i].seedHolm = adjustedSeeds[testIndex[i].second];
-  }
-  const bool seedLevel = std::any_of(family.begin(), family.end(), [](const Comparison& c) { return c.bySeeds; });
-  // Whether name a is significantly below name b in claim k (after adjustment), over the
-  // instances or over the seeds.
-  auto belowAt = [&](bool bySeeds, std::size_t k, const std::string& a, const std::string& b) {
+  std::size_t tests = 0, seedTests = 0;  ///< distinct tests of each level
+  bool seedLevel = false;                ///< some comparison has the seed level
+
+  /// Whether name a is significantly below name b in claim k (after adjustment), over the
+  /// instances or over the seeds.
+  bool below(bool bySeeds, std::size_t k, const std::string& a, const std::string& b) const {
     for (const Comparison& c : family) {
       if (c.claim != k || (bySeeds ? !c.bySeeds || c.seedHolm >= 0.05 : c.holm >= 0.05)) continue;
       const double difference = bySeeds ? c.seeds.meanDifference : c.paired.meanDifference;
@@ -453,17 +353,93 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
       if (c.a == b && c.b == a) return difference > 0.0;
     }
     return false;
-  };
-  auto below = [&](std::size_t k, const std::string& a, const std::string& b) { return belowAt(false, k, a, b); };
-  io::OrderedJson verdicts, orders, sources;
-  bool allReproduced = !claims.empty();
+  }
+};
+
+/// Whether every cell `claim` names ran (a run of some cells, --cells, tests only those claims).
+bool allRan(const PaperClaim& claim, const Groups& groups) {
+  return std::all_of(claim.cells.begin(), claim.cells.end(), [&](const auto& cell) { return groups.count({claim.condition, cell.second}) > 0; });
+}
+
+/// The family: every pair of present cells within each claim whose cells all ran. A best-of
+/// claim's verdict rests on the claimed best against each other cell, but its stated order needs
+/// every neighbour tested too ("tenma ≈ reinforce" must be a test, not a pair nobody compared).
+/// A pair two claims both name (ATOM against GNN, in "best designer" and in the designers'
+/// order) is one test: it enters each Holm family once, and both claims read it.
+ClaimTests testClaims(const std::vector<PaperClaim>& claims, Groups& groups) {
+  ClaimTests out;
+  std::map<std::tuple<double, std::string, std::string>, std::pair<std::size_t, std::size_t>> testOf;  // (condition, label, label)
+  std::vector<double> raw, rawSeeds;
+  std::vector<std::pair<std::size_t, std::size_t>> testIndex;  // per comparison: (raw, rawSeeds) index
   for (std::size_t k = 0; k < claims.size(); ++k) {
-    const Claim& claim = claims[k];
+    const PaperClaim& claim = claims[k];
+    if (!allRan(claim, groups)) continue;  // not tested: its pairs are no part of the family
+    for (std::size_t i = 0; i < claim.cells.size(); ++i)
+      for (std::size_t j = i + 1; j < claim.cells.size(); ++j) {
+        const auto& [na, la] = claim.cells[i];
+        const auto& [nb, lb] = claim.cells[j];
+        const Group &ga = groups[{claim.condition, la}], &gb = groups[{claim.condition, lb}];
+        if (ga.energies.size() != gb.energies.size()) continue;
+        Comparison c;
+        c.claim = k;
+        c.a = na;
+        c.b = nb;
+        c.paired = stats::pairedComparison(ga.energies, gb.energies);
+        c.bySeeds = ga.seedMeans.size() >= 2 && gb.seedMeans.size() >= 2;
+        if (c.bySeeds) c.seeds = stats::welchComparison(ga.seedMeans, gb.seedMeans);
+        const auto [at, fresh] = testOf.emplace(std::make_tuple(claim.condition, std::min(la, lb), std::max(la, lb)),
+                                                std::make_pair(raw.size(), rawSeeds.size()));
+        if (fresh) {
+          raw.push_back(c.paired.pValue);
+          if (c.bySeeds) rawSeeds.push_back(c.seeds.pValue);
+        }
+        testIndex.push_back(at->second);
+        out.family.push_back(c);
+      }
+  }
+  // Holm over the distinct tests of each level, then every comparison takes its test's value.
+  const std::vector<double> adjusted = stats::holmAdjusted(raw), adjustedSeeds = stats::holmAdjusted(rawSeeds);
+  for (std::size_t i = 0; i < out.family.size(); ++i) {
+    out.family[i].holm = adjusted[testIndex[i].first];
+    if (out.family[i].bySeeds) out.family[i].seedHolm = adjustedSeeds[testIndex[i].second];
+  }
+  out.tests = raw.size();
+  out.seedTests = rawSeeds.size();
+  out.seedLevel = std::any_of(out.family.begin(), out.family.end(), [](const Comparison& c) { return c.bySeeds; });
+  return out;
+}
+
+/// Claim k's verdict at one level: for an order, stats::orderVerdict; for a best-of, reproduced
+/// when the first is below every other, contradicted when another is below it.
+std::string claimVerdict(const PaperClaim& claim, std::size_t k, const std::vector<std::string>& claimed, const ClaimTests& tests, bool bySeeds) {
+  const auto better = [&](const std::string& a, const std::string& b) { return tests.below(bySeeds, k, a, b); };
+  if (!claim.bestOf) return stats::orderVerdict(claimed, better);
+  std::string v = "reproduced";
+  for (std::size_t i = 1; i < claimed.size(); ++i) {
+    if (better(claimed[i], claimed.front())) v = "contradicted";
+    else if (v != "contradicted" && !better(claimed.front(), claimed[i])) v = "not resolved";
+  }
+  return v;
+}
+
+/// What summary.json says of the claims.
+struct ClaimSummary {
+  io::OrderedJson verdicts, orders, sources;
+  bool allReproduced = false;
+};
+
+/// Each claim's line: our order, the verdict at each level, the paper's words.
+ClaimSummary writeVerdicts(std::ostringstream& md, const std::vector<PaperClaim>& claims, const ClaimTests& tests, ReportContext& r) {
+  ClaimSummary out;
+  auto& [verdicts, orders, sources, allReproduced] = out;
+  allReproduced = !claims.empty();
+  for (std::size_t k = 0; k < claims.size(); ++k) {
+    const PaperClaim& claim = claims[k];
     std::vector<stats::RankedName> present;
     std::vector<std::string> claimed, missing;
     for (const auto& [name, label] : claim.cells)
-      if (groups.count({claim.condition, label})) {
-        present.push_back({name, mean(claim.condition, label)});
+      if (r.groups.count({claim.condition, label})) {
+        present.push_back({name, r.mean(claim.condition, label)});
         claimed.push_back(name);
       } else {
         missing.push_back(label);
@@ -477,59 +453,74 @@ ExperimentReport buildReport(const std::string& experiment, const std::string& b
       sources[claim.key] = {{"source", claim.source}, {"quote", claim.quote}, {"not_run", missing}};
       continue;
     }
-    const auto differ = [&](const std::string& a, const std::string& b) { return below(k, a, b) || below(k, b, a); };
-    const auto verdictAt = [&](bool bySeeds) {
-      const auto better = [&](const std::string& a, const std::string& b) { return belowAt(bySeeds, k, a, b); };
-      if (!claim.bestOf) return stats::orderVerdict(claimed, better);
-      std::string v = "reproduced";
-      for (std::size_t i = 1; i < claimed.size(); ++i) {
-        if (better(claimed[i], claimed.front())) v = "contradicted";
-        else if (v != "contradicted" && !better(claimed.front(), claimed[i])) v = "not resolved";
-      }
-      return v;
-    };
-    const std::string models = verdictAt(false);
+    const auto differ = [&](const std::string& a, const std::string& b) { return tests.below(false, k, a, b) || tests.below(false, k, b, a); };
+    const std::string models = claimVerdict(claim, k, claimed, tests, false);
     // With training seeds only the seed level decides; the instance level alone speaks of
     // these models (one seed: the instance level is all there is, and the line says so).
-    const std::string recipes = seedLevel ? verdictAt(true) : "";
-    std::string verdict = seedLevel ? recipes : models;
-    if (seedLevel && recipes == "not resolved" && models != "not resolved") verdict = "not resolved (models differ, recipes not shown to)";
+    const std::string recipes = tests.seedLevel ? claimVerdict(claim, k, claimed, tests, true) : "";
+    std::string verdict = tests.seedLevel ? recipes : models;
+    if (tests.seedLevel && recipes == "not resolved" && models != "not resolved") verdict = "not resolved (models differ, recipes not shown to)";
     const std::string order = stats::supportedOrder(present, differ);
     allReproduced = allReproduced && verdict == "reproduced";
     verdicts[claim.key] = verdict;
     orders[claim.key] = order;
-    const std::string levels = seedLevel ? fmt::format(" (these models: {}; over the seeds: {})", models, recipes) : " (one training seed: these models)";
+    const std::string levels =
+        tests.seedLevel ? fmt::format(" (these models: {}; over the seeds: {})", models, recipes) : " (one training seed: these models)";
     md << fmt::format("- {}: ours is {} — {}{}. The paper: {}{}.\n", claim.text, order, verdict, levels, claim.source,
                       claim.quote.empty() ? std::string(" (its text does not say it)") : ": “" + claim.quote + "”");
     sources[claim.key] = {{"source", claim.source}, {"quote", claim.quote}, {"models", models}, {"seeds", recipes}};
   }
-  if (!family.empty()) {
-    // A pair two claims name is one test, listed under each claim.
-    md << fmt::format("\nThe comparisons behind them ({}; paired t-tests over the instances, Holm-adjusted over the {} distinct tests{}):\n\n",
-                      "a − b", raw.size(),
-                      seedLevel ? fmt::format("; Welch's t-tests over the training seeds' means, Holm-adjusted over the {} distinct tests", rawSeeds.size()) : "");
-    if (seedLevel) {
-      md << "| claim | a | b | a − b (J) | p | Holm p | seeds: a − b (J) | Welch p | Holm p |\n|---|---|---|---|---|---|---|---|---|\n";
-      for (const Comparison& c : family)
-        md << fmt::format("| {} | {} | {} | {:+.0f} | {:.3g} | {:.3g} | {} |\n", claims[c.claim].key, c.a, c.b, c.paired.meanDifference, c.paired.pValue,
-                          c.holm, c.bySeeds ? fmt::format("{:+.0f} | {:.3g} | {:.3g}", c.seeds.meanDifference, c.seeds.pValue, c.seedHolm) : "– | – | –");
-    } else {
-      md << "| claim | a | b | a − b (J) | p | Holm p |\n|---|---|---|---|---|---|\n";
-      for (const Comparison& c : family)
-        md << fmt::format("| {} | {} | {} | {:+.0f} | {:.3g} | {:.3g} |\n", claims[c.claim].key, c.a, c.b, c.paired.meanDifference, c.paired.pValue,
-                          c.holm);
-    }
+  return out;
+}
+
+/// The comparisons behind the verdicts, one row each (a pair two claims name under each claim).
+void writeComparisons(std::ostringstream& md, const std::vector<PaperClaim>& claims, const ClaimTests& tests) {
+  if (tests.family.empty()) return;
+  md << fmt::format("\nThe comparisons behind them ({}; paired t-tests over the instances, Holm-adjusted over the {} distinct tests{}):\n\n",
+                    "a − b", tests.tests,
+                    tests.seedLevel ? fmt::format("; Welch's t-tests over the training seeds' means, Holm-adjusted over the {} distinct tests", tests.seedTests) : "");
+  if (tests.seedLevel) {
+    md << "| claim | a | b | a − b (J) | p | Holm p | seeds: a − b (J) | Welch p | Holm p |\n|---|---|---|---|---|---|---|---|---|\n";
+    for (const Comparison& c : tests.family)
+      md << fmt::format("| {} | {} | {} | {:+.0f} | {:.3g} | {:.3g} | {} |\n", claims[c.claim].key, c.a, c.b, c.paired.meanDifference, c.paired.pValue,
+                        c.holm, c.bySeeds ? fmt::format("{:+.0f} | {:.3g} | {:.3g}", c.seeds.meanDifference, c.seeds.pValue, c.seedHolm) : "– | – | –");
+  } else {
+    md << "| claim | a | b | a − b (J) | p | Holm p |\n|---|---|---|---|---|---|\n";
+    for (const Comparison& c : tests.family)
+      md << fmt::format("| {} | {} | {} | {:+.0f} | {:.3g} | {:.3g} |\n", claims[c.claim].key, c.a, c.b, c.paired.meanDifference, c.paired.pValue,
+                        c.holm);
   }
+}
+
+}  // namespace
+
+ExperimentReport buildReport(const std::string& experiment, const std::string& budget, const std::vector<ResultRow>& rows,
+                             const std::string& yardstick, const std::string& described) {
+  ReportContext r = reportContext(experiment, budget, rows, yardstick, described);
+  std::ostringstream md;
+  io::OrderedJson summary;
+  writeIntroduction(md, summary, r);
+  writePaperTable(md, r);
+  writeCellTables(md, summary, r);
+  // The paper's claims, where this experiment can test them (paper-claims.json). Each claim's
+  // cells are compared pairwise; an order is stated only where neighbours differ after Holm's
+  // adjustment (" ≈ " a tie), and each claim is reproduced, contradicted or not resolved.
+  const std::vector<PaperClaim> claims = paperClaims(experiment, r.conditions, &conditionName);
+  const ClaimTests tests = testClaims(claims, r.groups);
+  const ClaimSummary verdicts = writeVerdicts(md, claims, tests, r);
+  writeComparisons(md, claims, tests);
   if (experiment == "attention" || experiment == "field") {
     const std::string paperBest = experiment == "attention" ? "atom-msa-mean" : "atom-msa";
     // A blank line first: a line right under a table would be read as one more row of it.
-    md << fmt::format("{}The paper's best cell, {}: ours (by mean) is {}.\n", family.empty() ? "" : "\n", paperBest, out.bestCell);
-    summary["claims"]["best_cell"] = out.bestCell;
+    md << fmt::format("{}The paper's best cell, {}: ours (by mean) is {}.\n", tests.family.empty() ? "" : "\n", paperBest, r.bestCell);
+    summary["claims"]["best_cell"] = r.bestCell;
   }
-  summary["claims"]["orders"] = orders;
-  summary["claims"]["verdicts"] = verdicts;
-  summary["claims"]["sources"] = sources;
-  summary["claims"]["all_reproduced"] = allReproduced;
+  summary["claims"]["orders"] = verdicts.orders;
+  summary["claims"]["verdicts"] = verdicts.verdicts;
+  summary["claims"]["sources"] = verdicts.sources;
+  summary["claims"]["all_reproduced"] = verdicts.allReproduced;
+  ExperimentReport out;
+  out.bestCell = r.bestCell;
   out.table = md.str();
   out.summary = io::dumpReadable(summary) + "\n";
   return out;
