@@ -39,6 +39,7 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -177,29 +178,197 @@ std::map<std::string, RunRow> readRuns(const std::string& file, const std::strin
   return rows;
 }
 
+/// The best plan of a run of `seconds` of the improver (with `settings`) from `start`: its flight
+/// energy; `stats` gets the run's trace, `cpuSeconds` (optional) the processor time it had (its
+/// budget is wall-clock). A plan that does not verify ends the benchmark.
+double improvedFlightEnergy(const search::ImproveOptions& settings, const ProblemData& problem, const Plan& start, double seconds, int seed,
+                            search::ImproveStats& stats, double* cpuSeconds = nullptr) {
+  search::ImproveOptions options = settings;
+  options.timeLimitSeconds = seconds;
+  options.seed = static_cast<std::uint64_t>(seed);
+  const double cpuBefore = threadCpuSeconds();
+  const Plan plan = search::improvePlan(problem, start, options, &stats);
+  if (cpuSeconds) *cpuSeconds = threadCpuSeconds() - cpuBefore;
+  if (!verifyPlan(problem.scenario(), plan).ok()) {
+    fmt::print(stderr, "{}: the improver's plan does not verify\n", problem.scenario().name);
+    std::exit(1);
+  }
+  return evaluatePlan(problem, plan).flightEnergyJ;
+}
+
+/// The improver's settings as the ledger keys its runs. Settings added later join the key only
+/// when set, so that older ledgers keep matching.
+std::string improverKey(const search::ImproveOptions& settings) {
+  std::string improver = fmt::format("{} threshold {:g} removed {}-{} neighbours {} elimination {:g} effort {:g}",
+                                     settings.ruin == search::RuinKind::Strings ? "strings"
+                                     : settings.ruin == search::RuinKind::Mixed ? "mixed"
+                                                                                : "related",
+                                     settings.initialThreshold, settings.minRemoved, settings.maxRemoved, settings.neighbours,
+                                     settings.eliminationRate, settings.eliminationEffort);
+  if (settings.spreadThreshold > 0.0) improver += fmt::format(" spread {:g}", settings.spreadThreshold);
+  if (settings.restartAfter > 0.0) improver += fmt::format(" restart {:g} elite {}", settings.restartAfter, settings.eliteSize);
+  return improver;
+}
+
+/// What a run of the benchmark measures, and where its figures go.
+struct AnytimeRun {
+  search::ImproveOptions settings;
+  std::vector<double> budgets;
+  int instances = 0, seeds = 0;
+  std::uint64_t base = 0;
+  std::string referencesFile;
+  std::string runsFile;  ///< --runs: the ledger of every run's figures, for paired comparisons
+  std::string improver;  ///< improverKey(settings)
+  nlohmann::json references;
+  bool updateReferences = false;
+  bool ledgerOnly = false;  ///< --ledger-only: the table of the instances whose runs are all in the ledger, nothing run
+  std::map<std::string, RunRow> ledger;  ///< every run, by runKey
+  std::vector<std::string> ledgerOrder;
+
+  double longest() const { return *std::max_element(budgets.begin(), budgets.end()); }
+  void writeLedger() const {
+    std::string csv = std::string(kRunsHeader) + "\n";
+    for (const std::string& key : ledgerOrder) csv += formatRun(ledger.at(key), references);
+    io::writeTextFile(runsFile, csv);
+  }
+};
+
+/// --build-references SECONDS: per instance of the selected classes without one, the best of the
+/// seeds' runs from savings, written after each (resumable).
+void buildReferences(AnytimeRun& a, double seconds, const std::function<bool(std::size_t)>& selected) {
+  std::optional<os::FileLock> referencesLock;  // one builder a file, as for the ledger
+  lockOrExit(a.referencesFile, referencesLock);
+  for (std::size_t c = 0; c < kClasses.size(); ++c)
+    for (int k = 0; k < a.instances && selected(c); ++k) {
+      const Scenario s = instance(c, k, a.base);
+      if (a.references.contains(s.name)) continue;
+      const ProblemData problem(s);
+      const Plan start = heuristics::solveSavings(problem);
+      double best = INFINITY;
+      for (int seed = 1; seed <= a.seeds; ++seed) {
+        search::ImproveStats stats;
+        best = std::min(best, improvedFlightEnergy(a.settings, problem, start, seconds, 1000 + seed, stats));
+      }
+      a.references[s.name] = {{"flight_energy_j", best}, {"how", fmt::format("best of {} runs of savings --improve {}", a.seeds, seconds)}};
+      io::writeTextFile(a.referencesFile, a.references.dump(1) + "\n");  // after each: resumable
+      fmt::print("{}: {:.1f} J\n", s.name, best);
+    }
+}
+
+/// One run of instance `s` (class c) at budget `budget` with `seed`, added to the ledger; the
+/// longest budget's run also gets the time average of its best-so-far flight energy (the trace
+/// is a step function; the primal integral is it over the reference, less one). A run that
+/// beats its reference becomes it with --update-references.
+void runOnce(AnytimeRun& a, std::size_t c, const Scenario& s, const ProblemData& problem, const Plan& start, double budget, int seed) {
+  search::ImproveStats stats;
+  RunRow row{kClasses[c].name, s.name, seed, budget, 0.0, 0, NAN, 0.0, a.improver};
+  row.flightEnergyJ = improvedFlightEnergy(a.settings, problem, start, budget, seed, stats, &row.cpuSeconds);
+  row.iterations = stats.iterations;
+  const double longest = a.longest();
+  if (budget == longest) {
+    const double hover = hoverTotal(problem);
+    double integral = 0.0;
+    for (std::size_t p = 0; p < stats.trace.size(); ++p) {
+      const double from = std::min(stats.trace[p].first, longest);
+      const double to = p + 1 < stats.trace.size() ? std::min(stats.trace[p + 1].first, longest) : longest;
+      integral += (stats.trace[p].second - hover) * (to - from);
+    }
+    row.meanFlightEnergyJ = integral / longest;
+  }
+  if (a.updateReferences && row.flightEnergyJ < a.references[s.name]["flight_energy_j"].get<double>() - 1e-6) {
+    a.references[s.name]["flight_energy_j"] = row.flightEnergyJ;
+    a.references[s.name]["how"] = "best seen in bench_anytime runs";
+    io::writeTextFile(a.referencesFile, a.references.dump(1) + "\n");
+  }
+  const std::string key = runKey(s.name, seed, budget);
+  a.ledger.emplace(key, row);
+  a.ledgerOrder.push_back(key);
+  if (!a.runsFile.empty()) a.writeLedger();  // after each run: resumable
+}
+
+/// Class c's row: per budget the mean gap over its instances (± over the seeds), and the mean
+/// primal integral; its series joins `chart`. False when no instance of it counted (none has a
+/// reference, or with --ledger-only none has all its runs).
+bool measureClass(AnytimeRun& a, std::size_t c, render::LineChart& chart, bool& partial) {
+  // Per seed, the class's mean gap at each budget and its mean primal integral.
+  std::vector<std::vector<double>> gapBySeed(a.budgets.size(), std::vector<double>(static_cast<std::size_t>(a.seeds), 0.0));
+  std::vector<double> integralBySeed(static_cast<std::size_t>(a.seeds), 0.0);
+  const double longest = a.longest();
+  int counted = 0;
+  for (int k = 0; k < a.instances; ++k) {
+    const Scenario s = instance(c, k, a.base);
+    if (!a.references.contains(s.name)) {
+      fmt::print(stderr, "{}: no reference (run --build-references first)\n", s.name);
+      continue;
+    }
+    bool complete = true;
+    for (int seed = 1; seed <= a.seeds; ++seed)
+      for (double budget : a.budgets) complete = complete && a.ledger.contains(runKey(s.name, seed, budget));
+    if (a.ledgerOnly && !complete) continue;
+    ++counted;
+    const double reference = a.references[s.name]["flight_energy_j"].get<double>();
+    std::optional<ProblemData> problem;  // built only when a run is missing from the ledger
+    Plan start;
+    for (int seed = 1; seed <= a.seeds; ++seed)
+      for (std::size_t b = 0; b < a.budgets.size(); ++b) {
+        const std::string key = runKey(s.name, seed, a.budgets[b]);
+        if (!a.ledger.contains(key)) {
+          if (!problem) {
+            problem.emplace(s);
+            start = heuristics::solveSavings(*problem);
+          }
+          runOnce(a, c, s, *problem, start, a.budgets[b], seed);
+        }
+        const RunRow& row = a.ledger.at(key);
+        gapBySeed[b][static_cast<std::size_t>(seed - 1)] += row.flightEnergyJ / reference - 1.0;
+        if (a.budgets[b] == longest) integralBySeed[static_cast<std::size_t>(seed - 1)] += row.meanFlightEnergyJ / reference - 1.0;
+      }
+  }
+  if (counted == 0) return false;
+  fmt::print("{:<10}", kClasses[c].name);
+  render::Series series{kClasses[c].name, {}, {}, {}};
+  for (std::size_t b = 0; b < a.budgets.size(); ++b) {
+    auto& bySeed = gapBySeed[b];
+    for (double& g : bySeed) g /= counted;
+    const auto sm = stats::summarize(bySeed);
+    fmt::print(" {:>14}", fmt::format("{:.2f} ± {:.2f} %", 100 * sm.mean, 100 * sm.std));
+    series.x.push_back(a.budgets[b]);
+    series.y.push_back(100 * sm.mean);
+    series.error.push_back(100 * sm.std);
+  }
+  chart.series.push_back(series);
+  for (double& g : integralBySeed) g /= counted;
+  const auto sm = stats::summarize(integralBySeed);
+  fmt::print(" {:>16}{}\n", fmt::format("{:.2f} ± {:.2f} %", 100 * sm.mean, 100 * sm.std),
+             counted < a.instances ? fmt::format("   ({} of {} instances)", counted, a.instances) : "");
+  partial = partial || counted < a.instances;
+  return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // each class's line as it is done, into a log too
-  std::string set = "test", referencesFile = std::string(AUTOWPT_BENCH_DIR) + "/anytime-references.json";
-  int instances = 4, seeds = 3;
+  AnytimeRun a;
+  std::string set = "test";
+  a.referencesFile = std::string(AUTOWPT_BENCH_DIR) + "/anytime-references.json";
+  a.instances = 4;
+  a.seeds = 3;
   double buildSeconds = 0.0;
-  std::vector<double> budgets = {1, 2, 5, 10, 30, 60};
-  search::ImproveOptions settings;  // the improver's settings under test; budget and seed set per run
-  std::string plotFile, classFilter, runsFile;  // runsFile: every run's figures, for paired comparisons
-  bool updateReferences = false;
-  bool ledgerOnly = false;  // --ledger-only: the table of the instances whose runs are all in --runs, nothing run
+  a.budgets = {1, 2, 5, 10, 30, 60};
+  search::ImproveOptions& settings = a.settings;  // the improver's settings under test; budget and seed set per run
+  std::string plotFile, classFilter;
   bench::BenchOptions commandLine;
   commandLine.option("--set", set)
-      .option("--instances", instances)
-      .option("--seeds", seeds)
-      .action("--budgets", [&](const std::string& v) { budgets = bench::parseList(v, &bench::parseReal); })
-      .option("--references", referencesFile)
+      .option("--instances", a.instances)
+      .option("--seeds", a.seeds)
+      .action("--budgets", [&](const std::string& v) { a.budgets = bench::parseList(v, &bench::parseReal); })
+      .option("--references", a.referencesFile)
       .option("--build-references", buildSeconds)
-      .flag("--update-references", updateReferences)
+      .flag("--update-references", a.updateReferences)
       .option("--plot", plotFile)
-      .option("--runs", runsFile)
-      .flag("--ledger-only", ledgerOnly)
+      .option("--runs", a.runsFile)
+      .flag("--ledger-only", a.ledgerOnly)
       .action("--classes", [&](const std::string& v) { classFilter = "," + v + ","; })
       .option("--min-removed", settings.minRemoved)
       .option("--max-removed", settings.maxRemoved)
@@ -208,173 +377,47 @@ int main(int argc, char** argv) {
   bench::addImproverOptions(commandLine, settings);
   if (const int code = commandLine.parse(argc, argv); code >= 0) return code;
   auto selected = [&](std::size_t c) { return classFilter.empty() || classFilter.find("," + kClasses[c].name + ",") != std::string::npos; };
-  const std::uint64_t base = set == "tuning" ? 10000 : 20000;
-  nlohmann::json references = nlohmann::json::object();
-  if (std::filesystem::exists(referencesFile)) references = nlohmann::json::parse(io::readTextFile(referencesFile));
-
-  // The best plan of `seeds` runs of SECONDS, its flight energy; the start's trace point too.
-  // `cpuSeconds`, when given: the processor time the improver had (its budget is wall-clock).
-  auto run = [&](const ProblemData& problem, const Plan& start, double seconds, int seed, search::ImproveStats& stats,
-                 double* cpuSeconds = nullptr) {
-    search::ImproveOptions options = settings;
-    options.timeLimitSeconds = seconds;
-    options.seed = static_cast<std::uint64_t>(seed);
-    const double cpuBefore = threadCpuSeconds();
-    const Plan plan = search::improvePlan(problem, start, options, &stats);
-    if (cpuSeconds) *cpuSeconds = threadCpuSeconds() - cpuBefore;
-    if (!verifyPlan(problem.scenario(), plan).ok()) {
-      fmt::print(stderr, "{}: the improver's plan does not verify\n", problem.scenario().name);
-      std::exit(1);
-    }
-    return evaluatePlan(problem, plan).flightEnergyJ;
-  };
-
+  a.base = set == "tuning" ? 10000 : 20000;
+  a.references = nlohmann::json::object();
+  if (std::filesystem::exists(a.referencesFile)) a.references = nlohmann::json::parse(io::readTextFile(a.referencesFile));
   if (buildSeconds > 0.0) {
-    std::optional<os::FileLock> referencesLock;  // one builder a file, as for the ledger
-    lockOrExit(referencesFile, referencesLock);
-    for (std::size_t c = 0; c < kClasses.size(); ++c)
-      for (int k = 0; k < instances && selected(c); ++k) {
-        const Scenario s = instance(c, k, base);
-        if (references.contains(s.name)) continue;
-        const ProblemData problem(s);
-        const Plan start = heuristics::solveSavings(problem);
-        double best = INFINITY;
-        for (int seed = 1; seed <= seeds; ++seed) {
-          search::ImproveStats stats;
-          best = std::min(best, run(problem, start, buildSeconds, 1000 + seed, stats));
-        }
-        references[s.name] = {{"flight_energy_j", best}, {"how", fmt::format("best of {} runs of savings --improve {}", seeds, buildSeconds)}};
-        io::writeTextFile(referencesFile, references.dump(1) + "\n");  // after each: resumable
-        fmt::print("{}: {:.1f} J\n", s.name, best);
-      }
+    buildReferences(a, buildSeconds, selected);
     return 0;
   }
 
-  const double longest = *std::max_element(budgets.begin(), budgets.end());
-  std::string improver = fmt::format("{} threshold {:g} removed {}-{} neighbours {} elimination {:g} effort {:g}",
-                                     settings.ruin == search::RuinKind::Strings ? "strings"
-                                     : settings.ruin == search::RuinKind::Mixed ? "mixed"
-                                                                                : "related",
-                                     settings.initialThreshold, settings.minRemoved, settings.maxRemoved, settings.neighbours,
-                                     settings.eliminationRate, settings.eliminationEffort);
-  // Settings added later join the key only when set, so that older ledgers keep matching.
-  if (settings.spreadThreshold > 0.0) improver += fmt::format(" spread {:g}", settings.spreadThreshold);
-  if (settings.restartAfter > 0.0) improver += fmt::format(" restart {:g} elite {}", settings.restartAfter, settings.eliteSize);
+  a.improver = improverKey(settings);
   // --runs FILE is the ledger of every run: rows already there (a run cut short, or the
   // classes split between two processes and the files joined) are read, not run again.
-  std::map<std::string, RunRow> ledger;
-  std::vector<std::string> ledgerOrder;
   // One writer a ledger: a second process on the same file would overwrite the first's rows.
   std::optional<os::FileLock> ledgerLock;
-  if (ledgerOnly && runsFile.empty()) {
+  if (a.ledgerOnly && a.runsFile.empty()) {
     fmt::print(stderr, "--ledger-only needs --runs FILE\n");
     return 2;
   }
-  if (!runsFile.empty() && !ledgerOnly) {  // a reader may look while a writer runs
-    lockOrExit(runsFile, ledgerLock);
+  if (!a.runsFile.empty() && !a.ledgerOnly) {  // a reader may look while a writer runs
+    lockOrExit(a.runsFile, ledgerLock);
   }
-  if (!runsFile.empty() && std::filesystem::exists(runsFile)) {
+  if (!a.runsFile.empty() && std::filesystem::exists(a.runsFile)) {
     int contended = 0;
-    ledger = readRuns(runsFile, improver, ledgerOrder, contended);
-    fmt::print("{}: {} runs already there; {} that had under {:g} of a core are run again\n", runsFile, ledger.size(), contended, kMinCpuShare);
+    a.ledger = readRuns(a.runsFile, a.improver, a.ledgerOrder, contended);
+    fmt::print("{}: {} runs already there; {} that had under {:g} of a core are run again\n", a.runsFile, a.ledger.size(), contended, kMinCpuShare);
   }
-  auto writeLedger = [&] {
-    std::string csv = std::string(kRunsHeader) + "\n";
-    for (const std::string& key : ledgerOrder) csv += formatRun(ledger.at(key), references);
-    io::writeTextFile(runsFile, csv);
-  };
   fmt::print("savings --improve T on the {} set ({} instances a class, improver seeds 1…{}); gap of the flight energy to the "
              "references in {}\n",
-             set, instances, seeds, referencesFile);
+             set, a.instances, a.seeds, a.referencesFile);
   // --plot: the mean gap against the budget, one line per class, the seeds' spread as bars.
   render::LineChart chart{"savings --improve T: gap to the references against T", "budget T (s, logarithmic)", "mean gap of the flight energy (%)",
-                          {}, {}, {}, fmt::format("{} set, {} instances a class, improver seeds 1…{}", set, instances, seeds), 0.0, 0.0};
+                          {}, {}, {}, fmt::format("{} set, {} instances a class, improver seeds 1…{}", set, a.instances, a.seeds), 0.0, 0.0};
   chart.logX = true;  // budgets of 1 … 60 s
-  fmt::print("improver: {} (removed 0: from the plan)\n", improver);
+  fmt::print("improver: {} (removed 0: from the plan)\n", a.improver);
   fmt::print("{:<10}", "class");
-  for (double b : budgets) fmt::print(" {:>14}", fmt::format("{:g} s", b));
-  fmt::print(" {:>16}\n", fmt::format("integral {:g} s", longest));
+  for (double b : a.budgets) fmt::print(" {:>14}", fmt::format("{:g} s", b));
+  fmt::print(" {:>16}\n", fmt::format("integral {:g} s", a.longest()));
   bool partial = false;  // some class's mean over fewer instances (no reference, or --ledger-only)
-  for (std::size_t c = 0; c < kClasses.size(); ++c) {
-    if (!selected(c)) continue;
-    // Per seed, the class's mean gap at each budget and its mean primal integral.
-    std::vector<std::vector<double>> gapBySeed(budgets.size(), std::vector<double>(static_cast<std::size_t>(seeds), 0.0));
-    std::vector<double> integralBySeed(static_cast<std::size_t>(seeds), 0.0);
-    int counted = 0;
-    for (int k = 0; k < instances; ++k) {
-      const Scenario s = instance(c, k, base);
-      if (!references.contains(s.name)) {
-        fmt::print(stderr, "{}: no reference (run --build-references first)\n", s.name);
-        continue;
-      }
-      bool complete = true;
-      for (int seed = 1; seed <= seeds; ++seed)
-        for (double budget : budgets) complete = complete && ledger.contains(runKey(s.name, seed, budget));
-      if (ledgerOnly && !complete) continue;
-      ++counted;
-      const double reference = references[s.name]["flight_energy_j"].get<double>();
-      std::optional<ProblemData> problem;  // built only when a run is missing from the ledger
-      Plan start;
-      for (int seed = 1; seed <= seeds; ++seed) {
-        for (std::size_t b = 0; b < budgets.size(); ++b) {
-          const std::string key = runKey(s.name, seed, budgets[b]);
-          if (!ledger.contains(key)) {
-            if (!problem) {
-              problem.emplace(s);
-              start = heuristics::solveSavings(*problem);
-            }
-            search::ImproveStats stats;
-            RunRow row{kClasses[c].name, s.name, seed, budgets[b], 0.0, 0, NAN, 0.0, improver};
-            row.flightEnergyJ = run(*problem, start, budgets[b], seed, stats, &row.cpuSeconds);
-            row.iterations = stats.iterations;
-            if (budgets[b] == longest) {
-              // The time average of the best-so-far flight energy over the run (the trace is a
-              // step function); the primal integral is it over the reference, less one.
-              const double hover = hoverTotal(*problem);
-              double integral = 0.0;
-              for (std::size_t p = 0; p < stats.trace.size(); ++p) {
-                const double from = std::min(stats.trace[p].first, longest);
-                const double to = p + 1 < stats.trace.size() ? std::min(stats.trace[p + 1].first, longest) : longest;
-                integral += (stats.trace[p].second - hover) * (to - from);
-              }
-              row.meanFlightEnergyJ = integral / longest;
-            }
-            if (updateReferences && row.flightEnergyJ < references[s.name]["flight_energy_j"].get<double>() - 1e-6) {
-              references[s.name]["flight_energy_j"] = row.flightEnergyJ;
-              references[s.name]["how"] = "best seen in bench_anytime runs";
-              io::writeTextFile(referencesFile, references.dump(1) + "\n");
-            }
-            ledger.emplace(key, row);
-            ledgerOrder.push_back(key);
-            if (!runsFile.empty()) writeLedger();  // after each run: resumable
-          }
-          const RunRow& row = ledger.at(key);
-          gapBySeed[b][static_cast<std::size_t>(seed - 1)] += row.flightEnergyJ / reference - 1.0;
-          if (budgets[b] == longest) integralBySeed[static_cast<std::size_t>(seed - 1)] += row.meanFlightEnergyJ / reference - 1.0;
-        }
-      }
-    }
-    if (counted == 0) continue;
-    fmt::print("{:<10}", kClasses[c].name);
-    render::Series series{kClasses[c].name, {}, {}, {}};
-    for (std::size_t b = 0; b < budgets.size(); ++b) {
-      auto& bySeed = gapBySeed[b];
-      for (double& g : bySeed) g /= counted;
-      const auto s = stats::summarize(bySeed);
-      fmt::print(" {:>14}", fmt::format("{:.2f} ± {:.2f} %", 100 * s.mean, 100 * s.std));
-      series.x.push_back(budgets[b]);
-      series.y.push_back(100 * s.mean);
-      series.error.push_back(100 * s.std);
-    }
-    chart.series.push_back(series);
-    for (double& g : integralBySeed) g /= counted;
-    const auto s = stats::summarize(integralBySeed);
-    fmt::print(" {:>16}{}\n", fmt::format("{:.2f} ± {:.2f} %", 100 * s.mean, 100 * s.std),
-               counted < instances ? fmt::format("   ({} of {} instances)", counted, instances) : "");
-    partial = partial || counted < instances;
-  }
+  for (std::size_t c = 0; c < kClasses.size(); ++c)
+    if (selected(c)) measureClass(a, c, chart, partial);
   fmt::print("(± the standard deviation over the improver seeds of the class's mean)\n");
-  if (!runsFile.empty() && !ledgerOnly) writeLedger();  // gaps against today's references
+  if (!a.runsFile.empty() && !a.ledgerOnly) a.writeLedger();  // gaps against today's references
   if (!plotFile.empty()) {
     if (partial) chart.note += " (some classes over fewer: see the table)";
     render::renderLineChart(chart, plotFile);

@@ -54,6 +54,96 @@ Scenario paper(std::size_t n, std::uint64_t seed) {
   return generate::generateScenario(settings, seed);
 }
 
+/// --scale N: one instance of N, its encode and its whole greedy plan, with the peak memory.
+void scaleRun(Policy& model, std::size_t scale, int runs, torch::Device device) {
+  const Scenario s = paper(scale, 1);
+  const ProblemData p(s);
+  std::vector<const ProblemData*> one{&p};
+  std::vector<double> encodeMs, planMs;
+  std::size_t uavs = 0;
+  for (int r = 0; r < std::max(1, runs); ++r) {
+    encodeMs.push_back(timeMs([&] { model->encode(makeBatch(one, model->config(), device)); }));
+    Plan plan;
+    planMs.push_back(timeMs([&] { plan = decodeBest(model, p, parseDecode("greedy"), device); }));
+    uavs = plan.routes.size();
+  }
+  fmt::print("greedy N={}: encode {:.0f} ms, whole plan {:.0f} ms (medians of {}), {} UAVs, peak resident memory {:.0f} MB\n",
+             scale, median(encodeMs), median(planMs), encodeMs.size(), uavs, peakRssMb());
+}
+
+/// Greedy at each size, batch 1 (the first run warms up).
+void greedyRows(Policy& model, const std::vector<std::size_t>& sizes, int runs, torch::Device device) {
+  for (std::size_t n : sizes) {
+    const Scenario s = paper(n, 1);
+    const ProblemData p(s);
+    std::vector<double> ms;
+    std::size_t steps = 0;
+    for (int r = 0; r <= runs; ++r) {
+      Plan plan;
+      const double t = timeMs([&] { plan = decodeBest(model, p, parseDecode("greedy"), device); });
+      if (r > 0) ms.push_back(t);
+      steps = n + plan.routes.size();
+    }
+    fmt::print("{:<34} {:>12.1f} {:>10}\n", fmt::format("greedy N={} batch 1", n), median(ms), steps);
+  }
+}
+
+/// sample:128 at N = 500.
+void sampleRow(Policy& model, int runs, torch::Device device) {
+  const Scenario s = paper(500, 1);
+  const ProblemData p(s);
+  std::vector<double> ms;
+  for (int r = 0; r <= std::max(1, runs / 2); ++r) {
+    const double t = timeMs([&] { decodeBest(model, p, parseDecode("sample:128"), device); });
+    if (r > 0) ms.push_back(t);
+  }
+  fmt::print("{:<34} {:>12.1f}\n", "sample:128 N=500", median(ms));
+}
+
+/// Greedy over a batch of 64 instances of N = 100 by the batched step loop.
+void batchRow(Policy& model, int runs, torch::Device device) {
+  std::vector<Scenario> scenarios;
+  for (std::uint64_t k = 0; k < 64; ++k) scenarios.push_back(paper(100, 100 + k));
+  std::vector<ProblemData> problems(scenarios.begin(), scenarios.end());
+  std::vector<const ProblemData*> pointers;
+  for (const auto& q : problems) pointers.push_back(&q);
+  std::vector<double> ms;
+  for (int r = 0; r <= runs; ++r) {
+    const double t = timeMs([&] {
+      const InstanceBatch batch = makeBatch(pointers, model->config(), device);
+      rollout(model, batch, model->encode(batch), nullptr);
+    });
+    if (r > 0) ms.push_back(t);
+  }
+  fmt::print("{:<34} {:>12.1f}   ({:.0f} instances/s)\n", "greedy N=100 batch 64", median(ms), 64000.0 / median(ms));
+}
+
+/// One row per designer and size: the same decode through the one policy interface.
+void designerRows(const std::string& designers, int runs, torch::Device device) {
+  for (std::size_t start = 0; start < designers.size();) {
+    const std::size_t comma = std::min(designers.find(',', start), designers.size());
+    ModelConfig config;
+    config.designer = designerByName(designers.substr(start, comma - start), "--designers", "");
+    if (config.pointerDecoder()) config.attention = Attention::Additive;
+    start = comma + 1;
+    torch::manual_seed(1);
+    Policy policy = makePolicy(config);
+    policy->to(device);
+    policy->eval();
+    for (std::size_t n : {std::size_t{100}, std::size_t{500}}) {
+      const Scenario s = paper(n, 1);
+      const ProblemData p(s);
+      std::vector<double> ms;
+      for (int r = 0; r <= runs; ++r) {
+        const double t = timeMs([&] { decodeBest(policy, p, parseDecode("greedy"), device); });
+        if (r > 0) ms.push_back(t);
+      }
+      fmt::print("{:<34} {:>12.1f}\n", fmt::format("greedy N={} {} ({})", n, designerName(config.designer), attentionName(config.attention)),
+                 median(ms));
+    }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -82,84 +172,14 @@ int main(int argc, char** argv) {
   torch::NoGradGuard noGrad;
 
   if (scale > 0) {
-    const Scenario s = paper(scale, 1);
-    const ProblemData p(s);
-    std::vector<const ProblemData*> one{&p};
-    std::vector<double> encodeMs, planMs;
-    std::size_t uavs = 0;
-    for (int r = 0; r < std::max(1, runs); ++r) {
-      encodeMs.push_back(timeMs([&] { model->encode(makeBatch(one, model->config(), device)); }));
-      Plan plan;
-      planMs.push_back(timeMs([&] { plan = decodeBest(model, p, parseDecode("greedy"), device); }));
-      uavs = plan.routes.size();
-    }
-    fmt::print("greedy N={}: encode {:.0f} ms, whole plan {:.0f} ms (medians of {}), {} UAVs, peak resident memory {:.0f} MB\n",
-               scale, median(encodeMs), median(planMs), encodeMs.size(), uavs, peakRssMb());
+    scaleRun(model, scale, runs, device);
     return 0;
   }
   fmt::print("{:<34} {:>12} {:>10}   ({})\n", "case", "median (ms)", "steps", device.str());
-  for (std::size_t n : sizes) {
-    const Scenario s = paper(n, 1);
-    const ProblemData p(s);
-    std::vector<double> ms;
-    std::size_t steps = 0;
-    for (int r = 0; r <= runs; ++r) {
-      Plan plan;
-      const double t = timeMs([&] { plan = decodeBest(model, p, parseDecode("greedy"), device); });
-      if (r > 0) ms.push_back(t);
-      steps = n + plan.routes.size();
-    }
-    fmt::print("{:<34} {:>12.1f} {:>10}\n", fmt::format("greedy N={} batch 1", n), median(ms), steps);
-  }
-  {
-    const Scenario s = paper(500, 1);
-    const ProblemData p(s);
-    std::vector<double> ms;
-    for (int r = 0; r <= std::max(1, runs / 2); ++r) {
-      const double t = timeMs([&] { decodeBest(model, p, parseDecode("sample:128"), device); });
-      if (r > 0) ms.push_back(t);
-    }
-    fmt::print("{:<34} {:>12.1f}\n", "sample:128 N=500", median(ms));
-  }
-  {
-    std::vector<Scenario> scenarios;
-    for (std::uint64_t k = 0; k < 64; ++k) scenarios.push_back(paper(100, 100 + k));
-    std::vector<ProblemData> problems(scenarios.begin(), scenarios.end());
-    std::vector<const ProblemData*> pointers;
-    for (const auto& q : problems) pointers.push_back(&q);
-    std::vector<double> ms;
-    for (int r = 0; r <= runs; ++r) {
-      const double t = timeMs([&] {
-        const InstanceBatch batch = makeBatch(pointers, model->config(), device);
-        rollout(model, batch, model->encode(batch), nullptr);
-      });
-      if (r > 0) ms.push_back(t);
-    }
-    fmt::print("{:<34} {:>12.1f}   ({:.0f} instances/s)\n", "greedy N=100 batch 64", median(ms), 64000.0 / median(ms));
-  }
-  // One row per designer and size: the same decode through the one policy interface.
-  for (std::size_t start = 0; start < designers.size();) {
-    const std::size_t comma = std::min(designers.find(',', start), designers.size());
-    ModelConfig config;
-    config.designer = designerByName(designers.substr(start, comma - start), "--designers", "");
-    if (config.pointerDecoder()) config.attention = Attention::Additive;
-    start = comma + 1;
-    torch::manual_seed(1);
-    Policy policy = makePolicy(config);
-    policy->to(device);
-    policy->eval();
-    for (std::size_t n : {std::size_t{100}, std::size_t{500}}) {
-      const Scenario s = paper(n, 1);
-      const ProblemData p(s);
-      std::vector<double> ms;
-      for (int r = 0; r <= runs; ++r) {
-        const double t = timeMs([&] { decodeBest(policy, p, parseDecode("greedy"), device); });
-        if (r > 0) ms.push_back(t);
-      }
-      fmt::print("{:<34} {:>12.1f}\n", fmt::format("greedy N={} {} ({})", n, designerName(config.designer), attentionName(config.attention)),
-                 median(ms));
-    }
-  }
+  greedyRows(model, sizes, runs, device);
+  sampleRow(model, runs, device);
+  batchRow(model, runs, device);
+  designerRows(designers, runs, device);
   fmt::print("peak resident memory: {:.0f} MB\n", peakRssMb());
   return 0;
 }

@@ -10,7 +10,7 @@
 # 500 / 1000 of bench/eval-set; planners nearest, savings, savings and auto with a fixed
 # iteration count, the shipped atom model under every decode form, and four small models trained
 # here from fixed seeds (atom with implied returns, a local term and return context; pn, gnn, gpn; pn with area
-# attention, which decodes by the batched step loop)
+# attention, which decodes by the batched step loop; pomo; imitation)
 # whose training logs are recorded too; a Python Env rollout of the nearest allowed node.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -49,6 +49,10 @@ train gnn '{"model": {"designer": "gnn"}, "trainer": "ac"}'
 train gpn '{"model": {"designer": "gpn"}, "trainer": "a2c"}'
 # Area attention has no row path: this one decodes by the batched step loop even on the CPU.
 train pn-area '{"model": {"designer": "pn", "attention": "area"}, "trainer": "reinforce"}'
+# The other two trainers: pomo's multi-start, and imitation of a teacher with held-out labels,
+# DAgger and random symmetries (its labels are built first, by savings + a little local search).
+train pomo '{"trainer": "pomo", "starts": 4}'
+train imitation '{"trainer": "imitation", "label_pool": 32, "teacher_iterations": 5, "heldout_labels": 6, "dagger_weight": 0.3, "label_symmetries": true}'
 
 scenarios=(examples/paper-500.json examples/field-125.json tests/data/good/small.json tests/data/good/huge-hover-energy.json)
 for n in 100 500 1000; do
@@ -67,7 +71,7 @@ for s in "${scenarios[@]}"; do
     for decode in sample:4 aug:4 multistart:4 greedy+reencode greedy+split multistart:4+resolve:2 aug:2+multistart:2; do
       plan "$key.atom.$decode" "$s" --solver atom --decode "$decode" --seed 7
     done
-    for m in atom-implied pn gnn gpn pn-area; do
+    for m in atom-implied pn gnn gpn pn-area; do  # (pomo and imitation train atoms: their logs are the record)
       designer=${m%%-*}
       for decode in greedy sample:4 multistart:4; do
         plan "$key.$m.$decode" "$s" --solver "$designer" --model "$OUT/models/$m/model.pt" --decode "$decode" --seed 7

@@ -90,6 +90,13 @@ int checkStdout(int code) {
   return code;
 }
 
+/// What `experiment` takes first: an experiment's name, or render.
+std::vector<std::string> experimentNamesAndRender() {
+  std::vector<std::string> names = autowpt::neural::experimentNames();
+  names.push_back("render");
+  return names;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -240,7 +247,7 @@ int main(int argc, char** argv) {
   auto* ex = app.add_subcommand("experiment", "Run one of the paper's experiments: train every cell, evaluate, write tables and plots");
   ex->add_option("experiment", experiment.experiment, "attention, trainers, battery or field; or render DIR (the tables and plots again, from DIR/results.csv)")
       ->required()
-      ->check(CLI::IsMember({"attention", "trainers", "battery", "field", "render"}));
+      ->check(CLI::IsMember(experimentNamesAndRender()));
   std::string renderDir;
   ex->add_option("dir", renderDir, "render: the experiment's folder");
   ex->add_option("--out", experiment.outDir, "Folder of the experiment");

@@ -29,6 +29,11 @@ add_library(autowpt_neural
   training/TrainingConfig.cpp
   training/Baselines.cpp
   training/Trainer.cpp
+  training/RlBatch.cpp
+  training/ImitationPool.cpp
+  training/TrainingReport.cpp
+  training/Checkpoint.cpp
+  training/Evaluation.cpp
   training/Distributed.cpp
   training/Imitation.cpp
   experiments/Experiment.cpp

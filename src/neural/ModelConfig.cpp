@@ -21,8 +21,6 @@ const char* poolingName(Pooling p) {
   return "mean";
 }
 
-const std::vector<std::pair<Designer, std::string>> kDesigners = {
-    {Designer::Atom, "atom"}, {Designer::PointerNetwork, "pn"}, {Designer::Gnn, "gnn"}, {Designer::GraphPointerNetwork, "gpn"}};
 const std::vector<std::pair<Attention, std::string>> kAttentions = {
     {Attention::Msa, "msa"}, {Attention::Luong, "luong"}, {Attention::Area, "area"}, {Attention::Additive, "additive"}};
 
@@ -30,7 +28,7 @@ const std::vector<std::pair<Attention, std::string>> kAttentions = {
 
 std::vector<std::string> designerNames() {
   std::vector<std::string> names;
-  for (const auto& [d, name] : kDesigners) names.push_back(name);
+  for (const auto& [d, name] : planning::designerTable()) names.push_back(name);
   return names;
 }
 std::vector<std::string> attentionNames() {
@@ -39,7 +37,7 @@ std::vector<std::string> attentionNames() {
   return names;
 }
 std::string designerName(Designer designer) {
-  for (const auto& [d, name] : kDesigners)
+  for (const auto& [d, name] : planning::designerTable())
     if (d == designer) return name;
   return "atom";
 }
@@ -49,7 +47,7 @@ std::string attentionName(Attention attention) {
   return "msa";
 }
 Designer designerByName(const std::string& name, const std::string& source, const std::string& field) {
-  for (const auto& [d, known] : kDesigners)
+  for (const auto& [d, known] : planning::designerTable())
     if (known == name) return d;
   throw InputError(source, field, name, fmt::format("is not a known designer (known: {})", fmt::join(designerNames(), ", ")));
 }

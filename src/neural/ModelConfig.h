@@ -3,20 +3,17 @@
 // from and written to JSON. Torch-free, so the CLI and the model file share it without LibTorch
 // in their headers.
 
-#include "environment/ReturnRule.h"  // ModelConfig::returns: who decides when a UAV goes back
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "environment/ReturnRule.h"  // ModelConfig::returns: who decides when a UAV goes back
+#include "planning/Designers.h"       // the designers and their names, shared with the CLI
+
 namespace autowpt::neural {
 
-/// The trajectory designers (docs/model.md), policy = encoder + decoder:
-enum class Designer {
-  Atom,                ///< graph-transformer encoder + trajectory decoder (the paper's)
-  PointerNetwork,      ///< pn: linear node embedding + LSTM pointer decoder
-  Gnn,                 ///< gnn: message-passing encoder + the trajectory decoder
-  GraphPointerNetwork  ///< gpn: message-passing encoder + LSTM pointer decoder
-};
+/// The trajectory designers, policy = encoder + decoder (planning/Designers.h, docs/model.md).
+using planning::Designer;
 
 /// The attention kind of a designer's attention. ATOM's is its encoder's self-attention; the
 /// others' encoders have none, so theirs is the decoder's glimpse (docs/model.md, Policy.h):

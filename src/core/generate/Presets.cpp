@@ -64,12 +64,26 @@ GeneratorSettings cvrpXPreset() {
   return s;
 }
 
-std::vector<std::string> presetNames() { return {"paper", "field", "cvrp-x"}; }
+namespace {
+
+/// Every preset by the name --preset, configs and files use, in the order --help lists them.
+const std::vector<std::pair<std::string, GeneratorSettings (*)()>>& presetRegistry() {
+  static const std::vector<std::pair<std::string, GeneratorSettings (*)()>> registry = {
+      {"paper", &paperPreset}, {"field", &fieldPreset}, {"cvrp-x", &cvrpXPreset}};
+  return registry;
+}
+
+}  // namespace
+
+std::vector<std::string> presetNames() {
+  std::vector<std::string> names;
+  for (const auto& [name, make] : presetRegistry()) names.push_back(name);
+  return names;
+}
 
 GeneratorSettings presetByName(const std::string& name) {
-  if (name == "paper") return paperPreset();
-  if (name == "field") return fieldPreset();
-  if (name == "cvrp-x") return cvrpXPreset();
+  for (const auto& [known, make] : presetRegistry())
+    if (known == name) return make();
   throw InputError("--preset", "", name, fmt::format("is not a known preset (known: {})", fmt::join(presetNames(), ", ")));
 }
 

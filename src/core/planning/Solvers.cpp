@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "heuristics/SolverRegistry.h"
+#include "planning/Designers.h"
 #include "system/InputError.h"
 
 namespace autowpt::planning {
@@ -17,7 +18,11 @@ NeuralBackend& backend() {
 }
 }  // namespace
 
-std::vector<std::string> neuralSolverNames() { return {"atom", "pn", "gnn", "gpn"}; }
+std::vector<std::string> neuralSolverNames() {
+  std::vector<std::string> names;
+  for (const auto& [designer, name] : designerTable()) names.push_back(name);
+  return names;
+}
 
 std::vector<std::string> solverNames() {
   std::vector<std::string> names = {"auto"};

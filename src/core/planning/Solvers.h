@@ -34,7 +34,7 @@ using PreparedSolver = std::function<Plan(const ProblemData&, std::uint64_t seed
 /// planner that decodes with it.
 using NeuralBackend = std::function<PreparedSolver(const std::string& solver, const SolveOptions&)>;
 
-std::vector<std::string> neuralSolverNames();  ///< atom, pn, gnn, gpn
+std::vector<std::string> neuralSolverNames();  ///< the designers' names (planning/Designers.h): atom, pn, gnn, gpn
 std::vector<std::string> solverNames();        ///< auto, the neural ones (when a backend is installed), then the classical ones
 bool isNeuralSolver(const std::string& name);
 bool isKnownSolver(const std::string& name);

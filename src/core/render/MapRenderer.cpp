@@ -183,29 +183,42 @@ void drawAxes(Painter& p, const Frame& f, const Scenario& s) {
   cairo_restore(cr);
 }
 
-/// Battery left (%, or energy used in kJ with an unlimited battery) against the time since
-/// takeoff, one line per UAV in its map style: flights and hovers are straight segments from
-/// each arrival to each departure (exact at every arrival, departure and the return).
-void drawBatteryChart(Painter& p, const Scenario& s, const PlanReport& report) {
-  cairo_t* cr = p.cr();
-  const ProblemData problem(s);
-  const std::vector<io::RouteTimeline> timelines = io::routeTimelines(problem, report);
-  const double battery = problem.batteryJ();
-  const bool limited = std::isfinite(battery);
-  // y after `usedJ` since takeoff: % of the battery left, or kJ used.
-  auto value = [&](double usedJ) { return limited ? 100.0 * (battery - usedJ) / battery : usedJ / 1000.0; };
-  double tMax = 1.0, yMax = limited ? 100.0 : 1e-3, yMin = 0.0;
-  for (const io::RouteTimeline& t : timelines) {
-    tMax = std::max(tMax, t.returnS);
-    const double end = value(t.energyUsedJ);
-    yMax = std::max(yMax, end);
-    yMin = std::min(yMin, end);
-  }
-  const double yStep = niceTickStep(yMax - yMin, 5), tStep = niceTickStep(tMax, 5);
-  yMax = std::ceil(yMax / yStep - 1e-9) * yStep;
-  auto px = [&](double t) { return kChartLeft + t / tMax * kChartWidth; };
-  auto py = [&](double v) { return kChartTop + (yMax - v) / (yMax - yMin) * kChartHeight; };
+/// The battery chart's axes: battery left (%) or energy used (kJ) against the time since takeoff.
+struct BatteryAxes {
+  double battery = 0.0;  ///< J (+inf: unlimited)
+  bool limited = true;
+  double tMax = 1.0, yMax = 100.0, yMin = 0.0, yStep = 1.0, tStep = 1.0;
 
+  /// y after `usedJ` since takeoff: % of the battery left, or kJ used.
+  double value(double usedJ) const { return limited ? 100.0 * (battery - usedJ) / battery : usedJ / 1000.0; }
+  double px(double t) const { return kChartLeft + t / tMax * kChartWidth; }
+  double py(double v) const { return kChartTop + (yMax - v) / (yMax - yMin) * kChartHeight; }
+};
+
+BatteryAxes batteryAxes(double battery, const std::vector<io::RouteTimeline>& timelines) {
+  BatteryAxes a;
+  a.battery = battery;
+  a.limited = std::isfinite(battery);
+  a.yMax = a.limited ? 100.0 : 1e-3;
+  for (const io::RouteTimeline& t : timelines) {
+    a.tMax = std::max(a.tMax, t.returnS);
+    const double end = a.value(t.energyUsedJ);
+    a.yMax = std::max(a.yMax, end);
+    a.yMin = std::min(a.yMin, end);
+  }
+  a.yStep = niceTickStep(a.yMax - a.yMin, 5);
+  a.tStep = niceTickStep(a.tMax, 5);
+  a.yMax = std::ceil(a.yMax / a.yStep - 1e-9) * a.yStep;
+  return a;
+}
+
+/// The chart's title, grid, ticks, frame and axis labels.
+void drawBatteryFrame(Painter& p, const BatteryAxes& a) {
+  cairo_t* cr = p.cr();
+  const bool limited = a.limited;
+  const double yMin = a.yMin, yMax = a.yMax, yStep = a.yStep, tMax = a.tMax, tStep = a.tStep;
+  auto px = [&](double t) { return a.px(t); };
+  auto py = [&](double v) { return a.py(v); };
   p.colour({0.1, 0.1, 0.12});
   p.text(kChartLeft, kChartTop - 24, limited ? "battery left along each route" : "energy used along each route", 14, true);
   cairo_set_line_width(cr, 0.6);
@@ -231,7 +244,16 @@ void drawBatteryChart(Painter& p, const Scenario& s, const PlanReport& report) {
   cairo_rotate(cr, -M_PI / 2);
   p.text(0, 0, limited ? "battery left (%)" : "energy used (kJ)", 13, false, 0.5);
   cairo_restore(cr);
+}
 
+/// Each UAV's line in its map style, and its name at its return: UAVs at one power drain their
+/// batteries alike, so the lines lie close, and the names are pushed apart where they would
+/// overlap.
+void drawBatteryLines(Painter& p, const BatteryAxes& a, const std::vector<io::RouteTimeline>& timelines, const PlanReport& report) {
+  cairo_t* cr = p.cr();
+  auto px = [&](double t) { return a.px(t); };
+  auto py = [&](double v) { return a.py(v); };
+  auto value = [&](double usedJ) { return a.value(usedJ); };
   cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
   for (std::size_t r = 0; r < timelines.size(); ++r) {
     const io::RouteTimeline& t = timelines[r];
@@ -250,8 +272,6 @@ void drawBatteryChart(Painter& p, const Scenario& s, const PlanReport& report) {
     cairo_stroke(cr);
   }
   cairo_set_dash(cr, nullptr, 0, 0);
-  // UAVs at one power drain their batteries alike, so the lines lie close: each is named at its
-  // return, the names pushed apart where they would overlap.
   constexpr double kLabelGap = 12.0;
   std::vector<std::pair<double, std::size_t>> ends;  // (label y, route); none where they would not fit beside the panel
   if (static_cast<double>(timelines.size()) * kLabelGap <= kChartHeight)
@@ -267,8 +287,12 @@ void drawBatteryChart(Painter& p, const Scenario& s, const PlanReport& report) {
     p.colour(routeStyle(r).colour);
     p.text(inside ? x - 4 : x + 4, y + 4, fmt::format("UAV {}", timelines[r].uav), 10, true, inside ? 1.0 : 0.0);
   }
+}
 
-  // The tightest route: the least battery at a return, or the most energy used.
+/// Under the chart: the tightest route (the least battery at a return, or the most energy
+/// used), the last UAV back, and the powers every UAV draws (why the lines lie close).
+void drawBatteryNotes(Painter& p, const Scenario& s, double battery, const std::vector<io::RouteTimeline>& timelines) {
+  const bool limited = std::isfinite(battery);
   if (!timelines.empty()) {
     std::size_t tightest = 0;
     for (std::size_t r = 1; r < timelines.size(); ++r)
@@ -291,23 +315,49 @@ void drawBatteryChart(Painter& p, const Scenario& s, const PlanReport& report) {
   }
 }
 
-void renderTo(cairo_t* cr, const Scenario& s, const PlanReport& report) {
-  Painter p(cr);
-  p.colour({1, 1, 1});
-  cairo_paint(cr);
-  const Frame f(s);
-  drawAxes(p, f, s);
+/// Battery left (%, or energy used in kJ with an unlimited battery) against the time since
+/// takeoff, one line per UAV in its map style: flights and hovers are straight segments from
+/// each arrival to each departure (exact at every arrival, departure and the return).
+void drawBatteryChart(Painter& p, const Scenario& s, const PlanReport& report) {
+  const ProblemData problem(s);
+  const std::vector<io::RouteTimeline> timelines = io::routeTimelines(problem, report);
+  const BatteryAxes axes = batteryAxes(problem.batteryJ(), timelines);
+  drawBatteryFrame(p, axes);
+  drawBatteryLines(p, axes, timelines, report);
+  drawBatteryNotes(p, s, problem.batteryJ(), timelines);
+}
 
+/// The IoTD markers' sizes: by data, scaled with the field's crowding (at a few hundred IoTDs
+/// the paper-sized marks, at tens of thousands dots, so that the routes still show between them).
+struct MarkerSizes {
+  double scale = 1.0, minData = 0.0, maxData = 0.0;
+  double radius(double dataMb) const { return scale * (2.0 + 4.0 * std::sqrt(maxData > 0 ? dataMb / maxData : 0.0)); }
+};
+
+MarkerSizes markerSizes(const Scenario& s) {
+  MarkerSizes m;
+  const double crowding = std::min(1.0, std::sqrt(400.0 / std::max<double>(1.0, static_cast<double>(s.iotds.size()))));
+  m.scale = std::max(0.2, crowding);
+  m.minData = s.iotds.empty() ? 0.0 : s.iotds.front().dataMb;
+  for (const Iotd& i : s.iotds) {
+    m.maxData = std::max(m.maxData, i.dataMb);
+    m.minData = std::min(m.minData, i.dataMb);
+  }
+  return m;
+}
+
+/// The routes (hairlines in a crowded field), then the IoTD markers in their route's colour, then
+/// the data center.
+void drawField(Painter& p, const Frame& f, const Scenario& s, const PlanReport& report, const MarkerSizes& markers) {
+  cairo_t* cr = p.cr();
   std::vector<int> routeOf(s.iotds.size(), -1);
   for (std::size_t r = 0; r < report.routes.size(); ++r)
     for (const StopReport& stop : report.routes[r].stops)
       if (stop.iotd < routeOf.size()) routeOf[stop.iotd] = static_cast<int>(r);
 
-  // Marks scale with the field's crowding: at a few hundred IoTDs the paper-sized marks, at tens
-  // of thousands dots and hairlines, so that the routes still show between the markers.
   const double crowding = std::min(1.0, std::sqrt(400.0 / std::max<double>(1.0, static_cast<double>(s.iotds.size()))));
   const double lineWidth = std::max(0.35, 1.6 * crowding);
-  const double markerScale = std::max(0.2, crowding);
+  const double markerScale = markers.scale;
   const bool outlined = s.iotds.size() <= 2000;  // outlines of tiny markers would be all one sees
 
   // Routes first, markers on top.
@@ -328,16 +378,10 @@ void renderTo(cairo_t* cr, const Scenario& s, const PlanReport& report) {
   }
   cairo_set_dash(cr, nullptr, 0, 0);
 
-  double maxData = 0.0, minData = s.iotds.empty() ? 0.0 : s.iotds.front().dataMb;
-  for (const Iotd& i : s.iotds) {
-    maxData = std::max(maxData, i.dataMb);
-    minData = std::min(minData, i.dataMb);
-  }
-  auto radius = [&](double dataMb) { return markerScale * (2.0 + 4.0 * std::sqrt(maxData > 0 ? dataMb / maxData : 0.0)); };
   for (std::size_t i = 0; i < s.iotds.size(); ++i) {
     const Point q = s.iotds[i].position;
     const Rgb c = routeOf[i] >= 0 ? routeStyle(static_cast<std::size_t>(routeOf[i])).colour : Rgb{0.6, 0.6, 0.6};
-    cairo_arc(cr, f.x(q.x), f.y(q.y), radius(s.iotds[i].dataMb), 0, 2 * M_PI);
+    cairo_arc(cr, f.x(q.x), f.y(q.y), markers.radius(s.iotds[i].dataMb), 0, 2 * M_PI);
     p.colour(c, 0.85);
     if (!outlined) {
       cairo_fill(cr);
@@ -356,8 +400,10 @@ void renderTo(cairo_t* cr, const Scenario& s, const PlanReport& report) {
   p.colour({1, 1, 1});
   cairo_rectangle(cr, dx - 3, dy - 3, 6, 6);
   cairo_fill(cr);
+}
 
-  // Title.
+/// The title and the plan's figures above the map.
+void drawTitle(Painter& p, const Scenario& s, const PlanReport& report) {
   p.colour({0.1, 0.1, 0.12});
   const std::string title = fmt::format("{} — {}", s.name, report.solver.empty() ? "plan" : report.solver);
   p.text(kPlotLeft, 32, p.fitted(title, 20, kWidthPx - kPlotLeft - 20, true), 20, true);
@@ -367,8 +413,13 @@ void renderTo(cairo_t* cr, const Scenario& s, const PlanReport& report) {
                      kilojoules(report.totalEnergyJ), kilojoules(report.flightEnergyJ),
                      kilojoules(report.hoverEnergyJ), metres(report.totalDistanceM)),
          13);
+}
 
-  // Legend: one row per UAV.
+/// The legend beside the map: one row per UAV (as many as fit), how the styles repeat, the
+/// markers' key.
+void drawLegend(Painter& p, const Scenario& s, const PlanReport& report, const MarkerSizes& markers) {
+  cairo_t* cr = p.cr();
+  const double minData = markers.minData, maxData = markers.maxData;
   double y = kPlotTop + 10;
   p.text(kLegendLeft, y, fmt::format("{} UAV{}", report.uavCount, report.uavCount == 1 ? "" : "s"), 16, true);
   y += 22;
@@ -415,7 +466,7 @@ void renderTo(cairo_t* cr, const Scenario& s, const PlanReport& report) {
   for (double dataMb : {minData, 0.5 * (minData + maxData), maxData})
     if (keySizes.empty() || fmt::format("{:.2f}", dataMb) != fmt::format("{:.2f}", keySizes.back())) keySizes.push_back(dataMb);
   for (double dataMb : keySizes) {
-    cairo_arc(cr, kLegendLeft + 8, y - 4, std::max(1.5, radius(dataMb)), 0, 2 * M_PI);
+    cairo_arc(cr, kLegendLeft + 8, y - 4, std::max(1.5, markers.radius(dataMb)), 0, 2 * M_PI);
     p.colour({0.6, 0.6, 0.6}, 0.85);
     cairo_fill(cr);
     p.colour({0.1, 0.1, 0.12});
@@ -426,7 +477,18 @@ void renderTo(cairo_t* cr, const Scenario& s, const PlanReport& report) {
   cairo_rectangle(cr, kLegendLeft + 2, y - 10, 12, 12);
   cairo_fill(cr);
   p.text(kLegendLeft + 24, y, "data center", 11);
+}
 
+void renderTo(cairo_t* cr, const Scenario& s, const PlanReport& report) {
+  Painter p(cr);
+  p.colour({1, 1, 1});
+  cairo_paint(cr);
+  const Frame f(s);
+  drawAxes(p, f, s);
+  const MarkerSizes markers = markerSizes(s);
+  drawField(p, f, s, report, markers);
+  drawTitle(p, s, report);
+  drawLegend(p, s, report, markers);
   drawBatteryChart(p, s, report);
 }
 

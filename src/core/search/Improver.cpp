@@ -283,6 +283,120 @@ Plan joinRoutesAtTheDepot(const ProblemData& problem, Plan plan) {
   return plan;
 }
 
+namespace {
+
+/// From the start's local optimum (`search` ran to it), with penalised_descent a second descent
+/// that may cross infeasible plans: penalised search with rising penalties until feasible, then
+/// strict search again; the better plan is kept in `current`. Returns the polish's moves.
+std::size_t penalisedDescent(const SearchData& data, const std::vector<std::vector<int>>& neighbours, SearchSolution& current,
+                             const ImproveOptions& options, double perBit, Clock::time_point deadline, Rng& rng) {
+  SearchSolution crossing = current;
+  const bool timed = options.timeLimitSeconds > 0.0;
+  const auto penalisedDeadline =
+      timed ? std::min(deadline, Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+                                                    options.penalisedShare * options.timeLimitSeconds)))
+            : deadline;
+  for (double factor : {0.2, 1.0, 10.0, 100.0, 1000.0}) {
+    LocalSearch penalisedSearch(data, neighbours, penalisedMoves(options.moves, factor, perBit));
+    penalisedSearch.setDeadline(penalisedDeadline);
+    penalisedSearch.setStopFlag(options.stop);
+    penalisedSearch.run(crossing, rng);
+  }
+  if (!isFeasible(crossing)) return 0;
+  LocalSearch polish(data, neighbours, options.moves);
+  polish.setDeadline(penalisedDeadline);
+  polish.setStopFlag(options.stop);
+  const std::size_t moves = polish.run(crossing, rng);
+  if (crossing.energyJ() < current.energyJ() - 1e-9) current.restore(crossing);
+  return moves;
+}
+
+/// How many IoTDs one ruin removes, drawn from [min, max].
+struct RuinSizes {
+  int min = 1, max = 1;
+};
+RuinSizes ruinSizes(const ImproveOptions& options, int n, int routes) {
+  const int meanRoute = routes > 0 ? n / routes : n;
+  const int automaticMax = std::clamp(meanRoute / 2, 12, 25);
+  RuinSizes r;
+  r.max = std::max(1, std::min(options.maxRemoved > 0 ? options.maxRemoved : automaticMax, n / 2));
+  r.min = std::max(1, std::min(options.minRemoved > 0 ? options.minRemoved : std::max(3, automaticMax / 5), r.max));
+  return r;
+}
+
+/// Route elimination: its penalised descents, one search per penalty (each keeps its own
+/// memory), and how often it has been tried and ended feasible. The first penalty is ten typical
+/// detours per mean IoTD's excess data: at one, a descent merges the routes into a few overfull
+/// ones (a depot leg saves more than the penalty costs) that no later penalty splits again, as no
+/// empty route is left to split into.
+struct Elimination {
+  std::vector<LocalSearch> ladder;
+  ExcessPrice firstPrice;
+  double fewestRoutes = 0.0;  ///< no plan flies fewer UAVs than storage and hover energy alone need
+  int tried = 0, feasible = 0;
+
+  Elimination(const SearchData& data, const LocalSearch& search, const ImproveOptions& options, double perBit, Clock::time_point deadline) {
+    const std::vector<double> factors = {10.0, 100.0, 1000.0};
+    for (double factor : factors) {
+      ladder.emplace_back(data, search.neighbours(), penalisedMoves(options.moves, factor, perBit));
+      ladder.back().setDeadline(deadline);
+      ladder.back().setStopFlag(options.stop);
+    }
+    firstPrice = ExcessPrice{factors.front() * perBit, factors.front()};
+    double totalBits = 0.0, totalHoverJ = 0.0;
+    for (int u = 1; u <= data.numClients(); ++u) totalBits += data.dataBits(u), totalHoverJ += data.hoverJ(u);
+    fewestRoutes = std::max(std::ceil(totalBits / data.storageBits() - 1e-9), std::ceil(totalHoverJ / data.batteryJ() - 1e-9));
+  }
+
+  /// Whether this perturbation eliminates a route. Its penalised descents may cost 150 ordinary
+  /// perturbations where displacing the excess takes long chains of moves: they get at most
+  /// their share of the search's effort, and are tried as often as they pay: the rate falls with
+  /// the share of them that end feasible (where bin packing is hard, 2 in 55 end feasible at 150
+  /// perturbations' cost each; on a 99 %-full instance 80 in 90 do).
+  bool chosen(int routes, const LocalSearch& search, const ImproveOptions& options, Rng& rng) const {
+    std::size_t ladderWork = 0;
+    for (const LocalSearch& l : ladder) ladderWork += l.work();
+    const double effortShare = static_cast<double>(ladderWork) / static_cast<double>(std::max<std::size_t>(1, ladderWork + search.work()));
+    const double rate = options.eliminationRate * (feasible + 1.0) / (tried + 2.0);
+    return routes > fewestRoutes && effortShare <= options.eliminationEffort && rate > 0.0 && rng.uniform() < rate;
+  }
+};
+
+/// One perturbation of `candidate` (a copy of the current plan, of `routes` routes): a route
+/// elimination, or a ruin and recreate with a local search around the change. False: an
+/// elimination that ended infeasible (the candidate is not to be judged).
+bool perturb(SearchSolution& candidate, int routes, LocalSearch& search, Elimination& elimination, const ImproveOptions& options,
+             RuinSizes sizes, Rng& rng) {
+  if (elimination.chosen(routes, search, options, rng)) {
+    ++elimination.tried;
+    if (!eliminateRoute(candidate, elimination.ladder, elimination.firstPrice, search, rng)) return false;
+    ++elimination.feasible;
+    return true;
+  }
+  const int count = sizes.min + static_cast<int>(rng.below(static_cast<std::uint64_t>(sizes.max - sizes.min + 1)));
+  const bool strings = options.ruin == RuinKind::Strings || (options.ruin == RuinKind::Mixed && rng.below(2) == 0);
+  std::vector<int> removed = strings ? ruinStrings(candidate, search.neighbours(), count, rng) : ruin(candidate, search.neighbours(), count, rng);
+  recreate(candidate, std::move(removed), search.neighbours(), rng);
+  search.runAroundChanges(candidate, rng);
+  return true;
+}
+
+/// Threshold accepting: how much worse than the current plan a candidate may be and still be
+/// taken, a little early on, nothing late. The threshold falls with the square of the time left
+/// (on the tuning scenarios, better than a linear fall at N = 1000 and no worse on the paper
+/// preset); with spread_threshold it is a share of the recent outcomes' median (kept in `spread`).
+double acceptedWorsening(const ImproveOptions& options, OutcomeSpread& spread, double currentEnergy, double energy, double progress) {
+  const double left = 1.0 - progress;
+  double threshold = options.initialThreshold * currentEnergy;
+  if (options.spreadThreshold > 0.0) {  // the default path keeps no window
+    spread.add(energy - currentEnergy);
+    threshold = options.spreadThreshold * spread.median();
+  }
+  return threshold * left * left;
+}
+
+}  // namespace
+
 Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOptions& options, ImproveStats* stats) {
   const auto begin = Clock::now();
   const SearchData data(problem);
@@ -312,28 +426,8 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
   // The storage penalty's scale: what moving one IoTD elsewhere typically costs, per mean IoTD's data.
   const double perBit = typicalDetourJ(data, neighbours) / std::max(1.0, meanDataBits(data));
   st.movesToLocalOptimum = search.run(current, rng);
-  if (options.penalisedDescent && !search.stoppedAtDeadline()) {
-    // From that optimum, a second descent that may cross infeasible plans: penalised search
-    // with rising penalties until feasible, then strict search again. The better is kept.
-    SearchSolution crossing = current;
-    const auto penalisedDeadline =
-        timed ? std::min(deadline, Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
-                                                      options.penalisedShare * options.timeLimitSeconds)))
-              : deadline;
-    for (double factor : {0.2, 1.0, 10.0, 100.0, 1000.0}) {
-      LocalSearch penalisedSearch(data, neighbours, penalisedMoves(options.moves, factor, perBit));
-      penalisedSearch.setDeadline(penalisedDeadline);
-      penalisedSearch.setStopFlag(options.stop);
-      penalisedSearch.run(crossing, rng);
-    }
-    if (isFeasible(crossing)) {
-      LocalSearch polish(data, neighbours, options.moves);
-      polish.setDeadline(penalisedDeadline);
-      polish.setStopFlag(options.stop);
-      st.movesToLocalOptimum += polish.run(crossing, rng);
-      if (crossing.energyJ() < current.energyJ() - 1e-9) current.restore(crossing);
-    }
-  }
+  if (options.penalisedDescent && !search.stoppedAtDeadline())
+    st.movesToLocalOptimum += penalisedDescent(data, neighbours, current, options, perBit, deadline, rng);
   current.dropEmptyRoutes();
   st.peakRoutes = static_cast<std::size_t>(current.numRoutes());
   st.localOptimumEnergyJ = current.energyJ();
@@ -345,29 +439,10 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
   double bestEnergy = currentEnergy;
   SearchSolution candidate = current;
   const int n = data.numClients();
-  const int meanRoute = current.numRoutes() > 0 ? n / current.numRoutes() : n;
-  const int automaticMax = std::clamp(meanRoute / 2, 12, 25);
-  const int maxRemoved = std::max(1, std::min(options.maxRemoved > 0 ? options.maxRemoved : automaticMax, n / 2));
-  const int minRemoved = std::max(1, std::min(options.minRemoved > 0 ? options.minRemoved : std::max(3, automaticMax / 5), maxRemoved));
+  const RuinSizes sizes = ruinSizes(options, n, current.numRoutes());
   const bool counted = options.maxIterations != std::numeric_limits<std::size_t>::max();
-  // Route elimination's penalised descents, one search per penalty (each keeps its own memory).
-  // The first penalty is ten typical detours per mean IoTD's excess data: at one, a descent merges
-  // the routes into a few overfull ones (a depot leg saves more than the penalty costs) that no
-  // later penalty splits again, as no empty route is left to split into.
-  const std::vector<double> eliminationFactors = {10.0, 100.0, 1000.0};
-  std::vector<LocalSearch> ladder;
-  for (double factor : eliminationFactors) {
-    ladder.emplace_back(data, search.neighbours(), penalisedMoves(options.moves, factor, perBit));
-    ladder.back().setDeadline(deadline);
-    ladder.back().setStopFlag(options.stop);
-  }
-  const ExcessPrice firstPrice{eliminationFactors.front() * perBit, eliminationFactors.front()};
-  // No plan flies fewer UAVs than storage and hover energy alone need: at that count an
-  // elimination cannot succeed and is not tried.
-  double totalBits = 0.0, totalHoverJ = 0.0;
-  for (int u = 1; u <= n; ++u) totalBits += data.dataBits(u), totalHoverJ += data.hoverJ(u);
-  const double fewestRoutes = std::max(std::ceil(totalBits / data.storageBits() - 1e-9), std::ceil(totalHoverJ / data.batteryJ() - 1e-9));
-  int eliminationsTried = 0, eliminationsFeasible = 0;
+  // At the fewest routes storage and hover energy allow an elimination cannot succeed: not tried.
+  Elimination elimination(data, search, options, perBit, deadline);
   OutcomeSpread spread;
   Elite elite(options.restartAfter > 0.0 ? static_cast<std::size_t>(std::max(1, options.eliteSize)) : 0);
   elite.offer(current, currentEnergy);
@@ -392,43 +467,13 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
       search.setNeighbourLimit(options.neighboursEarly + static_cast<int>(std::lround((options.neighbours - options.neighboursEarly) * progress)));
 
     candidate.restore(current);
-    // An elimination's penalised descents may cost 150 ordinary perturbations where
-    // displacing the excess takes long chains of moves: they get at most their share of the
-    // search's effort, and are tried as often as they pay: the rate falls with the share of
-    // them that end feasible (where bin packing is hard, 2 in 55 end feasible at 150 perturbations'
-    // cost each; on a 99 %-full instance 80 in 90 do).
-    std::size_t ladderWork = 0;
-    for (const LocalSearch& l : ladder) ladderWork += l.work();
-    const double effortShare = static_cast<double>(ladderWork) / static_cast<double>(std::max<std::size_t>(1, ladderWork + search.work()));
-    const double eliminationRate = options.eliminationRate * (eliminationsFeasible + 1.0) / (eliminationsTried + 2.0);
-    const bool eliminating = current.numRoutes() > fewestRoutes && effortShare <= options.eliminationEffort && eliminationRate > 0.0 &&
-                             rng.uniform() < eliminationRate;
-    if (eliminating) {
-      ++eliminationsTried;
-      if (!eliminateRoute(candidate, ladder, firstPrice, search, rng)) continue;
-      ++eliminationsFeasible;
-    } else {
-      const int count = minRemoved + static_cast<int>(rng.below(static_cast<std::uint64_t>(maxRemoved - minRemoved + 1)));
-      const bool strings = options.ruin == RuinKind::Strings || (options.ruin == RuinKind::Mixed && rng.below(2) == 0);
-      std::vector<int> removed = strings ? ruinStrings(candidate, search.neighbours(), count, rng) : ruin(candidate, search.neighbours(), count, rng);
-      recreate(candidate, std::move(removed), search.neighbours(), rng);
-      search.runAroundChanges(candidate, rng);
-    }
+    if (!perturb(candidate, current.numRoutes(), search, elimination, options, sizes, rng)) continue;
     // Routes the search emptied go: kept, they pile up over iterations and every later pass
     // (and SWAP*'s route-pair memory) grows with them.
     st.peakRoutes = std::max(st.peakRoutes, static_cast<std::size_t>(candidate.numRoutes()));
     candidate.dropEmptyRoutes();
     const double energy = candidate.energyJ();
-    // Threshold accepting: a slightly worse plan may be taken early on, never late. The
-    // threshold falls with the square of the time left (on the tuning scenarios, better than
-    // a linear fall at N = 1000 and no worse on the paper preset).
-    const double left = 1.0 - progress;
-    double threshold = options.initialThreshold * currentEnergy;
-    if (options.spreadThreshold > 0.0) {  // the default path keeps no window
-      spread.add(energy - currentEnergy);
-      threshold = options.spreadThreshold * spread.median();
-    }
-    if (energy < currentEnergy + threshold * left * left) {
+    if (energy < currentEnergy + acceptedWorsening(options, spread, currentEnergy, energy, progress)) {
       current.restore(candidate);
       currentEnergy = energy;
       elite.offer(current, currentEnergy);

@@ -109,6 +109,114 @@ torch::Tensor attentionNeighbours(const std::vector<const ProblemData*>& problem
   return out;
 }
 
+/// A batch's tensors while they are filled, on the CPU.
+struct HostBatch {
+  torch::Tensor features, depot, padding, x, y, dataShare, hoverShare, flight, scales;
+  std::vector<std::int64_t> source, target, instance;  ///< the graph's edges, node numbers over the batch
+  std::vector<float> edgeCount;
+
+  HostBatch(std::int64_t B, std::int64_t nodes, std::int64_t F) : edgeCount(static_cast<std::size_t>(B), 0.0f) {
+    const auto f64 = torch::TensorOptions().dtype(torch::kFloat64);
+    features = torch::zeros({B, nodes, F});
+    depot = torch::zeros({B, 2});
+    padding = torch::ones({B, nodes}, torch::kBool);
+    x = torch::zeros({B, nodes}, f64);
+    y = torch::zeros({B, nodes}, f64);
+    dataShare = torch::zeros({B, nodes}, f64);
+    hoverShare = torch::zeros({B, nodes}, f64);
+    flight = torch::zeros({B, 1}, f64);
+    scales = torch::ones({B}, f64);
+  }
+};
+
+/// Instance b's row of every tensor (its features seen through `t`) and its graph's edges, from
+/// its environment constants `row`.
+void fillInstance(HostBatch& h, std::int64_t b, std::int64_t nodes, const ProblemData& p, const environment::RowConstants& row,
+                  const ModelConfig& config, SquareTransform t) {
+  const Scenario& s = p.scenario();
+  const Point origin = s.frameOrigin();
+  const double scale = s.scaleM();
+  h.scales[b] = scale;
+  auto normalised = [&](Point q) {
+    double u = (q.x - origin.x) / scale, v = (q.y - origin.y) / scale;
+    if (t.swapXY) std::swap(u, v);
+    if (t.flipX) u = 1.0 - u;
+    if (t.flipY) v = 1.0 - v;
+    return std::make_pair(u, v);
+  };
+  auto fa = h.features.accessor<float, 3>();
+  auto da = h.depot.accessor<float, 2>();
+  auto pa = h.padding.accessor<bool, 2>();
+  auto xa = h.x.accessor<double, 2>(), ya = h.y.accessor<double, 2>();
+  auto dsa = h.dataShare.accessor<double, 2>(), hsa = h.hoverShare.accessor<double, 2>();
+  const std::int64_t F = h.features.size(2);
+  pa[b][0] = false;
+  const auto [du, dv] = normalised(s.depot);
+  da[b][0] = static_cast<float>(du);
+  da[b][1] = static_cast<float>(dv);
+  xa[b][0] = row.x[0];
+  ya[b][0] = row.y[0];
+  h.flight[b][0] = row.flightSharePerMetre;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const auto node = static_cast<std::int64_t>(i + 1);
+    pa[b][node] = false;
+    const auto [u, v] = normalised(p.position(i));
+    fa[b][node][0] = static_cast<float>(u);
+    fa[b][node][1] = static_cast<float>(v);
+    fa[b][node][2] = static_cast<float>(row.dataShare[i + 1]);
+    if (F == 4) fa[b][node][3] = static_cast<float>(row.hoverShare[i + 1]);
+    xa[b][node] = row.x[i + 1];
+    ya[b][node] = row.y[i + 1];
+    dsa[b][node] = row.dataShare[i + 1];
+    hsa[b][node] = row.hoverShare[i + 1];
+  }
+  const std::size_t before = h.instance.size();
+  for (auto [i, j] : graphEdges(p, config)) {
+    h.source.push_back(b * nodes + i);
+    h.target.push_back(b * nodes + j);
+    h.instance.push_back(b);
+  }
+  h.edgeCount[static_cast<std::size_t>(b)] = static_cast<float>(h.instance.size() - before);
+}
+
+/// The filled tensors on `device`.
+void moveToDevice(HostBatch& h, InstanceBatch& batch, torch::Device device) {
+  auto longTensor = [](const std::vector<std::int64_t>& v) {
+    return torch::from_blob(const_cast<std::int64_t*>(v.data()), {static_cast<std::int64_t>(v.size())}, torch::kInt64).clone();
+  };
+  batch.iotdFeatures = h.features.to(device);
+  batch.depotFeatures = h.depot.to(device);
+  batch.padding = h.padding.to(device);
+  batch.edgeSource = longTensor(h.source).to(device);
+  batch.edgeTarget = longTensor(h.target).to(device);
+  batch.edgeInstance = longTensor(h.instance).to(device);
+  batch.edgeCount = torch::from_blob(h.edgeCount.data(), {batch.batchSize}, torch::kFloat32).clone().to(device);
+  batch.x = h.x.to(device);
+  batch.y = h.y.to(device);
+  batch.dataShare = h.dataShare.to(device);
+  batch.hoverShare = h.hoverShare.to(device);
+  batch.flightSharePerMetre = h.flight.to(device);
+  batch.scale = h.scales.to(device);
+}
+
+/// What the config's attention and size scaling need: area memberships, attention neighbours,
+/// ESF's logit factors.
+void addAttentionExtras(InstanceBatch& batch, const HostBatch& h, const std::vector<const ProblemData*>& problems, const ModelConfig& config,
+                        torch::Device device) {
+  const std::int64_t B = batch.batchSize;
+  if (config.attention == Attention::Area) batch.areaMembers = areaMembership(h.features, h.depot, batch.sizes).to(device);
+  if (config.sparseEncoder(batch.nodes - 1)) {
+    batch.attentionNeighbours = attentionNeighbours(problems, config.sparseK, batch.nodes).to(device);
+    if (config.esfTrainN > 0)
+      batch.neighbourLogitScale = torch::full({B}, static_cast<float>(config.esfFactor(config.sparseK + 1)), torch::kFloat32).to(device);
+  }
+  if (config.esfTrainN > 0) {
+    torch::Tensor factors = torch::empty({B}, torch::kFloat32);
+    for (std::int64_t b = 0; b < B; ++b) factors[b] = static_cast<float>(config.esfFactor(batch.sizes[static_cast<std::size_t>(b)]));
+    batch.logitScale = factors.to(device);
+  }
+}
+
 }  // namespace
 
 InstanceBatch makeBatch(const std::vector<const ProblemData*>& problems, const ModelConfig& config,
@@ -121,99 +229,19 @@ InstanceBatch makeBatch(const std::vector<const ProblemData*>& problems, const M
     batch.sizes.push_back(static_cast<std::int64_t>(p->size()));
     maxN = std::max(maxN, batch.sizes.back());
   }
-  const std::int64_t nodes = maxN + 1, B = batch.batchSize, F = config.featureCount();
-  batch.nodes = nodes;
-  auto f64 = torch::TensorOptions().dtype(torch::kFloat64);
-  torch::Tensor features = torch::zeros({B, nodes, F});
-  torch::Tensor depot = torch::zeros({B, 2});
-  torch::Tensor padding = torch::ones({B, nodes}, torch::kBool);
-  torch::Tensor x = torch::zeros({B, nodes}, f64), y = torch::zeros({B, nodes}, f64);
-  torch::Tensor dataShare = torch::zeros({B, nodes}, f64), hoverShare = torch::zeros({B, nodes}, f64);
-  torch::Tensor flight = torch::zeros({B, 1}, f64);
-  torch::Tensor scales = torch::ones({B}, f64);
-  std::vector<std::int64_t> source, target, instance;
-  std::vector<float> edgeCount(static_cast<std::size_t>(B), 0.0f);
-
-  auto fa = features.accessor<float, 3>();
-  auto da = depot.accessor<float, 2>();
-  auto pa = padding.accessor<bool, 2>();
-  auto xa = x.accessor<double, 2>(), ya = y.accessor<double, 2>();
-  auto dsa = dataShare.accessor<double, 2>(), hsa = hoverShare.accessor<double, 2>();
-  for (std::int64_t b = 0; b < B; ++b) {
+  batch.nodes = maxN + 1;
+  HostBatch host(batch.batchSize, batch.nodes, config.featureCount());
+  for (std::int64_t b = 0; b < batch.batchSize; ++b) {
     const ProblemData& p = *problems[static_cast<std::size_t>(b)];
-    const Scenario& s = p.scenario();
-    batch.roundedDistances = batch.roundedDistances || s.distanceRule == DistanceRule::RoundedEuclidean;
-    const Point origin = s.frameOrigin();
-    const double scale = s.scaleM();
-    scales[b] = scale;
-    const SquareTransform t = transforms.empty() ? SquareTransform{} : transforms[static_cast<std::size_t>(b)];
-    auto normalised = [&](Point q) {
-      double u = (q.x - origin.x) / scale, v = (q.y - origin.y) / scale;
-      if (t.swapXY) std::swap(u, v);
-      if (t.flipX) u = 1.0 - u;
-      if (t.flipY) v = 1.0 - v;
-      return std::make_pair(u, v);
-    };
+    batch.roundedDistances = batch.roundedDistances || p.scenario().distanceRule == DistanceRule::RoundedEuclidean;
     batch.rows.push_back(environment::rowConstants(p));
-    const environment::RowConstants& row = batch.rows.back();
-    pa[b][0] = false;
-    const auto [du, dv] = normalised(s.depot);
-    da[b][0] = static_cast<float>(du);
-    da[b][1] = static_cast<float>(dv);
-    xa[b][0] = row.x[0];
-    ya[b][0] = row.y[0];
-    flight[b][0] = row.flightSharePerMetre;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      const auto node = static_cast<std::int64_t>(i + 1);
-      pa[b][node] = false;
-      const auto [u, v] = normalised(p.position(i));
-      fa[b][node][0] = static_cast<float>(u);
-      fa[b][node][1] = static_cast<float>(v);
-      fa[b][node][2] = static_cast<float>(row.dataShare[i + 1]);
-      if (F == 4) fa[b][node][3] = static_cast<float>(row.hoverShare[i + 1]);
-      xa[b][node] = row.x[i + 1];
-      ya[b][node] = row.y[i + 1];
-      dsa[b][node] = row.dataShare[i + 1];
-      hsa[b][node] = row.hoverShare[i + 1];
-    }
-    const std::size_t before = instance.size();
-    for (auto [i, j] : graphEdges(p, config)) {
-      source.push_back(b * nodes + i);
-      target.push_back(b * nodes + j);
-      instance.push_back(b);
-    }
-    edgeCount[static_cast<std::size_t>(b)] = static_cast<float>(instance.size() - before);
+    fillInstance(host, b, batch.nodes, p, batch.rows.back(), config, transforms.empty() ? SquareTransform{} : transforms[static_cast<std::size_t>(b)]);
   }
   // DecodeState applies one distance rule to the whole batch (rounded if any instance is), and
   // so does the row form, so that the two decide alike on every batch.
   for (environment::RowConstants& row : batch.rows) row.roundedDistances = batch.roundedDistances;
-  auto longTensor = [](const std::vector<std::int64_t>& v) {
-    return torch::from_blob(const_cast<std::int64_t*>(v.data()), {static_cast<std::int64_t>(v.size())}, torch::kInt64).clone();
-  };
-  batch.iotdFeatures = features.to(device);
-  batch.depotFeatures = depot.to(device);
-  batch.padding = padding.to(device);
-  batch.edgeSource = longTensor(source).to(device);
-  batch.edgeTarget = longTensor(target).to(device);
-  batch.edgeInstance = longTensor(instance).to(device);
-  batch.edgeCount = torch::from_blob(edgeCount.data(), {B}, torch::kFloat32).clone().to(device);
-  batch.x = x.to(device);
-  batch.y = y.to(device);
-  batch.dataShare = dataShare.to(device);
-  batch.hoverShare = hoverShare.to(device);
-  batch.flightSharePerMetre = flight.to(device);
-  batch.scale = scales.to(device);
-  if (config.attention == Attention::Area) batch.areaMembers = areaMembership(features, depot, batch.sizes).to(device);
-  if (config.sparseEncoder(batch.nodes - 1)) {
-    batch.attentionNeighbours = attentionNeighbours(problems, config.sparseK, batch.nodes).to(device);
-    if (config.esfTrainN > 0)
-      batch.neighbourLogitScale = torch::full({B}, static_cast<float>(config.esfFactor(config.sparseK + 1)), torch::kFloat32).to(device);
-  }
-  if (config.esfTrainN > 0) {
-    torch::Tensor factors = torch::empty({B}, torch::kFloat32);
-    for (std::int64_t b = 0; b < B; ++b) factors[b] = static_cast<float>(config.esfFactor(batch.sizes[static_cast<std::size_t>(b)]));
-    batch.logitScale = factors.to(device);
-  }
+  moveToDevice(host, batch, device);
+  addAttentionExtras(batch, host, problems, config, device);
   return batch;
 }
 

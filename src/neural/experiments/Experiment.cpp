@@ -193,8 +193,6 @@ std::string describe(const ExperimentOptions& o, const Budget& b, const std::vec
 
 }  // namespace
 
-std::vector<std::string> experimentNames() { return {"attention", "trainers", "battery", "field"}; }
-
 std::vector<std::string> experimentCellLabels(const std::string& experiment) {
   std::vector<std::string> labels;
   for (const ExperimentCell& c : cellsOf(experiment)) labels.push_back(c.label);
@@ -455,50 +453,38 @@ std::vector<ExperimentCell> chosenCells(const std::string& experiment, const std
 
 }  // namespace
 
-void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
-  if (options.experiment == "render") return renderExperiment(options.outDir, progress);
-  const std::vector<ExperimentCell> cells = chosenCells(options.experiment, options.cells);
-  Budget budget = budgetFor(options.budget, options.experiment);
-  std::map<std::string, std::string> givenModels;
-  if (!options.configPath.empty()) {
-    const io::Json document = io::parseJson(io::readTextFile(options.configPath), options.configPath);
-    const io::ObjectReader r(document, options.configPath, "");
-    r.allowOnly({"models", "test_instances", "improve_seconds", "improve_iterations"});
-    budget.testInstances = r.integerIn("test_instances", budget.testInstances, 1, 100000);
-    if (auto s = r.optionalNumber("improve_seconds")) {
-      if (!(*s >= 0.0 && *s <= 86400.0)) r.fail("improve_seconds", fmt::format("{}", *s), "must be from 0 to 86400");
-      budget.improveSeconds = *s;
-      if (!r.has("improve_iterations")) budget.improveIterations = 0;  // a time limit instead of the count
-    }
-    budget.improveIterations = r.integerIn("improve_iterations", budget.improveIterations, 0, 1000000);
-    if (budget.improveIterations == 0 && budget.improveSeconds <= 0.0)
-      r.fail("improve_iterations", "0", "needs improve_seconds above 0 (the yardstick's local search must stop)");
-    if (r.has("models"))
-      for (const auto& [label, path] : r.required("models").items()) {
-        if (std::none_of(cells.begin(), cells.end(), [&](const ExperimentCell& c) { return c.label == label; }))
-          throw InputError(options.configPath, "models." + label, "", "is not a cell of this experiment");
-        if (!path.is_string()) throw InputError(options.configPath, "models." + label, path.dump(), "must be a model file name");
-        givenModels[label] = path.get<std::string>();
-      }
-  }
-  if (options.seeds < 0 || options.seeds > 100) throw InputError("--seeds", "", std::to_string(options.seeds), "must be from 1 to 100");
-  if (options.seeds > 0) budget.seeds = options.seeds;
-  if (options.jobs < 1 || options.jobs > 256) throw InputError("--jobs", "", std::to_string(options.jobs), "must be from 1 to 256");
-  const bool worker = options.workerOf > 0;
-  if (worker && !options.resume)
-    throw InputError("--worker-of", "", std::to_string(options.workerOf), "is for the workers --jobs starts, which resume its folder");
-  if (worker && !os::endWithParent(options.workerOf)) return;  // its parent has gone: nothing to do for it
-  const torch::Device device = deviceByName(options.device);
-  // Several jobs share the cores: with no --threads each process takes its share of them.
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int threads = options.threads > 0 || options.jobs == 1 ? options.threads : std::max(1, cores / options.jobs);
-  useComputeThreads(threads);
-  // Every input is checked before any work: a bad model file is one line now, not after the
-  // yardsticks have planned the test set.
-  for (const auto& [label, path] : givenModels) loadModel(path, torch::kCPU);
+namespace {
 
-  // The folder: a new experiment, or (with --resume) the same one continued.
-  const std::string definition = describe(options, budget, cells), definitionFile = options.outDir + "/experiment.json";
+/// The experiment's --config file: the test set's size, the yardstick's local search, and models
+/// given for cells (which then are not trained): cell label → model file.
+std::map<std::string, std::string> readExperimentConfig(const ExperimentOptions& options, const std::vector<ExperimentCell>& cells, Budget& budget) {
+  std::map<std::string, std::string> givenModels;
+  if (options.configPath.empty()) return givenModels;
+  const io::Json document = io::parseJson(io::readTextFile(options.configPath), options.configPath);
+  const io::ObjectReader r(document, options.configPath, "");
+  r.allowOnly({"models", "test_instances", "improve_seconds", "improve_iterations"});
+  budget.testInstances = r.integerIn("test_instances", budget.testInstances, 1, 100000);
+  if (auto s = r.optionalNumber("improve_seconds")) {
+    if (!(*s >= 0.0 && *s <= 86400.0)) r.fail("improve_seconds", fmt::format("{}", *s), "must be from 0 to 86400");
+    budget.improveSeconds = *s;
+    if (!r.has("improve_iterations")) budget.improveIterations = 0;  // a time limit instead of the count
+  }
+  budget.improveIterations = r.integerIn("improve_iterations", budget.improveIterations, 0, 1000000);
+  if (budget.improveIterations == 0 && budget.improveSeconds <= 0.0)
+    r.fail("improve_iterations", "0", "needs improve_seconds above 0 (the yardstick's local search must stop)");
+  if (r.has("models"))
+    for (const auto& [label, path] : r.required("models").items()) {
+      if (std::none_of(cells.begin(), cells.end(), [&](const ExperimentCell& c) { return c.label == label; }))
+        throw InputError(options.configPath, "models." + label, "", "is not a cell of this experiment");
+      if (!path.is_string()) throw InputError(options.configPath, "models." + label, path.dump(), "must be a model file name");
+      givenModels[label] = path.get<std::string>();
+    }
+  return givenModels;
+}
+
+/// A new experiment's folder, or (with --resume) the same one continued: whether the resume adds
+/// cells to the ones its folder runs.
+bool openExperimentFolder(const ExperimentOptions& options, const std::string& definition, const std::string& definitionFile) {
   std::error_code ec;
   const bool exists = fs::exists(definitionFile, ec);
   bool addsCells = false;
@@ -513,31 +499,15 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
     fs::create_directories(options.outDir + "/cells", ec);
     if (ec) throw InputError(options.outDir, "", "", "cannot be created: " + ec.message());
   }
-  // One experiment process at a time in a folder (a second --resume would train the same cells);
-  // its workers work under its lock, each seed under a lock of its own (below).
-  std::optional<os::FileLock> lock;
-  if (!worker) lock.emplace(options.outDir + "/.autowpt.lock", options.outDir);
-  if (!options.resume || addsCells) io::writeTextFile(definitionFile, definition);
-  const std::vector<std::uint64_t> seeds = trainingSeeds(budget);
-  const auto cellDir = [&](const std::string& label) { return options.outDir + "/cells/" + label; };
-  const auto seedDir = [&](const std::string& label, std::size_t k) { return seedFolder(options.outDir, label, seeds, k); };
-  const auto finishedSeed = [&](const std::string& label, std::size_t k) { return fs::exists(seedDir(label, k) + "/results.csv", ec); };
-  const auto finished = [&](const std::string& label) {
-    for (std::size_t k = 0; k < (givenModels.count(label) ? 1 : seeds.size()); ++k)
-      if (!finishedSeed(label, k)) return false;
-    return true;
-  };
-  const auto classicalFinished = [&](const std::string& label) { return finishedSeed(label, 0); };
-  // A run that has work to do says what made it; --resume on a finished folder changes nothing.
-  const bool allFinished = std::all_of(cells.begin(), cells.end(), [&](const ExperimentCell& c) { return finished(c.label); }) &&
-                           classicalFinished("nearest") && classicalFinished("savings") && classicalFinished("savings+improve");
-  if (!allFinished && !worker) recordProvenance(options.outDir, options, budget);
-  // The workers start first, so that they train while this process plans the yardsticks.
-  std::vector<std::unique_ptr<os::ChildProcess>> workers;
-  if (!allFinished && !worker)
-    for (int j = 1; j < options.jobs; ++j) workers.push_back(std::make_unique<os::ChildProcess>(workerArguments(options, threads)));
+  return addsCells;
+}
 
-  // The yardsticks on the same instances.
+/// The classical yardsticks (nearest, savings, savings + local search), planned on the test set
+/// unless their results are there already (or this process is a worker).
+std::vector<ExperimentCell> planYardsticks(const ExperimentOptions& options, const Budget& budget, bool worker, std::ostream& progress) {
+  std::error_code ec;
+  const auto cellDir = [&](const std::string& label) { return options.outDir + "/cells/" + label; };
+  const auto classicalFinished = [&](const std::string& label) { return fs::exists(cellDir(label) + "/results.csv", ec); };
   std::vector<ExperimentCell> classical = {cell("nearest", Designer::Atom, Attention::Msa, Pooling::Mean, ""),
                                            cell("savings", Designer::Atom, Attention::Msa, Pooling::Mean, ""),
                                            cell("savings+improve", Designer::Atom, Attention::Msa, Pooling::Mean, "")};
@@ -555,9 +525,63 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
     fs::create_directories(cellDir(c.label), ec);
     io::writeTextFile(cellDir(c.label) + "/results.csv", writeResultRows(rows, options.experiment));
   }
+  return classical;
+}
 
-  // The cells: train (or resume training) each seed, then evaluate its best.pt. A model given in
-  // --config stands for every seed of its cell (it is evaluated once).
+/// Every finished seed's rows together: results.csv, the tables, the summary, the training
+/// curves, and for the field experiment the best cell's plan of the first field instance.
+void reportExperiment(const ExperimentOptions& options, const Budget& budget, const std::vector<ExperimentCell>& cells,
+                      const std::vector<ExperimentCell>& classical, const std::map<std::string, std::string>& givenModels,
+                      const std::vector<std::uint64_t>& seeds, const std::string& definition, const std::string& definitionFile,
+                      torch::Device device, std::ostream& progress) {
+  std::error_code ec;
+  const auto cellDir = [&](const std::string& label) { return options.outDir + "/cells/" + label; };
+  const auto seedDir = [&](const std::string& label, std::size_t k) { return seedFolder(options.outDir, label, seeds, k); };
+  std::vector<ResultRow> all;
+  for (const ExperimentCell& c : classical) {
+    auto rows = readResultRows(io::readTextFile(cellDir(c.label) + "/results.csv"), cellDir(c.label) + "/results.csv");
+    all.insert(all.end(), rows.begin(), rows.end());
+  }
+  for (const ExperimentCell& c : cells)
+    for (std::size_t k = 0; k < (givenModels.count(c.label) ? 1 : seeds.size()); ++k) {
+      const std::string file = seedDir(c.label, k) + "/results.csv";
+      auto rows = readResultRows(io::readTextFile(file), file);
+      all.insert(all.end(), rows.begin(), rows.end());
+    }
+  io::writeTextFile(options.outDir + "/results.csv", writeResultRows(all, options.experiment));
+  const ExperimentReport report =
+      writeReport(options.outDir, options.experiment, options.budget, yardstickName(budget.improveSeconds, budget.improveIterations), all);
+  drawTrainingCurves(options.outDir, io::parseJson(definition, definitionFile), all,
+                     yardstickName(budget.improveSeconds, budget.improveIterations));
+  if (options.experiment == "field" && !report.bestCell.empty()) {
+    // The best cell's plan of the first field instance.
+    const ExperimentCell& best = *std::find_if(cells.begin(), cells.end(), [&](const ExperimentCell& c) { return c.label == report.bestCell; });
+    const std::string bestModel = givenModels.count(best.label) ? givenModels.at(best.label) : cellDir(best.label) + "/best.pt";
+    if (!fs::exists(bestModel, ec)) {
+      // A cell finished on another machine travels without its model (lab/experiments.sh).
+      progress << fmt::format("field-map.png not drawn: {} is not on this machine\n", bestModel) << std::flush;
+      progress << fmt::format("done: {}/table.md, results.csv, summary.json\n", options.outDir) << std::flush;
+      return;
+    }
+    Policy policy = loadModel(bestModel, device);
+    const Scenario scenario = testSet(options.experiment, budget, 0.0).front();
+    const ProblemData problem(scenario);
+    PlanReport planned = evaluatePlan(problem, decodeBest(policy, problem, DecodeOptions{}, device));
+    planned.solver = best.label;
+    render::renderMap(scenario, planned, options.outDir + "/field-map.png");
+  }
+  progress << fmt::format("done: {}/table.md, results.csv, summary.json\n", options.outDir) << std::flush;
+}
+
+/// The cells: each seed trained (or its training resumed), then its best.pt evaluated; a model
+/// given in --config stands for every seed of its cell (it is evaluated once). A seed another
+/// process of this run trains is left to it; a finished one is done.
+void trainAndEvaluateCells(const ExperimentOptions& options, const Budget& budget, const std::vector<ExperimentCell>& cells,
+                           const std::map<std::string, std::string>& givenModels, const std::vector<std::uint64_t>& seeds,
+                           torch::Device device, std::ostream& progress) {
+  std::error_code ec;
+  const auto seedDir = [&](const std::string& label, std::size_t k) { return seedFolder(options.outDir, label, seeds, k); };
+  const auto finishedSeed = [&](const std::string& label, std::size_t k) { return fs::exists(seedDir(label, k) + "/results.csv", ec); };
   const auto started = Clock::now();
   int epochsThisRun = 0, epochsLeft = 0;
   for (const ExperimentCell& c : cells)
@@ -575,7 +599,7 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
       const std::string name = seedRunName(c.label, seeds, k);
       std::string modelPath;
       if (givenModels.count(c.label)) {
-        modelPath = givenModels[c.label];
+        modelPath = givenModels.at(c.label);
       } else {
         TrainingConfig config = budget.training;
         config.model = budget.model;
@@ -609,6 +633,63 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
     }
   }
 
+}
+
+}  // namespace
+
+void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
+  if (options.experiment == "render") return renderExperiment(options.outDir, progress);
+  const std::vector<ExperimentCell> cells = chosenCells(options.experiment, options.cells);
+  Budget budget = budgetFor(options.budget, options.experiment);
+  const std::map<std::string, std::string> givenModels = readExperimentConfig(options, cells, budget);
+  if (options.seeds < 0 || options.seeds > 100) throw InputError("--seeds", "", std::to_string(options.seeds), "must be from 1 to 100");
+  if (options.seeds > 0) budget.seeds = options.seeds;
+  if (options.jobs < 1 || options.jobs > 256) throw InputError("--jobs", "", std::to_string(options.jobs), "must be from 1 to 256");
+  const bool worker = options.workerOf > 0;
+  if (worker && !options.resume)
+    throw InputError("--worker-of", "", std::to_string(options.workerOf), "is for the workers --jobs starts, which resume its folder");
+  if (worker && !os::endWithParent(options.workerOf)) return;  // its parent has gone: nothing to do for it
+  const torch::Device device = deviceByName(options.device);
+  // Several jobs share the cores: with no --threads each process takes its share of them.
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = options.threads > 0 || options.jobs == 1 ? options.threads : std::max(1, cores / options.jobs);
+  useComputeThreads(threads);
+  // Every input is checked before any work: a bad model file is one line now, not after the
+  // yardsticks have planned the test set.
+  for (const auto& [label, path] : givenModels) loadModel(path, torch::kCPU);
+
+  // The folder: a new experiment, or (with --resume) the same one continued.
+  const std::string definition = describe(options, budget, cells), definitionFile = options.outDir + "/experiment.json";
+  std::error_code ec;
+  const bool addsCells = openExperimentFolder(options, definition, definitionFile);
+  // One experiment process at a time in a folder (a second --resume would train the same cells);
+  // its workers work under its lock, each seed under a lock of its own (below).
+  std::optional<os::FileLock> lock;
+  if (!worker) lock.emplace(options.outDir + "/.autowpt.lock", options.outDir);
+  if (!options.resume || addsCells) io::writeTextFile(definitionFile, definition);
+  const std::vector<std::uint64_t> seeds = trainingSeeds(budget);
+  const auto seedDir = [&](const std::string& label, std::size_t k) { return seedFolder(options.outDir, label, seeds, k); };
+  const auto finishedSeed = [&](const std::string& label, std::size_t k) { return fs::exists(seedDir(label, k) + "/results.csv", ec); };
+  const auto finished = [&](const std::string& label) {
+    for (std::size_t k = 0; k < (givenModels.count(label) ? 1 : seeds.size()); ++k)
+      if (!finishedSeed(label, k)) return false;
+    return true;
+  };
+  const auto classicalFinished = [&](const std::string& label) { return finishedSeed(label, 0); };
+  // A run that has work to do says what made it; --resume on a finished folder changes nothing.
+  const bool allFinished = std::all_of(cells.begin(), cells.end(), [&](const ExperimentCell& c) { return finished(c.label); }) &&
+                           classicalFinished("nearest") && classicalFinished("savings") && classicalFinished("savings+improve");
+  if (!allFinished && !worker) recordProvenance(options.outDir, options, budget);
+  // The workers start first, so that they train while this process plans the yardsticks.
+  std::vector<std::unique_ptr<os::ChildProcess>> workers;
+  if (!allFinished && !worker)
+    for (int j = 1; j < options.jobs; ++j) workers.push_back(std::make_unique<os::ChildProcess>(workerArguments(options, threads)));
+
+  // The yardsticks on the same instances.
+  const std::vector<ExperimentCell> classical = planYardsticks(options, budget, worker, progress);
+
+  trainAndEvaluateCells(options, budget, cells, givenModels, seeds, device, progress);
+
   if (worker) return;
   // The workers' seeds, then everything together: the tables, the summary and the plots.
   for (const auto& w : workers)
@@ -616,40 +697,7 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
       throw std::runtime_error(fmt::format("a training worker (pid {}) stopped with status {}: the seeds finished are kept, "
                                            "--resume trains the rest",
                                            w->pid(), status));
-  std::vector<ResultRow> all;
-  for (const ExperimentCell& c : classical) {
-    auto rows = readResultRows(io::readTextFile(cellDir(c.label) + "/results.csv"), cellDir(c.label) + "/results.csv");
-    all.insert(all.end(), rows.begin(), rows.end());
-  }
-  for (const ExperimentCell& c : cells)
-    for (std::size_t k = 0; k < (givenModels.count(c.label) ? 1 : seeds.size()); ++k) {
-      const std::string file = seedDir(c.label, k) + "/results.csv";
-      auto rows = readResultRows(io::readTextFile(file), file);
-      all.insert(all.end(), rows.begin(), rows.end());
-    }
-  io::writeTextFile(options.outDir + "/results.csv", writeResultRows(all, options.experiment));
-  const ExperimentReport report =
-      writeReport(options.outDir, options.experiment, options.budget, yardstickName(budget.improveSeconds, budget.improveIterations), all);
-  drawTrainingCurves(options.outDir, io::parseJson(definition, definitionFile), all,
-                     yardstickName(budget.improveSeconds, budget.improveIterations));
-  if (options.experiment == "field" && !report.bestCell.empty()) {
-    // The best cell's plan of the first field instance.
-    const ExperimentCell& best = *std::find_if(cells.begin(), cells.end(), [&](const ExperimentCell& c) { return c.label == report.bestCell; });
-    const std::string bestModel = givenModels.count(best.label) ? givenModels[best.label] : cellDir(best.label) + "/best.pt";
-    if (!fs::exists(bestModel, ec)) {
-      // A cell finished on another machine travels without its model (lab/experiments.sh).
-      progress << fmt::format("field-map.png not drawn: {} is not on this machine\n", bestModel) << std::flush;
-      progress << fmt::format("done: {}/table.md, results.csv, summary.json\n", options.outDir) << std::flush;
-      return;
-    }
-    Policy policy = loadModel(bestModel, device);
-    const Scenario scenario = testSet(options.experiment, budget, 0.0).front();
-    const ProblemData problem(scenario);
-    PlanReport planned = evaluatePlan(problem, decodeBest(policy, problem, DecodeOptions{}, device));
-    planned.solver = best.label;
-    render::renderMap(scenario, planned, options.outDir + "/field-map.png");
-  }
-  progress << fmt::format("done: {}/table.md, results.csv, summary.json\n", options.outDir) << std::flush;
+  reportExperiment(options, budget, cells, classical, givenModels, seeds, definition, definitionFile, device, progress);
 }
 
 }  // namespace autowpt::neural

@@ -43,7 +43,8 @@ struct ExperimentOptions {
   int workerOf = 0;
 };
 
-std::vector<std::string> experimentNames();
+/// The paper's experiments by name (here, so that the CLI checks a name before it loads the plugin).
+inline std::vector<std::string> experimentNames() { return {"attention", "trainers", "battery", "field"}; }
 /// The labels of an experiment's cells, neural and classical, in the order it runs them.
 std::vector<std::string> experimentCellLabels(const std::string& experiment);
 

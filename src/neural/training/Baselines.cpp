@@ -226,14 +226,34 @@ class StepCriticBaseline : public WithCritic<StateCritic> {
 
 }  // namespace
 
+namespace {
+
+using BaselineFactory = std::unique_ptr<Baseline> (*)(const TrainingConfig&, std::int64_t stateDim, torch::Device);
+
+/// The trainers by the names configs and --help use, in that order: each name's baseline.
+const std::vector<std::pair<std::string, BaselineFactory>>& trainerRegistry() {
+  static const std::vector<std::pair<std::string, BaselineFactory>> registry = {
+      {"reinforce", [](const TrainingConfig& c, std::int64_t, torch::Device) -> std::unique_ptr<Baseline> { return std::make_unique<ReinforceBaseline>(c.emaBeta); }},
+      {"ac", [](const TrainingConfig& c, std::int64_t, torch::Device d) -> std::unique_ptr<Baseline> { return std::make_unique<CriticBaseline>(c, d); }},
+      {"a2c", [](const TrainingConfig& c, std::int64_t stateDim, torch::Device d) -> std::unique_ptr<Baseline> { return std::make_unique<StepCriticBaseline>(c, stateDim, d); }},
+      {"tenma", [](const TrainingConfig& c, std::int64_t, torch::Device d) -> std::unique_ptr<Baseline> { return std::make_unique<RealRewardBaseline>(c, d); }},
+      {"pomo", [](const TrainingConfig&, std::int64_t, torch::Device) -> std::unique_ptr<Baseline> { return std::make_unique<SharedBaseline>(); }},
+      {"imitation", [](const TrainingConfig&, std::int64_t, torch::Device) -> std::unique_ptr<Baseline> { return std::make_unique<NoBaseline>(); }},
+  };
+  return registry;
+}
+
+}  // namespace
+
+std::vector<std::string> trainerNames() {
+  std::vector<std::string> names;
+  for (const auto& [name, make] : trainerRegistry()) names.push_back(name);
+  return names;
+}
 
 std::unique_ptr<Baseline> makeBaseline(const TrainingConfig& config, std::int64_t stateDim, torch::Device device) {
-  if (config.trainer == "reinforce") return std::make_unique<ReinforceBaseline>(config.emaBeta);
-  if (config.trainer == "ac") return std::make_unique<CriticBaseline>(config, device);
-  if (config.trainer == "tenma") return std::make_unique<RealRewardBaseline>(config, device);
-  if (config.trainer == "a2c") return std::make_unique<StepCriticBaseline>(config, stateDim, device);
-  if (config.trainer == "pomo") return std::make_unique<SharedBaseline>();
-  if (config.trainer == "imitation") return std::make_unique<NoBaseline>();
+  for (const auto& [name, make] : trainerRegistry())
+    if (name == config.trainer) return make(config, stateDim, device);
   throw InputError("trainer", "", config.trainer,
                    fmt::format("is not a known trainer (known: {})", fmt::join(trainerNames(), ", ")));
 }

@@ -208,4 +208,42 @@ std::pair<int, int> shardOf(int count, int rank, int worldSize) {
   return {static_cast<int>(first), static_cast<int>(last)};
 }
 
+std::vector<double> sumStepOverRanks(Communicator& ranks, std::vector<torch::Tensor> parameters, double share, std::vector<double> figures) {
+  if (ranks.worldSize() == 1) return figures;  // one process: its gradients are the batch's
+  // One flat buffer of every gradient, weighted by this rank's share (zero after a non-finite
+  // loss), and the step's figures beside it: two tensors summed over the ranks.
+  const bool finite = figures.back() == 0.0;
+  std::vector<torch::Tensor> flat;
+  for (torch::Tensor& p : parameters) {
+    if (!p.grad().defined()) p.mutable_grad() = torch::zeros_like(p);
+    flat.push_back(finite ? p.grad().reshape({-1}) * share : torch::zeros({p.numel()}, p.options()));
+  }
+  std::vector<torch::Tensor> buffers{torch::cat(flat), torch::tensor(figures, torch::kFloat64)};
+  ranks.allReduceSum(buffers);
+  std::int64_t offset = 0;
+  for (torch::Tensor& p : parameters) {
+    p.mutable_grad().copy_(buffers[0].narrow(0, offset, p.numel()).view_as(p));
+    offset += p.numel();
+  }
+  std::vector<double> summed(figures.size());
+  for (std::size_t i = 0; i < summed.size(); ++i) summed[i] = buffers[1][static_cast<std::int64_t>(i)].item<double>();
+  return summed;
+}
+
+void checkRanksAgree(Communicator& ranks, const std::vector<torch::Tensor>& parameters, int epoch) {
+  if (ranks.worldSize() == 1) return;
+  // Each rank's weight checksum c, and c²: the ranks agree when W·Σc² = (Σc)², i.e. every c is the same.
+  torch::NoGradGuard noGrad;
+  double c = 0.0;
+  for (const torch::Tensor& p : parameters) {
+    const torch::Tensor wide = p.to(torch::kFloat64);
+    c += wide.square().sum().item<double>() + wide.sum().item<double>();
+  }
+  std::vector<torch::Tensor> sums{torch::tensor({c, c * c}, torch::kFloat64)};
+  ranks.allReduceSum(sums);
+  const double W = ranks.worldSize(), total = sums[0][0].item<double>(), squares = sums[0][1].item<double>();
+  if (W * squares - total * total > 1e-12 * (W * squares + 1.0))
+    throw std::logic_error(fmt::format("rank {}: the ranks' weights differ after epoch {} (a bug: please report it)", ranks.rank(), epoch));
+}
+
 }  // namespace autowpt::neural

@@ -55,4 +55,13 @@ int freeLoopbackPort();
 /// contiguous, sizes differ by at most one.
 std::pair<int, int> shardOf(int count, int rank, int worldSize);
 
+/// One training step over the ranks: sums the gradients of `parameters` (each rank's weighted by
+/// `share`, its part of the global rows; none from a rank whose loss was not finite, marked by
+/// figures.back() ≠ 0) and the step's `figures`, which it returns summed. One process: the
+/// figures as they are.
+std::vector<double> sumStepOverRanks(Communicator& ranks, std::vector<torch::Tensor> parameters, double share, std::vector<double> figures);
+/// Throws std::logic_error if the ranks' `parameters` differ after epoch `epoch` (they never
+/// should: a safety net, once an epoch).
+void checkRanksAgree(Communicator& ranks, const std::vector<torch::Tensor>& parameters, int epoch);
+
 }  // namespace autowpt::neural

@@ -150,13 +150,6 @@ std::string labelsFile(const TrainingConfig& config, const std::string& outDir) 
 
 namespace {
 
-generate::GeneratorSettings labelSettings(const TrainingConfig& c, int n) {
-  generate::GeneratorSettings settings = generate::presetByName(c.preset);
-  generate::applyOverrides(settings, c.overrides);
-  settings.n = static_cast<std::size_t>(n);
-  return settings;
-}
-
 /// The k-th label's seed and size: a stream of its own, fixed by the run's label_seed (or seed). With one size
 /// range (n_min … n_max) the stream is the one of the first label pools.
 std::vector<std::pair<std::uint64_t, int>> labelInstances(const TrainingConfig& c) {
@@ -234,7 +227,7 @@ std::string parseLabel(const std::string& line, Label& label, int& index) {
 
 /// `teacher` is the config's teacher_model (loaded), null for the savings teacher.
 Label makeLabel(const TrainingConfig& config, std::uint64_t seed, int n, Policy* teacher) {
-  const Scenario scenario = generate::generateScenario(labelSettings(config, n), seed);
+  const Scenario scenario = generate::generateScenario(presetAt(config.preset, config.overrides, n), seed);
   const ProblemData problem(scenario);
   if (!teacher) return labelOf(problem, teacherPlan(problem, config.teacherIterations, seed), seed);
   return labelOf(problem, modelTeacherPlan(*teacher, problem, config.teacherDecode, config.teacherIterations, seed), seed);
@@ -275,67 +268,54 @@ void checkTeacher(const std::string& wanted, const std::string& path, bool holds
 
 }  // namespace
 
-std::vector<Label> loadOrBuildLabels(const TrainingConfig& config, const std::string& path, std::ostream& progress, int jobs) {
-  const auto instances = labelInstances(config);
-  // The labels on disk that match the pool's instances, in order (a torn last line is dropped).
-  // A pool that is a prefix of a larger one's (the same seed and sizes, fewer labels) reads the
-  // larger one's file, even while it is still being built.
-  auto readLabels = [&] {
-    std::vector<Label> labels;
-    std::ifstream in(path);
-    std::string line;
-    std::getline(in, line);  // header: "…,routes", or "…,tour" in the first format
-    const bool firstFormat = line.size() >= 5 && line.compare(line.size() - 5, 5, ",tour") == 0;
-    for (int index = -1; labels.size() < instances.size() && std::getline(in, line);) {
-      Label label;
-      const auto& [seed, n] = instances[labels.size()];
-      const std::string wrong = parseLabel(line, label, index);
-      // A last line without its newline is one a crash tore while writing: it is rebuilt.
-      // Any other bad line is refused, so that nothing trains on it and nothing after it is lost.
-      if (!wrong.empty() && in.eof()) break;
-      if (!wrong.empty()) throw InputError(path, fmt::format("line {}", labels.size() + 2), line.substr(0, 60), wrong);
-      if (index != static_cast<int>(labels.size()) || label.seed != seed || label.n != n)
-        // Another pool's labels: never overwritten (they may have cost hours).
-        throw InputError(path, fmt::format("line {}", labels.size() + 2), fmt::format("index {}, seed {}, n {}", index, label.seed, label.n),
-                         fmt::format("is a label of other instances (this config's label {} is seed {}, n {}): give the run "
-                                     "its own \"labels\" file, or the label_seed of the run that built this one",
-                                     labels.size(), seed, n));
-      if (firstFormat) {  // the canonical tour itself; the routes were not kept
-        if (label.routes.size() != 1) break;
-        label.tour = std::move(label.routes.front());
-        label.routes.clear();
-      }
-      labels.push_back(std::move(label));
+namespace {
+
+/// The labels on disk that match the pool's instances, in order (a torn last line is dropped).
+/// A pool that is a prefix of a larger one's (the same seed and sizes, fewer labels) reads the
+/// larger one's file, even while it is still being built.
+std::vector<Label> readLabelFile(const TrainingConfig& config, const std::string& path, const std::vector<std::pair<std::uint64_t, int>>& instances) {
+  std::vector<Label> labels;
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);  // header: "…,routes", or "…,tour" in the first format
+  const bool firstFormat = line.size() >= 5 && line.compare(line.size() - 5, 5, ",tour") == 0;
+  for (int index = -1; labels.size() < instances.size() && std::getline(in, line);) {
+    Label label;
+    const auto& [seed, n] = instances[labels.size()];
+    const std::string wrong = parseLabel(line, label, index);
+    // A last line without its newline is one a crash tore while writing: it is rebuilt.
+    // Any other bad line is refused, so that nothing trains on it and nothing after it is lost.
+    if (!wrong.empty() && in.eof()) break;
+    if (!wrong.empty()) throw InputError(path, fmt::format("line {}", labels.size() + 2), line.substr(0, 60), wrong);
+    if (index != static_cast<int>(labels.size()) || label.seed != seed || label.n != n)
+      // Another pool's labels: never overwritten (they may have cost hours).
+      throw InputError(path, fmt::format("line {}", labels.size() + 2), fmt::format("index {}, seed {}, n {}", index, label.seed, label.n),
+                       fmt::format("is a label of other instances (this config's label {} is seed {}, n {}): give the run "
+                                   "its own \"labels\" file, or the label_seed of the run that built this one",
+                                   labels.size(), seed, n));
+    if (firstFormat) {  // the canonical tour itself; the routes were not kept
+      if (label.routes.size() != 1) break;
+      label.tour = std::move(label.routes.front());
+      label.routes.clear();
     }
-    if (firstFormat && !labels.empty() && labels.size() < instances.size())
-      throw InputError(path, "", "", "holds labels of the first format (tours without routes): finish or remove it");
-    // The canonical tour follows from the routes and the instance.
-    for (Label& label : labels) {
-      if (!label.tour.empty()) continue;
-      const Scenario scenario = generate::generateScenario(labelSettings(config, label.n), label.seed);
-      label.tour = canonicalTour(ProblemData(scenario), label.routes);
-    }
-    return labels;
-  };
-  const std::string teacherIdentity = config.teacherModel.empty() ? "" : modelTeacherIdentity(config);
-  std::vector<Label> labels = readLabels();
-  checkTeacher(teacherIdentity, path, !labels.empty());
-  if (labels.size() == instances.size()) return labels;
-  // One builder at a time per label file: a second is refused, naming the first.
-  std::error_code ec;
-  const std::filesystem::path folder = std::filesystem::path(path).parent_path();
-  if (!folder.empty()) std::filesystem::create_directories(folder, ec);
-  const os::FileLock builder(path + ".lock", path);
-  labels = readLabels();  // as the last builder left it
-  checkTeacher(teacherIdentity, path, !labels.empty());
-  if (labels.size() == instances.size()) return labels;
-  if (!teacherIdentity.empty()) io::writeTextFile(path + ".teacher", teacherIdentity + "\n");
-  {  // Rewrite what was kept (drops a torn line), then append the rest as it is built.
-    std::ofstream out(path, std::ios::trunc);
-    out << "index,seed,n,teacher_energy_j,routes\n";
-    for (std::size_t k = 0; k < labels.size(); ++k) out << labelLine(k, labels[k]);
-    if (!out) throw InputError(path, "", "", "cannot be written");
+    labels.push_back(std::move(label));
   }
+  if (firstFormat && !labels.empty() && labels.size() < instances.size())
+    throw InputError(path, "", "", "holds labels of the first format (tours without routes): finish or remove it");
+  // The canonical tour follows from the routes and the instance.
+  for (Label& label : labels) {
+    if (!label.tour.empty()) continue;
+    const Scenario scenario = generate::generateScenario(presetAt(config.preset, config.overrides, label.n), label.seed);
+    label.tour = canonicalTour(ProblemData(scenario), label.routes);
+  }
+  return labels;
+}
+
+/// Labels instances[labels.size() …] with `jobs` workers, appending each to `path` (already
+/// holding `labels`) as soon as it is the next in index order, so that the file is always a
+/// prefix of the pool; the progress as a bar on a terminal, else a line every 30 s.
+void buildLabels(const TrainingConfig& config, const std::string& path, const std::vector<std::pair<std::uint64_t, int>>& instances,
+                 std::vector<Label>& labels, std::ostream& progress, int jobs) {
   std::ofstream out(path, std::ios::app);
   const bool terminal = ::isatty(STDOUT_FILENO) && &progress == &std::cout;
   const auto start = std::chrono::steady_clock::now();
@@ -389,6 +369,32 @@ std::vector<Label> loadOrBuildLabels(const TrainingConfig& config, const std::st
   if (failure) std::rethrow_exception(failure);
   if (!out) throw InputError(path, "", "", "cannot be written");
   if (terminal) progress << "\n";
+}
+
+}  // namespace
+
+std::vector<Label> loadOrBuildLabels(const TrainingConfig& config, const std::string& path, std::ostream& progress, int jobs) {
+  const auto instances = labelInstances(config);
+  const std::string teacherIdentity = config.teacherModel.empty() ? "" : modelTeacherIdentity(config);
+  std::vector<Label> labels = readLabelFile(config, path, instances);
+  checkTeacher(teacherIdentity, path, !labels.empty());
+  if (labels.size() == instances.size()) return labels;
+  // One builder at a time per label file: a second is refused, naming the first.
+  std::error_code ec;
+  const std::filesystem::path folder = std::filesystem::path(path).parent_path();
+  if (!folder.empty()) std::filesystem::create_directories(folder, ec);
+  const os::FileLock builder(path + ".lock", path);
+  labels = readLabelFile(config, path, instances);  // as the last builder left it
+  checkTeacher(teacherIdentity, path, !labels.empty());
+  if (labels.size() == instances.size()) return labels;
+  if (!teacherIdentity.empty()) io::writeTextFile(path + ".teacher", teacherIdentity + "\n");
+  {  // Rewrite what was kept (drops a torn line), then append the rest as it is built.
+    std::ofstream out(path, std::ios::trunc);
+    out << "index,seed,n,teacher_energy_j,routes\n";
+    for (std::size_t k = 0; k < labels.size(); ++k) out << labelLine(k, labels[k]);
+    if (!out) throw InputError(path, "", "", "cannot be written");
+  }
+  buildLabels(config, path, instances, labels, progress, jobs);
   return labels;
 }
 

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "generate/Presets.h"
 #include "io/JsonFields.h"
@@ -23,16 +24,10 @@ double positive(const io::ObjectReader& r, std::string_view key, double fallback
 
 }  // namespace
 
-std::vector<std::string> trainerNames() { return {"reinforce", "ac", "a2c", "tenma", "pomo", "imitation"}; }
+namespace {
 
-TrainingConfig readTrainingConfig(const std::string& json, const std::string& source) {
-  const io::Json document = io::parseJson(json, source);
-  const io::ObjectReader r(document, source, "");
-  r.allowOnly({"model", "trainer", "preset", "overrides", "n_min", "n_max", "pool_size", "batch_size", "samples_per_instance", "starts", "start_choice", "battery_mah_range", "storage_spread", "label_pool", "teacher_iterations", "teacher_model", "teacher_decode", "label_sizes", "labels", "label_seed", "label_orders", "label_start", "label_tour", "label_returns", "return_weight", "dagger_weight", "label_symmetries", "heldout_labels", "label_sources", "batch_by_size", "epochs", "actor_lr",
-               "critic_lr", "lr_decay", "lr_warmup_steps", "grad_clip", "ema_beta", "entropy_bonus", "critic_layers", "seed", "init_model",
-               "validation_size", "validation_n", "validation_seed", "validation_sets", "selection", "stop_when_flat",
-               "stop_when_flat_from"});
-  TrainingConfig c;
+/// The model, the trainer, the preset and its overrides, the instances' sizes, samples and starts.
+void readRunKeys(const io::ObjectReader& r, TrainingConfig& c, const std::string& source) {
   if (r.has("model")) c.model = readModelConfig(r.required("model").dump(), source + " (model)");
   if (auto trainer = r.optionalString("trainer")) {
     const std::vector<std::string> known = trainerNames();
@@ -41,7 +36,12 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
     c.trainer = *trainer;
   }
   if (auto preset = r.optionalString("preset")) {
-    if (*preset != "paper" && *preset != "field") r.fail("preset", *preset, "is not a known preset (known: paper, field)");
+    // The presets with a battery: the model learns to charge and fly within one (cvrp-x has none).
+    std::vector<std::string> known;
+    for (const std::string& name : generate::presetNames())
+      if (std::isfinite(generate::presetByName(name).uav.batteryMah)) known.push_back(name);
+    if (std::find(known.begin(), known.end(), *preset) == known.end())
+      r.fail("preset", *preset, fmt::format("is not a known preset to train on (known: {})", fmt::join(known, ", ")));
     c.preset = *preset;
   }
   if (r.has("overrides")) {
@@ -70,6 +70,10 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
   }
   if (c.starts > 0 && c.samplesPerInstance > 1)
     r.fail("starts", std::to_string(c.starts), "cannot be combined with samples_per_instance > 1 (the starts are the samples)");
+}
+
+/// Epochs, learning rates and their schedule, clipping, the critic, the seed, init_model.
+void readOptimiserKeys(const io::ObjectReader& r, TrainingConfig& c) {
   c.epochs = r.integerIn("epochs", c.epochs, 1, 1'000'000);
   c.actorLr = positive(r, "actor_lr", c.actorLr, 1.0);
   c.criticLr = positive(r, "critic_lr", c.criticLr, 1.0);
@@ -84,6 +88,10 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
   c.criticLayers = r.integerIn("critic_layers", c.criticLayers, 1, 64);
   if (r.has("seed")) c.seed = static_cast<std::uint64_t>(r.integerIn("seed", 1, 0, 2'000'000'000));
   if (auto init = r.optionalString("init_model")) c.initModel = *init;
+}
+
+/// The validation set(s), best.pt's selection and stop_when_flat.
+void readValidationKeys(const io::ObjectReader& r, TrainingConfig& c) {
   c.validationSize = r.integerIn("validation_size", c.validationSize, 1, 1'000'000);
   c.validationN = r.integerIn("validation_n", c.validationN, 1, 100000);
   if (r.has("validation_seed")) c.validationSeed = static_cast<std::uint64_t>(r.integerIn("validation_seed", 1, 0, 2'000'000'000));
@@ -112,6 +120,10 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
       r.fail("selection", *selection, "must be best, average5 or last");
     c.selection = *selection;
   }
+}
+
+/// Varied UAVs: battery_mah_range, storage_spread.
+void readUavSpreadKeys(const io::ObjectReader& r, TrainingConfig& c) {
   if (r.has("battery_mah_range")) {
     const io::Json& range = r.required("battery_mah_range");
     if (!range.is_array() || range.size() != 2 || !range[0].is_number() || !range[1].is_number())
@@ -125,6 +137,10 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
     if (!(*spread >= 0.0 && *spread < 1.0)) r.fail("storage_spread", fmt::format("{}", *spread), "must be at least 0 and below 1");
     c.storageSpread = *spread;
   }
+}
+
+/// imitation's labels, teacher and loss.
+void readImitationKeys(const io::ObjectReader& r, TrainingConfig& c) {
   c.labelPool = r.integerIn("label_pool", c.labelPool, 1, 10'000'000);
   c.teacherIterations = r.integerIn("teacher_iterations", c.teacherIterations, 0, 1'000'000);
   if (auto teacher = r.optionalString("teacher_model")) {
@@ -206,6 +222,10 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
     for (const char* key : {"label_pool", "label_sizes", "labels", "label_seed", "teacher_iterations", "teacher_model", "teacher_decode", "heldout_labels"})
       if (r.has(key)) r.fail(key, "", "belongs to the label sources' configs when label_sources is given");
   }
+}
+
+/// What the keys allow only together (or never).
+void checkCombinations(const io::ObjectReader& r, const TrainingConfig& c) {
   if (c.trainer != "imitation")
     for (const char* key : {"label_orders", "label_start", "label_tour", "label_returns", "return_weight", "dagger_weight", "label_symmetries", "heldout_labels", "label_sources", "batch_by_size"})
       if (r.has(key)) r.fail(key, "", "is an option of the imitation trainer");
@@ -215,6 +235,24 @@ TrainingConfig readTrainingConfig(const std::string& json, const std::string& so
     r.fail("starts", std::to_string(c.starts), "must be at least 2 for pomo (its baseline is the mean over the starts)");
   if (c.starts > 0 && c.trainer != "pomo" && c.trainer != "tenma")
     r.fail("starts", std::to_string(c.starts), "applies to pomo and tenma only");
+}
+
+}  // namespace
+
+TrainingConfig readTrainingConfig(const std::string& json, const std::string& source) {
+  const io::Json document = io::parseJson(json, source);
+  const io::ObjectReader r(document, source, "");
+  r.allowOnly({"model", "trainer", "preset", "overrides", "n_min", "n_max", "pool_size", "batch_size", "samples_per_instance", "starts", "start_choice", "battery_mah_range", "storage_spread", "label_pool", "teacher_iterations", "teacher_model", "teacher_decode", "label_sizes", "labels", "label_seed", "label_orders", "label_start", "label_tour", "label_returns", "return_weight", "dagger_weight", "label_symmetries", "heldout_labels", "label_sources", "batch_by_size", "epochs", "actor_lr",
+               "critic_lr", "lr_decay", "lr_warmup_steps", "grad_clip", "ema_beta", "entropy_bonus", "critic_layers", "seed", "init_model",
+               "validation_size", "validation_n", "validation_seed", "validation_sets", "selection", "stop_when_flat",
+               "stop_when_flat_from"});
+  TrainingConfig c;
+  readRunKeys(r, c, source);
+  readOptimiserKeys(r, c);
+  readValidationKeys(r, c);
+  readUavSpreadKeys(r, c);
+  readImitationKeys(r, c);
+  checkCombinations(r, c);
   return c;
 }
 
@@ -287,6 +325,29 @@ std::string writeTrainingConfig(const TrainingConfig& c) {
   if (c.stopWhenFlat > 0.0) j["stop_when_flat"] = c.stopWhenFlat;
   if (c.stopWhenFlat > 0.0 && c.stopWhenFlatFrom != TrainingConfig{}.stopWhenFlatFrom) j["stop_when_flat_from"] = c.stopWhenFlatFrom;
   return io::dumpReadable(j) + "\n";
+}
+
+generate::GeneratorSettings presetAt(const std::string& preset, const std::vector<std::string>& overrides, int n) {
+  generate::GeneratorSettings settings = generate::presetByName(preset);
+  generate::applyOverrides(settings, overrides);
+  settings.n = static_cast<std::size_t>(n);
+  return settings;
+}
+
+namespace {
+
+/// SplitMix64's finaliser: a well-mixed 64-bit function of x.
+std::uint64_t mix(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+}  // namespace
+
+std::uint64_t streamSeed(std::uint64_t seed, int epoch, int batch, int item) {
+  return mix(mix(mix(mix(seed) ^ static_cast<std::uint64_t>(epoch)) ^ static_cast<std::uint64_t>(batch)) ^ static_cast<std::uint64_t>(item));
 }
 
 }  // namespace autowpt::neural

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "generate/Presets.h"
 #include "neural/ModelConfig.h"
 
 namespace autowpt::neural {
@@ -120,12 +121,19 @@ struct TrainingConfig {
   int stopWhenFlatFrom = 10;
 };
 
-/// The trainers, by the names configs and --help use: each is a baseline of Baselines.cpp
-/// (makeBaseline), imitation its own loss.
+/// The trainers, by the names configs and --help use: generated from the registry of
+/// Baselines.cpp (each name's baseline; tenma's is RealRewardBaseline, imitation has its own loss).
 std::vector<std::string> trainerNames();
 
 /// Parses a training config; unknown keys, wrong types, bad values → InputError naming the file.
 TrainingConfig readTrainingConfig(const std::string& json, const std::string& source);
 std::string writeTrainingConfig(const TrainingConfig& config);
+
+/// The generator settings of `preset` with `overrides` (--set) at N = n: a run's instances.
+generate::GeneratorSettings presetAt(const std::string& preset, const std::vector<std::string>& overrides, int n);
+/// The seed of one random stream of a run: batch `batch` of epoch `epoch`, `item` 0 for what the
+/// whole batch shares (its N, its UAV), i + 1 for its instance i. Which process plans an
+/// instance changes nothing (data-parallel training draws what one process would).
+std::uint64_t streamSeed(std::uint64_t seed, int epoch, int batch, int item);
 
 }  // namespace autowpt::neural
