@@ -15,7 +15,8 @@
 #   EXPERIMENT_JOBS=K                  K seeds at once, a process of one thread each
 #   EXPERIMENT_BUDGET=long             the long budget (train until validation stops falling) in
 #                                          runs/experiments-long, snapshots to results/NAME-long
-#   EXPERIMENT_CELLS=a,b,...           only these cells, in this order (a later run may add cells)
+#   EXPERIMENT_CELLS=a,b,...           only these cells, in this order (a later run may add cells, also to a
+#                                          finished experiment, whose tables are then made again)
 # A seed whose training was under way when the machine stopped starts again (a few minutes).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -76,9 +77,10 @@ if [[ $command == snapshot ]]; then
     if [[ -f $dir/table.md ]]; then
       rm -rf "results/$name$SUFFIX" "results/in-progress/$name$SUFFIX"
       copy_small "$dir" "results/$name$SUFFIX"
-      # The best cell's first-seed model, which the README's field map and tables rest on.
+      # The best cell's first-seed model, which the README's field map and tables rest on (not for
+      # the long budget's reruns: the tree stays under 40 MB, and lab/experiments.sh cell retrains it).
       best=$(grep -o '"best_cell": "[^"]*"' "$dir/summary.json" | head -1 | sed 's/.*: "//; s/"$//')
-      if [[ -n $best && -f $dir/cells/$best/best.pt ]]; then cp "$dir/cells/$best/best.pt" "results/$name$SUFFIX/cells/$best/"; fi
+      if [[ -z $SUFFIX && -n $best && -f $dir/cells/$best/best.pt ]]; then cp "$dir/cells/$best/best.pt" "results/$name$SUFFIX/cells/$best/"; fi
       echo "snapshot: results/$name$SUFFIX (finished)"
     else
       rm -rf "results/in-progress/$name$SUFFIX"
@@ -106,6 +108,8 @@ if [[ -z $NAMES ]]; then
 fi
 for name in $NAMES; do
   if [[ -f $RUN/$name/table.md ]]; then
+    # EXPERIMENT_CELLS naming cells it has not run grows a finished experiment (its table again at the end).
+    if [[ -n $CELLS && $CELLS != "$(cells_of "$RUN/$name/experiment.json")" ]]; then continue; fi
     echo "lab/experiments.sh: $name is finished ($RUN/$name/table.md): rerun a cell (lab/experiments.sh cell $name CELL) or remove $RUN/$name to run it all again" >&2
     exit 2
   fi
