@@ -5,8 +5,8 @@
 
 namespace autowpt::neural {
 
-void DecoderImpl::registerLocalWeight(const ModelConfig& config) {
-  if (config.localTerm != LocalTerm::None) localWeight_ = register_parameter("local_weight", torch::full({1}, config.localWeight));
+void DecoderImpl::registerLocalWeight(bool learned, double initial) {
+  if (learned) localWeight_ = register_parameter("local_weight", torch::full({1}, initial));
 }
 
 torch::Tensor DecoderImpl::finish(torch::Tensor logits, const torch::Tensor& mask, const torch::Tensor& localBias) const {
@@ -23,17 +23,20 @@ PolicyImpl::PolicyImpl(const ModelConfig& config, Encoder encoderModule, Decoder
 }
 
 Encoder makeEncoder(const ModelConfig& config) {
+  const EncoderOptions options = EncoderOptions::of(config);
   switch (config.designer) {
-    case Designer::PointerNetwork: return makeLinearEmbeddingEncoder(config);
+    case Designer::PointerNetwork: return makeLinearEmbeddingEncoder(options);
     case Designer::Gnn:
-    case Designer::GraphPointerNetwork: return makeMessagePassingEncoder(config);
+    case Designer::GraphPointerNetwork: return makeMessagePassingEncoder(options);
     case Designer::Atom: break;
   }
-  return makeGraphTransformerEncoder(config);
+  return makeGraphTransformerEncoder(options);
 }
 
 Policy makePolicy(const ModelConfig& config) {
-  return Policy(config, makeEncoder(config), config.pointerDecoder() ? makePointerDecoder(config) : makeTrajectoryDecoder(config));
+  Decoder decoder = config.pointerDecoder() ? makePointerDecoder(PointerDecoderOptions::of(config))
+                                            : makeTrajectoryDecoder(TrajectoryDecoderOptions::of(config));
+  return Policy(config, makeEncoder(config), std::move(decoder));
 }
 
 }  // namespace autowpt::neural

@@ -109,8 +109,8 @@ class DecoderImpl : public torch::nn::Module {
   const torch::Tensor& localWeight() const { return localWeight_; }
 
  protected:
-  /// Registers w when the config has a local term (every decoder's pointer may have one).
-  void registerLocalWeight(const ModelConfig& config);
+  /// Registers w when the model has a local term (every decoder's pointer may have one).
+  void registerLocalWeight(bool learned, double initial);
   /// logits (…, n) + w·bias, masked −inf, log-softmaxed over the last dimension.
   torch::Tensor finish(torch::Tensor logits, const torch::Tensor& mask, const torch::Tensor& localBias) const;
 

@@ -10,16 +10,19 @@ namespace nn = torch::nn;
 
 namespace {
 
-/// V_φ(instance): its own encoder (the actor's designer's kind, critic_layers deep), the pooled
-/// embedding, a two-layer MLP.
+/// `model` with `layers` encoder layers.
+ModelConfig withLayers(ModelConfig model, int layers) {
+  model.layers = layers;
+  return model;
+}
+
+/// V_φ(instance): its own encoder, the pooled embedding (width dim), a two-layer MLP.
 class InstanceCriticImpl : public nn::Module {
  public:
-  explicit InstanceCriticImpl(const TrainingConfig& config) {
-    ModelConfig encoderConfig = config.model;
-    encoderConfig.layers = config.criticLayers;
-    encoder_ = register_module("encoder", makeEncoder(encoderConfig));
-    hidden_ = register_module("hidden", nn::Linear(config.model.embeddingDim, config.model.embeddingDim));
-    out_ = register_module("out", nn::Linear(config.model.embeddingDim, 1));
+  InstanceCriticImpl(Encoder encoder, int dim) {
+    encoder_ = register_module("encoder", std::move(encoder));
+    hidden_ = register_module("hidden", nn::Linear(dim, dim));
+    out_ = register_module("out", nn::Linear(dim, 1));
   }
   /// (B,) value of each instance.
   torch::Tensor forward(const InstanceBatch& batch) {
@@ -32,11 +35,10 @@ class InstanceCriticImpl : public nn::Module {
 };
 TORCH_MODULE(InstanceCritic);
 
-/// V(s_t): a two-layer MLP on the decoder state (width stateDim, the designer's).
+/// V(s_t): a two-layer MLP (hidden width d) on the decoder state (width stateDim, the designer's).
 class StateCriticImpl : public nn::Module {
  public:
-  StateCriticImpl(const ModelConfig& model, std::int64_t stateDim) {
-    const int d = model.embeddingDim;
+  StateCriticImpl(int d, std::int64_t stateDim) {
     hidden_ = register_module("hidden", nn::Linear(stateDim, d));
     out_ = register_module("out", nn::Linear(d, 1));
   }
@@ -53,8 +55,8 @@ TORCH_MODULE(StateCritic);
 /// work of every training step).
 class ResidualCriticImpl : public nn::Module {
  public:
-  explicit ResidualCriticImpl(const ModelConfig& model) {
-    const int d = model.embeddingDim;
+  /// d: the actor's embedding width.
+  explicit ResidualCriticImpl(int d) {
     hidden_ = register_module("hidden", nn::Linear(2 * d, d));
     out_ = register_module("out", nn::Linear(d, 1));
     // Start at Q = 0, i.e. at the paper's baseline b = R_greedy. A random first guess biases
@@ -139,7 +141,9 @@ class ReinforceBaseline : public Baseline {
 /// ac: advantage R − V_φ(instance), critic by MSE to R (Bello et al.).
 class CriticBaseline : public WithCritic<InstanceCritic> {
  public:
-  CriticBaseline(const TrainingConfig& config, torch::Device device) : WithCritic(InstanceCritic(config), device) {}
+  // The critic's encoder is the actor's designer's kind, critic_layers deep.
+  CriticBaseline(const TrainingConfig& config, torch::Device device)
+      : WithCritic(InstanceCritic(makeEncoder(withLayers(config.model, config.criticLayers)), config.model.embeddingDim), device) {}
   BaselineOutput evaluate(const BaselineInput& in) override {
     const torch::Tensor value = critic_->forward(in.batch).repeat_interleave(in.samples);  // (B·K,)
     BaselineOutput out;
@@ -153,7 +157,7 @@ class CriticBaseline : public WithCritic<InstanceCritic> {
 /// tenma: b = R_greedy + Q_φ(instance), Q_φ learns the residual R − R_greedy by MSE.
 class RealRewardBaseline : public WithCritic<ResidualCritic> {
  public:
-  RealRewardBaseline(const TrainingConfig& config, torch::Device device) : WithCritic(ResidualCritic(config.model), device) {}
+  RealRewardBaseline(const TrainingConfig& config, torch::Device device) : WithCritic(ResidualCritic(config.model.embeddingDim), device) {}
   BaselineOutput evaluate(const BaselineInput& in) override {
     // The real reward of the system: the current actor's greedy plan, no gradient, decoded
     // from the same encoding as the sampled plan (the instance is not encoded twice).
@@ -206,7 +210,7 @@ class NoBaseline : public Baseline {
 class StepCriticBaseline : public WithCritic<StateCritic> {
  public:
   StepCriticBaseline(const TrainingConfig& config, std::int64_t stateDim, torch::Device device)
-      : WithCritic(StateCritic(config.model, stateDim), device), entropyBonus_(config.entropyBonus) {}
+      : WithCritic(StateCritic(config.model.embeddingDim, stateDim), device), entropyBonus_(config.entropyBonus) {}
   BaselineOutput evaluate(const BaselineInput& in) override {
     const Replay& steps = in.steps;  // (B, T) each; log-probabilities and entropies are 0 once finished
     const torch::Tensor value = critic_->forward(steps.state.detach());  // (B, T); the critic does not train the actor

@@ -42,8 +42,8 @@ class AdditiveRowGlimpse : public RowGlimpse {
 
 class AdditiveGlimpseImpl : public GlimpseImpl {
  public:
-  AdditiveGlimpseImpl(int queryDim, const ModelConfig& config) : esf_(config.esfDecoder) {
-    const int d = config.embeddingDim;
+  explicit AdditiveGlimpseImpl(const GlimpseOptions& options) : esf_(options.esf) {
+    const int d = options.dim, queryDim = options.queryDim;
     query_ = register_module("query", nn::Linear(nn::LinearOptions(queryDim, d).bias(false)));
     ref_ = register_module("ref", nn::Linear(d, d));
     v_ = register_parameter("v", torch::randn({d}) / std::sqrt(static_cast<double>(d)));
@@ -75,8 +75,8 @@ class AdditiveGlimpseImpl : public GlimpseImpl {
 
 }  // namespace
 
-Glimpse makeAdditiveGlimpse(int queryDim, const ModelConfig& config) {
-  return holderOf<Glimpse, AdditiveGlimpseImpl>(queryDim, config);
+Glimpse makeAdditiveGlimpse(const GlimpseOptions& options) {
+  return holderOf<Glimpse, AdditiveGlimpseImpl>(options);
 }
 
 }  // namespace autowpt::neural

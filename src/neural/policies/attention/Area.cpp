@@ -40,8 +40,8 @@ class AreaLayerImpl : public MultiHeadLayerImpl {
 
 class AreaGlimpseImpl : public GlimpseImpl {
  public:
-  AreaGlimpseImpl(int queryDim, const ModelConfig& config) : heads_(config.glimpseHeads), esf_(config.esfDecoder) {
-    const int d = config.embeddingDim;
+  explicit AreaGlimpseImpl(const GlimpseOptions& options) : heads_(options.heads), esf_(options.esf) {
+    const int d = options.dim, queryDim = options.queryDim;
     query_ = register_module("query", nn::Linear(nn::LinearOptions(queryDim, d).bias(false)));
     key_ = register_module("key", nn::Linear(nn::LinearOptions(d, d).bias(false)));
     value_ = register_module("value", nn::Linear(nn::LinearOptions(d, d).bias(false)));
@@ -83,9 +83,9 @@ class AreaGlimpseImpl : public GlimpseImpl {
 
 }  // namespace
 
-EncoderLayer makeAreaLayer(const ModelConfig& config) { return holderOf<EncoderLayer, AreaLayerImpl>(config); }
-Glimpse makeAreaGlimpse(int queryDim, const ModelConfig& config) {
-  return holderOf<Glimpse, AreaGlimpseImpl>(queryDim, config);
+EncoderLayer makeAreaLayer(const EncoderLayerOptions& options) { return holderOf<EncoderLayer, AreaLayerImpl>(options); }
+Glimpse makeAreaGlimpse(const GlimpseOptions& options) {
+  return holderOf<Glimpse, AreaGlimpseImpl>(options);
 }
 
 }  // namespace autowpt::neural

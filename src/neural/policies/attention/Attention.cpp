@@ -67,24 +67,32 @@ std::array<torch::Tensor, 3> multiHeadProjections(torch::nn::Linear& qkv, const 
   return {q, split[1], split[2]};
 }
 
-EncoderLayer makeEncoderLayer(const ModelConfig& config) {
-  switch (config.attention) {
-    case Attention::Luong: return makeLuongLayer(config);
-    case Attention::Area: return makeAreaLayer(config);
+EncoderLayerOptions EncoderLayerOptions::of(const ModelConfig& config) {
+  return {config.attention, config.embeddingDim, config.feedForwardDim, config.heads};
+}
+
+GlimpseOptions GlimpseOptions::of(int queryDim, const ModelConfig& config) {
+  return {queryDim, config.embeddingDim, config.glimpseHeads, config.esfDecoder};
+}
+
+EncoderLayer makeEncoderLayer(const EncoderLayerOptions& options) {
+  switch (options.kind) {
+    case Attention::Luong: return makeLuongLayer(options);
+    case Attention::Area: return makeAreaLayer(options);
     case Attention::Msa:
     case Attention::Additive: break;  // additive is refused for encoders by readModelConfig
   }
-  return makeMsaLayer(config);
+  return makeMsaLayer(options);
 }
 
-Glimpse makeGlimpse(Attention kind, int queryDim, const ModelConfig& config) {
+Glimpse makeGlimpse(Attention kind, const GlimpseOptions& options) {
   switch (kind) {
-    case Attention::Luong: return makeLuongGlimpse(queryDim, config);
-    case Attention::Area: return makeAreaGlimpse(queryDim, config);
-    case Attention::Additive: return makeAdditiveGlimpse(queryDim, config);
+    case Attention::Luong: return makeLuongGlimpse(options);
+    case Attention::Area: return makeAreaGlimpse(options);
+    case Attention::Additive: return makeAdditiveGlimpse(options);
     case Attention::Msa: break;
   }
-  return makeMsaGlimpse(queryDim, config);
+  return makeMsaGlimpse(options);
 }
 
 GlimpseKeys GlimpseKeys::perRow(std::int64_t k) const {

@@ -18,6 +18,24 @@
 
 namespace autowpt::neural {
 
+/// What an encoder layer is built from (the model's config gives it: of).
+struct EncoderLayerOptions {
+  Attention kind = Attention::Msa;  ///< msa, luong or area
+  int dim = 128;                    ///< the embeddings' width d
+  int feedForward = 512;            ///< the feed-forward's hidden width
+  int heads = 8;                    ///< msa and area heads
+  static EncoderLayerOptions of(const ModelConfig& config);
+};
+
+/// What a decoder's glimpse is built from.
+struct GlimpseOptions {
+  int queryDim = 0;   ///< the query's width
+  int dim = 128;      ///< the node embeddings' width d
+  int heads = 1;      ///< msa and area glimpse heads
+  bool esf = false;   ///< scores scaled by the instance's ESF factor
+  static GlimpseOptions of(int queryDim, const ModelConfig& config);
+};
+
 /// Pre-norm encoder layer: x = h + mix(LN(h)); out = x + FF(LN(x)) with a ReLU feed-forward.
 /// The kinds differ only in `mix`; the norms and the feed-forward have the parameter names
 /// ATOM's model files have always used.
@@ -60,7 +78,7 @@ std::array<torch::Tensor, 3> multiHeadProjections(torch::nn::Linear& qkv, const 
 /// attention over the nodes and whatever extraKeys adds, then the output projection.
 class MultiHeadLayerImpl : public EncoderLayerImpl {
  public:
-  explicit MultiHeadLayerImpl(const ModelConfig& config);
+  explicit MultiHeadLayerImpl(const EncoderLayerOptions& options);
 
  protected:
   torch::Tensor mix(const torch::Tensor& h, const torch::Tensor& padding, const torch::Tensor& logitScale,
@@ -74,8 +92,8 @@ class MultiHeadLayerImpl : public EncoderLayerImpl {
   torch::nn::Linear qkv_{nullptr}, out_{nullptr};
 };
 
-/// The encoder layer of `config.attention` (msa, luong or area).
-EncoderLayer makeEncoderLayer(const ModelConfig& config);
+/// The encoder layer of `options.kind` (msa, luong or area).
+EncoderLayer makeEncoderLayer(const EncoderLayerOptions& options);
 
 /// A glimpse's projections of the node embeddings, computed once per decode; rows of a
 /// context decoding K times per instance are repeated by perRow.
@@ -101,7 +119,7 @@ class RowGlimpse {
 
 class GlimpseImpl : public torch::nn::Module {
  public:
-  /// nodes: (B, n, d). The batch gives ESF factors (applied when config.esfDecoder) and areas.
+  /// nodes: (B, n, d). The batch gives ESF factors (applied when GlimpseOptions::esf) and areas.
   virtual GlimpseKeys precompute(const torch::Tensor& nodes, const InstanceBatch& batch) = 0;
   /// query: (R, T, q), mask: (R, T, n) bool → context (R, T, d).
   virtual torch::Tensor forward(const GlimpseKeys& keys, const torch::Tensor& query, const torch::Tensor& mask) = 0;
@@ -112,18 +130,17 @@ class GlimpseImpl : public torch::nn::Module {
 };
 TORCH_MODULE(Glimpse);
 
-/// The glimpse of `kind` for queries of width `queryDim` over node embeddings of width
-/// config.embeddingDim (msa: config.glimpseHeads heads).
-Glimpse makeGlimpse(Attention kind, int queryDim, const ModelConfig& config);
+/// The glimpse of `kind`.
+Glimpse makeGlimpse(Attention kind, const GlimpseOptions& options);
 
 // The kinds' own factories (one per file), used by the two above.
-EncoderLayer makeMsaLayer(const ModelConfig& config);
-EncoderLayer makeLuongLayer(const ModelConfig& config);
-EncoderLayer makeAreaLayer(const ModelConfig& config);
-Glimpse makeMsaGlimpse(int queryDim, const ModelConfig& config);
-Glimpse makeLuongGlimpse(int queryDim, const ModelConfig& config);
-Glimpse makeAreaGlimpse(int queryDim, const ModelConfig& config);
-Glimpse makeAdditiveGlimpse(int queryDim, const ModelConfig& config);
+EncoderLayer makeMsaLayer(const EncoderLayerOptions& options);
+EncoderLayer makeLuongLayer(const EncoderLayerOptions& options);
+EncoderLayer makeAreaLayer(const EncoderLayerOptions& options);
+Glimpse makeMsaGlimpse(const GlimpseOptions& options);
+Glimpse makeLuongGlimpse(const GlimpseOptions& options);
+Glimpse makeAreaGlimpse(const GlimpseOptions& options);
+Glimpse makeAdditiveGlimpse(const GlimpseOptions& options);
 
 /// The context of a dot-product glimpse (msa): per head softmax of q·k_j/√dh (× the ESF scale)
 /// over the allowed nodes, Σ a_j v_j; q (R, T, d) already projected, mask (R, T, n) → (R, T, d),

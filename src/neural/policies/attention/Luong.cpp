@@ -15,8 +15,8 @@ namespace {
 
 class LuongLayerImpl : public EncoderLayerImpl {
  public:
-  explicit LuongLayerImpl(const ModelConfig& config) : EncoderLayerImpl(config.embeddingDim, config.feedForwardDim) {
-    const int d = config.embeddingDim;
+  explicit LuongLayerImpl(const EncoderLayerOptions& options) : EncoderLayerImpl(options.dim, options.feedForward) {
+    const int d = options.dim;
     score_ = register_module("score", nn::Linear(nn::LinearOptions(d, d).bias(false)));
     out_ = register_module("out", nn::Linear(d, d));
   }
@@ -37,8 +37,8 @@ class LuongLayerImpl : public EncoderLayerImpl {
 /// The glimpse: s_j = qᵀ W e_j with q = W_q·query; context Σ a_j e_j.
 class LuongGlimpseImpl : public GlimpseImpl {
  public:
-  LuongGlimpseImpl(int queryDim, const ModelConfig& config) : esf_(config.esfDecoder) {
-    const int d = config.embeddingDim;
+  explicit LuongGlimpseImpl(const GlimpseOptions& options) : esf_(options.esf) {
+    const int d = options.dim, queryDim = options.queryDim;
     query_ = register_module("query", nn::Linear(nn::LinearOptions(queryDim, d).bias(false)));
     score_ = register_module("score", nn::Linear(nn::LinearOptions(d, d).bias(false)));
   }
@@ -70,9 +70,9 @@ class LuongGlimpseImpl : public GlimpseImpl {
 
 }  // namespace
 
-EncoderLayer makeLuongLayer(const ModelConfig& config) { return holderOf<EncoderLayer, LuongLayerImpl>(config); }
-Glimpse makeLuongGlimpse(int queryDim, const ModelConfig& config) {
-  return holderOf<Glimpse, LuongGlimpseImpl>(queryDim, config);
+EncoderLayer makeLuongLayer(const EncoderLayerOptions& options) { return holderOf<EncoderLayer, LuongLayerImpl>(options); }
+Glimpse makeLuongGlimpse(const GlimpseOptions& options) {
+  return holderOf<Glimpse, LuongGlimpseImpl>(options);
 }
 
 }  // namespace autowpt::neural

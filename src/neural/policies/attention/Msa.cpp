@@ -48,8 +48,8 @@ class MsaRowGlimpse : public RowGlimpse {
 
 class MsaGlimpseImpl : public GlimpseImpl {
  public:
-  MsaGlimpseImpl(int queryDim, const ModelConfig& config) : heads_(config.glimpseHeads), esf_(config.esfDecoder) {
-    const int d = config.embeddingDim;
+  explicit MsaGlimpseImpl(const GlimpseOptions& options) : heads_(options.heads), esf_(options.esf) {
+    const int d = options.dim, queryDim = options.queryDim;
     query_ = register_module("query", nn::Linear(nn::LinearOptions(queryDim, d).bias(false)));
     key_ = register_module("key", nn::Linear(nn::LinearOptions(d, d).bias(false)));
     value_ = register_module("value", nn::Linear(nn::LinearOptions(d, d).bias(false)));
@@ -82,9 +82,9 @@ class MsaGlimpseImpl : public GlimpseImpl {
 
 }  // namespace
 
-MultiHeadLayerImpl::MultiHeadLayerImpl(const ModelConfig& config)
-    : EncoderLayerImpl(config.embeddingDim, config.feedForwardDim), heads_(config.heads) {
-  const int d = config.embeddingDim;
+MultiHeadLayerImpl::MultiHeadLayerImpl(const EncoderLayerOptions& options)
+    : EncoderLayerImpl(options.dim, options.feedForward), heads_(options.heads) {
+  const int d = options.dim;
   qkv_ = register_module("qkv", nn::Linear(d, 3 * d));
   out_ = register_module("out", nn::Linear(d, d));
 }
@@ -121,9 +121,9 @@ std::unique_ptr<RowGlimpse> dotProductRowGlimpse(const torch::Tensor& keys, cons
   return std::make_unique<MsaRowGlimpse>(keys, values, queryWeight, outWeight, heads, scale);
 }
 
-EncoderLayer makeMsaLayer(const ModelConfig& config) { return holderOf<EncoderLayer, MultiHeadLayerImpl>(config); }
-Glimpse makeMsaGlimpse(int queryDim, const ModelConfig& config) {
-  return holderOf<Glimpse, MsaGlimpseImpl>(queryDim, config);
+EncoderLayer makeMsaLayer(const EncoderLayerOptions& options) { return holderOf<EncoderLayer, MultiHeadLayerImpl>(options); }
+Glimpse makeMsaGlimpse(const GlimpseOptions& options) {
+  return holderOf<Glimpse, MsaGlimpseImpl>(options);
 }
 
 }  // namespace autowpt::neural

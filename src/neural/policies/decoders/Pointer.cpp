@@ -76,8 +76,8 @@ class PointerRowScorer : public RowScorer {
 
 class PointerDecoderImpl : public DecoderImpl {
  public:
-  explicit PointerDecoderImpl(const ModelConfig& config) : config_(config) {
-    const int d = config.embeddingDim, H = config.lstmHidden;
+  explicit PointerDecoderImpl(const PointerDecoderOptions& options) : options_(options) {
+    const int d = options.dim, H = options.lstmHidden;
     // The LSTM's weights as torch's LSTM initialises them, U(−1/√H, 1/√H).
     const double bound = 1.0 / std::sqrt(static_cast<double>(H));
     auto uniform = [bound](std::vector<std::int64_t> shape) { return torch::empty(shape).uniform_(-bound, bound); };
@@ -86,11 +86,11 @@ class PointerDecoderImpl : public DecoderImpl {
     lstmBiasInput_ = register_parameter("lstm_bias_ih", uniform({4 * H}));
     lstmBiasHidden_ = register_parameter("lstm_bias_hh", uniform({4 * H}));
     lstmStart_ = register_module("lstm_start", nn::Linear(d, H));
-    glimpse_ = register_module("glimpse", makeGlimpse(config.attention, H, config));
+    glimpse_ = register_module("glimpse", makeGlimpse(options.attention, options.glimpse));
     pointerRef_ = register_module("pointer_ref", nn::Linear(d, d));
     pointerQuery_ = register_module("pointer_query", nn::Linear(nn::LinearOptions(d, d).bias(false)));
     pointerV_ = register_parameter("pointer_v", torch::randn({d}) / std::sqrt(static_cast<double>(d)));
-    registerLocalWeight(config);
+    registerLocalWeight(options.local.learned, options.local.initial);
   }
 
   std::unique_ptr<DecodeContext> start(const InstanceBatch& batch, const Encoding& encoding, std::int64_t K) override {
@@ -134,8 +134,8 @@ class PointerDecoderImpl : public DecoderImpl {
     return out;
   }
 
-  std::int64_t stateDim() const override { return config_.lstmHidden; }
-  bool hasRowPath() const override { return config_.attention != Attention::Area; }
+  std::int64_t stateDim() const override { return options_.lstmHidden; }
+  bool hasRowPath() const override { return options_.attention != Attention::Area; }
 
   std::unique_ptr<RowScorer> rowScorer(const DecodeContext& base, std::int64_t b, std::int64_t n) override {
     const auto& c = static_cast<const PointerContext&>(base);
@@ -145,7 +145,7 @@ class PointerDecoderImpl : public DecoderImpl {
     return std::make_unique<PointerRowScorer>(std::move(glimpse), rows(c.nodes), rows(c.pointerRef), lstmInput_.contiguous(),
                                               lstmHidden_.contiguous(), (lstmBiasInput_ + lstmBiasHidden_).contiguous(),
                                               pointerQuery_->weight.contiguous(), pointerV_.contiguous(),
-                                              c.hidden[b].contiguous(), config_.tanhClip);
+                                              c.hidden[b].contiguous(), options_.tanhClip);
   }
 
  private:
@@ -157,10 +157,10 @@ class PointerDecoderImpl : public DecoderImpl {
   torch::Tensor scores(const PointerContext& c, const torch::Tensor& hidden, const torch::Tensor& mask, const torch::Tensor& localBias) {
     const torch::Tensor context = glimpse_->forward(c.glimpse, hidden, mask);                        // (R, T, d)
     const torch::Tensor logits = additiveScores(c.pointerRef, pointerQuery_(context), pointerV_);   // (R, T, n)
-    return finish(config_.tanhClip * torch::tanh(logits), mask, localBias);
+    return finish(options_.tanhClip * torch::tanh(logits), mask, localBias);
   }
 
-  ModelConfig config_;
+  PointerDecoderOptions options_;
   torch::Tensor lstmInput_, lstmHidden_, lstmBiasInput_, lstmBiasHidden_;
   nn::Linear lstmStart_{nullptr};
   Glimpse glimpse_{nullptr};
@@ -170,6 +170,17 @@ class PointerDecoderImpl : public DecoderImpl {
 
 }  // namespace
 
-Decoder makePointerDecoder(const ModelConfig& config) { return holderOf<Decoder, PointerDecoderImpl>(config); }
+PointerDecoderOptions PointerDecoderOptions::of(const ModelConfig& config) {
+  PointerDecoderOptions o;
+  o.dim = config.embeddingDim;
+  o.lstmHidden = config.lstmHidden;
+  o.attention = config.attention;
+  o.glimpse = GlimpseOptions::of(config.lstmHidden, config);
+  o.tanhClip = config.tanhClip;
+  o.local = {config.localTerm != LocalTerm::None, config.localWeight};
+  return o;
+}
+
+Decoder makePointerDecoder(const PointerDecoderOptions& options) { return holderOf<Decoder, PointerDecoderImpl>(options); }
 
 }  // namespace autowpt::neural

@@ -77,27 +77,27 @@ class TrajectoryRowScorer : public RowScorer {
 
 class TrajectoryDecoderImpl : public DecoderImpl {
  public:
-  explicit TrajectoryDecoderImpl(const ModelConfig& config) : config_(config) {
-    const int d = config.embeddingDim, state = 2 * d + 2;
+  explicit TrajectoryDecoderImpl(const TrajectoryDecoderOptions& options) : options_(options) {
+    const int d = options.dim, state = 2 * d + 2;
     // ATOM's own glimpse keeps the parameter names its model files have always had.
-    ownGlimpse_ = config.designer == Designer::Atom || config.attention == Attention::Msa;
+    ownGlimpse_ = options.ownGlimpse;
     if (ownGlimpse_) {
       glimpseQuery_ = register_module("glimpse_query", nn::Linear(nn::LinearOptions(state, d).bias(false)));
       glimpseKey_ = register_module("glimpse_key", nn::Linear(nn::LinearOptions(d, d).bias(false)));
       glimpseValue_ = register_module("glimpse_value", nn::Linear(nn::LinearOptions(d, d).bias(false)));
       // Multi-head glimpses mix their heads; a single head (the paper's) needs no output projection.
-      if (config.glimpseHeads > 1) glimpseOut_ = register_module("glimpse_out", nn::Linear(nn::LinearOptions(d, d).bias(false)));
+      if (options.glimpse.heads > 1) glimpseOut_ = register_module("glimpse_out", nn::Linear(nn::LinearOptions(d, d).bias(false)));
     } else {
-      glimpse_ = register_module("glimpse", makeGlimpse(config.attention, state, config));
+      glimpse_ = register_module("glimpse", makeGlimpse(options.attention, options.glimpse));
     }
     pointerQuery_ = register_module("pointer_query", nn::Linear(nn::LinearOptions(d + state, d).bias(false)));
     pointerKey_ = register_module("pointer_key", nn::Linear(nn::LinearOptions(d, d).bias(false)));
-    if (config.returnContext) {
+    if (options.returnContext) {
       returnContext_ = register_module("return_context", nn::Linear(nn::LinearOptions(kWorkShares, d).bias(false)));
       torch::NoGradGuard noGrad;
       returnContext_->weight.zero_();  // plans exactly as without it until training moves it
     }
-    registerLocalWeight(config);
+    registerLocalWeight(options.local.learned, options.local.initial);
   }
 
   std::unique_ptr<DecodeContext> start(const InstanceBatch& batch, const Encoding& encoding, std::int64_t K) override {
@@ -136,27 +136,27 @@ class TrajectoryDecoderImpl : public DecoderImpl {
     return out;
   }
 
-  std::int64_t stateDim() const override { return 2 * config_.embeddingDim + 2; }
+  std::int64_t stateDim() const override { return 2 * options_.dim + 2; }
 
   std::unique_ptr<RowScorer> rowScorer(const DecodeContext& base, std::int64_t b, std::int64_t n) override {
     const auto& c = static_cast<const TrajectoryContext&>(base);
     auto rows = [&](const torch::Tensor& t) { return t[b].narrow(0, 0, n).contiguous(); };
     std::unique_ptr<RowGlimpse> glimpse;
     if (ownGlimpse_) {
-      const auto dh = config_.embeddingDim / config_.glimpseHeads;
+      const auto dh = options_.dim / options_.glimpse.heads;
       float scale = 1.0f / std::sqrt(static_cast<float>(dh));
       if (c.glimpse.scale.defined()) scale *= c.glimpse.scale[b].item<float>();  // ESF
       glimpse = dotProductRowGlimpse(rows(c.glimpse.keys), rows(c.glimpse.values), glimpseQuery_->weight.contiguous(),
-                                     glimpseOut_ ? glimpseOut_->weight.contiguous() : torch::Tensor(), config_.glimpseHeads, scale);
+                                     glimpseOut_ ? glimpseOut_->weight.contiguous() : torch::Tensor(), options_.glimpse.heads, scale);
     } else {
       glimpse = glimpse_->row(c.glimpse, b, n);
       if (!glimpse) return nullptr;
     }
     return std::make_unique<TrajectoryRowScorer>(std::move(glimpse), rows(c.nodes), c.graph[b].contiguous(), rows(c.pointerKeys),
                                                  pointerQuery_->weight.contiguous(),
-                                                 returnContext_ ? returnContext_->weight.contiguous() : torch::Tensor(), config_.tanhClip);
+                                                 returnContext_ ? returnContext_->weight.contiguous() : torch::Tensor(), options_.tanhClip);
   }
-  bool hasRowPath() const override { return ownGlimpse_ || config_.attention != Attention::Area; }
+  bool hasRowPath() const override { return ownGlimpse_ || options_.attention != Attention::Area; }
 
  private:
   GlimpseKeys glimpseKeys(const torch::Tensor& nodes, const InstanceBatch& batch) {
@@ -164,7 +164,7 @@ class TrajectoryDecoderImpl : public DecoderImpl {
     GlimpseKeys keys;
     keys.keys = glimpseKey_(nodes);
     keys.values = glimpseValue_(nodes);
-    if (config_.esfDecoder) keys.scale = batch.logitScale;
+    if (options_.glimpse.esf) keys.scale = batch.logitScale;
     return keys;
   }
 
@@ -186,15 +186,15 @@ class TrajectoryDecoderImpl : public DecoderImpl {
       query = query + returnContext_(work.to(query.dtype()));
     }
     const torch::Tensor logits = torch::matmul(query, pointerKeys.transpose(1, 2)) / std::sqrt(static_cast<double>(d));  // (R, T, n)
-    return finish(config_.tanhClip * torch::tanh(logits), mask, localBias);
+    return finish(options_.tanhClip * torch::tanh(logits), mask, localBias);
   }
 
   torch::Tensor ownGlimpse(const GlimpseKeys& keys, const torch::Tensor& states, const torch::Tensor& mask) {
-    const torch::Tensor context = dotProductContext(glimpseQuery_(states), keys, mask, config_.glimpseHeads);  // (R, T, d)
-    return config_.glimpseHeads > 1 ? glimpseOut_(context) : context;
+    const torch::Tensor context = dotProductContext(glimpseQuery_(states), keys, mask, options_.glimpse.heads);  // (R, T, d)
+    return options_.glimpse.heads > 1 ? glimpseOut_(context) : context;
   }
 
-  ModelConfig config_;
+  TrajectoryDecoderOptions options_;
   bool ownGlimpse_ = true;
   nn::Linear glimpseQuery_{nullptr}, glimpseKey_{nullptr}, glimpseValue_{nullptr}, glimpseOut_{nullptr};
   Glimpse glimpse_{nullptr};
@@ -204,6 +204,18 @@ class TrajectoryDecoderImpl : public DecoderImpl {
 
 }  // namespace
 
-Decoder makeTrajectoryDecoder(const ModelConfig& config) { return holderOf<Decoder, TrajectoryDecoderImpl>(config); }
+TrajectoryDecoderOptions TrajectoryDecoderOptions::of(const ModelConfig& config) {
+  TrajectoryDecoderOptions o;
+  o.dim = config.embeddingDim;
+  o.ownGlimpse = config.designer == Designer::Atom || config.attention == Attention::Msa;
+  o.attention = config.attention;
+  o.glimpse = GlimpseOptions::of(2 * config.embeddingDim + 2, config);
+  o.tanhClip = config.tanhClip;
+  o.returnContext = config.returnContext;
+  o.local = {config.localTerm != LocalTerm::None, config.localWeight};
+  return o;
+}
+
+Decoder makeTrajectoryDecoder(const TrajectoryDecoderOptions& options) { return holderOf<Decoder, TrajectoryDecoderImpl>(options); }
 
 }  // namespace autowpt::neural

@@ -6,12 +6,24 @@
 
 #include "neural/policies/Holder.h"
 #include "neural/policies/Policy.h"
+#include "neural/policies/attention/Attention.h"
 
 namespace autowpt::neural {
 
-Encoder makeGraphTransformerEncoder(const ModelConfig& config);
-Encoder makeMessagePassingEncoder(const ModelConfig& config);
-Encoder makeLinearEmbeddingEncoder(const ModelConfig& config);
+/// What an encoder is built from (the model's config gives it: of).
+struct EncoderOptions {
+  int features = 4;            ///< input features per IoTD (ModelConfig::featureCount)
+  int dim = 128;               ///< the embeddings' width d
+  int layers = 3;              ///< graph transformer and message passing layers
+  Pooling pooling = Pooling::Mean;
+  bool embeddingNorm = false;  ///< the linear embedding's layer norm (ModelConfig::embeddingNorm)
+  EncoderLayerOptions layer;   ///< the graph transformer's layers
+  static EncoderOptions of(const ModelConfig& config);
+};
+
+Encoder makeGraphTransformerEncoder(const EncoderOptions& options);
+Encoder makeMessagePassingEncoder(const EncoderOptions& options);
+Encoder makeLinearEmbeddingEncoder(const EncoderOptions& options);
 
 /// Each node's degree in the communication graph (self loop included), (B·n,) float.
 torch::Tensor nodeDegrees(const InstanceBatch& batch, const torch::TensorOptions& options);

@@ -13,18 +13,18 @@ namespace {
 
 class GraphTransformerImpl : public EncoderImpl {
  public:
-  explicit GraphTransformerImpl(const ModelConfig& config) : config_(config) {
-    const int d = config.embeddingDim, f = config.featureCount();
+  explicit GraphTransformerImpl(const EncoderOptions& options) : options_(options) {
+    const int d = options.dim, f = options.features;
     own_ = register_module("own", nn::Linear(f, d));
     neighbours_ = register_module("neighbours", nn::Linear(nn::LinearOptions(f, d).bias(false)));
     depot_ = register_module("depot", nn::Linear(2, d));
     layers_ = register_module("layers", nn::ModuleList());
-    for (int l = 0; l < config.layers; ++l) layers_->push_back(makeEncoderLayer(config).ptr());
+    for (int l = 0; l < options.layers; ++l) layers_->push_back(makeEncoderLayer(options.layer).ptr());
     pool_ = register_module("pool", nn::Linear(2 * d, d));
   }
 
   Encoding forward(const InstanceBatch& batch) override {
-    const auto B = batch.batchSize, n = batch.nodes, d = static_cast<std::int64_t>(config_.embeddingDim);
+    const auto B = batch.batchSize, n = batch.nodes, d = static_cast<std::int64_t>(options_.dim);
     const torch::Tensor x = batch.iotdFeatures.reshape({B * n, -1});  // (B·n, F)
     const torch::Tensor degree = nodeDegrees(batch, x.options());
     const torch::Tensor sum = torch::zeros_like(x).index_add_(0, batch.edgeTarget, x.index_select(0, batch.edgeSource));
@@ -34,17 +34,17 @@ class GraphTransformerImpl : public EncoderImpl {
     const torch::Tensor& logitScale = batch.attentionNeighbours.defined() ? batch.neighbourLogitScale : batch.logitScale;
     for (const auto& layer : *layers_) h = layer->as<EncoderLayerImpl>()->forward(h, batch.padding, logitScale, batch);
     h = h.masked_fill(batch.padding.unsqueeze(2), 0.0);
-    return {h, poolGraph(h, degree, batch, config_.pooling, pool_)};
+    return {h, poolGraph(h, degree, batch, options_.pooling, pool_)};
   }
 
  private:
-  ModelConfig config_;
+  EncoderOptions options_;
   nn::Linear own_{nullptr}, neighbours_{nullptr}, depot_{nullptr}, pool_{nullptr};
   nn::ModuleList layers_;
 };
 
 }  // namespace
 
-Encoder makeGraphTransformerEncoder(const ModelConfig& config) { return holderOf<Encoder, GraphTransformerImpl>(config); }
+Encoder makeGraphTransformerEncoder(const EncoderOptions& options) { return holderOf<Encoder, GraphTransformerImpl>(options); }
 
 }  // namespace autowpt::neural

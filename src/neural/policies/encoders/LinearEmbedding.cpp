@@ -13,25 +13,25 @@ namespace {
 
 class LinearEmbeddingImpl : public EncoderImpl {
  public:
-  explicit LinearEmbeddingImpl(const ModelConfig& config) : config_(config) {
-    const int d = config.embeddingDim;
-    input_ = register_module("input", nn::Linear(config.featureCount(), d));
+  explicit LinearEmbeddingImpl(const EncoderOptions& options) : options_(options) {
+    const int d = options.dim;
+    input_ = register_module("input", nn::Linear(options.features, d));
     depot_ = register_module("depot", nn::Linear(2, d));
     pool_ = register_module("pool", nn::Linear(2 * d, d));
   }
   Encoding forward(const InstanceBatch& batch) override {
     torch::Tensor h = withDepotRow(input_(batch.iotdFeatures), depot_(batch.depotFeatures), batch.padding);
-    if (config_.embeddingNorm) h = torch::layer_norm(h, {config_.embeddingDim});  // ModelConfig::embeddingNorm: why
-    return {h, poolGraph(h, nodeDegrees(batch, h.options()), batch, config_.pooling, pool_)};
+    if (options_.embeddingNorm) h = torch::layer_norm(h, {options_.dim});  // ModelConfig::embeddingNorm: why
+    return {h, poolGraph(h, nodeDegrees(batch, h.options()), batch, options_.pooling, pool_)};
   }
 
  private:
-  ModelConfig config_;
+  EncoderOptions options_;
   nn::Linear input_{nullptr}, depot_{nullptr}, pool_{nullptr};
 };
 
 }  // namespace
 
-Encoder makeLinearEmbeddingEncoder(const ModelConfig& config) { return holderOf<Encoder, LinearEmbeddingImpl>(config); }
+Encoder makeLinearEmbeddingEncoder(const EncoderOptions& options) { return holderOf<Encoder, LinearEmbeddingImpl>(options); }
 
 }  // namespace autowpt::neural

@@ -32,34 +32,34 @@ TORCH_MODULE(MessageLayer);
 
 class MessagePassingImpl : public EncoderImpl {
  public:
-  explicit MessagePassingImpl(const ModelConfig& config) : config_(config) {
-    const int d = config.embeddingDim, f = config.featureCount();
+  explicit MessagePassingImpl(const EncoderOptions& options) : options_(options) {
+    const int d = options.dim, f = options.features;
     input_ = register_module("input", nn::Linear(f, d));
     depot_ = register_module("depot", nn::Linear(2, d));
     layers_ = register_module("layers", nn::ModuleList());
-    for (int l = 0; l < config.layers; ++l) layers_->push_back(MessageLayer(d));
+    for (int l = 0; l < options.layers; ++l) layers_->push_back(MessageLayer(d));
     pool_ = register_module("pool", nn::Linear(2 * d, d));
   }
 
   Encoding forward(const InstanceBatch& batch) override {
-    const auto B = batch.batchSize, n = batch.nodes, d = static_cast<std::int64_t>(config_.embeddingDim);
+    const auto B = batch.batchSize, n = batch.nodes, d = static_cast<std::int64_t>(options_.dim);
     const torch::Tensor x = batch.iotdFeatures.reshape({B * n, -1});
     const torch::Tensor degree = nodeDegrees(batch, x.options());
     const torch::Tensor inverseDegree = (1.0 / degree.clamp_min(1.0)).unsqueeze(1);  // (B·n, 1)
     torch::Tensor h = withDepotRow(input_(x).view({B, n, d}), depot_(batch.depotFeatures), batch.padding).reshape({B * n, d});
     for (const auto& layer : *layers_) h = layer->as<MessageLayerImpl>()->forward(h, batch, inverseDegree);
     h = h.view({B, n, d}).masked_fill(batch.padding.unsqueeze(2), 0.0);
-    return {h, poolGraph(h, degree, batch, config_.pooling, pool_)};
+    return {h, poolGraph(h, degree, batch, options_.pooling, pool_)};
   }
 
  private:
-  ModelConfig config_;
+  EncoderOptions options_;
   nn::Linear input_{nullptr}, depot_{nullptr}, pool_{nullptr};
   nn::ModuleList layers_;
 };
 
 }  // namespace
 
-Encoder makeMessagePassingEncoder(const ModelConfig& config) { return holderOf<Encoder, MessagePassingImpl>(config); }
+Encoder makeMessagePassingEncoder(const EncoderOptions& options) { return holderOf<Encoder, MessagePassingImpl>(options); }
 
 }  // namespace autowpt::neural

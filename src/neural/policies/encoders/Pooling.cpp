@@ -2,6 +2,10 @@
 
 namespace autowpt::neural {
 
+EncoderOptions EncoderOptions::of(const ModelConfig& config) {
+  return {config.featureCount(), config.embeddingDim, config.layers, config.pooling, config.embeddingNorm, EncoderLayerOptions::of(config)};
+}
+
 torch::Tensor nodeDegrees(const InstanceBatch& batch, const torch::TensorOptions& options) {
   return torch::zeros({batch.batchSize * batch.nodes}, options)
       .index_add_(0, batch.edgeTarget, torch::ones({batch.edgeTarget.size(0)}, options));
