@@ -74,7 +74,10 @@ if [[ $command == snapshot ]]; then
   for name in $NAMES; do
     dir=$RUN/$name
     [[ -f $dir/experiment.json ]] || continue
-    if [[ -f $dir/table.md ]]; then
+    # Finished: its tables are there and newer than its definition (cells added since rewrite it).
+    if [[ -f $dir/table.md && $dir/table.md -nt $dir/experiment.json ]]; then
+      # A README written for the committed results travels with the new ones.
+      if [[ -f results/$name$SUFFIX/README.md && ! -f $dir/README.md ]]; then cp "results/$name$SUFFIX/README.md" "$dir/"; fi
       rm -rf "results/$name$SUFFIX" "results/in-progress/$name$SUFFIX"
       copy_small "$dir" "results/$name$SUFFIX"
       # The best cell's first-seed model, which the README's field map and tables rest on (not for
@@ -116,9 +119,15 @@ for name in $NAMES; do
 done
 [[ -x $AUTOWPT ]] || make build-cli
 export OPENBLAS_NUM_THREADS=1
-# A fresh machine: an experiment under way continues from its committed finished seeds.
+# A fresh machine: an experiment under way continues from its committed finished seeds, and one
+# that grows (EXPERIMENT_CELLS adds cells) from its committed results.
 for name in $NAMES; do
-  if [[ ! -d $RUN/$name && -f results/in-progress/$name$SUFFIX/experiment.json ]]; then copy_small "results/in-progress/$name$SUFFIX" "$RUN/$name"; fi
+  if [[ ! -d $RUN/$name && -f results/in-progress/$name$SUFFIX/experiment.json ]]; then
+    copy_small "results/in-progress/$name$SUFFIX" "$RUN/$name"
+  elif [[ ! -d $RUN/$name && -n $CELLS && -f results/$name$SUFFIX/experiment.json ]]; then
+    copy_small "results/$name$SUFFIX" "$RUN/$name"
+    rm -f "$RUN/$name/table.md"  # made again when the added cells are done
+  fi
 done
 nohup nice -n 10 bash -c '
   for name in '"$NAMES"'; do

@@ -143,7 +143,45 @@ py::dict routeDict(const ScenarioHandle& s, const RouteReport& r) {
 
 void setShippedModels(std::vector<std::filesystem::path> candidates) { g_shippedModels = std::move(candidates); }
 
-void bindPlanning(py::module_& m) {
+namespace {
+
+/// The mission timeline (`plan --timeline`) as NumPy arrays, one entry per stop; return_s per UAV.
+py::dict timelineOf(const PlanHandle& p) {
+  const auto timelines = io::routeTimelines(p.scenario->problem, p.report);
+  std::vector<double> uav, stop, iotd, arrival, wpt, collect, departure, battery, storage, returns;
+  for (const io::RouteTimeline& t : timelines) {
+    for (std::size_t k = 0; k < t.stops.size(); ++k) {
+      const io::TimelineStop& s = t.stops[k];
+      const ServiceTimes& service = p.scenario->problem.service(s.iotd);
+      uav.push_back(t.uav);
+      stop.push_back(static_cast<double>(k + 1));
+      iotd.push_back(static_cast<double>(s.iotd));
+      arrival.push_back(s.arrivalS);
+      wpt.push_back(service.wptSeconds);
+      collect.push_back(service.collectSeconds);
+      departure.push_back(s.departureS);
+      battery.push_back(s.batteryLeftJ);
+      storage.push_back(units::bitsToMb(s.storageLeftBits));
+    }
+    returns.push_back(t.returnS);
+  }
+  py::dict d;
+  d["uav"] = column(uav).attr("astype")("int64");
+  d["stop"] = column(stop).attr("astype")("int64");
+  d["iotd"] = column(iotd).attr("astype")("int64");
+  d["arrival_s"] = column(arrival);
+  d["wpt_s"] = column(wpt);
+  d["collect_s"] = column(collect);
+  d["departure_s"] = column(departure);
+  d["battery_left_j"] = column(battery);
+  d["storage_left_mb"] = column(storage);
+  d["return_s"] = column(returns);
+  return d;
+}
+
+using PlanClass = py::class_<PlanHandle>;
+
+void bindVerification(py::module_& m) {
   py::class_<VerificationResult>(m, "Verification", "The verifier's verdict: ok, and the reasons when not.")
       .def_readonly("ok", &VerificationResult::ok)
       .def_readonly("violations", &VerificationResult::violations, "One sentence per violation; empty iff ok.")
@@ -152,8 +190,12 @@ void bindPlanning(py::module_& m) {
       .def("__repr__", [](const VerificationResult& v) {
         return v.ok ? std::string("<autowpt.Verification ok>") : "<autowpt.Verification rejected: " + v.violations.front() + ">";
       });
+}
 
-  py::class_<PlanHandle>(m, "Plan", "A plan and every figure of its plan file (immutable; pickles and copies).")
+/// Plan: pickling and copies, its routes and every figure.
+PlanClass bindPlanFigures(py::module_& m) {
+  PlanClass plan(m, "Plan", "A plan and every figure of its plan file (immutable; pickles and copies).");
+  plan
       .def(py::pickle(
           [](const PlanHandle& p) { return py::make_tuple(p.scenario, io::writePlanJson(p.scenario->scenario, p.report)); },
           [](const py::tuple& state) {
@@ -199,8 +241,13 @@ void bindPlanning(py::module_& m) {
       .def_property_readonly("interrupted", [](const PlanHandle& p) { return p.report.interrupted; },
                              "Whether Ctrl-C ended the search: the best plan found so far, verified.")
       .def_property_readonly("solver", [](const PlanHandle& p) { return p.report.solver; })
-      .def_property_readonly("model", [](const PlanHandle& p) { return p.report.model; })
-      .def("to_json", [](const PlanHandle& p) { return io::writePlanJson(p.scenario->scenario, p.report); }, "The plan file's text (docs/file-formats.md).")
+      .def_property_readonly("model", [](const PlanHandle& p) { return p.report.model; });
+  return plan;
+}
+
+/// Plan's outputs: its file, map and timeline (the CLI's output rules).
+void bindPlanOutputs(PlanClass& plan) {
+  plan.def("to_json", [](const PlanHandle& p) { return io::writePlanJson(p.scenario->scenario, p.report); }, "The plan file's text (docs/file-formats.md).")
       .def(
           "save",
           [](const PlanHandle& p, const py::object& given, bool allowInfeasible) {
@@ -227,43 +274,15 @@ void bindPlanning(py::module_& m) {
             io::writeTextFile(path, render::renderMapBytes(p.scenario->scenario, p.report, path));
           },
           py::arg("path"), "Draws the map `plan --map` draws (.svg or .png; the CLI's output rules).")
-      .def("timeline", [](const PlanHandle& p) {
-        const auto timelines = io::routeTimelines(p.scenario->problem, p.report);
-        std::vector<double> uav, stop, iotd, arrival, wpt, collect, departure, battery, storage, returns;
-        for (const io::RouteTimeline& t : timelines) {
-          for (std::size_t k = 0; k < t.stops.size(); ++k) {
-            const io::TimelineStop& s = t.stops[k];
-            const ServiceTimes& service = p.scenario->problem.service(s.iotd);
-            uav.push_back(t.uav);
-            stop.push_back(static_cast<double>(k + 1));
-            iotd.push_back(static_cast<double>(s.iotd));
-            arrival.push_back(s.arrivalS);
-            wpt.push_back(service.wptSeconds);
-            collect.push_back(service.collectSeconds);
-            departure.push_back(s.departureS);
-            battery.push_back(s.batteryLeftJ);
-            storage.push_back(units::bitsToMb(s.storageLeftBits));
-          }
-          returns.push_back(t.returnS);
-        }
-        py::dict d;
-        d["uav"] = column(uav).attr("astype")("int64");
-        d["stop"] = column(stop).attr("astype")("int64");
-        d["iotd"] = column(iotd).attr("astype")("int64");
-        d["arrival_s"] = column(arrival);
-        d["wpt_s"] = column(wpt);
-        d["collect_s"] = column(collect);
-        d["departure_s"] = column(departure);
-        d["battery_left_j"] = column(battery);
-        d["storage_left_mb"] = column(storage);
-        d["return_s"] = column(returns);
-        return d;
-      }, "The mission timeline (`plan --timeline`) as arrays, one entry per stop; return_s per UAV.")
+      .def("timeline", &timelineOf, "The mission timeline (`plan --timeline`) as arrays, one entry per stop; return_s per UAV.")
       .def("__repr__", [](const PlanHandle& p) {
         return "<autowpt.Plan " + p.report.solver + ": " + std::to_string(p.report.uavCount) + " UAVs, " +
                std::to_string(p.report.totalEnergyJ) + " J>";
       });
+}
 
+/// evaluate, verify and the package's plan readers.
+void bindPlanFunctions(py::module_& m) {
   m.def(
       "evaluate",
       [](const ScenarioPtr& scenario, const std::vector<std::vector<std::size_t>>& routes, const std::string& solver) {
@@ -319,7 +338,9 @@ void bindPlanning(py::module_& m) {
         return v;
       },
       py::arg("scenario"), py::arg("text"), py::arg("source"));
+}
 
+void bindPlanner(py::module_& m) {
   py::class_<PlannerHandle>(m, "Planner", R"(A planner with its solver loaded once (a neural model is read here).
 
 plan(scenario, seed=1) runs the CLI's pipeline (solve, optional local search, verify) and
@@ -330,6 +351,16 @@ releases the GIL, so several threads may plan with one Planner at once.)")
       .def_property_readonly("solver", [](const PlannerHandle& p) { return p.planner->request().solver; })
       .def_property_readonly("model", [](const PlannerHandle& p) { return p.planner->request().options.model; })
       .def("plan", &planWith, py::arg("scenario"), py::arg("seed") = 1, "The verified plan of `scenario`.");
+}
+
+}  // namespace
+
+void bindPlanning(py::module_& m) {
+  bindVerification(m);
+  PlanClass plan = bindPlanFigures(m);
+  bindPlanOutputs(plan);
+  bindPlanFunctions(m);
+  bindPlanner(m);
 }
 
 }  // namespace autowpt::python

@@ -60,9 +60,7 @@ py::array_t<double> copyOut2(const double* first, std::size_t rows, std::size_t 
   return out;
 }
 
-}  // namespace
-
-void bindScenarios(py::module_& m) {
+void bindScenarioClass(py::module_& m) {
   py::class_<ScenarioHandle, std::shared_ptr<ScenarioHandle>>(m, "Scenario", R"(A validated scenario (immutable).
 
 Load one with Scenario.load(path) (autowpt JSON, GeoJSON or CVRPLIB), build one with
@@ -155,7 +153,10 @@ never changes the scenario). Scenarios pickle and copy (multiprocessing, DataLoa
       .def("__repr__", [](const ScenarioHandle& s) {
         return "<autowpt.Scenario '" + s.scenario.name + "' with " + std::to_string(s.scenario.iotds.size()) + " IoTDs>";
       });
+}
 
+/// The generator: scenarios of a preset, its override keys, the presets.
+void bindGenerator(py::module_& m) {
   m.def(
       "_generate",
       [](const std::string& preset, std::optional<std::size_t> n, std::uint64_t seed, const std::vector<std::string>& overrides) {
@@ -170,6 +171,13 @@ never changes the scenario). Scenarios pickle and copy (multiprocessing, DataLoa
       py::arg("preset"), py::arg("n"), py::arg("seed"), py::arg("overrides"));
   m.def("override_keys", &generate::overrideKeys, "The keys generate() takes (those of `autowpt generate --set`).");
   m.def("preset_names", &generate::presetNames);
+}
+
+}  // namespace
+
+void bindScenarios(py::module_& m) {
+  bindScenarioClass(m);
+  bindGenerator(m);
 }
 
 }  // namespace autowpt::python

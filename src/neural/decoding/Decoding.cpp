@@ -55,19 +55,19 @@ Candidates decodeCandidates(Policy& policy, const ProblemData& problem, const st
   for (std::size_t t = 0; t < views.size(); ++t) out.greedyOfView.push_back(sampler ? plans.size() - views.size() + t : t);
   if (multistart == 0 || problem.size() == 0) return out;
 
-  std::vector<std::int64_t> views_, starts;  // per forced decode: its view and its first IoTD
+  std::vector<std::int64_t> startViews, starts;  // per forced decode: its view and its first IoTD
   for (std::int64_t t = 0; t < static_cast<std::int64_t>(views.size()); ++t) {
     // The view's greedy plan already is the decode forced to start where greedy starts.
     const Plan& greedy = plans[out.greedyOfView[static_cast<std::size_t>(t)]];
     const std::int64_t greedyFirst = greedy.routes.empty() ? -1 : static_cast<std::int64_t>(greedy.routes.front().iotds.front()) + 1;
     for (std::int64_t first : session->firstStepRanking(t, multistart))
       if (first != greedyFirst) {
-        views_.push_back(t);
+        startViews.push_back(t);
         starts.push_back(first);
       }
   }
   // multistart:1, or fewer IoTDs than starts, decode nothing more: greedy's plan is all there is.
-  const std::vector<Plan> forced = session->decodeFrom(views_, starts, stop);
+  const std::vector<Plan> forced = session->decodeFrom(startViews, starts, stop);
   plans.insert(plans.end(), forced.begin(), forced.end());
   return out;
 }
