@@ -10,6 +10,7 @@ add_executable(autowpt_core_tests
   core/PropertyTest.cpp
   core/StatisticsTest.cpp
   core/BatchEnvironmentTest.cpp
+  core/ZonesTest.cpp
   io/ScenarioJsonTest.cpp
   io/GeoJsonTest.cpp
   io/CvrplibTest.cpp

@@ -8,6 +8,7 @@ add_library(autowpt_core
   system/ProblemData.cpp
   system/Plan.cpp
   system/Verifier.cpp
+  geometry/Zones.cpp
   io/JsonFields.cpp
   io/FileText.cpp
   os/ChildProcess.cpp
