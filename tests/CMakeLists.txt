@@ -11,6 +11,7 @@ add_executable(autowpt_core_tests
   core/StatisticsTest.cpp
   core/BatchEnvironmentTest.cpp
   core/ZonesTest.cpp
+  core/ClearPathsTest.cpp
   io/ScenarioJsonTest.cpp
   io/GeoJsonTest.cpp
   io/CvrplibTest.cpp

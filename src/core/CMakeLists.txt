@@ -9,6 +9,7 @@ add_library(autowpt_core
   system/Plan.cpp
   system/Verifier.cpp
   geometry/Zones.cpp
+  geometry/ClearPaths.cpp
   io/JsonFields.cpp
   io/FileText.cpp
   os/ChildProcess.cpp
