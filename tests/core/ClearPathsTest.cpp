@@ -156,5 +156,33 @@ TEST(ClearPaths, AStopWalledInHasNoPathAndEveryPathOfRandomFieldsKeepsItsClearan
   EXPECT_GT(paths, 50);
 }
 
+TEST(ClearPaths, PruningTheLegsThatHeadIntoACornerNeverLengthensAPath) {
+  std::mt19937_64 rng(4803);
+  std::uniform_real_distribution<double> u(0.0, 600.0);
+  int compared = 0;
+  for (int trial = 0; trial < 6; ++trial) {
+    std::vector<Zone> zones;
+    for (int k = 0; k < 5; ++k) {
+      const double x = u(rng), y = u(rng);
+      zones.push_back({"tri", {{x, y}, {x + 40 + u(rng) / 10, y + 5}, {x + 10, y + 35 + u(rng) / 10}}, {}});
+    }
+    zones.push_back(box(u(rng), u(rng), 650, 650));
+    std::vector<Zone> valid;
+    for (const Zone& z : zones)
+      if (zoneDefect(z).empty()) valid.push_back(z);
+    const double c = 3 + u(rng) / 60;
+    const ClearPaths pruned(valid, c, 16, true), every(valid, c, 16, false);
+    for (int leg = 0; leg < 12; ++leg) {
+      const Point a{u(rng), u(rng)}, b{u(rng), u(rng)};
+      const ClearPath p = pruned.shortest(a, b), e = every.shortest(a, b);
+      ASSERT_EQ(p.waypoints.empty(), e.waypoints.empty());
+      if (p.waypoints.empty()) continue;
+      EXPECT_NEAR(p.lengthM, e.lengthM, 1e-9 * (1 + e.lengthM)) << "trial " << trial << " leg " << leg;
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 30);
+}
+
 }  // namespace
 }  // namespace autowpt::geometry

@@ -2,15 +2,13 @@
 // The distance oracle of no-fly zones (issue 48): the shortest path between two points that stays
 // at least the clearance away from every zone. A leg is clear when its distance to every zone is
 // the clearance or more (exact, geometry/Zones.h); the shortest clear path bends only around
-// zones' corners, where it follows an arc of the clearance's radius, flown here as the corners of
-// a polygon circumscribing that arc (`arcPoints` a full turn: a detour at most 1/cos(π/arcPoints)
-// of the exact one around each corner, 2 % at the default 16; with no clearance the corners
-// themselves, exactly). Candidates are those points clear of every zone; the path is the
-// shortest over the legs between them that are clear (Dijkstra).
-//
-// This first version tests every pair of candidates (O(V²·E) to prepare): correct on any zones,
-// quick for tens of zones of few corners; the spatial index and pruning of the issue's targets
-// come next.
+// zones' convex corners (a hole's corners that point into it), where it follows an arc of the
+// clearance's radius, flown here as the corners of a polygon circumscribing that arc
+// (`arcPoints` a full turn: a detour at most 1/cos(π/arcPoints) of the exact one around each
+// corner, 2 % at the default 16; with no clearance the corners themselves, exactly). Candidates
+// are those points that are clear; the path is the shortest over the clear legs between them
+// (Dijkstra). A uniform grid of the zones' edges answers "which edges may lie near this leg",
+// so that a leg far from every zone costs a few cells.
 
 #include <vector>
 
@@ -25,8 +23,9 @@ struct ClearPath {
 
 class ClearPaths {
  public:
-  /// `zones` must be well-formed (zoneDefect ""), `clearanceM` ≥ 0, `arcPoints` ≥ 4.
-  ClearPaths(std::vector<Zone> zones, double clearanceM, int arcPoints = 16);
+  /// `zones` must be well-formed (zoneDefect ""), `clearanceM` ≥ 0, `arcPoints` ≥ 4. `prune`
+  /// false tests every pair of candidates (the tests' reference for the pruned graph).
+  ClearPaths(std::vector<Zone> zones, double clearanceM, int arcPoints = 16, bool prune = true);
 
   /// The distance from `p` to the nearest zone (0 inside one), +inf without zones.
   double distanceToZones(Point p) const;
@@ -41,10 +40,33 @@ class ClearPaths {
   const std::vector<Point>& candidates() const { return nodes_; }
 
  private:
+  struct Edge {
+    Point a, b;
+    int zone;
+  };
+  /// The edges that may lie within the clearance of the leg a–b (a point when a = b), each once.
+  void edgesNear(Point a, Point b, std::vector<int>& out) const;
+  /// Whether a shortest path may leave node i for q: a path only leaves a point round a corner
+  /// along the polygon or tangent to it, never heading into the corner's circle by more than the
+  /// polygon's own edges do (no clearance: every direction).
+  bool towards(std::size_t i, Point q) const;
+  bool endpointsFreeLegClear(Point a, Point b) const;
+
   std::vector<Zone> zones_;
   double clearance_;
-  std::vector<Point> nodes_;                     ///< the clear corner points
-  std::vector<std::vector<int>> visible_;        ///< per node, the nodes a clear leg reaches
+  std::vector<Edge> edges_;
+  double cell_ = 1.0;                      ///< the grid's cell side
+  Point origin_{};                         ///< its lower left corner
+  int columns_ = 1, rows_ = 1;
+  std::vector<std::vector<int>> cells_;    ///< per cell, the edges whose grown box overlaps it
+  mutable std::vector<unsigned> seen_;     ///< per edge, the stamp of the last query that listed it
+  mutable std::vector<unsigned> cellSeen_; ///< per cell, the same
+  mutable unsigned stamp_ = 0;
+  std::vector<Point> nodes_;               ///< the clear corner points
+  std::vector<Point> centres_;             ///< per node, the corner it goes round
+  bool prune_ = true;
+  double radius_ = 0.0, slack_ = 0.0;      ///< the circumscribing polygon's radius; sin(half its step)
+  std::vector<std::vector<int>> visible_;  ///< per node, the nodes a clear leg reaches
 };
 
 /// The distance between segments a–b and c–d (0 when they touch).
