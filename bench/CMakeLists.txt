@@ -23,6 +23,9 @@ target_compile_definitions(bench_anytime PRIVATE AUTOWPT_BENCH_DIR="${CMAKE_CURR
 add_executable(bench_environment EnvironmentBenchmark.cpp)
 target_link_libraries(bench_environment PRIVATE autowpt_core autowpt_warnings)
 
+add_executable(bench_clear_paths ClearPathsBenchmark.cpp)
+target_link_libraries(bench_clear_paths PRIVATE autowpt_core autowpt_warnings)
+
 add_executable(bench_scale ScaleBenchmark.cpp)
 target_link_libraries(bench_scale PRIVATE autowpt_core autowpt_warnings)
 
