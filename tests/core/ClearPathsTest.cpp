@@ -156,11 +156,11 @@ TEST(ClearPaths, AStopWalledInHasNoPathAndEveryPathOfRandomFieldsKeepsItsClearan
   EXPECT_GT(paths, 50);
 }
 
-TEST(ClearPaths, PruningTheLegsThatHeadIntoACornerNeverLengthensAPath) {
+TEST(ClearPaths, KeepingOnlyTangentLegsNeverLengthensAPath) {
   std::mt19937_64 rng(4803);
   std::uniform_real_distribution<double> u(0.0, 600.0);
   int compared = 0;
-  for (int trial = 0; trial < 6; ++trial) {
+  for (int trial = 0; trial < 24; ++trial) {
     std::vector<Zone> zones;
     for (int k = 0; k < 5; ++k) {
       const double x = u(rng), y = u(rng);
@@ -170,7 +170,7 @@ TEST(ClearPaths, PruningTheLegsThatHeadIntoACornerNeverLengthensAPath) {
     std::vector<Zone> valid;
     for (const Zone& z : zones)
       if (zoneDefect(z).empty()) valid.push_back(z);
-    const double c = 3 + u(rng) / 60;
+    const double c = trial % 4 == 0 ? 0.0 : 3 + u(rng) / 60;  // no clearance too: the rings' own corners
     const ClearPaths pruned(valid, c, 16, true), every(valid, c, 16, false);
     for (int leg = 0; leg < 12; ++leg) {
       const Point a{u(rng), u(rng)}, b{u(rng), u(rng)};
@@ -181,7 +181,7 @@ TEST(ClearPaths, PruningTheLegsThatHeadIntoACornerNeverLengthensAPath) {
       ++compared;
     }
   }
-  EXPECT_GT(compared, 30);
+  EXPECT_GT(compared, 100);
 }
 
 }  // namespace

@@ -101,7 +101,7 @@ ClearPaths::ClearPaths(std::vector<Zone> zones, double clearanceM, int arcPoints
       if (clearanceM == 0.0) {
         if (clear(corner)) {
           nodes_.push_back(corner);
-          centres_.push_back(corner);
+          beside_.push_back({prev, next});
         }
         continue;
       }
@@ -114,7 +114,9 @@ ClearPaths::ClearPaths(std::vector<Zone> zones, double clearanceM, int arcPoints
         const Point p{corner.x + radius * std::cos(angle), corner.y + radius * std::sin(angle)};
         if (clear(p)) {
           nodes_.push_back(p);
-          centres_.push_back(corner);
+          const Point before{corner.x + radius * std::cos(angle - step), corner.y + radius * std::sin(angle - step)};
+          const Point after{corner.x + radius * std::cos(angle + step), corner.y + radius * std::sin(angle + step)};
+          beside_.push_back({before, after});
         }
       }
     }
@@ -123,12 +125,7 @@ ClearPaths::ClearPaths(std::vector<Zone> zones, double clearanceM, int arcPoints
     addRing(z.outer, true);
     for (const Ring& hole : z.holes) addRing(hole, false);
   }
-  // A shortest path only leaves a point around a corner along the polygon or tangent to it: a
-  // leg that heads into the corner's circle (by more than the polygon's own edges do) is never
-  // one of its legs, and is not tested.
   prune_ = prune;
-  radius_ = radius;
-  slack_ = std::sin(step / 2.0) * (1.0 + 1e-6);
   visible_.assign(nodes_.size(), {});
   for (std::size_t i = 0; i < nodes_.size(); ++i)
     for (std::size_t j = i + 1; j < nodes_.size(); ++j)
@@ -170,8 +167,13 @@ void ClearPaths::edgesNear(Point a, Point b, std::vector<int>& out) const {
 
 bool ClearPaths::towards(std::size_t i, Point q) const {
   if (!prune_) return true;
-  const Point p = nodes_[i], v = centres_[i];
-  return (q.x - p.x) * (p.x - v.x) + (q.y - p.y) * (p.y - v.y) >= -radius_ * length(p, q) * slack_;
+  // Tangent at p: the polygon p goes round lies on one side of the line p–q (its two neighbours
+  // around p on the same side, or on the line), so that a path through p turns round it.
+  const Point p = nodes_[i];
+  const auto& [before, after] = beside_[i];
+  const double scale = length(p, q) * std::max(length(p, before), length(p, after));
+  const double s1 = cross(p, q, before), s2 = cross(p, q, after);
+  return s1 * s2 >= -1e-12 * scale * scale;
 }
 
 double ClearPaths::distanceToZones(Point p) const {

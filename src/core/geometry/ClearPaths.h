@@ -7,8 +7,9 @@
 // (`arcPoints` a full turn: a detour at most 1/cos(π/arcPoints) of the exact one around each
 // corner, 2 % at the default 16; with no clearance the corners themselves, exactly). Candidates
 // are those points that are clear; the path is the shortest over the clear legs between them
-// (Dijkstra). A uniform grid of the zones' edges answers "which edges may lie near this leg",
-// so that a leg far from every zone costs a few cells.
+// (Dijkstra) whose legs are tangent at both ends (a shortest path turns round what it bends at).
+// A uniform grid of the zones' edges answers "which edges may lie near this leg", so that a leg
+// far from every zone costs a few cells (bench_clear_paths, docs/benchmarks.md).
 
 #include <vector>
 
@@ -24,7 +25,7 @@ struct ClearPath {
 class ClearPaths {
  public:
   /// `zones` must be well-formed (zoneDefect ""), `clearanceM` ≥ 0, `arcPoints` ≥ 4. `prune`
-  /// false tests every pair of candidates (the tests' reference for the pruned graph).
+  /// false keeps every clear leg between candidates, tangent or not (the tests' reference).
   ClearPaths(std::vector<Zone> zones, double clearanceM, int arcPoints = 16, bool prune = true);
 
   /// The distance from `p` to the nearest zone (0 inside one), +inf without zones.
@@ -46,9 +47,9 @@ class ClearPaths {
   };
   /// The edges that may lie within the clearance of the leg a–b (a point when a = b), each once.
   void edgesNear(Point a, Point b, std::vector<int>& out) const;
-  /// Whether a shortest path may leave node i for q: a path only leaves a point round a corner
-  /// along the polygon or tangent to it, never heading into the corner's circle by more than the
-  /// polygon's own edges do (no clearance: every direction).
+  /// Whether a shortest path may leave node i for q: only along a line tangent to the polygon
+  /// node i lies on (the circumscribing polygon round its corner, or with no clearance the zone's
+  /// own ring), which lies wholly on one side of it.
   bool towards(std::size_t i, Point q) const;
   bool endpointsFreeLegClear(Point a, Point b) const;
 
@@ -63,9 +64,8 @@ class ClearPaths {
   mutable std::vector<unsigned> cellSeen_; ///< per cell, the same
   mutable unsigned stamp_ = 0;
   std::vector<Point> nodes_;               ///< the clear corner points
-  std::vector<Point> centres_;             ///< per node, the corner it goes round
+  std::vector<std::pair<Point, Point>> beside_;  ///< per node, its neighbours on the polygon it lies on
   bool prune_ = true;
-  double radius_ = 0.0, slack_ = 0.0;      ///< the circumscribing polygon's radius; sin(half its step)
   std::vector<std::vector<int>> visible_;  ///< per node, the nodes a clear leg reaches
 };
 
