@@ -3,10 +3,11 @@
 // and their corners. Zones: random star-shaped polygons of 40–120 m in a 3 km square, at least
 // 300 m apart (seed 1); queries: 200 pairs of random clear points; clearance 10 m. One thread.
 //
-//   bench_clear_paths [--zones 5,10,30] [--corners 8,30,60] [--queries 200] [--clearance 10]
+//   bench_clear_paths [--zones 5,10,30] [--corners 8,30,60] [--queries 200] [--stops 1000] [--clearance 10]
 //
 // Prints one row per case: candidates, preparation (s), the median and worst query (ms), the
-// share of queries that detour, the peak resident memory so far (MB).
+// share of queries that detour, the distance table of --stops random clear points (s: what a
+// planner reads), the peak resident memory so far (MB).
 
 #include <fmt/format.h>
 #include <sys/resource.h>
@@ -53,16 +54,17 @@ std::vector<Zone> randomZones(int count, int corners, std::mt19937_64& rng) {
 
 int main(int argc, char** argv) {
   std::vector<int> zoneCounts = {5, 10, 30}, cornerCounts = {8, 30, 60};
-  std::size_t queries = 200;
+  std::size_t queries = 200, stops = 1000;
   double clearance = 10.0;
   bench::BenchOptions commandLine;
   commandLine.action("--zones", [&](const std::string& v) { zoneCounts = bench::parseList(v, &bench::parseInt); })
       .action("--corners", [&](const std::string& v) { cornerCounts = bench::parseList(v, &bench::parseInt); })
       .option("--queries", queries)
+      .option("--stops", stops)
       .option("--clearance", clearance);
   if (const int code = commandLine.parse(argc, argv); code >= 0) return code;
-  fmt::print("{:>6} {:>8} {:>11} {:>12} {:>14} {:>13} {:>9} {:>9}\n", "zones", "corners", "candidates", "prepare (s)",
-             "query (ms, med)", "worst (ms)", "detours", "peak MB");
+  fmt::print("{:>6} {:>8} {:>11} {:>12} {:>14} {:>13} {:>9} {:>11} {:>9}\n", "zones", "corners", "candidates", "prepare (s)",
+             "query (ms, med)", "worst (ms)", "detours", fmt::format("table {} (s)", stops), "peak MB");
   using Clock = std::chrono::steady_clock;
   for (int count : zoneCounts)
     for (int corners : cornerCounts) {
@@ -83,8 +85,15 @@ int main(int argc, char** argv) {
         detours += path.waypoints.size() > 2;
       }
       std::sort(ms.begin(), ms.end());
-      fmt::print("{:>6} {:>8} {:>11} {:>12.3f} {:>14.3f} {:>13.3f} {:>8.0f}% {:>9.0f}\n", zones.size(), corners, oracle.candidates().size(),
-                 prepare, ms[ms.size() / 2], ms.back(), 100.0 * static_cast<double>(detours) / static_cast<double>(ms.size()), peakRssMb());
+      std::vector<Point> points;
+      while (points.size() < stops)
+        if (const Point p{u(rng), u(rng)}; oracle.clear(p)) points.push_back(p);
+      const auto tableStart = Clock::now();
+      const std::vector<double> table = oracle.distanceTable(points);
+      const double tableSeconds = std::chrono::duration<double>(Clock::now() - tableStart).count();
+      fmt::print("{:>6} {:>8} {:>11} {:>12.3f} {:>14.3f} {:>13.3f} {:>8.0f}% {:>11.2f} {:>9.0f}\n", zones.size(), corners,
+                 oracle.candidates().size(), prepare, ms[ms.size() / 2], ms.back(),
+                 100.0 * static_cast<double>(detours) / static_cast<double>(ms.size()), tableSeconds, peakRssMb());
     }
   return 0;
 }

@@ -184,5 +184,45 @@ TEST(ClearPaths, KeepingOnlyTangentLegsNeverLengthensAPath) {
   EXPECT_GT(compared, 100);
 }
 
+TEST(ClearPaths, TheDistanceTableIsEveryPairsShortestPath) {
+  std::mt19937_64 rng(4804);
+  std::uniform_real_distribution<double> u(0.0, 800.0);
+  std::vector<Zone> zones;
+  for (int k = 0; k < 8; ++k) {
+    const double x = u(rng), y = u(rng);
+    zones.push_back(box(x, y, x + 40 + u(rng) / 10, y + 30 + u(rng) / 10));
+  }
+  Zone walls = box(900, 900, 1000, 1000, "walls");
+  walls.holes = {{{920, 920}, {980, 920}, {980, 980}, {920, 980}}};
+  zones.push_back(walls);
+  for (double c : {0.0, 6.0}) {
+    const ClearPaths oracle(zones, c);
+    std::vector<Point> points;
+    while (points.size() < 40) points.push_back({u(rng), u(rng)});
+    points.push_back({950, 950});  // walled in
+    const std::vector<double> table = oracle.distanceTable(points);
+    const std::size_t n = points.size();
+    ASSERT_EQ(table.size(), n * n);
+    int finite = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < n; ++j) {
+        EXPECT_EQ(table[i * n + j], table[j * n + i]);
+        if (i == j) {
+          EXPECT_EQ(table[i * n + j], 0.0);
+          continue;
+        }
+        const ClearPath path = oracle.shortest(points[i], points[j]);
+        if (path.waypoints.empty()) {
+          EXPECT_TRUE(std::isinf(table[i * n + j])) << i << " " << j;
+        } else {
+          EXPECT_NEAR(table[i * n + j], path.lengthM, 1e-9 * (1 + path.lengthM)) << "c " << c << ": " << i << " " << j;
+          ++finite;
+        }
+      }
+    EXPECT_GT(finite, 1000);
+    EXPECT_TRUE(std::isinf(table[0 * n + (n - 1)]));  // to the walled-in point: none
+  }
+}
+
 }  // namespace
 }  // namespace autowpt::geometry

@@ -44,40 +44,24 @@ ClearPaths::ClearPaths(std::vector<Zone> zones, double clearanceM, int arcPoints
   for (const Zone& z : zones_)
     if (!zoneDefect(z).empty()) throw std::invalid_argument("ClearPaths: zone " + z.name + ": " + zoneDefect(z));
 
-  // The edge grid: cells about an edge long (and no smaller than the clearance), each listing the
-  // edges whose box grown by the clearance overlaps it.
-  double x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY, total = 0.0;
+  // Each zone's edges, together, and its box grown by the clearance: a leg reads the edges of the
+  // zones whose box it crosses.
   for (std::size_t z = 0; z < zones_.size(); ++z) {
+    Box box{{INFINITY, INFINITY}, {-INFINITY, -INFINITY}, static_cast<int>(edges_.size()), 0};
     auto add = [&](const Ring& ring) {
       for (std::size_t i = 0; i < ring.size(); ++i) {
         const Point a = ring[i], b = ring[(i + 1) % ring.size()];
         edges_.push_back({a, b, static_cast<int>(z)});
-        total += length(a, b);
-        x0 = std::min({x0, a.x, b.x}), y0 = std::min({y0, a.y, b.y}), x1 = std::max({x1, a.x, b.x}), y1 = std::max({y1, a.y, b.y});
+        box.lo = {std::min(box.lo.x, a.x), std::min(box.lo.y, a.y)};
+        box.hi = {std::max(box.hi.x, a.x), std::max(box.hi.y, a.y)};
       }
     };
     add(zones_[z].outer);
     for (const Ring& hole : zones_[z].holes) add(hole);
-  }
-  if (!edges_.empty()) {
-    const double extent = std::max(x1 - x0, y1 - y0) + 2 * clearanceM;
-    cell_ = std::max({total / static_cast<double>(edges_.size()), clearanceM, extent / 1024.0, 1e-6});
-    origin_ = {x0 - clearanceM, y0 - clearanceM};
-    columns_ = static_cast<int>((x1 - x0 + 2 * clearanceM) / cell_) + 1;
-    rows_ = static_cast<int>((y1 - y0 + 2 * clearanceM) / cell_) + 1;
-    cells_.assign(static_cast<std::size_t>(columns_) * static_cast<std::size_t>(rows_), {});
-    for (std::size_t e = 0; e < edges_.size(); ++e) {
-      const Edge& edge = edges_[e];
-      const int c0 = static_cast<int>((std::min(edge.a.x, edge.b.x) - clearanceM - origin_.x) / cell_);
-      const int c1 = static_cast<int>((std::max(edge.a.x, edge.b.x) + clearanceM - origin_.x) / cell_);
-      const int r0 = static_cast<int>((std::min(edge.a.y, edge.b.y) - clearanceM - origin_.y) / cell_);
-      const int r1 = static_cast<int>((std::max(edge.a.y, edge.b.y) + clearanceM - origin_.y) / cell_);
-      for (int r = std::max(0, r0); r <= std::min(rows_ - 1, r1); ++r)
-        for (int c = std::max(0, c0); c <= std::min(columns_ - 1, c1); ++c)
-          cells_[static_cast<std::size_t>(r) * static_cast<std::size_t>(columns_) + static_cast<std::size_t>(c)].push_back(static_cast<int>(e));
-    }
-    seen_.assign(edges_.size(), 0);
-    cellSeen_.assign(cells_.size(), 0);
+    box.lo = {box.lo.x - clearanceM, box.lo.y - clearanceM};
+    box.hi = {box.hi.x + clearanceM, box.hi.y + clearanceM};
+    box.end = static_cast<int>(edges_.size());
+    boxes_.push_back(box);
   }
 
   // Candidates: the corners the obstacle turns convex towards free space (an outer ring's convex
@@ -137,31 +121,20 @@ ClearPaths::ClearPaths(std::vector<Zone> zones, double clearanceM, int arcPoints
 
 void ClearPaths::edgesNear(Point a, Point b, std::vector<int>& out) const {
   out.clear();
-  if (edges_.empty()) return;
-  if (++stamp_ == 0) {  // the stamps wrapped: start again
-    std::fill(seen_.begin(), seen_.end(), 0u);
-    std::fill(cellSeen_.begin(), cellSeen_.end(), 0u);
-    stamp_ = 1;
-  }
-  // The cells along the leg at half-cell steps and their neighbours: a cell is no smaller than
-  // the clearance, so every cell within the clearance of the leg is among them.
-  const double len = std::hypot(b.x - a.x, b.y - a.y);
-  const int steps = static_cast<int>(std::ceil(2.0 * len / cell_)) + 1;
-  for (int s = 0; s <= steps; ++s) {
-    const double t = static_cast<double>(s) / steps;
-    const int cx = static_cast<int>(std::floor((a.x + t * (b.x - a.x) - origin_.x) / cell_));
-    const int cy = static_cast<int>(std::floor((a.y + t * (b.y - a.y) - origin_.y) / cell_));
-    for (int r = std::max(0, cy - 1); r <= std::min(rows_ - 1, cy + 1); ++r)
-      for (int c = std::max(0, cx - 1); c <= std::min(columns_ - 1, cx + 1); ++c) {
-        const std::size_t cell = static_cast<std::size_t>(r) * static_cast<std::size_t>(columns_) + static_cast<std::size_t>(c);
-        if (cellSeen_[cell] == stamp_) continue;
-        cellSeen_[cell] = stamp_;
-        for (int e : cells_[cell])
-          if (seen_[static_cast<std::size_t>(e)] != stamp_) {
-            seen_[static_cast<std::size_t>(e)] = stamp_;
-            out.push_back(e);
-          }
-      }
+  for (const Box& box : boxes_) {
+    // Liang–Barsky: whether a–b meets the box (a tiny margin for rounding).
+    double t0 = 0.0, t1 = 1.0;
+    const double dx = b.x - a.x, dy = b.y - a.y, margin = 1e-9 * (1.0 + std::abs(box.hi.x) + std::abs(box.hi.y));
+    auto clip = [&](double p, double q) {
+      if (p == 0.0) return q >= -margin;
+      const double r = q / p;
+      if (p < 0.0) t0 = std::max(t0, r);
+      else t1 = std::min(t1, r);
+      return t0 <= t1;
+    };
+    if (clip(-dx, a.x - box.lo.x + margin) && clip(dx, box.hi.x - a.x + margin) && clip(-dy, a.y - box.lo.y + margin) &&
+        clip(dy, box.hi.y - a.y + margin))
+      for (int e = box.first; e < box.end; ++e) out.push_back(e);
   }
 }
 
@@ -266,6 +239,55 @@ ClearPath ClearPaths::shortest(Point a, Point b) const {
   for (int v = end; v != -1; v = before[static_cast<std::size_t>(v)]) path.waypoints.push_back(at(v));
   std::reverse(path.waypoints.begin(), path.waypoints.end());
   return path;
+}
+
+std::vector<double> ClearPaths::distanceTable(const std::vector<Point>& points) const {
+  const std::size_t n = points.size(), V = nodes_.size();
+  constexpr double kNone = std::numeric_limits<double>::infinity();
+  std::vector<double> table(n * n, kNone);
+  std::vector<char> free(n);
+  for (std::size_t i = 0; i < n; ++i) free[i] = clear(points[i]);
+  // Per point, the candidates a tangent clear leg joins it to.
+  std::vector<std::vector<int>> links(n);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t v = 0; v < V && free[i]; ++v)
+      if (towards(v, points[i]) && endpointsFreeLegClear(points[i], nodes_[v])) links[i].push_back(static_cast<int>(v));
+  std::vector<double> best(V);
+  using Entry = std::pair<double, int>;
+  for (std::size_t i = 0; i < n; ++i) {
+    table[i * n + i] = 0.0;
+    if (!free[i]) continue;
+    // Every candidate's distance from point i, over the graph.
+    std::fill(best.begin(), best.end(), kNone);
+    std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
+    for (int v : links[i]) {
+      best[static_cast<std::size_t>(v)] = length(points[i], nodes_[static_cast<std::size_t>(v)]);
+      queue.push({best[static_cast<std::size_t>(v)], v});
+    }
+    while (!queue.empty()) {
+      const auto [d, u] = queue.top();
+      queue.pop();
+      if (d > best[static_cast<std::size_t>(u)]) continue;
+      for (int v : visible_[static_cast<std::size_t>(u)]) {
+        const double through = d + length(nodes_[static_cast<std::size_t>(u)], nodes_[static_cast<std::size_t>(v)]);
+        if (through < best[static_cast<std::size_t>(v)]) {
+          best[static_cast<std::size_t>(v)] = through;
+          queue.push({through, v});
+        }
+      }
+    }
+    for (std::size_t j = i + 1; j < n; ++j) {
+      if (!free[j]) continue;
+      double d = kNone;
+      if (endpointsFreeLegClear(points[i], points[j])) {
+        d = length(points[i], points[j]);
+      } else {
+        for (int v : links[j]) d = std::min(d, best[static_cast<std::size_t>(v)] + length(nodes_[static_cast<std::size_t>(v)], points[j]));
+      }
+      table[i * n + j] = table[j * n + i] = d;
+    }
+  }
+  return table;
 }
 
 }  // namespace autowpt::geometry

@@ -8,8 +8,8 @@
 // corner, 2 % at the default 16; with no clearance the corners themselves, exactly). Candidates
 // are those points that are clear; the path is the shortest over the clear legs between them
 // (Dijkstra) whose legs are tangent at both ends (a shortest path turns round what it bends at).
-// A uniform grid of the zones' edges answers "which edges may lie near this leg", so that a leg
-// far from every zone costs a few cells (bench_clear_paths, docs/benchmarks.md).
+// A leg reads only the edges of the zones whose box, grown by the clearance, it crosses
+// (bench_clear_paths, docs/benchmarks.md).
 
 #include <vector>
 
@@ -38,6 +38,11 @@ class ClearPaths {
   /// end is not clear or no path exists (an end walled in).
   ClearPath shortest(Point a, Point b) const;
 
+  /// The shortest clear distance between every two of `points`, row-major n × n and symmetric
+  /// (what planners read): one search from each point instead of one a pair. +inf where no path
+  /// exists or a point is not clear (0 on the diagonal).
+  std::vector<double> distanceTable(const std::vector<Point>& points) const;
+
   const std::vector<Point>& candidates() const { return nodes_; }
 
  private:
@@ -55,14 +60,12 @@ class ClearPaths {
 
   std::vector<Zone> zones_;
   double clearance_;
-  std::vector<Edge> edges_;
-  double cell_ = 1.0;                      ///< the grid's cell side
-  Point origin_{};                         ///< its lower left corner
-  int columns_ = 1, rows_ = 1;
-  std::vector<std::vector<int>> cells_;    ///< per cell, the edges whose grown box overlaps it
-  mutable std::vector<unsigned> seen_;     ///< per edge, the stamp of the last query that listed it
-  mutable std::vector<unsigned> cellSeen_; ///< per cell, the same
-  mutable unsigned stamp_ = 0;
+  std::vector<Edge> edges_;                ///< every zone's edges, a zone's together
+  struct Box {
+    Point lo, hi;  ///< the zone's box grown by the clearance
+    int first, end;  ///< its edges in edges_
+  };
+  std::vector<Box> boxes_;
   std::vector<Point> nodes_;               ///< the clear corner points
   std::vector<std::pair<Point, Point>> beside_;  ///< per node, its neighbours on the polygon it lies on
   bool prune_ = true;
