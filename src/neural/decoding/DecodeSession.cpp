@@ -45,7 +45,6 @@ DecodeRecord recordOfTraces(const std::vector<RowTrace>& traces, const std::vect
   return {r.current.to(device), r.storage.to(device), r.battery.to(device), r.mask.to(device), r.action.to(device), r.active.to(device)};
 }
 
-
 /// The CPU's row decoder: one row at a time from the batch's one context (its projected keys),
 /// so that nothing is copied per sample and every decode of the session shares the keys.
 class FastSession final : public DecodeSession {
