@@ -10,22 +10,7 @@ namespace autowpt::geometry {
 
 namespace {
 
-double pointSegment(Point p, Point a, Point b) {
-  const double dx = b.x - a.x, dy = b.y - a.y, length2 = dx * dx + dy * dy;
-  const double t = length2 > 0.0 ? std::clamp(((p.x - a.x) * dx + (p.y - a.y) * dy) / length2, 0.0, 1.0) : 0.0;
-  return std::hypot(p.x - (a.x + t * dx), p.y - (a.y + t * dy));
-}
-
 double length(Point a, Point b) { return std::hypot(b.x - a.x, b.y - a.y); }
-
-double signedArea2(const Ring& ring) {
-  double area = 0.0;
-  for (std::size_t i = 0; i < ring.size(); ++i) {
-    const Point p = ring[i], q = ring[(i + 1) % ring.size()];
-    area += p.x * q.y - q.x * p.y;
-  }
-  return area;
-}
 
 /// The angle in (−π, π] of a − b.
 double angleBetween(double a, double b) { return std::remainder(a - b, 2.0 * M_PI); }
@@ -34,7 +19,7 @@ double angleBetween(double a, double b) { return std::remainder(a - b, 2.0 * M_P
 
 double segmentDistance(Point a, Point b, Point c, Point d) {
   if (segmentsTouch(a, b, c, d)) return 0.0;
-  return std::min({pointSegment(a, c, d), pointSegment(b, c, d), pointSegment(c, a, b), pointSegment(d, a, b)});
+  return std::min({distanceToSegment(a, c, d), distanceToSegment(b, c, d), distanceToSegment(c, a, b), distanceToSegment(d, a, b)});
 }
 
 ClearPaths::ClearPaths(std::vector<Zone> zones, double clearanceM, int arcPoints, bool prune)
@@ -161,7 +146,7 @@ bool ClearPaths::clear(Point p) const {
   edgesNear(p, p, near);
   for (int e : near) {
     const Edge& edge = edges_[static_cast<std::size_t>(e)];
-    if (clearance_ > 0.0 && pointSegment(p, edge.a, edge.b) < clearance_) return false;
+    if (clearance_ > 0.0 && distanceToSegment(p, edge.a, edge.b) < clearance_) return false;
   }
   for (const Zone& z : zones_)
     if (insideZone(p, z)) return false;

@@ -14,13 +14,6 @@ double lengthTolerance(double scale) { return 1e-9 * (1.0 + scale); }
 
 double magnitude(Point p) { return std::max(std::abs(p.x), std::abs(p.y)); }
 
-double distanceToSegment(Point p, Point a, Point b) {
-  const double dx = b.x - a.x, dy = b.y - a.y, length2 = dx * dx + dy * dy;
-  double t = length2 > 0.0 ? ((p.x - a.x) * dx + (p.y - a.y) * dy) / length2 : 0.0;
-  t = std::clamp(t, 0.0, 1.0);
-  return std::hypot(p.x - (a.x + t * dx), p.y - (a.y + t * dy));
-}
-
 bool onSegment(Point p, Point a, Point b) {
   return distanceToSegment(p, a, b) <= lengthTolerance(std::max({magnitude(p), magnitude(a), magnitude(b)}));
 }
@@ -37,15 +30,6 @@ int side(Point a, Point b, Point c) {
 /// either side of the other's line).
 bool properlyCross(Point a, Point b, Point c, Point d) {
   return side(a, b, c) * side(a, b, d) < 0 && side(c, d, a) * side(c, d, b) < 0;
-}
-
-double ringArea2(const Ring& ring) {
-  double area = 0.0;
-  for (std::size_t i = 0; i < ring.size(); ++i) {
-    const Point p = ring[i], q = ring[(i + 1) % ring.size()];
-    area += p.x * q.y - q.x * p.y;
-  }
-  return area;
 }
 
 /// Why a ring is not a simple polygon: "" when it is one.
@@ -72,7 +56,7 @@ std::string ringDefect(const Ring& ring) {
     }
   }
   // A simple ring's signed area is its area (a bowtie's halves would cancel: refused above).
-  if (std::abs(ringArea2(ring)) <= lengthTolerance(scale) * lengthTolerance(scale)) return "encloses no area";
+  if (std::abs(signedArea2(ring)) <= lengthTolerance(scale) * lengthTolerance(scale)) return "encloses no area";
   return "";
 }
 
@@ -86,6 +70,22 @@ bool ringsTouch(const Ring& r, const Ring& s) {
 }  // namespace
 
 double cross(Point o, Point a, Point b) { return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x); }
+
+double distanceToSegment(Point p, Point a, Point b) {
+  const double dx = b.x - a.x, dy = b.y - a.y, length2 = dx * dx + dy * dy;
+  double t = length2 > 0.0 ? ((p.x - a.x) * dx + (p.y - a.y) * dy) / length2 : 0.0;
+  t = std::clamp(t, 0.0, 1.0);
+  return std::hypot(p.x - (a.x + t * dx), p.y - (a.y + t * dy));
+}
+
+double signedArea2(const Ring& ring) {
+  double area = 0.0;
+  for (std::size_t i = 0; i < ring.size(); ++i) {
+    const Point p = ring[i], q = ring[(i + 1) % ring.size()];
+    area += p.x * q.y - q.x * p.y;
+  }
+  return area;
+}
 
 bool segmentsTouch(Point a, Point b, Point c, Point d) {
   if (properlyCross(a, b, c, d)) return true;

@@ -24,6 +24,10 @@ struct Zone {
 
 /// The twice-signed area of the triangle o, a, b: > 0 when o → a → b turns left.
 double cross(Point o, Point a, Point b);
+/// Twice the ring's signed area: > 0 when its corners run anticlockwise.
+double signedArea2(const Ring& ring);
+/// The distance from `p` to the segment a–b.
+double distanceToSegment(Point p, Point a, Point b);
 
 /// Whether segments a–b and c–d share any point (touching and overlapping included).
 bool segmentsTouch(Point a, Point b, Point c, Point d);
