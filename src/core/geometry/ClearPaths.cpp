@@ -141,15 +141,12 @@ double ClearPaths::distanceToZones(Point p) const {
 }
 
 bool ClearPaths::clear(Point p) const {
-  // Near an edge: its distance decides; away from every edge: whether it is inside a zone.
-  std::vector<int> near;
-  edgesNear(p, p, near);
-  for (int e : near) {
-    const Edge& edge = edges_[static_cast<std::size_t>(e)];
-    if (clearance_ > 0.0 && distanceToSegment(p, edge.a, edge.b) < clearance_) return false;
+  // Only a zone whose box, grown by the clearance, holds p can be within the clearance of it.
+  for (std::size_t z = 0; z < zones_.size(); ++z) {
+    const Box& box = boxes_[z];
+    if (p.x < box.lo.x || p.x > box.hi.x || p.y < box.lo.y || p.y > box.hi.y) continue;
+    if (clearance_ == 0.0 ? insideZone(p, zones_[z]) : distanceToZone(p, zones_[z]) < clearance_) return false;
   }
-  for (const Zone& z : zones_)
-    if (insideZone(p, z)) return false;
   return true;
 }
 

@@ -50,7 +50,7 @@ class ClearPaths {
     Point a, b;
     int zone;
   };
-  /// The edges that may lie within the clearance of the leg a–b (a point when a = b), each once.
+  /// The edges that may lie within the clearance of the leg a–b, each once.
   void edgesNear(Point a, Point b, std::vector<int>& out) const;
   /// Whether a shortest path may leave node i for q: only along a line tangent to the polygon
   /// node i lies on (the circumscribing polygon round its corner, or with no clearance the zone's

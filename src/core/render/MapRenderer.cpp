@@ -330,14 +330,15 @@ void drawBatteryChart(Painter& p, const Scenario& s, const PlanReport& report) {
 /// The IoTD markers' sizes: by data, scaled with the field's crowding (at a few hundred IoTDs
 /// the paper-sized marks, at tens of thousands dots, so that the routes still show between them).
 struct MarkerSizes {
+  double crowding = 1.0;  ///< 1 up to 400 IoTDs, then falling with the square root of their number
   double scale = 1.0, minData = 0.0, maxData = 0.0;
   double radius(double dataMb) const { return scale * (2.0 + 4.0 * std::sqrt(maxData > 0 ? dataMb / maxData : 0.0)); }
 };
 
 MarkerSizes markerSizes(const Scenario& s) {
   MarkerSizes m;
-  const double crowding = std::min(1.0, std::sqrt(400.0 / std::max<double>(1.0, static_cast<double>(s.iotds.size()))));
-  m.scale = std::max(0.2, crowding);
+  m.crowding = std::min(1.0, std::sqrt(400.0 / std::max<double>(1.0, static_cast<double>(s.iotds.size()))));
+  m.scale = std::max(0.2, m.crowding);
   m.minData = s.iotds.empty() ? 0.0 : s.iotds.front().dataMb;
   for (const Iotd& i : s.iotds) {
     m.maxData = std::max(m.maxData, i.dataMb);
@@ -355,8 +356,7 @@ void drawField(Painter& p, const Frame& f, const Scenario& s, const PlanReport& 
     for (const StopReport& stop : report.routes[r].stops)
       if (stop.iotd < routeOf.size()) routeOf[stop.iotd] = static_cast<int>(r);
 
-  const double crowding = std::min(1.0, std::sqrt(400.0 / std::max<double>(1.0, static_cast<double>(s.iotds.size()))));
-  const double lineWidth = std::max(0.35, 1.6 * crowding);
+  const double lineWidth = std::max(0.35, 1.6 * markers.crowding);
   const double markerScale = markers.scale;
   const bool outlined = s.iotds.size() <= 2000;  // outlines of tiny markers would be all one sees
 

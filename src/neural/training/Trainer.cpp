@@ -215,8 +215,12 @@ EpochSummary Trainer::trainEpoch(std::ostream& progress) {
       out.actorLoss.backward();
     }
     // Every rank learns whether any had a non-finite loss, so all skip the same steps.
-    std::vector<torch::Tensor> parameters = actor_->parameters();
-    for (const torch::Tensor& p : baseline_->parameters()) parameters.push_back(p);
+    // The ranks sum the actor's and the baseline's gradients (one process: nothing to gather).
+    std::vector<torch::Tensor> parameters;
+    if (ranks_->worldSize() > 1) {
+      parameters = actor_->parameters();
+      for (const torch::Tensor& p : baseline_->parameters()) parameters.push_back(p);
+    }
     const std::vector<double> summed = sumStepOverRanks(
         *ranks_, parameters, share, {reward.mean().item<double>() * share, out.baselineMean * share, actorLoss * share, criticLoss * share, finite ? 0.0 : 1.0});
     double norm = 0.0;
