@@ -110,7 +110,8 @@ if [[ -z $NAMES ]]; then
   exit 2
 fi
 for name in $NAMES; do
-  if [[ -f $RUN/$name/table.md ]]; then
+  # Finished: its tables are there and newer than its definition (cells added since make it unfinished).
+  if [[ -f $RUN/$name/table.md && $RUN/$name/table.md -nt $RUN/$name/experiment.json ]]; then
     # EXPERIMENT_CELLS naming cells it has not run grows a finished experiment (its table again at the end).
     if [[ -n $CELLS && $CELLS != "$(cells_of "$RUN/$name/experiment.json")" ]]; then continue; fi
     echo "lab/experiments.sh: $name is finished ($RUN/$name/table.md): rerun a cell (lab/experiments.sh cell $name CELL) or remove $RUN/$name to run it all again" >&2
