@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <queue>
 #include <stdexcept>
 
@@ -223,53 +224,94 @@ ClearPath ClearPaths::shortest(Point a, Point b) const {
   return path;
 }
 
+std::vector<int> ClearPaths::linksOf(Point p) const {
+  std::vector<int> links;
+  for (std::size_t v = 0; v < nodes_.size(); ++v)
+    if (towards(v, p) && endpointsFreeLegClear(p, nodes_[v])) links.push_back(static_cast<int>(v));
+  return links;
+}
+
+void ClearPaths::spread(Point p, const std::vector<int>& links, std::vector<double>& best) const {
+  best.assign(nodes_.size(), std::numeric_limits<double>::infinity());
+  using Entry = std::pair<double, int>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
+  for (int v : links) {
+    best[static_cast<std::size_t>(v)] = length(p, nodes_[static_cast<std::size_t>(v)]);
+    queue.push({best[static_cast<std::size_t>(v)], v});
+  }
+  while (!queue.empty()) {
+    const auto [d, u] = queue.top();
+    queue.pop();
+    if (d > best[static_cast<std::size_t>(u)]) continue;
+    for (int v : visible_[static_cast<std::size_t>(u)]) {
+      const double through = d + length(nodes_[static_cast<std::size_t>(u)], nodes_[static_cast<std::size_t>(v)]);
+      if (through < best[static_cast<std::size_t>(v)]) {
+        best[static_cast<std::size_t>(v)] = through;
+        queue.push({through, v});
+      }
+    }
+  }
+}
+
+double ClearPaths::through(Point a, const std::vector<double>& best, Point b, const std::vector<int>& linksOfB) const {
+  if (endpointsFreeLegClear(a, b)) return length(a, b);
+  double d = std::numeric_limits<double>::infinity();
+  for (int v : linksOfB) d = std::min(d, best[static_cast<std::size_t>(v)] + length(nodes_[static_cast<std::size_t>(v)], b));
+  return d;
+}
+
+std::vector<double> ClearPaths::distancesFrom(Point from, const std::vector<Point>& to) const {
+  std::vector<double> out(to.size(), std::numeric_limits<double>::infinity());
+  if (!clear(from)) return out;
+  std::vector<double> best;
+  spread(from, linksOf(from), best);
+  for (std::size_t j = 0; j < to.size(); ++j)
+    if (clear(to[j])) out[j] = through(from, best, to[j], linksOf(to[j]));
+  return out;
+}
+
 std::vector<double> ClearPaths::distanceTable(const std::vector<Point>& points) const {
-  const std::size_t n = points.size(), V = nodes_.size();
-  constexpr double kNone = std::numeric_limits<double>::infinity();
-  std::vector<double> table(n * n, kNone);
+  const std::size_t n = points.size();
+  std::vector<double> table(n * n, std::numeric_limits<double>::infinity());
   std::vector<char> free(n);
   for (std::size_t i = 0; i < n; ++i) free[i] = clear(points[i]);
   // Per point, the candidates a tangent clear leg joins it to.
   std::vector<std::vector<int>> links(n);
   for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t v = 0; v < V && free[i]; ++v)
-      if (towards(v, points[i]) && endpointsFreeLegClear(points[i], nodes_[v])) links[i].push_back(static_cast<int>(v));
-  std::vector<double> best(V);
-  using Entry = std::pair<double, int>;
+    if (free[i]) links[i] = linksOf(points[i]);
+  std::vector<double> best;
   for (std::size_t i = 0; i < n; ++i) {
     table[i * n + i] = 0.0;
     if (!free[i]) continue;
-    // Every candidate's distance from point i, over the graph.
-    std::fill(best.begin(), best.end(), kNone);
-    std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
-    for (int v : links[i]) {
-      best[static_cast<std::size_t>(v)] = length(points[i], nodes_[static_cast<std::size_t>(v)]);
-      queue.push({best[static_cast<std::size_t>(v)], v});
-    }
-    while (!queue.empty()) {
-      const auto [d, u] = queue.top();
-      queue.pop();
-      if (d > best[static_cast<std::size_t>(u)]) continue;
-      for (int v : visible_[static_cast<std::size_t>(u)]) {
-        const double through = d + length(nodes_[static_cast<std::size_t>(u)], nodes_[static_cast<std::size_t>(v)]);
-        if (through < best[static_cast<std::size_t>(v)]) {
-          best[static_cast<std::size_t>(v)] = through;
-          queue.push({through, v});
-        }
-      }
-    }
-    for (std::size_t j = i + 1; j < n; ++j) {
-      if (!free[j]) continue;
-      double d = kNone;
-      if (endpointsFreeLegClear(points[i], points[j])) {
-        d = length(points[i], points[j]);
-      } else {
-        for (int v : links[j]) d = std::min(d, best[static_cast<std::size_t>(v)] + length(nodes_[static_cast<std::size_t>(v)], points[j]));
-      }
-      table[i * n + j] = table[j * n + i] = d;
-    }
+    spread(points[i], links[i], best);  // every candidate's distance from point i
+    for (std::size_t j = i + 1; j < n; ++j)
+      if (free[j]) table[i * n + j] = table[j * n + i] = through(points[i], best, points[j], links[j]);
   }
   return table;
+}
+
+std::shared_ptr<const ClearPaths> clearPathsOf(const Scenario& scenario) {
+  if (!scenario.hasNoFlyZones()) return nullptr;
+  // A few recent (zones, clearance) pairs: validation, ProblemData and the verifier of one
+  // scenario ask in turn, and a batch of eval scenarios may share one field's zones.
+  struct Entry {
+    std::vector<Zone> zones;
+    double clearanceM;
+    std::shared_ptr<const ClearPaths> paths;
+  };
+  static std::mutex mutex;
+  static std::vector<Entry> recent;
+  constexpr std::size_t kKept = 4;
+  {
+    const std::lock_guard lock(mutex);
+    for (const Entry& e : recent)
+      if (e.clearanceM == scenario.clearanceM && e.zones == scenario.noFlyZones) return e.paths;
+  }
+  auto paths = std::make_shared<const ClearPaths>(scenario.noFlyZones, scenario.clearanceM);
+  const std::lock_guard lock(mutex);
+  if (recent.size() == kKept) recent.erase(recent.begin());
+  recent.push_back({scenario.noFlyZones, scenario.clearanceM, paths});
+  return paths;
 }
 
 }  // namespace autowpt::geometry

@@ -11,6 +11,7 @@
 // A leg reads only the edges of the zones whose box, grown by the clearance, it crosses
 // (bench_clear_paths, docs/benchmarks.md).
 
+#include <memory>
 #include <vector>
 
 #include "geometry/Zones.h"
@@ -43,7 +44,11 @@ class ClearPaths {
   /// exists or a point is not clear (0 on the diagonal).
   std::vector<double> distanceTable(const std::vector<Point>& points) const;
 
+  /// The shortest clear distance from `from` to each of `to` (+inf where none): one search.
+  std::vector<double> distancesFrom(Point from, const std::vector<Point>& to) const;
+
   const std::vector<Point>& candidates() const { return nodes_; }
+  double clearanceM() const { return clearance_; }
 
  private:
   struct Edge {
@@ -57,6 +62,12 @@ class ClearPaths {
   /// own ring), which lies wholly on one side of it.
   bool towards(std::size_t i, Point q) const;
   bool endpointsFreeLegClear(Point a, Point b) const;
+  /// The candidates a clear leg from `p` reaches, tangent at the candidate.
+  std::vector<int> linksOf(Point p) const;
+  /// Every candidate's distance from `p` over the graph (`links` = linksOf(p)), into `best`.
+  void spread(Point p, const std::vector<int>& links, std::vector<double>& best) const;
+  /// a → b given spread(a)'s `best` and linksOf(b): straight when clear, else by the graph.
+  double through(Point a, const std::vector<double>& best, Point b, const std::vector<int>& linksOfB) const;
 
   std::vector<Zone> zones_;
   double clearance_;
@@ -71,6 +82,10 @@ class ClearPaths {
   bool prune_ = true;
   std::vector<std::vector<int>> visible_;  ///< per node, the nodes a clear leg reaches
 };
+
+/// The oracle of a scenario's zones and clearance, built once and shared: a scenario read, then
+/// validated and planned, prepares it once (the last few are kept; thread-safe). Null without zones.
+std::shared_ptr<const ClearPaths> clearPathsOf(const Scenario& scenario);
 
 /// The distance between segments a–b and c–d (0 when they touch).
 double segmentDistance(Point a, Point b, Point c, Point d);

@@ -13,14 +13,8 @@
 
 namespace autowpt::geometry {
 
-/// A closed ring of corners, the closing edge implied (the last corner is not the first again).
-using Ring = std::vector<Point>;
-
-struct Zone {
-  std::string name;
-  Ring outer;               ///< its boundary, in either orientation
-  std::vector<Ring> holes;  ///< free space inside it (a courtyard), each inside `outer`
-};
+/// A zone is the scenario's NoFlyZone (system/Scenario.h): a name, an outer ring, holes.
+using Zone = NoFlyZone;
 
 /// The twice-signed area of the triangle o, a, b: > 0 when o → a → b turns left.
 double cross(Point o, Point a, Point b);

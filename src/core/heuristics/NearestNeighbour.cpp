@@ -79,7 +79,7 @@ class UnservedGrid {
   /// lower index, as a scan over all would choose), looking no farther than `maxDistance`;
   /// members holding more than `storageBits` never fit.
   template <typename Fits>
-  void nearest(Point at, double maxDistance, double storageBits, const Fits& fits, std::size_t& best, double& bestDistance) const {
+  void nearest(Point at, std::size_t atIotd, double maxDistance, double storageBits, const Fits& fits, std::size_t& best, double& bestDistance) const {
     const long cx = column(at.x), cy = row(at.y);
     // Rounded distances (CVRPLIB) may be up to 0.5 m below the Euclidean one.
     const double slack = problem_.scenario().distanceRule == DistanceRule::RoundedEuclidean ? 0.5 : 0.0;
@@ -96,7 +96,9 @@ class UnservedGrid {
       const auto at_ = static_cast<std::size_t>(y * columns_ + x);
       if (cellLeast_[at_] > storageBits || beyond(x, y, x, y)) return;
       for (std::size_t i : cells_[at_]) {
-        const double d = problem_.scenario().distance(at, problem_.position(i));
+        // The flown distance (round no-fly zones never shorter than the straight one the
+        // cells are skipped by).
+        const double d = atIotd == ProblemData::kDepot ? problem_.distanceToDepot(i) : problem_.distance(atIotd, i);
         if (d > bestDistance || (d == bestDistance && i > best)) continue;
         if (!fits(i, d)) continue;
         best = i;
@@ -201,13 +203,14 @@ Plan solveNearestNeighbour(const ProblemData& problem) {
     double batteryLeftJ = problem.batteryJ();
     double storageLeftBits = problem.storageBits();
     Point at = problem.depot();
+    std::size_t atIotd = ProblemData::kDepot;
     for (;;) {
       // Nothing can fit when the storage is below every datum, or the battery below the way
       // home plus the least hover (every candidate's detour home is at least the direct way).
       if (storageLeftBits < leastUnservedData()) break;
       // (Rounded distances may break the triangle inequality by up to a metre.)
       const double roundingM = problem.scenario().distanceRule == DistanceRule::RoundedEuclidean ? 1.0 : 0.0;
-      const double homeM = problem.scenario().distance(at, problem.depot()) - roundingM;
+      const double homeM = (atIotd == ProblemData::kDepot ? 0.0 : problem.distanceToDepot(atIotd)) - roundingM;
       if (batteryLeftJ - (flightJPerM * homeM + minHoverJ) < 0.0) break;
       // A candidate d away needs at least flight·d: no need to look farther than that allows.
       const double reachM = flightJPerM > 0.0 ? batteryLeftJ / flightJPerM : std::numeric_limits<double>::infinity();
@@ -218,7 +221,7 @@ Plan solveNearestNeighbour(const ProblemData& problem) {
       };
       std::size_t best = n;
       double bestDistance = std::numeric_limits<double>::infinity();
-      unserved.nearest(at, reachM, storageLeftBits, fits, best, bestDistance);
+      unserved.nearest(at, atIotd, reachM, storageLeftBits, fits, best, bestDistance);
       if (best == n) break;  // nothing fits: back to the depot
       unserved.remove(best);
       served[best] = 1;
@@ -227,6 +230,7 @@ Plan solveNearestNeighbour(const ProblemData& problem) {
       batteryLeftJ -= flightJPerM * bestDistance + problem.hoverEnergy(best);
       storageLeftBits -= problem.dataBits(best);
       at = problem.position(best);
+      atIotd = best;
     }
     // validateScenario guarantees every IoTD fits a fresh UAV, so a route is never empty.
     if (route.iotds.empty()) throw std::logic_error("nearest: an IoTD fits no fresh UAV");

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <unordered_map>
 
 #include "io/JsonFields.h"
@@ -11,7 +12,30 @@ namespace autowpt::io {
 
 namespace {
 constexpr std::string_view kFormat = "autowpt-plan";
+
+/// A leg's waypoints as [[x_m, y_m], …] in the scenario frame.
+OrderedJson pointsJson(const std::vector<Point>& points) {
+  OrderedJson out = OrderedJson::array();
+  for (const Point& p : points) out.push_back({p.x, p.y});
+  return out;
 }
+
+std::vector<Point> readPoints(const Json& value, const std::string& source, const std::string& path) {
+  if (!value.is_array())
+    throw InputError(source, path, value.dump().substr(0, 60), fmt::format("must be an array of waypoints, not {}", jsonTypeName(value)));
+  std::vector<Point> points;
+  for (std::size_t k = 0; k < value.size(); ++k) {
+    const Json& p = value[k];
+    if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number())
+      throw InputError(source, fmt::format("{}[{}]", path, k), p.dump().substr(0, 60), "must be a waypoint [x_m, y_m]");
+    const Point point{p[0].get<double>(), p[1].get<double>()};
+    if (!(std::abs(point.x) <= kMaxCoordinateM && std::abs(point.y) <= kMaxCoordinateM))
+      throw InputError(source, fmt::format("{}[{}]", path, k), p.dump().substr(0, 60), fmt::format("must lie within ±{} m of the origin", kMaxCoordinateM));
+    points.push_back(point);
+  }
+  return points;
+}
+}  // namespace
 
 std::string writePlanJson(const Scenario& scenario, const PlanReport& report) {
   OrderedJson j;
@@ -42,14 +66,17 @@ std::string writePlanJson(const Scenario& scenario, const PlanReport& report) {
     r["duration_s"] = route.durationS;
     r["makespan_s"] = route.makespanS.value_or(route.durationS);
     r["stops"] = OrderedJson::array();
-    for (const StopReport& stop : route.stops) {
+    for (std::size_t k = 0; k < route.stops.size(); ++k) {
+      const StopReport& stop = route.stops[k];
       OrderedJson s;
       s["id"] = scenario.iotds[stop.iotd].id;
       s["t_wpt_s"] = stop.wptSeconds;
       s["t_collect_s"] = stop.collectSeconds;
       s["energy_j"] = stop.energyJ;
+      if (const auto& via = route.viaOf(k); !via.empty()) s["via"] = pointsJson(via);
       r["stops"].push_back(std::move(s));
     }
+    if (const auto& back = route.viaOf(route.stops.size()); !back.empty()) r["return_via"] = pointsJson(back);
     j["routes"].push_back(std::move(r));
   }
   return dumpReadable(j) + "\n";
@@ -94,7 +121,7 @@ PlanReport readPlanJson(const std::string& text, const std::string& source, cons
   const Json& routes = top.array("routes");
   for (std::size_t r = 0; r < routes.size(); ++r) {
     const ObjectReader route(routes[r], source, fmt::format("routes[{}]", r));
-    route.allowOnly({"uav", "iotds", "distance_m", "energy_j", "data_mb", "duration_s", "makespan_s", "stops"});
+    route.allowOnly({"uav", "iotds", "distance_m", "energy_j", "data_mb", "duration_s", "makespan_s", "stops", "return_via"});
     RouteReport out;
     const std::int64_t uav = route.integer("uav");
     if (uav < 0 || uav > 100'000'000) route.fail("uav", std::to_string(uav), "is out of range");
@@ -116,11 +143,16 @@ PlanReport readPlanJson(const std::string& text, const std::string& source, cons
       auto it = indexOf.find(id);
       if (it == indexOf.end()) throw PlanMismatch(source, field, id, "names an IoTD the scenario does not have");
       const ObjectReader stop(stops[k], source, route.fieldPath(fmt::format("stops[{}]", k)));
-      stop.allowOnly({"id", "t_wpt_s", "t_collect_s", "energy_j"});
+      stop.allowOnly({"id", "t_wpt_s", "t_collect_s", "energy_j", "via"});
       if (auto stopId = stop.optionalString("id"); stopId && *stopId != id)
         throw PlanMismatch(source, stop.fieldPath("id"), *stopId, fmt::format("does not match iotds[{}] (\"{}\")", k, printableValue(id)));
       out.stops.push_back({it->second, stop.number("t_wpt_s"), stop.number("t_collect_s"), stop.number("energy_j")});
+      out.via.push_back(stop.has("via") ? readPoints(stop.required("via"), source, stop.fieldPath("via")) : std::vector<Point>{});
     }
+    out.via.push_back(route.has("return_via") ? readPoints(route.required("return_via"), source, route.fieldPath("return_via")) : std::vector<Point>{});
+    bool straight = true;
+    for (const auto& leg : out.via) straight = straight && leg.empty();
+    if (straight) out.via.clear();
     report.routes.push_back(std::move(out));
   }
   return report;

@@ -50,6 +50,84 @@ GeoPoint readGeoPoint(const ObjectReader& r, std::string_view latKey, std::strin
 
 namespace {
 
+/// One ring: [[x, y], …] in the local frame, or [{"lat": …, "lon": …}, …] for a geodetic scenario
+/// (projected to the frame at the depot, the geodetic corners kept for writing back).
+Ring readRing(const Json& value, const std::string& source, const std::string& path, const std::optional<GeoPoint>& depotGeo,
+              std::vector<GeoPoint>* geo) {
+  if (!value.is_array())
+    throw InputError(source, path, value.dump().substr(0, 60), fmt::format("must be an array of corners, not {}", jsonTypeName(value)));
+  Ring ring;
+  for (std::size_t k = 0; k < value.size(); ++k) {
+    const std::string field = fmt::format("{}[{}]", path, k);
+    const Json& corner = value[k];
+    if (depotGeo) {
+      const ObjectReader r(corner, source, field);
+      r.allowOnly({"lat", "lon"});
+      const GeoPoint g = readGeoPoint(r, "lat", "lon");
+      geo->push_back(g);
+      ring.push_back(geodesy::toLocal(g, *depotGeo));
+    } else {
+      if (!corner.is_array() || corner.size() != 2 || !corner[0].is_number() || !corner[1].is_number())
+        throw InputError(source, field, corner.dump().substr(0, 60), "must be a corner [x_m, y_m]");
+      ring.push_back({corner[0].get<double>(), corner[1].get<double>()});
+    }
+  }
+  return ring;
+}
+
+}  // namespace
+
+std::vector<NoFlyZone> readNoFlyZones(const Json& zones, const std::string& source, const std::string& path,
+                                      const std::optional<GeoPoint>& depotGeo) {
+  if (!zones.is_array())
+    throw InputError(source, path, zones.dump().substr(0, 60), fmt::format("must be an array of zones, not {}", jsonTypeName(zones)));
+  std::vector<NoFlyZone> out;
+  for (std::size_t z = 0; z < zones.size(); ++z) {
+    const ObjectReader r(zones[z], source, fmt::format("{}[{}]", path, z));
+    r.allowOnly({"name", "polygon", "holes"});
+    NoFlyZone zone;
+    zone.name = r.optionalString("name").value_or(fmt::format("zone {}", z + 1));
+    std::vector<GeoPoint> geo;
+    zone.outer = readRing(r.required("polygon"), source, r.fieldPath("polygon"), depotGeo, &geo);
+    if (depotGeo) zone.geo.push_back(std::move(geo));
+    if (r.has("holes")) {
+      const Json& holes = r.array("holes");
+      for (std::size_t h = 0; h < holes.size(); ++h) {
+        geo.clear();
+        zone.holes.push_back(readRing(holes[h], source, r.fieldPath(fmt::format("holes[{}]", h)), depotGeo, &geo));
+        if (depotGeo) zone.geo.push_back(std::move(geo));
+      }
+    }
+    out.push_back(std::move(zone));
+  }
+  return out;
+}
+
+OrderedJson noFlyZonesJson(const std::vector<NoFlyZone>& zones) {
+  OrderedJson out = OrderedJson::array();
+  for (const NoFlyZone& zone : zones) {
+    auto ring = [&](const Ring& corners, std::size_t geoIndex) {
+      OrderedJson r = OrderedJson::array();
+      for (std::size_t k = 0; k < corners.size(); ++k) {
+        if (geoIndex < zone.geo.size()) r.push_back({{"lat", zone.geo[geoIndex][k].latDeg}, {"lon", zone.geo[geoIndex][k].lonDeg}});
+        else r.push_back({corners[k].x, corners[k].y});
+      }
+      return r;
+    };
+    OrderedJson z;
+    z["name"] = zone.name;
+    z["polygon"] = ring(zone.outer, 0);
+    if (!zone.holes.empty()) {
+      z["holes"] = OrderedJson::array();
+      for (std::size_t h = 0; h < zone.holes.size(); ++h) z["holes"].push_back(ring(zone.holes[h], h + 1));
+    }
+    out.push_back(std::move(z));
+  }
+  return out;
+}
+
+namespace {
+
 constexpr std::string_view kFormat = "autowpt-scenario";
 constexpr std::string_view kEuclideanRule = "euclidean";
 constexpr std::string_view kRoundedRule = "cvrplib-rounded";
@@ -66,7 +144,7 @@ void readHeader(const ObjectReader& top, std::string_view format) {
 Scenario readScenarioJson(const std::string& text, const std::string& source) {
   const Json document = parseJson(text, source);
   const ObjectReader top(document, source, "");
-  top.allowOnly({"format", "version", "name", "area", "depot", "uav", "radio", "iotds", "distance_rule"});
+  top.allowOnly({"format", "version", "name", "area", "depot", "uav", "radio", "iotds", "distance_rule", "no_fly_zones", "clearance_m"});
   readHeader(top, kFormat);
 
   Scenario s;
@@ -112,6 +190,8 @@ Scenario readScenarioJson(const std::string& text, const std::string& source) {
     iotd.dataMb = r.number("data_mb");
     s.iotds.push_back(std::move(iotd));
   }
+  if (top.has("no_fly_zones")) s.noFlyZones = readNoFlyZones(top.required("no_fly_zones"), source, "no_fly_zones", s.depotGeo);
+  if (top.has("clearance_m")) s.clearanceM = top.number("clearance_m");
   validateScenario(s, source);
   return s;
 }
@@ -163,6 +243,10 @@ std::string writeScenarioJson(const Scenario& s) {
     }
     i["data_mb"] = iotd.dataMb;
     j["iotds"].push_back(std::move(i));
+  }
+  if (s.hasNoFlyZones()) {
+    j["clearance_m"] = s.clearanceM;
+    j["no_fly_zones"] = noFlyZonesJson(s.noFlyZones);
   }
   return dumpReadable(j) + "\n";
 }

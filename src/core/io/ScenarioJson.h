@@ -20,6 +20,12 @@ RadioSpec readRadioSpec(const ObjectReader& radio);
 OrderedJson uavSpecJson(const UavSpec& uav);
 OrderedJson radioSpecJson(const RadioSpec& radio);
 
+/// The `no_fly_zones` array at `path`: corners [x_m, y_m] in the local frame, or {"lat", "lon"}
+/// objects projected to the frame at `depotGeo` for a geodetic scenario. Validation (a zone's
+/// shape, stops within the clearance) is validateScenario's.
+std::vector<NoFlyZone> readNoFlyZones(const Json& zones, const std::string& source, const std::string& path,
+                                      const std::optional<GeoPoint>& depotGeo);
+OrderedJson noFlyZonesJson(const std::vector<NoFlyZone>& zones);
 /// A lat/lon pair read from `reader` with range checks.
 GeoPoint readGeoPoint(const ObjectReader& reader, std::string_view latKey, std::string_view lonKey);
 

@@ -29,6 +29,8 @@ class SearchData {
   double y(int node) const { return y_[node]; }
   bool roundedDistances() const { return rounded_; }
   double distance(int a, int b) const {
+    // Round no-fly zones every flown distance is ProblemData's table (same node order).
+    if (table_) return table_[static_cast<std::size_t>(a) * x_.size() + static_cast<std::size_t>(b)];
     const double dx = x_[a] - x_[b], dy = y_[a] - y_[b];
     const double d = std::sqrt(dx * dx + dy * dy);
     return rounded_ ? std::floor(d + 0.5) : d;
@@ -57,6 +59,7 @@ class SearchData {
 
  private:
   std::vector<double> x_, y_, data_, hover_;
+  const double* table_ = nullptr;  ///< ProblemData::flightTable(), when there are zones
   double flightJPerM_;
   double batteryJ_;
   double storageBits_;

@@ -17,6 +17,11 @@ Plan PlanReport::plan() const {
   return result;
 }
 
+const std::vector<Point>& RouteReport::viaOf(std::size_t leg) const {
+  static const std::vector<Point> straight;
+  return leg < via.size() ? via[leg] : straight;
+}
+
 double routeDistance(const ProblemData& problem, const std::vector<std::size_t>& iotds) {
   if (iotds.empty()) return 0.0;
   double length = problem.distanceToDepot(iotds.front()) + problem.distanceToDepot(iotds.back());
@@ -53,6 +58,18 @@ PlanReport evaluatePlan(const ProblemData& problem, const Plan& plan) {
     out.dataMb = units::bitsToMb(dataBits);
     out.durationS = energy.flightSeconds(out.distanceM) + hoverS;
     out.makespanS = out.durationS;
+    if (problem.clearPaths() && !route.iotds.empty()) {
+      // The path of each leg that detours round a zone, for the plan file and the verifier.
+      std::size_t from = ProblemData::kDepot;
+      for (std::size_t iotd : route.iotds) {
+        out.via.push_back(problem.detour(from, iotd));
+        from = iotd;
+      }
+      out.via.push_back(problem.detour(from, ProblemData::kDepot));
+      bool straight = true;
+      for (const auto& leg : out.via) straight = straight && leg.empty();
+      if (straight) out.via.clear();
+    }
     report.makespanS = std::max(report.makespanS.value_or(0.0), out.durationS);
     report.flightEnergyJ += flightJ;
     report.hoverEnergyJ += hoverJ;

@@ -44,6 +44,12 @@ struct RouteReport {
   double durationS = 0.0;    ///< L/v + Σ (T^E + T^C)
   /// The return time, the UAV leaving at t = 0 (= durationS); a plan file may leave it out.
   std::optional<double> makespanS;
+  /// Round no-fly zones: per leg k (k < stops.size() arrives at stop k, the last returns to the
+  /// depot) the waypoints flown strictly between its ends, empty where it is straight. Empty
+  /// altogether where every leg is straight.
+  std::vector<std::vector<Point>> via;
+  /// The waypoints of leg k (none when straight).
+  const std::vector<Point>& viaOf(std::size_t leg) const;
 };
 
 /// Every figure of a plan file; what evaluatePlan computes and what a plan file claims.

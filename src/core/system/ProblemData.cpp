@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "geometry/ClearPaths.h"
+
 namespace autowpt {
 
 ProblemData::ProblemData(const Scenario& scenario)
@@ -22,7 +24,24 @@ ProblemData::ProblemData(const Scenario& scenario)
     service_.push_back(energy_.service(iotd.dataBits()));
     depotDistance_.push_back(scenario.distance(scenario.depot, iotd.position));
   }
+  if (scenario.hasNoFlyZones()) {
+    // Every leg's length round the zones, once: planners price moves by reading it.
+    clearPaths_ = geometry::clearPathsOf(scenario);
+    std::vector<Point> stops{scenario.depot};
+    stops.insert(stops.end(), positions_.begin(), positions_.end());
+    flightTable_ = clearPaths_->distanceTable(stops);
+    for (std::size_t i = 0; i < n; ++i) depotDistance_[i] = flightTable_[i + 1];
+  }
   checkWhatPlannersNeed();
+}
+
+std::vector<Point> ProblemData::detour(std::size_t from, std::size_t to) const {
+  if (!clearPaths_) return {};
+  const Point a = from == kDepot ? depot() : positions_[from], b = to == kDepot ? depot() : positions_[to];
+  if (clearPaths_->legClear(a, b)) return {};
+  std::vector<Point> path = clearPaths_->shortest(a, b).waypoints;
+  if (path.size() < 2) return {};  // validated scenarios have a path between every two stops
+  return {path.begin() + 1, path.end() - 1};
 }
 
 void ProblemData::checkWhatPlannersNeed() const {
@@ -38,6 +57,8 @@ void ProblemData::checkWhatPlannersNeed() const {
     if (!std::isfinite(positions_[i].x) || !std::isfinite(positions_[i].y) || !(dataBits_[i] >= 0.0 && std::isfinite(dataBits_[i])) ||
         !(service_[i].energyJ >= 0.0 && std::isfinite(service_[i].energyJ)))
       fail("IoTD " + std::to_string(i) + " has a position, data size or hover energy that is not finite and non-negative");
+  for (double d : flightTable_)
+    if (!std::isfinite(d)) fail("two stops have no clear path between them");
 }
 
 }  // namespace autowpt

@@ -3,12 +3,17 @@
 // positions, per-IoTD data, hover times and energy (problem P1 solved once), UAV limits.
 // IoTDs are addressed by their index in Scenario::iotds; the depot has no index.
 
+#include <memory>
 #include <vector>
 
 #include "system/EnergyModel.h"
 #include "system/Scenario.h"
 
 namespace autowpt {
+
+namespace geometry {
+class ClearPaths;
+}
 
 class ProblemData {
  public:
@@ -32,10 +37,22 @@ class ProblemData {
   double hoverEnergy(std::size_t iotd) const { return service_[iotd].energyJ; }
   const ServiceTimes& service(std::size_t iotd) const { return service_[iotd]; }
 
+  /// The flown distance between two IoTDs: straight under the distance rule, or with no-fly
+  /// zones the shortest path round them (flightTable).
   double distance(std::size_t from, std::size_t to) const {
+    if (!flightTable_.empty()) return flightTable_[(from + 1) * (size() + 1) + to + 1];
     return scenario_->distance(positions_[from], positions_[to]);
   }
   double distanceToDepot(std::size_t iotd) const { return depotDistance_[iotd]; }
+  /// With no-fly zones, every flown distance, (N + 1) × (N + 1) row-major with the depot first
+  /// and IoTD i at i + 1 (the local search's node order); empty without zones.
+  const std::vector<double>& flightTable() const { return flightTable_; }
+  /// The no-fly zones' oracle (null without zones): the path a detouring leg flies.
+  const geometry::ClearPaths* clearPaths() const { return clearPaths_.get(); }
+  /// The waypoints a leg flies strictly between its ends (empty when straight); `kDepot` for
+  /// the depot's end.
+  static constexpr std::size_t kDepot = static_cast<std::size_t>(-1);
+  std::vector<Point> detour(std::size_t from, std::size_t to) const;
 
   double batteryJ() const { return batteryJ_; }        ///< E_max (may be +inf)
   double storageBits() const { return storageBits_; }  ///< C_max
@@ -49,6 +66,8 @@ class ProblemData {
   std::vector<double> dataBits_;
   std::vector<ServiceTimes> service_;
   std::vector<double> depotDistance_;
+  std::shared_ptr<const geometry::ClearPaths> clearPaths_;
+  std::vector<double> flightTable_;
   double batteryJ_;
   double storageBits_;
 };

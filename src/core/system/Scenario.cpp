@@ -6,6 +6,7 @@
 #include <limits>
 #include <unordered_map>
 
+#include "geometry/ClearPaths.h"
 #include "system/EnergyModel.h"
 #include "system/InputError.h"
 
@@ -98,6 +99,46 @@ void checkInsideArea(const FieldChecker& check, const std::string& field, Point 
     check.fail(field + ".y_m", p.y, fmt::format("lies outside the area (0 … {} m)", area->heightM));
 }
 
+/// The zones themselves: shapes, names, coordinates and clearance (docs/file-formats.md).
+void checkZoneShapes(const FieldChecker& check, const Scenario& s) {
+  if (s.distanceRule == DistanceRule::RoundedEuclidean)
+    check.fail("no_fly_zones", fmt::format("{} zones", s.noFlyZones.size()), "cannot be combined with distance_rule \"cvrplib-rounded\"");
+  check.finite("clearance_m", s.clearanceM);
+  if (!(s.clearanceM >= 0.0 && s.clearanceM <= kMaxClearanceM))
+    check.fail("clearance_m", s.clearanceM, fmt::format("must be at least 0 and at most {} m", number(kMaxClearanceM)));
+  for (std::size_t z = 0; z < s.noFlyZones.size(); ++z) {
+    const NoFlyZone& zone = s.noFlyZones[z];
+    const std::string field = fmt::format("no_fly_zones[{}]", z);
+    if (zone.name.size() > kMaxIdLength) check.fail(field + ".name", zone.name, fmt::format("is longer than {} bytes", kMaxIdLength));
+    if (hasControlCharacter(zone.name)) check.fail(field + ".name", zone.name, "must not contain control characters (tabs, line breaks, ...)");
+    auto corners = [&](const Ring& ring, const std::string& at) {
+      for (std::size_t k = 0; k < ring.size(); ++k) {
+        check.coordinate(fmt::format("{}[{}] x", at, k), ring[k].x);
+        check.coordinate(fmt::format("{}[{}] y", at, k), ring[k].y);
+      }
+    };
+    corners(zone.outer, field + ".polygon");
+    for (std::size_t h = 0; h < zone.holes.size(); ++h) corners(zone.holes[h], fmt::format("{}.holes[{}]", field, h));
+    if (const std::string defect = geometry::zoneDefect(zone); !defect.empty())
+      check.fail(field, "\"" + printableValue(zone.name) + "\"", "is not a no-fly zone: " + defect);
+  }
+}
+
+/// A stop (the depot or an IoTD) at least the clearance from every zone: else naming both.
+void checkStopClear(const FieldChecker& check, const Scenario& s, const std::string& field, const std::string& what, Point p) {
+  for (const NoFlyZone& zone : s.noFlyZones)  // inside one first: the clearer message
+    if (geometry::insideZone(p, zone)) check.fail(field, what, fmt::format("lies inside no-fly zone \"{}\"", printableValue(zone.name)));
+  for (const NoFlyZone& zone : s.noFlyZones) {
+    const double d = geometry::distanceToZone(p, zone);
+    const bool inside = s.clearanceM == 0.0 ? geometry::insideZone(p, zone) : d < s.clearanceM;
+    if (inside)
+      check.fail(field, what,
+                 d == 0.0 ? fmt::format("lies inside no-fly zone \"{}\"", printableValue(zone.name))
+                          : fmt::format("lies {:.2f} m from no-fly zone \"{}\", within its clearance of {} m", d,
+                                        printableValue(zone.name), number(s.clearanceM)));
+  }
+}
+
 }  // namespace
 
 const std::vector<PhysicalRange>& physicalRanges() {
@@ -161,6 +202,27 @@ void validateScenario(const Scenario& s, const std::string& source) {
     check.fail("radio", fmt::format("SNR factor {}", energy.snrFactor()),
                "the uplink cannot carry data with these radio and UAV parameters");
 
+  // No-fly zones: well-formed, every stop clear of them, and each IoTD's way from the depot
+  // round them (its length is what the servability check below flies).
+  std::vector<double> fromDepotM;
+  if (s.hasNoFlyZones()) {
+    checkZoneShapes(check, s);
+    checkStopClear(check, s, "depot", "the depot", s.depot);
+    for (std::size_t i = 0; i < s.iotds.size(); ++i) {
+      check.coordinate(fmt::format("iotds[{}].x_m", i), s.iotds[i].position.x);
+      check.coordinate(fmt::format("iotds[{}].y_m", i), s.iotds[i].position.y);
+      checkStopClear(check, s, fmt::format("iotds[{}]", i), "IoTD \"" + printableValue(s.iotds[i].id) + "\"", s.iotds[i].position);
+    }
+    std::vector<Point> stops;
+    for (const Iotd& iotd : s.iotds) stops.push_back(iotd.position);
+    fromDepotM = geometry::clearPathsOf(s)->distancesFrom(s.depot, stops);
+    for (std::size_t i = 0; i < s.iotds.size(); ++i)
+      if (!std::isfinite(fromDepotM[i]))
+        check.fail(fmt::format("iotds[{}]", i), s.iotds[i].id,
+                   fmt::format("IoTD \"{}\" cannot be reached from the depot: the no-fly zones (grown by the clearance) wall it in",
+                               printableValue(s.iotds[i].id)));
+  }
+
   std::unordered_map<std::string, std::size_t> seen;
   seen.reserve(s.iotds.size());
   const double batteryJ = u.batteryJoules();
@@ -186,7 +248,7 @@ void validateScenario(const Scenario& s, const std::string& source) {
       check.fail(field + ".data_mb", iotd.dataMb,
                  fmt::format("IoTD \"{}\" holds more data than a UAV can store ({} MB)",
                              printableValue(iotd.id), u.storageMb));
-    const double flightJ = energy.flightEnergy(2.0 * s.distance(s.depot, iotd.position));
+    const double flightJ = energy.flightEnergy(2.0 * (fromDepotM.empty() ? s.distance(s.depot, iotd.position) : fromDepotM[i]));
     const double hoverJ = energy.hoverEnergy(iotd.dataBits());
     if (!(flightJ + hoverJ <= batteryJ))
       check.fail(field, iotd.id,

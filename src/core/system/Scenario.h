@@ -72,6 +72,26 @@ struct Area {
   bool operator==(const Area&) const = default;
 };
 
+/// A closed ring of corners, the closing edge implied (the last corner is not the first again).
+using Ring = std::vector<Point>;
+
+/// A region no UAV may fly over (an airfield's control zone, a building): a polygon with holes
+/// in the scenario frame (docs/file-formats.md, "No-fly zones"). A UAV keeps the scenario's
+/// clearance from it; its boundary itself belongs to no zone.
+struct NoFlyZone {
+  std::string name;
+  Ring outer;               ///< its boundary, in either orientation
+  std::vector<Ring> holes;  ///< free space inside it (a courtyard), each inside `outer`
+  /// The geodetic rings it was read from (outer first, then the holes), if any.
+  std::vector<std::vector<GeoPoint>> geo;
+  bool operator==(const NoFlyZone&) const = default;
+};
+
+/// The clearance a UAV keeps from every no-fly zone when a scenario states none, metres.
+inline constexpr double kDefaultClearanceM = 5.0;
+/// The largest clearance accepted, metres.
+inline constexpr double kMaxClearanceM = 1e5;
+
 /// How route lengths are measured between two points.
 enum class DistanceRule {
   Euclidean,        ///< straight ground distance
@@ -87,9 +107,15 @@ struct Scenario {
   RadioSpec radio;
   std::vector<Iotd> iotds;
   DistanceRule distanceRule = DistanceRule::Euclidean;
+  /// Where no UAV may fly; legs between stops go round them (geometry/ClearPaths.h).
+  std::vector<NoFlyZone> noFlyZones;
+  /// The distance a UAV keeps from every zone, metres (read only when there are zones).
+  double clearanceM = kDefaultClearanceM;
 
   bool isGeodetic() const { return depotGeo.has_value(); }
-  /// Ground distance under the scenario's distance rule, metres.
+  bool hasNoFlyZones() const { return !noFlyZones.empty(); }
+  /// Straight ground distance under the scenario's distance rule, metres (with no-fly zones a
+  /// leg's length is ProblemData's, the path round them).
   double distance(Point a, Point b) const;
   /// S of docs/model.md: the longer side of the area, or of the bounding box of depot and IoTDs
   /// (with its lower-left corner taken as the origin) where no area is given.

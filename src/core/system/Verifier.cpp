@@ -2,7 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
+
+#include "geometry/ClearPaths.h"
+#include "geometry/Zones.h"
 
 #include "system/EnergyModel.h"
 
@@ -32,6 +37,52 @@ class Checker {
   const Scenario& scenario_;
   Verification& out_;
 };
+
+/// Whether the segment a–b keeps the clearance from every zone, recomputed from the zones'
+/// corners with the exact predicates alone (none of the path finder's code).
+class ZoneCheck {
+ public:
+  explicit ZoneCheck(const Scenario& scenario) : scenario_(scenario) {
+    for (const NoFlyZone& zone : scenario.noFlyZones) {
+      Point lo{INFINITY, INFINITY}, hi{-INFINITY, -INFINITY};
+      for (const Point& p : zone.outer) lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)}, hi = {std::max(hi.x, p.x), std::max(hi.y, p.y)};
+      const double c = scenario.clearanceM;
+      boxes_.push_back({{lo.x - c, lo.y - c}, {hi.x + c, hi.y + c}});
+    }
+  }
+  /// The zone the segment enters or comes within the clearance of, or null.
+  const NoFlyZone* violated(Point a, Point b) const {
+    const double c = scenario_.clearanceM, slack = c * 1e-9 + 1e-9;
+    for (std::size_t z = 0; z < boxes_.size(); ++z) {
+      const auto& [lo, hi] = boxes_[z];
+      if (std::max(a.x, b.x) < lo.x || std::min(a.x, b.x) > hi.x || std::max(a.y, b.y) < lo.y || std::min(a.y, b.y) > hi.y) continue;
+      const NoFlyZone& zone = scenario_.noFlyZones[z];
+      if (geometry::legEntersZone(a, b, zone)) return &zone;
+      if (c == 0.0) continue;
+      auto near = [&](const Ring& ring) {
+        for (std::size_t k = 0; k < ring.size(); ++k) {
+          const Point p = ring[k], q = ring[(k + 1) % ring.size()];
+          const double d = geometry::segmentsTouch(a, b, p, q)
+                               ? 0.0
+                               : std::min({geometry::distanceToSegment(a, p, q), geometry::distanceToSegment(b, p, q),
+                                           geometry::distanceToSegment(p, a, b), geometry::distanceToSegment(q, a, b)});
+          if (d < c - slack) return true;
+        }
+        return false;
+      };
+      if (near(zone.outer)) return &zone;
+      for (const Ring& hole : zone.holes)
+        if (near(hole)) return &zone;
+    }
+    return nullptr;
+  }
+
+ private:
+  const Scenario& scenario_;
+  std::vector<std::pair<Point, Point>> boxes_;
+};
+
+double length(Point a, Point b) { return std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y)); }
 
 }  // namespace
 
@@ -63,6 +114,8 @@ Verification verifyPlan(const Scenario& scenario, const PlanReport& claimed, boo
   if (!result.ok()) return result;
 
   double totalDistance = 0.0, flightJ = 0.0, hoverJ = 0.0, makespan = 0.0;
+  std::optional<ZoneCheck> zones;
+  if (scenario.hasNoFlyZones()) zones.emplace(scenario);
   for (std::size_t r = 0; r < claimed.routes.size(); ++r) {
     const RouteReport& route = claimed.routes[r];
     const std::string uav = fmt::format("UAV {}", route.uav);
@@ -70,13 +123,32 @@ Verification verifyPlan(const Scenario& scenario, const PlanReport& claimed, boo
       check.add(uav + " serves no IoTD");
       continue;
     }
-    // Fly depot → stops → depot in straight lines at constant altitude.
+    // Fly depot → stops → depot at constant altitude: straight legs, or round no-fly zones
+    // along the waypoints the plan states, every segment clear of every zone.
     double distance = 0.0, routeHoverJ = 0.0, hoverS = 0.0, dataBits = 0.0;
     Point at = scenario.depot;
+    auto fly = [&](std::size_t leg, Point to, const std::string& toWhat) {
+      if (!zones) {
+        distance += scenario.distance(at, to);
+        return;
+      }
+      if (route.via.size() > route.stops.size() + 1) check.add(fmt::format("{} states waypoints for more legs than it flies", uav));
+      Point from = at;
+      std::vector<Point> polyline = route.viaOf(leg);
+      polyline.push_back(to);
+      for (const Point& p : polyline) {
+        if (const NoFlyZone* zone = zones->violated(from, p))
+          check.add(fmt::format("{} flies from ({:.2f}, {:.2f}) to ({:.2f}, {:.2f}) on its way to {} through no-fly zone \"{}\" or within "
+                                "its clearance of {} m",
+                                uav, from.x, from.y, p.x, p.y, toWhat, zone->name, scenario.clearanceM));
+        distance += length(from, p);
+        from = p;
+      }
+    };
     for (std::size_t k = 0; k < route.stops.size(); ++k) {
       const StopReport& stop = route.stops[k];
       const Iotd& iotd = scenario.iotds[stop.iotd];
-      distance += scenario.distance(at, iotd.position);
+      fly(k, iotd.position, "IoTD " + check.idOf(stop.iotd));
       at = iotd.position;
       const ServiceTimes service = energy.service(iotd.dataBits());
       routeHoverJ += service.energyJ;
@@ -89,7 +161,7 @@ Verification verifyPlan(const Scenario& scenario, const PlanReport& claimed, boo
         check.figure(where + " energy_j", stop.energyJ, service.energyJ);
       }
     }
-    distance += scenario.distance(at, scenario.depot);
+    fly(route.stops.size(), scenario.depot, "the depot");
     const double routeFlightJ = distance * scenario.uav.flightPowerW / scenario.uav.speedMps;
     const double routeEnergyJ = routeFlightJ + routeHoverJ;
 
@@ -130,10 +202,26 @@ Verification verifyPlan(const Scenario& scenario, const PlanReport& claimed, boo
 
 Verification verifyPlan(const Scenario& scenario, const Plan& plan) {
   PlanReport bare;
+  // Round no-fly zones the oracle says where each detouring leg flies; whether that path is
+  // clear is checked above as a stated one is.
+  const auto paths = geometry::clearPathsOf(scenario);
+  const std::size_t n = scenario.iotds.size();
+  auto positionOf = [&](std::size_t iotd) { return iotd < n ? scenario.iotds[iotd].position : scenario.depot; };
+  auto detour = [&](Point a, Point b) {
+    if (!paths || paths->legClear(a, b)) return std::vector<Point>{};
+    std::vector<Point> path = paths->shortest(a, b).waypoints;
+    return path.size() < 2 ? std::vector<Point>{} : std::vector<Point>(path.begin() + 1, path.end() - 1);
+  };
   for (std::size_t r = 0; r < plan.routes.size(); ++r) {
     RouteReport route;
     route.uav = static_cast<int>(r) + 1;
-    for (std::size_t iotd : plan.routes[r].iotds) route.stops.push_back({iotd, 0, 0, 0});
+    Point at = scenario.depot;
+    for (std::size_t iotd : plan.routes[r].iotds) {
+      route.stops.push_back({iotd, 0, 0, 0});
+      if (paths) route.via.push_back(detour(at, positionOf(iotd)));
+      at = positionOf(iotd);
+    }
+    if (paths) route.via.push_back(detour(at, scenario.depot));
     bare.routes.push_back(std::move(route));
   }
   return verifyPlan(scenario, bare, /*checkFigures=*/false);
