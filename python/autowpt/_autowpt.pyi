@@ -41,6 +41,14 @@ class Scenario:
     def scale_m(self) -> float:
         """S, the field's size that node features are normalised by."""
     @property
+    def no_fly_zones(self) -> List[Dict[str, Any]]:
+        """The no-fly zones: name, polygon ((K, 2) corners, metres) and holes (a list of such)."""
+    @property
+    def clearance_m(self) -> float:
+        """The distance a UAV keeps from every no-fly zone, metres."""
+    def distance(self, a: int, b: int) -> float:
+        """The flown distance between nodes a and b (0 the depot, i + 1 IoTD i), round no-fly zones."""
+    @property
     def battery_j(self) -> float:
         """E_max (inf: no limit)."""
     @property
@@ -66,7 +74,9 @@ class Plan:
     def route_ids(self) -> List[List[str]]:
         """Per UAV, the IoTD ids in visiting order."""
     @property
-    def route_reports(self) -> List[Dict[str, Any]]: ...
+    def route_reports(self) -> List[Dict[str, Any]]:
+        """Per UAV: iotds, ids, per-stop times and energies, distance_m, route_energy_j, data_mb,
+        duration_s, and path: the flown (M, 2) polyline depot to depot, detours round no-fly zones included."""
     @property
     def uav_count(self) -> int: ...
     @property

@@ -136,6 +136,21 @@ py::dict routeDict(const ScenarioHandle& s, const RouteReport& r) {
   d["route_energy_j"] = r.energyJ;
   d["data_mb"] = r.dataMb;
   d["duration_s"] = r.durationS;
+  // The flown polyline, depot to depot, with each detour's waypoints round no-fly zones.
+  std::vector<double> path{s.scenario.depot.x, s.scenario.depot.y};
+  auto detour = [&](std::size_t leg) {
+    for (const Point& p : r.viaOf(leg)) path.insert(path.end(), {p.x, p.y});
+  };
+  for (std::size_t k = 0; k < r.stops.size(); ++k) {
+    detour(k);
+    const Point at = s.scenario.iotds[r.stops[k].iotd].position;
+    path.insert(path.end(), {at.x, at.y});
+  }
+  detour(r.stops.size());
+  path.insert(path.end(), {s.scenario.depot.x, s.scenario.depot.y});
+  py::array_t<double> polyline({path.size() / 2, std::size_t{2}});
+  std::copy(path.begin(), path.end(), polyline.mutable_data());
+  d["path"] = polyline;
   return d;
 }
 

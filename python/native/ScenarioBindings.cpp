@@ -105,6 +105,41 @@ never changes the scenario). Scenarios pickle and copy (multiprocessing, DataLoa
       .def_property_readonly("depot", [](const ScenarioHandle& s) { return py::make_tuple(s.scenario.depot.x, s.scenario.depot.y); },
                              "(x, y) of the data center, metres.")
       .def_property_readonly("scale_m", [](const ScenarioHandle& s) { return s.scenario.scaleM(); }, "S of docs/model.md.")
+      .def_property_readonly(
+          "no_fly_zones",
+          [](const ScenarioHandle& s) {
+            auto ring = [](const Ring& corners) {
+              py::array_t<double> out({corners.size(), std::size_t{2}});
+              for (std::size_t k = 0; k < corners.size(); ++k) out.mutable_at(k, 0) = corners[k].x, out.mutable_at(k, 1) = corners[k].y;
+              return out;
+            };
+            py::list zones;
+            for (const NoFlyZone& zone : s.scenario.noFlyZones) {
+              py::dict z;
+              z["name"] = zone.name;
+              z["polygon"] = ring(zone.outer);
+              py::list holes;
+              for (const Ring& hole : zone.holes) holes.append(ring(hole));
+              z["holes"] = holes;
+              zones.append(z);
+            }
+            return zones;
+          },
+          "The no-fly zones: dicts of name, polygon ((K, 2) corners, metres in the scenario frame) and holes.")
+      .def_property_readonly("clearance_m", [](const ScenarioHandle& s) { return s.scenario.clearanceM; },
+                             "The distance a UAV keeps from every no-fly zone, metres.")
+      .def(
+          "distance",
+          [](const ScenarioHandle& s, std::size_t from, std::size_t to) {
+            const std::size_t n = s.problem.size();
+            if (from > n || to > n) throw py::index_error("Scenario.distance: nodes are 0 (the depot) … N");
+            if (from == to) return 0.0;
+            if (from == 0) return s.problem.distanceToDepot(to - 1);
+            if (to == 0) return s.problem.distanceToDepot(from - 1);
+            return s.problem.distance(from - 1, to - 1);
+          },
+          py::arg("a"), py::arg("b"),
+          "The flown distance between nodes a and b (0 the depot, i + 1 IoTD i), metres: round the no-fly zones where there are any.")
       .def_property_readonly("battery_j", [](const ScenarioHandle& s) { return s.problem.batteryJ(); }, "E_max (inf: no limit).")
       .def_property_readonly("storage_mb", [](const ScenarioHandle& s) { return s.scenario.uav.storageMb; }, "C_max, MB.")
       .def_property_readonly(

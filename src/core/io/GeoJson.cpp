@@ -57,6 +57,58 @@ PointFeature readPointFeature(const Json& feature, const std::string& source, co
   return out;
 }
 
+/// A Polygon or MultiPolygon feature marked "no_fly": true, its rings as [longitude, latitude]
+/// positions (RFC 7946: closed, the first position again at the end); one zone per polygon.
+struct ZoneFeature {
+  std::string path, name;
+  std::vector<std::vector<std::vector<GeoPoint>>> polygons;  ///< per polygon: outer ring, then holes
+};
+
+bool isPolygonFeature(const Json& feature) {
+  if (!feature.is_object() || !feature.contains("geometry") || !feature["geometry"].is_object()) return false;
+  const Json& type = feature["geometry"].value("type", Json());
+  return type == "Polygon" || type == "MultiPolygon";
+}
+
+ZoneFeature readZoneFeature(const Json& feature, const std::string& source, const std::string& path, std::size_t number) {
+  const ObjectReader f(feature, source, path);
+  if (f.string("type") != "Feature") f.fail("type", f.string("type"), "must be \"Feature\"");
+  const ObjectReader props(f.has("properties") && !f.required("properties").is_null() ? f.required("properties") : emptyObject(), source,
+                           path + ".properties");
+  if (!props.boolean("no_fly", false))
+    props.fail("no_fly", "", "must be true on a Polygon feature (autowpt reads polygons only as no-fly zones)");
+  ZoneFeature out{path, props.optionalString("name").value_or(fmt::format("zone {}", number)), {}};
+  const ObjectReader geometry = f.object("geometry");
+  const bool multi = geometry.string("type") == "MultiPolygon";
+  const Json& coordinates = geometry.array("coordinates");
+  auto polygon = [&](const Json& rings, const std::string& at) {
+    if (!rings.is_array() || rings.empty()) throw InputError(source, at, rings.dump().substr(0, 60), "must be an array of rings");
+    std::vector<std::vector<GeoPoint>> out;
+    for (std::size_t r = 0; r < rings.size(); ++r) {
+      const std::string ringPath = fmt::format("{}[{}]", at, r);
+      if (!rings[r].is_array()) throw InputError(source, ringPath, rings[r].dump().substr(0, 60), "must be an array of positions");
+      std::vector<GeoPoint> ring;
+      for (std::size_t k = 0; k < rings[r].size(); ++k) {
+        const Json& position = rings[r][k];
+        const std::string field = fmt::format("{}[{}]", ringPath, k);
+        if (!position.is_array() || position.size() < 2 || !position[0].is_number() || !position[1].is_number())
+          throw InputError(source, field, position.dump().substr(0, 60), "must be [longitude, latitude]");
+        const Json pair = {{"lat", position[1]}, {"lon", position[0]}};
+        ring.push_back(readGeoPoint(ObjectReader(pair, source, field), "lat", "lon"));
+      }
+      if (ring.size() > 1 && ring.front() == ring.back()) ring.pop_back();  // the closing position
+      out.push_back(std::move(ring));
+    }
+    return out;
+  };
+  const std::string at = geometry.fieldPath("coordinates");
+  if (multi)
+    for (std::size_t p = 0; p < coordinates.size(); ++p) out.polygons.push_back(polygon(coordinates[p], fmt::format("{}[{}]", at, p)));
+  else
+    out.polygons.push_back(polygon(coordinates, at));
+  return out;
+}
+
 }  // namespace
 
 Scenario readScenarioGeoJson(const std::string& text, const std::string& source) {
@@ -74,12 +126,17 @@ Scenario readScenarioGeoJson(const std::string& text, const std::string& source)
   const Json& features = top.array("features");
   std::vector<PointFeature> points;
   std::optional<std::size_t> depotIndex;
+  std::vector<ZoneFeature> zones;
   for (std::size_t k = 0; k < features.size(); ++k) {
+    if (isPolygonFeature(features[k])) {
+      zones.push_back(readZoneFeature(features[k], source, fmt::format("features[{}]", k), zones.size() + 1));
+      continue;
+    }
     PointFeature point = readPointFeature(features[k], source, fmt::format("features[{}]", k));
     const ObjectReader props(point.properties ? *point.properties : emptyObject(), source, point.path + ".properties");
     if (props.boolean("depot", false)) {
-      if (depotIndex) props.fail("depot", "true", fmt::format("a second depot (the first is features[{}])", *depotIndex));
-      depotIndex = k;
+      if (depotIndex) props.fail("depot", "true", fmt::format("a second depot (the first is {})", points[*depotIndex].path));
+      depotIndex = points.size();  // its index among the points
       // The data center holds no data: a data_mb there is a mistake (an IoTD marked as depot?).
       if (props.has("data_mb"))
         props.fail("data_mb", props.required("data_mb").dump().substr(0, 60),
@@ -89,6 +146,21 @@ Scenario readScenarioGeoJson(const std::string& text, const std::string& source)
   }
   if (!depotIndex) top.fail("features", "", "has no feature with \"depot\": true");
   s.depotGeo = points[*depotIndex].position;
+
+  for (const ZoneFeature& feature : zones)
+    for (std::size_t p = 0; p < feature.polygons.size(); ++p) {
+      NoFlyZone zone;
+      zone.name = feature.polygons.size() == 1 ? feature.name : fmt::format("{} {}", feature.name, p + 1);
+      zone.geo = feature.polygons[p];
+      for (std::size_t r = 0; r < zone.geo.size(); ++r) {
+        Ring ring;
+        for (const GeoPoint& g : zone.geo[r]) ring.push_back(geodesy::toLocal(g, *s.depotGeo));
+        if (r == 0) zone.outer = std::move(ring);
+        else zone.holes.push_back(std::move(ring));
+      }
+      s.noFlyZones.push_back(std::move(zone));
+    }
+  if (top.has("clearance_m")) s.clearanceM = top.number("clearance_m");
 
   for (std::size_t k = 0; k < points.size(); ++k) {
     if (k == *depotIndex) continue;
@@ -125,10 +197,15 @@ std::string writePlanGeoJson(const Scenario& scenario, const PlanReport& report)
   for (const RouteReport& route : report.routes) {
     std::vector<GeoPoint> points{where.depot};
     OrderedJson ids = OrderedJson::array();
-    for (const StopReport& stop : route.stops) {
-      points.push_back(where.iotds[stop.iotd]);
-      ids.push_back(scenario.iotds[stop.iotd].id);
+    auto detour = [&](std::size_t leg) {
+      for (const Point& p : route.viaOf(leg)) points.push_back(where.place(p));
+    };
+    for (std::size_t k = 0; k < route.stops.size(); ++k) {
+      detour(k);
+      points.push_back(where.iotds[route.stops[k].iotd]);
+      ids.push_back(scenario.iotds[route.stops[k].iotd].id);
     }
+    detour(route.stops.size());
     points.push_back(where.depot);
     // RFC 7946 §3.1.9: a line that crosses the antimeridian is cut there into parts that each
     // stay on one side (179.9° to −179.9° drawn as one segment would run round the globe). The
@@ -161,6 +238,22 @@ std::string writePlanGeoJson(const Scenario& scenario, const PlanReport& report)
       for (OrderedJson& part : parts) lines.push_back(std::move(part));
       feature["geometry"] = {{"type", "MultiLineString"}, {"coordinates", lines}};
     }
+    collection["features"].push_back(std::move(feature));
+  }
+  // The no-fly zones the routes go round, as the scenario's GeoJSON states them (RFC 7946 rings
+  // are closed: the first corner again at the end).
+  for (std::size_t z = 0; z < scenario.noFlyZones.size(); ++z) {
+    OrderedJson rings = OrderedJson::array();
+    for (const auto& ring : where.zones[z]) {
+      OrderedJson corners = OrderedJson::array();
+      for (const GeoPoint& p : ring) corners.push_back(lonLat(p));
+      corners.push_back(lonLat(ring.front()));
+      rings.push_back(std::move(corners));
+    }
+    OrderedJson feature;
+    feature["type"] = "Feature";
+    feature["properties"] = {{"no_fly", true}, {"name", scenario.noFlyZones[z].name}};
+    feature["geometry"] = {{"type", "Polygon"}, {"coordinates", std::move(rings)}};
     collection["features"].push_back(std::move(feature));
   }
   return dumpReadable(collection) + "\n";

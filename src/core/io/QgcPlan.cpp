@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "geometry/Zones.h"
 #include "io/JsonFields.h"
 #include "system/Geodesy.h"
 #include "system/InputError.h"
@@ -59,6 +60,31 @@ OrderedJson simpleItem(int jumpId, int command, int frame, std::array<OrderedJso
   return item;
 }
 
+/// QGC's fence polygons (QGCFencePolygon, version 1): {"inclusion", "polygon": [[lat, lon], …]}.
+/// A zone's outer ring is an exclusion; QGC fences have no holes, and a courtyard is walled in by
+/// its zone, so only the one holding the depot (and then every stop) is flown in: it becomes an
+/// inclusion instead.
+OrderedJson fencePolygons(const Scenario& scenario, const MissionGeometry& geometry) {
+  OrderedJson polygons = OrderedJson::array();
+  auto fence = [&](const std::vector<GeoPoint>& ring, bool inclusion) {
+    OrderedJson corners = OrderedJson::array();
+    for (const GeoPoint& p : ring) corners.push_back({p.latDeg, p.lonDeg});
+    OrderedJson polygon;
+    polygon["inclusion"] = inclusion;
+    polygon["polygon"] = std::move(corners);
+    polygon["version"] = 1;
+    polygons.push_back(std::move(polygon));
+  };
+  for (std::size_t z = 0; z < scenario.noFlyZones.size(); ++z) {
+    const NoFlyZone& zone = scenario.noFlyZones[z];
+    std::size_t courtyard = 0;  // 1 + the hole holding the depot, or 0
+    for (std::size_t h = 0; h < zone.holes.size() && courtyard == 0; ++h)
+      if (autowpt::geometry::insideRing(scenario.depot, zone.holes[h])) courtyard = h + 1;
+    fence(geometry.zones[z][courtyard], courtyard != 0);
+  }
+  return polygons;
+}
+
 }  // namespace
 
 GeoPoint parseLatLon(const std::string& text, const std::string& option) {
@@ -88,6 +114,7 @@ MissionGeometry missionGeometry(const Scenario& scenario, const std::optional<Ge
     throw InputError("--origin", "", "", "is required with --qgc for a planar scenario: give the depot's position as LAT,LON");
   MissionGeometry geometry;
   geometry.depot = scenario.isGeodetic() ? *scenario.depotGeo : *origin;
+  geometry.depotLocal = scenario.depot;
   geometry.iotds.reserve(scenario.iotds.size());
   for (const Iotd& iotd : scenario.iotds) {
     if (iotd.geo) {
@@ -97,7 +124,27 @@ MissionGeometry missionGeometry(const Scenario& scenario, const std::optional<Ge
     const Point local{iotd.position.x - scenario.depot.x, iotd.position.y - scenario.depot.y};
     geometry.iotds.push_back(placed(local, geometry.depot, "IoTD " + printableValue(iotd.id)));
   }
+  for (const NoFlyZone& zone : scenario.noFlyZones) {
+    if (!zone.geo.empty()) {
+      geometry.zones.push_back(zone.geo);
+      continue;
+    }
+    std::vector<std::vector<GeoPoint>> rings;
+    auto ring = [&](const Ring& corners) {
+      std::vector<GeoPoint> out;
+      for (const Point& p : corners)
+        out.push_back(placed({p.x - scenario.depot.x, p.y - scenario.depot.y}, geometry.depot, "no-fly zone " + printableValue(zone.name)));
+      rings.push_back(std::move(out));
+    };
+    ring(zone.outer);
+    for (const Ring& hole : zone.holes) ring(hole);
+    geometry.zones.push_back(std::move(rings));
+  }
   return geometry;
+}
+
+GeoPoint MissionGeometry::place(Point scenarioPoint) const {
+  return placed({scenarioPoint.x - depotLocal.x, scenarioPoint.y - depotLocal.y}, depot, "a detour's waypoint");
 }
 
 std::vector<QgcPlanFile> writeQgcPlans(const Scenario& scenario, const PlanReport& report, const MissionGeometry& geometry) {
@@ -112,13 +159,24 @@ std::vector<QgcPlanFile> writeQgcPlans(const Scenario& scenario, const PlanRepor
                                {0, 0, 0, nullptr, home.latDeg, home.lonDeg, altitude}, altitude, true));
     // The energy model assumes the plan's flight speed v: ground speed (type 1), throttle unchanged.
     items.push_back(simpleItem(jumpId++, kMavCmdDoChangeSpeed, kFrameMission, {1, speed, -1, 0, 0, 0, 0}, 0.0, false));
-    for (const StopReport& stop : route.stops) {
+    // A detour round a no-fly zone: its waypoints, flown through without a hold.
+    auto detour = [&](std::size_t leg) {
+      for (const Point& p : route.viaOf(leg)) {
+        const GeoPoint at = geometry.place(p);
+        items.push_back(simpleItem(jumpId++, kMavCmdNavWaypoint, kFrameRelativeAltitude, {0, 0, 0, nullptr, at.latDeg, at.lonDeg, altitude},
+                                   altitude, true));
+      }
+    };
+    for (std::size_t k = 0; k < route.stops.size(); ++k) {
+      const StopReport& stop = route.stops[k];
+      detour(k);
       const GeoPoint at = geometry.iotds[stop.iotd];
       // param1: hold (hover) time, s; acceptance and pass radius 0 (firmware default); yaw unchanged.
       items.push_back(simpleItem(jumpId++, kMavCmdNavWaypoint, kFrameRelativeAltitude,
                                  {stop.wptSeconds + stop.collectSeconds, 0, 0, nullptr, at.latDeg, at.lonDeg, altitude},
                                  altitude, true));
     }
+    detour(route.stops.size());
     items.push_back(simpleItem(jumpId++, kMavCmdNavReturnToLaunch, kFrameMission, {0, 0, 0, 0, 0, 0, 0}, 0.0, false));
 
     OrderedJson mission;
@@ -134,7 +192,7 @@ std::vector<QgcPlanFile> writeQgcPlans(const Scenario& scenario, const PlanRepor
 
     OrderedJson plan;
     plan["fileType"] = "Plan";
-    plan["geoFence"] = {{"circles", OrderedJson::array()}, {"polygons", OrderedJson::array()}, {"version", 2}};
+    plan["geoFence"] = {{"circles", OrderedJson::array()}, {"polygons", fencePolygons(scenario, geometry)}, {"version", 2}};
     plan["groundStation"] = "QGroundControl";
     plan["mission"] = std::move(mission);
     plan["rallyPoints"] = {{"points", OrderedJson::array()}, {"version", 2}};

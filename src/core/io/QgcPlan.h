@@ -26,10 +26,17 @@ struct QgcPlanFile {
 struct MissionGeometry {
   GeoPoint depot;
   std::vector<GeoPoint> iotds;  ///< indexed like Scenario::iotds
+  Point depotLocal;             ///< the depot in the scenario frame
+  /// Each no-fly zone's rings (outer first, then its holes) in WGS84, like Scenario::noFlyZones.
+  std::vector<std::vector<std::vector<GeoPoint>>> zones;
+  /// A point of the scenario frame (a detour's waypoint) in WGS84.
+  GeoPoint place(Point scenarioPoint) const;
 };
 MissionGeometry missionGeometry(const Scenario& scenario, const std::optional<GeoPoint>& origin);
 
-/// The QGC mission of every route of `report`, in UAV order.
+/// The QGC mission of every route of `report`, in UAV order: take-off, each detour's waypoints
+/// and each stop (held for its hover time), return to launch; every no-fly zone an exclusion
+/// polygon of the geoFence (a zone whose courtyard holds the depot: that courtyard an inclusion).
 std::vector<QgcPlanFile> writeQgcPlans(const Scenario& scenario, const PlanReport& report, const MissionGeometry& geometry);
 
 /// "LAT,LON" in degrees (latitude −90 … 90, longitude −180 … 180); throws InputError naming

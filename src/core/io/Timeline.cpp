@@ -17,15 +17,23 @@ std::vector<RouteTimeline> routeTimelines(const ProblemData& problem, const Plan
     RouteTimeline timeline{route.uav, {}, 0.0, 0.0, problem.batteryJ(), problem.storageBits()};
     double t = 0.0;
     Point here = problem.depot();
-    auto fly = [&](Point to) {
-      const double metres = scenario.distance(here, to);
+    // A leg: straight, or round no-fly zones through the waypoints the plan states.
+    auto fly = [&](std::size_t leg, Point to) {
+      double metres = 0.0;
+      if (!scenario.hasNoFlyZones()) {
+        metres = scenario.distance(here, to);
+      } else {
+        for (const Point& p : route.viaOf(leg)) metres += std::hypot(p.x - here.x, p.y - here.y), here = p;
+        metres += std::hypot(to.x - here.x, to.y - here.y);
+      }
       t += metres / scenario.uav.speedMps;
       timeline.energyUsedJ += problem.flightJoulesPerMetre() * metres;
       timeline.batteryLeftJ = problem.batteryJ() - timeline.energyUsedJ;
       here = to;
     };
-    for (const StopReport& stop : route.stops) {
-      fly(problem.position(stop.iotd));
+    for (std::size_t k = 0; k < route.stops.size(); ++k) {
+      const StopReport& stop = route.stops[k];
+      fly(k, problem.position(stop.iotd));
       const double arrival = t;
       t += stop.wptSeconds + stop.collectSeconds;
       timeline.energyUsedJ += stop.energyJ;
@@ -33,7 +41,7 @@ std::vector<RouteTimeline> routeTimelines(const ProblemData& problem, const Plan
       timeline.storageLeftBits -= problem.dataBits(stop.iotd);
       timeline.stops.push_back({stop.iotd, arrival, t, timeline.energyUsedJ, timeline.batteryLeftJ, timeline.storageLeftBits});
     }
-    fly(problem.depot());
+    fly(route.stops.size(), problem.depot());
     timeline.returnS = t;
     timelines.push_back(std::move(timeline));
   }

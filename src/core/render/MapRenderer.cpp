@@ -347,6 +347,54 @@ MarkerSizes markerSizes(const Scenario& s) {
   return m;
 }
 
+/// The no-fly zones under everything: hatched in red, their courtyards left clear, each named.
+void drawZones(Painter& p, const Frame& f, const Scenario& s) {
+  cairo_t* cr = p.cr();
+  cairo_save(cr);  // a zone reaching beyond the field is cut at the plot's edge
+  cairo_rectangle(cr, kPlotLeft, kPlotTop, kPlotSize, kPlotSize);
+  cairo_clip(cr);
+  for (const NoFlyZone& zone : s.noFlyZones) {
+    auto ring = [&](const Ring& corners) {
+      cairo_move_to(cr, f.x(corners[0].x), f.y(corners[0].y));
+      for (std::size_t k = 1; k < corners.size(); ++k) cairo_line_to(cr, f.x(corners[k].x), f.y(corners[k].y));
+      cairo_close_path(cr);
+    };
+    cairo_new_path(cr);
+    ring(zone.outer);
+    for (const Ring& hole : zone.holes) ring(hole);
+    cairo_set_fill_rule(cr, CAIRO_FILL_RULE_EVEN_ODD);
+    cairo_path_t* outline = cairo_copy_path(cr);
+    p.colour({0.85, 0.2, 0.15}, 0.12);
+    cairo_fill_preserve(cr);
+    // Hatching: diagonal lines clipped to the zone, every 6 px.
+    cairo_save(cr);
+    cairo_clip(cr);
+    double x0, y0, x1, y1;
+    cairo_clip_extents(cr, &x0, &y0, &x1, &y1);
+    p.colour({0.75, 0.15, 0.1}, 0.55);
+    cairo_set_line_width(cr, 0.8);
+    for (double c = x0 - (y1 - y0); c < x1; c += 6.0) {
+      cairo_move_to(cr, c, y1);
+      cairo_line_to(cr, c + (y1 - y0), y0);
+    }
+    cairo_stroke(cr);
+    cairo_restore(cr);
+    cairo_new_path(cr);
+    cairo_append_path(cr, outline);
+    cairo_path_destroy(outline);
+    p.colour({0.7, 0.1, 0.05}, 0.9);
+    cairo_set_line_width(cr, 1.2);
+    cairo_stroke(cr);
+    cairo_set_fill_rule(cr, CAIRO_FILL_RULE_WINDING);
+    // The name at the top of its box, centred.
+    double left = INFINITY, right = -INFINITY, top = -INFINITY;
+    for (const Point& q : zone.outer) left = std::min(left, q.x), right = std::max(right, q.x), top = std::max(top, q.y);
+    p.colour({0.55, 0.05, 0.0});
+    p.text(f.x((left + right) / 2), f.y(top) - 4, p.fitted(zone.name, 11, 220), 11, false, 0.5);
+  }
+  cairo_restore(cr);
+}
+
 /// The routes (hairlines in a crowded field), then the IoTD markers in their route's colour, then
 /// the data center.
 void drawField(Painter& p, const Frame& f, const Scenario& s, const PlanReport& report, const MarkerSizes& markers) {
@@ -369,10 +417,15 @@ void drawField(Painter& p, const Frame& f, const Scenario& s, const PlanReport& 
     cairo_set_line_width(cr, lineWidth);
     applyDash(cr, style);
     cairo_move_to(cr, f.x(s.depot.x), f.y(s.depot.y));
-    for (const StopReport& stop : route.stops) {
-      const Point q = s.iotds[stop.iotd].position;
+    auto detour = [&](std::size_t leg) {
+      for (const Point& q : route.viaOf(leg)) cairo_line_to(cr, f.x(q.x), f.y(q.y));
+    };
+    for (std::size_t k = 0; k < route.stops.size(); ++k) {
+      detour(k);
+      const Point q = s.iotds[route.stops[k].iotd].position;
       cairo_line_to(cr, f.x(q.x), f.y(q.y));
     }
+    detour(route.stops.size());
     cairo_line_to(cr, f.x(s.depot.x), f.y(s.depot.y));
     cairo_stroke(cr);
   }
@@ -486,6 +539,7 @@ void renderTo(cairo_t* cr, const Scenario& s, const PlanReport& report) {
   const Frame f(s);
   drawAxes(p, f, s);
   const MarkerSizes markers = markerSizes(s);
+  drawZones(p, f, s);
   drawField(p, f, s, report, markers);
   drawTitle(p, s, report);
   drawLegend(p, s, report, markers);

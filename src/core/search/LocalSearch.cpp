@@ -197,9 +197,14 @@ bool LocalSearch::trySwapStar(SearchSolution& s, int ra, int rb) {
   table_.resize(static_cast<std::size_t>((endA + 1) * width));
   xs_.resize(static_cast<std::size_t>(width));
   ys_.resize(static_cast<std::size_t>(width));
-  for (int q = 0; q <= endB; ++q) xs_[static_cast<std::size_t>(q)] = data_.x(b.at(q)), ys_[static_cast<std::size_t>(q)] = data_.y(b.at(q));
-  for (int p = 0; p <= endA; ++p)
-    distancesFrom(data_.x(a.at(p)), data_.y(a.at(p)), xs_.data(), ys_.data(), width, data_.roundedDistances(), &table_[static_cast<std::size_t>(p * width)]);
+  if (data_.hasFlightTable()) {  // round no-fly zones: the scenario's table, not square roots
+    for (int p = 0; p <= endA; ++p)
+      for (int q = 0; q <= endB; ++q) table_[static_cast<std::size_t>(p * width + q)] = data_.distance(a.at(p), b.at(q));
+  } else {
+    for (int q = 0; q <= endB; ++q) xs_[static_cast<std::size_t>(q)] = data_.x(b.at(q)), ys_[static_cast<std::size_t>(q)] = data_.y(b.at(q));
+    for (int p = 0; p <= endA; ++p)
+      distancesFrom(data_.x(a.at(p)), data_.y(a.at(p)), xs_.data(), ys_.data(), width, data_.roundedDistances(), &table_[static_cast<std::size_t>(p * width)]);
+  }
   auto dist = [&](int p, int q) { return table_[static_cast<std::size_t>(p * width + q)]; };
   // The three cheapest places of each client of one route in the other.
   intoB_.assign(static_cast<std::size_t>(endA), TopInsertions{});

@@ -25,9 +25,12 @@ class SearchData {
   explicit SearchData(const ProblemData& problem);
 
   int numClients() const { return static_cast<int>(x_.size()) - 1; }
+  /// Positions: for drawing, grids and Euclidean lower bounds; a distance is distance()'s.
   double x(int node) const { return x_[node]; }
   double y(int node) const { return y_[node]; }
   bool roundedDistances() const { return rounded_; }
+  /// Whether distances come from ProblemData's table (no-fly zones) rather than the positions.
+  bool hasFlightTable() const { return table_ != nullptr; }
   double distance(int a, int b) const {
     // Round no-fly zones every flown distance is ProblemData's table (same node order).
     if (table_) return table_[static_cast<std::size_t>(a) * x_.size() + static_cast<std::size_t>(b)];

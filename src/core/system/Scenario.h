@@ -83,7 +83,7 @@ struct NoFlyZone {
   Ring outer;               ///< its boundary, in either orientation
   std::vector<Ring> holes;  ///< free space inside it (a courtyard), each inside `outer`
   /// The geodetic rings it was read from (outer first, then the holes), if any.
-  std::vector<std::vector<GeoPoint>> geo;
+  std::vector<std::vector<GeoPoint>> geo = {};
   bool operator==(const NoFlyZone&) const = default;
 };
 
