@@ -26,6 +26,9 @@ target_link_libraries(bench_environment PRIVATE autowpt_core autowpt_warnings)
 add_executable(bench_clear_paths ClearPathsBenchmark.cpp)
 target_link_libraries(bench_clear_paths PRIVATE autowpt_core autowpt_warnings)
 
+add_executable(bench_zoned_planning ZonedPlanningBenchmark.cpp)
+target_link_libraries(bench_zoned_planning PRIVATE autowpt_core autowpt_warnings)
+
 add_executable(bench_scale ScaleBenchmark.cpp)
 target_link_libraries(bench_scale PRIVATE autowpt_core autowpt_warnings)
 

@@ -90,6 +90,15 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"geojson-no-depot.geojson", "features"},
         BadInput{"geojson-bad-coordinates.geojson", "features[1].geometry.coordinates"},
         BadInput{"geojson-line-feature.geojson", "features[1].geometry.type"},
+        BadInput{"geojson-polygon-not-no-fly.geojson", "features[2].properties.no_fly"},
+        BadInput{"geojson-zone-over-depot.geojson", "depot: lies inside no-fly zone \"airfield\""},
+        BadInput{"zone-iotd-inside.json", "iotds[0]: lies inside no-fly zone \"tower\" (value IoTD \"d1\")"},
+        BadInput{"zone-depot-in-clearance.json", "depot: lies 4.24 m from no-fly zone \"hangar\", within its clearance of 10 m"},
+        BadInput{"zone-bowtie.json", "no_fly_zones[0]: is not a no-fly zone: its polygon crosses or touches itself"},
+        BadInput{"zone-walled-in.json", "iotds[0]: IoTD \"d1\" cannot be reached from the depot"},
+        BadInput{"zone-corner-not-pair.json", "no_fly_zones[0].polygon[1]: must be a corner [x_m, y_m]"},
+        BadInput{"zone-hole-outside.json", "its hole 1 is not strictly inside its polygon"},
+        BadInput{"zone-negative-clearance.json", "clearance_m: must be at least 0"},
         BadInput{"geojson-depot-with-data.geojson", "features[0].properties.data_mb: is given on the depot"}));
 
 class BadPlan : public ::testing::TestWithParam<BadInput> {};

@@ -21,7 +21,7 @@ using nlohmann::json;
 /// Every mission file of `folder` against the plan and the scenario's IoTD positions (east,
 /// north of the depot, metres), with `origin` the depot's WGS84 position.
 void expectMissionsFlyThePlan(const std::string& folder, const json& scenario, const json& plan,
-                              const std::map<std::string, Point>& fromDepot, GeoPoint origin) {
+                              const std::map<std::string, Point>& fromDepot, GeoPoint origin, Point depotLocal = {0, 0}) {
   const double altitude = scenario["uav"]["altitude_m"], speed = scenario["uav"]["speed_mps"];
   for (const json& route : plan["routes"]) {
     const std::string file = folder + "/uav-" + std::to_string(route["uav"].get<int>()) + ".plan";
@@ -38,8 +38,11 @@ void expectMissionsFlyThePlan(const std::string& folder, const json& scenario, c
     EXPECT_NEAR(home[1].get<double>(), origin.lonDeg, 1e-12);
     const json& items = mission["mission"]["items"];
     const json& stops = route["stops"];
-    // takeoff, speed, one waypoint per stop, return to launch
-    ASSERT_EQ(items.size(), stops.size() + 3) << file;
+    // takeoff, speed, one waypoint per stop (after its leg's detour waypoints), the way home's
+    // detour, return to launch
+    std::size_t detours = route.contains("return_via") ? route["return_via"].size() : 0;
+    for (const json& stop : stops) detours += stop.contains("via") ? stop["via"].size() : 0;
+    ASSERT_EQ(items.size(), stops.size() + detours + 3) << file;
     for (std::size_t k = 0; k < items.size(); ++k) {
       EXPECT_EQ(items[k]["type"], "SimpleItem");
       EXPECT_EQ(items[k]["doJumpId"], k + 1);
@@ -50,8 +53,22 @@ void expectMissionsFlyThePlan(const std::string& folder, const json& scenario, c
     EXPECT_EQ(items[1]["command"], 178);
     EXPECT_DOUBLE_EQ(items[1]["params"][1].get<double>(), speed);
     EXPECT_EQ(items.back()["command"], 20);
+    // A detour's waypoint: no hold, at the stated position (the scenario frame is east/north of
+    // the depot for these scenarios).
+    std::size_t item = 2;
+    auto expectDetour = [&](const json& via) {
+      for (const json& p : via) {
+        const json& waypoint = items[item++];
+        EXPECT_EQ(waypoint["command"], 16);
+        EXPECT_EQ(waypoint["params"][0].get<double>(), 0.0);
+        const Point at = geodesy::toLocal({waypoint["params"][4].get<double>(), waypoint["params"][5].get<double>()}, origin);
+        EXPECT_NEAR(at.x, p[0].get<double>() - depotLocal.x, 0.01);
+        EXPECT_NEAR(at.y, p[1].get<double>() - depotLocal.y, 0.01);
+      }
+    };
     for (std::size_t s = 0; s < stops.size(); ++s) {
-      const json& waypoint = items[s + 2];
+      if (stops[s].contains("via")) expectDetour(stops[s]["via"]);
+      const json& waypoint = items[item++];
       const json& stop = stops[s];
       EXPECT_EQ(waypoint["command"], 16);
       EXPECT_EQ(waypoint["frame"], 3);  // altitude relative to home
@@ -63,6 +80,8 @@ void expectMissionsFlyThePlan(const std::string& folder, const json& scenario, c
       EXPECT_NEAR(at.x, want.x, 0.01) << stop["id"];
       EXPECT_NEAR(at.y, want.y, 0.01) << stop["id"];
     }
+    if (route.contains("return_via")) expectDetour(route["return_via"]);
+    EXPECT_EQ(item + 1, items.size());
   }
 }
 
@@ -97,6 +116,86 @@ TEST(MissionExport, GeodeticScenarioUsesItsOwnCoordinates) {
   const CliResult both = runCli({"plan", scenarioFile, "--solver", "savings", "-o", planFile, "--qgc", folder, "--origin", "1,2"});
   EXPECT_EQ(both.exitCode, 2);
   EXPECT_NE(both.err.find("--origin"), std::string::npos) << both.err;
+}
+
+TEST(MissionExport, AFieldWithNoFlyZonesFliesItsDetoursAndFencesEveryZone) {
+  const ScratchDir dir;
+  const std::string field = std::string(AUTOWPT_SOURCE_DIR) + "/examples/field-zones.geojson";
+  const std::string planFile = dir.file("p.json"), folder = dir.file("q"), routes = dir.file("r.geojson");
+  const CliResult r = runCli({"plan", field, "--solver", "savings", "-o", planFile, "--qgc", folder, "--geojson", routes});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const json geo = json::parse(slurp(field)), plan = json::parse(slurp(planFile));
+  GeoPoint depot;
+  std::map<std::string, Point> fromDepot;
+  std::vector<json> zones;
+  for (const json& f : geo["features"]) {
+    if (f["geometry"]["type"] == "Polygon") {
+      zones.push_back(f);
+      continue;
+    }
+    if (f["properties"].value("depot", false)) depot = {f["geometry"]["coordinates"][1], f["geometry"]["coordinates"][0]};
+  }
+  for (const json& f : geo["features"])
+    if (f["geometry"]["type"] == "Point" && !f["properties"].value("depot", false))
+      fromDepot[f["properties"]["id"]] = geodesy::toLocal({f["geometry"]["coordinates"][1], f["geometry"]["coordinates"][0]}, depot);
+  ASSERT_EQ(zones.size(), 5u);
+  // The field's zones are in the way: some leg detours.
+  std::size_t detours = 0;
+  for (const json& route : plan["routes"]) {
+    detours += route.contains("return_via") ? 1 : 0;
+    for (const json& stop : route["stops"]) detours += stop.contains("via") ? 1 : 0;
+  }
+  EXPECT_GT(detours, 0u);
+  expectMissionsFlyThePlan(folder, geo, plan, fromDepot, depot);
+  // Every mission fences every zone out, corner for corner (QGC: [lat, lon], no closing corner).
+  for (const json& route : plan["routes"]) {
+    const json mission = json::parse(slurp(folder + "/uav-" + std::to_string(route["uav"].get<int>()) + ".plan"));
+    const json& polygons = mission["geoFence"]["polygons"];
+    ASSERT_EQ(polygons.size(), zones.size());
+    EXPECT_EQ(mission["geoFence"]["version"], 2);
+    for (std::size_t z = 0; z < zones.size(); ++z) {
+      EXPECT_EQ(polygons[z]["inclusion"], false);
+      EXPECT_EQ(polygons[z]["version"], 1);
+      const json& ring = zones[z]["geometry"]["coordinates"][0];
+      ASSERT_EQ(polygons[z]["polygon"].size(), ring.size() - 1);
+      for (std::size_t k = 0; k + 1 < ring.size(); ++k) {
+        EXPECT_DOUBLE_EQ(polygons[z]["polygon"][k][0].get<double>(), ring[k][1].get<double>());
+        EXPECT_DOUBLE_EQ(polygons[z]["polygon"][k][1].get<double>(), ring[k][0].get<double>());
+      }
+    }
+  }
+  // The routes' GeoJSON carries the detours and the zones.
+  const json lines = json::parse(slurp(routes));
+  std::size_t polygonFeatures = 0, points = 0, stops = 0;
+  for (const json& f : lines["features"]) {
+    if (f["geometry"]["type"] == "Polygon") {
+      ++polygonFeatures;
+      EXPECT_EQ(f["properties"]["no_fly"], true);
+    } else {
+      points += f["geometry"]["coordinates"].size();
+    }
+  }
+  for (const json& route : plan["routes"]) stops += route["stops"].size() + 2;
+  EXPECT_EQ(polygonFeatures, zones.size());
+  EXPECT_EQ(points, stops + [&] {
+    std::size_t n = 0;
+    for (const json& route : plan["routes"]) {
+      n += route.contains("return_via") ? route["return_via"].size() : 0;
+      for (const json& stop : route["stops"]) n += stop.contains("via") ? stop["via"].size() : 0;
+    }
+    return n;
+  }());
+  // And the plan verifies; with its waypoints removed it does not.
+  EXPECT_EQ(runCli({"verify", field, planFile}).exitCode, 0);
+  json straight = plan;
+  for (json& route : straight["routes"]) {
+    route.erase("return_via");
+    for (json& stop : route["stops"]) stop.erase("via");
+  }
+  std::ofstream(dir.file("straight.json")) << straight.dump();
+  const CliResult crossing = runCli({"verify", field, dir.file("straight.json")});
+  EXPECT_EQ(crossing.exitCode, 1);
+  EXPECT_NE((crossing.out + crossing.err).find("through no-fly zone"), std::string::npos) << crossing.out << crossing.err;
 }
 
 TEST(MissionExport, RefusesBeforePlanningWithoutAPlaceAndRemovesOnlyStaleMissions) {

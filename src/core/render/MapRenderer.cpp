@@ -530,6 +530,17 @@ void drawLegend(Painter& p, const Scenario& s, const PlanReport& report, const M
   cairo_rectangle(cr, kLegendLeft + 2, y - 10, 12, 12);
   cairo_fill(cr);
   p.text(kLegendLeft + 24, y, "data center", 11);
+  if (s.hasNoFlyZones()) {
+    y += 18;
+    p.colour({0.85, 0.2, 0.15}, 0.25);
+    cairo_rectangle(cr, kLegendLeft + 2, y - 10, 12, 12);
+    cairo_fill_preserve(cr);
+    p.colour({0.7, 0.1, 0.05}, 0.9);
+    cairo_set_line_width(cr, 1.0);
+    cairo_stroke(cr);
+    p.colour({0.1, 0.1, 0.12});
+    p.text(kLegendLeft + 24, y, fmt::format("no-fly zone ({} m clearance)", fmt::format("{:g}", s.clearanceM)), 11);
+  }
 }
 
 void renderTo(cairo_t* cr, const Scenario& s, const PlanReport& report) {

@@ -1,0 +1,147 @@
+// No-fly zones in planning (issue 48): what preparing a scenario with zones costs (the oracle,
+// validation's way from the depot to every IoTD, ProblemData's table of every flown distance)
+// and its memory, against N and the zones' corners; and, with --plan, how close `auto` at its
+// default time limit gets to its own long run, with the zones and without them.
+//
+// Scenarios: the paper preset (1 km square, depot in a corner) with N IoTDs (seed --seed), and
+// --zones random star-shaped zones of 8–60 corners each (or --corners K for all), 1.5–5 % of the
+// side across, anywhere but over the depot; IoTDs inside a zone or within the clearance are
+// dropped (the row says how many are left). One thread; medians of --repeats preparations.
+//
+//   bench_zoned_planning [--n 1000,10000] [--zones 30,100] [--corners 0] [--clearance 5]
+//                        [--repeats 3] [--seed 48] [--plan] [--long 60]
+//
+// Rows: N left, zones, total corners, oracle candidates, oracle (s), validation (s), table (s),
+// peak resident memory (MB); with --plan: auto's default limit, its energy, the long run's, the
+// gap, and the same three without the zones.
+
+#include <fmt/format.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "BenchOptions.h"
+#include "generate/Generator.h"
+#include "geometry/ClearPaths.h"
+#include "planning/Pipeline.h"
+#include "system/Plan.h"
+
+using namespace autowpt;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double peakRssMb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;
+}
+
+double seconds(Clock::time_point since) { return std::chrono::duration<double>(Clock::now() - since).count(); }
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+/// `count` random star-shaped zones in the 1 km square, none within the clearance of the depot.
+std::vector<NoFlyZone> randomZones(int count, int corners, double clearance, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<NoFlyZone> zones;
+  while (static_cast<int>(zones.size()) < count) {
+    const int k = corners > 0 ? corners : 8 + static_cast<int>(u(rng) * 53);
+    const double cx = u(rng) * 1000, cy = u(rng) * 1000, r = 15 + 35 * u(rng);
+    NoFlyZone z;
+    z.name = fmt::format("zone {}", zones.size() + 1);
+    for (int i = 0; i < k; ++i) {
+      const double angle = 2 * M_PI * (i + 0.3 * u(rng)) / k, radius = r * (0.6 + 0.4 * u(rng));
+      z.outer.push_back({cx + radius * std::cos(angle), cy + radius * std::sin(angle)});
+    }
+    if (geometry::zoneDefect(z).empty() && geometry::distanceToZone({0, 0}, z) > clearance + 1) zones.push_back(std::move(z));
+  }
+  return zones;
+}
+
+double autoEnergy(const ProblemData& problem, std::optional<double> limit) {
+  planning::PlanRequest request;
+  request.options.seed = 1;
+  request.timeLimitSeconds = limit;
+  return evaluatePlan(problem, planning::planProblem(problem, request)).totalEnergyJ;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<int> sizes = {1000, 10000}, zoneCounts = {30, 100};
+  int corners = 0, repeats = 3;
+  std::size_t seed = 48;
+  double clearance = 5.0, longS = 60.0;
+  bool plan = false;
+  bench::BenchOptions commandLine;
+  commandLine.action("--n", [&](const std::string& v) { sizes = bench::parseList(v, &bench::parseInt); })
+      .action("--zones", [&](const std::string& v) { zoneCounts = bench::parseList(v, &bench::parseInt); })
+      .option("--corners", corners)
+      .option("--clearance", clearance)
+      .option("--repeats", repeats)
+      .option("--seed", seed)
+      .option("--long", longS)
+      .flag("--plan", plan);
+  if (const int code = commandLine.parse(argc, argv); code >= 0) return code;
+  fmt::print("{:>6} {:>6} {:>8} {:>11} {:>11} {:>14} {:>10} {:>8}", "N", "zones", "corners", "candidates", "oracle (s)",
+             "validation (s)", "table (s)", "peak MB");
+  if (plan) fmt::print(" {:>9} {:>12} {:>12} {:>7} {:>12} {:>12} {:>7}", "limit (s)", "auto (J)", "long (J)", "gap", "bare auto", "bare long", "gap");
+  fmt::print("\n");
+  for (int n : sizes)
+    for (int count : zoneCounts) {
+      generate::GeneratorSettings settings = generate::paperPreset();
+      settings.n = static_cast<std::size_t>(n);
+      Scenario s = generate::generateScenario(settings, seed);
+      std::mt19937_64 rng(seed);
+      s.noFlyZones = randomZones(count, corners, clearance, rng);
+      s.clearanceM = clearance;
+      std::vector<Iotd> kept;
+      for (const Iotd& d : s.iotds) {
+        bool clear = true;
+        for (const NoFlyZone& z : s.noFlyZones) clear = clear && geometry::distanceToZone(d.position, z) >= clearance;
+        if (clear) kept.push_back(d);
+      }
+      s.iotds = kept;
+      std::size_t totalCorners = 0;
+      for (const NoFlyZone& z : s.noFlyZones) totalCorners += z.outer.size();
+
+      std::vector<double> oracleS, validateS, tableS;
+      std::size_t candidates = 0;
+      for (int r = 0; r < repeats; ++r) {
+        auto start = Clock::now();
+        const geometry::ClearPaths oracle(s.noFlyZones, s.clearanceM);
+        oracleS.push_back(seconds(start));
+        candidates = oracle.candidates().size();
+        start = Clock::now();
+        validateScenario(s, "bench");  // prepares the shared oracle once more, and the depot's ways
+        validateS.push_back(seconds(start));
+        start = Clock::now();
+        const ProblemData problem(s);  // the shared oracle, and the table
+        tableS.push_back(seconds(start));
+      }
+      fmt::print("{:>6} {:>6} {:>8} {:>11} {:>11.3f} {:>14.3f} {:>10.3f} {:>8.0f}", s.iotds.size(), count, totalCorners, candidates,
+                 median(oracleS), median(validateS), median(tableS), peakRssMb());
+      if (plan) {
+        const ProblemData problem(s);
+        Scenario bare = s;
+        bare.noFlyZones.clear();
+        const ProblemData bareProblem(bare);
+        const double quick = autoEnergy(problem, std::nullopt), slow = autoEnergy(problem, longS);
+        const double bareQuick = autoEnergy(bareProblem, std::nullopt), bareSlow = autoEnergy(bareProblem, longS);
+        fmt::print(" {:>9.2f} {:>12.1f} {:>12.1f} {:>6.2f}% {:>12.1f} {:>12.1f} {:>6.2f}%", planning::defaultTimeLimitSeconds(s.iotds.size()),
+                   quick, slow, 100.0 * (quick / slow - 1.0), bareQuick, bareSlow, 100.0 * (bareQuick / bareSlow - 1.0));
+      }
+      fmt::print("\n");
+      std::fflush(stdout);
+    }
+  return 0;
+}
