@@ -111,6 +111,16 @@ int main(int argc, char** argv) {
         if (clear) kept.push_back(d);
       }
       s.iotds = kept;
+      // And those the zones wall in (random zones overlap into closed rings now and then).
+      {
+        std::vector<Point> stops;
+        for (const Iotd& d : s.iotds) stops.push_back(d.position);
+        const std::vector<double> reach = geometry::ClearPaths(s.noFlyZones, s.clearanceM).distancesFrom(s.depot, stops);
+        kept.clear();
+        for (std::size_t i = 0; i < s.iotds.size(); ++i)
+          if (std::isfinite(reach[i])) kept.push_back(s.iotds[i]);
+        s.iotds = kept;
+      }
       std::size_t totalCorners = 0;
       for (const NoFlyZone& z : s.noFlyZones) totalCorners += z.outer.size();
 

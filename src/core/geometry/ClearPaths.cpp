@@ -11,7 +11,23 @@ namespace autowpt::geometry {
 
 namespace {
 
-double length(Point a, Point b) { return std::hypot(b.x - a.x, b.y - a.y); }
+double length(Point a, Point b) { return std::sqrt(squaredDistance(a, b)); }
+
+/// Whether segments a–b and c–d come closer than r > 0: boxes farther apart than r never do.
+bool segmentsWithin(Point a, Point b, Point c, Point d, double r) {
+  if (std::max(a.x, b.x) + r < std::min(c.x, d.x) || std::max(c.x, d.x) + r < std::min(a.x, b.x) ||
+      std::max(a.y, b.y) + r < std::min(c.y, d.y) || std::max(c.y, d.y) + r < std::min(a.y, b.y))
+    return false;
+  const double r2 = r * r;
+  if (squaredDistanceToSegment(a, c, d) < r2 || squaredDistanceToSegment(b, c, d) < r2 || squaredDistanceToSegment(c, a, b) < r2 ||
+      squaredDistanceToSegment(d, a, b) < r2)
+    return true;
+  // Every end at least r from the other segment: closer only where they cross, which needs
+  // c and d on opposite sides of a–b (or on it) and a and b on opposite sides of c–d.
+  const double c1 = cross(a, b, c), c2 = cross(a, b, d), c3 = cross(c, d, a), c4 = cross(c, d, b);
+  if ((c1 > 0 && c2 > 0) || (c1 < 0 && c2 < 0) || (c3 > 0 && c4 > 0) || (c3 < 0 && c4 < 0)) return false;
+  return segmentsTouch(a, b, c, d);
+}
 
 /// The angle in (−π, π] of a − b.
 double angleBetween(double a, double b) { return std::remainder(a - b, 2.0 * M_PI); }
@@ -100,28 +116,25 @@ ClearPaths::ClearPaths(std::vector<Zone> zones, double clearanceM, int arcPoints
   for (std::size_t i = 0; i < nodes_.size(); ++i)
     for (std::size_t j = i + 1; j < nodes_.size(); ++j)
       if (towards(i, nodes_[j]) && towards(j, nodes_[i]) && endpointsFreeLegClear(nodes_[i], nodes_[j])) {
-        visible_[i].push_back(static_cast<int>(j));
-        visible_[j].push_back(static_cast<int>(i));
+        const double d = length(nodes_[i], nodes_[j]);
+        visible_[i].push_back({static_cast<int>(j), d});
+        visible_[j].push_back({static_cast<int>(i), d});
       }
 }
 
-void ClearPaths::edgesNear(Point a, Point b, std::vector<int>& out) const {
-  out.clear();
-  for (const Box& box : boxes_) {
-    // Liang–Barsky: whether a–b meets the box (a tiny margin for rounding).
-    double t0 = 0.0, t1 = 1.0;
-    const double dx = b.x - a.x, dy = b.y - a.y, margin = 1e-9 * (1.0 + std::abs(box.hi.x) + std::abs(box.hi.y));
-    auto clip = [&](double p, double q) {
-      if (p == 0.0) return q >= -margin;
-      const double r = q / p;
-      if (p < 0.0) t0 = std::max(t0, r);
-      else t1 = std::min(t1, r);
-      return t0 <= t1;
-    };
-    if (clip(-dx, a.x - box.lo.x + margin) && clip(dx, box.hi.x - a.x + margin) && clip(-dy, a.y - box.lo.y + margin) &&
-        clip(dy, box.hi.y - a.y + margin))
-      for (int e = box.first; e < box.end; ++e) out.push_back(e);
-  }
+bool ClearPaths::crossesBox(Point a, Point b, const Box& box) const {
+  // Liang–Barsky: whether a–b meets the box (a tiny margin for rounding).
+  double t0 = 0.0, t1 = 1.0;
+  const double dx = b.x - a.x, dy = b.y - a.y, margin = 1e-9 * (1.0 + std::abs(box.hi.x) + std::abs(box.hi.y));
+  auto clip = [&](double p, double q) {
+    if (p == 0.0) return q >= -margin;
+    const double r = q / p;
+    if (p < 0.0) t0 = std::max(t0, r);
+    else t1 = std::min(t1, r);
+    return t0 <= t1;
+  };
+  return clip(-dx, a.x - box.lo.x + margin) && clip(dx, box.hi.x - a.x + margin) && clip(-dy, a.y - box.lo.y + margin) &&
+         clip(dy, box.hi.y - a.y + margin);
 }
 
 bool ClearPaths::towards(std::size_t i, Point q) const {
@@ -153,24 +166,22 @@ bool ClearPaths::clear(Point p) const {
 
 bool ClearPaths::endpointsFreeLegClear(Point a, Point b) const {
   // Both ends clear: the leg leaves the clearance only by coming within it of an edge (to enter
-  // a zone it must meet its boundary), which the grid lists.
-  std::vector<int> near;
-  edgesNear(a, b, near);
-  if (clearance_ > 0.0) {
-    for (int e : near) {
-      const Edge& edge = edges_[static_cast<std::size_t>(e)];
-      if (segmentDistance(a, b, edge.a, edge.b) < clearance_) return false;
+  // a zone it must meet its boundary), of a zone whose grown box the leg crosses.
+  for (std::size_t z = 0; z < boxes_.size(); ++z) {
+    const Box& box = boxes_[z];
+    if (!crossesBox(a, b, box)) continue;
+    if (clearance_ > 0.0) {
+      for (int e = box.first; e < box.end; ++e)
+        if (segmentsWithin(a, b, edges_[static_cast<std::size_t>(e)].a, edges_[static_cast<std::size_t>(e)].b, clearance_)) return false;
+      continue;
     }
-    return true;
-  }
-  // No clearance: a leg that meets a zone's boundary may still stay outside (along an edge,
-  // through a corner): the exact test for those zones.
-  std::vector<char> tested(zones_.size(), 0);
-  for (int e : near) {
-    const Edge& edge = edges_[static_cast<std::size_t>(e)];
-    if (tested[static_cast<std::size_t>(edge.zone)] || !segmentsTouch(a, b, edge.a, edge.b)) continue;
-    tested[static_cast<std::size_t>(edge.zone)] = 1;
-    if (legEntersZone(a, b, zones_[static_cast<std::size_t>(edge.zone)])) return false;
+    // No clearance: a leg that meets a zone's boundary may still stay outside (along an edge,
+    // through a corner): the exact test for that zone.
+    for (int e = box.first; e < box.end; ++e)
+      if (segmentsTouch(a, b, edges_[static_cast<std::size_t>(e)].a, edges_[static_cast<std::size_t>(e)].b)) {
+        if (legEntersZone(a, b, zones_[z])) return false;
+        break;
+      }
   }
   return true;
 }
@@ -213,7 +224,7 @@ ClearPath ClearPaths::shortest(Point a, Point b) const {
         if (fromStart[static_cast<std::size_t>(v)]) relax(v);
       continue;
     }
-    for (int v : visible_[static_cast<std::size_t>(u)]) relax(v);
+    for (const auto& edge : visible_[static_cast<std::size_t>(u)]) relax(edge.first);
     if (toEnd[static_cast<std::size_t>(u)]) relax(end);
   }
   if (!std::isfinite(best[static_cast<std::size_t>(end)])) return {};
@@ -243,8 +254,8 @@ void ClearPaths::spread(Point p, const std::vector<int>& links, std::vector<doub
     const auto [d, u] = queue.top();
     queue.pop();
     if (d > best[static_cast<std::size_t>(u)]) continue;
-    for (int v : visible_[static_cast<std::size_t>(u)]) {
-      const double through = d + length(nodes_[static_cast<std::size_t>(u)], nodes_[static_cast<std::size_t>(v)]);
+    for (const auto& [v, metres] : visible_[static_cast<std::size_t>(u)]) {
+      const double through = d + metres;
       if (through < best[static_cast<std::size_t>(v)]) {
         best[static_cast<std::size_t>(v)] = through;
         queue.push({through, v});

@@ -55,8 +55,6 @@ class ClearPaths {
     Point a, b;
     int zone;
   };
-  /// The edges that may lie within the clearance of the leg a–b, each once.
-  void edgesNear(Point a, Point b, std::vector<int>& out) const;
   /// Whether a shortest path may leave node i for q: only along a line tangent to the polygon
   /// node i lies on (the circumscribing polygon round its corner, or with no clearance the zone's
   /// own ring), which lies wholly on one side of it.
@@ -77,10 +75,12 @@ class ClearPaths {
     int first, end;  ///< its edges in edges_
   };
   std::vector<Box> boxes_;
+  /// Whether the leg a–b meets `box` (a zone's box grown by the clearance).
+  bool crossesBox(Point a, Point b, const Box& box) const;
   std::vector<Point> nodes_;               ///< the clear corner points
   std::vector<std::pair<Point, Point>> beside_;  ///< per node, its neighbours on the polygon it lies on
   bool prune_ = true;
-  std::vector<std::vector<int>> visible_;  ///< per node, the nodes a clear leg reaches
+  std::vector<std::vector<std::pair<int, double>>> visible_;  ///< per node, the nodes a clear leg reaches, and its length
 };
 
 /// The oracle of a scenario's zones and clearance, built once and shared: a scenario read, then

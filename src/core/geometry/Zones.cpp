@@ -20,7 +20,7 @@ bool onSegment(Point p, Point a, Point b) {
 
 /// −1, 0 or 1: the side of a–b that c lies on, 0 within the tolerance (c's distance to the line).
 int side(Point a, Point b, Point c) {
-  const double length = std::hypot(b.x - a.x, b.y - a.y);
+  const double length = std::sqrt((b.x - a.x) * (b.x - a.x) + (b.y - a.y) * (b.y - a.y));
   const double tolerance = lengthTolerance(std::max({magnitude(a), magnitude(b), magnitude(c)})) * std::max(length, 1e-300);
   const double z = cross(a, b, c);
   return z > tolerance ? 1 : z < -tolerance ? -1 : 0;
@@ -41,7 +41,7 @@ std::string ringDefect(const Ring& ring) {
   double scale = 0.0;
   for (const Point& p : ring) scale = std::max(scale, magnitude(p));
   for (std::size_t i = 0; i < m; ++i)
-    if (std::hypot(ring[i].x - ring[(i + 1) % m].x, ring[i].y - ring[(i + 1) % m].y) <= lengthTolerance(scale))
+    if (std::sqrt(squaredDistance(ring[i], ring[(i + 1) % m])) <= lengthTolerance(scale))
       return "has two equal consecutive corners (" + std::to_string(i + 1) + " and " + std::to_string((i + 1) % m + 1) + ")";
   for (std::size_t i = 0; i < m; ++i) {
     const Point a = ring[i], b = ring[(i + 1) % m];
@@ -71,12 +71,16 @@ bool ringsTouch(const Ring& r, const Ring& s) {
 
 double cross(Point o, Point a, Point b) { return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x); }
 
-double distanceToSegment(Point p, Point a, Point b) {
+double squaredDistanceToSegment(Point p, Point a, Point b) {
   const double dx = b.x - a.x, dy = b.y - a.y, length2 = dx * dx + dy * dy;
   double t = length2 > 0.0 ? ((p.x - a.x) * dx + (p.y - a.y) * dy) / length2 : 0.0;
   t = std::clamp(t, 0.0, 1.0);
-  return std::hypot(p.x - (a.x + t * dx), p.y - (a.y + t * dy));
+  return squaredDistance(p, {a.x + t * dx, a.y + t * dy});
 }
+
+// sqrt of squares, not hypot: coordinates are bounded (±1e7 m), and hypot is several times slower
+// in the oracle's inner loops.
+double distanceToSegment(Point p, Point a, Point b) { return std::sqrt(squaredDistanceToSegment(p, a, b)); }
 
 double signedArea2(const Ring& ring) {
   double area = 0.0;

@@ -20,8 +20,10 @@ using Zone = NoFlyZone;
 double cross(Point o, Point a, Point b);
 /// Twice the ring's signed area: > 0 when its corners run anticlockwise.
 double signedArea2(const Ring& ring);
-/// The distance from `p` to the segment a–b.
+/// The distance from `p` to the segment a–b, and its square.
 double distanceToSegment(Point p, Point a, Point b);
+double squaredDistanceToSegment(Point p, Point a, Point b);
+inline double squaredDistance(Point a, Point b) { return (a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y); }
 
 /// Whether segments a–b and c–d share any point (touching and overlapping included).
 bool segmentsTouch(Point a, Point b, Point c, Point d);
