@@ -1,7 +1,8 @@
 // Harnesses of the three scenario readers (one binary each, chosen by AUTOWPT_FUZZ_FORMAT):
 // scenario JSON, GeoJSON and CVRPLIB. A scenario that reads is validated; then the physics
 // (ProblemData: the closed-form hover times of every IoTD) and, for small ones, a nearest-
-// neighbour plan through the verifier must work on it, whatever numbers the file held.
+// neighbour plan through the verifier must work on it (with its report's detours round no-fly
+// zones), whatever numbers the file held.
 
 #include <cstdint>
 
@@ -35,6 +36,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (problem.size() <= 64) {
       const autowpt::Plan plan = autowpt::heuristics::solveNearestNeighbour(problem);
       if (!autowpt::verifyPlan(scenario, plan).ok()) std::abort();
+      // Its report, detours round no-fly zones included, states what the verifier recomputes.
+      if (!autowpt::verifyPlan(scenario, autowpt::evaluatePlan(problem, plan)).ok()) std::abort();
     }
   });
 }

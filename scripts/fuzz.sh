@@ -26,7 +26,7 @@ seed() {
 }
 shopt -s nullglob
 seed scenario_json tests/data/good/small.json tests/data/good/huge-hover-energy.json examples/*.json tests/data/bad/[!pg]*.json tests/data/bad/geodetic-*.json
-seed geojson tests/data/bad/*.geojson fuzz/seeds/geojson/*.geojson
+seed geojson tests/data/bad/*.geojson fuzz/seeds/geojson/*.geojson examples/*.geojson
 seed cvrplib tests/data/bad/*.vrp bench/data/cvrplib/*.vrp
 seed plan_json tests/data/good/small-plan.json tests/data/bad/plan-*.json
 seed model_config fuzz/seeds/model_config/*.json

@@ -291,10 +291,50 @@ def test_env_on_cvrp_scenarios_without_a_battery_limit():
 
 
 def test_the_mask_refuses_exactly_what_the_verifier_would():
-    rng = np.random.default_rng(9)
     # Tight storage and battery, so both refuse often.
     scenarios = [autowpt.generate("paper", n=12, seed=s, storage_mb=3, battery_mah=200, width_m=200, height_m=200)
                  for s in range(3)]
+    expect_mask_is_the_verifier(scenarios, seed=9)
+
+
+def walled(seed):
+    """A tight 200 m field with a wall across its middle (2 m clearance), IoTDs near it dropped."""
+    d = autowpt.generate("paper", n=14, seed=seed, storage_mb=3, battery_mah=200, width_m=200, height_m=200).to_dict()
+    d["clearance_m"] = 2
+    d["no_fly_zones"] = [{"name": "wall", "polygon": [[80, 20], [120, 20], [120, 180], [80, 180]]}]
+    d["iotds"] = [i for i in d["iotds"] if not (76 <= i["x_m"] <= 124 and 16 <= i["y_m"] <= 184)][:10]  # one N for Env
+    return autowpt.Scenario.from_dict(d)
+
+
+def test_no_fly_zones_reach_scenarios_plans_and_the_env_mask():
+    s = walled(3)
+    assert s.clearance_m == 2 and [z["name"] for z in s.no_fly_zones] == ["wall"]
+    assert s.no_fly_zones[0]["polygon"].shape == (4, 2)
+    # Flown distances go round the wall: never shorter than straight, longer for some pairs.
+    nodes = np.vstack([s.depot, s.positions])
+    longer = 0
+    for a in range(len(nodes)):
+        for b in range(len(nodes)):
+            straight = float(np.hypot(*(nodes[a] - nodes[b])))
+            assert s.distance(a, b) >= straight - 1e-9
+            longer += s.distance(a, b) > straight + 1e-6
+    assert longer > 0
+    p = autowpt.plan(s, solver="savings")
+    assert autowpt.verify(s, p).ok
+    for report in p.route_reports:
+        path = report["path"]
+        assert (path[0] == s.depot).all() and (path[-1] == s.depot).all()
+        assert np.isclose(np.hypot(*np.diff(path, axis=0).T).sum(), report["distance_m"])
+        # No segment crosses the wall's middle (x 80…120 between y 20 and 180).
+        for (x0, y0), (x1, y1) in zip(path[:-1], path[1:]):
+            for t in np.linspace(0, 1, 200):
+                x, y = x0 + t * (x1 - x0), y0 + t * (y1 - y0)
+                assert not (79 < x < 121 and 19 < y < 181)
+    expect_mask_is_the_verifier([walled(k) for k in (3, 4, 5)], seed=10)
+
+
+def expect_mask_is_the_verifier(scenarios, seed):
+    rng = np.random.default_rng(seed)
     env = autowpt.Env(scenarios)
     obs = env.reset()
     routes = [[[]] for _ in scenarios]

@@ -16,6 +16,7 @@
 // still be chosen, about half of N on average.
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "environment/ReturnRule.h"
@@ -31,6 +32,8 @@ struct RowConstants {
   double flightSharePerMetre = 0; ///< P^F / (v · E_max), 0 without a battery limit
   double scale = 1;               ///< S, the frame's size (the reward is −flight / S)
   bool roundedDistances = false;  ///< the scenario's distances are rounded to whole metres
+  /// Round no-fly zones, every flown distance (ProblemData::flightTable, node order); null without.
+  std::shared_ptr<const std::vector<double>> flightTable;
 };
 
 /// The constants of `problem` (rounded distances by its scenario's rule).

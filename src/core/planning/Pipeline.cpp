@@ -10,12 +10,24 @@
 #include "heuristics/NearestNeighbour.h"
 #include "heuristics/Savings.h"
 #include "search/Improver.h"
+#include "search/Split.h"
 #include "system/InputError.h"
 #include "system/Verifier.h"
 
 namespace autowpt::planning {
 
 namespace {
+
+/// Whether every route fits its UAV's storage and battery at the flown distances.
+bool fitsEveryUav(const ProblemData& problem, const Plan& plan) {
+  for (const Route& route : plan.routes) {
+    double dataBits = 0.0, hoverJ = 0.0;
+    for (std::size_t i : route.iotds) dataBits += problem.dataBits(i), hoverJ += problem.hoverEnergy(i);
+    if (dataBits > problem.storageBits() || problem.flightJoulesPerMetre() * routeDistance(problem, route.iotds) + hoverJ > problem.batteryJ())
+      return false;
+  }
+  return true;
+}
 
 using Clock = std::chrono::steady_clock;
 
@@ -87,6 +99,13 @@ Plan Planner::plan(const ProblemData& problem, std::uint64_t seed, const std::at
   if (portfolio && !limit && !request.improveIterations) limit = defaultTimeLimitSeconds(n);
   const std::atomic<bool>* stopFlag = stop ? stop : request.stop;
   Plan plan = portfolio ? portfolioStart(problem, limit.value_or(defaultTimeLimitSeconds(n)), request) : solver_(problem, seed, stopFlag);
+  // The neural planners decode from positions and do not see no-fly zones: a route the detours
+  // make too long for its battery is cut again by the optimal split, at the flown distances.
+  if (problem.clearPaths() && !fitsEveryUav(problem, plan)) {
+    Plan split = search::splitPlan(problem, plan);
+    split.solver = plan.solver + "+split";
+    plan = std::move(split);
+  }
   // A stop during a decode's +resolve or +reencode ended it early: the plan says so.
   const bool stoppedInConstruction = stopFlag && stopFlag->load();
 

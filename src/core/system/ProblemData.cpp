@@ -29,10 +29,16 @@ ProblemData::ProblemData(const Scenario& scenario)
     clearPaths_ = geometry::clearPathsOf(scenario);
     std::vector<Point> stops{scenario.depot};
     stops.insert(stops.end(), positions_.begin(), positions_.end());
-    flightTable_ = clearPaths_->distanceTable(stops);
-    for (std::size_t i = 0; i < n; ++i) depotDistance_[i] = flightTable_[i + 1];
+    auto table = std::make_shared<const std::vector<double>>(clearPaths_->distanceTable(stops));
+    for (std::size_t i = 0; i < n; ++i) depotDistance_[i] = (*table)[i + 1];
+    flightTable_ = std::move(table);
   }
   checkWhatPlannersNeed();
+}
+
+const std::vector<double>& ProblemData::flightTable() const {
+  static const std::vector<double> none;
+  return flightTable_ ? *flightTable_ : none;
 }
 
 std::vector<Point> ProblemData::detour(std::size_t from, std::size_t to) const {
@@ -57,7 +63,7 @@ void ProblemData::checkWhatPlannersNeed() const {
     if (!std::isfinite(positions_[i].x) || !std::isfinite(positions_[i].y) || !(dataBits_[i] >= 0.0 && std::isfinite(dataBits_[i])) ||
         !(service_[i].energyJ >= 0.0 && std::isfinite(service_[i].energyJ)))
       fail("IoTD " + std::to_string(i) + " has a position, data size or hover energy that is not finite and non-negative");
-  for (double d : flightTable_)
+  for (double d : flightTable())
     if (!std::isfinite(d)) fail("two stops have no clear path between them");
 }
 

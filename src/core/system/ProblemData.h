@@ -40,13 +40,15 @@ class ProblemData {
   /// The flown distance between two IoTDs: straight under the distance rule, or with no-fly
   /// zones the shortest path round them (flightTable).
   double distance(std::size_t from, std::size_t to) const {
-    if (!flightTable_.empty()) return flightTable_[(from + 1) * (size() + 1) + to + 1];
+    if (flightTable_) return (*flightTable_)[(from + 1) * (size() + 1) + to + 1];
     return scenario_->distance(positions_[from], positions_[to]);
   }
   double distanceToDepot(std::size_t iotd) const { return depotDistance_[iotd]; }
   /// With no-fly zones, every flown distance, (N + 1) × (N + 1) row-major with the depot first
   /// and IoTD i at i + 1 (the local search's node order); empty without zones.
-  const std::vector<double>& flightTable() const { return flightTable_; }
+  const std::vector<double>& flightTable() const;
+  /// The same table, shared with those that outlive this object (a decoder's row constants).
+  std::shared_ptr<const std::vector<double>> sharedFlightTable() const { return flightTable_; }
   /// The no-fly zones' oracle (null without zones): the path a detouring leg flies.
   const geometry::ClearPaths* clearPaths() const { return clearPaths_.get(); }
   /// The waypoints a leg flies strictly between its ends (empty when straight); `kDepot` for
@@ -67,7 +69,7 @@ class ProblemData {
   std::vector<ServiceTimes> service_;
   std::vector<double> depotDistance_;
   std::shared_ptr<const geometry::ClearPaths> clearPaths_;
-  std::vector<double> flightTable_;
+  std::shared_ptr<const std::vector<double>> flightTable_;
   double batteryJ_;
   double storageBits_;
 };

@@ -106,6 +106,17 @@ void checkZoneShapes(const FieldChecker& check, const Scenario& s) {
   check.finite("clearance_m", s.clearanceM);
   if (!(s.clearanceM >= 0.0 && s.clearanceM <= kMaxClearanceM))
     check.fail("clearance_m", s.clearanceM, fmt::format("must be at least 0 and at most {} m", number(kMaxClearanceM)));
+  // The oracle's visibility graph grows with the square of the corners: a bound that keeps its
+  // preparation to seconds (bench_zoned_planning), with a way out in the message.
+  std::size_t corners = 0;
+  for (const NoFlyZone& zone : s.noFlyZones) {
+    corners += zone.outer.size();
+    for (const Ring& hole : zone.holes) corners += hole.size();
+  }
+  if (corners > kMaxZoneCorners)
+    check.fail("no_fly_zones", fmt::format("{} corners", corners),
+               fmt::format("has more than {} corners in all (simplify the polygons: a corner every few metres is more than the "
+                           "clearance can tell apart)", kMaxZoneCorners));
   for (std::size_t z = 0; z < s.noFlyZones.size(); ++z) {
     const NoFlyZone& zone = s.noFlyZones[z];
     const std::string field = fmt::format("no_fly_zones[{}]", z);

@@ -91,6 +91,8 @@ struct NoFlyZone {
 inline constexpr double kDefaultClearanceM = 5.0;
 /// The largest clearance accepted, metres.
 inline constexpr double kMaxClearanceM = 1e5;
+/// The most corners all no-fly zones may have together (their rings' corners, holes included).
+inline constexpr std::size_t kMaxZoneCorners = 10000;
 
 /// How route lengths are measured between two points.
 enum class DistanceRule {
