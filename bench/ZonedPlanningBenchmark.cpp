@@ -9,7 +9,9 @@
 // dropped (the row says how many are left). One thread; medians of --repeats preparations.
 //
 //   bench_zoned_planning [--n 1000,10000] [--zones 30,100] [--corners 0] [--clearance 5]
-//                        [--repeats 3] [--seed 48] [--plan] [--long 60]
+//                        [--repeats 3] [--seed 48] [--plan] [--long 60] [--write DIR]
+//
+// --write DIR saves each scenario as DIR/zoned-N-Z-sSEED.json (to time `autowpt plan` on it).
 //
 // Rows: N left, zones, total corners, oracle candidates, oracle (s), validation (s), table (s),
 // peak resident memory (MB); with --plan: auto's default limit, its energy, the long run's, the
@@ -27,6 +29,8 @@
 #include "BenchOptions.h"
 #include "generate/Generator.h"
 #include "geometry/ClearPaths.h"
+#include "io/FileText.h"
+#include "io/ScenarioJson.h"
 #include "planning/Pipeline.h"
 #include "system/Plan.h"
 
@@ -82,6 +86,7 @@ int main(int argc, char** argv) {
   std::size_t seed = 48;
   double clearance = 5.0, longS = 60.0;
   bool plan = false;
+  std::string writeTo;
   bench::BenchOptions commandLine;
   commandLine.action("--n", [&](const std::string& v) { sizes = bench::parseList(v, &bench::parseInt); })
       .action("--zones", [&](const std::string& v) { zoneCounts = bench::parseList(v, &bench::parseInt); })
@@ -90,6 +95,7 @@ int main(int argc, char** argv) {
       .option("--repeats", repeats)
       .option("--seed", seed)
       .option("--long", longS)
+      .option("--write", writeTo)
       .flag("--plan", plan);
   if (const int code = commandLine.parse(argc, argv); code >= 0) return code;
   fmt::print("{:>6} {:>6} {:>8} {:>11} {:>11} {:>14} {:>10} {:>8}", "N", "zones", "corners", "candidates", "oracle (s)",
@@ -121,6 +127,7 @@ int main(int argc, char** argv) {
           if (std::isfinite(reach[i])) kept.push_back(s.iotds[i]);
         s.iotds = kept;
       }
+      if (!writeTo.empty()) io::writeTextFile(fmt::format("{}/zoned-{}-{}-s{}.json", writeTo, n, count, seed), io::writeScenarioJson(s));
       std::size_t totalCorners = 0;
       for (const NoFlyZone& z : s.noFlyZones) totalCorners += z.outer.size();
 

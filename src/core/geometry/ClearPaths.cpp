@@ -63,8 +63,22 @@ ClearPaths::ClearPaths(std::vector<Zone> zones, double clearanceM, int arcPoints
     box.lo = {box.lo.x - clearanceM, box.lo.y - clearanceM};
     box.hi = {box.hi.x + clearanceM, box.hi.y + clearanceM};
     box.end = static_cast<int>(edges_.size());
+    // Runs of kBlock consecutive edges, each with its own grown box: a leg that passes a zone's
+    // box tests only the runs it comes near.
+    box.firstBlock = static_cast<int>(blocks_.size());
+    for (int e = box.first; e < box.end; e += kBlock) {
+      Box block{{INFINITY, INFINITY}, {-INFINITY, -INFINITY}, e, std::min(e + kBlock, box.end)};
+      for (int k = block.first; k < block.end; ++k)
+        for (const Point& p : {edges_[static_cast<std::size_t>(k)].a, edges_[static_cast<std::size_t>(k)].b})
+          block.lo = {std::min(block.lo.x, p.x), std::min(block.lo.y, p.y)}, block.hi = {std::max(block.hi.x, p.x), std::max(block.hi.y, p.y)};
+      block.lo = {block.lo.x - clearanceM, block.lo.y - clearanceM};
+      block.hi = {block.hi.x + clearanceM, block.hi.y + clearanceM};
+      blocks_.push_back(block);
+    }
+    box.endBlock = static_cast<int>(blocks_.size());
     boxes_.push_back(box);
   }
+  buildBoxGrid();
 
   // Candidates: the corners the obstacle turns convex towards free space (an outer ring's convex
   // corners, a hole's reflex ones), and around each with a clearance the corners of the
@@ -122,6 +136,54 @@ ClearPaths::ClearPaths(std::vector<Zone> zones, double clearanceM, int arcPoints
       }
 }
 
+void ClearPaths::buildBoxGrid() {
+  // About four zones a cell: a leg then reads the zones of the cells it passes, not all of them.
+  if (boxes_.empty()) return;
+  Point lo{INFINITY, INFINITY}, hi{-INFINITY, -INFINITY};
+  for (const Box& box : boxes_) lo = {std::min(lo.x, box.lo.x), std::min(lo.y, box.lo.y)}, hi = {std::max(hi.x, box.hi.x), std::max(hi.y, box.hi.y)};
+  grid_.lo = lo;
+  grid_.side = std::clamp(static_cast<int>(std::ceil(std::sqrt(static_cast<double>(boxes_.size()) / 4.0))), 1, 64);
+  grid_.cellW = std::max((hi.x - lo.x) / grid_.side, 1e-9);
+  grid_.cellH = std::max((hi.y - lo.y) / grid_.side, 1e-9);
+  grid_.cells.assign(static_cast<std::size_t>(grid_.side * grid_.side), {});
+  for (std::size_t z = 0; z < boxes_.size(); ++z) {
+    const int x0 = grid_.column(boxes_[z].lo.x), x1 = grid_.column(boxes_[z].hi.x);
+    const int y0 = grid_.row(boxes_[z].lo.y), y1 = grid_.row(boxes_[z].hi.y);
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) grid_.cells[static_cast<std::size_t>(y * grid_.side + x)].push_back(static_cast<int>(z));
+  }
+}
+
+template <typename Visit>
+bool ClearPaths::forZonesAlong(Point a, Point b, Visit&& visit) const {
+  // Row by row of the grid, the cells the segment's stretch in that row spans (clamped to the
+  // grid: zones lie inside it); each zone once (a stamp per call).
+  if (boxes_.empty()) return true;
+  thread_local std::vector<unsigned> seen;
+  thread_local unsigned stamp = 0;
+  if (seen.size() < boxes_.size()) seen.assign(boxes_.size(), 0);
+  if (++stamp == 0) std::fill(seen.begin(), seen.end(), 0), stamp = 1;
+  const int r0 = grid_.row(std::min(a.y, b.y)), r1 = grid_.row(std::max(a.y, b.y));
+  const double dy = b.y - a.y;
+  for (int r = r0; r <= r1; ++r) {
+    double xLo = std::min(a.x, b.x), xHi = std::max(a.x, b.x);
+    if (dy != 0.0 && r0 != r1) {
+      // The segment's x where it enters and leaves this row's band.
+      const double yBottom = grid_.lo.y + r * grid_.cellH, yTop = yBottom + grid_.cellH;
+      const double t0 = std::clamp((yBottom - a.y) / dy, 0.0, 1.0), t1 = std::clamp((yTop - a.y) / dy, 0.0, 1.0);
+      const double xa = a.x + t0 * (b.x - a.x), xb = a.x + t1 * (b.x - a.x);
+      xLo = std::min(xa, xb), xHi = std::max(xa, xb);
+    }
+    for (int c = grid_.column(xLo), end = grid_.column(xHi); c <= end; ++c)
+      for (int z : grid_.cells[static_cast<std::size_t>(r * grid_.side + c)]) {
+        if (seen[static_cast<std::size_t>(z)] == stamp) continue;
+        seen[static_cast<std::size_t>(z)] = stamp;
+        if (!visit(static_cast<std::size_t>(z))) return false;
+      }
+  }
+  return true;
+}
+
 bool ClearPaths::crossesBox(Point a, Point b, const Box& box) const {
   // Liang–Barsky: whether a–b meets the box (a tiny margin for rounding).
   double t0 = 0.0, t1 = 1.0;
@@ -167,23 +229,25 @@ bool ClearPaths::clear(Point p) const {
 bool ClearPaths::endpointsFreeLegClear(Point a, Point b) const {
   // Both ends clear: the leg leaves the clearance only by coming within it of an edge (to enter
   // a zone it must meet its boundary), of a zone whose grown box the leg crosses.
-  for (std::size_t z = 0; z < boxes_.size(); ++z) {
+  return forZonesAlong(a, b, [&](std::size_t z) {
     const Box& box = boxes_[z];
-    if (!crossesBox(a, b, box)) continue;
-    if (clearance_ > 0.0) {
-      for (int e = box.first; e < box.end; ++e)
-        if (segmentsWithin(a, b, edges_[static_cast<std::size_t>(e)].a, edges_[static_cast<std::size_t>(e)].b, clearance_)) return false;
-      continue;
-    }
-    // No clearance: a leg that meets a zone's boundary may still stay outside (along an edge,
-    // through a corner): the exact test for that zone.
-    for (int e = box.first; e < box.end; ++e)
-      if (segmentsTouch(a, b, edges_[static_cast<std::size_t>(e)].a, edges_[static_cast<std::size_t>(e)].b)) {
-        if (legEntersZone(a, b, zones_[z])) return false;
-        break;
+    if (!crossesBox(a, b, box)) return true;
+    for (int k = box.firstBlock; k < box.endBlock; ++k) {
+      const Box& block = blocks_[static_cast<std::size_t>(k)];
+      if (!crossesBox(a, b, block)) continue;
+      for (int e = block.first; e < block.end; ++e) {
+        const Edge& edge = edges_[static_cast<std::size_t>(e)];
+        if (clearance_ > 0.0) {
+          if (segmentsWithin(a, b, edge.a, edge.b, clearance_)) return false;
+        } else if (segmentsTouch(a, b, edge.a, edge.b)) {
+          // No clearance: a leg that meets a zone's boundary may still stay outside (along an
+          // edge, through a corner): the exact test for that zone.
+          return !legEntersZone(a, b, zones_[z]);
+        }
       }
-  }
-  return true;
+    }
+    return true;
+  });
 }
 
 bool ClearPaths::legClear(Point a, Point b) const { return clear(a) && clear(b) && endpointsFreeLegClear(a, b); }

@@ -11,6 +11,7 @@
 // A leg reads only the edges of the zones whose box, grown by the clearance, it crosses
 // (bench_clear_paths, docs/benchmarks.md).
 
+#include <algorithm>
 #include <memory>
 #include <vector>
 
@@ -71,12 +72,31 @@ class ClearPaths {
   double clearance_;
   std::vector<Edge> edges_;                ///< every zone's edges, a zone's together
   struct Box {
-    Point lo, hi;  ///< the zone's box grown by the clearance
+    Point lo, hi;  ///< the zone's (or a run of its edges') box grown by the clearance
     int first, end;  ///< its edges in edges_
+    int firstBlock = 0, endBlock = 0;  ///< a zone's runs of edges in blocks_
   };
   std::vector<Box> boxes_;
+  static constexpr int kBlock = 8;
+  std::vector<Box> blocks_;
   /// Whether the leg a–b meets `box` (a zone's box grown by the clearance).
   bool crossesBox(Point a, Point b, const Box& box) const;
+  /// The grown boxes on a uniform grid: per cell, the zones whose box overlaps it.
+  struct BoxGrid {
+    Point lo;
+    int side = 1;
+    double cellW = 1, cellH = 1;
+    std::vector<std::vector<int>> cells;  ///< row-major, side × side
+    // Clamped before the cast: a point far outside the grid maps to its edge.
+    int column(double x) const { return static_cast<int>(std::clamp((x - lo.x) / cellW, 0.0, side - 1.0)); }
+    int row(double y) const { return static_cast<int>(std::clamp((y - lo.y) / cellH, 0.0, side - 1.0)); }
+  };
+  BoxGrid grid_;
+  void buildBoxGrid();
+  /// Calls visit(zone) for each zone whose grown box may meet the segment a–b, each once, until
+  /// visit returns false (then false).
+  template <typename Visit>
+  bool forZonesAlong(Point a, Point b, Visit&& visit) const;
   std::vector<Point> nodes_;               ///< the clear corner points
   std::vector<std::pair<Point, Point>> beside_;  ///< per node, its neighbours on the polygon it lies on
   bool prune_ = true;
