@@ -131,6 +131,10 @@ TEST(NoFlyZones, ALegRoundAWallIsPricedByItsPathAndTheVerifierChecksTheWaypoints
   const Verification unstated = verifyPlan(s, longer);
   EXPECT_FALSE(mentions(unstated, "through no-fly zone"));
   EXPECT_TRUE(mentions(unstated, "distance_m is stated as"));
+  // Waypoints stated for a field without zones: its straight figures would not be what is flown.
+  Scenario open = s;
+  open.noFlyZones.clear();
+  EXPECT_TRUE(mentions(verifyPlan(open, report), "states detour waypoints, but the scenario has no no-fly zones"));
   // A clearance the leg along the tower's wall would break.
   Scenario tighter = s;
   tighter.clearanceM = 1.0;

@@ -104,6 +104,39 @@ TEST_F(MapRenderer, ALongNameWithANewlineIsCutToTheImage) {
   EXPECT_GT(title, 100);  // and the title is there
 }
 
+TEST_F(MapRenderer, HatchesTheNoFlyZonesUnderTheRoutes) {
+  // A 200 m square zone in the middle of the field, the IoTDs near it dropped.
+  Scenario zoned = scenario_;
+  zoned.noFlyZones = {{"airfield", {{400, 400}, {600, 400}, {600, 600}, {400, 600}}, {}}};
+  std::vector<Iotd> kept;
+  for (const Iotd& d : zoned.iotds)
+    if (d.position.x < 390 || d.position.x > 610 || d.position.y < 390 || d.position.y > 610) kept.push_back(d);
+  zoned.iotds = kept;
+  const ProblemData problem(zoned);
+  const PlanReport report = evaluatePlan(problem, heuristics::solveNearestNeighbour(problem));
+  auto reddish = [&](const Scenario& s, const PlanReport& r, const std::string& name) {
+    const std::string path = (dir_ / name).string();
+    render::renderMap(s, r, path);
+    Pixels png;
+    png.surface.reset(cairo_image_surface_create_from_png(path.c_str()));
+    int count = 0;
+    for (int y = 70; y < 850; ++y)
+      for (int x = 165; x < 775; ++x) {
+        const unsigned char* row = cairo_image_surface_get_data(png.surface.get()) + y * cairo_image_surface_get_stride(png.surface.get());
+        const std::uint32_t argb = reinterpret_cast<const std::uint32_t*>(row)[x];
+        const int red = (argb >> 16) & 0xff, green = (argb >> 8) & 0xff, blue = argb & 0xff;
+        count += red > green + 60 && red > blue + 60;
+      }
+    return count;
+  };
+  Scenario bare = zoned;
+  bare.noFlyZones.clear();
+  const ProblemData bareProblem(bare);
+  const int without = reddish(bare, evaluatePlan(bareProblem, heuristics::solveNearestNeighbour(bareProblem)), "bare.png");
+  const int with = reddish(zoned, report, "zoned.png");
+  EXPECT_GT(with, without + 2000) << with << " vs " << without;
+}
+
 TEST_F(MapRenderer, WritesAnSvgDocument) {
   const std::string path = (dir_ / "m.svg").string();
   render::renderMap(scenario_, report_, path);

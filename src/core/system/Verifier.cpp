@@ -127,12 +127,15 @@ Verification verifyPlan(const Scenario& scenario, const PlanReport& claimed, boo
     // along the waypoints the plan states, every segment clear of every zone.
     double distance = 0.0, routeHoverJ = 0.0, hoverS = 0.0, dataBits = 0.0;
     Point at = scenario.depot;
+    // Waypoints are flown round zones only: a plan that states them for a field without zones
+    // says something its figures (straight legs) do not.
+    if (!zones && !route.via.empty()) check.add(fmt::format("{} states detour waypoints, but the scenario has no no-fly zones", uav));
+    if (route.via.size() > route.stops.size() + 1) check.add(fmt::format("{} states waypoints for more legs than it flies", uav));
     auto fly = [&](std::size_t leg, Point to, const std::string& toWhat) {
       if (!zones) {
         distance += scenario.distance(at, to);
         return;
       }
-      if (route.via.size() > route.stops.size() + 1) check.add(fmt::format("{} states waypoints for more legs than it flies", uav));
       Point from = at;
       std::vector<Point> polyline = route.viaOf(leg);
       polyline.push_back(to);

@@ -1,7 +1,10 @@
 #pragma once
 // The independent plan verifier (docs/system-model.md): every IoTD served exactly once, every route within
 // storage and battery, and every figure the plan states recomputed from the scenario alone.
-// It shares no code with the planners beyond the closed-form EnergyModel.
+// It shares no code with the planners beyond the closed-form EnergyModel. Round no-fly zones it
+// flies the waypoints a plan states and checks every segment against the zones' corners with the
+// exact predicates of geometry/Zones.h; a bare Plan (a solver's, no waypoints) takes its detours
+// from the path finder first, and those are checked the same way.
 
 #include <string>
 #include <vector>
