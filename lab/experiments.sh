@@ -96,6 +96,8 @@ if [[ $command == snapshot ]]; then
         rel=${seed#"$dir"/}
         mkdir -p "results/in-progress/$name$SUFFIX/$rel"
         for g in results.csv log.csv config.json training.png; do
+          # What the committed results already hold (a grown experiment's first cells) stays there.
+          if [[ -f results/$name$SUFFIX/$rel/$g ]] && cmp -s "$seed/$g" "results/$name$SUFFIX/$rel/$g"; then continue; fi
           if [[ -f $seed/$g ]]; then cp "$seed/$g" "results/in-progress/$name$SUFFIX/$rel/"; fi
         done
       done
@@ -124,6 +126,11 @@ export OPENBLAS_NUM_THREADS=1
 # that grows (EXPERIMENT_CELLS adds cells) from its committed results.
 for name in $NAMES; do
   if [[ ! -d $RUN/$name && -f results/in-progress/$name$SUFFIX/experiment.json ]]; then
+    # A grown one: its committed results first, what was under way over them.
+    if [[ -f results/$name$SUFFIX/experiment.json ]]; then
+      copy_small "results/$name$SUFFIX" "$RUN/$name"
+      rm -f "$RUN/$name/table.md"
+    fi
     copy_small "results/in-progress/$name$SUFFIX" "$RUN/$name"
   elif [[ ! -d $RUN/$name && -n $CELLS && -f results/$name$SUFFIX/experiment.json ]]; then
     copy_small "results/$name$SUFFIX" "$RUN/$name"

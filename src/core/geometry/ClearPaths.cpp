@@ -271,7 +271,9 @@ ClearPath ClearPaths::shortest(Point a, Point b) const {
   best[static_cast<std::size_t>(start)] = 0.0;
   queue.push({0.0, start});
   while (!queue.empty()) {
-    const auto [d, u] = queue.top();
+    // Plain names, not a structured binding: the lambda below captures them (clang 14).
+    const double d = queue.top().first;
+    const int u = queue.top().second;
     queue.pop();
     if (d > best[static_cast<std::size_t>(u)]) continue;
     if (u == end) break;
