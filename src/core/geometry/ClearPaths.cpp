@@ -342,8 +342,11 @@ std::vector<double> ClearPaths::distancesFrom(Point from, const std::vector<Poin
   if (!clear(from)) return out;
   std::vector<double> best;
   spread(from, linksOf(from), best);
-  for (std::size_t j = 0; j < to.size(); ++j)
-    if (clear(to[j])) out[j] = through(from, best, to[j], linksOf(to[j]));
+  for (std::size_t j = 0; j < to.size(); ++j) {
+    if (!clear(to[j])) continue;
+    // A clear straight leg needs no links (they cost a leg test per candidate).
+    out[j] = endpointsFreeLegClear(from, to[j]) ? length(from, to[j]) : through(from, best, to[j], linksOf(to[j]));
+  }
   return out;
 }
 

@@ -136,10 +136,28 @@ void checkZoneShapes(const FieldChecker& check, const Scenario& s) {
 }
 
 /// A stop (the depot or an IoTD) at least the clearance from every zone: else naming both.
-void checkStopClear(const FieldChecker& check, const Scenario& s, const std::string& field, const std::string& what, Point p) {
-  for (const NoFlyZone& zone : s.noFlyZones)  // inside one first: the clearer message
-    if (geometry::insideZone(p, zone)) check.fail(field, what, fmt::format("lies inside no-fly zone \"{}\"", printableValue(zone.name)));
+/// Each zone's box grown by the clearance: a stop outside it is clear of that zone.
+std::vector<std::pair<Point, Point>> grownBoxes(const Scenario& s) {
+  std::vector<std::pair<Point, Point>> boxes;
   for (const NoFlyZone& zone : s.noFlyZones) {
+    Point lo{INFINITY, INFINITY}, hi{-INFINITY, -INFINITY};
+    for (const Point& p : zone.outer) lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)}, hi = {std::max(hi.x, p.x), std::max(hi.y, p.y)};
+    boxes.push_back({{lo.x - s.clearanceM, lo.y - s.clearanceM}, {hi.x + s.clearanceM, hi.y + s.clearanceM}});
+  }
+  return boxes;
+}
+
+void checkStopClear(const FieldChecker& check, const Scenario& s, const std::vector<std::pair<Point, Point>>& boxes, const std::string& field,
+                    const std::string& what, Point p) {
+  auto near = [&](std::size_t z) {
+    return p.x >= boxes[z].first.x && p.x <= boxes[z].second.x && p.y >= boxes[z].first.y && p.y <= boxes[z].second.y;
+  };
+  for (std::size_t z = 0; z < s.noFlyZones.size(); ++z)  // inside one first: the clearer message
+    if (near(z) && geometry::insideZone(p, s.noFlyZones[z]))
+      check.fail(field, what, fmt::format("lies inside no-fly zone \"{}\"", printableValue(s.noFlyZones[z].name)));
+  for (std::size_t z = 0; z < s.noFlyZones.size(); ++z) {
+    if (!near(z)) continue;
+    const NoFlyZone& zone = s.noFlyZones[z];
     const double d = geometry::distanceToZone(p, zone);
     const bool inside = s.clearanceM == 0.0 ? geometry::insideZone(p, zone) : d < s.clearanceM;
     if (inside)
@@ -218,11 +236,12 @@ void validateScenario(const Scenario& s, const std::string& source) {
   std::vector<double> fromDepotM;
   if (s.hasNoFlyZones()) {
     checkZoneShapes(check, s);
-    checkStopClear(check, s, "depot", "the depot", s.depot);
+    const auto boxes = grownBoxes(s);
+    checkStopClear(check, s, boxes, "depot", "the depot", s.depot);
     for (std::size_t i = 0; i < s.iotds.size(); ++i) {
       check.coordinate(fmt::format("iotds[{}].x_m", i), s.iotds[i].position.x);
       check.coordinate(fmt::format("iotds[{}].y_m", i), s.iotds[i].position.y);
-      checkStopClear(check, s, fmt::format("iotds[{}]", i), "IoTD \"" + printableValue(s.iotds[i].id) + "\"", s.iotds[i].position);
+      checkStopClear(check, s, boxes, fmt::format("iotds[{}]", i), "IoTD \"" + printableValue(s.iotds[i].id) + "\"", s.iotds[i].position);
     }
     std::vector<Point> stops;
     for (const Iotd& iotd : s.iotds) stops.push_back(iotd.position);
