@@ -34,11 +34,6 @@ double angleBetween(double a, double b) { return std::remainder(a - b, 2.0 * M_P
 
 }  // namespace
 
-double segmentDistance(Point a, Point b, Point c, Point d) {
-  if (segmentsTouch(a, b, c, d)) return 0.0;
-  return std::min({distanceToSegment(a, c, d), distanceToSegment(b, c, d), distanceToSegment(c, a, b), distanceToSegment(d, a, b)});
-}
-
 ClearPaths::ClearPaths(std::vector<Zone> zones, double clearanceM, int arcPoints, bool prune)
     : zones_(std::move(zones)), clearance_(clearanceM) {
   if (!(clearanceM >= 0.0) || !std::isfinite(clearanceM)) throw std::invalid_argument("ClearPaths: the clearance must be finite and ≥ 0");
@@ -299,6 +294,12 @@ ClearPath ClearPaths::shortest(Point a, Point b) const {
   for (int v = end; v != -1; v = before[static_cast<std::size_t>(v)]) path.waypoints.push_back(at(v));
   std::reverse(path.waypoints.begin(), path.waypoints.end());
   return path;
+}
+
+std::vector<Point> ClearPaths::detour(Point a, Point b) const {
+  const std::vector<Point> path = shortest(a, b).waypoints;
+  if (path.size() <= 2) return {};
+  return {path.begin() + 1, path.end() - 1};
 }
 
 std::vector<int> ClearPaths::linksOf(Point p) const {

@@ -39,6 +39,9 @@ class ClearPaths {
   /// The shortest clear path a → b (a straight leg when it is clear); no waypoints when either
   /// end is not clear or no path exists (an end walled in).
   ClearPath shortest(Point a, Point b) const;
+  /// The waypoints the shortest clear path a → b turns at, its ends left out: none when the leg
+  /// is straight (or no path exists). What a plan file states for a leg.
+  std::vector<Point> detour(Point a, Point b) const;
 
   /// The shortest clear distance between every two of `points`, row-major n × n and symmetric
   /// (what planners read): one search from each point instead of one a pair. +inf where no path
@@ -107,7 +110,5 @@ class ClearPaths {
 /// validated and planned, prepares it once (the last few are kept; thread-safe). Null without zones.
 std::shared_ptr<const ClearPaths> clearPathsOf(const Scenario& scenario);
 
-/// The distance between segments a–b and c–d (0 when they touch).
-double segmentDistance(Point a, Point b, Point c, Point d);
 
 }  // namespace autowpt::geometry

@@ -133,6 +133,12 @@ bool insideZone(Point p, const Zone& zone) {
   return true;
 }
 
+std::pair<Point, Point> grownBox(const Zone& zone, double margin) {
+  Point lo{INFINITY, INFINITY}, hi{-INFINITY, -INFINITY};
+  for (const Point& p : zone.outer) lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)}, hi = {std::max(hi.x, p.x), std::max(hi.y, p.y)};
+  return {{lo.x - margin, lo.y - margin}, {hi.x + margin, hi.y + margin}};
+}
+
 double distanceToZone(Point p, const Zone& zone) {
   if (insideZone(p, zone) || onRing(p, zone.outer)) return 0.0;
   double nearest = INFINITY;

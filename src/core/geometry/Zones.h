@@ -7,6 +7,7 @@
 // of the orientation test (a tolerance relative to the coordinates' size).
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "system/Scenario.h"
@@ -40,6 +41,10 @@ std::string zoneDefect(const Zone& zone);
 
 /// Whether `p` lies strictly inside the zone (inside its outer ring, outside and off its holes).
 bool insideZone(Point p, const Zone& zone);
+
+/// The zone's bounding box (lower-left, upper-right) grown by `margin` on every side: a point
+/// or leg outside it is farther than `margin` from the zone.
+std::pair<Point, Point> grownBox(const Zone& zone, double margin);
 
 /// The distance from `p` to the zone: 0 inside or on its boundary, else to its nearest edge.
 double distanceToZone(Point p, const Zone& zone);

@@ -43,11 +43,7 @@ const std::vector<double>& ProblemData::flightTable() const {
 
 std::vector<Point> ProblemData::detour(std::size_t from, std::size_t to) const {
   if (!clearPaths_) return {};
-  const Point a = from == kDepot ? depot() : positions_[from], b = to == kDepot ? depot() : positions_[to];
-  if (clearPaths_->legClear(a, b)) return {};
-  std::vector<Point> path = clearPaths_->shortest(a, b).waypoints;
-  if (path.size() < 2) return {};  // validated scenarios have a path between every two stops
-  return {path.begin() + 1, path.end() - 1};
+  return clearPaths_->detour(from == kDepot ? depot() : positions_[from], to == kDepot ? depot() : positions_[to]);
 }
 
 void ProblemData::checkWhatPlannersNeed() const {

@@ -136,17 +136,6 @@ void checkZoneShapes(const FieldChecker& check, const Scenario& s) {
 }
 
 /// A stop (the depot or an IoTD) at least the clearance from every zone: else naming both.
-/// Each zone's box grown by the clearance: a stop outside it is clear of that zone.
-std::vector<std::pair<Point, Point>> grownBoxes(const Scenario& s) {
-  std::vector<std::pair<Point, Point>> boxes;
-  for (const NoFlyZone& zone : s.noFlyZones) {
-    Point lo{INFINITY, INFINITY}, hi{-INFINITY, -INFINITY};
-    for (const Point& p : zone.outer) lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)}, hi = {std::max(hi.x, p.x), std::max(hi.y, p.y)};
-    boxes.push_back({{lo.x - s.clearanceM, lo.y - s.clearanceM}, {hi.x + s.clearanceM, hi.y + s.clearanceM}});
-  }
-  return boxes;
-}
-
 void checkStopClear(const FieldChecker& check, const Scenario& s, const std::vector<std::pair<Point, Point>>& boxes, const std::string& field,
                     const std::string& what, Point p) {
   auto near = [&](std::size_t z) {
@@ -236,7 +225,9 @@ void validateScenario(const Scenario& s, const std::string& source) {
   std::vector<double> fromDepotM;
   if (s.hasNoFlyZones()) {
     checkZoneShapes(check, s);
-    const auto boxes = grownBoxes(s);
+    // Each zone's box grown by the clearance: a stop outside it is clear of that zone.
+    std::vector<std::pair<Point, Point>> boxes;
+    for (const NoFlyZone& zone : s.noFlyZones) boxes.push_back(geometry::grownBox(zone, s.clearanceM));
     checkStopClear(check, s, boxes, "depot", "the depot", s.depot);
     for (std::size_t i = 0; i < s.iotds.size(); ++i) {
       check.coordinate(fmt::format("iotds[{}].x_m", i), s.iotds[i].position.x);

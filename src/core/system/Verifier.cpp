@@ -43,12 +43,7 @@ class Checker {
 class ZoneCheck {
  public:
   explicit ZoneCheck(const Scenario& scenario) : scenario_(scenario) {
-    for (const NoFlyZone& zone : scenario.noFlyZones) {
-      Point lo{INFINITY, INFINITY}, hi{-INFINITY, -INFINITY};
-      for (const Point& p : zone.outer) lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)}, hi = {std::max(hi.x, p.x), std::max(hi.y, p.y)};
-      const double c = scenario.clearanceM;
-      boxes_.push_back({{lo.x - c, lo.y - c}, {hi.x + c, hi.y + c}});
-    }
+    for (const NoFlyZone& zone : scenario.noFlyZones) boxes_.push_back(geometry::grownBox(zone, scenario.clearanceM));
   }
   /// The zone the segment enters or comes within the clearance of, or null.
   const NoFlyZone* violated(Point a, Point b) const {
@@ -210,21 +205,16 @@ Verification verifyPlan(const Scenario& scenario, const Plan& plan) {
   const auto paths = geometry::clearPathsOf(scenario);
   const std::size_t n = scenario.iotds.size();
   auto positionOf = [&](std::size_t iotd) { return iotd < n ? scenario.iotds[iotd].position : scenario.depot; };
-  auto detour = [&](Point a, Point b) {
-    if (!paths || paths->legClear(a, b)) return std::vector<Point>{};
-    std::vector<Point> path = paths->shortest(a, b).waypoints;
-    return path.size() < 2 ? std::vector<Point>{} : std::vector<Point>(path.begin() + 1, path.end() - 1);
-  };
   for (std::size_t r = 0; r < plan.routes.size(); ++r) {
     RouteReport route;
     route.uav = static_cast<int>(r) + 1;
     Point at = scenario.depot;
     for (std::size_t iotd : plan.routes[r].iotds) {
       route.stops.push_back({iotd, 0, 0, 0});
-      if (paths) route.via.push_back(detour(at, positionOf(iotd)));
+      if (paths) route.via.push_back(paths->detour(at, positionOf(iotd)));
       at = positionOf(iotd);
     }
-    if (paths) route.via.push_back(detour(at, scenario.depot));
+    if (paths) route.via.push_back(paths->detour(at, scenario.depot));
     bare.routes.push_back(std::move(route));
   }
   return verifyPlan(scenario, bare, /*checkFigures=*/false);
