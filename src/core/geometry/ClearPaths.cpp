@@ -297,9 +297,19 @@ ClearPath ClearPaths::shortest(Point a, Point b) const {
 }
 
 std::vector<Point> ClearPaths::detour(Point a, Point b) const {
+  // Kept: a plan's legs are found for its verification and again for its report (and for the
+  // next plan of the same field), each a search over every candidate.
+  const LegKey key{a.x, a.y, b.x, b.y};
+  {
+    const std::lock_guard lock(detourMutex_);
+    if (const auto it = detours_.find(key); it != detours_.end()) return it->second;
+  }
   const std::vector<Point> path = shortest(a, b).waypoints;
-  if (path.size() <= 2) return {};
-  return {path.begin() + 1, path.end() - 1};
+  std::vector<Point> inner = path.size() <= 2 ? std::vector<Point>{} : std::vector<Point>(path.begin() + 1, path.end() - 1);
+  const std::lock_guard lock(detourMutex_);
+  if (detours_.size() >= kDetoursKept) detours_.clear();
+  detours_.emplace(key, inner);
+  return inner;
 }
 
 std::vector<int> ClearPaths::linksOf(Point p) const {

@@ -13,6 +13,8 @@
 
 #include <algorithm>
 #include <memory>
+#include <mutex>
+#include <unordered_map>
 #include <vector>
 
 #include "geometry/Zones.h"
@@ -103,6 +105,20 @@ class ClearPaths {
   std::vector<Point> nodes_;               ///< the clear corner points
   std::vector<std::pair<Point, Point>> beside_;  ///< per node, its neighbours on the polygon it lies on
   bool prune_ = true;
+  /// detour()'s answers by their ends (a leg asked for again costs a lookup), at most kDetoursKept.
+  struct LegKey {
+    double ax, ay, bx, by;
+    bool operator==(const LegKey&) const = default;
+  };
+  struct LegHash {
+    std::size_t operator()(const LegKey& k) const {
+      const std::hash<double> h;
+      return h(k.ax) ^ (h(k.ay) * 31) ^ (h(k.bx) * 1009) ^ (h(k.by) * 100003);
+    }
+  };
+  static constexpr std::size_t kDetoursKept = 1'000'000;
+  mutable std::mutex detourMutex_;
+  mutable std::unordered_map<LegKey, std::vector<Point>, LegHash> detours_;
   std::vector<std::vector<std::pair<int, double>>> visible_;  ///< per node, the nodes a clear leg reaches, and its length
 };
 
