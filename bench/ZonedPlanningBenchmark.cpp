@@ -1,7 +1,8 @@
 // No-fly zones in planning (issue 48): what preparing a scenario with zones costs (the oracle,
-// validation's way from the depot to every IoTD, ProblemData's table of every flown distance)
-// and its memory, against N and the zones' corners; and, with --plan, how close `auto` at its
-// default time limit gets to its own long run, with the zones and without them.
+// the depot's way to every IoTD, and validation with ProblemData as a plan pays them, cold) and
+// its memory, against N and the zones' corners; and, with --plan, the wall time of one `auto`
+// plan at its default time limit (preparation, planning, pricing), how many flown distances it
+// read, and how close it gets to its own long run (--long S; 0: none), with the zones and without.
 //
 // Scenarios: the paper preset (1 km square, depot in a corner) with N IoTDs (seed --seed), and
 // --zones random star-shaped zones of 8–60 corners each (or --corners K for all), 1.5–5 % of the
@@ -13,9 +14,10 @@
 //
 // --write DIR saves each scenario as DIR/zoned-N-Z-sSEED.json (to time `autowpt plan` on it).
 //
-// Rows: N left, zones, total corners, oracle candidates, oracle (s), validation (s), table (s),
-// peak resident memory (MB); with --plan: auto's default limit, its energy, the long run's, the
-// gap, and the same three without the zones.
+// Rows: N left, zones, total corners, oracle candidates, oracle (s) and depot row (s) (medians,
+// each a fresh oracle), prepare (s) (validateScenario and ProblemData, once), peak resident
+// memory (MB); with --plan: auto's default limit, the plan's wall time and the pairs a stop it
+// kept, its energy, the long run's, the gap, and the same three without the zones.
 
 #include <fmt/format.h>
 #include <sys/resource.h>
@@ -29,6 +31,7 @@
 #include "BenchOptions.h"
 #include "generate/Generator.h"
 #include "geometry/ClearPaths.h"
+#include "geometry/FlightDistances.h"
 #include "io/FileText.h"
 #include "io/ScenarioJson.h"
 #include "planning/Pipeline.h"
@@ -78,6 +81,20 @@ double autoEnergy(const ProblemData& problem, std::optional<double> limit) {
   return evaluatePlan(problem, planning::planProblem(problem, request)).totalEnergyJ;
 }
 
+/// One default `auto` plan from a validated scenario, as `plan` makes it: its wall time (the
+/// ProblemData included), its energy and the flown distances it kept a stop.
+struct TimedPlan {
+  double seconds, energyJ, pairsPerStop;
+};
+TimedPlan timedAutoPlan(const Scenario& s) {
+  const auto start = Clock::now();
+  const ProblemData problem(s);
+  const double energy = autoEnergy(problem, std::nullopt);
+  const double wall = seconds(start);
+  const double kept = problem.flights() ? static_cast<double>(problem.flights()->keptPairs()) : 0.0;
+  return {wall, energy, kept / static_cast<double>(std::max<std::size_t>(1, s.iotds.size()))};
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -98,9 +115,11 @@ int main(int argc, char** argv) {
       .option("--write", writeTo)
       .flag("--plan", plan);
   if (const int code = commandLine.parse(argc, argv); code >= 0) return code;
-  fmt::print("{:>6} {:>6} {:>8} {:>11} {:>11} {:>14} {:>10} {:>8}", "N", "zones", "corners", "candidates", "oracle (s)",
-             "validation (s)", "table (s)", "peak MB");
-  if (plan) fmt::print(" {:>9} {:>12} {:>12} {:>7} {:>12} {:>12} {:>7}", "limit (s)", "auto (J)", "long (J)", "gap", "bare auto", "bare long", "gap");
+  fmt::print("{:>6} {:>6} {:>8} {:>11} {:>11} {:>14} {:>12} {:>8}", "N", "zones", "corners", "candidates", "oracle (s)",
+             "depot row (s)", "prepare (s)", "peak MB");
+  if (plan)
+    fmt::print(" {:>9} {:>9} {:>10} {:>12} {:>12} {:>7} {:>12} {:>12} {:>7}", "limit (s)", "plan (s)", "pairs/stop", "auto (J)", "long (J)",
+               "gap", "bare auto", "bare long", "gap");
   fmt::print("\n");
   for (int n : sizes)
     for (int count : zoneCounts) {
@@ -131,31 +150,42 @@ int main(int argc, char** argv) {
       std::size_t totalCorners = 0;
       for (const NoFlyZone& z : s.noFlyZones) totalCorners += z.outer.size();
 
-      std::vector<double> oracleS, validateS, tableS;
+      std::vector<double> oracleS, rowS;
       std::size_t candidates = 0;
+      std::vector<Point> iotdPositions;
+      for (const Iotd& d : s.iotds) iotdPositions.push_back(d.position);
       for (int r = 0; r < repeats; ++r) {
         auto start = Clock::now();
         const geometry::ClearPaths oracle(s.noFlyZones, s.clearanceM);
         oracleS.push_back(seconds(start));
         candidates = oracle.candidates().size();
         start = Clock::now();
-        validateScenario(s, "bench");  // prepares the shared oracle once more, and the depot's ways
-        validateS.push_back(seconds(start));
-        start = Clock::now();
-        const ProblemData problem(s);  // the shared oracle, and the table
-        tableS.push_back(seconds(start));
+        oracle.distancesFrom(s.depot, iotdPositions);
+        rowS.push_back(seconds(start));
       }
-      fmt::print("{:>6} {:>6} {:>8} {:>11} {:>11.3f} {:>14.3f} {:>10.3f} {:>8.0f}", s.iotds.size(), count, totalCorners, candidates,
-                 median(oracleS), median(validateS), median(tableS), peakRssMb());
+      // As a plan pays it: the shared oracle, the depot's row (validation's walled-in check, kept
+      // for ProblemData), the checks.
+      auto start = Clock::now();
+      validateScenario(s, "bench");
+      const ProblemData prepared(s);
+      const double prepareS = seconds(start);
+      fmt::print("{:>6} {:>6} {:>8} {:>11} {:>11.3f} {:>14.3f} {:>12.3f} {:>8.0f}", s.iotds.size(), count, totalCorners, candidates,
+                 median(oracleS), median(rowS), prepareS, peakRssMb());
       if (plan) {
-        const ProblemData problem(s);
+        const TimedPlan quick = timedAutoPlan(s);
         Scenario bare = s;
         bare.noFlyZones.clear();
-        const ProblemData bareProblem(bare);
-        const double quick = autoEnergy(problem, std::nullopt), slow = autoEnergy(problem, longS);
-        const double bareQuick = autoEnergy(bareProblem, std::nullopt), bareSlow = autoEnergy(bareProblem, longS);
-        fmt::print(" {:>9.2f} {:>12.1f} {:>12.1f} {:>6.2f}% {:>12.1f} {:>12.1f} {:>6.2f}%", planning::defaultTimeLimitSeconds(s.iotds.size()),
-                   quick, slow, 100.0 * (quick / slow - 1.0), bareQuick, bareSlow, 100.0 * (bareQuick / bareSlow - 1.0));
+        const ProblemData problem(s), bareProblem(bare);
+        const double bareQuick = autoEnergy(bareProblem, std::nullopt);
+        fmt::print(" {:>9.2f} {:>9.2f} {:>10.1f} {:>12.1f}", planning::defaultTimeLimitSeconds(s.iotds.size()), quick.seconds,
+                   quick.pairsPerStop, quick.energyJ);
+        if (longS > 0) {
+          const double slow = autoEnergy(problem, longS), bareSlow = autoEnergy(bareProblem, longS);
+          fmt::print(" {:>12.1f} {:>6.2f}% {:>12.1f} {:>12.1f} {:>6.2f}%", slow, 100.0 * (quick.energyJ / slow - 1.0), bareQuick, bareSlow,
+                     100.0 * (bareQuick / bareSlow - 1.0));
+        } else {
+          fmt::print(" {:>12} {:>7} {:>12.1f} {:>12} {:>7}", "-", "-", bareQuick, "-", "-");
+        }
       }
       fmt::print("\n");
       std::fflush(stdout);

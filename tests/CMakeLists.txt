@@ -12,6 +12,7 @@ add_executable(autowpt_core_tests
   core/BatchEnvironmentTest.cpp
   core/ZonesTest.cpp
   core/ClearPathsTest.cpp
+  core/FlightDistancesTest.cpp
   core/NoFlyZonesTest.cpp
   io/ScenarioJsonTest.cpp
   io/GeoJsonTest.cpp

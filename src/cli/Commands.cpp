@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -164,6 +165,10 @@ int runPlan(const PlanArgs& args) {
   if (!args.geojson.empty()) paths.output("--geojson", args.geojson);
   if (!args.timeline.empty()) paths.output("--timeline", args.timeline);
   const std::optional<GeoPoint> origin = args.origin.empty() ? std::nullopt : std::optional(io::parseLatLon(args.origin, "--origin"));
+  // The solver (a neural model) is loaded first; the time limit counts from reading the
+  // scenario on (round no-fly zones its validation and preparation are a share of it at large N).
+  const planning::Planner planner(request);
+  const auto started = std::chrono::steady_clock::now();
   const Scenario scenario = io::loadScenario(args.scenario);
   if (!args.geojson.empty() && !scenario.isGeodetic())
     throw InputError("--geojson", "", args.geojson, "needs a scenario with lat/lon positions");
@@ -185,8 +190,7 @@ int runPlan(const PlanArgs& args) {
     const ProgressLine progress(fmt::format("autowpt: {}{} planning {} IoTDs", args.solver,
                                             request.improveSeconds || request.improveIterations ? " + improve" : "", problem.size()));
     const StopOnSignal stopOnSignal;
-    request.stop = &stopOnSignal.flag();
-    plan = planning::planProblem(problem, request);
+    plan = planner.plan(problem, args.seed, &stopOnSignal.flag(), started);
   }
   const PlanReport report = evaluatePlan(problem, plan);
 

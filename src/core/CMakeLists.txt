@@ -10,6 +10,7 @@ add_library(autowpt_core
   system/Verifier.cpp
   geometry/Zones.cpp
   geometry/ClearPaths.cpp
+  geometry/FlightDistances.cpp
   io/JsonFields.cpp
   io/FileText.cpp
   os/ChildProcess.cpp
@@ -49,4 +50,4 @@ target_link_libraries(autowpt_core
 set_target_properties(autowpt_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # sqrt never sees a negative argument in the search's distance loops, so it needs no errno, and
 # without it those loops vectorise (bit-identical: IEEE square roots round the same either way).
-set_source_files_properties(search/LocalSearch.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
+set_source_files_properties(search/LocalSearch.cpp geometry/ClearPaths.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")

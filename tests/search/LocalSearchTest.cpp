@@ -11,6 +11,7 @@
 #include "search/Improver.h"
 #include "system/Random.h"
 #include "system/Verifier.h"
+#include "geometry/Zones.h"
 
 namespace autowpt {
 namespace {
@@ -203,6 +204,66 @@ TEST(LocalSearchProperty, AtALocalOptimumNoRelocateOrSwapImprovesByBruteForce) {
     }
   }
   EXPECT_GT(tight, 80);  // most trials have several routes to move IoTDs between
+}
+
+TEST(LocalSearchProperty, AtASwapStarOptimumNoExchangeImprovesByBruteForceWithOrWithoutZones) {
+  // SWAP* exchanges u of one route with v of another, each to its best place in the other. Round
+  // no-fly zones it reads distances lazily and settles places and pairs by straight-line lower
+  // bounds: at its optimum, enumerate every exchange with every pair of places and find none that
+  // improves, on bare fields and on the same fields with a walled block in the middle.
+  Rng rng(4821);
+  int zonedTrials = 0, exchangesChecked = 0;
+  for (int trial = 0; trial < 120; ++trial) {
+    Scenario scenario = randomSmallScenario(rng, 6000 + trial);
+    const bool zoned = trial % 2 == 1;
+    if (zoned) {
+      const Point lo{scenario.depot.x + 300, scenario.depot.y + 250}, hi{lo.x + 300, lo.y + 60};
+      scenario.noFlyZones = {{"block", {{lo.x, lo.y}, {hi.x, lo.y}, {hi.x, hi.y}, {lo.x, hi.y}}, {}, {}}};
+      scenario.clearanceM = 5.0;
+      std::vector<Iotd> clear;
+      for (const Iotd& d : scenario.iotds)
+        if (geometry::distanceToZone(d.position, scenario.noFlyZones[0]) > 6.0) clear.push_back(d);
+      if (clear.size() < 2) continue;
+      scenario.iotds = clear;
+      ++zonedTrials;
+    }
+    const ProblemData problem(scenario);
+    const search::SearchData data(problem);
+    search::SearchSolution solution(data, randomStart(problem, trial));
+    search::LocalSearchOptions options = only(false, false, false, false, true);
+    options.swapStarNeighbours = data.numClients();  // every two routes are tried
+    search::LocalSearch ls(data, search::nearestNeighbours(data, data.numClients()), options);
+    Rng searchRng(5);
+    ls.run(solution, searchRng);
+    const Plan optimum = solution.toPlan();
+    const double energy = feasibleEnergy(problem, optimum);
+    ASSERT_TRUE(std::isfinite(energy));
+    const double tolerance = 1e-6 * std::max(1.0, energy);
+    const auto& routes = optimum.routes;
+    for (std::size_t ra = 0; ra < routes.size(); ++ra)
+      for (std::size_t rb = ra + 1; rb < routes.size(); ++rb)
+        for (std::size_t i = 0; i < routes[ra].iotds.size(); ++i)
+          for (std::size_t j = 0; j < routes[rb].iotds.size(); ++j) {
+            std::vector<std::size_t> a = routes[ra].iotds, b = routes[rb].iotds;
+            const std::size_t u = a[i], v = b[j];
+            a.erase(a.begin() + static_cast<long>(i));
+            b.erase(b.begin() + static_cast<long>(j));
+            for (std::size_t at = 0; at <= a.size(); ++at)
+              for (std::size_t bt = 0; bt <= b.size(); ++bt) {
+                Plan exchanged = optimum;
+                auto& newA = exchanged.routes[ra].iotds;
+                auto& newB = exchanged.routes[rb].iotds;
+                newA = a, newB = b;
+                newA.insert(newA.begin() + static_cast<long>(at), v);
+                newB.insert(newB.begin() + static_cast<long>(bt), u);
+                ++exchangesChecked;
+                EXPECT_GE(feasibleEnergy(problem, exchanged), energy - tolerance)
+                    << "trial " << trial << (zoned ? " (zoned)" : "") << ": exchanging " << u << " and " << v << " improves";
+              }
+          }
+  }
+  EXPECT_GT(zonedTrials, 40);
+  EXPECT_GT(exchangesChecked, 10000);
 }
 
 TEST(LocalSearchProperty, ImprovementWithPerturbationIsFeasibleNeverWorseAndDeterministic) {
@@ -439,6 +500,27 @@ TEST(LocalSearch, RespectsTheBatteryWhenMergingWouldBeShorter) {
   options.maxIterations = 20;
   const Plan improved = search::improvePlan(problem, start, options);
   EXPECT_EQ(improved.routes.size(), 2u);
+}
+
+TEST(LocalSearch, SwapStarsCheapestPlacesOfferedInAnyOrderAreThoseOfferedInOrder) {
+  // Round no-fly zones SWAP* offers insertion places by their straight-line cost: the three it
+  // keeps must be the three (ties to the lower place) of offering them all in order.
+  Rng rng(4820);
+  for (int trial = 0; trial < 2000; ++trial) {
+    const int places = 1 + static_cast<int>(rng.below(12));
+    std::vector<double> cost(static_cast<std::size_t>(places));
+    for (double& c : cost) c = static_cast<double>(rng.below(6));  // many ties
+    search::LocalSearch::TopInsertions inOrder, anyOrder;
+    for (int k = 0; k < places; ++k) inOrder.add(cost[static_cast<std::size_t>(k)], k);
+    std::vector<int> order(static_cast<std::size_t>(places));
+    for (int k = 0; k < places; ++k) order[static_cast<std::size_t>(k)] = k;
+    for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
+    for (int k : order) anyOrder.addInAnyOrder(cost[static_cast<std::size_t>(k)], k);
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_EQ(anyOrder.cost[k], inOrder.cost[k]) << trial;
+      EXPECT_EQ(anyOrder.after[k], inOrder.after[k]) << trial;
+    }
+  }
 }
 
 }  // namespace

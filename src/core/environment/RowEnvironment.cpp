@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "geometry/FlightDistances.h"
+
 namespace autowpt::environment {
 
 RowConstants rowConstants(const ProblemData& p) {
@@ -23,7 +25,8 @@ RowConstants rowConstants(const ProblemData& p) {
   }
   c.scale = s.scaleM();
   c.roundedDistances = s.distanceRule == DistanceRule::RoundedEuclidean;
-  c.flightTable = p.sharedFlightTable();
+  c.flights = p.sharedFlights();
+  if (c.flights) c.flights->prepareEveryPair();
   return c;
 }
 
@@ -44,7 +47,7 @@ RowEnvironment::RowEnvironment(const RowConstants& constants, ReturnRule returns
 }
 
 double RowEnvironment::distance(std::int64_t i, std::int64_t j) const {
-  if (c_.flightTable) return (*c_.flightTable)[static_cast<std::size_t>(i * n_ + j)];
+  if (c_.flights) return c_.flights->distance(static_cast<std::size_t>(i), static_cast<std::size_t>(j));
   const double dx = c_.x[static_cast<std::size_t>(i)] - c_.x[static_cast<std::size_t>(j)];
   const double dy = c_.y[static_cast<std::size_t>(i)] - c_.y[static_cast<std::size_t>(j)];
   const double d = std::sqrt(dx * dx + dy * dy);
@@ -69,7 +72,7 @@ void RowEnvironment::computeMask() {
     const double dx = cx - c_.x[static_cast<std::size_t>(i)], dy = cy - c_.y[static_cast<std::size_t>(i)];
     const double plain = std::sqrt(dx * dx + dy * dy);
     hereDistance_[static_cast<std::size_t>(r)] = plain;
-    const double here = c_.flightTable ? distance(current_, i) : c_.roundedDistances ? std::floor(plain + 0.5) : plain;
+    const double here = c_.flights ? distance(current_, i) : c_.roundedDistances ? std::floor(plain + 0.5) : plain;
     const bool ok = returns_ == ReturnRule::Implied ? freshFits_[static_cast<std::size_t>(i)] != 0 : fits(i, storage_, battery_, here);
     allowed_[static_cast<std::size_t>(r)] = ok;
     anyIotd = anyIotd || ok;

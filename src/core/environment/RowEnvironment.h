@@ -32,8 +32,9 @@ struct RowConstants {
   double flightSharePerMetre = 0; ///< P^F / (v · E_max), 0 without a battery limit
   double scale = 1;               ///< S, the frame's size (the reward is −flight / S)
   bool roundedDistances = false;  ///< the scenario's distances are rounded to whole metres
-  /// Round no-fly zones, every flown distance (ProblemData::flightTable, node order); null without.
-  std::shared_ptr<const std::vector<double>> flightTable;
+  /// Round no-fly zones, every flown distance (ProblemData::flights, node order, every pair
+  /// found at once: the mask reads whole rows); null without.
+  std::shared_ptr<const geometry::FlightDistances> flights;
 };
 
 /// The constants of `problem` (rounded distances by its scenario's rule).

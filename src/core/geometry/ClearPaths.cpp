@@ -29,6 +29,26 @@ bool segmentsWithin(Point a, Point b, Point c, Point d, double r) {
   return segmentsTouch(a, b, c, d);
 }
 
+}  // namespace
+
+/// key[v] = best[v] + |vb| where a leg v → b is tangent at v (ClearPaths::towards), else +inf:
+/// the same operations as length() and towards(), several candidates at a time where the CPU
+/// has AVX2 (the file is built without errno for sqrt, so the loop vectorises).
+__attribute__((target_clones("avx2", "default"))) void ClearPaths::throughKeys(const Tangent* tangents, const double* best, std::size_t count,
+                                                                                double bx, double by, bool prune, double* key) {
+  for (std::size_t v = 0; v < count; ++v) {
+    const Tangent& t = tangents[v];
+    const double dx = t.x - bx, dy = t.y - by;
+    const double metres = std::sqrt(dx * dx + dy * dy);
+    const double qx = bx - t.x, qy = by - t.y;
+    const double s1 = qx * t.beforeY - qy * t.beforeX, s2 = qx * t.afterY - qy * t.afterX;
+    const bool tangent = !prune || s1 * s2 >= -1e-12 * (qx * qx + qy * qy) * t.reachSquared;
+    key[v] = tangent ? best[v] + metres : std::numeric_limits<double>::infinity();
+  }
+}
+
+namespace {
+
 /// The angle in (−π, π] of a − b.
 double angleBetween(double a, double b) { return std::remainder(a - b, 2.0 * M_PI); }
 
@@ -80,6 +100,11 @@ ClearPaths::ClearPaths(std::vector<Zone> zones, double clearanceM, int arcPoints
   // circumscribing polygon between its two edges' normals away from the zone (one step of the
   // polygon more on either side).
   const double radius = clearanceM / std::cos(M_PI / arcPoints) * (1.0 + 1e-9), step = 2.0 * M_PI / arcPoints;
+  auto addNode = [&](Point p, Point before, Point after) {
+    nodes_.push_back(p);
+    tangents_.push_back({p.x, p.y, before.x - p.x, before.y - p.y, after.x - p.x, after.y - p.y,
+                         std::max(squaredDistance(p, before), squaredDistance(p, after))});
+  };
   auto addRing = [&](const Ring& ring, bool outer) {
     const double orientation = signedArea2(ring) > 0 ? 1.0 : -1.0;
     // The normal of a → b pointing away from the zone: to the right of a CCW outer ring.
@@ -94,10 +119,7 @@ ClearPaths::ClearPaths(std::vector<Zone> zones, double clearanceM, int arcPoints
       const double turn = cross(prev, corner, next) * orientation;
       if (outer ? turn <= 0.0 : turn >= 0.0) continue;  // reflex, or straight: no path bends here
       if (clearanceM == 0.0) {
-        if (clear(corner)) {
-          nodes_.push_back(corner);
-          beside_.push_back({prev, next});
-        }
+        if (clear(corner)) addNode(corner, prev, next);
         continue;
       }
       const double from = normal(prev, corner), span = angleBetween(normal(corner, next), from);
@@ -108,10 +130,9 @@ ClearPaths::ClearPaths(std::vector<Zone> zones, double clearanceM, int arcPoints
         if (along < -step || along > std::abs(span) + step) continue;
         const Point p{corner.x + radius * std::cos(angle), corner.y + radius * std::sin(angle)};
         if (clear(p)) {
-          nodes_.push_back(p);
           const Point before{corner.x + radius * std::cos(angle - step), corner.y + radius * std::sin(angle - step)};
           const Point after{corner.x + radius * std::cos(angle + step), corner.y + radius * std::sin(angle + step)};
-          beside_.push_back({before, after});
+          addNode(p, before, after);
         }
       }
     }
@@ -129,6 +150,43 @@ ClearPaths::ClearPaths(std::vector<Zone> zones, double clearanceM, int arcPoints
         visible_[i].push_back({static_cast<int>(j), d});
         visible_[j].push_back({static_cast<int>(i), d});
       }
+  buildCandidateGrid();
+}
+
+void ClearPaths::buildCandidateGrid() {
+  // About four candidates a cell; a search from a to b reads the cells near the leg.
+  CandidateGrid& g = candidateGrid_;
+  if (nodes_.empty()) return;
+  g.lo = {INFINITY, INFINITY}, g.hi = {-INFINITY, -INFINITY};
+  for (const Point& p : nodes_) g.lo = {std::min(g.lo.x, p.x), std::min(g.lo.y, p.y)}, g.hi = {std::max(g.hi.x, p.x), std::max(g.hi.y, p.y)};
+  g.side = std::clamp(static_cast<int>(std::ceil(std::sqrt(static_cast<double>(nodes_.size()) / 4.0))), 1, 256);
+  g.cellW = std::max((g.hi.x - g.lo.x) / g.side, 1e-9);
+  g.cellH = std::max((g.hi.y - g.lo.y) / g.side, 1e-9);
+  const auto cells = static_cast<std::size_t>(g.side) * static_cast<std::size_t>(g.side);
+  g.start.assign(cells + 1, 0);
+  auto cellOf = [&](const Point& p) { return static_cast<std::size_t>(g.row(p.y)) * static_cast<std::size_t>(g.side) + static_cast<std::size_t>(g.column(p.x)); };
+  for (const Point& p : nodes_) ++g.start[cellOf(p) + 1];
+  for (std::size_t c = 0; c < cells; ++c) g.start[c + 1] += g.start[c];
+  g.members.assign(nodes_.size(), 0);
+  std::vector<int> fill(g.start.begin(), g.start.end() - 1);
+  for (std::size_t v = 0; v < nodes_.size(); ++v) g.members[static_cast<std::size_t>(fill[cellOf(nodes_[v])]++)] = static_cast<int>(v);
+}
+
+template <typename Visit>
+void ClearPaths::forCandidatesNear(Point centre, double radius, Visit&& visit) const {
+  // Every candidate within `radius` of `centre` (and a few beyond: whole cells), in cell order.
+  const CandidateGrid& g = candidateGrid_;
+  if (nodes_.empty()) return;
+  const bool all = !std::isfinite(radius) || (centre.x - radius <= g.lo.x && centre.x + radius >= g.hi.x &&
+                                              centre.y - radius <= g.lo.y && centre.y + radius >= g.hi.y);
+  const int c0 = all ? 0 : g.column(centre.x - radius), c1 = all ? g.side - 1 : g.column(centre.x + radius);
+  const int r0 = all ? 0 : g.row(centre.y - radius), r1 = all ? g.side - 1 : g.row(centre.y + radius);
+  if (!all && (centre.x + radius < g.lo.x || centre.x - radius > g.hi.x || centre.y + radius < g.lo.y || centre.y - radius > g.hi.y)) return;
+  for (int r = r0; r <= r1; ++r)
+    for (int c = c0; c <= c1; ++c) {
+      const auto cell = static_cast<std::size_t>(r) * static_cast<std::size_t>(g.side) + static_cast<std::size_t>(c);
+      for (int k = g.start[cell]; k < g.start[cell + 1]; ++k) visit(g.members[static_cast<std::size_t>(k)]);
+    }
 }
 
 void ClearPaths::buildBoxGrid() {
@@ -197,12 +255,12 @@ bool ClearPaths::crossesBox(Point a, Point b, const Box& box) const {
 bool ClearPaths::towards(std::size_t i, Point q) const {
   if (!prune_) return true;
   // Tangent at p: the polygon p goes round lies on one side of the line p–q (its two neighbours
-  // around p on the same side, or on the line), so that a path through p turns round it.
-  const Point p = nodes_[i];
-  const auto& [before, after] = beside_[i];
-  const double scale = length(p, q) * std::max(length(p, before), length(p, after));
-  const double s1 = cross(p, q, before), s2 = cross(p, q, after);
-  return s1 * s2 >= -1e-12 * scale * scale;
+  // around p on the same side, or on the line), so that a path through p turns round it. The
+  // tolerance is relative: |pq|² times the farther neighbour's squared distance.
+  const Tangent& t = tangents_[i];
+  const double qx = q.x - t.x, qy = q.y - t.y;
+  const double s1 = qx * t.beforeY - qy * t.beforeX, s2 = qx * t.afterY - qy * t.afterX;
+  return s1 * s2 >= -1e-12 * (qx * qx + qy * qy) * t.reachSquared;
 }
 
 double ClearPaths::distanceToZones(Point p) const {
@@ -249,51 +307,108 @@ bool ClearPaths::legClear(Point a, Point b) const { return clear(a) && clear(b) 
 
 ClearPath ClearPaths::shortest(Point a, Point b) const {
   if (!clear(a) || !clear(b)) return {};
+  return between(a, b);
+}
+
+double ClearPaths::detourLength(Point a, Point b, LegMemo* fromA, LegMemo* toB) const {
+  const ClearPath path = pathAround(a, b, fromA, toB);
+  return path.waypoints.empty() ? std::numeric_limits<double>::infinity() : path.lengthM;
+}
+
+ClearPath ClearPaths::between(Point a, Point b) const {
   if (endpointsFreeLegClear(a, b)) return {{a, b}, length(a, b)};
-  // Dijkstra over the candidates, the start (index V) and the end (index V + 1).
-  const int V = static_cast<int>(nodes_.size()), start = V, end = V + 1;
-  auto at = [&](int i) { return i == start ? a : i == end ? b : nodes_[static_cast<std::size_t>(i)]; };
-  std::vector<char> fromStart(static_cast<std::size_t>(V)), toEnd(static_cast<std::size_t>(V));
-  for (int i = 0; i < V; ++i) {
-    const auto node = static_cast<std::size_t>(i);
-    fromStart[node] = towards(node, a) && endpointsFreeLegClear(a, nodes_[node]);
-    toEnd[node] = towards(node, b) && endpointsFreeLegClear(nodes_[node], b);
+  return pathAround(a, b, nullptr, nullptr);
+}
+
+ClearPath ClearPaths::pathAround(Point a, Point b, LegMemo* fromA, LegMemo* toB) const {
+  // A path of length ≤ bound leaves a only for a candidate v with |av| + |vb| ≤ bound: the
+  // search starts from those, and from all once the bound holds every candidate (then it is
+  // exhaustive: no path means an end walled in). Most detours are a few % over the straight leg.
+  const double straight = length(a, b);
+  const Point middle{(a.x + b.x) / 2.0, (a.y + b.y) / 2.0};
+  double farthest = 0.0;  // |middle v| ≤ this for every candidate
+  for (const Point& corner : {candidateGrid_.lo, candidateGrid_.hi, Point{candidateGrid_.lo.x, candidateGrid_.hi.y}, Point{candidateGrid_.hi.x, candidateGrid_.lo.y}})
+    farthest = std::max(farthest, length(middle, corner));
+  const double everything = straight + 2.0 * farthest;  // |av| + |vb| ≤ |ab| + 2 |middle v|
+  double excess = std::max(0.05 * straight + 4.0 * clearance_, 1e-3 * everything);
+  for (;; excess *= 4.0) {
+    const bool last = straight + excess >= everything;
+    ClearPath path = searchWithin(a, b, last ? std::numeric_limits<double>::infinity() : straight + excess, fromA, toB);
+    if (!path.waypoints.empty() || last) return path;
   }
-  std::vector<double> best(static_cast<std::size_t>(V + 2), std::numeric_limits<double>::infinity());
-  std::vector<int> before(static_cast<std::size_t>(V + 2), -1);
-  using Entry = std::pair<double, int>;
+}
+
+bool ClearPaths::joins(LegMemo* memo, std::size_t v, Point p) const {
+  const std::uint8_t known = memo ? memo[v].load(std::memory_order_relaxed) : kUnknown;
+  if (known != kUnknown) return known == kJoined;
+  const bool joined = towards(v, p) && endpointsFreeLegClear(p, nodes_[v]);
+  if (memo) memo[v].store(joined ? kJoined : kApart, std::memory_order_relaxed);
+  return joined;
+}
+
+ClearPath ClearPaths::searchWithin(Point a, Point b, double bound, LegMemo* fromA, LegMemo* toB) const {
+  // A* from a to b over the candidates, the heuristic the straight distance to b (consistent:
+  // the found path is a shortest). The legs a → v and v → b cost a leg test each, so they are
+  // tested when their entry is taken from the queue, not when it is put in: most never are.
+  // The memos keep what the tests found, for the next search from the same stop.
+  const std::size_t V = nodes_.size();
+  thread_local std::vector<double> best;
+  thread_local std::vector<int> before;
+  thread_local std::vector<unsigned> touched, closed;
+  thread_local unsigned stamp = 0;
+  if (best.size() < V) best.assign(V, 0.0), before.assign(V, -1), touched.assign(V, 0), closed.assign(V, 0);
+  if (++stamp == 0) std::fill(touched.begin(), touched.end(), 0), std::fill(closed.begin(), closed.end(), 0), stamp = 1;
+  auto bestOf = [&](std::size_t v) { return touched[v] == stamp ? best[v] : std::numeric_limits<double>::infinity(); };
+
+  enum Kind : int { kFromStart, kNode, kEnd };
+  struct Entry {
+    double f, g;
+    int node;  // the candidate (kFromStart, kNode) or the one the end is reached from (kEnd)
+    Kind kind;
+    // A min-queue on f; ties by kind and node, so that the path does not depend on the queue.
+    bool operator>(const Entry& o) const { return f != o.f ? f > o.f : kind != o.kind ? kind < o.kind : node > o.node; }
+  };
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
-  best[static_cast<std::size_t>(start)] = 0.0;
-  queue.push({0.0, start});
+  auto push = [&](double g, int v, Kind kind) {
+    const double f = kind == kEnd ? g : g + length(nodes_[static_cast<std::size_t>(v)], b);
+    if (f <= bound) queue.push({f, g, v, kind});
+  };
+  forCandidatesNear({(a.x + b.x) / 2.0, (a.y + b.y) / 2.0}, bound / 2.0, [&](int v) {
+    const auto node = static_cast<std::size_t>(v);
+    const std::uint8_t known = fromA ? fromA[node].load(std::memory_order_relaxed) : kUnknown;
+    if (known == kApart || (known == kUnknown && !towards(node, a))) return;
+    push(length(a, nodes_[node]), v, kFromStart);
+  });
   while (!queue.empty()) {
-    // Plain names, not a structured binding: the lambda below captures them (clang 14).
-    const double d = queue.top().first;
-    const int u = queue.top().second;
+    const Entry e = queue.top();
     queue.pop();
-    if (d > best[static_cast<std::size_t>(u)]) continue;
-    if (u == end) break;
-    auto relax = [&](int v) {
-      const double through = d + length(at(u), at(v));
-      if (through < best[static_cast<std::size_t>(v)]) {
-        best[static_cast<std::size_t>(v)] = through;
-        before[static_cast<std::size_t>(v)] = u;
-        queue.push({through, v});
-      }
-    };
-    if (u == start) {
-      for (int v = 0; v < V; ++v)
-        if (fromStart[static_cast<std::size_t>(v)]) relax(v);
-      continue;
+    if (e.kind == kEnd) {
+      ClearPath path;
+      path.lengthM = e.g;
+      path.waypoints.push_back(b);
+      for (int v = e.node; v != -1; v = before[static_cast<std::size_t>(v)]) path.waypoints.push_back(nodes_[static_cast<std::size_t>(v)]);
+      path.waypoints.push_back(a);
+      std::reverse(path.waypoints.begin(), path.waypoints.end());
+      return path;
     }
-    for (const auto& edge : visible_[static_cast<std::size_t>(u)]) relax(edge.first);
-    if (toEnd[static_cast<std::size_t>(u)]) relax(end);
+    const auto u = static_cast<std::size_t>(e.node);
+    if (closed[u] == stamp || e.g > bestOf(u)) continue;
+    if (e.kind == kFromStart) {
+      // |au| bounds every path to u from below: when this leg is clear it is u's shortest.
+      if (e.g == bestOf(u) || !joins(fromA, u, a)) continue;
+      best[u] = e.g, touched[u] = stamp, before[u] = -1;
+    }
+    closed[u] = stamp;
+    if (joins(toB, u, b)) push(e.g + length(nodes_[u], b), e.node, kEnd);
+    for (const auto& [v, metres] : visible_[u]) {
+      const auto w = static_cast<std::size_t>(v);
+      const double through = e.g + metres;
+      if (closed[w] == stamp || through >= bestOf(w)) continue;
+      best[w] = through, touched[w] = stamp, before[w] = e.node;
+      push(through, v, kNode);
+    }
   }
-  if (!std::isfinite(best[static_cast<std::size_t>(end)])) return {};
-  ClearPath path;
-  path.lengthM = best[static_cast<std::size_t>(end)];
-  for (int v = end; v != -1; v = before[static_cast<std::size_t>(v)]) path.waypoints.push_back(at(v));
-  std::reverse(path.waypoints.begin(), path.waypoints.end());
-  return path;
+  return {};
 }
 
 std::vector<Point> ClearPaths::detour(Point a, Point b) const {
@@ -348,16 +463,55 @@ double ClearPaths::through(Point a, const std::vector<double>& best, Point b, co
   return d;
 }
 
+double ClearPaths::nearestThrough(const std::vector<double>& best, Point b) const {
+  // The candidates in order of best[v] + |vb|: the first that a tangent clear leg joins to b
+  // gives the least of them (through() over every link of b, without finding them all). Mostly
+  // the first or second is: a scan for the least at a time (it vectorises), not a sort.
+  thread_local std::vector<double> key;
+  const std::size_t V = nodes_.size();
+  key.resize(V);
+  throughKeys(tangents_.data(), best.data(), V, b.x, b.y, prune_, key.data());
+  auto joins = [&](std::size_t v) { return towards(v, b) && endpointsFreeLegClear(nodes_[v], b); };
+  constexpr int kScans = 8;
+  for (int scan = 0; scan < kScans && V > 0; ++scan) {
+    std::size_t least = 0;
+    for (std::size_t v = 1; v < V; ++v)
+      if (key[v] < key[least]) least = v;
+    if (!std::isfinite(key[least])) return std::numeric_limits<double>::infinity();
+    if (joins(least)) return key[least];
+    key[least] = std::numeric_limits<double>::infinity();
+  }
+  // Far from every candidate it sees (or walled in): the rest in one heap.
+  thread_local std::vector<std::pair<double, std::size_t>> order;
+  order.clear();
+  for (std::size_t v = 0; v < V; ++v)
+    if (std::isfinite(key[v])) order.emplace_back(key[v], v);
+  auto later = [](const std::pair<double, std::size_t>& x, const std::pair<double, std::size_t>& y) { return x > y; };
+  std::make_heap(order.begin(), order.end(), later);
+  while (!order.empty()) {
+    std::pop_heap(order.begin(), order.end(), later);
+    if (joins(order.back().second)) return order.back().first;
+    order.pop_back();
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
 std::vector<double> ClearPaths::distancesFrom(Point from, const std::vector<Point>& to) const {
+  // The last answer is kept: validation and then ProblemData ask for the depot's row in turn.
+  {
+    const std::lock_guard lock(rowMutex_);
+    if (lastRowFrom_.x == from.x && lastRowFrom_.y == from.y && lastRowTo_ == to) return lastRow_;
+  }
   std::vector<double> out(to.size(), std::numeric_limits<double>::infinity());
   if (!clear(from)) return out;
   std::vector<double> best;
   spread(from, linksOf(from), best);
   for (std::size_t j = 0; j < to.size(); ++j) {
     if (!clear(to[j])) continue;
-    // A clear straight leg needs no links (they cost a leg test per candidate).
-    out[j] = endpointsFreeLegClear(from, to[j]) ? length(from, to[j]) : through(from, best, to[j], linksOf(to[j]));
+    out[j] = endpointsFreeLegClear(from, to[j]) ? length(from, to[j]) : nearestThrough(best, to[j]);
   }
+  const std::lock_guard lock(rowMutex_);
+  lastRowFrom_ = from, lastRowTo_ = to, lastRow_ = out;
   return out;
 }
 

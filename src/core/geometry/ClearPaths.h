@@ -7,11 +7,16 @@
 // (`arcPoints` a full turn: a detour at most 1/cos(π/arcPoints) of the exact one around each
 // corner, 2 % at the default 16; with no clearance the corners themselves, exactly). Candidates
 // are those points that are clear; the path is the shortest over the clear legs between them
-// (Dijkstra) whose legs are tangent at both ends (a shortest path turns round what it bends at).
-// A leg reads only the edges of the zones whose box, grown by the clearance, it crosses
-// (bench_clear_paths, docs/benchmarks.md).
+// whose legs are tangent at both ends (a shortest path turns round what it bends at): an A*
+// search from the candidates near the leg (a detour is mostly a few % longer than the straight
+// leg), which tests a leg from an end only when it reaches it; a whole row (distancesFrom) is one
+// Dijkstra. A leg reads only the edges of the zones whose box, grown by the clearance, it
+// crosses (bench_clear_paths, docs/benchmarks.md).
 
 #include <algorithm>
+#include <atomic>
+#include <cstdint>
+#include <cmath>
 #include <memory>
 #include <mutex>
 #include <unordered_map>
@@ -41,6 +46,14 @@ class ClearPaths {
   /// The shortest clear path a → b (a straight leg when it is clear); no waypoints when either
   /// end is not clear or no path exists (an end walled in).
   ClearPath shortest(Point a, Point b) const;
+  /// What searches learn of one stop's legs to the candidates, for the next search from that
+  /// stop (a caller's, one per stop, candidates().size() entries, zeroed): per candidate,
+  /// unknown, joined (a tangent clear leg) or apart. Threads may share one.
+  using LegMemo = std::atomic<std::uint8_t>;
+  /// For ends known to be clear: whether the straight leg is clear, and (when it is not) the
+  /// length of the shortest path, +inf when there is none; the memos, when given, a's and b's.
+  bool legClearBetweenClear(Point a, Point b) const { return endpointsFreeLegClear(a, b); }
+  double detourLength(Point a, Point b, LegMemo* fromA = nullptr, LegMemo* toB = nullptr) const;
   /// The waypoints the shortest clear path a → b turns at, its ends left out: none when the leg
   /// is straight (or no path exists). What a plan file states for a leg.
   std::vector<Point> detour(Point a, Point b) const;
@@ -68,6 +81,19 @@ class ClearPaths {
   bool endpointsFreeLegClear(Point a, Point b) const;
   /// The candidates a clear leg from `p` reaches, tangent at the candidate.
   std::vector<int> linksOf(Point p) const;
+  /// shortest() for clear ends.
+  ClearPath between(Point a, Point b) const;
+  /// between() when the straight leg is not clear.
+  ClearPath pathAround(Point a, Point b, LegMemo* fromA, LegMemo* toB) const;
+  /// The shortest path a → b (neither straight nor walled in) that is at most `bound` long (+inf:
+  /// any); none when there is no such path.
+  ClearPath searchWithin(Point a, Point b, double bound, LegMemo* fromA, LegMemo* toB) const;
+  static constexpr std::uint8_t kUnknown = 0, kJoined = 1, kApart = 2;
+  /// Whether a tangent clear leg joins candidate v to p (by the memo, when it knows).
+  bool joins(LegMemo* memo, std::size_t v, Point p) const;
+  /// a → b given spread(a)'s `best`, when the straight leg is not clear: the least best[v] + |vb|
+  /// over the candidates v a tangent clear leg joins to b.
+  double nearestThrough(const std::vector<double>& best, Point b) const;
   /// Every candidate's distance from `p` over the graph (`links` = linksOf(p)), into `best`.
   void spread(Point p, const std::vector<int>& links, std::vector<double>& best) const;
   /// a → b given spread(a)'s `best` and linksOf(b): straight when clear, else by the graph.
@@ -102,8 +128,28 @@ class ClearPaths {
   /// visit returns false (then false).
   template <typename Visit>
   bool forZonesAlong(Point a, Point b, Visit&& visit) const;
+  /// The candidates on a uniform grid (counting-sorted: cell c holds members[start[c] … start[c + 1])).
+  struct CandidateGrid {
+    Point lo{0, 0}, hi{0, 0};
+    int side = 1;
+    double cellW = 1, cellH = 1;
+    std::vector<int> start, members;
+    int column(double x) const { return static_cast<int>(std::clamp((x - lo.x) / cellW, 0.0, side - 1.0)); }
+    int row(double y) const { return static_cast<int>(std::clamp((y - lo.y) / cellH, 0.0, side - 1.0)); }
+  };
+  CandidateGrid candidateGrid_;
+  void buildCandidateGrid();
+  /// Calls visit(candidate) for every candidate within `radius` of `centre` (some beyond too).
+  template <typename Visit>
+  void forCandidatesNear(Point centre, double radius, Visit&& visit) const;
   std::vector<Point> nodes_;               ///< the clear corner points
-  std::vector<std::pair<Point, Point>> beside_;  ///< per node, its neighbours on the polygon it lies on
+  /// Per node, what towards() reads: its position, its neighbours on the polygon it lies on
+  /// relative to it, and the farther neighbour's squared distance.
+  struct Tangent {
+    double x, y, beforeX, beforeY, afterX, afterY, reachSquared;
+  };
+  std::vector<Tangent> tangents_;
+  static void throughKeys(const Tangent* tangents, const double* best, std::size_t count, double bx, double by, bool prune, double* key);
   bool prune_ = true;
   /// detour()'s answers by their ends (a leg asked for again costs a lookup), at most kDetoursKept.
   struct LegKey {
@@ -119,6 +165,10 @@ class ClearPaths {
   static constexpr std::size_t kDetoursKept = 1'000'000;
   mutable std::mutex detourMutex_;
   mutable std::unordered_map<LegKey, std::vector<Point>, LegHash> detours_;
+  mutable std::mutex rowMutex_;  ///< distancesFrom()'s last question and answer
+  mutable Point lastRowFrom_{NAN, NAN};
+  mutable std::vector<Point> lastRowTo_;
+  mutable std::vector<double> lastRow_;
   std::vector<std::vector<std::pair<int, double>>> visible_;  ///< per node, the nodes a clear leg reaches, and its length
 };
 

@@ -88,9 +88,10 @@ Planner::Planner(PlanRequest request) : request_(std::move(request)) {
   if (request_.solver != "auto") solver_ = prepareSolver(request_.solver, request_.options);
 }
 
-Plan Planner::plan(const ProblemData& problem, std::uint64_t seed, const std::atomic<bool>* stop) const {
+Plan Planner::plan(const ProblemData& problem, std::uint64_t seed, const std::atomic<bool>* stop,
+                   std::optional<Clock::time_point> startedAt) const {
   const PlanRequest& request = request_;
-  const auto begin = Clock::now();
+  const auto begin = startedAt.value_or(Clock::now());
   const std::size_t n = problem.size();
   const bool portfolio = request.solver == "auto";
   std::optional<double> limit = request.timeLimitSeconds;

@@ -9,6 +9,7 @@
 // plan on any machine.
 
 #include <atomic>
+#include <chrono>
 #include <optional>
 #include <string>
 
@@ -69,8 +70,11 @@ class Planner {
   /// Throws InputError for an unknown solver or a model that does not load.
   explicit Planner(PlanRequest request);
   /// The verified plan of `problem` (request.options.seed is replaced by `seed`). `stop`, when
-  /// given, is this call's stop request in place of the request's.
-  Plan plan(const ProblemData& problem, std::uint64_t seed, const std::atomic<bool>* stop = nullptr) const;
+  /// given, is this call's stop request in place of the request's. The time limit counts from
+  /// `startedAt` (default: now): `plan` starts it before the scenario is read, so that reading,
+  /// validating and preparing it (round no-fly zones at large N, a share) are within the limit.
+  Plan plan(const ProblemData& problem, std::uint64_t seed, const std::atomic<bool>* stop = nullptr,
+            std::optional<std::chrono::steady_clock::time_point> startedAt = std::nullopt) const;
   const PlanRequest& request() const { return request_; }
 
  private:

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 namespace autowpt::search {
@@ -145,6 +146,9 @@ bool LocalSearch::swapStarPass(SearchSolution& s, const std::vector<int>* around
   for (int a = 0; a < routes; ++a)
     for (int b = a + 1; b < routes; ++b) {
       if (!adjacent[static_cast<std::size_t>(a)][static_cast<std::size_t>(b)]) continue;
+      // A pair costs |a| · |b| insertions (round no-fly zones, path searches): the clock is read
+      // between pairs, as between clients.
+      if (deadlinePassed()) return improved;
       long& tested = pairTested_[static_cast<std::size_t>(a)][static_cast<std::size_t>(b)];
       if (s.route(a).modifiedAt() <= tested && s.route(b).modifiedAt() <= tested) continue;
       tested = s.clock();
@@ -197,22 +201,61 @@ bool LocalSearch::trySwapStar(SearchSolution& s, int ra, int rb) {
   table_.resize(static_cast<std::size_t>((endA + 1) * width));
   xs_.resize(static_cast<std::size_t>(width));
   ys_.resize(static_cast<std::size_t>(width));
-  if (data_.hasFlightTable()) {  // round no-fly zones: the scenario's table, not square roots
-    for (int p = 0; p <= endA; ++p)
-      for (int q = 0; q <= endB; ++q) table_[static_cast<std::size_t>(p * width + q)] = data_.distance(a.at(p), b.at(q));
+  // Round no-fly zones a distance may cost a path search (two routes from the depot reach far
+  // apart): each is found when first read, and the straight distance, a lower bound, settles
+  // most pairs first.
+  const bool lazy = data_.flownRoundZones();
+  if (lazy) {
+    std::fill(table_.begin(), table_.end(), std::numeric_limits<double>::quiet_NaN());
   } else {
     for (int q = 0; q <= endB; ++q) xs_[static_cast<std::size_t>(q)] = data_.x(b.at(q)), ys_[static_cast<std::size_t>(q)] = data_.y(b.at(q));
     for (int p = 0; p <= endA; ++p)
       distancesFrom(data_.x(a.at(p)), data_.y(a.at(p)), xs_.data(), ys_.data(), width, data_.roundedDistances(), &table_[static_cast<std::size_t>(p * width)]);
   }
-  auto dist = [&](int p, int q) { return table_[static_cast<std::size_t>(p * width + q)]; };
+  auto dist = [&](int p, int q) {
+    double& d = table_[static_cast<std::size_t>(p * width + q)];
+    if (lazy && std::isnan(d)) d = data_.distance(a.at(p), b.at(q));
+    return d;
+  };
+  auto straight = [&](int p, int q) {
+    const double dx = data_.x(a.at(p)) - data_.x(b.at(q)), dy = data_.y(a.at(p)) - data_.y(b.at(q));
+    return std::sqrt(dx * dx + dy * dy);
+  };
   // The three cheapest places of each client of one route in the other.
   intoB_.assign(static_cast<std::size_t>(endA), TopInsertions{});
   intoA_.assign(static_cast<std::size_t>(endB), TopInsertions{});
-  for (int p = 1; p < endA; ++p)
-    for (int q = 0; q < endB; ++q) intoB_[static_cast<std::size_t>(p)].add(dist(p, q) + dist(p, q + 1) - b.segment(q, q + 1).distanceM, q);
-  for (int q = 1; q < endB; ++q)
-    for (int p = 0; p < endA; ++p) intoA_[static_cast<std::size_t>(q)].add(dist(p, q) + dist(p + 1, q) - a.segment(p, p + 1).distanceM, p);
+  if (!lazy) {
+    for (int p = 1; p < endA; ++p)
+      for (int q = 0; q < endB; ++q) intoB_[static_cast<std::size_t>(p)].add(dist(p, q) + dist(p, q + 1) - b.segment(q, q + 1).distanceM, q);
+    for (int q = 1; q < endB; ++q)
+      for (int p = 0; p < endA; ++p) intoA_[static_cast<std::size_t>(q)].add(dist(p, q) + dist(p + 1, q) - a.segment(p, p + 1).distanceM, p);
+  } else {
+    // Places in order of their straight-line cost; once that is above the third cheapest found,
+    // no later place is cheaper (the same three places as trying all).
+    auto cheapest = [&](TopInsertions& top, int places, const auto& lower, const auto& cost) {
+      places_.clear();
+      for (int k = 0; k < places; ++k) places_.emplace_back(lower(k), k);
+      std::sort(places_.begin(), places_.end());
+      for (const auto& [bound, k] : places_) {
+        if (bound > top.cost[2]) break;
+        top.addInAnyOrder(cost(k), k);
+      }
+    };
+    // A first look at two far-apart routes may search a few hundred paths: the clock is read
+    // per client (the search stops as at any deadline; nothing has changed yet).
+    for (int p = 1; p < endA; ++p) {
+      if (deadlinePassed()) return false;
+      cheapest(
+          intoB_[static_cast<std::size_t>(p)], endB, [&](int q) { return straight(p, q) + straight(p, q + 1) - b.segment(q, q + 1).distanceM; },
+          [&](int q) { return dist(p, q) + dist(p, q + 1) - b.segment(q, q + 1).distanceM; });
+    }
+    for (int q = 1; q < endB; ++q) {
+      if (deadlinePassed()) return false;
+      cheapest(
+          intoA_[static_cast<std::size_t>(q)], endA, [&](int p) { return straight(p, q) + straight(p + 1, q) - a.segment(p, p + 1).distanceM; },
+          [&](int p) { return dist(p, q) + dist(p + 1, q) - a.segment(p, p + 1).distanceM; });
+    }
+  }
   // Per position: the arc that closes the gap a removed visit leaves, and the metres saved.
   auto removal = [&](const SearchRoute& route, std::vector<double>& shortcut, std::vector<double>& saving) {
     shortcut.assign(static_cast<std::size_t>(route.endPosition()), 0.0);
@@ -239,11 +282,23 @@ bool LocalSearch::trySwapStar(SearchSolution& s, int ra, int rb) {
       const double dataB = wholeB.dataBits - data_.dataBits(v) + data_.dataBits(u);
       if (strict() && (dataA > data_.storageBits() || dataB > data_.storageBits())) continue;
       const double removeV = savingB_[static_cast<std::size_t>(q)];
+      const TopInsertions& topV = intoA_[static_cast<std::size_t>(q)];
+      const TopInsertions& topU = intoB_[static_cast<std::size_t>(p)];
+      if (lazy) {
+        // The move priced with straight legs in place of the four it reads: a lower bound (a
+        // route's cost grows with its length), which most pairs do not beat.
+        const double vLow = straight(p - 1, q) + straight(p + 1, q) - shortcutA_[static_cast<std::size_t>(p)];
+        const double uLow = straight(p, q - 1) + straight(p, q + 1) - shortcutB_[static_cast<std::size_t>(q)];
+        const double low = routeCost(wholeA.distanceM + removeU + bestInsertionWithout(topV, p, vLow).first, dataA,
+                                     wholeA.hoverJ - data_.hoverJ(u) + data_.hoverJ(v)) +
+                           routeCost(wholeB.distanceM + removeV + bestInsertionWithout(topU, q, uLow).first, dataB,
+                                     wholeB.hoverJ - data_.hoverJ(v) + data_.hoverJ(u)) -
+                           costBefore;
+        if (low >= bestDelta) continue;
+      }
       // v in u's place joins a[p − 1] and a[p + 1] through v; u in v's place likewise.
       const double vInPlace = dist(p - 1, q) + dist(p + 1, q) - shortcutA_[static_cast<std::size_t>(p)];
       const double uInPlace = dist(p, q - 1) + dist(p, q + 1) - shortcutB_[static_cast<std::size_t>(q)];
-      const TopInsertions& topV = intoA_[static_cast<std::size_t>(q)];
-      const TopInsertions& topU = intoB_[static_cast<std::size_t>(p)];
       // No insertion costs less than the cheapest place or the own place: a bound that
       // settles most pairs before the places next to the removed visit are sorted out.
       if (strict() && f * (removeU + removeV + std::min(vInPlace, topV.cost[0]) + std::min(uInPlace, topU.cost[0])) >= bestDelta) continue;

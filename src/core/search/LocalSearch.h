@@ -93,6 +93,17 @@ class LocalSearch {
           return;
         }
     }
+    /// add() for positions offered in any order: ties go to the lower position, as when
+    /// add() is offered them in order.
+    void addInAnyOrder(double c, int position) {
+      for (int k = 0; k < 3; ++k)
+        if (c < cost[k] || (c == cost[k] && (after[k] < 0 || position < after[k]))) {
+          for (int m = 2; m > k; --m) cost[m] = cost[m - 1], after[m] = after[m - 1];
+          cost[k] = c;
+          after[k] = position;
+          return;
+        }
+    }
   };
 
  private:
@@ -143,6 +154,7 @@ class LocalSearch {
   /// in the other route, and per position the shortcut arc and the metres a removal saves.
   std::vector<double> table_, xs_, ys_;  ///< xs_, ys_: the second route's coordinates
   std::vector<TopInsertions> intoA_, intoB_;
+  std::vector<std::pair<double, int>> places_;  ///< round zones: insertion places by their straight cost
   std::vector<double> shortcutA_, savingA_, shortcutB_, savingB_;
 };
 

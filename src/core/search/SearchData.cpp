@@ -37,7 +37,7 @@ SearchData::SearchData(const ProblemData& problem)
     data_.push_back(problem.dataBits(i));
     hover_.push_back(problem.hoverEnergy(i));
   }
-  if (!problem.flightTable().empty()) table_ = problem.flightTable().data();
+  flights_ = problem.flights();
 }
 
 std::vector<std::vector<int>> nearestNeighboursByScan(const SearchData& data, int k) {

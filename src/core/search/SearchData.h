@@ -5,6 +5,7 @@
 #include <cmath>
 #include <vector>
 
+#include "geometry/FlightDistances.h"
 #include "system/ProblemData.h"
 
 namespace autowpt::search {
@@ -29,11 +30,11 @@ class SearchData {
   double x(int node) const { return x_[node]; }
   double y(int node) const { return y_[node]; }
   bool roundedDistances() const { return rounded_; }
-  /// Whether distances come from ProblemData's table (no-fly zones) rather than the positions.
-  bool hasFlightTable() const { return table_ != nullptr; }
+  /// Whether distances are flown round no-fly zones (ProblemData::flights) rather than straight.
+  bool flownRoundZones() const { return flights_ != nullptr; }
   double distance(int a, int b) const {
-    // Round no-fly zones every flown distance is ProblemData's table (same node order).
-    if (table_) return table_[static_cast<std::size_t>(a) * x_.size() + static_cast<std::size_t>(b)];
+    // Round no-fly zones every flown distance is ProblemData's (same node order).
+    if (flights_) return flights_->distance(static_cast<std::size_t>(a), static_cast<std::size_t>(b));
     const double dx = x_[a] - x_[b], dy = y_[a] - y_[b];
     const double d = std::sqrt(dx * dx + dy * dy);
     return rounded_ ? std::floor(d + 0.5) : d;
@@ -62,7 +63,7 @@ class SearchData {
 
  private:
   std::vector<double> x_, y_, data_, hover_;
-  const double* table_ = nullptr;  ///< ProblemData::flightTable(), when there are zones
+  const geometry::FlightDistances* flights_ = nullptr;  ///< ProblemData::flights(), when there are zones
   double flightJPerM_;
   double batteryJ_;
   double storageBits_;

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "geometry/ClearPaths.h"
+#include "geometry/FlightDistances.h"
 
 namespace autowpt {
 
@@ -25,21 +26,17 @@ ProblemData::ProblemData(const Scenario& scenario)
     depotDistance_.push_back(scenario.distance(scenario.depot, iotd.position));
   }
   if (scenario.hasNoFlyZones()) {
-    // Every leg's length round the zones, once: planners price moves by reading it.
+    // Legs round the zones, found as planners ask (the depot's at once, in one search).
     clearPaths_ = geometry::clearPathsOf(scenario);
     std::vector<Point> stops{scenario.depot};
     stops.insert(stops.end(), positions_.begin(), positions_.end());
-    auto table = std::make_shared<const std::vector<double>>(clearPaths_->distanceTable(stops));
-    for (std::size_t i = 0; i < n; ++i) depotDistance_[i] = (*table)[i + 1];
-    flightTable_ = std::move(table);
+    flights_ = std::make_shared<const geometry::FlightDistances>(clearPaths_, std::move(stops));
+    for (std::size_t i = 0; i < n; ++i) depotDistance_[i] = flights_->fromFirst()[i + 1];
   }
   checkWhatPlannersNeed();
 }
 
-const std::vector<double>& ProblemData::flightTable() const {
-  static const std::vector<double> none;
-  return flightTable_ ? *flightTable_ : none;
-}
+double ProblemData::flownDistance(std::size_t a, std::size_t b) const { return flights_->distance(a, b); }
 
 std::vector<Point> ProblemData::detour(std::size_t from, std::size_t to) const {
   if (!clearPaths_) return {};
@@ -59,8 +56,9 @@ void ProblemData::checkWhatPlannersNeed() const {
     if (!std::isfinite(positions_[i].x) || !std::isfinite(positions_[i].y) || !(dataBits_[i] >= 0.0 && std::isfinite(dataBits_[i])) ||
         !(service_[i].energyJ >= 0.0 && std::isfinite(service_[i].energyJ)))
       fail("IoTD " + std::to_string(i) + " has a position, data size or hover energy that is not finite and non-negative");
-  for (double d : flightTable())
-    if (!std::isfinite(d)) fail("two stops have no clear path between them");
+  // Every stop the depot reaches, every other stop reaches too (through the depot).
+  for (double d : depotDistance_)
+    if (!std::isfinite(d)) fail("a stop has no clear path from the depot");
 }
 
 }  // namespace autowpt

@@ -13,6 +13,7 @@ namespace autowpt {
 
 namespace geometry {
 class ClearPaths;
+class FlightDistances;
 }
 
 class ProblemData {
@@ -38,17 +39,17 @@ class ProblemData {
   const ServiceTimes& service(std::size_t iotd) const { return service_[iotd]; }
 
   /// The flown distance between two IoTDs: straight under the distance rule, or with no-fly
-  /// zones the shortest path round them (flightTable).
+  /// zones the shortest path round them (flights()).
   double distance(std::size_t from, std::size_t to) const {
-    if (flightTable_) return (*flightTable_)[(from + 1) * (size() + 1) + to + 1];
+    if (flights_) return flownDistance(from + 1, to + 1);
     return scenario_->distance(positions_[from], positions_[to]);
   }
   double distanceToDepot(std::size_t iotd) const { return depotDistance_[iotd]; }
-  /// With no-fly zones, every flown distance, (N + 1) × (N + 1) row-major with the depot first
-  /// and IoTD i at i + 1 (the local search's node order); empty without zones.
-  const std::vector<double>& flightTable() const;
-  /// The same table, shared with those that outlive this object (a decoder's row constants).
-  std::shared_ptr<const std::vector<double>> sharedFlightTable() const { return flightTable_; }
+  /// With no-fly zones, every flown distance, found as asked: stop 0 the depot and IoTD i stop
+  /// i + 1 (the local search's node order); null without zones. Shared with those that outlive
+  /// this object (a decoder's row constants).
+  const geometry::FlightDistances* flights() const { return flights_.get(); }
+  std::shared_ptr<const geometry::FlightDistances> sharedFlights() const { return flights_; }
   /// The no-fly zones' oracle (null without zones): the path a detouring leg flies.
   const geometry::ClearPaths* clearPaths() const { return clearPaths_.get(); }
   /// The waypoints a leg flies strictly between its ends (empty when straight); `kDepot` for
@@ -62,6 +63,7 @@ class ProblemData {
 
  private:
   void checkWhatPlannersNeed() const;
+  double flownDistance(std::size_t a, std::size_t b) const;  // flights_->distance, out of line
   const Scenario* scenario_;
   EnergyModel energy_;
   std::vector<Point> positions_;
@@ -69,7 +71,7 @@ class ProblemData {
   std::vector<ServiceTimes> service_;
   std::vector<double> depotDistance_;
   std::shared_ptr<const geometry::ClearPaths> clearPaths_;
-  std::shared_ptr<const std::vector<double>> flightTable_;
+  std::shared_ptr<const geometry::FlightDistances> flights_;
   double batteryJ_;
   double storageBits_;
 };

@@ -1,0 +1,88 @@
+#pragma once
+// Every flown distance between a scenario's stops round its no-fly zones (issue 48), found when a
+// planner first asks for it and then kept. Planners read a few hundred pairs a stop (neighbours,
+// the routes' own legs), not all N²: at N = 10 000 with 100 zones the whole table took 20 s,
+// the pairs `auto` reads well under one (bench_zoned_planning, docs/benchmarks.md). The distances
+// from the first stop (the depot) are found at once, in one search; the decoders' masks, which
+// read whole rows, ask for every pair at once (prepareEveryPair).
+//
+// Thread-safe: savings' threads ask at once. The kept pairs are an open-addressing table whose
+// slots are claimed by compare-and-swap; a pair two threads find together is the same number
+// (a pure function of its two stops), so which one keeps it does not matter.
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <vector>
+
+#include "geometry/ClearPaths.h"
+
+namespace autowpt::geometry {
+
+class FlightDistances {
+ public:
+  /// Slots for this many pairs a stop (or more, rounded up to a power of two), at most half
+  /// full: `auto` at N = 7 345 with 100 zones keeps about 90 a stop, savings about 110
+  /// (bench_zoned_planning); a pair beyond a full store is found again each time it is asked.
+  static constexpr std::size_t kPairsPerStop = 128;
+
+  /// `stops` clear of every zone and reachable from the first (validateScenario's checks).
+  FlightDistances(std::shared_ptr<const ClearPaths> paths, std::vector<Point> stops, std::size_t pairsPerStop = kPairsPerStop);
+  ~FlightDistances();
+  FlightDistances(const FlightDistances&) = delete;
+  FlightDistances& operator=(const FlightDistances&) = delete;
+
+  std::size_t size() const { return stops_.size(); }
+  const std::vector<Point>& stops() const { return stops_; }
+  const ClearPaths& paths() const { return *paths_; }
+
+  /// The length of the shortest clear path between stops a and b (symmetric, 0 when a = b).
+  double distance(std::size_t a, std::size_t b) const {
+    if (a == b) return 0.0;
+    if (a == 0) return fromFirst_[b];
+    if (b == 0) return fromFirst_[a];
+    if (everyPairReady_.load(std::memory_order_acquire)) return everyPair_[a * stops_.size() + b];
+    return a < b ? kept(a, b) : kept(b, a);
+  }
+  /// From the first stop to each (its own entry 0).
+  const std::vector<double>& fromFirst() const { return fromFirst_; }
+
+  /// Finds every pair now, one search a stop (ClearPaths::distanceTable): for those who read
+  /// whole rows. Afterwards distance() reads that table. Once; thread-safe.
+  void prepareEveryPair() const;
+  /// How many pairs are kept so far (not counting the first stop's row).
+  std::size_t keptPairs() const { return used_.load(std::memory_order_relaxed); }
+
+ private:
+  double kept(std::size_t a, std::size_t b) const;  // a < b
+  double find(std::size_t a, std::size_t b) const;  // from scratch
+  /// Stop s's memo of its legs to the candidates (made when first needed), or null once the
+  /// memos hold kMemoBytes.
+  ClearPaths::LegMemo* memoOf(std::size_t stop) const;
+  static constexpr std::size_t kMemoBytes = std::size_t{256} << 20;
+
+  std::shared_ptr<const ClearPaths> paths_;
+  std::vector<Point> stops_;
+  std::vector<double> fromFirst_;
+
+  /// A slot: key 0 empty, else a · size + b + 1; bits 0 not yet written, else the distance's
+  /// bits with the sign bit set (a distance is never negative, so 0 stays free).
+  struct Slot {
+    std::atomic<std::uint64_t> key{0};
+    std::atomic<std::uint64_t> bits{0};
+  };
+  std::unique_ptr<Slot[]> slots_;
+  std::size_t mask_ = 0;
+  int shift_ = 64;  ///< a key's hash is its top bits: 64 − log2(slots)
+  mutable std::atomic<std::size_t> used_{0};
+
+  std::unique_ptr<std::atomic<ClearPaths::LegMemo*>[]> memos_;
+  mutable std::atomic<std::size_t> memoBytes_{0};
+
+  mutable std::once_flag everyPairOnce_;
+  mutable std::atomic<bool> everyPairReady_{false};
+  mutable std::vector<double> everyPair_;
+};
+
+}  // namespace autowpt::geometry
