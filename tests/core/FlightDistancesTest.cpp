@@ -67,42 +67,47 @@ TEST(FlightDistances, EveryPairFoundWhenAskedIsTheWholeTablesAndTheDepotRowIsIts
       }
     EXPECT_GT(detours, 2000) << "the field should make many legs detour";
     EXPECT_EQ(flights.keptPairs(), (n - 1) * (n - 2) / 2);  // every pair once, the depot's apart
-    // Asked for every pair at once: the table itself.
-    flights.prepareEveryPair();
-    for (std::size_t a = 0; a < n; ++a)
-      for (std::size_t b = 0; b < n; ++b) EXPECT_EQ(flights.distance(a, b), table[a * n + b]);
+    // Asked for every pair at once, before any: the table itself, from either store.
+    for (const auto store : {FlightDistances::Store::Grid, FlightDistances::Store::Hashed}) {
+      const FlightDistances prepared(field.paths, field.stops, store);
+      prepared.prepareEveryPair();
+      for (std::size_t a = 0; a < n; ++a)
+        for (std::size_t b = 0; b < n; ++b) EXPECT_EQ(prepared.distance(a, b), table[a * n + b]);
+    }
   }
 }
 
-TEST(FlightDistances, ThreadsAskingAtOnceGetTheNumbersOneThreadGets) {
+TEST(FlightDistances, ThreadsAskingAtOnceGetTheNumbersOneThreadGetsFromEitherStore) {
   const Field field = randomField(4811, 150, 5.0);
-  const FlightDistances alone(field.paths, field.stops);
+  const FlightDistances alone(field.paths, field.stops, FlightDistances::Store::Hashed);
   const std::size_t n = field.stops.size();
   std::vector<double> expected(n * n);
   for (std::size_t a = 0; a < n; ++a)
     for (std::size_t b = 0; b < n; ++b) expected[a * n + b] = alone.distance(a, b);
 
-  const FlightDistances shared(field.paths, field.stops);
-  std::vector<std::vector<double>> seen(4, std::vector<double>(n * n));
-  std::vector<std::thread> threads;
-  for (std::size_t t = 0; t < seen.size(); ++t)
-    threads.emplace_back([&, t] {
-      // Each thread its own order over the pairs, so that they meet on the same pairs.
-      std::mt19937_64 rng(t);
-      std::vector<std::size_t> order(n * n);
-      for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-      std::shuffle(order.begin(), order.end(), rng);
-      for (std::size_t k : order) seen[t][k] = shared.distance(k / n, k % n);
-    });
-  for (std::thread& t : threads) t.join();
-  for (const auto& s : seen) EXPECT_EQ(s, expected);
-  EXPECT_EQ(shared.keptPairs(), (n - 1) * (n - 2) / 2);
+  for (const auto store : {FlightDistances::Store::Grid, FlightDistances::Store::Hashed}) {
+    const FlightDistances shared(field.paths, field.stops, store);
+    std::vector<std::vector<double>> seen(4, std::vector<double>(n * n));
+    std::vector<std::thread> threads;
+    for (std::size_t t = 0; t < seen.size(); ++t)
+      threads.emplace_back([&, t] {
+        // Each thread its own order over the pairs, so that they meet on the same pairs.
+        std::mt19937_64 rng(t);
+        std::vector<std::size_t> order(n * n);
+        for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+        std::shuffle(order.begin(), order.end(), rng);
+        for (std::size_t k : order) seen[t][k] = shared.distance(k / n, k % n);
+      });
+    for (std::thread& t : threads) t.join();
+    for (const auto& s : seen) EXPECT_EQ(s, expected);
+    EXPECT_EQ(shared.keptPairs(), (n - 1) * (n - 2) / 2);
+  }
 }
 
 TEST(FlightDistances, AStoreTooSmallForEveryPairStillAnswersEveryPairRight) {
   const Field field = randomField(4812, 80, 5.0);
   const FlightDistances roomy(field.paths, field.stops);
-  const FlightDistances cramped(field.paths, field.stops, 1);  // slots for about one pair a stop
+  const FlightDistances cramped(field.paths, field.stops, FlightDistances::Store::Hashed, 1);  // slots for about one pair a stop
   const std::size_t n = field.stops.size();
   for (int round = 0; round < 2; ++round)
     for (std::size_t a = 0; a < n; ++a)

@@ -208,21 +208,25 @@ TEST(LocalSearchProperty, AtALocalOptimumNoRelocateOrSwapImprovesByBruteForce) {
 
 TEST(LocalSearchProperty, AtASwapStarOptimumNoExchangeImprovesByBruteForceWithOrWithoutZones) {
   // SWAP* exchanges u of one route with v of another, each to its best place in the other. Round
-  // no-fly zones it reads distances lazily and settles places and pairs by straight-line lower
-  // bounds: at its optimum, enumerate every exchange with every pair of places and find none that
-  // improves, on bare fields and on the same fields with a walled block in the middle.
+  // no-fly zones it reads every distance of a route pair, or (lazily, as above 2048 IoTDs) only
+  // those straight-line bounds do not settle: at its optimum, enumerate every exchange with every
+  // pair of places and find none that improves, on bare fields and on fields with a block.
   Rng rng(4821);
   int zonedTrials = 0, exchangesChecked = 0;
-  for (int trial = 0; trial < 120; ++trial) {
+  for (int trial = 0; trial < 180; ++trial) {
     Scenario scenario = randomSmallScenario(rng, 6000 + trial);
-    const bool zoned = trial % 2 == 1;
+    const bool zoned = trial % 3 != 0, lazy = trial % 3 == 2;
     if (zoned) {
-      const Point lo{scenario.depot.x + 300, scenario.depot.y + 250}, hi{lo.x + 300, lo.y + 60};
-      scenario.noFlyZones = {{"block", {{lo.x, lo.y}, {hi.x, lo.y}, {hi.x, hi.y}, {lo.x, hi.y}}, {}, {}}};
+      // Walls across the field, so that many legs detour.
+      auto wall = [](double x0, double y0, double x1, double y1) { return NoFlyZone{"wall", {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}, {}, {}}; };
+      scenario.noFlyZones = {wall(300, 250, 600, 310), wall(150, 450, 210, 850), wall(450, 500, 510, 950), wall(700, 100, 760, 600)};
       scenario.clearanceM = 5.0;
       std::vector<Iotd> clear;
-      for (const Iotd& d : scenario.iotds)
-        if (geometry::distanceToZone(d.position, scenario.noFlyZones[0]) > 6.0) clear.push_back(d);
+      for (const Iotd& d : scenario.iotds) {
+        bool outside = true;
+        for (const NoFlyZone& z : scenario.noFlyZones) outside = outside && geometry::distanceToZone(d.position, z) > 6.0;
+        if (outside) clear.push_back(d);
+      }
       if (clear.size() < 2) continue;
       scenario.iotds = clear;
       ++zonedTrials;
@@ -232,10 +236,34 @@ TEST(LocalSearchProperty, AtASwapStarOptimumNoExchangeImprovesByBruteForceWithOr
     search::SearchSolution solution(data, randomStart(problem, trial));
     search::LocalSearchOptions options = only(false, false, false, false, true);
     options.swapStarNeighbours = data.numClients();  // every two routes are tried
-    search::LocalSearch ls(data, search::nearestNeighbours(data, data.numClients()), options);
+    if (lazy) options.lazySwapStarAbove = 0;
+    // Every other client a neighbour, in index order: every two routes are tried, and no
+    // distance is read before the search (nearestNeighbours would read them all).
+    auto everyOther = [](int clients) {
+      std::vector<std::vector<int>> lists(static_cast<std::size_t>(clients) + 1);
+      for (int u = 1; u <= clients; ++u)
+        for (int v = 1; v <= clients; ++v)
+          if (v != u) lists[static_cast<std::size_t>(u)].push_back(v);
+      return lists;
+    };
+    search::LocalSearch ls(data, everyOther(data.numClients()), options);
     Rng searchRng(5);
     ls.run(solution, searchRng);
     const Plan optimum = solution.toPlan();
+    if (lazy) {
+      // The same moves as reading every distance, from fresh distances (none known yet).
+      const ProblemData fresh(scenario);
+      const search::SearchData freshData(fresh);
+      search::SearchSolution eager(freshData, randomStart(fresh, trial));
+      search::LocalSearchOptions every = options;
+      every.lazySwapStarAbove = search::LocalSearchOptions{}.lazySwapStarAbove;
+      search::LocalSearch eagerSearch(freshData, everyOther(freshData.numClients()), every);
+      Rng eagerRng(5);
+      eagerSearch.run(eager, eagerRng);
+      const Plan eagerPlan = eager.toPlan();
+      ASSERT_EQ(eagerPlan.routes.size(), optimum.routes.size()) << "trial " << trial;
+      for (std::size_t r = 0; r < optimum.routes.size(); ++r) EXPECT_EQ(eagerPlan.routes[r].iotds, optimum.routes[r].iotds) << "trial " << trial;
+    }
     const double energy = feasibleEnergy(problem, optimum);
     ASSERT_TRUE(std::isfinite(energy));
     const double tolerance = 1e-6 * std::max(1.0, energy);
@@ -258,11 +286,12 @@ TEST(LocalSearchProperty, AtASwapStarOptimumNoExchangeImprovesByBruteForceWithOr
                 newB.insert(newB.begin() + static_cast<long>(bt), u);
                 ++exchangesChecked;
                 EXPECT_GE(feasibleEnergy(problem, exchanged), energy - tolerance)
-                    << "trial " << trial << (zoned ? " (zoned)" : "") << ": exchanging " << u << " and " << v << " improves";
+                    << "trial " << trial << (zoned ? lazy ? " (zoned, lazy)" : " (zoned)" : "") << ": exchanging " << u << " and " << v
+                    << " improves";
               }
           }
   }
-  EXPECT_GT(zonedTrials, 40);
+  EXPECT_GT(zonedTrials, 100);
   EXPECT_GT(exchangesChecked, 10000);
 }
 
@@ -500,27 +529,6 @@ TEST(LocalSearch, RespectsTheBatteryWhenMergingWouldBeShorter) {
   options.maxIterations = 20;
   const Plan improved = search::improvePlan(problem, start, options);
   EXPECT_EQ(improved.routes.size(), 2u);
-}
-
-TEST(LocalSearch, SwapStarsCheapestPlacesOfferedInAnyOrderAreThoseOfferedInOrder) {
-  // Round no-fly zones SWAP* offers insertion places by their straight-line cost: the three it
-  // keeps must be the three (ties to the lower place) of offering them all in order.
-  Rng rng(4820);
-  for (int trial = 0; trial < 2000; ++trial) {
-    const int places = 1 + static_cast<int>(rng.below(12));
-    std::vector<double> cost(static_cast<std::size_t>(places));
-    for (double& c : cost) c = static_cast<double>(rng.below(6));  // many ties
-    search::LocalSearch::TopInsertions inOrder, anyOrder;
-    for (int k = 0; k < places; ++k) inOrder.add(cost[static_cast<std::size_t>(k)], k);
-    std::vector<int> order(static_cast<std::size_t>(places));
-    for (int k = 0; k < places; ++k) order[static_cast<std::size_t>(k)] = k;
-    for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
-    for (int k : order) anyOrder.addInAnyOrder(cost[static_cast<std::size_t>(k)], k);
-    for (int k = 0; k < 3; ++k) {
-      EXPECT_EQ(anyOrder.cost[k], inOrder.cost[k]) << trial;
-      EXPECT_EQ(anyOrder.after[k], inOrder.after[k]) << trial;
-    }
-  }
 }
 
 }  // namespace

@@ -173,19 +173,31 @@ void ClearPaths::buildCandidateGrid() {
 }
 
 template <typename Visit>
-void ClearPaths::forCandidatesNear(Point centre, double radius, Visit&& visit) const {
-  // Every candidate within `radius` of `centre` (and a few beyond: whole cells), in cell order.
+void ClearPaths::forCandidatesWithin(Point a, Point b, double bound, Visit&& visit) const {
+  // The cells of the ellipse's bounding box that the ellipse may meet (a point of the cell
+  // could be that close to both ends), then their candidates inside it; all without a bound.
   const CandidateGrid& g = candidateGrid_;
   if (nodes_.empty()) return;
-  const bool all = !std::isfinite(radius) || (centre.x - radius <= g.lo.x && centre.x + radius >= g.hi.x &&
-                                              centre.y - radius <= g.lo.y && centre.y + radius >= g.hi.y);
-  const int c0 = all ? 0 : g.column(centre.x - radius), c1 = all ? g.side - 1 : g.column(centre.x + radius);
-  const int r0 = all ? 0 : g.row(centre.y - radius), r1 = all ? g.side - 1 : g.row(centre.y + radius);
-  if (!all && (centre.x + radius < g.lo.x || centre.x - radius > g.hi.x || centre.y + radius < g.lo.y || centre.y - radius > g.hi.y)) return;
+  const bool all = !std::isfinite(bound);
+  const double half = all ? 0.0 : bound / 2.0;
+  const Point centre{(a.x + b.x) / 2.0, (a.y + b.y) / 2.0};
+  if (!all && (centre.x + half < g.lo.x || centre.x - half > g.hi.x || centre.y + half < g.lo.y || centre.y - half > g.hi.y)) return;
+  const int c0 = all ? 0 : g.column(centre.x - half), c1 = all ? g.side - 1 : g.column(centre.x + half);
+  const int r0 = all ? 0 : g.row(centre.y - half), r1 = all ? g.side - 1 : g.row(centre.y + half);
+  auto toCell = [](Point p, double x0, double y0, double x1, double y1) {
+    const double dx = std::max({x0 - p.x, 0.0, p.x - x1}), dy = std::max({y0 - p.y, 0.0, p.y - y1});
+    return std::sqrt(dx * dx + dy * dy);
+  };
   for (int r = r0; r <= r1; ++r)
     for (int c = c0; c <= c1; ++c) {
+      const double x0 = g.lo.x + c * g.cellW, y0 = g.lo.y + r * g.cellH;
+      if (!all && toCell(a, x0, y0, x0 + g.cellW, y0 + g.cellH) + toCell(b, x0, y0, x0 + g.cellW, y0 + g.cellH) > bound * (1 + 1e-12)) continue;
       const auto cell = static_cast<std::size_t>(r) * static_cast<std::size_t>(g.side) + static_cast<std::size_t>(c);
-      for (int k = g.start[cell]; k < g.start[cell + 1]; ++k) visit(g.members[static_cast<std::size_t>(k)]);
+      for (int k = g.start[cell]; k < g.start[cell + 1]; ++k) {
+        const int v = g.members[static_cast<std::size_t>(k)];
+        const Point p = nodes_[static_cast<std::size_t>(v)];
+        if (all || length(a, p) + length(p, b) <= bound) visit(v);
+      }
     }
 }
 
@@ -373,10 +385,14 @@ ClearPath ClearPaths::searchWithin(Point a, Point b, double bound, LegMemo* from
     const double f = kind == kEnd ? g : g + length(nodes_[static_cast<std::size_t>(v)], b);
     if (f <= bound) queue.push({f, g, v, kind});
   };
-  forCandidatesNear({(a.x + b.x) / 2.0, (a.y + b.y) / 2.0}, bound / 2.0, [&](int v) {
+  forCandidatesWithin(a, b, bound, [&](int v) {
     const auto node = static_cast<std::size_t>(v);
     const std::uint8_t known = fromA ? fromA[node].load(std::memory_order_relaxed) : kUnknown;
-    if (known == kApart || (known == kUnknown && !towards(node, a))) return;
+    if (known == kApart) return;
+    if (known == kUnknown && !towards(node, a)) {
+      if (fromA) fromA[node].store(kApart, std::memory_order_relaxed);  // not tangent: never joined
+      return;
+    }
     push(length(a, nodes_[node]), v, kFromStart);
   });
   while (!queue.empty()) {

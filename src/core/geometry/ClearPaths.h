@@ -139,9 +139,10 @@ class ClearPaths {
   };
   CandidateGrid candidateGrid_;
   void buildCandidateGrid();
-  /// Calls visit(candidate) for every candidate within `radius` of `centre` (some beyond too).
+  /// Calls visit(v) for every candidate v with |av| + |vb| ≤ bound (every one for +inf), in
+  /// cell order.
   template <typename Visit>
-  void forCandidatesNear(Point centre, double radius, Visit&& visit) const;
+  void forCandidatesWithin(Point a, Point b, double bound, Visit&& visit) const;
   std::vector<Point> nodes_;               ///< the clear corner points
   /// Per node, what towards() reads: its position, its neighbours on the polygon it lies on
   /// relative to it, and the farther neighbour's squared distance.

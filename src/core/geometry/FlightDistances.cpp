@@ -6,11 +6,7 @@
 
 namespace autowpt::geometry {
 
-namespace {
-constexpr std::uint64_t kSign = std::uint64_t{1} << 63;
-}  // namespace
-
-FlightDistances::FlightDistances(std::shared_ptr<const ClearPaths> paths, std::vector<Point> stops, std::size_t pairsPerStop)
+FlightDistances::FlightDistances(std::shared_ptr<const ClearPaths> paths, std::vector<Point> stops, Store store, std::size_t pairsPerStop)
     : paths_(std::move(paths)), stops_(std::move(stops)) {
   const std::size_t n = stops_.size();
   fromFirst_.assign(n, 0.0);
@@ -19,11 +15,15 @@ FlightDistances::FlightDistances(std::shared_ptr<const ClearPaths> paths, std::v
     const std::vector<double> row = paths_->distancesFrom(stops_[0], rest);
     std::copy(row.begin(), row.end(), fromFirst_.begin() + 1);
   }
+  memos_ = std::make_unique<std::atomic<ClearPaths::LegMemo*>[]>(n);
+  for (std::size_t s = 0; s < n; ++s) memos_[s].store(nullptr, std::memory_order_relaxed);
+  if (store == Store::Grid || (store == Store::Automatic && n <= kGridUpTo)) {
+    grid_ = std::make_unique<std::atomic<std::uint64_t>[]>(n * n);  // every slot 0: unknown
+    return;
+  }
   const std::size_t pairs = n < 2 ? 0 : std::min(n * (n - 1) / 2, n * pairsPerStop);
   const std::size_t slots = std::bit_ceil(std::max<std::size_t>(64, 2 * pairs));
   slots_ = std::make_unique<Slot[]>(slots);
-  memos_ = std::make_unique<std::atomic<ClearPaths::LegMemo*>[]>(n);
-  for (std::size_t s = 0; s < n; ++s) memos_[s].store(nullptr, std::memory_order_relaxed);
   mask_ = slots - 1;
   shift_ = 64 - std::countr_zero(slots);
 }
@@ -54,11 +54,25 @@ double FlightDistances::find(std::size_t a, std::size_t b) const {
   return paths_->detourLength(from, to, memoOf(a), memoOf(b));
 }
 
+double FlightDistances::intoGrid(std::size_t a, std::size_t b) const {
+  // Found from the lower stop (as the hashed store does) and written to (lo, hi) first: the first
+  // writer counts it, and the mirror slot gets what (lo, hi) holds, so that both halves agree.
+  const std::size_t n = stops_.size(), lo = std::min(a, b), hi = std::max(a, b);
+  const std::uint64_t mine = encoded(find(lo, hi));
+  std::uint64_t kept = 0;  // what (lo, hi) holds: ours, or what another thread wrote first
+  if (grid_[lo * n + hi].compare_exchange_strong(kept, mine, std::memory_order_relaxed)) {
+    used_.fetch_add(1, std::memory_order_relaxed);
+    kept = mine;
+  }
+  grid_[hi * n + lo].store(kept, std::memory_order_relaxed);
+  return decoded(kept);
+}
+
 double FlightDistances::kept(std::size_t a, std::size_t b) const {
   const std::uint64_t key = static_cast<std::uint64_t>(a) * stops_.size() + b + 1;
-  // Fibonacci hashing spreads neighbouring keys; linear probing from there. Every thread probes
-  // a key's slots in the same order and a slot once claimed stays so, so a pair is kept once.
-  std::size_t slot = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift_);
+  // Linear probing from the key's first slot. Every thread probes a key's slots in the same
+  // order and a slot once claimed stays so, so a pair is kept once.
+  std::size_t slot = firstSlot(key);
   double metres = 0.0;
   bool found = false;
   for (std::size_t probe = 0; probe <= mask_; ++probe, slot = (slot + 1) & mask_) {
@@ -68,7 +82,7 @@ double FlightDistances::kept(std::size_t a, std::size_t b) const {
       if (!found) metres = find(a, b), found = true;
       if (used_.load(std::memory_order_relaxed) * 2 > mask_) return metres;  // half full: keep no more
       if (s.key.compare_exchange_strong(seen, key, std::memory_order_acq_rel)) {
-        s.bits.store(std::bit_cast<std::uint64_t>(metres) | kSign, std::memory_order_release);
+        s.bits.store(encoded(metres), std::memory_order_release);
         used_.fetch_add(1, std::memory_order_relaxed);
         return metres;
       }
@@ -76,17 +90,45 @@ double FlightDistances::kept(std::size_t a, std::size_t b) const {
     }
     if (seen == key) {
       const std::uint64_t bits = s.bits.load(std::memory_order_acquire);
-      if (bits != 0) return std::bit_cast<double>(bits & ~kSign);
+      if (bits != 0) return decoded(bits);
       return found ? metres : find(a, b);  // still being written: find it too
     }
   }
   return found ? metres : find(a, b);
 }
 
+double FlightDistances::keptOnly(std::size_t a, std::size_t b) const {
+  const std::uint64_t key = static_cast<std::uint64_t>(a) * stops_.size() + b + 1;
+  std::size_t slot = firstSlot(key);
+  for (std::size_t probe = 0; probe <= mask_; ++probe, slot = (slot + 1) & mask_) {
+    const std::uint64_t seen = slots_[slot].key.load(std::memory_order_acquire);
+    if (seen == 0) break;
+    if (seen == key) {
+      const std::uint64_t bits = slots_[slot].bits.load(std::memory_order_acquire);
+      if (bits != 0) return decoded(bits);
+      break;
+    }
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
 void FlightDistances::prepareEveryPair() const {
   std::call_once(everyPairOnce_, [&] {
-    everyPair_ = paths_->distanceTable(stops_);
-    everyPairReady_.store(true, std::memory_order_release);
+    std::vector<double> table = paths_->distanceTable(stops_);
+    if (!grid_) {
+      everyPair_ = std::move(table);
+      everyPairReady_.store(true, std::memory_order_release);
+      return;
+    }
+    // Into the grid where a pair is not found yet (one found is kept: what was read stays).
+    const std::size_t n = stops_.size();
+    for (std::size_t a = 1; a < n; ++a)
+      for (std::size_t b = a + 1; b < n; ++b) {
+        std::uint64_t empty = 0;
+        if (!grid_[a * n + b].compare_exchange_strong(empty, encoded(table[a * n + b]), std::memory_order_relaxed)) continue;
+        used_.fetch_add(1, std::memory_order_relaxed);
+        grid_[b * n + a].store(encoded(table[a * n + b]), std::memory_order_relaxed);
+      }
   });
 }
 

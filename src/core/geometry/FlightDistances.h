@@ -11,7 +11,9 @@
 // (a pure function of its two stops), so which one keeps it does not matter.
 
 #include <atomic>
+#include <bit>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <vector>
@@ -26,9 +28,15 @@ class FlightDistances {
   /// full: `auto` at N = 7 345 with 100 zones keeps about 90 a stop, savings about 110
   /// (bench_zoned_planning); a pair beyond a full store is found again each time it is asked.
   static constexpr std::size_t kPairsPerStop = 128;
+  /// Where found pairs are kept: a square grid, a slot for every pair (8 bytes a pair, one load
+  /// to read: the local search reads a distance for every move it prices), automatically up to
+  /// kGridUpTo stops (32 MB); beyond, the hashed store of pairsPerStop pairs a stop.
+  enum class Store { Automatic, Grid, Hashed };
+  static constexpr std::size_t kGridUpTo = 2048;
 
   /// `stops` clear of every zone and reachable from the first (validateScenario's checks).
-  FlightDistances(std::shared_ptr<const ClearPaths> paths, std::vector<Point> stops, std::size_t pairsPerStop = kPairsPerStop);
+  FlightDistances(std::shared_ptr<const ClearPaths> paths, std::vector<Point> stops, Store store = Store::Automatic,
+                  std::size_t pairsPerStop = kPairsPerStop);
   ~FlightDistances();
   FlightDistances(const FlightDistances&) = delete;
   FlightDistances& operator=(const FlightDistances&) = delete;
@@ -42,20 +50,44 @@ class FlightDistances {
     if (a == b) return 0.0;
     if (a == 0) return fromFirst_[b];
     if (b == 0) return fromFirst_[a];
+    if (grid_) {
+      const std::uint64_t bits = grid_[a * stops_.size() + b].load(std::memory_order_relaxed);
+      return bits != 0 ? decoded(bits) : intoGrid(a, b);
+    }
     if (everyPairReady_.load(std::memory_order_acquire)) return everyPair_[a * stops_.size() + b];
     return a < b ? kept(a, b) : kept(b, a);
+  }
+  /// distance(a, b) when it is already known, else NaN (nothing is searched): for those who can
+  /// settle a question with a lower bound where a distance is not known yet.
+  double known(std::size_t a, std::size_t b) const {
+    if (a == b) return 0.0;
+    if (a == 0) return fromFirst_[b];
+    if (b == 0) return fromFirst_[a];
+    if (grid_) {
+      const std::uint64_t bits = grid_[a * stops_.size() + b].load(std::memory_order_relaxed);
+      return bits != 0 ? decoded(bits) : std::numeric_limits<double>::quiet_NaN();
+    }
+    if (everyPairReady_.load(std::memory_order_acquire)) return everyPair_[a * stops_.size() + b];
+    return a < b ? keptOnly(a, b) : keptOnly(b, a);
   }
   /// From the first stop to each (its own entry 0).
   const std::vector<double>& fromFirst() const { return fromFirst_; }
 
   /// Finds every pair now, one search a stop (ClearPaths::distanceTable): for those who read
-  /// whole rows. Afterwards distance() reads that table. Once; thread-safe.
+  /// whole rows. Afterwards distance() reads that table (the grid: the pairs not yet found).
+  /// Once; thread-safe.
   void prepareEveryPair() const;
   /// How many pairs are kept so far (not counting the first stop's row).
   std::size_t keptPairs() const { return used_.load(std::memory_order_relaxed); }
 
  private:
-  double kept(std::size_t a, std::size_t b) const;  // a < b
+  /// A distance is kept as its bits with the sign bit set (never negative, so 0 means unknown).
+  static constexpr std::uint64_t kSign = std::uint64_t{1} << 63;
+  static std::uint64_t encoded(double metres) { return std::bit_cast<std::uint64_t>(metres) | kSign; }
+  static double decoded(std::uint64_t bits) { return std::bit_cast<double>(bits & ~kSign); }
+  double intoGrid(std::size_t a, std::size_t b) const;  // found and written to both halves
+  double kept(std::size_t a, std::size_t b) const;  // a < b, the hashed store
+  double keptOnly(std::size_t a, std::size_t b) const;  // a < b: the hashed store's, or NaN
   double find(std::size_t a, std::size_t b) const;  // from scratch
   /// Stop s's memo of its legs to the candidates (made when first needed), or null once the
   /// memos hold kMemoBytes.
@@ -66,8 +98,8 @@ class FlightDistances {
   std::vector<Point> stops_;
   std::vector<double> fromFirst_;
 
-  /// A slot: key 0 empty, else a · size + b + 1; bits 0 not yet written, else the distance's
-  /// bits with the sign bit set (a distance is never negative, so 0 stays free).
+  std::unique_ptr<std::atomic<std::uint64_t>[]> grid_;  ///< size² slots (Store::Grid), else null
+  /// A hashed slot: key 0 empty, else a · size + b + 1; bits 0 not yet written, else encoded().
   struct Slot {
     std::atomic<std::uint64_t> key{0};
     std::atomic<std::uint64_t> bits{0};
@@ -75,6 +107,8 @@ class FlightDistances {
   std::unique_ptr<Slot[]> slots_;
   std::size_t mask_ = 0;
   int shift_ = 64;  ///< a key's hash is its top bits: 64 − log2(slots)
+  /// Where a key's probe starts: Fibonacci hashing spreads neighbouring keys.
+  std::size_t firstSlot(std::uint64_t key) const { return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift_); }
   mutable std::atomic<std::size_t> used_{0};
 
   std::unique_ptr<std::atomic<ClearPaths::LegMemo*>[]> memos_;

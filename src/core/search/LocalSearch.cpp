@@ -201,60 +201,78 @@ bool LocalSearch::trySwapStar(SearchSolution& s, int ra, int rb) {
   table_.resize(static_cast<std::size_t>((endA + 1) * width));
   xs_.resize(static_cast<std::size_t>(width));
   ys_.resize(static_cast<std::size_t>(width));
-  // Round no-fly zones a distance may cost a path search (two routes from the depot reach far
-  // apart): each is found when first read, and the straight distance, a lower bound, settles
-  // most pairs first.
-  const bool lazy = data_.flownRoundZones();
-  if (lazy) {
-    std::fill(table_.begin(), table_.end(), std::numeric_limits<double>::quiet_NaN());
+  // Round no-fly zones a distance not yet known costs a path search (two routes from the depot
+  // reach far apart). Above options_.lazySwapStarAbove clients the table holds what is known
+  // and, negated, the straight leg where a distance is not (a lower bound, which settles most
+  // places and exchanges before any search; the sign bit tells them apart, a distance is never
+  // negative): the same places and moves as with every distance at hand (a brute-force test).
+  // Below, every distance of the pair is found at once (fewer checks per move).
+  const bool lazy = data_.flownRoundZones() && data_.numClients() > options_.lazySwapStarAbove;
+  if (data_.flownRoundZones() && !lazy) {
+    for (int p = 0; p <= endA; ++p)
+      for (int q = 0; q <= endB; ++q) table_[static_cast<std::size_t>(p * width + q)] = data_.distance(a.at(p), b.at(q));
+  } else if (lazy) {
+    for (int p = 0; p <= endA; ++p)
+      for (int q = 0; q <= endB; ++q) {
+        const double known = data_.knownDistance(a.at(p), b.at(q));
+        const double dx = data_.x(a.at(p)) - data_.x(b.at(q)), dy = data_.y(a.at(p)) - data_.y(b.at(q));
+        table_[static_cast<std::size_t>(p * width + q)] = std::isnan(known) ? -std::sqrt(dx * dx + dy * dy) : known;
+      }
   } else {
     for (int q = 0; q <= endB; ++q) xs_[static_cast<std::size_t>(q)] = data_.x(b.at(q)), ys_[static_cast<std::size_t>(q)] = data_.y(b.at(q));
     for (int p = 0; p <= endA; ++p)
       distancesFrom(data_.x(a.at(p)), data_.y(a.at(p)), xs_.data(), ys_.data(), width, data_.roundedDistances(), &table_[static_cast<std::size_t>(p * width)]);
   }
+  auto unknown = [&](int p, int q) { return lazy && std::signbit(table_[static_cast<std::size_t>(p * width + q)]); };
   auto dist = [&](int p, int q) {
     double& d = table_[static_cast<std::size_t>(p * width + q)];
-    if (lazy && std::isnan(d)) d = data_.distance(a.at(p), b.at(q));
+    if (unknown(p, q)) d = data_.distance(a.at(p), b.at(q));
     return d;
   };
-  auto straight = [&](int p, int q) {
-    const double dx = data_.x(a.at(p)) - data_.x(b.at(q)), dy = data_.y(a.at(p)) - data_.y(b.at(q));
-    return std::sqrt(dx * dx + dy * dy);
-  };
-  // The three cheapest places of each client of one route in the other.
+  // dist(p, q) where known, else the straight leg: no search.
+  auto atLeast = [&](int p, int q) { return std::fabs(table_[static_cast<std::size_t>(p * width + q)]); };
+  // The three cheapest places of each client of one route in the other. Round zones the three
+  // places of least bound are priced first, then only a place whose bound is not above the third
+  // cheapest so far (ties to the lower place, as add() in order): the same three, few searches.
   intoB_.assign(static_cast<std::size_t>(endA), TopInsertions{});
   intoA_.assign(static_cast<std::size_t>(endB), TopInsertions{});
-  if (!lazy) {
-    for (int p = 1; p < endA; ++p)
-      for (int q = 0; q < endB; ++q) intoB_[static_cast<std::size_t>(p)].add(dist(p, q) + dist(p, q + 1) - b.segment(q, q + 1).distanceM, q);
-    for (int q = 1; q < endB; ++q)
-      for (int p = 0; p < endA; ++p) intoA_[static_cast<std::size_t>(q)].add(dist(p, q) + dist(p + 1, q) - a.segment(p, p + 1).distanceM, p);
-  } else {
-    // Places in order of their straight-line cost; once that is above the third cheapest found,
-    // no later place is cheaper (the same three places as trying all).
-    auto cheapest = [&](TopInsertions& top, int places, const auto& lower, const auto& cost) {
-      places_.clear();
-      for (int k = 0; k < places; ++k) places_.emplace_back(lower(k), k);
-      std::sort(places_.begin(), places_.end());
-      for (const auto& [bound, k] : places_) {
-        if (bound > top.cost[2]) break;
-        top.addInAnyOrder(cost(k), k);
-      }
-    };
-    // A first look at two far-apart routes may search a few hundred paths: the clock is read
-    // per client (the search stops as at any deadline; nothing has changed yet).
-    for (int p = 1; p < endA; ++p) {
-      if (deadlinePassed()) return false;
-      cheapest(
-          intoB_[static_cast<std::size_t>(p)], endB, [&](int q) { return straight(p, q) + straight(p, q + 1) - b.segment(q, q + 1).distanceM; },
-          [&](int q) { return dist(p, q) + dist(p, q + 1) - b.segment(q, q + 1).distanceM; });
+  auto cheapestPlaces = [&](TopInsertions& top, int places, const auto& bound, const auto& cost, bool allKnown) {
+    if (allKnown) {  // nothing to search: as without zones
+      for (int k = 0; k < places; ++k) top.add(cost(k), k);
+      return;
     }
-    for (int q = 1; q < endB; ++q) {
-      if (deadlinePassed()) return false;
-      cheapest(
-          intoA_[static_cast<std::size_t>(q)], endA, [&](int p) { return straight(p, q) + straight(p + 1, q) - a.segment(p, p + 1).distanceM; },
-          [&](int p) { return dist(p, q) + dist(p + 1, q) - a.segment(p, p + 1).distanceM; });
+    TopInsertions least;  // the three least bounds
+    for (int k = 0; k < places; ++k) least.add(bound(k), k);
+    for (int m = 0; m < 3; ++m)
+      if (least.after[m] >= 0) top.addInAnyOrder(cost(least.after[m]), least.after[m]);
+    for (int k = 0; k < places; ++k)
+      if (k != least.after[0] && k != least.after[1] && k != least.after[2] && bound(k) <= top.cost[2]) top.addInAnyOrder(cost(k), k);
+  };
+  for (int p = 1; p < endA; ++p) {
+    TopInsertions& top = intoB_[static_cast<std::size_t>(p)];
+    if (!lazy) {
+      for (int q = 0; q < endB; ++q) top.add(dist(p, q) + dist(p, q + 1) - b.segment(q, q + 1).distanceM, q);
+      continue;
     }
+    if (deadlinePassed()) return false;  // a first look at far-apart routes may search many paths
+    bool allKnown = true;
+    for (int q = 0; q <= endB && allKnown; ++q) allKnown = !unknown(p, q);
+    cheapestPlaces(
+        top, endB, [&](int q) { return atLeast(p, q) + atLeast(p, q + 1) - b.segment(q, q + 1).distanceM; },
+        [&](int q) { return dist(p, q) + dist(p, q + 1) - b.segment(q, q + 1).distanceM; }, allKnown);
+  }
+  for (int q = 1; q < endB; ++q) {
+    TopInsertions& top = intoA_[static_cast<std::size_t>(q)];
+    if (!lazy) {
+      for (int p = 0; p < endA; ++p) top.add(dist(p, q) + dist(p + 1, q) - a.segment(p, p + 1).distanceM, p);
+      continue;
+    }
+    if (deadlinePassed()) return false;
+    bool allKnown = true;
+    for (int p = 0; p <= endA && allKnown; ++p) allKnown = !unknown(p, q);
+    cheapestPlaces(
+        top, endA, [&](int p) { return atLeast(p, q) + atLeast(p + 1, q) - a.segment(p, p + 1).distanceM; },
+        [&](int p) { return dist(p, q) + dist(p + 1, q) - a.segment(p, p + 1).distanceM; }, allKnown);
   }
   // Per position: the arc that closes the gap a removed visit leaves, and the metres saved.
   auto removal = [&](const SearchRoute& route, std::vector<double>& shortcut, std::vector<double>& saving) {
@@ -284,16 +302,16 @@ bool LocalSearch::trySwapStar(SearchSolution& s, int ra, int rb) {
       const double removeV = savingB_[static_cast<std::size_t>(q)];
       const TopInsertions& topV = intoA_[static_cast<std::size_t>(q)];
       const TopInsertions& topU = intoB_[static_cast<std::size_t>(p)];
-      if (lazy) {
-        // The move priced with straight legs in place of the four it reads: a lower bound (a
-        // route's cost grows with its length), which most pairs do not beat.
-        const double vLow = straight(p - 1, q) + straight(p + 1, q) - shortcutA_[static_cast<std::size_t>(p)];
-        const double uLow = straight(p, q - 1) + straight(p, q + 1) - shortcutB_[static_cast<std::size_t>(q)];
-        const double low = routeCost(wholeA.distanceM + removeU + bestInsertionWithout(topV, p, vLow).first, dataA,
-                                     wholeA.hoverJ - data_.hoverJ(u) + data_.hoverJ(v)) +
-                           routeCost(wholeB.distanceM + removeV + bestInsertionWithout(topU, q, uLow).first, dataB,
-                                     wholeB.hoverJ - data_.hoverJ(v) + data_.hoverJ(u)) -
-                           costBefore;
+      if (unknown(p - 1, q) || unknown(p + 1, q) || unknown(p, q - 1) || unknown(p, q + 1)) {
+        // The move priced with bounds of the four distances it reads, which most pairs do not
+        // beat: first the flight bound below, then the whole price (a route's cost grows with
+        // its length).
+        const double vLow = atLeast(p - 1, q) + atLeast(p + 1, q) - shortcutA_[static_cast<std::size_t>(p)];
+        const double uLow = atLeast(p, q - 1) + atLeast(p, q + 1) - shortcutB_[static_cast<std::size_t>(q)];
+        if (strict() && f * (removeU + removeV + std::min(vLow, topV.cost[0]) + std::min(uLow, topU.cost[0])) >= bestDelta) continue;
+        const double lowA = removeU + bestInsertionWithout(topV, p, vLow).first, lowB = removeV + bestInsertionWithout(topU, q, uLow).first;
+        const double low = routeCost(wholeA.distanceM + lowA, dataA, wholeA.hoverJ - data_.hoverJ(u) + data_.hoverJ(v)) +
+                           routeCost(wholeB.distanceM + lowB, dataB, wholeB.hoverJ - data_.hoverJ(v) + data_.hoverJ(u)) - costBefore;
         if (low >= bestDelta) continue;
       }
       // v in u's place joins a[p − 1] and a[p + 1] through v; u in v's place likewise.

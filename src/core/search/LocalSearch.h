@@ -36,6 +36,10 @@ struct LocalSearchOptions {
   int maxSegment = 3;      ///< relocate / or-opt segment lengths 1 … maxSegment
   int maxSwapSegment = 2;  ///< swap exchanges segments of 1 … maxSwapSegment IoTDs (1-1, 2-1, 2-2)
   bool betweenRoutes = true;  ///< false: only moves inside a route (a route-by-route polish)
+  /// Round no-fly zones, above this many IoTDs SWAP* finds a route pair's distances only as it
+  /// needs them (all of a pair cost path searches a search at N = 10 000 cannot afford: 56 s for
+  /// 1 s of search at N = 7 345); at or below, all at once (faster once they are known).
+  int lazySwapStarAbove = 2048;
   /// Penalised search (0 = strict, the default): routes may exceed storage or battery at a cost
   /// of this many J per excess bit and per excess J. Used to cross infeasible ground on the
   /// way to a better local optimum; the improver always ends strictly feasible.
@@ -93,8 +97,8 @@ class LocalSearch {
           return;
         }
     }
-    /// add() for positions offered in any order: ties go to the lower position, as when
-    /// add() is offered them in order.
+    /// add() for positions offered in any order: ties go to the lower position, as when add()
+    /// is offered them in order.
     void addInAnyOrder(double c, int position) {
       for (int k = 0; k < 3; ++k)
         if (c < cost[k] || (c == cost[k] && (after[k] < 0 || position < after[k]))) {
@@ -154,7 +158,6 @@ class LocalSearch {
   /// in the other route, and per position the shortcut arc and the metres a removal saves.
   std::vector<double> table_, xs_, ys_;  ///< xs_, ys_: the second route's coordinates
   std::vector<TopInsertions> intoA_, intoB_;
-  std::vector<std::pair<double, int>> places_;  ///< round zones: insertion places by their straight cost
   std::vector<double> shortcutA_, savingA_, shortcutB_, savingB_;
 };
 

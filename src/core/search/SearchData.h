@@ -39,6 +39,11 @@ class SearchData {
     const double d = std::sqrt(dx * dx + dy * dy);
     return rounded_ ? std::floor(d + 0.5) : d;
   }
+  /// Round no-fly zones, distance(a, b) if it is already known, else NaN (no path search);
+  /// without zones distance(a, b).
+  double knownDistance(int a, int b) const {
+    return flights_ ? flights_->known(static_cast<std::size_t>(a), static_cast<std::size_t>(b)) : distance(a, b);
+  }
   double dataBits(int node) const { return data_[node]; }
   double hoverJ(int node) const { return hover_[node]; }
   double flightJoulesPerMetre() const { return flightJPerM_; }
