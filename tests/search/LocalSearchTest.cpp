@@ -208,9 +208,9 @@ TEST(LocalSearchProperty, AtALocalOptimumNoRelocateOrSwapImprovesByBruteForce) {
 
 TEST(LocalSearchProperty, AtASwapStarOptimumNoExchangeImprovesByBruteForceWithOrWithoutZones) {
   // SWAP* exchanges u of one route with v of another, each to its best place in the other. Round
-  // no-fly zones it reads every distance of a route pair, or (lazily, as above 2048 IoTDs) only
-  // those straight-line bounds do not settle: at its optimum, enumerate every exchange with every
-  // pair of places and find none that improves, on bare fields and on fields with a block.
+  // no-fly zones it reads (lazily, the default) only the distances straight-line bounds do not
+  // settle, or every distance of a route pair: the same moves; and at its optimum, enumerate
+  // every exchange with every pair of places and find none that improves, bare or with walls.
   Rng rng(4821);
   int zonedTrials = 0, exchangesChecked = 0;
   for (int trial = 0; trial < 180; ++trial) {
@@ -236,7 +236,7 @@ TEST(LocalSearchProperty, AtASwapStarOptimumNoExchangeImprovesByBruteForceWithOr
     search::SearchSolution solution(data, randomStart(problem, trial));
     search::LocalSearchOptions options = only(false, false, false, false, true);
     options.swapStarNeighbours = data.numClients();  // every two routes are tried
-    if (lazy) options.lazySwapStarAbove = 0;
+    options.lazySwapStarAbove = lazy ? 0 : 1 << 30;
     // Every other client a neighbour, in index order: every two routes are tried, and no
     // distance is read before the search (nearestNeighbours would read them all).
     auto everyOther = [](int clients) {
@@ -256,7 +256,7 @@ TEST(LocalSearchProperty, AtASwapStarOptimumNoExchangeImprovesByBruteForceWithOr
       const search::SearchData freshData(fresh);
       search::SearchSolution eager(freshData, randomStart(fresh, trial));
       search::LocalSearchOptions every = options;
-      every.lazySwapStarAbove = search::LocalSearchOptions{}.lazySwapStarAbove;
+      every.lazySwapStarAbove = 1 << 30;
       search::LocalSearch eagerSearch(freshData, everyOther(freshData.numClients()), every);
       Rng eagerRng(5);
       eagerSearch.run(eager, eagerRng);

@@ -205,8 +205,8 @@ bool LocalSearch::trySwapStar(SearchSolution& s, int ra, int rb) {
   // reach far apart). Above options_.lazySwapStarAbove clients the table holds what is known
   // and, negated, the straight leg where a distance is not (a lower bound, which settles most
   // places and exchanges before any search; the sign bit tells them apart, a distance is never
-  // negative): the same places and moves as with every distance at hand (a brute-force test).
-  // Below, every distance of the pair is found at once (fewer checks per move).
+  // negative): the same places and moves as with every distance at hand (a test). At or below
+  // it, every distance of the pair is found at once (fewer checks per move).
   const bool lazy = data_.flownRoundZones() && data_.numClients() > options_.lazySwapStarAbove;
   if (data_.flownRoundZones() && !lazy) {
     for (int p = 0; p <= endA; ++p)

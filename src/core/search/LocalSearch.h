@@ -37,9 +37,10 @@ struct LocalSearchOptions {
   int maxSwapSegment = 2;  ///< swap exchanges segments of 1 … maxSwapSegment IoTDs (1-1, 2-1, 2-2)
   bool betweenRoutes = true;  ///< false: only moves inside a route (a route-by-route polish)
   /// Round no-fly zones, above this many IoTDs SWAP* finds a route pair's distances only as it
-  /// needs them (all of a pair cost path searches a search at N = 10 000 cannot afford: 56 s for
-  /// 1 s of search at N = 7 345); at or below, all at once (faster once they are known).
-  int lazySwapStarAbove = 2048;
+  /// needs them (all of a pair cost path searches a search within a limit cannot afford: 56 s
+  /// for 1 s of search at N = 7 345, and at N = 900 within 2.25 s plans 1–4 % worse); at or
+  /// below, all at once (the same moves; faster once every distance is known: long runs).
+  int lazySwapStarAbove = 0;
   /// Penalised search (0 = strict, the default): routes may exceed storage or battery at a cost
   /// of this many J per excess bit and per excess J. Used to cross infeasible ground on the
   /// way to a better local optimum; the improver always ends strictly feasible.
