@@ -12,6 +12,7 @@
 
 #include <atomic>
 #include <bit>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <memory>
@@ -47,15 +48,9 @@ class FlightDistances {
 
   /// The length of the shortest clear path between stops a and b (symmetric, 0 when a = b).
   double distance(std::size_t a, std::size_t b) const {
-    if (a == b) return 0.0;
-    if (a == 0) return fromFirst_[b];
-    if (b == 0) return fromFirst_[a];
-    if (grid_) {
-      const std::uint64_t bits = grid_[a * stops_.size() + b].load(std::memory_order_relaxed);
-      return bits != 0 ? decoded(bits) : intoGrid(a, b);
-    }
-    if (everyPairReady_.load(std::memory_order_acquire)) return everyPair_[a * stops_.size() + b];
-    return a < b ? kept(a, b) : kept(b, a);
+    const double metres = known(a, b);
+    if (!std::isnan(metres)) return metres;
+    return grid_ ? intoGrid(a, b) : a < b ? kept(a, b) : kept(b, a);
   }
   /// distance(a, b) when it is already known, else NaN (nothing is searched): for those who can
   /// settle a question with a lower bound where a distance is not known yet.
