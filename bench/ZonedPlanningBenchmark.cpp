@@ -175,12 +175,12 @@ int main(int argc, char** argv) {
         const TimedPlan quick = timedAutoPlan(s);
         Scenario bare = s;
         bare.noFlyZones.clear();
-        const ProblemData problem(s), bareProblem(bare);
+        const ProblemData bareProblem(bare);
         const double bareQuick = autoEnergy(bareProblem, std::nullopt);
         fmt::print(" {:>9.2f} {:>9.2f} {:>10.1f} {:>12.1f}", planning::defaultTimeLimitSeconds(s.iotds.size()), quick.seconds,
                    quick.pairsPerStop, quick.energyJ);
         if (longS > 0) {
-          const double slow = autoEnergy(problem, longS), bareSlow = autoEnergy(bareProblem, longS);
+          const double slow = autoEnergy(prepared, longS), bareSlow = autoEnergy(bareProblem, longS);
           fmt::print(" {:>12.1f} {:>6.2f}% {:>12.1f} {:>12.1f} {:>6.2f}%", slow, 100.0 * (quick.energyJ / slow - 1.0), bareQuick, bareSlow,
                      100.0 * (bareQuick / bareSlow - 1.0));
         } else {
