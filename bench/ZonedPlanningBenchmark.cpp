@@ -115,8 +115,8 @@ int main(int argc, char** argv) {
       .option("--write", writeTo)
       .flag("--plan", plan);
   if (const int code = commandLine.parse(argc, argv); code >= 0) return code;
-  fmt::print("{:>6} {:>6} {:>8} {:>11} {:>11} {:>14} {:>12} {:>8}", "N", "zones", "corners", "candidates", "oracle (s)",
-             "depot row (s)", "prepare (s)", "peak MB");
+  fmt::print("{:>6} {:>6} {:>8} {:>11} {:>11} {:>14} {:>12} {:>9} {:>8}", "N", "zones", "corners", "candidates", "oracle (s)",
+             "depot row (s)", "prepare (s)", "table (s)", "peak MB");
   if (plan)
     fmt::print(" {:>9} {:>9} {:>10} {:>12} {:>12} {:>7} {:>12} {:>12} {:>7}", "limit (s)", "plan (s)", "pairs/stop", "auto (J)", "long (J)",
                "gap", "bare auto", "bare long", "gap");
@@ -169,8 +169,16 @@ int main(int argc, char** argv) {
       validateScenario(s, "bench");
       const ProblemData prepared(s);
       const double prepareS = seconds(start);
-      fmt::print("{:>6} {:>6} {:>8} {:>11} {:>11.3f} {:>14.3f} {:>12.3f} {:>8.0f}", s.iotds.size(), count, totalCorners, candidates,
-                 median(oracleS), median(rowS), prepareS, peakRssMb());
+      // Every pair at once, as the decoders' masks ask (and as planners did before pairs were
+      // found as asked): a fresh ProblemData, so none is known yet.
+      start = Clock::now();
+      {
+        const ProblemData fresh(s);
+        if (fresh.flights()) fresh.flights()->prepareEveryPair();
+      }
+      const double tableS = seconds(start);
+      fmt::print("{:>6} {:>6} {:>8} {:>11} {:>11.3f} {:>14.3f} {:>12.3f} {:>9.3f} {:>8.0f}", s.iotds.size(), count, totalCorners, candidates,
+                 median(oracleS), median(rowS), prepareS, tableS, peakRssMb());
       if (plan) {
         const TimedPlan quick = timedAutoPlan(s);
         Scenario bare = s;

@@ -1,7 +1,7 @@
 // The flown distances planners read round no-fly zones (geometry/FlightDistances.h): each pair,
 // found when first asked, is the oracle's whole-table answer; the depot's row is that table's row
 // exactly; threads asking at once all get the same numbers; a store too small to keep every pair
-// still answers every pair right.
+// still answers every pair right; what is known without a search is exactly that.
 
 #include <gtest/gtest.h>
 
@@ -114,6 +114,66 @@ TEST(FlightDistances, AStoreTooSmallForEveryPairStillAnswersEveryPairRight) {
       for (std::size_t b = 0; b < n; ++b) ASSERT_EQ(cramped.distance(a, b), roomy.distance(a, b)) << a << " " << b;
   EXPECT_LT(cramped.keptPairs(), (n - 1) * (n - 2) / 2);
   EXPECT_GT(cramped.keptPairs(), 0u);
+}
+
+TEST(FlightDistances, WhatIsKnownWithoutASearchIsTheDistanceOrTheStraightLegNegatedFromEitherStore) {
+  // Half the pairs asked (at random), then every row read without a search: a pair asked reads
+  // its distance (a straight leg's to the bit, as the reader computes it), one not asked its
+  // straight leg negated; leg() says which, and nothing more is found by reading.
+  const Field field = randomField(4813, 90, 5.0);
+  const std::size_t n = field.stops.size();
+  for (const auto store : {FlightDistances::Store::Grid, FlightDistances::Store::Hashed}) {
+    const FlightDistances flights(field.paths, field.stops, store);
+    std::mt19937_64 rng(7);
+    std::vector<char> asked(n * n, 0);
+    for (std::size_t a = 1; a < n; ++a)
+      for (std::size_t b = a + 1; b < n; ++b)
+        if (rng() % 2) asked[a * n + b] = asked[b * n + a] = 1, flights.distance(a, b);
+    const std::size_t kept = flights.keptPairs();
+    std::vector<int> every(n);
+    for (std::size_t k = 0; k < n; ++k) every[k] = static_cast<int>(k);
+    int straight = 0, detours = 0, unknown = 0;
+    for (std::size_t a = 0; a < n; ++a) {
+      std::vector<double> row(n);
+      for (std::size_t b = 0; b < n; ++b) row[b] = std::sqrt(squaredDistance(field.stops[a], field.stops[b]));
+      const std::vector<double> straightRow = row;
+      flights.knownOrNegated(a, every.data(), n, row.data());
+      for (std::size_t b = 0; b < n; ++b) {
+        const bool known = a == 0 || b == 0 || a == b || asked[a * n + b];
+        const FlightDistances::Leg leg = flights.leg(a, b);
+        if (!known) {
+          EXPECT_EQ(row[b], -straightRow[b]) << a << " " << b;
+          EXPECT_EQ(leg, FlightDistances::Leg::Unknown);
+          ++unknown;
+          continue;
+        }
+        EXPECT_EQ(row[b], flights.distance(a, b)) << a << " " << b;
+        EXPECT_NE(leg, FlightDistances::Leg::Unknown);
+        if (leg == FlightDistances::Leg::Straight) {
+          EXPECT_EQ(row[b], straightRow[b]);
+          ++straight;
+        }
+        detours += row[b] > straightRow[b];
+      }
+    }
+    EXPECT_EQ(flights.keptPairs(), kept) << "reading what is known found nothing new";
+    EXPECT_GT(unknown, 1000);
+    EXPECT_GT(detours, 300);
+    if (store == FlightDistances::Store::Grid) {
+      EXPECT_GT(straight, 1000);  // the hashed store says only Known
+    }
+    // Every pair prepared at once: every pair known.
+    flights.prepareEveryPair();
+    for (std::size_t a = 0; a < n; ++a) {
+      std::vector<double> row(n);
+      for (std::size_t b = 0; b < n; ++b) row[b] = std::sqrt(squaredDistance(field.stops[a], field.stops[b]));
+      flights.knownOrNegated(a, every.data(), n, row.data());
+      for (std::size_t b = 0; b < n; ++b) {
+        EXPECT_NE(flights.leg(a, b), FlightDistances::Leg::Unknown);
+        EXPECT_EQ(row[b], flights.distance(a, b)) << a << " " << b;
+      }
+    }
+  }
 }
 
 }  // namespace autowpt::geometry

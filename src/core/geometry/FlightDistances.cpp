@@ -19,6 +19,8 @@ FlightDistances::FlightDistances(std::shared_ptr<const ClearPaths> paths, std::v
   for (std::size_t s = 0; s < n; ++s) memos_[s].store(nullptr, std::memory_order_relaxed);
   if (store == Store::Grid || (store == Store::Automatic && n <= kGridUpTo)) {
     grid_ = std::make_unique<std::atomic<std::uint64_t>[]>(n * n);  // every slot 0: unknown
+    legWordsPerRow_ = (n + 31) / 32;
+    legs_ = std::make_unique<std::atomic<std::uint64_t>[]>(n * legWordsPerRow_);  // every pair Unknown
     return;
   }
   const std::size_t pairs = n < 2 ? 0 : std::min(n * (n - 1) / 2, n * pairsPerStop);
@@ -65,7 +67,38 @@ double FlightDistances::intoGrid(std::size_t a, std::size_t b) const {
     kept = mine;
   }
   grid_[hi * n + lo].store(kept, std::memory_order_relaxed);
+  noteLeg(lo, hi, decoded(kept));
   return decoded(kept);
+}
+
+void FlightDistances::knownOrNegated(std::size_t a, const int* to, std::size_t count, double* distances) const {
+  if (a == 0 || !legs_) {
+    for (std::size_t k = 0; k < count; ++k) {
+      const double metres = known(a, static_cast<std::size_t>(to[k]));
+      distances[k] = std::isnan(metres) ? -distances[k] : metres;
+    }
+    return;
+  }
+  const std::atomic<std::uint64_t>* legs = &legs_[a * legWordsPerRow_];
+  const std::atomic<std::uint64_t>* grid = &grid_[a * stops_.size()];
+  for (std::size_t k = 0; k < count; ++k) {
+    const auto b = static_cast<std::size_t>(to[k]);
+    if (b == 0 || b == a) {
+      distances[k] = b == 0 ? fromFirst_[a] : 0.0;
+      continue;
+    }
+    const auto leg = static_cast<Leg>((legs[b / 32].load(std::memory_order_acquire) >> (2 * (b % 32))) & 3u);
+    if (leg == Leg::Straight) continue;
+    distances[k] = leg == Leg::Known ? decoded(grid[b].load(std::memory_order_relaxed)) : -distances[k];
+  }
+}
+
+void FlightDistances::noteLeg(std::size_t a, std::size_t b, double metres) const {
+  // Straight when the distance is the straight one to the bit (a detour is longer; one of equal
+  // length reads the same either way).
+  const Leg leg = metres == std::sqrt(squaredDistance(stops_[a], stops_[b])) ? Leg::Straight : Leg::Known;
+  for (const auto& [from, to] : {std::pair{a, b}, std::pair{b, a}})
+    legs_[from * legWordsPerRow_ + to / 32].fetch_or(static_cast<std::uint64_t>(leg) << (2 * (to % 32)), std::memory_order_release);
 }
 
 double FlightDistances::kept(std::size_t a, std::size_t b) const {
@@ -128,6 +161,7 @@ void FlightDistances::prepareEveryPair() const {
         if (!grid_[a * n + b].compare_exchange_strong(empty, encoded(table[a * n + b]), std::memory_order_relaxed)) continue;
         used_.fetch_add(1, std::memory_order_relaxed);
         grid_[b * n + a].store(encoded(table[a * n + b]), std::memory_order_relaxed);
+        noteLeg(a, b, table[a * n + b]);
       }
   });
 }

@@ -65,6 +65,23 @@ class FlightDistances {
     if (everyPairReady_.load(std::memory_order_acquire)) return everyPair_[a * stops_.size() + b];
     return a < b ? keptOnly(a, b) : keptOnly(b, a);
   }
+  /// What is known of a pair without a search, two bits a pair (the grid store; a row is a few
+  /// cache lines where the grid's is kilobytes): nothing yet; that the leg is straight, so the
+  /// distance is std::sqrt of the squared distance, which a reader computes for itself (several
+  /// at a time); or that known() holds it (a detour, the first stop's row, a = b). The hashed
+  /// store answers Unknown or Known. SWAP* reads this for every pair of two routes.
+  enum class Leg : std::uint8_t { Unknown = 0, Straight = 1, Known = 2 };
+  Leg leg(std::size_t a, std::size_t b) const {
+    if (a == 0 || b == 0 || a == b) return Leg::Known;
+    if (!legs_) return std::isnan(known(a, b)) ? Leg::Unknown : Leg::Known;
+    const std::uint64_t word = legs_[a * legWordsPerRow_ + b / 32].load(std::memory_order_acquire);
+    return static_cast<Leg>((word >> (2 * (b % 32))) & 3u);
+  }
+  /// For stop a and stops to[0..count): distances[k] holds the straight distance from a to
+  /// to[k] on entry and, on return, the flown one where it is known, else the straight one
+  /// negated (a lower bound; the sign bit says unknown; nothing is searched). Reads leg() a
+  /// row at a time: the local search asks this for every pair of two routes.
+  void knownOrNegated(std::size_t a, const int* to, std::size_t count, double* distances) const;
   /// From the first stop to each (its own entry 0).
   const std::vector<double>& fromFirst() const { return fromFirst_; }
 
@@ -94,6 +111,11 @@ class FlightDistances {
   std::vector<double> fromFirst_;
 
   std::unique_ptr<std::atomic<std::uint64_t>[]> grid_;  ///< size² slots (Store::Grid), else null
+  /// leg() of every pair, 32 a word, legWordsPerRow_ words a row (Store::Grid), else null; set
+  /// (released) after the grid's slot, so that a reader of Known finds the distance there.
+  std::unique_ptr<std::atomic<std::uint64_t>[]> legs_;
+  std::size_t legWordsPerRow_ = 0;
+  void noteLeg(std::size_t a, std::size_t b, double metres) const;  // both halves
   /// A hashed slot: key 0 empty, else a · size + b + 1; bits 0 not yet written, else encoded().
   struct Slot {
     std::atomic<std::uint64_t> key{0};

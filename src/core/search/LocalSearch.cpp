@@ -190,7 +190,35 @@ __attribute__((target_clones("avx2", "default"))) void distancesFrom(double x, d
 
 }  // namespace
 
+void LocalSearch::markUnknownDistances(const SearchRoute& a, const SearchRoute& b) {
+  // Out of trySwapStar: inlined there, it left the distance reads of the search without zones
+  // out of line (a third slower).
+  const int endA = a.endPosition(), endB = b.endPosition(), width = endB + 1;
+  unknownInRow_.assign(static_cast<std::size_t>(endA + 1), 0);
+  unknownInColumn_.assign(static_cast<std::size_t>(endB + 1), 0);
+  for (int p = 0; p <= endA; ++p) {
+    double* row = &table_[static_cast<std::size_t>(p * width)];
+    data_.knownOrNegated(a.at(p), b.visits().data(), width, row);
+    for (int q = 0; q <= endB; ++q)
+      if (std::signbit(row[q])) ++unknownInRow_[static_cast<std::size_t>(p)], ++unknownInColumn_[static_cast<std::size_t>(q)];
+  }
+}
+
 bool LocalSearch::trySwapStar(SearchSolution& s, int ra, int rb) {
+  // Round no-fly zones a distance not yet known costs a path search (two routes from the depot
+  // reach far apart). Above options_.lazySwapStarAbove clients the table holds what is known
+  // and, negated, the straight leg where a distance is not (a lower bound, which settles most
+  // places and exchanges before any search; the sign bit tells them apart, a distance is never
+  // negative): the same places and moves as with every distance at hand (a test). At or below
+  // it, every distance of the pair is found at once (fewer checks per move). Two instances, so
+  // that the search without zones compiles as if the lazy one were not there (it ran 15 %
+  // slower with both in one body).
+  if (data_.flownRoundZones() && data_.numClients() > options_.lazySwapStarAbove) return trySwapStarOf<true>(s, ra, rb);
+  return trySwapStarOf<false>(s, ra, rb);
+}
+
+template <bool lazy>
+bool LocalSearch::trySwapStarOf(SearchSolution& s, int ra, int rb) {
   const SearchRoute& a = s.route(ra);
   const SearchRoute& b = s.route(rb);
   if (a.numClients() == 0 || b.numClients() == 0) return false;
@@ -201,79 +229,71 @@ bool LocalSearch::trySwapStar(SearchSolution& s, int ra, int rb) {
   table_.resize(static_cast<std::size_t>((endA + 1) * width));
   xs_.resize(static_cast<std::size_t>(width));
   ys_.resize(static_cast<std::size_t>(width));
-  // Round no-fly zones a distance not yet known costs a path search (two routes from the depot
-  // reach far apart). Above options_.lazySwapStarAbove clients the table holds what is known
-  // and, negated, the straight leg where a distance is not (a lower bound, which settles most
-  // places and exchanges before any search; the sign bit tells them apart, a distance is never
-  // negative): the same places and moves as with every distance at hand (a test). At or below
-  // it, every distance of the pair is found at once (fewer checks per move).
-  const bool lazy = data_.flownRoundZones() && data_.numClients() > options_.lazySwapStarAbove;
   if (data_.flownRoundZones() && !lazy) {
     for (int p = 0; p <= endA; ++p)
       for (int q = 0; q <= endB; ++q) table_[static_cast<std::size_t>(p * width + q)] = data_.distance(a.at(p), b.at(q));
-  } else if (lazy) {
-    for (int p = 0; p <= endA; ++p)
-      for (int q = 0; q <= endB; ++q) {
-        const double known = data_.knownDistance(a.at(p), b.at(q));
-        const double dx = data_.x(a.at(p)) - data_.x(b.at(q)), dy = data_.y(a.at(p)) - data_.y(b.at(q));
-        table_[static_cast<std::size_t>(p * width + q)] = std::isnan(known) ? -std::sqrt(dx * dx + dy * dy) : known;
-      }
   } else {
+    // The straight legs (several square roots at a time); round zones what is known then
+    // replaces them, read from two bits a pair (FlightDistances::leg), and the rest is negated.
     for (int q = 0; q <= endB; ++q) xs_[static_cast<std::size_t>(q)] = data_.x(b.at(q)), ys_[static_cast<std::size_t>(q)] = data_.y(b.at(q));
     for (int p = 0; p <= endA; ++p)
       distancesFrom(data_.x(a.at(p)), data_.y(a.at(p)), xs_.data(), ys_.data(), width, data_.roundedDistances(), &table_[static_cast<std::size_t>(p * width)]);
+    if constexpr (lazy) markUnknownDistances(a, b);
   }
   auto unknown = [&](int p, int q) { return lazy && std::signbit(table_[static_cast<std::size_t>(p * width + q)]); };
-  auto dist = [&](int p, int q) {
+  // Always inlined: out of line (GCC 12's choice once trySwapStar grew), the search without
+  // zones, which reads every distance through it, was a third slower.
+  auto dist = [&](int p, int q) __attribute__((always_inline)) {
     double& d = table_[static_cast<std::size_t>(p * width + q)];
-    if (unknown(p, q)) d = data_.distance(a.at(p), b.at(q));
+    if (unknown(p, q)) d = data_.distance(a.at(p), b.at(q));  // the counts above stay (fewer fast paths)
     return d;
   };
   // dist(p, q) where known, else the straight leg: no search.
   auto atLeast = [&](int p, int q) { return std::fabs(table_[static_cast<std::size_t>(p * width + q)]); };
-  // The three cheapest places of each client of one route in the other. Round zones the three
-  // places of least bound are priced first, then only a place whose bound is not above the third
-  // cheapest so far (ties to the lower place, as add() in order): the same three, few searches.
+  // The three cheapest places of each client of one route in the other. Round zones, where a
+  // client's row (column) of the table has an unknown distance, first only the three places of
+  // least bound (leastB_, leastA_: no search); its places are priced (path searches) when an
+  // exchange of it passes the bounds below, most never are.
   intoB_.assign(static_cast<std::size_t>(endA), TopInsertions{});
   intoA_.assign(static_cast<std::size_t>(endB), TopInsertions{});
-  auto cheapestPlaces = [&](TopInsertions& top, int places, const auto& bound, const auto& cost, bool allKnown) {
-    if (allKnown) {  // nothing to search: as without zones
-      for (int k = 0; k < places; ++k) top.add(cost(k), k);
-      return;
-    }
-    TopInsertions least;  // the three least bounds
-    for (int k = 0; k < places; ++k) least.add(bound(k), k);
-    for (int m = 0; m < 3; ++m)
-      if (least.after[m] >= 0) top.addInAnyOrder(cost(least.after[m]), least.after[m]);
-    for (int k = 0; k < places; ++k)
-      if (k != least.after[0] && k != least.after[1] && k != least.after[2] && bound(k) <= top.cost[2]) top.addInAnyOrder(cost(k), k);
-  };
+  auto intoBCost = [&](int p, int q) { return dist(p, q) + dist(p, q + 1) - b.segment(q, q + 1).distanceM; };
+  auto intoACost = [&](int q, int p) { return dist(p, q) + dist(p + 1, q) - a.segment(p, p + 1).distanceM; };
+  auto intoBBound = [&](int p, int q) { return atLeast(p, q) + atLeast(p, q + 1) - b.segment(q, q + 1).distanceM; };
+  auto intoABound = [&](int q, int p) { return atLeast(p, q) + atLeast(p + 1, q) - a.segment(p, p + 1).distanceM; };
+  if (lazy) {
+    leastB_.assign(static_cast<std::size_t>(endA), TopInsertions{});
+    leastA_.assign(static_cast<std::size_t>(endB), TopInsertions{});
+    pricedB_.assign(static_cast<std::size_t>(endA), 1);
+    pricedA_.assign(static_cast<std::size_t>(endB), 1);
+  }
   for (int p = 1; p < endA; ++p) {
-    TopInsertions& top = intoB_[static_cast<std::size_t>(p)];
-    if (!lazy) {
-      for (int q = 0; q < endB; ++q) top.add(dist(p, q) + dist(p, q + 1) - b.segment(q, q + 1).distanceM, q);
+    if (lazy && unknownInRow_[static_cast<std::size_t>(p)] > 0) {
+      pricedB_[static_cast<std::size_t>(p)] = 0;
+      for (int q = 0; q < endB; ++q) leastB_[static_cast<std::size_t>(p)].add(intoBBound(p, q), q);
       continue;
     }
-    if (deadlinePassed()) return false;  // a first look at far-apart routes may search many paths
-    bool allKnown = true;
-    for (int q = 0; q <= endB && allKnown; ++q) allKnown = !unknown(p, q);
-    cheapestPlaces(
-        top, endB, [&](int q) { return atLeast(p, q) + atLeast(p, q + 1) - b.segment(q, q + 1).distanceM; },
-        [&](int q) { return dist(p, q) + dist(p, q + 1) - b.segment(q, q + 1).distanceM; }, allKnown);
+    TopInsertions& top = intoB_[static_cast<std::size_t>(p)];
+    for (int q = 0; q < endB; ++q) top.add(intoBCost(p, q), q);
   }
   for (int q = 1; q < endB; ++q) {
-    TopInsertions& top = intoA_[static_cast<std::size_t>(q)];
-    if (!lazy) {
-      for (int p = 0; p < endA; ++p) top.add(dist(p, q) + dist(p + 1, q) - a.segment(p, p + 1).distanceM, p);
+    if (lazy && unknownInColumn_[static_cast<std::size_t>(q)] > 0) {
+      pricedA_[static_cast<std::size_t>(q)] = 0;
+      for (int p = 0; p < endA; ++p) leastA_[static_cast<std::size_t>(q)].add(intoABound(q, p), p);
       continue;
     }
-    if (deadlinePassed()) return false;
-    bool allKnown = true;
-    for (int p = 0; p <= endA && allKnown; ++p) allKnown = !unknown(p, q);
-    cheapestPlaces(
-        top, endA, [&](int p) { return atLeast(p, q) + atLeast(p + 1, q) - a.segment(p, p + 1).distanceM; },
-        [&](int p) { return dist(p, q) + dist(p + 1, q) - a.segment(p, p + 1).distanceM; }, allKnown);
+    TopInsertions& top = intoA_[static_cast<std::size_t>(q)];
+    for (int p = 0; p < endA; ++p) top.add(intoACost(q, p), p);
   }
+  // A client's three cheapest places from its three least bounds: those three priced, then only
+  // a place whose bound is not above the third cheapest so far (ties to the lower place, as
+  // add() in order): the same three as pricing every place, few searches.
+  auto price = [&](TopInsertions& top, const TopInsertions& least, int client, int places, const auto& bound, const auto& cost) {
+    for (int m = 0; m < 3; ++m)
+      if (least.after[m] >= 0) top.addInAnyOrder(cost(client, least.after[m]), least.after[m]);
+    for (int k = 0; k < places; ++k)
+      if (k != least.after[0] && k != least.after[1] && k != least.after[2] && bound(client, k) <= top.cost[2])
+        top.addInAnyOrder(cost(client, k), k);
+  };
   // Per position: the arc that closes the gap a removed visit leaves, and the metres saved.
   auto removal = [&](const SearchRoute& route, std::vector<double>& shortcut, std::vector<double>& saving) {
     shortcut.assign(static_cast<std::size_t>(route.endPosition()), 0.0);
@@ -300,20 +320,34 @@ bool LocalSearch::trySwapStar(SearchSolution& s, int ra, int rb) {
       const double dataB = wholeB.dataBits - data_.dataBits(v) + data_.dataBits(u);
       if (strict() && (dataA > data_.storageBits() || dataB > data_.storageBits())) continue;
       const double removeV = savingB_[static_cast<std::size_t>(q)];
-      const TopInsertions& topV = intoA_[static_cast<std::size_t>(q)];
-      const TopInsertions& topU = intoB_[static_cast<std::size_t>(p)];
-      if (unknown(p - 1, q) || unknown(p + 1, q) || unknown(p, q - 1) || unknown(p, q + 1)) {
-        // The move priced with bounds of the four distances it reads, which most pairs do not
-        // beat: first the flight bound below, then the whole price (a route's cost grows with
-        // its length).
+      const bool pricedV = !lazy || pricedA_[static_cast<std::size_t>(q)], pricedU = !lazy || pricedB_[static_cast<std::size_t>(p)];
+      if (!pricedV || !pricedU || unknown(p - 1, q) || unknown(p + 1, q) || unknown(p, q - 1) || unknown(p, q + 1)) {
+        // The move priced with bounds of what it reads (the four distances, the places not yet
+        // priced), which most pairs do not beat: first the flight bound below, then the whole
+        // price (a route's cost grows with its length).
+        const TopInsertions& lowV = pricedV ? intoA_[static_cast<std::size_t>(q)] : leastA_[static_cast<std::size_t>(q)];
+        const TopInsertions& lowU = pricedU ? intoB_[static_cast<std::size_t>(p)] : leastB_[static_cast<std::size_t>(p)];
         const double vLow = atLeast(p - 1, q) + atLeast(p + 1, q) - shortcutA_[static_cast<std::size_t>(p)];
         const double uLow = atLeast(p, q - 1) + atLeast(p, q + 1) - shortcutB_[static_cast<std::size_t>(q)];
-        if (strict() && f * (removeU + removeV + std::min(vLow, topV.cost[0]) + std::min(uLow, topU.cost[0])) >= bestDelta) continue;
-        const double lowA = removeU + bestInsertionWithout(topV, p, vLow).first, lowB = removeV + bestInsertionWithout(topU, q, uLow).first;
+        if (strict() && f * (removeU + removeV + std::min(vLow, lowV.cost[0]) + std::min(uLow, lowU.cost[0])) >= bestDelta) continue;
+        const double lowA = removeU + bestInsertionWithout(lowV, p, vLow).first, lowB = removeV + bestInsertionWithout(lowU, q, uLow).first;
         const double low = routeCost(wholeA.distanceM + lowA, dataA, wholeA.hoverJ - data_.hoverJ(u) + data_.hoverJ(v)) +
                            routeCost(wholeB.distanceM + lowB, dataB, wholeB.hoverJ - data_.hoverJ(v) + data_.hoverJ(u)) - costBefore;
         if (low >= bestDelta) continue;
+        if (!pricedV || !pricedU) {
+          if (deadlinePassed()) return false;  // pricing places may search many paths
+          if (!pricedV) {
+            price(intoA_[static_cast<std::size_t>(q)], leastA_[static_cast<std::size_t>(q)], q, endA, intoABound, intoACost);
+            pricedA_[static_cast<std::size_t>(q)] = 1;
+          }
+          if (!pricedU) {
+            price(intoB_[static_cast<std::size_t>(p)], leastB_[static_cast<std::size_t>(p)], p, endB, intoBBound, intoBCost);
+            pricedB_[static_cast<std::size_t>(p)] = 1;
+          }
+        }
       }
+      const TopInsertions& topV = intoA_[static_cast<std::size_t>(q)];
+      const TopInsertions& topU = intoB_[static_cast<std::size_t>(p)];
       // v in u's place joins a[p − 1] and a[p + 1] through v; u in v's place likewise.
       const double vInPlace = dist(p - 1, q) + dist(p + 1, q) - shortcutA_[static_cast<std::size_t>(p)];
       const double uInPlace = dist(p, q - 1) + dist(p, q + 1) - shortcutB_[static_cast<std::size_t>(q)];

@@ -123,6 +123,11 @@ class LocalSearch {
   bool tryTwoOptStar(SearchSolution& s, int u, int v);
   /// Best SWAP* between routes ra and rb; applies it if it improves.
   bool trySwapStar(SearchSolution& s, int ra, int rb);
+  template <bool lazy>
+  bool trySwapStarOf(SearchSolution& s, int ra, int rb);  // lazy: round no-fly zones, reading distances as needed
+  /// Round zones: in table_'s straight legs of routes a × b, what is known replaces them and the
+  /// rest is negated (a lower bound, the sign bit saying unknown), counted a row and a column.
+  [[gnu::noinline]] void markUnknownDistances(const SearchRoute& a, const SearchRoute& b);
   /// SWAP* over route pairs changed since last tried; with `around`, only pairs that one of
   /// those clients links (the region a perturbation changed).
   bool swapStarPass(SearchSolution& s, const std::vector<int>* around = nullptr);
@@ -158,6 +163,13 @@ class LocalSearch {
   /// SWAP*'s scratch: the distance table of a route pair, each client's three cheapest places
   /// in the other route, and per position the shortcut arc and the metres a removal saves.
   std::vector<double> table_, xs_, ys_;  ///< xs_, ys_: the second route's coordinates
+  /// Round zones (lazy SWAP*): unknown distances per row and per column of table_, and the
+  /// places' lower bounds of one client.
+  std::vector<int> unknownInRow_, unknownInColumn_;
+  /// Round zones (lazy SWAP*): the three places of least bound of each client, and whether its
+  /// places are priced yet (intoB_, intoA_ hold them once they are).
+  std::vector<TopInsertions> leastB_, leastA_;
+  std::vector<char> pricedB_, pricedA_;
   std::vector<TopInsertions> intoA_, intoB_;
   std::vector<double> shortcutA_, savingA_, shortcutB_, savingB_;
 };

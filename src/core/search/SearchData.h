@@ -44,6 +44,11 @@ class SearchData {
   double knownDistance(int a, int b) const {
     return flights_ ? flights_->known(static_cast<std::size_t>(a), static_cast<std::size_t>(b)) : distance(a, b);
   }
+  /// Round no-fly zones, from a to each of to[0..count): straight distances in, on return the
+  /// flown ones where known, else negated (FlightDistances::knownOrNegated; no search).
+  void knownOrNegated(int a, const int* to, int count, double* distances) const {
+    flights_->knownOrNegated(static_cast<std::size_t>(a), to, static_cast<std::size_t>(count), distances);
+  }
   double dataBits(int node) const { return data_[node]; }
   double hoverJ(int node) const { return hover_[node]; }
   double flightJoulesPerMetre() const { return flightJPerM_; }
