@@ -87,9 +87,14 @@ void FlightDistances::knownOrNegated(std::size_t a, const int* to, std::size_t c
       distances[k] = b == 0 ? fromFirst_[a] : 0.0;
       continue;
     }
-    const auto leg = static_cast<Leg>((legs[b / 32].load(std::memory_order_acquire) >> (2 * (b % 32))) & 3u);
+    const auto leg = static_cast<Leg>((legs[b / 32].load(std::memory_order_relaxed) >> (2 * (b % 32))) & 3u);
     if (leg == Leg::Straight) continue;
-    distances[k] = leg == Leg::Known ? decoded(grid[b].load(std::memory_order_relaxed)) : -distances[k];
+    if (leg == Leg::Unknown) {
+      distances[k] = -distances[k];
+      continue;
+    }
+    std::atomic_thread_fence(std::memory_order_acquire);  // Known was released after the grid's slot
+    distances[k] = decoded(grid[b].load(std::memory_order_relaxed));
   }
 }
 

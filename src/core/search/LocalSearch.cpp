@@ -1,6 +1,7 @@
 #include "search/LocalSearch.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -199,8 +200,14 @@ void LocalSearch::markUnknownDistances(const SearchRoute& a, const SearchRoute& 
   for (int p = 0; p <= endA; ++p) {
     double* row = &table_[static_cast<std::size_t>(p * width)];
     data_.knownOrNegated(a.at(p), b.visits().data(), width, row);
-    for (int q = 0; q <= endB; ++q)
-      if (std::signbit(row[q])) ++unknownInRow_[static_cast<std::size_t>(p)], ++unknownInColumn_[static_cast<std::size_t>(q)];
+    // The sign bits counted without branches (the loop vectorises).
+    int inRow = 0;
+    for (int q = 0; q <= endB; ++q) {
+      const int negative = static_cast<int>(std::bit_cast<std::uint64_t>(row[q]) >> 63);
+      inRow += negative;
+      unknownInColumn_[static_cast<std::size_t>(q)] += negative;
+    }
+    unknownInRow_[static_cast<std::size_t>(p)] = inRow;
   }
 }
 
