@@ -179,11 +179,15 @@ void ClearPaths::forCandidatesWithin(Point a, Point b, double bound, Visit&& vis
   const CandidateGrid& g = candidateGrid_;
   if (nodes_.empty()) return;
   const bool all = !std::isfinite(bound);
-  const double half = all ? 0.0 : bound / 2.0;
+  // The ellipse's own box: half-widths √(s² − (Δy/2)²) and √(s² − (Δx/2)²), s half the bound
+  // (a long leg's ellipse is narrow: a square of side `bound` held several times its cells).
+  const double half = all ? 0.0 : bound / 2.0, dx = (b.x - a.x) / 2.0, dy = (b.y - a.y) / 2.0;
+  const double halfX = all ? 0.0 : std::sqrt(std::max(0.0, half * half - dy * dy)) * (1 + 1e-12);
+  const double halfY = all ? 0.0 : std::sqrt(std::max(0.0, half * half - dx * dx)) * (1 + 1e-12);
   const Point centre{(a.x + b.x) / 2.0, (a.y + b.y) / 2.0};
-  if (!all && (centre.x + half < g.lo.x || centre.x - half > g.hi.x || centre.y + half < g.lo.y || centre.y - half > g.hi.y)) return;
-  const int c0 = all ? 0 : g.column(centre.x - half), c1 = all ? g.side - 1 : g.column(centre.x + half);
-  const int r0 = all ? 0 : g.row(centre.y - half), r1 = all ? g.side - 1 : g.row(centre.y + half);
+  if (!all && (centre.x + halfX < g.lo.x || centre.x - halfX > g.hi.x || centre.y + halfY < g.lo.y || centre.y - halfY > g.hi.y)) return;
+  const int c0 = all ? 0 : g.column(centre.x - halfX), c1 = all ? g.side - 1 : g.column(centre.x + halfX);
+  const int r0 = all ? 0 : g.row(centre.y - halfY), r1 = all ? g.side - 1 : g.row(centre.y + halfY);
   auto toCell = [](Point p, double x0, double y0, double x1, double y1) {
     const double dx = std::max({x0 - p.x, 0.0, p.x - x1}), dy = std::max({y0 - p.y, 0.0, p.y - y1});
     return std::sqrt(dx * dx + dy * dy);

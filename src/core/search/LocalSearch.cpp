@@ -192,8 +192,7 @@ __attribute__((target_clones("avx2", "default"))) void distancesFrom(double x, d
 }  // namespace
 
 void LocalSearch::markUnknownDistances(const SearchRoute& a, const SearchRoute& b) {
-  // Out of trySwapStar: inlined there, it left the distance reads of the search without zones
-  // out of line (a third slower).
+  // Its own function: once a route pair, and a line of its own in a profile.
   const int endA = a.endPosition(), endB = b.endPosition(), width = endB + 1;
   unknownInRow_.assign(static_cast<std::size_t>(endA + 1), 0);
   unknownInColumn_.assign(static_cast<std::size_t>(endB + 1), 0);
@@ -252,7 +251,9 @@ bool LocalSearch::trySwapStarOf(SearchSolution& s, int ra, int rb) {
   // zones, which reads every distance through it, was a third slower.
   auto dist = [&](int p, int q) __attribute__((always_inline)) {
     double& d = table_[static_cast<std::size_t>(p * width + q)];
-    if (unknown(p, q)) d = data_.distance(a.at(p), b.at(q));  // the counts above stay (fewer fast paths)
+    // Found now; unknownInRow_/Column_ still count it, so a later client may take the bounded
+    // way where the plain one would do (the same places).
+    if (unknown(p, q)) d = data_.distance(a.at(p), b.at(q));
     return d;
   };
   // dist(p, q) where known, else the straight leg: no search.
@@ -267,7 +268,7 @@ bool LocalSearch::trySwapStarOf(SearchSolution& s, int ra, int rb) {
   auto intoACost = [&](int q, int p) { return dist(p, q) + dist(p + 1, q) - a.segment(p, p + 1).distanceM; };
   auto intoBBound = [&](int p, int q) { return atLeast(p, q) + atLeast(p, q + 1) - b.segment(q, q + 1).distanceM; };
   auto intoABound = [&](int q, int p) { return atLeast(p, q) + atLeast(p + 1, q) - a.segment(p, p + 1).distanceM; };
-  if (lazy) {
+  if constexpr (lazy) {
     leastB_.assign(static_cast<std::size_t>(endA), TopInsertions{});
     leastA_.assign(static_cast<std::size_t>(endB), TopInsertions{});
     pricedB_.assign(static_cast<std::size_t>(endA), 1);

@@ -127,7 +127,7 @@ class LocalSearch {
   bool trySwapStarOf(SearchSolution& s, int ra, int rb);  // lazy: round no-fly zones, reading distances as needed
   /// Round zones: in table_'s straight legs of routes a × b, what is known replaces them and the
   /// rest is negated (a lower bound, the sign bit saying unknown), counted a row and a column.
-  [[gnu::noinline]] void markUnknownDistances(const SearchRoute& a, const SearchRoute& b);
+  void markUnknownDistances(const SearchRoute& a, const SearchRoute& b);
   /// SWAP* over route pairs changed since last tried; with `around`, only pairs that one of
   /// those clients links (the region a perturbation changed).
   bool swapStarPass(SearchSolution& s, const std::vector<int>* around = nullptr);
