@@ -15,8 +15,8 @@
 // --write DIR saves each scenario as DIR/zoned-N-Z-sSEED.json (to time `autowpt plan` on it).
 //
 // Rows: N left, zones, total corners, oracle candidates, oracle (s) and depot row (s) (medians,
-// each a fresh oracle), prepare (s) (validateScenario and ProblemData, once), peak resident
-// memory (MB); with --plan: auto's default limit, the plan's wall time and the pairs a stop it
+// each a fresh oracle), prepare (s) (validateScenario and ProblemData, once), table (s) (every
+// pair at once, as the decoders' masks ask, from a fresh ProblemData), peak resident memory (MB); with --plan: auto's default limit, the plan's wall time and the pairs a stop it
 // kept, its energy, the long run's, the gap, and the same three without the zones.
 
 #include <fmt/format.h>
