@@ -34,8 +34,10 @@ using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point begin) { return std::chrono::duration<double>(Clock::now() - begin).count(); }
 
 /// What verification and the figures cost after the search, kept out of the search's share so
-/// that the limit holds: about a microsecond an IoTD, and a little to spare.
-double reserveSeconds(std::size_t n) { return 0.002 + 2e-6 * static_cast<double>(n); }
+/// that the limit holds: about a microsecond an IoTD, and a little to spare. Round no-fly zones
+/// the verifier tests every leg against them: at N = 10 004 with 100 zones it took 31 ms and
+/// the search's last descent ended 14 ms after its deadline (plans 25 ms over the limit).
+double reserveSeconds(std::size_t n, bool zones) { return 0.002 + (zones ? 5e-6 : 2e-6) * static_cast<double>(n); }
 
 double energyOf(const ProblemData& problem, const Plan& plan) { return evaluatePlan(problem, plan).totalEnergyJ; }
 
@@ -116,7 +118,7 @@ Plan Planner::plan(const ProblemData& problem, std::uint64_t seed, const std::at
   std::optional<double> seconds = request.improveSeconds;
   bool searching = portfolio || seconds || request.improveIterations || limit;
   if (limit) {
-    const double left = *limit - secondsSince(begin) - reserveSeconds(n);
+    const double left = *limit - secondsSince(begin) - reserveSeconds(n, problem.clearPaths() != nullptr);
     seconds = seconds && *seconds > 0.0 ? std::min(*seconds, left) : left;
     searching = searching && left > 0.0;
   }
