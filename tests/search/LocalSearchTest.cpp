@@ -557,6 +557,45 @@ TEST(NeighbourLists, TheGridGivesTheListsOfTheFullScanOnEveryKindOfField) {
   }
 }
 
+TEST(NeighbourLists, RoundNoFlyZonesTheListsAreTheFlownScansAndFindFewerDistances) {
+  // Round zones the lists come from the nearest by straight distance, finding a flown distance
+  // only where it can be among the k least: the same lists as scanning every flown distance,
+  // at N = 300 (scan) and 1 200 (rings), with duplicated positions, and beside a long wall whose
+  // far side holds most of a stop's straight neighbours (then every client is bounded).
+  auto wall = [](double x0, double y0, double x1, double y1) { return NoFlyZone{"wall", {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}, {}, {}}; };
+  for (int kind = 0; kind < 3; ++kind) {
+    auto settings = generate::paperPreset();
+    settings.n = kind == 1 ? 1200 : 300;
+    Scenario s = generate::generateScenario(settings, 60 + static_cast<std::uint64_t>(kind));
+    s.noFlyZones = {wall(300, 250, 600, 310), wall(150, 450, 210, 850), wall(700, 100, 760, 600)};
+    if (kind == 2) {
+      // A wall along y = 500 from x = 40 to 990, the IoTDs in a band a few metres either side.
+      s.noFlyZones = {wall(40, 497, 990, 503)};
+      for (std::size_t i = 0; i < s.iotds.size(); ++i)
+        s.iotds[i].position = {40.0 + 0.9 * s.iotds[i].position.x, i % 2 ? 490.0 - 0.02 * s.iotds[i].position.y : 510.0 + 0.02 * s.iotds[i].position.y};
+    }
+    s.clearanceM = 2.0;
+    std::vector<Iotd> clear;
+    for (std::size_t i = 0; i < s.iotds.size(); ++i) {
+      if (kind == 0 && i % 7 == 3) s.iotds[i].position = s.iotds[i / 2].position;  // duplicates
+      bool outside = true;
+      for (const NoFlyZone& z : s.noFlyZones) outside = outside && geometry::distanceToZone(s.iotds[i].position, z) > 3.0;
+      if (outside) clear.push_back(s.iotds[i]);
+    }
+    s.iotds = clear;
+    const ProblemData problem(s);
+    const search::SearchData data(problem);
+    for (int k : {1, 20, 40}) {
+      const auto lists = search::nearestNeighbours(data, k);
+      const std::size_t found = problem.flights()->keptPairs();
+      EXPECT_EQ(lists, search::nearestNeighboursByScan(data, k)) << "kind " << kind << " k " << k;
+      if (k == 1) {
+        EXPECT_LT(3 * found, problem.flights()->keptPairs()) << "the lists found a third of the scan's distances or more";
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace autowpt
 

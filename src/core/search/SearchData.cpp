@@ -40,7 +40,11 @@ SearchData::SearchData(const ProblemData& problem)
   flights_ = problem.flights();
 }
 
-std::vector<std::vector<int>> nearestNeighboursByScan(const SearchData& data, int k) {
+namespace {
+
+/// Each client's k nearest by `distance`, by scanning every pair.
+template <typename Distance>
+std::vector<std::vector<int>> nearestByScan(const SearchData& data, int k, const Distance& distance) {
   const int n = data.numClients();
   k = std::max(0, std::min(k, n - 1));
   std::vector<std::vector<int>> lists(static_cast<std::size_t>(n) + 1);
@@ -49,7 +53,7 @@ std::vector<std::vector<int>> nearestNeighboursByScan(const SearchData& data, in
   for (int u = 1; u <= n; ++u) {
     candidates.clear();
     for (int v = 1; v <= n; ++v)
-      if (v != u) candidates.emplace_back(data.distance(u, v), v);
+      if (v != u) candidates.emplace_back(distance(u, v), v);
     // Ties by node number keep the lists, and so the search, deterministic.
     lists[static_cast<std::size_t>(u)] = nearestOf(candidates, k);
   }
@@ -57,11 +61,13 @@ std::vector<std::vector<int>> nearestNeighboursByScan(const SearchData& data, in
 }
 
 
-std::vector<std::vector<int>> nearestNeighbours(const SearchData& data, int k) {
+/// The same from a grid searched ring by ring (nearestNeighbours' comment); by scan up to 500.
+template <typename Distance>
+std::vector<std::vector<int>> nearestByRings(const SearchData& data, int k, const Distance& distance) {
   constexpr int kScanUpTo = 500;
   const int n = data.numClients();
   k = std::max(0, std::min(k, n - 1));
-  if (n <= kScanUpTo || k == 0) return nearestNeighboursByScan(data, k);
+  if (n <= kScanUpTo || k == 0) return nearestByScan(data, k, distance);
   double minX = INFINITY, maxX = -INFINITY, minY = INFINITY, maxY = -INFINITY;
   for (int u = 1; u <= n; ++u) {
     minX = std::min(minX, data.x(u)), maxX = std::max(maxX, data.x(u));
@@ -71,7 +77,7 @@ std::vector<std::vector<int>> nearestNeighbours(const SearchData& data, int k) {
   // About two clients per cell; a degenerate (collinear) field gets cells along its long side.
   double cell = std::sqrt(std::max(width * height, 1e-12) * 2.0 / n);
   cell = std::max(cell, std::max(width, height) * 2.0 / n);
-  if (!(cell > 0.0) || !std::isfinite(cell)) return nearestNeighboursByScan(data, k);  // every client on one spot
+  if (!(cell > 0.0) || !std::isfinite(cell)) return nearestByScan(data, k, distance);  // every client on one spot
   const int gx = static_cast<int>(width / cell) + 1, gy = static_cast<int>(height / cell) + 1;
   auto cellX = [&](int u) { return std::min(gx - 1, static_cast<int>((data.x(u) - minX) / cell)); };
   auto cellY = [&](int u) { return std::min(gy - 1, static_cast<int>((data.y(u) - minY) / cell)); };
@@ -99,7 +105,7 @@ std::vector<std::vector<int>> nearestNeighbours(const SearchData& data, int k) {
             const std::size_t c = static_cast<std::size_t>(y) * gx + x;
             for (int m = start[c]; m < start[c + 1]; ++m) {
               const int v = members[static_cast<std::size_t>(m)];
-              if (v != u) candidates.emplace_back(data.distance(u, v), v);
+              if (v != u) candidates.emplace_back(distance(u, v), v);
             }
           }
           if (!edge && r == 0) break;
@@ -119,4 +125,68 @@ std::vector<std::vector<int>> nearestNeighbours(const SearchData& data, int k) {
   return lists;
 }
 
+/// Round no-fly zones: client u's k nearest by flown distance (ties to the lower node), from
+/// its nearest by straight distance (`byStraight`, nearest first): a flown distance is found in
+/// that order until the next straight one, a lower bound, is above the k-th flown so far (no
+/// later client can be nearer); when `byStraight` ends first, every client is bounded so.
+std::vector<int> nearestFlown(const SearchData& data, int u, const std::vector<int>& byStraight, int k) {
+  if (k == 0) return {};
+  auto straight = [&](int v) {
+    const double dx = data.x(u) - data.x(v), dy = data.y(u) - data.y(v);
+    return std::sqrt(dx * dx + dy * dy);
+  };
+  std::vector<std::pair<double, int>> least;  // a max-heap of the k least (flown, node) so far
+  auto nearEnough = [&](int v) {  // a hair of slack: a path's length is a sum of roundings
+    return static_cast<int>(least.size()) < k || straight(v) <= least.front().first * (1.0 + 1e-12);
+  };
+  auto consider = [&](int v) {
+    least.emplace_back(data.distance(u, v), v);
+    std::push_heap(least.begin(), least.end());
+    if (static_cast<int>(least.size()) > k) {
+      std::pop_heap(least.begin(), least.end());
+      least.pop_back();
+    }
+  };
+  bool settled = false;
+  for (int v : byStraight) {
+    if (!nearEnough(v)) {
+      settled = true;
+      break;
+    }
+    consider(v);
+  }
+  if (!settled && static_cast<int>(byStraight.size()) < data.numClients() - 1) {
+    std::vector<char> seen(static_cast<std::size_t>(data.numClients()) + 1, 0);
+    for (int v : byStraight) seen[static_cast<std::size_t>(v)] = 1;
+    for (int v = 1; v <= data.numClients(); ++v)
+      if (v != u && !seen[static_cast<std::size_t>(v)] && nearEnough(v)) consider(v);
+  }
+  std::sort_heap(least.begin(), least.end());
+  std::vector<int> list;
+  list.reserve(least.size());
+  for (const auto& [metres, v] : least) list.push_back(v);
+  return list;
+}
+
+}  // namespace
+
+std::vector<std::vector<int>> nearestNeighboursByScan(const SearchData& data, int k) {
+  return nearestByScan(data, k, [&](int u, int v) { return data.distance(u, v); });
+}
+
+std::vector<std::vector<int>> nearestNeighbours(const SearchData& data, int k) {
+  if (!data.flownRoundZones()) return nearestByRings(data, k, [&](int u, int v) { return data.distance(u, v); });
+  // Round no-fly zones a flown distance not yet known costs a path search, and the rings (or,
+  // at N ≤ 500, the scan) would find one for every client they pass: twice k nearest by straight
+  // distance first, then only the flown distances that can be among the k least.
+  const int n = data.numClients();
+  k = std::max(0, std::min(k, n - 1));
+  const auto byStraight = nearestByRings(data, std::min(n - 1, 2 * k), [&](int u, int v) {
+    const double dx = data.x(u) - data.x(v), dy = data.y(u) - data.y(v);
+    return std::sqrt(dx * dx + dy * dy);
+  });
+  std::vector<std::vector<int>> lists(static_cast<std::size_t>(n) + 1);
+  for (int u = 1; u <= n; ++u) lists[static_cast<std::size_t>(u)] = nearestFlown(data, u, byStraight[static_cast<std::size_t>(u)], k);
+  return lists;
+}
 }  // namespace autowpt::search
