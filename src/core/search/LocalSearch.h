@@ -163,8 +163,7 @@ class LocalSearch {
   /// SWAP*'s scratch: the distance table of a route pair, each client's three cheapest places
   /// in the other route, and per position the shortcut arc and the metres a removal saves.
   std::vector<double> table_, xs_, ys_;  ///< xs_, ys_: the second route's coordinates
-  /// Round zones (lazy SWAP*): unknown distances per row and per column of table_, and the
-  /// places' lower bounds of one client.
+  /// Round zones (lazy SWAP*): how many distances of each row and column of table_ are unknown.
   std::vector<int> unknownInRow_, unknownInColumn_;
   /// Round zones (lazy SWAP*): the three places of least bound of each client, and whether its
   /// places are priced yet (intoB_, intoA_ hold them once they are).
