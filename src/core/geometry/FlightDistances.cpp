@@ -57,10 +57,16 @@ double FlightDistances::find(std::size_t a, std::size_t b) const {
 }
 
 double FlightDistances::intoGrid(std::size_t a, std::size_t b) const {
-  // Found from the lower stop (as the hashed store does) and written to (lo, hi) first: the first
-  // writer counts it, and the mirror slot gets what (lo, hi) holds, so that both halves agree.
-  const std::size_t n = stops_.size(), lo = std::min(a, b), hi = std::max(a, b);
-  const std::uint64_t mine = encoded(find(lo, hi));
+  // Found from the lower stop, as the hashed store does.
+  const std::size_t lo = std::min(a, b), hi = std::max(a, b);
+  return keepInGrid(lo, hi, find(lo, hi));
+}
+
+double FlightDistances::keepInGrid(std::size_t lo, std::size_t hi, double metres) const {
+  // Written to (lo, hi) first: the first writer counts it, and the mirror slot gets what (lo, hi)
+  // holds, so that both halves agree.
+  const std::size_t n = stops_.size();
+  const std::uint64_t mine = encoded(metres);
   std::uint64_t kept = 0;  // what (lo, hi) holds: ours, or what another thread wrote first
   if (grid_[lo * n + hi].compare_exchange_strong(kept, mine, std::memory_order_relaxed)) {
     used_.fetch_add(1, std::memory_order_relaxed);
@@ -87,7 +93,7 @@ void FlightDistances::knownOrNegated(std::size_t a, const int* to, std::size_t c
       distances[k] = b == 0 ? fromFirst_[a] : 0.0;
       continue;
     }
-    const auto leg = static_cast<Leg>((legs[b / 32].load(std::memory_order_relaxed) >> (2 * (b % 32))) & 3u);
+    const Leg leg = legIn(legs, b, std::memory_order_relaxed);
     if (leg == Leg::Straight) continue;
     if (leg == Leg::Unknown) {
       distances[k] = -distances[k];
@@ -161,13 +167,7 @@ void FlightDistances::prepareEveryPair() const {
     // Into the grid where a pair is not found yet (one found is kept: what was read stays).
     const std::size_t n = stops_.size();
     for (std::size_t a = 1; a < n; ++a)
-      for (std::size_t b = a + 1; b < n; ++b) {
-        std::uint64_t empty = 0;
-        if (!grid_[a * n + b].compare_exchange_strong(empty, encoded(table[a * n + b]), std::memory_order_relaxed)) continue;
-        used_.fetch_add(1, std::memory_order_relaxed);
-        grid_[b * n + a].store(encoded(table[a * n + b]), std::memory_order_relaxed);
-        noteLeg(a, b, table[a * n + b]);
-      }
+      for (std::size_t b = a + 1; b < n; ++b) keepInGrid(a, b, table[a * n + b]);
   });
 }
 

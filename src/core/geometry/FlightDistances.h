@@ -74,8 +74,7 @@ class FlightDistances {
   Leg leg(std::size_t a, std::size_t b) const {
     if (a == 0 || b == 0 || a == b) return Leg::Known;
     if (!legs_) return std::isnan(known(a, b)) ? Leg::Unknown : Leg::Known;
-    const std::uint64_t word = legs_[a * legWordsPerRow_ + b / 32].load(std::memory_order_acquire);
-    return static_cast<Leg>((word >> (2 * (b % 32))) & 3u);
+    return legIn(&legs_[a * legWordsPerRow_], b, std::memory_order_acquire);
   }
   /// For stop a and stops to[0..count): distances[k] holds the straight distance from a to
   /// to[k] on entry and, on return, the flown one where it is known, else the straight one
@@ -116,6 +115,13 @@ class FlightDistances {
   std::unique_ptr<std::atomic<std::uint64_t>[]> legs_;
   std::size_t legWordsPerRow_ = 0;
   void noteLeg(std::size_t a, std::size_t b, double metres) const;  // both halves
+  /// Stop b's leg in a row of legs_.
+  static Leg legIn(const std::atomic<std::uint64_t>* row, std::size_t b, std::memory_order order) {
+    return static_cast<Leg>((row[b / 32].load(order) >> (2 * (b % 32))) & 3u);
+  }
+  /// Keeps `metres` for lo < hi unless the pair is kept already (its first writer counts it),
+  /// writes what (lo, hi) holds to the mirror slot and the legs; returns what is kept.
+  double keepInGrid(std::size_t lo, std::size_t hi, double metres) const;
   /// A hashed slot: key 0 empty, else a · size + b + 1; bits 0 not yet written, else encoded().
   struct Slot {
     std::atomic<std::uint64_t> key{0};

@@ -39,11 +39,6 @@ class SearchData {
     const double d = std::sqrt(dx * dx + dy * dy);
     return rounded_ ? std::floor(d + 0.5) : d;
   }
-  /// Round no-fly zones, distance(a, b) if it is already known, else NaN (no path search);
-  /// without zones distance(a, b).
-  double knownDistance(int a, int b) const {
-    return flights_ ? flights_->known(static_cast<std::size_t>(a), static_cast<std::size_t>(b)) : distance(a, b);
-  }
   /// Round no-fly zones, from a to each of to[0..count): straight distances in, on return the
   /// flown ones where known, else negated (FlightDistances::knownOrNegated; no search).
   void knownOrNegated(int a, const int* to, int count, double* distances) const {
