@@ -274,24 +274,22 @@ bool LocalSearch::trySwapStarOf(SearchSolution& s, int ra, int rb) {
     pricedB_.assign(static_cast<std::size_t>(endA), 1);
     pricedA_.assign(static_cast<std::size_t>(endB), 1);
   }
-  for (int p = 1; p < endA; ++p) {
-    if (lazy && unknownInRow_[static_cast<std::size_t>(p)] > 0) {
-      pricedB_[static_cast<std::size_t>(p)] = 0;
-      for (int q = 0; q < endB; ++q) leastB_[static_cast<std::size_t>(p)].add(intoBBound(p, q), q);
-      continue;
+  // Each client's three cheapest places (`into`), or round zones, where its row (column) holds
+  // an unknown distance, its three least bounds (`least`, not yet `priced`).
+  auto firstLook = [&](int clients, int places, const std::vector<int>& unknowns, std::vector<TopInsertions>& into,
+                       std::vector<TopInsertions>& least, std::vector<char>& priced, const auto& bound, const auto& cost) {
+    for (int c = 1; c < clients; ++c) {
+      const auto i = static_cast<std::size_t>(c);
+      if (lazy && unknowns[i] > 0) {
+        priced[i] = 0;
+        for (int k = 0; k < places; ++k) least[i].add(bound(c, k), k);
+        continue;
+      }
+      for (int k = 0; k < places; ++k) into[i].add(cost(c, k), k);
     }
-    TopInsertions& top = intoB_[static_cast<std::size_t>(p)];
-    for (int q = 0; q < endB; ++q) top.add(intoBCost(p, q), q);
-  }
-  for (int q = 1; q < endB; ++q) {
-    if (lazy && unknownInColumn_[static_cast<std::size_t>(q)] > 0) {
-      pricedA_[static_cast<std::size_t>(q)] = 0;
-      for (int p = 0; p < endA; ++p) leastA_[static_cast<std::size_t>(q)].add(intoABound(q, p), p);
-      continue;
-    }
-    TopInsertions& top = intoA_[static_cast<std::size_t>(q)];
-    for (int p = 0; p < endA; ++p) top.add(intoACost(q, p), p);
-  }
+  };
+  firstLook(endA, endB, unknownInRow_, intoB_, leastB_, pricedB_, intoBBound, intoBCost);
+  firstLook(endB, endA, unknownInColumn_, intoA_, leastA_, pricedA_, intoABound, intoACost);
   // A client's three cheapest places from its three least bounds: those three priced, then only
   // a place whose bound is not above the third cheapest so far (ties to the lower place, as
   // add() in order): the same three as pricing every place, few searches.
