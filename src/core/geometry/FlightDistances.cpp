@@ -19,8 +19,15 @@ FlightDistances::FlightDistances(std::shared_ptr<const ClearPaths> paths, std::v
   for (std::size_t s = 0; s < n; ++s) memos_[s].store(nullptr, std::memory_order_relaxed);
   if (store == Store::Grid || (store == Store::Automatic && n <= kGridUpTo)) {
     grid_ = std::make_unique<std::atomic<std::uint64_t>[]>(n * n);  // every slot 0: unknown
-    legWordsPerRow_ = (n + 31) / 32;
-    legs_ = std::make_unique<std::atomic<std::uint64_t>[]>(n * legWordsPerRow_);  // every pair Unknown
+    legs_ = std::make_unique<std::atomic<Leg>[]>(n * n);             // every pair Unknown
+    // The first stop's column and the diagonal, Known in the grid too, so that a reader of a
+    // row (knownOrNegated) needs no case of its own for them.
+    for (std::size_t s = 1; s < n; ++s) {
+      grid_[s * n].store(encoded(fromFirst_[s]), std::memory_order_relaxed);
+      grid_[s * n + s].store(encoded(0.0), std::memory_order_relaxed);
+      legs_[s * n].store(Leg::Known, std::memory_order_relaxed);
+      legs_[s * n + s].store(Leg::Known, std::memory_order_relaxed);
+    }
     return;
   }
   const std::size_t pairs = n < 2 ? 0 : std::min(n * (n - 1) / 2, n * pairsPerStop);
@@ -85,22 +92,17 @@ void FlightDistances::knownOrNegated(std::size_t a, const int* to, std::size_t c
     }
     return;
   }
-  const std::atomic<std::uint64_t>* legs = &legs_[a * legWordsPerRow_];
+  const std::atomic<Leg>* legs = &legs_[a * stops_.size()];
   const std::atomic<std::uint64_t>* grid = &grid_[a * stops_.size()];
   for (std::size_t k = 0; k < count; ++k) {
     const auto b = static_cast<std::size_t>(to[k]);
-    if (b == 0 || b == a) {
-      distances[k] = b == 0 ? fromFirst_[a] : 0.0;
-      continue;
-    }
-    const Leg leg = legIn(legs, b, std::memory_order_relaxed);
-    if (leg == Leg::Straight) continue;
-    if (leg == Leg::Unknown) {
+    const Leg leg = legs[b].load(std::memory_order_relaxed);
+    if (leg == Leg::Unknown) {  // the common case, in the local search most of a row
       distances[k] = -distances[k];
-      continue;
+    } else if (leg == Leg::Known) {
+      std::atomic_thread_fence(std::memory_order_acquire);  // Known was released after the grid's slot
+      distances[k] = decoded(grid[b].load(std::memory_order_relaxed));
     }
-    std::atomic_thread_fence(std::memory_order_acquire);  // Known was released after the grid's slot
-    distances[k] = decoded(grid[b].load(std::memory_order_relaxed));
   }
 }
 
@@ -108,8 +110,8 @@ void FlightDistances::noteLeg(std::size_t a, std::size_t b, double metres) const
   // Straight when the distance is the straight one to the bit (a detour is longer; one of equal
   // length reads the same either way).
   const Leg leg = metres == std::sqrt(squaredDistance(stops_[a], stops_[b])) ? Leg::Straight : Leg::Known;
-  for (const auto& [from, to] : {std::pair{a, b}, std::pair{b, a}})
-    legs_[from * legWordsPerRow_ + to / 32].fetch_or(static_cast<std::uint64_t>(leg) << (2 * (to % 32)), std::memory_order_release);
+  legs_[a * stops_.size() + b].store(leg, std::memory_order_release);
+  legs_[b * stops_.size() + a].store(leg, std::memory_order_release);
 }
 
 double FlightDistances::kept(std::size_t a, std::size_t b) const {

@@ -65,8 +65,8 @@ class FlightDistances {
     if (everyPairReady_.load(std::memory_order_acquire)) return everyPair_[a * stops_.size() + b];
     return a < b ? keptOnly(a, b) : keptOnly(b, a);
   }
-  /// What is known of a pair without a search, two bits a pair (the grid store; a row is a few
-  /// cache lines where the grid's is kilobytes): nothing yet; that the leg is straight, so the
+  /// What is known of a pair without a search, a byte a pair (the grid store; a row of them is
+  /// an eighth of the grid's): nothing yet; that the leg is straight, so the
   /// distance is std::sqrt of the squared distance, which a reader computes for itself (several
   /// at a time); or that known() holds it (a detour, the first stop's row, a = b). The hashed
   /// store answers Unknown or Known. SWAP* reads this for every pair of two routes.
@@ -74,7 +74,7 @@ class FlightDistances {
   Leg leg(std::size_t a, std::size_t b) const {
     if (a == 0 || b == 0 || a == b) return Leg::Known;
     if (!legs_) return std::isnan(known(a, b)) ? Leg::Unknown : Leg::Known;
-    return legIn(&legs_[a * legWordsPerRow_], b, std::memory_order_acquire);
+    return legs_[a * stops_.size() + b].load(std::memory_order_acquire);
   }
   /// For stop a and stops to[0..count): distances[k] holds the straight distance from a to
   /// to[k] on entry and, on return, the flown one where it is known, else the straight one
@@ -110,15 +110,10 @@ class FlightDistances {
   std::vector<double> fromFirst_;
 
   std::unique_ptr<std::atomic<std::uint64_t>[]> grid_;  ///< size² slots (Store::Grid), else null
-  /// leg() of every pair, 32 a word, legWordsPerRow_ words a row (Store::Grid), else null; set
-  /// (released) after the grid's slot, so that a reader of Known finds the distance there.
-  std::unique_ptr<std::atomic<std::uint64_t>[]> legs_;
-  std::size_t legWordsPerRow_ = 0;
+  /// leg() of every pair, size² (Store::Grid), else null; set (released) after the grid's slot,
+  /// so that a reader of Known finds the distance there.
+  std::unique_ptr<std::atomic<Leg>[]> legs_;
   void noteLeg(std::size_t a, std::size_t b, double metres) const;  // both halves
-  /// Stop b's leg in a row of legs_.
-  static Leg legIn(const std::atomic<std::uint64_t>* row, std::size_t b, std::memory_order order) {
-    return static_cast<Leg>((row[b / 32].load(order) >> (2 * (b % 32))) & 3u);
-  }
   /// Keeps `metres` for lo < hi unless the pair is kept already (its first writer counts it),
   /// writes what (lo, hi) holds to the mirror slot and the legs; returns what is kept.
   double keepInGrid(std::size_t lo, std::size_t hi, double metres) const;

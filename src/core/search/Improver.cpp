@@ -83,8 +83,16 @@ void recreate(SearchSolution& s, std::vector<int> clients, const std::vector<std
       const SearchRoute& route = s.route(r);
       if (after < 0 || after >= route.endPosition()) return;
       const int a = route.at(after), b = route.at(after + 1);
-      const double delta = data.distance(a, u) + data.distance(u, b) - data.distance(a, b);
       const Segment whole = route.whole();
+      // Round no-fly zones a place that cannot win on the distances known or straight (below the
+      // flown ones) is passed over without a path search: the same choice as with every
+      // distance at hand (a–b is the route's own leg, known).
+      if (!excess && data.flownRoundZones()) {
+        const double least = data.atLeast(a, u) + data.atLeast(u, b) - data.distance(a, b);
+        if (least >= bestCost || !data.fits({0, 0, whole.distanceM + least, whole.dataBits + data.dataBits(u), whole.hoverJ + data.hoverJ(u)}))
+          return;
+      }
+      const double delta = data.distance(a, u) + data.distance(u, b) - data.distance(a, b);
       const Segment grown{0, 0, whole.distanceM + delta, whole.dataBits + data.dataBits(u), whole.hoverJ + data.hoverJ(u)};
       double cost = delta;
       if (excess) {

@@ -240,7 +240,7 @@ bool LocalSearch::trySwapStarOf(SearchSolution& s, int ra, int rb) {
       for (int q = 0; q <= endB; ++q) table_[static_cast<std::size_t>(p * width + q)] = data_.distance(a.at(p), b.at(q));
   } else {
     // The straight legs (several square roots at a time); round zones what is known then
-    // replaces them, read from two bits a pair (FlightDistances::leg), and the rest is negated.
+    // replaces them, read from a byte a pair (FlightDistances::leg), and the rest is negated.
     for (int q = 0; q <= endB; ++q) xs_[static_cast<std::size_t>(q)] = data_.x(b.at(q)), ys_[static_cast<std::size_t>(q)] = data_.y(b.at(q));
     for (int p = 0; p <= endA; ++p)
       distancesFrom(data_.x(a.at(p)), data_.y(a.at(p)), xs_.data(), ys_.data(), width, data_.roundedDistances(), &table_[static_cast<std::size_t>(p * width)]);
@@ -257,11 +257,15 @@ bool LocalSearch::trySwapStarOf(SearchSolution& s, int ra, int rb) {
     return d;
   };
   // dist(p, q) where known, else the straight leg: no search.
-  auto atLeast = [&](int p, int q) { return std::fabs(table_[static_cast<std::size_t>(p * width + q)]); };
+  auto atLeast = [&](int p, int q) {
+    const double d = table_[static_cast<std::size_t>(p * width + q)];
+    return lazy ? std::fabs(d) : d;
+  };
   // The three cheapest places of each client of one route in the other. Round zones, where a
   // client's row (column) of the table has an unknown distance, first only the three places of
-  // least bound (leastB_, leastA_: no search); its places are priced (path searches) when an
-  // exchange of it passes the bounds below, most never are.
+  // least bound (no search), kept where its cheapest will be, so that one bound reads either;
+  // its places are priced (path searches) when an exchange of it passes the bounds below, most
+  // never are.
   intoB_.assign(static_cast<std::size_t>(endA), TopInsertions{});
   intoA_.assign(static_cast<std::size_t>(endB), TopInsertions{});
   auto intoBCost = [&](int p, int q) { return dist(p, q) + dist(p, q + 1) - b.segment(q, q + 1).distanceM; };
@@ -269,31 +273,31 @@ bool LocalSearch::trySwapStarOf(SearchSolution& s, int ra, int rb) {
   auto intoBBound = [&](int p, int q) { return atLeast(p, q) + atLeast(p, q + 1) - b.segment(q, q + 1).distanceM; };
   auto intoABound = [&](int q, int p) { return atLeast(p, q) + atLeast(p + 1, q) - a.segment(p, p + 1).distanceM; };
   if constexpr (lazy) {
-    leastB_.assign(static_cast<std::size_t>(endA), TopInsertions{});
-    leastA_.assign(static_cast<std::size_t>(endB), TopInsertions{});
     pricedB_.assign(static_cast<std::size_t>(endA), 1);
     pricedA_.assign(static_cast<std::size_t>(endB), 1);
   }
-  // Each client's three cheapest places (`into`), or round zones, where its row (column) holds
-  // an unknown distance, its three least bounds (`least`, not yet `priced`).
+  // Each client's three cheapest places, or round zones, where its row (column) holds an unknown
+  // distance, its three least bounds (not yet `priced`).
   auto firstLook = [&](int clients, int places, const std::vector<int>& unknowns, std::vector<TopInsertions>& into,
-                       std::vector<TopInsertions>& least, std::vector<char>& priced, const auto& bound, const auto& cost) {
+                       std::vector<char>& priced, const auto& bound, const auto& cost) {
     for (int c = 1; c < clients; ++c) {
       const auto i = static_cast<std::size_t>(c);
       if (lazy && unknowns[i] > 0) {
         priced[i] = 0;
-        for (int k = 0; k < places; ++k) least[i].add(bound(c, k), k);
+        for (int k = 0; k < places; ++k) into[i].add(bound(c, k), k);
         continue;
       }
       for (int k = 0; k < places; ++k) into[i].add(cost(c, k), k);
     }
   };
-  firstLook(endA, endB, unknownInRow_, intoB_, leastB_, pricedB_, intoBBound, intoBCost);
-  firstLook(endB, endA, unknownInColumn_, intoA_, leastA_, pricedA_, intoABound, intoACost);
-  // A client's three cheapest places from its three least bounds: those three priced, then only
-  // a place whose bound is not above the third cheapest so far (ties to the lower place, as
-  // add() in order): the same three as pricing every place, few searches.
-  auto price = [&](TopInsertions& top, const TopInsertions& least, int client, int places, const auto& bound, const auto& cost) {
+  firstLook(endA, endB, unknownInRow_, intoB_, pricedB_, intoBBound, intoBCost);
+  firstLook(endB, endA, unknownInColumn_, intoA_, pricedA_, intoABound, intoACost);
+  // A client's three cheapest places in place of its three least bounds: those three priced,
+  // then only a place whose bound is not above the third cheapest so far (ties to the lower
+  // place, as add() in order): the same three as pricing every place, few searches.
+  auto price = [&](TopInsertions& top, int client, int places, const auto& bound, const auto& cost) {
+    const TopInsertions least = top;
+    top = TopInsertions{};
     for (int m = 0; m < 3; ++m)
       if (least.after[m] >= 0) top.addInAnyOrder(cost(client, least.after[m]), least.after[m]);
     for (int k = 0; k < places; ++k)
@@ -315,55 +319,63 @@ bool LocalSearch::trySwapStarOf(SearchSolution& s, int ra, int rb) {
   const double f = data_.flightJoulesPerMetre();
   const double costBefore = routeCost(wholeA) + routeCost(wholeB);
 
+  // Read once: the lazy search writes distances it finds into table_, which the compiler must
+  // then assume may change options_ and data_ (all doubles) and reads them again every pair.
+  const bool strictly = strict();
+  const double storageBits = data_.storageBits();
   double bestDelta = -minGainJ_;
   int bestP = -1, bestQ = -1, placeU = -1, placeV = -1;
   for (int p = 1; p < a.endPosition(); ++p) {
     const int u = a.at(p);
-    const double removeU = savingA_[static_cast<std::size_t>(p)];
+    const double removeU = savingA_[static_cast<std::size_t>(p)], shortcutU = shortcutA_[static_cast<std::size_t>(p)];
+    const double dataU = data_.dataBits(u);
     for (int q = 1; q < b.endPosition(); ++q) {
       const int v = b.at(q);
-      const double dataA = wholeA.dataBits - data_.dataBits(u) + data_.dataBits(v);
-      const double dataB = wholeB.dataBits - data_.dataBits(v) + data_.dataBits(u);
-      if (strict() && (dataA > data_.storageBits() || dataB > data_.storageBits())) continue;
+      const double dataA = wholeA.dataBits - dataU + data_.dataBits(v);
+      const double dataB = wholeB.dataBits - data_.dataBits(v) + dataU;
+      if (strictly && (dataA > storageBits || dataB > storageBits)) continue;
       const double removeV = savingB_[static_cast<std::size_t>(q)];
-      const bool pricedV = !lazy || pricedA_[static_cast<std::size_t>(q)], pricedU = !lazy || pricedB_[static_cast<std::size_t>(p)];
-      if (!pricedV || !pricedU || unknown(p - 1, q) || unknown(p + 1, q) || unknown(p, q - 1) || unknown(p, q + 1)) {
-        // The move priced with bounds of what it reads (the four distances, the places not yet
-        // priced), which most pairs do not beat: first the flight bound below, then the whole
-        // price (a route's cost grows with its length).
-        const TopInsertions& lowV = pricedV ? intoA_[static_cast<std::size_t>(q)] : leastA_[static_cast<std::size_t>(q)];
-        const TopInsertions& lowU = pricedU ? intoB_[static_cast<std::size_t>(p)] : leastB_[static_cast<std::size_t>(p)];
-        const double vLow = atLeast(p - 1, q) + atLeast(p + 1, q) - shortcutA_[static_cast<std::size_t>(p)];
-        const double uLow = atLeast(p, q - 1) + atLeast(p, q + 1) - shortcutB_[static_cast<std::size_t>(q)];
-        if (strict() && f * (removeU + removeV + std::min(vLow, lowV.cost[0]) + std::min(uLow, lowU.cost[0])) >= bestDelta) continue;
-        const double lowA = removeU + bestInsertionWithout(lowV, p, vLow).first, lowB = removeV + bestInsertionWithout(lowU, q, uLow).first;
-        const double low = routeCost(wholeA.distanceM + lowA, dataA, wholeA.hoverJ - data_.hoverJ(u) + data_.hoverJ(v)) +
-                           routeCost(wholeB.distanceM + lowB, dataB, wholeB.hoverJ - data_.hoverJ(v) + data_.hoverJ(u)) - costBefore;
-        if (low >= bestDelta) continue;
-        if (!pricedV || !pricedU) {
-          if (deadlinePassed()) return false;  // pricing places may search many paths
-          if (!pricedV) {
-            price(intoA_[static_cast<std::size_t>(q)], leastA_[static_cast<std::size_t>(q)], q, endA, intoABound, intoACost);
-            pricedA_[static_cast<std::size_t>(q)] = 1;
-          }
-          if (!pricedU) {
-            price(intoB_[static_cast<std::size_t>(p)], leastB_[static_cast<std::size_t>(p)], p, endB, intoBBound, intoBCost);
-            pricedB_[static_cast<std::size_t>(p)] = 1;
-          }
-        }
-      }
       const TopInsertions& topV = intoA_[static_cast<std::size_t>(q)];
       const TopInsertions& topU = intoB_[static_cast<std::size_t>(p)];
-      // v in u's place joins a[p − 1] and a[p + 1] through v; u in v's place likewise.
-      const double vInPlace = dist(p - 1, q) + dist(p + 1, q) - shortcutA_[static_cast<std::size_t>(p)];
-      const double uInPlace = dist(p, q - 1) + dist(p, q + 1) - shortcutB_[static_cast<std::size_t>(q)];
+      // v in u's place joins a[p − 1] and a[p + 1] through v; u in v's place likewise. Round
+      // zones these are bounds where a distance is unknown, as topV and topU are where a client
+      // is not priced yet.
+      const double vLow = atLeast(p - 1, q) + atLeast(p + 1, q) - shortcutU;
+      const double uLow = atLeast(p, q - 1) + atLeast(p, q + 1) - shortcutB_[static_cast<std::size_t>(q)];
       // No insertion costs less than the cheapest place or the own place: a bound that
-      // settles most pairs before the places next to the removed visit are sorted out.
-      if (strict() && f * (removeU + removeV + std::min(vInPlace, topV.cost[0]) + std::min(uInPlace, topU.cost[0])) >= bestDelta) continue;
+      // settles most pairs before the places next to the removed visit are sorted out (one
+      // bound for every pair, so that the common case is as cheap with zones as without).
+      if (strictly && f * (removeU + removeV + std::min(vLow, topV.cost[0]) + std::min(uLow, topU.cost[0])) >= bestDelta) continue;
+      double vInPlace = vLow, uInPlace = uLow;
+      if constexpr (lazy) {
+        const bool pricedV = pricedA_[static_cast<std::size_t>(q)], pricedU = pricedB_[static_cast<std::size_t>(p)];
+        if (!pricedV || !pricedU || unknown(p - 1, q) || unknown(p + 1, q) || unknown(p, q - 1) || unknown(p, q + 1)) {
+          // The whole price from the bounds (a route's cost grows with its length), which few
+          // pairs that passed beat; then what the move reads is found.
+          const double lowA = removeU + bestInsertionWithout(topV, p, vLow).first, lowB = removeV + bestInsertionWithout(topU, q, uLow).first;
+          const double low = routeCost(wholeA.distanceM + lowA, dataA, wholeA.hoverJ - data_.hoverJ(u) + data_.hoverJ(v)) +
+                             routeCost(wholeB.distanceM + lowB, dataB, wholeB.hoverJ - data_.hoverJ(v) + data_.hoverJ(u)) - costBefore;
+          if (low >= bestDelta) continue;
+          if (!pricedV || !pricedU) {
+            if (deadlinePassed()) return false;  // pricing places may search many paths
+            if (!pricedV) {
+              price(intoA_[static_cast<std::size_t>(q)], q, endA, intoABound, intoACost);
+              pricedA_[static_cast<std::size_t>(q)] = 1;
+            }
+            if (!pricedU) {
+              price(intoB_[static_cast<std::size_t>(p)], p, endB, intoBBound, intoBCost);
+              pricedB_[static_cast<std::size_t>(p)] = 1;
+            }
+          }
+          vInPlace = dist(p - 1, q) + dist(p + 1, q) - shortcutU;
+          uInPlace = dist(p, q - 1) + dist(p, q + 1) - shortcutB_[static_cast<std::size_t>(q)];
+          if (strictly && f * (removeU + removeV + std::min(vInPlace, topV.cost[0]) + std::min(uInPlace, topU.cost[0])) >= bestDelta) continue;
+        }
+      }
       const auto [insertV, afterV] = bestInsertionWithout(topV, p, vInPlace);
       const auto [insertU, afterU] = bestInsertionWithout(topU, q, uInPlace);
       const double deltaA = removeU + insertV, deltaB = removeV + insertU;
-      if (f * (deltaA + deltaB) >= bestDelta && strict()) continue;  // cheap bound: penalties only add
+      if (f * (deltaA + deltaB) >= bestDelta && strictly) continue;  // cheap bound: penalties only add
       const double delta =
           routeCost(wholeA.distanceM + deltaA, dataA, wholeA.hoverJ - data_.hoverJ(u) + data_.hoverJ(v)) +
           routeCost(wholeB.distanceM + deltaB, dataB, wholeB.hoverJ - data_.hoverJ(v) + data_.hoverJ(u)) - costBefore;

@@ -90,24 +90,26 @@ class LocalSearch {
     int after[3] = {-1, -1, -1};
     void add(double c, int position) {
       if (!(c < cost[2])) return;  // the common case, settled by one comparison
-      for (int k = 0; k < 3; ++k)
-        if (c < cost[k]) {
-          for (int m = 2; m > k; --m) cost[m] = cost[m - 1], after[m] = after[m - 1];
-          cost[k] = c;
-          after[k] = position;
-          return;
-        }
+      insertAt(c < cost[0] ? 0 : c < cost[1] ? 1 : 2, c, position);
     }
     /// add() for positions offered in any order: ties go to the lower position, as when add()
     /// is offered them in order.
     void addInAnyOrder(double c, int position) {
-      for (int k = 0; k < 3; ++k)
-        if (c < cost[k] || (c == cost[k] && (after[k] < 0 || position < after[k]))) {
-          for (int m = 2; m > k; --m) cost[m] = cost[m - 1], after[m] = after[m - 1];
-          cost[k] = c;
-          after[k] = position;
-          return;
-        }
+      auto precedes = [&](int k) { return c < cost[k] || (c == cost[k] && (after[k] < 0 || position < after[k])); };
+      if (precedes(0)) insertAt(0, c, position);
+      else if (precedes(1)) insertAt(1, c, position);
+      else if (precedes(2)) insertAt(2, c, position);
+    }
+    /// Spelled out: as loops GCC made the shifts calls to memmove (3–5 % of a search's time).
+    void insertAt(int k, double c, int position) {
+      if (k == 0) {
+        cost[2] = cost[1], after[2] = after[1];
+        cost[1] = cost[0], after[1] = after[0];
+      } else if (k == 1) {
+        cost[2] = cost[1], after[2] = after[1];
+      }
+      cost[k] = c;
+      after[k] = position;
     }
   };
 
@@ -165,11 +167,10 @@ class LocalSearch {
   std::vector<double> table_, xs_, ys_;  ///< xs_, ys_: the second route's coordinates
   /// Round zones (lazy SWAP*): how many distances of each row and column of table_ are unknown.
   std::vector<int> unknownInRow_, unknownInColumn_;
-  /// Round zones (lazy SWAP*): the three places of least bound of each client, and whether its
-  /// places are priced yet (intoB_, intoA_ hold them once they are).
-  std::vector<TopInsertions> leastB_, leastA_;
-  std::vector<char> pricedB_, pricedA_;
+  /// Each client's three cheapest places in the other route; round zones (lazy SWAP*), until a
+  /// client is priced, its three places of least bound.
   std::vector<TopInsertions> intoA_, intoB_;
+  std::vector<char> pricedB_, pricedA_;
   std::vector<double> shortcutA_, savingA_, shortcutB_, savingB_;
 };
 

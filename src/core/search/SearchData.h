@@ -39,6 +39,17 @@ class SearchData {
     const double d = std::sqrt(dx * dx + dy * dy);
     return rounded_ ? std::floor(d + 0.5) : d;
   }
+  /// distance(a, b) where it is known, else the straight distance below it (round no-fly zones
+  /// a bound that needs no path search); without zones distance(a, b) itself.
+  double atLeast(int a, int b) const {
+    if (flights_) {
+      const double metres = flights_->known(static_cast<std::size_t>(a), static_cast<std::size_t>(b));
+      if (!std::isnan(metres)) return metres;
+    }
+    const double dx = x_[a] - x_[b], dy = y_[a] - y_[b];
+    const double d = std::sqrt(dx * dx + dy * dy);
+    return rounded_ ? std::floor(d + 0.5) : d;
+  }
   /// Round no-fly zones, from a to each of to[0..count): straight distances in, on return the
   /// flown ones where known, else negated (FlightDistances::knownOrNegated; no search).
   void knownOrNegated(int a, const int* to, int count, double* distances) const {
