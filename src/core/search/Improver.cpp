@@ -403,10 +403,24 @@ double acceptedWorsening(const ImproveOptions& options, OutcomeSpread& spread, d
   return threshold * left * left;
 }
 
+/// The options as the start plan's routes ask: above longRouteClients IoTDs a route (mean) SWAP*
+/// tries fewer route pairs (ImproveOptions::longRouteSwapStarNeighbours).
+ImproveOptions forRouteLengths(const ImproveOptions& requested, const Plan& start) {
+  ImproveOptions options = requested;
+  std::size_t routed = 0, routes = 0;
+  for (const Route& route : start.routes)
+    if (!route.iotds.empty()) routed += route.iotds.size(), ++routes;
+  const bool longRoutes = routes > 0 && static_cast<double>(routed) / static_cast<double>(routes) > requested.longRouteClients;
+  if (longRoutes && requested.longRouteSwapStarNeighbours > 0)
+    options.moves.swapStarNeighbours = std::min(options.moves.swapStarNeighbours, requested.longRouteSwapStarNeighbours);
+  return options;
+}
+
 }  // namespace
 
-Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOptions& options, ImproveStats* stats) {
+Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOptions& requested, ImproveStats* stats) {
   const auto begin = Clock::now();
+  const ImproveOptions options = forRouteLengths(requested, start);
   const SearchData data(problem);
   ImproveStats local;
   ImproveStats& st = stats ? *stats : local;

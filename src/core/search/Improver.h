@@ -68,6 +68,16 @@ struct ImproveOptions {
   double restartAfter = 0.0;
   int eliteSize = 4;
   LocalSearchOptions moves;
+  /// Where the start's routes hold more than longRouteClients IoTDs on average (the paper
+  /// preset's 80–170; CVRP's 5–40), SWAP* tries only route pairs that hold one of an IoTD's
+  /// this many nearest (at most moves.swapStarNeighbours; 0: as moves says). A pair of such
+  /// routes costs |a|·|b| ≈ 20 000 insertions, so fewer pairs buy more perturbations: on
+  /// tuning fields (paper preset, seeds 300–311 at N ≈ 900 and 700–709 at 500 and 2 000) the
+  /// default limit's gap to a 60 s run fell from 1.86 to 1.29 % without zones and from 2.3 to
+  /// 1.86 % with 30 zones, −0.67 % energy at N = 2 000, none at 500 (three routes: every pair
+  /// neighbours anyway); CVRP-like fields (x800) within ±0.1 %.
+  int longRouteSwapStarNeighbours = 3;
+  double longRouteClients = 50.0;
   /// A stop request (Ctrl-C, SIGTERM): once *stop is true the search ends as at its deadline and
   /// returns the best plan so far. Null: none.
   const std::atomic<bool>* stop = nullptr;
