@@ -666,6 +666,41 @@ void expectBestOfThreeSeedsIsTheOptimum(const ProblemData& problem, const Plan& 
   EXPECT_LE(best, optimum * (1.0 + 1e-9)) << "trial " << trial << ": " << best << " J, the optimum " << optimum << " J";
 }
 
+TEST(ImproverOptions, LongRoutesTrySwapStarOnTheRoutePairsOfFewerNeighbours) {
+  auto planOf = [](std::vector<std::size_t> routeSizes) {
+    Plan plan;
+    std::size_t next = 0;
+    for (std::size_t size : routeSizes) {
+      Route route;
+      for (std::size_t k = 0; k < size; ++k) route.iotds.push_back(next++);
+      plan.routes.push_back(route);
+    }
+    return plan;
+  };
+  const search::ImproveOptions defaults;
+  ASSERT_EQ(defaults.moves.swapStarNeighbours, 10);
+  // The paper preset's long routes (an empty route does not shorten the mean): 3.
+  EXPECT_EQ(search::optionsForStart(defaults, planOf({170, 150, 0})).moves.swapStarNeighbours, 3);
+  // CVRP's short ones, and a mean of exactly the threshold: as asked.
+  EXPECT_EQ(search::optionsForStart(defaults, planOf({12, 30, 8})).moves.swapStarNeighbours, 10);
+  EXPECT_EQ(search::optionsForStart(defaults, planOf({50, 50})).moves.swapStarNeighbours, 10);
+  EXPECT_EQ(search::optionsForStart(defaults, Plan{}).moves.swapStarNeighbours, 10);
+  // Never more than asked for, and 0 turns the rule off.
+  search::ImproveOptions fewer;
+  fewer.moves.swapStarNeighbours = 2;
+  EXPECT_EQ(search::optionsForStart(fewer, planOf({200})).moves.swapStarNeighbours, 2);
+  search::ImproveOptions off;
+  off.longRouteSwapStarNeighbours = 0;
+  EXPECT_EQ(search::optionsForStart(off, planOf({200})).moves.swapStarNeighbours, 10);
+  // The rest of the options pass through.
+  search::ImproveOptions other;
+  other.maxRemoved = 17;
+  other.seed = 9;
+  const search::ImproveOptions used = search::optionsForStart(other, planOf({100, 100}));
+  EXPECT_EQ(used.maxRemoved, 17);
+  EXPECT_EQ(used.seed, 9u);
+}
+
 TEST(ImproverRuins, StringRemovalFindsTheBruteForceOptimumOnTinyScenarios) {
   Rng rng(11);
   int tight = 0;

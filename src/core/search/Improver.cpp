@@ -403,9 +403,9 @@ double acceptedWorsening(const ImproveOptions& options, OutcomeSpread& spread, d
   return threshold * left * left;
 }
 
-/// The options as the start plan's routes ask: above longRouteClients IoTDs a route (mean) SWAP*
-/// tries fewer route pairs (ImproveOptions::longRouteSwapStarNeighbours).
-ImproveOptions forRouteLengths(const ImproveOptions& requested, const Plan& start) {
+}  // namespace
+
+ImproveOptions optionsForStart(const ImproveOptions& requested, const Plan& start) {
   ImproveOptions options = requested;
   std::size_t routed = 0, routes = 0;
   for (const Route& route : start.routes)
@@ -416,11 +416,9 @@ ImproveOptions forRouteLengths(const ImproveOptions& requested, const Plan& star
   return options;
 }
 
-}  // namespace
-
 Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOptions& requested, ImproveStats* stats) {
   const auto begin = Clock::now();
-  const ImproveOptions options = forRouteLengths(requested, start);
+  const ImproveOptions options = optionsForStart(requested, start);
   const SearchData data(problem);
   ImproveStats local;
   ImproveStats& st = stats ? *stats : local;

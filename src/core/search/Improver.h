@@ -114,6 +114,10 @@ struct ImproveStats {
 /// appended or prepended to the first route it fits (storage and battery), energy unchanged.
 Plan joinRoutesAtTheDepot(const ProblemData& problem, Plan plan);
 
+/// The options improvePlan searches `start` with: above longRouteClients IoTDs a route (the
+/// mean over its non-empty routes) SWAP* tries fewer route pairs (longRouteSwapStarNeighbours).
+ImproveOptions optionsForStart(const ImproveOptions& requested, const Plan& start);
+
 Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOptions& options,
                  ImproveStats* stats = nullptr);
 
