@@ -124,18 +124,13 @@ std::vector<std::vector<int>> nearestByRings(const SearchData& data, int k, cons
   return lists;
 }
 
-double straightDistance(const SearchData& data, int u, int v) {
-  const double dx = data.x(u) - data.x(v), dy = data.y(u) - data.y(v);
-  return std::sqrt(dx * dx + dy * dy);
-}
-
 /// Round no-fly zones: client u's k nearest by flown distance (ties to the lower node), from
 /// its nearest by straight distance (`byStraight`, nearest first): a flown distance is found in
 /// that order until the next straight one, a lower bound, is above the k-th flown so far (no
 /// later client can be nearer); when `byStraight` ends first, every client is bounded so.
 std::vector<int> nearestFlown(const SearchData& data, int u, const std::vector<int>& byStraight, int k) {
   if (k == 0) return {};
-  auto straight = [&](int v) { return straightDistance(data, u, v); };
+  auto straight = [&](int v) { return data.straightDistance(u, v); };
   std::vector<std::pair<double, int>> least;  // a max-heap of the k least (flown, node) so far
   auto nearEnough = [&](int v) {  // a hair of slack: a path's length is a sum of roundings
     return static_cast<int>(least.size()) < k || straight(v) <= least.front().first * (1.0 + 1e-12);
@@ -182,7 +177,7 @@ std::vector<std::vector<int>> nearestNeighbours(const SearchData& data, int k) {
   // distance first, then only the flown distances that can be among the k least.
   const int n = data.numClients();
   k = std::max(0, std::min(k, n - 1));
-  const auto byStraight = nearestByRings(data, std::min(n - 1, 2 * k), [&](int u, int v) { return straightDistance(data, u, v); });
+  const auto byStraight = nearestByRings(data, std::min(n - 1, 2 * k), [&](int u, int v) { return data.straightDistance(u, v); });
   std::vector<std::vector<int>> lists(static_cast<std::size_t>(n) + 1);
   for (int u = 1; u <= n; ++u) lists[static_cast<std::size_t>(u)] = nearestFlown(data, u, byStraight[static_cast<std::size_t>(u)], k);
   return lists;

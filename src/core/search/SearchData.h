@@ -35,9 +35,7 @@ class SearchData {
   double distance(int a, int b) const {
     // Round no-fly zones every flown distance is ProblemData's (same node order).
     if (flights_) return flights_->distance(static_cast<std::size_t>(a), static_cast<std::size_t>(b));
-    const double dx = x_[a] - x_[b], dy = y_[a] - y_[b];
-    const double d = std::sqrt(dx * dx + dy * dy);
-    return rounded_ ? std::floor(d + 0.5) : d;
+    return straightDistance(a, b);
   }
   /// distance(a, b) where it is known, else the straight distance below it (round no-fly zones
   /// a bound that needs no path search); without zones distance(a, b) itself.
@@ -46,6 +44,11 @@ class SearchData {
       const double metres = flights_->known(static_cast<std::size_t>(a), static_cast<std::size_t>(b));
       if (!std::isnan(metres)) return metres;
     }
+    return straightDistance(a, b);
+  }
+  /// The straight line, rounded where the scenario's distances are: without zones distance()
+  /// itself; round them (never rounded: validation refuses both) a bound of the flown one.
+  double straightDistance(int a, int b) const {
     const double dx = x_[a] - x_[b], dy = y_[a] - y_[b];
     const double d = std::sqrt(dx * dx + dy * dy);
     return rounded_ ? std::floor(d + 0.5) : d;
