@@ -557,6 +557,48 @@ TEST(NeighbourLists, TheGridGivesTheListsOfTheFullScanOnEveryKindOfField) {
   }
 }
 
+TEST(LocalSearchProperty, SwapStarsCacheOfPlacesChangesNoPlanWithOrWithoutZones) {
+  // The cache is keyed by a route's visits, so restores to older plans (restarts from the
+  // elite, rejected perturbations) and route elimination must never read a stale entry: whole
+  // improvements with restarts and eliminations give the same plans with and without it, bare,
+  // and round zones with the lazy SWAP* (bounds kept) and the eager one.
+  auto wall = [](double x0, double y0, double x1, double y1) { return NoFlyZone{"wall", {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}, {}, {}}; };
+  for (int kind = 0; kind < 3; ++kind) {
+    auto settings = generate::paperPreset();
+    settings.n = 250;
+    settings.uav.storageMb = 40.0;  // routes of about 15 IoTDs: many route pairs
+    Scenario s = generate::generateScenario(settings, 90 + static_cast<std::uint64_t>(kind));
+    if (kind > 0) {
+      s.noFlyZones = {wall(300, 250, 600, 310), wall(150, 450, 210, 850), wall(700, 100, 760, 600)};
+      s.clearanceM = 2.0;
+      std::vector<Iotd> clear;
+      for (const Iotd& d : s.iotds) {
+        bool outside = true;
+        for (const NoFlyZone& z : s.noFlyZones) outside = outside && geometry::distanceToZone(d.position, z) > 3.0;
+        if (outside) clear.push_back(d);
+      }
+      s.iotds = clear;
+    }
+    const ProblemData problem(s);
+    const Plan start = randomStart(problem, 7 + kind);
+    for (std::uint64_t seed : {1u, 2u}) {
+      search::ImproveOptions options;
+      options.maxIterations = 150;
+      options.seed = seed;
+      options.restartAfter = 0.05;
+      options.eliminationRate = 0.3;
+      options.moves.lazySwapStarAbove = kind == 2 ? 1 << 30 : 0;
+      search::ImproveOptions uncached = options;
+      uncached.moves.cacheSwapStarPlaces = false;
+      const Plan cached = search::improvePlan(problem, start, options);
+      const Plan computed = search::improvePlan(ProblemData(s), start, uncached);
+      EXPECT_EQ(cached.routes, computed.routes) << "kind " << kind << " seed " << seed;
+      const Verification v = verifyPlan(s, cached);
+      EXPECT_TRUE(v.ok()) << v.violations.front();
+    }
+  }
+}
+
 TEST(NeighbourLists, RoundNoFlyZonesTheListsAreTheFlownScansAndFindFewerDistances) {
   // Round zones the lists come from the nearest by straight distance, finding a flown distance
   // only where it can be among the k least: the same lists as scanning every flown distance,

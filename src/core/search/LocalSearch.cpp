@@ -223,6 +223,15 @@ bool LocalSearch::trySwapStar(SearchSolution& s, int ra, int rb) {
   return trySwapStarOf<false>(s, ra, rb);
 }
 
+LocalSearch::CachedInsertions* LocalSearch::insertionCacheOf(int r) {
+  const std::size_t row = static_cast<std::size_t>(data_.numClients()) + 1, index = static_cast<std::size_t>(r);
+  if (!options_.cacheSwapStarPlaces || index >= kMaxInsertionCacheBytes / (row * sizeof(CachedInsertions))) return nullptr;
+  if (insertionCache_.size() <= index) insertionCache_.resize(index + 1);
+  auto& entries = insertionCache_[index];
+  if (entries.empty()) entries.resize(row);
+  return entries.data();
+}
+
 template <bool lazy>
 bool LocalSearch::trySwapStarOf(SearchSolution& s, int ra, int rb) {
   const SearchRoute& a = s.route(ra);
@@ -276,22 +285,34 @@ bool LocalSearch::trySwapStarOf(SearchSolution& s, int ra, int rb) {
     pricedB_.assign(static_cast<std::size_t>(endA), 1);
     pricedA_.assign(static_cast<std::size_t>(endB), 1);
   }
-  // Each client's three cheapest places, or round zones, where its row (column) holds an unknown
-  // distance, its three least bounds (not yet `priced`).
-  auto firstLook = [&](int clients, int places, const std::vector<int>& unknowns, std::vector<TopInsertions>& into,
-                       std::vector<char>& priced, const auto& bound, const auto& cost) {
-    for (int c = 1; c < clients; ++c) {
+  // Each client's three cheapest places (kept in, or read from, the cache of the route they are
+  // in), or round zones, where its row (column) holds an unknown distance and the cache has
+  // nothing, its three least bounds (not yet `priced`).
+  CachedInsertions* const cacheA = insertionCacheOf(ra);
+  CachedInsertions* const cacheB = insertionCacheOf(rb);
+  const std::uint64_t keyA = a.contentKey(), keyB = b.contentKey();
+  auto firstLook = [&](const SearchRoute& from, int places, const std::vector<int>& unknowns, std::vector<TopInsertions>& into,
+                       std::vector<char>& priced, CachedInsertions* cache, std::uint64_t key, const auto& bound, const auto& cost) {
+    for (int c = 1; c < from.endPosition(); ++c) {
       const auto i = static_cast<std::size_t>(c);
+      CachedInsertions* const entry = cache ? &cache[from.at(c)] : nullptr;
+      if (entry && entry->routeKey == key) {
+        into[i] = entry->top;
+        if constexpr (lazy) priced[i] = entry->priced;
+        continue;
+      }
       if (lazy && unknowns[i] > 0) {
         priced[i] = 0;
         for (int k = 0; k < places; ++k) into[i].add(bound(c, k), k);
+        if (entry) *entry = {key, into[i], false};
         continue;
       }
       for (int k = 0; k < places; ++k) into[i].add(cost(c, k), k);
+      if (entry) *entry = {key, into[i], true};
     }
   };
-  firstLook(endA, endB, unknownInRow_, intoB_, pricedB_, intoBBound, intoBCost);
-  firstLook(endB, endA, unknownInColumn_, intoA_, pricedA_, intoABound, intoACost);
+  firstLook(a, endB, unknownInRow_, intoB_, pricedB_, cacheB, keyB, intoBBound, intoBCost);
+  firstLook(b, endA, unknownInColumn_, intoA_, pricedA_, cacheA, keyA, intoABound, intoACost);
   // A client's three cheapest places in place of its three least bounds: those three priced,
   // then only a place whose bound is not above the third cheapest so far (ties to the lower
   // place, as add() in order): the same three as pricing every place, few searches.
@@ -361,10 +382,12 @@ bool LocalSearch::trySwapStarOf(SearchSolution& s, int ra, int rb) {
             if (!pricedV) {
               price(intoA_[static_cast<std::size_t>(q)], q, endA, intoABound, intoACost);
               pricedA_[static_cast<std::size_t>(q)] = 1;
+              if (cacheA) cacheA[v] = {keyA, intoA_[static_cast<std::size_t>(q)], true};
             }
             if (!pricedU) {
               price(intoB_[static_cast<std::size_t>(p)], p, endB, intoBBound, intoBCost);
               pricedB_[static_cast<std::size_t>(p)] = 1;
+              if (cacheB) cacheB[u] = {keyB, intoB_[static_cast<std::size_t>(p)], true};
             }
           }
           vInPlace = dist(p - 1, q) + dist(p + 1, q) - shortcutU;

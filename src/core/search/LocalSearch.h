@@ -41,6 +41,9 @@ struct LocalSearchOptions {
   /// for 1 s of search at N = 7 345, and at N = 900 within 2.25 s plans 1–4 % worse); at or
   /// below, all at once (the same moves; faster once every distance is known: long runs).
   int lazySwapStarAbove = 0;
+  /// SWAP* keeps each client's cheapest places in a route until the route changes (the same
+  /// moves either way, a test; false recomputes them every time).
+  bool cacheSwapStarPlaces = true;
   /// Penalised search (0 = strict, the default): routes may exceed storage or battery at a cost
   /// of this many J per excess bit and per excess J. Used to cross infeasible ground on the
   /// way to a better local optimum; the improver always ends strictly feasible.
@@ -172,6 +175,22 @@ class LocalSearch {
   std::vector<TopInsertions> intoA_, intoB_;
   std::vector<char> pricedB_, pricedA_;
   std::vector<double> shortcutA_, savingA_, shortcutB_, savingB_;
+  /// SWAP*: a client's three cheapest places in a route depend on that route's visits alone, so
+  /// they are kept per route index and client with the route's contentKey() and read back while
+  /// it matches: after a perturbation most pairs a pass tries have one route it left alone, and
+  /// those places were half of SWAP*'s time. The same places as computing them (the same
+  /// operations on the same visits). Round zones (lazy SWAP*) an unpriced client's least bounds
+  /// are kept too: distances found since only raise bounds, so old ones still bound, and pricing
+  /// finds the same three places from any bounds (price() in trySwapStarOf).
+  struct CachedInsertions {
+    std::uint64_t routeKey = 0;  ///< 0: nothing stored
+    TopInsertions top;
+    bool priced = true;  ///< false: top holds least bounds (lazy SWAP*)
+  };
+  /// Route r's row (one entry a node), or nullptr above the rows kMaxInsertionCacheBytes allow.
+  CachedInsertions* insertionCacheOf(int r);
+  static constexpr std::size_t kMaxInsertionCacheBytes = std::size_t{64} << 20;
+  std::vector<std::vector<CachedInsertions>> insertionCache_;
 };
 
 }  // namespace autowpt::search

@@ -29,6 +29,13 @@ void SearchRoute::assign(const SearchData& data, std::vector<int> visits, long c
     }
   }
   modifiedAt_ = clock;
+  // Multiply-xorshift over the visits: the odd multipliers spread every bit of a node.
+  std::uint64_t key = 0x9e3779b97f4a7c15ull * (static_cast<std::uint64_t>(n) + 1);
+  for (const int node : visits_) {
+    key = (key ^ static_cast<std::uint32_t>(node)) * 0xff51afd7ed558ccdull;
+    key ^= key >> 29;
+  }
+  contentKey_ = key | 1;  // 0 is a cache's "nothing stored"
 }
 
 SearchSolution::SearchSolution(const SearchData& data, const Plan& plan)

@@ -29,6 +29,10 @@ class SearchRoute {
   double distanceM() const { return cumDistance_.back(); }
   /// Clock value of the last change (for skipping unchanged neighbourhoods).
   long modifiedAt() const { return modifiedAt_; }
+  /// A 64-bit digest of the visit sequence (never 0): what a cache of results that depend on
+  /// the visits alone compares. Unlike modifiedAt it cannot mistake a route restored from an
+  /// older plan, or one made in a copy of the solution, for the one it saw.
+  std::uint64_t contentKey() const { return contentKey_; }
 
  private:
   friend class SearchSolution;
@@ -41,6 +45,7 @@ class SearchRoute {
   std::vector<double> data_{0.0, 0.0};         ///< data of position p alone
   std::vector<double> hover_{0.0, 0.0};
   long modifiedAt_ = 0;
+  std::uint64_t contentKey_ = 1;
 };
 
 class SearchSolution {
