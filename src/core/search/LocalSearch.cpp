@@ -189,6 +189,20 @@ __attribute__((target_clones("avx2", "default"))) void distancesFrom(double x, d
     for (int k = 0; k < count; ++k) out[k] = std::floor(out[k] + 0.5);
 }
 
+/// out[k] = |first[k]| + |second[k]| − edge[k]: the price of each place k of one client, from
+/// its row of a SWAP* table (second = first + 1) and the arcs it would break.
+__attribute__((target_clones("avx2", "default"))) void sumsAlongRow(const double* first, const double* second, const double* edge,
+                                                                    int count, double* out) {
+  for (int k = 0; k < count; ++k) out[k] = std::fabs(first[k]) + std::fabs(second[k]) - edge[k];
+}
+
+/// out[k] = |first[k]| + |second[k]| − edge: place p of every client of the other route, from
+/// rows p and p + 1 of a SWAP* table and the arc p breaks.
+__attribute__((target_clones("avx2", "default"))) void sumsAcrossRows(const double* first, const double* second, double edge, int count,
+                                                                     double* out) {
+  for (int k = 0; k < count; ++k) out[k] = std::fabs(first[k]) + std::fabs(second[k]) - edge;
+}
+
 }  // namespace
 
 void LocalSearch::markUnknownDistances(const SearchRoute& a, const SearchRoute& b) {
@@ -291,28 +305,57 @@ bool LocalSearch::trySwapStarOf(SearchSolution& s, int ra, int rb) {
   CachedInsertions* const cacheA = insertionCacheOf(ra);
   CachedInsertions* const cacheB = insertionCacheOf(rb);
   const std::uint64_t keyA = a.contentKey(), keyB = b.contentKey();
-  auto firstLook = [&](const SearchRoute& from, int places, const std::vector<int>& unknowns, std::vector<TopInsertions>& into,
-                       std::vector<char>& priced, CachedInsertions* cache, std::uint64_t key, const auto& bound, const auto& cost) {
-    for (int c = 1; c < from.endPosition(); ++c) {
-      const auto i = static_cast<std::size_t>(c);
-      CachedInsertions* const entry = cache ? &cache[from.at(c)] : nullptr;
-      if (entry && entry->routeKey == key) {
-        into[i] = entry->top;
-        if constexpr (lazy) priced[i] = entry->priced;
-        continue;
-      }
-      if (lazy && unknowns[i] > 0) {
-        priced[i] = 0;
-        for (int k = 0; k < places; ++k) into[i].add(bound(c, k), k);
-        if (entry) *entry = {key, into[i], false};
-        continue;
-      }
-      for (int k = 0; k < places; ++k) into[i].add(cost(c, k), k);
-      if (entry) *entry = {key, into[i], true};
+  // Every place's price is |d1| + |d2| − the arc it breaks: where the table is known, the cost
+  // (cost() above), where not, the bound (bound() above), the same sums in the same order. So
+  // all of a client's places are summed at once (a loop that vectorises) and then offered in
+  // order, few of them passing add()'s first comparison.
+  edgeA_.resize(static_cast<std::size_t>(endA));
+  edgeB_.resize(static_cast<std::size_t>(endB));
+  for (int p = 0; p < endA; ++p) edgeA_[static_cast<std::size_t>(p)] = a.segment(p, p + 1).distanceM;
+  for (int q = 0; q < endB; ++q) edgeB_[static_cast<std::size_t>(q)] = b.segment(q, q + 1).distanceM;
+  placeSums_.resize(static_cast<std::size_t>(std::max(endA, endB)));
+  double* const sums = placeSums_.data();
+  // A's clients into B: client p's places are row p of the table.
+  for (int p = 1; p < endA; ++p) {
+    const auto i = static_cast<std::size_t>(p);
+    CachedInsertions* const entry = cacheB ? &cacheB[a.at(p)] : nullptr;
+    if (entry && entry->routeKey == keyB) {
+      intoB_[i] = entry->top;
+      if constexpr (lazy) pricedB_[i] = entry->priced;
+      continue;
     }
-  };
-  firstLook(a, endB, unknownInRow_, intoB_, pricedB_, cacheB, keyB, intoBBound, intoBCost);
-  firstLook(b, endA, unknownInColumn_, intoA_, pricedA_, cacheA, keyA, intoABound, intoACost);
+    const double* row = &table_[i * static_cast<std::size_t>(width)];
+    sumsAlongRow(row, row + 1, edgeB_.data(), endB, sums);
+    for (int q = 0; q < endB; ++q) intoB_[i].add(sums[q], q);
+    const bool exact = !lazy || unknownInRow_[i] == 0;
+    if constexpr (lazy) pricedB_[i] = exact;
+    if (entry) *entry = {keyB, intoB_[i], exact};
+  }
+  // B's clients into A: client q's places are column q, summed a pair of rows at a time.
+  columnCached_.assign(static_cast<std::size_t>(endB), 0);
+  int columnsLeft = endB - 1;
+  for (int q = 1; q < endB; ++q) {
+    const auto i = static_cast<std::size_t>(q);
+    if (CachedInsertions* const entry = cacheA ? &cacheA[b.at(q)] : nullptr; entry && entry->routeKey == keyA) {
+      intoA_[i] = entry->top;
+      if constexpr (lazy) pricedA_[i] = entry->priced;
+      columnCached_[i] = 1;
+      --columnsLeft;
+    }
+  }
+  for (int p = 0; p < endA && columnsLeft > 0; ++p) {
+    const double* row = &table_[static_cast<std::size_t>(p) * static_cast<std::size_t>(width)];
+    sumsAcrossRows(row, row + width, edgeA_[static_cast<std::size_t>(p)], endB, sums);
+    for (int q = 1; q < endB; ++q)
+      if (!columnCached_[static_cast<std::size_t>(q)]) intoA_[static_cast<std::size_t>(q)].add(sums[q], p);
+  }
+  for (int q = 1; q < endB; ++q) {
+    const auto i = static_cast<std::size_t>(q);
+    if (columnCached_[i]) continue;
+    const bool exact = !lazy || unknownInColumn_[i] == 0;
+    if constexpr (lazy) pricedA_[i] = exact;
+    if (cacheA) cacheA[b.at(q)] = {keyA, intoA_[i], exact};
+  }
   // A client's three cheapest places in place of its three least bounds: those three priced,
   // then only a place whose bound is not above the third cheapest so far (ties to the lower
   // place, as add() in order): the same three as pricing every place, few searches.

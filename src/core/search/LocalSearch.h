@@ -175,6 +175,9 @@ class LocalSearch {
   std::vector<TopInsertions> intoA_, intoB_;
   std::vector<char> pricedB_, pricedA_;
   std::vector<double> shortcutA_, savingA_, shortcutB_, savingB_;
+  /// The arc after each position of either route, and one client's places' prices.
+  std::vector<double> edgeA_, edgeB_, placeSums_;
+  std::vector<char> columnCached_;  ///< B's clients whose places in A came from the cache
   /// SWAP*: a client's three cheapest places in a route depend on that route's visits alone, so
   /// they are kept per route index and client with the route's contentKey() and read back while
   /// it matches: after a perturbation most pairs a pass tries have one route it left alone, and
