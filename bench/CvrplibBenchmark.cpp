@@ -10,6 +10,9 @@
 // 101…103, improver seeds 1 … S), which have no BKS: the set on which the improver's settings
 // are chosen, so that the X instances stay a report. Prints their distances and the mean.
 // --tuning-paper N: the paper preset itself (few long, battery-bound routes), energies printed.
+// --tuning-x N: the cvrp-x preset (the X set's classes: integer grid, rounded distances, depot
+// and customer kinds drawn by the seed) with routes of 23 customers as X-n1001-k43's, scenario
+// seeds 101…106: the X instances' own kind of field, still never one of them.
 //
 // For each file (default: bench/data/cvrplib/X-n{101,502,1001}-*.vrp) and improver seeds
 // 1 … S: `savings --improve SECONDS` (the CLI's pipeline: savings, then improvePlan with that
@@ -52,7 +55,7 @@ int main(int argc, char** argv) {
   int seeds = 3;
   std::vector<std::string> files;
   std::size_t tuningN = 0;
-  bool tuningPaper = false;
+  bool tuningPaper = false, tuningX = false;
   std::size_t perturbations = 0;    // > 0: that many perturbations instead of the time budget
   search::ImproveOptions improver;  // the improver's defaults unless a flag changes them
   improver.timeLimitSeconds = budget;
@@ -61,6 +64,7 @@ int main(int argc, char** argv) {
       .option("--seeds", seeds)
       .option("--tuning", tuningN)
       .action("--tuning-paper", [&](const std::string& v) { tuningN = bench::parseCount(v), tuningPaper = true; })
+      .action("--tuning-x", [&](const std::string& v) { tuningN = bench::parseCount(v), tuningX = true; })
       .option("--neighbours-early", improver.neighboursEarly)
       .option("--swapstar-neighbours", improver.moves.swapStarNeighbours)
       .option("--iterations", perturbations)
@@ -77,10 +81,14 @@ int main(int argc, char** argv) {
                "seed", tuningPaper ? "energy (J)" : "distance (m)", "iterations");
     double total = 0.0;
     int runs = 0;
-    for (std::uint64_t scenarioSeed : {101, 102, 103}) {
-      auto settings = generate::paperPreset();
+    const std::vector<std::uint64_t> scenarioSeeds =
+        tuningX ? std::vector<std::uint64_t>{101, 102, 103, 104, 105, 106} : std::vector<std::uint64_t>{101, 102, 103};
+    for (const std::uint64_t scenarioSeed : scenarioSeeds) {
+      auto settings = tuningX ? generate::cvrpXPreset() : generate::paperPreset();
       settings.n = tuningN;
-      if (!tuningPaper) {
+      if (tuningX) {
+        generate::applyOverride(settings, "cvrp.route_size=23");
+      } else if (!tuningPaper) {
         settings.uav.batteryMah = INFINITY;
         settings.uav.storageMb = 20.0 * 0.5 * (settings.dataMbMin + settings.dataMbMax);
       }

@@ -10,10 +10,14 @@
 
 namespace autowpt::bench {
 
-/// The shared improver options, applied to `settings`: --neighbours K, --threshold F, --spread F,
+/// The shared improver options, applied to `settings`: --neighbours K (at every route length:
+/// ImproveOptions::shortRouteNeighbours off), --threshold F, --spread F,
 /// --restart-after F, --elite K, --ruin related|strings|mixed (another kind is refused).
 inline void addImproverOptions(BenchOptions& options, search::ImproveOptions& settings) {
-  options.option("--neighbours", settings.neighbours)
+  options.action("--neighbours", [&settings](const std::string& k) {
+           settings.neighbours = parseInt(k);
+           settings.shortRouteNeighbours = 0;  // K at every route length
+         })
       .option("--threshold", settings.initialThreshold)
       .option("--spread", settings.spreadThreshold)
       .option("--restart-after", settings.restartAfter)

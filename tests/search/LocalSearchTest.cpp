@@ -708,7 +708,7 @@ void expectBestOfThreeSeedsIsTheOptimum(const ProblemData& problem, const Plan& 
   EXPECT_LE(best, optimum * (1.0 + 1e-9)) << "trial " << trial << ": " << best << " J, the optimum " << optimum << " J";
 }
 
-TEST(ImproverOptions, LongRoutesTrySwapStarOnTheRoutePairsOfFewerNeighbours) {
+TEST(ImproverOptions, LongRoutesTrySwapStarOnFewerRoutePairsAndShortRoutesMoveAmongFewerNeighbours) {
   auto planOf = [](std::vector<std::size_t> routeSizes) {
     Plan plan;
     std::size_t next = 0;
@@ -734,6 +734,20 @@ TEST(ImproverOptions, LongRoutesTrySwapStarOnTheRoutePairsOfFewerNeighbours) {
   search::ImproveOptions off;
   off.longRouteSwapStarNeighbours = 0;
   EXPECT_EQ(search::optionsForStart(off, planOf({200})).moves.swapStarNeighbours, 10);
+  // Short routes (CVRP's) look at an IoTD's 15 nearest, up to a mean of 30 a route; long ones
+  // and the paper preset's keep 20; never more than asked for, and 0 turns the rule off.
+  ASSERT_EQ(defaults.neighbours, 20);
+  EXPECT_EQ(search::optionsForStart(defaults, planOf({12, 30, 8})).neighbours, 15);
+  EXPECT_EQ(search::optionsForStart(defaults, planOf({30, 30})).neighbours, 15);
+  EXPECT_EQ(search::optionsForStart(defaults, planOf({31, 31, 0})).neighbours, 20);
+  EXPECT_EQ(search::optionsForStart(defaults, planOf({170, 150})).neighbours, 20);
+  EXPECT_EQ(search::optionsForStart(defaults, Plan{}).neighbours, 20);
+  search::ImproveOptions narrow;
+  narrow.neighbours = 8;
+  EXPECT_EQ(search::optionsForStart(narrow, planOf({10})).neighbours, 8);
+  search::ImproveOptions every;
+  every.shortRouteNeighbours = 0;
+  EXPECT_EQ(search::optionsForStart(every, planOf({10})).neighbours, 20);
   // The rest of the options pass through.
   search::ImproveOptions other;
   other.maxRemoved = 17;

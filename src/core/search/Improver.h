@@ -78,6 +78,15 @@ struct ImproveOptions {
   /// neighbours anyway); CVRP-like fields (x800) within ±0.1 %.
   int longRouteSwapStarNeighbours = 3;
   double longRouteClients = 50.0;
+  /// Where the start's routes hold at most shortRouteClients IoTDs on average (CVRP's 5–40),
+  /// node moves look at an IoTD's this many nearest, not `neighbours` (at most that; 0: as
+  /// `neighbours` says): cheaper descents, more perturbations. On CVRP-like tuning fields at
+  /// N = 1 000, 8 s, 18 runs each: cvrp-x with 23 a route −0.11 ± 0.21 % distance (t −2.2;
+  /// 10 and 12 alike, 30 +0.08 %), the paper field with 23 a route −0.06 ± 0.18 %; on the
+  /// paper preset's long routes no gain (+0.01 / +0.10 / +0.06 % at N = 500 / 1 000 / 2 000),
+  /// so they keep `neighbours`.
+  int shortRouteNeighbours = 15;
+  double shortRouteClients = 30.0;
   /// A stop request (Ctrl-C, SIGTERM): once *stop is true the search ends as at its deadline and
   /// returns the best plan so far. Null: none.
   const std::atomic<bool>* stop = nullptr;
