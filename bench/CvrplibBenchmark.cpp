@@ -1,6 +1,6 @@
 // Classical quality on CVRPLIB X instances against their best known solutions (BKS).
 //
-//   bench_cvrplib [--budget SECONDS | --iterations K] [--seeds S] [--tuning N] [--neighbours K]
+//   bench_cvrplib [--budget SECONDS | --iterations K] [--seeds S] [--tuning N | --tuning-paper N | --tuning-x N] [--neighbours K]
 //                 [--swapstar-neighbours K] [--removed MIN,MAX] [--threshold T] [--ruin related|strings|mixed]
 //                 [--neighbours-early K] [--spread F] [--restart-after F] [--elite K]
 //                 [FILE.vrp]...

@@ -184,7 +184,8 @@ class LocalSearch {
   /// those places were half of SWAP*'s time. The same places as computing them (the same
   /// operations on the same visits). Round zones (lazy SWAP*) an unpriced client's least bounds
   /// are kept too: distances found since only raise bounds, so old ones still bound, and pricing
-  /// finds the same three places from any bounds (price() in trySwapStarOf).
+  /// finds the same three places from any bounds (price() in trySwapStarOf). Two routes with
+  /// one digest (about 2⁻⁶⁴ a look-up) would mislead a move; the plan's verification stands behind it.
   struct CachedInsertions {
     std::uint64_t routeKey = 0;  ///< 0: nothing stored
     TopInsertions top;
