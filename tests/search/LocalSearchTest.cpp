@@ -43,6 +43,17 @@ Plan randomFeasiblePlan(const ProblemData& problem, Rng& rng) {
   return plan;
 }
 
+/// Keeps the IoTDs more than `margin` m from every zone of s (clear of the clearance).
+void dropIotdsNearZones(Scenario& s, double margin) {
+  std::vector<Iotd> clear;
+  for (const Iotd& d : s.iotds) {
+    bool outside = true;
+    for (const NoFlyZone& z : s.noFlyZones) outside = outside && geometry::distanceToZone(d.position, z) > margin;
+    if (outside) clear.push_back(d);
+  }
+  s.iotds = clear;
+}
+
 Scenario randomSmallScenario(Rng& rng, int trial) {
   auto settings = generate::paperPreset();
   settings.n = 1 + rng.below(30);
@@ -221,14 +232,8 @@ TEST(LocalSearchProperty, AtASwapStarOptimumNoExchangeImprovesByBruteForceWithOr
       auto wall = [](double x0, double y0, double x1, double y1) { return NoFlyZone{"wall", {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}, {}, {}}; };
       scenario.noFlyZones = {wall(300, 250, 600, 310), wall(150, 450, 210, 850), wall(450, 500, 510, 950), wall(700, 100, 760, 600)};
       scenario.clearanceM = 5.0;
-      std::vector<Iotd> clear;
-      for (const Iotd& d : scenario.iotds) {
-        bool outside = true;
-        for (const NoFlyZone& z : scenario.noFlyZones) outside = outside && geometry::distanceToZone(d.position, z) > 6.0;
-        if (outside) clear.push_back(d);
-      }
-      if (clear.size() < 2) continue;
-      scenario.iotds = clear;
+      dropIotdsNearZones(scenario, 6.0);
+      if (scenario.iotds.size() < 2) continue;
       ++zonedTrials;
     }
     const ProblemData problem(scenario);
@@ -571,13 +576,7 @@ TEST(LocalSearchProperty, SwapStarsCacheOfPlacesChangesNoPlanWithOrWithoutZones)
     if (kind > 0) {
       s.noFlyZones = {wall(300, 250, 600, 310), wall(150, 450, 210, 850), wall(700, 100, 760, 600)};
       s.clearanceM = 2.0;
-      std::vector<Iotd> clear;
-      for (const Iotd& d : s.iotds) {
-        bool outside = true;
-        for (const NoFlyZone& z : s.noFlyZones) outside = outside && geometry::distanceToZone(d.position, z) > 3.0;
-        if (outside) clear.push_back(d);
-      }
-      s.iotds = clear;
+      dropIotdsNearZones(s, 3.0);
     }
     const ProblemData problem(s);
     const Plan start = randomStart(problem, 7 + kind);
