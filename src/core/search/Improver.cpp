@@ -410,10 +410,11 @@ ImproveOptions optionsForStart(const ImproveOptions& requested, const Plan& star
   std::size_t routed = 0, routes = 0;
   for (const Route& route : start.routes)
     if (!route.iotds.empty()) routed += route.iotds.size(), ++routes;
-  const double meanRoute = routes > 0 ? static_cast<double>(routed) / static_cast<double>(routes) : 0.0;
-  if (routes > 0 && meanRoute > requested.longRouteClients && requested.longRouteSwapStarNeighbours > 0)
+  if (routes == 0) return options;
+  const double meanRoute = static_cast<double>(routed) / static_cast<double>(routes);
+  if (meanRoute > requested.longRouteClients && requested.longRouteSwapStarNeighbours > 0)
     options.moves.swapStarNeighbours = std::min(options.moves.swapStarNeighbours, requested.longRouteSwapStarNeighbours);
-  if (routes > 0 && meanRoute <= requested.shortRouteClients && requested.shortRouteNeighbours > 0)
+  if (meanRoute <= requested.shortRouteClients && requested.shortRouteNeighbours > 0)
     options.neighbours = std::min(options.neighbours, requested.shortRouteNeighbours);
   return options;
 }
