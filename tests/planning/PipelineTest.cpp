@@ -43,11 +43,16 @@ TEST(Pipeline, AutoIsTheDefaultSolverAndItsDefaultLimitGrowsWithN) {
 
 TEST(Pipeline, TheSavingsStartTakesAsManyShapesAsItsShareOfTheLimitAllows) {
   const planning::AutoOptions rule;
-  // 1.5e-5 s an IoTD and shape: at N = 100, 0.15 of 1 s buys 100 shapes (stride 3), 10 s all 240.
-  EXPECT_EQ(planning::autoSavingsStride(100, 1.0, 1, rule), 3u);
-  EXPECT_EQ(planning::autoSavingsStride(100, 10.0, 1, rule), 1u);
-  // Two threads buy twice the shapes; too few shapes (under 8) are no start at all.
-  EXPECT_EQ(planning::autoSavingsStride(100, 0.5, 2, rule), 3u);
+  // 4e-5 s an IoTD and 5e-6 s an IoTD and shape: at N = 100, 0.15 of 0.113 s buys 25 shapes
+  // (stride 10), of 0.313 s 85 (stride 3), of 1 s all 240.
+  EXPECT_EQ(planning::autoSavingsStride(100, 0.113, 1, rule), 10u);
+  EXPECT_EQ(planning::autoSavingsStride(100, 0.313, 1, rule), 3u);
+  EXPECT_EQ(planning::autoSavingsStride(100, 1.0, 1, rule), 1u);
+  // Two threads buy twice the shapes (51; the fixed part is not shared); under 8 shapes are no
+  // start at all: at N = 2000 the fixed part leaves one thread 7 shapes of 0.15 s, two 14.
+  EXPECT_EQ(planning::autoSavingsStride(100, 0.113, 2, rule), 5u);
+  EXPECT_EQ(planning::autoSavingsStride(2000, 1.0, 1, rule), 0u);
+  EXPECT_EQ(planning::autoSavingsStride(2000, 1.03, 2, rule), 18u);
   EXPECT_EQ(planning::autoSavingsStride(100000, 1.0, 1, rule), 0u);
   // A share of 0 is nearest alone.
   planning::AutoOptions nearestOnly;

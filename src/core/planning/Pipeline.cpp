@@ -64,8 +64,10 @@ double defaultTimeLimitSeconds(std::size_t n) { return std::clamp(static_cast<do
 
 std::size_t autoSavingsStride(std::size_t n, double limitSeconds, int threads, const AutoOptions& options) {
   if (options.savingsShare <= 0.0 || n < 2) return 0;
+  // The shapes run side by side on the threads; the fixed part is counted whole.
   const double perShape = options.savingsSecondsPerIotdShape * static_cast<double>(n) / std::max(1, threads);
-  const double affordable = options.savingsShare * limitSeconds / perShape;
+  const double fixed = options.savingsSecondsPerIotd * static_cast<double>(n);
+  const double affordable = (options.savingsShare * limitSeconds - fixed) / perShape;
   // Every shape savings would run on its own (its thinning above 1000 IoTDs included) fits: its
   // own choice; fewer than the fewest worth a start: none; else every k-th of the grid.
   if (affordable >= static_cast<double>(heuristics::savingsShapeCount(n))) return 1;

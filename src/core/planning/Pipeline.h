@@ -24,9 +24,12 @@ struct AutoOptions {
   /// was best or within noise of the best at every N and limit of the tuning table
   /// (bench/pipelines-tuning.md: 0, 0.15, 0.3, 0.5 at N 100–2000, 1 and 2 × the default limit).
   double savingsShare = 0.15;
-  /// Savings' cost model: seconds per IoTD and shape on one thread (the development machine's,
-  /// rounded up, so that the start fits its share on slower ones too).
-  double savingsSecondsPerIotdShape = 1.5e-5;
+  /// Savings' cost model on one thread: a fixed part an IoTD (the candidate pairs, the polish)
+  /// and a part an IoTD and shape (one pass of the merges). Measured by `bench_pipelines
+  /// --calibrate-savings` on the development machine (2-core EPYC: 2–3·10⁻⁵ and 3–4.5·10⁻⁶ s at
+  /// N 500–2000) and rounded up a little, so that the start fits its share on slower ones too.
+  double savingsSecondsPerIotd = 4e-5;
+  double savingsSecondsPerIotdShape = 5e-6;
   /// Fewer shapes than this are not worth a savings start.
   std::size_t fewestSavingsShapes = 8;
 };
