@@ -13,6 +13,11 @@ Rows are appended to a ledger (CSV) as they finish, so a stopped run continues.
 
     OPENBLAS_NUM_THREADS=1 PYTHONPATH=build/python /usr/bin/python3 bench/anytime_pipelines.py
         [--build-references] [--cold] [--ledger bench/anytime-pipelines/runs.csv] [--table] [--plot gap.png]
+        [--counts N:K,…] [--extra N:K,…] [--paired]
+
+--extra 500:K,1000:K adds K generated scenarios of that size (seeds 930000 + k, 940000 + k; never
+used to choose; references by the evaluation set's recipe, 30 s of savings and search).
+--paired prints auto's paired difference to each fixed pipeline, the figure auto's rule answers to.
 """
 import argparse
 import csv
@@ -38,6 +43,9 @@ PIPELINES = {  # name: (solver, decode)
 }
 EVAL_COUNTS = {100: 10, 500: 5, 1000: 3}
 GENERATED = {2000: (910000, 2, 60.0), 10000: (920000, 1, 120.0)}  # seed base, count, reference seconds
+# More scenarios of the evaluation set's sizes (--extra N:K), where its 20 / 5 files leave a
+# paired difference unresolved; their references by the evaluation set's recipe (30 s).
+EXTRA = {500: (930000, 0, 30.0), 1000: (940000, 0, 30.0)}
 
 
 def use_counts(text):
@@ -59,6 +67,20 @@ def use_counts(text):
             del GENERATED[n]
 
 
+def use_extra(text):
+    """--extra N:K,…: K generated scenarios of N beside the evaluation set's."""
+    for n, k in (map(int, item.split(":")) for item in text.split(",")):
+        if n not in EXTRA:
+            sys.exit(f"--extra: no extra scenarios of N = {n} (sizes: {sorted(EXTRA)})")
+        base, _, seconds = EXTRA[n]
+        EXTRA[n] = (base, k, seconds)
+
+
+def generated():
+    """(N, seed base, count, reference seconds) of every generated family in use."""
+    return [(n, *spec) for n, spec in GENERATED.items()] + [(n, *spec) for n, spec in EXTRA.items()]
+
+
 def scenarios():
     """(key, N, path or None, scenario, reference energy or None)."""
     out = []
@@ -74,7 +96,7 @@ def scenarios():
     if os.path.exists(os.path.join(HERE, "references.json")):
         with open(os.path.join(HERE, "references.json")) as f:
             refs = json.load(f)
-    for n, (base, count, _) in GENERATED.items():
+    for n, base, count, _ in generated():
         for k in range(count):
             key = f"paper-n{n}-s{base + k}"
             out.append((key, n, None, autowpt.generate("paper", n=n, seed=base + k), refs.get(key)))
@@ -85,7 +107,7 @@ def build_references():
     os.makedirs(HERE, exist_ok=True)
     path = os.path.join(HERE, "references.json")
     refs = json.load(open(path)) if os.path.exists(path) else {}
-    for n, (base, count, seconds) in GENERATED.items():
+    for n, base, count, seconds in generated():
         for k in range(count):
             key = f"paper-n{n}-s{base + k}"
             if key in refs:
@@ -112,9 +134,14 @@ def main():
     parser.add_argument("--counts", help="N:K,… the first K scenarios of each size (default: "
                         + ",".join(f"{n}:{k}" for n, k in EVAL_COUNTS.items()) + ","
                         + ",".join(f"{n}:{c}" for n, (_, c, _) in GENERATED.items()) + ")")
+    parser.add_argument("--extra", help="N:K,… also K generated scenarios of N (500: seeds 930000 on, 1000: 940000 on)")
+    parser.add_argument("--paired", action="store_true",
+                        help="also auto's paired difference to each fixed pipeline (mean ± standard error, %%)")
     args = parser.parse_args()
     if args.counts:
         use_counts(args.counts)
+    if args.extra:
+        use_extra(args.extra)
     if args.build_references:
         build_references()
         return
@@ -173,6 +200,8 @@ def main():
                         ledger.flush()
         ledger.close()
     table(args.ledger)
+    if args.paired:
+        paired(args.ledger)
     if args.plot:
         plot(args.ledger, args.plot)
 
@@ -200,6 +229,33 @@ def table(path):
                     cells.append(f"{gap:+.2f}" + (f" ({wall:.2g} s)" if wall > 1.1 * b else ""))
                 if any(c != "–" for c in cells):
                     print(f"| {n} | {name} | " + " | ".join(cells) + " |")
+
+
+def paired(path):
+    """auto against each fixed pipeline on the same scenarios: 100 · (E_auto / E_fixed − 1), mean ±
+    standard error over the scenarios, per mode, N and budget (negative: auto's plans are lower)."""
+    rows = list(csv.DictReader(open(path)))
+    energy = {(r["mode"], int(r["n"]), float(r["budget"]), r["pipeline"], r["scenario"]): float(r["energy_j"]) for r in rows}
+    for mode in ("warm", "cold"):
+        cells = sorted({(n, b) for (m, n, b, _, _) in energy if m == mode})
+        if not cells:
+            continue
+        print(f"\n{mode}: auto − each fixed pipeline, paired (%, mean ± standard error; scenarios)")
+        print("| N | T (s) | " + " | ".join(name for name in PIPELINES if name != "auto") + " |")
+        print("|---|---|" + "---|" * (len(PIPELINES) - 1))
+        for n, b in cells:
+            out = []
+            for name in PIPELINES:
+                if name == "auto":
+                    continue
+                d = [100 * (energy[key] / energy[(mode, n, b, name, key[4])] - 1) for key in energy
+                     if key[:4] == (mode, n, b, "auto") and (mode, n, b, name, key[4]) in energy]
+                if not d:
+                    out.append("–")
+                    continue
+                se = statistics.stdev(d) / len(d) ** 0.5 if len(d) > 1 else 0.0
+                out.append(f"{statistics.mean(d):+.2f} ± {se:.2f} ({len(d)})")
+            print(f"| {n} | {b:g} | " + " | ".join(out) + " |")
 
 
 def plot(path, out):
