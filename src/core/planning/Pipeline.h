@@ -21,8 +21,9 @@ namespace autowpt::planning {
 /// The portfolio's rule (chosen on the tuning scenarios of bench_pipelines, docs/benchmarks.md).
 struct AutoOptions {
   /// The share of the limit a savings start may take; 0: a nearest-neighbour start only. 0.15
-  /// was best or within noise of the best at every N and limit of the tuning table
-  /// (bench/pipelines-tuning.md: 0, 0.15, 0.3, 0.5 at N 100–2000, 1 and 2 × the default limit).
+  /// was best or within about a standard error of the best at every N and limit of the tuning
+  /// table (bench/pipelines-tuning.md: 0, 0.15, 0.3, 0.5 and the whole start at N 100–2000, 1 s
+  /// and the default limit, with the cost model below).
   double savingsShare = 0.15;
   /// Savings' cost model on one thread: a fixed part an IoTD (the candidate pairs, the polish)
   /// and a part an IoTD and shape (one pass of the merges). Measured by `bench_pipelines
