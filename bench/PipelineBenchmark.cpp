@@ -15,9 +15,10 @@
 // mean time the plan took against its limit, and how many instances each share was best on.
 //
 // --calibrate-savings measures instead what auto's savings cost model predicts
-// (AutoOptions::savingsSecondsPerIotdShape): for each N and shape stride, the median seconds of
-// the savings start over the instances (each timed three times) and those seconds per IoTD and
-// shape, beside the model's figure for the same start.
+// (AutoOptions::savingsSecondsPerIotd and savingsSecondsPerIotdShape): for each N and shape
+// stride, the median seconds of the savings start over the instances (each timed three times),
+// those seconds per IoTD and shape (its fixed part included), and the model's figure for the
+// same start. Every start passes the verifier.
 
 #include <fmt/format.h>
 
@@ -73,7 +74,10 @@ int calibrateSavings(const std::vector<std::size_t>& sizes, std::size_t instance
           const auto begin = std::chrono::steady_clock::now();
           const Plan plan = heuristics::solveSavings(problem, static_cast<std::size_t>(std::max(0, threads)), stride);
           seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count());
-          if (plan.routes.empty()) return 3;
+          if (!verifyPlan(scenario, plan).ok()) {
+            std::cerr << "bench_pipelines: a savings start the verifier rejects\n";
+            return 3;
+          }
         }
       }
       const double measured = median(seconds);
@@ -104,6 +108,10 @@ int main(int argc, char** argv) {
       .option("--threads", threads)
       .flag("--calibrate-savings", calibrate);
   if (const int code = commandLine.parse(argc, argv); code >= 0) return code;
+  if (instances == 0) {
+    std::cerr << "bench_pipelines: --instances: must be at least 1\n";
+    return 2;
+  }
   const auto sizeList = bench::parseList<std::size_t>(sizes, bench::parseCount);
   if (calibrate) return calibrateSavings(sizeList, instances, seed, threads);
   const auto limitList = bench::parseList<double>(limits.empty() ? limitsX : limits, bench::parseReal);

@@ -69,7 +69,11 @@ def use_counts(text):
 
 def use_extra(text):
     """--extra N:K,…: K generated scenarios of N beside the evaluation set's."""
-    for n, k in (map(int, item.split(":")) for item in text.split(",")):
+    try:
+        pairs = [(int(n), int(k)) for n, k in (item.split(":") for item in text.split(","))]
+    except ValueError:
+        sys.exit(f"--extra: '{text}' is not N:K,… (whole numbers)")
+    for n, k in pairs:
         if n not in EXTRA:
             sys.exit(f"--extra: no extra scenarios of N = {n} (sizes: {sorted(EXTRA)})")
         base, _, seconds = EXTRA[n]
