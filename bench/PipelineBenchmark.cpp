@@ -31,31 +31,17 @@
 #include <vector>
 
 #include "BenchOptions.h"
+#include "BenchStatistics.h"
 #include "generate/Generator.h"
 #include "generate/Presets.h"
 #include "heuristics/Savings.h"
 #include "planning/Pipeline.h"
+#include "stats/Statistics.h"
 #include "system/Verifier.h"
 
 using namespace autowpt;
 
 namespace {
-
-double median(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  const std::size_t m = values.size() / 2;
-  return values.size() % 2 ? values[m] : (values[m - 1] + values[m]) / 2.0;
-}
-
-/// Mean and sample standard deviation (0 for one value).
-std::pair<double, double> meanAndDeviation(const std::vector<double>& values) {
-  double mean = 0.0;
-  for (double v : values) mean += v;
-  mean /= static_cast<double>(values.size());
-  double square = 0.0;
-  for (double v : values) square += (v - mean) * (v - mean);
-  return {mean, values.size() > 1 ? std::sqrt(square / static_cast<double>(values.size() - 1)) : 0.0};
-}
 
 /// The savings start's seconds against the cost model's, per N and stride (--calibrate-savings).
 int calibrateSavings(const std::vector<std::size_t>& sizes, std::size_t instances, std::size_t seed, int threads) {
@@ -80,7 +66,7 @@ int calibrateSavings(const std::vector<std::size_t>& sizes, std::size_t instance
           }
         }
       }
-      const double measured = median(seconds);
+      const double measured = bench::median(seconds);
       const double predicted = model.savingsSecondsPerIotd * static_cast<double>(n) +
                                model.savingsSecondsPerIotdShape * static_cast<double>(n * shapes) / std::max(1, threads);
       fmt::print("| {} | {} | {} | {:.4f} | {:.2e} | {:.4f} |\n", n, stride, shapes, measured,
@@ -160,10 +146,9 @@ int main(int argc, char** argv) {
           paired[k] = 100.0 * (energy[s][k] / energy[0][k] - 1.0);
           time += seconds[s][k];
         }
-        const auto [mean, deviation] = meanAndDeviation(gaps);
-        const auto [difference, spread] = meanAndDeviation(paired);
-        fmt::print("| {} | {:g} | {:g} | +{:.2f} ± {:.2f} % | {:+.2f} ± {:.2f} | {:.2f} | {} of {} |\n", n, limit, shareList[s], mean,
-                   deviation, difference, spread / std::sqrt(static_cast<double>(instances)),
+        const stats::Summary gap = stats::summarize(gaps), difference = stats::summarize(paired);
+        fmt::print("| {} | {:g} | {:g} | +{:.2f} ± {:.2f} % | {:+.2f} ± {:.2f} | {:.2f} | {} of {} |\n", n, limit, shareList[s], gap.mean,
+                   gap.std, difference.mean, difference.std / std::sqrt(static_cast<double>(instances)),
                    time / static_cast<double>(instances) / limit, bestOn[s], instances);
       }
       std::cout << std::flush;

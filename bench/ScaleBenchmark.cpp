@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "BenchOptions.h"
+#include "BenchStatistics.h"
 #include "generate/Generator.h"
 #include "heuristics/NearestNeighbour.h"
 #include "heuristics/Savings.h"
@@ -28,10 +29,7 @@ using namespace autowpt;
 
 namespace {
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
+using bench::median;
 
 double peakResidentMb() {
   rusage usage{};

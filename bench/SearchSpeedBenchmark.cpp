@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "BenchOptions.h"
+#include "BenchStatistics.h"
 #include "generate/Generator.h"
 #include "heuristics/Savings.h"
 #include "search/Improver.h"
@@ -22,10 +23,7 @@
 using namespace autowpt;
 
 namespace {
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
+using bench::median;
 }  // namespace
 
 int main(int argc, char** argv) {

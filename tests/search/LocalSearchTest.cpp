@@ -43,6 +43,9 @@ Plan randomFeasiblePlan(const ProblemData& problem, Rng& rng) {
   return plan;
 }
 
+/// An axis-aligned rectangular no-fly zone from (x0, y0) to (x1, y1).
+NoFlyZone wall(double x0, double y0, double x1, double y1) { return NoFlyZone{"wall", {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}, {}, {}}; }
+
 /// Keeps the IoTDs more than `margin` m from every zone of s (clear of the clearance).
 void dropIotdsNearZones(Scenario& s, double margin) {
   std::vector<Iotd> clear;
@@ -229,7 +232,6 @@ TEST(LocalSearchProperty, AtASwapStarOptimumNoExchangeImprovesByBruteForceWithOr
     const bool zoned = trial % 3 != 0, lazy = trial % 3 == 2;
     if (zoned) {
       // Walls across the field, so that many legs detour.
-      auto wall = [](double x0, double y0, double x1, double y1) { return NoFlyZone{"wall", {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}, {}, {}}; };
       scenario.noFlyZones = {wall(300, 250, 600, 310), wall(150, 450, 210, 850), wall(450, 500, 510, 950), wall(700, 100, 760, 600)};
       scenario.clearanceM = 5.0;
       dropIotdsNearZones(scenario, 6.0);
@@ -567,7 +569,6 @@ TEST(LocalSearchProperty, SwapStarsCacheOfPlacesChangesNoPlanWithOrWithoutZones)
   // elite, rejected perturbations) and route elimination must never read a stale entry: whole
   // improvements with restarts and eliminations give the same plans with and without it, bare,
   // and round zones with the lazy SWAP* (bounds kept) and the eager one.
-  auto wall = [](double x0, double y0, double x1, double y1) { return NoFlyZone{"wall", {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}, {}, {}}; };
   for (int kind = 0; kind < 3; ++kind) {
     auto settings = generate::paperPreset();
     settings.n = 250;
@@ -603,7 +604,6 @@ TEST(NeighbourLists, RoundNoFlyZonesTheListsAreTheFlownScansAndFindFewerDistance
   // only where it can be among the k least: the same lists as scanning every flown distance,
   // at N = 300 (scan) and 1 200 (rings), with duplicated positions, and beside a long wall whose
   // far side holds most of a stop's straight neighbours (then every client is bounded).
-  auto wall = [](double x0, double y0, double x1, double y1) { return NoFlyZone{"wall", {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}, {}, {}}; };
   for (int kind = 0; kind < 3; ++kind) {
     auto settings = generate::paperPreset();
     settings.n = kind == 1 ? 1200 : 300;
