@@ -12,7 +12,9 @@
 // --tuning-paper N: the paper preset itself (few long, battery-bound routes), energies printed.
 // --tuning-x N: the cvrp-x preset (the X set's classes: integer grid, rounded distances, depot
 // and customer kinds drawn by the seed) with routes of 23 customers as X-n1001-k43's, scenario
-// seeds 101…106: the X instances' own kind of field, still never one of them.
+// seeds 101…106: the X instances' own kind of field, still never one of them. --set KEY=VALUE
+// (repeatable) fixes the generator's kinds there, e.g. X-n1001-k43's own class: --set
+// cvrp.depot=random --set cvrp.customers=random --set cvrp.demand=small-wide.
 //
 // For each file (default: bench/data/cvrplib/X-n{101,502,1001}-*.vrp) and improver seeds
 // 1 … S: `savings --improve SECONDS` (the CLI's pipeline: savings, then improvePlan with that
@@ -57,6 +59,7 @@ int main(int argc, char** argv) {
   std::size_t tuningN = 0;
   bool tuningPaper = false, tuningX = false;
   std::size_t perturbations = 0;    // > 0: that many perturbations instead of the time budget
+  std::vector<std::string> overrides;  // --set KEY=VALUE on the tuning fields' generator settings
   search::ImproveOptions improver;  // the improver's defaults unless a flag changes them
   improver.timeLimitSeconds = budget;
   bench::BenchOptions commandLine;
@@ -68,6 +71,7 @@ int main(int argc, char** argv) {
       .option("--neighbours-early", improver.neighboursEarly)
       .option("--swapstar-neighbours", improver.moves.swapStarNeighbours)
       .option("--iterations", perturbations)
+      .action("--set", [&](const std::string& v) { overrides.push_back(v); })
       .action("--removed", [&](const std::string& v) {
         const std::vector<int> range = bench::parseList(v, &bench::parseInt);
         if (range.size() != 2) throw std::invalid_argument("'" + v + "' is not MIN,MAX");
@@ -88,6 +92,7 @@ int main(int argc, char** argv) {
       settings.n = tuningN;
       if (tuningX) {
         generate::applyOverride(settings, "cvrp.route_size=23");
+        for (const std::string& assignment : overrides) generate::applyOverride(settings, assignment);
       } else if (!tuningPaper) {
         settings.uav.batteryMah = INFINITY;
         settings.uav.storageMb = 20.0 * 0.5 * (settings.dataMbMin + settings.dataMbMax);

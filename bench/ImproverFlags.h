@@ -12,7 +12,8 @@ namespace autowpt::bench {
 
 /// The shared improver options, applied to `settings`: --neighbours K (at every route length:
 /// ImproveOptions::shortRouteNeighbours off), --threshold F, --spread F,
-/// --restart-after F, --elite K, --ruin related|strings|mixed (another kind is refused).
+/// --restart-after F, --elite K, --ruin related|strings|mixed (another kind is refused),
+/// --search-threads K (ImproveOptions::threads: searches side by side), --epoch S.
 inline void addImproverOptions(BenchOptions& options, search::ImproveOptions& settings) {
   options.action("--neighbours", [&settings](const std::string& k) {
            settings.neighbours = parseInt(k);
@@ -22,6 +23,8 @@ inline void addImproverOptions(BenchOptions& options, search::ImproveOptions& se
       .option("--spread", settings.spreadThreshold)
       .option("--restart-after", settings.restartAfter)
       .option("--elite", settings.eliteSize)
+      .option("--search-threads", settings.threads)
+      .option("--epoch", settings.epochSeconds)
       .action("--ruin", [&settings](const std::string& kind) {
         if (kind == "related") settings.ruin = search::RuinKind::Related;
         else if (kind == "strings") settings.ruin = search::RuinKind::Strings;

@@ -170,7 +170,8 @@ int main(int argc, char** argv) {
   pl->add_option("--model", plan.model, "Model file of the neural solver (its designer must match --solver; atom's default: $AUTOWPT_MODEL, else the shipped models/atom-paper/model.pt)");
   pl->add_option("--decode", plan.decode, std::string(autowpt::planning::kDecodeForms) + " (neural solvers)")->capture_default_str();
   pl->add_option("--device", plan.device, "cpu or cuda (neural solvers)")->capture_default_str();
-  pl->add_option("--threads", plan.threads, "Compute threads for LibTorch (0: its default)")->check(CLI::Range(0, 256));
+  pl->add_option("--threads", plan.threads,
+                 "Compute threads: LibTorch's, savings' shapes and, within a time limit of 2 s or more, searches side by side (0: every core)")->check(CLI::Range(0, 256));
   // Read signed and range-checked: a size_t option would take -1 as 2^64 − 1.
   long long improveIterations = 0;
   auto* iterations = pl->add_option("--improve-iterations", improveIterations,

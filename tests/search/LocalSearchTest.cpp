@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <thread>
 
 #include "TestScenarios.h"
 #include "generate/Generator.h"
@@ -813,6 +816,76 @@ TEST(ImproverRestarts, AStalledSearchRestartsFromTheEliteAndStillFindsTheBruteFo
   }
   // 300 perturbations with a new best at most every few: dozens of restarts a trial.
   EXPECT_GT(restarts, 30u * 20u) << restarts;
+}
+
+}  // namespace
+}  // namespace autowpt
+
+namespace autowpt {
+namespace {
+
+TEST(ImproverThreads, OnlyATimedZoneFreeSearchOfEnoughIotdsRunsSideBySide) {
+  search::ImproveOptions options;
+  options.timeLimitSeconds = 10.0;
+  EXPECT_EQ(search::parallelSearches(options, 1000, false), 1);  // one thread: one search
+  options.threads = 2;
+  EXPECT_EQ(search::parallelSearches(options, 1000, false), 2);
+  EXPECT_EQ(search::parallelSearches(options, 1000, true), 1);  // round no-fly zones: one search
+  EXPECT_EQ(search::parallelSearches(options, 199, false), 1);  // too few IoTDs to be worth it
+  options.threads = 4;
+  EXPECT_EQ(search::parallelSearches(options, 200, false), 4);
+  search::ImproveOptions counted = options;
+  counted.maxIterations = 5000;  // an iteration count stays one reproducible search
+  EXPECT_EQ(search::parallelSearches(counted, 1000, false), 1);
+  search::ImproveOptions shortLimit = options;
+  shortLimit.timeLimitSeconds = 1.5;  // under two epochs
+  EXPECT_EQ(search::parallelSearches(shortLimit, 1000, false), 1);
+  search::ImproveOptions untimed = options;
+  untimed.timeLimitSeconds = 0.0;  // to the first local optimum
+  EXPECT_EQ(search::parallelSearches(untimed, 1000, false), 1);
+}
+
+TEST(ImproverThreads, SearchesSideBySideGiveAVerifiedPlanNoWorseThanTheLocalOptimumAndStopOnRequest) {
+  auto settings = generate::cvrpXPreset();
+  settings.n = 500;
+  generate::applyOverride(settings, "cvrp.route_size=20");
+  for (std::uint64_t seed : {3u, 4u}) {
+    const Scenario scenario = generate::generateScenario(settings, seed);
+    const ProblemData problem(scenario);
+    const Plan start = heuristics::solveClassical("savings", problem, {});
+    search::ImproveOptions options;
+    options.threads = 2;
+    options.timeLimitSeconds = 0.6;
+    options.epochSeconds = 0.15;
+    search::ImproveStats stats;
+    const Plan plan = search::improvePlan(problem, start, options, &stats);
+    const Verification v = verifyPlan(scenario, plan);
+    ASSERT_TRUE(v.ok()) << v.violations.front();
+    EXPECT_EQ(stats.searches, 2u);
+    EXPECT_GT(stats.iterations, 0u);
+    EXPECT_LE(energyOf(problem, plan), stats.localOptimumEnergyJ + 1e-6);
+    EXPECT_NEAR(energyOf(problem, plan), stats.finalEnergyJ, 1e-6 * stats.finalEnergyJ);
+    std::size_t served = 0;
+    for (const Route& route : plan.routes) served += route.iotds.size();
+    EXPECT_EQ(served, problem.size());
+    for (std::size_t k = 1; k < stats.trace.size(); ++k) EXPECT_LE(stats.trace[k].second, stats.trace[k - 1].second + 1e-9);
+
+    // A stop request during the searches ends both; the best so far comes back, verified.
+    std::atomic<bool> stop{false};
+    options.stop = &stop;
+    options.timeLimitSeconds = 600.0;
+    options.epochSeconds = 100.0;
+    std::jthread requester([&stop] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(300));
+      stop = true;
+    });
+    search::ImproveStats stopped;
+    const Plan early = search::improvePlan(problem, start, options, &stopped);
+    EXPECT_TRUE(stopped.stopped);
+    EXPECT_EQ(stopped.searches, 2u);
+    EXPECT_TRUE(verifyPlan(scenario, early).ok());
+    EXPECT_LE(energyOf(problem, early), stopped.localOptimumEnergyJ + 1e-6);
+  }
 }
 
 }  // namespace

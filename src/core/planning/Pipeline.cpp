@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
+#include <thread>
 
 #include "heuristics/NearestNeighbour.h"
 #include "heuristics/Savings.h"
@@ -131,6 +132,10 @@ Plan Planner::plan(const ProblemData& problem, std::uint64_t seed, const std::at
     if (request.improveIterations) improve.maxIterations = *request.improveIterations;
     improve.seed = seed;
     improve.stop = stopFlag;
+    // Within a time limit the search uses the threads too (searches side by side from the best
+    // of the last epoch, search/Improver.h); an iteration count keeps one search, the same plan
+    // on any machine.
+    improve.threads = request.options.threads > 0 ? request.options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     search::ImproveStats stats;
     Plan improved = search::improvePlan(problem, plan, improve, &stats);
     improved.solver = plan.solver + "+improve";

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <thread>
 
 namespace autowpt::search {
 
@@ -419,6 +421,141 @@ ImproveOptions optionsForStart(const ImproveOptions& requested, const Plan& star
   return options;
 }
 
+namespace {
+
+/// The share of the whole search's budget one run of the perturbation loop spans: each epoch of
+/// a search on several threads continues the acceptance threshold's fall where the last ended.
+struct Span {
+  double from = 0.0, to = 1.0;
+};
+
+/// Ruin and recreate from the local optimum `current` until `begin` + options.timeLimitSeconds
+/// (or options.maxIterations perturbations); returns the best plan seen. `trace`, when given,
+/// gets every new best (seconds since `begin`, energy).
+SearchSolution perturbFromLocalOptimum(const SearchData& data, SearchSolution& current, LocalSearch& search, const ImproveOptions& options,
+                                       double perBit, Clock::time_point begin, Clock::time_point deadline, Span span, Rng& rng,
+                                       ImproveStats& st, std::vector<std::pair<double, double>>* trace) {
+  double currentEnergy = current.energyJ();
+  SearchSolution best = current;
+  double bestEnergy = currentEnergy;
+  SearchSolution candidate = current;
+  const int n = data.numClients();
+  const RuinSizes sizes = ruinSizes(options, n, current.numRoutes());
+  const bool timed = options.timeLimitSeconds > 0.0;
+  const bool counted = options.maxIterations != std::numeric_limits<std::size_t>::max();
+  // At the fewest routes storage and hover energy allow an elimination cannot succeed: not tried.
+  Elimination elimination(data, search, options, perBit, deadline);
+  OutcomeSpread spread;
+  Elite elite(options.restartAfter > 0.0 ? static_cast<std::size_t>(std::max(1, options.eliteSize)) : 0);
+  elite.offer(current, currentEnergy);
+  const std::size_t stallLimit = static_cast<std::size_t>(std::max(1.0, std::ceil(options.restartAfter * n)));
+  std::size_t sinceBest = 0;  // perturbations since the last new best or restart
+  const bool growing = options.neighboursEarly > 0 && options.neighboursEarly < options.neighbours;
+  const auto stopRequested = [&] { return options.stop && options.stop->load(std::memory_order_relaxed); };
+  while ((timed || counted) && st.iterations < options.maxIterations) {
+    const double elapsed = secondsSince(begin);
+    if (timed && elapsed >= options.timeLimitSeconds) break;
+    if (stopRequested()) break;
+    const double runProgress = timed ? elapsed / options.timeLimitSeconds
+                                     : static_cast<double>(st.iterations) / static_cast<double>(options.maxIterations);
+    const double progress = span.from + (span.to - span.from) * runProgress;
+    ++st.iterations;
+    if (options.restartAfter > 0.0 && ++sinceBest > stallLimit && !elite.empty()) {
+      const auto& [energy, plan] = elite.draw(rng);
+      current.restore(plan);
+      currentEnergy = energy;
+      sinceBest = 0;
+      ++st.restarts;
+    }
+    if (growing)
+      search.setNeighbourLimit(options.neighboursEarly + static_cast<int>(std::lround((options.neighbours - options.neighboursEarly) * progress)));
+
+    candidate.restore(current);
+    if (!perturb(candidate, current.numRoutes(), search, elimination, options, sizes, rng)) continue;
+    // Routes the search emptied go: kept, they pile up over iterations and every later pass
+    // (and SWAP*'s route-pair memory) grows with them.
+    st.peakRoutes = std::max(st.peakRoutes, static_cast<std::size_t>(candidate.numRoutes()));
+    candidate.dropEmptyRoutes();
+    const double energy = candidate.energyJ();
+    if (energy < currentEnergy + acceptedWorsening(options, spread, currentEnergy, energy, progress)) {
+      current.restore(candidate);
+      currentEnergy = energy;
+      elite.offer(current, currentEnergy);
+      if (energy < bestEnergy - 1e-9) {
+        best.restore(candidate);
+        bestEnergy = energy;
+        sinceBest = 0;
+        if (trace) trace->emplace_back(secondsSince(begin), bestEnergy);
+      }
+    }
+  }
+  return best;
+}
+
+/// The search on several threads (ImproveOptions::threads): in epochs, every thread searches the
+/// whole plan from the same start with a seed of its own, and all go on from the best of them.
+/// Each thread has its own solution and local search (its route stamps and memory are its
+/// own); the shared data is read only.
+SearchSolution searchSideBySide(const SearchData& data, SearchSolution current, const std::vector<std::vector<int>>& neighbours,
+                                const ImproveOptions& options, double perBit, Clock::time_point begin, Clock::time_point deadline,
+                                int searches, Rng& rng, ImproveStats& st) {
+  const double limit = options.timeLimitSeconds;
+  ImproveOptions epochOptions = options;
+  const auto stopRequested = [&] { return options.stop && options.stop->load(std::memory_order_relaxed); };
+  while (!stopRequested()) {
+    const double elapsed = secondsSince(begin), left = limit - elapsed;
+    if (left <= 0.0) break;
+    const double epoch = left < 1.5 * options.epochSeconds ? left : options.epochSeconds;
+    const Span span{elapsed / limit, std::min(1.0, (elapsed + epoch) / limit)};
+    epochOptions.timeLimitSeconds = epoch;
+    std::vector<std::uint64_t> seeds;
+    for (int k = 0; k < searches; ++k) seeds.push_back(rng.next());
+    const Plan from = current.toPlan();
+    std::vector<std::optional<SearchSolution>> results(static_cast<std::size_t>(searches));
+    std::vector<ImproveStats> epochStats(static_cast<std::size_t>(searches));
+    auto work = [&](std::size_t k) {
+      const auto epochBegin = Clock::now();
+      const auto epochEnd =
+          std::min(deadline, epochBegin + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(epoch)));
+      SearchSolution start(data, from);
+      LocalSearch search(data, neighbours, options.moves);
+      search.setDeadline(epochEnd);
+      search.setStopFlag(options.stop);
+      Rng own(seeds[k]);
+      results[k].emplace(perturbFromLocalOptimum(data, start, search, epochOptions, perBit, epochBegin, epochEnd, span, own, epochStats[k], nullptr));
+    };
+    {
+      std::vector<std::jthread> pool;
+      for (std::size_t k = 1; k < results.size(); ++k) pool.emplace_back(work, k);
+      work(0);
+    }
+    std::size_t bestSearch = 0;  // the lowest energy, ties to the first thread: the same on any schedule
+    for (std::size_t k = 0; k < results.size(); ++k) {
+      st.iterations += epochStats[k].iterations;
+      st.restarts += epochStats[k].restarts;
+      st.peakRoutes = std::max(st.peakRoutes, epochStats[k].peakRoutes);
+      if (results[k]->energyJ() < results[bestSearch]->energyJ() - 1e-9) bestSearch = k;
+    }
+    if (results[bestSearch]->energyJ() < current.energyJ() - 1e-9) {
+      // Rebuilt on this thread's data: the winner's route stamps came from its own search.
+      current = SearchSolution(data, results[bestSearch]->toPlan());
+      st.trace.emplace_back(secondsSince(begin), current.energyJ());
+    }
+  }
+  return current;
+}
+
+}  // namespace
+
+int parallelSearches(const ImproveOptions& options, int clients, bool roundZones) {
+  // Round no-fly zones the flown distances are found as asked and kept: one thread.
+  if (options.threads < 2 || roundZones || clients < options.fewestClientsSideBySide) return 1;
+  // An iteration count is the reproducible budget: one search.
+  if (options.maxIterations != std::numeric_limits<std::size_t>::max()) return 1;
+  if (options.timeLimitSeconds < 2.0 * options.epochSeconds) return 1;
+  return options.threads;
+}
+
 Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOptions& requested, ImproveStats* stats) {
   const auto begin = Clock::now();
   const ImproveOptions options = optionsForStart(requested, start);
@@ -457,60 +594,13 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
   st.secondsToLocalOptimum = secondsSince(begin);
   st.trace.emplace_back(st.secondsToLocalOptimum, st.localOptimumEnergyJ);
 
-  double currentEnergy = st.localOptimumEnergyJ;
-  SearchSolution best = current;
-  double bestEnergy = currentEnergy;
-  SearchSolution candidate = current;
-  const int n = data.numClients();
-  const RuinSizes sizes = ruinSizes(options, n, current.numRoutes());
-  const bool counted = options.maxIterations != std::numeric_limits<std::size_t>::max();
-  // At the fewest routes storage and hover energy allow an elimination cannot succeed: not tried.
-  Elimination elimination(data, search, options, perBit, deadline);
-  OutcomeSpread spread;
-  Elite elite(options.restartAfter > 0.0 ? static_cast<std::size_t>(std::max(1, options.eliteSize)) : 0);
-  elite.offer(current, currentEnergy);
-  const std::size_t stallLimit = static_cast<std::size_t>(std::max(1.0, std::ceil(options.restartAfter * n)));
-  std::size_t sinceBest = 0;  // perturbations since the last new best or restart
-  const auto stopRequested = [&] { return options.stop && options.stop->load(std::memory_order_relaxed); };
-  while ((timed || counted) && st.iterations < options.maxIterations) {
-    const double elapsed = secondsSince(begin);
-    if (timed && elapsed >= options.timeLimitSeconds) break;
-    if (stopRequested()) break;
-    const double progress = timed ? elapsed / options.timeLimitSeconds
-                                  : static_cast<double>(st.iterations) / static_cast<double>(options.maxIterations);
-    ++st.iterations;
-    if (options.restartAfter > 0.0 && ++sinceBest > stallLimit && !elite.empty()) {
-      const auto& [energy, plan] = elite.draw(rng);
-      current.restore(plan);
-      currentEnergy = energy;
-      sinceBest = 0;
-      ++st.restarts;
-    }
-    if (growing)
-      search.setNeighbourLimit(options.neighboursEarly + static_cast<int>(std::lround((options.neighbours - options.neighboursEarly) * progress)));
-
-    candidate.restore(current);
-    if (!perturb(candidate, current.numRoutes(), search, elimination, options, sizes, rng)) continue;
-    // Routes the search emptied go: kept, they pile up over iterations and every later pass
-    // (and SWAP*'s route-pair memory) grows with them.
-    st.peakRoutes = std::max(st.peakRoutes, static_cast<std::size_t>(candidate.numRoutes()));
-    candidate.dropEmptyRoutes();
-    const double energy = candidate.energyJ();
-    if (energy < currentEnergy + acceptedWorsening(options, spread, currentEnergy, energy, progress)) {
-      current.restore(candidate);
-      currentEnergy = energy;
-      elite.offer(current, currentEnergy);
-      if (energy < bestEnergy - 1e-9) {
-        best.restore(candidate);
-        bestEnergy = energy;
-        sinceBest = 0;
-        st.trace.emplace_back(secondsSince(begin), bestEnergy);
-      }
-    }
-  }
-  st.finalEnergyJ = bestEnergy;
+  const int searches = parallelSearches(options, data.numClients(), data.flownRoundZones());
+  st.searches = static_cast<std::size_t>(searches);
+  SearchSolution best = searches > 1 ? searchSideBySide(data, current, neighbours, options, perBit, begin, deadline, searches, rng, st)
+                                     : perturbFromLocalOptimum(data, current, search, options, perBit, begin, deadline, Span{}, rng, st, &st.trace);
+  st.finalEnergyJ = best.energyJ();
   st.seconds = secondsSince(begin);
-  st.stopped = stopRequested();
+  st.stopped = options.stop && options.stop->load(std::memory_order_relaxed);
   return joinRoutesAtTheDepot(problem, best.toPlan());
 }
 

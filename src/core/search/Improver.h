@@ -3,7 +3,9 @@
 // plans and back), then — while time (or an iteration budget) remains — ruin and recreate:
 // remove a few related IoTDs, reinsert each greedily at its cheapest feasible place, search
 // locally again, and accept by a decaying threshold (optionally one that follows the spread of
-// the outcomes, and restarts from an elite of accepted plans when the search stalls).
+// the outcomes, and restarts from an elite of accepted plans when the search stalls). With
+// threads and a time limit, several such searches run side by side in epochs, each epoch from
+// the best plan of the last.
 
 #include <atomic>
 #include <cstddef>
@@ -98,6 +100,19 @@ struct ImproveOptions {
   /// take about 5 s and gain nothing, so a 5 s budget spent 3.9 s there and none on the
   /// perturbations that do gain. A count of iterations bounds nothing here.
   double penalisedShare = 0.25;
+  /// Search threads. With two or more, a time limit of at least two epochs (no iteration count:
+  /// that stays one reproducible search), fewestClientsSideBySide IoTDs and no no-fly zones, the
+  /// perturbations after the first local optimum run in epochs of epochSeconds: each thread
+  /// searches the whole plan from the epoch's start with a seed of its own, and the next epoch
+  /// starts from the best of them. Two threads against one on tuning fields
+  /// (bench/cvrp-tuning/README.md): CVRP-like of X-n1001-k43's class at N = 1000 and 8 s
+  /// −0.14 ± 0.05 % distance (twice the time on one: −0.22 ± 0.05 %); the paper preset at auto's
+  /// default limits −0.21 ± 0.11 % energy at N = 1000 (2.5 s), −0.21 ± 0.31 % at 2000 and
+  /// −0.29 ± 0.14 % at 10 000 (5 s). Cutting the plan into sectors round the depot, one a
+  /// thread, gave −0.11 % on the first and was dropped.
+  int threads = 1;
+  double epochSeconds = 1.0;
+  int fewestClientsSideBySide = 200;
 };
 
 struct ImproveStats {
@@ -111,6 +126,7 @@ struct ImproveStats {
   std::size_t restarts = 0;  ///< stalls after which the search went back to an elite plan
   bool stopped = false;      ///< the search ended at a stop request, before its budget
   std::size_t peakRoutes = 0;  ///< the most routes (empty ones included) a working plan held
+  std::size_t searches = 1;    ///< searches side by side (ImproveOptions::threads); 1: one
   /// The best energy so far against the seconds since the start: the start, the first local
   /// optimum, then every new best (an anytime curve: gap at t, primal integral).
   std::vector<std::pair<double, double>> trace;
@@ -126,6 +142,10 @@ Plan joinRoutesAtTheDepot(const ProblemData& problem, Plan plan);
 /// The options improvePlan searches `start` with: above longRouteClients IoTDs a route (the
 /// mean over its non-empty routes) SWAP* tries fewer route pairs (longRouteSwapStarNeighbours).
 ImproveOptions optionsForStart(const ImproveOptions& requested, const Plan& start);
+
+/// How many searches improvePlan runs side by side for `clients` IoTDs (1: one; see
+/// ImproveOptions::threads).
+int parallelSearches(const ImproveOptions& options, int clients, bool roundZones);
 
 Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOptions& options,
                  ImproveStats* stats = nullptr);
