@@ -2,7 +2,8 @@
 """The README's "which planner" table: quality against time of each planner as a user runs it.
 
 Each pipeline plans every scenario of bench/eval-set through the CLI, one process per plan
-(cold: the process start and, for atom, LibTorch and the model load are counted), one thread,
+(cold: the process start and, for atom, LibTorch and the model load are counted), one thread
+(but for "every core", the CLI's own default),
 OPENBLAS_NUM_THREADS=1. Per N it prints the mean gap to the set's references ± its standard
 deviation, the mean UAV count, the mean wall time of the whole `plan` process and the mean
 planning time the plan file reports (`compute_ms`). Every plan is verified by `autowpt verify`.
@@ -24,6 +25,7 @@ import time
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
 PIPELINES = {
     "auto (the default)": [],
+    "auto (the default) on every core": ["--threads", "0"],
     "auto --time-limit 1": ["--time-limit", "1"],
     "nearest": ["--solver", "nearest"],
     "nearest --improve 1": ["--solver", "nearest", "--improve", "1"],
@@ -63,7 +65,8 @@ def main():
                     with open(os.path.join(references, f)) as r:
                         reference = json.load(r)
                     start = time.perf_counter()
-                    subprocess.run([args.binary, "plan", scenario, *PIPELINES[name], "--threads", "1", "-o", out],
+                    threads = [] if "--threads" in PIPELINES[name] else ["--threads", "1"]
+                    subprocess.run([args.binary, "plan", scenario, *PIPELINES[name], *threads, "-o", out],
                                    check=True, env=env, stdout=subprocess.DEVNULL)
                     walls.append(time.perf_counter() - start)
                     subprocess.run([args.binary, "verify", scenario, out], check=True, env=env, stdout=subprocess.DEVNULL)

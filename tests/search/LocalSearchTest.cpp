@@ -870,6 +870,14 @@ TEST(ImproverThreads, SearchesSideBySideGiveAVerifiedPlanNoWorseThanTheLocalOpti
     EXPECT_EQ(served, problem.size());
     for (std::size_t k = 1; k < stats.trace.size(); ++k) EXPECT_LE(stats.trace[k].second, stats.trace[k - 1].second + 1e-9);
 
+    // An iteration count keeps one search: the same plan at any thread count.
+    search::ImproveOptions counted;
+    counted.maxIterations = 150;
+    counted.seed = seed;
+    const Plan one = search::improvePlan(problem, start, counted);
+    counted.threads = 2;
+    EXPECT_EQ(search::improvePlan(problem, start, counted).routes, one.routes);
+
     // A stop request during the searches ends both; the best so far comes back, verified.
     std::atomic<bool> stop{false};
     options.stop = &stop;
