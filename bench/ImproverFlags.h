@@ -13,7 +13,8 @@ namespace autowpt::bench {
 /// The shared improver options, applied to `settings`: --neighbours K (at every route length:
 /// ImproveOptions::shortRouteNeighbours off), --threshold F, --spread F,
 /// --restart-after F, --elite K, --ruin related|strings|mixed (another kind is refused),
-/// --search-threads K (ImproveOptions::threads: searches side by side), --epoch S.
+/// --search-threads K (ImproveOptions::threads: searches side by side), --epoch S (the
+/// shortest epoch), --epoch-share F (of the limit), --side-by-side-from N (the fewest IoTDs).
 inline void addImproverOptions(BenchOptions& options, search::ImproveOptions& settings) {
   options.action("--neighbours", [&settings](const std::string& k) {
            settings.neighbours = parseInt(k);
@@ -25,6 +26,8 @@ inline void addImproverOptions(BenchOptions& options, search::ImproveOptions& se
       .option("--elite", settings.eliteSize)
       .option("--search-threads", settings.threads)
       .option("--epoch", settings.epochSeconds)
+      .option("--epoch-share", settings.epochShare)
+      .option("--side-by-side-from", settings.fewestClientsSideBySide)
       .action("--ruin", [&settings](const std::string& kind) {
         if (kind == "related") settings.ruin = search::RuinKind::Related;
         else if (kind == "strings") settings.ruin = search::RuinKind::Strings;

@@ -843,6 +843,11 @@ TEST(ImproverThreads, OnlyATimedZoneFreeSearchOfEnoughIotdsRunsSideBySide) {
   search::ImproveOptions untimed = options;
   untimed.timeLimitSeconds = 0.0;  // to the first local optimum
   EXPECT_EQ(search::parallelSearches(untimed, 1000, false), 1);
+  // Epochs: a quarter of the limit, never under a second.
+  EXPECT_DOUBLE_EQ(search::epochLength(options), 2.5);
+  options.timeLimitSeconds = 2.5;
+  EXPECT_DOUBLE_EQ(search::epochLength(options), 1.0);
+  EXPECT_EQ(search::parallelSearches(options, 1000, false), 4);
 }
 
 TEST(ImproverThreads, SearchesSideBySideGiveAVerifiedPlanNoWorseThanTheLocalOptimumAndStopOnRequest) {

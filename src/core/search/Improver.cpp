@@ -505,7 +505,8 @@ SearchSolution searchSideBySide(const SearchData& data, SearchSolution current, 
   while (!stopRequested()) {
     const double elapsed = secondsSince(begin), left = limit - elapsed;
     if (left <= 0.0) break;
-    const double epoch = left < 1.5 * options.epochSeconds ? left : options.epochSeconds;
+    const double length = epochLength(options);
+    const double epoch = left < 1.5 * length ? left : length;
     const Span span{elapsed / limit, std::min(1.0, (elapsed + epoch) / limit)};
     epochOptions.timeLimitSeconds = epoch;
     std::vector<std::uint64_t> seeds;
@@ -547,12 +548,14 @@ SearchSolution searchSideBySide(const SearchData& data, SearchSolution current, 
 
 }  // namespace
 
+double epochLength(const ImproveOptions& options) { return std::max(options.epochSeconds, options.epochShare * options.timeLimitSeconds); }
+
 int parallelSearches(const ImproveOptions& options, int clients, bool roundZones) {
   // Round no-fly zones the flown distances are found as asked and kept: one thread.
   if (options.threads < 2 || roundZones || clients < options.fewestClientsSideBySide) return 1;
   // An iteration count is the reproducible budget: one search.
   if (options.maxIterations != std::numeric_limits<std::size_t>::max()) return 1;
-  if (options.timeLimitSeconds < 2.0 * options.epochSeconds) return 1;
+  if (options.timeLimitSeconds < 2.0 * options.epochSeconds) return 1;  // two of the shortest epochs at least
   return options.threads;
 }
 

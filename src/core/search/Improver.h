@@ -100,18 +100,21 @@ struct ImproveOptions {
   /// take about 5 s and gain nothing, so a 5 s budget spent 3.9 s there and none on the
   /// perturbations that do gain. A count of iterations bounds nothing here.
   double penalisedShare = 0.25;
-  /// Search threads. With two or more, a time limit of at least two epochs (no iteration count:
-  /// that stays one reproducible search), fewestClientsSideBySide IoTDs and no no-fly zones, the
-  /// perturbations after the first local optimum run in epochs of epochSeconds: each thread
-  /// searches the whole plan from the epoch's start with a seed of its own, and the next epoch
-  /// starts from the best of them. Two threads against one on tuning fields
-  /// (bench/cvrp-tuning/README.md): CVRP-like of X-n1001-k43's class at N = 1000 and 8 s
-  /// −0.14 ± 0.05 % distance (twice the time on one: −0.22 ± 0.05 %); the paper preset at auto's
-  /// default limits −0.21 ± 0.11 % energy at N = 1000 (2.5 s), −0.21 ± 0.31 % at 2000 and
-  /// −0.29 ± 0.14 % at 10 000 (5 s). Cutting the plan into sectors round the depot, one a
-  /// thread, gave −0.11 % on the first and was dropped.
+  /// Search threads. With two or more, a time limit of at least two shortest epochs (no
+  /// iteration count: that stays one reproducible search), fewestClientsSideBySide IoTDs and no
+  /// no-fly zones, the perturbations after the first local optimum run in epochs of
+  /// max(epochSeconds, epochShare × the limit): each thread searches the whole plan from the
+  /// epoch's start with a seed of its own, and the next epoch starts from the best of them.
+  /// Two threads against one on tuning fields (bench/cvrp-tuning/README.md): CVRP-like of
+  /// X-n1001-k43's class at N = 1000 and 8 s, epochs of 1 / 2 / 4 s: −0.14 / −0.25 / −0.18 ±
+  /// 0.05 % distance (twice the time on one thread: −0.22 %); the paper preset at auto's default
+  /// limits, 1 s epochs: −0.21 ± 0.11 % energy at N = 1000 (2.5 s; with 0.625 s epochs +0.11:
+  /// each epoch's fresh searches cost), −0.21 ± 0.31 % at 2000 and −0.29 ± 0.14 % at 10 000 (5 s;
+  /// 1.25 s epochs −0.33). Cutting the plan into sectors round the depot, one a thread, gave
+  /// −0.11 % on the first and was dropped.
   int threads = 1;
   double epochSeconds = 1.0;
+  double epochShare = 0.25;
   int fewestClientsSideBySide = 200;
 };
 
@@ -142,6 +145,9 @@ Plan joinRoutesAtTheDepot(const ProblemData& problem, Plan plan);
 /// The options improvePlan searches `start` with: above longRouteClients IoTDs a route (the
 /// mean over its non-empty routes) SWAP* tries fewer route pairs (longRouteSwapStarNeighbours).
 ImproveOptions optionsForStart(const ImproveOptions& requested, const Plan& start);
+
+/// The epoch of searches side by side: max(epochSeconds, epochShare × timeLimitSeconds).
+double epochLength(const ImproveOptions& options);
 
 /// How many searches improvePlan runs side by side for `clients` IoTDs (1: one; see
 /// ImproveOptions::threads).
