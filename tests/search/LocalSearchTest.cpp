@@ -831,9 +831,9 @@ TEST(ImproverThreads, OnlyATimedZoneFreeSearchOfEnoughIotdsRunsSideBySide) {
   options.threads = 2;
   EXPECT_EQ(search::parallelSearches(options, 1000, false), 2);
   EXPECT_EQ(search::parallelSearches(options, 1000, true), 1);  // round no-fly zones: one search
-  EXPECT_EQ(search::parallelSearches(options, 199, false), 1);  // too few IoTDs to be worth it
+  EXPECT_EQ(search::parallelSearches(options, 99, false), 1);  // too few IoTDs to be worth it
   options.threads = 4;
-  EXPECT_EQ(search::parallelSearches(options, 200, false), 4);
+  EXPECT_EQ(search::parallelSearches(options, 100, false), 4);
   search::ImproveOptions counted = options;
   counted.maxIterations = 5000;  // an iteration count stays one reproducible search
   EXPECT_EQ(search::parallelSearches(counted, 1000, false), 1);

@@ -110,12 +110,13 @@ struct ImproveOptions {
   /// 0.05 % distance (twice the time on one thread: −0.22 %); the paper preset at auto's default
   /// limits, 1 s epochs: −0.21 ± 0.11 % energy at N = 1000 (2.5 s; with 0.625 s epochs +0.11:
   /// each epoch's fresh searches cost), −0.21 ± 0.31 % at 2000 and −0.29 ± 0.14 % at 10 000 (5 s;
-  /// 1.25 s epochs −0.33). Cutting the plan into sectors round the depot, one a thread, gave
-  /// −0.11 % on the first and was dropped.
+  /// 1.25 s epochs −0.33); CVRP-like of X-n101-k25's class at N = 100 and 10 s −0.12 ± 0.08 %.
+  /// Cutting the plan into sectors round the depot, one a thread, gave −0.11 % on the first and
+  /// was dropped.
   int threads = 1;
   double epochSeconds = 1.0;
   double epochShare = 0.25;
-  int fewestClientsSideBySide = 200;
+  int fewestClientsSideBySide = 100;
 };
 
 struct ImproveStats {
