@@ -834,6 +834,10 @@ TEST(ImproverThreads, OnlyATimedZoneFreeSearchOfEnoughIotdsRunsSideBySide) {
   EXPECT_EQ(search::parallelSearches(options, 99, false), 1);  // too few IoTDs to be worth it
   options.threads = 4;
   EXPECT_EQ(search::parallelSearches(options, 100, false), 4);
+  search::ImproveOptions everyCore = options;
+  everyCore.threads = 0;  // every core, as savings takes 0
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  EXPECT_EQ(search::parallelSearches(everyCore, 1000, false), cores >= 2 ? cores : 1);
   search::ImproveOptions counted = options;
   counted.maxIterations = 5000;  // an iteration count stays one reproducible search
   EXPECT_EQ(search::parallelSearches(counted, 1000, false), 1);

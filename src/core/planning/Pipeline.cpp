@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
-#include <thread>
 
 #include "heuristics/NearestNeighbour.h"
 #include "heuristics/Savings.h"
@@ -135,7 +134,7 @@ Plan Planner::plan(const ProblemData& problem, std::uint64_t seed, const std::at
     // Within a time limit the search uses the threads too (searches side by side from the best
     // of the last epoch, search/Improver.h); an iteration count keeps one search, the same plan
     // on any machine.
-    improve.threads = request.options.threads > 0 ? request.options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    improve.threads = request.options.threads;  // 0: every core, as savings takes it
     search::ImproveStats stats;
     Plan improved = search::improvePlan(problem, plan, improve, &stats);
     improved.solver = plan.solver + "+improve";

@@ -17,6 +17,12 @@ double secondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
+Clock::time_point secondsAfter(Clock::time_point start, double seconds) {
+  return start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+}
+
+bool stopRequested(const ImproveOptions& options) { return options.stop && options.stop->load(std::memory_order_relaxed); }
+
 /// Removes a client and the routed clients nearest to it.
 std::vector<int> ruin(SearchSolution& s, const std::vector<std::vector<int>>& neighbours, int count, Rng& rng) {
   const int n = s.data().numClients();
@@ -303,9 +309,7 @@ std::size_t penalisedDescent(const SearchData& data, const std::vector<std::vect
   SearchSolution crossing = current;
   const bool timed = options.timeLimitSeconds > 0.0;
   const auto penalisedDeadline =
-      timed ? std::min(deadline, Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
-                                                    options.penalisedShare * options.timeLimitSeconds)))
-            : deadline;
+      timed ? std::min(deadline, secondsAfter(Clock::now(), options.penalisedShare * options.timeLimitSeconds)) : deadline;
   for (double factor : {0.2, 1.0, 10.0, 100.0, 1000.0}) {
     LocalSearch penalisedSearch(data, neighbours, penalisedMoves(options.moves, factor, perBit));
     penalisedSearch.setDeadline(penalisedDeadline);
@@ -451,11 +455,10 @@ SearchSolution perturbFromLocalOptimum(const SearchData& data, SearchSolution& c
   const std::size_t stallLimit = static_cast<std::size_t>(std::max(1.0, std::ceil(options.restartAfter * n)));
   std::size_t sinceBest = 0;  // perturbations since the last new best or restart
   const bool growing = options.neighboursEarly > 0 && options.neighboursEarly < options.neighbours;
-  const auto stopRequested = [&] { return options.stop && options.stop->load(std::memory_order_relaxed); };
   while ((timed || counted) && st.iterations < options.maxIterations) {
     const double elapsed = secondsSince(begin);
     if (timed && elapsed >= options.timeLimitSeconds) break;
-    if (stopRequested()) break;
+    if (stopRequested(options)) break;
     const double runProgress = timed ? elapsed / options.timeLimitSeconds
                                      : static_cast<double>(st.iterations) / static_cast<double>(options.maxIterations);
     const double progress = span.from + (span.to - span.from) * runProgress;
@@ -501,8 +504,7 @@ SearchSolution searchSideBySide(const SearchData& data, SearchSolution current, 
                                 int searches, Rng& rng, ImproveStats& st) {
   const double limit = options.timeLimitSeconds;
   ImproveOptions epochOptions = options;
-  const auto stopRequested = [&] { return options.stop && options.stop->load(std::memory_order_relaxed); };
-  while (!stopRequested()) {
+  while (!stopRequested(options)) {
     const double elapsed = secondsSince(begin), left = limit - elapsed;
     if (left <= 0.0) break;
     const double length = epochLength(options);
@@ -516,8 +518,7 @@ SearchSolution searchSideBySide(const SearchData& data, SearchSolution current, 
     std::vector<ImproveStats> epochStats(static_cast<std::size_t>(searches));
     auto work = [&](std::size_t k) {
       const auto epochBegin = Clock::now();
-      const auto epochEnd =
-          std::min(deadline, epochBegin + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(epoch)));
+      const auto epochEnd = std::min(deadline, secondsAfter(epochBegin, epoch));
       SearchSolution start(data, from);
       LocalSearch search(data, neighbours, options.moves);
       search.setDeadline(epochEnd);
@@ -551,12 +552,13 @@ SearchSolution searchSideBySide(const SearchData& data, SearchSolution current, 
 double epochLength(const ImproveOptions& options) { return std::max(options.epochSeconds, options.epochShare * options.timeLimitSeconds); }
 
 int parallelSearches(const ImproveOptions& options, int clients, bool roundZones) {
+  const int threads = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   // Round no-fly zones the flown distances are found as asked and kept: one thread.
-  if (options.threads < 2 || roundZones || clients < options.fewestClientsSideBySide) return 1;
+  if (threads < 2 || roundZones || clients < options.fewestClientsSideBySide) return 1;
   // An iteration count is the reproducible budget: one search.
   if (options.maxIterations != std::numeric_limits<std::size_t>::max()) return 1;
   if (options.timeLimitSeconds < 2.0 * options.epochSeconds) return 1;  // two of the shortest epochs at least
-  return options.threads;
+  return threads;
 }
 
 Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOptions& requested, ImproveStats* stats) {
@@ -578,8 +580,7 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
   Rng rng(options.seed);
   const bool timed = options.timeLimitSeconds > 0.0;
   // Every descent, the first included, stops at the deadline: the budget holds at any N.
-  const auto deadline = timed ? begin + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.timeLimitSeconds))
-                              : Clock::time_point::max();
+  const auto deadline = timed ? secondsAfter(begin, options.timeLimitSeconds) : Clock::time_point::max();
   const auto neighbours = nearestNeighbours(data, options.neighbours);
   LocalSearch search(data, neighbours, options.moves);
   search.setDeadline(deadline);
@@ -603,7 +604,7 @@ Plan improvePlan(const ProblemData& problem, const Plan& start, const ImproveOpt
                                      : perturbFromLocalOptimum(data, current, search, options, perBit, begin, deadline, Span{}, rng, st, &st.trace);
   st.finalEnergyJ = best.energyJ();
   st.seconds = secondsSince(begin);
-  st.stopped = options.stop && options.stop->load(std::memory_order_relaxed);
+  st.stopped = stopRequested(options);
   return joinRoutesAtTheDepot(problem, best.toPlan());
 }
 

@@ -113,7 +113,7 @@ struct ImproveOptions {
   /// 1.25 s epochs −0.33); CVRP-like of X-n101-k25's class at N = 100 and 10 s −0.12 ± 0.08 %.
   /// Cutting the plan into sectors round the depot, one a thread, gave −0.11 % on the first and
   /// was dropped.
-  int threads = 1;
+  int threads = 1;  ///< 0: every core (as solveSavings' threads)
   double epochSeconds = 1.0;
   double epochShare = 0.25;
   int fewestClientsSideBySide = 100;
