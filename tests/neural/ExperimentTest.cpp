@@ -156,7 +156,7 @@ TEST(Experiment, RenderReproducesTheCommittedTablesFromTheirResults) {
   // results/NAME/table.md and summary.json are what `experiment render` makes of the folder's
   // results.csv and experiment.json, byte for byte (no model, no cell folder needed).
   const fs::path root = fs::temp_directory_path() / ("autowpt-render-" + std::to_string(::getpid()));
-  for (const std::string name : {"attention", "trainers", "battery", "field"}) {
+  for (const std::string name : {"attention", "trainers", "battery", "field", "trainers-long", "attention-long"}) {
     const fs::path committed = fs::path(AUTOWPT_SOURCE_DIR) / "results" / name, dir = root / name;
     fs::create_directories(dir);
     for (const char* file : {"experiment.json", "results.csv"}) fs::copy_file(committed / file, dir / file);
