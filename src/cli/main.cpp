@@ -16,19 +16,19 @@
 #include <cstring>
 #include <iostream>
 #include <set>
-#include <thread>
 
 #include "cli/Commands.h"
 #include "cli/ProgressLine.h"
 #include "generate/Presets.h"
 #include "planning/DecodeOptions.h"
 #include "system/InputError.h"
+#include "system/Parallel.h"
 
 namespace {
 
 /// More compute threads than cores only slow LibTorch down (256 threads on 2 cores: 300×).
 void capThreads(int& threads) {
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int cores = autowpt::coreCount();
   if (threads <= cores) return;
   std::cerr << fmt::format("autowpt: --threads {}: this machine has {} cores; using {}\n", threads, cores, cores);
   threads = cores;

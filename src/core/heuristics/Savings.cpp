@@ -1,15 +1,14 @@
 #include "heuristics/Savings.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <thread>
 
 #include "search/Improver.h"
 #include "search/LocalSearch.h"
 #include "search/SearchData.h"
+#include "system/Parallel.h"
 
 namespace autowpt::heuristics {
 
@@ -160,22 +159,6 @@ Plan mergeBySavings(const ProblemData& problem, const std::vector<std::pair<std:
   return chains.plan();
 }
 
-/// Runs job(0) … job(count − 1) on up to `most` threads (0: hardware_concurrency; one for small
-/// work); each job writes only its own slot, so the result is the same on any number of threads.
-template <typename Job>
-void forEachInParallel(std::size_t count, bool worthThreads, std::size_t most, const Job& job) {
-  const std::size_t cores = most > 0 ? most : std::max(1u, std::thread::hardware_concurrency());
-  const std::size_t threads = worthThreads ? std::min<std::size_t>({count, 8, cores}) : 1;
-  std::atomic<std::size_t> next{0};
-  auto work = [&] {
-    for (std::size_t k = next++; k < count; k = next++) job(k);
-  };
-  std::vector<std::thread> pool;
-  for (std::size_t t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
-}
-
 }  // namespace
 
 Plan clarkeWright(const ProblemData& problem, SavingsShape shape) {
@@ -204,9 +187,9 @@ Plan solveSavings(const ProblemData& problem, std::size_t threads, std::size_t s
   const std::size_t stride = strideFor(problem.size(), shapeStride);
   // The shapes are independent: they run side by side on the cores there are (N = 10 000:
   // 2.3 s on one core of the 2-core machine).
-  const bool worthThreads = problem.size() >= 200;
+  const std::size_t shapeThreads = problem.size() >= 200 ? std::min<std::size_t>(8, threadsOrEveryCore(threads)) : 1;
   std::vector<std::pair<double, Plan>> ranked((shapes.size() + stride - 1) / stride);
-  forEachInParallel(ranked.size(), worthThreads, threads, [&](std::size_t k) {
+  forEachInParallel(ranked.size(), shapeThreads, [&](std::size_t k) {
     Plan plan = mergeBySavings(problem, pairs, shapes[k * stride]);
     ranked[k] = {evaluatePlan(problem, plan).totalEnergyJ, std::move(plan)};
   });
@@ -221,7 +204,7 @@ Plan solveSavings(const ProblemData& problem, std::size_t threads, std::size_t s
   search::LocalSearchOptions polish;
   polish.betweenRoutes = false;
   std::vector<std::pair<double, Plan>> polishedPlans(std::min(polished, ranked.size()));
-  forEachInParallel(polishedPlans.size(), worthThreads, threads, [&](std::size_t k) {
+  forEachInParallel(polishedPlans.size(), shapeThreads, [&](std::size_t k) {
     search::SearchSolution solution(data, ranked[k].second);
     Rng rng(1);
     search::LocalSearch(data, neighbours, polish).run(solution, rng);

@@ -5,7 +5,8 @@
 #include <cmath>
 #include <limits>
 #include <optional>
-#include <thread>
+
+#include "system/Parallel.h"
 
 namespace autowpt::search {
 
@@ -503,11 +504,11 @@ SearchSolution searchSideBySide(const SearchData& data, SearchSolution current, 
                                 const ImproveOptions& options, double perBit, Clock::time_point begin, Clock::time_point deadline,
                                 int searches, Rng& rng, ImproveStats& st) {
   const double limit = options.timeLimitSeconds;
+  const double length = epochLength(options);
   ImproveOptions epochOptions = options;
   while (!stopRequested(options)) {
     const double elapsed = secondsSince(begin), left = limit - elapsed;
     if (left <= 0.0) break;
-    const double length = epochLength(options);
     const double epoch = left < 1.5 * length ? left : length;
     const Span span{elapsed / limit, std::min(1.0, (elapsed + epoch) / limit)};
     epochOptions.timeLimitSeconds = epoch;
@@ -516,7 +517,7 @@ SearchSolution searchSideBySide(const SearchData& data, SearchSolution current, 
     const Plan from = current.toPlan();
     std::vector<std::optional<SearchSolution>> results(static_cast<std::size_t>(searches));
     std::vector<ImproveStats> epochStats(static_cast<std::size_t>(searches));
-    auto work = [&](std::size_t k) {
+    forEachInParallel(results.size(), results.size(), [&](std::size_t k) {
       const auto epochBegin = Clock::now();
       const auto epochEnd = std::min(deadline, secondsAfter(epochBegin, epoch));
       SearchSolution start(data, from);
@@ -525,12 +526,7 @@ SearchSolution searchSideBySide(const SearchData& data, SearchSolution current, 
       search.setStopFlag(options.stop);
       Rng own(seeds[k]);
       results[k].emplace(perturbFromLocalOptimum(data, start, search, epochOptions, perBit, epochBegin, epochEnd, span, own, epochStats[k], nullptr));
-    };
-    {
-      std::vector<std::jthread> pool;
-      for (std::size_t k = 1; k < results.size(); ++k) pool.emplace_back(work, k);
-      work(0);
-    }
+    });
     std::size_t bestSearch = 0;  // the lowest energy, ties to the first thread: the same on any schedule
     for (std::size_t k = 0; k < results.size(); ++k) {
       st.iterations += epochStats[k].iterations;
@@ -552,7 +548,7 @@ SearchSolution searchSideBySide(const SearchData& data, SearchSolution current, 
 double epochLength(const ImproveOptions& options) { return std::max(options.epochSeconds, options.epochShare * options.timeLimitSeconds); }
 
 int parallelSearches(const ImproveOptions& options, int clients, bool roundZones) {
-  const int threads = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = threadsOrEveryCore(options.threads);
   // Round no-fly zones the flown distances are found as asked and kept: one thread.
   if (threads < 2 || roundZones || clients < options.fewestClientsSideBySide) return 1;
   // An iteration count is the reproducible budget: one search.

@@ -30,6 +30,7 @@
 #include "render/MapRenderer.h"
 #include "stats/Statistics.h"
 #include "system/InputError.h"
+#include "system/Parallel.h"
 #include "system/Verifier.h"
 
 namespace autowpt::neural {
@@ -651,7 +652,7 @@ void runExperiment(const ExperimentOptions& options, std::ostream& progress) {
   if (worker && !os::endWithParent(options.workerOf)) return;  // its parent has gone: nothing to do for it
   const torch::Device device = deviceByName(options.device);
   // Several jobs share the cores: with no --threads each process takes its share of them.
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int cores = coreCount();
   const int threads = options.threads > 0 || options.jobs == 1 ? options.threads : std::max(1, cores / options.jobs);
   useComputeThreads(threads);
   // Every input is checked before any work: a bad model file is one line now, not after the
