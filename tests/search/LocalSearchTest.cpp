@@ -9,6 +9,7 @@
 
 #include "TestScenarios.h"
 #include "generate/Generator.h"
+#include "system/Parallel.h"
 #include "heuristics/SolverRegistry.h"
 #include "io/ScenarioLoader.h"
 #include "search/Improver.h"
@@ -836,7 +837,7 @@ TEST(ImproverThreads, OnlyATimedZoneFreeSearchOfEnoughIotdsRunsSideBySide) {
   EXPECT_EQ(search::parallelSearches(options, 100, false), 4);
   search::ImproveOptions everyCore = options;
   everyCore.threads = 0;  // every core, as savings takes 0
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int cores = coreCount();
   EXPECT_EQ(search::parallelSearches(everyCore, 1000, false), cores >= 2 ? cores : 1);
   search::ImproveOptions counted = options;
   counted.maxIterations = 5000;  // an iteration count stays one reproducible search
